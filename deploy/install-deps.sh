@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages SpinGrasp builds against (see ../shared/DEPENDENCIES.md),
+# only those that are missing, so a second run is a no-op. Needs root (or sudo).
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config git
+  libeigen3-dev libfcl-dev libccd-dev coinor-libipopt-dev
+  cyclonedds-dev cyclonedds-tools libcycloneddsidl0
+  libboost-dev libsqlite3-dev sqlite3
+  liburdfdom-dev libyaml-cpp-dev nlohmann-json3-dev
+  libcli11-dev libspdlog-dev libfmt-dev libgtest-dev
+  iproute2 procps
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install --no-install-recommends -y -qq "${missing[@]}"

@@ -1,0 +1,105 @@
+// The reference scenario as the planner sees it: the Servicer (a MultibodyModel from URDF), the Target
+// (inertia, grasp frame, placement, collision geometry), the checked collision pairs, phase timings
+// and tolerances. Loaded from one YAML file that names the URDF (scenarios/<name>/scenario.yaml);
+// see scenarios/reference/README.md for each value and why.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "planner/dynamics/multibody_model.h"
+
+namespace spingrasp {
+
+/// A convex collision primitive. Capsules are a cylinder of length `length` along the local z axis
+/// with hemispherical caps of radius `radius` (FCL's Capsule convention); boxes take full side lengths.
+struct CollisionShape {
+  enum class Kind { kBox, kCapsule };
+  Kind kind = Kind::kBox;
+  Vector3d box_size = Vector3d::Zero();  ///< full side lengths [m] (boxes)
+  double radius = 0.0;                   ///< [m] (capsules)
+  double length = 0.0;                   ///< cylinder length without caps [m] (capsules)
+};
+
+/// A collision body rigidly attached to a robot body or to the Target.
+struct CollisionBody {
+  std::string name;           ///< unique over robot and target
+  bool on_target = false;     ///< true: attached to the Target body frame
+  int robot_body = -1;        ///< index in the MultibodyModel when !on_target
+  Posed X_BG;                 ///< geometry pose in its body's frame (robot body, or Target frame T)
+  CollisionShape shape;
+};
+
+/// A pair whose signed distance must stay >= margin.
+struct CollisionPair {
+  int a = -1, b = -1;         ///< indices into Scenario::collision_bodies
+  double margin = 0.0;        ///< [m]
+  /// The gripper-ring contact: checked during approach, but not at the end of tracking (the grasp).
+  bool is_grasp_contact = false;
+};
+
+/// The Target satellite. Its body frame T has its origin at the centre of mass.
+struct TargetSpec {
+  RigidInertia inertia;       ///< com is zero by construction; inertia about the com in T axes
+  Posed X_TG;                 ///< grasp frame G in T: x = ring tangent, z = approach direction (into the ring)
+  Vector3d p_O_com = Vector3d::Zero();  ///< centre of mass in O (fixed over the manoeuvre)
+};
+
+/// Phase timing [s] (DESIGN section 1, paper's values as defaults).
+struct PhaseTimes {
+  double t0 = 0.0;
+  double approach = 10.0;            ///< t_f1
+  double tracking = 2.5;             ///< t_f2
+  double tracking_extension = 2.0;   ///< t_f2+ - t_f2
+  double stabilisation = 10.0;       ///< t_f3
+  double GraspTime() const { return t0 + approach + tracking; }
+};
+
+/// The gripper's tool frame E: z_E = approach axis, x_E = closing axis.
+struct GripperSpec {
+  int tool_frame = -1;              ///< index into the robot's frames
+  std::string tool_frame_name;
+  double d_pre = 0.10;              ///< pre-grasp distance along z_E [m]
+  double approach_cone_deg = 75.0;  ///< allowed angle between z_E and z_G at pre-grasp
+  double max_force = 0.0;           ///< gripper force limit on the held target [N]
+  double max_torque = 0.0;          ///< gripper torque limit [N m]
+};
+
+/// Limits and tolerances of the problem and of the dense validator.
+struct Tolerances {
+  double approach_range_fraction = 0.75;   ///< joint range usable during approach
+  double stabilisation_range_fraction = 1.0;
+  double joint_speed_limit = 1.0;          ///< [rad/s], applied on top of the URDF limits
+  double integrator_tolerance = 1e-9;      ///< Dormand-Prince abs/rel tolerance
+  double pose_position = 1e-3;             ///< validator: pre-grasp / grasp position error [m]
+  double pose_orientation_deg = 0.5;       ///< validator: orientation error [deg]
+  double margin_k = 0.5;                   ///< k of Gamma_margin (eq. 14)
+  int via_points = 20;                     ///< k via points per phase
+};
+
+struct Scenario {
+  std::string name;
+  std::string source_path;            ///< the YAML file it came from
+  std::string content;                ///< bundle text: YAML + URDF, as hashed and sent to workers
+  std::string content_hash;           ///< hex SHA-256 of `content`
+  MultibodyModel robot;
+  Eigen::VectorXd theta_in;           ///< initial arm configuration [rad]
+  TargetSpec target;
+  std::vector<CollisionBody> collision_bodies;
+  std::vector<CollisionPair> pairs;
+  PhaseTimes phases;
+  GripperSpec gripper;
+  Tolerances tolerances;
+
+  int CollisionBodyIndex(const std::string& name) const;  ///< throws std::invalid_argument
+};
+
+/// Loads a scenario YAML file and the URDF it names (relative to the YAML's folder). Throws
+/// ScenarioError naming the file and the field on any missing, malformed or inconsistent value.
+Scenario LoadScenario(const std::string& yaml_path);
+
+/// Parses a scenario from its bundle text (as produced by LoadScenario into Scenario::content and
+/// sent over DDS); `origin` names it in error messages.
+Scenario ParseScenarioBundle(const std::string& bundle, const std::string& origin);
+
+}  // namespace spingrasp

@@ -1,0 +1,1 @@
+spingrasp_test(dynamics_test SOURCES dynamics_test.cc DEPS spingrasp::dynamics)
