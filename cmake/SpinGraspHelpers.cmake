@@ -10,7 +10,8 @@ function(spingrasp_library name)
   target_compile_features(spingrasp_${name} PUBLIC cxx_std_17)
   target_include_directories(spingrasp_${name} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
-  target_compile_options(spingrasp_${name} PRIVATE -Wall -Wextra)
+  # -Wmaybe-uninitialized fires inside Boost.Odeint's state wrappers (false positives).
+  target_compile_options(spingrasp_${name} PRIVATE -Wall -Wextra -Wno-maybe-uninitialized)
   set_target_properties(spingrasp_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_link_libraries(spingrasp_${name} PUBLIC ${ARG_DEPS})
 endfunction()
@@ -24,7 +25,7 @@ function(spingrasp_test name)
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main)
-  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-maybe-uninitialized)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
     ENVIRONMENT "SPINGRASP_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPINGRASP_BINARY_DIR=${PROJECT_BINARY_DIR}")

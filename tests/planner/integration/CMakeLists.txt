@@ -1,0 +1,1 @@
+spingrasp_test(base_motion_test SOURCES base_motion_test.cc DEPS spingrasp::integration)
