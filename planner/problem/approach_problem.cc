@@ -1,0 +1,364 @@
+// ApproachProblem: set-up of the via points, linear rows and quadrature; the templated nonlinear
+// evaluation that runs on double (values) and AdScalar (values and exact derivatives).
+#include "planner/problem/approach_problem.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "planner/collision/collision_world.h"
+#include "planner/dynamics/autodiff.h"
+#include "planner/problem/spline_trajectory.h"
+
+namespace spingrasp {
+
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+/// Gauss-Legendre nodes and weights on [-1, 1] (n = 1..5).
+void GaussLegendre(int n, std::vector<double>* x, std::vector<double>* w) {
+  switch (n) {
+    case 1: *x = {0.0}; *w = {2.0}; break;
+    case 2: *x = {-0.5773502691896257, 0.5773502691896257}; *w = {1.0, 1.0}; break;
+    case 3: *x = {-0.7745966692414834, 0.0, 0.7745966692414834};
+            *w = {0.5555555555555556, 0.8888888888888888, 0.5555555555555556}; break;
+    case 4: *x = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
+            *w = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538}; break;
+    case 5: *x = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
+            *w = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665, 0.2369268850561891};
+            break;
+    default: throw std::invalid_argument("quadrature_points must be 1..5, got " + std::to_string(n));
+  }
+}
+
+template <typename T>
+T Lift(double v, int n_dirs) {
+  if constexpr (std::is_same_v<T, double>) return v; else return AdConstant(v, n_dirs);
+}
+
+template <typename T>
+void Store(const T& v, int row, NlpEvaluation* out) {
+  if constexpr (std::is_same_v<T, double>) {
+    out->g(row) = v;
+  } else {
+    out->g(row) = v.value();
+    if (v.derivatives().size() > 0) out->jac_g.row(row) = v.derivatives().transpose();
+    else out->jac_g.row(row).setZero();
+  }
+}
+
+}  // namespace
+
+ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task, const ApproachOptions& options)
+    : scenario_(scenario),
+      task_(task),
+      options_(options),
+      layout_(JointSplineLayout::Approach(ApproachLayoutSpec{scenario.phases.approach, scenario.theta_in,
+                                                            options.interior_points, options.degree,
+                                                            scenario.robot.num_joints()})),
+      target_(MakeTargetMotion(scenario, task)),
+      collision_(std::make_unique<CollisionWorld>(scenario)) {
+  if (layout_.num_params() > kMaxAdDirections)
+    throw std::invalid_argument("ApproachProblem: " + std::to_string(layout_.num_params()) +
+                                " parameters exceed the AD limit of " + std::to_string(kMaxAdDirections));
+  if (options_.integrator.abs_tolerance <= 0) throw std::invalid_argument("ApproachProblem: bad integrator tolerance");
+  const int K = scenario.tolerances.via_points;
+  if (K < 1) throw std::invalid_argument("ApproachProblem: via_points must be >= 1");
+  const double t0 = scenario.phases.t0, T1 = scenario.phases.approach;
+  for (int k = 1; k <= K; ++k) via_times_.push_back(t0 + T1 * k / K);
+
+  const int n = layout_.num_joints(), np = layout_.num_params();
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(np);
+  Eigen::MatrixXd derivs(n, 4);
+  speed_rows_.resize(K * n, np);
+  speed_offset_.resize(K * n);
+  position_rows_.resize(K * n, np);
+  position_offset_.resize(K * n);
+  for (int k = 0; k < K; ++k) {
+    const double tl = via_times_[k] - t0;
+    layout_.Evaluate(zero, tl, derivs);
+    speed_rows_.middleRows(k * n, n) = layout_.ParameterJacobian(tl, 1);
+    speed_offset_.segment(k * n, n) = derivs.col(1);
+    position_rows_.middleRows(k * n, n) = layout_.ParameterJacobian(tl, 0);
+    position_offset_.segment(k * n, n) = derivs.col(0);
+  }
+  n_speed_ = K * n;
+  n_position_ = options_.position_limits == ApproachOptions::PositionLimits::kViaPoints ? K * n : 0;
+  n_collision_ = K * static_cast<int>(scenario.pairs.size());
+
+  std::vector<double> gx, gw;
+  GaussLegendre(options_.quadrature_points, &gx, &gw);
+  const Eigen::VectorXd& knots = layout_.spline().knots();
+  for (int s = 0; s + 1 < knots.size(); ++s) {
+    const double a = knots(s), b = knots(s + 1);
+    if (b <= a) continue;
+    for (size_t i = 0; i < gx.size(); ++i) {
+      quad_times_.push_back(t0 + 0.5 * (a + b) + 0.5 * (b - a) * gx[i]);
+      quad_weights_.push_back(0.5 * (b - a) * gw[i]);
+    }
+  }
+}
+
+ApproachProblem::~ApproachProblem() = default;
+
+int ApproachProblem::num_variables() const { return layout_.num_params(); }
+int ApproachProblem::num_constraints() const { return n_pregrasp_ + n_speed_ + n_position_ + n_collision_; }
+
+void ApproachProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
+  // In the approach layout every parameter is a control point of its joint (the final position or
+  // an interior point), so control-point bounds are variable bounds.
+  const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
+  const double f = options_.position_limits == ApproachOptions::PositionLimits::kControlPoints
+                       ? scenario_.tolerances.approach_range_fraction
+                       : 1.0;
+  lower->resize(num_variables());
+  upper->resize(num_variables());
+  for (int j = 0; j < layout_.num_joints(); ++j) {
+    const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
+    for (int i = 0; i < layout_.num_params_per_joint(); ++i) {
+      (*lower)(layout_.ParameterOffset(j) + i) = mid - f * half;
+      (*upper)(layout_.ParameterOffset(j) + i) = mid + f * half;
+    }
+  }
+}
+
+void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
+  lower->setZero(num_constraints());
+  upper->setZero(num_constraints());
+  (*lower)(5) = 0.0;  // z_E . z_G - cos(cone) >= 0
+  (*upper)(5) = INFINITY;
+  const int n = layout_.num_joints();
+  const Eigen::VectorXd vmax = scenario_.robot.VelocityLimits().cwiseMin(scenario_.tolerances.joint_speed_limit);
+  int row = n_pregrasp_;
+  for (int k = 0; k < n_speed_ / n; ++k)
+    for (int j = 0; j < n; ++j, ++row) {
+      (*lower)(row) = -vmax(j);
+      (*upper)(row) = vmax(j);
+    }
+  if (n_position_ > 0) {
+    const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
+    const double f = scenario_.tolerances.approach_range_fraction;
+    for (int k = 0; k < n_position_ / n; ++k)
+      for (int j = 0; j < n; ++j, ++row) {
+        const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
+        (*lower)(row) = mid - f * half;
+        (*upper)(row) = mid + f * half;
+      }
+  }
+  const int np = static_cast<int>(scenario_.pairs.size());
+  for (int k = 0; k < n_collision_ / std::max(np, 1); ++k)
+    for (int c = 0; c < np; ++c, ++row) {
+      (*lower)(row) = scenario_.pairs[c].margin;
+      (*upper)(row) = INFINITY;
+    }
+}
+
+std::string ApproachProblem::ConstraintName(int i) const {
+  static const char* pregrasp[] = {"pregrasp_position_x", "pregrasp_position_y", "pregrasp_position_z",
+                                   "closing_axis_dot_y_G", "closing_axis_dot_z_G", "approach_cone"};
+  if (i < 0 || i >= num_constraints()) return "invalid constraint " + std::to_string(i);
+  if (i < n_pregrasp_) return pregrasp[i];
+  const int n = layout_.num_joints();
+  i -= n_pregrasp_;
+  if (i < n_speed_) return "joint_speed[via " + std::to_string(i / n + 1) + "][joint " + std::to_string(i % n + 1) + "]";
+  i -= n_speed_;
+  if (i < n_position_)
+    return "joint_position[via " + std::to_string(i / n + 1) + "][joint " + std::to_string(i % n + 1) + "]";
+  i -= n_position_;
+  const int np = static_cast<int>(scenario_.pairs.size());
+  const CollisionPair& pair = scenario_.pairs[i % np];
+  return "signed_distance[via " + std::to_string(i / np + 1) + "](" + scenario_.collision_bodies[pair.a].name + ", " +
+         scenario_.collision_bodies[pair.b].name + ")";
+}
+
+bool ApproachProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) {
+  if (x.size() != num_variables())
+    throw std::invalid_argument("ApproachProblem::Evaluate: x has size " + std::to_string(x.size()) + ", expected " +
+                                std::to_string(num_variables()));
+  if (!x.allFinite()) return false;
+  SplineTrajectory traj(layout_, x, scenario_.phases.t0);
+  BaseMotionResult nominal;
+  try {
+    nominal = IntegrateBaseMotion(scenario_.robot, traj.AsFunction(), StateOfPose(Posed::Identity()),
+                                  Vector6d::Zero(), scenario_.phases.t0, scenario_.phases.t0 + scenario_.phases.approach,
+                                  via_times_, SampleMode::kStepToSamples, options_.integrator);
+  } catch (const std::exception&) {
+    return false;
+  }
+  std::vector<int> via_index;
+  for (size_t i = 0, k = 0; i < nominal.step_times.size() && k < via_times_.size(); ++i)
+    if (std::abs(nominal.step_times[i] - via_times_[k]) < 1e-12) {
+      via_index.push_back(static_cast<int>(i));
+      ++k;
+    }
+  if (via_index.size() != via_times_.size()) return false;
+  diagnostics_ = ApproachDiagnostics();
+  diagnostics_.integrator_steps = static_cast<int>(nominal.step_times.size()) - 1;
+
+  const int m = num_constraints(), np = num_variables();
+  out->g.resize(m);
+  out->has_derivatives = with_derivatives;
+  if (with_derivatives) {
+    out->jac_g.setZero(m, np);
+    out->grad_f.resize(np);
+  }
+  // Linear rows: exact by construction.
+  out->g.segment(n_pregrasp_, n_speed_) = speed_rows_ * x + speed_offset_;
+  if (with_derivatives) out->jac_g.middleRows(n_pregrasp_, n_speed_) = speed_rows_;
+  diagnostics_.max_joint_speed = out->g.segment(n_pregrasp_, n_speed_).cwiseAbs().maxCoeff();
+  if (n_position_ > 0) {
+    out->g.segment(n_pregrasp_ + n_speed_, n_position_) = position_rows_ * x + position_offset_;
+    if (with_derivatives) out->jac_g.middleRows(n_pregrasp_ + n_speed_, n_position_) = position_rows_;
+  }
+  try {
+    if (with_derivatives) {
+      EvaluateNonlinear<AdScalar>(x, nominal.step_times, via_index, out);
+    } else {
+      EvaluateNonlinear<double>(x, nominal.step_times, via_index, out);
+    }
+  } catch (const std::exception&) {
+    return false;
+  }
+  return std::isfinite(out->f) && out->g.allFinite();
+}
+
+template <typename T>
+void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vector<double>& step_times,
+                                        const std::vector<int>& via_index, NlpEvaluation* out) {
+  constexpr bool kAd = !std::is_same_v<T, double>;
+  const MultibodyModel& robot = scenario_.robot;
+  const int nd = num_variables();
+  SplineTrajectory traj(layout_, x, scenario_.phases.t0);
+  MultibodyData<T> data(robot);
+  JointSample<T> js;
+  auto sample = [&](double t) {
+    if constexpr (kAd) traj.Sample(t, js, nd); else traj.Sample(t, js);
+  };
+
+  // Base states at the via points, by the frozen-step replay (exact derivatives through it).
+  std::vector<BaseState<T>> via_states;
+  {
+    BaseState<T> x0;
+    const BaseStated x0d = StateOfPose(Posed::Identity());
+    for (int i = 0; i < 7; ++i) x0(i) = Lift<T>(x0d(i), nd);
+    Vec6<T> h0;
+    for (int i = 0; i < 6; ++i) h0(i) = Lift<T>(0.0, nd);
+    JointTrajectoryFn<T> fn = [&](double t, JointSample<T>& s) {
+      if constexpr (kAd) traj.Sample(t, s, nd); else traj.Sample(t, s);
+    };
+    const auto states = ReplayBaseMotion<T>(robot, data, fn, x0, h0, step_times);
+    for (int idx : via_index) via_states.push_back(states[idx]);
+  }
+
+  // Signed distances at every via point; derivatives through the witness points fixed on their bodies.
+  const int n_pairs = static_cast<int>(scenario_.pairs.size());
+  int row = n_pregrasp_ + n_speed_ + n_position_;
+  std::vector<Posed> X_O_bodies(robot.num_bodies());
+  MultibodyData<double> data_values(robot);
+  SignedDistanceResult distances;
+  SignedDistanceRequest request;
+  diagnostics_.min_signed_distance = INFINITY;
+  for (size_t k = 0; k < via_times_.size(); ++k) {
+    sample(via_times_[k]);
+    const Pose<T> X_OB = PoseOfState<T>(via_states[k]);
+    ForwardKinematics(robot, data, X_OB, js.q);
+    for (int b = 0; b < robot.num_bodies(); ++b)
+      X_O_bodies[b] = Posed(data.X_O[b].R.unaryExpr([](const T& v) { return ValueOf(v); }),
+                            data.X_O[b].p.unaryExpr([](const T& v) { return ValueOf(v); }));
+    const Posed X_OT = target_.BodyPose(via_times_[k]);
+    data_values.X_O = X_O_bodies;
+    ComputeSignedDistances(*collision_, robot, data_values, X_OT, request, &distances);
+    for (int c = 0; c < n_pairs; ++c, ++row) {
+      const PairSignedDistance& d = distances.pairs[c];
+      if (d.distance < diagnostics_.min_signed_distance) {
+        diagnostics_.min_signed_distance = d.distance;
+        diagnostics_.min_distance_pair = c;
+      }
+      if constexpr (kAd) {
+        // d = n . (b - a) to first order; a and b move with their bodies (targets do not depend on x).
+        AdScalar value = AdConstant(d.distance, nd);
+        const CollisionPair& pair = scenario_.pairs[c];
+        auto moving_point = [&](int body_index, const Vector3d& p_world) -> Vec3<AdScalar> {
+          const CollisionBody& cb = scenario_.collision_bodies[body_index];
+          if (cb.on_target) return p_world.cast<AdScalar>();
+          const Vector3d p_local = X_O_bodies[cb.robot_body].Inverse() * p_world;
+          return data.X_O[cb.robot_body] * p_local.cast<AdScalar>();
+        };
+        const Vec3<AdScalar> a = moving_point(pair.a, d.p_Oa), b = moving_point(pair.b, d.p_Ob);
+        AdDerivatives grad = AdDerivatives::Zero(nd);
+        for (int i = 0; i < 3; ++i) {
+          if (b(i).derivatives().size() > 0) grad += d.nhat_AB_O(i) * b(i).derivatives();
+          if (a(i).derivatives().size() > 0) grad -= d.nhat_AB_O(i) * a(i).derivatives();
+        }
+        value.derivatives() = grad;
+        Store(value, row, out);
+      } else {
+        Store(d.distance, row, out);
+      }
+    }
+  }
+
+  // Pre-grasp at the end of the approach: the point d_pre ahead of the tool along z_E is the grasp
+  // point, x_E is parallel to the ring tangent x_G, and z_E is within the cone about z_G.
+  {
+    const double tf = via_times_.back();
+    sample(tf);
+    const Pose<T> X_OB = PoseOfState<T>(via_states.back());
+    ForwardKinematics(robot, data, X_OB, js.q);
+    const Pose<T> X_OE = FramePose(robot, data, scenario_.gripper.tool_frame);
+    const Posed X_OG = target_.GraspFramePose(tf);
+    const Vec3<T> z_E = X_OE.R.col(2), x_E = X_OE.R.col(0);
+    const Vec3<T> p_pre = X_OE.p + T(scenario_.gripper.d_pre) * z_E;
+    for (int i = 0; i < 3; ++i) Store(T(p_pre(i) - T(X_OG.p(i))), i, out);
+    Store(T(x_E.dot(X_OG.R.col(1).cast<T>())), 3, out);
+    Store(T(x_E.dot(X_OG.R.col(2).cast<T>())), 4, out);
+    Store(T(z_E.dot(X_OG.R.col(2).cast<T>()) - T(std::cos(scenario_.gripper.approach_cone_deg * kDegToRad))), 5, out);
+    diagnostics_.X_OB_final = Posed(X_OB.R.unaryExpr([](const T& v) { return ValueOf(v); }),
+                                    X_OB.p.unaryExpr([](const T& v) { return ValueOf(v); }));
+  }
+
+  // Gamma_energy = integral of (tau . theta_dot)^2, Gauss-Legendre per knot span (smooth inside).
+  T gamma = Lift<T>(0.0, nd);
+  for (size_t i = 0; i < quad_times_.size(); ++i) {
+    sample(quad_times_[i]);
+    CompositeInertia(robot, data, js.q);
+    Vec6<T> zero;
+    for (int r = 0; r < 6; ++r) zero(r) = Lift<T>(0.0, nd);
+    const Vec6<T> V_B = BaseTwistFromMomentum(data, js.qd, zero);
+    const auto id = FloatingBaseInverseDynamics(robot, data, js.q, V_B, js.qd, js.qdd);
+    const T power = id.tau.dot(js.qd);
+    gamma += T(quad_weights_[i]) * power * power;
+  }
+  diagnostics_.gamma_energy = ValueOf(gamma);
+  const T f = T(options_.cost_scale) * gamma;
+  out->f = ValueOf(f);
+  if constexpr (kAd) {
+    if (f.derivatives().size() > 0) out->grad_f = f.derivatives(); else out->grad_f.setZero(nd);
+  }
+}
+
+template void ApproachProblem::EvaluateNonlinear<double>(const Eigen::VectorXd&, const std::vector<double>&,
+                                                         const std::vector<int>&, NlpEvaluation*);
+template void ApproachProblem::EvaluateNonlinear<AdScalar>(const Eigen::VectorXd&, const std::vector<double>&,
+                                                           const std::vector<int>&, NlpEvaluation*);
+
+GraspTask GraspTask::FromDegrees(double phi1, double phi2, double phi3, double spin) {
+  for (double v : {phi1, phi2, phi3, spin})
+    if (!std::isfinite(v)) throw std::invalid_argument("GraspTask: non-finite angle or spin rate");
+  if (std::abs(spin) > 90.0)
+    throw std::invalid_argument("GraspTask: spin rate " + std::to_string(spin) + " deg/s is outside [-90, 90]");
+  GraspTask t;
+  t.phi = Vector3d(phi1, phi2, phi3) * kDegToRad;
+  t.spin_rate = spin * kDegToRad;
+  return t;
+}
+
+std::string GraspTask::ToString() const {
+  std::ostringstream o;
+  o << "phi=(" << phi(0) / kDegToRad << ", " << phi(1) / kDegToRad << ", " << phi(2) / kDegToRad
+    << ") deg, spin=" << spin_rate / kDegToRad << " deg/s";
+  return o.str();
+}
+
+}  // namespace spingrasp

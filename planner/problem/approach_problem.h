@@ -1,0 +1,92 @@
+// The approach NLP of one grasp task (DESIGN section 1, paper eqs. 1-6): B-spline joint parameters p1,
+// base free-floating with zero momentum, constraints at k via points and the pre-grasp conditions at
+// the end, cost Gamma_energy (eq. 13).
+//
+// Derivatives are exact: forward-mode AD (AdScalar) through the spline, the frozen-step
+// Dormand-Prince replay of the base motion (planner/integration), forward kinematics, floating-base
+// inverse dynamics and the signed-distance witness points. The step sequence comes from the adaptive
+// Odeint run at the same x, so value and gradient belong to one discretisation.
+//
+// Constraint layout (see ConstraintName): pre-grasp position (3 equalities), closing axis parallel to
+// the ring tangent (2 equalities), approach axis within the cone (1 inequality), joint speed at via
+// points (linear), optionally joint position at via points (linear), and signed distance >= margin
+// for every listed pair at every via point.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "planner/integration/base_motion.h"
+#include "planner/problem/grasp_task.h"
+#include "planner/solver/nlp.h"
+#include "planner/spline/joint_spline_layout.h"
+
+namespace spingrasp {
+
+class CollisionWorld;
+
+struct ApproachOptions {
+  int interior_points = 1;   ///< m: free interior control points per joint
+  int degree = 4;
+  /// Joint position limits (75% of the range): as bounds on the spline's control points (holds for
+  /// all t, by the convex hull) or only at the via points.
+  enum class PositionLimits { kControlPoints, kViaPoints };
+  PositionLimits position_limits = PositionLimits::kControlPoints;
+  int quadrature_points = 4;  ///< Gauss-Legendre points per knot span for Gamma_energy
+  BaseMotionOptions integrator;  ///< tolerances default from the scenario
+  /// Scales Gamma_energy [W^2 s] into the objective so that it is O(1) for typical motions.
+  double cost_scale = 1.0;
+};
+
+/// Everything the evaluation computes besides the NLP values, for reports and the validator.
+struct ApproachDiagnostics {
+  double gamma_energy = 0.0;
+  double min_signed_distance = 0.0;
+  int min_distance_pair = -1;
+  double max_joint_speed = 0.0;
+  Posed X_OB_final;           ///< base pose at the end of the approach
+  int integrator_steps = 0;
+};
+
+class ApproachProblem : public NlpProblem {
+ public:
+  ApproachProblem(const Scenario& scenario, const GraspTask& task, const ApproachOptions& options = ApproachOptions());
+  ~ApproachProblem() override;
+
+  int num_variables() const override;
+  int num_constraints() const override;
+  void VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override;
+  void ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override;
+  bool Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) override;
+  std::string ConstraintName(int i) const override;
+
+  const JointSplineLayout& layout() const { return layout_; }
+  const TargetMotion& target_motion() const { return target_; }
+  const std::vector<double>& via_times() const { return via_times_; }
+  const ApproachDiagnostics& last_diagnostics() const { return diagnostics_; }
+  /// Straight-line parameters to a configuration (the global search's random starts).
+  Eigen::VectorXd StraightLineTo(const Eigen::VectorXd& theta) const { return layout_.StraightLineParameters(theta); }
+
+ private:
+  template <typename T>
+  void EvaluateNonlinear(const Eigen::VectorXd& x, const std::vector<double>& step_times,
+                         const std::vector<int>& via_step_index, NlpEvaluation* out);
+
+  const Scenario& scenario_;
+  GraspTask task_;
+  ApproachOptions options_;
+  JointSplineLayout layout_;
+  TargetMotion target_;
+  std::unique_ptr<CollisionWorld> collision_;
+  std::vector<double> via_times_;
+  Eigen::MatrixXd speed_rows_;      ///< (k*n) x n_params: theta_dot at via points = rows * p + offset
+  Eigen::VectorXd speed_offset_;
+  Eigen::MatrixXd position_rows_;   ///< same for theta (kViaPoints mode)
+  Eigen::VectorXd position_offset_;
+  std::vector<double> quad_times_, quad_weights_;
+  int n_pregrasp_ = 6, n_speed_ = 0, n_position_ = 0, n_collision_ = 0;
+  ApproachDiagnostics diagnostics_;
+};
+
+}  // namespace spingrasp

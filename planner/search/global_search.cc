@@ -1,0 +1,133 @@
+// Global search: seeded random starts, approach solve, dense validation.
+#include "planner/search/global_search.h"
+
+#include <chrono>
+#include <cstring>
+#include <random>
+#include <sstream>
+
+namespace spingrasp {
+
+namespace {
+std::uint64_t SplitMix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+std::uint64_t Bits(double v) {
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+}  // namespace
+
+bool SearchOptions::IsValid(std::string* why) const {
+  if (starts < 1 || starts > 10000) {
+    if (why) *why = "starts must be in 1..10000, got " + std::to_string(starts);
+    return false;
+  }
+  return solver.IsValid(why) && simulation.integrator.IsValid(why);
+}
+
+std::uint64_t StartSeed(std::uint64_t table_seed, const GraspTask& task, int start_index) {
+  std::uint64_t h = SplitMix64(table_seed);
+  for (double v : {task.phi(0), task.phi(1), task.phi(2), task.spin_rate}) h = SplitMix64(h ^ Bits(v));
+  return SplitMix64(h ^ static_cast<std::uint64_t>(start_index));
+}
+
+StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start_index, const SearchOptions& options) {
+  const auto t_begin = std::chrono::steady_clock::now();
+  StartOutcome out;
+  out.start_index = start_index;
+  out.seed = StartSeed(options.seed, task, start_index);
+  ApproachProblem problem(scenario, task, options.approach);
+  // A random configuration inside the approach limits; std::mt19937_64 and our own uniform map
+  // (not std::uniform_real_distribution, whose output is library-specific) keep it reproducible.
+  std::mt19937_64 rng(out.seed);
+  Eigen::VectorXd xl, xu;
+  problem.VariableBounds(&xl, &xu);
+  const Eigen::VectorXd lo = scenario.robot.LowerLimits(), hi = scenario.robot.UpperLimits();
+  const double f = scenario.tolerances.approach_range_fraction;
+  Eigen::VectorXd theta(lo.size());
+  for (int j = 0; j < theta.size(); ++j) {
+    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
+    theta(j) = mid + f * half * (2.0 * u - 1.0);
+  }
+  PrimalDual start;
+  start.x = problem.StraightLineTo(theta).cwiseMax(xl).cwiseMin(xu);
+  const SolveResult solve = SolveNlp(problem, start, options.solver);
+  out.approach_status = solve.status;
+  out.iterations_approach = solve.iterations;
+  out.p1 = solve.solution.x;
+  if (Converged(solve.status)) {
+    ManeuverParameters params;
+    params.task = task;
+    params.p1 = out.p1;
+    params.interior_points = options.approach.interior_points;
+    params.degree = options.approach.degree;
+    const ManeuverTrajectory traj = SimulateManeuver(scenario, params, options.simulation);
+    const ValidationReport report = ValidateTrajectory(scenario, traj);
+    out.feasible = report.feasible;
+    out.gamma_margin = report.gamma_margin;
+    out.worst_violation = report.worst_violation;
+    out.validation = report.BriefReport();
+    NlpEvaluation eval;
+    problem.Evaluate(out.p1, false, &eval);
+    out.gamma_energy = problem.last_diagnostics().gamma_energy;
+  } else {
+    out.worst_violation = solve.max_violation;
+  }
+  out.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  return out;
+}
+
+void SearchResult::Summarise() {
+  best_by_margin = first_found = -1;
+  feasible_count = 0;
+  for (int i = 0; i < static_cast<int>(starts.size()); ++i) {
+    if (!starts[i].feasible) continue;
+    ++feasible_count;
+    if (first_found < 0 || starts[i].start_index < starts[first_found].start_index) first_found = i;
+    if (best_by_margin < 0 || starts[i].gamma_margin < starts[best_by_margin].gamma_margin ||
+        (starts[i].gamma_margin == starts[best_by_margin].gamma_margin &&
+         starts[i].start_index < starts[best_by_margin].start_index))
+      best_by_margin = i;
+  }
+}
+
+std::string SearchResult::SummaryLine() const {
+  std::ostringstream o;
+  double solve_time = 0.0;
+  int converged = 0;
+  for (const StartOutcome& s : starts) {
+    solve_time += s.time_s;
+    converged += Converged(s.approach_status) ? 1 : 0;
+  }
+  o << task.ToString() << ": " << feasible_count << "/" << starts.size() << " feasible (" << converged
+    << " approach solves converged)";
+  if (best_by_margin >= 0)
+    o << ", best Gamma_margin " << starts[best_by_margin].gamma_margin << " (start " << starts[best_by_margin].start_index
+      << "), first found start " << starts[first_found].start_index;
+  o << ", " << time_s << " s wall, " << (starts.empty() ? 0.0 : solve_time / starts.size()) << " s per start";
+  return o.str();
+}
+
+SearchResult RunSearch(const Scenario& scenario, const GraspTask& task, const SearchOptions& options,
+                       const std::function<void(const StartOutcome&)>& progress) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("SearchOptions: " + why);
+  const auto t_begin = std::chrono::steady_clock::now();
+  SearchResult result;
+  result.task = task;
+  for (int i = 0; i < options.starts; ++i) {
+    result.starts.push_back(RunStart(scenario, task, i, options));
+    if (progress) progress(result.starts.back());
+  }
+  result.Summarise();
+  result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  return result;
+}
+
+}  // namespace spingrasp

@@ -1,0 +1,68 @@
+// The global search of one grid point (paper III-B): N starts, each from a seeded random arm
+// configuration inside the approach limits and the straight-line spline to it; the approach NLP is
+// solved from there and, where it converged, the manoeuvre is re-simulated and validated. Every
+// start's outcome is kept, so both table selections (best by Gamma_margin, first found) can be formed.
+//
+// Determinism: a start's seed is a hash of (table seed, grid point key, start index), so a start
+// gives bit-identical results on the same build, whichever process or order runs it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "planner/problem/approach_problem.h"
+#include "planner/solver/solver.h"
+#include "planner/validation/maneuver.h"
+
+namespace spingrasp {
+
+struct SearchOptions {
+  int starts = 100;
+  std::uint64_t seed = 1;
+  ApproachOptions approach;
+  SolverOptions solver = SolverOptions::TableGeneration();
+  SimulationOptions simulation;
+  bool IsValid(std::string* why) const;
+};
+
+struct StartOutcome {
+  int start_index = 0;
+  std::uint64_t seed = 0;
+  SolveStatus approach_status = SolveStatus::kSolverError;
+  /// "not_planned" until the stabilisation problem exists; then a SolveStatus name.
+  std::string stabilisation_status = "not_planned";
+  bool feasible = false;            ///< the dense validator passed
+  double gamma_energy = 0.0;        ///< [W^2 s]
+  double gamma_margin = 0.0;        ///< eq. 14 [rad]
+  Eigen::VectorXd p1, p3;
+  int iterations_approach = 0, iterations_stabilisation = 0;
+  double time_s = 0.0;              ///< wall time of this start (solve + validation)
+  double worst_violation = 0.0;     ///< validator's worst violation (0 if feasible)
+  std::string validation;           ///< validator's one-line report (empty if not validated)
+};
+
+struct SearchResult {
+  GraspTask task;
+  std::vector<StartOutcome> starts;  ///< in start-index order
+  int best_by_margin = -1;           ///< index into starts of the feasible start with least Gamma_margin
+  int first_found = -1;              ///< feasible start with the lowest start index
+  int feasible_count = 0;
+  double time_s = 0.0;
+  /// Fills best_by_margin, first_found and feasible_count from starts.
+  void Summarise();
+  std::string SummaryLine() const;
+};
+
+/// Seed of start `start_index` of the grid point `task` in a table seeded `table_seed`.
+std::uint64_t StartSeed(std::uint64_t table_seed, const GraspTask& task, int start_index);
+
+/// Runs one start (independent of every other start).
+StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start_index, const SearchOptions& options);
+
+/// Runs starts [0, options.starts) in this process, calling progress after each.
+SearchResult RunSearch(const Scenario& scenario, const GraspTask& task, const SearchOptions& options,
+                       const std::function<void(const StartOutcome&)>& progress = nullptr);
+
+}  // namespace spingrasp

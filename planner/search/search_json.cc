@@ -1,0 +1,120 @@
+// JSON conversions for search results and manoeuvre parameters.
+#include "planner/search/search_json.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace spingrasp {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+std::vector<double> ToVector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+Eigen::VectorXd VectorField(const nlohmann::json& j, const char* name, const std::string& origin, bool required) {
+  if (!j.contains(name) || j[name].is_null()) {
+    if (required) throw std::invalid_argument(origin + ": missing field '" + name + "'");
+    return Eigen::VectorXd();
+  }
+  if (!j[name].is_array()) throw std::invalid_argument(origin + ": field '" + name + "' must be an array of numbers");
+  Eigen::VectorXd v(j[name].size());
+  for (size_t i = 0; i < j[name].size(); ++i) {
+    if (!j[name][i].is_number())
+      throw std::invalid_argument(origin + ": " + name + "[" + std::to_string(i) + "] is not a number");
+    v(i) = j[name][i].get<double>();
+    if (!std::isfinite(v(i))) throw std::invalid_argument(origin + ": " + name + "[" + std::to_string(i) + "] is not finite");
+  }
+  return v;
+}
+
+template <typename T>
+T Field(const nlohmann::json& j, const char* name, const std::string& origin) {
+  if (!j.contains(name)) throw std::invalid_argument(origin + ": missing field '" + name + "'");
+  try {
+    return j[name].get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw std::invalid_argument(origin + ": field '" + name + "' has the wrong type");
+  }
+}
+}  // namespace
+
+SolveStatus SolveStatusFromString(const std::string& name) {
+  for (SolveStatus s : {SolveStatus::kSolved, SolveStatus::kAcceptable, SolveStatus::kInfeasible,
+                        SolveStatus::kIterationLimit, SolveStatus::kTimeLimit, SolveStatus::kEvaluationError,
+                        SolveStatus::kSolverError})
+    if (name == ToString(s)) return s;
+  throw std::invalid_argument("unknown solve status '" + name + "'");
+}
+
+nlohmann::json ToJson(const StartOutcome& s) {
+  return {{"start_index", s.start_index},
+          {"seed", s.seed},
+          {"approach_status", ToString(s.approach_status)},
+          {"stabilisation_status", s.stabilisation_status},
+          {"feasible", s.feasible},
+          {"gamma_energy", s.gamma_energy},
+          {"gamma_margin", s.gamma_margin},
+          {"p1", ToVector(s.p1)},
+          {"p3", ToVector(s.p3)},
+          {"iterations_approach", s.iterations_approach},
+          {"iterations_stabilisation", s.iterations_stabilisation},
+          {"time_s", s.time_s},
+          {"worst_violation", s.worst_violation},
+          {"validation", s.validation}};
+}
+
+StartOutcome StartOutcomeFromJson(const nlohmann::json& j) {
+  const std::string origin = "start outcome";
+  StartOutcome s;
+  s.start_index = Field<int>(j, "start_index", origin);
+  s.seed = Field<std::uint64_t>(j, "seed", origin);
+  s.approach_status = SolveStatusFromString(Field<std::string>(j, "approach_status", origin));
+  s.stabilisation_status = Field<std::string>(j, "stabilisation_status", origin);
+  s.feasible = Field<bool>(j, "feasible", origin);
+  s.gamma_energy = Field<double>(j, "gamma_energy", origin);
+  s.gamma_margin = Field<double>(j, "gamma_margin", origin);
+  s.p1 = VectorField(j, "p1", origin, true);
+  s.p3 = VectorField(j, "p3", origin, false);
+  s.iterations_approach = Field<int>(j, "iterations_approach", origin);
+  s.iterations_stabilisation = Field<int>(j, "iterations_stabilisation", origin);
+  s.time_s = Field<double>(j, "time_s", origin);
+  s.worst_violation = Field<double>(j, "worst_violation", origin);
+  s.validation = Field<std::string>(j, "validation", origin);
+  return s;
+}
+
+nlohmann::json ToJson(const SearchResult& r) {
+  nlohmann::json starts = nlohmann::json::array();
+  for (const StartOutcome& s : r.starts) starts.push_back(ToJson(s));
+  return {{"grid_point",
+           {{"phi1_deg", r.task.phi(0) * kRadToDeg},
+            {"phi2_deg", r.task.phi(1) * kRadToDeg},
+            {"phi3_deg", r.task.phi(2) * kRadToDeg},
+            {"spin_deg_s", r.task.spin_rate * kRadToDeg}}},
+          {"feasible_count", r.feasible_count},
+          {"best_by_margin", r.best_by_margin >= 0 ? nlohmann::json(r.starts[r.best_by_margin].start_index) : nlohmann::json()},
+          {"first_found", r.first_found >= 0 ? nlohmann::json(r.starts[r.first_found].start_index) : nlohmann::json()},
+          {"starts", starts}};
+}
+
+ManeuverParameters ManeuverParametersFromJson(const nlohmann::json& j, const std::string& origin) {
+  if (!j.is_object()) throw std::invalid_argument(origin + ": expected a JSON object");
+  ManeuverParameters p;
+  const Eigen::VectorXd phi = VectorField(j, "phi_deg", origin, true);
+  if (phi.size() != 3) throw std::invalid_argument(origin + ": phi_deg must have 3 values, got " + std::to_string(phi.size()));
+  p.task = GraspTask::FromDegrees(phi(0), phi(1), phi(2), Field<double>(j, "spin_deg_s", origin));
+  p.p1 = VectorField(j, "p1", origin, true);
+  p.p3 = VectorField(j, "p3", origin, false);
+  if (j.contains("interior_points")) p.interior_points = Field<int>(j, "interior_points", origin);
+  return p;
+}
+
+nlohmann::json ToJson(const ManeuverParameters& p) {
+  return {{"phi_deg", {p.task.phi(0) * kRadToDeg, p.task.phi(1) * kRadToDeg, p.task.phi(2) * kRadToDeg}},
+          {"spin_deg_s", p.task.spin_rate * kRadToDeg},
+          {"p1", ToVector(p.p1)},
+          {"p3", ToVector(p.p3)},
+          {"interior_points", p.interior_points}};
+}
+
+}  // namespace spingrasp

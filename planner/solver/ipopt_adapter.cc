@@ -1,0 +1,316 @@
+// Ipopt adapter: an internal TNLP over NlpProblem that caches evaluations keyed on x (Ipopt asks for
+// f, g and their derivatives in separate callbacks at the same point), plus SolveNlp.
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+#include <IpIpoptApplication.hpp>
+#include <IpTNLP.hpp>
+
+#include "planner/solver/solver.h"
+
+namespace spingrasp {
+
+double MaxViolation(const NlpProblem& problem, const Eigen::VectorXd& x, const NlpEvaluation& eval, int* worst) {
+  Eigen::VectorXd gl, gu, xl, xu;
+  problem.ConstraintBounds(&gl, &gu);
+  problem.VariableBounds(&xl, &xu);
+  double v = 0.0;
+  if (worst) *worst = -1;
+  for (int i = 0; i < eval.g.size(); ++i) {
+    const double vi = std::max({0.0, gl(i) - eval.g(i), eval.g(i) - gu(i)});
+    if (vi > v || std::isnan(eval.g(i))) {
+      v = std::isnan(eval.g(i)) ? INFINITY : vi;
+      if (worst) *worst = i;
+    }
+  }
+  for (int i = 0; i < x.size(); ++i) v = std::max({v, xl(i) - x(i), x(i) - xu(i)});
+  return v;
+}
+
+namespace {
+
+class IpoptAdapter : public Ipopt::TNLP {
+ public:
+  IpoptAdapter(NlpProblem& problem, const PrimalDual& start, bool warm)
+      : problem_(problem), start_(start), warm_(warm), n_(problem.num_variables()), m_(problem.num_constraints()) {
+    problem_.VariableBounds(&xl_, &xu_);
+    problem_.ConstraintBounds(&gl_, &gu_);
+  }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_h,
+                    IndexStyleEnum& style) override {
+    n = n_;
+    m = m_;
+    nnz_jac = n_ * m_;
+    nnz_h = 0;
+    style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Ipopt::Index, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index, Ipopt::Number* g_l,
+                       Ipopt::Number* g_u) override {
+    for (int i = 0; i < n_; ++i) {
+      x_l[i] = std::isfinite(xl_(i)) ? xl_(i) : -1e20;
+      x_u[i] = std::isfinite(xu_(i)) ? xu_(i) : 1e20;
+    }
+    for (int i = 0; i < m_; ++i) {
+      g_l[i] = std::isfinite(gl_(i)) ? gl_(i) : -1e20;
+      g_u[i] = std::isfinite(gu_(i)) ? gu_(i) : 1e20;
+    }
+    return true;
+  }
+  bool get_starting_point(Ipopt::Index, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number* z_L,
+                          Ipopt::Number* z_U, Ipopt::Index, bool init_lambda, Ipopt::Number* lambda) override {
+    if (init_x)
+      for (int i = 0; i < n_; ++i) x[i] = start_.x(i);
+    if (init_z) {
+      if (!warm_ || start_.z_lower.size() != n_ || start_.z_upper.size() != n_) return false;
+      for (int i = 0; i < n_; ++i) {
+        z_L[i] = start_.z_lower(i);
+        z_U[i] = start_.z_upper(i);
+      }
+    }
+    if (init_lambda) {
+      if (!warm_ || start_.lambda.size() != m_) return false;
+      for (int i = 0; i < m_; ++i) lambda[i] = start_.lambda(i);
+    }
+    return true;
+  }
+  bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Number& obj) override {
+    if (!Ensure(x, new_x, false)) return false;
+    obj = eval_.f;
+    return true;
+  }
+  bool eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Number* grad) override {
+    if (!Ensure(x, new_x, true)) return false;
+    for (int i = 0; i < n_; ++i) grad[i] = eval_.grad_f(i);
+    return true;
+  }
+  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Index, Ipopt::Number* g) override {
+    if (!Ensure(x, new_x, false)) return false;
+    for (int i = 0; i < m_; ++i) g[i] = eval_.g(i);
+    return true;
+  }
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Index, Ipopt::Index, Ipopt::Index* iRow,
+                  Ipopt::Index* jCol, Ipopt::Number* values) override {
+    if (values == nullptr) {
+      int k = 0;
+      for (int i = 0; i < m_; ++i)
+        for (int j = 0; j < n_; ++j, ++k) {
+          iRow[k] = i;
+          jCol[k] = j;
+        }
+      return true;
+    }
+    if (!Ensure(x, new_x, true)) return false;
+    int k = 0;
+    for (int i = 0; i < m_; ++i)
+      for (int j = 0; j < n_; ++j) values[k++] = eval_.jac_g(i, j);
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index, const Ipopt::Number* x, const Ipopt::Number* z_L,
+                         const Ipopt::Number* z_U, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number* lambda,
+                         Ipopt::Number obj, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    final_.x = Eigen::Map<const Eigen::VectorXd>(x, n_);
+    final_.z_lower = Eigen::Map<const Eigen::VectorXd>(z_L, n_);
+    final_.z_upper = Eigen::Map<const Eigen::VectorXd>(z_U, n_);
+    final_.lambda = Eigen::Map<const Eigen::VectorXd>(lambda, m_);
+    final_f_ = obj;
+  }
+  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index iter, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Index,
+                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    iterations_ = iter;
+    return true;
+  }
+
+  const PrimalDual& final_point() const { return final_; }
+  double final_f() const { return final_f_; }
+  int iterations() const { return iterations_; }
+  int evaluations() const { return evaluations_; }
+  int derivative_evaluations() const { return derivative_evaluations_; }
+  bool evaluation_failed() const { return evaluation_failed_; }
+
+ private:
+  // Evaluates at x unless the cache already holds it (with derivatives if needed).
+  bool Ensure(const Ipopt::Number* x, bool new_x, bool derivatives) {
+    const Eigen::Map<const Eigen::VectorXd> xv(x, n_);
+    const bool same = !new_x && cached_ && cached_x_ == xv;
+    if (same && (!derivatives || eval_.has_derivatives)) return cached_ok_;
+    cached_x_ = xv;
+    cached_ = true;
+    ++evaluations_;
+    if (derivatives) ++derivative_evaluations_;
+    cached_ok_ = problem_.Evaluate(cached_x_, derivatives, &eval_) && std::isfinite(eval_.f) && eval_.g.allFinite() &&
+                 (!derivatives || (eval_.grad_f.allFinite() && eval_.jac_g.allFinite()));
+    if (!cached_ok_) evaluation_failed_ = true;
+    return cached_ok_;
+  }
+
+  NlpProblem& problem_;
+  PrimalDual start_;
+  bool warm_;
+  int n_, m_;
+  Eigen::VectorXd xl_, xu_, gl_, gu_;
+  Eigen::VectorXd cached_x_;
+  bool cached_ = false, cached_ok_ = false, evaluation_failed_ = false;
+  NlpEvaluation eval_;
+  PrimalDual final_;
+  double final_f_ = NAN;
+  int iterations_ = 0, evaluations_ = 0, derivative_evaluations_ = 0;
+};
+
+SolveStatus Translate(Ipopt::ApplicationReturnStatus s, bool evaluation_failed) {
+  switch (s) {
+    case Ipopt::Solve_Succeeded: return SolveStatus::kSolved;
+    case Ipopt::Solved_To_Acceptable_Level: return SolveStatus::kAcceptable;
+    case Ipopt::Infeasible_Problem_Detected: return SolveStatus::kInfeasible;
+    case Ipopt::Maximum_Iterations_Exceeded: return SolveStatus::kIterationLimit;
+    case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::kTimeLimit;
+    case Ipopt::Invalid_Number_Detected: return SolveStatus::kEvaluationError;
+    default: return evaluation_failed ? SolveStatus::kEvaluationError : SolveStatus::kSolverError;
+  }
+}
+
+const char* IpoptStatusName(Ipopt::ApplicationReturnStatus s) {
+  switch (s) {
+    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed: return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option: return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
+    default: return "Ipopt_Internal_Error";
+  }
+}
+
+std::mutex& IpoptMutex() {
+  static std::mutex m;
+  return m;
+}
+
+}  // namespace
+
+SolverOptions SolverOptions::TableGeneration() { return SolverOptions(); }
+
+SolverOptions SolverOptions::Online() {
+  SolverOptions o;
+  o.tolerance = 1e-4;
+  o.constraint_tolerance = 1e-6;
+  o.acceptable_tolerance = 1e-2;
+  o.acceptable_iterations = 3;
+  o.max_iterations = 150;
+  o.max_cpu_time_s = 10.0;
+  return o;
+}
+
+bool SolverOptions::IsValid(std::string* why) const {
+  std::ostringstream e;
+  if (!(tolerance > 0)) e << "tolerance must be positive, got " << tolerance;
+  else if (!(constraint_tolerance > 0)) e << "constraint_tolerance must be positive, got " << constraint_tolerance;
+  else if (!(acceptable_tolerance > 0)) e << "acceptable_tolerance must be positive, got " << acceptable_tolerance;
+  else if (max_iterations < 0) e << "max_iterations must be >= 0, got " << max_iterations;
+  else if (!(max_cpu_time_s > 0)) e << "max_cpu_time_s must be positive, got " << max_cpu_time_s;
+  else if (lbfgs_memory < 1) e << "lbfgs_memory must be >= 1, got " << lbfgs_memory;
+  else if (mu_strategy != "adaptive" && mu_strategy != "monotone") e << "mu_strategy must be adaptive or monotone";
+  if (why) *why = e.str();
+  return e.str().empty();
+}
+
+const char* ToString(SolveStatus s) {
+  switch (s) {
+    case SolveStatus::kSolved: return "solved";
+    case SolveStatus::kAcceptable: return "acceptable";
+    case SolveStatus::kInfeasible: return "infeasible";
+    case SolveStatus::kIterationLimit: return "iteration_limit";
+    case SolveStatus::kTimeLimit: return "time_limit";
+    case SolveStatus::kEvaluationError: return "evaluation_error";
+    case SolveStatus::kSolverError: return "solver_error";
+  }
+  return "unknown";
+}
+
+std::string SolveResult::BriefReport() const {
+  std::ostringstream o;
+  o << ToString(status) << " (" << message << "): f=" << f << " max_violation=" << max_violation
+    << " iterations=" << iterations << " evaluations=" << evaluations << "/" << derivative_evaluations
+    << " time=" << time_s << "s";
+  return o.str();
+}
+
+SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("SolverOptions: " + why);
+  if (start.x.size() != problem.num_variables())
+    throw std::invalid_argument("SolveNlp: start has " + std::to_string(start.x.size()) + " variables, problem has " +
+                                std::to_string(problem.num_variables()));
+  if (!start.x.allFinite()) throw std::invalid_argument("SolveNlp: start point is not finite");
+
+  std::lock_guard<std::mutex> lock(IpoptMutex());
+  const auto t_start = std::chrono::steady_clock::now();
+  Ipopt::SmartPtr<IpoptAdapter> nlp = new IpoptAdapter(problem, start, options.warm_start);
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  auto& o = *app->Options();
+  o.SetIntegerValue("print_level", options.print_level);
+  o.SetStringValue("sb", "yes");  // no banner
+  o.SetStringValue("hessian_approximation", "limited-memory");
+  o.SetIntegerValue("limited_memory_max_history", options.lbfgs_memory);
+  o.SetNumericValue("tol", options.tolerance);
+  o.SetNumericValue("constr_viol_tol", options.constraint_tolerance);
+  o.SetNumericValue("acceptable_tol", options.acceptable_tolerance);
+  o.SetNumericValue("acceptable_constr_viol_tol", 10 * options.constraint_tolerance);
+  o.SetIntegerValue("acceptable_iter", options.acceptable_iterations);
+  o.SetIntegerValue("max_iter", options.max_iterations);
+  o.SetNumericValue("max_cpu_time", options.max_cpu_time_s);
+  o.SetStringValue("mu_strategy", options.mu_strategy);
+  o.SetStringValue("linear_solver", "mumps");
+  if (options.derivative_test) {
+    o.SetStringValue("derivative_test", "first-order");
+    o.SetNumericValue("derivative_test_perturbation", 1e-6);
+    o.SetNumericValue("derivative_test_tol", 1e-4);
+  }
+  if (options.warm_start) {
+    o.SetStringValue("warm_start_init_point", "yes");
+    o.SetNumericValue("warm_start_bound_push", 1e-6);
+    o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
+    o.SetNumericValue("mu_init", 1e-4);
+  }
+  SolveResult result;
+  // Initialize("") so that a stray ./ipopt.opt cannot override the options set above.
+  if (app->Initialize("") != Ipopt::Solve_Succeeded) {
+    result.status = SolveStatus::kSolverError;
+    result.message = "Ipopt initialisation failed";
+    return result;
+  }
+  const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
+  result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  result.status = Translate(status, nlp->evaluation_failed());
+  result.message = IpoptStatusName(status);
+  result.solution = nlp->final_point().x.size() == problem.num_variables() ? nlp->final_point() : start;
+  result.iterations = nlp->iterations();
+  result.evaluations = nlp->evaluations();
+  result.derivative_evaluations = nlp->derivative_evaluations();
+  NlpEvaluation final_eval;
+  if (problem.Evaluate(result.solution.x, false, &final_eval)) {
+    result.f = final_eval.f;
+    result.max_violation = MaxViolation(problem, result.solution.x, final_eval);
+  } else {
+    result.f = NAN;
+    result.max_violation = INFINITY;
+    if (Converged(result.status)) result.status = SolveStatus::kEvaluationError;
+  }
+  return result;
+}
+
+}  // namespace spingrasp

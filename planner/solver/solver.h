@@ -1,0 +1,69 @@
+// Solving an NlpProblem with Ipopt: options in, result out (STYLE 4-5). The Ipopt TNLP adapter is an
+// implementation detail (ipopt_adapter.cc); nothing else includes Ipopt headers.
+//
+// Ipopt 3.11 with MUMPS is not thread-safe: at most one solve per process at a time (parallel starts
+// run in separate processes). SolveNlp enforces this with a process-wide mutex.
+#pragma once
+
+#include <string>
+
+#include "planner/solver/nlp.h"
+
+namespace spingrasp {
+
+struct SolverOptions {
+  double tolerance = 1e-6;              ///< Ipopt tol (scaled NLP error)
+  double constraint_tolerance = 1e-6;   ///< constr_viol_tol (absolute)
+  double acceptable_tolerance = 1e-4;
+  int acceptable_iterations = 10;
+  int max_iterations = 300;
+  double max_cpu_time_s = 120.0;
+  int lbfgs_memory = 8;                 ///< limited_memory_max_history
+  int print_level = 0;                  ///< Ipopt's print_level (0 = silent)
+  bool derivative_test = false;         ///< Ipopt's first-order derivative checker
+  bool warm_start = false;              ///< use the multipliers given to SolveNlp
+  std::string mu_strategy = "adaptive";
+
+  /// Offline table generation: tight tolerances.
+  static SolverOptions TableGeneration();
+  /// Online planning: reduced accuracy, short budget (the paper used 1e-2 optimizer accuracy).
+  static SolverOptions Online();
+  /// Returns false and says why when a value is out of range.
+  bool IsValid(std::string* why) const;
+};
+
+enum class SolveStatus {
+  kSolved,            ///< converged to the tolerances
+  kAcceptable,        ///< converged to the acceptable tolerances
+  kInfeasible,        ///< Ipopt reports local infeasibility
+  kIterationLimit,
+  kTimeLimit,
+  kEvaluationError,   ///< the problem could not be evaluated (e.g. integration failed)
+  kSolverError,       ///< anything else Ipopt reports
+};
+const char* ToString(SolveStatus status);
+inline bool Converged(SolveStatus s) { return s == SolveStatus::kSolved || s == SolveStatus::kAcceptable; }
+
+/// Primal-dual point, for warm starts.
+struct PrimalDual {
+  Eigen::VectorXd x, z_lower, z_upper, lambda;
+};
+
+struct SolveResult {
+  SolveStatus status = SolveStatus::kSolverError;
+  std::string message;              ///< Ipopt's return status name
+  PrimalDual solution;
+  double f = 0.0;
+  double max_violation = 0.0;       ///< at the returned x
+  int iterations = 0;
+  int evaluations = 0;              ///< value evaluations
+  int derivative_evaluations = 0;
+  double time_s = 0.0;
+  std::string BriefReport() const;  ///< one line
+};
+
+/// Solves from start.x (and, with options.warm_start, its multipliers). Throws std::invalid_argument
+/// on invalid options or a start of the wrong size.
+SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverOptions& options);
+
+}  // namespace spingrasp

@@ -1,0 +1,2 @@
+# Dense re-simulation of a manoeuvre and the validator that decides "feasible".
+spingrasp_library(validation SOURCES maneuver.cc trajectory_file.cc DEPS spingrasp::problem spingrasp::collision)

@@ -1,0 +1,228 @@
+// Manoeuvre re-simulation and the dense validator.
+#include "planner/validation/maneuver.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "planner/collision/collision_world.h"
+#include "planner/dynamics/algorithms.h"
+#include "planner/problem/spline_trajectory.h"
+
+namespace spingrasp {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+std::vector<double> Grid(double a, double b, double rate) {
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a) * rate - 1e-9)));
+  std::vector<double> t;
+  for (int i = 0; i <= n; ++i) t.push_back(a + (b - a) * i / n);
+  return t;
+}
+
+double AngleDeg(const Vector3d& a, const Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * kRadToDeg;
+}
+}  // namespace
+
+ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverParameters& params,
+                                    const SimulationOptions& options) {
+  if (!(options.rate_hz >= 1.0)) throw std::invalid_argument("SimulateManeuver: rate_hz must be >= 1");
+  const MultibodyModel& robot = scenario.robot;
+  const int n = robot.num_joints();
+  const JointSplineLayout layout = JointSplineLayout::Approach(ApproachLayoutSpec{
+      scenario.phases.approach, scenario.theta_in, params.interior_points, params.degree, n});
+  if (params.p1.size() != layout.num_params())
+    throw std::invalid_argument("SimulateManeuver: p1 has " + std::to_string(params.p1.size()) + " values, expected " +
+                                std::to_string(layout.num_params()) + " (" + std::to_string(n) + " joints x " +
+                                std::to_string(layout.num_params_per_joint()) + ")");
+  const TargetMotion target = MakeTargetMotion(scenario, params.task);
+  const CollisionWorld world(scenario);
+  const int tool = scenario.gripper.tool_frame;
+  ManeuverTrajectory out;
+
+  const double t0 = scenario.phases.t0, t1 = t0 + scenario.phases.approach;
+  SplineTrajectory traj(layout, params.p1, t0);
+  const std::vector<double> times = Grid(t0, t1, options.rate_hz);
+  const auto base = IntegrateBaseMotion(robot, traj.AsFunction(), StateOfPose(Posed::Identity()), Vector6d::Zero(), t0,
+                                        t1, times, SampleMode::kDenseOutput, options.integrator);
+  out.approach_steps = static_cast<int>(base.step_times.size()) - 1;
+  MultibodyData<double> data(robot);
+  JointSample<double> js;
+  SignedDistanceRequest request;
+  SignedDistanceResult dist;
+  auto finish_sample = [&](ManeuverSample& s, bool skip_grasp_contact) {
+    const Posed X_OB = PoseOfState<double>(s.base);
+    ForwardKinematics(robot, data, X_OB, s.q);
+    s.X_OE = FramePose(robot, data, tool);
+    s.X_OG = target.GraspFramePose(s.t);
+    request.skip_grasp_contact = skip_grasp_contact;
+    ComputeSignedDistances(world, robot, data, target.BodyPose(s.t), request, &dist);
+    s.least_distance = dist.least_distance;
+    s.least_pair = dist.least_pair;
+  };
+  for (size_t i = 0; i < times.size(); ++i) {
+    ManeuverSample s;
+    s.t = times[i];
+    s.phase = Phase::kApproach;
+    s.base = base.samples[i];
+    traj.Sample(s.t, js);
+    s.q = js.q;
+    s.qd = js.qd;
+    CompositeInertia(robot, data, js.q);
+    const Vector6d V_B = BaseTwistFromMomentum(data, js.qd, Vector6d::Zero());
+    s.tau = FloatingBaseInverseDynamics(robot, data, js.q, V_B, js.qd, js.qdd).tau;
+    finish_sample(s, false);
+    out.samples.push_back(s);
+  }
+  if (!options.include_tracking) return out;
+
+  const double t2 = t1 + scenario.phases.tracking, t2plus = t2 + scenario.phases.tracking_extension;
+  std::vector<double> ttimes = Grid(t1, t2, options.rate_hz);
+  ttimes.erase(ttimes.begin());  // t1 is the approach's last sample
+  const auto tracking = SimulateTracking(scenario, target, out.samples.back().q, out.samples.back().base, ttimes,
+                                         options.tracking);
+  out.theta_grasp = tracking.theta_grasp;
+  out.theta_dot_grasp = tracking.theta_dot_grasp;
+  out.theta_2plus = tracking.theta_2plus;
+  const size_t first = out.samples.size();
+  for (const TrackingSample& ts : tracking.samples) {
+    ManeuverSample s;
+    s.t = ts.t;
+    s.phase = Phase::kTracking;
+    s.base = ts.base;
+    s.q = ts.q;
+    s.qd = ts.qd;
+    // The homing brings the gripper onto the ring: that contact is the grasp, not a collision.
+    finish_sample(s, true);
+    out.samples.push_back(s);
+  }
+  // Torques along tracking from the IK's joint rates; accelerations by central differences of them.
+  for (size_t i = first; i < out.samples.size(); ++i) {
+    const size_t a = i > first ? i - 1 : i, b = i + 1 < out.samples.size() ? i + 1 : i;
+    Eigen::VectorXd qdd = Eigen::VectorXd::Zero(n);
+    if (b > a) qdd = (out.samples[b].qd - out.samples[a].qd) / (out.samples[b].t - out.samples[a].t);
+    ManeuverSample& s = out.samples[i];
+    CompositeInertia(robot, data, s.q);
+    const Vector6d V_B = BaseTwistFromMomentum(data, s.qd, Vector6d::Zero());
+    s.tau = FloatingBaseInverseDynamics(robot, data, s.q, V_B, s.qd, qdd).tau;
+  }
+  (void)t2plus;
+  return out;
+}
+
+double GammaMargin(const Scenario& scenario, const std::vector<ManeuverSample>& samples) {
+  const Eigen::VectorXd lo = scenario.robot.LowerLimits(), hi = scenario.robot.UpperLimits();
+  const Eigen::VectorXd mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+  Eigen::VectorXd worst = Eigen::VectorXd::Zero(lo.size());
+  for (const ManeuverSample& s : samples)
+    worst = worst.cwiseMax((s.q - mid).cwiseAbs() - scenario.tolerances.margin_k * half);
+  return worst.sum();
+}
+
+ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTrajectory& trajectory,
+                                    const ValidationTolerances& tol) {
+  ValidationReport r;
+  const MultibodyModel& robot = scenario.robot;
+  const Eigen::VectorXd lo = robot.LowerLimits(), hi = robot.UpperLimits();
+  const Eigen::VectorXd mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+  const Eigen::VectorXd vmax = robot.VelocityLimits().cwiseMin(scenario.tolerances.joint_speed_limit);
+  bool phase_ok[4] = {true, true, true, true};
+  bool has_phase[4] = {false, false, false, false};
+  r.least_distance = INFINITY;
+  auto violate = [&](Phase phase, double amount, const std::string& what) {
+    phase_ok[static_cast<int>(phase)] = false;
+    r.worst_violation = std::max(r.worst_violation, amount);
+    if (r.violations.size() < 8) r.violations.push_back(what);
+  };
+  for (const ManeuverSample& s : trajectory.samples) {
+    const int ph = static_cast<int>(s.phase);
+    has_phase[ph] = true;
+    const double fraction =
+        s.phase == Phase::kApproach ? scenario.tolerances.approach_range_fraction : scenario.tolerances.stabilisation_range_fraction;
+    for (int j = 0; j < s.q.size(); ++j) {
+      const double excess = std::abs(s.q(j) - mid(j)) - fraction * half(j);
+      if (excess > tol.position_limit) {
+        std::ostringstream o;
+        o << "t=" << s.t << " s: joint " << j + 1 << " at " << s.q(j) * kRadToDeg << " deg exceeds "
+          << fraction * 100 << "% of its range by " << excess * kRadToDeg << " deg";
+        violate(s.phase, excess, o.str());
+      }
+      const double over = std::abs(s.qd(j)) - vmax(j);
+      r.max_joint_speed = std::max(r.max_joint_speed, std::abs(s.qd(j)));
+      if (over > tol.speed) {
+        std::ostringstream o;
+        o << "t=" << s.t << " s: joint " << j + 1 << " speed " << std::abs(s.qd(j)) << " rad/s exceeds " << vmax(j);
+        violate(s.phase, over, o.str());
+      }
+    }
+    if (s.least_pair >= 0) {
+      const CollisionPair& pair = scenario.pairs[s.least_pair];
+      if (s.least_distance < r.least_distance) {
+        r.least_distance = s.least_distance;
+        r.least_distance_pair =
+            scenario.collision_bodies[pair.a].name + "-" + scenario.collision_bodies[pair.b].name;
+      }
+      const double short_by = pair.margin - s.least_distance;
+      if (short_by > tol.distance) {
+        std::ostringstream o;
+        o << "t=" << s.t << " s: signed distance " << s.least_distance << " m between "
+          << scenario.collision_bodies[pair.a].name << " and " << scenario.collision_bodies[pair.b].name
+          << " is below the margin " << pair.margin;
+        violate(s.phase, short_by, o.str());
+      }
+    }
+  }
+  // Pre-grasp at the end of the approach; grasp at the end of tracking.
+  const double t1 = scenario.phases.t0 + scenario.phases.approach, t2 = t1 + scenario.phases.tracking;
+  const double max_angle = scenario.tolerances.pose_orientation_deg;
+  for (const ManeuverSample& s : trajectory.samples) {
+    const Vector3d x_E = s.X_OE.R.col(0), z_E = s.X_OE.R.col(2), x_G = s.X_OG.R.col(0), z_G = s.X_OG.R.col(2);
+    const double closing = std::min(AngleDeg(x_E, x_G), AngleDeg(x_E, -x_G));
+    if (s.phase == Phase::kApproach && std::abs(s.t - t1) < 1e-9) {
+      r.pregrasp_position_error = (s.X_OE.p + scenario.gripper.d_pre * z_E - s.X_OG.p).norm();
+      r.pregrasp_orientation_error_deg = closing;
+      r.pregrasp_cone_angle_deg = AngleDeg(z_E, z_G);
+      if (r.pregrasp_position_error > scenario.tolerances.pose_position)
+        violate(Phase::kApproach, r.pregrasp_position_error,
+                "pre-grasp position error " + std::to_string(r.pregrasp_position_error) + " m");
+      if (closing > max_angle)
+        violate(Phase::kApproach, closing, "pre-grasp closing-axis error " + std::to_string(closing) + " deg");
+      if (r.pregrasp_cone_angle_deg > scenario.gripper.approach_cone_deg + max_angle)
+        violate(Phase::kApproach, r.pregrasp_cone_angle_deg - scenario.gripper.approach_cone_deg,
+                "approach axis " + std::to_string(r.pregrasp_cone_angle_deg) + " deg off the grasp frame's");
+    }
+    if (s.phase == Phase::kTracking && std::abs(s.t - t2) < 1e-9) {
+      r.grasp_position_error = (s.X_OE.p - s.X_OG.p).norm();
+      r.grasp_orientation_error_deg = closing;
+      if (r.grasp_position_error > scenario.tolerances.pose_position)
+        violate(Phase::kTracking, r.grasp_position_error,
+                "grasp position error " + std::to_string(r.grasp_position_error) + " m");
+      if (closing > max_angle)
+        violate(Phase::kTracking, closing, "grasp closing-axis error " + std::to_string(closing) + " deg");
+    }
+  }
+  r.approach_ok = has_phase[1] && phase_ok[1];
+  r.tracking_ok = has_phase[2] && phase_ok[2];
+  r.stabilisation_checked = has_phase[3];
+  r.stabilisation_ok = has_phase[3] && phase_ok[3];
+  r.feasible = r.approach_ok && r.tracking_ok && (!r.stabilisation_checked || r.stabilisation_ok);
+  r.gamma_margin = GammaMargin(scenario, trajectory.samples);
+  return r;
+}
+
+std::string ValidationReport::BriefReport() const {
+  std::ostringstream o;
+  o << (feasible ? "feasible" : "infeasible") << ": approach " << (approach_ok ? "ok" : "FAIL") << ", tracking "
+    << (tracking_ok ? "ok" : "FAIL") << ", stabilisation "
+    << (stabilisation_checked ? (stabilisation_ok ? "ok" : "FAIL") : "not planned") << "; pre-grasp error "
+    << pregrasp_position_error * 1e3 << " mm / " << pregrasp_orientation_error_deg << " deg, grasp error "
+    << grasp_position_error * 1e3 << " mm / " << grasp_orientation_error_deg << " deg, least distance "
+    << least_distance << " m (" << least_distance_pair << "), max speed " << max_joint_speed
+    << " rad/s, Gamma_margin " << gamma_margin;
+  if (!violations.empty()) o << "; first violation: " << violations.front();
+  return o.str();
+}
+
+}  // namespace spingrasp

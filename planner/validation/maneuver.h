@@ -1,0 +1,87 @@
+// Dense re-simulation of a whole manoeuvre (approach, tracking, and stabilisation once it exists) and
+// the validator that checks every constraint on it, independently of the optimizer's via points
+// (DESIGN section 4). "Feasible" anywhere in SpinGrasp means ValidateManeuver passed.
+//
+// The re-simulation uses Odeint's dense output at the sample rate (not the optimizer's frozen-step
+// replay), FCL on the true shapes, and joint torques from the floating-base inverse dynamics.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "planner/model/scenario.h"
+#include "planner/problem/grasp_task.h"
+#include "planner/problem/tracking.h"
+
+namespace spingrasp {
+
+enum class Phase { kApproach = 1, kTracking = 2, kStabilisation = 3 };
+
+/// One row of a trajectory file (docs/trajectory-format.md).
+struct ManeuverSample {
+  double t = 0.0;
+  Phase phase = Phase::kApproach;
+  BaseStated base;                   ///< p_OB, q_OB (w, x, y, z)
+  Eigen::VectorXd q, qd, tau;        ///< joints [rad], [rad/s], torques [N m]
+  Posed X_OE;                        ///< tool frame
+  Posed X_OG;                        ///< grasp frame
+  double least_distance = 0.0;       ///< least signed distance over the checked pairs [m]
+  int least_pair = -1;               ///< index into Scenario::pairs
+};
+
+struct ManeuverParameters {
+  GraspTask task;
+  Eigen::VectorXd p1;                ///< approach spline parameters
+  Eigen::VectorXd p3;                ///< stabilisation parameters (empty: not planned)
+  int interior_points = 1, degree = 4;
+};
+
+struct SimulationOptions {
+  double rate_hz = 100.0;            ///< sample rate of the dense check and of trajectory files
+  bool include_tracking = true;
+  BaseMotionOptions integrator;
+  TrackingOptions tracking;
+};
+
+struct ManeuverTrajectory {
+  std::vector<ManeuverSample> samples;
+  Eigen::VectorXd theta_grasp, theta_dot_grasp, theta_2plus;
+  int approach_steps = 0;            ///< integrator steps of the approach
+};
+
+/// Simulates the manoeuvre; throws std::invalid_argument on wrong parameter sizes.
+ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverParameters& params,
+                                    const SimulationOptions& options = SimulationOptions());
+
+/// Tolerances of the dense check (documented in docs/validation.md).
+struct ValidationTolerances {
+  double distance = 1e-5;        ///< signed distance may fall this far below the margin [m]
+  double speed = 1e-3;           ///< joint speed may exceed its limit by this [rad/s]
+  double position_limit = 1e-6;  ///< joint position may exceed its (reduced) limit by this [rad]
+};
+
+struct ValidationReport {
+  bool feasible = false;
+  bool approach_ok = false, tracking_ok = false;
+  bool stabilisation_checked = false, stabilisation_ok = false;
+  double pregrasp_position_error = 0.0;        ///< [m]
+  double pregrasp_orientation_error_deg = 0.0; ///< closing axis vs ring tangent
+  double pregrasp_cone_angle_deg = 0.0;        ///< approach axis vs the grasp frame's
+  double grasp_position_error = 0.0;           ///< at the grasp time [m]
+  double grasp_orientation_error_deg = 0.0;
+  double least_distance = 0.0;
+  std::string least_distance_pair;
+  double max_joint_speed = 0.0;
+  double gamma_margin = 0.0;                   ///< eq. 14 over the checked phases
+  double worst_violation = 0.0;                ///< largest violation, in its own unit (0 if none)
+  std::vector<std::string> violations;         ///< first few, human-readable, with times
+  std::string BriefReport() const;
+};
+
+ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTrajectory& trajectory,
+                                    const ValidationTolerances& tol = ValidationTolerances());
+
+/// Gamma_margin (eq. 14): sum over joints of max_t (|theta_i - mid_i| - k half_i), clipped at zero.
+double GammaMargin(const Scenario& scenario, const std::vector<ManeuverSample>& samples);
+
+}  // namespace spingrasp

@@ -1,0 +1,45 @@
+// CSV writer for manoeuvre trajectories.
+#include "planner/validation/trajectory_file.h"
+
+#include <iomanip>
+#include <sstream>
+
+namespace spingrasp {
+
+std::string TrajectoryCsvHeader(int n) {
+  std::ostringstream o;
+  o << "t,phase,base_px,base_py,base_pz,base_qw,base_qx,base_qy,base_qz";
+  for (const char* name : {"theta", "theta_dot", "tau"})
+    for (int j = 1; j <= n; ++j) o << ',' << name << j;
+  o << ",ee_px,ee_py,ee_pz,ee_qw,ee_qx,ee_qy,ee_qz,grasp_px,grasp_py,grasp_pz,grasp_qw,grasp_qx,grasp_qy,grasp_qz"
+    << ",least_distance,least_pair";
+  return o.str();
+}
+
+void WriteTrajectoryCsv(std::ostream& out, const Scenario& scenario, const ManeuverTrajectory& trajectory,
+                        const std::string& comment) {
+  const int n = scenario.robot.num_joints();
+  out << "# spingrasp trajectory v1; units: s, m, rad, rad/s, N m; quaternions w,x,y,z; frame O\n";
+  out << "# scenario: " << scenario.name << " (" << scenario.content_hash << ")\n";
+  if (!comment.empty()) out << "# " << comment << "\n";
+  out << TrajectoryCsvHeader(n) << "\n" << std::setprecision(12);
+  for (const ManeuverSample& s : trajectory.samples) {
+    out << s.t << ',' << static_cast<int>(s.phase);
+    for (int i = 0; i < 7; ++i) out << ',' << s.base(i);
+    for (const Eigen::VectorXd* v : {&s.q, &s.qd, &s.tau})
+      for (int j = 0; j < n; ++j) out << ',' << (*v)(j);
+    for (const Posed* X : {&s.X_OE, &s.X_OG}) {
+      const Eigen::Vector4d q = RotationToQuat(X->R);
+      out << ',' << X->p.x() << ',' << X->p.y() << ',' << X->p.z() << ',' << q(0) << ',' << q(1) << ',' << q(2) << ','
+          << q(3);
+    }
+    out << ',' << s.least_distance << ',';
+    if (s.least_pair >= 0) {
+      const CollisionPair& p = scenario.pairs[s.least_pair];
+      out << scenario.collision_bodies[p.a].name << '-' << scenario.collision_bodies[p.b].name;
+    }
+    out << '\n';
+  }
+}
+
+}  // namespace spingrasp

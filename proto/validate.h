@@ -1,0 +1,52 @@
+// Checks of protocol messages beyond what Cyclone's deserializer already enforces on received
+// samples (IDL bounds of strings and sequences, enum ranges): every double finite, ids present,
+// counts in range, sequence lengths consistent. They also catch hand-built samples that break the
+// bounds before dds_write does (which only says BAD_PARAMETER). A malformed message from a peer is an
+// expected outcome, so each Validate* returns a status: "" when the message is acceptable, otherwise
+// the first problem found, naming the field, e.g. "TaskResult.starts[3].p1[7]: not finite (nan)".
+// Domain checks (angle ranges, known table, matching scenario hash) belong to the receiver.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "proto/messages.h"
+
+namespace spingrasp::dds {
+
+std::string ValidateScenarioAnnouncement(const spingrasp_msg_ScenarioAnnouncement& message);
+std::string ValidateWorkerStatus(const spingrasp_msg_WorkerStatus& message);
+std::string ValidateWorkRequest(const spingrasp_msg_WorkRequest& message);
+// n_starts in [1, MAX_STARTS], attempt >= 1, ids present, grid point and lease deadline finite.
+std::string ValidateTaskAssignment(const spingrasp_msg_TaskAssignment& message);
+
+// What the receiver knows of a result, e.g. from its own TaskAssignment and problem setup.
+struct TaskResultExpectations {
+  std::optional<uint32_t> n_starts;  // when set and `error` is empty: starts has exactly this many,
+                                     // and every start_index is below it
+  std::optional<uint32_t> p1_size;   // when set: every start's p1 has this length; when not, all
+                                     // starts agree with the first
+  std::optional<uint32_t> p3_size;
+};
+// Also: start indices distinct and >= 0, times and iteration counts >= 0, every double finite (an
+// infeasible start still reports the finite costs of its last iterate).
+std::string ValidateTaskResult(const spingrasp_msg_TaskResult& message, const TaskResultExpectations& expect = {});
+
+std::string ValidateResultAck(const spingrasp_msg_ResultAck& message);
+std::string ValidateCoordinatorStatus(const spingrasp_msg_CoordinatorStatus& message);
+
+// Ids and table name present, enums in range, every double finite (whatever `kind` says),
+// orientation a unit quaternion (|q| within 1e-3 of 1) for TARGET_QUATERNION, prediction window,
+// time budget and deadline > 0.
+std::string ValidatePlanRequest(const spingrasp_msg_PlanRequest& message);
+
+struct PlanReplyExpectations {
+  std::optional<uint32_t> p1_size;  // checked on PLAN_SUCCESS replies
+  std::optional<uint32_t> p3_size;
+};
+// Ids present, status in range, every double finite, a message for every status but PLAN_SUCCESS;
+// a success carries p1, p3 and a trajectory whose sample times strictly increase.
+std::string ValidatePlanReply(const spingrasp_msg_PlanReply& message, const PlanReplyExpectations& expect = {});
+
+}  // namespace spingrasp::dds

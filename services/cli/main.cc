@@ -1,0 +1,217 @@
+// spingrasp: local jobs on one machine. Subcommands:
+//   simulate  re-simulate a manoeuvre from its parameters, validate it, write a trajectory file
+//   solve     one start of the global search (seeded), write its trajectory file
+//   search    the global search of one grid point (N starts, --jobs processes), JSON out
+// Exit codes: 0 success (for solve: a feasible manoeuvre), 1 ran but found nothing feasible,
+// 2 bad arguments or input files, 3 internal error.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "planner/model/scenario.h"
+#include "planner/search/search_json.h"
+#include "planner/validation/trajectory_file.h"
+#include "services/cli/parallel_search.h"
+
+namespace spingrasp {
+namespace {
+
+constexpr int kExitNothingFeasible = 1, kExitBadInput = 2, kExitInternal = 3;
+
+struct TaskArgs {
+  std::vector<double> phi{30.0, 0.0, 0.0};
+  double spin = 4.0;
+  void Add(CLI::App* app) {
+    app->add_option("--phi", phi, "Cardan angles phi1 phi2 phi3 of the Target at the grasp time [deg]")
+        ->expected(3)
+        ->capture_default_str();
+    app->add_option("--spin", spin, "spin rate about the Target's major axis [deg/s]")->capture_default_str();
+  }
+  GraspTask Task() const { return GraspTask::FromDegrees(phi[0], phi[1], phi[2], spin); }
+};
+
+void WriteFileAtomically(const std::string& path, const std::string& content) {
+  // Write to a temporary next to the target and rename, so a reader never sees half a file.
+  const std::string tmp = path + ".tmp." + std::to_string(getpid());
+  {
+    std::ofstream f(tmp);
+    if (!f) throw std::invalid_argument("cannot write '" + path + "'");
+    f << content;
+    if (!f.flush()) throw std::runtime_error("write to '" + tmp + "' failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("rename to '" + path + "' failed");
+}
+
+void WriteTrajectory(const std::string& path, const Scenario& scenario, const ManeuverTrajectory& traj,
+                     const std::string& comment) {
+  std::ostringstream s;
+  WriteTrajectoryCsv(s, scenario, traj, comment);
+  WriteFileAtomically(path, s.str());
+  std::cerr << "wrote " << traj.samples.size() << " samples to " << path << "\n";
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{"SpinGrasp: plan feasible trajectories for a free-flying 7-DOF robot grasping a spinning target.\n"
+               "Angles in degrees, rates in deg/s at this interface. See README.md and docs/."};
+  app.require_subcommand(1);
+  std::string scenario_path = "scenarios/reference/scenario.yaml";
+  app.add_option("--scenario", scenario_path, "scenario YAML (names its URDF)")->capture_default_str();
+  double rate = 100.0;
+
+  // simulate
+  CLI::App* sim = app.add_subcommand("simulate", "re-simulate a manoeuvre from JSON parameters, validate it, write a trajectory CSV");
+  std::string params_path, out_path;
+  sim->add_option("--params", params_path, "JSON: {phi_deg:[3], spin_deg_s, p1:[...], p3:[...]} (as `search` writes per start)")
+      ->required();
+  sim->add_option("--out", out_path, "trajectory CSV to write (docs/trajectory-format.md)");
+  sim->add_option("--rate", rate, "sample rate [Hz]")->check(CLI::Range(1.0, 10000.0))->capture_default_str();
+
+  // solve
+  CLI::App* solve = app.add_subcommand("solve", "one seeded start of the global search; writes its trajectory");
+  TaskArgs solve_task;
+  solve_task.Add(solve);
+  std::uint64_t seed = 1;
+  int start_index = 0;
+  solve->add_option("--seed", seed, "table seed")->capture_default_str();
+  solve->add_option("--start", start_index, "start index (its seed derives from --seed, the grid point and this)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  solve->add_option("--out", out_path, "trajectory CSV of the solution");
+  solve->add_option("--rate", rate, "sample rate [Hz]")->check(CLI::Range(1.0, 10000.0))->capture_default_str();
+  bool derivative_test = false;
+  solve->add_flag("--derivative-test", derivative_test, "run Ipopt's first-order derivative checker");
+
+  // search
+  CLI::App* search = app.add_subcommand("search", "global search of one grid point: N seeded starts, JSON with every start");
+  TaskArgs search_task;
+  search_task.Add(search);
+  int starts = 100, jobs = 1;
+  search->add_option("--starts", starts, "number of random starts")->check(CLI::Range(1, 10000))->capture_default_str();
+  search->add_option("--seed", seed, "table seed")->capture_default_str();
+  search->add_option("--jobs", jobs, "parallel processes (Ipopt/MUMPS is not thread-safe; one per core)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  search->add_option("--out", out_path, "write the JSON here instead of stdout");
+
+  CLI11_PARSE(app, argc, argv);
+
+  Scenario scenario;
+  try {
+    scenario = LoadScenario(scenario_path);
+  } catch (const std::exception& e) {
+    std::cerr << "spingrasp: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+
+  if (*sim) {
+    ManeuverParameters params;
+    try {
+      std::ifstream f(params_path);
+      if (!f) throw std::invalid_argument("cannot read '" + params_path + "'");
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(f);
+      } catch (const nlohmann::json::parse_error& e) {
+        throw std::invalid_argument(params_path + ": not valid JSON: " + e.what());
+      }
+      params = ManeuverParametersFromJson(j, params_path);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "spingrasp simulate: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    SimulationOptions opt;
+    opt.rate_hz = rate;
+    ManeuverTrajectory traj;
+    try {
+      traj = SimulateManeuver(scenario, params, opt);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "spingrasp simulate: " << params_path << ": " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    const ValidationReport report = ValidateTrajectory(scenario, traj);
+    std::cout << "validation: " << report.BriefReport() << "\n";
+    for (const std::string& v : report.violations) std::cout << "  violation: " << v << "\n";
+    std::cout << "approach integrator steps: " << traj.approach_steps << "\n";
+    if (!out_path.empty()) WriteTrajectory(out_path, scenario, traj, params.task.ToString());
+    return report.feasible ? 0 : kExitNothingFeasible;
+  }
+
+  if (*solve) {
+    SearchOptions opt;
+    opt.starts = 1;
+    opt.seed = seed;
+    opt.simulation.rate_hz = rate;
+    opt.solver.derivative_test = derivative_test;
+    if (derivative_test) opt.solver.print_level = 4;
+    if (const char* lvl = std::getenv("SPINGRASP_IPOPT_PRINT_LEVEL")) opt.solver.print_level = std::atoi(lvl);
+    if (const char* mu = std::getenv("SPINGRASP_IPOPT_MU")) opt.solver.mu_strategy = mu;
+    GraspTask task;
+    try {
+      task = solve_task.Task();
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "spingrasp solve: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    const StartOutcome s = RunStart(scenario, task, start_index, opt);
+    std::cout << ToJson(s).dump(2) << "\n";
+    std::cerr << task.ToString() << " start " << start_index << ": approach " << ToString(s.approach_status) << ", "
+              << (s.feasible ? "FEASIBLE" : "not feasible") << ", " << s.iterations_approach << " iterations, "
+              << s.time_s << " s\n";
+    if (!out_path.empty()) {
+      ManeuverParameters params;
+      params.task = task;
+      params.p1 = s.p1;
+      SimulationOptions so;
+      so.rate_hz = rate;
+      WriteTrajectory(out_path, scenario, SimulateManeuver(scenario, params, so), task.ToString());
+    }
+    return s.feasible ? 0 : kExitNothingFeasible;
+  }
+
+  if (*search) {
+    SearchOptions opt;
+    opt.starts = starts;
+    opt.seed = seed;
+    GraspTask task;
+    try {
+      task = search_task.Task();
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "spingrasp search: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    int done = 0, feasible = 0;
+    const SearchResult r = RunSearchInProcesses(scenario, task, opt, jobs, [&](const StartOutcome& s) {
+      ++done;
+      feasible += s.feasible ? 1 : 0;
+      std::cerr << "\r[" << done << "/" << starts << "] feasible " << feasible << ", last start " << s.start_index
+                << ": " << ToString(s.approach_status) << (s.feasible ? " (feasible)" : "") << "          " << std::flush;
+    });
+    std::cerr << "\n";
+    const std::string json = ToJson(r).dump(1) + "\n";
+    if (out_path.empty()) std::cout << json; else WriteFileAtomically(out_path, json);
+    std::cerr << "summary: " << r.SummaryLine() << "\n";
+    return r.feasible_count > 0 ? 0 : kExitNothingFeasible;
+  }
+  return kExitBadInput;
+}
+
+}  // namespace
+}  // namespace spingrasp
+
+int main(int argc, char** argv) {
+  try {
+    return spingrasp::Run(argc, argv);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "spingrasp: " << e.what() << "\n";
+    return spingrasp::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "spingrasp: internal error: " << e.what() << "\n";
+    return spingrasp::kExitInternal;
+  }
+}

@@ -1,0 +1,1318 @@
+// Database: every sqlite3 call of the project. Return codes go through Connection::Check / Fail, the
+// one place that turns them into SqliteError; statements are prepared once per connection and reused.
+#include "storage/database.h"
+
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <cassert>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <iomanip>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <tuple>
+#include <unordered_map>
+#include <utility>
+
+#include "storage/schema.h"
+
+namespace spingrasp::storage {
+
+int SchemaVersion() { return static_cast<int>(internal::Migrations().size()); }
+
+std::string_view ToString(TableStatus status) {
+  switch (status) {
+    case TableStatus::kBuilding: return "building";
+    case TableStatus::kComplete: return "complete";
+    case TableStatus::kFailed: return "failed";
+  }
+  assert(false);
+  return "";
+}
+
+std::string_view ToString(TaskState state) {
+  switch (state) {
+    case TaskState::kPending: return "pending";
+    case TaskState::kLeased: return "leased";
+    case TaskState::kDone: return "done";
+    case TaskState::kFailed: return "failed";
+  }
+  assert(false);
+  return "";
+}
+
+std::string_view ToString(CommitOutcome outcome) {
+  switch (outcome) {
+    case CommitOutcome::kCommitted: return "committed";
+    case CommitOutcome::kDuplicate: return "duplicate";
+    case CommitOutcome::kUnknownTask: return "unknown task";
+    case CommitOutcome::kUnknownAttempt: return "unknown attempt";
+  }
+  assert(false);
+  return "";
+}
+
+namespace internal {
+
+struct StatementDeleter {
+  void operator()(sqlite3_stmt* statement) const noexcept { sqlite3_finalize(statement); }
+};
+
+class Connection {
+ public:
+  Connection() = default;
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+  ~Connection() {
+    statements_.clear();  // Finalize before closing, or sqlite3_close_v2 defers the close.
+    if (db != nullptr) sqlite3_close_v2(db);
+  }
+
+  // The one translation of a sqlite3 result code into an exception.
+  [[noreturn]] void Fail(int rc, const char* sql) const {
+    const int extended = db != nullptr ? sqlite3_extended_errcode(db) : rc;
+    // sqlite3_errmsg describes the connection's last error, which is rc's unless rc came from a call
+    // that does not set it; fall back to the code's generic text then.
+    std::string message = db != nullptr && (extended & 0xff) == (rc & 0xff)
+                              ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+    const int code = rc & 0xff;
+    throw SqliteError(code, (extended & 0xff) == code ? extended : rc, std::move(message),
+                      sql != nullptr ? sql : "", std::string(operation) + " on '" + path + "'");
+  }
+  void Check(int rc, const char* sql) const {
+    if (rc != SQLITE_OK) Fail(rc, sql);
+  }
+
+  // Prepared once per connection (keyed by the SQL constant's address), then reused.
+  sqlite3_stmt* Prepare(const char* sql) {
+    auto found = statements_.find(sql);
+    if (found != statements_.end()) return found->second.get();
+    sqlite3_stmt* statement = nullptr;
+    const int rc = sqlite3_prepare_v3(db, sql, -1, SQLITE_PREPARE_PERSISTENT, &statement, nullptr);
+    if (rc != SQLITE_OK) {
+      sqlite3_finalize(statement);
+      Fail(rc, sql);
+    }
+    statements_.emplace(sql, std::unique_ptr<sqlite3_stmt, StatementDeleter>(statement));
+    return statement;
+  }
+
+  // Multi-statement SQL with no parameters (migrations, PRAGMAs of our own constants).
+  void Exec(const char* sql) {
+    char* message = nullptr;
+    const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &message);
+    sqlite3_free(message);  // The same text is available from sqlite3_errmsg in Fail.
+    Check(rc, sql);
+  }
+
+  void CrashPoint(std::string_view point) const {
+    if (crash_hook) crash_hook(point);
+  }
+
+  sqlite3* db = nullptr;
+  std::string path;
+  bool read_only = false;
+  const char* operation = "open";  // Public operation in progress, for error messages.
+  std::function<void(std::string_view)> crash_hook;
+
+ private:
+  std::unordered_map<const char*, std::unique_ptr<sqlite3_stmt, StatementDeleter>> statements_;
+};
+
+}  // namespace internal
+
+namespace {
+
+using internal::Connection;
+
+// ------------------------------------------------------------------------------------------------
+// Statement use and transactions.
+
+// One use of a cached statement: bind, step, read columns; reset and unbound on scope exit, so no
+// statement keeps a read snapshot open after its operation.
+class Statement {
+ public:
+  Statement(Connection& connection, const char* sql)
+      : connection_(connection), sql_(sql), statement_(connection.Prepare(sql)) {
+    assert(!sqlite3_stmt_busy(statement_) && "statement already in use");
+  }
+  ~Statement() {
+    sqlite3_reset(statement_);  // Its code repeats the failed step's, which was already reported.
+    sqlite3_clear_bindings(statement_);
+  }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  Statement& BindInt(int index, std::int64_t value) {
+    connection_.Check(sqlite3_bind_int64(statement_, index, value), sql_);
+    return *this;
+  }
+  Statement& BindReal(int index, double value) {
+    assert(std::isfinite(value) && "validate before binding: sqlite stores NaN as NULL");
+    connection_.Check(sqlite3_bind_double(statement_, index, value), sql_);
+    return *this;
+  }
+  Statement& BindText(int index, std::string_view value) {
+    connection_.Check(sqlite3_bind_text64(statement_, index, value.data(), value.size(),
+                                          SQLITE_TRANSIENT, SQLITE_UTF8),
+                      sql_);
+    return *this;
+  }
+  Statement& BindNull(int index) {
+    connection_.Check(sqlite3_bind_null(statement_, index), sql_);
+    return *this;
+  }
+  Statement& BindOptionalReal(int index, const std::optional<double>& value) {
+    return value ? BindReal(index, *value) : BindNull(index);
+  }
+  Statement& BindOptionalText(int index, const std::optional<std::string>& value) {
+    return value ? BindText(index, *value) : BindNull(index);
+  }
+
+  // True when a row is available, false when the statement is done.
+  bool Step() {
+    const int rc = sqlite3_step(statement_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    connection_.Fail(rc, sql_);
+  }
+  // Runs a statement that returns no rows.
+  void Run() {
+    if (Step()) {
+      throw StorageError(std::string(connection_.operation) + ": statement returned a row: " + sql_);
+    }
+  }
+
+  bool IsNull(int column) const { return sqlite3_column_type(statement_, column) == SQLITE_NULL; }
+  std::int64_t Int(int column) const { return sqlite3_column_int64(statement_, column); }
+  double Real(int column) const { return sqlite3_column_double(statement_, column); }
+  std::string Text(int column) const {
+    const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(statement_, column));
+    const int bytes = sqlite3_column_bytes(statement_, column);
+    return text != nullptr ? std::string(text, static_cast<std::size_t>(bytes)) : std::string();
+  }
+  std::optional<double> OptionalReal(int column) const {
+    return IsNull(column) ? std::nullopt : std::optional<double>(Real(column));
+  }
+  std::optional<std::string> OptionalText(int column) const {
+    return IsNull(column) ? std::nullopt : std::optional<std::string>(Text(column));
+  }
+
+ private:
+  Connection& connection_;
+  const char* sql_;
+  sqlite3_stmt* statement_;
+};
+
+constexpr char kSqlBeginRead[] = "BEGIN DEFERRED";
+constexpr char kSqlBeginWrite[] = "BEGIN IMMEDIATE";
+constexpr char kSqlCommit[] = "COMMIT";
+
+// RAII transaction: BEGIN IMMEDIATE for writers (takes the write lock up front, so a writer never
+// fails half-way with SQLITE_BUSY on lock upgrade), BEGIN DEFERRED for readers. Rolls back unless
+// committed. Also names the public operation for error messages.
+class Transaction {
+ public:
+  enum class Kind { kRead, kWrite };
+
+  Transaction(Connection& connection, Kind kind, const char* operation)
+      : connection_(connection), kind_(kind), outer_operation_(connection.operation) {
+    if (kind == Kind::kWrite && connection.read_only) {
+      throw ReadOnlyError(std::string(operation) + ": database '" + connection.path +
+                          "' is open read-only");
+    }
+    assert(sqlite3_get_autocommit(connection.db) && "operations do not nest");
+    connection_.operation = operation;
+    try {
+      Statement(connection_, kind == Kind::kWrite ? kSqlBeginWrite : kSqlBeginRead).Run();
+    } catch (...) {
+      connection_.operation = outer_operation_;
+      throw;
+    }
+    active_ = true;
+  }
+
+  ~Transaction() {
+    // COMMIT may have failed, or sqlite may have rolled back already (e.g. SQLITE_FULL).
+    if (active_ && !sqlite3_get_autocommit(connection_.db)) {
+      sqlite3_exec(connection_.db, "ROLLBACK", nullptr, nullptr, nullptr);
+    }
+    connection_.operation = outer_operation_;
+  }
+  Transaction(const Transaction&) = delete;
+  Transaction& operator=(const Transaction&) = delete;
+
+  void Commit() {
+    assert(active_);
+    if (kind_ == Kind::kWrite && connection_.crash_hook) {
+      connection_.CrashPoint(std::string(connection_.operation) + "/before-commit");
+    }
+    Statement(connection_, kSqlCommit).Run();
+    active_ = false;
+  }
+
+ private:
+  Connection& connection_;
+  Kind kind_;
+  const char* outer_operation_;
+  bool active_ = false;
+};
+
+// ------------------------------------------------------------------------------------------------
+// Validation and conversions.
+
+std::string Number(double value) {
+  std::ostringstream out;
+  out << std::setprecision(17) << value;
+  return out.str();
+}
+
+[[noreturn]] void Invalid(std::string_view operation, const std::string& message) {
+  throw std::invalid_argument(std::string(operation) + ": " + message);
+}
+
+void RequireFinite(std::string_view operation, const std::string& field, double value) {
+  if (!std::isfinite(value)) Invalid(operation, field + " is " + Number(value) + ", must be finite");
+}
+
+void RequireNonNegative(std::string_view operation, const std::string& field, double value) {
+  RequireFinite(operation, field, value);
+  if (value < 0) Invalid(operation, field + " is " + Number(value) + ", must be >= 0");
+}
+
+void RequireNonEmpty(std::string_view operation, const std::string& field, const std::string& value) {
+  if (value.empty()) Invalid(operation, field + " is empty");
+}
+
+void RequireMaxAttempts(std::string_view operation, int max_attempts) {
+  if (max_attempts < 1) {
+    Invalid(operation, "max_attempts is " + std::to_string(max_attempts) + ", must be >= 1");
+  }
+}
+
+void RequireFiniteJson(std::string_view operation, const std::string& field,
+                       const nlohmann::json& value) {
+  if (value.is_number_float()) {
+    RequireFinite(operation, field, value.get<double>());
+  } else if (value.is_array()) {
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      RequireFiniteJson(operation, field + "[" + std::to_string(i) + "]", value[i]);
+    }
+  } else if (value.is_object()) {
+    for (const auto& item : value.items()) {
+      RequireFiniteJson(operation, field + "." + item.key(), item.value());
+    }
+  }
+}
+
+// Canonical text (nlohmann sorts object keys); throws for invalid UTF-8 strings.
+std::string DumpJson(std::string_view operation, const std::string& field,
+                     const nlohmann::json& value) {
+  RequireFiniteJson(operation, field, value);
+  try {
+    return value.dump();
+  } catch (const nlohmann::json::exception& e) {
+    Invalid(operation, field + " cannot be written as JSON: " + e.what());
+  }
+}
+
+// A JSON array of finite numbers. nlohmann writes doubles so that they read back bit-identical.
+std::string DumpVector(std::string_view operation, const std::string& field,
+                       const std::vector<double>& values) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    RequireFinite(operation, field + "[" + std::to_string(i) + "]", values[i]);
+  }
+  return nlohmann::json(values).dump();
+}
+
+// Reading back what this class wrote; anything else means the file was edited or damaged.
+nlohmann::json ParseJson(const Connection& connection, const std::string& field,
+                         const std::string& text) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw StorageError(std::string(connection.operation) + " on '" + connection.path +
+                       "': stored " + field + " is not valid JSON: " + e.what());
+  }
+}
+
+std::vector<double> ParseVector(const Connection& connection, const std::string& field,
+                                const std::string& text) {
+  const nlohmann::json value = ParseJson(connection, field, text);
+  std::vector<double> result;
+  if (value.is_array()) {
+    result.reserve(value.size());
+    for (const auto& element : value) {
+      if (!element.is_number()) break;
+      result.push_back(element.get<double>());
+    }
+    if (result.size() == value.size()) return result;
+  }
+  throw StorageError(std::string(connection.operation) + " on '" + connection.path + "': stored " +
+                     field + " is not a JSON array of numbers");
+}
+
+// 64-bit seeds are stored as the int64 with the same bits (SQLite integers are signed).
+std::int64_t SeedToSql(std::uint64_t seed) {
+  std::int64_t value;
+  std::memcpy(&value, &seed, sizeof value);
+  return value;
+}
+std::uint64_t SeedFromSql(std::int64_t value) {
+  std::uint64_t seed;
+  std::memcpy(&seed, &value, sizeof seed);
+  return seed;
+}
+
+TableStatus ParseTableStatus(const Connection& connection, const std::string& text) {
+  for (TableStatus status : {TableStatus::kBuilding, TableStatus::kComplete, TableStatus::kFailed}) {
+    if (text == ToString(status)) return status;
+  }
+  throw StorageError(std::string(connection.operation) + ": unknown table status '" + text + "'");
+}
+
+TaskState ParseTaskState(const Connection& connection, const std::string& text) {
+  for (TaskState state :
+       {TaskState::kPending, TaskState::kLeased, TaskState::kDone, TaskState::kFailed}) {
+    if (text == ToString(state)) return state;
+  }
+  throw StorageError(std::string(connection.operation) + ": unknown task state '" + text + "'");
+}
+
+double UnixNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+void ValidateSpec(std::string_view operation, const TableSpec& spec) {
+  RequireNonEmpty(operation, "name", spec.name);
+  RequireNonEmpty(operation, "scenario_hash", spec.scenario_hash);
+  RequireNonEmpty(operation, "grid_name", spec.grid_name);
+  RequireNonEmpty(operation, "build_version", spec.build_version);
+  if (spec.starts_per_task <= 0) {
+    Invalid(operation,
+            "starts_per_task is " + std::to_string(spec.starts_per_task) + ", must be > 0");
+  }
+  RequireFiniteJson(operation, "grid_spec", spec.grid_spec);
+  RequireFiniteJson(operation, "solver_options", spec.solver_options);
+}
+
+void ValidatePoints(std::string_view operation, const std::vector<GridPoint>& points) {
+  if (points.empty()) Invalid(operation, "the grid has no points");
+  std::set<std::int64_t> task_ids;
+  std::set<std::tuple<double, double, double, double>> keys;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const GridPoint& point = points[i];
+    const std::string field = "points[" + std::to_string(i) + "]";
+    if (point.task_id < 0) {
+      Invalid(operation, field + ".task_id is " + std::to_string(point.task_id) + ", must be >= 0");
+    }
+    RequireFinite(operation, field + ".phi1_deg", point.phi1_deg);
+    RequireFinite(operation, field + ".phi2_deg", point.phi2_deg);
+    RequireFinite(operation, field + ".phi3_deg", point.phi3_deg);
+    RequireFinite(operation, field + ".spin_deg_s", point.spin_deg_s);
+    if (!task_ids.insert(point.task_id).second) {
+      Invalid(operation, field + ".task_id " + std::to_string(point.task_id) + " is repeated");
+    }
+    if (!keys.emplace(point.phi1_deg, point.phi2_deg, point.phi3_deg, point.spin_deg_s).second) {
+      Invalid(operation, field + " (task " + std::to_string(point.task_id) +
+                             ") repeats the key of an earlier grid point");
+    }
+  }
+}
+
+// The JSON text of one start row, computed (and validated) before the transaction.
+struct EncodedStart {
+  std::string p1;
+  std::optional<std::string> p3;
+};
+
+std::vector<EncodedStart> ValidateStarts(std::string_view operation,
+                                         const std::vector<StartRow>& rows) {
+  std::vector<EncodedStart> encoded;
+  encoded.reserve(rows.size());
+  std::set<int> indices;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const StartRow& row = rows[i];
+    const std::string field = "starts[" + std::to_string(i) + "]";
+    if (row.start_index < 0) {
+      Invalid(operation,
+              field + ".start_index is " + std::to_string(row.start_index) + ", must be >= 0");
+    }
+    if (!indices.insert(row.start_index).second) {
+      Invalid(operation, field + ".start_index " + std::to_string(row.start_index) + " is repeated");
+    }
+    RequireNonEmpty(operation, field + ".approach_status", row.approach_status);
+    RequireNonEmpty(operation, field + ".stabilisation_status", row.stabilisation_status);
+    if (row.gamma_energy) RequireFinite(operation, field + ".gamma_energy", *row.gamma_energy);
+    if (row.gamma_margin) RequireFinite(operation, field + ".gamma_margin", *row.gamma_margin);
+    if (row.feasible && !row.gamma_energy) {
+      Invalid(operation, field + ".gamma_energy is missing for a feasible start");
+    }
+    if (row.feasible && !row.gamma_margin) {
+      Invalid(operation, field + ".gamma_margin is missing for a feasible start");
+    }
+    if (row.iterations_approach < 0) {
+      Invalid(operation, field + ".iterations_approach is " +
+                             std::to_string(row.iterations_approach) + ", must be >= 0");
+    }
+    if (row.iterations_stabilisation < 0) {
+      Invalid(operation, field + ".iterations_stabilisation is " +
+                             std::to_string(row.iterations_stabilisation) + ", must be >= 0");
+    }
+    RequireNonNegative(operation, field + ".time_s", row.time_s);
+    if (row.worst_violation) {
+      RequireFinite(operation, field + ".worst_violation", *row.worst_violation);
+    }
+    if (row.found_order < 0) {
+      Invalid(operation,
+              field + ".found_order is " + std::to_string(row.found_order) + ", must be >= 0");
+    }
+    EncodedStart text;
+    text.p1 = DumpVector(operation, field + ".p1", row.p1);
+    if (row.p3) text.p3 = DumpVector(operation, field + ".p3", *row.p3);
+    encoded.push_back(std::move(text));
+  }
+  return encoded;
+}
+
+// ------------------------------------------------------------------------------------------------
+// SQL. Every value is a bound parameter; the only text built at run time is PRAGMA user_version /
+// application_id from this build's own constants.
+
+constexpr char kSqlApplicationId[] = "PRAGMA application_id";
+constexpr char kSqlUserVersion[] = "PRAGMA user_version";
+constexpr char kSqlSchemaObjects[] = "SELECT count(*) FROM sqlite_schema";
+constexpr char kSqlJournalModeWal[] = "PRAGMA journal_mode = WAL";
+constexpr char kSqlSynchronousFull[] = "PRAGMA synchronous = FULL";
+constexpr char kSqlSynchronous[] = "PRAGMA synchronous";
+constexpr char kSqlForeignKeysOn[] = "PRAGMA foreign_keys = ON";
+constexpr char kSqlForeignKeys[] = "PRAGMA foreign_keys";
+constexpr char kSqlQueryOnly[] = "PRAGMA query_only = ON";
+constexpr char kSqlIntegrityCheck[] = "PRAGMA integrity_check";
+constexpr char kSqlForeignKeyCheck[] = "PRAGMA foreign_key_check";
+
+constexpr char kSqlSelectScenario[] =
+    "SELECT scenario_hash, name, content, created_at FROM scenarios WHERE scenario_hash = ?1";
+constexpr char kSqlInsertScenario[] =
+    "INSERT INTO scenarios (scenario_hash, name, content, created_at) VALUES (?1, ?2, ?3, ?4)";
+constexpr char kSqlScenarioExists[] = "SELECT 1 FROM scenarios WHERE scenario_hash = ?1";
+
+#define SPINGRASP_TABLE_COLUMNS                                                               \
+  "table_id, name, scenario_hash, grid_name, grid_spec, starts_per_task, seed, solver_options, " \
+  "status, build_version, created_at, updated_at"
+constexpr char kSqlSelectTableByName[] =
+    "SELECT " SPINGRASP_TABLE_COLUMNS " FROM tables WHERE name = ?1";
+constexpr char kSqlSelectTables[] =
+    "SELECT " SPINGRASP_TABLE_COLUMNS " FROM tables ORDER BY table_id";
+#undef SPINGRASP_TABLE_COLUMNS
+constexpr char kSqlStartsPerTask[] = "SELECT starts_per_task FROM tables WHERE table_id = ?1";
+constexpr char kSqlInsertTable[] =
+    "INSERT INTO tables (name, scenario_hash, grid_name, grid_spec, starts_per_task, seed, "
+    "solver_options, status, build_version, created_at, updated_at) "
+    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, 'building', ?8, ?9, ?9) RETURNING table_id";
+constexpr char kSqlSetTableStatus[] =
+    "UPDATE tables SET status = ?2, updated_at = ?3 WHERE table_id = ?1";
+constexpr char kSqlTouchTable[] = "UPDATE tables SET updated_at = ?2 WHERE table_id = ?1";
+
+constexpr char kSqlInsertTask[] =
+    "INSERT INTO tasks (table_id, task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, state, attempts) "
+    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, 'pending', 0)";
+constexpr char kSqlLeaseNext[] =
+    "UPDATE tasks SET state = 'leased', attempts = attempts + 1, worker = ?2, lease_deadline = ?3, "
+    "started_at = ?4 "
+    "WHERE table_id = ?1 AND task_id = (SELECT task_id FROM tasks "
+    "WHERE table_id = ?1 AND state = 'pending' ORDER BY task_id LIMIT 1) "
+    "RETURNING task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, attempts";
+constexpr char kSqlRenewLease[] =
+    "UPDATE tasks SET lease_deadline = ?5 WHERE table_id = ?1 AND task_id = ?2 "
+    "AND state = 'leased' AND worker = ?3 AND attempts = ?4";
+// The sweeps: requeue, or fail once the attempts are used up (max is the max_attempts parameter).
+#define SPINGRASP_SWEEP_SET(what, max)                                                         \
+  "UPDATE tasks SET lease_deadline = NULL, "                                                   \
+  "state = CASE WHEN attempts >= " max " THEN 'failed' ELSE 'pending' END, "                  \
+  "error = CASE WHEN attempts >= " max " THEN '" what ": no result after ' || attempts || "    \
+  "' attempts (last worker ' || worker || ')' ELSE NULL END "
+constexpr char kSqlExpireLeases[] =
+    SPINGRASP_SWEEP_SET("lease expired", "?3")
+    "WHERE table_id = ?1 AND state = 'leased' AND lease_deadline <= ?2 "
+    "RETURNING table_id, task_id, attempts, worker, state";
+constexpr char kSqlReleaseWorker[] =
+    SPINGRASP_SWEEP_SET("worker lost", "?2")
+    "WHERE worker = ?1 AND state = 'leased' "
+    "RETURNING table_id, task_id, attempts, worker, state";
+#undef SPINGRASP_SWEEP_SET
+constexpr char kSqlFailAttempt[] =
+    "UPDATE tasks SET lease_deadline = NULL, "
+    "state = CASE WHEN attempts >= ?5 THEN 'failed' ELSE 'pending' END, "
+    "error = CASE WHEN attempts >= ?5 THEN 'attempt failed: ' || ?6 || '; no result after ' || "
+    "attempts || ' attempts (last worker ' || worker || ')' ELSE NULL END "
+    "WHERE table_id = ?1 AND task_id = ?2 AND state = 'leased' AND worker = ?3 AND attempts = ?4 "
+    "RETURNING state";
+constexpr char kSqlTaskState[] =
+    "SELECT state FROM tasks WHERE table_id = ?1 AND task_id = ?2";
+constexpr char kSqlMarkFailed[] =
+    "UPDATE tasks SET state = 'failed', error = ?3, lease_deadline = NULL "
+    "WHERE table_id = ?1 AND task_id = ?2";
+constexpr char kSqlResetLeased[] =
+    "UPDATE tasks SET state = 'pending', lease_deadline = NULL "
+    "WHERE table_id = ?1 AND state = 'leased'";
+
+constexpr char kSqlCommitProbe[] =
+    "SELECT t.state, t.attempts, tb.starts_per_task, "
+    "EXISTS (SELECT 1 FROM starts AS s WHERE s.table_id = t.table_id AND s.task_id = t.task_id) "
+    "FROM tasks AS t JOIN tables AS tb ON tb.table_id = t.table_id "
+    "WHERE t.table_id = ?1 AND t.task_id = ?2";
+constexpr char kSqlCountDuplicate[] =
+    "UPDATE tasks SET duplicates = duplicates + 1 WHERE table_id = ?1 AND task_id = ?2";
+constexpr char kSqlInsertStart[] =
+    "INSERT INTO starts (table_id, task_id, start_index, seed, approach_status, "
+    "stabilisation_status, feasible, gamma_energy, gamma_margin, p1, p3, iterations_approach, "
+    "iterations_stabilisation, time_s, worst_violation, found_order) "
+    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)";
+constexpr char kSqlMarkDone[] =
+    "UPDATE tasks SET state = 'done', worker = ?3, result_attempt = ?4, lease_deadline = NULL, "
+    "finished_at = ?5, elapsed_s = ?6, error = NULL WHERE table_id = ?1 AND task_id = ?2";
+
+constexpr char kSqlProgress[] =
+    "SELECT count(*), coalesce(sum(state = 'pending'), 0), coalesce(sum(state = 'leased'), 0), "
+    "coalesce(sum(state = 'done'), 0), coalesce(sum(state = 'failed'), 0), "
+    "coalesce(sum(duplicates), 0), avg(CASE WHEN state = 'done' THEN elapsed_s END) "
+    "FROM tasks WHERE table_id = ?1";
+constexpr char kSqlFeasiblePoints[] =
+    "SELECT count(*) FROM tasks AS t WHERE t.table_id = ?1 AND t.state = 'done' AND EXISTS "
+    "(SELECT 1 FROM starts AS s WHERE s.table_id = t.table_id AND s.task_id = t.task_id "
+    "AND s.feasible = 1)";
+constexpr char kSqlSelectTask[] =
+    "SELECT task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, state, attempts, worker, "
+    "lease_deadline, started_at, finished_at, elapsed_s, error, duplicates, result_attempt "
+    "FROM tasks WHERE table_id = ?1 AND task_id = ?2";
+constexpr char kSqlSelectStarts[] =
+    "SELECT start_index, seed, approach_status, stabilisation_status, feasible, gamma_energy, "
+    "gamma_margin, p1, p3, iterations_approach, iterations_stabilisation, time_s, worst_violation, "
+    "found_order FROM starts WHERE table_id = ?1 AND task_id = ?2 ORDER BY start_index";
+#define SPINGRASP_LOOKUP_SELECT(view)                                                        \
+  "SELECT task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, start_index, seed, gamma_margin, " \
+  "gamma_energy, worst_violation, p1, p3, feasible_starts FROM " view                         \
+  " WHERE table_id = ?1 ORDER BY task_id"
+constexpr char kSqlLookupBest[] = SPINGRASP_LOOKUP_SELECT("lookup");
+constexpr char kSqlLookupFirst[] = SPINGRASP_LOOKUP_SELECT("lookup_first_found");
+#undef SPINGRASP_LOOKUP_SELECT
+
+// ------------------------------------------------------------------------------------------------
+// Row readers.
+
+TableInfo ReadTable(const Connection& connection, const Statement& row) {
+  TableInfo info;
+  info.table_id = row.Int(0);
+  info.spec.name = row.Text(1);
+  info.spec.scenario_hash = row.Text(2);
+  info.spec.grid_name = row.Text(3);
+  info.spec.grid_spec = ParseJson(connection, "grid_spec", row.Text(4));
+  info.spec.starts_per_task = static_cast<int>(row.Int(5));
+  info.spec.seed = SeedFromSql(row.Int(6));
+  info.spec.solver_options = ParseJson(connection, "solver_options", row.Text(7));
+  info.status = ParseTableStatus(connection, row.Text(8));
+  info.spec.build_version = row.Text(9);
+  info.created_at = row.Real(10);
+  info.updated_at = row.Real(11);
+  return info;
+}
+
+// Reads the sweep statements' RETURNING rows into a LeaseSweep sorted by (table_id, task_id).
+LeaseSweep ReadSweep(Statement& statement) {
+  LeaseSweep sweep;
+  while (statement.Step()) {
+    TaskRef ref{statement.Int(0), statement.Int(1), static_cast<int>(statement.Int(2)),
+                statement.Text(3)};
+    (statement.Text(4) == "failed" ? sweep.failed : sweep.requeued).push_back(std::move(ref));
+  }
+  const auto by_task = [](const TaskRef& a, const TaskRef& b) {
+    return std::tie(a.table_id, a.task_id) < std::tie(b.table_id, b.task_id);
+  };
+  std::sort(sweep.requeued.begin(), sweep.requeued.end(), by_task);
+  std::sort(sweep.failed.begin(), sweep.failed.end(), by_task);
+  return sweep;
+}
+
+// Throws std::invalid_argument unless the table exists; returns its starts_per_task.
+int RequireTable(Connection& connection, std::int64_t table_id) {
+  Statement statement(connection, kSqlStartsPerTask);
+  statement.BindInt(1, table_id);
+  if (!statement.Step()) {
+    Invalid(connection.operation, "no table with table_id " + std::to_string(table_id) + " in '" +
+                                      connection.path + "'");
+  }
+  return static_cast<int>(statement.Int(0));
+}
+
+std::int64_t QueryInt(Connection& connection, const char* sql) {
+  Statement statement(connection, sql);
+  if (!statement.Step()) {
+    throw StorageError(std::string(connection.operation) + ": no result from " + sql);
+  }
+  return statement.Int(0);
+}
+
+std::string QueryText(Connection& connection, const char* sql) {
+  Statement statement(connection, sql);
+  if (!statement.Step()) {
+    throw StorageError(std::string(connection.operation) + ": no result from " + sql);
+  }
+  return statement.Text(0);
+}
+
+std::string Hex(std::int64_t value) {
+  std::ostringstream out;
+  out << "0x" << std::hex << std::setw(8) << std::setfill('0')
+      << static_cast<std::uint32_t>(value);
+  return out.str();
+}
+
+// Refuses files this build must not touch; true when the file is empty (a new database).
+bool CheckSchemaState(Connection& connection) {
+  const std::int64_t application_id = QueryInt(connection, kSqlApplicationId);
+  const std::int64_t user_version = QueryInt(connection, kSqlUserVersion);
+  const std::int64_t objects = QueryInt(connection, kSqlSchemaObjects);
+  const std::string where = "'" + connection.path + "'";
+  if (application_id != kApplicationId) {
+    if (application_id != 0) {
+      throw SchemaError(where + " is not a SpinGrasp database: its application_id is " +
+                        Hex(application_id) + ", expected " + Hex(kApplicationId) + " ('SPGR')");
+    }
+    if (objects != 0 || user_version != 0) {
+      throw SchemaError(where + " is not a SpinGrasp database: application_id is 0 but it holds " +
+                        std::to_string(objects) + " schema objects (user_version " +
+                        std::to_string(user_version) + ")");
+    }
+    return true;
+  }
+  if (user_version > SchemaVersion()) {
+    throw SchemaError(where + " has schema version " + std::to_string(user_version) +
+                      ", newer than the newest this build knows (" +
+                      std::to_string(SchemaVersion()) + "); use a newer build");
+  }
+  if (user_version < 0) {
+    throw SchemaError(where + " has an invalid schema version " + std::to_string(user_version));
+  }
+  return false;
+}
+
+void Migrate(Connection& connection) {
+  if (QueryInt(connection, kSqlUserVersion) == SchemaVersion()) return;
+  Transaction transaction(connection, Transaction::Kind::kWrite, "migrate");
+  // Another process may have migrated between the check above and taking the write lock.
+  CheckSchemaState(connection);
+  const std::int64_t from = QueryInt(connection, kSqlUserVersion);
+  for (const internal::Migration& migration : internal::Migrations()) {
+    if (migration.version <= from) continue;
+    try {
+      connection.Exec(migration.sql);
+    } catch (const SqliteError& e) {
+      throw SchemaError("'" + connection.path + "': migration to schema version " +
+                        std::to_string(migration.version) + " (" + migration.description +
+                        ") failed: " + e.what());
+    }
+  }
+  const std::string stamp = "PRAGMA application_id = " + std::to_string(kApplicationId) +
+                            "; PRAGMA user_version = " + std::to_string(SchemaVersion());
+  connection.Exec(stamp.c_str());
+  transaction.Commit();
+}
+
+void RequireAppliedPragma(Connection& connection, const char* sql, std::int64_t expected,
+                          const char* what) {
+  if (QueryInt(connection, sql) != expected) {
+    throw StorageError("open '" + connection.path + "': could not set " + what);
+  }
+}
+
+}  // namespace
+
+// --------------------------------------------------------------------------------------------------
+// Database.
+
+Database::Database(const std::string& path, DatabaseOptions options)
+    : connection_(std::make_unique<Connection>()) {
+  if (path.empty()) Invalid("Database", "path is empty");
+  if (options.busy_timeout_ms < 0) {
+    Invalid("Database",
+            "busy_timeout_ms is " + std::to_string(options.busy_timeout_ms) + ", must be >= 0");
+  }
+  Connection& c = *connection_;
+  c.path = path;
+  c.read_only = options.mode == OpenMode::kReadOnly;
+  const int flags = (c.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) |
+                    SQLITE_OPEN_EXRESCODE;
+  const int rc = sqlite3_open_v2(path.c_str(), &c.db, flags, nullptr);
+  if (rc != SQLITE_OK) c.Fail(rc, nullptr);  // ~Connection closes the handle sqlite returned.
+  c.Check(sqlite3_busy_timeout(c.db, options.busy_timeout_ms), nullptr);
+
+  // Read the header before changing anything, so another application's file is left untouched.
+  const bool empty = CheckSchemaState(c);
+  if (c.read_only) {
+    if (empty) {
+      throw SchemaError("'" + path + "' is empty, not a SpinGrasp database; the coordinator creates "
+                        "it (read-write open)");
+    }
+    const std::int64_t version = QueryInt(c, kSqlUserVersion);
+    if (version != SchemaVersion()) {
+      throw SchemaError("'" + path + "' has schema version " + std::to_string(version) +
+                        ", older than this build's " + std::to_string(SchemaVersion()) +
+                        "; open it read-write once to migrate");
+    }
+    c.Exec(kSqlQueryOnly);
+  } else {
+    const std::string journal_mode = QueryText(c, kSqlJournalModeWal);
+    const char* file = sqlite3_db_filename(c.db, "main");
+    const bool in_memory = file == nullptr || *file == '\0';
+    if (journal_mode != "wal" && !(in_memory && journal_mode == "memory")) {
+      throw StorageError("open '" + path + "': journal_mode is '" + journal_mode +
+                         "', could not switch to WAL");
+    }
+    c.Exec(kSqlSynchronousFull);
+    RequireAppliedPragma(c, kSqlSynchronous, 2, "synchronous=FULL");
+  }
+  c.Exec(kSqlForeignKeysOn);
+  RequireAppliedPragma(c, kSqlForeignKeys, 1, "foreign_keys=ON");
+  if (!c.read_only) Migrate(c);
+}
+
+Database::~Database() = default;
+Database::Database(Database&&) noexcept = default;
+Database& Database::operator=(Database&&) noexcept = default;
+
+const std::string& Database::path() const { return connection_->path; }
+bool Database::read_only() const { return connection_->read_only; }
+
+void Database::SetCrashPointForTesting(std::function<void(std::string_view point)> hook) {
+  connection_->crash_hook = std::move(hook);
+}
+
+void Database::PutScenario(const std::string& hash, const std::string& name,
+                           const std::string& content) {
+  constexpr char kOp[] = "PutScenario";
+  RequireNonEmpty(kOp, "hash", hash);
+  RequireNonEmpty(kOp, "name", name);
+  RequireNonEmpty(kOp, "content", content);
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kWrite, kOp);
+  {
+    Statement existing(c, kSqlSelectScenario);
+    existing.BindText(1, hash);
+    if (existing.Step()) {
+      const std::string stored = existing.Text(2);
+      if (stored != content) {
+        throw ConflictError(std::string(kOp) + ": scenario hash '" + hash + "' is already stored in '" +
+                            c.path + "' with different content (" + std::to_string(stored.size()) +
+                            " bytes stored, " + std::to_string(content.size()) + " given)");
+      }
+      return;  // Same content: nothing to write; the transaction rolls back an empty change set.
+    }
+  }
+  Statement insert(c, kSqlInsertScenario);
+  insert.BindText(1, hash).BindText(2, name).BindText(3, content).BindReal(4, UnixNow()).Run();
+  transaction.Commit();
+}
+
+std::optional<Scenario> Database::GetScenario(const std::string& hash) {
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kRead, "GetScenario");
+  std::optional<Scenario> result;
+  {
+    Statement statement(c, kSqlSelectScenario);
+    statement.BindText(1, hash);
+    if (statement.Step()) {
+      result = Scenario{statement.Text(0), statement.Text(1), statement.Text(2), statement.Real(3)};
+    }
+  }
+  transaction.Commit();
+  return result;
+}
+
+std::int64_t Database::CreateTable(const TableSpec& spec, const std::vector<GridPoint>& points) {
+  constexpr char kOp[] = "CreateTable";
+  ValidateSpec(kOp, spec);
+  ValidatePoints(kOp, points);
+  const std::string grid_spec = DumpJson(kOp, "grid_spec", spec.grid_spec);
+  const std::string solver_options = DumpJson(kOp, "solver_options", spec.solver_options);
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kWrite, kOp);
+  {
+    Statement scenario(c, kSqlScenarioExists);
+    scenario.BindText(1, spec.scenario_hash);
+    if (!scenario.Step()) {
+      Invalid(kOp, "scenario_hash '" + spec.scenario_hash + "' is not stored in '" + c.path +
+                       "' (PutScenario first)");
+    }
+  }
+  {
+    Statement existing(c, kSqlSelectTableByName);
+    existing.BindText(1, spec.name);
+    if (existing.Step()) {
+      throw ConflictError(std::string(kOp) + ": a table named '" + spec.name + "' already exists in '" +
+                          c.path + "' (table_id " + std::to_string(existing.Int(0)) +
+                          "); resume it with ResumeTable or choose another name");
+    }
+  }
+  std::int64_t table_id = 0;
+  {
+    Statement insert(c, kSqlInsertTable);
+    insert.BindText(1, spec.name)
+        .BindText(2, spec.scenario_hash)
+        .BindText(3, spec.grid_name)
+        .BindText(4, grid_spec)
+        .BindInt(5, spec.starts_per_task)
+        .BindInt(6, SeedToSql(spec.seed))
+        .BindText(7, solver_options)
+        .BindText(8, spec.build_version)
+        .BindReal(9, UnixNow());
+    if (!insert.Step()) throw StorageError(std::string(kOp) + ": INSERT returned no table_id");
+    table_id = insert.Int(0);
+    insert.Run();
+  }
+  for (const GridPoint& point : points) {
+    Statement insert(c, kSqlInsertTask);
+    insert.BindInt(1, table_id)
+        .BindInt(2, point.task_id)
+        .BindReal(3, point.phi1_deg)
+        .BindReal(4, point.phi2_deg)
+        .BindReal(5, point.phi3_deg)
+        .BindReal(6, point.spin_deg_s)
+        .Run();
+  }
+  transaction.Commit();
+  return table_id;
+}
+
+TableInfo Database::ResumeTable(const TableSpec& spec) {
+  constexpr char kOp[] = "ResumeTable";
+  ValidateSpec(kOp, spec);
+  const std::optional<TableInfo> stored = FindTable(spec.name);
+  if (!stored) {
+    Invalid(kOp, "no table named '" + spec.name + "' in '" + connection_->path + "'");
+  }
+  std::vector<std::string> differences;
+  const auto compare = [&](const char* field, const std::string& old_value,
+                           const std::string& new_value) {
+    if (old_value != new_value) {
+      constexpr std::size_t kShown = 120;
+      const auto shorten = [](const std::string& text) {
+        return text.size() > kShown ? text.substr(0, kShown) + "..." : text;
+      };
+      differences.push_back(std::string(field) + " (stored " + shorten(old_value) + ", given " +
+                            shorten(new_value) + ")");
+    }
+  };
+  const TableSpec& old_spec = stored->spec;
+  compare("scenario_hash", old_spec.scenario_hash, spec.scenario_hash);
+  compare("grid_name", old_spec.grid_name, spec.grid_name);
+  if (old_spec.grid_spec != spec.grid_spec) {
+    compare("grid_spec", old_spec.grid_spec.dump(), DumpJson(kOp, "grid_spec", spec.grid_spec));
+  }
+  compare("starts_per_task", std::to_string(old_spec.starts_per_task),
+          std::to_string(spec.starts_per_task));
+  compare("seed", std::to_string(old_spec.seed), std::to_string(spec.seed));
+  if (old_spec.solver_options != spec.solver_options) {
+    compare("solver_options", old_spec.solver_options.dump(),
+            DumpJson(kOp, "solver_options", spec.solver_options));
+  }
+  if (!differences.empty()) {
+    std::string message = std::string(kOp) + ": table '" + spec.name + "' in '" + connection_->path +
+                          "' was built with a different spec: ";
+    for (std::size_t i = 0; i < differences.size(); ++i) {
+      message += (i > 0 ? "; " : "") + differences[i];
+    }
+    throw ConflictError(message + ". Resume with the original inputs or choose another table name");
+  }
+  return *stored;
+}
+
+std::optional<TableInfo> Database::FindTable(const std::string& name) {
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kRead, "FindTable");
+  std::optional<TableInfo> result;
+  {
+    Statement statement(c, kSqlSelectTableByName);
+    statement.BindText(1, name);
+    if (statement.Step()) result = ReadTable(c, statement);
+  }
+  transaction.Commit();
+  return result;
+}
+
+std::vector<TableInfo> Database::ListTables() {
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kRead, "ListTables");
+  std::vector<TableInfo> result;
+  {
+    Statement statement(c, kSqlSelectTables);
+    while (statement.Step()) result.push_back(ReadTable(c, statement));
+  }
+  transaction.Commit();
+  return result;
+}
+
+void Database::SetTableStatus(std::int64_t table_id, TableStatus status) {
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kWrite, "SetTableStatus");
+  RequireTable(c, table_id);
+  Statement(c, kSqlSetTableStatus)
+      .BindInt(1, table_id)
+      .BindText(2, ToString(status))
+      .BindReal(3, UnixNow())
+      .Run();
+  transaction.Commit();
+}
+
+std::optional<Lease> Database::LeaseNextPending(std::int64_t table_id, const std::string& worker,
+                                                double lease_deadline, double now) {
+  constexpr char kOp[] = "LeaseNextPending";
+  RequireNonEmpty(kOp, "worker", worker);
+  RequireFinite(kOp, "lease_deadline", lease_deadline);
+  RequireFinite(kOp, "now", now);
+  if (lease_deadline <= now) {
+    Invalid(kOp, "lease_deadline " + Number(lease_deadline) + " is not later than now " +
+                     Number(now));
+  }
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kWrite, kOp);
+  RequireTable(c, table_id);
+  std::optional<Lease> lease;
+  {
+    Statement update(c, kSqlLeaseNext);
+    update.BindInt(1, table_id).BindText(2, worker).BindReal(3, lease_deadline).BindReal(4, now);
+    if (update.Step()) {
+      lease = Lease{table_id,
+                    GridPoint{update.Int(0), update.Real(1), update.Real(2), update.Real(3),
+                              update.Real(4)},
+                    static_cast<int>(update.Int(5)), worker, lease_deadline};
+      update.Run();
+    }
+  }
+  transaction.Commit();
+  return lease;
+}
+
+bool Database::RenewLease(std::int64_t table_id, std::int64_t task_id, const std::string& worker,
+                          int attempt, double new_deadline) {
+  constexpr char kOp[] = "RenewLease";
+  RequireNonEmpty(kOp, "worker", worker);
+  RequireFinite(kOp, "new_deadline", new_deadline);
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kWrite, kOp);
+  Statement(c, kSqlRenewLease)
+      .BindInt(1, table_id)
+      .BindInt(2, task_id)
+      .BindText(3, worker)
+      .BindInt(4, attempt)
+      .BindReal(5, new_deadline)
+      .Run();
+  const bool renewed = sqlite3_changes(c.db) == 1;
+  transaction.Commit();
+  return renewed;
+}
+
+LeaseSweep Database::ExpireLeases(std::int64_t table_id, double now, int max_attempts) {
+  constexpr char kOp[] = "ExpireLeases";
+  RequireFinite(kOp, "now", now);
+  RequireMaxAttempts(kOp, max_attempts);
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kWrite, kOp);
+  RequireTable(c, table_id);
+  LeaseSweep sweep;
+  {
+    Statement update(c, kSqlExpireLeases);
+    update.BindInt(1, table_id).BindReal(2, now).BindInt(3, max_attempts);
+    sweep = ReadSweep(update);
+  }
+  transaction.Commit();
+  return sweep;
+}
+
+LeaseSweep Database::ReleaseWorkerTasks(const std::string& worker, int max_attempts) {
+  constexpr char kOp[] = "ReleaseWorkerTasks";
+  RequireNonEmpty(kOp, "worker", worker);
+  RequireMaxAttempts(kOp, max_attempts);
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kWrite, kOp);
+  LeaseSweep sweep;
+  {
+    Statement update(c, kSqlReleaseWorker);
+    update.BindText(1, worker).BindInt(2, max_attempts);
+    sweep = ReadSweep(update);
+  }
+  transaction.Commit();
+  return sweep;
+}
+
+AttemptOutcome Database::FailAttempt(std::int64_t table_id, std::int64_t task_id,
+                                     const std::string& worker, int attempt,
+                                     const std::string& reason, int max_attempts) {
+  constexpr char kOp[] = "FailAttempt";
+  RequireNonEmpty(kOp, "worker", worker);
+  RequireNonEmpty(kOp, "reason", reason);
+  RequireMaxAttempts(kOp, max_attempts);
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kWrite, kOp);
+  AttemptOutcome outcome = AttemptOutcome::kNotHeld;
+  {
+    Statement update(c, kSqlFailAttempt);
+    update.BindInt(1, table_id)
+        .BindInt(2, task_id)
+        .BindText(3, worker)
+        .BindInt(4, attempt)
+        .BindInt(5, max_attempts)
+        .BindText(6, reason);
+    if (update.Step()) {
+      outcome = update.Text(0) == "failed" ? AttemptOutcome::kFailed : AttemptOutcome::kRequeued;
+      update.Run();
+    }
+  }
+  transaction.Commit();
+  return outcome;
+}
+
+bool Database::MarkFailed(std::int64_t table_id, std::int64_t task_id, const std::string& reason) {
+  constexpr char kOp[] = "MarkFailed";
+  RequireNonEmpty(kOp, "reason", reason);
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kWrite, kOp);
+  {
+    Statement state(c, kSqlTaskState);
+    state.BindInt(1, table_id).BindInt(2, task_id);
+    if (!state.Step()) {
+      Invalid(kOp, "no task " + std::to_string(task_id) + " in table_id " +
+                       std::to_string(table_id) + " of '" + c.path + "'");
+    }
+    if (state.Text(0) == ToString(TaskState::kDone)) return false;
+  }
+  Statement(c, kSqlMarkFailed).BindInt(1, table_id).BindInt(2, task_id).BindText(3, reason).Run();
+  transaction.Commit();
+  return true;
+}
+
+int Database::ResetLeasedOnStartup(std::int64_t table_id) {
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kWrite, "ResetLeasedOnStartup");
+  RequireTable(c, table_id);
+  Statement(c, kSqlResetLeased).BindInt(1, table_id).Run();
+  const int reset = sqlite3_changes(c.db);
+  transaction.Commit();
+  return reset;
+}
+
+CommitOutcome Database::CommitResult(std::int64_t table_id, std::int64_t task_id,
+                                     const std::string& worker, int attempt,
+                                     const std::vector<StartRow>& rows,
+                                     const CommitTimings& timings) {
+  constexpr char kOp[] = "CommitResult";
+  const std::string context = std::string(kOp) + " (table_id " + std::to_string(table_id) +
+                              ", task_id " + std::to_string(task_id) + ")";
+  RequireNonEmpty(context, "worker", worker);
+  RequireFinite(context, "timings.finished_at", timings.finished_at);
+  RequireNonNegative(context, "timings.elapsed_s", timings.elapsed_s);
+  const std::vector<EncodedStart> encoded = ValidateStarts(context, rows);
+
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kWrite, kOp);
+  int starts_per_task = 0;
+  {
+    Statement probe(c, kSqlCommitProbe);
+    probe.BindInt(1, table_id).BindInt(2, task_id);
+    if (!probe.Step()) return CommitOutcome::kUnknownTask;
+    if (attempt < 1 || attempt > probe.Int(1)) return CommitOutcome::kUnknownAttempt;
+    const bool done = probe.Text(0) == ToString(TaskState::kDone);
+    const bool has_rows = probe.Int(3) != 0;
+    if (done || has_rows) {
+      probe.Run();
+      Statement(c, kSqlCountDuplicate).BindInt(1, table_id).BindInt(2, task_id).Run();
+      transaction.Commit();
+      return CommitOutcome::kDuplicate;
+    }
+    starts_per_task = static_cast<int>(probe.Int(2));
+  }
+  // Indices are distinct and >= 0 (ValidateStarts), so this many below the bound is all of them.
+  const bool complete =
+      rows.size() == static_cast<std::size_t>(starts_per_task) &&
+      std::all_of(rows.begin(), rows.end(),
+                  [&](const StartRow& row) { return row.start_index < starts_per_task; });
+  if (!complete) {
+    Invalid(context, "the result has " + std::to_string(rows.size()) +
+                         " starts; the table needs start_index 0.." +
+                         std::to_string(starts_per_task - 1) + " exactly once each");
+  }
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const StartRow& row = rows[i];
+    Statement insert(c, kSqlInsertStart);
+    insert.BindInt(1, table_id)
+        .BindInt(2, task_id)
+        .BindInt(3, row.start_index)
+        .BindInt(4, SeedToSql(row.seed))
+        .BindText(5, row.approach_status)
+        .BindText(6, row.stabilisation_status)
+        .BindInt(7, row.feasible ? 1 : 0)
+        .BindOptionalReal(8, row.gamma_energy)
+        .BindOptionalReal(9, row.gamma_margin)
+        .BindText(10, encoded[i].p1)
+        .BindOptionalText(11, encoded[i].p3)
+        .BindInt(12, row.iterations_approach)
+        .BindInt(13, row.iterations_stabilisation)
+        .BindReal(14, row.time_s)
+        .BindOptionalReal(15, row.worst_violation)
+        .BindInt(16, row.found_order)
+        .Run();
+    c.CrashPoint("CommitResult/after-start");
+  }
+  Statement(c, kSqlMarkDone)
+      .BindInt(1, table_id)
+      .BindInt(2, task_id)
+      .BindText(3, worker)
+      .BindInt(4, attempt)
+      .BindReal(5, timings.finished_at)
+      .BindReal(6, timings.elapsed_s)
+      .Run();
+  Statement(c, kSqlTouchTable).BindInt(1, table_id).BindReal(2, UnixNow()).Run();
+  transaction.Commit();
+  return CommitOutcome::kCommitted;
+}
+
+TableProgress Database::Progress(std::int64_t table_id) {
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kRead, "Progress");
+  RequireTable(c, table_id);
+  TableProgress progress;
+  {
+    Statement counts(c, kSqlProgress);
+    counts.BindInt(1, table_id);
+    counts.Step();
+    progress.total = counts.Int(0);
+    progress.pending = counts.Int(1);
+    progress.leased = counts.Int(2);
+    progress.done = counts.Int(3);
+    progress.failed = counts.Int(4);
+    progress.duplicates = counts.Int(5);
+    progress.mean_elapsed_s = counts.OptionalReal(6);
+  }
+  {
+    Statement feasible(c, kSqlFeasiblePoints);
+    feasible.BindInt(1, table_id);
+    feasible.Step();
+    progress.feasible_points = feasible.Int(0);
+  }
+  transaction.Commit();
+  return progress;
+}
+
+std::optional<TaskRecord> Database::Task(std::int64_t table_id, std::int64_t task_id) {
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kRead, "Task");
+  std::optional<TaskRecord> result;
+  {
+    Statement row(c, kSqlSelectTask);
+    row.BindInt(1, table_id).BindInt(2, task_id);
+    if (row.Step()) {
+      TaskRecord task;
+      task.table_id = table_id;
+      task.point = GridPoint{row.Int(0), row.Real(1), row.Real(2), row.Real(3), row.Real(4)};
+      task.state = ParseTaskState(c, row.Text(5));
+      task.attempts = static_cast<int>(row.Int(6));
+      task.worker = row.OptionalText(7);
+      task.lease_deadline = row.OptionalReal(8);
+      task.started_at = row.OptionalReal(9);
+      task.finished_at = row.OptionalReal(10);
+      task.elapsed_s = row.OptionalReal(11);
+      task.error = row.OptionalText(12);
+      task.duplicates = row.Int(13);
+      if (!row.IsNull(14)) task.result_attempt = static_cast<int>(row.Int(14));
+      result = std::move(task);
+    }
+  }
+  transaction.Commit();
+  return result;
+}
+
+std::vector<StartRow> Database::StartsOf(std::int64_t table_id, std::int64_t task_id) {
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kRead, "StartsOf");
+  std::vector<StartRow> rows;
+  {
+    Statement row(c, kSqlSelectStarts);
+    row.BindInt(1, table_id).BindInt(2, task_id);
+    while (row.Step()) {
+      StartRow start;
+      start.start_index = static_cast<int>(row.Int(0));
+      start.seed = SeedFromSql(row.Int(1));
+      start.approach_status = row.Text(2);
+      start.stabilisation_status = row.Text(3);
+      start.feasible = row.Int(4) != 0;
+      start.gamma_energy = row.OptionalReal(5);
+      start.gamma_margin = row.OptionalReal(6);
+      start.p1 = ParseVector(c, "p1", row.Text(7));
+      if (!row.IsNull(8)) start.p3 = ParseVector(c, "p3", row.Text(8));
+      start.iterations_approach = static_cast<int>(row.Int(9));
+      start.iterations_stabilisation = static_cast<int>(row.Int(10));
+      start.time_s = row.Real(11);
+      start.worst_violation = row.OptionalReal(12);
+      start.found_order = static_cast<int>(row.Int(13));
+      rows.push_back(std::move(start));
+    }
+  }
+  transaction.Commit();
+  return rows;
+}
+
+std::vector<LookupEntry> Database::LookupEntries(std::int64_t table_id, LookupRule rule) {
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kRead, "LookupEntries");
+  RequireTable(c, table_id);
+  std::vector<LookupEntry> entries;
+  {
+    Statement row(c, rule == LookupRule::kBestMargin ? kSqlLookupBest : kSqlLookupFirst);
+    row.BindInt(1, table_id);
+    while (row.Step()) {
+      LookupEntry entry;
+      entry.key = GridPoint{row.Int(0), row.Real(1), row.Real(2), row.Real(3), row.Real(4)};
+      entry.start_index = static_cast<int>(row.Int(5));
+      entry.seed = SeedFromSql(row.Int(6));
+      entry.gamma_margin = row.Real(7);
+      entry.gamma_energy = row.Real(8);
+      entry.worst_violation = row.OptionalReal(9);
+      entry.p1 = ParseVector(c, "p1", row.Text(10));
+      if (!row.IsNull(11)) entry.p3 = ParseVector(c, "p3", row.Text(11));
+      entry.feasible_starts = static_cast<int>(row.Int(12));
+      entries.push_back(std::move(entry));
+    }
+  }
+  transaction.Commit();
+  return entries;
+}
+
+std::string Database::IntegrityCheck() {
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kRead, "IntegrityCheck");
+  std::vector<std::string> problems;
+  {
+    Statement check(c, kSqlIntegrityCheck);
+    while (check.Step()) {
+      std::string line = check.Text(0);
+      if (line != "ok") problems.push_back(std::move(line));
+    }
+  }
+  {
+    Statement check(c, kSqlForeignKeyCheck);
+    while (check.Step()) {
+      problems.push_back("foreign key violation: row " + check.Text(1) + " of " + check.Text(0) +
+                         " refers to a missing row of " + check.Text(2));
+    }
+  }
+  transaction.Commit();
+  if (problems.empty()) return "ok";
+  std::string report;
+  for (const std::string& problem : problems) report += (report.empty() ? "" : "\n") + problem;
+  return report;
+}
+
+}  // namespace spingrasp::storage

@@ -1,0 +1,137 @@
+// Schema v1 of a SpinGrasp database (see schema.h for the migration rules).
+//
+// Decisions:
+// - STRICT tables: a value of the wrong type is an error, not silently stored as text.
+// - Times are REAL unix seconds; p1 / p3 are JSON arrays in TEXT, checked by json_valid, so SQL reads
+//   them with json_extract(p1, '$[0]') and json_array_length(p1).
+// - seed columns hold the 64-bit seeds as the int64 with the same bits.
+// - A start row exists only for a done task (CommitResult writes both in one transaction); the
+//   primary key (table_id, task_id, start_index) is what makes a second row impossible.
+// - `lookup` picks, per done grid point, the feasible start with the lowest gamma_margin (DESIGN eq.
+//   14: an excursion penalty, lower is better), ties to the lowest start_index. `lookup_first_found`
+//   picks the feasible start with the lowest start_index: "first found" is what a sequential search
+//   over the starts would have found first, which is deterministic; found_order (the workers'
+//   completion order) is kept for information only.
+#include "storage/schema.h"
+
+namespace spingrasp::storage::internal {
+namespace {
+
+constexpr char kSchemaV1[] = R"sql(
+CREATE TABLE scenarios (
+  scenario_hash TEXT PRIMARY KEY NOT NULL CHECK (length(scenario_hash) > 0),
+  name TEXT NOT NULL,
+  content TEXT NOT NULL,
+  created_at REAL NOT NULL
+) STRICT;
+
+CREATE TABLE tables (
+  table_id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL UNIQUE CHECK (length(name) > 0),
+  scenario_hash TEXT NOT NULL REFERENCES scenarios (scenario_hash),
+  grid_name TEXT NOT NULL,
+  grid_spec TEXT NOT NULL CHECK (json_valid(grid_spec)),
+  starts_per_task INTEGER NOT NULL CHECK (starts_per_task > 0),
+  seed INTEGER NOT NULL,
+  solver_options TEXT NOT NULL CHECK (json_valid(solver_options)),
+  status TEXT NOT NULL DEFAULT 'building' CHECK (status IN ('building', 'complete', 'failed')),
+  build_version TEXT NOT NULL,
+  created_at REAL NOT NULL,
+  updated_at REAL NOT NULL
+) STRICT;
+
+CREATE TABLE tasks (
+  table_id INTEGER NOT NULL REFERENCES tables (table_id),
+  task_id INTEGER NOT NULL CHECK (task_id >= 0),
+  phi1_deg REAL NOT NULL,
+  phi2_deg REAL NOT NULL,
+  phi3_deg REAL NOT NULL,
+  spin_deg_s REAL NOT NULL,
+  state TEXT NOT NULL DEFAULT 'pending' CHECK (state IN ('pending', 'leased', 'done', 'failed')),
+  attempts INTEGER NOT NULL DEFAULT 0 CHECK (attempts >= 0),
+  worker TEXT,
+  lease_deadline REAL,
+  started_at REAL,
+  finished_at REAL,
+  elapsed_s REAL CHECK (elapsed_s IS NULL OR elapsed_s >= 0),
+  error TEXT,
+  duplicates INTEGER NOT NULL DEFAULT 0 CHECK (duplicates >= 0),
+  result_attempt INTEGER CHECK (result_attempt IS NULL OR result_attempt BETWEEN 1 AND attempts),
+  PRIMARY KEY (table_id, task_id),
+  CHECK ((state = 'leased') = (lease_deadline IS NOT NULL)),
+  CHECK (state <> 'leased' OR worker IS NOT NULL),
+  CHECK ((state = 'done') = (result_attempt IS NOT NULL))
+) STRICT, WITHOUT ROWID;
+
+-- The dispatcher's "next pending task" and the sweeps' "leased tasks of this table".
+CREATE INDEX tasks_by_state ON tasks (table_id, state, task_id);
+-- ReleaseWorkerTasks.
+CREATE INDEX tasks_leased_by_worker ON tasks (worker) WHERE state = 'leased';
+-- One task per look-up key.
+CREATE UNIQUE INDEX tasks_by_key ON tasks (table_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s);
+
+CREATE TABLE starts (
+  table_id INTEGER NOT NULL,
+  task_id INTEGER NOT NULL,
+  start_index INTEGER NOT NULL CHECK (start_index >= 0),
+  seed INTEGER NOT NULL,
+  approach_status TEXT NOT NULL,
+  stabilisation_status TEXT NOT NULL,
+  feasible INTEGER NOT NULL CHECK (feasible IN (0, 1)),
+  gamma_energy REAL,
+  gamma_margin REAL,
+  p1 TEXT NOT NULL CHECK (json_valid(p1) AND json_type(p1) = 'array'),
+  p3 TEXT CHECK (p3 IS NULL OR (json_valid(p3) AND json_type(p3) = 'array')),
+  iterations_approach INTEGER NOT NULL CHECK (iterations_approach >= 0),
+  iterations_stabilisation INTEGER NOT NULL CHECK (iterations_stabilisation >= 0),
+  time_s REAL NOT NULL CHECK (time_s >= 0),
+  worst_violation REAL,
+  found_order INTEGER NOT NULL CHECK (found_order >= 0),
+  PRIMARY KEY (table_id, task_id, start_index),
+  FOREIGN KEY (table_id, task_id) REFERENCES tasks (table_id, task_id),
+  CHECK (feasible = 0 OR (gamma_margin IS NOT NULL AND gamma_energy IS NOT NULL))
+) STRICT, WITHOUT ROWID;
+
+CREATE INDEX starts_feasible ON starts (table_id, task_id, gamma_margin, start_index)
+  WHERE feasible = 1;
+
+CREATE VIEW lookup AS
+SELECT table_id, task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, start_index, seed,
+       gamma_margin, gamma_energy, worst_violation, p1, p3, feasible_starts
+FROM (
+  SELECT t.table_id, t.task_id, t.phi1_deg, t.phi2_deg, t.phi3_deg, t.spin_deg_s,
+         s.start_index, s.seed, s.gamma_margin, s.gamma_energy, s.worst_violation, s.p1, s.p3,
+         count(*) OVER (PARTITION BY t.table_id, t.task_id) AS feasible_starts,
+         row_number() OVER (PARTITION BY t.table_id, t.task_id
+                            ORDER BY s.gamma_margin, s.start_index) AS pick
+  FROM tasks AS t
+  JOIN starts AS s ON s.table_id = t.table_id AND s.task_id = t.task_id
+  WHERE t.state = 'done' AND s.feasible = 1
+)
+WHERE pick = 1;
+
+CREATE VIEW lookup_first_found AS
+SELECT table_id, task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, start_index, seed,
+       gamma_margin, gamma_energy, worst_violation, p1, p3, feasible_starts
+FROM (
+  SELECT t.table_id, t.task_id, t.phi1_deg, t.phi2_deg, t.phi3_deg, t.spin_deg_s,
+         s.start_index, s.seed, s.gamma_margin, s.gamma_energy, s.worst_violation, s.p1, s.p3,
+         count(*) OVER (PARTITION BY t.table_id, t.task_id) AS feasible_starts,
+         row_number() OVER (PARTITION BY t.table_id, t.task_id ORDER BY s.start_index) AS pick
+  FROM tasks AS t
+  JOIN starts AS s ON s.table_id = t.table_id AND s.task_id = t.task_id
+  WHERE t.state = 'done' AND s.feasible = 1
+)
+WHERE pick = 1;
+)sql";
+
+}  // namespace
+
+const std::vector<Migration>& Migrations() {
+  static const std::vector<Migration> migrations = {
+      {1, "scenarios, tables, tasks, starts, lookup views", kSchemaV1},
+  };
+  return migrations;
+}
+
+}  // namespace spingrasp::storage::internal

@@ -1,0 +1,18 @@
+// The schema migrations of a SpinGrasp database. PRAGMA user_version = number of migrations applied;
+// migration i (1-based) turns version i-1 into version i and is never edited once released.
+#pragma once
+
+#include <vector>
+
+namespace spingrasp::storage::internal {
+
+struct Migration {
+  int version;              // user_version after this migration.
+  const char* description;  // One line, for error messages.
+  const char* sql;          // Statements run inside the migration's transaction.
+};
+
+// All migrations, in order; Migrations().size() == SchemaVersion().
+const std::vector<Migration>& Migrations();
+
+}  // namespace spingrasp::storage::internal

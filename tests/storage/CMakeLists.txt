@@ -1,0 +1,7 @@
+# Tests of spingrasp::storage, on real SQLite files in a temporary directory and on :memory:.
+foreach(test schema read_only lease commit crash lookup validation)
+  spingrasp_test(storage_${test}_test
+    SOURCES ${test}_test.cc test_support.cc
+    DEPS spingrasp::storage SQLite::SQLite3
+    LABELS storage)
+endforeach()

@@ -1,0 +1,190 @@
+// Helpers shared by the storage tests (see test_support.h).
+#include "test_support.h"
+
+#include <stdlib.h>
+
+#include <cstring>
+#include <sstream>
+#include <stdexcept>
+
+namespace spingrasp::storage::testing {
+
+TempDir::TempDir() {
+  std::string pattern =
+      (std::filesystem::temp_directory_path() / "spingrasp-storage-XXXXXX").string();
+  if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed: " + pattern);
+  path_ = pattern;
+}
+
+TempDir::~TempDir() {
+  std::error_code ignored;
+  std::filesystem::remove_all(path_, ignored);
+}
+
+RawDb::RawDb(const std::string& path, int flags) {
+  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+    const std::string message = sqlite3_errmsg(db_);
+    sqlite3_close_v2(db_);
+    throw std::runtime_error("RawDb: cannot open '" + path + "': " + message);
+  }
+}
+
+RawDb::~RawDb() { sqlite3_close_v2(db_); }
+
+int RawDb::TryExec(const std::string& sql, std::string* message) {
+  const int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, nullptr);
+  if (message != nullptr) *message = sqlite3_errmsg(db_);
+  return rc;
+}
+
+void RawDb::Exec(const std::string& sql) {
+  std::string message;
+  if (TryExec(sql, &message) != SQLITE_OK) {
+    throw std::runtime_error("RawDb: " + message + " in: " + sql);
+  }
+}
+
+namespace {
+
+// Steps sql to its first row and hands the statement to read.
+template <typename Read>
+auto FirstRow(sqlite3* db, const std::string& sql, Read read) {
+  sqlite3_stmt* statement = nullptr;
+  if (sqlite3_prepare_v2(db, sql.c_str(), -1, &statement, nullptr) != SQLITE_OK) {
+    throw std::runtime_error(std::string("RawDb: ") + sqlite3_errmsg(db) + " in: " + sql);
+  }
+  if (sqlite3_step(statement) != SQLITE_ROW) {
+    const std::string message = sqlite3_errmsg(db);
+    sqlite3_finalize(statement);
+    throw std::runtime_error("RawDb: no row (" + message + ") from: " + sql);
+  }
+  auto value = read(statement);
+  sqlite3_finalize(statement);
+  return value;
+}
+
+}  // namespace
+
+std::int64_t RawDb::Int(const std::string& sql) {
+  return FirstRow(db_, sql, [](sqlite3_stmt* s) { return sqlite3_column_int64(s, 0); });
+}
+
+double RawDb::Real(const std::string& sql) {
+  return FirstRow(db_, sql, [](sqlite3_stmt* s) { return sqlite3_column_double(s, 0); });
+}
+
+std::string RawDb::Text(const std::string& sql) {
+  return FirstRow(db_, sql, [](sqlite3_stmt* s) {
+    const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+    return text != nullptr ? std::string(text) : std::string("<null>");
+  });
+}
+
+TableSpec SampleSpec(const std::string& name, int starts_per_task) {
+  TableSpec spec;
+  spec.name = name;
+  spec.scenario_hash = kScenarioHash;
+  spec.grid_name = "unit";
+  spec.grid_spec = {{"phi1_deg", {30, 60}}, {"phi2_deg", {0, 45}}, {"spin_deg_s", {-4.0, 4.0}}};
+  spec.starts_per_task = starts_per_task;
+  spec.seed = 20240601;
+  spec.solver_options = {{"tol", 1e-6}, {"max_iter", 500}};
+  spec.build_version = "0.1.0-test";
+  return spec;
+}
+
+std::vector<GridPoint> SamplePoints(int n) {
+  std::vector<GridPoint> points;
+  for (int i = 0; i < n; ++i) {
+    points.push_back(GridPoint{i, 30.0 + 30.0 * (i % 2), 45.0 * ((i / 2) % 2), 45.0 * (i / 4),
+                               i % 3 == 0 ? -4.0 : 4.0});
+  }
+  return points;
+}
+
+std::vector<StartRow> SampleStarts(int n, std::mt19937_64& rng, int feasible_every) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<StartRow> rows;
+  for (int i = 0; i < n; ++i) {
+    StartRow row;
+    row.start_index = i;
+    row.seed = rng();
+    row.approach_status = "converged";
+    row.stabilisation_status = "converged";
+    row.feasible = i % feasible_every == 0;
+    row.gamma_energy = 10.0 + unit(rng);
+    row.gamma_margin = 1.0 + unit(rng);
+    for (int k = 0; k < 14; ++k) row.p1.push_back(unit(rng));
+    row.p3 = std::vector<double>{unit(rng), unit(rng)};
+    row.iterations_approach = 40 + i;
+    row.iterations_stabilisation = 20 + i;
+    row.time_s = 1.5 + 0.25 * i;
+    row.worst_violation = 1e-9 * (i + 1);
+    row.found_order = n - 1 - i;
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+namespace {
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+bool SameBits(const std::optional<double>& a, const std::optional<double>& b) {
+  return a.has_value() == b.has_value() && (!a || SameBits(*a, *b));
+}
+
+bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!SameBits(a[i], b[i])) return false;
+  }
+  return true;
+}
+
+bool SameBits(const std::optional<std::vector<double>>& a,
+              const std::optional<std::vector<double>>& b) {
+  return a.has_value() == b.has_value() && (!a || SameBits(*a, *b));
+}
+
+}  // namespace
+
+::testing::AssertionResult SameStarts(const std::vector<StartRow>& expected,
+                                      const std::vector<StartRow>& actual) {
+  if (expected.size() != actual.size()) {
+    return ::testing::AssertionFailure()
+           << expected.size() << " rows expected, " << actual.size() << " found";
+  }
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    const StartRow& e = expected[i];
+    const StartRow& a = actual[i];
+    std::ostringstream differences;
+    if (e.start_index != a.start_index) differences << " start_index";
+    if (e.seed != a.seed) differences << " seed";
+    if (e.approach_status != a.approach_status) differences << " approach_status";
+    if (e.stabilisation_status != a.stabilisation_status) differences << " stabilisation_status";
+    if (e.feasible != a.feasible) differences << " feasible";
+    if (!SameBits(e.gamma_energy, a.gamma_energy)) differences << " gamma_energy";
+    if (!SameBits(e.gamma_margin, a.gamma_margin)) differences << " gamma_margin";
+    if (!SameBits(e.p1, a.p1)) differences << " p1";
+    if (!SameBits(e.p3, a.p3)) differences << " p3";
+    if (e.iterations_approach != a.iterations_approach) differences << " iterations_approach";
+    if (e.iterations_stabilisation != a.iterations_stabilisation) {
+      differences << " iterations_stabilisation";
+    }
+    if (!SameBits(e.time_s, a.time_s)) differences << " time_s";
+    if (!SameBits(e.worst_violation, a.worst_violation)) differences << " worst_violation";
+    if (e.found_order != a.found_order) differences << " found_order";
+    if (!differences.str().empty()) {
+      return ::testing::AssertionFailure() << "row " << i << " differs in" << differences.str();
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+std::int64_t MakeTable(Database& db, int n_points, int starts_per_task, const std::string& name) {
+  db.PutScenario(kScenarioHash, "reference", kScenarioContent);
+  return db.CreateTable(SampleSpec(name, starts_per_task), SamplePoints(n_points));
+}
+
+}  // namespace spingrasp::storage::testing
