@@ -29,7 +29,7 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 # Modules, lowest layer first. The planner knows nothing of DDS or SQLite.
 add_subdirectory(planner)
-foreach(module proto storage coordinator worker services cli)
+foreach(module proto storage coordinator worker services)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

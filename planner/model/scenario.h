@@ -2,14 +2,32 @@
 // (inertia, grasp frame, placement, collision geometry), the checked collision pairs, phase timings
 // and tolerances. Loaded from one YAML file that names the URDF (scenarios/<name>/scenario.yaml);
 // see scenarios/reference/README.md for each value and why.
+//
+// Scenario::content, the text that is hashed and sent to workers, is a bundle of the YAML file and the
+// URDF it names; its format is in planner/model/scenario_bundle.h.
 #pragma once
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "planner/dynamics/multibody_model.h"
 
 namespace spingrasp {
+
+/// A malformed or inconsistent scenario file. what() is "<file>: <field>: <problem>", for example
+/// "scenarios/x/scenario.yaml: target.mass: must be positive, got -3".
+class ScenarioError : public std::runtime_error {
+ public:
+  ScenarioError(const std::string& file, const std::string& field, const std::string& problem)
+      : std::runtime_error(file + ": " + field + ": " + problem), file_(file), field_(field) {}
+  const std::string& file() const { return file_; }
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string file_;
+  std::string field_;
+};
 
 /// A convex collision primitive. Capsules are a cylinder of length `length` along the local z axis
 /// with hemispherical caps of radius `radius` (FCL's Capsule convention); boxes take full side lengths.
@@ -61,8 +79,8 @@ struct GripperSpec {
   std::string tool_frame_name;
   double d_pre = 0.10;              ///< pre-grasp distance along z_E [m]
   double approach_cone_deg = 75.0;  ///< allowed angle between z_E and z_G at pre-grasp
-  double max_force = 0.0;           ///< gripper force limit on the held target [N]
-  double max_torque = 0.0;          ///< gripper torque limit [N m]
+  double max_force = 200.0;         ///< gripper force limit on the held target [N]
+  double max_torque = 50.0;         ///< gripper torque limit [N m]
 };
 
 /// Limits and tolerances of the problem and of the dense validator.
@@ -79,7 +97,8 @@ struct Tolerances {
 
 struct Scenario {
   std::string name;
-  std::string source_path;            ///< the YAML file it came from
+  std::string source_path;            ///< the YAML file it came from (the bundle's origin if parsed from one)
+  std::string urdf_name;              ///< the URDF file name as written in the YAML (relative to it)
   std::string content;                ///< bundle text: YAML + URDF, as hashed and sent to workers
   std::string content_hash;           ///< hex SHA-256 of `content`
   MultibodyModel robot;
@@ -95,11 +114,14 @@ struct Scenario {
 };
 
 /// Loads a scenario YAML file and the URDF it names (relative to the YAML's folder). Throws
-/// ScenarioError naming the file and the field on any missing, malformed or inconsistent value.
+/// ScenarioError naming the file and the field on any missing, malformed or inconsistent value
+/// (schema: scenarios/reference/README.md; robot mapping: planner/model/urdf_loader.h). Unknown keys are
+/// rejected at every level. `content` is the bundle of the two files' exact bytes.
 Scenario LoadScenario(const std::string& yaml_path);
 
 /// Parses a scenario from its bundle text (as produced by LoadScenario into Scenario::content and
-/// sent over DDS); `origin` names it in error messages.
+/// sent over DDS); `origin` names it in error messages, as "<origin>[scenario.yaml]: field: problem".
+/// Gives the same Scenario as LoadScenario of the bundled files, except source_path = origin.
 Scenario ParseScenarioBundle(const std::string& bundle, const std::string& origin);
 
 }  // namespace spingrasp

@@ -85,7 +85,7 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
   }
   n_speed_ = K * n;
   n_position_ = options_.position_limits == ApproachOptions::PositionLimits::kViaPoints ? K * n : 0;
-  n_collision_ = K * static_cast<int>(scenario.pairs.size());
+  n_collision_ = options_.check_collisions ? K * static_cast<int>(scenario.pairs.size()) : 0;
 
   std::vector<double> gx, gw;
   GaussLegendre(options_.quadrature_points, &gx, &gw);
@@ -259,7 +259,7 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
   SignedDistanceResult distances;
   SignedDistanceRequest request;
   diagnostics_.min_signed_distance = INFINITY;
-  for (size_t k = 0; k < via_times_.size(); ++k) {
+  for (size_t k = 0; k < via_times_.size() && n_collision_ > 0; ++k) {
     sample(via_times_[k]);
     const Pose<T> X_OB = PoseOfState<T>(via_states[k]);
     ForwardKinematics(robot, data, X_OB, js.q);

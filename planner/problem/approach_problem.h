@@ -35,6 +35,8 @@ struct ApproachOptions {
   PositionLimits position_limits = PositionLimits::kControlPoints;
   int quadrature_points = 4;  ///< Gauss-Legendre points per knot span for Gamma_energy
   BaseMotionOptions integrator;  ///< tolerances default from the scenario
+  /// Diagnostic switch: false drops the signed-distance constraints (never for table generation).
+  bool check_collisions = true;
   /// Scales Gamma_energy [W^2 s] into the objective so that it is O(1) for typical motions.
   double cost_scale = 1.0;
 };

@@ -1,6 +1,8 @@
 // Tracking-phase inverse kinematics, integrated with Odeint's dopri5 on [theta; base pose].
 #include "planner/problem/tracking.h"
 
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include <Eigen/SVD>
@@ -74,6 +76,8 @@ TrackingResult SimulateTracking(const Scenario& scenario, const TargetMotion& ta
     err.head<3>() = LogSO3(X_des.R * X_OE.R.transpose());
     err.tail<3>() = X_des.p - X_OE.p;
     const Vector6d v = V_des + options.position_gain * err;
+    if (std::getenv("SPINGRASP_DEBUG_TRACKING"))
+      fprintf(stderr, "t=%.3f err_rot=%.5f err_pos=%.5f vdes=%.4f\n", t, err.head<3>().norm(), err.tail<3>().norm(), V_des.norm());
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const double smin = svd.singularValues()(5);
     double lambda = 0.0;

@@ -60,6 +60,7 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
   const SolveResult solve = SolveNlp(problem, start, options.solver);
   out.approach_status = solve.status;
   out.iterations_approach = solve.iterations;
+  out.solver_report = solve.BriefReport();
   out.p1 = solve.solution.x;
   if (Converged(solve.status)) {
     ManeuverParameters params;

@@ -41,6 +41,7 @@ struct StartOutcome {
   double time_s = 0.0;              ///< wall time of this start (solve + validation)
   double worst_violation = 0.0;     ///< validator's worst violation (0 if feasible)
   std::string validation;           ///< validator's one-line report (empty if not validated)
+  std::string solver_report;        ///< the approach solve's one-line report
 };
 
 struct SearchResult {

@@ -60,7 +60,8 @@ nlohmann::json ToJson(const StartOutcome& s) {
           {"iterations_stabilisation", s.iterations_stabilisation},
           {"time_s", s.time_s},
           {"worst_violation", s.worst_violation},
-          {"validation", s.validation}};
+          {"validation", s.validation},
+          {"solver_report", s.solver_report}};
 }
 
 StartOutcome StartOutcomeFromJson(const nlohmann::json& j) {
@@ -80,6 +81,7 @@ StartOutcome StartOutcomeFromJson(const nlohmann::json& j) {
   s.time_s = Field<double>(j, "time_s", origin);
   s.worst_violation = Field<double>(j, "worst_violation", origin);
   s.validation = Field<std::string>(j, "validation", origin);
+  s.solver_report = Field<std::string>(j, "solver_report", origin);
   return s;
 }
 

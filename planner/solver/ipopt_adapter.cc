@@ -243,7 +243,9 @@ const char* ToString(SolveStatus s) {
 
 std::string SolveResult::BriefReport() const {
   std::ostringstream o;
-  o << ToString(status) << " (" << message << "): f=" << f << " max_violation=" << max_violation
+  o << ToString(status) << " (" << message << "): f=" << f << " max_violation=" << max_violation;
+  if (!worst_constraint.empty()) o << " (" << worst_constraint << ")";
+  o
     << " iterations=" << iterations << " evaluations=" << evaluations << "/" << derivative_evaluations
     << " time=" << time_s << "s";
   return o.str();
@@ -304,7 +306,9 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   NlpEvaluation final_eval;
   if (problem.Evaluate(result.solution.x, false, &final_eval)) {
     result.f = final_eval.f;
-    result.max_violation = MaxViolation(problem, result.solution.x, final_eval);
+    int worst = -1;
+    result.max_violation = MaxViolation(problem, result.solution.x, final_eval, &worst);
+    if (worst >= 0 && result.max_violation > 0) result.worst_constraint = problem.ConstraintName(worst);
   } else {
     result.f = NAN;
     result.max_violation = INFINITY;

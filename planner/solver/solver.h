@@ -55,6 +55,7 @@ struct SolveResult {
   PrimalDual solution;
   double f = 0.0;
   double max_violation = 0.0;       ///< at the returned x
+  std::string worst_constraint;     ///< name of the most violated constraint (empty if none)
   int iterations = 0;
   int evaluations = 0;              ///< value evaluations
   int derivative_evaluations = 0;

@@ -84,7 +84,8 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   solve->add_option("--out", out_path, "trajectory CSV of the solution");
   solve->add_option("--rate", rate, "sample rate [Hz]")->check(CLI::Range(1.0, 10000.0))->capture_default_str();
-  bool derivative_test = false;
+  bool derivative_test = false, no_collision = false;
+  solve->add_flag("--no-collision", no_collision, "diagnostic: drop the signed-distance constraints");
   solve->add_flag("--derivative-test", derivative_test, "run Ipopt's first-order derivative checker");
 
   // search
@@ -148,6 +149,7 @@ int Run(int argc, char** argv) {
     opt.seed = seed;
     opt.simulation.rate_hz = rate;
     opt.solver.derivative_test = derivative_test;
+    opt.approach.check_collisions = !no_collision;
     if (derivative_test) opt.solver.print_level = 4;
     if (const char* lvl = std::getenv("SPINGRASP_IPOPT_PRINT_LEVEL")) opt.solver.print_level = std::atoi(lvl);
     if (const char* mu = std::getenv("SPINGRASP_IPOPT_MU")) opt.solver.mu_strategy = mu;
@@ -162,7 +164,7 @@ int Run(int argc, char** argv) {
     std::cout << ToJson(s).dump(2) << "\n";
     std::cerr << task.ToString() << " start " << start_index << ": approach " << ToString(s.approach_status) << ", "
               << (s.feasible ? "FEASIBLE" : "not feasible") << ", " << s.iterations_approach << " iterations, "
-              << s.time_s << " s\n";
+              << s.time_s << " s\n  solver: " << s.solver_report << "\n  validation: " << s.validation << "\n";
     if (!out_path.empty()) {
       ManeuverParameters params;
       params.task = task;

@@ -245,3 +245,41 @@ TEST_F(BaseMotionTest, BadArgumentsThrow) {
 
 }  // namespace
 }  // namespace spingrasp
+
+namespace spingrasp {
+namespace {
+
+// The generalised Jacobian predicts the tool motion of the free-floating system: integrate a short
+// constant-rate joint motion with zero momentum and compare the tool's displacement.
+TEST(GeneralisedJacobianTest, PredictsFreeFloatingToolMotion) {
+  const MultibodyModel model = testing::RandomChain(21);
+  const VectorXd q0 = VectorXd::LinSpaced(7, -0.8, 0.9), qd = VectorXd::LinSpaced(7, 0.3, -0.2);
+  const Posed X_OB0(ExpSO3(Vector3d(0.3, -0.2, 0.5)), Vector3d(0.1, 0.2, -0.3));
+  const double dt = 1e-4;
+  JointTrajectoryFn<double> traj = [&](double t, JointSample<double>& s) {
+    s.q = q0 + t * qd;
+    s.qd = qd;
+    s.qdd = VectorXd::Zero(7);
+  };
+  BaseMotionOptions opt;
+  opt.abs_tolerance = opt.rel_tolerance = 1e-13;
+  const auto r = IntegrateBaseMotion(model, traj, StateOfPose(X_OB0), Vector6d::Zero(), -dt, dt, {-dt, dt},
+                                     SampleMode::kDenseOutput, opt);
+  MultibodyData<double> data(model);
+  const int tool = model.FrameIndex("tool");
+  auto tool_at = [&](const BaseStated& x, double t) {
+    ForwardKinematics(model, data, PoseOfState<double>(x), VectorXd(q0 + t * qd));
+    return FramePose(model, data, tool);
+  };
+  const Posed Xm = tool_at(r.samples[0], -dt), Xp = tool_at(r.samples[1], dt);
+  Vector6d fd;
+  fd.head<3>() = LogSO3(Xp.R * Xm.R.transpose()) / (2 * dt);
+  fd.tail<3>() = (Xp.p - Xm.p) / (2 * dt);
+  ForwardKinematics(model, data, X_OB0, q0);
+  CompositeInertia(model, data, q0);
+  const Vector6d predicted = GeneralisedJacobian(model, data, tool) * qd;
+  EXPECT_LT((predicted - fd).norm(), 1e-5 * (1.0 + fd.norm())) << predicted.transpose() << "\n" << fd.transpose();
+}
+
+}  // namespace
+}  // namespace spingrasp

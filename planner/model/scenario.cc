@@ -1,0 +1,472 @@
+// Scenario loading: the YAML file (yaml-cpp) and the URDF it names (urdf_loader) -> Scenario, with every
+// value checked and every error naming the file and the field; and the bundle round trip. The YAML schema
+// is documented, value by value, in scenarios/reference/README.md.
+#include "planner/model/scenario.h"
+
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+#include <yaml-cpp/yaml.h>
+
+#include "planner/model/scenario_bundle.h"
+#include "planner/model/sha256.h"
+#include "planner/model/urdf_loader.h"
+
+namespace spingrasp {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegToRad = kPi / 180.0;
+// Slack when comparing degrees from the YAML with radians from the URDF, so that a value written exactly
+// at a limit in both files is accepted despite rounding.
+constexpr double kLimitSlack = 1e-9;
+
+std::string Str(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+std::string LineOf(const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  if (mark.is_null()) return "";
+  return " (line " + std::to_string(mark.line + 1) + ")";
+}
+
+class YamlMap;
+
+// One value of the YAML document with its dotted path ("target.inertia.ixx", "collision_pairs[3]").
+class YamlValue {
+ public:
+  YamlValue(const std::string* file, YAML::Node node, std::string path)
+      : file_(file), node_(std::move(node)), path_(std::move(path)) {}
+
+  const std::string& path() const { return path_; }
+  bool IsSequence() const { return node_.IsSequence(); }
+  bool IsMap() const { return node_.IsMap(); }
+
+  [[noreturn]] void Fail(const std::string& problem) const {
+    throw ScenarioError(*file_, path_, problem + LineOf(node_));
+  }
+
+  double Number() const {
+    if (!node_.IsScalar()) Fail("expected a number, got " + Kind());
+    double v = 0.0;
+    try {
+      v = node_.as<double>();
+    } catch (const YAML::Exception&) {
+      Fail("expected a number, got '" + node_.Scalar() + "'");
+    }
+    if (!std::isfinite(v)) Fail("must be finite, got " + node_.Scalar());
+    return v;
+  }
+  double Positive() const {
+    const double v = Number();
+    if (!(v > 0.0)) Fail("must be positive, got " + Str(v));
+    return v;
+  }
+  double NonNegative() const {
+    const double v = Number();
+    if (v < 0.0) Fail("must be >= 0, got " + Str(v));
+    return v;
+  }
+  double InRange(double lo, bool lo_open, double hi) const {
+    const double v = Number();
+    if (v < lo || (lo_open && v == lo) || v > hi)
+      Fail("must be in " + std::string(lo_open ? "(" : "[") + Str(lo) + ", " + Str(hi) + "], got " + Str(v));
+    return v;
+  }
+  int Integer() const {
+    if (!node_.IsScalar()) Fail("expected an integer, got " + Kind());
+    try {
+      return node_.as<int>();
+    } catch (const YAML::Exception&) {
+      Fail("expected an integer, got '" + node_.Scalar() + "'");
+    }
+  }
+  bool Boolean() const {
+    if (!node_.IsScalar()) Fail("expected true or false, got " + Kind());
+    try {
+      return node_.as<bool>();
+    } catch (const YAML::Exception&) {
+      Fail("expected true or false, got '" + node_.Scalar() + "'");
+    }
+  }
+  std::string String() const {
+    if (!node_.IsScalar() || node_.Scalar().empty()) Fail("expected a non-empty string, got " + Kind());
+    return node_.Scalar();
+  }
+  std::vector<YamlValue> Items() const {
+    if (!node_.IsSequence()) Fail("expected a list, got " + Kind());
+    std::vector<YamlValue> out;
+    for (std::size_t i = 0; i < node_.size(); ++i)
+      out.emplace_back(file_, node_[i], path_ + "[" + std::to_string(i) + "]");
+    return out;
+  }
+  std::vector<YamlValue> Items(std::size_t expected, const std::string& what) const {
+    std::vector<YamlValue> items = Items();
+    if (items.size() != expected)
+      Fail("expected " + std::to_string(expected) + " values (" + what + "), got " + std::to_string(items.size()));
+    return items;
+  }
+  Vector3d Vector3(const std::string& what) const {
+    const std::vector<YamlValue> items = Items(3, what);
+    return Vector3d(items[0].Number(), items[1].Number(), items[2].Number());
+  }
+  YamlMap Map(std::vector<std::string> allowed) const;
+
+ private:
+  std::string Kind() const {
+    if (!node_.IsDefined() || node_.IsNull()) return "nothing (null)";
+    if (node_.IsSequence()) return "a list";
+    if (node_.IsMap()) return "a map";
+    return "'" + node_.Scalar() + "'";
+  }
+
+  const std::string* file_;
+  YAML::Node node_;
+  std::string path_;
+};
+
+// A YAML map whose keys are checked against the allowed ones up front, so a misspelt key is reported as
+// unknown rather than as a missing neighbour.
+class YamlMap {
+ public:
+  YamlMap(const std::string* file, const YAML::Node& node, const std::string& path, std::vector<std::string> allowed)
+      : file_(file), node_(node), path_(path) {
+    const YamlValue self(file, node, path.empty() ? "(document)" : path);
+    if (!node.IsMap()) self.Fail("expected a map with keys " + Join(allowed));
+    for (const auto& entry : node) {
+      const YAML::Node key = entry.first;
+      if (!key.IsScalar()) self.Fail("map keys must be plain names");
+      const std::string name = key.Scalar();
+      const std::string key_path = Child(name);
+      bool known = false;
+      for (const std::string& a : allowed) known = known || (a == name);
+      if (!known) throw ScenarioError(*file_, key_path, "unknown key (allowed: " + Join(allowed) + ")" + LineOf(key));
+      for (const auto& e : entries_)
+        if (e.first == name) throw ScenarioError(*file_, key_path, "key given twice" + LineOf(key));
+      entries_.emplace_back(name, entry.second);
+    }
+  }
+
+  std::optional<YamlValue> Optional(const std::string& key) const {
+    for (const auto& e : entries_)
+      if (e.first == key) return YamlValue(file_, e.second, Child(key));
+    return std::nullopt;
+  }
+  YamlValue Required(const std::string& key) const {
+    std::optional<YamlValue> v = Optional(key);
+    if (!v) {
+      const YAML::Mark mark = node_.Mark();
+      throw ScenarioError(*file_, Child(key),
+                          "missing" + (mark.is_null() ? std::string()
+                                                      : " (from the map at line " + std::to_string(mark.line + 1) + ")"));
+    }
+    return *v;
+  }
+  bool Has(const std::string& key) const { return Optional(key).has_value(); }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string Child(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  static std::string Join(const std::vector<std::string>& names) {
+    std::string s;
+    for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+    return s;
+  }
+
+  const std::string* file_;
+  YAML::Node node_;
+  std::string path_;
+  std::vector<std::pair<std::string, YAML::Node>> entries_;
+};
+
+YamlMap YamlValue::Map(std::vector<std::string> allowed) const {
+  return YamlMap(file_, node_, path_, std::move(allowed));
+}
+
+const std::vector<std::string> kRootKeys = {"name",    "urdf",       "theta_in_deg", "target",
+                                            "phases",  "gripper",    "tolerances",   "collision_pairs"};
+
+YAML::Node ParseYamlText(const std::string& text, const std::string& label) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ScenarioError(label, "YAML", "line " + std::to_string(e.mark.line + 1) + ", column " +
+                                           std::to_string(e.mark.column + 1) + ": " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(label, "YAML", e.what());
+  }
+}
+
+std::string UrdfName(const YamlMap& root) {
+  const YamlValue v = root.Required("urdf");
+  const std::string name = v.String();
+  for (unsigned char c : name)
+    if (std::isspace(c) || std::iscntrl(c)) v.Fail("the file name must not contain whitespace");
+  return name;
+}
+
+Posed ReadPose(const YamlMap& map, bool rpy_required) {
+  Posed X;
+  X.p = map.Required("xyz").Vector3("x y z in metres");
+  std::optional<YamlValue> rpy = rpy_required ? std::optional<YamlValue>(map.Required("rpy_deg")) : map.Optional("rpy_deg");
+  if (rpy) X.R = RotationFromRpy(rpy->Vector3("roll pitch yaw in degrees") * kDegToRad);
+  return X;
+}
+
+void ReadTolerances(const YamlValue& v, Tolerances* t) {
+  const YamlMap m = v.Map({"approach_range_fraction", "stabilisation_range_fraction", "joint_speed_limit",
+                           "integrator_tolerance", "pose_position", "pose_orientation_deg", "margin_k", "via_points"});
+  if (auto x = m.Optional("approach_range_fraction")) t->approach_range_fraction = x->InRange(0.0, true, 1.0);
+  if (auto x = m.Optional("stabilisation_range_fraction")) t->stabilisation_range_fraction = x->InRange(0.0, true, 1.0);
+  if (auto x = m.Optional("joint_speed_limit")) t->joint_speed_limit = x->Positive();
+  if (auto x = m.Optional("integrator_tolerance")) t->integrator_tolerance = x->InRange(0.0, true, 1e-2);
+  if (auto x = m.Optional("pose_position")) t->pose_position = x->Positive();
+  if (auto x = m.Optional("pose_orientation_deg")) t->pose_orientation_deg = x->InRange(0.0, true, 180.0);
+  if (auto x = m.Optional("margin_k")) t->margin_k = x->InRange(0.0, false, 1.0);
+  if (auto x = m.Optional("via_points")) {
+    t->via_points = x->Integer();
+    if (t->via_points < 2) x->Fail("must be at least 2, got " + std::to_string(t->via_points));
+  }
+}
+
+void ReadPhases(const YamlValue& v, PhaseTimes* p) {
+  const YamlMap m = v.Map({"t0", "approach", "tracking", "tracking_extension", "stabilisation"});
+  if (auto x = m.Optional("t0")) p->t0 = x->Number();
+  if (auto x = m.Optional("approach")) p->approach = x->Positive();
+  if (auto x = m.Optional("tracking")) p->tracking = x->Positive();
+  if (auto x = m.Optional("tracking_extension")) p->tracking_extension = x->NonNegative();
+  if (auto x = m.Optional("stabilisation")) p->stabilisation = x->Positive();
+}
+
+void ReadGripper(const YamlValue& v, const MultibodyModel& robot, const std::string& urdf_name, GripperSpec* g) {
+  const YamlMap m = v.Map({"tool_frame", "d_pre", "approach_cone_deg", "max_force", "max_torque"});
+  const YamlValue tool = m.Required("tool_frame");
+  g->tool_frame_name = tool.String();
+  if (!robot.HasFrame(g->tool_frame_name)) {
+    std::string frames;
+    for (const Frame& f : robot.frames()) frames += (frames.empty() ? "" : ", ") + f.name;
+    tool.Fail("no frame '" + g->tool_frame_name + "' in " + urdf_name + " (frames: " + frames + ")");
+  }
+  g->tool_frame = robot.FrameIndex(g->tool_frame_name);
+  if (auto x = m.Optional("d_pre")) g->d_pre = x->Positive();
+  if (auto x = m.Optional("approach_cone_deg")) g->approach_cone_deg = x->InRange(0.0, true, 180.0);
+  if (auto x = m.Optional("max_force")) g->max_force = x->Positive();
+  if (auto x = m.Optional("max_torque")) g->max_torque = x->Positive();
+}
+
+Eigen::VectorXd ReadThetaIn(const YamlValue& v, const MultibodyModel& robot, const std::string& urdf_name,
+                            const Tolerances& tol) {
+  const int n = robot.num_joints();
+  const std::vector<YamlValue> items =
+      v.Items(static_cast<std::size_t>(n), "one per revolute joint of " + urdf_name + ", in degrees");
+  Eigen::VectorXd theta(n);
+  for (int j = 0; j < n; ++j) {
+    const double deg = items[j].Number();
+    const double rad = deg * kDegToRad;
+    const Body& b = robot.body(j + 1);
+    const std::string joint = "joint '" + b.joint_name + "': " + Str(deg) + " deg";
+    if (rad < b.lower - kLimitSlack || rad > b.upper + kLimitSlack)
+      items[j].Fail(joint + " is outside the joint limits [" + Str(b.lower / kDegToRad) + ", " +
+                    Str(b.upper / kDegToRad) + "] deg");
+    if (std::isfinite(b.lower) && std::isfinite(b.upper)) {
+      // The approach starts at theta_in, so it must lie inside the approach's reduced range too.
+      const double mid = 0.5 * (b.lower + b.upper), half = 0.5 * (b.upper - b.lower) * tol.approach_range_fraction;
+      if (rad < mid - half - kLimitSlack || rad > mid + half + kLimitSlack)
+        items[j].Fail(joint + " is outside the approach range [" + Str((mid - half) / kDegToRad) + ", " +
+                      Str((mid + half) / kDegToRad) + "] deg (tolerances.approach_range_fraction " +
+                      Str(tol.approach_range_fraction) + " of the joint range)");
+    }
+    theta(j) = rad;
+  }
+  return theta;
+}
+
+void ReadTarget(const YamlValue& v, const std::string& urdf_name, TargetSpec* target,
+                std::vector<CollisionBody>* bodies) {
+  const YamlMap m = v.Map({"mass", "inertia", "com_distance", "grasp_frame", "collision"});
+  target->inertia.mass = m.Required("mass").Positive();
+  target->inertia.com = Vector3d::Zero();
+  const YamlValue inertia_value = m.Required("inertia");
+  const YamlMap im = inertia_value.Map({"ixx", "iyy", "izz", "ixy", "ixz", "iyz"});
+  const double ixx = im.Required("ixx").Number(), iyy = im.Required("iyy").Number(), izz = im.Required("izz").Number();
+  const double ixy = im.Required("ixy").Number(), ixz = im.Required("ixz").Number(), iyz = im.Required("iyz").Number();
+  Matrix3d I;
+  I << ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz;
+  const std::string problem = InertiaProblem(I);
+  if (!problem.empty()) inertia_value.Fail(problem);
+  const Vector3d moments = Eigen::SelfAdjointEigenSolver<Matrix3d>(I).eigenvalues();  // ascending
+  if (!(moments(2) > moments(1) * (1.0 + 1e-6)))
+    inertia_value.Fail("the major principal axis (the flat-spin axis) must be unique; principal moments " +
+                       Str(moments(0)) + ", " + Str(moments(1)) + ", " + Str(moments(2)));
+  target->inertia.inertia_com = I;
+  target->p_O_com = Vector3d(m.Required("com_distance").Positive(), 0.0, 0.0);
+
+  const YamlValue grasp = m.Required("grasp_frame");
+  target->X_TG = ReadPose(grasp.Map({"xyz", "rpy_deg"}), /*rpy_required=*/true);
+  if (!(target->X_TG.p.norm() > 1e-6))
+    grasp.Fail("the grasp point must not be at the centre of mass (its direction defines the Cardan angles)");
+
+  const std::vector<YamlValue> items = m.Required("collision").Items();
+  for (const YamlValue& item : items) {
+    const YamlMap cm = item.Map({"name", "box", "capsule", "xyz", "rpy_deg"});
+    CollisionBody cb;
+    const YamlValue name = cm.Required("name");
+    cb.name = name.String();
+    for (const CollisionBody& other : *bodies)
+      if (other.name == cb.name)
+        name.Fail("duplicate collision body name '" + cb.name + "' (also " +
+                  (other.on_target ? std::string("a target body") : "in " + urdf_name) + ")");
+    cb.on_target = true;
+    cb.robot_body = -1;
+    cb.X_BG = ReadPose(cm, /*rpy_required=*/false);
+    if (cm.Has("box") == cm.Has("capsule")) item.Fail("give exactly one of box: [x, y, z] or capsule: {radius, length}");
+    if (auto box = cm.Optional("box")) {
+      cb.shape.kind = CollisionShape::Kind::kBox;
+      const std::vector<YamlValue> sides = box->Items(3, "full side lengths in metres");
+      cb.shape.box_size = Vector3d(sides[0].Positive(), sides[1].Positive(), sides[2].Positive());
+    } else {
+      const YamlMap cap = cm.Required("capsule").Map({"radius", "length"});
+      cb.shape.kind = CollisionShape::Kind::kCapsule;
+      cb.shape.radius = cap.Required("radius").Positive();
+      cb.shape.length = cap.Required("length").NonNegative();
+    }
+    bodies->push_back(cb);
+  }
+}
+
+void ReadPairs(const YamlValue& v, Scenario* s) {
+  const std::vector<YamlValue> items = v.Items();
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const YamlValue& item = items[i];
+    CollisionPair pair;
+    std::vector<YamlValue> names;
+    if (item.IsSequence()) {
+      names = item.Items();
+      if (names.size() == 3) pair.margin = names[2].NonNegative();
+      if (names.size() != 2 && names.size() != 3)
+        item.Fail("expected [a, b] or [a, b, margin], got " + std::to_string(names.size()) + " values");
+      names.erase(names.begin() + 2, names.end());
+    } else if (item.IsMap()) {
+      const YamlMap pm = item.Map({"pair", "margin", "grasp_contact"});
+      names = pm.Required("pair").Items(2, "two collision body names");
+      if (auto x = pm.Optional("margin")) pair.margin = x->NonNegative();
+      if (auto x = pm.Optional("grasp_contact")) pair.is_grasp_contact = x->Boolean();
+    } else {
+      item.Fail("expected [a, b], [a, b, margin] or {pair: [a, b], margin: m, grasp_contact: true}");
+    }
+    int index[2];
+    for (int k = 0; k < 2; ++k) {
+      const std::string name = names[k].String();
+      index[k] = -1;
+      for (std::size_t c = 0; c < s->collision_bodies.size(); ++c)
+        if (s->collision_bodies[c].name == name) index[k] = static_cast<int>(c);
+      if (index[k] < 0) {
+        std::string known;
+        for (const CollisionBody& cb : s->collision_bodies) known += (known.empty() ? "" : ", ") + cb.name;
+        item.Fail("unknown collision body '" + name + "' (known: " + known + ")");
+      }
+    }
+    const CollisionBody& a = s->collision_bodies[index[0]];
+    const CollisionBody& b = s->collision_bodies[index[1]];
+    if (a.on_target == b.on_target && a.robot_body == b.robot_body)
+      item.Fail("'" + a.name + "' and '" + b.name + "' are on the same rigid body, so their distance never changes");
+    for (std::size_t k = 0; k < s->pairs.size(); ++k) {
+      const CollisionPair& o = s->pairs[k];
+      if ((o.a == index[0] && o.b == index[1]) || (o.a == index[1] && o.b == index[0]))
+        item.Fail("pair [" + a.name + ", " + b.name + "] is listed twice (also collision_pairs[" +
+                  std::to_string(k) + "])");
+    }
+    if (pair.is_grasp_contact && a.on_target == b.on_target)
+      item.Fail("a grasp_contact pair must join a robot body and a target body");
+    pair.a = index[0];
+    pair.b = index[1];
+    s->pairs.push_back(pair);
+  }
+}
+
+// Everything but content, content_hash and source_path, from the texts.
+Scenario Build(const YAML::Node& doc, const std::string& yaml_label, const std::string& urdf_text,
+               const std::string& urdf_label) {
+  const YamlMap root(&yaml_label, doc, "", kRootKeys);
+  Scenario s;
+  s.name = root.Required("name").String();
+  s.urdf_name = UrdfName(root);
+  UrdfRobot robot = ParseUrdf(urdf_text, urdf_label);
+  s.robot = std::move(robot.model);
+  s.collision_bodies = std::move(robot.collision_bodies);
+  if (auto t = root.Optional("tolerances")) ReadTolerances(*t, &s.tolerances);
+  if (auto p = root.Optional("phases")) ReadPhases(*p, &s.phases);
+  ReadGripper(root.Required("gripper"), s.robot, s.urdf_name, &s.gripper);
+  s.theta_in = ReadThetaIn(root.Required("theta_in_deg"), s.robot, s.urdf_name, s.tolerances);
+  ReadTarget(root.Required("target"), s.urdf_name, &s.target, &s.collision_bodies);
+  ReadPairs(root.Required("collision_pairs"), &s);
+  return s;
+}
+
+std::string ReadFile(const std::string& path, const std::string& error_file, const std::string& error_field) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(error_file, error_field, "cannot open '" + path + "'");
+  std::ostringstream os;
+  os << in.rdbuf();
+  if (in.bad()) throw ScenarioError(error_file, error_field, "error reading '" + path + "'");
+  return os.str();
+}
+
+}  // namespace
+
+int Scenario::CollisionBodyIndex(const std::string& body_name) const {
+  for (std::size_t i = 0; i < collision_bodies.size(); ++i)
+    if (collision_bodies[i].name == body_name) return static_cast<int>(i);
+  throw std::invalid_argument("Scenario '" + name + "': no collision body named '" + body_name + "'");
+}
+
+Scenario LoadScenario(const std::string& yaml_path) {
+  const std::string yaml_text = ReadFile(yaml_path, yaml_path, "file");
+  const YAML::Node doc = ParseYamlText(yaml_text, yaml_path);
+  const std::string urdf_name = UrdfName(YamlMap(&yaml_path, doc, "", kRootKeys));
+  const std::filesystem::path yaml_fs(yaml_path);
+  const std::string urdf_path = (yaml_fs.parent_path() / urdf_name).string();
+  const std::string urdf_text = ReadFile(urdf_path, yaml_path, "urdf");
+
+  Scenario s = Build(doc, yaml_path, urdf_text, urdf_path);
+  s.source_path = yaml_path;
+  try {
+    s.content = MakeScenarioBundle({{yaml_fs.filename().string(), yaml_text}, {urdf_name, urdf_text}});
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(yaml_path, "file", e.what());
+  }
+  s.content_hash = Sha256Hex(s.content);
+  return s;
+}
+
+Scenario ParseScenarioBundle(const std::string& bundle, const std::string& origin) {
+  const std::vector<BundleFile> files = SplitScenarioBundle(bundle, origin);
+  const BundleFile& yaml = files[0];
+  const std::string yaml_label = origin + "[" + yaml.name + "]";
+  const YAML::Node doc = ParseYamlText(yaml.text, yaml_label);
+  const std::string urdf_name = UrdfName(YamlMap(&yaml_label, doc, "", kRootKeys));
+  const BundleFile* urdf = nullptr;
+  for (std::size_t i = 1; i < files.size(); ++i) {
+    if (files[i].name == urdf_name)
+      urdf = &files[i];
+    else
+      throw ScenarioError(origin, "bundle", "file '" + files[i].name + "' is not named by " + yaml.name);
+  }
+  if (!urdf) throw ScenarioError(yaml_label, "urdf", "the bundle has no file '" + urdf_name + "'");
+
+  Scenario s = Build(doc, yaml_label, urdf->text, origin + "[" + urdf->name + "]");
+  s.source_path = origin;
+  s.content = MakeScenarioBundle(files);
+  s.content_hash = Sha256Hex(s.content);
+  return s;
+}
+
+}  // namespace spingrasp
