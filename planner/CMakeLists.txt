@@ -1,7 +1,7 @@
 # The planning library, one static library per component; spingrasp::planner links them all.
 # Components, lowest first: spatial/dynamics -> model (URDF + scenario) -> spline, target -> collision
 # -> problem / solver / search. None of them depends on DDS or SQLite.
-set(components dynamics model spline target collision integration solver problem validation search)
+set(components dynamics model spline target collision integration solver problem validation search lookup)
 set(present "")
 foreach(c ${components})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${c}/CMakeLists.txt)

@@ -69,6 +69,7 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
   for (int k = 1; k <= K; ++k) via_times_.push_back(t0 + T1 * k / K);
 
   const int n = layout_.num_joints(), np = layout_.num_params();
+  n_joints_ = n;
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(np);
   Eigen::MatrixXd derivs(n, 4);
   speed_rows_.resize(K * n, np);
@@ -83,9 +84,35 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
     position_rows_.middleRows(k * n, n) = layout_.ParameterJacobian(tl, 0);
     position_offset_.segment(k * n, n) = derivs.col(0);
   }
-  n_speed_ = K * n;
+  if (options_.speed_limits == ApproachOptions::SpeedLimits::kControlPoints) {
+    // Velocity control points d (c_{j+1} - c_j) / (knot span) bound the speed for all t (convex hull).
+    // Rows that p1 cannot change (between the repeated start points) are dropped.
+    const AffineRows rows = layout_.VelocityControlPointRows();
+    std::vector<int> keep;
+    for (int r = 0; r < rows.matrix.rows(); ++r)
+      if (rows.matrix.row(r).cwiseAbs().maxCoeff() > 0.0) keep.push_back(r);
+    speed_rows_.resize(keep.size(), np);
+    speed_offset_.resize(keep.size());
+    speed_joint_.clear();
+    for (size_t i = 0; i < keep.size(); ++i) {
+      speed_rows_.row(i) = rows.matrix.row(keep[i]);
+      speed_offset_(i) = rows.offset(keep[i]);
+      speed_joint_.push_back(rows.joint[keep[i]]);
+    }
+  } else {
+    speed_joint_.clear();
+    for (int k = 0; k < K; ++k)
+      for (int j = 0; j < n; ++j) speed_joint_.push_back(j);
+  }
+  n_speed_ = static_cast<int>(speed_rows_.rows());
   n_position_ = options_.position_limits == ApproachOptions::PositionLimits::kViaPoints ? K * n : 0;
   n_collision_ = options_.check_collisions ? K * static_cast<int>(scenario.pairs.size()) : 0;
+  for (int c = 0; c < static_cast<int>(scenario.pairs.size()); ++c)
+    if (!scenario.pairs[c].is_grasp_contact && options_.check_collisions) tracking_pairs_.push_back(c);
+  if (options_.constrain_tracking) {
+    if (options_.tracking_steps < 1) throw std::invalid_argument("ApproachProblem: tracking_steps must be >= 1");
+    n_tracking_ = options_.tracking_steps * (2 * n_joints_ + static_cast<int>(tracking_pairs_.size())) + 5;
+  }
 
   std::vector<double> gx, gw;
   GaussLegendre(options_.quadrature_points, &gx, &gw);
@@ -103,7 +130,9 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
 ApproachProblem::~ApproachProblem() = default;
 
 int ApproachProblem::num_variables() const { return layout_.num_params(); }
-int ApproachProblem::num_constraints() const { return n_pregrasp_ + n_speed_ + n_position_ + n_collision_; }
+int ApproachProblem::num_constraints() const {
+  return n_pregrasp_ + n_speed_ + n_position_ + n_collision_ + n_tracking_;
+}
 
 void ApproachProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
   // In the approach layout every parameter is a control point of its joint (the final position or
@@ -131,11 +160,10 @@ void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* 
   const int n = layout_.num_joints();
   const Eigen::VectorXd vmax = scenario_.robot.VelocityLimits().cwiseMin(scenario_.tolerances.joint_speed_limit);
   int row = n_pregrasp_;
-  for (int k = 0; k < n_speed_ / n; ++k)
-    for (int j = 0; j < n; ++j, ++row) {
-      (*lower)(row) = -vmax(j);
-      (*upper)(row) = vmax(j);
-    }
+  for (int i = 0; i < n_speed_; ++i, ++row) {
+    (*lower)(row) = -vmax(speed_joint_[i]);
+    (*upper)(row) = vmax(speed_joint_[i]);
+  }
   if (n_position_ > 0) {
     const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
     const double f = scenario_.tolerances.approach_range_fraction;
@@ -149,9 +177,35 @@ void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* 
   const int np = static_cast<int>(scenario_.pairs.size());
   for (int k = 0; k < n_collision_ / std::max(np, 1); ++k)
     for (int c = 0; c < np; ++c, ++row) {
-      (*lower)(row) = scenario_.pairs[c].margin;
+      (*lower)(row) = scenario_.pairs[c].margin + options_.distance_safety;
       (*upper)(row) = INFINITY;
     }
+  if (n_tracking_ == 0) return;
+  const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
+  const double f = scenario_.tolerances.stabilisation_range_fraction;
+  for (int k = 0; k < options_.tracking_steps; ++k) {
+    for (int j = 0; j < n; ++j, ++row) {
+      const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
+      (*lower)(row) = mid - f * half + options_.tracking_limit_safety;
+      (*upper)(row) = mid + f * half - options_.tracking_limit_safety;
+    }
+    for (int j = 0; j < n; ++j, ++row) {
+      (*lower)(row) = -(vmax(j) - options_.tracking_speed_safety);
+      (*upper)(row) = vmax(j) - options_.tracking_speed_safety;
+    }
+    for (int c : tracking_pairs_) {
+      (*lower)(row) = scenario_.pairs[c].margin + options_.distance_safety;
+      (*upper)(row) = INFINITY;
+      ++row;
+    }
+  }
+  // Grasp pose: half the validator's tolerances, so that the adaptive re-simulation passes too.
+  const double pos = 0.5 * scenario_.tolerances.pose_position;
+  const double ang = std::sin(0.5 * scenario_.tolerances.pose_orientation_deg * kDegToRad);
+  for (int i = 0; i < 5; ++i, ++row) {
+    (*lower)(row) = i < 3 ? -pos : -ang;
+    (*upper)(row) = i < 3 ? pos : ang;
+  }
 }
 
 std::string ApproachProblem::ConstraintName(int i) const {
@@ -161,12 +215,33 @@ std::string ApproachProblem::ConstraintName(int i) const {
   if (i < n_pregrasp_) return pregrasp[i];
   const int n = layout_.num_joints();
   i -= n_pregrasp_;
-  if (i < n_speed_) return "joint_speed[via " + std::to_string(i / n + 1) + "][joint " + std::to_string(i % n + 1) + "]";
+  if (i < n_speed_)
+    return (options_.speed_limits == ApproachOptions::SpeedLimits::kControlPoints ? "joint_speed[control point row "
+                                                                                  : "joint_speed[via row ") +
+           std::to_string(i) + "][joint " + std::to_string(speed_joint_[i] + 1) + "]";
   i -= n_speed_;
   if (i < n_position_)
     return "joint_position[via " + std::to_string(i / n + 1) + "][joint " + std::to_string(i % n + 1) + "]";
   i -= n_position_;
   const int np = static_cast<int>(scenario_.pairs.size());
+  auto pair_name = [&](int c) {
+    return "(" + scenario_.collision_bodies[scenario_.pairs[c].a].name + ", " +
+           scenario_.collision_bodies[scenario_.pairs[c].b].name + ")";
+  };
+  if (i >= n_collision_) {
+    i -= n_collision_;
+    const int per_step = 2 * n + static_cast<int>(tracking_pairs_.size());
+    const int step = i / per_step, r = i % per_step;
+    if (step >= options_.tracking_steps) {
+      static const char* grasp[] = {"grasp_position_x", "grasp_position_y", "grasp_position_z", "grasp_closing_dot_y_G",
+                                    "grasp_closing_dot_z_G"};
+      return grasp[i - options_.tracking_steps * per_step];
+    }
+    const std::string at = "[tracking step " + std::to_string(step + 1) + "]";
+    if (r < n) return "tracking_joint_position" + at + "[joint " + std::to_string(r + 1) + "]";
+    if (r < 2 * n) return "tracking_joint_speed" + at + "[joint " + std::to_string(r - n + 1) + "]";
+    return "tracking_signed_distance" + at + pair_name(tracking_pairs_[r - 2 * n]);
+  }
   const CollisionPair& pair = scenario_.pairs[i % np];
   return "signed_distance[via " + std::to_string(i / np + 1) + "](" + scenario_.collision_bodies[pair.a].name + ", " +
          scenario_.collision_bodies[pair.b].name + ")";
@@ -259,6 +334,34 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
   SignedDistanceResult distances;
   SignedDistanceRequest request;
   diagnostics_.min_signed_distance = INFINITY;
+  // d = nhat . (p_b - p_a) to first order; the witness points move with their bodies (Target bodies
+  // do not depend on x). data.X_O must hold the configuration the distance was computed at.
+  auto StoreDistance = [&](int c, const PairSignedDistance& d, int out_row) {
+    if (d.distance < diagnostics_.min_signed_distance) {
+      diagnostics_.min_signed_distance = d.distance;
+      diagnostics_.min_distance_pair = c;
+    }
+    if constexpr (kAd) {
+      AdScalar value = AdConstant(d.distance, nd);
+      const CollisionPair& pair = scenario_.pairs[c];
+      auto moving_point = [&](int body_index, const Vector3d& p_world) -> Vec3<AdScalar> {
+        const CollisionBody& cb = scenario_.collision_bodies[body_index];
+        if (cb.on_target) return p_world.cast<AdScalar>();
+        const Vector3d p_local = X_O_bodies[cb.robot_body].Inverse() * p_world;
+        return data.X_O[cb.robot_body] * p_local.cast<AdScalar>();
+      };
+      const Vec3<AdScalar> a = moving_point(pair.a, d.p_Oa), b = moving_point(pair.b, d.p_Ob);
+      AdDerivatives grad = AdDerivatives::Zero(nd);
+      for (int i = 0; i < 3; ++i) {
+        if (b(i).derivatives().size() > 0) grad += d.nhat_AB_O(i) * b(i).derivatives();
+        if (a(i).derivatives().size() > 0) grad -= d.nhat_AB_O(i) * a(i).derivatives();
+      }
+      value.derivatives() = grad;
+      Store(value, out_row, out);
+    } else {
+      Store(d.distance, out_row, out);
+    }
+  };
   for (size_t k = 0; k < via_times_.size() && n_collision_ > 0; ++k) {
     sample(via_times_[k]);
     const Pose<T> X_OB = PoseOfState<T>(via_states[k]);
@@ -269,53 +372,81 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     const Posed X_OT = target_.BodyPose(via_times_[k]);
     data_values.X_O = X_O_bodies;
     ComputeSignedDistances(*collision_, robot, data_values, X_OT, request, &distances);
-    for (int c = 0; c < n_pairs; ++c, ++row) {
-      const PairSignedDistance& d = distances.pairs[c];
-      if (d.distance < diagnostics_.min_signed_distance) {
-        diagnostics_.min_signed_distance = d.distance;
-        diagnostics_.min_distance_pair = c;
-      }
-      if constexpr (kAd) {
-        // d = n . (b - a) to first order; a and b move with their bodies (targets do not depend on x).
-        AdScalar value = AdConstant(d.distance, nd);
-        const CollisionPair& pair = scenario_.pairs[c];
-        auto moving_point = [&](int body_index, const Vector3d& p_world) -> Vec3<AdScalar> {
-          const CollisionBody& cb = scenario_.collision_bodies[body_index];
-          if (cb.on_target) return p_world.cast<AdScalar>();
-          const Vector3d p_local = X_O_bodies[cb.robot_body].Inverse() * p_world;
-          return data.X_O[cb.robot_body] * p_local.cast<AdScalar>();
-        };
-        const Vec3<AdScalar> a = moving_point(pair.a, d.p_Oa), b = moving_point(pair.b, d.p_Ob);
-        AdDerivatives grad = AdDerivatives::Zero(nd);
-        for (int i = 0; i < 3; ++i) {
-          if (b(i).derivatives().size() > 0) grad += d.nhat_AB_O(i) * b(i).derivatives();
-          if (a(i).derivatives().size() > 0) grad -= d.nhat_AB_O(i) * a(i).derivatives();
-        }
-        value.derivatives() = grad;
-        Store(value, row, out);
-      } else {
-        Store(d.distance, row, out);
-      }
-    }
+    for (int c = 0; c < n_pairs; ++c, ++row) StoreDistance(c, distances.pairs[c], row);
   }
 
   // Pre-grasp at the end of the approach: the point d_pre ahead of the tool along z_E is the grasp
   // point, x_E is parallel to the ring tangent x_G, and z_E is within the cone about z_G.
+  const double tf = via_times_.back();
+  sample(tf);
+  const VecX<T> q_final = js.q;
+  const BaseState<T> base_final = via_states.back();
+  ForwardKinematics(robot, data, PoseOfState<T>(base_final), js.q);
+  const Pose<T> X_OE_final = FramePose(robot, data, scenario_.gripper.tool_frame);
   {
-    const double tf = via_times_.back();
-    sample(tf);
-    const Pose<T> X_OB = PoseOfState<T>(via_states.back());
-    ForwardKinematics(robot, data, X_OB, js.q);
-    const Pose<T> X_OE = FramePose(robot, data, scenario_.gripper.tool_frame);
     const Posed X_OG = target_.GraspFramePose(tf);
-    const Vec3<T> z_E = X_OE.R.col(2), x_E = X_OE.R.col(0);
-    const Vec3<T> p_pre = X_OE.p + T(scenario_.gripper.d_pre) * z_E;
+    const Vec3<T> z_E = X_OE_final.R.col(2), x_E = X_OE_final.R.col(0);
+    const Vec3<T> p_pre = X_OE_final.p + T(scenario_.gripper.d_pre) * z_E;
     for (int i = 0; i < 3; ++i) Store(T(p_pre(i) - T(X_OG.p(i))), i, out);
     Store(T(x_E.dot(X_OG.R.col(1).cast<T>())), 3, out);
     Store(T(x_E.dot(X_OG.R.col(2).cast<T>())), 4, out);
     Store(T(z_E.dot(X_OG.R.col(2).cast<T>()) - T(std::cos(scenario_.gripper.approach_cone_deg * kDegToRad))), 5, out);
+    const Pose<T> X_OB = PoseOfState<T>(base_final);
     diagnostics_.X_OB_final = Posed(X_OB.R.unaryExpr([](const T& v) { return ValueOf(v); }),
                                     X_OB.p.unaryExpr([](const T& v) { return ValueOf(v); }));
+  }
+
+  // Tracking: the IK law integrated with fixed-step RK4 from the end of the approach; constraints at
+  // every step end, and the grasp pose at the end.
+  if (n_tracking_ > 0) {
+    const int n = robot.num_joints();
+    const TrackingReference<T> ref = MakeTrackingReference(scenario_, target_, X_OE_final, tf);
+    using State = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+    auto f = [&](double t, const State& y) {
+      Vec6<T> V_B;
+      const BaseState<T> xb = y.template tail<7>();
+      const VecX<T> qd = TrackingJointRates<T>(scenario_, target_, ref, options_.tracking, data, VecX<T>(y.head(n)), xb, t, &V_B);
+      State dy(n + 7);
+      dy.head(n) = qd;
+      dy.template segment<3>(n) = PoseOfState<T>(xb).R * Vec3<T>(V_B.template tail<3>());
+      dy.template tail<4>() = QuatDerivative<T>(Vec4<T>(xb.template tail<4>()), Vec3<T>(V_B.template head<3>()));
+      return dy;
+    };
+    State y(n + 7);
+    y << q_final, base_final;
+    const double h = scenario_.phases.tracking / options_.tracking_steps;
+    for (int k = 0; k < options_.tracking_steps; ++k) {
+      const double t = tf + k * h;
+      const State k1 = f(t, y);
+      const State k2 = f(t + 0.5 * h, State(y + T(0.5 * h) * k1));
+      const State k3 = f(t + 0.5 * h, State(y + T(0.5 * h) * k2));
+      const State k4 = f(t + h, State(y + T(h) * k3));
+      y = State(y + T(h / 6.0) * (k1 + T(2.0) * k2 + T(2.0) * k3 + k4));
+      const double t_next = tf + (k + 1) * h;
+      const VecX<T> q = y.head(n);
+      const BaseState<T> xb = y.template tail<7>();
+      const VecX<T> qd = TrackingJointRates<T>(scenario_, target_, ref, options_.tracking, data, q, xb, t_next);
+      for (int j = 0; j < n; ++j) Store(q(j), row++, out);
+      for (int j = 0; j < n; ++j) Store(qd(j), row++, out);
+      // TrackingJointRates left data.X_O at this state: distances and their gradients from it.
+      for (int b = 0; b < robot.num_bodies(); ++b)
+        X_O_bodies[b] = Posed(data.X_O[b].R.unaryExpr([](const T& v) { return ValueOf(v); }),
+                              data.X_O[b].p.unaryExpr([](const T& v) { return ValueOf(v); }));
+      if (!tracking_pairs_.empty()) {
+        data_values.X_O = X_O_bodies;
+        request.skip_grasp_contact = true;
+        ComputeSignedDistances(*collision_, robot, data_values, target_.BodyPose(t_next), request, &distances);
+        for (int c : tracking_pairs_) StoreDistance(c, distances.pairs[c], row++);
+      }
+      if (k + 1 == options_.tracking_steps) {
+        const Pose<T> X_OE = FramePose(robot, data, scenario_.gripper.tool_frame);
+        const Posed X_OG = target_.GraspFramePose(t_next);
+        for (int i = 0; i < 3; ++i) Store(T(X_OE.p(i) - T(X_OG.p(i))), row++, out);
+        const Vec3<T> x_E = X_OE.R.col(0);
+        Store(T(x_E.dot(X_OG.R.col(1).cast<T>())), row++, out);
+        Store(T(x_E.dot(X_OG.R.col(2).cast<T>())), row++, out);
+      }
+    }
   }
 
   // Gamma_energy = integral of (tau . theta_dot)^2, Gauss-Legendre per knot span (smooth inside).

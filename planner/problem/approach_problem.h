@@ -9,8 +9,10 @@
 //
 // Constraint layout (see ConstraintName): pre-grasp position (3 equalities), closing axis parallel to
 // the ring tangent (2 equalities), approach axis within the cone (1 inequality), joint speed at via
-// points (linear), optionally joint position at via points (linear), and signed distance >= margin
-// for every listed pair at every via point.
+// points (linear), optionally joint position at via points (linear), signed distance >= margin for
+// every listed pair at every via point, and the tracking block: at every tracking step end the joint
+// positions (full range), speeds and the signed distances of every pair but the grasp contact, then
+// the grasp pose error at the end of tracking (position, closing axis).
 #pragma once
 
 #include <memory>
@@ -19,6 +21,7 @@
 
 #include "planner/integration/base_motion.h"
 #include "planner/problem/grasp_task.h"
+#include "planner/problem/tracking.h"
 #include "planner/solver/nlp.h"
 #include "planner/spline/joint_spline_layout.h"
 
@@ -33,8 +36,23 @@ struct ApproachOptions {
   /// all t, by the convex hull) or only at the via points.
   enum class PositionLimits { kControlPoints, kViaPoints };
   PositionLimits position_limits = PositionLimits::kControlPoints;
+  /// Joint speed limits: on the velocity spline's control points (linear in p1, hold for all t) or
+  /// at the via points only (the paper's way; the dense check may then see overshoots between them).
+  enum class SpeedLimits { kControlPoints, kViaPoints };
+  SpeedLimits speed_limits = SpeedLimits::kControlPoints;
   int quadrature_points = 4;  ///< Gauss-Legendre points per knot span for Gamma_energy
   BaseMotionOptions integrator;  ///< tolerances default from the scenario
+  /// Tracking-phase constraints (joint limits, speeds, collisions at `tracking_steps` RK4 step ends,
+  /// and the grasp pose at its end): the tracking motion depends on p1 (DESIGN section 1).
+  bool constrain_tracking = true;
+  int tracking_steps = 20;
+  TrackingOptions tracking;
+  /// Safety added in the NLP only, so that what the optimizer accepts at its via points and tracking
+  /// steps also passes the validator's 100 Hz check: extra clearance on every pair [m], and the
+  /// tracking joint limits and speeds tightened by these amounts [rad], [rad/s].
+  double distance_safety = 0.01;
+  double tracking_limit_safety = 0.005;
+  double tracking_speed_safety = 0.02;
   /// Diagnostic switch: false drops the signed-distance constraints (never for table generation).
   bool check_collisions = true;
   /// Scales Gamma_energy [W^2 s] into the objective so that it is O(1) for typical motions.
@@ -82,12 +100,16 @@ class ApproachProblem : public NlpProblem {
   TargetMotion target_;
   std::unique_ptr<CollisionWorld> collision_;
   std::vector<double> via_times_;
-  Eigen::MatrixXd speed_rows_;      ///< (k*n) x n_params: theta_dot at via points = rows * p + offset
+  Eigen::MatrixXd speed_rows_;      ///< speed rows x n_params: joint speed = rows * p + offset
   Eigen::VectorXd speed_offset_;
+  std::vector<int> speed_joint_;     ///< joint of each speed row
   Eigen::MatrixXd position_rows_;   ///< same for theta (kViaPoints mode)
   Eigen::VectorXd position_offset_;
   std::vector<double> quad_times_, quad_weights_;
   int n_pregrasp_ = 6, n_speed_ = 0, n_position_ = 0, n_collision_ = 0;
+  int n_joints_ = 0;
+  int n_tracking_ = 0;                     ///< tracking block: per step q, qd, distances; then 5 grasp rows
+  std::vector<int> tracking_pairs_;        ///< pairs checked during tracking (not the grasp contact)
   ApproachDiagnostics diagnostics_;
 };
 

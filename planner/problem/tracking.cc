@@ -1,34 +1,99 @@
-// Tracking-phase inverse kinematics, integrated with Odeint's dopri5 on [theta; base pose].
+// The tracking law (templated) and its adaptive integration for the validator.
 #include "planner/problem/tracking.h"
 
-#include <cstdio>
-#include <cstdlib>
+#include <algorithm>
 #include <stdexcept>
 
-#include <Eigen/SVD>
 #include <boost/numeric/odeint.hpp>
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
 
-#include "planner/dynamics/algorithms.h"
+#include "planner/dynamics/autodiff.h"
 
 namespace spingrasp {
 
 namespace {
 double Quintic(double s) { return s <= 0 ? 0 : s >= 1 ? 1 : s * s * s * (10 - 15 * s + 6 * s * s); }
 double QuinticRate(double s) { return s <= 0 || s >= 1 ? 0 : 30 * s * s * (1 - s) * (1 - s); }
+
+/// Orientation error vee(R - R^T)/2 of R = R_des R^T: equals the rotation vector to first order,
+/// is smooth everywhere (unlike the logarithm at zero), and vanishes exactly at R_des = R.
+template <typename T>
+Vec3<T> OrientationError(const Mat3<T>& R) {
+  return Vec3<T>(T(0.5) * (R(2, 1) - R(1, 2)), T(0.5) * (R(0, 2) - R(2, 0)), T(0.5) * (R(1, 0) - R(0, 1)));
+}
 }  // namespace
 
-Posed TrackingReference::X_GE(double t) const {
+template <typename T>
+Vec3<T> TrackingReference<T>::p_GE(double t) const {
   const double s = Quintic((t - t_start) / duration);
-  const Vector3d z_E_in_G = X_GE0.R.col(2);
-  return Posed(X_GE0.R, -d_pre * (1.0 - s) * z_E_in_G);
+  return Vec3<T>(-(d_pre * T(1.0 - s)) * R_GE0.col(2));
 }
 
-Vector6d TrackingReference::V_GE(double t) const {
+template <typename T>
+Vec3<T> TrackingReference<T>::v_GE(double t) const {
   const double rate = QuinticRate((t - t_start) / duration) / duration;
-  Vector6d V = Vector6d::Zero();
-  V.tail<3>() = d_pre * rate * X_GE0.R.col(2);
-  return V;
+  return Vec3<T>((d_pre * T(rate)) * R_GE0.col(2));
+}
+
+template <typename T>
+TrackingReference<T> MakeTrackingReference(const Scenario& scenario, const TargetMotion& target, const Pose<T>& X_OE,
+                                           double t_start) {
+  const Pose<T> X_GE0 = target.GraspFramePose(t_start).template Cast<T>().Inverse() * X_OE;
+  TrackingReference<T> ref;
+  ref.R_GE0 = X_GE0.R;
+  ref.t_start = t_start;
+  ref.duration = scenario.phases.tracking;
+  // The start offset is the actual one along z_E (d_pre when the pre-grasp equalities hold).
+  ref.d_pre = -X_GE0.p.dot(Vec3<T>(X_GE0.R.col(2)));
+  return ref;
+}
+
+template <typename T>
+VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target, const TrackingReference<T>& ref,
+                           const TrackingOptions& options, MultibodyData<T>& data, const VecX<T>& q,
+                           const BaseState<T>& xb, double t, Vec6<T>* V_B) {
+  const MultibodyModel& robot = scenario.robot;
+  const int n = robot.num_joints();
+  const int tool = scenario.gripper.tool_frame;
+  ForwardKinematics(robot, data, PoseOfState<T>(xb), q);
+  CompositeInertia(robot, data, q);
+  const MatX<T> J = GeneralisedJacobian(robot, data, tool);
+  const Pose<T> X_OE = FramePose(robot, data, tool);
+  const double t_grasp = ref.t_start + ref.duration;
+  const double tr = std::min(t, t_grasp);
+  const Pose<T> X_OG = target.GraspFramePose(t).template Cast<T>();
+  const Vec3<T> p_des = X_OG * ref.p_GE(tr);
+  const Mat3<T> R_des = X_OG.R * ref.R_GE0;
+  const Vec6<T> V_G = target.GraspFrameTwist(t).template cast<T>();
+  // Pose error [rotation; position], saturated smoothly (the rotation error scaled to metres by 1 m).
+  Vec6<T> e;
+  e.template head<3>() = OrientationError<T>(Mat3<T>(R_des * X_OE.R.transpose()));
+  e.template tail<3>() = p_des - X_OE.p;
+  using std::sqrt;
+  const T e_norm = sqrt(e.squaredNorm() + T(1e-12));
+  e *= T(options.position_gain) / (T(1.0) + e_norm / T(options.error_saturation));
+  Vec6<T> v;
+  v.template head<3>() = V_G.template head<3>() + Vec3<T>(e.template head<3>());
+  v.template tail<3>() = V_G.template tail<3>() + Vec3<T>(V_G.template head<3>()).cross(Vec3<T>(p_des - X_OG.p)) +
+                         (t < t_grasp ? Vec3<T>(X_OG.R * ref.v_GE(tr)) : Vec3<T>(Vec3<T>::Zero())) +
+                         Vec3<T>(e.template tail<3>());
+  Mat6<T> JJt = J * J.transpose();
+  for (int i = 0; i < 6; ++i) JJt(i, i) += T(options.damping * options.damping);
+  const Eigen::LLT<Mat6<T>> llt(JJt);
+  const Eigen::Matrix<T, Eigen::Dynamic, 6> Jpinv = J.transpose() * llt.solve(Mat6<T>(Mat6<T>::Identity()));
+  const Eigen::VectorXd lo = robot.LowerLimits(), hi = robot.UpperLimits();
+  VecX<T> toward_mid(n);
+  for (int j = 0; j < n; ++j) {
+    const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
+    toward_mid(j) = T(options.null_space_gain / (half * half)) * (T(mid) - q(j));
+  }
+  const VecX<T> qd = Jpinv * v + (toward_mid - Jpinv * (J * toward_mid));
+  if (V_B) {
+    Vec6<T> zero;
+    for (int i = 0; i < 6; ++i) zero(i) = q(0) * T(0.0);
+    *V_B = BaseTwistFromMomentum(data, qd, zero);
+  }
+  return qd;
 }
 
 TrackingResult SimulateTracking(const Scenario& scenario, const TargetMotion& target, const Eigen::VectorXd& theta1,
@@ -41,104 +106,70 @@ TrackingResult SimulateTracking(const Scenario& scenario, const TargetMotion& ta
   const double t_start = scenario.phases.t0 + scenario.phases.approach;
   const double t_grasp = t_start + scenario.phases.tracking;
   const double t_end = t_grasp + scenario.phases.tracking_extension;
-  const int tool = scenario.gripper.tool_frame;
 
   MultibodyData<double> data(robot);
   ForwardKinematics(robot, data, PoseOfState<double>(base1), theta1);
-  TrackingReference ref;
-  ref.X_GE0 = target.GraspFramePose(t_start).Inverse() * FramePose(robot, data, tool);
-  ref.t_start = t_start;
-  ref.duration = scenario.phases.tracking;
-  ref.d_pre = scenario.gripper.d_pre;
-  const Eigen::VectorXd lo = robot.LowerLimits(), hi = robot.UpperLimits();
-  const Eigen::VectorXd mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+  const TrackingReference<double> ref =
+      MakeTrackingReference(scenario, target, FramePose(robot, data, scenario.gripper.tool_frame), t_start);
 
-  TrackingResult result;
   using State = Eigen::Matrix<double, Eigen::Dynamic, 1>;
-  // Joint rates of the IK law at state y = [theta; base state].
-  auto joint_rates = [&](const State& y, double t, Vector6d* V_B) {
-    const Eigen::VectorXd q = y.head(n);
-    const BaseStated xb = y.tail<7>();
-    const Posed X_OB = PoseOfState<double>(xb);
-    ForwardKinematics(robot, data, X_OB, q);
-    CompositeInertia(robot, data, q);
-    const Eigen::MatrixXd J = GeneralisedJacobian(robot, data, tool);
-    const Posed X_OE = FramePose(robot, data, tool);
-    const double tr = std::min(t, t_grasp);  // after the grasp the offset stays at zero
-    const Posed X_OG = target.GraspFramePose(t);
-    const Posed X_des = X_OG * ref.X_GE(tr);
-    const Vector6d V_G = target.GraspFrameTwist(t);
-    Vector6d V_des;
-    V_des.head<3>() = V_G.head<3>();
-    V_des.tail<3>() = V_G.tail<3>() + V_G.head<3>().cross(X_des.p - X_OG.p) +
-                      (t < t_grasp ? Vector3d(X_OG.R * ref.V_GE(tr).tail<3>()) : Vector3d::Zero());
-    Vector6d err;
-    err.head<3>() = LogSO3(X_des.R * X_OE.R.transpose());
-    err.tail<3>() = X_des.p - X_OE.p;
-    const Vector6d v = V_des + options.position_gain * err;
-    if (std::getenv("SPINGRASP_DEBUG_TRACKING"))
-      fprintf(stderr, "t=%.3f err_rot=%.5f err_pos=%.5f vdes=%.4f\n", t, err.head<3>().norm(), err.tail<3>().norm(), V_des.norm());
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const double smin = svd.singularValues()(5);
-    double lambda = 0.0;
-    if (smin < options.damping_threshold) {
-      const double r = smin / options.damping_threshold;
-      lambda = options.max_damping * std::sqrt(1.0 - r * r);
-    }
-    result.max_singular_damping = std::max(result.max_singular_damping, lambda);
-    const Eigen::MatrixXd JJt = J * J.transpose() + lambda * lambda * Eigen::MatrixXd::Identity(6, 6);
-    const Eigen::MatrixXd Jpinv = J.transpose() * JJt.ldlt().solve(Eigen::MatrixXd::Identity(6, 6));
-    const Eigen::VectorXd toward_mid = options.null_space_gain * (mid - q).cwiseQuotient(half.cwiseProduct(half));
-    Eigen::VectorXd qd = Jpinv * v + (Eigen::MatrixXd::Identity(n, n) - Jpinv * J) * toward_mid;
-    if (V_B) *V_B = BaseTwistFromMomentum(data, qd, Vector6d::Zero());
-    return qd;
+  auto rates = [&](const State& y, double t, Vector6d* V_B) {
+    return TrackingJointRates<double>(scenario, target, ref, options, data, y.head(n), y.tail<7>(), t, V_B);
   };
   auto rhs = [&](const State& y, State& dy, double t) {
     dy.resize(n + 7);
     Vector6d V_B;
-    dy.head(n) = joint_rates(y, t, &V_B);
+    dy.head(n) = rates(y, t, &V_B);
     const BaseStated xb = y.tail<7>();
-    const Posed X_OB = PoseOfState<double>(xb);
-    dy.segment<3>(n) = X_OB.R * V_B.tail<3>();
+    dy.segment<3>(n) = PoseOfState<double>(xb).R * V_B.tail<3>();
     dy.tail<4>() = QuatDerivative<double>(Eigen::Vector4d(xb.tail<4>()), Vector3d(V_B.head<3>()));
   };
-
-  State y(n + 7);
-  y << theta1, base1;
+  for (double t : sample_times)
+    if (t < t_start - 1e-12 || t > t_end + 1e-12)
+      throw std::invalid_argument("SimulateTracking: sample time " + std::to_string(t) + " outside the tracking phase");
   std::vector<double> times = sample_times;
+  times.insert(times.begin(), t_start);
   times.push_back(t_grasp);
   times.push_back(t_end);
   std::sort(times.begin(), times.end());
-  for (double t : times)
-    if (t < t_start - 1e-12 || t > t_end + 1e-12)
-      throw std::invalid_argument("SimulateTracking: sample time " + std::to_string(t) + " outside the tracking phase");
+  times.erase(std::unique(times.begin(), times.end()), times.end());
+
+  TrackingResult result;
+  State y(n + 7);
+  y << theta1, base1;
   using Stepper = odeint::runge_kutta_dopri5<State, double, State, double, odeint::vector_space_algebra>;
   auto stepper = odeint::make_dense_output(options.integrator.abs_tolerance, options.integrator.rel_tolerance, Stepper());
-  auto record = [&](const State& s, double t) {
+  std::vector<TrackingSample> all;
+  odeint::integrate_times(stepper, rhs, y, times.begin(), times.end(), 1e-3, [&](const State& s, double t) {
     TrackingSample ts;
     ts.t = t;
     ts.q = s.head(n);
     ts.base = s.tail<7>();
-    ts.qd = joint_rates(s, t, nullptr);
-    if (std::abs(t - t_grasp) < 1e-12) {
-      result.theta_grasp = ts.q;
-      result.theta_dot_grasp = ts.qd;
-      result.base_grasp = ts.base;
+    ts.qd = rates(s, t, nullptr);
+    all.push_back(ts);
+  });
+  for (const TrackingSample& s : all) {
+    if (s.t == t_grasp) {
+      result.theta_grasp = s.q;
+      result.theta_dot_grasp = s.qd;
+      result.base_grasp = s.base;
     }
-    if (std::abs(t - t_end) < 1e-12) result.theta_2plus = ts.q;
-    return ts;
-  };
-  std::vector<TrackingSample> all;
-  odeint::integrate_times(stepper, rhs, y, times.begin(), times.end(), 1e-3,
-                          [&](const State& s, double t) { all.push_back(record(s, t)); });
-  // Keep only the samples that were asked for (times also holds the grasp and end instants).
-  for (double t : sample_times)
-    for (const TrackingSample& s : all)
-      if (s.t == t) {
-        result.samples.push_back(s);
-        break;
-      }
+    if (s.t == t_end) result.theta_2plus = s.q;
+    if (std::binary_search(sample_times.begin(), sample_times.end(), s.t)) result.samples.push_back(s);
+  }
   return result;
 }
+
+template struct TrackingReference<double>;
+template struct TrackingReference<AdScalar>;
+template TrackingReference<double> MakeTrackingReference(const Scenario&, const TargetMotion&, const Pose<double>&, double);
+template TrackingReference<AdScalar> MakeTrackingReference(const Scenario&, const TargetMotion&, const Pose<AdScalar>&,
+                                                           double);
+template VecX<double> TrackingJointRates(const Scenario&, const TargetMotion&, const TrackingReference<double>&,
+                                         const TrackingOptions&, MultibodyData<double>&, const VecX<double>&,
+                                         const BaseState<double>&, double, Vec6<double>*);
+template VecX<AdScalar> TrackingJointRates(const Scenario&, const TargetMotion&, const TrackingReference<AdScalar>&,
+                                           const TrackingOptions&, MultibodyData<AdScalar>&, const VecX<AdScalar>&,
+                                           const BaseState<AdScalar>&, double, Vec6<AdScalar>*);
 
 }  // namespace spingrasp

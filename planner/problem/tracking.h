@@ -1,12 +1,18 @@
 // The tracking phase (DESIGN section 1, phase 2): from the end of the approach the end-effector
 // follows the moving grasp frame and homes the pre-grasp offset d_pre to zero over t_f2, by
-// free-floating inverse kinematics with the generalised Jacobian (zero momentum), damped near
-// singularities, redundancy resolved towards mid-range joints. Propagated a further
-// tracking_extension past the grasp to give theta_2+, the stabilisation's end configuration.
+// free-floating inverse kinematics with the generalised Jacobian (zero momentum before the grasp):
+//   qd = J*^T (J* J*^T + lambda^2 I)^-1 (V_des + K sat(e)) + (I - J*^+ J*) k_0 (theta_mid - theta) / half^2
+// Damped least squares with a constant lambda keeps the law smooth, so the approach NLP can
+// differentiate through it (TrackingJointRates is templated: double and AdScalar). The approach NLP
+// integrates it with fixed-step RK4 at its tracking via points; the validator with adaptive
+// Dormand-Prince (SimulateTracking): two integrators, one law.
+// Propagated a further tracking_extension past the grasp to give theta_2+, the stabilisation's end
+// configuration.
 #pragma once
 
 #include <vector>
 
+#include "planner/dynamics/algorithms.h"
 #include "planner/integration/base_motion.h"
 #include "planner/model/scenario.h"
 #include "planner/target/target_motion.h"
@@ -14,14 +20,39 @@
 namespace spingrasp {
 
 struct TrackingOptions {
-  double position_gain = 5.0;       ///< [1/s] feedback on the pose error
-  double null_space_gain = 0.2;     ///< [1/s] pull towards mid-range in the null space
-  double damping_threshold = 0.05;  ///< smallest singular value below which damping starts
-  double max_damping = 0.05;        ///< damping factor at a singularity
-  BaseMotionOptions integrator;
+  double position_gain = 5.0;     ///< K [1/s] on the pose error
+  double null_space_gain = 0.2;   ///< k_0 [1/s], pull towards mid-range in the null space
+  double damping = 0.03;          ///< lambda of the damped least squares
+  /// The pose error fed back is saturated smoothly at this size (e / (1 + |e| / e_max)), so that a
+  /// motion that cannot follow (near a singularity, far from the pre-grasp) keeps bounded rates and
+  /// the optimizer sees finite, smooth constraint values to work with.
+  double error_saturation = 0.05;
+  BaseMotionOptions integrator;   ///< validator's adaptive integration
 };
 
-/// One sample of the tracking phase.
+/// Desired tool pose relative to the grasp frame: the orientation at the start of tracking is kept,
+/// the offset along z_E shrinks smoothly (quintic) from its start value to 0 over the duration.
+template <typename T>
+struct TrackingReference {
+  Mat3<T> R_GE0;           ///< tool orientation in G at the start of tracking
+  double t_start = 0.0, duration = 0.0;
+  T d_pre;                 ///< start offset along z_E [m]
+  Vec3<T> p_GE(double t) const;   ///< desired tool position in G at t
+  Vec3<T> v_GE(double t) const;   ///< its rate, in G axes
+};
+
+/// Joint rates of the tracking law at joints q and base state xb at time t (also V_B, if asked).
+/// t_grasp: after it the offset stays at zero.
+template <typename T>
+VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target, const TrackingReference<T>& ref,
+                           const TrackingOptions& options, MultibodyData<T>& data, const VecX<T>& q,
+                           const BaseState<T>& xb, double t, Vec6<T>* V_B = nullptr);
+
+/// Reference of a tracking phase that starts at t_start with the tool at X_OE (pose in O).
+template <typename T>
+TrackingReference<T> MakeTrackingReference(const Scenario& scenario, const TargetMotion& target, const Pose<T>& X_OE,
+                                           double t_start);
+
 struct TrackingSample {
   double t = 0.0;
   Eigen::VectorXd q, qd;   ///< joints and rates
@@ -32,21 +63,11 @@ struct TrackingResult {
   std::vector<TrackingSample> samples;  ///< at the requested times
   Eigen::VectorXd theta_grasp, theta_dot_grasp;  ///< at the grasp time t_f1 + t_f2
   BaseStated base_grasp;
-  Eigen::VectorXd theta_2plus;                    ///< at t_f1 + t_f2 + extension
-  double max_singular_damping = 0.0;              ///< largest damping used (0: never near a singularity)
+  Eigen::VectorXd theta_2plus;          ///< at t_f1 + t_f2 + extension
 };
 
-/// The desired tool pose relative to the grasp frame during tracking: the orientation at the end of
-/// the approach is kept, the offset along z_E shrinks smoothly (quintic) from d_pre to 0 over t_f2.
-struct TrackingReference {
-  Posed X_GE0;        ///< tool pose in the grasp frame at the start of tracking
-  double t_start = 0.0, duration = 0.0, d_pre = 0.0;
-  Posed X_GE(double t) const;          ///< desired tool pose in G at time t
-  Vector6d V_GE(double t) const;       ///< its rate, [0; d p_GE / dt] in G axes
-};
-
-/// Runs the tracking phase from theta1 (joints at rest at the end of the approach) and base state
-/// base1 at t_start = t0 + t_f1. sample_times must be sorted inside [t_start, t_start + t_f2 + ext].
+/// Runs the tracking phase (adaptive Dormand-Prince) from theta1 (joints at rest at the end of the
+/// approach) and base state base1 at t0 + t_f1. sample_times: sorted, inside the phase and its extension.
 TrackingResult SimulateTracking(const Scenario& scenario, const TargetMotion& target, const Eigen::VectorXd& theta1,
                                 const BaseStated& base1, const std::vector<double>& sample_times,
                                 const TrackingOptions& options = TrackingOptions());

@@ -1,6 +1,8 @@
 // Global search: seeded random starts, approach solve, dense validation.
 #include "planner/search/global_search.h"
 
+#include "planner/search/initial_guess.h"
+
 #include <chrono>
 #include <cstring>
 #include <random>
@@ -41,6 +43,12 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
   StartOutcome out;
   out.start_index = start_index;
   out.seed = StartSeed(options.seed, task, start_index);
+  // Two stages: the approach alone first (from a random start the tracking law is meaningless far
+  // from the pre-grasp pose: its commanded rates explode), then, from there, with the tracking
+  // constraints that decide whether the grasp is reachable.
+  ApproachOptions stage1_options = options.approach;
+  stage1_options.constrain_tracking = false;
+  ApproachProblem stage1(scenario, task, stage1_options);
   ApproachProblem problem(scenario, task, options.approach);
   // A random configuration inside the approach limits; std::mt19937_64 and our own uniform map
   // (not std::uniform_real_distribution, whose output is library-specific) keep it reproducible.
@@ -55,11 +63,21 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
     const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
     theta(j) = mid + f * half * (2.0 * u - 1.0);
   }
+  if (options.project_start) theta = ProjectOntoPreGrasp(scenario, problem.target_motion(), theta).theta;
   PrimalDual start;
   start.x = problem.StraightLineTo(theta).cwiseMax(xl).cwiseMin(xu);
-  const SolveResult solve = SolveNlp(problem, start, options.solver);
+  SolveResult solve = SolveNlp(stage1, start, options.solver);
+  int iterations = solve.iterations;
+  if (Converged(solve.status) && options.approach.constrain_tracking) {
+    PrimalDual from_stage1;
+    from_stage1.x = solve.solution.x;
+    const SolveResult stage1_result = solve;
+    solve = SolveNlp(problem, from_stage1, options.solver);
+    iterations += solve.iterations;
+    solve.message = "stage 1 " + stage1_result.message + ", stage 2 " + solve.message;
+  }
   out.approach_status = solve.status;
-  out.iterations_approach = solve.iterations;
+  out.iterations_approach = iterations;
   out.solver_report = solve.BriefReport();
   out.p1 = solve.solution.x;
   if (Converged(solve.status)) {

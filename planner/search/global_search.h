@@ -24,6 +24,9 @@ struct SearchOptions {
   ApproachOptions approach;
   SolverOptions solver = SolverOptions::TableGeneration();
   SimulationOptions simulation;
+  /// Move each random configuration onto the pre-grasp pose by inverse kinematics before taking the
+  /// straight line to it (initial_guess.h). false = the paper's plain random configuration.
+  bool project_start = true;
   bool IsValid(std::string* why) const;
 };
 

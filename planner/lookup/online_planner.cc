@@ -1,0 +1,321 @@
+// Online planning: grasp-time choice, warm-started approach solve, dense validation (online_planner.h).
+#include "planner/lookup/online_planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "planner/target/target_orientation.h"
+
+namespace spingrasp {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Golden-section search of f on [a, b] (f unimodal there: the refinement around a scanned sample).
+template <typename F>
+double GoldenMinimum(const F& f, double a, double b, int iterations) {
+  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+  double c = b - r * (b - a), d = a + r * (b - a);
+  double fc = f(c), fd = f(d);
+  for (int i = 0; i < iterations; ++i) {
+    if (fc <= fd) {
+      b = d;
+      d = c;
+      fd = fc;
+      c = b - r * (b - a);
+      fc = f(c);
+    } else {
+      a = c;
+      c = d;
+      fc = fd;
+      d = a + r * (b - a);
+      fd = f(d);
+    }
+  }
+  return fc <= fd ? c : d;
+}
+}  // namespace
+
+const char* ToString(OnlineMode mode) { return mode == OnlineMode::kPaper ? "paper" : "extended"; }
+
+const char* ToString(OnlineStatus status) {
+  switch (status) {
+    case OnlineStatus::kSuccess: return "success";
+    case OnlineStatus::kInfeasible: return "infeasible";
+    case OnlineStatus::kNoEntry: return "no-entry";
+    case OnlineStatus::kDeadline: return "deadline";
+    case OnlineStatus::kCancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+OnlineRequest OnlineRequest::FromCardanAtEpoch(const TargetSpec& target, double phi1_deg, double phi2_deg,
+                                               double phi3_deg, double spin_deg_s, double window_s) {
+  const GraspTask task = GraspTask::FromDegrees(phi1_deg, phi2_deg, phi3_deg, spin_deg_s);
+  OnlineRequest r;
+  r.R_OT_epoch = TargetOrientationFromCardan(target, task.phi);
+  r.spin_rate = task.spin_rate;
+  r.prediction_window_s = window_s;
+  return r;
+}
+
+OnlineRequest OnlineRequest::FromState(const TargetSpec& target, const Eigen::Vector4d& q_OT, const Vector3d& omega_O,
+                                       double window_s) {
+  const FlatSpinState state = FlatSpinFromState(target, q_OT, omega_O, 0.0);
+  OnlineRequest r;
+  r.R_OT_epoch = state.motion.Orientation(0.0);
+  r.spin_rate = state.spin_rate;
+  r.prediction_window_s = window_s;
+  return r;
+}
+
+OnlineRequest OnlineRequest::FromKeyAtPaperGraspTime(const Scenario& scenario, const LookupKey& key, double window_s) {
+  const GraspTask task = GraspTask::FromDegrees(key.phi1_deg, key.phi2_deg, key.phi3_deg, key.spin_deg_s);
+  const TargetMotion motion =
+      TargetMotion::FromCardan(scenario.target, task.phi, scenario.phases.GraspTime(), task.spin_rate);
+  OnlineRequest r;
+  r.R_OT_epoch = motion.Orientation(0.0);
+  r.spin_rate = task.spin_rate;
+  r.prediction_window_s = window_s;
+  return r;
+}
+
+TargetMotion OnlineRequest::Motion(const TargetSpec& target) const {
+  return TargetMotion(target, R_OT_epoch, 0.0, spin_rate);
+}
+
+GraspTask TaskAt(const TargetSpec& target, const TargetMotion& motion, double t) {
+  GraspTask task;
+  task.phi = CardanAnglesOf(target, motion.Orientation(t));
+  task.spin_rate = motion.spin_rate();
+  return task;
+}
+
+OnlineOptions OnlineOptions::Paper() { return OnlineOptions(); }
+
+OnlineOptions OnlineOptions::Extended() {
+  OnlineOptions o;
+  o.mode = OnlineMode::kExtended;
+  o.neighbours = 4;
+  return o;
+}
+
+bool OnlineOptions::IsValid(std::string* why) const {
+  std::ostringstream e;
+  std::string metric_why;
+  if (neighbours < 1) e << "neighbours must be >= 1, got " << neighbours;
+  else if (!(std::isfinite(time_budget_s) && time_budget_s > 0)) e << "time_budget_s must be positive, got " << time_budget_s;
+  else if (!metric.IsValid(&metric_why)) e << "metric: " << metric_why;
+  else if (!(max_key_distance > 0)) e << "max_key_distance must be positive, got " << max_key_distance;
+  else if (!(std::isfinite(scan_step_s) && scan_step_s > 0)) e << "scan_step_s must be positive, got " << scan_step_s;
+  else if (!(std::isfinite(validation_reserve_s) && validation_reserve_s >= 0))
+    e << "validation_reserve_s must be >= 0, got " << validation_reserve_s;
+  if (e.str().empty() && !solver.IsValid(&metric_why)) e << "solver: " << metric_why;
+  if (why) *why = e.str();
+  return e.str().empty();
+}
+
+std::vector<GraspCandidate> ChooseCandidates(const Scenario& scenario, const std::vector<TableEntry>& entries,
+                                             const OnlineRequest& request, const OnlineOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("OnlineOptions: " + why);
+  const double t_first = scenario.phases.GraspTime();
+  if (!(request.prediction_window_s >= t_first)) {
+    throw std::invalid_argument("prediction window " + std::to_string(request.prediction_window_s) +
+                                " s is shorter than the scenario's grasp time " + std::to_string(t_first) + " s");
+  }
+  const TargetMotion motion = request.Motion(scenario.target);
+  auto make = [&](int entry, double t) {
+    GraspCandidate c;
+    c.entry = entry;
+    c.grasp_time_s = t;
+    c.task = TaskAt(scenario.target, motion, t);
+    c.key = LookupKey::FromTask(c.task);
+    c.distance = KeyDistance(c.key, entries[entry].key, options.metric);
+    return c;
+  };
+  std::vector<GraspCandidate> out;
+  if (options.mode == OnlineMode::kPaper) {
+    const LookupKey key = LookupKey::FromTask(TaskAt(scenario.target, motion, t_first));
+    for (const Neighbour& n : NearestEntries(entries, key, options.neighbours, options.metric)) {
+      if (n.distance <= options.max_key_distance) out.push_back(make(n.index, t_first));
+    }
+    return out;
+  }
+  // Extended: the keys along the window once, then each entry's nearest sample, refined.
+  const double t_last = request.prediction_window_s;
+  const int n_samples = 1 + static_cast<int>(std::floor((t_last - t_first) / options.scan_step_s + 1e-9));
+  std::vector<LookupKey> keys(n_samples);
+  for (int i = 0; i < n_samples; ++i) keys[i] = LookupKey::FromTask(TaskAt(scenario.target, motion, t_first + i * options.scan_step_s));
+  std::vector<GraspCandidate> per_entry;
+  per_entry.reserve(entries.size());
+  for (int e = 0; e < static_cast<int>(entries.size()); ++e) {
+    int best = 0;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < n_samples; ++i) {
+      const double d = KeyDistance(keys[i], entries[e].key, options.metric);
+      if (d < best_d) {  // strict: the earliest of equally near times
+        best_d = d;
+        best = i;
+      }
+    }
+    const double a = std::max(t_first, t_first + (best - 1) * options.scan_step_s);
+    const double b = std::min(t_last, t_first + (best + 1) * options.scan_step_s);
+    const auto distance_at = [&](double t) {
+      return KeyDistance(LookupKey::FromTask(TaskAt(scenario.target, motion, t)), entries[e].key, options.metric);
+    };
+    GraspCandidate c = make(e, t_first + best * options.scan_step_s);
+    if (b > a) {
+      const GraspCandidate refined = make(e, GoldenMinimum(distance_at, a, b, 30));
+      if (refined.distance < c.distance) c = refined;
+    }
+    per_entry.push_back(c);
+  }
+  std::sort(per_entry.begin(), per_entry.end(), [](const GraspCandidate& x, const GraspCandidate& y) {
+    return x.distance < y.distance || (x.distance == y.distance && x.entry < y.entry);
+  });
+  for (const GraspCandidate& c : per_entry) {
+    if (static_cast<int>(out.size()) >= options.neighbours) break;
+    if (c.distance <= options.max_key_distance) out.push_back(c);
+  }
+  return out;
+}
+
+std::string OnlinePlanResult::BriefReport() const {
+  std::ostringstream o;
+  o << ToString(status);
+  if (status == OnlineStatus::kSuccess) {
+    o << ": grasp at " << grasp_time_s << " s, entry " << entry << " at distance " << key_distance << ", Gamma_margin "
+      << validation.gamma_margin << ", least distance " << validation.least_distance << " m";
+  } else {
+    o << ": " << message;
+  }
+  o << "; " << attempts.size() << " attempt(s), look-up " << lookup_s << " s, solve " << solve_s << " s, validation "
+    << validation_s << " s, total " << total_s << " s";
+  return o.str();
+}
+
+OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEntry>& entries,
+                            const OnlineRequest& request, const OnlineOptions& options,
+                            const std::function<bool()>& cancel) {
+  const auto t_begin = Clock::now();
+  OnlinePlanResult result;
+  const TargetMotion motion = request.Motion(scenario.target);
+  result.query_key = LookupKey::FromTask(TaskAt(scenario.target, motion, scenario.phases.GraspTime()));
+  const std::vector<GraspCandidate> candidates = ChooseCandidates(scenario, entries, request, options);
+  result.lookup_s = SecondsSince(t_begin);
+  if (candidates.empty()) {
+    result.status = OnlineStatus::kNoEntry;
+    std::ostringstream m;
+    if (entries.empty()) {
+      m << "the table has no feasible entries";
+    } else {
+      const Neighbour n = NearestEntry(entries, result.query_key, options.metric);
+      m << "no entry within " << options.max_key_distance << " of the key (nearest in paper mode: "
+        << entries[n.index].key.ToString() << " at " << n.distance << ")";
+    }
+    result.message = m.str();
+    result.total_s = SecondsSince(t_begin);
+    return result;
+  }
+
+  ApproachOptions approach = options.approach;
+  approach.constrain_tracking = true;
+  bool out_of_time = false;
+  for (const GraspCandidate& c : candidates) {
+    if (cancel && cancel()) {
+      result.status = OnlineStatus::kCancelled;
+      result.message = "cancelled after " + std::to_string(result.attempts.size()) + " attempt(s)";
+      result.total_s = SecondsSince(t_begin);
+      return result;
+    }
+    const double remaining = options.time_budget_s - SecondsSince(t_begin);
+    if (remaining < 2.0 * options.validation_reserve_s || remaining <= 0.0) {
+      out_of_time = true;
+      break;
+    }
+    OnlineAttempt attempt;
+    attempt.candidate = c;
+    result.entry = c.entry;
+    result.key_distance = c.distance;
+    const TableEntry& entry = entries[c.entry];
+    ApproachProblem problem(scenario, c.task, approach);
+    if (entry.p1.size() != problem.num_variables()) {
+      attempt.solve_status = SolveStatus::kEvaluationError;
+      attempt.report = "entry p1 has " + std::to_string(entry.p1.size()) + " parameters, the approach problem " +
+                       std::to_string(problem.num_variables());
+      result.attempts.push_back(attempt);
+      continue;
+    }
+    Eigen::VectorXd xl, xu;
+    problem.VariableBounds(&xl, &xu);
+    PrimalDual start;
+    start.x = entry.p1.cwiseMax(xl).cwiseMin(xu);
+    SolverOptions solver = options.solver;
+    solver.max_cpu_time_s = std::max(0.05, std::min(solver.max_cpu_time_s, remaining - options.validation_reserve_s));
+    const auto t_solve = Clock::now();
+    const SolveResult solve = SolveNlp(problem, start, solver);
+    attempt.solve_s = SecondsSince(t_solve);
+    result.solve_s += attempt.solve_s;
+    attempt.solve_status = solve.status;
+    attempt.iterations = solve.iterations;
+    attempt.report = "solve: " + solve.BriefReport();
+    if (!Converged(solve.status)) {
+      if (solve.status == SolveStatus::kTimeLimit) out_of_time = true;
+      result.attempts.push_back(attempt);
+      if (out_of_time) break;
+      continue;
+    }
+    const auto t_validate = Clock::now();
+    ManeuverParameters params;
+    params.task = c.task;
+    params.p1 = solve.solution.x;
+    params.interior_points = approach.interior_points;
+    params.degree = approach.degree;
+    ManeuverTrajectory trajectory = SimulateManeuver(scenario, params, options.simulation);
+    ValidationReport report = ValidateTrajectory(scenario, trajectory, options.validation);
+    attempt.validation_s = SecondsSince(t_validate);
+    result.validation_s += attempt.validation_s;
+    attempt.validated = true;
+    attempt.feasible = report.feasible;
+    attempt.report += "; validation: " + report.BriefReport();
+    result.attempts.push_back(attempt);
+    if (!report.feasible) continue;
+
+    result.status = OnlineStatus::kSuccess;
+    result.grasp_time_s = c.grasp_time_s;
+    result.time_offset_s = c.grasp_time_s - scenario.phases.GraspTime();
+    result.task = c.task;
+    result.p1 = params.p1;
+    result.p3 = Eigen::VectorXd();
+    NlpEvaluation eval;
+    problem.Evaluate(result.p1, false, &eval);
+    result.gamma_energy = problem.last_diagnostics().gamma_energy;
+    result.trajectory = std::move(trajectory);
+    result.validation = std::move(report);
+    result.message = "validated after " + std::to_string(result.attempts.size()) + " attempt(s)";
+    result.total_s = SecondsSince(t_begin);
+    return result;
+  }
+  std::ostringstream m;
+  const int tried = static_cast<int>(result.attempts.size());
+  if (out_of_time) {
+    result.status = OnlineStatus::kDeadline;
+    m << "time budget of " << options.time_budget_s << " s spent after " << tried << " of " << candidates.size()
+      << " candidate(s) without a validated plan";
+  } else {
+    result.status = OnlineStatus::kInfeasible;
+    m << "none of " << tried << " candidate(s) gave a validated plan";
+  }
+  if (!result.attempts.empty()) m << " (last: " << result.attempts.back().report << ")";
+  result.message = m.str();
+  result.total_s = SecondsSince(t_begin);
+  return result;
+}
+
+}  // namespace spingrasp

@@ -1,0 +1,148 @@
+// Online planning (paper III-E, DESIGN section 1 "Online"): from the Target's predicted flat spin over
+// the prediction window, choose grasp times and table entries (the look-up), warm-start the approach
+// NLP from each chosen entry's p1 with the online solver options, re-simulate and validate; the
+// first plan that passes the dense validator is the answer. No DDS, no SQLite.
+//
+// Time: t = 0 is the epoch of the request's state. The scenario's own clock starts the manoeuvre at
+// its t0 and grasps at GraspTime() = t0 + t_f1 + t_f2; a plan that grasps at t_g (since the epoch)
+// runs the scenario's manoeuvre shifted by t_g - GraspTime() (so it starts at t_g - t_f1 - t_f2 when
+// t0 = 0). The approach problem fixes the grasp at the scenario's GraspTime() with the Target's
+// Cardan angles given there, so choosing t_g is choosing the GraspTask whose angles are those of the
+// predicted orientation at t_g (the flat spin is time-invariant, so the shifted motion is the same).
+//
+// Modes:
+// - paper: the grasp time is fixed at t_g = GraspTime() (the manoeuvre starts at the epoch + t0);
+//   the key there, the nearest entry (OnlineOptions::neighbours, 1 in the paper preset).
+// - extended (the paper's proposed improvement): every entry gets the grasp time in
+//   [GraspTime(), prediction window] whose key is nearest to it (scanned every scan_step_s, then
+//   refined by golden-section search around the best sample); the entries with the smallest such
+//   distances are tried in turn.
+//
+// Not implemented (DESIGN's N = 17 online variables): the mating point (phase 0, 2 parameters; the
+// Servicer stays at the Observation Point) and the grasp-time shift as an NLP variable; the grasp
+// time is chosen by the look-up only. Stabilisation (p3) is not planned anywhere yet.
+#pragma once
+
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "planner/lookup/lookup_key.h"
+#include "planner/problem/approach_problem.h"
+#include "planner/solver/solver.h"
+#include "planner/validation/maneuver.h"
+
+namespace spingrasp {
+
+enum class OnlineMode { kPaper, kExtended };
+const char* ToString(OnlineMode mode);  ///< "paper", "extended"
+
+/// The Target's predicted motion as the planner receives it: a flat spin about the major axis.
+struct OnlineRequest {
+  Matrix3d R_OT_epoch = Matrix3d::Identity();  ///< orientation at the epoch (t = 0)
+  double spin_rate = 0.0;                      ///< [rad/s], right-handed about the major axis
+  double prediction_window_s = 100.0;          ///< the motion is known on [0, window]
+
+  /// Cardan angles [deg] of the orientation at the epoch (not at the grasp) and the spin rate [deg/s].
+  static OnlineRequest FromCardanAtEpoch(const TargetSpec& target, double phi1_deg, double phi2_deg,
+                                         double phi3_deg, double spin_deg_s, double window_s = 100.0);
+  /// Quaternion q_OT (w, x, y, z) and angular velocity omega_O [rad/s] at the epoch; throws
+  /// std::invalid_argument (FlatSpinFromState) if omega is not a flat spin about the major axis.
+  static OnlineRequest FromState(const TargetSpec& target, const Eigen::Vector4d& q_OT, const Vector3d& omega_O,
+                                 double window_s = 100.0);
+  /// The state whose key at the paper-mode grasp time (scenario.phases.GraspTime() after the epoch)
+  /// is `key`: the evaluation protocol draws keys at the grasp time, as the paper does.
+  static OnlineRequest FromKeyAtPaperGraspTime(const Scenario& scenario, const LookupKey& key,
+                                               double window_s = 100.0);
+
+  TargetMotion Motion(const TargetSpec& target) const;  ///< t_ref = 0 (the epoch)
+};
+
+/// The key (Cardan angles of R_OT(t), spin) and the exact GraspTask of the predicted motion at t.
+GraspTask TaskAt(const TargetSpec& target, const TargetMotion& motion, double t);
+
+struct OnlineOptions {
+  OnlineMode mode = OnlineMode::kPaper;
+  int neighbours = 1;            ///< entries tried in turn (>= 1)
+  double time_budget_s = 10.0;   ///< wall time for the whole plan, look-up to validation
+  LookupMetric metric;
+  /// Entries farther than this from their key are not tried (no-entry when none is near enough).
+  double max_key_distance = std::numeric_limits<double>::infinity();
+  double scan_step_s = 0.1;      ///< extended mode: grasp-time sampling step
+  /// Time kept for the re-simulation and validation after a solve (its Ipopt max_cpu_time is the
+  /// remaining budget minus this); a candidate is not started with less than twice this left.
+  double validation_reserve_s = 0.3;
+  ApproachOptions approach;      ///< constrain_tracking is forced on (stage 2 of the global search)
+  SolverOptions solver = SolverOptions::Online();
+  SimulationOptions simulation;
+  ValidationTolerances validation;
+
+  static OnlineOptions Paper();     ///< fixed grasp time, the nearest entry only
+  static OnlineOptions Extended();  ///< grasp-time choice, the 4 nearest in turn
+  bool IsValid(std::string* why) const;
+};
+
+/// One (grasp time, entry) pair to try.
+struct GraspCandidate {
+  int entry = -1;             ///< index into the entries
+  double grasp_time_s = 0.0;  ///< since the epoch
+  GraspTask task;             ///< exact angles at grasp_time_s
+  LookupKey key;              ///< task in degrees
+  double distance = 0.0;      ///< KeyDistance(key, entry key)
+};
+
+/// The look-up of both modes (see the header comment), nearest first, at most options.neighbours,
+/// none farther than options.max_key_distance. Throws std::invalid_argument on invalid options or a
+/// prediction window shorter than the scenario's GraspTime().
+std::vector<GraspCandidate> ChooseCandidates(const Scenario& scenario, const std::vector<TableEntry>& entries,
+                                             const OnlineRequest& request, const OnlineOptions& options);
+
+enum class OnlineStatus {
+  kSuccess,     ///< a plan passed the dense validator
+  kInfeasible,  ///< every candidate tried, none validated
+  kNoEntry,     ///< no table entry (near enough) to start from
+  kDeadline,    ///< the time budget ran out before a plan validated
+  kCancelled,   ///< the cancel callback asked to stop
+};
+const char* ToString(OnlineStatus status);  ///< "success", "infeasible", "no-entry", "deadline", "cancelled"
+
+/// What happened to one candidate.
+struct OnlineAttempt {
+  GraspCandidate candidate;
+  SolveStatus solve_status = SolveStatus::kSolverError;
+  int iterations = 0;
+  bool validated = false;      ///< the dense check ran
+  bool feasible = false;       ///< and passed
+  double solve_s = 0.0, validation_s = 0.0;
+  std::string report;          ///< solver and validator one-liners
+};
+
+struct OnlinePlanResult {
+  OnlineStatus status = OnlineStatus::kNoEntry;
+  std::string message;         ///< why, for every status but success; a summary for success
+  // The plan (set on success).
+  double grasp_time_s = 0.0;   ///< since the epoch
+  double time_offset_s = 0.0;  ///< epoch time = scenario time + this (grasp_time_s - GraspTime())
+  GraspTask task;
+  Eigen::VectorXd p1, p3;      ///< p3 empty: stabilisation is not planned
+  ManeuverTrajectory trajectory;  ///< scenario time; add time_offset_s for time since the epoch
+  ValidationReport validation;
+  double gamma_energy = 0.0;
+  int entry = -1;              ///< index into the entries of the plan's (or the last tried) entry
+  double key_distance = 0.0;
+  LookupKey query_key;         ///< the key at the paper-mode grasp time (both modes, for reports)
+  // Timings [s].
+  double lookup_s = 0.0, solve_s = 0.0, validation_s = 0.0, total_s = 0.0;
+  std::vector<OnlineAttempt> attempts;
+  std::string BriefReport() const;
+};
+
+/// Plans one request. `entries` are the table's entries (their p1 must fit the approach problem:
+/// mismatched entries are skipped as attempts with an evaluation error). `cancel`, when given, is
+/// asked between candidates. Throws std::invalid_argument on invalid options or request.
+OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEntry>& entries,
+                            const OnlineRequest& request, const OnlineOptions& options,
+                            const std::function<bool()>& cancel = nullptr);
+
+}  // namespace spingrasp

@@ -1,0 +1,493 @@
+// StabilisationProblem: the compound model, pairs, via points, linear rows and quadrature; the
+// templated nonlinear evaluation on double (values) and AdScalar (values and exact derivatives).
+#include "planner/problem/stabilisation_problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "planner/collision/collision_world.h"
+#include "planner/dynamics/autodiff.h"
+#include "planner/problem/spline_trajectory.h"
+
+namespace spingrasp {
+
+namespace {
+
+/// Gauss-Legendre nodes and weights on [-1, 1] (n = 1..5).
+void GaussLegendre(int n, std::vector<double>* x, std::vector<double>* w) {
+  switch (n) {
+    case 1: *x = {0.0}; *w = {2.0}; break;
+    case 2: *x = {-0.5773502691896257, 0.5773502691896257}; *w = {1.0, 1.0}; break;
+    case 3: *x = {-0.7745966692414834, 0.0, 0.7745966692414834};
+            *w = {0.5555555555555556, 0.8888888888888888, 0.5555555555555556}; break;
+    case 4: *x = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
+            *w = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538}; break;
+    case 5: *x = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
+            *w = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665, 0.2369268850561891};
+            break;
+    default: throw std::invalid_argument("StabilisationOptions: quadrature_points must be 1..5, got " + std::to_string(n));
+  }
+}
+
+template <typename T>
+T Lift(double v, int n_dirs) {
+  if constexpr (std::is_same_v<T, double>) return v; else return AdConstant(v, n_dirs);
+}
+
+template <typename T>
+void Store(const T& v, int row, NlpEvaluation* out) {
+  if constexpr (std::is_same_v<T, double>) {
+    out->g(row) = v;
+  } else {
+    out->g(row) = v.value();
+    if (v.derivatives().size() > 0) out->jac_g.row(row) = v.derivatives().transpose();
+    else out->jac_g.row(row).setZero();
+  }
+}
+
+template <typename T>
+Posed ValuePose(const Pose<T>& X) {
+  return Posed(X.R.unaryExpr([](const T& v) { return ValueOf(v); }), X.p.unaryExpr([](const T& v) { return ValueOf(v); }));
+}
+
+void CheckFinite(const Eigen::Ref<const Eigen::MatrixXd>& v, const char* name) {
+  if (!v.allFinite()) throw std::invalid_argument(std::string("StabilisationStart: ") + name + " is not finite");
+}
+
+void CheckSize(const Eigen::VectorXd& v, int n, const char* name) {
+  if (v.size() != n)
+    throw std::invalid_argument(std::string("StabilisationStart: ") + name + " has size " + std::to_string(v.size()) +
+                                ", expected " + std::to_string(n) + " (one per joint)");
+  CheckFinite(v, name);
+}
+
+}  // namespace
+
+void StabilisationStart::Check(int num_joints) const {
+  if (!std::isfinite(t_grasp)) throw std::invalid_argument("StabilisationStart: t_grasp is not finite");
+  CheckSize(theta, num_joints, "theta");
+  CheckSize(theta_dot, num_joints, "theta_dot");
+  CheckSize(theta_end, num_joints, "theta_end");
+  CheckFinite(base, "base");
+  if (std::abs(base.tail<4>().norm() - 1.0) > 1e-6)
+    throw std::invalid_argument("StabilisationStart: base quaternion norm is " + std::to_string(base.tail<4>().norm()) +
+                                ", expected 1");
+  CheckFinite(X_OT.R, "X_OT.R");
+  CheckFinite(X_OT.p, "X_OT.p");
+  if ((X_OT.R.transpose() * X_OT.R - Matrix3d::Identity()).norm() > 1e-6 || X_OT.R.determinant() < 0)
+    throw std::invalid_argument("StabilisationStart: X_OT.R is not a rotation");
+  CheckFinite(omega_T_O, "omega_T_O");
+  CheckFinite(v_T_O, "v_T_O");
+  CheckFinite(servicer_momentum_O, "servicer_momentum_O");
+}
+
+CompoundSystem MakeCompoundSystem(const Scenario& scenario, const StabilisationStart& start) {
+  const MultibodyModel& robot = scenario.robot;
+  start.Check(robot.num_joints());
+  const Frame& tool = robot.frame(scenario.gripper.tool_frame);
+  CompoundSystem sys;
+  sys.body = tool.body;
+  sys.X_BE = tool.X_BF;
+  MultibodyData<double> data(robot);
+  ForwardKinematics(robot, data, PoseOfState<double>(start.base), start.theta);
+  sys.X_BT = data.X_O[sys.body].Inverse() * start.X_OT;
+  const RigidInertia& I_T = scenario.target.inertia;  // about the com (= T's origin), T axes
+  RigidInertia payload;
+  payload.mass = I_T.mass;
+  payload.com = I_T.com;
+  payload.inertia_com = I_T.inertia_com;
+  sys.model = robot.WithPayload(sys.body, payload, sys.X_BT);
+  RigidInertia in_body;
+  in_body.mass = I_T.mass;
+  in_body.com = sys.X_BT * I_T.com;
+  in_body.inertia_com = sys.X_BT.R * I_T.inertia_com * sys.X_BT.R.transpose();
+  sys.target_inertia_B = in_body.SpatialMatrix();
+  // The Target's momentum about O's origin: L_com + p_com x P, P = m v_com.
+  const Vector3d p_com = start.X_OT * I_T.com;
+  const Vector3d P = I_T.mass * start.v_T_O;
+  const Matrix3d I_O = start.X_OT.R * I_T.inertia_com * start.X_OT.R.transpose();
+  Vector6d h_target;
+  h_target << I_O * start.omega_T_O + p_com.cross(P), P;
+  sys.h_O = start.servicer_momentum_O + h_target;
+  return sys;
+}
+
+std::vector<CollisionPair> StabilisationPairs(const Scenario& scenario) {
+  const int holding = scenario.robot.frame(scenario.gripper.tool_frame).body;
+  std::vector<CollisionPair> pairs;
+  const auto& bodies = scenario.collision_bodies;
+  for (int t = 0; t < static_cast<int>(bodies.size()); ++t) {
+    if (!bodies[t].on_target) continue;
+    for (int r = 0; r < static_cast<int>(bodies.size()); ++r) {
+      if (bodies[r].on_target || bodies[r].robot_body == holding) continue;
+      CollisionPair p;
+      p.a = r;
+      p.b = t;
+      for (const CollisionPair& s : scenario.pairs)
+        if ((s.a == r && s.b == t) || (s.a == t && s.b == r)) p.margin = s.margin;
+      pairs.push_back(p);
+    }
+  }
+  return pairs;
+}
+
+StabilisationProblem::StabilisationProblem(const Scenario& scenario, const StabilisationStart& start,
+                                           const StabilisationOptions& options)
+    : scenario_(scenario),
+      start_(start),
+      options_(options),
+      layout_(JointSplineLayout::Stabilisation(StabilisationLayoutSpec{
+          scenario.phases.stabilisation, start.theta, start.theta_dot, start.theta_end, options.interior_points,
+          options.degree, scenario.robot.num_joints()})),
+      compound_(MakeCompoundSystem(scenario, start)),
+      pairs_(StabilisationPairs(scenario)),
+      world_(std::make_unique<CollisionWorld>(scenario.robot, scenario.collision_bodies, pairs_)) {
+  if (layout_.num_params() > kMaxAdDirections)
+    throw std::invalid_argument("StabilisationProblem: " + std::to_string(layout_.num_params()) +
+                                " parameters exceed the AD limit of " + std::to_string(kMaxAdDirections));
+  std::string why;
+  if (!options_.integrator.IsValid(&why)) throw std::invalid_argument("StabilisationProblem: " + why);
+  if (!(options_.cost_scale > 0.0) || !std::isfinite(options_.cost_scale))
+    throw std::invalid_argument("StabilisationProblem: cost_scale must be positive, got " +
+                                std::to_string(options_.cost_scale));
+  if (!(scenario.gripper.max_force > 0.0) || !(scenario.gripper.max_torque > 0.0))
+    throw std::invalid_argument("StabilisationProblem: gripper max_force and max_torque must be positive");
+  const int K = scenario.tolerances.via_points;
+  if (K < 1) throw std::invalid_argument("StabilisationProblem: via_points must be >= 1");
+  const double t0 = start_.t_grasp, T3 = scenario.phases.stabilisation;
+  for (int k = 0; k <= K; ++k) via_times_.push_back(t0 + T3 * k / K);
+
+  const int n = layout_.num_joints(), np = layout_.num_params();
+  if (options_.speed_limits == StabilisationOptions::SpeedLimits::kControlPoints) {
+    // Rows p3 cannot move (the fixed first velocity control point theta_dot0, the rest at the end)
+    // are dropped: they are data, checked by the dense validator.
+    const AffineRows& rows = layout_.VelocityControlPointRows();
+    std::vector<int> keep;
+    for (int r = 0; r < rows.matrix.rows(); ++r)
+      if (rows.matrix.row(r).cwiseAbs().maxCoeff() > 0.0) keep.push_back(r);
+    speed_rows_.resize(keep.size(), np);
+    speed_offset_.resize(keep.size());
+    for (size_t i = 0; i < keep.size(); ++i) {
+      speed_rows_.row(i) = rows.matrix.row(keep[i]);
+      speed_offset_(i) = rows.offset(keep[i]);
+      speed_joint_.push_back(rows.joint[keep[i]]);
+    }
+  } else {
+    speed_rows_.resize(K * n, np);
+    speed_offset_.resize(K * n);
+    Eigen::MatrixXd derivs(n, 4);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(np);
+    for (int k = 1; k <= K; ++k) {
+      const double tl = via_times_[k] - t0;
+      layout_.Evaluate(zero, tl, derivs);
+      speed_rows_.middleRows((k - 1) * n, n) = layout_.ParameterJacobian(tl, 1);
+      speed_offset_.segment((k - 1) * n, n) = derivs.col(1);
+      for (int j = 0; j < n; ++j) speed_joint_.push_back(j);
+    }
+  }
+  n_speed_ = static_cast<int>(speed_rows_.rows());
+  if (options_.position_limits == StabilisationOptions::PositionLimits::kViaPoints) {
+    position_rows_.resize(K * n, np);
+    position_offset_.resize(K * n);
+    Eigen::MatrixXd derivs(n, 4);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(np);
+    for (int k = 1; k <= K; ++k) {
+      const double tl = via_times_[k] - t0;
+      layout_.Evaluate(zero, tl, derivs);
+      position_rows_.middleRows((k - 1) * n, n) = layout_.ParameterJacobian(tl, 0);
+      position_offset_.segment((k - 1) * n, n) = derivs.col(0);
+    }
+    n_position_ = K * n;
+  }
+  n_pairs_ = options_.check_collisions ? static_cast<int>(pairs_.size()) : 0;
+  n_wrench_ = options_.check_wrench ? 2 : 0;
+
+  std::vector<double> gx, gw;
+  GaussLegendre(options_.quadrature_points, &gx, &gw);
+  const Eigen::VectorXd& knots = layout_.spline().knots();
+  for (int s = 0; s + 1 < knots.size(); ++s) {
+    const double a = knots(s), b = knots(s + 1);
+    if (b <= a) continue;
+    for (size_t i = 0; i < gx.size(); ++i) {
+      quad_times_.push_back(t0 + 0.5 * (a + b) + 0.5 * (b - a) * gx[i]);
+      quad_weights_.push_back(0.5 * (b - a) * gw[i]);
+    }
+  }
+  // The base twist depends on the base attitude (non-zero momentum): every time at which the
+  // evaluation needs the base state is a step end of the integration.
+  sample_times_.assign(via_times_.begin() + 1, via_times_.end());
+  sample_times_.insert(sample_times_.end(), quad_times_.begin(), quad_times_.end());
+  std::sort(sample_times_.begin(), sample_times_.end());
+  std::vector<double> unique;
+  for (double t : sample_times_)
+    if (unique.empty() || t - unique.back() > 1e-9) unique.push_back(t);
+  sample_times_ = unique;
+  auto index_of = [&](double t) {
+    int best = 0;
+    for (int i = 0; i < static_cast<int>(sample_times_.size()); ++i)
+      if (std::abs(sample_times_[i] - t) < std::abs(sample_times_[best] - t)) best = i;
+    return best;
+  };
+  via_sample_.push_back(-1);
+  for (int k = 1; k <= K; ++k) via_sample_.push_back(index_of(via_times_[k]));
+  for (double t : quad_times_) quad_sample_.push_back(index_of(t));
+}
+
+StabilisationProblem::~StabilisationProblem() = default;
+
+double StabilisationProblem::t_end() const { return start_.t_grasp + scenario_.phases.stabilisation; }
+
+int StabilisationProblem::num_variables() const { return layout_.num_params(); }
+
+int StabilisationProblem::num_constraints() const {
+  const int K = static_cast<int>(via_times_.size()) - 1;
+  return n_speed_ + n_position_ + K * n_pairs_ + (K + 1) * n_wrench_;
+}
+
+void StabilisationProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
+  // Every parameter is an interior control point of its joint: control-point bounds are variable bounds.
+  const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
+  const double f = scenario_.tolerances.stabilisation_range_fraction;
+  lower->resize(num_variables());
+  upper->resize(num_variables());
+  for (int j = 0; j < layout_.num_joints(); ++j) {
+    const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
+    // In kViaPoints mode the curve, not its hull, is limited; the true range still bounds the points.
+    const double fj = options_.position_limits == StabilisationOptions::PositionLimits::kControlPoints ? f : 1.0;
+    for (int i = 0; i < layout_.num_params_per_joint(); ++i) {
+      (*lower)(layout_.ParameterOffset(j) + i) = mid - fj * half;
+      (*upper)(layout_.ParameterOffset(j) + i) = mid + fj * half;
+    }
+  }
+}
+
+void StabilisationProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
+  lower->setZero(num_constraints());
+  upper->setZero(num_constraints());
+  const int n = layout_.num_joints();
+  const Eigen::VectorXd vmax = scenario_.robot.VelocityLimits().cwiseMin(scenario_.tolerances.joint_speed_limit);
+  int row = 0;
+  for (int i = 0; i < n_speed_; ++i, ++row) {
+    (*lower)(row) = -vmax(speed_joint_[i]);
+    (*upper)(row) = vmax(speed_joint_[i]);
+  }
+  const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
+  const double f = scenario_.tolerances.stabilisation_range_fraction;
+  for (int i = 0; i < n_position_; ++i, ++row) {
+    const int j = i % n;
+    const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
+    (*lower)(row) = mid - f * half;
+    (*upper)(row) = mid + f * half;
+  }
+  for (size_t k = 0; k < via_times_.size(); ++k) {
+    if (k > 0)
+      for (int c = 0; c < n_pairs_; ++c, ++row) {
+        (*lower)(row) = pairs_[c].margin;
+        (*upper)(row) = INFINITY;
+      }
+    for (int w = 0; w < n_wrench_; ++w, ++row) {
+      (*lower)(row) = -INFINITY;
+      (*upper)(row) = 1.0;
+    }
+  }
+}
+
+std::string StabilisationProblem::ConstraintName(int i) const {
+  if (i < 0 || i >= num_constraints()) return "invalid constraint " + std::to_string(i);
+  const int n = layout_.num_joints();
+  if (i < n_speed_)
+    return std::string(options_.speed_limits == StabilisationOptions::SpeedLimits::kControlPoints
+                           ? "stabilisation_joint_speed[control point row "
+                           : "stabilisation_joint_speed[via row ") +
+           std::to_string(i) + "][joint " + std::to_string(speed_joint_[i] + 1) + "]";
+  i -= n_speed_;
+  if (i < n_position_)
+    return "stabilisation_joint_position[via " + std::to_string(i / n + 1) + "][joint " + std::to_string(i % n + 1) + "]";
+  i -= n_position_;
+  for (size_t k = 0; k < via_times_.size(); ++k) {
+    const std::string at = "[via " + std::to_string(k) + "]";
+    if (k > 0) {
+      if (i < n_pairs_)
+        return "stabilisation_signed_distance" + at + "(" + scenario_.collision_bodies[pairs_[i].a].name + ", " +
+               scenario_.collision_bodies[pairs_[i].b].name + ")";
+      i -= n_pairs_;
+    }
+    if (i < n_wrench_) return (i == 0 ? "gripper_force_ratio_squared" : "gripper_torque_ratio_squared") + at;
+    i -= n_wrench_;
+  }
+  return "invalid constraint";
+}
+
+Eigen::VectorXd StabilisationProblem::InitialGuess() const {
+  const int n = layout_.num_joints(), m = layout_.num_params_per_joint();
+  const Eigen::VectorXd g = layout_.spline().GrevilleAbscissae();
+  const Eigen::MatrixXd C = layout_.ControlPoints(Eigen::VectorXd::Zero(layout_.num_params()));
+  const int last_fixed = layout_.num_control_points() - 4;  // first of the rest points at theta_end
+  Eigen::VectorXd p(layout_.num_params()), lo, hi;
+  VariableBounds(&lo, &hi);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < m; ++i) {
+      const double s = (g(2 + i) - g(1)) / (g(last_fixed) - g(1));
+      p(layout_.ParameterOffset(j) + i) = C(j, 1) + s * (start_.theta_end(j) - C(j, 1));
+    }
+  return p.cwiseMax(lo).cwiseMin(hi);
+}
+
+bool StabilisationProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) {
+  if (x.size() != num_variables())
+    throw std::invalid_argument("StabilisationProblem::Evaluate: x has size " + std::to_string(x.size()) +
+                                ", expected " + std::to_string(num_variables()));
+  if (out == nullptr) throw std::invalid_argument("StabilisationProblem::Evaluate: out must not be null");
+  if (!x.allFinite()) return false;
+  SplineTrajectory traj(layout_, x, start_.t_grasp);
+  BaseMotionResult nominal;
+  try {
+    nominal = IntegrateBaseMotion(compound_.model, traj.AsFunction(), start_.base, compound_.h_O, start_.t_grasp,
+                                  t_end(), sample_times_, SampleMode::kStepToSamples, options_.integrator);
+  } catch (const std::exception&) {
+    return false;
+  }
+  std::vector<int> sample_step;
+  for (size_t i = 0, k = 0; i < nominal.step_times.size() && k < sample_times_.size(); ++i)
+    if (std::abs(nominal.step_times[i] - sample_times_[k]) < 1e-12) {
+      sample_step.push_back(static_cast<int>(i));
+      ++k;
+    }
+  if (sample_step.size() != sample_times_.size()) return false;
+  diagnostics_ = StabilisationDiagnostics();
+  diagnostics_.integrator_steps = static_cast<int>(nominal.step_times.size()) - 1;
+
+  const int m = num_constraints(), np = num_variables();
+  out->g.resize(m);
+  out->has_derivatives = with_derivatives;
+  if (with_derivatives) {
+    out->jac_g.setZero(m, np);
+    out->grad_f.resize(np);
+  }
+  if (n_speed_ > 0) {
+    out->g.head(n_speed_) = speed_rows_ * x + speed_offset_;
+    if (with_derivatives) out->jac_g.topRows(n_speed_) = speed_rows_;
+    diagnostics_.max_joint_speed = out->g.head(n_speed_).cwiseAbs().maxCoeff();
+  }
+  if (n_position_ > 0) {
+    out->g.segment(n_speed_, n_position_) = position_rows_ * x + position_offset_;
+    if (with_derivatives) out->jac_g.middleRows(n_speed_, n_position_) = position_rows_;
+  }
+  try {
+    if (with_derivatives) EvaluateNonlinear<AdScalar>(x, nominal.step_times, sample_step, out);
+    else EvaluateNonlinear<double>(x, nominal.step_times, sample_step, out);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return std::isfinite(out->f) && out->g.allFinite() && (!with_derivatives || (out->jac_g.allFinite() && out->grad_f.allFinite()));
+}
+
+template <typename T>
+void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vector<double>& step_times,
+                                             const std::vector<int>& sample_step, NlpEvaluation* out) {
+  constexpr bool kAd = !std::is_same_v<T, double>;
+  const MultibodyModel& model = compound_.model;
+  const int nd = num_variables();
+  SplineTrajectory traj(layout_, x, start_.t_grasp);
+  MultibodyData<T> data(model);
+  JointSample<T> js;
+  auto sample = [&](double t) {
+    if constexpr (kAd) traj.Sample(t, js, nd); else traj.Sample(t, js);
+  };
+  Vec6<T> h_O;
+  for (int i = 0; i < 6; ++i) h_O(i) = Lift<T>(compound_.h_O(i), nd);
+  BaseState<T> x0;
+  for (int i = 0; i < 7; ++i) x0(i) = Lift<T>(start_.base(i), nd);
+
+  // Base states at every sample time, by the frozen-step replay (exact derivatives through it).
+  std::vector<BaseState<T>> states;
+  {
+    JointTrajectoryFn<T> fn = [&](double t, JointSample<T>& s) {
+      if constexpr (kAd) traj.Sample(t, s, nd); else traj.Sample(t, s);
+    };
+    states = ReplayBaseMotion<T>(model, data, fn, x0, h_O, step_times);
+  }
+  auto base_at_sample = [&](int s) -> const BaseState<T>& { return s < 0 ? x0 : states[sample_step[s]]; };
+  diagnostics_.base_final = states.back().unaryExpr([](const T& v) { return ValueOf(v); });
+
+  const Pose<T> X_BT = compound_.X_BT.Cast<T>();
+  std::vector<Posed> X_O_bodies(model.num_bodies());
+  MultibodyData<double> data_values(model);
+  SignedDistanceRequest request;
+  SignedDistanceResult distances;
+  diagnostics_.min_signed_distance = INFINITY;
+  const double inv_f2 = 1.0 / (scenario_.gripper.max_force * scenario_.gripper.max_force);
+  const double inv_n2 = 1.0 / (scenario_.gripper.max_torque * scenario_.gripper.max_torque);
+  int row = n_speed_ + n_position_;
+  for (size_t k = 0; k < via_times_.size(); ++k) {
+    sample(via_times_[k]);
+    const Pose<T> X_OB = PoseOfState<T>(base_at_sample(via_sample_[k]));
+    if (k > 0 && n_pairs_ > 0) {
+      ForwardKinematics(model, data, X_OB, js.q);
+      for (int b = 0; b < model.num_bodies(); ++b) X_O_bodies[b] = ValuePose(data.X_O[b]);
+      // During the hold the Target rides on the holding body.
+      const Pose<T> X_OT = data.X_O[compound_.body] * X_BT;
+      const Posed X_OT_value = ValuePose(X_OT);
+      data_values.X_O = X_O_bodies;
+      ComputeSignedDistances(*world_, model, data_values, X_OT_value, request, &distances);
+      for (int c = 0; c < n_pairs_; ++c, ++row) {
+        const PairSignedDistance& d = distances.pairs[c];
+        if (d.distance < diagnostics_.min_signed_distance) {
+          diagnostics_.min_signed_distance = d.distance;
+          diagnostics_.min_distance_pair = c;
+        }
+        if constexpr (kAd) {
+          // d = nhat . (b - a) to first order, the witness points fixed on their bodies.
+          auto moving_point = [&](int body_index, const Vector3d& p_world) -> Vec3<AdScalar> {
+            const CollisionBody& cb = scenario_.collision_bodies[body_index];
+            const Posed& X_value = cb.on_target ? X_OT_value : X_O_bodies[cb.robot_body];
+            const Vector3d p_local = X_value.Inverse() * p_world;
+            return (cb.on_target ? X_OT : data.X_O[cb.robot_body]) * Vec3<AdScalar>(p_local.cast<AdScalar>());
+          };
+          const Vec3<AdScalar> a = moving_point(pairs_[c].a, d.p_Oa), b = moving_point(pairs_[c].b, d.p_Ob);
+          AdDerivatives grad = AdDerivatives::Zero(nd);
+          for (int i = 0; i < 3; ++i) {
+            if (b(i).derivatives().size() > 0) grad += d.nhat_AB_O(i) * b(i).derivatives();
+            if (a(i).derivatives().size() > 0) grad -= d.nhat_AB_O(i) * a(i).derivatives();
+          }
+          Store(AdScalar(d.distance, grad), row, out);
+        } else {
+          Store(d.distance, row, out);
+        }
+      }
+    }
+    if (n_wrench_ > 0) {
+      const CompoundInstant<T> c = CompoundDynamics<T>(compound_, data, js, X_OB, h_O);
+      const T f2 = c.force_E.squaredNorm(), n2 = c.torque_E.squaredNorm();
+      diagnostics_.max_force = std::max(diagnostics_.max_force, std::sqrt(ValueOf(f2)));
+      diagnostics_.max_torque = std::max(diagnostics_.max_torque, std::sqrt(ValueOf(n2)));
+      Store(T(f2 * T(inv_f2)), row++, out);
+      Store(T(n2 * T(inv_n2)), row++, out);
+    }
+  }
+
+  // Gamma_energy = integral of (tau . theta_dot)^2, Gauss-Legendre per knot span (smooth inside).
+  T gamma = Lift<T>(0.0, nd);
+  for (size_t i = 0; i < quad_times_.size(); ++i) {
+    sample(quad_times_[i]);
+    const Pose<T> X_OB = PoseOfState<T>(base_at_sample(quad_sample_[i]));
+    const CompoundInstant<T> c = CompoundDynamics<T>(compound_, data, js, X_OB, h_O);
+    const T power = c.tau.dot(js.qd);
+    gamma += T(quad_weights_[i]) * power * power;
+  }
+  diagnostics_.gamma_energy = ValueOf(gamma);
+  const T f = T(options_.cost_scale) * gamma;
+  out->f = ValueOf(f);
+  if constexpr (kAd) {
+    if (f.derivatives().size() > 0) out->grad_f = f.derivatives(); else out->grad_f.setZero(nd);
+  }
+}
+
+template void StabilisationProblem::EvaluateNonlinear<double>(const Eigen::VectorXd&, const std::vector<double>&,
+                                                              const std::vector<int>&, NlpEvaluation*);
+template void StabilisationProblem::EvaluateNonlinear<AdScalar>(const Eigen::VectorXd&, const std::vector<double>&,
+                                                                const std::vector<int>&, NlpEvaluation*);
+
+}  // namespace spingrasp
