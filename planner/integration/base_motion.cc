@@ -11,6 +11,8 @@
 
 #include "planner/dynamics/autodiff.h"
 
+#include <memory>
+
 namespace spingrasp {
 
 namespace odeint = boost::numeric::odeint;
@@ -105,6 +107,74 @@ BaseMotionResult IntegrateBaseMotion(const MultibodyModel& model, const JointTra
   if (result.samples.size() != sample_times.size())
     throw std::logic_error("IntegrateBaseMotion: internal sampling error");
   return result;
+}
+
+namespace {
+constexpr int kJointDirections = 8;  // >= joints of the arm (7)
+using JointAd = Eigen::AutoDiffScalar<Eigen::Matrix<double, kJointDirections, 1>>;
+}  // namespace
+
+template <>
+BaseState<AdScalar> BasePoseRate<AdScalar>(const MultibodyModel& model, MultibodyData<AdScalar>&,
+                                           const JointSample<AdScalar>& joints, const BaseState<AdScalar>& x,
+                                           const Vec6<AdScalar>& h_O, Vec6<AdScalar>* V_B_out) {
+  const int n = model.num_joints();
+  if (n > kJointDirections) throw std::invalid_argument("BasePoseRate: more joints than the joint-AD size");
+  // One workspace per thread and model (the planner runs one solve per process; tests may vary models).
+  thread_local const MultibodyModel* cached_model = nullptr;
+  thread_local std::unique_ptr<MultibodyData<JointAd>> data8;
+  if (cached_model != &model || !data8) {
+    data8 = std::make_unique<MultibodyData<JointAd>>(model);
+    cached_model = &model;
+  }
+  int nd = 0;
+  for (int i = 0; i < n; ++i) nd = std::max<int>(nd, joints.q(i).derivatives().size());
+  for (int i = 0; i < 7; ++i) nd = std::max<int>(nd, x(i).derivatives().size());
+  for (int i = 0; i < 6; ++i) nd = std::max<int>(nd, h_O(i).derivatives().size());
+  auto derivs = [nd](const AdScalar& a) -> AdDerivatives {
+    return a.derivatives().size() == nd ? AdDerivatives(a.derivatives()) : AdDerivatives(AdDerivatives::Zero(nd));
+  };
+  VecX<JointAd> q8(n);
+  Eigen::VectorXd qd(n);
+  Eigen::MatrixXd dq(n, nd), dqd(n, nd);
+  for (int i = 0; i < n; ++i) {
+    q8(i) = JointAd(joints.q(i).value(), Eigen::Matrix<double, kJointDirections, 1>::Unit(i));
+    qd(i) = joints.qd(i).value();
+    dq.row(i) = derivs(joints.q(i)).transpose();
+    dqd.row(i) = derivs(joints.qd(i)).transpose();
+  }
+  CompositeInertia(model, *data8, q8);
+  // h_B from the state (AD in all directions: cheap, 6 numbers).
+  const Pose<AdScalar> X_OB = PoseOfState(x);
+  const Vec6<AdScalar> h_B = X_OB.ApplyInverseForce(h_O);
+  Vector6d h_val;
+  Eigen::MatrixXd dh(6, nd);
+  for (int i = 0; i < 6; ++i) {
+    h_val(i) = h_B(i).value();
+    dh.row(i) = derivs(h_B(i)).transpose();
+  }
+  // V_B = I_C^-1 (h_B - H qd): derivatives in the joint directions from JointAd, the rest by hand.
+  Vec6<JointAd> rhs8;
+  const VecX<JointAd> Hqd = data8->H_bm * qd.cast<JointAd>();
+  for (int i = 0; i < 6; ++i) rhs8(i) = JointAd(h_val(i)) - Hqd(i);
+  const Vec6<JointAd> V8 = data8->I_C.llt().solve(rhs8);
+  Matrix6d I_C;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> H(6, n);
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) I_C(r, c) = data8->I_C(r, c).value();
+    for (int c = 0; c < n; ++c) H(r, c) = data8->H_bm(r, c).value();
+  }
+  const Eigen::LLT<Matrix6d> llt(I_C);
+  Eigen::MatrixXd dV_dtheta(6, n);
+  for (int r = 0; r < 6; ++r) dV_dtheta.row(r) = V8(r).derivatives().head(n).transpose();
+  const Eigen::MatrixXd dV = dV_dtheta * dq - llt.solve(H) * dqd + llt.solve(dh);
+  Vec6<AdScalar> V_B;
+  for (int i = 0; i < 6; ++i) V_B(i) = AdScalar(V8(i).value(), dV.row(i).transpose());
+  if (V_B_out) *V_B_out = V_B;
+  BaseState<AdScalar> dx;
+  dx.template head<3>() = X_OB.R * V_B.template tail<3>();
+  dx.template tail<4>() = QuatDerivative<AdScalar>(Vec4<AdScalar>(x.template tail<4>()), Vec3<AdScalar>(V_B.template head<3>()));
+  return dx;
 }
 
 namespace {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "planner/dynamics/algorithms.h"
+#include "planner/dynamics/autodiff.h"
 
 namespace spingrasp {
 
@@ -63,6 +64,15 @@ BaseState<T> BasePoseRate(const MultibodyModel& model, MultibodyData<T>& data, c
   dx.template tail<4>() = QuatDerivative<T>(Vec4<T>(x.template tail<4>()), Vec3<T>(V_B.template head<3>()));
   return dx;
 }
+
+/// AdScalar specialisation: the composite inertia depends on the parameters only through the n joint
+/// angles, so its derivatives are taken in n directions (a small fixed-size AD type) and chained with
+/// d(theta)/dp, d(theta_dot)/dp and d(h_B)/dp, instead of running the CRBA in all parameter
+/// directions. Same values and derivatives as the generic template, at about a third of the cost.
+template <>
+BaseState<AdScalar> BasePoseRate<AdScalar>(const MultibodyModel& model, MultibodyData<AdScalar>& data,
+                                           const JointSample<AdScalar>& joints, const BaseState<AdScalar>& x,
+                                           const Vec6<AdScalar>& h_O, Vec6<AdScalar>* V_B_out);
 
 struct BaseMotionOptions {
   double abs_tolerance = 1e-9;

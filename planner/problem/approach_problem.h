@@ -45,7 +45,7 @@ struct ApproachOptions {
   /// Tracking-phase constraints (joint limits, speeds, collisions at `tracking_steps` RK4 step ends,
   /// and the grasp pose at its end): the tracking motion depends on p1 (DESIGN section 1).
   bool constrain_tracking = true;
-  int tracking_steps = 20;
+  int tracking_steps = 10;
   TrackingOptions tracking;
   /// Safety added in the NLP only, so that what the optimizer accepts at its via points and tracking
   /// steps also passes the validator's 100 Hz check: extra clearance on every pair [m], and the

@@ -335,12 +335,8 @@ Eigen::VectorXd StabilisationProblem::InitialGuess() const {
   return p.cwiseMax(lo).cwiseMin(hi);
 }
 
-bool StabilisationProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) {
-  if (x.size() != num_variables())
-    throw std::invalid_argument("StabilisationProblem::Evaluate: x has size " + std::to_string(x.size()) +
-                                ", expected " + std::to_string(num_variables()));
-  if (out == nullptr) throw std::invalid_argument("StabilisationProblem::Evaluate: out must not be null");
-  if (!x.allFinite()) return false;
+bool StabilisationProblem::StepSequence(const Eigen::VectorXd& x, std::vector<double>* step_times,
+                                        std::vector<int>* sample_step) {
   SplineTrajectory traj(layout_, x, start_.t_grasp);
   BaseMotionResult nominal;
   try {
@@ -349,15 +345,46 @@ bool StabilisationProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivati
   } catch (const std::exception&) {
     return false;
   }
-  std::vector<int> sample_step;
+  sample_step->clear();
   for (size_t i = 0, k = 0; i < nominal.step_times.size() && k < sample_times_.size(); ++i)
     if (std::abs(nominal.step_times[i] - sample_times_[k]) < 1e-12) {
-      sample_step.push_back(static_cast<int>(i));
+      sample_step->push_back(static_cast<int>(i));
       ++k;
     }
-  if (sample_step.size() != sample_times_.size()) return false;
+  if (sample_step->size() != sample_times_.size()) return false;
+  *step_times = std::move(nominal.step_times);
+  return true;
+}
+
+bool StabilisationProblem::FreezeStepSequence(const Eigen::VectorXd& x) {
+  if (x.size() != num_variables())
+    throw std::invalid_argument("StabilisationProblem::FreezeStepSequence: x has size " + std::to_string(x.size()) +
+                                ", expected " + std::to_string(num_variables()));
+  frozen_steps_.clear();
+  std::vector<double> steps;
+  std::vector<int> sample_step;
+  if (!StepSequence(x, &steps, &sample_step)) return false;
+  frozen_steps_ = std::move(steps);
+  frozen_sample_step_ = std::move(sample_step);
+  return true;
+}
+
+bool StabilisationProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) {
+  if (x.size() != num_variables())
+    throw std::invalid_argument("StabilisationProblem::Evaluate: x has size " + std::to_string(x.size()) +
+                                ", expected " + std::to_string(num_variables()));
+  if (out == nullptr) throw std::invalid_argument("StabilisationProblem::Evaluate: out must not be null");
+  if (!x.allFinite()) return false;
+  std::vector<double> step_times;
+  std::vector<int> sample_step;
+  if (!frozen_steps_.empty()) {
+    step_times = frozen_steps_;
+    sample_step = frozen_sample_step_;
+  } else if (!StepSequence(x, &step_times, &sample_step)) {
+    return false;
+  }
   diagnostics_ = StabilisationDiagnostics();
-  diagnostics_.integrator_steps = static_cast<int>(nominal.step_times.size()) - 1;
+  diagnostics_.integrator_steps = static_cast<int>(step_times.size()) - 1;
 
   const int m = num_constraints(), np = num_variables();
   out->g.resize(m);
@@ -376,8 +403,8 @@ bool StabilisationProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivati
     if (with_derivatives) out->jac_g.middleRows(n_speed_, n_position_) = position_rows_;
   }
   try {
-    if (with_derivatives) EvaluateNonlinear<AdScalar>(x, nominal.step_times, sample_step, out);
-    else EvaluateNonlinear<double>(x, nominal.step_times, sample_step, out);
+    if (with_derivatives) EvaluateNonlinear<AdScalar>(x, step_times, sample_step, out);
+    else EvaluateNonlinear<double>(x, step_times, sample_step, out);
   } catch (const std::exception&) {
     return false;
   }

@@ -161,7 +161,15 @@ class StabilisationProblem : public NlpProblem {
   double t_end() const;
   const StabilisationDiagnostics& last_diagnostics() const { return diagnostics_; }
 
+  /// Derivative checks: from now on every evaluation replays the step sequence of the adaptive run at
+  /// x instead of choosing its own, so that finite differences see one smooth discrete map.
+  /// Returns false if that run fails.
+  bool FreezeStepSequence(const Eigen::VectorXd& x);
+  void UnfreezeStepSequence() { frozen_steps_.clear(); }
+
  private:
+  /// The adaptive run at x: its step end points and, per sample time, the step index.
+  bool StepSequence(const Eigen::VectorXd& x, std::vector<double>* step_times, std::vector<int>* sample_step);
   template <typename T>
   void EvaluateNonlinear(const Eigen::VectorXd& x, const std::vector<double>& step_times,
                          const std::vector<int>& sample_step, NlpEvaluation* out);
@@ -181,6 +189,8 @@ class StabilisationProblem : public NlpProblem {
   Eigen::VectorXd speed_offset_, position_offset_;
   std::vector<int> speed_joint_;
   int n_speed_ = 0, n_position_ = 0, n_pairs_ = 0, n_wrench_ = 0;
+  std::vector<double> frozen_steps_;
+  std::vector<int> frozen_sample_step_;
   StabilisationDiagnostics diagnostics_;
 };
 

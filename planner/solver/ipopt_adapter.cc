@@ -202,7 +202,13 @@ std::mutex& IpoptMutex() {
 
 }  // namespace
 
-SolverOptions SolverOptions::TableGeneration() { return SolverOptions(); }
+SolverOptions SolverOptions::TableGeneration() {
+  // A start that has not converged in 150 iterations rarely does later (measured on the reference
+  // scenario); with 100 starts per grid point the budget is better spent on other starts.
+  SolverOptions o;
+  o.max_iterations = 150;
+  return o;
+}
 
 SolverOptions SolverOptions::Online() {
   SolverOptions o;

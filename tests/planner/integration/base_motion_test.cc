@@ -189,20 +189,27 @@ TEST_F(BaseMotionTest, ReplayReproducesOdeintOnItsStepSequence) {
 }
 
 TEST_F(BaseMotionTest, AutoDiffReplayMatchesFiniteDifferences) {
+  // Zero momentum (approach) and non-zero momentum (after the grasp), the latter with the momentum
+  // itself depending on the parameters, as the stabilisation's does.
+  for (const double h_scale : {0.0, 1.0}) {
+  const Vector6d h_base = h_scale * (Vector6d() << 0.3, -0.1, 0.2, 0.5, 0.1, -0.2).finished();
+  auto h_of = [&](const VectorXd& a) { return Vector6d(h_base * (1.0 + 0.1 * a(0))); };
   const VectorXd a = Amplitudes();
   const int n = static_cast<int>(a.size());
   BaseStated x0;
   x0 << 0, 0, 0, 1, 0, 0, 0;
   const std::vector<double> via{kDuration / 2, kDuration};
-  const auto nominal = IntegrateBaseMotion(model_, LoopTrajectory<double>(a), x0, Vector6d::Zero(), 0.0, kDuration,
+  const auto nominal = IntegrateBaseMotion(model_, LoopTrajectory<double>(a), x0, h_of(a), 0.0, kDuration,
                                            via, SampleMode::kStepToSamples, BaseMotionOptions());
   VecX<AdScalar> a_ad(n);
   for (int i = 0; i < n; ++i) a_ad(i) = AdVariable(a(i), n, i);
   BaseState<AdScalar> x0_ad;
   for (int i = 0; i < 7; ++i) x0_ad(i) = AdConstant(x0(i), n);
   MultibodyData<AdScalar> data_ad(model_);
-  const auto ad = ReplayBaseMotion<AdScalar>(model_, data_ad, LoopTrajectory<AdScalar>(a_ad), x0_ad,
-                                             Vec6<AdScalar>::Constant(AdConstant(0.0, n)), nominal.step_times);
+  Vec6<AdScalar> h_ad;
+  for (int i = 0; i < 6; ++i) h_ad(i) = AdScalar(h_base(i) * (1.0 + 0.1 * a(0)), 0.1 * h_base(i) * AdDerivatives::Unit(n, 0));
+  const auto ad = ReplayBaseMotion<AdScalar>(model_, data_ad, LoopTrajectory<AdScalar>(a_ad), x0_ad, h_ad,
+                                             nominal.step_times);
   MultibodyData<double> data(model_);
   const double h = 1e-6;
   for (int i = 0; i < n; ++i) {
@@ -210,20 +217,21 @@ TEST_F(BaseMotionTest, AutoDiffReplayMatchesFiniteDifferences) {
     ap(i) += h;
     am(i) -= h;
     // Frozen step sequence: the finite difference of the same discrete map.
-    const auto xp = ReplayBaseMotion<double>(model_, data, LoopTrajectory<double>(ap), x0, Vector6d::Zero(),
+    const auto xp = ReplayBaseMotion<double>(model_, data, LoopTrajectory<double>(ap), x0, h_of(ap),
                                              nominal.step_times).back();
-    const auto xm = ReplayBaseMotion<double>(model_, data, LoopTrajectory<double>(am), x0, Vector6d::Zero(),
+    const auto xm = ReplayBaseMotion<double>(model_, data, LoopTrajectory<double>(am), x0, h_of(am),
                                              nominal.step_times).back();
     for (int r = 0; r < 7; ++r) {
       const double fd = (xp(r) - xm(r)) / (2 * h);
       EXPECT_NEAR(ad.back()(r).derivatives()(i), fd, 1e-8 + 1e-6 * std::abs(fd)) << "state " << r << " param " << i;
     }
     // Adaptive steps: the continuous sensitivity, to within the integrator's accuracy.
-    const auto fp = IntegrateBaseMotion(model_, LoopTrajectory<double>(ap), x0, Vector6d::Zero(), 0.0, kDuration, via,
+    const auto fp = IntegrateBaseMotion(model_, LoopTrajectory<double>(ap), x0, h_of(ap), 0.0, kDuration, via,
                                         SampleMode::kStepToSamples, BaseMotionOptions()).samples.back();
-    const auto fm = IntegrateBaseMotion(model_, LoopTrajectory<double>(am), x0, Vector6d::Zero(), 0.0, kDuration, via,
+    const auto fm = IntegrateBaseMotion(model_, LoopTrajectory<double>(am), x0, h_of(am), 0.0, kDuration, via,
                                         SampleMode::kStepToSamples, BaseMotionOptions()).samples.back();
     for (int r = 0; r < 7; ++r) EXPECT_NEAR(ad.back()(r).derivatives()(i), (fp(r) - fm(r)) / (2 * h), 1e-4);
+  }
   }
 }
 

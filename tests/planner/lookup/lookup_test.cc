@@ -1,0 +1,238 @@
+// Tests of the look-up key, its metric (phi3 periodic), nearest-entry search and the grasp-time choice
+// of both online modes. Solves are not run here (tests/services/ runs PlanOnline end to end).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include "planner/lookup/lookup_key.h"
+#include "planner/lookup/online_planner.h"
+#include "planner/model/scenario.h"
+#include "planner/target/target_orientation.h"
+
+namespace spingrasp {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+const Scenario& Reference() {
+  static const Scenario s = [] {
+    const char* root = std::getenv("SPINGRASP_SOURCE_DIR");
+    return LoadScenario(std::string(root ? root : ".") + "/scenarios/reference/scenario.yaml");
+  }();
+  return s;
+}
+
+TableEntry EntryAt(double phi1, double phi2, double phi3, double spin) {
+  TableEntry e;
+  e.key = LookupKey{phi1, phi2, phi3, spin};
+  return e;
+}
+
+double Uniform(std::mt19937_64& rng, double lo, double hi) {
+  return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
+}
+
+TEST(WrapDegrees, LandsInHalfOpenIntervalAndKeepsTheAngle) {
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < 1000; ++i) {
+    const double a = Uniform(rng, -2000.0, 2000.0);
+    const double w = WrapDegrees(a);
+    EXPECT_GT(w, -180.0);
+    EXPECT_LE(w, 180.0);
+    const double turns = (a - w) / 360.0;
+    EXPECT_NEAR(turns, std::round(turns), 1e-9) << a;
+  }
+  EXPECT_EQ(WrapDegrees(180.0), 180.0);
+  EXPECT_EQ(WrapDegrees(-180.0), 180.0);
+  EXPECT_EQ(WrapDegrees(360.0), 0.0);
+}
+
+// The paper's point: 355 deg is next to 0 deg, not to 315 deg.
+TEST(LookupMetric, PeriodicPhi3PicksTheNeighbourAcrossZero) {
+  const std::vector<TableEntry> entries = {EntryAt(30, 0, 315, 4), EntryAt(30, 0, 0, 4), EntryAt(30, 0, 45, 4)};
+  EXPECT_EQ(NearestEntry(entries, LookupKey{30, 0, 355, 4}).index, 1);
+  EXPECT_NEAR(NearestEntry(entries, LookupKey{30, 0, 355, 4}).distance, 5.0, 1e-12);
+  EXPECT_EQ(NearestEntry(entries, LookupKey{30, 0, -10, 4}).index, 1);
+  EXPECT_EQ(NearestEntry(entries, LookupKey{30, 0, -30, 4}).index, 0);  // 330 deg: 15 from 315, 30 from 0
+  // The same entry written as 360 deg is the same key.
+  EXPECT_NEAR(KeyDistance(LookupKey{30, 0, 360, 4}, LookupKey{30, 0, 0, 4}), 0.0, 1e-12);
+  // A table stored in (-180, 180] and a query in [0, 360) meet too.
+  const std::vector<TableEntry> signed_entries = {EntryAt(30, 0, -45, 4), EntryAt(30, 0, 90, 4)};
+  EXPECT_EQ(NearestEntry(signed_entries, LookupKey{30, 0, 300, 4}).index, 0);
+}
+
+// Independent path: the phi3 term is the angle of the relative rotation about x.
+TEST(LookupMetric, Phi3TermIsTheRelativeRotationAngle) {
+  std::mt19937_64 rng(11);
+  for (int i = 0; i < 200; ++i) {
+    const double a = Uniform(rng, -720, 720), b = Uniform(rng, -720, 720);
+    const Eigen::AngleAxisd rel(CardanRotation(Vector3d(0, 0, a * kPi / 180)).transpose() *
+                                CardanRotation(Vector3d(0, 0, b * kPi / 180)));
+    EXPECT_NEAR(KeyDistance(LookupKey{0, 0, a, 0}, LookupKey{0, 0, b, 0}), rel.angle() * 180 / kPi, 1e-7);
+  }
+}
+
+TEST(LookupMetric, IsAMetricWithTheDocumentedSpinWeight) {
+  LookupMetric m;
+  EXPECT_NEAR(KeyDistance(LookupKey{0, 0, 0, 1}, LookupKey{0, 0, 0, -1}, m), 2.0 * m.spin_weight, 1e-12);
+  EXPECT_NEAR(KeyDistance(LookupKey{3, 4, 0, 0}, LookupKey{0, 0, 0, 0}, m), 5.0, 1e-12);
+  std::mt19937_64 rng(13);
+  auto random_key = [&] {
+    return LookupKey{Uniform(rng, -90, 90), Uniform(rng, -90, 90), Uniform(rng, -400, 400), Uniform(rng, -5, 5)};
+  };
+  for (int i = 0; i < 500; ++i) {
+    const LookupKey a = random_key(), b = random_key(), c = random_key();
+    EXPECT_NEAR(KeyDistance(a, b, m), KeyDistance(b, a, m), 1e-9);
+    EXPECT_LE(KeyDistance(a, c, m), KeyDistance(a, b, m) + KeyDistance(b, c, m) + 1e-9);
+    EXPECT_NEAR(KeyDistance(a, a, m), 0.0, 1e-12);
+  }
+  std::string why;
+  EXPECT_FALSE((LookupMetric{-1.0, 1.0}.IsValid(&why)));
+  EXPECT_NE(why.find("angle_weight"), std::string::npos);
+  EXPECT_FALSE((LookupMetric{0.0, 0.0}.IsValid(&why)));
+}
+
+TEST(NearestEntries, SortedByDistanceTiesToLowerIndexAndAgreesWithBruteForce) {
+  std::mt19937_64 rng(17);
+  std::vector<TableEntry> entries;
+  for (double p1 : {30.0, 60.0})
+    for (double p2 : {0.0, 45.0})
+      for (int k = 0; k < 8; ++k)
+        for (double s : {-4.0, 4.0}) entries.push_back(EntryAt(p1, p2, 45.0 * k, s));
+  for (int i = 0; i < 100; ++i) {
+    const LookupKey q{Uniform(rng, 30, 60), Uniform(rng, 0, 45), Uniform(rng, 0, 45), Uniform(rng, -4, 4)};
+    const std::vector<Neighbour> n = NearestEntries(entries, q, 5);
+    ASSERT_EQ(n.size(), 5u);
+    for (size_t j = 1; j < n.size(); ++j) EXPECT_LE(n[j - 1].distance, n[j].distance);
+    for (int e = 0; e < static_cast<int>(entries.size()); ++e) {
+      EXPECT_GE(KeyDistance(entries[e].key, q) + 1e-12, n[0].distance);
+    }
+  }
+  const std::vector<TableEntry> twins = {EntryAt(0, 0, 10, 0), EntryAt(0, 0, -10, 0)};
+  EXPECT_EQ(NearestEntry(twins, LookupKey{0, 0, 0, 0}).index, 0);
+  EXPECT_EQ(NearestEntries(twins, LookupKey{0, 0, 0, 0}, 10).size(), 2u);
+  EXPECT_EQ(NearestEntry({}, LookupKey{}).index, -1);
+  EXPECT_THROW(NearestEntries(twins, LookupKey{0, 0, 0, 0}, 0), std::invalid_argument);
+  EXPECT_THROW(NearestEntries(twins, LookupKey{0, std::nan(""), 0, 0}, 1), std::invalid_argument);
+}
+
+TEST(OnlineRequest, KeyAtPaperGraspTimeRoundTrips) {
+  const Scenario& s = Reference();
+  std::mt19937_64 rng(19);
+  for (int i = 0; i < 50; ++i) {
+    const LookupKey key{Uniform(rng, 30, 60), Uniform(rng, 0, 45), Uniform(rng, 0, 45), Uniform(rng, -4, 4)};
+    const OnlineRequest r = OnlineRequest::FromKeyAtPaperGraspTime(s, key);
+    const LookupKey back = LookupKey::FromTask(TaskAt(s.target, r.Motion(s.target), s.phases.GraspTime()));
+    EXPECT_NEAR(KeyDistance(back, key), 0.0, 1e-7) << key.ToString() << " -> " << back.ToString();
+  }
+}
+
+TEST(OnlineRequest, QuaternionStateAndCardanAtEpochAgree) {
+  const Scenario& s = Reference();
+  const OnlineRequest cardan = OnlineRequest::FromCardanAtEpoch(s.target, 40, 20, 10, -3);
+  const TargetMotion m = cardan.Motion(s.target);
+  const OnlineRequest state = OnlineRequest::FromState(s.target, m.Quaternion(0.0), m.AngularVelocity_O());
+  EXPECT_NEAR(state.spin_rate, cardan.spin_rate, 1e-12);
+  EXPECT_LT((state.R_OT_epoch - cardan.R_OT_epoch).norm(), 1e-9);
+  // A tumbling state is not a flat spin.
+  EXPECT_THROW(OnlineRequest::FromState(s.target, m.Quaternion(0.0), m.AngularVelocity_O() + Vector3d(0.01, 0.02, 0)),
+               std::invalid_argument);
+}
+
+TEST(ChooseCandidates, PaperModeUsesTheFixedGraspTimeAndTheNearestEntries) {
+  const Scenario& s = Reference();
+  std::vector<TableEntry> entries = {EntryAt(30, 0, 0, 4), EntryAt(30, 0, 45, 4), EntryAt(60, 0, 0, 4)};
+  const OnlineRequest r = OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{35, 2, 40, 3});
+  OnlineOptions o = OnlineOptions::Paper();
+  o.neighbours = 2;
+  const std::vector<GraspCandidate> c = ChooseCandidates(s, entries, r, o);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].entry, 1);
+  for (const GraspCandidate& x : c) {
+    EXPECT_DOUBLE_EQ(x.grasp_time_s, s.phases.GraspTime());
+    EXPECT_NEAR(x.distance, KeyDistance(x.key, entries[x.entry].key), 1e-12);
+  }
+  o.max_key_distance = 1.0;
+  EXPECT_TRUE(ChooseCandidates(s, entries, r, o).empty());
+  OnlineRequest short_window = r;
+  short_window.prediction_window_s = s.phases.GraspTime() - 1.0;
+  EXPECT_THROW(ChooseCandidates(s, entries, short_window, o), std::invalid_argument);
+}
+
+// An entry whose key the predicted motion passes through at t* is found at t*, at distance ~0; and
+// the extended distance is never worse than the paper-mode one (the scan includes that time).
+TEST(ChooseCandidates, ExtendedModeFindsTheGraspTimeWhereTheKeyMeetsAnEntry) {
+  const Scenario& s = Reference();
+  const OnlineRequest r = OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{40, 10, 20, 4});
+  const TargetMotion m = r.Motion(s.target);
+  const double t_star = 47.3;
+  TableEntry hit;
+  hit.key = LookupKey::FromTask(TaskAt(s.target, m, t_star));
+  std::vector<TableEntry> entries = {EntryAt(30, 0, 0, 4), hit, EntryAt(60, 45, 90, -4)};
+  OnlineOptions o = OnlineOptions::Extended();
+  o.neighbours = 3;
+  const std::vector<GraspCandidate> c = ChooseCandidates(s, entries, r, o);
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_EQ(c[0].entry, 1);
+  EXPECT_LT(c[0].distance, 1e-3);
+  EXPECT_NEAR(c[0].grasp_time_s, t_star, 1e-2);
+  for (const GraspCandidate& x : c) {
+    EXPECT_GE(x.grasp_time_s, s.phases.GraspTime());
+    EXPECT_LE(x.grasp_time_s, r.prediction_window_s);
+    EXPECT_LE(x.distance, KeyDistance(LookupKey::FromTask(TaskAt(s.target, m, s.phases.GraspTime())),
+                                      entries[x.entry].key) + 1e-9);
+    // The candidate's task reproduces the predicted orientation at its grasp time.
+    const Matrix3d R = TargetOrientationFromCardan(s.target, x.task.phi);
+    EXPECT_LT((R - m.Orientation(x.grasp_time_s)).norm(), 1e-9);
+  }
+}
+
+TEST(ChooseCandidates, WithoutSpinTheEarliestGraspTimeIsChosen) {
+  const Scenario& s = Reference();
+  const OnlineRequest r = OnlineRequest::FromCardanAtEpoch(s.target, 40, 10, 20, 0.0);
+  const std::vector<TableEntry> entries = {EntryAt(30, 0, 0, 4)};
+  const std::vector<GraspCandidate> c = ChooseCandidates(s, entries, r, OnlineOptions::Extended());
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NEAR(c[0].grasp_time_s, s.phases.GraspTime(), 1e-12);
+}
+
+TEST(PlanOnline, EmptyTableIsNoEntryAndOptionsAreChecked) {
+  const Scenario& s = Reference();
+  const OnlineRequest r = OnlineRequest::FromCardanAtEpoch(s.target, 40, 10, 20, 2.0);
+  const OnlinePlanResult res = PlanOnline(s, {}, r, OnlineOptions::Paper());
+  EXPECT_EQ(res.status, OnlineStatus::kNoEntry);
+  EXPECT_FALSE(res.message.empty());
+  EXPECT_TRUE(res.attempts.empty());
+  OnlineOptions bad = OnlineOptions::Paper();
+  bad.neighbours = 0;
+  EXPECT_THROW(PlanOnline(s, {EntryAt(30, 0, 0, 4)}, r, bad), std::invalid_argument);
+}
+
+// An entry whose p1 does not fit the problem is skipped, never solved; nothing validated = no success.
+TEST(PlanOnline, MismatchedEntryIsSkippedAndNotASuccess) {
+  const Scenario& s = Reference();
+  TableEntry e = EntryAt(30, 0, 0, 4);
+  e.p1 = Eigen::VectorXd::Zero(3);
+  const OnlinePlanResult res =
+      PlanOnline(s, {e}, OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 0, 4}), OnlineOptions::Paper());
+  EXPECT_EQ(res.status, OnlineStatus::kInfeasible);
+  ASSERT_EQ(res.attempts.size(), 1u);
+  EXPECT_FALSE(res.attempts[0].validated);
+  EXPECT_NE(res.attempts[0].report.find("parameters"), std::string::npos);
+}
+
+TEST(PlanOnline, CancelStopsBeforeTheFirstSolve) {
+  const Scenario& s = Reference();
+  const OnlinePlanResult res = PlanOnline(s, {EntryAt(30, 0, 0, 4)},
+                                          OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 0, 4}),
+                                          OnlineOptions::Paper(), [] { return true; });
+  EXPECT_EQ(res.status, OnlineStatus::kCancelled);
+  EXPECT_TRUE(res.attempts.empty());
+}
+
+}  // namespace
+}  // namespace spingrasp
