@@ -247,6 +247,15 @@ std::string ApproachProblem::ConstraintName(int i) const {
          scenario_.collision_bodies[pair.b].name + ")";
 }
 
+void ApproachProblem::FreezeStepSequence(const Eigen::VectorXd& x) {
+  frozen_steps_.clear();
+  SplineTrajectory traj(layout_, x, scenario_.phases.t0);
+  frozen_steps_ = IntegrateBaseMotion(scenario_.robot, traj.AsFunction(), StateOfPose(Posed::Identity()), Vector6d::Zero(),
+                                      scenario_.phases.t0, scenario_.phases.t0 + scenario_.phases.approach, via_times_,
+                                      SampleMode::kStepToSamples, options_.integrator)
+                      .step_times;
+}
+
 bool ApproachProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) {
   if (x.size() != num_variables())
     throw std::invalid_argument("ApproachProblem::Evaluate: x has size " + std::to_string(x.size()) + ", expected " +
@@ -254,12 +263,17 @@ bool ApproachProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivatives, 
   if (!x.allFinite()) return false;
   SplineTrajectory traj(layout_, x, scenario_.phases.t0);
   BaseMotionResult nominal;
-  try {
-    nominal = IntegrateBaseMotion(scenario_.robot, traj.AsFunction(), StateOfPose(Posed::Identity()),
-                                  Vector6d::Zero(), scenario_.phases.t0, scenario_.phases.t0 + scenario_.phases.approach,
-                                  via_times_, SampleMode::kStepToSamples, options_.integrator);
-  } catch (const std::exception&) {
-    return false;
+  if (!frozen_steps_.empty()) {
+    nominal.step_times = frozen_steps_;
+  } else {
+    try {
+      nominal = IntegrateBaseMotion(scenario_.robot, traj.AsFunction(), StateOfPose(Posed::Identity()),
+                                    Vector6d::Zero(), scenario_.phases.t0,
+                                    scenario_.phases.t0 + scenario_.phases.approach, via_times_,
+                                    SampleMode::kStepToSamples, options_.integrator);
+    } catch (const std::exception&) {
+      return false;
+    }
   }
   std::vector<int> via_index;
   for (size_t i = 0, k = 0; i < nominal.step_times.size() && k < via_times_.size(); ++i)

@@ -81,6 +81,12 @@ class ApproachProblem : public NlpProblem {
   bool Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) override;
   std::string ConstraintName(int i) const override;
 
+  /// Fixes the integrator's step sequence to the one chosen at x: later evaluations replay it instead
+  /// of choosing steps adaptively, so values are a smooth function of x and finite differences of
+  /// them check the exact derivatives of the same discrete map (tests). Unfreeze() undoes it.
+  void FreezeStepSequence(const Eigen::VectorXd& x);
+  void Unfreeze() { frozen_steps_.clear(); }
+
   const JointSplineLayout& layout() const { return layout_; }
   const TargetMotion& target_motion() const { return target_; }
   const std::vector<double>& via_times() const { return via_times_; }
@@ -111,6 +117,7 @@ class ApproachProblem : public NlpProblem {
   int n_tracking_ = 0;                     ///< tracking block: per step q, qd, distances; then 5 grasp rows
   std::vector<int> tracking_pairs_;        ///< pairs checked during tracking (not the grasp contact)
   ApproachDiagnostics diagnostics_;
+  std::vector<double> frozen_steps_;
 };
 
 }  // namespace spingrasp

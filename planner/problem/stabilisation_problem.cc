@@ -152,6 +152,9 @@ StabilisationProblem::StabilisationProblem(const Scenario& scenario, const Stabi
   if (!(options_.cost_scale > 0.0) || !std::isfinite(options_.cost_scale))
     throw std::invalid_argument("StabilisationProblem: cost_scale must be positive, got " +
                                 std::to_string(options_.cost_scale));
+  if (!(options_.acceleration_weight >= 0.0) || !std::isfinite(options_.acceleration_weight))
+    throw std::invalid_argument("StabilisationProblem: acceleration_weight must be >= 0, got " +
+                                std::to_string(options_.acceleration_weight));
   if (!(scenario.gripper.max_force > 0.0) || !(scenario.gripper.max_torque > 0.0))
     throw std::invalid_argument("StabilisationProblem: gripper max_force and max_torque must be positive");
   const int K = scenario.tolerances.via_points;
@@ -496,16 +499,18 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
   }
 
   // Gamma_energy = integral of (tau . theta_dot)^2, Gauss-Legendre per knot span (smooth inside).
-  T gamma = Lift<T>(0.0, nd);
+  T gamma = Lift<T>(0.0, nd), acceleration = Lift<T>(0.0, nd);
   for (size_t i = 0; i < quad_times_.size(); ++i) {
     sample(quad_times_[i]);
     const Pose<T> X_OB = PoseOfState<T>(base_at_sample(quad_sample_[i]));
     const CompoundInstant<T> c = CompoundDynamics<T>(compound_, data, js, X_OB, h_O);
     const T power = c.tau.dot(js.qd);
     gamma += T(quad_weights_[i]) * power * power;
+    acceleration += T(quad_weights_[i]) * js.qdd.squaredNorm();
   }
   diagnostics_.gamma_energy = ValueOf(gamma);
-  const T f = T(options_.cost_scale) * gamma;
+  diagnostics_.acceleration_integral = ValueOf(acceleration);
+  const T f = T(options_.cost_scale) * (gamma + T(options_.acceleration_weight) * acceleration);
   out->f = ValueOf(f);
   if constexpr (kAd) {
     if (f.derivatives().size() > 0) out->grad_f = f.derivatives(); else out->grad_f.setZero(nd);

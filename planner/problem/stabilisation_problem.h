@@ -86,19 +86,23 @@ struct CompoundInstant {
   Vec3<T> force_E, torque_E;
 };
 
-/// At joints `joints` and base pose X_OB. After the call data.X_base and data.v hold this instant.
+/// At joints `joints` and base pose X_OB. After the call data.X_base and data.v hold this instant, and
+/// data.tau the joint torques.
 template <typename T>
 CompoundInstant<T> CompoundDynamics(const CompoundSystem& system, MultibodyData<T>& data, const JointSample<T>& joints,
                                     const Pose<T>& X_OB, const Vec6<T>& h_O) {
   const MultibodyModel& model = system.model;
   CompositeInertia(model, data, joints.q);
   CompoundInstant<T> out;
-  out.V_B = BaseTwistFromMomentum(data, joints.qd, Vec6<T>(X_OB.ApplyInverseForce(h_O)));
-  const auto id = FloatingBaseInverseDynamics(model, data, joints.q, out.V_B, joints.qd, joints.qdd);
-  out.A_B = id.A_B;
-  out.tau = id.tau;
-  // The inverse dynamics ran its RNEA at zero base acceleration; body accelerations are affine in
-  // A_B, so the holding body's is that one plus A_B carried to the body.
+  const Eigen::LLT<Mat6<T>> I_C(data.I_C);
+  out.V_B = I_C.solve(Vec6<T>(X_OB.ApplyInverseForce(h_O) - data.H_bm * joints.qd));
+  // Floating-base inverse dynamics (as FloatingBaseInverseDynamics, reusing this composite inertia):
+  // RNEA at zero base acceleration, then the A_B that zeroes the base wrench (RNEA is affine in A_B).
+  const Vec6<T> w0 = Rnea(model, data, joints.q, out.V_B, joints.qd, Vec6<T>::Zero(), joints.qdd);
+  out.A_B = -I_C.solve(w0);
+  out.tau = data.tau + data.H_bm.transpose() * out.A_B;
+  data.tau = out.tau;
+  // Body accelerations are affine in A_B too: the holding body's is the RNEA's plus A_B carried to it.
   const int b = system.body;
   const Vec6<T> a = data.a[b] + data.X_base[b].ApplyInverseMotion(out.A_B);
   const Vec6<T>& v = data.v[b];
@@ -121,12 +125,16 @@ struct StabilisationOptions {
   BaseMotionOptions integrator;
   bool check_collisions = true;
   bool check_wrench = true;
-  /// Scales Gamma_energy [W^2 s] into the objective.
+  /// Scales the objective.
   double cost_scale = 1.0;
+  /// Weight w [W^2 s^4 / rad^2] of the smoothing term w * integral |theta_ddot|^2 dt added to
+  /// Gamma_energy (see the file comment).
+  double acceleration_weight = 0.0;
 };
 
 struct StabilisationDiagnostics {
   double gamma_energy = 0.0;           ///< [W^2 s]
+  double acceleration_integral = 0.0;  ///< integral of |theta_ddot|^2 [rad^2 / s^3]
   double min_signed_distance = 0.0;    ///< over the via points [m]
   int min_distance_pair = -1;          ///< index into StabilisationPairs
   double max_force = 0.0, max_torque = 0.0;  ///< gripper wrench over the via points [N], [N m]

@@ -1,4 +1,1 @@
-# Tests of the planning problems on the reference scenario.
-spingrasp_test(stabilisation_test
-  SOURCES stabilisation_test.cc
-  DEPS spingrasp::problem spingrasp::model)
+spingrasp_test(approach_test SOURCES approach_test.cc DEPS spingrasp::search spingrasp::model TIMEOUT 600)

@@ -1,0 +1,102 @@
+// Approach NLP: exact derivatives against central finite differences of the same discrete map (step
+// sequence frozen), at several random points, for the cost and every constraint (via-point
+// distances, pre-grasp, tracking block); constraint bookkeeping; bad input.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "planner/model/scenario.h"
+#include "planner/problem/approach_problem.h"
+#include "planner/search/initial_guess.h"
+
+namespace spingrasp {
+namespace {
+
+const Scenario& Reference() {
+  static const Scenario s = LoadScenario(std::string(std::getenv("SPINGRASP_SOURCE_DIR")) + "/scenarios/reference/scenario.yaml");
+  return s;
+}
+
+// A point near the pre-grasp manifold (so the tracking law is in its useful regime) and a random one.
+Eigen::VectorXd TestPoint(ApproachProblem& problem, unsigned seed, bool project) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Scenario& s = Reference();
+  Eigen::VectorXd theta = s.theta_in + 0.6 * Eigen::VectorXd::NullaryExpr(7, [&] { return u(rng); });
+  if (project) theta = ProjectOntoPreGrasp(s, problem.target_motion(), theta).theta;
+  Eigen::VectorXd x = problem.StraightLineTo(theta);
+  for (int i = 0; i < x.size(); ++i) x(i) += 0.05 * u(rng);  // off the straight line, interior points too
+  Eigen::VectorXd lo, hi;
+  problem.VariableBounds(&lo, &hi);
+  return x.cwiseMax(lo).cwiseMin(hi);
+}
+
+class ApproachGradientTest : public ::testing::TestWithParam<std::tuple<unsigned, bool>> {};
+
+TEST_P(ApproachGradientTest, ExactDerivativesMatchCentralDifferences) {
+  const auto [seed, project] = GetParam();
+  ApproachProblem problem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4));
+  const Eigen::VectorXd x = TestPoint(problem, seed, project);
+  problem.FreezeStepSequence(x);
+  NlpEvaluation exact;
+  ASSERT_TRUE(problem.Evaluate(x, true, &exact));
+  const double h = 1e-6;
+  int compared = 0, skipped = 0;
+  for (int k = 0; k < problem.num_variables(); ++k) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp(k) += h;
+    xm(k) -= h;
+    NlpEvaluation ep, em;
+    ASSERT_TRUE(problem.Evaluate(xp, false, &ep));
+    ASSERT_TRUE(problem.Evaluate(xm, false, &em));
+    const double fd_f = (ep.f - em.f) / (2 * h);
+    EXPECT_NEAR(exact.grad_f(k), fd_f, 1e-6 * (1.0 + std::abs(fd_f))) << "d f / d x" << k;
+    for (int i = 0; i < problem.num_constraints(); ++i) {
+      const double fd = (ep.g(i) - em.g(i)) / (2 * h);
+      // Signed distances have kinks where the witness points jump (DESIGN section 6): there the
+      // one-sided slopes differ, so compare only where both sides agree with each other.
+      const double one_sided_gap = std::abs((ep.g(i) - exact.g(i)) - (exact.g(i) - em.g(i))) / h;
+      if (one_sided_gap > 1e-3 * (1.0 + std::abs(fd))) {
+        ++skipped;
+        continue;
+      }
+      ++compared;
+      EXPECT_NEAR(exact.jac_g(i, k), fd, 1e-5 * (1.0 + std::abs(fd))) << problem.ConstraintName(i) << " / x" << k;
+    }
+  }
+  EXPECT_GT(compared, 20 * skipped) << "too many kinks skipped: the check would lose its teeth";
+}
+
+INSTANTIATE_TEST_SUITE_P(Points, ApproachGradientTest,
+                         ::testing::Values(std::make_tuple(1u, true), std::make_tuple(2u, true),
+                                           std::make_tuple(3u, false)));
+
+TEST(ApproachProblemTest, ConstraintNamesCoverEveryRowAndBoundsAreConsistent) {
+  ApproachProblem problem(Reference(), GraspTask::FromDegrees(60, 45, 90, -4));
+  Eigen::VectorXd gl, gu, xl, xu;
+  problem.ConstraintBounds(&gl, &gu);
+  problem.VariableBounds(&xl, &xu);
+  ASSERT_EQ(gl.size(), problem.num_constraints());
+  for (int i = 0; i < problem.num_constraints(); ++i) {
+    EXPECT_LE(gl(i), gu(i)) << problem.ConstraintName(i);
+    EXPECT_EQ(problem.ConstraintName(i).find("invalid"), std::string::npos);
+  }
+  EXPECT_TRUE((xl.array() < xu.array()).all());
+  // 6 pre-grasp rows, then speed, distances and the tracking block (ending with the grasp rows).
+  EXPECT_EQ(problem.ConstraintName(0), "pregrasp_position_x");
+  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 1), "grasp_closing_dot_z_G");
+}
+
+TEST(ApproachProblemTest, BadInputIsRejected) {
+  ApproachProblem problem(Reference(), GraspTask::FromDegrees(30, 0, 0, 4));
+  NlpEvaluation e;
+  EXPECT_THROW(problem.Evaluate(Eigen::VectorXd::Zero(3), false, &e), std::invalid_argument);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(problem.num_variables());
+  x(0) = NAN;
+  EXPECT_FALSE(problem.Evaluate(x, false, &e));  // a failed evaluation, not a crash or a value
+  EXPECT_THROW(GraspTask::FromDegrees(30, 0, NAN, 4), std::invalid_argument);
+  EXPECT_THROW(GraspTask::FromDegrees(30, 0, 0, 400), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace spingrasp

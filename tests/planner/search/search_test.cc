@@ -1,0 +1,94 @@
+// Global search: a few-start search of a reachable grid point finds a manoeuvre that the dense
+// validator passes (re-checked here from its parameters), a start is reproducible bit for bit, and an
+// unreachable grasp point ends as a non-converged status, never as a success.
+#include <gtest/gtest.h>
+
+#include "planner/model/scenario.h"
+#include "planner/search/global_search.h"
+#include "planner/search/search_json.h"
+
+namespace spingrasp {
+namespace {
+
+const Scenario& Reference() {
+  static const Scenario s = LoadScenario(std::string(std::getenv("SPINGRASP_SOURCE_DIR")) + "/scenarios/reference/scenario.yaml");
+  return s;
+}
+
+nlohmann::json WithoutTimes(const StartOutcome& s) {
+  nlohmann::json j = ToJson(s);
+  j.erase("time_s");  // wall time: the only field that is not deterministic
+  return j;
+}
+
+TEST(GlobalSearchTest, FewStartSearchOfAReachablePointFindsAValidatedManoeuvre) {
+  SearchOptions options;
+  options.starts = 3;
+  options.solver.max_iterations = 80;  // keeps the hopeless starts short; start 2 converges well within it
+  const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
+  const SearchResult r = RunSearch(Reference(), task, options);
+  ASSERT_EQ(r.starts.size(), 3u);
+  EXPECT_GE(r.feasible_count, 1) << r.SummaryLine();
+  ASSERT_GE(r.best_by_margin, 0);
+  // Independent re-check of every start called feasible: re-simulate from its parameters.
+  for (const StartOutcome& s : r.starts) {
+    if (!s.feasible) continue;
+    ManeuverParameters params;
+    params.task = task;
+    params.p1 = s.p1;
+    const ValidationReport report = ValidateTrajectory(Reference(), SimulateManeuver(Reference(), params));
+    EXPECT_TRUE(report.feasible) << report.BriefReport();
+    EXPECT_LE(report.grasp_position_error, Reference().tolerances.pose_position);
+    EXPECT_DOUBLE_EQ(report.gamma_margin, s.gamma_margin);
+  }
+  // Selections: first found is the lowest feasible index; best by margin has the least margin.
+  for (const StartOutcome& s : r.starts)
+    if (s.feasible) {
+      EXPECT_LE(r.starts[r.first_found].start_index, s.start_index);
+      EXPECT_LE(r.starts[r.best_by_margin].gamma_margin, s.gamma_margin);
+    }
+}
+
+TEST(GlobalSearchTest, SameSeedGivesBitIdenticalOutcome) {
+  SearchOptions options;
+  const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
+  const StartOutcome a = RunStart(Reference(), task, 2, options);
+  const StartOutcome b = RunStart(Reference(), task, 2, options);
+  EXPECT_TRUE(a.feasible) << a.solver_report << " / " << a.validation;
+  EXPECT_EQ(WithoutTimes(a).dump(), WithoutTimes(b).dump());
+  // And the seed really matters: another table seed gives another start.
+  options.seed = 2;
+  EXPECT_NE(StartSeed(1, task, 1), StartSeed(2, task, 1));
+}
+
+TEST(GlobalSearchTest, UnreachableGraspPointIsReportedNotFeasible) {
+  Scenario far = Reference();
+  far.target.p_O_com = Vector3d(6.0, 0.0, 0.0);  // 4 m beyond the arm's reach
+  SearchOptions options;
+  options.solver.max_iterations = 60;
+  const StartOutcome s = RunStart(far, GraspTask::FromDegrees(30, 0, 45, 4), 0, options);
+  EXPECT_FALSE(s.feasible);
+  EXPECT_FALSE(Converged(s.approach_status)) << ToString(s.approach_status) << ": " << s.solver_report;
+  EXPECT_GT(s.worst_violation, 1.0);  // the pre-grasp position is metres off
+}
+
+TEST(GlobalSearchTest, JsonRoundTripAndBadFields) {
+  SearchOptions options;
+  options.solver.max_iterations = 3;
+  const StartOutcome s = RunStart(Reference(), GraspTask::FromDegrees(60, 0, 90, -4), 4, options);
+  const StartOutcome back = StartOutcomeFromJson(ToJson(s));
+  EXPECT_EQ(ToJson(back).dump(), ToJson(s).dump());
+  nlohmann::json bad = ToJson(s);
+  bad.erase("p1");
+  EXPECT_THROW(StartOutcomeFromJson(bad), std::invalid_argument);
+  nlohmann::json params = {{"phi_deg", {30, 0}}, {"spin_deg_s", 4}, {"p1", {1.0}}};
+  try {
+    ManeuverParametersFromJson(params, "params.json");
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("params.json: phi_deg must have 3 values"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace spingrasp
