@@ -7,3 +7,4 @@ function(spingrasp_bench name)
 endfunction()
 
 spingrasp_bench(core_bench core_bench.cc)
+spingrasp_bench(solve_bench solve_bench.cc)

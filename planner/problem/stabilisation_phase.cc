@@ -145,8 +145,9 @@ StabilisationTrajectory SimulateStabilisation(const Scenario& scenario, const St
   const double scale = sys.h_O.norm() + (data.H_bm * js.qd).norm();
   using Stepper = odeint::runge_kutta_dopri5<State, double, State, double, odeint::vector_space_algebra>;
   size_t index = 0;
-  odeint::integrate_times(odeint::make_dense_output(options.integrator.abs_tolerance, options.integrator.rel_tolerance,
-                                                    Stepper()),
+  // A controlled stepper steps to every sample time: no dense-output interpolation error in V_B.
+  odeint::integrate_times(odeint::make_controlled(options.integrator.abs_tolerance, options.integrator.rel_tolerance,
+                                                  Stepper()),
                           rhs, x, times.begin(), times.end(), options.integrator.initial_step,
                           [&](const State& s, double t) {
                             traj.Sample(t, js);

@@ -207,15 +207,32 @@ StabilisationProblem::StabilisationProblem(const Scenario& scenario, const Stabi
   n_pairs_ = options_.check_collisions ? static_cast<int>(pairs_.size()) : 0;
   n_wrench_ = options_.check_wrench ? 2 : 0;
 
-  std::vector<double> gx, gw;
-  GaussLegendre(options_.quadrature_points, &gx, &gw);
-  const Eigen::VectorXd& knots = layout_.spline().knots();
-  for (int s = 0; s + 1 < knots.size(); ++s) {
-    const double a = knots(s), b = knots(s + 1);
-    if (b <= a) continue;
-    for (size_t i = 0; i < gx.size(); ++i) {
-      quad_times_.push_back(t0 + 0.5 * (a + b) + 0.5 * (b - a) * gx[i]);
-      quad_weights_.push_back(0.5 * (b - a) * gw[i]);
+  via_weights_.assign(K + 1, 0.0);
+  if (options_.quadrature == StabilisationOptions::Quadrature::kGaussLegendre) {
+    std::vector<double> gx, gw;
+    GaussLegendre(options_.quadrature_points, &gx, &gw);
+    const Eigen::VectorXd& knots = layout_.spline().knots();
+    for (int s = 0; s + 1 < knots.size(); ++s) {
+      const double a = knots(s), b = knots(s + 1);
+      if (b <= a) continue;
+      for (size_t i = 0; i < gx.size(); ++i) {
+        quad_times_.push_back(t0 + 0.5 * (a + b) + 0.5 * (b - a) * gx[i]);
+        quad_weights_.push_back(0.5 * (b - a) * gw[i]);
+      }
+    }
+  } else {
+    const double h = T3 / K;
+    if (K == 1) {
+      via_weights_ = {0.5 * h, 0.5 * h};
+    } else {
+      const int simpson = K % 2 == 0 ? K : K - 3;  // intervals covered by Simpson's 1/3 rule
+      for (int i = 0; i < simpson; i += 2) {
+        via_weights_[i] += h / 3;
+        via_weights_[i + 1] += 4 * h / 3;
+        via_weights_[i + 2] += h / 3;
+      }
+      if (simpson < K)
+        for (int i = 0; i < 4; ++i) via_weights_[simpson + i] += 3 * h / 8 * (i == 0 || i == 3 ? 1.0 : 3.0);
     }
   }
   // The base twist depends on the base attitude (non-zero momentum): every time at which the
@@ -451,6 +468,7 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
   const double inv_f2 = 1.0 / (scenario_.gripper.max_force * scenario_.gripper.max_force);
   const double inv_n2 = 1.0 / (scenario_.gripper.max_torque * scenario_.gripper.max_torque);
   int row = n_speed_ + n_position_;
+  T gamma = Lift<T>(0.0, nd), acceleration = Lift<T>(0.0, nd);
   for (size_t k = 0; k < via_times_.size(); ++k) {
     sample(via_times_[k]);
     const Pose<T> X_OB = PoseOfState<T>(base_at_sample(via_sample_[k]));
@@ -488,18 +506,24 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
         }
       }
     }
-    if (n_wrench_ > 0) {
+    if (n_wrench_ > 0 || via_weights_[k] != 0.0) {
       const CompoundInstant<T> c = CompoundDynamics<T>(compound_, data, js, X_OB, h_O);
-      const T f2 = c.force_E.squaredNorm(), n2 = c.torque_E.squaredNorm();
-      diagnostics_.max_force = std::max(diagnostics_.max_force, std::sqrt(ValueOf(f2)));
-      diagnostics_.max_torque = std::max(diagnostics_.max_torque, std::sqrt(ValueOf(n2)));
-      Store(T(f2 * T(inv_f2)), row++, out);
-      Store(T(n2 * T(inv_n2)), row++, out);
+      if (n_wrench_ > 0) {
+        const T f2 = c.force_E.squaredNorm(), n2 = c.torque_E.squaredNorm();
+        diagnostics_.max_force = std::max(diagnostics_.max_force, std::sqrt(ValueOf(f2)));
+        diagnostics_.max_torque = std::max(diagnostics_.max_torque, std::sqrt(ValueOf(n2)));
+        Store(T(f2 * T(inv_f2)), row++, out);
+        Store(T(n2 * T(inv_n2)), row++, out);
+      }
+      if (via_weights_[k] != 0.0) {
+        const T power = c.tau.dot(js.qd);
+        gamma += T(via_weights_[k]) * power * power;
+        acceleration += T(via_weights_[k]) * js.qdd.squaredNorm();
+      }
     }
   }
 
-  // Gamma_energy = integral of (tau . theta_dot)^2, Gauss-Legendre per knot span (smooth inside).
-  T gamma = Lift<T>(0.0, nd), acceleration = Lift<T>(0.0, nd);
+  // Gauss-Legendre per knot span (the integrand is smooth inside a span).
   for (size_t i = 0; i < quad_times_.size(); ++i) {
     sample(quad_times_[i]);
     const Pose<T> X_OB = PoseOfState<T>(base_at_sample(quad_sample_[i]));

@@ -14,7 +14,14 @@
 //    their relative pose is frozen, the ring is in contact);
 //  * gripper wrench, at k = 0..K (the grasp instant included: the start acceleration is p3's):
 //    (|f| / max_force)^2 <= 1 and (|n| / max_torque)^2 <= 1, see CompoundDynamics.
-// Cost: Gamma_energy of the phase, integral of (tau . theta_dot)^2, Gauss-Legendre per knot span.
+// Cost: Gamma_energy of the phase, integral of (tau . theta_dot)^2 (Gauss-Legendre per knot span, or
+// composite Simpson on the via points, see StabilisationOptions::Quadrature), plus a smoothing term
+// w * integral |theta_ddot|^2. Why the smoothing term: with no external forces and the base
+// unactuated, tau . theta_dot is the rate of the compound's kinetic energy E, whose end values are fixed
+// (theta_dot(t_g) and rest at theta_2+), so Gamma_energy = integral (dE/dt)^2 depends on p3 only
+// through the scalar E(t) and has a continuum of minimisers: without it Ipopt wanders along them for
+// hundreds of iterations (measured: no convergence in 300 on the reference scenario) and settles on
+// jerky motions (7x the gripper force of the smoothed optimum).
 //
 // Derivatives are exact, as in the approach problem: forward-mode AD through the spline, the
 // frozen-step Dormand-Prince replay of the base motion with the compound's non-zero momentum (the
@@ -121,7 +128,13 @@ struct StabilisationOptions {
   PositionLimits position_limits = PositionLimits::kControlPoints;
   enum class SpeedLimits { kControlPoints, kViaPoints };
   SpeedLimits speed_limits = SpeedLimits::kControlPoints;
-  int quadrature_points = 4;  ///< Gauss-Legendre points per knot span for Gamma_energy
+  /// Gauss-Legendre per knot span needs the base state at its nodes (non-zero momentum: the base
+  /// twist depends on the attitude), i.e. extra integrator step ends and extra inverse dynamics;
+  /// composite Simpson (3/8 on the last three intervals if K is odd) on the via points reuses the
+  /// via-point dynamics that the wrench needs anyway.
+  enum class Quadrature { kGaussLegendre, kViaPoints };
+  Quadrature quadrature = Quadrature::kGaussLegendre;
+  int quadrature_points = 4;  ///< Gauss-Legendre points per knot span
   BaseMotionOptions integrator;
   bool check_collisions = true;
   bool check_wrench = true;
@@ -129,7 +142,7 @@ struct StabilisationOptions {
   double cost_scale = 1.0;
   /// Weight w [W^2 s^4 / rad^2] of the smoothing term w * integral |theta_ddot|^2 dt added to
   /// Gamma_energy (see the file comment).
-  double acceleration_weight = 0.0;
+  double acceleration_weight = 1.0;
 };
 
 struct StabilisationDiagnostics {
@@ -190,7 +203,8 @@ class StabilisationProblem : public NlpProblem {
   std::vector<CollisionPair> pairs_;
   std::unique_ptr<CollisionWorld> world_;
   std::vector<double> via_times_;          ///< t_g + T3 k / K, k = 0..K
-  std::vector<double> quad_times_, quad_weights_;
+  std::vector<double> quad_times_, quad_weights_;  ///< Gauss-Legendre nodes (empty with kViaPoints)
+  std::vector<double> via_weights_;        ///< Simpson weights on via_times_ (zero with kGaussLegendre)
   std::vector<double> sample_times_;       ///< sorted union of via_times_[1..] and quad_times_
   std::vector<int> via_sample_, quad_sample_;  ///< index into sample_times_ (via k = 0: -1, the start)
   Eigen::MatrixXd speed_rows_, position_rows_;

@@ -2,6 +2,7 @@
 #include "planner/search/global_search.h"
 
 #include "planner/search/initial_guess.h"
+#include "planner/solver/finite_difference.h"
 
 #include <chrono>
 #include <cstring>
@@ -66,13 +67,19 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
   if (options.project_start) theta = ProjectOntoPreGrasp(scenario, problem.target_motion(), theta).theta;
   PrimalDual start;
   start.x = problem.StraightLineTo(theta).cwiseMax(xl).cwiseMin(xu);
-  SolveResult solve = SolveNlp(stage1, start, options.solver);
+  auto solve_nlp = [&](NlpProblem& nlp, const PrimalDual& from) {
+    if (options.finite_differences == 0) return SolveNlp(nlp, from, options.solver);
+    FiniteDifferenceProblem fd(nlp, options.finite_differences == 1 ? FiniteDifferenceProblem::Scheme::kForward
+                                                                    : FiniteDifferenceProblem::Scheme::kCentral);
+    return SolveNlp(fd, from, options.solver);
+  };
+  SolveResult solve = solve_nlp(stage1, start);
   int iterations = solve.iterations;
   if (Converged(solve.status) && options.approach.constrain_tracking) {
     PrimalDual from_stage1;
     from_stage1.x = solve.solution.x;
     const SolveResult stage1_result = solve;
-    solve = SolveNlp(problem, from_stage1, options.solver);
+    solve = solve_nlp(problem, from_stage1);
     iterations += solve.iterations;
     solve.message = "stage 1 " + stage1_result.message + ", stage 2 " + solve.message;
   }

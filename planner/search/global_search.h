@@ -27,6 +27,9 @@ struct SearchOptions {
   /// Move each random configuration onto the pre-grasp pose by inverse kinematics before taking the
   /// straight line to it (initial_guess.h). false = the paper's plain random configuration.
   bool project_start = true;
+  /// Paper-numerics baseline: derivatives by finite differences instead of exact AD (0 = exact,
+  /// 1 = forward, 2 = central differences with delta 1e-5). For benchmarks only.
+  int finite_differences = 0;
   bool IsValid(std::string* why) const;
 };
 

@@ -1,0 +1,80 @@
+// Planning core II benchmark: cold-start approach solves (two stages + dense validation) over N seeded
+// starts of one grid point, with exact derivatives and with the paper's finite-difference gradients;
+// median / p90 time and iterations, feasible counts, and the ratio. Prints figures; asserts nothing.
+//   build/bin/solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--scenario F]
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "bench/bench_util.h"
+#include "planner/model/scenario.h"
+#include "planner/search/global_search.h"
+
+using namespace spingrasp;
+
+namespace {
+struct Stats {
+  std::vector<double> time, iterations;
+  int converged = 0, feasible = 0;
+};
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd) {
+  SearchOptions o;
+  o.finite_differences = fd;
+  Stats st;
+  for (int i = 0; i < starts; ++i) {
+    const StartOutcome r = RunStart(s, task, i, o);
+    st.time.push_back(r.time_s);
+    st.iterations.push_back(r.iterations_approach);
+    st.converged += Converged(r.approach_status) ? 1 : 0;
+    st.feasible += r.feasible ? 1 : 0;
+    std::fprintf(stderr, "  %s start %d: %s%s, %d iterations, %.2f s\n", fd ? "fd" : "exact", i,
+                 ToString(r.approach_status), r.feasible ? " FEASIBLE" : "", r.iterations_approach, r.time_s);
+  }
+  return st;
+}
+void Print(const char* name, const Stats& st) {
+  std::printf("%-22s time median %7.2f s  p90 %7.2f s | iterations median %5.0f  p90 %5.0f | converged %d  feasible %d of %zu\n",
+              name, Quantile(st.time, 0.5), Quantile(st.time, 0.9), Quantile(st.iterations, 0.5),
+              Quantile(st.iterations, 0.9), st.converged, st.feasible, st.time.size());
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int starts = 30, fd = 1;
+  double phi[3] = {30, 0, 45}, spin = 4;
+  std::string scenario_path = "scenarios/reference/scenario.yaml";
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--starts") && i + 1 < argc) starts = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--spin") && i + 1 < argc) spin = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc) scenario_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--phi") && i + 3 < argc) for (double& p : phi) p = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--fd") && i + 1 < argc) {
+      const std::string m = argv[++i];
+      fd = m == "none" ? 0 : m == "central" ? 2 : 1;
+    } else {
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none]\n");
+      return 2;
+    }
+  }
+  const Scenario s = LoadScenario(scenario_path);
+  const GraspTask task = GraspTask::FromDegrees(phi[0], phi[1], phi[2], spin);
+  bench::PrintMachine("solve_bench: cold-start approach solves (stage 1 + stage 2 + validation), one process, one core");
+  std::printf("# grid point %s, %d starts, table-generation preset (tol 1e-6, <= 150 iterations per stage), integrator 1e-9\n",
+              task.ToString().c_str(), starts);
+  const Stats exact = Run(s, task, starts, 0);
+  Print("exact (AD) gradients", exact);
+  if (fd != 0) {
+    const Stats diff = Run(s, task, starts, fd);
+    Print(fd == 1 ? "forward differences" : "central differences", diff);
+    std::printf("ratio (finite differences / exact), median time: %.2f\n",
+                Quantile(diff.time, 0.5) / std::max(1e-9, Quantile(exact.time, 0.5)));
+  }
+  return 0;
+}
