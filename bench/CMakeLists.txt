@@ -8,3 +8,13 @@ endfunction()
 
 spingrasp_bench(core_bench core_bench.cc)
 spingrasp_bench(solve_bench solve_bench.cc)
+
+# ---- table service (issue 4): bench/table_throughput.sh runs a coordinator and workers and calls
+# table_throughput_sizes for message sizes and the coordinator's database work per task.
+if(TARGET spingrasp_coordinator)
+  add_executable(table_throughput_sizes table_throughput_sizes.cc)
+  target_link_libraries(table_throughput_sizes PRIVATE spingrasp::coordinator)
+  target_compile_options(table_throughput_sizes PRIVATE -Wall -Wextra -Wno-maybe-uninitialized)
+  set_target_properties(table_throughput_sizes PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
+# ---- end of the table service block

@@ -16,6 +16,37 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// Ipopt 3.11's max_cpu_time counts CPU time, which on a loaded machine runs well behind the wall
+// clock that deadlines are in. This wrapper refuses derivative evaluations once a wall-clock
+// deadline has passed (values still evaluate, so the solver's final report works): Ipopt then stops
+// within an iteration, and `expired()` says the stop was ours.
+class WallClockLimited : public NlpProblem {
+ public:
+  WallClockLimited(NlpProblem& problem, Clock::time_point deadline) : problem_(problem), deadline_(deadline) {}
+  int num_variables() const override { return problem_.num_variables(); }
+  int num_constraints() const override { return problem_.num_constraints(); }
+  void VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override {
+    problem_.VariableBounds(lower, upper);
+  }
+  void ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override {
+    problem_.ConstraintBounds(lower, upper);
+  }
+  bool Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) override {
+    if (with_derivatives && Clock::now() > deadline_) {
+      expired_ = true;
+      return false;
+    }
+    return problem_.Evaluate(x, with_derivatives, out);
+  }
+  std::string ConstraintName(int i) const override { return problem_.ConstraintName(i); }
+  bool expired() const { return expired_; }
+
+ private:
+  NlpProblem& problem_;
+  Clock::time_point deadline_;
+  bool expired_ = false;
+};
+
 // Golden-section search of f on [a, b] (f unimodal there: the refinement around a scanned sample).
 template <typename F>
 double GoldenMinimum(const F& f, double a, double b, int iterations) {
@@ -94,6 +125,11 @@ GraspTask TaskAt(const TargetSpec& target, const TargetMotion& motion, double t)
   task.phi = CardanAnglesOf(target, motion.Orientation(t));
   task.spin_rate = motion.spin_rate();
   return task;
+}
+
+OnlineOptions::OnlineOptions() {
+  // The request's budget bounds each solve, not the online preset's own cap.
+  solver.max_cpu_time_s = 1e6;
 }
 
 OnlineOptions OnlineOptions::Paper() { return OnlineOptions(); }
@@ -259,14 +295,23 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     SolverOptions solver = options.solver;
     solver.max_cpu_time_s = std::max(0.05, std::min(solver.max_cpu_time_s, remaining - options.validation_reserve_s));
     const auto t_solve = Clock::now();
-    const SolveResult solve = SolveNlp(problem, start, solver);
+    WallClockLimited limited(problem, t_solve + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                                                    std::max(0.0, remaining - options.validation_reserve_s))));
+    SolveResult solve = SolveNlp(limited, start, solver);
+    if (limited.expired() && !Converged(solve.status)) {
+      solve.status = SolveStatus::kTimeLimit;
+      solve.message += ", stopped at the wall-clock budget";
+    }
     attempt.solve_s = SecondsSince(t_solve);
     result.solve_s += attempt.solve_s;
     attempt.solve_status = solve.status;
     attempt.iterations = solve.iterations;
     attempt.report = "solve: " + solve.BriefReport();
     if (!Converged(solve.status)) {
-      if (solve.status == SolveStatus::kTimeLimit) out_of_time = true;
+      // A solve stopped by the budget (wall clock, or a max_cpu_time the budget set) ends the plan;
+      // one stopped by its own smaller cap (solver.max_cpu_time_s) is a failed candidate.
+      const bool budget_cap = solver.max_cpu_time_s >= remaining - options.validation_reserve_s - 1e-9;
+      out_of_time = limited.expired() || (solve.status == SolveStatus::kTimeLimit && budget_cap);
       result.attempts.push_back(attempt);
       if (out_of_time) break;
       continue;

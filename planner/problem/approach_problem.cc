@@ -111,7 +111,7 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
     if (!scenario.pairs[c].is_grasp_contact && options_.check_collisions) tracking_pairs_.push_back(c);
   if (options_.constrain_tracking) {
     if (options_.tracking_steps < 1) throw std::invalid_argument("ApproachProblem: tracking_steps must be >= 1");
-    n_tracking_ = options_.tracking_steps * (2 * n_joints_ + static_cast<int>(tracking_pairs_.size())) + 5;
+    n_tracking_ = options_.tracking_steps * (2 * n_joints_ + static_cast<int>(tracking_pairs_.size())) + 5 + n_joints_;
   }
 
   std::vector<double> gx, gw;
@@ -206,6 +206,12 @@ void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* 
     (*lower)(row) = i < 3 ? -pos : -ang;
     (*upper)(row) = i < 3 ? pos : ang;
   }
+  // theta_2+ (the stabilisation's end) extrapolated from the grasp state must stay in range.
+  for (int j = 0; j < n; ++j, ++row) {
+    const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
+    (*lower)(row) = mid - f * half + options_.tracking_limit_safety;
+    (*upper)(row) = mid + f * half - options_.tracking_limit_safety;
+  }
 }
 
 std::string ApproachProblem::ConstraintName(int i) const {
@@ -235,7 +241,9 @@ std::string ApproachProblem::ConstraintName(int i) const {
     if (step >= options_.tracking_steps) {
       static const char* grasp[] = {"grasp_position_x", "grasp_position_y", "grasp_position_z", "grasp_closing_dot_y_G",
                                     "grasp_closing_dot_z_G"};
-      return grasp[i - options_.tracking_steps * per_step];
+      const int g = i - options_.tracking_steps * per_step;
+      if (g < 5) return grasp[g];
+      return "extension_joint_position[joint " + std::to_string(g - 5 + 1) + "]";
     }
     const std::string at = "[tracking step " + std::to_string(step + 1) + "]";
     if (r < n) return "tracking_joint_position" + at + "[joint " + std::to_string(r + 1) + "]";
@@ -459,6 +467,9 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
         const Vec3<T> x_E = X_OE.R.col(0);
         Store(T(x_E.dot(X_OG.R.col(1).cast<T>())), row++, out);
         Store(T(x_E.dot(X_OG.R.col(2).cast<T>())), row++, out);
+        // The extension keeps following the Target for tracking_extension seconds: its end, to first
+        // order, must leave the stabilisation a reachable goal.
+        for (int j = 0; j < n; ++j) Store(T(q(j) + T(scenario_.phases.tracking_extension) * qd(j)), row++, out);
       }
     }
   }

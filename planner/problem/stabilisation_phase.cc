@@ -56,7 +56,17 @@ StabilisationSolveResult SolveStabilisation(const Scenario& scenario, const Stab
     x0.x = guess.cwiseMax(lo).cwiseMin(hi);
   }
   StabilisationSolveResult r;
-  r.solve = SolveNlp(problem, x0, solver);
+  const std::string issue = problem.FixedDataIssue();
+  if (!issue.empty()) {
+    r.solve.status = SolveStatus::kInfeasible;
+    r.solve.message = "stabilisation infeasible from its fixed data: " + issue;
+    r.solve.solution.x = x0.x;
+    r.p3 = x0.x;
+    return r;
+  }
+  SolverOptions o = solver;
+  o.lbfgs_memory = std::max(o.lbfgs_memory, problem.num_variables());
+  r.solve = SolveNlp(problem, x0, o);
   r.p3 = r.solve.solution.x;
   if (r.p3.size() == problem.num_variables()) {
     NlpEvaluation eval;

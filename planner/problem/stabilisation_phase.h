@@ -27,7 +27,11 @@ struct StabilisationSolveResult {
 };
 
 /// Solves the stabilisation NLP from StabilisationProblem::InitialGuess (or from `guess` if given,
-/// e.g. a table entry's p3). Throws std::invalid_argument on a bad start or options.
+/// e.g. a table entry's p3). The limited-memory history is raised to at least the number of
+/// variables (14: a full quasi-Newton model costs nothing here and halved the iterations). If the
+/// fixed data already rule every p3 out (StabilisationProblem::FixedDataIssue: e.g. theta_2+ outside
+/// the joint range) Ipopt is not called: status kInfeasible, message says why, p3 = the guess.
+/// Throws std::invalid_argument on a bad start or options.
 StabilisationSolveResult SolveStabilisation(const Scenario& scenario, const StabilisationStart& start,
                                             const StabilisationOptions& options, const SolverOptions& solver,
                                             const Eigen::VectorXd& guess = Eigen::VectorXd());

@@ -94,11 +94,7 @@ CompoundSystem MakeCompoundSystem(const Scenario& scenario, const StabilisationS
   ForwardKinematics(robot, data, PoseOfState<double>(start.base), start.theta);
   sys.X_BT = data.X_O[sys.body].Inverse() * start.X_OT;
   const RigidInertia& I_T = scenario.target.inertia;  // about the com (= T's origin), T axes
-  RigidInertia payload;
-  payload.mass = I_T.mass;
-  payload.com = I_T.com;
-  payload.inertia_com = I_T.inertia_com;
-  sys.model = robot.WithPayload(sys.body, payload, sys.X_BT);
+  sys.model = robot.WithPayload(sys.body, I_T, sys.X_BT);
   RigidInertia in_body;
   in_body.mass = I_T.mass;
   in_body.com = sys.X_BT * I_T.com;
@@ -207,32 +203,15 @@ StabilisationProblem::StabilisationProblem(const Scenario& scenario, const Stabi
   n_pairs_ = options_.check_collisions ? static_cast<int>(pairs_.size()) : 0;
   n_wrench_ = options_.check_wrench ? 2 : 0;
 
-  via_weights_.assign(K + 1, 0.0);
-  if (options_.quadrature == StabilisationOptions::Quadrature::kGaussLegendre) {
-    std::vector<double> gx, gw;
-    GaussLegendre(options_.quadrature_points, &gx, &gw);
-    const Eigen::VectorXd& knots = layout_.spline().knots();
-    for (int s = 0; s + 1 < knots.size(); ++s) {
-      const double a = knots(s), b = knots(s + 1);
-      if (b <= a) continue;
-      for (size_t i = 0; i < gx.size(); ++i) {
-        quad_times_.push_back(t0 + 0.5 * (a + b) + 0.5 * (b - a) * gx[i]);
-        quad_weights_.push_back(0.5 * (b - a) * gw[i]);
-      }
-    }
-  } else {
-    const double h = T3 / K;
-    if (K == 1) {
-      via_weights_ = {0.5 * h, 0.5 * h};
-    } else {
-      const int simpson = K % 2 == 0 ? K : K - 3;  // intervals covered by Simpson's 1/3 rule
-      for (int i = 0; i < simpson; i += 2) {
-        via_weights_[i] += h / 3;
-        via_weights_[i + 1] += 4 * h / 3;
-        via_weights_[i + 2] += h / 3;
-      }
-      if (simpson < K)
-        for (int i = 0; i < 4; ++i) via_weights_[simpson + i] += 3 * h / 8 * (i == 0 || i == 3 ? 1.0 : 3.0);
+  std::vector<double> gx, gw;
+  GaussLegendre(options_.quadrature_points, &gx, &gw);
+  const Eigen::VectorXd& knots = layout_.spline().knots();
+  for (int s = 0; s + 1 < knots.size(); ++s) {
+    const double a = knots(s), b = knots(s + 1);
+    if (b <= a) continue;
+    for (size_t i = 0; i < gx.size(); ++i) {
+      quad_times_.push_back(t0 + 0.5 * (a + b) + 0.5 * (b - a) * gx[i]);
+      quad_weights_.push_back(0.5 * (b - a) * gw[i]);
     }
   }
   // The base twist depends on the base attitude (non-zero momentum): every time at which the
@@ -253,6 +232,13 @@ StabilisationProblem::StabilisationProblem(const Scenario& scenario, const Stabi
   via_sample_.push_back(-1);
   for (int k = 1; k <= K; ++k) via_sample_.push_back(index_of(via_times_[k]));
   for (double t : quad_times_) quad_sample_.push_back(index_of(t));
+
+  // Normalisers from the initial guess; floors keep a start at rest (both zero) well defined.
+  NlpEvaluation eval;
+  if (Evaluate(InitialGuess(), false, &eval)) {
+    gamma_0_ = std::max(diagnostics_.gamma_energy, 1e-9);
+    acceleration_0_ = std::max(diagnostics_.acceleration_integral, 1e-9);
+  }
 }
 
 StabilisationProblem::~StabilisationProblem() = default;
@@ -338,6 +324,27 @@ std::string StabilisationProblem::ConstraintName(int i) const {
     i -= n_wrench_;
   }
   return "invalid constraint";
+}
+
+std::string StabilisationProblem::FixedDataIssue() const {
+  const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
+  const Eigen::VectorXd vmax = scenario_.robot.VelocityLimits().cwiseMin(scenario_.tolerances.joint_speed_limit);
+  const double f = scenario_.tolerances.stabilisation_range_fraction;
+  std::ostringstream o;
+  for (int j = 0; j < layout_.num_joints(); ++j) {
+    const double mid = 0.5 * (lo(j) + hi(j)), half = f * 0.5 * (hi(j) - lo(j));
+    if (std::abs(start_.theta(j) - mid) > half)
+      o << "joint " << j + 1 << " at the grasp (" << start_.theta(j) << " rad) is outside [" << mid - half << ", "
+        << mid + half << "]; ";
+    if (std::abs(start_.theta_end(j) - mid) > half)
+      o << "joint " << j + 1 << " of theta_2+ (" << start_.theta_end(j) << " rad) is outside [" << mid - half << ", "
+        << mid + half << "]; ";
+    if (std::abs(start_.theta_dot(j)) > vmax(j))
+      o << "joint " << j + 1 << " rate at the grasp (" << start_.theta_dot(j) << " rad/s) exceeds " << vmax(j) << "; ";
+  }
+  std::string issue = o.str();
+  if (!issue.empty()) issue.resize(issue.size() - 2);
+  return issue;
 }
 
 Eigen::VectorXd StabilisationProblem::InitialGuess() const {
@@ -468,7 +475,6 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
   const double inv_f2 = 1.0 / (scenario_.gripper.max_force * scenario_.gripper.max_force);
   const double inv_n2 = 1.0 / (scenario_.gripper.max_torque * scenario_.gripper.max_torque);
   int row = n_speed_ + n_position_;
-  T gamma = Lift<T>(0.0, nd), acceleration = Lift<T>(0.0, nd);
   for (size_t k = 0; k < via_times_.size(); ++k) {
     sample(via_times_[k]);
     const Pose<T> X_OB = PoseOfState<T>(base_at_sample(via_sample_[k]));
@@ -506,24 +512,18 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
         }
       }
     }
-    if (n_wrench_ > 0 || via_weights_[k] != 0.0) {
+    if (n_wrench_ > 0) {
       const CompoundInstant<T> c = CompoundDynamics<T>(compound_, data, js, X_OB, h_O);
-      if (n_wrench_ > 0) {
-        const T f2 = c.force_E.squaredNorm(), n2 = c.torque_E.squaredNorm();
-        diagnostics_.max_force = std::max(diagnostics_.max_force, std::sqrt(ValueOf(f2)));
-        diagnostics_.max_torque = std::max(diagnostics_.max_torque, std::sqrt(ValueOf(n2)));
-        Store(T(f2 * T(inv_f2)), row++, out);
-        Store(T(n2 * T(inv_n2)), row++, out);
-      }
-      if (via_weights_[k] != 0.0) {
-        const T power = c.tau.dot(js.qd);
-        gamma += T(via_weights_[k]) * power * power;
-        acceleration += T(via_weights_[k]) * js.qdd.squaredNorm();
-      }
+      const T f2 = c.force_E.squaredNorm(), n2 = c.torque_E.squaredNorm();
+      diagnostics_.max_force = std::max(diagnostics_.max_force, std::sqrt(ValueOf(f2)));
+      diagnostics_.max_torque = std::max(diagnostics_.max_torque, std::sqrt(ValueOf(n2)));
+      Store(T(f2 * T(inv_f2)), row++, out);
+      Store(T(n2 * T(inv_n2)), row++, out);
     }
   }
 
-  // Gauss-Legendre per knot span (the integrand is smooth inside a span).
+  // Gamma_energy and A, Gauss-Legendre per knot span (the integrands are smooth inside a span).
+  T gamma = Lift<T>(0.0, nd), acceleration = Lift<T>(0.0, nd);
   for (size_t i = 0; i < quad_times_.size(); ++i) {
     sample(quad_times_[i]);
     const Pose<T> X_OB = PoseOfState<T>(base_at_sample(quad_sample_[i]));
@@ -534,7 +534,8 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
   }
   diagnostics_.gamma_energy = ValueOf(gamma);
   diagnostics_.acceleration_integral = ValueOf(acceleration);
-  const T f = T(options_.cost_scale) * (gamma + T(options_.acceleration_weight) * acceleration);
+  const T f = T(options_.cost_scale) *
+              (gamma * T(1.0 / gamma_0_) + T(options_.acceleration_weight / acceleration_0_) * acceleration);
   out->f = ValueOf(f);
   if constexpr (kAd) {
     if (f.derivatives().size() > 0) out->grad_f = f.derivatives(); else out->grad_f.setZero(nd);

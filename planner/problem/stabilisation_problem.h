@@ -14,14 +14,19 @@
 //    their relative pose is frozen, the ring is in contact);
 //  * gripper wrench, at k = 0..K (the grasp instant included: the start acceleration is p3's):
 //    (|f| / max_force)^2 <= 1 and (|n| / max_torque)^2 <= 1, see CompoundDynamics.
-// Cost: Gamma_energy of the phase, integral of (tau . theta_dot)^2 (Gauss-Legendre per knot span, or
-// composite Simpson on the via points, see StabilisationOptions::Quadrature), plus a smoothing term
-// w * integral |theta_ddot|^2. Why the smoothing term: with no external forces and the base
-// unactuated, tau . theta_dot is the rate of the compound's kinetic energy E, whose end values are fixed
-// (theta_dot(t_g) and rest at theta_2+), so Gamma_energy = integral (dE/dt)^2 depends on p3 only
-// through the scalar E(t) and has a continuum of minimisers: without it Ipopt wanders along them for
-// hundreds of iterations (measured: no convergence in 300 on the reference scenario) and settles on
-// jerky motions (7x the gripper force of the smoothed optimum).
+// Cost: Gamma_energy of the phase, integral of (tau . theta_dot)^2, Gauss-Legendre per knot span, plus
+// a smoothing term: f = cost_scale (Gamma / Gamma_0 + w A / A_0), A = integral |theta_ddot|^2 dt, both
+// normalised by their values at InitialGuess (fixed by the start state, so the same for every solver
+// start), w = acceleration_weight.
+// Why the smoothing term: with no external forces and the base unactuated, tau . theta_dot is the rate
+// of the compound's kinetic energy E, whose end values are fixed (theta_dot(t_g), and rest at
+// theta_2+), so Gamma_energy = integral (dE/dt)^2 depends on p3 only through the scalar E(t) and has a
+// continuum of minimisers; with Gamma alone Ipopt wandered along them (reference scenario: no
+// convergence in 300 iterations) towards jerky motions (about 10x the gripper force of the smoothed
+// optimum). Why normalised: Gamma grows like theta_dot^4 and A like theta_dot^2, so a fixed weight
+// would be strong for slow grasps and vanish for fast ones. Why w = 1 (the two normalised terms weigh
+// the same): measured with w = 0.1 / 1 / 3, a hand-made grasp took 28 / 17 / 16 iterations (Gamma
+// +12% / +23% over w = 0.1), a solved approach's grasp 150+ / 46 / 25.
 //
 // Derivatives are exact, as in the approach problem: forward-mode AD through the spline, the
 // frozen-step Dormand-Prince replay of the base motion with the compound's non-zero momentum (the
@@ -57,7 +62,8 @@ struct StabilisationStart {
   Vector6d servicer_momentum_O = Vector6d::Zero();
   Eigen::VectorXd theta_end;        ///< theta_2+, the end configuration (at rest) [rad]
 
-  /// Throws std::invalid_argument naming the field on wrong sizes or non-finite values.
+  /// Throws std::invalid_argument naming the field on wrong sizes, non-finite values, a base
+  /// quaternion that is not unit or an X_OT that is not a rotation.
   void Check(int num_joints) const;
 };
 
@@ -128,26 +134,21 @@ struct StabilisationOptions {
   PositionLimits position_limits = PositionLimits::kControlPoints;
   enum class SpeedLimits { kControlPoints, kViaPoints };
   SpeedLimits speed_limits = SpeedLimits::kControlPoints;
-  /// Gauss-Legendre per knot span needs the base state at its nodes (non-zero momentum: the base
-  /// twist depends on the attitude), i.e. extra integrator step ends and extra inverse dynamics;
-  /// composite Simpson (3/8 on the last three intervals if K is odd) on the via points reuses the
-  /// via-point dynamics that the wrench needs anyway.
-  enum class Quadrature { kGaussLegendre, kViaPoints };
-  Quadrature quadrature = Quadrature::kGaussLegendre;
-  int quadrature_points = 4;  ///< Gauss-Legendre points per knot span
+  /// Gauss-Legendre points per knot span. The base state at the nodes comes from the replay, which
+  /// therefore steps to every node as well as to every via point.
+  int quadrature_points = 4;
   BaseMotionOptions integrator;
   bool check_collisions = true;
   bool check_wrench = true;
   /// Scales the objective.
   double cost_scale = 1.0;
-  /// Weight w [W^2 s^4 / rad^2] of the smoothing term w * integral |theta_ddot|^2 dt added to
-  /// Gamma_energy (see the file comment).
+  /// w of the normalised smoothing term (file comment); 0 gives Gamma_energy alone.
   double acceleration_weight = 1.0;
 };
 
 struct StabilisationDiagnostics {
   double gamma_energy = 0.0;           ///< [W^2 s]
-  double acceleration_integral = 0.0;  ///< integral of |theta_ddot|^2 [rad^2 / s^3]
+  double acceleration_integral = 0.0;  ///< A = integral of |theta_ddot|^2 [rad^2 / s^3]
   double min_signed_distance = 0.0;    ///< over the via points [m]
   int min_distance_pair = -1;          ///< index into StabilisationPairs
   double max_force = 0.0, max_torque = 0.0;  ///< gripper wrench over the via points [N], [N m]
@@ -169,6 +170,10 @@ class StabilisationProblem : public NlpProblem {
   void ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override;
   bool Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) override;
   std::string ConstraintName(int i) const override;
+
+  /// Why no p3 can be feasible, from the fixed data alone (empty if none is seen): theta(t_g) or the
+  /// end theta_2+ outside the stabilisation range, or |theta_dot(t_g)| above the speed limit.
+  std::string FixedDataIssue() const;
 
   /// Interior control points on the segment from c_1 (where the start velocity points) to theta_2+, at
   /// their Greville abscissae, clipped to the variable bounds.
@@ -203,8 +208,8 @@ class StabilisationProblem : public NlpProblem {
   std::vector<CollisionPair> pairs_;
   std::unique_ptr<CollisionWorld> world_;
   std::vector<double> via_times_;          ///< t_g + T3 k / K, k = 0..K
-  std::vector<double> quad_times_, quad_weights_;  ///< Gauss-Legendre nodes (empty with kViaPoints)
-  std::vector<double> via_weights_;        ///< Simpson weights on via_times_ (zero with kGaussLegendre)
+  std::vector<double> quad_times_, quad_weights_;
+  double gamma_0_ = 1.0, acceleration_0_ = 1.0;  ///< normalisers (file comment)
   std::vector<double> sample_times_;       ///< sorted union of via_times_[1..] and quad_times_
   std::vector<int> via_sample_, quad_sample_;  ///< index into sample_times_ (via k = 0: -1, the start)
   Eigen::MatrixXd speed_rows_, position_rows_;

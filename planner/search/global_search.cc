@@ -30,6 +30,10 @@ bool SearchOptions::IsValid(std::string* why) const {
     if (why) *why = "starts must be in 1..10000, got " + std::to_string(starts);
     return false;
   }
+  if (first_start < 0) {
+    if (why) *why = "first_start must be >= 0, got " + std::to_string(first_start);
+    return false;
+  }
   return solver.IsValid(why) && simulation.integrator.IsValid(why);
 }
 
@@ -93,8 +97,25 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
     params.p1 = out.p1;
     params.interior_points = options.approach.interior_points;
     params.degree = options.approach.degree;
-    const ManeuverTrajectory traj = SimulateManeuver(scenario, params, options.simulation);
-    const ValidationReport report = ValidateTrajectory(scenario, traj);
+    ManeuverTrajectory traj = SimulateManeuver(scenario, params, options.simulation);
+    ValidationReport report = ValidateTrajectory(scenario, traj);
+    if (report.feasible) {
+      // Stabilisation only where approach and tracking passed (paper III-B); the manoeuvre is feasible
+      // only if the whole of it, stabilisation included, passes the dense validator.
+      const StabilisationStart stabilisation_start =
+          MakeStabilisationStart(scenario, problem.target_motion(), traj.theta_grasp, traj.theta_dot_grasp,
+                                 traj.base_grasp, traj.theta_2plus);
+      const StabilisationSolveResult stabilisation =
+          SolveStabilisation(scenario, stabilisation_start, options.stabilisation, options.solver);
+      out.stabilisation_status = ToString(stabilisation.solve.status);
+      out.iterations_stabilisation = stabilisation.solve.iterations;
+      out.p3 = stabilisation.p3;
+      out.solver_report += "; stabilisation " + stabilisation.solve.BriefReport();
+      params.p3 = stabilisation.p3;
+      traj = SimulateManeuver(scenario, params, options.simulation);
+      report = ValidateTrajectory(scenario, traj);
+      if (!Converged(stabilisation.solve.status)) report.feasible = false;
+    }
     out.feasible = report.feasible;
     out.gamma_margin = report.gamma_margin;
     out.worst_violation = report.worst_violation;
@@ -147,7 +168,7 @@ SearchResult RunSearch(const Scenario& scenario, const GraspTask& task, const Se
   const auto t_begin = std::chrono::steady_clock::now();
   SearchResult result;
   result.task = task;
-  for (int i = 0; i < options.starts; ++i) {
+  for (int i = options.first_start; i < options.first_start + options.starts; ++i) {
     result.starts.push_back(RunStart(scenario, task, i, options));
     if (progress) progress(result.starts.back());
   }

@@ -20,10 +20,12 @@ namespace spingrasp {
 
 struct SearchOptions {
   int starts = 100;
+  int first_start = 0;  ///< start indices [first_start, first_start + starts)
   std::uint64_t seed = 1;
   ApproachOptions approach;
   SolverOptions solver = SolverOptions::TableGeneration();
   SimulationOptions simulation;
+  StabilisationOptions stabilisation;
   /// Move each random configuration onto the pre-grasp pose by inverse kinematics before taking the
   /// straight line to it (initial_guess.h). false = the paper's plain random configuration.
   bool project_start = true;
@@ -37,7 +39,8 @@ struct StartOutcome {
   int start_index = 0;
   std::uint64_t seed = 0;
   SolveStatus approach_status = SolveStatus::kSolverError;
-  /// "not_planned" until the stabilisation problem exists; then a SolveStatus name.
+  /// "not_planned" if the approach and tracking did not validate (stabilisation not attempted); else the
+  /// stabilisation solve's SolveStatus name.
   std::string stabilisation_status = "not_planned";
   bool feasible = false;            ///< the dense validator passed
   double gamma_energy = 0.0;        ///< [W^2 s]
@@ -68,7 +71,7 @@ std::uint64_t StartSeed(std::uint64_t table_seed, const GraspTask& task, int sta
 /// Runs one start (independent of every other start).
 StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start_index, const SearchOptions& options);
 
-/// Runs starts [0, options.starts) in this process, calling progress after each.
+/// Runs starts [first_start, first_start + starts) in this process, calling progress after each.
 SearchResult RunSearch(const Scenario& scenario, const GraspTask& task, const SearchOptions& options,
                        const std::function<void(const StartOutcome&)>& progress = nullptr);
 

@@ -86,6 +86,7 @@ ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverPara
   out.theta_grasp = tracking.theta_grasp;
   out.theta_dot_grasp = tracking.theta_dot_grasp;
   out.theta_2plus = tracking.theta_2plus;
+  out.base_grasp = tracking.base_grasp;
   const size_t first = out.samples.size();
   for (const TrackingSample& ts : tracking.samples) {
     ManeuverSample s;
@@ -109,6 +110,32 @@ ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverPara
     s.tau = FloatingBaseInverseDynamics(robot, data, s.q, V_B, s.qd, qdd).tau;
   }
   (void)t2plus;
+  if (params.p3.size() == 0) return out;
+
+  // Stabilisation: the Target held as a payload from the grasp on (planner/problem/stabilisation_phase.h).
+  const StabilisationStart start = MakeStabilisationStart(scenario, target, tracking.theta_grasp,
+                                                          tracking.theta_dot_grasp, tracking.base_grasp,
+                                                          tracking.theta_2plus);
+  StabilisationSimulationOptions stabilisation_options;
+  stabilisation_options.rate_hz = options.rate_hz;
+  stabilisation_options.integrator = options.integrator;
+  out.stabilisation = SimulateStabilisation(scenario, start, params.p3, stabilisation_options);
+  // Its first sample is the grasp instant, already the tracking's last.
+  for (size_t i = 1; i < out.stabilisation.samples.size(); ++i) {
+    const StabilisationSample& ss = out.stabilisation.samples[i];
+    ManeuverSample s;
+    s.t = ss.t;
+    s.phase = Phase::kStabilisation;
+    s.base = ss.base;
+    s.q = ss.q;
+    s.qd = ss.qd;
+    s.tau = ss.tau;
+    s.X_OE = ss.X_OE;
+    s.X_OG = ss.X_OG;  // the held grasp frame
+    s.least_distance = ss.least_distance;
+    s.least_pair = -1;  // a held-Target pair, not one of Scenario::pairs: ValidateStabilisation checks it
+    out.samples.push_back(s);
+  }
   return out;
 }
 
@@ -172,6 +199,21 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
           << " is below the margin " << pair.margin;
         violate(s.phase, short_by, o.str());
       }
+    }
+  }
+  // Stabilisation: held-Target distances, gripper wrench, rest at theta_2+ and the compound's momentum
+  // (limits and speeds of its samples were checked above like every phase's).
+  if (!trajectory.stabilisation.samples.empty()) {
+    const StabilisationReport sr = ValidateStabilisation(scenario, trajectory.stabilisation);
+    if (sr.least_distance < r.least_distance) {
+      r.least_distance = sr.least_distance;
+      r.least_distance_pair = sr.least_distance_pair;
+    }
+    if (!sr.ok) {
+      phase_ok[static_cast<int>(Phase::kStabilisation)] = false;
+      r.worst_violation = std::max(r.worst_violation, sr.worst_violation);
+      for (const std::string& v : sr.violations)
+        if (r.violations.size() < 8) r.violations.push_back("stabilisation: " + v);
     }
   }
   // Pre-grasp at the end of the approach; grasp at the end of tracking.

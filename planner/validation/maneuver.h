@@ -11,6 +11,7 @@
 
 #include "planner/model/scenario.h"
 #include "planner/problem/grasp_task.h"
+#include "planner/problem/stabilisation_phase.h"
 #include "planner/problem/tracking.h"
 
 namespace spingrasp {
@@ -46,6 +47,10 @@ struct SimulationOptions {
 struct ManeuverTrajectory {
   std::vector<ManeuverSample> samples;
   Eigen::VectorXd theta_grasp, theta_dot_grasp, theta_2plus;
+  BaseStated base_grasp = BaseStated::Zero();   ///< base state at the grasp (end of tracking)
+  /// The stabilisation phase's own record (held-Target pairs, gripper wrench, momentum cross-check);
+  /// no samples unless ManeuverParameters::p3 was given.
+  StabilisationTrajectory stabilisation;
   int approach_steps = 0;            ///< integrator steps of the approach
 };
 

@@ -95,6 +95,10 @@ int Run(int argc, char** argv) {
   int starts = 100, jobs = 1;
   search->add_option("--starts", starts, "number of random starts")->check(CLI::Range(1, 10000))->capture_default_str();
   search->add_option("--seed", seed, "table seed")->capture_default_str();
+  int first_start = 0;
+  search->add_option("--first-start", first_start, "index of the first start (starts first..first+N-1)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   search->add_option("--jobs", jobs, "parallel processes (Ipopt/MUMPS is not thread-safe; one per core)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
@@ -169,6 +173,7 @@ int Run(int argc, char** argv) {
       ManeuverParameters params;
       params.task = task;
       params.p1 = s.p1;
+      params.p3 = s.p3;
       SimulationOptions so;
       so.rate_hz = rate;
       WriteTrajectory(out_path, scenario, SimulateManeuver(scenario, params, so), task.ToString());
@@ -179,6 +184,7 @@ int Run(int argc, char** argv) {
   if (*search) {
     SearchOptions opt;
     opt.starts = starts;
+    opt.first_start = first_start;
     opt.seed = seed;
     GraspTask task;
     try {

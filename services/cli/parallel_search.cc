@@ -33,7 +33,7 @@ SearchResult RunSearchInProcesses(const Scenario& scenario, const GraspTask& tas
       FILE* out = fdopen(fd[1], "w");
       int code = 0;
       try {
-        for (int i = k; i < options.starts; i += jobs) {
+        for (int i = options.first_start + k; i < options.first_start + options.starts; i += jobs) {
           const std::string line = ToJson(RunStart(scenario, task, i, options)).dump() + "\n";
           fputs(line.c_str(), out);
           fflush(out);

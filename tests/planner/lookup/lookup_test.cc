@@ -234,5 +234,28 @@ TEST(PlanOnline, CancelStopsBeforeTheFirstSolve) {
   EXPECT_TRUE(res.attempts.empty());
 }
 
+// A candidate whose solve ends at the solver's own small cap is a failed candidate, not the end of
+// the budget: the next one is tried, and with time left the outcome is infeasible, not deadline. The
+// entries are synthetic (straight-line p1), so no plan validates here.
+TEST(PlanOnline, CandidatesAreTriedInTurnUntilOneValidates) {
+  const Scenario& s = Reference();
+  ApproachProblem problem(s, GraspTask::FromDegrees(30, 0, 0, 4));
+  std::vector<TableEntry> entries = {EntryAt(30, 0, 0, 4), EntryAt(30, 0, 45, 4)};
+  for (TableEntry& e : entries) e.p1 = problem.StraightLineTo(s.theta_in);
+  OnlineOptions o = OnlineOptions::Paper();
+  o.neighbours = 2;
+  o.time_budget_s = 60.0;
+  o.solver.max_cpu_time_s = 0.2;
+  o.solver.max_iterations = 3;
+  const OnlinePlanResult res = PlanOnline(s, entries, OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 10, 4}), o);
+  ASSERT_EQ(res.attempts.size(), 2u) << res.BriefReport();
+  EXPECT_EQ(res.attempts[0].candidate.entry, 0);
+  EXPECT_EQ(res.attempts[1].candidate.entry, 1);
+  for (const OnlineAttempt& a : res.attempts) EXPECT_FALSE(a.feasible) << a.report;
+  EXPECT_EQ(res.status, OnlineStatus::kInfeasible) << res.BriefReport();
+  EXPECT_EQ(res.p1.size(), 0);
+  EXPECT_TRUE(res.trajectory.samples.empty());
+}
+
 }  // namespace
 }  // namespace spingrasp

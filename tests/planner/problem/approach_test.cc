@@ -84,7 +84,8 @@ TEST(ApproachProblemTest, ConstraintNamesCoverEveryRowAndBoundsAreConsistent) {
   EXPECT_TRUE((xl.array() < xu.array()).all());
   // 6 pre-grasp rows, then speed, distances and the tracking block (ending with the grasp rows).
   EXPECT_EQ(problem.ConstraintName(0), "pregrasp_position_x");
-  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 1), "grasp_closing_dot_z_G");
+  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 8), "grasp_closing_dot_z_G");
+  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 1), "extension_joint_position[joint 7]");
 }
 
 TEST(ApproachProblemTest, BadInputIsRejected) {

@@ -239,7 +239,7 @@ TEST(Stabilisation, ConservesTheCompoundsMomentumAlongAnIndependentSimulation) {
   double drift = 0.0, gap = 0.0;
   size_t k = 0;
   using Stepper = odeint::runge_kutta_dopri5<State, double, State, double, odeint::vector_space_algebra>;
-  odeint::integrate_times(odeint::make_dense_output(1e-9, 1e-9, Stepper()), rhs, x, times.begin(), times.end(), 1e-3,
+  odeint::integrate_times(odeint::make_controlled(1e-9, 1e-9, Stepper()), rhs, x, times.begin(), times.end(), 1e-3,
                           [&](const State& y, double t) {
                             joints(t);
                             const Posed X = PoseOfState<double>(BaseStated(y.head<7>()));
@@ -249,6 +249,8 @@ TEST(Stabilisation, ConservesTheCompoundsMomentumAlongAnIndependentSimulation) {
                             gap = std::max({gap, (X.p - Y.p).norm(), LogSO3(X.R * Y.R.transpose()).norm()});
                           });
   ASSERT_EQ(k, times.size());
+  std::cout << "independent second-order route: momentum drift " << drift << ", gap to the first-order route " << gap
+            << "; phase cross-check drift " << traj.momentum_drift << "\n";
   EXPECT_LE(drift, 1e-8);
   // The momentum-based first-order route (what the optimizer and the validator use) follows the same
   // motion; and the phase's own cross-check agrees.
@@ -290,6 +292,7 @@ TEST(Stabilisation, GripperWrenchIsTheRateOfTheTargetsMomentum) {
     worst = std::max(worst, (rate - W_O).norm());
     largest = std::max(largest, W_O.norm());
   }
+  std::cout << "wrench vs momentum rate: worst difference " << worst << " of largest " << largest << "\n";
   ASSERT_GT(largest, 1e-2);
   EXPECT_LE(worst, 1e-4 * largest);
 }
@@ -348,6 +351,19 @@ TEST(Stabilisation, BadInputThrows) {
   StabilisationOptions bad_quadrature;
   bad_quadrature.quadrature_points = 9;
   EXPECT_THROW(StabilisationProblem(s, good, bad_quadrature), std::invalid_argument);
+}
+
+TEST(Stabilisation, EndOutsideTheJointRangeIsInfeasibleWithoutASolve) {
+  // A tracking extension that runs a joint past its limit gives a theta_2+ no p3 can reach.
+  const Scenario& s = Reference();
+  StabilisationStart start = HandMadeStart(GraspConfiguration(), GraspRates(), 4.0);
+  start.theta_end(0) = s.robot.UpperLimits()(0) + 0.1;
+  const StabilisationSolveResult r = SolveStabilisation(s, start, StabilisationOptions(), SolverOptions());
+  EXPECT_EQ(r.solve.status, SolveStatus::kInfeasible);
+  EXPECT_EQ(r.solve.iterations, 0);
+  EXPECT_NE(r.solve.message.find("theta_2+"), std::string::npos) << r.solve.message;
+  EXPECT_EQ(r.p3.size(), 14);
+  EXPECT_TRUE(StabilisationProblem(s, HandMadeStart(GraspConfiguration(), GraspRates(), 4.0)).FixedDataIssue().empty());
 }
 
 TEST(Stabilisation, SolvedStabilisationPassesTheValidator) {

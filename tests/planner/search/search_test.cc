@@ -23,8 +23,8 @@ nlohmann::json WithoutTimes(const StartOutcome& s) {
 
 TEST(GlobalSearchTest, FewStartSearchOfAReachablePointFindsAValidatedManoeuvre) {
   SearchOptions options;
+  options.first_start = 8;  // starts 8, 9, 10 of the reference point; 10 is a full feasible manoeuvre
   options.starts = 3;
-  options.solver.max_iterations = 80;  // keeps the hopeless starts short; start 2 converges well within it
   const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
   const SearchResult r = RunSearch(Reference(), task, options);
   ASSERT_EQ(r.starts.size(), 3u);
@@ -36,8 +36,10 @@ TEST(GlobalSearchTest, FewStartSearchOfAReachablePointFindsAValidatedManoeuvre) 
     ManeuverParameters params;
     params.task = task;
     params.p1 = s.p1;
+    params.p3 = s.p3;
     const ValidationReport report = ValidateTrajectory(Reference(), SimulateManeuver(Reference(), params));
     EXPECT_TRUE(report.feasible) << report.BriefReport();
+    EXPECT_TRUE(report.stabilisation_checked && report.stabilisation_ok) << report.BriefReport();
     EXPECT_LE(report.grasp_position_error, Reference().tolerances.pose_position);
     EXPECT_DOUBLE_EQ(report.gamma_margin, s.gamma_margin);
   }
@@ -52,8 +54,8 @@ TEST(GlobalSearchTest, FewStartSearchOfAReachablePointFindsAValidatedManoeuvre) 
 TEST(GlobalSearchTest, SameSeedGivesBitIdenticalOutcome) {
   SearchOptions options;
   const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
-  const StartOutcome a = RunStart(Reference(), task, 2, options);
-  const StartOutcome b = RunStart(Reference(), task, 2, options);
+  const StartOutcome a = RunStart(Reference(), task, 10, options);
+  const StartOutcome b = RunStart(Reference(), task, 10, options);
   EXPECT_TRUE(a.feasible) << a.solver_report << " / " << a.validation;
   EXPECT_EQ(WithoutTimes(a).dump(), WithoutTimes(b).dump());
   // And the seed really matters: another table seed gives another start.

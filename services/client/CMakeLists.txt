@@ -1,0 +1,12 @@
+# Clients of the planning daemon: spingrasp-plan (one request over DDS) and spingrasp-evaluate (the
+# paper's evaluation protocol, in-process or against the daemon).
+spingrasp_library(evaluation SOURCES evaluation.cc DEPS spingrasp::lookup)
+
+add_executable(spingrasp-plan plan_main.cc)
+target_link_libraries(spingrasp-plan PRIVATE spingrasp::plan_service CLI11::CLI11)
+add_executable(spingrasp-evaluate evaluate_main.cc)
+target_link_libraries(spingrasp-evaluate PRIVATE spingrasp::evaluation spingrasp::plan_service CLI11::CLI11)
+foreach(exe spingrasp-plan spingrasp-evaluate)
+  target_compile_options(${exe} PRIVATE -Wall -Wextra -Wno-maybe-uninitialized)
+  set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endforeach()

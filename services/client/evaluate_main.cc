@@ -1,0 +1,172 @@
+// spingrasp-evaluate: the paper's evaluation protocol (services/client/evaluation.h), in-process
+// (PlanOnline against the table read from the database) or against spingrasp-daemon over DDS.
+// Exit codes: 0 ran (whatever the success rate), 2 bad arguments or inputs, 3 internal error.
+#include <unistd.h>
+
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+
+#include "services/client/evaluation.h"
+#include "services/common/plan_client.h"
+#include "services/common/plan_codec.h"
+
+namespace {
+
+using namespace spingrasp;
+using namespace spingrasp::services;
+
+constexpr int kExitBadInput = 2, kExitInternal = 3;
+
+TrialOutcome FromResult(const OnlinePlanResult& r, const std::vector<TableEntry>& entries) {
+  TrialOutcome t;
+  t.status = ToString(r.status);
+  t.success = r.status == OnlineStatus::kSuccess;
+  t.grasp_time_s = r.grasp_time_s;
+  if (r.entry >= 0) t.entry_key = entries[r.entry].key;
+  t.key_distance = r.key_distance;
+  t.attempts = static_cast<int>(r.attempts.size());
+  t.lookup_s = r.lookup_s;
+  t.solve_s = r.solve_s;
+  t.validation_s = r.validation_s;
+  t.total_s = r.total_s;
+  t.gamma_margin = r.validation.gamma_margin;
+  t.least_distance = r.validation.least_distance;
+  if (!t.success) t.message = r.message;
+  return t;
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{
+      "spingrasp-evaluate: the paper's protocol (IV-B): N seeded random trials, keys at the paper-mode grasp\n"
+      "time with phi1 in [30, 60], phi2 in [0, 45], phi3 in [0, 45] deg, spin in [-4, 4] deg/s; success rate\n"
+      "and planning times per configuration, next to the paper's 90% and 102 s mean. In-process by default\n"
+      "(one PlanOnline per trial and configuration; --rule picks the entries), or --daemon: requests to\n"
+      "spingrasp-daemon over DDS (the daemon's --rule applies; planning time = request-to-reply wall time)."};
+  std::string db_path, table, csv_path, mode = "both", rule = "both";
+  int trials = 100, domain = 0, paper_neighbours = 1, extended_neighbours = 4;
+  std::uint64_t seed = 1;
+  double budget = 10.0, window = 100.0;
+  bool use_daemon = false, recheck = false;
+  app.add_option("--db", db_path, "table database (read-only)")->required();
+  app.add_option("--table", table, "table name")->required();
+  app.add_option("--trials", trials, "number of random trials")->capture_default_str()->check(CLI::Range(1, 100000));
+  app.add_option("--seed", seed, "trial seed (the same seed draws the same trials)")->capture_default_str();
+  app.add_option("--mode", mode, "paper, extended or both")->capture_default_str()->check(CLI::IsMember({"paper", "extended", "both"}));
+  app.add_option("--rule", rule, "in-process entries: best-margin, first-found or both")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"best-margin", "first-found", "both"}));
+  app.add_option("--budget", budget, "time budget per plan [s]")->capture_default_str();
+  app.add_option("--window", window, "prediction window [s]")->capture_default_str();
+  app.add_option("--paper-neighbours", paper_neighbours, "in-process: entries tried in paper mode")->capture_default_str();
+  app.add_option("--extended-neighbours", extended_neighbours, "in-process: entries tried in extended mode")->capture_default_str();
+  app.add_flag("--daemon", use_daemon, "send the trials to spingrasp-daemon over DDS instead");
+  app.add_option("--domain", domain, "DDS domain id (--daemon)")->capture_default_str()->check(CLI::Range(0, 232));
+  app.add_flag("--recheck", recheck, "--daemon: re-simulate and validate every returned plan here");
+  app.add_option("--csv", csv_path, "write one row per trial and configuration here");
+  CLI11_PARSE(app, argc, argv);
+
+  storage::DatabaseOptions dbo;
+  dbo.mode = storage::OpenMode::kReadOnly;
+  storage::Database db(db_path, dbo);
+  std::vector<std::string> modes = mode == "both" ? std::vector<std::string>{"paper", "extended"} : std::vector<std::string>{mode};
+  std::vector<std::string> rules = rule == "both" ? std::vector<std::string>{"best-margin", "first-found"} : std::vector<std::string>{rule};
+  if (use_daemon) rules = {"daemon"};
+  std::vector<LoadedTable> tables;
+  for (const std::string& r : rules) {
+    tables.push_back(LoadTable(db, table, r == "daemon" ? storage::LookupRule::kBestMargin : ParseLookupRule(r)));
+    std::cerr << "table '" << table << "' (" << r << "): " << tables.back().entries.size() << " feasible entries\n";
+  }
+  const Scenario& scenario = *tables.front().scenario;
+  const std::vector<LookupKey> keys = DrawTrials(seed, trials);
+
+  std::unique_ptr<PlanClient> client;
+  const std::string client_id = "evaluate-" + std::to_string(getpid());
+  if (use_daemon) client = std::make_unique<PlanClient>(static_cast<dds_domainid_t>(domain), client_id);
+
+  std::unique_ptr<std::ofstream> csv;
+  if (!csv_path.empty()) {
+    csv = std::make_unique<std::ofstream>(csv_path);
+    if (!*csv) throw std::invalid_argument("cannot write '" + csv_path + "'");
+    *csv << TrialCsvHeader() << "\n";
+  }
+  std::vector<Summary> summaries;
+  for (const std::string& m : modes) {
+    for (size_t ri = 0; ri < rules.size(); ++ri) {
+      const LoadedTable& t = tables[ri];
+      std::vector<TrialOutcome> outcomes;
+      for (int i = 0; i < trials; ++i) {
+        const OnlineRequest state = OnlineRequest::FromKeyAtPaperGraspTime(scenario, keys[i], window);
+        TrialOutcome o;
+        if (!use_daemon) {
+          OnlineOptions opt = m == "paper" ? OnlineOptions::Paper() : OnlineOptions::Extended();
+          opt.neighbours = m == "paper" ? paper_neighbours : extended_neighbours;
+          opt.time_budget_s = budget;
+          o = FromResult(PlanOnline(scenario, t.entries, state, opt), t.entries);
+        } else {
+          dds::Owned<spingrasp_msg_PlanRequest> request;
+          const std::string request_id = "s" + std::to_string(seed) + "-" + m + "-" + std::to_string(i);
+          InitPlanRequest(&request.get(), client_id, request_id, table,
+                          m == "extended" ? spingrasp_msg_MODE_EXTENDED : spingrasp_msg_MODE_PAPER, window, budget,
+                          budget + 5.0);
+          SetQuaternionState(&request.get(), scenario.target, state);
+          const double t0 = UnixNow();
+          auto reply = client->Plan(request.get(), std::chrono::duration_cast<dds::Duration>(std::chrono::duration<double>(budget + 30.0)));
+          o.total_s = UnixNow() - t0;
+          if (!reply) {
+            o.status = "no-reply";
+            o.message = "no reply within " + std::to_string(budget + 30.0) + " s";
+          } else {
+            const spingrasp_msg_PlanReply& r = reply->get();
+            o.status = dds::ToString(r.status);
+            o.success = r.status == spingrasp_msg_PLAN_SUCCESS;
+            o.grasp_time_s = r.grasp_time_s;
+            o.entry_key = LookupKey{r.entry_key[0], r.entry_key[1], r.entry_key[2], r.entry_key[3]};
+            o.lookup_s = r.lookup_s;
+            o.solve_s = r.solve_s;
+            o.validation_s = r.validation_s;
+            o.gamma_margin = r.gamma_margin;
+            o.least_distance = r.min_signed_distance;
+            o.message = std::string(dds::GetString(r.message));
+            if (recheck && o.success) {
+              o.rechecked = true;
+              o.recheck_ok = RecheckReply(scenario, state, r).feasible;
+            }
+          }
+        }
+        o.trial = i;
+        o.key = keys[i];
+        o.mode = m;
+        o.rule = rules[ri];
+        std::cerr << m << "/" << rules[ri] << " trial " << i << " " << keys[i].ToString() << ": " << o.status << " in "
+                  << o.total_s << " s\n";
+        if (csv) *csv << TrialCsvRow(o) << "\n" << std::flush;
+        outcomes.push_back(o);
+      }
+      summaries.push_back(Summarise(outcomes));
+    }
+  }
+  std::cout << "table '" << table << "' of " << db_path << ", " << trials << " trials, seed " << seed << ", budget "
+            << budget << " s, " << (use_daemon ? "against the daemon" : "in-process") << "\n";
+  PrintSummaries(std::cout, summaries);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "spingrasp-evaluate: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const spingrasp::storage::SchemaError& e) {
+    std::cerr << "spingrasp-evaluate: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "spingrasp-evaluate: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+}

@@ -1,0 +1,168 @@
+// spingrasp-plan: sends one PlanRequest to spingrasp-daemon over DDS, waits for the reply, prints it,
+// optionally re-checks the plan by its own simulation and writes the joint trajectory as CSV.
+// Exit codes: 0 a success reply (and, with --recheck, the re-check passed), 1 any other reply or a
+// failed re-check, 2 bad arguments, 3 internal error, 4 no reply before --timeout.
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+
+#include "services/common/plan_client.h"
+#include "services/common/plan_codec.h"
+
+namespace {
+
+using namespace spingrasp;
+using namespace spingrasp::services;
+
+constexpr int kExitNotSuccess = 1, kExitBadInput = 2, kExitInternal = 3, kExitTimeout = 4;
+
+std::shared_ptr<const Scenario> ScenarioFor(const std::string& db_path, const std::string& scenario_path,
+                                            const std::string& table) {
+  if (!scenario_path.empty()) return std::make_shared<Scenario>(LoadScenario(scenario_path));
+  if (db_path.empty()) return nullptr;
+  storage::DatabaseOptions o;
+  o.mode = storage::OpenMode::kReadOnly;
+  storage::Database db(db_path, o);
+  return LoadTable(db, table, storage::LookupRule::kBestMargin).scenario;
+}
+
+void PrintReply(const spingrasp_msg_PlanReply& r, double round_trip_s) {
+  std::cout << "status: " << dds::ToString(r.status) << "\n";
+  if (!dds::GetString(r.message).empty()) std::cout << "message: " << dds::GetString(r.message) << "\n";
+  std::cout << "entry: task " << r.entry_task_id << " start " << r.entry_start_index << " key (" << r.entry_key[0]
+            << ", " << r.entry_key[1] << ", " << r.entry_key[2] << ", " << r.entry_key[3] << ")\n";
+  if (r.status == spingrasp_msg_PLAN_SUCCESS) {
+    std::cout << "grasp time: " << r.grasp_time_s << " s after the epoch\n"
+              << "mating point: (" << r.mating_point_x << ", " << r.mating_point_z
+              << ") m (the Servicer stays at the Observation Point)\n"
+              << "p1: " << r.p1._length << " parameters, p3: " << r.p3._length
+              << (r.p3._length == 0 ? " (stabilisation not planned)" : "") << "\n"
+              << "trajectory: " << r.trajectory._length << " samples";
+    if (r.trajectory._length > 0) {
+      std::cout << " from " << r.trajectory._buffer[0].t_s << " to " << r.trajectory._buffer[r.trajectory._length - 1].t_s
+                << " s";
+    }
+    std::cout << "\nGamma_energy: " << r.gamma_energy << ", Gamma_margin: " << r.gamma_margin
+              << ", least signed distance: " << r.min_signed_distance << " m, worst violation: " << r.worst_violation
+              << "\n";
+  }
+  std::cout << "times: look-up " << r.lookup_s << " s, solve " << r.solve_s << " s, validation " << r.validation_s
+            << " s; round trip " << round_trip_s << " s\n";
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{
+      "spingrasp-plan: one plan request to spingrasp-daemon over DDS (same --domain and CYCLONEDDS_URI).\n"
+      "The Target's state at the epoch (now, or --epoch): Cardan angles + spin (--phi, --spin), or a quaternion\n"
+      "and angular velocity (--quaternion, --omega). With --key-at-grasp, --phi/--spin are the key at the\n"
+      "paper-mode grasp time instead (as the evaluation draws them) and the state is sent as a quaternion;\n"
+      "that needs the scenario (--db or --scenario). The request is re-sent every --resend s until its\n"
+      "reply arrives (the daemon plans a repeated request id once)."};
+  std::string table, client_id = "plan-" + std::to_string(getpid()), request_id, mode = "paper";
+  std::string db_path, scenario_path, csv_path;
+  int domain = 0;
+  std::vector<double> phi, quaternion, omega;
+  double spin = 0.0, window = 100.0, budget = 10.0, deadline = 0.0, timeout = 0.0, resend = 2.0;
+  double epoch = 0.0;
+  bool key_at_grasp = false, recheck = false;
+  app.add_option("--table", table, "table name the daemon serves")->required();
+  app.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 232));
+  app.add_option("--client-id", client_id, "client id (reply reader USER_DATA); default plan-<pid>");
+  app.add_option("--request-id", request_id, "request id; default r<unix ms>; repeat one to get its cached reply");
+  auto* phi_opt = app.add_option("--phi", phi, "Cardan angles phi1 phi2 phi3 [deg]")->expected(3);
+  app.add_option("--spin", spin, "spin rate about the major axis [deg/s]")->capture_default_str();
+  auto* q_opt = app.add_option("--quaternion", quaternion, "orientation q_OT w x y z")->expected(4)->excludes(phi_opt);
+  app.add_option("--omega", omega, "angular velocity in O [rad/s]")->expected(3)->needs(q_opt);
+  app.add_flag("--key-at-grasp", key_at_grasp, "--phi/--spin are the key at the paper-mode grasp time")->needs(phi_opt);
+  app.add_option("--epoch", epoch, "the state's epoch [unix s]; default now");
+  app.add_option("--window", window, "prediction window [s]")->capture_default_str();
+  app.add_option("--mode", mode, "paper (fixed grasp time, nearest entry) or extended (grasp-time choice, k nearest)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"paper", "extended"}));
+  app.add_option("--budget", budget, "planning time budget [s]")->capture_default_str();
+  app.add_option("--deadline", deadline, "the reply is useless this many seconds from now; default budget + 5");
+  app.add_option("--timeout", timeout, "give up waiting after this many seconds; default deadline + 5");
+  app.add_option("--resend", resend, "re-send the request every this many seconds")->capture_default_str();
+  app.add_option("--db", db_path, "table database, read for the scenario (--key-at-grasp, --recheck)");
+  app.add_option("--scenario", scenario_path, "scenario YAML instead of --db");
+  app.add_flag("--recheck", recheck, "re-simulate and validate a returned plan here (needs --db or --scenario)");
+  app.add_option("--csv", csv_path, "write the returned joint trajectory here (t_s, theta_1..7, theta_dot_1..7)");
+  CLI11_PARSE(app, argc, argv);
+  if (phi.empty() && quaternion.empty()) throw std::invalid_argument("give the state: --phi (+ --spin) or --quaternion + --omega");
+  if (!quaternion.empty() && omega.size() != 3) throw std::invalid_argument("--quaternion needs --omega");
+  if (request_id.empty()) request_id = "r" + std::to_string(static_cast<long long>(UnixNow() * 1000));
+  if (deadline <= 0) deadline = budget + 5.0;
+  if (timeout <= 0) timeout = deadline + 5.0;
+
+  std::shared_ptr<const Scenario> scenario;
+  if (key_at_grasp || recheck) {
+    scenario = ScenarioFor(db_path, scenario_path, table);
+    if (!scenario) throw std::invalid_argument("--key-at-grasp and --recheck need --db or --scenario");
+  }
+  dds::Owned<spingrasp_msg_PlanRequest> request;
+  InitPlanRequest(&request.get(), client_id, request_id, table,
+                  mode == "extended" ? spingrasp_msg_MODE_EXTENDED : spingrasp_msg_MODE_PAPER, window, budget, deadline);
+  if (epoch > 0) request->epoch_unix_s = epoch;
+  std::unique_ptr<OnlineRequest> state;
+  if (key_at_grasp) {
+    state = std::make_unique<OnlineRequest>(
+        OnlineRequest::FromKeyAtPaperGraspTime(*scenario, LookupKey{phi[0], phi[1], phi[2], spin}, window));
+    SetQuaternionState(&request.get(), scenario->target, *state);
+  } else if (!phi.empty()) {
+    SetCardanState(&request.get(), phi[0], phi[1], phi[2], spin);
+  } else {
+    for (int i = 0; i < 4; ++i) request->orientation_wxyz[i] = quaternion[i];
+    for (int i = 0; i < 3; ++i) request->angular_velocity_rad_s[i] = omega[i];
+    request->kind = spingrasp_msg_TARGET_QUATERNION;
+  }
+
+  PlanClient client(static_cast<dds_domainid_t>(domain), client_id);
+  const double t0 = UnixNow();
+  auto reply = client.Plan(request.get(), std::chrono::duration_cast<dds::Duration>(std::chrono::duration<double>(timeout)),
+                           std::chrono::duration_cast<dds::Duration>(std::chrono::duration<double>(resend)));
+  const double round_trip = UnixNow() - t0;
+  if (!reply) {
+    std::cerr << "spingrasp-plan: no reply to " << client_id << "/" << request_id << " within " << timeout
+              << " s (is spingrasp-daemon running on domain " << domain << "?)\n";
+    return kExitTimeout;
+  }
+  const std::string problem = ValidatePlanReplyWithoutStabilisation(reply->get());
+  if (!problem.empty()) std::cerr << "spingrasp-plan: malformed reply: " << problem << "\n";
+  PrintReply(reply->get(), round_trip);
+  int rc = reply->get().status == spingrasp_msg_PLAN_SUCCESS ? 0 : kExitNotSuccess;
+  if (recheck && rc == 0) {
+    if (!state) state = std::make_unique<OnlineRequest>(ToOnlineRequest(request.get(), scenario->target));
+    const Recheck check = RecheckReply(*scenario, *state, reply->get());
+    std::cout << check.BriefReport() << "\n";
+    if (!check.feasible) rc = kExitNotSuccess;
+  }
+  if (!csv_path.empty() && reply->get().trajectory._length == 0) {
+    std::cerr << "spingrasp-plan: no trajectory in a " << dds::ToString(reply->get().status) << " reply; " << csv_path
+              << " not written\n";
+  } else if (!csv_path.empty()) {
+    std::ofstream f(csv_path);
+    if (!f) throw std::invalid_argument("cannot write '" + csv_path + "'");
+    f << JointTrajectoryCsv(reply->get());
+    std::cerr << "wrote " << reply->get().trajectory._length << " samples to " << csv_path << "\n";
+  }
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "spingrasp-plan: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "spingrasp-plan: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+}

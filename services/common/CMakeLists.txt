@@ -1,0 +1,5 @@
+# spingrasp::plan_service: what the planning daemon and its clients share (table loading, request
+# checks, message conversions, the re-check of a returned plan, the DDS client).
+spingrasp_library(plan_service
+  SOURCES plan_codec.cc plan_client.cc
+  DEPS spingrasp::lookup spingrasp::proto spingrasp::storage spingrasp::model)

@@ -1,0 +1,48 @@
+// The client side of the planning daemon's request/reply over DDS: one participant, a PlanRequest
+// writer and a PlanReply reader that carries the client id as USER_DATA (the daemon writes a reply only
+// once that reader is matched). A request is re-sent every `resend_period` until its reply arrives:
+// the daemon computes a repeated (client_id, request_id) once and re-sends the cached reply, so
+// re-sending is safe and covers a daemon that started, or matched, after the first write.
+#pragma once
+
+#include <chrono>
+#include <optional>
+#include <string>
+
+#include "proto/messages.h"
+
+namespace spingrasp::services {
+
+class PlanClient {
+ public:
+  // Throws dds::DdsError when DDS cannot start (e.g. no free participant index).
+  PlanClient(dds_domainid_t domain, std::string client_id);
+
+  const std::string& client_id() const { return client_id_; }
+
+  // Writes `request` (its client_id must be this client's) once the daemon's request reader is
+  // matched, re-sends it every `resend_period`, and returns the reply with its request id, or nullopt
+  // when `timeout` passes first. Replies to other request ids are dropped.
+  std::optional<dds::Owned<spingrasp_msg_PlanReply>> Plan(const spingrasp_msg_PlanRequest& request,
+                                                         dds::Duration timeout,
+                                                         dds::Duration resend_period = std::chrono::seconds(2));
+
+  // Writes `request` once, without waiting for the daemon (tests: malformed and repeated requests).
+  void Send(const spingrasp_msg_PlanRequest& request);
+  // Waits up to `timeout` for a reply to `request_id`.
+  std::optional<dds::Owned<spingrasp_msg_PlanReply>> AwaitReply(const std::string& request_id, dds::Duration timeout);
+  // Waits until the daemon's request reader is matched.
+  bool WaitForDaemon(dds::Duration timeout);
+
+ private:
+  std::string client_id_;
+  dds::Participant participant_;
+  dds::Topic<spingrasp_msg_PlanRequest> request_topic_;
+  dds::Topic<spingrasp_msg_PlanReply> reply_topic_;
+  dds::Writer<spingrasp_msg_PlanRequest> request_writer_;
+  dds::Reader<spingrasp_msg_PlanReply> reply_reader_;
+  dds::WaitSet waitset_;
+  dds::ReadCondition reply_condition_;
+};
+
+}  // namespace spingrasp::services

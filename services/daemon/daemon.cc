@@ -1,0 +1,440 @@
+// The planning daemon's loop: take requests, check them, queue, plan one at a time, reply once the
+// client's reader is matched (daemon.h).
+#include "services/daemon/daemon.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <list>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <sys/stat.h>
+
+namespace spingrasp::services {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Request = spingrasp_msg_PlanRequest;
+using Reply = spingrasp_msg_PlanReply;
+using ReplyPtr = std::shared_ptr<dds::Owned<Reply>>;
+
+constexpr dds_attach_t kRequestTag = 1;
+constexpr dds_attach_t kGuardTag = 2;
+
+void Log(const std::string& text) { LogLine("spingrasp-daemon", text); }
+
+std::string KeyOf(const Request& r) {
+  std::string k(dds::GetString(r.client_id));
+  k += '\0';
+  k += dds::GetString(r.request_id);
+  return k;
+}
+
+std::string NameOf(const Request& r) {
+  return std::string(dds::GetString(r.client_id)) + "/" + std::string(dds::GetString(r.request_id));
+}
+
+std::string Fixed(double v, int digits = 3) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(digits);
+  o << v;
+  return o.str();
+}
+
+// Recent replies by request key, least recently used evicted first.
+class ReplyCache {
+ public:
+  explicit ReplyCache(size_t capacity) : capacity_(capacity) {}
+  ReplyPtr Find(const std::string& key) {
+    auto it = index_.find(key);
+    if (it == index_.end()) return nullptr;
+    order_.splice(order_.begin(), order_, it->second);
+    return it->second->second;
+  }
+  void Put(const std::string& key, ReplyPtr reply) {
+    if (capacity_ == 0) return;
+    auto it = index_.find(key);
+    if (it != index_.end()) order_.erase(it->second);
+    order_.emplace_front(key, std::move(reply));
+    index_[key] = order_.begin();
+    while (order_.size() > capacity_) {
+      index_.erase(order_.back().first);
+      order_.pop_back();
+    }
+  }
+
+ private:
+  size_t capacity_;
+  std::list<std::pair<std::string, ReplyPtr>> order_;
+  std::unordered_map<std::string, std::list<std::pair<std::string, ReplyPtr>>::iterator> index_;
+};
+
+struct Queued {
+  dds::Owned<Request> request;
+  OnlineRequest state;
+  double received_unix_s = 0.0;
+};
+
+struct PendingReply {
+  std::string name;       // client/request, for the log
+  std::string client_id;
+  ReplyPtr reply;
+  Clock::time_point give_up;
+  bool first = true;      // the first write of this reply (not a re-send to a repeated request)
+};
+
+}  // namespace
+
+bool DaemonOptions::IsValid(std::string* why) const {
+  std::ostringstream e;
+  std::string m;
+  if (db_path.empty()) e << "db_path is empty";
+  else if (!(refresh_s > 0)) e << "refresh_s must be positive, got " << refresh_s;
+  else if (paper_neighbours < 1) e << "paper_neighbours must be >= 1, got " << paper_neighbours;
+  else if (extended_neighbours < 1) e << "extended_neighbours must be >= 1, got " << extended_neighbours;
+  else if (!(max_key_distance > 0)) e << "max_key_distance must be positive, got " << max_key_distance;
+  else if (!metric.IsValid(&m)) e << "metric: " << m;
+  else if (!(reply_wait_s >= 0)) e << "reply_wait_s must be >= 0, got " << reply_wait_s;
+  else if (!(reply_rate_hz > 0 && reply_rate_hz <= 100.0)) e << "reply_rate_hz must be in (0, 100], got " << reply_rate_hz;
+  else if (!(deadline_margin_s >= 0)) e << "deadline_margin_s must be >= 0, got " << deadline_margin_s;
+  else if (!(validation_reserve_s >= 0)) e << "validation_reserve_s must be >= 0, got " << validation_reserve_s;
+  if (why) *why = e.str();
+  return e.str().empty();
+}
+
+struct PlanningDaemon::Context {
+  DaemonOptions options;
+  std::unique_ptr<storage::Database> db;
+  std::map<std::string, LoadedTable> tables;
+  std::vector<std::shared_ptr<const Scenario>> scenarios;
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Topic<Request>> request_topic;
+  std::unique_ptr<dds::Topic<Reply>> reply_topic;
+  std::unique_ptr<dds::Reader<Request>> request_reader;
+  std::unique_ptr<dds::Writer<Reply>> reply_writer;
+  std::unique_ptr<dds::ReadCondition> request_condition;
+  std::unique_ptr<dds::GuardCondition> guard;
+  std::unique_ptr<dds::WaitSet> waitset;
+  std::deque<Queued> queue;
+  std::unordered_set<std::string> queued_keys;
+  ReplyCache cache{128};
+  std::vector<PendingReply> pending;
+  DaemonCounters counters;
+  Clock::time_point next_refresh;
+  Clock::time_point last_on_demand_refresh;
+
+  std::string ServedTables() const {
+    std::string s;
+    for (const auto& [name, t] : tables) s += (s.empty() ? "" : ", ") + name;
+    return s.empty() ? "none" : s;
+  }
+
+  // Re-reads every served table; `strict` (start-up) lets errors out, later they are logged and the
+  // previous entries kept.
+  void Refresh(bool strict) {
+    std::vector<std::string> names = options.tables;
+    if (names.empty()) {
+      for (const storage::TableInfo& t : db->ListTables()) names.push_back(t.spec.name);
+    }
+    for (const std::string& name : names) {
+      try {
+        LoadedTable t = LoadTable(*db, name, options.rule, scenarios);
+        bool known_scenario = false;
+        for (const auto& s : scenarios) known_scenario = known_scenario || s == t.scenario;
+        if (!known_scenario) scenarios.push_back(t.scenario);
+        auto old = tables.find(name);
+        if (old == tables.end() || old->second.entries.size() != t.entries.size() ||
+            old->second.info.status != t.info.status) {
+          Log("table '" + name + "' (" + std::string(storage::ToString(t.info.status)) + "): " +
+              std::to_string(t.entries.size()) + " feasible entries (" + std::string(ToString(options.rule)) +
+              "), scenario " + t.info.spec.scenario_hash.substr(0, 12) + " '" + t.scenario->name + "'");
+          for (const std::string& s : t.skipped) Log("table '" + name + "': skipped entry " + s);
+        }
+        tables[name] = std::move(t);
+      } catch (const std::exception& e) {
+        if (strict) throw;
+        Log("refresh of table '" + name + "' failed, keeping what was loaded: " + e.what());
+      }
+    }
+    next_refresh = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.refresh_s));
+  }
+
+  void QueueReply(const Request& r, ReplyPtr reply) {
+    PendingReply p;
+    p.name = NameOf(r);
+    p.client_id = std::string(dds::GetString(r.client_id));
+    p.reply = std::move(reply);
+    p.give_up = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.reply_wait_s));
+    pending.push_back(std::move(p));
+  }
+
+  void Reject(const Request& r, const std::string& message) {
+    ++counters.bad_requests;
+    Log("request " + NameOf(r) + ": bad-request: " + message);
+    auto reply = std::make_shared<dds::Owned<Reply>>();
+    FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, message, &reply->get());
+    cache.Put(KeyOf(r), reply);
+    QueueReply(r, std::move(reply));
+  }
+
+  const LoadedTable* FindTable(const std::string& name) {
+    auto it = tables.find(name);
+    if (it != tables.end()) return &it->second;
+    // A table created after the last refresh: look once, at most every second.
+    const bool served = options.tables.empty() ||
+                        std::find(options.tables.begin(), options.tables.end(), name) != options.tables.end();
+    if (served && Clock::now() - last_on_demand_refresh > std::chrono::seconds(1)) {
+      last_on_demand_refresh = Clock::now();
+      Refresh(false);
+      it = tables.find(name);
+      if (it != tables.end()) return &it->second;
+    }
+    return nullptr;
+  }
+
+  void Accept() {
+    while (true) {
+      std::vector<dds::Owned<Request>> samples = request_reader->Take(16);
+      if (samples.empty()) return;
+      for (dds::Owned<Request>& sample : samples) {
+        ++counters.received;
+        const Request& r = sample.get();
+        if (dds::GetString(r.client_id).empty()) {
+          ++counters.bad_requests;
+          Log("request with an empty client_id dropped: no reader to address a reply to");
+          continue;
+        }
+        const std::string key = KeyOf(r);
+        if (ReplyPtr cached = cache.Find(key)) {
+          ++counters.repeated;
+          Log("request " + NameOf(r) + ": repeated; re-sending the cached " + dds::ToString(cached->get().status) +
+              " reply (computed once)");
+          bool already_pending = false;
+          for (const PendingReply& p : pending) already_pending = already_pending || p.reply == cached;
+          if (!already_pending) {
+            QueueReply(r, cached);
+            pending.back().first = false;
+          }
+          continue;
+        }
+        if (queued_keys.count(key) != 0) {
+          ++counters.repeated;
+          Log("request " + NameOf(r) + ": repeated while queued; planned once");
+          continue;
+        }
+        const std::string table_name(dds::GetString(r.table_name));
+        const LoadedTable* table = table_name.empty() ? nullptr : FindTable(table_name);
+        double min_window = 0.0;
+        if (table != nullptr) min_window = table->scenario->phases.GraspTime();
+        std::string error = CheckPlanRequest(r, options.limits, min_window);
+        if (error.empty() && table == nullptr) {
+          error = "PlanRequest.table_name: unknown table '" + table_name + "' (served: " + ServedTables() + ")";
+        }
+        Queued q;
+        if (error.empty()) {
+          try {
+            q.state = ToOnlineRequest(r, table->scenario->target);
+          } catch (const std::invalid_argument& e) {
+            error = std::string("PlanRequest: target state: ") + e.what();
+          }
+        }
+        if (!error.empty()) {
+          Reject(r, error);
+          continue;
+        }
+        q.request = std::move(sample);
+        q.received_unix_s = UnixNow();
+        queued_keys.insert(key);
+        queue.push_back(std::move(q));
+      }
+    }
+  }
+
+  void Compute(Queued& q) {
+    const Request& r = q.request.get();
+    const std::string name = NameOf(r);
+    const LoadedTable* table = FindTable(std::string(dds::GetString(r.table_name)));
+    auto reply = std::make_shared<dds::Owned<Reply>>();
+    bool cacheable = true;
+    const double now = UnixNow();
+    const double to_deadline = r.deadline_unix_s - now - options.deadline_margin_s;
+    const double budget = std::min(r.time_budget_s, to_deadline);
+    OnlineMode mode = r.mode == spingrasp_msg_MODE_EXTENDED ? OnlineMode::kExtended : OnlineMode::kPaper;
+    if (options.mode == ModeOverride::kPaper) mode = OnlineMode::kPaper;
+    if (options.mode == ModeOverride::kExtended) mode = OnlineMode::kExtended;
+    if (table == nullptr) {
+      FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, "PlanRequest.table_name: table '" +
+                     std::string(dds::GetString(r.table_name)) + "' is no longer served", &reply->get());
+    } else if (budget <= 0.0) {
+      FillErrorReply(r, spingrasp_msg_PLAN_DEADLINE,
+                     "the deadline left no time to plan (" + Fixed(now - q.received_unix_s) + " s queued, " +
+                         Fixed(r.deadline_unix_s - now) + " s to the deadline, margin " +
+                         Fixed(options.deadline_margin_s) + " s)",
+                     &reply->get());
+      Log("request " + name + ": deadline before planning started");
+    } else {
+      ++counters.computed;
+      OnlineOptions o = mode == OnlineMode::kPaper ? OnlineOptions::Paper() : OnlineOptions::Extended();
+      o.neighbours = mode == OnlineMode::kPaper ? options.paper_neighbours : options.extended_neighbours;
+      o.metric = options.metric;
+      o.max_key_distance = options.max_key_distance;
+      o.time_budget_s = budget;
+      o.validation_reserve_s = options.validation_reserve_s;
+      Log("request " + name + ": computing (solve #" + std::to_string(counters.computed) + ", " + ToString(mode) +
+          " mode, table '" + table->info.spec.name + "', budget " + Fixed(budget) + " s" +
+          (to_deadline < r.time_budget_s ? " set by the deadline" : "") + ", " + std::to_string(queue.size()) +
+          " more queued)");
+      try {
+        const OnlinePlanResult result = PlanOnline(*table->scenario, table->entries, q.state, o,
+                                                   [this] { return guard->Triggered(); });
+        const int stride = std::max(1, static_cast<int>(std::lround(o.simulation.rate_hz / options.reply_rate_hz)));
+        FillPlanReply(r, result, table->entries, stride, &reply->get());
+        if (result.status == OnlineStatus::kCancelled) {
+          cacheable = false;
+          dds::SetString(reply->get().message, "the daemon is shutting down; send the request again",
+                         "PlanReply.message");
+        }
+        if (result.status == OnlineStatus::kDeadline && to_deadline < r.time_budget_s) {
+          dds::SetString(reply->get().message, result.message + " (the request's deadline set the budget)",
+                         "PlanReply.message");
+        }
+        Log("request " + name + ": " + result.BriefReport());
+      } catch (const std::invalid_argument& e) {
+        FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, e.what(), &reply->get());
+        Log("request " + name + ": bad-request: " + e.what());
+      } catch (const std::exception& e) {
+        FillErrorReply(r, spingrasp_msg_PLAN_INTERNAL_ERROR, std::string("internal error: ") + e.what(), &reply->get());
+        Log("request " + name + ": internal error: " + e.what());
+      }
+    }
+    if (cacheable) cache.Put(KeyOf(r), reply);
+    QueueReply(r, std::move(reply));
+  }
+
+  void Flush() {
+    for (auto it = pending.begin(); it != pending.end();) {
+      bool done = false;
+      try {
+        if (dds::WaitForReaderWithUserData(*reply_writer, it->client_id, dds::Duration::zero())) {
+          reply_writer->Write(it->reply->get());
+          // Each request is its own instance: unregister it, or the writer keeps every one.
+          reply_writer->Unregister(it->reply->get());
+          ++counters.replies_written;
+          Log("request " + it->name + ": " + dds::ToString(it->reply->get().status) + " reply written");
+          done = true;
+        } else if (Clock::now() > it->give_up) {
+          ++counters.replies_dropped;
+          Log("request " + it->name + ": no reply reader of client '" + it->client_id + "' matched within " +
+              Fixed(options.reply_wait_s, 1) + " s; reply dropped (kept in the cache for a repeat)");
+          done = true;
+        }
+      } catch (const dds::DdsError& e) {
+        ++counters.replies_dropped;
+        Log("request " + it->name + ": writing the reply failed: " + e.what());
+        done = true;
+      }
+      it = done ? pending.erase(it) : it + 1;
+    }
+  }
+
+  // Before a long plan: give replies not yet written a moment to find their client's reader (it is
+  // normally matched already; a new client's discovery takes milliseconds), so that they do not wait
+  // for the whole plan. Re-sends to repeated requests do not hold the queue up.
+  void FlushBeforePlanning() {
+    const auto end = Clock::now() + std::chrono::milliseconds(500);
+    while (true) {
+      Flush();
+      bool waiting = false;
+      for (const PendingReply& p : pending) waiting = waiting || p.first;
+      if (!waiting || Clock::now() >= end) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+
+  std::string CountersLine() const {
+    return "received " + std::to_string(counters.received) + ", computed " + std::to_string(counters.computed) +
+           ", repeated " + std::to_string(counters.repeated) + ", bad " + std::to_string(counters.bad_requests) +
+           ", replies written " + std::to_string(counters.replies_written) + ", dropped " +
+           std::to_string(counters.replies_dropped);
+  }
+};
+
+PlanningDaemon::PlanningDaemon(const DaemonOptions& options) : context_(std::make_unique<Context>()) {
+  Context& c = *context_;
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("daemon options: " + why);
+  c.options = options;
+  c.cache = ReplyCache(options.cache_size);
+  struct stat st {};
+  if (stat(options.db_path.c_str(), &st) != 0) {
+    throw std::invalid_argument("database '" + options.db_path + "' does not exist (build a table with spingrasp-coordinator)");
+  }
+  storage::DatabaseOptions db_options;
+  db_options.mode = storage::OpenMode::kReadOnly;
+  c.db = std::make_unique<storage::Database>(options.db_path, db_options);
+  for (const std::string& name : options.tables) {
+    if (!c.db->FindTable(name)) {
+      std::string known;
+      for (const storage::TableInfo& t : c.db->ListTables()) known += (known.empty() ? "" : ", ") + t.spec.name;
+      throw std::invalid_argument("table '" + name + "' is not in " + options.db_path + " (tables: " +
+                                  (known.empty() ? "none" : known) + ")");
+    }
+  }
+  c.Refresh(true);
+  c.participant = std::make_unique<dds::Participant>(options.domain);
+  c.request_topic = std::make_unique<dds::Topic<Request>>(*c.participant);
+  c.reply_topic = std::make_unique<dds::Topic<Reply>>(*c.participant);
+  c.request_reader = std::make_unique<dds::Reader<Request>>(*c.participant, *c.request_topic);
+  c.reply_writer = std::make_unique<dds::Writer<Reply>>(*c.participant, *c.reply_topic);
+  c.request_condition = std::make_unique<dds::ReadCondition>(*c.request_reader);
+  c.guard = std::make_unique<dds::GuardCondition>(*c.participant);
+  c.waitset = std::make_unique<dds::WaitSet>(*c.participant);
+  c.waitset->Attach(*c.request_condition, kRequestTag);
+  c.waitset->Attach(*c.guard, kGuardTag);
+}
+
+PlanningDaemon::~PlanningDaemon() = default;
+
+const DaemonCounters& PlanningDaemon::counters() const { return context_->counters; }
+
+int PlanningDaemon::Run() {
+  Context& c = *context_;
+  dds::ShutdownSignal signal(*c.guard);
+  Log("serving tables " + c.ServedTables() + " from " + c.options.db_path + " (read-only) on DDS domain " +
+      std::to_string(c.options.domain) + "; entries: " + std::string(ToString(c.options.rule)) + ", refresh every " +
+      Fixed(c.options.refresh_s, 1) + " s; ready");
+  while (!c.guard->Triggered()) {
+    c.Accept();
+    c.Flush();
+    if (!c.queue.empty()) {
+      c.FlushBeforePlanning();
+      Queued q = std::move(c.queue.front());
+      c.queue.pop_front();
+      c.Compute(q);
+      c.queued_keys.erase(KeyOf(q.request.get()));
+      c.Flush();
+      continue;
+    }
+    if (Clock::now() >= c.next_refresh) c.Refresh(false);
+    const auto until_refresh = c.next_refresh - Clock::now();
+    dds::Duration timeout = c.pending.empty() ? std::chrono::duration_cast<dds::Duration>(std::chrono::seconds(1))
+                                              : std::chrono::duration_cast<dds::Duration>(std::chrono::milliseconds(10));
+    timeout = std::max(dds::Duration::zero(), std::min(timeout, std::chrono::duration_cast<dds::Duration>(until_refresh)));
+    c.waitset->Wait(timeout);
+  }
+  c.Flush();
+  const int signo = signal.signal_number();
+  Log("stopping on signal " + std::to_string(signo) + ": " + c.CountersLine() + "; " +
+      std::to_string(c.queue.size()) + " queued request(s) not planned");
+  return signo;
+}
+
+}  // namespace spingrasp::services

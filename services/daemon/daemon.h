@@ -1,0 +1,83 @@
+// The online planning daemon (DESIGN section 1 "Online", RELIABILITY item 8): answers PlanRequests over
+// DDS from a look-up table read from SQLite.
+//
+// - Database: one read-only connection; every read (tables, scenario, look-up entries) is one short
+//   read transaction, so the coordinator's WAL can be checkpointed while it writes. Entries are
+//   loaded at start and re-read every refresh period (and at once, rate-limited, when a request
+//   names a table not loaded yet).
+// - Requests: checked (proto's ValidatePlanRequest plus the domain limits of plan_codec.h and the
+//   table's existence); a malformed one gets a bad-request reply naming the field, and the daemon
+//   goes on. Accepted requests wait in a FIFO queue and are planned one at a time (Ipopt with MUMPS
+//   is not thread-safe), so any number of clients is served, in arrival order.
+// - Exactly-once computation: a repeated (client_id, request_id) is not planned again: while queued
+//   it is ignored, once answered its cached reply is re-sent (LRU cache of recent replies).
+// - Replies are written only once the client's reply reader (USER_DATA = client id) is matched; a
+//   reply waits for it up to reply_wait_s, without blocking the loop.
+// - Deadlines: each request's budget is min(time_budget_s, deadline - now - margin); the planner's
+//   Ipopt max_cpu_time comes from what is left. A request whose deadline passed while it was queued,
+//   or whose budget ran out, gets a deadline reply.
+// - SIGINT/SIGTERM trigger a guard condition on the waitset (ShutdownSignal): the loop ends; a plan
+//   in progress stops between candidates (a running Ipopt solve ends at its max_cpu_time).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "services/common/plan_codec.h"
+
+namespace spingrasp::services {
+
+enum class ModeOverride { kFromRequest, kPaper, kExtended };
+
+struct DaemonOptions {
+  std::string db_path;                  // the table database (opened read-only; must exist)
+  std::vector<std::string> tables;      // tables to serve; empty: every table in the database
+  dds_domainid_t domain = 0;
+  storage::LookupRule rule = storage::LookupRule::kBestMargin;
+  ModeOverride mode = ModeOverride::kFromRequest;
+  double refresh_s = 30.0;              // re-read the look-up entries this often
+  int paper_neighbours = 1;             // entries tried in paper mode (the paper: 1)
+  int extended_neighbours = 4;          // entries tried in extended mode
+  double max_key_distance = std::numeric_limits<double>::infinity();
+  LookupMetric metric;
+  RequestLimits limits;
+  double reply_wait_s = 10.0;           // a computed reply waits this long for the client's reader
+  size_t cache_size = 128;              // replies kept for repeated request ids
+  double reply_rate_hz = 100.0;         // joint samples per second in a reply (<= the 100 Hz check)
+  double deadline_margin_s = 0.2;       // planning stops this long before a request's deadline
+  double validation_reserve_s = 0.3;    // see OnlineOptions
+  bool IsValid(std::string* why) const;
+};
+
+// Counters, logged at shutdown and on request (tests read the log).
+struct DaemonCounters {
+  std::int64_t received = 0;    // valid samples taken
+  std::int64_t computed = 0;    // requests planned (PlanOnline called)
+  std::int64_t repeated = 0;    // repeated request ids (cached reply re-sent, or still queued)
+  std::int64_t bad_requests = 0;
+  std::int64_t replies_written = 0;
+  std::int64_t replies_dropped = 0;  // the client's reader never matched within reply_wait_s
+};
+
+class PlanningDaemon {
+ public:
+  // Opens the database and loads the tables; throws std::invalid_argument for invalid options, a
+  // missing database or an unknown table, storage errors as they come, dds::DdsError when DDS fails.
+  explicit PlanningDaemon(const DaemonOptions& options);
+  ~PlanningDaemon();
+  PlanningDaemon(const PlanningDaemon&) = delete;
+  PlanningDaemon& operator=(const PlanningDaemon&) = delete;
+
+  // Serves until SIGINT or SIGTERM; returns the signal number.
+  int Run();
+  const DaemonCounters& counters() const;
+
+ private:
+  struct Context;
+  std::unique_ptr<Context> context_;
+};
+
+}  // namespace spingrasp::services

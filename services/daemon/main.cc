@@ -1,0 +1,103 @@
+// spingrasp-daemon: the online planning daemon (services/daemon/daemon.h). Exit codes: 0 stopped by
+// SIGINT/SIGTERM, 2 bad arguments, a missing database or an unknown table, 3 internal error.
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+#include <CLI/CLI.hpp>
+
+#include "services/daemon/daemon.h"
+
+namespace {
+
+constexpr int kExitBadInput = 2, kExitInternal = 3;
+
+int Run(int argc, char** argv) {
+  using namespace spingrasp;
+  using namespace spingrasp::services;
+  CLI::App app{
+      "spingrasp-daemon: answers PlanRequests over DDS from a look-up table (paper III-E).\n"
+      "For each request: the key of the Target's predicted motion, the nearest table entries (Euclidean on\n"
+      "(phi1, phi2, phi3, spin) in deg and deg/s, phi3 periodic, spin weighted by --spin-weight), a local\n"
+      "solve warm-started from the entry's p1 (Ipopt, online accuracy, max_cpu_time from the request's\n"
+      "budget), the dense validator; success only for a validated plan. One plan at a time; requests from\n"
+      "any number of clients are queued; a repeated (client_id, request_id) is planned once and its cached\n"
+      "reply re-sent. Replies go out once the client's reply reader (USER_DATA = client id) is matched.\n"
+      "DDS configuration: CYCLONEDDS_URI (e.g. file://<repo>/deploy/cyclonedds-loopback.xml).\n"
+      "Stops cleanly on SIGINT/SIGTERM. Log lines go to stderr."};
+  DaemonOptions o;
+  std::string rule = "best-margin", mode = "request";
+  int domain = 0;
+  app.add_option("--db", o.db_path, "table database (SQLite, written by spingrasp-coordinator); opened read-only")
+      ->required();
+  app.add_option("--table", o.tables,
+                 "table name(s) to serve (repeatable); default: every table in the database, new ones picked up "
+                 "at the next refresh");
+  app.add_option("--domain", domain, "DDS domain id (clients must use the same)")->capture_default_str()->check(CLI::Range(0, 232));
+  app.add_option("--rule", rule, "which feasible start represents a grid point: best-margin (lowest Gamma_margin) or "
+                                 "first-found (lowest start index)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"best-margin", "first-found"}));
+  app.add_option("--mode", mode, "request: plan in the mode each request asks for; paper: always the fixed grasp time "
+                                 "and nearest entry; extended: always the grasp-time choice and k nearest")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"request", "paper", "extended"}));
+  app.add_option("--paper-neighbours", o.paper_neighbours, "entries tried in turn in paper mode (the paper: 1)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--extended-neighbours", o.extended_neighbours, "entries tried in turn in extended mode")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--spin-weight", o.metric.spin_weight, "look-up metric: degrees per deg/s of spin-rate difference")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
+  double max_key_distance = 0.0;
+  app.add_option("--max-key-distance", max_key_distance,
+                 "entries farther than this from the key are not tried (no-entry); 0 = no limit")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--refresh", o.refresh_s, "re-read the look-up entries every this many seconds")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 86400.0));
+  app.add_option("--max-budget", o.limits.max_time_budget_s, "largest time_budget_s a request may ask for [s]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 86400.0));
+  app.add_option("--deadline-margin", o.deadline_margin_s, "planning stops this long before a request's deadline [s]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 60.0));
+  app.add_option("--reply-wait", o.reply_wait_s, "a reply waits this long for the client's reply reader [s]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--reply-rate", o.reply_rate_hz, "joint samples per second in a reply (validation runs at 100 Hz)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 100.0));
+  app.add_option("--cache", o.cache_size, "replies kept for repeated request ids")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  o.domain = domain;
+  o.rule = ParseLookupRule(rule);
+  o.mode = mode == "paper" ? ModeOverride::kPaper : mode == "extended" ? ModeOverride::kExtended : ModeOverride::kFromRequest;
+  o.max_key_distance = max_key_distance > 0 ? max_key_distance : std::numeric_limits<double>::infinity();
+  PlanningDaemon daemon(o);
+  daemon.Run();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "spingrasp-daemon: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const spingrasp::storage::SchemaError& e) {
+    std::cerr << "spingrasp-daemon: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const spingrasp::ScenarioError& e) {
+    std::cerr << "spingrasp-daemon: the table's scenario: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "spingrasp-daemon: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+}
