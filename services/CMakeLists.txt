@@ -1,5 +1,6 @@
 # User-facing executables: the `spingrasp` CLI, the planning daemon and its clients.
-add_subdirectory(cli)
-add_subdirectory(common)
-add_subdirectory(daemon)
-add_subdirectory(client)
+foreach(dir cli common daemon client)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
