@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "planner/problem/stabilisation_problem.h"
 #include "planner/target/target_orientation.h"
 
 namespace spingrasp {
@@ -46,6 +47,41 @@ class WallClockLimited : public NlpProblem {
   Clock::time_point deadline_;
   bool expired_ = false;
 };
+
+// SolveStabilisation (stabilisation_phase.h) with the wall-clock stop above: the same problem, start
+// point, fixed-data check and limited-memory history.
+StabilisationSolveResult SolveStabilisationWithin(const Scenario& scenario, const StabilisationStart& start,
+                                                  const StabilisationOptions& options, const SolverOptions& solver,
+                                                  const Eigen::VectorXd& guess, Clock::time_point deadline,
+                                                  bool* expired) {
+  StabilisationProblem problem(scenario, start, options);
+  PrimalDual x0;
+  Eigen::VectorXd lo, hi;
+  problem.VariableBounds(&lo, &hi);
+  // The entry's p3 when it fits this layout, else the problem's own guess.
+  x0.x = guess.size() == problem.num_variables() ? Eigen::VectorXd(guess.cwiseMax(lo).cwiseMin(hi))
+                                                 : problem.InitialGuess();
+  StabilisationSolveResult r;
+  const std::string issue = problem.FixedDataIssue();
+  if (!issue.empty()) {
+    r.solve.status = SolveStatus::kInfeasible;
+    r.solve.message = "stabilisation infeasible from its fixed data: " + issue;
+    r.solve.solution.x = x0.x;
+    r.p3 = x0.x;
+    return r;
+  }
+  SolverOptions o = solver;
+  o.lbfgs_memory = std::max(o.lbfgs_memory, problem.num_variables());
+  WallClockLimited limited(problem, deadline);
+  r.solve = SolveNlp(limited, x0, o);
+  *expired = limited.expired();
+  if (*expired && !Converged(r.solve.status)) {
+    r.solve.status = SolveStatus::kTimeLimit;
+    r.solve.message += ", stopped at the wall-clock budget";
+  }
+  r.p3 = r.solve.solution.x;
+  return r;
+}
 
 // Golden-section search of f on [a, b] (f unimodal there: the refinement around a scanned sample).
 template <typename F>
@@ -325,19 +361,58 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     ManeuverTrajectory trajectory = SimulateManeuver(scenario, params, options.simulation);
     ValidationReport report = ValidateTrajectory(scenario, trajectory, options.validation);
     attempt.validation_s = SecondsSince(t_validate);
+    if (report.feasible && options.plan_stabilisation) {
+      // As the global search does: stabilisation only once approach and tracking passed, warm-started
+      // from the entry's p3 when it has one of the right size; then the whole manoeuvre is validated.
+      const double left = options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s;
+      if (left <= 0.0) {
+        attempt.report += "; approach and tracking validated, no time left for the stabilisation";
+        result.attempts.push_back(attempt);
+        out_of_time = true;
+        break;
+      }
+      const StabilisationStart stabilisation_start =
+          MakeStabilisationStart(scenario, problem.target_motion(), trajectory.theta_grasp, trajectory.theta_dot_grasp,
+                                 trajectory.base_grasp, trajectory.theta_2plus);
+      SolverOptions stabilisation_solver = options.solver;
+      stabilisation_solver.max_cpu_time_s = std::max(0.05, std::min(stabilisation_solver.max_cpu_time_s, left));
+      const auto t_stabilise = Clock::now();
+      bool stabilisation_expired = false;
+      const StabilisationSolveResult stabilisation = SolveStabilisationWithin(
+          scenario, stabilisation_start, options.stabilisation, stabilisation_solver, entry.p3,
+          t_begin + std::chrono::duration_cast<Clock::duration>(
+                        std::chrono::duration<double>(options.time_budget_s - options.validation_reserve_s)),
+          &stabilisation_expired);
+      const double stabilise_s = SecondsSince(t_stabilise);
+      attempt.solve_s += stabilise_s;
+      result.solve_s += stabilise_s;
+      attempt.stabilisation_ran = true;
+      attempt.stabilisation_status = stabilisation.solve.status;
+      attempt.report += "; stabilisation: " + stabilisation.solve.BriefReport();
+      const auto t_revalidate = Clock::now();
+      params.p3 = stabilisation.p3;
+      trajectory = SimulateManeuver(scenario, params, options.simulation);
+      report = ValidateTrajectory(scenario, trajectory, options.validation);
+      if (!Converged(stabilisation.solve.status)) report.feasible = false;
+      attempt.validation_s += SecondsSince(t_revalidate);
+      if (stabilisation_expired || stabilisation.solve.status == SolveStatus::kTimeLimit) out_of_time = true;
+    }
     result.validation_s += attempt.validation_s;
     attempt.validated = true;
     attempt.feasible = report.feasible;
     attempt.report += "; validation: " + report.BriefReport();
     result.attempts.push_back(attempt);
-    if (!report.feasible) continue;
+    if (!report.feasible) {
+      if (out_of_time) break;
+      continue;
+    }
 
     result.status = OnlineStatus::kSuccess;
     result.grasp_time_s = c.grasp_time_s;
     result.time_offset_s = c.grasp_time_s - scenario.phases.GraspTime();
     result.task = c.task;
     result.p1 = params.p1;
-    result.p3 = Eigen::VectorXd();
+    result.p3 = params.p3;
     NlpEvaluation eval;
     problem.Evaluate(result.p1, false, &eval);
     result.gamma_energy = problem.last_diagnostics().gamma_energy;

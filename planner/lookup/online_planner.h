@@ -18,9 +18,13 @@
 //   refined by golden-section search around the best sample); the entries with the smallest such
 //   distances are tried in turn.
 //
+// Each candidate: the approach NLP with the tracking constraints (stage 2 of the global search) from
+// the entry's p1; if approach and tracking validate, the stabilisation NLP from the entry's p3 (as
+// RunStart does); then the whole manoeuvre is validated. Success = that validation passed.
+//
 // Not implemented (DESIGN's N = 17 online variables): the mating point (phase 0, 2 parameters; the
 // Servicer stays at the Observation Point) and the grasp-time shift as an NLP variable; the grasp
-// time is chosen by the look-up only. Stabilisation (p3) is not planned anywhere yet.
+// time is chosen by the look-up only.
 #pragma once
 
 #include <functional>
@@ -30,6 +34,7 @@
 
 #include "planner/lookup/lookup_key.h"
 #include "planner/problem/approach_problem.h"
+#include "planner/problem/stabilisation_phase.h"
 #include "planner/solver/solver.h"
 #include "planner/validation/maneuver.h"
 
@@ -73,13 +78,17 @@ struct OnlineOptions {
   /// Time kept for the re-simulation and validation after a solve (its Ipopt max_cpu_time, and a
   /// wall-clock stop, since Ipopt 3.11 counts CPU time only, are the remaining budget minus this); a
   /// candidate is not started with less than twice this left.
-  double validation_reserve_s = 0.3;
+  double validation_reserve_s = 0.5;
   ApproachOptions approach;      ///< constrain_tracking is forced on (stage 2 of the global search)
   /// SolverOptions::Online() with no cap of its own on CPU time (max_cpu_time_s = 1e6): each solve
   /// gets what is left of time_budget_s. A smaller max_cpu_time_s caps every candidate's solve.
   SolverOptions solver = SolverOptions::Online();
   SimulationOptions simulation;
   ValidationTolerances validation;
+  /// Plan the stabilisation phase (p3) too; false stops after approach and tracking (then a success
+  /// carries no p3 and its validation says "stabilisation not planned").
+  bool plan_stabilisation = true;
+  StabilisationOptions stabilisation;
 
   OnlineOptions();
   static OnlineOptions Paper();     ///< fixed grasp time, the nearest entry only
@@ -114,11 +123,13 @@ const char* ToString(OnlineStatus status);  ///< "success", "infeasible", "no-en
 /// What happened to one candidate.
 struct OnlineAttempt {
   GraspCandidate candidate;
-  SolveStatus solve_status = SolveStatus::kSolverError;
+  SolveStatus solve_status = SolveStatus::kSolverError;              ///< the approach solve
+  bool stabilisation_ran = false;
+  SolveStatus stabilisation_status = SolveStatus::kSolverError;      ///< if it ran
   int iterations = 0;
   bool validated = false;      ///< the dense check ran
   bool feasible = false;       ///< and passed
-  double solve_s = 0.0, validation_s = 0.0;
+  double solve_s = 0.0, validation_s = 0.0;  ///< solves (approach + stabilisation), dense checks
   std::string report;          ///< solver and validator one-liners
 };
 
@@ -129,7 +140,7 @@ struct OnlinePlanResult {
   double grasp_time_s = 0.0;   ///< since the epoch
   double time_offset_s = 0.0;  ///< epoch time = scenario time + this (grasp_time_s - GraspTime())
   GraspTask task;
-  Eigen::VectorXd p1, p3;      ///< p3 empty: stabilisation is not planned
+  Eigen::VectorXd p1, p3;      ///< p3 empty only with plan_stabilisation false
   ManeuverTrajectory trajectory;  ///< scenario time; add time_offset_s for time since the epoch
   ValidationReport validation;
   double gamma_energy = 0.0;

@@ -24,6 +24,7 @@ TrialOutcome FromResult(const OnlinePlanResult& r, const std::vector<TableEntry>
   TrialOutcome t;
   t.status = ToString(r.status);
   t.success = r.status == OnlineStatus::kSuccess;
+  for (const OnlineAttempt& a : r.attempts) t.approach_ok = t.approach_ok || a.stabilisation_ran;
   t.grasp_time_s = r.grasp_time_s;
   if (r.entry >= 0) t.entry_key = entries[r.entry].key;
   t.key_distance = r.key_distance;

@@ -46,7 +46,7 @@ std::vector<LookupKey> DrawTrials(std::uint64_t seed, int n, const TrialRanges& 
 }
 
 std::string TrialCsvHeader() {
-  return "trial,phi1_deg,phi2_deg,phi3_deg,spin_deg_s,mode,rule,status,success,rechecked,recheck_ok,grasp_time_s,"
+  return "trial,phi1_deg,phi2_deg,phi3_deg,spin_deg_s,mode,rule,status,success,approach_ok,rechecked,recheck_ok,grasp_time_s,"
          "entry_phi1_deg,entry_phi2_deg,entry_phi3_deg,entry_spin_deg_s,key_distance,attempts,lookup_s,solve_s,"
          "validation_s,total_s,gamma_margin,least_distance_m,message";
 }
@@ -55,7 +55,8 @@ std::string TrialCsvRow(const TrialOutcome& t) {
   std::ostringstream o;
   o.precision(10);
   o << t.trial << "," << t.key.phi1_deg << "," << t.key.phi2_deg << "," << t.key.phi3_deg << "," << t.key.spin_deg_s
-    << "," << t.mode << "," << t.rule << "," << t.status << "," << (t.success ? 1 : 0) << "," << (t.rechecked ? 1 : 0)
+    << "," << t.mode << "," << t.rule << "," << t.status << "," << (t.success ? 1 : 0) << "," << (t.approach_ok ? 1 : 0)
+    << "," << (t.rechecked ? 1 : 0)
     << "," << (t.recheck_ok ? 1 : 0) << "," << t.grasp_time_s << "," << t.entry_key.phi1_deg << ","
     << t.entry_key.phi2_deg << "," << t.entry_key.phi3_deg << "," << t.entry_key.spin_deg_s << "," << t.key_distance
     << "," << t.attempts << "," << t.lookup_s << "," << t.solve_s << "," << t.validation_s << "," << t.total_s << ","
@@ -72,6 +73,7 @@ Summary Summarise(const std::vector<TrialOutcome>& outcomes) {
   for (const TrialOutcome& t : outcomes) {
     ++s.trials;
     s.successes += t.success ? 1 : 0;
+    s.approach_successes += (t.success || t.approach_ok) ? 1 : 0;
     s.rechecked += t.rechecked ? 1 : 0;
     s.recheck_failures += (t.rechecked && !t.recheck_ok) ? 1 : 0;
     times.push_back(t.total_s);
@@ -90,25 +92,26 @@ Summary Summarise(const std::vector<TrialOutcome>& outcomes) {
 }
 
 void PrintSummaries(std::ostream& out, const std::vector<Summary>& summaries) {
-  char line[256];
-  std::snprintf(line, sizeof line, "%-10s %-12s %7s %9s %9s %9s %9s %9s %8s %s\n", "mode", "entries", "trials",
-                "success", "mean s", "median s", "p90 s", "max s", ">150 s", "re-check");
+  char line[320];
+  std::snprintf(line, sizeof line, "%-10s %-12s %6s %9s %9s %9s %9s %9s %9s %7s %s\n", "mode", "entries", "trials",
+                "success", "appr+trk", "mean s", "median s", "p90 s", "max s", ">150 s", "re-check");
   out << line;
   for (const Summary& s : summaries) {
-    const double rate = s.trials > 0 ? 100.0 * s.successes / s.trials : 0.0;
+    const double n = s.trials > 0 ? s.trials : 1;
     std::string recheck = s.rechecked > 0 ? std::to_string(s.rechecked - s.recheck_failures) + "/" +
                                                 std::to_string(s.rechecked) + " ok"
                                           : "-";
-    std::snprintf(line, sizeof line, "%-10s %-12s %7d %8.1f%% %9.3f %9.3f %9.3f %9.3f %7.1f%% %s\n", s.mode.c_str(),
-                  s.rule.c_str(), s.trials, rate, s.mean_s, s.median_s, s.p90_s, s.max_s, 100.0 * s.share_above_150_s,
-                  recheck.c_str());
+    std::snprintf(line, sizeof line, "%-10s %-12s %6d %8.1f%% %8.1f%% %9.3f %9.3f %9.3f %9.3f %6.1f%% %s\n",
+                  s.mode.c_str(), s.rule.c_str(), s.trials, 100.0 * s.successes / n, 100.0 * s.approach_successes / n,
+                  s.mean_s, s.median_s, s.p90_s, s.max_s, 100.0 * s.share_above_150_s, recheck.c_str());
     out << line;
   }
-  std::snprintf(line, sizeof line, "%-10s %-12s %7d %8.1f%% %9.1f %9s %9s %9s %7.1f%% %s\n", "paper", "best-margin",
-                100, 90.0, 102.0, "-", "-", "-", 10.0, "(Lampariello & Hirzinger 2013, Xeon W3520)");
+  std::snprintf(line, sizeof line, "%-10s %-12s %6d %8.1f%% %9s %9.1f %9s %9s %9s %6.1f%% %s\n", "paper", "best-margin",
+                100, 90.0, "-", 102.0, "-", "-", "-", 10.0, "(Lampariello & Hirzinger 2013, Xeon W3520)");
   out << line;
-  out << "success = a plan that passed the dense validator over approach and tracking (both phases the planner\n"
-         "plans); the stabilisation phase is not planned yet, so there is no separate stabilisation rate.\n";
+  out << "success: the whole manoeuvre (approach, tracking, stabilisation) passed the dense validator;\n"
+         "appr+trk: approach and tracking validated for some candidate (in-process; against the daemon only\n"
+         "successes are known). Times: planning wall time per trial (in-process PlanOnline, or request to reply).\n";
 }
 
 }  // namespace spingrasp::services

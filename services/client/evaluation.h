@@ -31,7 +31,9 @@ struct TrialOutcome {
   LookupKey key;
   std::string mode, rule;   // "paper"/"extended", "best-margin"/"first-found" (or "daemon")
   std::string status;       // "success", "infeasible", ...
-  bool success = false;     // a validated plan (approach with tracking)
+  bool success = false;     // a validated plan of the whole manoeuvre (approach, tracking, stabilisation)
+  bool approach_ok = false; // some candidate's approach and tracking validated (in-process only;
+                            // against the daemon known only through a success)
   bool rechecked = false, recheck_ok = false;  // the client's own re-validation, when run
   double grasp_time_s = 0.0;
   LookupKey entry_key;
@@ -48,7 +50,7 @@ std::string TrialCsvRow(const TrialOutcome& t);
 
 struct Summary {
   std::string mode, rule;
-  int trials = 0, successes = 0, rechecked = 0, recheck_failures = 0;
+  int trials = 0, successes = 0, approach_successes = 0, rechecked = 0, recheck_failures = 0;
   double mean_s = 0, median_s = 0, p90_s = 0, max_s = 0;
   double share_above_150_s = 0;
 };

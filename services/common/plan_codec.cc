@@ -278,6 +278,8 @@ Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const
   ManeuverParameters params;
   params.task = TaskAt(scenario.target, state.Motion(scenario.target), reply.grasp_time_s);
   params.p1 = Eigen::Map<const Eigen::VectorXd>(p1.data(), static_cast<Eigen::Index>(p1.size()));
+  const std::vector<double> p3 = dds::ToVector(reply.p3);
+  params.p3 = Eigen::Map<const Eigen::VectorXd>(p3.data(), static_cast<Eigen::Index>(p3.size()));
   const int expected = ApproachParameterCount(scenario);
   if (params.p1.size() != expected) {
     throw std::invalid_argument("RecheckReply: p1 has " + std::to_string(params.p1.size()) + " parameters, expected " +

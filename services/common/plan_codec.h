@@ -92,13 +92,13 @@ void FillErrorReply(const spingrasp_msg_PlanRequest& request, spingrasp_msg_Plan
 void FillPlanReply(const spingrasp_msg_PlanRequest& request, const OnlinePlanResult& result,
                    const std::vector<TableEntry>& entries, int stride, spingrasp_msg_PlanReply* reply);
 
-// proto's ValidatePlanReply, except that an empty p3 in a success is accepted: no part of SpinGrasp
-// plans the stabilisation phase yet (ValidatePlanReply asks for p3 in every success).
+// proto's ValidatePlanReply, except that an empty p3 in a success is accepted (a plan made with
+// OnlineOptions::plan_stabilisation false; ValidatePlanReply asks for p3 in every success).
 std::string ValidatePlanReplyWithoutStabilisation(const spingrasp_msg_PlanReply& reply);
 
 // The client's check of a success, by its own route: the GraspTask from its own state at the reply's
-// grasp time, the reply's p1, the manoeuvre re-simulated and validated, and the reply's joint samples
-// compared with the re-simulation at the same times.
+// grasp time, the reply's p1 and p3, the manoeuvre re-simulated and validated (stabilisation too when
+// p3 is given), and the reply's joint samples compared with the re-simulation at the same times.
 struct Recheck {
   bool feasible = false;
   ValidationReport report;

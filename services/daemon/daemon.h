@@ -48,7 +48,7 @@ struct DaemonOptions {
   size_t cache_size = 128;              // replies kept for repeated request ids
   double reply_rate_hz = 100.0;         // joint samples per second in a reply (<= the 100 Hz check)
   double deadline_margin_s = 0.2;       // planning stops this long before a request's deadline
-  double validation_reserve_s = 0.3;    // see OnlineOptions
+  double validation_reserve_s = 0.5;    // see OnlineOptions
   bool IsValid(std::string* why) const;
 };
 

@@ -1,0 +1,12 @@
+# End-to-end tests of the planning daemon and its clients: real processes, real Cyclone DDS on
+# loopback (a domain id per test process), a real SQLite table built from real RunStart outcomes.
+spingrasp_test(services_daemon_test
+  SOURCES daemon_test.cc test_support.cc
+  DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
+  TIMEOUT 600 LABELS integration dds)
+add_dependencies(services_daemon_test spingrasp-daemon spingrasp-plan spingrasp-evaluate)
+# The daemon/client codec without DDS (fast).
+spingrasp_test(services_plan_codec_test
+  SOURCES plan_codec_test.cc test_support.cc
+  DEPS spingrasp::plan_service spingrasp::search
+  TIMEOUT 120)

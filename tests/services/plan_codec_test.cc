@@ -1,0 +1,151 @@
+// Tests of services/common/plan_codec (no DDS, no daemon): request checks, request <-> planner state,
+// entry conversion, and that a reply's trajectory and the client's re-check agree on time offsets.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "proto/validate.h"
+#include "services/common/plan_codec.h"
+#include "tests/services/test_support.h"
+
+namespace spingrasp::services::testing {
+namespace {
+
+const Scenario& Reference() {
+  static const Scenario s = LoadScenario(SourceDir() + "/scenarios/reference/scenario.yaml");
+  return s;
+}
+
+dds::Owned<spingrasp_msg_PlanRequest> CardanRequest() {
+  dds::Owned<spingrasp_msg_PlanRequest> r;
+  InitPlanRequest(&r.get(), "c", "r", "t", spingrasp_msg_MODE_PAPER, 100.0, 5.0, 10.0);
+  SetCardanState(&r.get(), 40, 20, 10, -3);
+  return r;
+}
+
+TEST(CheckPlanRequest, AcceptsAValidRequestAndNamesTheFieldOfABadOne) {
+  EXPECT_EQ(CheckPlanRequest(CardanRequest().get(), RequestLimits(), 12.5), "");
+  auto r = CardanRequest();
+  r->phi3_deg = 400;
+  EXPECT_NE(CheckPlanRequest(r.get()).find("PlanRequest.phi3_deg"), std::string::npos);
+  r = CardanRequest();
+  r->prediction_window_s = 10;
+  EXPECT_NE(CheckPlanRequest(r.get(), RequestLimits(), 12.5).find("prediction_window_s"), std::string::npos);
+  r = CardanRequest();
+  r->time_budget_s = 1e6;
+  EXPECT_NE(CheckPlanRequest(r.get()).find("time_budget_s"), std::string::npos);
+  r = CardanRequest();
+  r->kind = spingrasp_msg_TARGET_QUATERNION;
+  r->angular_velocity_rad_s[2] = 10.0;
+  EXPECT_NE(CheckPlanRequest(r.get()).find("angular_velocity_rad_s"), std::string::npos);
+  r = CardanRequest();
+  r->spin_deg_s = std::nan("");
+  EXPECT_NE(CheckPlanRequest(r.get()).find("spin_deg_s"), std::string::npos);
+}
+
+TEST(ToOnlineRequest, CardanAndQuaternionFormsGiveTheSameState) {
+  const Scenario& s = Reference();
+  auto cardan = CardanRequest();
+  const OnlineRequest a = ToOnlineRequest(cardan.get(), s.target);
+  const OnlineRequest expected = OnlineRequest::FromCardanAtEpoch(s.target, 40, 20, 10, -3);
+  EXPECT_LT((a.R_OT_epoch - expected.R_OT_epoch).norm(), 1e-12);
+  auto quaternion = CardanRequest();
+  SetQuaternionState(&quaternion.get(), s.target, a);
+  const OnlineRequest b = ToOnlineRequest(quaternion.get(), s.target);
+  EXPECT_LT((a.R_OT_epoch - b.R_OT_epoch).norm(), 1e-9);
+  EXPECT_NEAR(a.spin_rate, b.spin_rate, 1e-12);
+  EXPECT_EQ(b.prediction_window_s, 100.0);
+}
+
+TEST(ToTableEntries, SkipsEntriesThatDoNotFitTheProblem) {
+  storage::LookupEntry good;
+  good.key = storage::GridPoint{3, 30, 0, 45, -4};
+  good.p1.assign(14, 0.1);
+  storage::LookupEntry short_p1 = good;
+  short_p1.key.task_id = 4;
+  short_p1.p1.resize(5);
+  storage::LookupEntry nan_p1 = good;
+  nan_p1.key.task_id = 5;
+  nan_p1.p1[2] = std::nan("");
+  std::vector<std::string> skipped;
+  const std::vector<TableEntry> e = ToTableEntries({good, short_p1, nan_p1}, 14, &skipped);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].task_id, 3);
+  EXPECT_EQ(e[0].key.phi3_deg, 45);
+  EXPECT_EQ(e[0].p1.size(), 14);
+  ASSERT_EQ(skipped.size(), 2u);
+  EXPECT_NE(skipped[0].find("task 4"), std::string::npos);
+  EXPECT_EQ(ApproachParameterCount(Reference()), 14);
+}
+
+// The daemon shifts the scenario's manoeuvre to the chosen grasp time; the client rebuilds the task
+// from its own state at the reply's grasp time. Both must describe the same motion. The "plan" here
+// is a straight-line p1 (NOT a validated plan: the result is marked success only to exercise the
+// codec); the re-check must then see the same samples and the same (failing) validation.
+TEST(FillPlanReply, ReplyTrajectoryAndClientRecheckAgreeAtAShiftedGraspTime) {
+  const Scenario& s = Reference();
+  const OnlineRequest state = OnlineRequest::FromCardanAtEpoch(s.target, 40, 20, 10, 3.0);
+  const TargetMotion motion = state.Motion(s.target);
+  const double t_grasp = 41.7;  // as extended mode could choose
+  OnlinePlanResult result;
+  result.status = OnlineStatus::kSuccess;
+  result.grasp_time_s = t_grasp;
+  result.time_offset_s = t_grasp - s.phases.GraspTime();
+  result.task = TaskAt(s.target, motion, t_grasp);
+  ApproachProblem problem(s, result.task);
+  result.p1 = problem.StraightLineTo(s.theta_in + Eigen::VectorXd::Constant(7, 0.2));
+  ManeuverParameters params;
+  params.task = result.task;
+  params.p1 = result.p1;
+  result.trajectory = SimulateManeuver(s, params);
+  result.validation = ValidateTrajectory(s, result.trajectory);
+  TableEntry entry;
+  entry.key = LookupKey{30, 0, 45, 4};
+  entry.task_id = 9;
+  result.entry = 0;
+
+  auto request = CardanRequest();
+  dds::Owned<spingrasp_msg_PlanReply> reply;
+  FillPlanReply(request.get(), result, {entry}, 5, &reply.get());
+  EXPECT_EQ(ValidatePlanReplyWithoutStabilisation(reply.get()), "");
+  EXPECT_NE(dds::ValidatePlanReply(reply.get()), "");  // proto wants p3 in a success; none is planned
+  EXPECT_EQ(reply->entry_task_id, 9);
+  ASSERT_GT(reply->trajectory._length, 10u);
+  EXPECT_NEAR(reply->trajectory._buffer[0].t_s, s.phases.t0 + result.time_offset_s, 1e-9);
+  EXPECT_LE(reply->trajectory._length, result.trajectory.samples.size() / 5 + 2);
+
+  const Recheck check = RecheckReply(s, state, reply.get());
+  EXPECT_EQ(check.samples_compared, static_cast<int>(reply->trajectory._length));
+  EXPECT_LT(check.max_joint_error_rad, 1e-9) << check.BriefReport();
+  EXPECT_EQ(check.feasible, result.validation.feasible);
+  EXPECT_NEAR(check.report.gamma_margin, result.validation.gamma_margin, 1e-9);
+
+  // The trajectory CSV: comment lines, a header, one row per sample.
+  const std::string csv = JointTrajectoryCsv(reply.get());
+  std::istringstream in(csv);
+  std::string line;
+  int comments = 0, rows = 0;
+  while (std::getline(in, line)) (line.rfind("#", 0) == 0 ? comments : rows)++;
+  EXPECT_GE(comments, 3);
+  EXPECT_EQ(rows, static_cast<int>(reply->trajectory._length) + 1);
+
+  // A re-check of a reply that is not a success is a caller error.
+  reply->status = spingrasp_msg_PLAN_INFEASIBLE;
+  EXPECT_THROW(RecheckReply(s, state, reply.get()), std::invalid_argument);
+}
+
+TEST(FillPlanReply, FailureCarriesTheMessageAndNoPlan) {
+  OnlinePlanResult result;
+  result.status = OnlineStatus::kNoEntry;
+  result.message = "the table has no feasible entries";
+  dds::Owned<spingrasp_msg_PlanReply> reply;
+  FillPlanReply(CardanRequest().get(), result, {}, 1, &reply.get());
+  EXPECT_EQ(reply->status, spingrasp_msg_PLAN_NO_ENTRY);
+  EXPECT_EQ(std::string(dds::GetString(reply->message)), result.message);
+  EXPECT_EQ(reply->trajectory._length, 0u);
+  EXPECT_EQ(dds::ValidatePlanReply(reply.get()), "");
+}
+
+}  // namespace
+}  // namespace spingrasp::services::testing
