@@ -1,0 +1,22 @@
+# The table-building coordinator: grid files, the task state machine over storage, the DDS service
+# and the spingrasp-coordinator executable; and spingrasp::task_codec, what coordinator and workers
+# must agree on (build version, solver options JSON, status codes), linked by both.
+
+# The version both sides compare; change it (or pass -DSPINGRASP_BUILD_VERSION=...) whenever a change
+# alters results or the meaning of a message field, so that mixed builds refuse each other's tasks.
+set(SPINGRASP_BUILD_VERSION "${PROJECT_VERSION}+wire1" CACHE STRING
+    "Build version carried by coordinator/worker messages; mixed versions refuse each other")
+
+spingrasp_library(task_codec
+  SOURCES task_codec.cc log.cc
+  DEPS spingrasp::proto spingrasp::search nlohmann_json::nlohmann_json)
+target_compile_definitions(spingrasp_task_codec PRIVATE SPINGRASP_BUILD_VERSION="${SPINGRASP_BUILD_VERSION}")
+
+spingrasp_library(coordinator
+  SOURCES grid.cc dispatcher.cc service.cc
+  DEPS spingrasp::task_codec spingrasp::storage spingrasp::model spingrasp::search yaml-cpp)
+
+add_executable(spingrasp-coordinator main.cc)
+target_link_libraries(spingrasp-coordinator PRIVATE spingrasp::coordinator CLI11::CLI11)
+target_compile_options(spingrasp-coordinator PRIVATE -Wall -Wextra -Wno-maybe-uninitialized)
+set_target_properties(spingrasp-coordinator PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,0 +1,212 @@
+// Task dispatch over storage: leases, renewals, sweeps and result verdicts.
+#include "coordinator/dispatcher.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace spingrasp::coordinator {
+
+namespace {
+std::string TaskName(std::int64_t task_id, int attempt) {
+  return "task " + std::to_string(task_id) + " attempt " + std::to_string(attempt);
+}
+}  // namespace
+
+bool DispatchOptions::IsValid(std::string* why) const {
+  if (max_attempts < 1) {
+    if (why) *why = "max_attempts must be >= 1, got " + std::to_string(max_attempts);
+    return false;
+  }
+  if (!(lease_s > 0.0) || !std::isfinite(lease_s)) {
+    if (why) *why = "lease_s must be positive and finite, got " + std::to_string(lease_s);
+    return false;
+  }
+  return true;
+}
+
+const char* ToString(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kCommitted: return "committed";
+    case Verdict::kResent: return "re-sent";
+    case Verdict::kDuplicate: return "duplicate";
+    case Verdict::kFailureRecorded: return "failure-recorded";
+    case Verdict::kRejected: return "rejected";
+  }
+  return "unknown";
+}
+
+Dispatcher::Dispatcher(storage::Database& db, storage::TableInfo table, DispatchOptions options,
+                       std::string build_version)
+    : db_(db), table_(std::move(table)), options_(options), build_version_(std::move(build_version)) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw std::invalid_argument("DispatchOptions: " + why);
+  if (build_version_.empty()) throw std::invalid_argument("Dispatcher: build_version is empty");
+}
+
+WorkDecision Dispatcher::OnWorkRequest(const std::string& worker, const std::string& build_version,
+                                       const std::vector<std::string>& scenario_hashes, double now) {
+  WorkDecision decision;
+  if (build_version != build_version_) {
+    decision.reason = "worker build '" + build_version + "' differs from the coordinator's '" + build_version_ + "'";
+    return decision;
+  }
+  if (std::find(scenario_hashes.begin(), scenario_hashes.end(), table_.spec.scenario_hash) == scenario_hashes.end()) {
+    decision.reason = "worker does not hold scenario " + table_.spec.scenario_hash + " (yet)";
+    return decision;
+  }
+  // A worker asking for work while holding a lease did not get (or lost) its assignment: the
+  // topic is volatile, so an assignment written before the worker's reader matched is gone.
+  if (auto it = held_.find(worker); it != held_.end()) {
+    Held& held = it->second;
+    const double deadline = now + options_.lease_s;
+    if (db_.RenewLease(table_.table_id, held.lease.point.task_id, worker, held.lease.attempt, deadline)) {
+      held.lease.lease_deadline = deadline;
+      held.renewed_at = now;
+      decision.lease = held.lease;
+      decision.resend = true;
+      return decision;
+    }
+    held_.erase(it);
+  }
+  decision.lease = db_.LeaseNextPending(table_.table_id, worker, now + options_.lease_s, now);
+  if (!decision.lease) {
+    decision.reason = "no pending task";
+    return decision;
+  }
+  held_[worker] = Held{*decision.lease, now};
+  return decision;
+}
+
+bool Dispatcher::OnHeartbeat(const std::string& worker, std::int64_t table_id, std::int64_t task_id, int attempt,
+                             double now) {
+  if (table_id != table_.table_id) return false;
+  auto it = held_.find(worker);
+  if (it != held_.end() && it->second.lease.point.task_id == task_id && it->second.lease.attempt == attempt &&
+      now - it->second.renewed_at < 0.5 * options_.lease_s) {
+    return true;  // renewed recently enough: spare the database a write
+  }
+  const double deadline = now + options_.lease_s;
+  if (!db_.RenewLease(table_id, task_id, worker, attempt, deadline)) return false;
+  if (it != held_.end() && it->second.lease.point.task_id == task_id && it->second.lease.attempt == attempt) {
+    it->second.lease.lease_deadline = deadline;
+    it->second.renewed_at = now;
+  }
+  // A lease this instance did not hand out (a previous coordinator's) cannot be renewed: startup
+  // reset them all to pending, so RenewLease returned false above.
+  return true;
+}
+
+storage::LeaseSweep Dispatcher::OnWorkerLost(const std::string& worker) {
+  storage::LeaseSweep sweep = db_.ReleaseWorkerTasks(worker, options_.max_attempts);
+  held_.erase(worker);
+  Forget(sweep);
+  return sweep;
+}
+
+storage::LeaseSweep Dispatcher::Tick(double now) {
+  storage::LeaseSweep sweep = db_.ExpireLeases(table_.table_id, now, options_.max_attempts);
+  Forget(sweep);
+  return sweep;
+}
+
+void Dispatcher::Forget(const storage::LeaseSweep& sweep) {
+  for (const auto* list : {&sweep.requeued, &sweep.failed}) {
+    for (const storage::TaskRef& ref : *list) {
+      if (ref.table_id == table_.table_id) ForgetIfHeld(ref.worker, ref.task_id, ref.attempts);
+    }
+  }
+}
+
+void Dispatcher::ForgetIfHeld(const std::string& worker, std::int64_t task_id, int attempt) {
+  auto it = held_.find(worker);
+  if (it != held_.end() && it->second.lease.point.task_id == task_id && it->second.lease.attempt == attempt) {
+    held_.erase(it);
+  }
+}
+
+ResultDecision Dispatcher::RecordFailure(const std::string& worker, std::int64_t task_id, int attempt,
+                                         const std::string& reason, bool rejected) {
+  const storage::AttemptOutcome outcome =
+      db_.FailAttempt(table_.table_id, task_id, worker, attempt, reason, options_.max_attempts);
+  ForgetIfHeld(worker, task_id, attempt);
+  ResultDecision d;
+  d.verdict = rejected ? Verdict::kRejected : Verdict::kFailureRecorded;
+  switch (outcome) {
+    case storage::AttemptOutcome::kRequeued:
+      d.message = reason + "; " + TaskName(task_id, attempt) + " counted as failed, task requeued";
+      break;
+    case storage::AttemptOutcome::kFailed:
+      d.message = reason + "; " + TaskName(task_id, attempt) + " was the last allowed attempt (max " +
+                  std::to_string(options_.max_attempts) + "): task failed";
+      break;
+    case storage::AttemptOutcome::kNotHeld:
+      d.verdict = Verdict::kRejected;
+      d.message = reason + "; " + worker + " does not hold " + TaskName(task_id, attempt) + ", nothing recorded";
+      break;
+  }
+  return d;
+}
+
+ResultDecision Dispatcher::OnMalformedResult(std::int64_t table_id, std::int64_t task_id, int attempt,
+                                             const std::string& worker, const std::string& problem) {
+  if (table_id != table_.table_id || worker.empty() || attempt < 1 || task_id < 0) {
+    return {Verdict::kRejected, "malformed result: " + problem + "; nothing recorded"};
+  }
+  return RecordFailure(worker, task_id, attempt, "malformed result from " + worker + ": " + problem, true);
+}
+
+ResultDecision Dispatcher::OnResult(const ResultSubmission& r, double now) {
+  if (r.table_id != table_.table_id) {
+    return {Verdict::kRejected, "table " + std::to_string(r.table_id) + " is not served here (this coordinator serves table " +
+                                    std::to_string(table_.table_id) + " '" + table_.spec.name + "')"};
+  }
+  if (r.build_version != build_version_) {
+    return RecordFailure(r.worker, r.task_id, r.attempt,
+                         "result from build '" + r.build_version + "', the coordinator's is '" + build_version_ + "'", true);
+  }
+  if (r.scenario_hash != table_.spec.scenario_hash) {
+    return RecordFailure(r.worker, r.task_id, r.attempt,
+                         "result for scenario " + r.scenario_hash + ", the table's is " + table_.spec.scenario_hash, true);
+  }
+  if (!r.error.empty()) {
+    return RecordFailure(r.worker, r.task_id, r.attempt, "worker " + r.worker + " reported: " + r.error, false);
+  }
+  // A re-send of the result that was committed (its ack was lost, or the coordinator restarted
+  // after committing): acknowledge again without counting a duplicate execution.
+  if (const auto task = db_.Task(table_.table_id, r.task_id);
+      task && task->state == storage::TaskState::kDone && task->result_attempt == r.attempt) {
+    ForgetIfHeld(r.worker, r.task_id, r.attempt);
+    ++resends_;
+    return {Verdict::kResent, TaskName(r.task_id, r.attempt) + " was already committed (re-sent result)"};
+  }
+  storage::CommitOutcome outcome;
+  try {
+    outcome = db_.CommitResult(table_.table_id, r.task_id, r.worker, r.attempt, r.rows, {now, r.elapsed_s});
+  } catch (const std::invalid_argument& e) {
+    return RecordFailure(r.worker, r.task_id, r.attempt, std::string("invalid result: ") + e.what(), true);
+  }
+  ForgetIfHeld(r.worker, r.task_id, r.attempt);
+  switch (outcome) {
+    case storage::CommitOutcome::kCommitted:
+      ++commits_;
+      return {Verdict::kCommitted, TaskName(r.task_id, r.attempt) + " committed (" + std::to_string(r.rows.size()) +
+                                       " starts, from " + r.worker + ")"};
+    case storage::CommitOutcome::kDuplicate:
+      ++duplicates_;
+      return {Verdict::kDuplicate,
+              TaskName(r.task_id, r.attempt) + " from " + r.worker + " is a duplicate: the task was already done"};
+    case storage::CommitOutcome::kUnknownTask:
+      return {Verdict::kRejected, "no task " + std::to_string(r.task_id) + " in table " + std::to_string(r.table_id)};
+    case storage::CommitOutcome::kUnknownAttempt:
+      return {Verdict::kRejected, TaskName(r.task_id, r.attempt) + " was never handed out"};
+  }
+  return {Verdict::kRejected, "unexpected commit outcome"};
+}
+
+bool Dispatcher::Finished() {
+  const storage::TableProgress p = Progress();
+  return p.pending == 0 && p.leased == 0;
+}
+
+}  // namespace spingrasp::coordinator

@@ -1,0 +1,122 @@
+// The coordinator's task state machine over storage::Database, without DDS: which task a worker
+// gets, lease renewal and expiry, lost workers, and what becomes of each result (commit, duplicate,
+// failed attempt, rejection). The DDS service (service.h) turns messages into these calls and the
+// decisions back into messages; the unit tests drive it directly on an in-memory database.
+//
+// States are those of storage (pending -> leased -> done | pending again | failed); this class adds
+// what only a live coordinator knows: which lease it last handed each worker (to re-send an
+// assignment the volatile topic lost) and when each lease was last renewed (so a heartbeat renews
+// it only once half of the lease has passed, instead of one fsync per heartbeat).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "storage/database.h"
+
+namespace spingrasp::coordinator {
+
+struct DispatchOptions {
+  int max_attempts = 3;  // >= 1; attempts (crashes, lost leases, failed runs) before a task fails
+  double lease_s = 20.0;  // > 0; a lease's length, renewed by heartbeats
+  bool IsValid(std::string* why) const;
+};
+
+// A task result as received (the DDS message's fields, rows already converted).
+struct ResultSubmission {
+  std::int64_t table_id{};
+  std::int64_t task_id{};
+  int attempt{};
+  std::string worker;
+  std::string scenario_hash;
+  std::string build_version;
+  double elapsed_s{};
+  std::string error;  // non-empty: the attempt failed (or was refused) with this reason
+  std::vector<storage::StartRow> rows;
+};
+
+enum class Verdict {
+  kCommitted,        // rows stored, task done
+  kResent,           // the same attempt's result was already committed (its ack was lost): nothing stored
+  kDuplicate,        // the task was already done by another attempt: dropped, counted in tasks.duplicates
+  kFailureRecorded,  // an error result: the attempt is counted as failed (requeued or failed for good)
+  kRejected,         // not accepted (wrong table, build or scenario; malformed; unknown attempt)
+};
+const char* ToString(Verdict verdict);
+
+struct ResultDecision {
+  Verdict verdict = Verdict::kRejected;
+  std::string message;  // one line for logs and the ResultAck
+};
+
+// What a worker should be sent in answer to a work request.
+struct WorkDecision {
+  std::optional<storage::Lease> lease;  // nullopt: nothing for this worker (see reason)
+  bool resend = false;                  // the worker's current lease, sent again
+  std::string reason;                   // why nothing, for logs ("no pending task", "build ...")
+};
+
+class Dispatcher {
+ public:
+  // `table` must exist in `db`; `build_version` is what workers and results must carry.
+  // Throws std::invalid_argument for invalid options.
+  Dispatcher(storage::Database& db, storage::TableInfo table, DispatchOptions options, std::string build_version);
+
+  const storage::TableInfo& table() const { return table_; }
+  const DispatchOptions& options() const { return options_; }
+
+  // A worker with `build_version` holding `scenario_hashes` asks for work at `now` (unix seconds).
+  // Its current lease again when it still holds one, else the next pending task, else nothing.
+  WorkDecision OnWorkRequest(const std::string& worker, const std::string& build_version,
+                             const std::vector<std::string>& scenario_hashes, double now);
+
+  // A heartbeat of `worker` busy with (table_id, task_id, attempt): renews the lease when it still
+  // holds it and half of it has passed. Returns whether the worker holds that lease.
+  bool OnHeartbeat(const std::string& worker, std::int64_t table_id, std::int64_t task_id, int attempt,
+                   double now);
+
+  // The worker's DDS liveliness is lost (killed, stopped or cut off): its tasks go back to pending,
+  // or fail once they have had max_attempts.
+  storage::LeaseSweep OnWorkerLost(const std::string& worker);
+
+  // Sweeps expired leases.
+  storage::LeaseSweep Tick(double now);
+
+  ResultDecision OnResult(const ResultSubmission& result, double now);
+
+  // A result that could not even be converted (malformed message): rejected, and counted as a
+  // failed attempt when `worker` holds that attempt (so the task does not wait for its lease).
+  ResultDecision OnMalformedResult(std::int64_t table_id, std::int64_t task_id, int attempt,
+                                   const std::string& worker, const std::string& problem);
+
+  storage::TableProgress Progress() { return db_.Progress(table_.table_id); }
+  // Every task is done or failed.
+  bool Finished();
+
+  std::int64_t commits() const { return commits_; }        // results committed by this instance
+  std::int64_t duplicates() const { return duplicates_; }  // duplicates dropped by this instance
+  std::int64_t resends() const { return resends_; }        // same-attempt re-sends re-acknowledged
+
+ private:
+  struct Held {
+    storage::Lease lease;
+    double renewed_at{};  // when its deadline was last set
+  };
+  // Forgets the leases that a sweep took away from their holders.
+  void Forget(const storage::LeaseSweep& sweep);
+  void ForgetIfHeld(const std::string& worker, std::int64_t task_id, int attempt);
+  ResultDecision RecordFailure(const std::string& worker, std::int64_t task_id, int attempt, const std::string& reason,
+                               bool rejected);
+
+  storage::Database& db_;
+  storage::TableInfo table_;
+  DispatchOptions options_;
+  std::string build_version_;
+  std::map<std::string, Held> held_;  // worker -> the lease this instance handed it, while it holds it
+  std::int64_t commits_ = 0, duplicates_ = 0, resends_ = 0;
+};
+
+}  // namespace spingrasp::coordinator

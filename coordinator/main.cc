@@ -1,0 +1,116 @@
+// spingrasp-coordinator: builds one look-up table with workers over DDS (docs/table-service.md).
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "coordinator/service.h"
+#include "coordinator/task_codec.h"
+#include "proto/dds.h"
+#include "storage/errors.h"
+
+namespace spingrasp::coordinator {
+namespace {
+
+constexpr char kDescription[] =
+    "spingrasp-coordinator: builds a look-up table. Loads a scenario and a grid file, creates (or\n"
+    "resumes) the table in a SQLite database, announces the scenario on DDS and hands one grid point\n"
+    "(task) at a time to each spingrasp-worker that asks, with a lease the worker's heartbeats renew.\n"
+    "A task whose worker dies, hangs or is cut off goes back to pending when its lease expires or\n"
+    "the worker's DDS liveliness is lost; after --max-attempts failed attempts it is marked failed.\n"
+    "Each result is committed once (exactly once per task and start) before it is acknowledged.\n"
+    "Kill it at any time and start it again with the same arguments: it resumes the table.\n"
+    "One coordinator per DDS domain. Set CYCLONEDDS_URI (e.g. file://$PWD/deploy/cyclonedds-loopback.xml).";
+
+constexpr char kFooter[] =
+    "Exit codes: 0 table complete, 1 complete but some tasks failed, 2 bad arguments or input files\n"
+    "(nothing written), 3 internal (DDS/SQLite) error, 4 stopped by SIGINT/SIGTERM before completion.\n"
+    "Grid file format: coordinator/grid.h. Example SQL: docs/table-service.md.";
+
+int Run(int argc, char** argv) {
+  CLI::App app{kDescription};
+  app.footer(kFooter);
+  CoordinatorOptions o;
+  app.add_option("--db", o.db_path, "SQLite database (created with its folder if missing)")->capture_default_str();
+  app.add_option("--scenario", o.scenario_path, "scenario YAML (names its URDF)")->capture_default_str();
+  app.add_option("--grid", o.grid_path, "grid file: grids/paper-demo (64 points), grids/full-560, grids/tiny")
+      ->capture_default_str();
+  app.add_option("--table", o.table_name,
+                 "table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>]); an existing table "
+                 "is resumed if scenario, grid, starts, seed and solver options are equal");
+  app.add_option("--starts", o.starts, "random starts per grid point")
+      ->check(CLI::Range(1, static_cast<int>(spingrasp_msg_MAX_STARTS)))
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "table seed (each start's seed derives from it, the grid point and the start index)")
+      ->capture_default_str();
+  app.add_option("--max-attempts", o.dispatch.max_attempts,
+                 "attempts per task (crashed, timed-out or failed runs) before it is marked failed")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--lease-s", o.dispatch.lease_s,
+                 "lease length [s]; workers heartbeat every --heartbeat-s (keep the lease >= 4 heartbeats)")
+      ->check(CLI::Range(0.5, 86400.0))
+      ->capture_default_str();
+  app.add_option("--domain", o.domain, "DDS domain id (0..230)")->check(CLI::Range(0, 230))->capture_default_str();
+  int max_iterations = 0;
+  app.add_option("--max-iterations", max_iterations,
+                 "solver iteration budget per start (default: the table-generation preset's); small values "
+                 "for tests and demos")
+      ->check(CLI::Range(1, 100000));
+  app.add_flag("--exit-when-done", o.exit_when_done, "exit once every task is done or failed (else serve until SIGINT)");
+  app.add_option("--progress-s", o.progress_period_s, "print a progress line at least this often [s]")
+      ->check(CLI::Range(0.5, 86400.0))
+      ->capture_default_str();
+  bool version = false;
+  app.add_flag("--version", version, "print the build version (workers must have the same) and exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitBadInput;
+  }
+  if (version) {
+    std::cout << BuildVersion() << "\n";
+    return 0;
+  }
+  if (max_iterations > 0) o.max_iterations = max_iterations;
+
+  TableSetup setup;
+  try {
+    setup = PrepareTable(o);
+  } catch (const std::exception& e) {
+    // GridError, ScenarioError and std::invalid_argument all name the file and the field.
+    std::cerr << "spingrasp-coordinator: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  std::unique_ptr<CoordinatorService> service;
+  try {
+    service = std::make_unique<CoordinatorService>(o, std::move(setup));
+  } catch (const storage::ConflictError& e) {
+    std::cerr << "spingrasp-coordinator: " << o.db_path << ": " << e.what()
+              << "\n(use --table to build a new table with these settings)\n";
+    return kExitBadInput;
+  } catch (const storage::SchemaError& e) {
+    std::cerr << "spingrasp-coordinator: " << o.db_path << ": " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "spingrasp-coordinator: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  return service->Run();
+}
+
+}  // namespace
+}  // namespace spingrasp::coordinator
+
+int main(int argc, char** argv) {
+  try {
+    return spingrasp::coordinator::Run(argc, argv);
+  } catch (const spingrasp::dds::DdsError& e) {
+    std::cerr << "spingrasp-coordinator: DDS error: " << e.what() << "\n";
+  } catch (const spingrasp::storage::StorageError& e) {
+    std::cerr << "spingrasp-coordinator: database error: " << e.what() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "spingrasp-coordinator: internal error: " << e.what() << "\n";
+  }
+  return spingrasp::coordinator::kExitInternal;
+}

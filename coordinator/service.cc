@@ -1,0 +1,515 @@
+// The coordinator's DDS loop around the Dispatcher.
+#include "coordinator/service.h"
+
+#include <sys/resource.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "coordinator/log.h"
+#include "coordinator/task_codec.h"
+#include "planner/problem/approach_problem.h"
+#include "proto/messages.h"
+#include "proto/validate.h"
+
+namespace spingrasp::coordinator {
+namespace {
+
+constexpr char kLog[] = "coordinator";
+constexpr dds_attach_t kTagStop = 1, kTagRequest = 2, kTagStatus = 3, kTagResult = 4;
+constexpr double kTickPeriodS = 1.0;
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(digits);
+  os << v;
+  return os.str();
+}
+
+std::string Duration(double s) {
+  if (s < 0) return "?";
+  if (s < 120) return Fixed(s, 0) + " s";
+  if (s < 7200) return Fixed(s / 60.0, 1) + " min";
+  return Fixed(s / 3600.0, 1) + " h";
+}
+
+std::string SweepText(const storage::LeaseSweep& sweep) {
+  std::string text;
+  for (const auto& r : sweep.requeued) {
+    text += " task " + std::to_string(r.task_id) + " (attempt " + std::to_string(r.attempts) + " of " + r.worker + ") requeued;";
+  }
+  for (const auto& r : sweep.failed) {
+    text += " task " + std::to_string(r.task_id) + " (attempt " + std::to_string(r.attempts) + " of " + r.worker +
+            ") FAILED: attempt limit reached;";
+  }
+  return text;
+}
+
+bool Converged(std::int32_t code) {
+  return code == StatusCode(SolveStatus::kSolved) || code == StatusCode(SolveStatus::kAcceptable);
+}
+
+// The TaskResult's starts as storage rows; throws std::invalid_argument naming the field.
+std::vector<storage::StartRow> RowsOf(const spingrasp_msg_TaskResult& m) {
+  std::vector<storage::StartRow> rows;
+  rows.reserve(m.starts._length);
+  for (uint32_t i = 0; i < m.starts._length; ++i) {
+    const spingrasp_msg_StartOutcome& s = m.starts._buffer[i];
+    const std::string field = "TaskResult.starts[" + std::to_string(i) + "].";
+    storage::StartRow row;
+    row.start_index = s.start_index;
+    row.seed = s.seed;
+    const auto approach = ApproachStatusName(s.approach_status);
+    if (!approach) throw std::invalid_argument(field + "approach_status: unknown code " + std::to_string(s.approach_status));
+    const auto stabilisation = StabilisationStatusName(s.stabilisation_status);
+    if (!stabilisation) {
+      throw std::invalid_argument(field + "stabilisation_status: unknown code " + std::to_string(s.stabilisation_status));
+    }
+    row.approach_status = *approach;
+    row.stabilisation_status = *stabilisation;
+    row.feasible = s.feasible;
+    if (s.feasible && !Converged(s.approach_status)) {
+      throw std::invalid_argument(field + "feasible: set for a start whose approach did not converge (" + *approach + ")");
+    }
+    // Costs exist only for validated (converged) starts; the others carry placeholders.
+    if (Converged(s.approach_status)) {
+      row.gamma_energy = s.gamma_energy;
+      row.gamma_margin = s.gamma_margin;
+    }
+    row.p1 = dds::ToVector(s.p1);
+    if (s.p3._length > 0) row.p3 = dds::ToVector(s.p3);
+    row.iterations_approach = s.iterations_approach;
+    row.iterations_stabilisation = s.iterations_stabilisation;
+    row.time_s = s.time_s;
+    if (s.worst_violation >= 0.0) row.worst_violation = s.worst_violation;
+    row.found_order = static_cast<int>(i);
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+spingrasp_msg_AckOutcome AckOutcomeOf(Verdict v) {
+  switch (v) {
+    case Verdict::kCommitted:
+    case Verdict::kResent:
+    case Verdict::kFailureRecorded: return spingrasp_msg_ACK_COMMITTED;
+    case Verdict::kDuplicate: return spingrasp_msg_ACK_DUPLICATE;
+    case Verdict::kRejected: return spingrasp_msg_ACK_REJECTED;
+  }
+  return spingrasp_msg_ACK_REJECTED;
+}
+
+}  // namespace
+
+std::string DefaultTableName(const std::string& grid_name, const CoordinatorOptions& o) {
+  std::string name = grid_name + "-s" + std::to_string(o.starts) + "-seed" + std::to_string(o.seed);
+  if (o.max_iterations) name += "-it" + std::to_string(*o.max_iterations);
+  return name;
+}
+
+TableSetup PrepareTable(const CoordinatorOptions& o) {
+  if (o.starts < 1 || o.starts > spingrasp_msg_MAX_STARTS) {
+    throw std::invalid_argument("--starts must be in 1.." + std::to_string(spingrasp_msg_MAX_STARTS) + " (one TaskResult carries at most " +
+                                std::to_string(spingrasp_msg_MAX_STARTS) + " starts), got " + std::to_string(o.starts));
+  }
+  std::string why;
+  if (!o.dispatch.IsValid(&why)) throw std::invalid_argument(why);
+  TableSetup setup;
+  setup.grid = LoadGrid(o.grid_path);
+  setup.scenario = LoadScenario(o.scenario_path);
+
+  SolverOptions solver = SolverOptions::TableGeneration();
+  if (o.max_iterations) solver.max_iterations = *o.max_iterations;
+  if (!solver.IsValid(&why)) throw std::invalid_argument("solver options: " + why);
+
+  storage::TableSpec& spec = setup.spec;
+  spec.name = o.table_name.empty() ? DefaultTableName(setup.grid.name, o) : o.table_name;
+  spec.scenario_hash = setup.scenario.content_hash;
+  spec.grid_name = setup.grid.name;
+  spec.grid_spec = setup.grid.Spec();
+  spec.starts_per_task = o.starts;
+  spec.seed = o.seed;
+  spec.solver_options = SolverOptionsToJson(solver);
+  spec.build_version = BuildVersion();
+  // Every point must make a valid planning task, and all share the parameter count.
+  const std::vector<storage::GridPoint> points = setup.grid.Points();
+  for (const storage::GridPoint& p : points) {
+    try {
+      GraspTask::FromDegrees(p.phi1_deg, p.phi2_deg, p.phi3_deg, p.spin_deg_s);
+    } catch (const std::invalid_argument& e) {
+      throw GridError(o.grid_path, 0, "(grid point " + std::to_string(p.task_id) + ")", e.what());
+    }
+  }
+  const storage::GridPoint& first = points.front();
+  ApproachProblem problem(setup.scenario,
+                          GraspTask::FromDegrees(first.phi1_deg, first.phi2_deg, first.phi3_deg, first.spin_deg_s));
+  setup.p1_size = problem.num_variables();
+  return setup;
+}
+
+struct CoordinatorService::Context {
+  Context(const CoordinatorOptions& o, TableSetup s)
+      : options(o), setup(std::move(s)), db(Open(o.db_path)), table(CreateOrResume()),
+        dispatcher(db, table, o.dispatch, BuildVersion()),
+        participant(o.domain),
+        announcement_topic(participant), status_topic(participant), request_topic(participant),
+        assignment_topic(participant), result_topic(participant), ack_topic(participant),
+        coordinator_status_topic(participant),
+        announcement_writer(participant, announcement_topic), assignment_writer(participant, assignment_topic),
+        ack_writer(participant, ack_topic), coordinator_status_writer(participant, coordinator_status_topic),
+        status_reader(participant, status_topic), request_reader(participant, request_topic),
+        result_reader(participant, result_topic),
+        status_ready(status_reader), request_ready(request_reader), result_ready(result_reader),
+        stop(participant), waitset(participant) {
+    waitset.Attach(stop, kTagStop);
+    waitset.Attach(request_ready, kTagRequest);
+    waitset.Attach(status_ready, kTagStatus);
+    waitset.Attach(result_ready, kTagResult);
+  }
+
+  static storage::Database Open(const std::string& path) {
+    const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    return storage::Database(path);
+  }
+
+  storage::TableInfo CreateOrResume() {
+    db.PutScenario(setup.spec.scenario_hash, setup.scenario.name, setup.scenario.content);
+    storage::TableInfo info;
+    if (db.FindTable(setup.spec.name)) {
+      info = db.ResumeTable(setup.spec);
+      const int reset = db.ResetLeasedOnStartup(info.table_id);
+      const storage::TableProgress p = db.Progress(info.table_id);
+      LogLine(kLog, "resuming table '" + info.spec.name + "' (id " + std::to_string(info.table_id) + "): " +
+                        std::to_string(p.done) + "/" + std::to_string(p.total) + " done, " + std::to_string(p.failed) +
+                        " failed, " + std::to_string(reset) + " leased tasks put back to pending");
+      if (info.status != storage::TableStatus::kBuilding && (p.pending > 0 || p.leased > 0)) {
+        db.SetTableStatus(info.table_id, storage::TableStatus::kBuilding);
+      }
+    } else {
+      const std::int64_t id = db.CreateTable(setup.spec, setup.grid.Points());
+      info = *db.FindTable(setup.spec.name);
+      LogLine(kLog, "created table '" + info.spec.name + "' (id " + std::to_string(id) + "): " +
+                        std::to_string(setup.grid.size()) + " grid points of grid '" + setup.grid.name + "', " +
+                        std::to_string(setup.spec.starts_per_task) + " starts each, seed " +
+                        std::to_string(setup.spec.seed));
+    }
+    return info;
+  }
+
+  void Announce() {
+    spingrasp_msg_ScenarioAnnouncement a{};
+    dds::SetString(a.scenario_hash, setup.scenario.content_hash, "scenario_hash");
+    dds::SetString(a.name, setup.scenario.name.substr(0, spingrasp_msg_MAX_ID_LENGTH), "name");
+    a.content = const_cast<char*>(setup.scenario.content.c_str());
+    dds::SetString(a.build_version, BuildVersion(), "build_version");
+    announcement_writer.Write(a);
+    LogLine(kLog, "announced scenario '" + setup.scenario.name + "' " + setup.scenario.content_hash + " (" +
+                      std::to_string(setup.scenario.content.size()) + " bytes), build " + BuildVersion() +
+                      ", domain " + std::to_string(options.domain));
+  }
+
+  void SendAssignment(const storage::Lease& lease) {
+    spingrasp_msg_TaskAssignment m{};
+    dds::SetString(m.worker_id, lease.worker, "worker_id");
+    m.table_id = lease.table_id;
+    m.task_id = lease.point.task_id;
+    m.attempt = lease.attempt;
+    m.phi1_deg = lease.point.phi1_deg;
+    m.phi2_deg = lease.point.phi2_deg;
+    m.phi3_deg = lease.point.phi3_deg;
+    m.spin_deg_s = lease.point.spin_deg_s;
+    m.n_starts = table.spec.starts_per_task;
+    m.seed = table.spec.seed;
+    dds::SetString(m.scenario_hash, table.spec.scenario_hash, "scenario_hash");
+    const std::string solver = table.spec.solver_options.dump();
+    m.solver_options = const_cast<char*>(solver.c_str());
+    m.lease_deadline_unix_s = lease.lease_deadline;
+    dds::SetString(m.build_version, BuildVersion(), "build_version");
+    assignment_writer.Write(m);
+  }
+
+  void SendAck(std::int64_t table_id, std::int64_t task_id, int attempt, const std::string& worker,
+               spingrasp_msg_AckOutcome outcome, const std::string& message) {
+    spingrasp_msg_ResultAck ack{};
+    ack.table_id = table_id;
+    ack.task_id = task_id;
+    ack.attempt = attempt;
+    dds::SetString(ack.worker_id, worker.substr(0, spingrasp_msg_MAX_ID_LENGTH), "worker_id");
+    ack.outcome = outcome;
+    ack.message = const_cast<char*>(message.c_str());
+    ack_writer.Write(ack);
+  }
+
+  void HandleResults() {
+    for (;;) {
+      auto samples = result_reader.Take();
+      if (samples.empty()) return;
+      for (const auto& sample : samples) HandleResult(*sample);
+    }
+  }
+
+  void HandleResult(const spingrasp_msg_TaskResult& m) {
+    const double now = UnixNow();
+    const std::string worker(dds::GetString(m.worker_id));
+    dds::TaskResultExpectations expect;
+    expect.n_starts = static_cast<uint32_t>(table.spec.starts_per_task);
+    expect.p1_size = static_cast<uint32_t>(setup.p1_size);
+    std::string problem = dds::ValidateTaskResult(m, expect);
+    ResultDecision decision;
+    if (problem.empty()) {
+      ResultSubmission r;
+      r.table_id = m.table_id;
+      r.task_id = m.task_id;
+      r.attempt = m.attempt;
+      r.worker = worker;
+      r.scenario_hash = dds::GetString(m.scenario_hash);
+      r.build_version = dds::GetString(m.build_version);
+      r.elapsed_s = m.elapsed_s;
+      r.error = dds::GetString(m.error);
+      try {
+        r.rows = RowsOf(m);
+      } catch (const std::invalid_argument& e) {
+        problem = e.what();
+      }
+      if (problem.empty()) decision = dispatcher.OnResult(r, now);
+    }
+    if (!problem.empty()) {
+      decision = dispatcher.OnMalformedResult(m.table_id, m.task_id, m.attempt, worker, problem);
+    }
+    const std::string ids = "result table " + std::to_string(m.table_id) + " task " + std::to_string(m.task_id) +
+                            " attempt " + std::to_string(m.attempt) + " from '" + worker + "'";
+    LogLine(kLog, std::string(ToString(decision.verdict)) + ": " + ids + ": " + decision.message);
+    if (m.attempt >= 1 && !worker.empty()) {
+      SendAck(m.table_id, m.task_id, m.attempt, worker, AckOutcomeOf(decision.verdict), decision.message);
+    }
+    if (decision.verdict == Verdict::kCommitted || decision.verdict == Verdict::kFailureRecorded) progress_dirty = true;
+  }
+
+  void HandleStatuses() {
+    const double now = UnixNow();
+    for (;;) {
+      auto samples = status_reader.TakeWithInfo();
+      if (samples.empty()) return;
+      for (const auto& r : samples) {
+        const std::string worker(dds::GetString(r.sample->worker_id));
+        if (!r.valid()) {
+          if (r.info.instance_state == DDS_IST_ALIVE || worker.empty()) continue;
+          const bool goodbye = r.info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED;
+          const storage::LeaseSweep sweep = dispatcher.OnWorkerLost(worker);
+          workers_seen.erase(worker);
+          stopping_logged.erase(worker);  // a new process may take the same worker id
+          LogLine(kLog, "worker '" + worker + "' " + (goodbye ? "said goodbye" : "lost (liveliness expired)") +
+                            (sweep.requeued.empty() && sweep.failed.empty() ? ": it held no task" : ":" + SweepText(sweep)));
+          continue;
+        }
+        const std::string problem = dds::ValidateWorkerStatus(*r.sample);
+        if (!problem.empty()) {
+          LogLine(kLog, "rejected worker status from '" + worker + "': " + problem);
+          continue;
+        }
+        if (workers_seen.emplace(worker, now).second) {
+          LogLine(kLog, "worker '" + worker + "' joined (host " + std::string(dds::GetString(r.sample->host)) + ", pid " +
+                            std::to_string(r.sample->pid) + ", build " +
+                            std::string(dds::GetString(r.sample->build_version)) + ")");
+        }
+        workers_seen[worker] = now;
+        if (r.sample->state == spingrasp_msg_WORKER_STOPPING && stopping_logged.insert(worker).second) {
+          // It abandons its task after the current start: requeue it now rather than at lease expiry.
+          const storage::LeaseSweep sweep = dispatcher.OnWorkerLost(worker);
+          LogLine(kLog, "worker '" + worker + "' is stopping" +
+                            (sweep.requeued.empty() && sweep.failed.empty() ? ": it held no task" : ":" + SweepText(sweep)));
+          continue;
+        }
+        if (r.sample->state != spingrasp_msg_WORKER_BUSY || r.sample->table_id != table.table_id) continue;
+        const bool held = dispatcher.OnHeartbeat(worker, r.sample->table_id, r.sample->task_id, r.sample->attempt, now);
+        const std::string key = worker + "/" + std::to_string(r.sample->task_id) + "/" + std::to_string(r.sample->attempt);
+        if (!held && stale_heartbeats_logged.insert(key).second) {
+          LogLine(kLog, "heartbeat of '" + worker + "' for task " + std::to_string(r.sample->task_id) + " attempt " +
+                            std::to_string(r.sample->attempt) +
+                            ": lease not held (expired or reset); its result is still taken if it comes first");
+        }
+      }
+    }
+  }
+
+  void HandleRequests() {
+    const double now = UnixNow();
+    for (;;) {
+      auto samples = request_reader.Take();
+      if (samples.empty()) return;
+      for (const auto& sample : samples) {
+        const std::string worker(dds::GetString(sample->worker_id));
+        const std::string problem = dds::ValidateWorkRequest(*sample);
+        if (!problem.empty()) {
+          LogLine(kLog, "rejected work request from '" + worker + "': " + problem);
+          continue;
+        }
+        const WorkDecision d = dispatcher.OnWorkRequest(worker, std::string(dds::GetString(sample->build_version)),
+                                                        dds::GetScenarioHashes(*sample), now);
+        if (!d.lease) {
+          if (last_refusal[worker] != d.reason) {
+            last_refusal[worker] = d.reason;
+            LogLine(kLog, "no task for '" + worker + "': " + d.reason);
+          }
+          continue;
+        }
+        last_refusal.erase(worker);
+        SendAssignment(*d.lease);
+        LogLine(kLog, std::string(d.resend ? "re-sent" : "assigned") + " task " + std::to_string(d.lease->point.task_id) +
+                          " attempt " + std::to_string(d.lease->attempt) + " to '" + worker + "' (lease " +
+                          Fixed(options.dispatch.lease_s, 1) + " s)");
+        progress_dirty = true;
+      }
+    }
+  }
+
+  // Sweeps leases, publishes CoordinatorStatus and prints progress; returns the current progress.
+  storage::TableProgress TickAndReport(double now, bool force_line) {
+    const storage::LeaseSweep sweep = dispatcher.Tick(now);
+    if (!sweep.requeued.empty() || !sweep.failed.empty()) {
+      LogLine(kLog, "leases expired:" + SweepText(sweep));
+      progress_dirty = true;
+    }
+    for (auto it = workers_seen.begin(); it != workers_seen.end();) {
+      it = now - it->second > 3.0 * options.dispatch.lease_s ? workers_seen.erase(it) : std::next(it);
+    }
+    const storage::TableProgress p = dispatcher.Progress();
+    const double elapsed = now - started_at;
+    const double rate_per_s = elapsed > 0 && dispatcher.commits() > 0 ? dispatcher.commits() / elapsed : 0.0;
+    const std::int64_t remaining = p.total - p.done - p.failed;
+    const double eta = rate_per_s > 0 ? remaining / rate_per_s : (remaining == 0 ? 0.0 : -1.0);
+
+    spingrasp_msg_CoordinatorStatus s{};
+    dds::SetString(s.table_name, table.spec.name.substr(0, spingrasp_msg_MAX_ID_LENGTH), "table_name");
+    s.table_id = table.table_id;
+    s.done = p.done;
+    s.total = p.total;
+    s.failed = p.failed;
+    s.leased = p.leased;
+    s.rate_per_hour = rate_per_s * 3600.0;
+    s.eta_s = eta;
+    s.feasible_points = p.feasible_points;
+    s.duplicates = p.duplicates;
+    s.workers = static_cast<int32_t>(workers_seen.size());
+    s.timestamp_unix_s = now;
+    dds::SetString(s.build_version, BuildVersion(), "build_version");
+    coordinator_status_writer.Write(s);
+
+    if (force_line || progress_dirty || now - last_line_at >= options.progress_period_s) {
+      if (force_line || now - last_line_at >= options.progress_period_s || p.done != last_done || p.failed != last_failed) {
+        LogLine(kLog, "progress: " + std::to_string(p.done) + "/" + std::to_string(p.total) + " done, " +
+                          std::to_string(p.failed) + " failed, " + std::to_string(p.leased) + " running, " +
+                          std::to_string(workers_seen.size()) + " workers, " + Fixed(rate_per_s * 3600.0, 1) +
+                          " tasks/h, ETA " + Duration(eta) + ", feasible grid points " +
+                          std::to_string(p.feasible_points) + ", duplicates " + std::to_string(p.duplicates));
+        last_line_at = now;
+        last_done = p.done;
+        last_failed = p.failed;
+      }
+      progress_dirty = false;
+    }
+    return p;
+  }
+
+  CoordinatorOptions options;
+  TableSetup setup;
+  storage::Database db;
+  storage::TableInfo table;
+  Dispatcher dispatcher;
+
+  dds::Participant participant;
+  dds::Topic<spingrasp_msg_ScenarioAnnouncement> announcement_topic;
+  dds::Topic<spingrasp_msg_WorkerStatus> status_topic;
+  dds::Topic<spingrasp_msg_WorkRequest> request_topic;
+  dds::Topic<spingrasp_msg_TaskAssignment> assignment_topic;
+  dds::Topic<spingrasp_msg_TaskResult> result_topic;
+  dds::Topic<spingrasp_msg_ResultAck> ack_topic;
+  dds::Topic<spingrasp_msg_CoordinatorStatus> coordinator_status_topic;
+  dds::Writer<spingrasp_msg_ScenarioAnnouncement> announcement_writer;
+  dds::Writer<spingrasp_msg_TaskAssignment> assignment_writer;
+  dds::Writer<spingrasp_msg_ResultAck> ack_writer;
+  dds::Writer<spingrasp_msg_CoordinatorStatus> coordinator_status_writer;
+  dds::Reader<spingrasp_msg_WorkerStatus> status_reader;
+  dds::Reader<spingrasp_msg_WorkRequest> request_reader;
+  dds::Reader<spingrasp_msg_TaskResult> result_reader;
+  dds::ReadCondition status_ready, request_ready, result_ready;
+  dds::GuardCondition stop;
+  dds::WaitSet waitset;
+
+  std::map<std::string, double> workers_seen;         // worker -> last heartbeat (unix s)
+  std::map<std::string, std::string> last_refusal;    // worker -> last "no task" reason logged
+  std::set<std::string> stale_heartbeats_logged;
+  std::set<std::string> stopping_logged;              // workers whose STOPPING state was handled
+  double started_at = UnixNow();
+  double last_line_at = 0.0;
+  std::int64_t last_done = -1, last_failed = -1;
+  bool progress_dirty = true;
+  bool completion_logged = false;
+};
+
+CoordinatorService::CoordinatorService(const CoordinatorOptions& options, TableSetup setup)
+    : context_(std::make_unique<Context>(options, std::move(setup))) {}
+
+CoordinatorService::~CoordinatorService() = default;
+
+const storage::TableInfo& CoordinatorService::table() const { return context_->table; }
+
+int CoordinatorService::Run() {
+  Context& c = *context_;
+  dds::ShutdownSignal signals(c.stop);
+  c.Announce();
+  double next_tick = 0.0;
+  storage::TableProgress progress = c.TickAndReport(UnixNow(), true);
+  int signal = 0;
+  for (;;) {
+    const double now = UnixNow();
+    const double wait_s = std::max(0.0, std::min(kTickPeriodS, next_tick - now));
+    // Which condition fired does not matter: every reader is drained each turn.
+    c.waitset.Wait(std::chrono::microseconds(static_cast<int64_t>(wait_s * 1e6)));
+    if (c.stop.TakeTriggered()) {
+      signal = signals.signal_number();
+      break;
+    }
+    c.HandleResults();
+    c.HandleStatuses();
+    c.HandleRequests();
+    if (UnixNow() >= next_tick || c.progress_dirty) {
+      progress = c.TickAndReport(UnixNow(), false);
+      next_tick = UnixNow() + kTickPeriodS;
+      const bool finished = progress.pending == 0 && progress.leased == 0;
+      if (finished && !c.completion_logged) {
+        c.completion_logged = true;
+        if (c.table.status != storage::TableStatus::kComplete) {
+          c.db.SetTableStatus(c.table.table_id, storage::TableStatus::kComplete);
+          c.table.status = storage::TableStatus::kComplete;
+        }
+        const auto lookup = c.db.LookupEntries(c.table.table_id);
+        LogLine(kLog, "table '" + c.table.spec.name + "' complete: " + std::to_string(progress.done) + " done, " +
+                          std::to_string(progress.failed) + " failed, " + std::to_string(lookup.size()) +
+                          " look-up entries, " + std::to_string(progress.duplicates) + " duplicates dropped");
+        if (c.options.exit_when_done) break;
+      }
+    }
+  }
+  progress = c.TickAndReport(UnixNow(), true);
+  if (signal != 0) LogLine(kLog, "stopping on signal " + std::to_string(signal));
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) == 0) {
+    const double cpu_s = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+                         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+    LogLine(kLog, "coordinator CPU time " + Fixed(cpu_s, 3) + " s (user+sys) for " +
+                      std::to_string(c.dispatcher.commits()) + " commits, " +
+                      std::to_string(c.dispatcher.duplicates()) + " duplicates, " +
+                      std::to_string(c.dispatcher.resends()) + " re-sent results");
+  }
+  const bool finished = progress.pending == 0 && progress.leased == 0;
+  if (!finished) return kExitStopped;
+  return progress.failed > 0 ? kExitCompleteWithFailed : kExitComplete;
+}
+
+}  // namespace spingrasp::coordinator

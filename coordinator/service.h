@@ -1,0 +1,78 @@
+// The coordinator process: loads the scenario and the grid, creates or resumes the table, then
+// serves it over DDS until every task is done or failed (with exit_when_done) or a SIGINT/SIGTERM
+// arrives. One coordinator per DDS domain: workers take work from whoever answers.
+//
+// Per loop turn (a waitset over the three readers, a stop guard and a 1 s timeout for the sweep):
+// results first (commit, then acknowledge), then heartbeats and lost workers, then work requests,
+// then expired leases, progress on stderr and the CoordinatorStatus topic.
+#pragma once
+
+#include <dds/dds.h>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "coordinator/dispatcher.h"
+#include "coordinator/grid.h"
+#include "planner/model/scenario.h"
+#include "storage/database.h"
+
+namespace spingrasp::coordinator {
+
+struct CoordinatorOptions {
+  std::string db_path = "out/spingrasp.db";
+  std::string scenario_path = "scenarios/reference/scenario.yaml";
+  std::string grid_path = "grids/paper-demo";
+  std::string table_name;  // empty: DefaultTableName()
+  int starts = 100;
+  std::uint64_t seed = 1;
+  std::optional<int> max_iterations;  // solver budget override (tests, demos)
+  DispatchOptions dispatch;
+  dds_domainid_t domain = 0;
+  bool exit_when_done = false;
+  double progress_period_s = 10.0;  // a progress line at least this often
+};
+
+// "<grid>-s<starts>-seed<seed>" plus "-it<n>" when max_iterations is set, so that runs with other
+// settings get their own table instead of a resume conflict.
+std::string DefaultTableName(const std::string& grid_name, const CoordinatorOptions& options);
+
+// Everything a run needs, read and checked before the database is opened, so bad input writes nothing.
+struct TableSetup {
+  Scenario scenario;
+  Grid grid;
+  storage::TableSpec spec;
+  int p1_size = 0;  // approach parameters per start, from the scenario (checked on every result)
+};
+
+// Throws GridError, ScenarioError or std::invalid_argument, naming the file and the field.
+TableSetup PrepareTable(const CoordinatorOptions& options);
+
+// Exit codes of spingrasp-coordinator.
+inline constexpr int kExitComplete = 0;          // every task done
+inline constexpr int kExitCompleteWithFailed = 1;  // every task done or failed, some failed
+inline constexpr int kExitBadInput = 2;          // arguments, grid, scenario or database unusable
+inline constexpr int kExitInternal = 3;          // DDS or SQLite failure
+inline constexpr int kExitStopped = 4;           // stopped by a signal before the table was finished
+
+class CoordinatorService {
+ public:
+  // Opens the database (creating its folder), stores the scenario, creates or resumes the table and
+  // puts its leased tasks back to pending. Throws storage errors (ConflictError for a resume with
+  // another spec) and std::invalid_argument.
+  CoordinatorService(const CoordinatorOptions& options, TableSetup setup);
+  ~CoordinatorService();
+
+  const storage::TableInfo& table() const;
+
+  // Serves the table; returns one of the exit codes above.
+  int Run();
+
+ private:
+  struct Context;
+  std::unique_ptr<Context> context_;
+};
+
+}  // namespace spingrasp::coordinator

@@ -1,0 +1,87 @@
+// kill -9 the coordinator in the middle of a run and start it again on the same database: every
+// result a worker saw acknowledged is still there, PRAGMA integrity_check is ok, and the restarted
+// coordinator resumes (leased tasks back to pending, re-sent results taken) and completes the table.
+#include <csignal>
+#include <regex>
+#include <set>
+
+#include "tests/integration/table_support.h"
+
+namespace spingrasp::integration {
+namespace {
+
+using Acked = std::set<std::pair<std::string, std::string>>;  // (task_id, attempt)
+
+// Every "ack committed" a worker logged.
+Acked AckedIn(const std::string& log) {
+  Acked acked;
+  const std::regex line("ack committed table=1 task=(\\d+) attempt=(\\d+)");
+  for (const std::string& l : LinesWith(log, "ack committed")) {
+    std::smatch m;
+    if (std::regex_search(l, m, line)) acked.emplace(m[1], m[2]);
+  }
+  return acked;
+}
+
+class TableCoordinatorKillTest : public ::testing::Test {
+ protected:
+  void TearDown() override {
+    if (HasFailure()) DumpLogs({first.get(), second.get(), w1.get(), w2.get()});
+  }
+  std::unique_ptr<Process> first, second, w1, w2;
+};
+
+TEST_F(TableCoordinatorKillTest, RestartResumesWithoutLosingAcknowledgedResults) {
+  CoordinatorArgs args;
+  args.db = TestEnv::Dir() + "/coordinator_kill.db";
+  args.starts = 3;
+  args.max_iterations = 10;
+  args.lease_s = 4.0;
+  w1 = StartWorker("ck-w1");
+  w2 = StartWorker("ck-w2");
+  first = StartCoordinator(args, "coordinator_kill_first");
+
+  // Kill it once at least one result is committed and another task is running.
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        return QueryInt(args.db, "SELECT count(*) FROM tasks WHERE state = 'done'") >= 1 &&
+               QueryInt(args.db, "SELECT count(*) FROM tasks WHERE state = 'leased'") >= 1;
+      },
+      Seconds(120)));
+  first->Signal(SIGKILL);
+  ASSERT_TRUE(WaitUntil([&] { return first->Exited(); }, Seconds(10)));
+
+  Acked acked = AckedIn(w1->Log());
+  for (const auto& a : AckedIn(w2->Log())) acked.insert(a);
+  EXPECT_EQ(Query(args.db, "PRAGMA integrity_check"), (std::vector<std::vector<std::string>>{{"ok"}}));
+  for (const auto& [task, attempt] : acked) {
+    EXPECT_EQ(QueryInt(args.db, "SELECT count(*) FROM tasks WHERE task_id = " + task +
+                                    " AND state = 'done' AND result_attempt = " + attempt),
+              1)
+        << "acknowledged result of task " << task << " attempt " << attempt << " is not in the database";
+    EXPECT_EQ(QueryInt(args.db, "SELECT count(*) FROM starts WHERE task_id = " + task), args.starts);
+  }
+  const long long done_before = QueryInt(args.db, "SELECT count(*) FROM tasks WHERE state = 'done'");
+  EXPECT_GE(done_before, static_cast<long long>(acked.size()));
+
+  second = StartCoordinator(args, "coordinator_kill_second");
+  ASSERT_EQ(second->WaitExit(Seconds(180)), std::optional<int>(0));
+  EXPECT_FALSE(LinesWith(second->Log(), "resuming table 'test'").empty());
+  w1->Signal(SIGTERM);
+  w2->Signal(SIGTERM);
+  EXPECT_EQ(w1->WaitExit(Seconds(60)), std::optional<int>(0));
+  EXPECT_EQ(w2->WaitExit(Seconds(60)), std::optional<int>(0));
+
+  const std::string& db = args.db;
+  EXPECT_EQ(Query(db, "PRAGMA integrity_check"), (std::vector<std::vector<std::string>>{{"ok"}}));
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE state = 'done'"), 4);
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts"), 4 * args.starts);
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tables"), 1) << "the restart must resume, not create a table";
+  // Results acknowledged before the kill were not replaced by a later attempt.
+  for (const auto& [task, attempt] : acked) {
+    EXPECT_EQ(QueryInt(db, "SELECT result_attempt FROM tasks WHERE task_id = " + task), std::stoll(attempt));
+  }
+}
+
+}  // namespace
+}  // namespace spingrasp::integration

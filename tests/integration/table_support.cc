@@ -1,0 +1,230 @@
+// Processes, environment and SQL for the table-service integration tests (see table_support.h).
+#include "tests/integration/table_support.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sqlite3.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+extern char** environ;
+
+namespace spingrasp::integration {
+
+namespace {
+
+bool dir_created = false;
+
+// Removes the test folder after a run in which every test passed; keeps it (logs, databases) otherwise.
+class RemoveDirWhenPassed : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    if (dir_created && ::testing::UnitTest::GetInstance()->Passed()) {
+      std::error_code ignored;
+      std::filesystem::remove_all(TestEnv::Dir(), ignored);
+    }
+  }
+};
+
+[[maybe_unused]] ::testing::Environment* const kRemoveDir = ::testing::AddGlobalTestEnvironment(new RemoveDirWhenPassed);
+
+}  // namespace
+
+const std::string& TestEnv::Dir() {
+  static const std::string dir = [] {
+    dir_created = true;
+    const char* tmp = std::getenv("TMPDIR");
+    std::string pattern = std::string(tmp != nullptr && *tmp ? tmp : "/tmp") + "/spingrasp-table-XXXXXX";
+    std::vector<char> buffer(pattern.begin(), pattern.end());
+    buffer.push_back('\0');
+    if (mkdtemp(buffer.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + pattern);
+    return std::string(buffer.data());
+  }();
+  return dir;
+}
+
+int TestEnv::Domain() {
+  static const int domain = [] {
+    setenv("CYCLONEDDS_URI", ("file://" + Source("deploy/cyclonedds-loopback.xml")).c_str(), 1);
+    // 1..230 from the pid, as the proto tests do, so test processes running in parallel do not meet.
+    return static_cast<int>(1 + getpid() % 230);
+  }();
+  return domain;
+}
+
+std::string TestEnv::Source(const std::string& relative) {
+  const char* root = std::getenv("SPINGRASP_SOURCE_DIR");
+  return std::string(root != nullptr ? root : SPINGRASP_TEST_SOURCE_DIR) + "/" + relative;
+}
+
+std::string TestEnv::CoordinatorPath() { return SPINGRASP_COORDINATOR_PATH; }
+std::string TestEnv::WorkerPath() { return SPINGRASP_WORKER_PATH; }
+
+Process::Process(std::vector<std::string> argv, std::string log_path, std::vector<std::string> extra_env)
+    : argv_(std::move(argv)), log_path_(std::move(log_path)) {
+  TestEnv::Domain();  // CYCLONEDDS_URI in this process's environment, inherited below
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) env.emplace_back(*e);
+  for (const std::string& e : extra_env) env.push_back(e);
+  std::vector<char*> c_argv, c_env;
+  for (std::string& a : argv_) c_argv.push_back(a.data());
+  c_argv.push_back(nullptr);
+  for (std::string& e : env) c_env.push_back(e.data());
+  c_env.push_back(nullptr);
+
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  const int rc = posix_spawn(&pid_, c_argv[0], &actions, nullptr, c_argv.data(), c_env.data());
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw std::runtime_error("posix_spawn " + argv_[0] + ": " + std::strerror(rc));
+}
+
+Process::~Process() {
+  if (!Exited()) {
+    kill(pid_, SIGCONT);  // a stopped process must run to die
+    kill(pid_, SIGKILL);
+    waitpid(pid_, &status_, 0);
+  }
+}
+
+void Process::Signal(int signal) const {
+  if (!exited_) kill(pid_, signal);
+}
+
+bool Process::Exited() {
+  if (exited_) return true;
+  const pid_t r = waitpid(pid_, &status_, WNOHANG);
+  if (r == pid_) exited_ = true;
+  return exited_;
+}
+
+std::optional<int> Process::WaitExit(Seconds timeout) {
+  WaitUntil([&] { return Exited(); }, timeout);
+  if (!exited_ || !WIFEXITED(status_)) return std::nullopt;
+  return WEXITSTATUS(status_);
+}
+
+std::string Process::Log() const { return ReadFile(log_path_); }
+
+std::vector<std::string> CoordinatorArgs::Args() const {
+  std::vector<std::string> a = {TestEnv::CoordinatorPath(), "--db", db, "--grid", grid, "--scenario", scenario,
+                                "--table", table, "--starts", std::to_string(starts), "--max-iterations",
+                                std::to_string(max_iterations), "--seed", std::to_string(seed), "--max-attempts",
+                                std::to_string(max_attempts), "--lease-s", std::to_string(lease_s), "--domain",
+                                std::to_string(TestEnv::Domain()), "--progress-s", "5"};
+  if (exit_when_done) a.push_back("--exit-when-done");
+  return a;
+}
+
+std::unique_ptr<Process> StartCoordinator(const CoordinatorArgs& args, const std::string& log_name) {
+  return std::make_unique<Process>(args.Args(), TestEnv::Dir() + "/" + log_name + ".log");
+}
+
+std::unique_ptr<Process> StartWorker(const std::string& worker_id, std::vector<std::string> extra_env) {
+  return std::make_unique<Process>(
+      std::vector<std::string>{TestEnv::WorkerPath(), "--domain", std::to_string(TestEnv::Domain()), "--worker-id",
+                               worker_id, "--heartbeat-s", "0.5", "--resend-max-s", "2"},
+      TestEnv::Dir() + "/" + worker_id + ".log", std::move(extra_env));
+}
+
+bool WaitUntil(const std::function<bool()>& condition, Seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    try {
+      if (condition()) return true;
+    } catch (const std::exception&) {
+      // Not yet (e.g. the database the condition reads is not created yet): poll again.
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+bool FileExists(const std::string& path) {
+  struct stat st;
+  return stat(path.c_str(), &st) == 0;
+}
+
+std::vector<std::string> LinesWith(const std::string& text, const std::string& needle) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.find(needle) != std::string::npos) out.push_back(line);
+  }
+  return out;
+}
+
+std::vector<std::vector<std::string>> Query(const std::string& db, const std::string& sql) {
+  sqlite3* handle = nullptr;
+  if (sqlite3_open_v2(db.c_str(), &handle, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    const std::string message = handle ? sqlite3_errmsg(handle) : "out of memory";
+    sqlite3_close(handle);
+    throw std::runtime_error("open " + db + ": " + message);
+  }
+  std::unique_ptr<sqlite3, int (*)(sqlite3*)> guard(handle, sqlite3_close);
+  sqlite3_busy_timeout(handle, 5000);
+  sqlite3_stmt* stmt = nullptr;
+  if (sqlite3_prepare_v2(handle, sql.c_str(), -1, &stmt, nullptr) != SQLITE_OK) {
+    throw std::runtime_error("prepare '" + sql + "': " + sqlite3_errmsg(handle));
+  }
+  std::unique_ptr<sqlite3_stmt, int (*)(sqlite3_stmt*)> stmt_guard(stmt, sqlite3_finalize);
+  std::vector<std::vector<std::string>> rows;
+  for (;;) {
+    const int rc = sqlite3_step(stmt);
+    if (rc == SQLITE_DONE) break;
+    if (rc != SQLITE_ROW) throw std::runtime_error("step '" + sql + "': " + sqlite3_errmsg(handle));
+    std::vector<std::string> row;
+    for (int i = 0; i < sqlite3_column_count(stmt); ++i) {
+      if (sqlite3_column_type(stmt, i) == SQLITE_FLOAT) {
+        // SQLite's own text form keeps 15 digits; 17 make std::stod give back the same double.
+        char buffer[40];
+        std::snprintf(buffer, sizeof buffer, "%.17g", sqlite3_column_double(stmt, i));
+        row.emplace_back(buffer);
+        continue;
+      }
+      const unsigned char* text = sqlite3_column_text(stmt, i);
+      row.emplace_back(text == nullptr ? "NULL" : reinterpret_cast<const char*>(text));
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+long long QueryInt(const std::string& db, const std::string& sql) {
+  const auto rows = Query(db, sql);
+  if (rows.empty() || rows[0].empty() || rows[0][0] == "NULL") return 0;
+  return std::stoll(rows[0][0]);
+}
+
+void DumpLogs(const std::vector<const Process*>& processes) {
+  for (const Process* p : processes) {
+    if (p == nullptr) continue;
+    std::cerr << "----- " << p->log_path() << "\n" << p->Log() << "\n";
+  }
+}
+
+}  // namespace spingrasp::integration

@@ -1,0 +1,98 @@
+// Shared by the table-service integration tests: real spingrasp-coordinator and spingrasp-worker
+// processes (paths compiled in from $<TARGET_FILE:...>), their logs, a DDS domain and a temporary
+// folder per test process, and read-only SQL on the database the coordinator writes.
+//
+// Waits are bounded ("until X or the deadline"), never timed assertions: a deadline only turns a
+// hang into a failure with the logs attached.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/types.h>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace spingrasp::integration {
+
+using Seconds = std::chrono::duration<double>;
+
+// The folder of this test process (created on first use under $TMPDIR; removed after a run in which
+// every test passed, kept with its logs and databases otherwise),
+// the DDS domain (CYCLONEDDS_URI set to deploy/cyclonedds-loopback.xml) and repository paths.
+struct TestEnv {
+  static const std::string& Dir();
+  static int Domain();
+  static std::string Source(const std::string& relative);  // <repo>/<relative>
+  static std::string CoordinatorPath();
+  static std::string WorkerPath();
+};
+
+// A child process with stdout and stderr appended to `log_path`. Killed (SIGKILL) on destruction.
+class Process {
+ public:
+  Process(std::vector<std::string> argv, std::string log_path, std::vector<std::string> extra_env = {});
+  ~Process();
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+
+  pid_t pid() const { return pid_; }
+  const std::string& log_path() const { return log_path_; }
+  void Signal(int signal) const;
+  // Whether the process has exited (reaps it); exit_status() is then its wait status.
+  bool Exited();
+  // Waits up to `timeout` for the exit; returns the exit code, or nullopt (still running, or killed
+  // by a signal: see exit_status()).
+  std::optional<int> WaitExit(Seconds timeout);
+  int exit_status() const { return status_; }
+  std::string Log() const;
+
+ private:
+  std::vector<std::string> argv_;
+  std::string log_path_;
+  pid_t pid_ = -1;
+  bool exited_ = false;
+  int status_ = 0;
+};
+
+// Arguments of a coordinator run; Args() turns them into argv.
+struct CoordinatorArgs {
+  std::string db;
+  std::string grid = TestEnv::Source("grids/tiny");
+  std::string scenario = TestEnv::Source("scenarios/reference/scenario.yaml");
+  std::string table = "test";
+  int starts = 2;
+  int max_iterations = 5;
+  std::uint64_t seed = 7;
+  int max_attempts = 3;
+  double lease_s = 4.0;
+  bool exit_when_done = true;
+  std::vector<std::string> Args() const;
+};
+
+std::unique_ptr<Process> StartCoordinator(const CoordinatorArgs& args, const std::string& log_name);
+std::unique_ptr<Process> StartWorker(const std::string& worker_id, std::vector<std::string> extra_env = {});
+
+// Polls `condition` every 100 ms until it is true or `timeout` passes; returns its last value. An
+// exception from `condition` (a database not created yet) counts as false.
+bool WaitUntil(const std::function<bool()>& condition, Seconds timeout);
+
+std::string ReadFile(const std::string& path);
+bool FileExists(const std::string& path);
+// Log lines containing `needle`.
+std::vector<std::string> LinesWith(const std::string& text, const std::string& needle);
+
+// Read-only SQL on a database file (a fresh connection per call, so the coordinator's commits show).
+// Each row's columns as text (NULL as "NULL"; REAL with 17 digits, so std::stod returns it exactly).
+std::vector<std::vector<std::string>> Query(const std::string& db, const std::string& sql);
+// The first column of the first row as an integer; 0 when there is no row.
+long long QueryInt(const std::string& db, const std::string& sql);
+
+// Attaches every process log to the failure output (called by the tests' TearDown on failure).
+void DumpLogs(const std::vector<const Process*>& processes);
+
+}  // namespace spingrasp::integration

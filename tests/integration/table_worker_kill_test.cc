@@ -1,0 +1,72 @@
+// kill -9 a worker in the middle of a task: the coordinator notices (lease expiry or lost DDS
+// liveliness), hands the task to another worker, and the task is stored exactly once, by a later
+// attempt.
+#include <csignal>
+#include <regex>
+
+#include "tests/integration/table_support.h"
+
+namespace spingrasp::integration {
+namespace {
+
+class TableWorkerKillTest : public ::testing::Test {
+ protected:
+  void TearDown() override {
+    if (HasFailure()) DumpLogs({coordinator.get(), victim.get(), survivor.get()});
+  }
+  std::unique_ptr<Process> coordinator, victim, survivor;
+};
+
+TEST_F(TableWorkerKillTest, KilledWorkersTaskCompletesOnAnotherExactlyOnce) {
+  CoordinatorArgs args;
+  args.db = TestEnv::Dir() + "/worker_kill.db";
+  args.starts = 3;
+  args.max_iterations = 15;  // a few seconds per task: time to kill the worker inside one
+  args.lease_s = 4.0;
+  coordinator = StartCoordinator(args, "worker_kill_coordinator");
+  victim = StartWorker("kill-victim");
+
+  // The victim takes the first task; kill it while the task is leased to it and not done.
+  std::string task_id;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const auto lines = LinesWith(victim->Log(), "running table 1 task ");
+        if (lines.empty()) return false;
+        std::smatch m;
+        if (!std::regex_search(lines.front(), m, std::regex("task (\\d+) attempt 1"))) return false;
+        task_id = m[1];
+        return true;
+      },
+      Seconds(60)));
+  ASSERT_EQ(QueryInt(args.db, "SELECT count(*) FROM tasks WHERE task_id = " + task_id +
+                                  " AND state = 'leased' AND worker = 'kill-victim'"),
+            1);
+  victim->Signal(SIGKILL);
+  ASSERT_TRUE(WaitUntil([&] { return victim->Exited(); }, Seconds(10)));
+  ASSERT_EQ(QueryInt(args.db, "SELECT count(*) FROM starts WHERE task_id = " + task_id), 0)
+      << "the victim was killed after its task completed; the test needs a longer task";
+
+  survivor = StartWorker("kill-survivor");
+  ASSERT_EQ(coordinator->WaitExit(Seconds(180)), std::optional<int>(0));
+  survivor->Signal(SIGTERM);
+  EXPECT_EQ(survivor->WaitExit(Seconds(60)), std::optional<int>(0));
+
+  const std::string& db = args.db;
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE state = 'done'"), 4);
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts"), 4 * args.starts);
+  // The killed task: one set of rows, committed by a later attempt of another worker.
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts WHERE task_id = " + task_id), args.starts);
+  EXPECT_GE(QueryInt(db, "SELECT attempts FROM tasks WHERE task_id = " + task_id), 2);
+  EXPECT_GE(QueryInt(db, "SELECT result_attempt FROM tasks WHERE task_id = " + task_id), 2);
+  EXPECT_EQ(Query(db, "SELECT worker FROM tasks WHERE task_id = " + task_id),
+            (std::vector<std::vector<std::string>>{{"kill-survivor"}}));
+  // The coordinator said why the task went back to pending.
+  const std::string log = coordinator->Log();
+  const bool lost = !LinesWith(log, "worker 'kill-victim' lost").empty();
+  const bool expired = !LinesWith(log, "task " + task_id + " (attempt 1 of kill-victim) requeued").empty();
+  EXPECT_TRUE(lost || expired);
+  EXPECT_EQ(Query(db, "PRAGMA integrity_check"), (std::vector<std::vector<std::string>>{{"ok"}}));
+}
+
+}  // namespace
+}  // namespace spingrasp::integration

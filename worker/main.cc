@@ -1,0 +1,83 @@
+// spingrasp-worker: runs look-up-table tasks for a spingrasp-coordinator over DDS
+// (docs/table-service.md). Run one per core: each solves one start at a time.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "coordinator/task_codec.h"
+#include "proto/dds.h"
+#include "worker/service.h"
+
+namespace spingrasp::worker {
+namespace {
+
+constexpr char kDescription[] =
+    "spingrasp-worker: joins a DDS domain, takes the scenario from the coordinator's announcement\n"
+    "(its SHA-256 recomputed), asks for one task at a time, runs the global search of that grid point\n"
+    "(one Ipopt solve at a time: run one worker per core), heartbeats while it runs, and re-sends the\n"
+    "result until the coordinator acknowledges that it is committed. Tasks for a scenario it does not\n"
+    "hold or from another build version are refused, never run. Stop with SIGINT/SIGTERM (after the\n"
+    "current start; a second signal exits at once). Set CYCLONEDDS_URI as for the coordinator.";
+
+constexpr char kFooter[] =
+    "Exit codes: 0 stopped (signal or --max-tasks), 2 bad arguments, 3 internal (DDS) error.\n"
+    "Test hook: SPINGRASP_TEST_POISON_TASK=phi1,phi2,phi3,spin[,abort|throw] makes that grid point\n"
+    "always fail (abort() like a crashing solver, or an exception); for fault tests only.";
+
+int Run(int argc, char** argv) {
+  CLI::App app{kDescription};
+  app.footer(kFooter);
+  WorkerOptions o;
+  app.add_option("--domain", o.domain, "DDS domain id (0..230), the coordinator's")
+      ->check(CLI::Range(0, 230))
+      ->capture_default_str();
+  app.add_option("--worker-id", o.worker_id, "unique worker name (default <hostname>-<pid>)");
+  app.add_option("--heartbeat-s", o.heartbeat_s, "heartbeat period [s]; the coordinator's --lease-s should be >= 4x")
+      ->check(CLI::Range(0.05, 3600.0))
+      ->capture_default_str();
+  app.add_option("--resend-max-s", o.resend_max_s, "longest wait between re-sends of an unacknowledged result [s]")
+      ->check(CLI::Range(1.0, 3600.0))
+      ->capture_default_str();
+  app.add_option("--max-tasks", o.max_tasks, "exit after this many acknowledged tasks (0: no limit)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  bool version = false;
+  app.add_flag("--version", version, "print the build version and exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitBadInput;
+  }
+  if (version) {
+    std::cout << coordinator::BuildVersion() << "\n";
+    return 0;
+  }
+  try {
+    o.poison = PoisonHook::FromEnvironment();
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "spingrasp-worker: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  std::string why;
+  if (!o.IsValid(&why)) {
+    std::cerr << "spingrasp-worker: " << why << "\n";
+    return kExitBadInput;
+  }
+  WorkerService service(o);
+  return service.Run();
+}
+
+}  // namespace
+}  // namespace spingrasp::worker
+
+int main(int argc, char** argv) {
+  try {
+    return spingrasp::worker::Run(argc, argv);
+  } catch (const spingrasp::dds::DdsError& e) {
+    std::cerr << "spingrasp-worker: DDS error: " << e.what() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "spingrasp-worker: internal error: " << e.what() << "\n";
+  }
+  return spingrasp::worker::kExitInternal;
+}

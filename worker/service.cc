@@ -1,0 +1,499 @@
+// The worker's DDS loop (main thread) and its solver thread.
+#include "worker/service.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <deque>
+#include <map>
+#include <set>
+#include <thread>
+#include <tuple>
+
+#include "coordinator/log.h"
+#include "coordinator/task_codec.h"
+#include "planner/model/sha256.h"
+#include "proto/messages.h"
+#include "proto/validate.h"
+
+namespace spingrasp::worker {
+namespace {
+
+using coordinator::LogLine;
+using coordinator::UnixNow;
+using Key = std::tuple<std::int64_t, std::int64_t, int>;  // (table_id, task_id, attempt)
+
+constexpr dds_attach_t kTagStop = 1, kTagAnnouncement = 2, kTagAssignment = 3, kTagAck = 4, kTagSolver = 5;
+constexpr double kStopGraceS = 10.0;   // how long a stopping worker waits for its last ack
+constexpr size_t kSeenLimit = 4096;    // assignments remembered, to ignore re-sent ones
+
+std::string DefaultWorkerId() {
+  char host[256] = {0};
+  if (gethostname(host, sizeof host - 1) != 0) std::snprintf(host, sizeof host, "host");
+  return std::string(host).substr(0, 100) + "-" + std::to_string(getpid());
+}
+
+std::string Hostname() {
+  char host[256] = {0};
+  if (gethostname(host, sizeof host - 1) != 0) return "unknown";
+  return std::string(host).substr(0, spingrasp_msg_MAX_ID_LENGTH);
+}
+
+}  // namespace
+
+bool WorkerOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (!(heartbeat_s > 0) || !std::isfinite(heartbeat_s)) return fail("heartbeat_s must be positive");
+  if (!(request_s > 0) || !std::isfinite(request_s)) return fail("request_s must be positive");
+  if (!(resend_initial_s > 0) || !(resend_max_s >= resend_initial_s)) {
+    return fail("resend periods must satisfy 0 < resend_initial_s <= resend_max_s");
+  }
+  if (max_tasks < 0) return fail("max_tasks must be >= 0");
+  if (worker_id.size() > static_cast<size_t>(spingrasp_msg_MAX_ID_LENGTH)) {
+    return fail("worker_id longer than " + std::to_string(spingrasp_msg_MAX_ID_LENGTH) + " characters");
+  }
+  return true;
+}
+
+struct WorkerService::Context {
+  explicit Context(WorkerOptions o)
+      : options(std::move(o)),
+        worker_id(options.worker_id.empty() ? DefaultWorkerId() : options.worker_id),
+        host(Hostname()),
+        participant(options.domain),
+        announcement_topic(participant), status_topic(participant), request_topic(participant),
+        assignment_topic(participant), result_topic(participant), ack_topic(participant),
+        status_writer(participant, status_topic), request_writer(participant, request_topic),
+        result_writer(participant, result_topic),
+        announcement_reader(participant, announcement_topic), assignment_reader(participant, assignment_topic),
+        ack_reader(participant, ack_topic),
+        announcement_ready(announcement_reader), assignment_ready(assignment_reader), ack_ready(ack_reader),
+        stop(participant), solver_done(participant), waitset(participant) {
+    waitset.Attach(stop, kTagStop);
+    waitset.Attach(announcement_ready, kTagAnnouncement);
+    waitset.Attach(assignment_ready, kTagAssignment);
+    waitset.Attach(ack_ready, kTagAck);
+    waitset.Attach(solver_done, kTagSolver);
+  }
+
+  ~Context() {
+    if (running && running->thread.joinable()) {
+      cancel = true;
+      running->thread.join();
+    }
+  }
+
+  struct Running {
+    TaskSpec spec;
+    std::shared_ptr<const Scenario> scenario;
+    std::thread thread;
+    TaskRun run;                      // written by the solver thread before `finished`
+    std::atomic<bool> finished{false};
+  };
+
+  struct Pending {
+    dds::Owned<spingrasp_msg_TaskResult> message;
+    Key key;
+    std::string name;
+    double next_send = 0.0;
+    double backoff = 0.0;
+  };
+
+  void Log(const std::string& text) const { LogLine("worker " + worker_id, text); }
+
+  void SendStatus(spingrasp_msg_WorkerState state) {
+    spingrasp_msg_WorkerStatus s{};
+    dds::SetString(s.worker_id, worker_id, "worker_id");
+    dds::SetString(s.host, host, "host");
+    s.pid = static_cast<int32_t>(getpid());
+    dds::SetString(s.build_version, coordinator::BuildVersion(), "build_version");
+    s.state = state;
+    if (running && state != spingrasp_msg_WORKER_IDLE) {
+      s.table_id = running->spec.table_id;
+      s.task_id = running->spec.task_id;
+      s.attempt = running->spec.attempt;
+    }
+    s.timestamp_unix_s = UnixNow();
+    s.tasks_done = tasks_done;
+    status_writer.Write(s);
+  }
+
+  void SendRequest() {
+    spingrasp_msg_WorkRequest r{};
+    dds::SetString(r.worker_id, worker_id, "worker_id");
+    dds::SetString(r.build_version, coordinator::BuildVersion(), "build_version");
+    std::vector<std::string> hashes;
+    for (const auto& h : scenario_order) hashes.push_back(h);
+    dds::SetScenarioHashes(r, hashes);
+    r.timestamp_unix_s = UnixNow();
+    request_writer.Write(r);
+    dds::ClearSequence(r.scenario_hashes);
+  }
+
+  void HandleAnnouncements() {
+    for (;;) {
+      auto samples = announcement_reader.Take();
+      if (samples.empty()) return;
+      for (const auto& a : samples) {
+        const std::string hash(dds::GetString(a->scenario_hash));
+        if (scenarios.count(hash)) continue;
+        const std::string problem = dds::ValidateScenarioAnnouncement(*a);
+        if (!problem.empty()) {
+          Log("rejected scenario announcement: " + problem);
+          continue;
+        }
+        const std::string content(dds::GetString(a->content));
+        const std::string actual = Sha256Hex(content);
+        if (actual != hash) {
+          Log("rejected scenario announcement " + hash + ": the content's SHA-256 is " + actual);
+          continue;
+        }
+        try {
+          auto scenario = std::make_shared<const Scenario>(ParseScenarioBundle(content, "announcement " + hash));
+          scenarios[hash] = scenario;
+          scenario_order.push_back(hash);
+          if (scenario_order.size() > static_cast<size_t>(spingrasp_msg_MAX_SCENARIO_HASHES)) {
+            scenarios.erase(scenario_order.front());
+            scenario_order.pop_front();
+          }
+          Log("holds scenario '" + scenario->name + "' " + hash);
+          if (dds::GetString(a->build_version) != coordinator::BuildVersion()) {
+            Log("note: the announcing coordinator's build is '" + std::string(dds::GetString(a->build_version)) +
+                "', this worker's is '" + coordinator::BuildVersion() + "': its tasks will be refused");
+          }
+        } catch (const std::exception& e) {
+          Log("rejected scenario announcement " + hash + ": " + e.what());
+        }
+      }
+    }
+  }
+
+  // An error result for an assignment the worker will not run.
+  void Refuse(const TaskSpec& spec, const std::string& reason) {
+    Log("refused " + spec.Name() + ": " + reason);
+    TaskRun run;
+    run.error = "refused by " + worker_id + ": " + reason;
+    QueueResult(spec, run);
+  }
+
+  void HandleAssignments() {
+    for (;;) {
+      auto samples = assignment_reader.Take();
+      if (samples.empty()) return;
+      for (const auto& a : samples) {
+        if (dds::GetString(a->worker_id) != worker_id) continue;
+        const Key key{a->table_id, a->task_id, a->attempt};
+        if (seen.count(key) || (running && Key{running->spec.table_id, running->spec.task_id, running->spec.attempt} == key) ||
+            (pending && pending->key == key)) {
+          continue;  // a re-sent copy of an assignment already taken
+        }
+        const std::string problem = dds::ValidateTaskAssignment(*a);
+        if (!problem.empty()) {
+          Log("ignored malformed assignment: " + problem);
+          continue;
+        }
+        TaskSpec spec;
+        spec.table_id = a->table_id;
+        spec.task_id = a->task_id;
+        spec.attempt = a->attempt;
+        spec.phi1_deg = a->phi1_deg;
+        spec.phi2_deg = a->phi2_deg;
+        spec.phi3_deg = a->phi3_deg;
+        spec.spin_deg_s = a->spin_deg_s;
+        spec.n_starts = a->n_starts;
+        spec.seed = a->seed;
+        spec.scenario_hash = dds::GetString(a->scenario_hash);
+        if (stopping || running || pending) {
+          if (busy_logged.insert(key).second) {
+            Log(std::string("ignored ") + spec.Name() + ": " + (stopping ? "stopping" : "busy with another task"));
+          }
+          continue;
+        }
+        Remember(key);
+        const std::string build(dds::GetString(a->build_version));
+        if (build != coordinator::BuildVersion()) {
+          Refuse(spec, "build version '" + build + "' differs from this worker's '" + coordinator::BuildVersion() + "'");
+          continue;
+        }
+        auto scenario = scenarios.find(spec.scenario_hash);
+        if (scenario == scenarios.end()) {
+          Refuse(spec, "scenario " + spec.scenario_hash + " is not held by this worker");
+          continue;
+        }
+        try {
+          spec.solver_options = nlohmann::json::parse(dds::GetString(a->solver_options));
+          coordinator::MakeSearchOptions(spec.n_starts, spec.seed, spec.solver_options);
+        } catch (const std::exception& e) {
+          Refuse(spec, std::string("unusable solver options: ") + e.what());
+          continue;
+        }
+        Start(spec, scenario->second);
+      }
+    }
+  }
+
+  void Remember(const Key& key) {
+    seen.insert(key);
+    seen_order.push_back(key);
+    if (seen_order.size() > kSeenLimit) {
+      seen.erase(seen_order.front());
+      seen_order.pop_front();
+    }
+  }
+
+  void Start(const TaskSpec& spec, std::shared_ptr<const Scenario> scenario) {
+    running = std::make_unique<Running>();
+    running->spec = spec;
+    running->scenario = std::move(scenario);
+    Running* r = running.get();
+    const PoisonHook* poison = options.poison ? &*options.poison : nullptr;
+    Log("running " + spec.Name() + ", " + std::to_string(spec.n_starts) + " starts");
+    r->thread = std::thread([this, r, poison] {
+      r->run = RunTask(*r->scenario, r->spec, cancel, poison);
+      r->finished = true;
+      try {
+        solver_done.Trigger();
+      } catch (const std::exception&) {
+        // The loop also polls `finished` on its timeout.
+      }
+    });
+    SendStatus(spingrasp_msg_WORKER_BUSY);
+    next_heartbeat = UnixNow() + options.heartbeat_s;
+  }
+
+  void QueueResult(const TaskSpec& spec, TaskRun run) {
+    auto m = std::make_unique<Pending>();
+    m->key = Key{spec.table_id, spec.task_id, spec.attempt};
+    m->name = spec.Name();
+    spingrasp_msg_TaskResult& r = *m->message;
+    r.table_id = spec.table_id;
+    r.task_id = spec.task_id;
+    r.attempt = spec.attempt;
+    dds::SetString(r.worker_id, worker_id, "worker_id");
+    dds::SetString(r.scenario_hash, spec.scenario_hash, "scenario_hash");
+    dds::SetString(r.build_version, coordinator::BuildVersion(), "build_version");
+    r.elapsed_s = run.elapsed_s;
+    std::string error = run.error;
+    if (error.empty()) {
+      try {
+        spingrasp_msg_StartOutcome* out = dds::ResizeSequence(r.starts, run.starts.size(), "TaskResult.starts");
+        for (size_t i = 0; i < run.starts.size(); ++i) coordinator::FillStartOutcome(run.starts[i], &out[i]);
+        dds::TaskResultExpectations expect;
+        expect.n_starts = static_cast<uint32_t>(spec.n_starts);
+        const std::string problem = dds::ValidateTaskResult(r, expect);
+        if (!problem.empty()) error = "the worker produced an invalid result: " + problem;
+      } catch (const std::exception& e) {
+        error = std::string("the worker could not encode its result: ") + e.what();
+      }
+      if (!error.empty()) {
+        dds::ClearSequence(r.starts);
+        Log(spec.Name() + ": " + error);
+      }
+    }
+    dds::SetString(r.error, error, "error");
+    m->backoff = options.resend_initial_s;
+    m->next_send = 0.0;  // send now
+    pending = std::move(m);
+    SendPending();
+  }
+
+  void SendPending() {
+    if (!pending) return;
+    const double now = UnixNow();
+    try {
+      result_writer.Write(*pending->message);
+    } catch (const dds::DdsError& e) {
+      Log("could not send the result of " + pending->name + " (will retry): " + e.what());
+    }
+    if (pending->next_send > 0.0) {
+      Log("re-sent the result of " + pending->name + " (no acknowledgement yet)");
+      pending->backoff = std::min(2.0 * pending->backoff, options.resend_max_s);
+    }
+    pending->next_send = now + pending->backoff;
+  }
+
+  void HandleAcks() {
+    for (;;) {
+      auto samples = ack_reader.Take();
+      if (samples.empty()) return;
+      for (const auto& a : samples) {
+        if (!pending || dds::GetString(a->worker_id) != worker_id) continue;
+        if (Key{a->table_id, a->task_id, a->attempt} != pending->key) continue;
+        Log("ack " + dds::ToString(a->outcome) + " table=" + std::to_string(a->table_id) + " task=" +
+            std::to_string(a->task_id) + " attempt=" + std::to_string(a->attempt) + ": " +
+            std::string(dds::GetString(a->message)));
+        try {
+          result_writer.Unregister(*pending->message);  // frees the instance (and its ~30 kB) everywhere
+        } catch (const dds::DdsError&) {
+        }
+        pending.reset();
+        ++tasks_done;
+        next_request = 0.0;  // ask for the next task at once
+      }
+    }
+  }
+
+  // Collects a finished task from the solver thread.
+  void CollectFinished() {
+    if (!running || !running->finished) return;
+    running->thread.join();
+    std::unique_ptr<Running> r = std::move(running);
+    if (r->run.cancelled) {
+      Log("stopped " + r->spec.Name() + " after " + std::to_string(r->run.starts.size()) + " of " +
+          std::to_string(r->spec.n_starts) + " starts (worker stopping); the coordinator will requeue it");
+      return;
+    }
+    int feasible = 0;
+    for (const auto& s : r->run.starts) feasible += s.feasible ? 1 : 0;
+    if (r->run.error.empty()) {
+      Log("finished " + r->spec.Name() + ": " + std::to_string(feasible) + "/" + std::to_string(r->run.starts.size()) +
+          " feasible, " + std::to_string(r->run.elapsed_s) + " s (cpu " + std::to_string(r->run.cpu_s) + " s)");
+    } else {
+      Log("failed " + r->spec.Name() + ": " + r->run.error);
+    }
+    QueueResult(r->spec, std::move(r->run));
+    if (stopping) stop_deadline = UnixNow() + kStopGraceS;  // time for this result's ack
+    SendStatus(stopping ? spingrasp_msg_WORKER_STOPPING : spingrasp_msg_WORKER_IDLE);
+  }
+
+  void Goodbye() {
+    try {
+      spingrasp_msg_WorkerStatus s{};
+      dds::SetString(s.worker_id, worker_id, "worker_id");
+      status_writer.Dispose(s);
+    } catch (const dds::DdsError& e) {
+      Log(std::string("could not say goodbye: ") + e.what());
+    }
+  }
+
+  WorkerOptions options;
+  std::string worker_id;
+  std::string host;
+
+  dds::Participant participant;
+  dds::Topic<spingrasp_msg_ScenarioAnnouncement> announcement_topic;
+  dds::Topic<spingrasp_msg_WorkerStatus> status_topic;
+  dds::Topic<spingrasp_msg_WorkRequest> request_topic;
+  dds::Topic<spingrasp_msg_TaskAssignment> assignment_topic;
+  dds::Topic<spingrasp_msg_TaskResult> result_topic;
+  dds::Topic<spingrasp_msg_ResultAck> ack_topic;
+  dds::Writer<spingrasp_msg_WorkerStatus> status_writer;
+  dds::Writer<spingrasp_msg_WorkRequest> request_writer;
+  dds::Writer<spingrasp_msg_TaskResult> result_writer;
+  dds::Reader<spingrasp_msg_ScenarioAnnouncement> announcement_reader;
+  dds::Reader<spingrasp_msg_TaskAssignment> assignment_reader;
+  dds::Reader<spingrasp_msg_ResultAck> ack_reader;
+  dds::ReadCondition announcement_ready, assignment_ready, ack_ready;
+  dds::GuardCondition stop;
+  dds::GuardCondition solver_done;
+  dds::WaitSet waitset;
+
+  std::map<std::string, std::shared_ptr<const Scenario>> scenarios;  // by content hash
+  std::deque<std::string> scenario_order;                             // oldest first
+  std::set<Key> seen;
+  std::deque<Key> seen_order;
+  std::set<Key> busy_logged;
+  std::unique_ptr<Running> running;
+  std::unique_ptr<Pending> pending;
+  std::atomic<bool> cancel{false};
+  bool stopping = false;
+  double stop_deadline = 0.0;
+  std::uint64_t tasks_done = 0;
+  double next_heartbeat = 0.0;
+  double next_request = 0.0;
+  bool waiting_logged = false;
+};
+
+WorkerService::WorkerService(WorkerOptions options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("worker options: " + why);
+  context_ = std::make_unique<Context>(std::move(options));
+}
+
+WorkerService::~WorkerService() = default;
+
+const std::string& WorkerService::worker_id() const { return context_->worker_id; }
+
+int WorkerService::Run() {
+  Context& c = *context_;
+  dds::ShutdownSignal signals(c.stop);
+  c.Log(std::string("started: build ") + coordinator::BuildVersion() + ", domain " + std::to_string(c.options.domain) +
+        ", pid " + std::to_string(getpid()));
+  if (c.options.poison) c.Log("TEST HOOK ACTIVE: SPINGRASP_TEST_POISON_TASK " + c.options.poison->ToString());
+  c.SendStatus(spingrasp_msg_WORKER_IDLE);
+  c.next_heartbeat = UnixNow() + c.options.heartbeat_s;
+  int signals_seen = 0;
+  for (;;) {
+    double now = UnixNow();
+    double wake = c.next_heartbeat;
+    const bool idle = !c.running && !c.pending && !c.stopping;
+    if (idle && !c.scenarios.empty()) wake = std::min(wake, c.next_request);
+    if (c.pending) wake = std::min(wake, c.pending->next_send);
+    if (c.stopping) wake = std::min(wake, c.stop_deadline);
+    const double wait_s = std::clamp(wake - now, 0.0, 1.0);
+    c.waitset.Wait(std::chrono::microseconds(static_cast<int64_t>(wait_s * 1e6)));
+
+    if (c.stop.TakeTriggered()) {
+      ++signals_seen;
+      if (signals_seen >= 2) {
+        c.Log("second stop signal: exiting now");
+        c.Goodbye();
+        std::_Exit(kExitOk);
+      }
+      c.stopping = true;
+      c.cancel = true;
+      c.stop_deadline = UnixNow() + kStopGraceS;
+      c.Log("stopping on signal " + std::to_string(signals.signal_number()) +
+            (c.running ? " after the current start" : ""));
+      c.SendStatus(spingrasp_msg_WORKER_STOPPING);
+    }
+    c.solver_done.TakeTriggered();
+    c.HandleAnnouncements();
+    c.HandleAcks();
+    c.CollectFinished();
+    c.HandleAssignments();
+
+    now = UnixNow();
+    if (c.pending && now >= c.pending->next_send) c.SendPending();
+    if (now >= c.next_heartbeat) {
+      try {
+        c.SendStatus(c.stopping ? spingrasp_msg_WORKER_STOPPING
+                                : (c.running ? spingrasp_msg_WORKER_BUSY : spingrasp_msg_WORKER_IDLE));
+      } catch (const dds::DdsError& e) {
+        c.Log(std::string("heartbeat failed: ") + e.what());
+      }
+      c.next_heartbeat = now + c.options.heartbeat_s;
+    }
+    if (!c.running && !c.pending && !c.stopping) {
+      if (c.options.max_tasks > 0 && c.tasks_done >= static_cast<std::uint64_t>(c.options.max_tasks)) {
+        c.Log("done " + std::to_string(c.tasks_done) + " tasks (--max-tasks): exiting");
+        break;
+      }
+      if (c.scenarios.empty()) {
+        if (!c.waiting_logged) c.Log("waiting for a scenario announcement");
+        c.waiting_logged = true;
+      } else if (now >= c.next_request) {
+        c.SendRequest();
+        c.next_request = now + c.options.request_s;
+      }
+    }
+    if (c.stopping && !c.running) {
+      if (!c.pending) break;
+      if (now >= c.stop_deadline) {
+        c.Log("no acknowledgement for " + c.pending->name + " before the stop deadline; exiting without it");
+        break;
+      }
+    }
+  }
+  c.Goodbye();
+  c.Log("stopped after " + std::to_string(c.tasks_done) + " acknowledged tasks");
+  return kExitOk;
+}
+
+}  // namespace spingrasp::worker

@@ -1,0 +1,113 @@
+// Running one task: options from the assignment, RunStart per start, failures as values.
+#include "worker/task_runner.h"
+
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+
+#include "coordinator/task_codec.h"
+
+namespace spingrasp::worker {
+namespace {
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+}  // namespace
+
+std::string TaskSpec::Name() const {
+  std::ostringstream o;
+  o << "table " << table_id << " task " << task_id << " attempt " << attempt << " (" << phi1_deg << ", " << phi2_deg
+    << ", " << phi3_deg << ", " << spin_deg_s << ")";
+  return o.str();
+}
+
+PoisonHook PoisonHook::Parse(const std::string& text) {
+  PoisonHook hook;
+  std::stringstream in(text);
+  std::string item;
+  std::vector<std::string> items;
+  while (std::getline(in, item, ',')) items.push_back(item);
+  if (items.size() != 4 && items.size() != 5) {
+    throw std::invalid_argument("SPINGRASP_TEST_POISON_TASK: expected 'phi1,phi2,phi3,spin[,abort|throw]', got '" + text + "'");
+  }
+  for (int i = 0; i < 4; ++i) {
+    try {
+      size_t used = 0;
+      hook.key[i] = std::stod(items[i], &used);
+      if (used != items[i].size() || !std::isfinite(hook.key[i])) throw std::invalid_argument("");
+    } catch (const std::exception&) {
+      throw std::invalid_argument("SPINGRASP_TEST_POISON_TASK: '" + items[i] + "' is not a finite number");
+    }
+  }
+  if (items.size() == 5) {
+    if (items[4] == "abort") {
+      hook.mode = Mode::kAbort;
+    } else if (items[4] == "throw") {
+      hook.mode = Mode::kThrow;
+    } else {
+      throw std::invalid_argument("SPINGRASP_TEST_POISON_TASK: mode must be abort or throw, got '" + items[4] + "'");
+    }
+  }
+  return hook;
+}
+
+std::optional<PoisonHook> PoisonHook::FromEnvironment() {
+  const char* value = std::getenv("SPINGRASP_TEST_POISON_TASK");
+  if (value == nullptr || *value == '\0') return std::nullopt;
+  return Parse(value);
+}
+
+bool PoisonHook::Matches(const TaskSpec& t) const {
+  const double v[4] = {t.phi1_deg, t.phi2_deg, t.phi3_deg, t.spin_deg_s};
+  for (int i = 0; i < 4; ++i) {
+    if (std::abs(v[i] - key[i]) > 1e-9) return false;
+  }
+  return true;
+}
+
+std::string PoisonHook::ToString() const {
+  std::ostringstream o;
+  o << "(" << key[0] << ", " << key[1] << ", " << key[2] << ", " << key[3] << ") "
+    << (mode == Mode::kAbort ? "abort" : "throw");
+  return o.str();
+}
+
+TaskRun RunTask(const Scenario& scenario, const TaskSpec& task, const std::atomic<bool>& cancel,
+                const PoisonHook* poison, const std::function<void(const StartOutcome&)>& on_start) {
+  const auto begin = std::chrono::steady_clock::now();
+  const double cpu_begin = ThreadCpuSeconds();
+  TaskRun run;
+  try {
+    const SearchOptions options = coordinator::MakeSearchOptions(task.n_starts, task.seed, task.solver_options);
+    const GraspTask grasp = GraspTask::FromDegrees(task.phi1_deg, task.phi2_deg, task.phi3_deg, task.spin_deg_s);
+    if (poison != nullptr && poison->Matches(task)) {
+      if (poison->mode == PoisonHook::Mode::kAbort) std::abort();
+      throw std::runtime_error("test hook SPINGRASP_TEST_POISON_TASK: this grid point always fails");
+    }
+    for (int i = 0; i < options.starts; ++i) {
+      if (cancel.load()) {
+        run.cancelled = true;
+        break;
+      }
+      run.starts.push_back(RunStart(scenario, grasp, i, options));
+      if (on_start) on_start(run.starts.back());
+    }
+  } catch (const std::exception& e) {
+    run.starts.clear();
+    run.error = std::string("task failed: ") + e.what();
+  } catch (...) {
+    run.starts.clear();
+    run.error = "task failed: an exception that is not a std::exception";
+  }
+  run.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  run.cpu_s = ThreadCpuSeconds() - cpu_begin;
+  return run;
+}
+
+}  // namespace spingrasp::worker

@@ -1,0 +1,61 @@
+// One task on a worker: the global search of one grid point, start by start with RunStart (so that a
+// stop request takes effect between starts), plus the poison-task test hook. No DDS here.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "planner/model/scenario.h"
+#include "planner/search/global_search.h"
+
+namespace spingrasp::worker {
+
+// A task as the worker runs it (from a TaskAssignment).
+struct TaskSpec {
+  std::int64_t table_id{};
+  std::int64_t task_id{};
+  int attempt{};
+  double phi1_deg{}, phi2_deg{}, phi3_deg{}, spin_deg_s{};
+  int n_starts{};
+  std::uint64_t seed{};
+  std::string scenario_hash;
+  nlohmann::json solver_options;
+  std::string Name() const;  // "table 1 task 3 attempt 1 (30, 0, 45, -4)"
+};
+
+struct TaskRun {
+  std::vector<StartOutcome> starts;  // start-index order; all n_starts unless error or cancelled
+  std::string error;                 // non-empty: the task failed (the solver threw, bad options)
+  bool cancelled = false;            // stopped between starts by the cancel flag
+  double elapsed_s = 0.0;
+  double cpu_s = 0.0;                // CPU time of the solving thread (elapsed_s - cpu_s: waiting for a core)
+};
+
+// Test hook (documented in docs/table-service.md): SPINGRASP_TEST_POISON_TASK="phi1,phi2,phi3,spin[,mode]"
+// makes every attempt of that grid point fail hard: mode "abort" (default) calls std::abort() as a
+// crashing solver would, "throw" throws from inside the task. Matching tolerance 1e-9 deg.
+struct PoisonHook {
+  enum class Mode { kAbort, kThrow };
+  double key[4] = {0, 0, 0, 0};
+  Mode mode = Mode::kAbort;
+  // nullopt when the variable is unset; std::invalid_argument when it is set but malformed.
+  static std::optional<PoisonHook> FromEnvironment();
+  static PoisonHook Parse(const std::string& text);
+  bool Matches(const TaskSpec& task) const;
+  std::string ToString() const;
+};
+
+// Runs starts 0 .. n_starts-1 in order, calling `on_start` after each; checks `cancel` before each
+// start. Exceptions from the planner become TaskRun::error (the worker survives a failing task);
+// a poison hook that matches aborts the process or throws (then error says so).
+TaskRun RunTask(const Scenario& scenario, const TaskSpec& task, const std::atomic<bool>& cancel,
+                const PoisonHook* poison = nullptr,
+                const std::function<void(const StartOutcome&)>& on_start = nullptr);
+
+}  // namespace spingrasp::worker
