@@ -175,6 +175,7 @@ std::string ValidateTaskResult(const spingrasp_msg_TaskResult& m, const TaskResu
   if (ran && expect.n_starts) c.Length("starts", m.starts._length, *expect.n_starts, "(the assignment's n_starts)");
 
   std::set<int32_t> indices;
+  uint32_t first_p3_size = 0;
   for (uint32_t i = 0; i < m.starts._length && c.ok(); ++i) {
     const spingrasp_msg_StartOutcome& s = m.starts._buffer[i];
     const std::string f = Indexed("starts", i) + ".";
@@ -192,10 +193,16 @@ std::string ValidateTaskResult(const spingrasp_msg_TaskResult& m, const TaskResu
     } else if (i > 0) {
       c.Length(f + "p1", s.p1._length, m.starts._buffer[0].p1._length, "(starts[0].p1)");
     }
-    if (expect.p3_size) {
-      c.Length(f + "p3", s.p3._length, *expect.p3_size, "(expected)");
-    } else if (i > 0) {
-      c.Length(f + "p3", s.p3._length, m.starts._buffer[0].p3._length, "(starts[0].p3)");
+    // p3 is empty for a start whose stabilisation was not planned (its approach did not validate);
+    // every non-empty p3 has the expected size, or the size of the first non-empty one.
+    if (s.p3._length > 0) {
+      if (expect.p3_size) {
+        c.Length(f + "p3", s.p3._length, *expect.p3_size, "(expected)");
+      } else if (first_p3_size == 0) {
+        first_p3_size = s.p3._length;
+      } else {
+        c.Length(f + "p3", s.p3._length, first_p3_size, "(the first non-empty p3)");
+      }
     }
     c.AtLeast(f + "iterations_approach", s.iterations_approach, 0);
     c.AtLeast(f + "iterations_stabilisation", s.iterations_stabilisation, 0);

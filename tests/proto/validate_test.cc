@@ -91,6 +91,16 @@ TEST(Validate, ParameterCountsMustBeConsistentOrAsExpected) {
   EXPECT_TRUE(Names(ValidateTaskResult(*result, {std::nullopt, std::nullopt, 13}), "TaskResult.starts[0].p3"));
   EXPECT_TRUE(Names(ValidateTaskResult(*result, {6, std::nullopt, std::nullopt}), "TaskResult.starts"));
 
+  // An empty p3 (stabilisation not planned for that start) is allowed beside full ones; a non-empty
+  // p3 of another size is not.
+  result = testing::MakeTaskResult(1, 5, 14);
+  SetSequence(result->starts._buffer[0].p3, std::vector<double>(), "p3");
+  SetSequence(result->starts._buffer[3].p3, std::vector<double>(), "p3");
+  EXPECT_EQ(ValidateTaskResult(*result), "");
+  EXPECT_EQ(ValidateTaskResult(*result, {std::nullopt, std::nullopt, 14}), "");
+  SetSequence(result->starts._buffer[4].p3, std::vector<double>(13, 0.5), "p3");
+  EXPECT_TRUE(Names(ValidateTaskResult(*result), "TaskResult.starts[4].p3"));
+
   auto reply = testing::MakePlanReply(1, 10, 14);
   EXPECT_TRUE(Names(ValidatePlanReply(*reply, {15, std::nullopt}), "PlanReply.p1"));
 }
