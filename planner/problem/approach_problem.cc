@@ -8,6 +8,7 @@
 
 #include "planner/collision/collision_world.h"
 #include "planner/dynamics/autodiff.h"
+#include "planner/problem/nlp_rows.h"
 #include "planner/problem/spline_trajectory.h"
 
 namespace spingrasp {
@@ -16,37 +17,9 @@ namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
-/// Gauss-Legendre nodes and weights on [-1, 1] (n = 1..5).
-void GaussLegendre(int n, std::vector<double>* x, std::vector<double>* w) {
-  switch (n) {
-    case 1: *x = {0.0}; *w = {2.0}; break;
-    case 2: *x = {-0.5773502691896257, 0.5773502691896257}; *w = {1.0, 1.0}; break;
-    case 3: *x = {-0.7745966692414834, 0.0, 0.7745966692414834};
-            *w = {0.5555555555555556, 0.8888888888888888, 0.5555555555555556}; break;
-    case 4: *x = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
-            *w = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538}; break;
-    case 5: *x = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
-            *w = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665, 0.2369268850561891};
-            break;
-    default: throw std::invalid_argument("quadrature_points must be 1..5, got " + std::to_string(n));
-  }
-}
-
-template <typename T>
-T Lift(double v, int n_dirs) {
-  if constexpr (std::is_same_v<T, double>) return v; else return AdConstant(v, n_dirs);
-}
-
-template <typename T>
-void Store(const T& v, int row, NlpEvaluation* out) {
-  if constexpr (std::is_same_v<T, double>) {
-    out->g(row) = v;
-  } else {
-    out->g(row) = v.value();
-    if (v.derivatives().size() > 0) out->jac_g.row(row) = v.derivatives().transpose();
-    else out->jac_g.row(row).setZero();
-  }
-}
+using problem_internal::GaussLegendre;
+using problem_internal::Lift;
+using problem_internal::Store;
 
 }  // namespace
 

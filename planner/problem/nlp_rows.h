@@ -1,0 +1,50 @@
+// Small pieces shared by the problems' templated evaluations (approach, stabilisation): quadrature
+// nodes, lifting constants into the scalar type, and storing a value (with its derivatives) as a
+// constraint row.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "planner/dynamics/autodiff.h"
+#include "planner/solver/nlp.h"
+
+namespace spingrasp::problem_internal {
+
+/// Gauss-Legendre nodes and weights on [-1, 1] (n = 1..5).
+inline void GaussLegendre(int n, std::vector<double>* x, std::vector<double>* w) {
+  switch (n) {
+    case 1: *x = {0.0}; *w = {2.0}; break;
+    case 2: *x = {-0.5773502691896257, 0.5773502691896257}; *w = {1.0, 1.0}; break;
+    case 3: *x = {-0.7745966692414834, 0.0, 0.7745966692414834};
+            *w = {0.5555555555555556, 0.8888888888888888, 0.5555555555555556}; break;
+    case 4: *x = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
+            *w = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538}; break;
+    case 5: *x = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
+            *w = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665, 0.2369268850561891};
+            break;
+    default: throw std::invalid_argument("quadrature_points must be 1..5, got " + std::to_string(n));
+  }
+}
+
+/// A constant in the evaluation's scalar type (n_dirs zero derivatives for AdScalar).
+template <typename T>
+T Lift(double v, int n_dirs) {
+  if constexpr (std::is_same_v<T, double>) return v; else return AdConstant(v, n_dirs);
+}
+
+/// Stores v as constraint row `row` (and its gradient row, for AdScalar).
+template <typename T>
+void Store(const T& v, int row, NlpEvaluation* out) {
+  if constexpr (std::is_same_v<T, double>) {
+    out->g(row) = v;
+  } else {
+    out->g(row) = v.value();
+    if (v.derivatives().size() > 0) out->jac_g.row(row) = v.derivatives().transpose();
+    else out->jac_g.row(row).setZero();
+  }
+}
+
+}  // namespace spingrasp::problem_internal
