@@ -78,7 +78,7 @@ ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverPara
   }
   if (!options.include_tracking) return out;
 
-  const double t2 = t1 + scenario.phases.tracking, t2plus = t2 + scenario.phases.tracking_extension;
+  const double t2 = t1 + scenario.phases.tracking;
   std::vector<double> ttimes = Grid(t1, t2, options.rate_hz);
   ttimes.erase(ttimes.begin());  // t1 is the approach's last sample
   const auto tracking = SimulateTracking(scenario, target, out.samples.back().q, out.samples.back().base, ttimes,
@@ -109,7 +109,6 @@ ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverPara
     const Vector6d V_B = BaseTwistFromMomentum(data, s.qd, Vector6d::Zero());
     s.tau = FloatingBaseInverseDynamics(robot, data, s.q, V_B, s.qd, qdd).tau;
   }
-  (void)t2plus;
   if (params.p3.size() == 0) return out;
 
   // Stabilisation: the Target held as a payload from the grasp on (planner/problem/stabilisation_phase.h).
