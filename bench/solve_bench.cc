@@ -1,10 +1,11 @@
 // Planning core II benchmark: cold-start approach solves (two stages + dense validation) over N seeded
 // starts of one grid point, with exact derivatives and with the paper's finite-difference gradients;
 // median / p90 time and iterations, feasible counts, and the ratio. Prints figures; asserts nothing.
-//   build/bin/solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--scenario F]
+//   build/bin/solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--scenario F]
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,7 @@ using namespace spingrasp;
 
 namespace {
 struct Stats {
-  std::vector<double> time, iterations;
+  std::vector<double> time, cpu, iterations;
   int converged = 0, feasible = 0;
 };
 double Quantile(std::vector<double> v, double q) {
@@ -24,30 +25,36 @@ double Quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
 }
-Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd) {
+Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian) {
   SearchOptions o;
   o.finite_differences = fd;
+  o.solver.hessian = hessian;
   Stats st;
   for (int i = 0; i < starts; ++i) {
+    const std::clock_t c0 = std::clock();
     const StartOutcome r = RunStart(s, task, i, o);
+    st.cpu.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
     st.time.push_back(r.time_s);
     st.iterations.push_back(r.iterations_approach);
     st.converged += Converged(r.approach_status) ? 1 : 0;
     st.feasible += r.feasible ? 1 : 0;
-    std::fprintf(stderr, "  %s start %d: %s%s, %d iterations, %.2f s\n", fd ? "fd" : "exact", i,
-                 ToString(r.approach_status), r.feasible ? " FEASIBLE" : "", r.iterations_approach, r.time_s);
+    std::fprintf(stderr, "  %s start %d: %s%s, %d iterations, %.2f s (cpu %.2f s)\n", fd ? "fd" : "exact", i,
+                 ToString(r.approach_status), r.feasible ? " FEASIBLE" : "", r.iterations_approach, r.time_s,
+                 st.cpu.back());
   }
   return st;
 }
 void Print(const char* name, const Stats& st) {
-  std::printf("%-22s time median %7.2f s  p90 %7.2f s | iterations median %5.0f  p90 %5.0f | converged %d  feasible %d of %zu\n",
-              name, Quantile(st.time, 0.5), Quantile(st.time, 0.9), Quantile(st.iterations, 0.5),
+  std::printf("%-22s wall median %7.2f s  p90 %7.2f s | cpu median %7.2f s  p90 %7.2f s | iterations median %5.0f  p90 %5.0f | converged %d  feasible %d of %zu\n",
+              name, Quantile(st.time, 0.5), Quantile(st.time, 0.9), Quantile(st.cpu, 0.5), Quantile(st.cpu, 0.9),
+              Quantile(st.iterations, 0.5),
               Quantile(st.iterations, 0.9), st.converged, st.feasible, st.time.size());
 }
 }  // namespace
 
 int main(int argc, char** argv) {
   int starts = 30, fd = 1;
+  SolverOptions::Hessian hessian = SolverOptions::TableGeneration().hessian;
   double phi[3] = {30, 0, 45}, spin = 4;
   std::string scenario_path = "scenarios/reference/scenario.yaml";
   for (int i = 1; i < argc; ++i) {
@@ -58,20 +65,27 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--fd") && i + 1 < argc) {
       const std::string m = argv[++i];
       fd = m == "none" ? 0 : m == "central" ? 2 : 1;
+    } else if (!std::strcmp(argv[i], "--hessian") && i + 1 < argc) {
+      const std::string m = argv[++i];
+      if (m != "dense" && m != "lbfgs") {
+        std::fprintf(stderr, "solve_bench: --hessian must be dense or lbfgs, got %s\n", m.c_str());
+        return 2;
+      }
+      hessian = m == "dense" ? SolverOptions::Hessian::kDenseBfgs : SolverOptions::Hessian::kLimitedMemory;
     } else {
-      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none]\n");
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs]\n");
       return 2;
     }
   }
   const Scenario s = LoadScenario(scenario_path);
   const GraspTask task = GraspTask::FromDegrees(phi[0], phi[1], phi[2], spin);
   bench::PrintMachine("solve_bench: cold-start approach solves (stage 1 + stage 2 + validation), one process, one core");
-  std::printf("# grid point %s, %d starts, table-generation preset (tol 1e-6, <= 150 iterations per stage), integrator 1e-9\n",
-              task.ToString().c_str(), starts);
-  const Stats exact = Run(s, task, starts, 0);
+  std::printf("# grid point %s, %d starts, table-generation preset (tol 1e-6, <= 150 iterations per stage), integrator 1e-9, Hessian %s\n",
+              task.ToString().c_str(), starts, hessian == SolverOptions::Hessian::kDenseBfgs ? "dense BFGS" : "Ipopt L-BFGS");
+  const Stats exact = Run(s, task, starts, 0, hessian);
   Print("exact (AD) gradients", exact);
   if (fd != 0) {
-    const Stats diff = Run(s, task, starts, fd);
+    const Stats diff = Run(s, task, starts, fd, hessian);
     Print(fd == 1 ? "forward differences" : "central differences", diff);
     std::printf("ratio (finite differences / exact), median time: %.2f\n",
                 Quantile(diff.time, 0.5) / std::max(1e-9, Quantile(exact.time, 0.5)));

@@ -26,6 +26,46 @@ template <typename T> using Mat6X = Eigen::Matrix<T, 6, Eigen::Dynamic>;
 template <typename T> struct NonDeduced { using type = T; };
 template <typename T> using In = typename NonDeduced<T>::type;
 
+/// A spatial inertia by its parameters about a frame's origin, in that frame's axes: mass m, first
+/// moment h = m c, rotational inertia I_o about the origin. The 6x6 form is
+/// [[I_o, [h]x], [[h]x^T, m 1]]. Moving it to a parent frame costs a few 3x3 products instead of two
+/// 6x6 ones, which matters most for AD scalars.
+template <typename T>
+struct InertiaParameters {
+  T m;
+  Vec3<T> h;
+  Mat3<T> I_o;
+  static InertiaParameters FromMatrix(const Mat6<T>& M) {
+    return {M(3, 3), Vec3<T>(M(2, 4), M(0, 5), M(1, 3)), M.template topLeftCorner<3, 3>()};
+  }
+  Mat6<T> Matrix() const {
+    Mat6<T> M;
+    const Mat3<T> H = Skew<T>(h);
+    M.template topLeftCorner<3, 3>() = I_o;
+    M.template topRightCorner<3, 3>() = H;
+    M.template bottomLeftCorner<3, 3>() = H.transpose();
+    M.template bottomRightCorner<3, 3>() = m * Mat3<T>::Identity();
+    return M;
+  }
+  /// The same inertia about the origin of frame A, in A's axes, given this frame's pose X_AB in A:
+  /// I_o' = R I_o R^T - (p a^T + a p^T) + 2 (a.p) 1 - m (p p^T - (p.p) 1), a = R h, h' = a + m p
+  /// (parallel-axis theorem written without dividing by m).
+  InertiaParameters InParent(const Pose<T>& X_AB) const {
+    const Mat3<T>& R = X_AB.R;
+    const Vec3<T>& p = X_AB.p;
+    const Vec3<T> a = R * h;
+    Mat3<T> I = R * I_o * R.transpose() - p * a.transpose() - a * p.transpose() - m * (p * p.transpose());
+    const T diagonal = T(2.0) * a.dot(p) + m * p.dot(p);
+    for (int k = 0; k < 3; ++k) I(k, k) += diagonal;
+    return {m, Vec3<T>(a + m * p), I};
+  }
+  void operator+=(const InertiaParameters& o) {
+    m += o.m;
+    h += o.h;
+    I_o += o.I_o;
+  }
+};
+
 /// Per-evaluation workspace: every buffer the algorithms need, sized once for a model. One per
 /// solver instance or thread; algorithms never allocate on it after construction.
 template <typename T>
@@ -39,6 +79,7 @@ struct MultibodyData {
   std::vector<Pose<T>> X_O;         ///< body i in the orbital frame (needs the base pose)
   std::vector<Vec6<T>> v, a, f;     ///< body twists, accelerations, forces (body coordinates)
   std::vector<Mat6<T>> composite;   ///< composite inertias (body coordinates)
+  std::vector<InertiaParameters<T>> composite_parameters;  ///< the same as parameters (CRBA's working form)
   Mat6<T> I_C;                      ///< composite inertia of the whole system about the base origin
   Mat6X<T> H_bm;                    ///< base-manipulator coupling inertia (6 x n)
   MatX<T> H_m;                      ///< joint-space inertia (n x n)
@@ -77,13 +118,19 @@ void KinematicsRelativeToBase(const MultibodyModel& model, MultibodyData<T>& dat
   }
 }
 
+/// Body poses in the orbital frame (data.X_O) from data.X_base and the base pose X_OB.
+template <typename T>
+void BodyPosesInO(const MultibodyModel& model, MultibodyData<T>& data, const In<Pose<T>>& X_OB) {
+  for (int i = 0; i < model.num_bodies(); ++i) data.X_O[i] = X_OB * data.X_base[i];
+}
+
 /// Forward kinematics of every body in the orbital frame: X_OB base pose, q joint angles (size n).
 /// Fills data.X_parent, data.X_base and data.X_O.
 template <typename T>
 void ForwardKinematics(const MultibodyModel& model, MultibodyData<T>& data, const In<Pose<T>>& X_OB,
                        const In<VecX<T>>& q) {
   KinematicsRelativeToBase(model, data, q);
-  for (int i = 0; i < model.num_bodies(); ++i) data.X_O[i] = X_OB * data.X_base[i];
+  BodyPosesInO(model, data, X_OB);
 }
 
 /// Pose of a model frame in O, after ForwardKinematics.
@@ -121,24 +168,20 @@ template <typename T>
 void CompositeInertia(const MultibodyModel& model, MultibodyData<T>& data, const In<VecX<T>>& q) {
   KinematicsRelativeToBase(model, data, q);
   const int nb = model.num_bodies();
-  for (int i = 0; i < nb; ++i) data.composite[i] = data.inertia[i];
-  for (int i = nb - 1; i > 0; --i) {
-    const Mat6<T> X_ip = data.X_parent[i].Inverse().MotionMatrix();  // parent coords -> body i coords
-    data.composite[model.body(i).parent] += X_ip.transpose() * data.composite[i] * X_ip;
-  }
+  std::vector<InertiaParameters<T>>& composite = data.composite_parameters;
+  for (int i = 0; i < nb; ++i) composite[i] = InertiaParameters<T>::FromMatrix(data.inertia[i]);
+  for (int i = nb - 1; i > 0; --i) composite[model.body(i).parent] += composite[i].InParent(data.X_parent[i]);
+  for (int i = 0; i < nb; ++i) data.composite[i] = composite[i].Matrix();
   data.I_C = data.composite[0];
   for (int i = 1; i < nb; ++i) {
-    Vec6<T> S;
-    S << model.body(i).axis.template cast<T>(), Vec3<T>::Zero();
-    Vec6<T> F = data.composite[i] * S;
-    data.H_m(i - 1, i - 1) = S.dot(F);
+    // F = composite * S with S = [axis; 0]: the left three columns only.
+    Vec6<T> F = data.composite[i].template leftCols<3>() * model.body(i).axis.template cast<T>();
+    data.H_m(i - 1, i - 1) = model.body(i).axis.template cast<T>().dot(F.template head<3>());
     int j = i;
     while (model.body(j).parent > 0) {
       F = data.X_parent[j].ApplyForce(F);
       j = model.body(j).parent;
-      Vec6<T> Sj;
-      Sj << model.body(j).axis.template cast<T>(), Vec3<T>::Zero();
-      data.H_m(i - 1, j - 1) = Sj.dot(F);
+      data.H_m(i - 1, j - 1) = model.body(j).axis.template cast<T>().dot(F.template head<3>());
       data.H_m(j - 1, i - 1) = data.H_m(i - 1, j - 1);
     }
     data.H_bm.col(i - 1) = data.X_parent[j].ApplyForce(F);
@@ -289,6 +332,7 @@ MultibodyData<T>::MultibodyData(const MultibodyModel& model) {
   a.assign(nb, Vec6<T>::Zero());
   f.assign(nb, Vec6<T>::Zero());
   composite.assign(nb, Mat6<T>::Zero());
+  composite_parameters.resize(nb);
   I_C.setZero();
   H_bm = Mat6X<T>::Zero(6, n);
   H_m = MatX<T>::Zero(n, n);

@@ -1,25 +1,45 @@
 // The forward-mode AD scalar used for exact derivatives (Eigen's AutoDiffScalar). The derivative
-// vector has a fixed maximum size so hot loops don't touch the heap; 32 covers the approach problem
-// (7 x (1 + m) spline parameters, plus the online mating point and grasp-time shift).
+// vector has a fixed size: the compiler unrolls and vectorises every derivative operation and no
+// operation has to check for empty (constant) derivative vectors. 16 directions cover the approach
+// and stabilisation problems (7 x 2 spline parameters) plus the online mating point and grasp-time
+// shift; a problem with more parameters is refused where its directions are seeded. Directions
+// beyond a problem's own count stay zero; read derivatives with .head(n).
 #pragma once
+
+#include <stdexcept>
+#include <string>
 
 #include <Eigen/Core>
 #include <unsupported/Eigen/AutoDiff>
 
 namespace spingrasp {
 
-constexpr int kMaxAdDirections = 32;
-using AdDerivatives = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxAdDirections, 1>;
+constexpr int kMaxAdDirections = 16;
+using AdDerivatives = Eigen::Matrix<double, kMaxAdDirections, 1>;
 using AdScalar = Eigen::AutoDiffScalar<AdDerivatives>;
 
 inline double ValueOf(double x) { return x; }
 inline double ValueOf(const AdScalar& x) { return x.value(); }
 
+/// Throws unless n directions fit in AdScalar.
+inline void CheckAdDirections(int n) {
+  if (n < 0 || n > kMaxAdDirections)
+    throw std::invalid_argument("AD: " + std::to_string(n) + " derivative directions requested, AdScalar holds " +
+                                std::to_string(kMaxAdDirections) + " (raise kMaxAdDirections in planner/dynamics/autodiff.h)");
+}
+
 /// An AD variable with value v, seeded as direction `index` of `n`.
 inline AdScalar AdVariable(double v, int n, int index) {
-  return AdScalar(v, AdDerivatives::Unit(n, index));
+  CheckAdDirections(n);
+  if (index < 0 || index >= n) throw std::invalid_argument("AD: direction " + std::to_string(index) + " of " + std::to_string(n));
+  return AdScalar(v, AdDerivatives::Unit(index));
 }
-/// An AD constant with n (zero) derivative slots.
-inline AdScalar AdConstant(double v, int n) { return AdScalar(v, AdDerivatives::Zero(n)); }
+/// An AD constant (zero derivatives); n is the problem's direction count, checked against the capacity.
+inline AdScalar AdConstant(double v, int n) {
+  CheckAdDirections(n);
+  return AdScalar(v, AdDerivatives::Zero());
+}
+/// Zero derivative vector.
+inline AdDerivatives AdZeroDerivatives() { return AdDerivatives::Zero(); }
 
 }  // namespace spingrasp

@@ -10,6 +10,7 @@
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
 
 #include "planner/dynamics/autodiff.h"
+#include "planner/dynamics/joint_direction_inertia.h"
 
 #include <memory>
 
@@ -109,31 +110,15 @@ BaseMotionResult IntegrateBaseMotion(const MultibodyModel& model, const JointTra
   return result;
 }
 
-namespace {
-constexpr int kJointDirections = 8;  // >= joints of the arm (7)
-using JointAd = Eigen::AutoDiffScalar<Eigen::Matrix<double, kJointDirections, 1>>;
-}  // namespace
-
 template <>
 BaseState<AdScalar> BasePoseRate<AdScalar>(const MultibodyModel& model, MultibodyData<AdScalar>&,
                                            const JointSample<AdScalar>& joints, const BaseState<AdScalar>& x,
                                            const Vec6<AdScalar>& h_O, Vec6<AdScalar>* V_B_out) {
   const int n = model.num_joints();
   if (n > kJointDirections) throw std::invalid_argument("BasePoseRate: more joints than the joint-AD size");
-  // One workspace per thread and model (the planner runs one solve per process; tests may vary models).
-  thread_local const MultibodyModel* cached_model = nullptr;
-  thread_local std::unique_ptr<MultibodyData<JointAd>> data8;
-  if (cached_model != &model || !data8) {
-    data8 = std::make_unique<MultibodyData<JointAd>>(model);
-    cached_model = &model;
-  }
-  int nd = 0;
-  for (int i = 0; i < n; ++i) nd = std::max<int>(nd, joints.q(i).derivatives().size());
-  for (int i = 0; i < 7; ++i) nd = std::max<int>(nd, x(i).derivatives().size());
-  for (int i = 0; i < 6; ++i) nd = std::max<int>(nd, h_O(i).derivatives().size());
-  auto derivs = [nd](const AdScalar& a) -> AdDerivatives {
-    return a.derivatives().size() == nd ? AdDerivatives(a.derivatives()) : AdDerivatives(AdDerivatives::Zero(nd));
-  };
+  MultibodyData<JointAd>* data8 = &JointDirectionWorkspace(model);
+  constexpr int nd = kMaxAdDirections;
+  auto derivs = [](const AdScalar& a) -> const AdDerivatives& { return a.derivatives(); };
   VecX<JointAd> q8(n);
   Eigen::VectorXd qd(n);
   Eigen::MatrixXd dq(n, nd), dqd(n, nd);

@@ -346,10 +346,10 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
         return data.X_O[cb.robot_body] * p_local.cast<AdScalar>();
       };
       const Vec3<AdScalar> a = moving_point(pair.a, d.p_Oa), b = moving_point(pair.b, d.p_Ob);
-      AdDerivatives grad = AdDerivatives::Zero(nd);
+      AdDerivatives grad = AdZeroDerivatives();
       for (int i = 0; i < 3; ++i) {
-        if (b(i).derivatives().size() > 0) grad += d.nhat_AB_O(i) * b(i).derivatives();
-        if (a(i).derivatives().size() > 0) grad -= d.nhat_AB_O(i) * a(i).derivatives();
+        grad += d.nhat_AB_O(i) * b(i).derivatives();
+        grad -= d.nhat_AB_O(i) * a(i).derivatives();
       }
       value.derivatives() = grad;
       Store(value, out_row, out);
@@ -410,17 +410,18 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     State y(n + 7);
     y << q_final, base_final;
     const double h = scenario_.phases.tracking / options_.tracking_steps;
+    // The rates at a step end are the next step's first stage: one evaluation serves both.
+    State k1 = f(tf, y);
     for (int k = 0; k < options_.tracking_steps; ++k) {
       const double t = tf + k * h;
-      const State k1 = f(t, y);
       const State k2 = f(t + 0.5 * h, State(y + T(0.5 * h) * k1));
       const State k3 = f(t + 0.5 * h, State(y + T(0.5 * h) * k2));
       const State k4 = f(t + h, State(y + T(h) * k3));
       y = State(y + T(h / 6.0) * (k1 + T(2.0) * k2 + T(2.0) * k3 + k4));
       const double t_next = tf + (k + 1) * h;
       const VecX<T> q = y.head(n);
-      const BaseState<T> xb = y.template tail<7>();
-      const VecX<T> qd = TrackingJointRates<T>(scenario_, target_, ref, options_.tracking, data, q, xb, t_next);
+      k1 = f(t_next, y);
+      const VecX<T> qd = k1.head(n);
       for (int j = 0; j < n; ++j) Store(q(j), row++, out);
       for (int j = 0; j < n; ++j) Store(qd(j), row++, out);
       // TrackingJointRates left data.X_O at this state: distances and their gradients from it.
@@ -463,7 +464,7 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
   const T f = T(options_.cost_scale) * gamma;
   out->f = ValueOf(f);
   if constexpr (kAd) {
-    if (f.derivatives().size() > 0) out->grad_f = f.derivatives(); else out->grad_f.setZero(nd);
+    out->grad_f = f.derivatives().head(nd);
   }
 }
 

@@ -42,8 +42,7 @@ void Store(const T& v, int row, NlpEvaluation* out) {
     out->g(row) = v;
   } else {
     out->g(row) = v.value();
-    if (v.derivatives().size() > 0) out->jac_g.row(row) = v.derivatives().transpose();
-    else out->jac_g.row(row).setZero();
+    out->jac_g.row(row) = v.derivatives().head(out->jac_g.cols()).transpose();
   }
 }
 

@@ -47,7 +47,8 @@ class SplineTrajectory {
     s.qdd.resize(nj);
     for (int j = 0; j < nj; ++j) {
       for (int k = 0; k < 3; ++k) {
-        AdDerivatives d = AdDerivatives::Zero(n_dirs);
+        CheckAdDirections(n_dirs);
+        AdDerivatives d = AdZeroDerivatives();
         d.segment(offset + layout_.ParameterOffset(j), npj) = rows_.row(k).transpose();
         AdScalar v(derivs_(j, k), d);
         (k == 0 ? s.q : k == 1 ? s.qd : s.qdd)(j) = v;

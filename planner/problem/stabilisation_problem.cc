@@ -474,10 +474,10 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
             return (cb.on_target ? X_OT : data.X_O[cb.robot_body]) * Vec3<AdScalar>(p_local.cast<AdScalar>());
           };
           const Vec3<AdScalar> a = moving_point(pairs_[c].a, d.p_Oa), b = moving_point(pairs_[c].b, d.p_Ob);
-          AdDerivatives grad = AdDerivatives::Zero(nd);
+          AdDerivatives grad = AdZeroDerivatives();
           for (int i = 0; i < 3; ++i) {
-            if (b(i).derivatives().size() > 0) grad += d.nhat_AB_O(i) * b(i).derivatives();
-            if (a(i).derivatives().size() > 0) grad -= d.nhat_AB_O(i) * a(i).derivatives();
+            grad += d.nhat_AB_O(i) * b(i).derivatives();
+            grad -= d.nhat_AB_O(i) * a(i).derivatives();
           }
           Store(AdScalar(d.distance, grad), row, out);
         } else {
@@ -511,7 +511,7 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
               (gamma * T(1.0 / gamma_0_) + T(options_.acceleration_weight / acceleration_0_) * acceleration);
   out->f = ValueOf(f);
   if constexpr (kAd) {
-    if (f.derivatives().size() > 0) out->grad_f = f.derivatives(); else out->grad_f.setZero(nd);
+    out->grad_f = f.derivatives().head(nd);
   }
 }
 

@@ -8,6 +8,7 @@
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
 
 #include "planner/dynamics/autodiff.h"
+#include "planner/dynamics/joint_direction_inertia.h"
 
 namespace spingrasp {
 
@@ -55,8 +56,7 @@ VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target,
   const MultibodyModel& robot = scenario.robot;
   const int n = robot.num_joints();
   const int tool = scenario.gripper.tool_frame;
-  ForwardKinematics(robot, data, PoseOfState<T>(xb), q);
-  CompositeInertia(robot, data, q);
+  ConfigurationTerms<T>(robot, data, PoseOfState<T>(xb), q);
   const MatX<T> J = GeneralisedJacobian(robot, data, tool);
   const Pose<T> X_OE = FramePose(robot, data, tool);
   const double t_grasp = ref.t_start + ref.duration;

@@ -34,8 +34,9 @@ namespace {
 
 class IpoptAdapter : public Ipopt::TNLP {
  public:
-  IpoptAdapter(NlpProblem& problem, const PrimalDual& start, bool warm)
-      : problem_(problem), start_(start), warm_(warm), n_(problem.num_variables()), m_(problem.num_constraints()) {
+  IpoptAdapter(NlpProblem& problem, const PrimalDual& start, bool warm, bool dense_bfgs)
+      : problem_(problem), start_(start), warm_(warm), dense_bfgs_(dense_bfgs), n_(problem.num_variables()),
+        m_(problem.num_constraints()) {
     problem_.VariableBounds(&xl_, &xu_);
     problem_.ConstraintBounds(&gl_, &gu_);
   }
@@ -45,7 +46,7 @@ class IpoptAdapter : public Ipopt::TNLP {
     n = n_;
     m = m_;
     nnz_jac = n_ * m_;
-    nnz_h = 0;
+    nnz_h = dense_bfgs_ ? n_ * (n_ + 1) / 2 : 0;
     style = C_STYLE;
     return true;
   }
@@ -110,6 +111,43 @@ class IpoptAdapter : public Ipopt::TNLP {
       for (int j = 0; j < n_; ++j) values[k++] = eval_.jac_g(i, j);
     return true;
   }
+  // The dense quasi-Newton Hessian of the Lagrangian (SolverOptions::Hessian::kDenseBfgs), passed to
+  // Ipopt as if exact: the problems here have n <= 16 variables, so one dense n x n block in the KKT
+  // system is cheaper than Ipopt's limited-memory low-rank update (two extra solves per stored pair
+  // and iteration) and keeps the whole curvature history instead of the last few pairs.
+  bool eval_h(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Number obj_factor, Ipopt::Index,
+              const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* iRow, Ipopt::Index* jCol,
+              Ipopt::Number* values) override {
+    if (values == nullptr) {
+      int k = 0;
+      for (int i = 0; i < n_; ++i)
+        for (int j = 0; j <= i; ++j, ++k) {
+          iRow[k] = i;
+          jCol[k] = j;
+        }
+      return true;
+    }
+    if (!Ensure(x, new_x, true)) return false;
+    const Eigen::Map<const Eigen::VectorXd> lam(lambda, m_);
+    if (B_.size() == 0) B_ = Eigen::MatrixXd::Identity(n_, n_);
+    if (bfgs_x_.size() == n_ && bfgs_x_ != cached_x_) {
+      // The secant pair of the Lagrangian with today's multipliers at both points.
+      const Eigen::VectorXd s = cached_x_ - bfgs_x_;
+      const Eigen::VectorXd y = obj_factor * (eval_.grad_f - bfgs_grad_f_) + (eval_.jac_g - bfgs_jac_).transpose() * lam;
+      if (!bfgs_scaled_ && y.dot(s) > 0) {
+        B_ = Eigen::MatrixXd::Identity(n_, n_) * (y.squaredNorm() / y.dot(s));  // Shanno-Phua initial scaling
+        bfgs_scaled_ = true;
+      }
+      DampedBfgsUpdate(s, y);
+    }
+    bfgs_x_ = cached_x_;
+    bfgs_grad_f_ = eval_.grad_f;
+    bfgs_jac_ = eval_.jac_g;
+    int k = 0;
+    for (int i = 0; i < n_; ++i)
+      for (int j = 0; j <= i; ++j) values[k++] = B_(i, j);
+    return true;
+  }
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index, const Ipopt::Number* x, const Ipopt::Number* z_L,
                          const Ipopt::Number* z_U, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number* lambda,
                          Ipopt::Number obj, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
@@ -132,6 +170,8 @@ class IpoptAdapter : public Ipopt::TNLP {
   int evaluations() const { return evaluations_; }
   int derivative_evaluations() const { return derivative_evaluations_; }
   bool evaluation_failed() const { return evaluation_failed_; }
+  double value_time_s() const { return value_time_s_; }
+  double derivative_time_s() const { return derivative_time_s_; }
 
  private:
   // Evaluates at x unless the cache already holds it (with derivatives if needed).
@@ -143,15 +183,32 @@ class IpoptAdapter : public Ipopt::TNLP {
     cached_ = true;
     ++evaluations_;
     if (derivatives) ++derivative_evaluations_;
+    const auto t0 = std::chrono::steady_clock::now();
     cached_ok_ = problem_.Evaluate(cached_x_, derivatives, &eval_) && std::isfinite(eval_.f) && eval_.g.allFinite() &&
                  (!derivatives || (eval_.grad_f.allFinite() && eval_.jac_g.allFinite()));
+    (derivatives ? derivative_time_s_ : value_time_s_) +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!cached_ok_) evaluation_failed_ = true;
     return cached_ok_;
   }
 
+  // Powell's damping keeps B positive definite when the curvature along s is negative or small
+  // (constraint curvature makes that common): y is blended with B s until s'y >= 0.2 s'B s.
+  void DampedBfgsUpdate(const Eigen::VectorXd& s, const Eigen::VectorXd& y) {
+    const Eigen::VectorXd Bs = B_ * s;
+    const double sBs = s.dot(Bs), sy = s.dot(y);
+    if (!(sBs > 1e-300) || !std::isfinite(sy)) return;
+    const double theta = sy >= 0.2 * sBs ? 1.0 : 0.8 * sBs / (sBs - sy);
+    const Eigen::VectorXd r = theta * y + (1.0 - theta) * Bs;
+    const double sr = s.dot(r);
+    if (!(sr > 1e-300)) return;
+    B_ += r * r.transpose() / sr - Bs * Bs.transpose() / sBs;
+    B_ = 0.5 * (B_ + B_.transpose()).eval();
+  }
+
   NlpProblem& problem_;
   PrimalDual start_;
-  bool warm_;
+  bool warm_, dense_bfgs_;
   int n_, m_;
   Eigen::VectorXd xl_, xu_, gl_, gu_;
   Eigen::VectorXd cached_x_;
@@ -160,6 +217,11 @@ class IpoptAdapter : public Ipopt::TNLP {
   PrimalDual final_;
   double final_f_ = NAN;
   int iterations_ = 0, evaluations_ = 0, derivative_evaluations_ = 0;
+  double value_time_s_ = 0.0, derivative_time_s_ = 0.0;
+  Eigen::MatrixXd B_;                 // dense BFGS Hessian of the Lagrangian
+  Eigen::VectorXd bfgs_x_, bfgs_grad_f_;
+  Eigen::MatrixXd bfgs_jac_;
+  bool bfgs_scaled_ = false;
 };
 
 SolveStatus Translate(Ipopt::ApplicationReturnStatus s, bool evaluation_failed) {
@@ -266,13 +328,18 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
 
   std::lock_guard<std::mutex> lock(IpoptMutex());
   const auto t_start = std::chrono::steady_clock::now();
-  Ipopt::SmartPtr<IpoptAdapter> nlp = new IpoptAdapter(problem, start, options.warm_start);
+  const bool dense_bfgs = options.hessian == SolverOptions::Hessian::kDenseBfgs;
+  Ipopt::SmartPtr<IpoptAdapter> nlp = new IpoptAdapter(problem, start, options.warm_start, dense_bfgs);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto& o = *app->Options();
   o.SetIntegerValue("print_level", options.print_level);
   o.SetStringValue("sb", "yes");  // no banner
-  o.SetStringValue("hessian_approximation", "limited-memory");
-  o.SetIntegerValue("limited_memory_max_history", options.lbfgs_memory);
+  if (dense_bfgs) {
+    o.SetStringValue("hessian_approximation", "exact");
+  } else {
+    o.SetStringValue("hessian_approximation", "limited-memory");
+    o.SetIntegerValue("limited_memory_max_history", options.lbfgs_memory);
+  }
   o.SetNumericValue("tol", options.tolerance);
   o.SetNumericValue("constr_viol_tol", options.constraint_tolerance);
   o.SetNumericValue("acceptable_tol", options.acceptable_tolerance);
@@ -308,6 +375,8 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   result.iterations = nlp->iterations();
   result.evaluations = nlp->evaluations();
   result.derivative_evaluations = nlp->derivative_evaluations();
+  result.value_time_s = nlp->value_time_s();
+  result.derivative_time_s = nlp->derivative_time_s();
   NlpEvaluation final_eval;
   if (problem.Evaluate(result.solution.x, false, &final_eval)) {
     result.f = final_eval.f;

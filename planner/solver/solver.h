@@ -18,7 +18,11 @@ struct SolverOptions {
   int acceptable_iterations = 10;
   int max_iterations = 300;
   double max_cpu_time_s = 120.0;
-  int lbfgs_memory = 8;                 ///< limited_memory_max_history
+  /// Hessian of the Lagrangian: Ipopt's limited-memory BFGS, or our dense damped BFGS handed to Ipopt
+  /// as an exact Hessian (n is small here; see ipopt_adapter.cc and docs/numerics.md).
+  enum class Hessian { kLimitedMemory, kDenseBfgs };
+  Hessian hessian = Hessian::kLimitedMemory;
+  int lbfgs_memory = 8;                 ///< limited_memory_max_history (kLimitedMemory only)
   int print_level = 0;                  ///< Ipopt's print_level (0 = silent)
   bool derivative_test = false;         ///< Ipopt's first-order derivative checker
   bool warm_start = false;              ///< use the multipliers given to SolveNlp
@@ -60,7 +64,10 @@ struct SolveResult {
   int evaluations = 0;              ///< value evaluations
   int derivative_evaluations = 0;
   double time_s = 0.0;
-  std::string BriefReport() const;  ///< one line
+  /// Wall time inside NlpProblem::Evaluate: value-only calls, and calls with derivatives (the rest of
+  /// time_s is Ipopt's own work: linear algebra, quasi-Newton update).
+  double value_time_s = 0.0, derivative_time_s = 0.0;
+  std::string BriefReport() const;  ///< one line, deterministic (no times: results must compare equal)
 };
 
 /// Solves from start.x (and, with options.warm_start, its multipliers). Throws std::invalid_argument

@@ -1,15 +1,19 @@
 // spingrasp-evaluate: the paper's evaluation protocol (services/client/evaluation.h), in-process
 // (PlanOnline against the table read from the database) or against spingrasp-daemon over DDS.
+// --plots DIR writes the pictures (planning-time histogram, success by region and by spin; pictures.h).
 // Exit codes: 0 ran (whatever the success rate), 2 bad arguments or inputs, 3 internal error.
+#include <cmath>
 #include <unistd.h>
 
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include <CLI/CLI.hpp>
 
 #include "services/client/evaluation.h"
+#include "services/client/pictures.h"
 #include "services/common/plan_client.h"
 #include "services/common/plan_codec.h"
 
@@ -39,6 +43,21 @@ TrialOutcome FromResult(const OnlinePlanResult& r, const std::vector<TableEntry>
   return t;
 }
 
+TrialRecord ToRecord(const TrialOutcome& o) {
+  TrialRecord r;
+  r.trial = o.trial;
+  r.phi1_deg = o.key.phi1_deg;
+  r.phi2_deg = o.key.phi2_deg;
+  r.phi3_deg = o.key.phi3_deg;
+  r.spin_deg_s = o.key.spin_deg_s;
+  r.mode = o.mode;
+  r.rule = o.rule;
+  r.status = o.status;
+  r.success = o.success;
+  r.total_s = o.total_s;
+  return r;
+}
+
 int Run(int argc, char** argv) {
   CLI::App app{
       "spingrasp-evaluate: the paper's protocol (IV-B): N seeded random trials, keys at the paper-mode grasp\n"
@@ -46,7 +65,7 @@ int Run(int argc, char** argv) {
       "and planning times per configuration, next to the paper's 90% and 102 s mean. In-process by default\n"
       "(one PlanOnline per trial and configuration; --rule picks the entries), or --daemon: requests to\n"
       "spingrasp-daemon over DDS (the daemon's --rule applies; planning time = request-to-reply wall time)."};
-  std::string db_path, table, csv_path, mode = "both", rule = "both";
+  std::string db_path, table, csv_path, plots_dir, mode = "both", rule = "both";
   int trials = 100, domain = 0, paper_neighbours = 1, extended_neighbours = 4;
   std::uint64_t seed = 1;
   double budget = 10.0, window = 100.0;
@@ -67,7 +86,38 @@ int Run(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id (--daemon)")->capture_default_str()->check(CLI::Range(0, 232));
   app.add_flag("--recheck", recheck, "--daemon: re-simulate and validate every returned plan here");
   app.add_option("--csv", csv_path, "write one row per trial and configuration here");
+  app.add_option("--plots", plots_dir,
+                 "write planning_time_histogram.svg, success_by_region.svg (phi1 x phi2) and success_by_spin.svg into "
+                 "this directory (made if missing); `spingrasp-plot evaluation` remakes them from --csv");
+  TrialRanges ranges;
+  std::vector<double> phi1_range, phi2_range, phi3_range, spin_range;
+  auto range_option = [&](const char* name, std::vector<double>& v, double lo, double hi, const char* unit) {
+    std::ostringstream help;
+    help << "trial range [lo hi] " << unit << " (default " << lo << " " << hi
+         << ", the paper's); narrow it to the region a partial table covers";
+    app.add_option(name, v, help.str())
+        ->expected(2);
+  };
+  range_option("--phi1", phi1_range, ranges.phi1_lo, ranges.phi1_hi, "[deg]");
+  range_option("--phi2", phi2_range, ranges.phi2_lo, ranges.phi2_hi, "[deg]");
+  range_option("--phi3", phi3_range, ranges.phi3_lo, ranges.phi3_hi, "[deg]");
+  range_option("--spin", spin_range, ranges.spin_lo, ranges.spin_hi, "[deg/s]");
   CLI11_PARSE(app, argc, argv);
+  auto apply_range = [](const char* name, const std::vector<double>& v, double* lo, double* hi) {
+    if (v.empty()) return true;
+    if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || v[0] > v[1]) {
+      std::cerr << "spingrasp-evaluate: " << name << " needs two finite values lo <= hi, got " << v[0] << " " << v[1] << "\n";
+      return false;
+    }
+    *lo = v[0];
+    *hi = v[1];
+    return true;
+  };
+  if (!apply_range("--phi1", phi1_range, &ranges.phi1_lo, &ranges.phi1_hi) ||
+      !apply_range("--phi2", phi2_range, &ranges.phi2_lo, &ranges.phi2_hi) ||
+      !apply_range("--phi3", phi3_range, &ranges.phi3_lo, &ranges.phi3_hi) ||
+      !apply_range("--spin", spin_range, &ranges.spin_lo, &ranges.spin_hi))
+    return kExitBadInput;
 
   storage::DatabaseOptions dbo;
   dbo.mode = storage::OpenMode::kReadOnly;
@@ -81,7 +131,7 @@ int Run(int argc, char** argv) {
     std::cerr << "table '" << table << "' (" << r << "): " << tables.back().entries.size() << " feasible entries\n";
   }
   const Scenario& scenario = *tables.front().scenario;
-  const std::vector<LookupKey> keys = DrawTrials(seed, trials);
+  const std::vector<LookupKey> keys = DrawTrials(seed, trials, ranges);
 
   std::unique_ptr<PlanClient> client;
   const std::string client_id = "evaluate-" + std::to_string(getpid());
@@ -94,6 +144,7 @@ int Run(int argc, char** argv) {
     *csv << TrialCsvHeader() << "\n";
   }
   std::vector<Summary> summaries;
+  std::vector<TrialRecord> records;
   for (const std::string& m : modes) {
     for (size_t ri = 0; ri < rules.size(); ++ri) {
       const LoadedTable& t = tables[ri];
@@ -145,6 +196,7 @@ int Run(int argc, char** argv) {
                   << o.total_s << " s\n";
         if (csv) *csv << TrialCsvRow(o) << "\n" << std::flush;
         outcomes.push_back(o);
+        records.push_back(ToRecord(o));
       }
       summaries.push_back(Summarise(outcomes));
     }
@@ -152,6 +204,11 @@ int Run(int argc, char** argv) {
   std::cout << "table '" << table << "' of " << db_path << ", " << trials << " trials, seed " << seed << ", budget "
             << budget << " s, " << (use_daemon ? "against the daemon" : "in-process") << "\n";
   PrintSummaries(std::cout, summaries);
+  if (!plots_dir.empty()) {
+    const std::string title = "table " + table + ", " + std::to_string(trials) + " trials, seed " + std::to_string(seed) +
+                              (use_daemon ? ", daemon" : ", in-process");
+    for (const std::string& path : WriteEvaluationPictures(records, plots_dir, title)) std::cerr << "wrote " << path << "\n";
+  }
   return 0;
 }
 

@@ -1,5 +1,6 @@
 // spingrasp-plan: sends one PlanRequest to spingrasp-daemon over DDS, waits for the reply, prints it,
-// optionally re-checks the plan by its own simulation and writes the joint trajectory as CSV.
+// optionally re-checks the plan by its own simulation, writes the joint trajectory as CSV and its
+// joint-velocity profile over the phases as SVG (--svg).
 // Exit codes: 0 a success reply (and, with --recheck, the re-check passed), 1 any other reply or a
 // failed re-check, 2 bad arguments, 3 internal error, 4 no reply before --timeout.
 #include <unistd.h>
@@ -11,6 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "services/client/pictures.h"
 #include "services/common/plan_client.h"
 #include "services/common/plan_codec.h"
 
@@ -29,6 +31,21 @@ std::shared_ptr<const Scenario> ScenarioFor(const std::string& db_path, const st
   o.mode = storage::OpenMode::kReadOnly;
   storage::Database db(db_path, o);
   return LoadTable(db, table, storage::LookupRule::kBestMargin).scenario;
+}
+
+// The reply's joint rates; phases from its grasp time and the scenario's tracking time (t_f2).
+JointProfile ProfileOfReply(const spingrasp_msg_PlanReply& r, double tracking_s, const std::string& source) {
+  JointProfile p;
+  p.source = source;
+  p.time_label = "time since the request's epoch [s]";
+  p.theta_dot.resize(spingrasp_msg_NUM_JOINTS);
+  for (uint32_t i = 0; i < r.trajectory._length; ++i) {
+    const spingrasp_msg_JointSample& s = r.trajectory._buffer[i];
+    p.t.push_back(s.t_s);
+    for (int j = 0; j < spingrasp_msg_NUM_JOINTS; ++j) p.theta_dot[j].push_back(s.theta_dot_rad_s[j]);
+  }
+  p.phases = PhasesFromGraspTime(p.t, r.grasp_time_s, tracking_s, r.p3._length > 0);
+  return p;
 }
 
 void PrintReply(const spingrasp_msg_PlanReply& r, double round_trip_s) {
@@ -64,7 +81,7 @@ int Run(int argc, char** argv) {
       "that needs the scenario (--db or --scenario). The request is re-sent every --resend s until its\n"
       "reply arrives (the daemon plans a repeated request id once)."};
   std::string table, client_id = "plan-" + std::to_string(getpid()), request_id, mode = "paper";
-  std::string db_path, scenario_path, csv_path;
+  std::string db_path, scenario_path, csv_path, svg_path;
   int domain = 0;
   std::vector<double> phi, quaternion, omega;
   double spin = 0.0, window = 100.0, budget = 10.0, deadline = 0.0, timeout = 0.0, resend = 2.0;
@@ -92,6 +109,9 @@ int Run(int argc, char** argv) {
   app.add_option("--scenario", scenario_path, "scenario YAML instead of --db");
   app.add_flag("--recheck", recheck, "re-simulate and validate a returned plan here (needs --db or --scenario)");
   app.add_option("--csv", csv_path, "write the returned joint trajectory here (t_s, theta_1..7, theta_dot_1..7)");
+  app.add_option("--svg", svg_path,
+                 "write the plan's joint-velocity profile here (SVG, as the paper's Fig. 3: theta_dot vs time, phases "
+                 "marked; tracking = the scenario's t_f2 before the grasp, from --db/--scenario, else 2.5 s)");
   CLI11_PARSE(app, argc, argv);
   if (phi.empty() && quaternion.empty()) throw std::invalid_argument("give the state: --phi (+ --spin) or --quaternion + --omega");
   if (!quaternion.empty() && omega.size() != 3) throw std::invalid_argument("--quaternion needs --omega");
@@ -100,9 +120,11 @@ int Run(int argc, char** argv) {
   if (timeout <= 0) timeout = deadline + 5.0;
 
   std::shared_ptr<const Scenario> scenario;
-  if (key_at_grasp || recheck) {
+  if (key_at_grasp || recheck || !svg_path.empty()) {
     scenario = ScenarioFor(db_path, scenario_path, table);
-    if (!scenario) throw std::invalid_argument("--key-at-grasp and --recheck need --db or --scenario");
+    if (!scenario && (key_at_grasp || recheck)) {
+      throw std::invalid_argument("--key-at-grasp and --recheck need --db or --scenario");
+    }
   }
   dds::Owned<spingrasp_msg_PlanRequest> request;
   InitPlanRequest(&request.get(), client_id, request_id, table,
@@ -149,6 +171,21 @@ int Run(int argc, char** argv) {
     if (!f) throw std::invalid_argument("cannot write '" + csv_path + "'");
     f << JointTrajectoryCsv(reply->get());
     std::cerr << "wrote " << reply->get().trajectory._length << " samples to " << csv_path << "\n";
+  }
+  if (!svg_path.empty() && reply->get().trajectory._length == 0) {
+    std::cerr << "spingrasp-plan: no trajectory in a " << dds::ToString(reply->get().status) << " reply; " << svg_path
+              << " not written\n";
+  } else if (!svg_path.empty()) {
+    double tracking_s = 2.5;
+    if (scenario) {
+      tracking_s = scenario->phases.tracking;
+    } else {
+      std::cerr << "spingrasp-plan: --svg without --db/--scenario: tracking taken as 2.5 s before the grasp\n";
+    }
+    const JointProfile profile =
+        ProfileOfReply(reply->get(), tracking_s, "plan " + client_id + "/" + request_id + " (table " + table + ")");
+    WriteFileAtomically(svg_path, JointVelocityProfileSvg(profile, "Joint velocities of the returned plan"));
+    std::cerr << "wrote the joint-velocity profile to " << svg_path << "\n";
   }
   return rc;
 }

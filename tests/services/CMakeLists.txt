@@ -10,3 +10,9 @@ spingrasp_test(services_plan_codec_test
   SOURCES plan_codec_test.cc test_support.cc
   DEPS spingrasp::plan_service spingrasp::search
   TIMEOUT 120)
+# The pictures (svg_plot, pictures) and spingrasp-plot: no DDS, no planner (fast).
+spingrasp_test(services_pictures_test
+  SOURCES pictures_test.cc xml_check.cc
+  DEPS spingrasp::pictures
+  TIMEOUT 120)
+add_dependencies(services_pictures_test spingrasp-plot)

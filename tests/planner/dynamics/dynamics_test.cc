@@ -5,6 +5,7 @@
 
 #include "planner/dynamics/algorithms.h"
 #include "planner/dynamics/autodiff.h"
+#include "planner/dynamics/joint_direction_inertia.h"
 #include "tests/support/random_chain.h"
 
 namespace spingrasp {
@@ -152,6 +153,37 @@ TEST_P(DynamicsTest, AutoDiffMatchesFiniteDifferences) {
     const Vector6d Vm = BaseTwistFromMomentum(data, s_.qd, Vector6d::Zero());
     for (int r = 0; r < 6; ++r) EXPECT_NEAR(V(r).derivatives()(i), (Vp(r) - Vm(r)) / (2 * h), 1e-7);
   }
+}
+
+// The joint-direction route (8-direction AD, chained with dq/dp) against the full AdScalar CRBA, with
+// joint angles that depend on 14 parameters through a random dq/dp.
+TEST_P(DynamicsTest, JointDirectionInertiaEqualsFullAutoDiff) {
+  const int n = model_.num_joints(), np = 14;
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  VecX<AdScalar> q(n);
+  for (int i = 0; i < n; ++i) {
+    AdDerivatives d = AdZeroDerivatives();
+    for (int k = 0; k < np; ++k) d(k) = u(rng_);
+    q(i) = AdScalar(s_.q(i), d);
+  }
+  MultibodyData<AdScalar> full(model_), chained(model_);
+  CompositeInertia(model_, full, q);
+  CompositeInertiaByJointDirections(model_, chained, q);
+  auto expect_same = [&](const AdScalar& a, const AdScalar& b, const std::string& what) {
+    EXPECT_NEAR(a.value(), b.value(), 1e-12 * (1 + std::abs(a.value()))) << what;
+    EXPECT_LT((a.derivatives() - b.derivatives()).norm(), 1e-10 * (1 + a.derivatives().norm())) << what;
+  };
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) expect_same(full.I_C(r, c), chained.I_C(r, c), "I_C");
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < n; ++c) expect_same(full.H_bm(r, c), chained.H_bm(r, c), "H_bm");
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) expect_same(full.H_m(r, c), chained.H_m(r, c), "H_m");
+  for (int b = 0; b < model_.num_bodies(); ++b)
+    for (int i = 0; i < 3; ++i) {
+      expect_same(full.X_base[b].p(i), chained.X_base[b].p(i), "X_base.p");
+      for (int j = 0; j < 3; ++j) expect_same(full.X_base[b].R(i, j), chained.X_base[b].R(i, j), "X_base.R");
+    }
 }
 
 TEST(DynamicsLimitTest, GeneralisedJacobianTendsToFixedBaseJacobian) {

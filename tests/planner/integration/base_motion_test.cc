@@ -207,7 +207,7 @@ TEST_F(BaseMotionTest, AutoDiffReplayMatchesFiniteDifferences) {
   for (int i = 0; i < 7; ++i) x0_ad(i) = AdConstant(x0(i), n);
   MultibodyData<AdScalar> data_ad(model_);
   Vec6<AdScalar> h_ad;
-  for (int i = 0; i < 6; ++i) h_ad(i) = AdScalar(h_base(i) * (1.0 + 0.1 * a(0)), 0.1 * h_base(i) * AdDerivatives::Unit(n, 0));
+  for (int i = 0; i < 6; ++i) h_ad(i) = AdScalar(h_base(i) * (1.0 + 0.1 * a(0)), 0.1 * h_base(i) * AdVariable(0.0, n, 0).derivatives());
   const auto ad = ReplayBaseMotion<AdScalar>(model_, data_ad, LoopTrajectory<AdScalar>(a_ad), x0_ad, h_ad,
                                              nominal.step_times);
   MultibodyData<double> data(model_);
