@@ -8,8 +8,8 @@ set(SPINGRASP_BUILD_VERSION "${PROJECT_VERSION}+wire1" CACHE STRING
     "Build version carried by coordinator/worker messages; mixed versions refuse each other")
 
 spingrasp_library(task_codec
-  SOURCES task_codec.cc log.cc
-  DEPS spingrasp::proto spingrasp::search nlohmann_json::nlohmann_json)
+  SOURCES task_codec.cc
+  DEPS spingrasp::proto spingrasp::search spingrasp::service_log nlohmann_json::nlohmann_json)
 target_compile_definitions(spingrasp_task_codec PRIVATE SPINGRASP_BUILD_VERSION="${SPINGRASP_BUILD_VERSION}")
 
 spingrasp_library(coordinator
@@ -20,3 +20,10 @@ add_executable(spingrasp-coordinator main.cc)
 target_link_libraries(spingrasp-coordinator PRIVATE spingrasp::coordinator CLI11::CLI11)
 target_compile_options(spingrasp-coordinator PRIVATE -Wall -Wextra -Wno-maybe-uninitialized)
 set_target_properties(spingrasp-coordinator PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# spingrasp-status: tables, progress, running and failed tasks (SQLite, read-only), live workers (DDS).
+add_executable(spingrasp-status status_main.cc)
+target_link_libraries(spingrasp-status PRIVATE spingrasp::storage spingrasp::proto spingrasp::service_log CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+target_compile_options(spingrasp-status PRIVATE -Wall -Wextra -Wno-maybe-uninitialized)
+set_target_properties(spingrasp-status PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

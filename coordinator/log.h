@@ -1,16 +1,13 @@
-// One-line log records for the coordinator and the workers: "<UTC time> <component>: <text>" on
-// stderr, each written with one write(2) so lines of concurrent processes and threads never mix.
-// The integration tests and deploy/run-local.sh read these lines; keep their wording stable.
+// The coordinator's and the workers' log records and wall clock: the shared structured log
+// (services/common/log.h) under the names this module uses. Text-format lines are
+// "<UTC time> <component>: <text>"; the integration tests and deploy/run-local.sh read them.
 #pragma once
 
-#include <string>
-#include <string_view>
+#include "services/common/log.h"
 
 namespace spingrasp::coordinator {
 
-void LogLine(std::string_view component, std::string_view text);
-
-// Wall clock as unix seconds (CLOCK_REALTIME): lease deadlines and message timestamps.
-double UnixNow();
+using logging::LogLine;
+using logging::UnixNow;
 
 }  // namespace spingrasp::coordinator

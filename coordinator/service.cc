@@ -3,6 +3,7 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -21,6 +22,14 @@ namespace {
 constexpr char kLog[] = "coordinator";
 constexpr dds_attach_t kTagStop = 1, kTagRequest = 2, kTagStatus = 3, kTagResult = 4;
 constexpr double kTickPeriodS = 1.0;
+
+using logging::Fields;
+using logging::Level;
+
+// A structured record of this component: `text` is the line in text format (tests read it).
+void Event(Level level, std::string_view event, const std::string& text, const Fields& fields = {}) {
+  logging::Record(level, kLog, event, text, fields);
+}
 
 std::string Fixed(double v, int digits) {
   std::ostringstream os;
@@ -283,7 +292,13 @@ struct CoordinatorService::Context {
     }
     const std::string ids = "result table " + std::to_string(m.table_id) + " task " + std::to_string(m.task_id) +
                             " attempt " + std::to_string(m.attempt) + " from '" + worker + "'";
-    LogLine(kLog, std::string(ToString(decision.verdict)) + ": " + ids + ": " + decision.message);
+    const bool bad = decision.verdict != Verdict::kCommitted && decision.verdict != Verdict::kDuplicate;
+    std::string event = "result_" + std::string(ToString(decision.verdict));
+    std::replace(event.begin(), event.end(), '-', '_');
+    Event(bad ? Level::kWarning : Level::kInfo, event,
+          std::string(ToString(decision.verdict)) + ": " + ids + ": " + decision.message,
+          {{"table_id", static_cast<long long>(m.table_id)}, {"task_id", static_cast<long long>(m.task_id)},
+           {"attempt", static_cast<long long>(m.attempt)}, {"worker", worker}, {"reason", decision.message}});
     if (m.attempt >= 1 && !worker.empty()) {
       SendAck(m.table_id, m.task_id, m.attempt, worker, AckOutcomeOf(decision.verdict), decision.message);
     }
@@ -303,8 +318,12 @@ struct CoordinatorService::Context {
           const storage::LeaseSweep sweep = dispatcher.OnWorkerLost(worker);
           workers_seen.erase(worker);
           stopping_logged.erase(worker);  // a new process may take the same worker id
-          LogLine(kLog, "worker '" + worker + "' " + (goodbye ? "said goodbye" : "lost (liveliness expired)") +
-                            (sweep.requeued.empty() && sweep.failed.empty() ? ": it held no task" : ":" + SweepText(sweep)));
+          Event(goodbye ? Level::kInfo : Level::kWarning, goodbye ? "worker_goodbye" : "worker_lost",
+                "worker '" + worker + "' " + (goodbye ? "said goodbye" : "lost (liveliness expired)") +
+                    (sweep.requeued.empty() && sweep.failed.empty() ? ": it held no task" : ":" + SweepText(sweep)),
+                {{"worker", worker},
+                 {"requeued", static_cast<long long>(sweep.requeued.size())},
+                 {"failed", static_cast<long long>(sweep.failed.size())}});
           continue;
         }
         const std::string problem = dds::ValidateWorkerStatus(*r.sample);
@@ -313,9 +332,14 @@ struct CoordinatorService::Context {
           continue;
         }
         if (workers_seen.emplace(worker, now).second) {
-          LogLine(kLog, "worker '" + worker + "' joined (host " + std::string(dds::GetString(r.sample->host)) + ", pid " +
-                            std::to_string(r.sample->pid) + ", build " +
-                            std::string(dds::GetString(r.sample->build_version)) + ")");
+          Event(Level::kInfo, "worker_joined",
+                "worker '" + worker + "' joined (host " + std::string(dds::GetString(r.sample->host)) + ", pid " +
+                    std::to_string(r.sample->pid) + ", build " + std::string(dds::GetString(r.sample->build_version)) +
+                    ")",
+                {{"worker", worker},
+                 {"host", std::string(dds::GetString(r.sample->host))},
+                 {"pid", static_cast<long long>(r.sample->pid)},
+                 {"build", std::string(dds::GetString(r.sample->build_version))}});
         }
         workers_seen[worker] = now;
         if (r.sample->state == spingrasp_msg_WORKER_STOPPING && stopping_logged.insert(worker).second) {
@@ -360,9 +384,15 @@ struct CoordinatorService::Context {
         }
         last_refusal.erase(worker);
         SendAssignment(*d.lease);
-        LogLine(kLog, std::string(d.resend ? "re-sent" : "assigned") + " task " + std::to_string(d.lease->point.task_id) +
-                          " attempt " + std::to_string(d.lease->attempt) + " to '" + worker + "' (lease " +
-                          Fixed(options.dispatch.lease_s, 1) + " s)");
+        Event(Level::kInfo, d.resend ? "task_resent" : "task_assigned",
+              std::string(d.resend ? "re-sent" : "assigned") + " task " + std::to_string(d.lease->point.task_id) +
+                  " attempt " + std::to_string(d.lease->attempt) + " to '" + worker + "' (lease " +
+                  Fixed(options.dispatch.lease_s, 1) + " s)",
+              {{"table_id", static_cast<long long>(d.lease->table_id)},
+               {"task_id", static_cast<long long>(d.lease->point.task_id)},
+               {"attempt", static_cast<long long>(d.lease->attempt)},
+               {"worker", worker},
+               {"lease_s", options.dispatch.lease_s}});
         progress_dirty = true;
       }
     }
@@ -372,7 +402,9 @@ struct CoordinatorService::Context {
   storage::TableProgress TickAndReport(double now, bool force_line) {
     const storage::LeaseSweep sweep = dispatcher.Tick(now);
     if (!sweep.requeued.empty() || !sweep.failed.empty()) {
-      LogLine(kLog, "leases expired:" + SweepText(sweep));
+      Event(Level::kWarning, "leases_expired", "leases expired:" + SweepText(sweep),
+            {{"requeued", static_cast<long long>(sweep.requeued.size())},
+             {"failed", static_cast<long long>(sweep.failed.size())}});
       progress_dirty = true;
     }
     for (auto it = workers_seen.begin(); it != workers_seen.end();) {
@@ -402,11 +434,22 @@ struct CoordinatorService::Context {
 
     if (force_line || progress_dirty || now - last_line_at >= options.progress_period_s) {
       if (force_line || now - last_line_at >= options.progress_period_s || p.done != last_done || p.failed != last_failed) {
-        LogLine(kLog, "progress: " + std::to_string(p.done) + "/" + std::to_string(p.total) + " done, " +
-                          std::to_string(p.failed) + " failed, " + std::to_string(p.leased) + " running, " +
-                          std::to_string(workers_seen.size()) + " workers, " + Fixed(rate_per_s * 3600.0, 1) +
-                          " tasks/h, ETA " + Duration(eta) + ", feasible grid points " +
-                          std::to_string(p.feasible_points) + ", duplicates " + std::to_string(p.duplicates));
+        Event(Level::kInfo, "progress",
+              "progress: " + std::to_string(p.done) + "/" + std::to_string(p.total) + " done, " +
+                  std::to_string(p.failed) + " failed, " + std::to_string(p.leased) + " running, " +
+                  std::to_string(workers_seen.size()) + " workers, " + Fixed(rate_per_s * 3600.0, 1) +
+                  " tasks/h, ETA " + Duration(eta) + ", feasible grid points " + std::to_string(p.feasible_points) +
+                  ", duplicates " + std::to_string(p.duplicates),
+              {{"table", table.spec.name},
+               {"done", static_cast<long long>(p.done)},
+               {"total", static_cast<long long>(p.total)},
+               {"failed", static_cast<long long>(p.failed)},
+               {"running", static_cast<long long>(p.leased)},
+               {"workers", static_cast<long long>(workers_seen.size())},
+               {"tasks_per_hour", rate_per_s * 3600.0},
+               {"eta_s", eta},
+               {"feasible_points", static_cast<long long>(p.feasible_points)},
+               {"duplicates", static_cast<long long>(p.duplicates)}});
         last_line_at = now;
         last_done = p.done;
         last_failed = p.failed;

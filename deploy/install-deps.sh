@@ -9,7 +9,7 @@ packages=(
   libboost-dev libsqlite3-dev sqlite3
   liburdfdom-dev libyaml-cpp-dev nlohmann-json3-dev
   libcli11-dev libspdlog-dev libfmt-dev libgtest-dev
-  iproute2 procps
+  iproute2 procps openssl
 )
 missing=()
 for p in "${packages[@]}"; do

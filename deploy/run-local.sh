@@ -154,7 +154,11 @@ if [[ $code -eq 0 || $code -eq 1 ]]; then
   q="'${table//\'/\'\'}'"
   cat <<EOF
 
-The table is in $db. Look at it with sqlite3 (docs/table-service.md has more):
+The table is in $db. Its state (tables, progress, failed tasks and why):
+
+  $bin_dir/spingrasp-status --db $db --table $q
+
+Look at it with sqlite3 (docs/table-service.md has more):
 
   # progress and attempts per state
   sqlite3 -header -column $db "SELECT state, count(*), sum(attempts), sum(duplicates) FROM tasks JOIN tables USING (table_id) WHERE name = $q GROUP BY state;"

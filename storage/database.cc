@@ -589,6 +589,10 @@ constexpr char kSqlSelectTask[] =
     "SELECT task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, state, attempts, worker, "
     "lease_deadline, started_at, finished_at, elapsed_s, error, duplicates, result_attempt "
     "FROM tasks WHERE table_id = ?1 AND task_id = ?2";
+constexpr char kSqlSelectTasksInState[] =
+    "SELECT task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, state, attempts, worker, "
+    "lease_deadline, started_at, finished_at, elapsed_s, error, duplicates, result_attempt "
+    "FROM tasks WHERE table_id = ?1 AND state = ?2 ORDER BY task_id";
 constexpr char kSqlSelectStarts[] =
     "SELECT start_index, seed, approach_status, stabilisation_status, feasible, gamma_energy, "
     "gamma_margin, p1, p3, iterations_approach, iterations_stabilisation, time_s, worst_violation, "
@@ -1228,6 +1232,34 @@ std::optional<TaskRecord> Database::Task(std::int64_t table_id, std::int64_t tas
       task.duplicates = row.Int(13);
       if (!row.IsNull(14)) task.result_attempt = static_cast<int>(row.Int(14));
       result = std::move(task);
+    }
+  }
+  transaction.Commit();
+  return result;
+}
+
+std::vector<TaskRecord> Database::TasksInState(std::int64_t table_id, TaskState state) {
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kRead, "TasksInState");
+  std::vector<TaskRecord> result;
+  {
+    Statement row(c, kSqlSelectTasksInState);
+    row.BindInt(1, table_id).BindText(2, std::string(ToString(state)));
+    while (row.Step()) {
+      TaskRecord task;
+      task.table_id = table_id;
+      task.point = GridPoint{row.Int(0), row.Real(1), row.Real(2), row.Real(3), row.Real(4)};
+      task.state = ParseTaskState(c, row.Text(5));
+      task.attempts = static_cast<int>(row.Int(6));
+      task.worker = row.OptionalText(7);
+      task.lease_deadline = row.OptionalReal(8);
+      task.started_at = row.OptionalReal(9);
+      task.finished_at = row.OptionalReal(10);
+      task.elapsed_s = row.OptionalReal(11);
+      task.error = row.OptionalText(12);
+      task.duplicates = row.Int(13);
+      if (!row.IsNull(14)) task.result_attempt = static_cast<int>(row.Int(14));
+      result.push_back(std::move(task));
     }
   }
   transaction.Commit();

@@ -134,6 +134,7 @@ class Database {
 
   TableProgress Progress(std::int64_t table_id);
   std::optional<TaskRecord> Task(std::int64_t table_id, std::int64_t task_id);
+  std::vector<TaskRecord> TasksInState(std::int64_t table_id, TaskState state);  // By task_id.
   std::vector<StartRow> StartsOf(std::int64_t table_id, std::int64_t task_id);  // By start_index.
   // One entry per done grid point with a feasible start, ordered by task_id.
   std::vector<LookupEntry> LookupEntries(std::int64_t table_id,

@@ -106,6 +106,14 @@ struct WorkerService::Context {
   };
 
   void Log(const std::string& text) const { LogLine("worker " + worker_id, text); }
+  // A structured record (services/common/log.h); `text` is the text-format line the tests read.
+  void Event(logging::Level level, std::string_view event, const std::string& text, const TaskSpec& spec,
+             logging::Fields fields = {}) const {
+    fields.insert(fields.begin(), {{"table_id", static_cast<long long>(spec.table_id)},
+                                   {"task_id", static_cast<long long>(spec.task_id)},
+                                   {"attempt", static_cast<long long>(spec.attempt)}});
+    logging::Record(level, "worker " + worker_id, event, text, fields);
+  }
 
   void SendStatus(spingrasp_msg_WorkerState state) {
     spingrasp_msg_WorkerStatus s{};
@@ -253,7 +261,8 @@ struct WorkerService::Context {
     running->scenario = std::move(scenario);
     Running* r = running.get();
     const PoisonHook* poison = options.poison ? &*options.poison : nullptr;
-    Log("running " + spec.Name() + ", " + std::to_string(spec.n_starts) + " starts");
+    Event(logging::Level::kInfo, "task_started", "running " + spec.Name() + ", " + std::to_string(spec.n_starts) + " starts",
+          spec, {{"starts", static_cast<long long>(spec.n_starts)}});
     r->thread = std::thread([this, r, poison] {
       r->run = RunTask(*r->scenario, r->spec, cancel, poison);
       r->finished = true;
@@ -352,10 +361,18 @@ struct WorkerService::Context {
     int feasible = 0;
     for (const auto& s : r->run.starts) feasible += s.feasible ? 1 : 0;
     if (r->run.error.empty()) {
-      Log("finished " + r->spec.Name() + ": " + std::to_string(feasible) + "/" + std::to_string(r->run.starts.size()) +
-          " feasible, " + std::to_string(r->run.elapsed_s) + " s (cpu " + std::to_string(r->run.cpu_s) + " s)");
+      Event(logging::Level::kInfo, "task_finished",
+            "finished " + r->spec.Name() + ": " + std::to_string(feasible) + "/" +
+                std::to_string(r->run.starts.size()) + " feasible, " + std::to_string(r->run.elapsed_s) + " s (cpu " +
+                std::to_string(r->run.cpu_s) + " s)",
+            r->spec,
+            {{"feasible", static_cast<long long>(feasible)},
+             {"starts", static_cast<long long>(r->run.starts.size())},
+             {"elapsed_s", r->run.elapsed_s},
+             {"cpu_s", r->run.cpu_s}});
     } else {
-      Log("failed " + r->spec.Name() + ": " + r->run.error);
+      Event(logging::Level::kWarning, "task_failed", "failed " + r->spec.Name() + ": " + r->run.error, r->spec,
+            {{"reason", r->run.error}});
     }
     QueueResult(r->spec, std::move(r->run));
     if (stopping) stop_deadline = UnixNow() + kStopGraceS;  // time for this result's ack

@@ -14,6 +14,7 @@
 #include "planner/lookup/online_planner.h"
 #include "planner/model/scenario.h"
 #include "proto/messages.h"
+#include "services/common/log.h"
 #include "storage/database.h"
 
 namespace spingrasp::services {
@@ -116,9 +117,8 @@ std::string JointTrajectoryCsv(const spingrasp_msg_PlanReply& reply);
 
 // ---- misc ---------------------------------------------------------------------------------------
 
-// "<UTC time> <component>: <text>" on stderr in one write(2) (lines of concurrent processes never mix).
-void LogLine(std::string_view component, std::string_view text);
-// Unix seconds (CLOCK_REALTIME): epochs and deadlines.
-double UnixNow();
+// Log records (services/common/log.h) and the wall clock, under the names the services use.
+using logging::LogLine;
+using logging::UnixNow;
 
 }  // namespace spingrasp::services

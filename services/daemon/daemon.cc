@@ -29,6 +29,12 @@ constexpr dds_attach_t kRequestTag = 1;
 constexpr dds_attach_t kGuardTag = 2;
 
 void Log(const std::string& text) { LogLine("spingrasp-daemon", text); }
+// A structured record (services/common/log.h) about one request; `text` is the text-format line.
+void RequestEvent(logging::Level level, std::string_view event, const std::string& request, const std::string& text,
+                  logging::Fields fields = {}) {
+  fields.insert(fields.begin(), logging::Fields::value_type("request", request));
+  logging::Record(level, "spingrasp-daemon", event, text, fields);
+}
 
 std::string KeyOf(const Request& r) {
   std::string k(dds::GetString(r.client_id));
@@ -178,7 +184,8 @@ struct PlanningDaemon::Context {
 
   void Reject(const Request& r, const std::string& message) {
     ++counters.bad_requests;
-    Log("request " + NameOf(r) + ": bad-request: " + message);
+    RequestEvent(logging::Level::kWarning, "request_rejected", NameOf(r), "request " + NameOf(r) + ": bad-request: " + message,
+                 {{"reason", message}});
     auto reply = std::make_shared<dds::Owned<Reply>>();
     FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, message, &reply->get());
     cache.Put(KeyOf(r), reply);
@@ -328,12 +335,16 @@ struct PlanningDaemon::Context {
           // Each request is its own instance: unregister it, or the writer keeps every one.
           reply_writer->Unregister(it->reply->get());
           ++counters.replies_written;
-          Log("request " + it->name + ": " + dds::ToString(it->reply->get().status) + " reply written");
+          RequestEvent(logging::Level::kInfo, "reply_written", it->name,
+                       "request " + it->name + ": " + dds::ToString(it->reply->get().status) + " reply written",
+                       {{"status", std::string(dds::ToString(it->reply->get().status))}});
           done = true;
         } else if (Clock::now() > it->give_up) {
           ++counters.replies_dropped;
-          Log("request " + it->name + ": no reply reader of client '" + it->client_id + "' matched within " +
-              Fixed(options.reply_wait_s, 1) + " s; reply dropped (kept in the cache for a repeat)");
+          RequestEvent(logging::Level::kWarning, "reply_dropped", it->name,
+                       "request " + it->name + ": no reply reader of client '" + it->client_id + "' matched within " +
+                           Fixed(options.reply_wait_s, 1) + " s; reply dropped (kept in the cache for a repeat)",
+                       {{"client", it->client_id}});
           done = true;
         }
       } catch (const dds::DdsError& e) {

@@ -76,8 +76,15 @@ std::string TestEnv::WorkerPath() { return SPINGRASP_WORKER_PATH; }
 Process::Process(std::vector<std::string> argv, std::string log_path, std::vector<std::string> extra_env)
     : argv_(std::move(argv)), log_path_(std::move(log_path)) {
   TestEnv::Domain();  // CYCLONEDDS_URI in this process's environment, inherited below
+  // An extra NAME=value replaces the inherited NAME (getenv returns the first match).
+  auto name_of = [](const std::string& e) { return e.substr(0, e.find('=')); };
   std::vector<std::string> env;
-  for (char** e = environ; *e != nullptr; ++e) env.emplace_back(*e);
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string entry(*e);
+    bool replaced = false;
+    for (const std::string& x : extra_env) replaced = replaced || name_of(x) == name_of(entry);
+    if (!replaced) env.push_back(entry);
+  }
   for (const std::string& e : extra_env) env.push_back(e);
   std::vector<char*> c_argv, c_env;
   for (std::string& a : argv_) c_argv.push_back(a.data());

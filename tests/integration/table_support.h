@@ -33,6 +33,7 @@ struct TestEnv {
 };
 
 // A child process with stdout and stderr appended to `log_path`. Killed (SIGKILL) on destruction.
+// `extra_env` entries (NAME=value) are added to this process's environment, replacing inherited ones.
 class Process {
  public:
   Process(std::vector<std::string> argv, std::string log_path, std::vector<std::string> extra_env = {});

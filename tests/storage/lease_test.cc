@@ -132,6 +132,35 @@ TEST_F(LeaseTest, FailsAfterMaxAttemptsWithTheReasonAndTheRunGoesOn) {
   EXPECT_EQ(progress.pending, 3);
 }
 
+// TasksInState (what spingrasp-status lists) agrees with Task() read one id at a time.
+TEST_F(LeaseTest, TasksInStateListsExactlyTheTasksInThatStateInTaskOrder) {
+  ASSERT_TRUE(db_.LeaseNextPending(table_id_, "w1", 110.0, 100.0));  // task 0
+  ASSERT_TRUE(db_.LeaseNextPending(table_id_, "w2", 110.0, 100.0));  // task 1
+  ASSERT_TRUE(db_.LeaseNextPending(table_id_, "w3", 200.0, 100.0));  // task 2
+  ASSERT_TRUE(db_.MarkFailed(table_id_, 1, "solver crashed"));
+  db_.ExpireLeases(table_id_, 150.0, 1);  // task 0: its only attempt expired, failed; task 2 still leased
+  for (const TaskState state : {TaskState::kPending, TaskState::kLeased, TaskState::kDone, TaskState::kFailed}) {
+    SCOPED_TRACE(std::string(ToString(state)));
+    std::vector<std::int64_t> expected;
+    for (std::int64_t id = 0; id < 5; ++id) {
+      if (Get(id).state == state) expected.push_back(id);
+    }
+    std::vector<std::int64_t> listed;
+    for (const TaskRecord& t : db_.TasksInState(table_id_, state)) {
+      EXPECT_EQ(t.state, state);
+      const TaskRecord one = Get(t.point.task_id);
+      EXPECT_EQ(t.attempts, one.attempts);
+      EXPECT_EQ(t.worker, one.worker);
+      EXPECT_EQ(t.error, one.error);
+      EXPECT_EQ(t.lease_deadline, one.lease_deadline);
+      listed.push_back(t.point.task_id);
+    }
+    EXPECT_EQ(listed, expected);
+  }
+  EXPECT_EQ(db_.TasksInState(table_id_, TaskState::kFailed).size(), 2u);
+  EXPECT_TRUE(db_.TasksInState(table_id_ + 1, TaskState::kPending).empty()) << "another table's tasks";
+}
+
 TEST_F(LeaseTest, RenewOnlyByTheHolderOfTheCurrentAttempt) {
   ASSERT_TRUE(db_.LeaseNextPending(table_id_, "w1", 110.0, 100.0));
   EXPECT_FALSE(db_.RenewLease(table_id_, 0, "w2", 1, 150.0));

@@ -1,0 +1,37 @@
+# Deployment tests (issue 6): DDS Security with certificates made by deploy/make-security.sh, a
+# multi-host cluster in network namespaces (root; skipped with the reason otherwise), and the
+# operations tools (spingrasp-status, structured logs). Real processes, real DDS, real SQLite.
+# Label "deploy"; each bounded by its TIMEOUT (the namespace test also by its own hard deadline,
+# which removes its namespaces before the ctest timeout could kill it).
+if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp-daemon AND TARGET spingrasp-plan
+   AND TARGET spingrasp-status)
+  # name       timeout [s]
+  set(deploy_tests
+    security   240
+    netns      300
+    status     180)
+  list(LENGTH deploy_tests n)
+  math(EXPR last "${n} - 1")
+  foreach(i RANGE 0 ${last} 2)
+    list(GET deploy_tests ${i} name)
+    math(EXPR j "${i} + 1")
+    list(GET deploy_tests ${j} timeout)
+    spingrasp_test(deploy_${name}_test
+      SOURCES deploy_${name}_test.cc deploy_support.cc netns_lab.cc ../integration/table_support.cc
+      DEPS spingrasp::coordinator spingrasp::proto spingrasp::storage SQLite::SQLite3 nlohmann_json::nlohmann_json
+      TIMEOUT ${timeout}
+      LABELS deploy)
+    target_compile_definitions(deploy_${name}_test PRIVATE
+      SPINGRASP_COORDINATOR_PATH="$<TARGET_FILE:spingrasp-coordinator>"
+      SPINGRASP_WORKER_PATH="$<TARGET_FILE:spingrasp-worker>"
+      SPINGRASP_DAEMON_PATH="$<TARGET_FILE:spingrasp-daemon>"
+      SPINGRASP_PLAN_PATH="$<TARGET_FILE:spingrasp-plan>"
+      SPINGRASP_STATUS_PATH="$<TARGET_FILE:spingrasp-status>"
+      SPINGRASP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_dependencies(deploy_${name}_test spingrasp-coordinator spingrasp-worker spingrasp-daemon spingrasp-plan
+                     spingrasp-status)
+  endforeach()
+endif()
+
+spingrasp_test(deploy_log_test SOURCES deploy_log_test.cc DEPS spingrasp::service_log nlohmann_json::nlohmann_json
+  TIMEOUT 30 LABELS deploy)

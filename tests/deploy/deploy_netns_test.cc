@@ -1,0 +1,175 @@
+// Multi-host deployment (issue 6, part 2) in network namespaces made by the test: the coordinator,
+// two workers and the planning daemon each in its own namespace (its own IP stack, eth0 on a shared
+// bridge), all on deploy/cyclonedds-cluster.xml (no multicast, unicast Peers, participant index
+// auto). A worker's link goes down while it holds a task, for longer than the task lease and the DDS
+// participant lease, then comes back: every task must end done exactly once. Then spingrasp-status
+// lists the live workers across namespaces and a client in a worker's namespace gets an answer from
+// the daemon in its own.
+//
+// Needs root and iproute2; skipped with the reason otherwise. Bounded: a hard deadline kills the
+// processes and removes the namespaces before ctest's timeout could leave them behind.
+#include <csignal>
+#include <thread>
+
+#include "tests/deploy/deploy_support.h"
+#include "tests/deploy/netns_lab.h"
+#include "tests/integration/table_support.h"
+
+namespace spingrasp::integration {
+namespace {
+
+using deploy_test::DeployPaths;
+using deploy_test::NetnsLab;
+
+constexpr double kLeaseS = 4.0;        // coordinator --lease-s
+constexpr char kDdsLease[] = "4 s";    // participant lease (SPINGRASP_DDS_LEASE in the cluster config)
+constexpr double kPartitionS = 12.0;   // > both leases, with margin for a loaded machine
+constexpr unsigned kHardDeadlineS = 230;
+
+class DeployNetnsTest : public ::testing::Test {
+ protected:
+  void TearDown() override {
+    if (HasFailure()) DumpLogs({coordinator.get(), w1.get(), w2.get(), daemon.get()});
+    // Processes first (they run inside the namespaces), then the lab.
+    coordinator.reset();
+    w1.reset();
+    w2.reset();
+    daemon.reset();
+    lab.reset();
+  }
+
+  std::unique_ptr<Process> Start(const std::string& node, std::vector<std::string> argv, const std::string& log_name) {
+    auto p = std::make_unique<Process>(lab->In(node, std::move(argv)), TestEnv::Dir() + "/" + log_name + ".log", env);
+    NetnsLab::RegisterPid(p->pid());
+    return p;
+  }
+
+  std::unique_ptr<Process> Worker(const std::string& node, const std::string& id) {
+    return Start(node,
+                 {TestEnv::WorkerPath(), "--domain", std::to_string(TestEnv::Domain()), "--worker-id", id,
+                  "--heartbeat-s", "0.5", "--resend-max-s", "2"},
+                 id);
+  }
+
+  std::unique_ptr<NetnsLab> lab;
+  std::vector<std::string> env;
+  std::unique_ptr<Process> coordinator, w1, w2, daemon;
+};
+
+TEST_F(DeployNetnsTest, TinyTableAcrossNamespacesSurvivesAPartitionAndTheDaemonAnswers) {
+  if (const auto why = NetnsLab::Unavailable()) GTEST_SKIP() << "network namespaces unavailable: " << *why;
+  lab = std::make_unique<NetnsLab>(std::vector<std::string>{"coord", "w1", "w2", "daemon"});
+  lab->ArmHardDeadline(kHardDeadlineS);
+  env = {"CYCLONEDDS_URI=file://" + TestEnv::Source("deploy/cyclonedds-cluster.xml"),
+         "SPINGRASP_DDS_INTERFACE=eth0",
+         "SPINGRASP_DDS_PEER_COORDINATOR=" + lab->Address("coord"),
+         "SPINGRASP_DDS_PEER_DAEMON=" + lab->Address("daemon"),
+         std::string("SPINGRASP_DDS_LEASE=") + kDdsLease};
+
+  CoordinatorArgs args;
+  args.db = TestEnv::Dir() + "/netns.db";
+  args.lease_s = kLeaseS;
+  // 0.3-2 s per start at 5 iterations (machine load): tasks of seconds, so a worker is seen holding one.
+  args.starts = 8;
+  coordinator = Start("coord", args.Args(), "netns_coordinator");
+  w1 = Worker("w1", "ns-w1");
+  w2 = Worker("w2", "ns-w2");
+  ASSERT_TRUE(WaitUntil([&] { return QueryInt(args.db, "SELECT count(*) FROM tasks") == 4; }, Seconds(60)))
+      << "the coordinator did not create the table";
+  daemon = Start("daemon", {DeployPaths::Daemon(), "--db", args.db, "--domain", std::to_string(TestEnv::Domain()),
+                            "--refresh", "1"},
+                 "netns_daemon");
+
+  // The partition: w1's link goes down while it holds a lease.
+  long long task = -1;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const auto rows = Query(args.db, "SELECT task_id FROM tasks WHERE state = 'leased' AND worker = 'ns-w1'");
+        if (!rows.empty()) task = std::stoll(rows[0][0]);
+        return task >= 0 || coordinator->Exited();
+      },
+      Seconds(120)));
+  ASSERT_GE(task, 0) << "ns-w1 never held a task across the namespaces";
+  lab->SetLink("w1", false);
+  const auto cut_at = std::chrono::steady_clock::now();
+  // The coordinator gives the task back (lease expired or ns-w1's participant lost) while cut off.
+  const std::string requeued = "task " + std::to_string(task) + " (attempt 1 of ns-w1) requeued";
+  EXPECT_TRUE(WaitUntil([&] { return !LinesWith(coordinator->Log(), requeued).empty(); }, Seconds(kPartitionS)))
+      << "no '" << requeued << "' while ns-w1 was cut off";
+  std::this_thread::sleep_until(cut_at + std::chrono::duration_cast<std::chrono::steady_clock::duration>(Seconds(kPartitionS)));
+  lab->SetLink("w1", true);
+
+  ASSERT_TRUE(WaitUntil([&] { return coordinator->Exited(); }, Seconds(150))) << "the table was not completed";
+  EXPECT_EQ(coordinator->WaitExit(Seconds(1)), std::optional<int>(0));
+  const std::string& db = args.db;
+  EXPECT_EQ(Query(db, "PRAGMA integrity_check"), (std::vector<std::vector<std::string>>{{"ok"}}));
+  // Exactly once: every task done with one committed attempt and one row per start index.
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE state = 'done' AND result_attempt IS NOT NULL"), 4);
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts"), 4 * args.starts);
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM (SELECT task_id FROM starts GROUP BY task_id HAVING count(*) = " +
+                             std::to_string(args.starts) + " AND count(DISTINCT start_index) = " +
+                             std::to_string(args.starts) + ")"),
+            4);
+  // The partitioned task went back to pending; whichever attempt's result came first was committed:
+  // another worker's (the late one of ns-w1 then a counted duplicate), ns-w1's late one (the other
+  // attempt's then a duplicate), or, when no other worker was free to take it, ns-w1's after the heal.
+  const auto partitioned =
+      Query(db, "SELECT attempts, result_attempt, worker, duplicates FROM tasks WHERE task_id = " + std::to_string(task));
+  ASSERT_EQ(partitioned.size(), 1u);
+  if (partitioned[0][0] == "1") {
+    EXPECT_EQ(partitioned[0][1], "1");
+    EXPECT_EQ(partitioned[0][2], "ns-w1");
+  }
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE duplicates > attempts - 1"), 0)
+      << "more duplicates than extra attempts";
+  // Both workers, each in its own namespace, took part.
+  EXPECT_FALSE(LinesWith(coordinator->Log(), "worker 'ns-w1' joined").empty());
+  EXPECT_FALSE(LinesWith(coordinator->Log(), "worker 'ns-w2' joined").empty());
+
+  // After the heal both workers are alive again and heard from the coordinator's namespace.
+  std::string status;
+  bool both_live = false;
+  WaitUntil(
+      [&] {
+        // The cluster environment, as the other processes have it (RunScript passes this process's).
+        std::vector<std::string> argv = {"/usr/bin/env"};
+        argv.insert(argv.end(), env.begin(), env.end());
+        argv.insert(argv.end(), {DeployPaths::Status(), "--db", db, "--live-s", "3", "--domain",
+                                 std::to_string(TestEnv::Domain())});
+        deploy_test::RunScript(lab->In("coord", argv), &status);
+        both_live = status.find("worker 'ns-w1'") != std::string::npos &&
+                    status.find("worker 'ns-w2'") != std::string::npos;
+        return both_live;
+      },
+      Seconds(30));
+  EXPECT_TRUE(both_live) << status;
+  EXPECT_NE(status.find("4/4 done"), std::string::npos) << status;
+
+  // A client in w2's namespace asks the daemon in its own namespace. Any reply (a plan, or an
+  // explicit no-entry for this tiny table of 5-iteration starts) proves the round trip; exit 4
+  // would be no reply at all.
+  ASSERT_TRUE(WaitUntil([&] { return !LinesWith(daemon->Log(), "table 'test'").empty(); }, Seconds(30)))
+      << "the daemon did not load the table";
+  std::string plan;
+  int plan_code = -1;
+  {
+    Process client(lab->In("w2", {DeployPaths::Plan(), "--domain", std::to_string(TestEnv::Domain()), "--table",
+                                  "test", "--phi", "30", "0", "45", "--spin", "4", "--budget", "3", "--timeout",
+                                  "40", "--client-id", "ns-client"}),
+                   TestEnv::Dir() + "/netns_plan.log", env);
+    NetnsLab::RegisterPid(client.pid());
+    const auto code = client.WaitExit(Seconds(60));
+    plan_code = code ? *code : -1;
+    plan = client.Log();
+  }
+  EXPECT_TRUE(plan_code == 0 || plan_code == 1) << "spingrasp-plan exit " << plan_code << ":\n" << plan;
+  EXPECT_FALSE(LinesWith(daemon->Log(), "reply written").empty()) << daemon->Log();
+
+  for (Process* p : {w1.get(), w2.get(), daemon.get()}) p->Signal(SIGTERM);
+  EXPECT_EQ(w1->WaitExit(Seconds(30)), std::optional<int>(0));
+  EXPECT_EQ(w2->WaitExit(Seconds(30)), std::optional<int>(0));
+  EXPECT_EQ(daemon->WaitExit(Seconds(30)), std::optional<int>(0));
+}
+
+}  // namespace
+}  // namespace spingrasp::integration
