@@ -382,6 +382,24 @@ TaskState ParseTaskState(const Connection& connection, const std::string& text) 
   throw StorageError(std::string(connection.operation) + ": unknown task state '" + text + "'");
 }
 
+/// A task row of kSqlSelectTask / kSqlSelectTasksInState (same column order).
+TaskRecord ReadTaskRow(const Connection& c, Statement& row, std::int64_t table_id) {
+  TaskRecord task;
+  task.table_id = table_id;
+  task.point = GridPoint{row.Int(0), row.Real(1), row.Real(2), row.Real(3), row.Real(4)};
+  task.state = ParseTaskState(c, row.Text(5));
+  task.attempts = static_cast<int>(row.Int(6));
+  task.worker = row.OptionalText(7);
+  task.lease_deadline = row.OptionalReal(8);
+  task.started_at = row.OptionalReal(9);
+  task.finished_at = row.OptionalReal(10);
+  task.elapsed_s = row.OptionalReal(11);
+  task.error = row.OptionalText(12);
+  task.duplicates = row.Int(13);
+  if (!row.IsNull(14)) task.result_attempt = static_cast<int>(row.Int(14));
+  return task;
+}
+
 double UnixNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
@@ -1218,20 +1236,7 @@ std::optional<TaskRecord> Database::Task(std::int64_t table_id, std::int64_t tas
     Statement row(c, kSqlSelectTask);
     row.BindInt(1, table_id).BindInt(2, task_id);
     if (row.Step()) {
-      TaskRecord task;
-      task.table_id = table_id;
-      task.point = GridPoint{row.Int(0), row.Real(1), row.Real(2), row.Real(3), row.Real(4)};
-      task.state = ParseTaskState(c, row.Text(5));
-      task.attempts = static_cast<int>(row.Int(6));
-      task.worker = row.OptionalText(7);
-      task.lease_deadline = row.OptionalReal(8);
-      task.started_at = row.OptionalReal(9);
-      task.finished_at = row.OptionalReal(10);
-      task.elapsed_s = row.OptionalReal(11);
-      task.error = row.OptionalText(12);
-      task.duplicates = row.Int(13);
-      if (!row.IsNull(14)) task.result_attempt = static_cast<int>(row.Int(14));
-      result = std::move(task);
+      result = ReadTaskRow(c, row, table_id);
     }
   }
   transaction.Commit();
@@ -1246,20 +1251,7 @@ std::vector<TaskRecord> Database::TasksInState(std::int64_t table_id, TaskState 
     Statement row(c, kSqlSelectTasksInState);
     row.BindInt(1, table_id).BindText(2, std::string(ToString(state)));
     while (row.Step()) {
-      TaskRecord task;
-      task.table_id = table_id;
-      task.point = GridPoint{row.Int(0), row.Real(1), row.Real(2), row.Real(3), row.Real(4)};
-      task.state = ParseTaskState(c, row.Text(5));
-      task.attempts = static_cast<int>(row.Int(6));
-      task.worker = row.OptionalText(7);
-      task.lease_deadline = row.OptionalReal(8);
-      task.started_at = row.OptionalReal(9);
-      task.finished_at = row.OptionalReal(10);
-      task.elapsed_s = row.OptionalReal(11);
-      task.error = row.OptionalText(12);
-      task.duplicates = row.Int(13);
-      if (!row.IsNull(14)) task.result_attempt = static_cast<int>(row.Int(14));
-      result.push_back(std::move(task));
+      result.push_back(ReadTaskRow(c, row, table_id));
     }
   }
   transaction.Commit();
