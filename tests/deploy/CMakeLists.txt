@@ -8,7 +8,7 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp
   # name       timeout [s]
   set(deploy_tests
     security   240
-    netns      300
+    netns      480
     status     180)
   list(LENGTH deploy_tests n)
   math(EXPR last "${n} - 1")
@@ -31,6 +31,9 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp
     add_dependencies(deploy_${name}_test spingrasp-coordinator spingrasp-worker spingrasp-daemon spingrasp-plan
                      spingrasp-status)
   endforeach()
+  # The namespace test's daemon serves an entry from a real RunStart (the daemon test's table builder).
+  target_sources(deploy_netns_test PRIVATE ../services/test_support.cc)
+  target_link_libraries(deploy_netns_test PRIVATE spingrasp::plan_service spingrasp::search)
 endif()
 
 spingrasp_test(deploy_log_test SOURCES deploy_log_test.cc DEPS spingrasp::service_log nlohmann_json::nlohmann_json

@@ -3,8 +3,11 @@
 // bridge), all on deploy/cyclonedds-cluster.xml (no multicast, unicast Peers, participant index
 // auto). A worker's link goes down while it holds a task, for longer than the task lease and the DDS
 // participant lease, then comes back: every task must end done exactly once. Then spingrasp-status
-// lists the live workers across namespaces and a client in a worker's namespace gets an answer from
-// the daemon in its own.
+// lists the live workers across namespaces, and a client in a worker's namespace asks the daemon in
+// its own namespace for a plan at the key of an entry known to be feasible (RunStart start 10 of (30, 0, 45,
+// +4), written by the daemon test's BuildTestTable into a database of its own, because the tiny table's
+// 5-iteration starts are never feasible): the reply must be a success that the client's own
+// re-simulation validates.
 //
 // Needs root and iproute2; skipped with the reason otherwise. Bounded: a hard deadline kills the
 // processes and removes the namespaces before ctest's timeout could leave them behind.
@@ -13,7 +16,9 @@
 
 #include "tests/deploy/deploy_support.h"
 #include "tests/deploy/netns_lab.h"
+#include "planner/model/scenario.h"
 #include "tests/integration/table_support.h"
+#include "tests/services/test_support.h"
 
 namespace spingrasp::integration {
 namespace {
@@ -58,6 +63,18 @@ class DeployNetnsTest : public ::testing::Test {
 
 TEST_F(DeployNetnsTest, TinyTableAcrossNamespacesSurvivesAPartitionAndTheDaemonAnswers) {
   if (const auto why = NetnsLab::Unavailable()) GTEST_SKIP() << "network namespaces unavailable: " << *why;
+  // The entry the daemon serves, computed before any namespace exists (tens of seconds).
+  const std::string served_db = TestEnv::Dir() + "/netns_served.db";
+  std::remove(served_db.c_str());
+  const std::string scenario_path = TestEnv::Source("scenarios/reference/scenario.yaml");
+  {
+    const Scenario scenario = LoadScenario(scenario_path);
+    const auto entries = services::testing::BuildTestTable(
+        served_db, "served", scenario, {services::testing::TestPoint{GraspTask::FromDegrees(30, 0, 45, 4), {10}}},
+        /*synthetic_fallback=*/false);
+    ASSERT_EQ(entries.size(), 1u) << "RunStart start 10 of (30, 0, 45, +4) is no longer feasible: pick another "
+                                     "known-feasible start for this test (and for services_daemon_test)";
+  }
   lab = std::make_unique<NetnsLab>(std::vector<std::string>{"coord", "w1", "w2", "daemon"});
   lab->ArmHardDeadline(kHardDeadlineS);
   env = {"CYCLONEDDS_URI=file://" + TestEnv::Source("deploy/cyclonedds-cluster.xml"),
@@ -76,7 +93,7 @@ TEST_F(DeployNetnsTest, TinyTableAcrossNamespacesSurvivesAPartitionAndTheDaemonA
   w2 = Worker("w2", "ns-w2");
   ASSERT_TRUE(WaitUntil([&] { return QueryInt(args.db, "SELECT count(*) FROM tasks") == 4; }, Seconds(60)))
       << "the coordinator did not create the table";
-  daemon = Start("daemon", {DeployPaths::Daemon(), "--db", args.db, "--domain", std::to_string(TestEnv::Domain()),
+  daemon = Start("daemon", {DeployPaths::Daemon(), "--db", served_db, "--domain", std::to_string(TestEnv::Domain()),
                             "--refresh", "1"},
                  "netns_daemon");
 
@@ -145,24 +162,24 @@ TEST_F(DeployNetnsTest, TinyTableAcrossNamespacesSurvivesAPartitionAndTheDaemonA
   EXPECT_TRUE(both_live) << status;
   EXPECT_NE(status.find("4/4 done"), std::string::npos) << status;
 
-  // A client in w2's namespace asks the daemon in its own namespace. Any reply (a plan, or an
-  // explicit no-entry for this tiny table of 5-iteration starts) proves the round trip; exit 4
-  // would be no reply at all.
-  ASSERT_TRUE(WaitUntil([&] { return !LinesWith(daemon->Log(), "table 'test'").empty(); }, Seconds(30)))
-      << "the daemon did not load the table";
+  // A client in w2's namespace asks the daemon in its own namespace, near the served entry, and
+  // re-checks the returned plan by its own re-simulation (exit 0 = a validated success).
+  ASSERT_TRUE(WaitUntil([&] { return !LinesWith(daemon->Log(), "table 'served'").empty(); }, Seconds(30)))
+      << "the daemon did not load the served table";
   std::string plan;
   int plan_code = -1;
   {
     Process client(lab->In("w2", {DeployPaths::Plan(), "--domain", std::to_string(TestEnv::Domain()), "--table",
-                                  "test", "--phi", "30", "0", "45", "--spin", "4", "--budget", "3", "--timeout",
-                                  "40", "--client-id", "ns-client"}),
+                                  "served", "--phi", "30", "0", "45", "--spin", "4", "--key-at-grasp", "--mode", "paper", "--budget",
+                                  "20", "--timeout", "90", "--client-id", "ns-client", "--scenario", scenario_path,
+                                  "--recheck"}),
                    TestEnv::Dir() + "/netns_plan.log", env);
     NetnsLab::RegisterPid(client.pid());
-    const auto code = client.WaitExit(Seconds(60));
+    const auto code = client.WaitExit(Seconds(120));
     plan_code = code ? *code : -1;
     plan = client.Log();
   }
-  EXPECT_TRUE(plan_code == 0 || plan_code == 1) << "spingrasp-plan exit " << plan_code << ":\n" << plan;
+  EXPECT_EQ(plan_code, 0) << "spingrasp-plan (0 = validated success, 1 = not a success, 4 = no reply):\n" << plan;
   EXPECT_FALSE(LinesWith(daemon->Log(), "reply written").empty()) << daemon->Log();
 
   for (Process* p : {w1.get(), w2.get(), daemon.get()}) p->Signal(SIGTERM);
