@@ -1,7 +1,7 @@
 // Planning core II benchmark: cold-start approach solves (two stages + dense validation) over N seeded
 // starts of one grid point, with exact derivatives and with the paper's finite-difference gradients;
 // median / p90 time and iterations, feasible counts, and the ratio. Prints figures; asserts nothing.
-//   build/bin/solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--scenario F]
+//   build/bin/solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--scenario F]
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -25,10 +25,11 @@ double Quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
 }
-Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian) {
+Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian, int lbfgs_memory) {
   SearchOptions o;
   o.finite_differences = fd;
   o.solver.hessian = hessian;
+  if (lbfgs_memory > 0) o.solver.lbfgs_memory = lbfgs_memory;
   Stats st;
   for (int i = 0; i < starts; ++i) {
     const std::clock_t c0 = std::clock();
@@ -53,7 +54,7 @@ void Print(const char* name, const Stats& st) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int starts = 30, fd = 1;
+  int starts = 30, fd = 1, lbfgs_memory = 0;
   SolverOptions::Hessian hessian = SolverOptions::TableGeneration().hessian;
   double phi[3] = {30, 0, 45}, spin = 4;
   std::string scenario_path = "scenarios/reference/scenario.yaml";
@@ -65,6 +66,12 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--fd") && i + 1 < argc) {
       const std::string m = argv[++i];
       fd = m == "none" ? 0 : m == "central" ? 2 : 1;
+    } else if (!std::strcmp(argv[i], "--lbfgs-memory") && i + 1 < argc) {
+      lbfgs_memory = std::atoi(argv[++i]);
+      if (lbfgs_memory < 1) {
+        std::fprintf(stderr, "solve_bench: --lbfgs-memory must be >= 1\n");
+        return 2;
+      }
     } else if (!std::strcmp(argv[i], "--hessian") && i + 1 < argc) {
       const std::string m = argv[++i];
       if (m != "dense" && m != "lbfgs") {
@@ -73,19 +80,20 @@ int main(int argc, char** argv) {
       }
       hessian = m == "dense" ? SolverOptions::Hessian::kDenseBfgs : SolverOptions::Hessian::kLimitedMemory;
     } else {
-      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs]\n");
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N]\n");
       return 2;
     }
   }
   const Scenario s = LoadScenario(scenario_path);
   const GraspTask task = GraspTask::FromDegrees(phi[0], phi[1], phi[2], spin);
   bench::PrintMachine("solve_bench: cold-start approach solves (stage 1 + stage 2 + validation), one process, one core");
-  std::printf("# grid point %s, %d starts, table-generation preset (tol 1e-6, <= 150 iterations per stage), integrator 1e-9, Hessian %s\n",
-              task.ToString().c_str(), starts, hessian == SolverOptions::Hessian::kDenseBfgs ? "dense BFGS" : "Ipopt L-BFGS");
-  const Stats exact = Run(s, task, starts, 0, hessian);
+  std::printf("# grid point %s, %d starts, table-generation preset (tol 1e-6, <= 150 iterations per stage), integrator 1e-9, Hessian %s (L-BFGS memory %d)\n",
+              task.ToString().c_str(), starts, hessian == SolverOptions::Hessian::kDenseBfgs ? "dense BFGS" : "Ipopt L-BFGS",
+              lbfgs_memory > 0 ? lbfgs_memory : SolverOptions::TableGeneration().lbfgs_memory);
+  const Stats exact = Run(s, task, starts, 0, hessian, lbfgs_memory);
   Print("exact (AD) gradients", exact);
   if (fd != 0) {
-    const Stats diff = Run(s, task, starts, fd, hessian);
+    const Stats diff = Run(s, task, starts, fd, hessian, lbfgs_memory);
     Print(fd == 1 ? "forward differences" : "central differences", diff);
     std::printf("ratio (finite differences / exact), median time: %.2f\n",
                 Quantile(diff.time, 0.5) / std::max(1e-9, Quantile(exact.time, 0.5)));
