@@ -25,13 +25,17 @@ double Quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
 }
+double stage1_rate_fraction = 0.0;  // --stage1-rate-fraction
+int first_start = 0;                // --first
+
 Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian, int lbfgs_memory) {
   SearchOptions o;
+  o.approach.initial_tracking_rate_fraction = stage1_rate_fraction;
   o.finite_differences = fd;
   o.solver.hessian = hessian;
   if (lbfgs_memory > 0) o.solver.lbfgs_memory = lbfgs_memory;
   Stats st;
-  for (int i = 0; i < starts; ++i) {
+  for (int i = first_start; i < first_start + starts; ++i) {
     const std::clock_t c0 = std::clock();
     const StartOutcome r = RunStart(s, task, i, o);
     st.cpu.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
@@ -66,6 +70,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--fd") && i + 1 < argc) {
       const std::string m = argv[++i];
       fd = m == "none" ? 0 : m == "central" ? 2 : 1;
+    } else if (!std::strcmp(argv[i], "--stage1-rate-fraction") && i + 1 < argc) {
+      stage1_rate_fraction = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) {
+      first_start = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--lbfgs-memory") && i + 1 < argc) {
       lbfgs_memory = std::atoi(argv[++i]);
       if (lbfgs_memory < 1) {
@@ -80,7 +88,7 @@ int main(int argc, char** argv) {
       }
       hessian = m == "dense" ? SolverOptions::Hessian::kDenseBfgs : SolverOptions::Hessian::kLimitedMemory;
     } else {
-      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N]\n");
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--first I]\n");
       return 2;
     }
   }

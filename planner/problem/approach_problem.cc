@@ -85,6 +85,10 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
   if (options_.constrain_tracking) {
     if (options_.tracking_steps < 1) throw std::invalid_argument("ApproachProblem: tracking_steps must be >= 1");
     n_tracking_ = options_.tracking_steps * (2 * n_joints_ + static_cast<int>(tracking_pairs_.size())) + 5 + n_joints_;
+  } else if (options_.initial_tracking_rate_fraction > 0) {
+    if (options_.initial_tracking_rate_fraction > 1)
+      throw std::invalid_argument("ApproachProblem: initial_tracking_rate_fraction must be in (0, 1]");
+    n_initial_rates_ = n_joints_;
   }
 
   std::vector<double> gx, gw;
@@ -104,7 +108,7 @@ ApproachProblem::~ApproachProblem() = default;
 
 int ApproachProblem::num_variables() const { return layout_.num_params(); }
 int ApproachProblem::num_constraints() const {
-  return n_pregrasp_ + n_speed_ + n_position_ + n_collision_ + n_tracking_;
+  return n_pregrasp_ + n_speed_ + n_position_ + n_collision_ + n_initial_rates_ + n_tracking_;
 }
 
 void ApproachProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
@@ -153,6 +157,11 @@ void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* 
       (*lower)(row) = scenario_.pairs[c].margin + options_.distance_safety;
       (*upper)(row) = INFINITY;
     }
+  for (int j = 0; j < n_initial_rates_; ++j, ++row) {
+    const double bound = options_.initial_tracking_rate_fraction * (vmax(j) - options_.tracking_speed_safety);
+    (*lower)(row) = -bound;
+    (*upper)(row) = bound;
+  }
   if (n_tracking_ == 0) return;
   const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
   const double f = scenario_.tolerances.stabilisation_range_fraction;
@@ -207,8 +216,10 @@ std::string ApproachProblem::ConstraintName(int i) const {
     return "(" + scenario_.collision_bodies[scenario_.pairs[c].a].name + ", " +
            scenario_.collision_bodies[scenario_.pairs[c].b].name + ")";
   };
+  if (i >= n_collision_ && i < n_collision_ + n_initial_rates_)
+    return "initial_tracking_joint_speed[joint " + std::to_string(i - n_collision_ + 1) + "]";
   if (i >= n_collision_) {
-    i -= n_collision_;
+    i -= n_collision_ + n_initial_rates_;
     const int per_step = 2 * n + static_cast<int>(tracking_pairs_.size());
     const int step = i / per_step, r = i % per_step;
     if (step >= options_.tracking_steps) {
@@ -389,6 +400,12 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     const Pose<T> X_OB = PoseOfState<T>(base_final);
     diagnostics_.X_OB_final = Posed(X_OB.R.unaryExpr([](const T& v) { return ValueOf(v); }),
                                     X_OB.p.unaryExpr([](const T& v) { return ValueOf(v); }));
+  }
+
+  if (n_initial_rates_ > 0) {
+    const TrackingReference<T> ref = MakeTrackingReference(scenario_, target_, X_OE_final, tf);
+    const VecX<T> qd = TrackingJointRates<T>(scenario_, target_, ref, options_.tracking, data, q_final, base_final, tf);
+    for (int j = 0; j < n_initial_rates_; ++j) Store(qd(j), row++, out);
   }
 
   // Tracking: the IK law integrated with fixed-step RK4 from the end of the approach; constraints at

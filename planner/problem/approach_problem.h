@@ -46,6 +46,10 @@ struct ApproachOptions {
   /// and the grasp pose at its end): the tracking motion depends on p1 (DESIGN section 1).
   bool constrain_tracking = true;
   int tracking_steps = 10;
+  /// Without the tracking block (the global search's stage 1): > 0 bounds the tracking law's joint
+  /// rates at the start of tracking by this fraction of the speed limits, so that the approach ends
+  /// where the tracking can start (n extra rows). 0 = off.
+  double initial_tracking_rate_fraction = 0.0;
   TrackingOptions tracking;
   /// Safety added in the NLP only, so that what the optimizer accepts at its via points and tracking
   /// steps also passes the validator's 100 Hz check: extra clearance on every pair [m], and the
@@ -114,6 +118,7 @@ class ApproachProblem : public NlpProblem {
   std::vector<double> quad_times_, quad_weights_;
   int n_pregrasp_ = 6, n_speed_ = 0, n_position_ = 0, n_collision_ = 0;
   int n_joints_ = 0;
+  int n_initial_rates_ = 0;               ///< tracking law's rates at the start of tracking (stage 1 only)
   int n_tracking_ = 0;                     ///< tracking block: per step q, qd, distances; then 5 grasp rows
   std::vector<int> tracking_pairs_;        ///< pairs checked during tracking (not the grasp contact)
   ApproachDiagnostics diagnostics_;

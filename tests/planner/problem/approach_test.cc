@@ -31,11 +31,18 @@ Eigen::VectorXd TestPoint(ApproachProblem& problem, unsigned seed, bool project)
   return x.cwiseMax(lo).cwiseMin(hi);
 }
 
-class ApproachGradientTest : public ::testing::TestWithParam<std::tuple<unsigned, bool>> {};
+// (seed, projected onto the pre-grasp pose, stage 1 with the tracking law's initial rates bounded
+// instead of the tracking block)
+class ApproachGradientTest : public ::testing::TestWithParam<std::tuple<unsigned, bool, bool>> {};
 
 TEST_P(ApproachGradientTest, ExactDerivativesMatchCentralDifferences) {
-  const auto [seed, project] = GetParam();
-  ApproachProblem problem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4));
+  const auto [seed, project, stage1_rates] = GetParam();
+  ApproachOptions options;
+  if (stage1_rates) {
+    options.constrain_tracking = false;
+    options.initial_tracking_rate_fraction = 0.5;
+  }
+  ApproachProblem problem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), options);
   const Eigen::VectorXd x = TestPoint(problem, seed, project);
   problem.FreezeStepSequence(x);
   NlpEvaluation exact;
@@ -68,8 +75,8 @@ TEST_P(ApproachGradientTest, ExactDerivativesMatchCentralDifferences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Points, ApproachGradientTest,
-                         ::testing::Values(std::make_tuple(1u, true), std::make_tuple(2u, true),
-                                           std::make_tuple(3u, false)));
+                         ::testing::Values(std::make_tuple(1u, true, false), std::make_tuple(2u, true, false),
+                                           std::make_tuple(3u, false, false), std::make_tuple(4u, true, true)));
 
 TEST(ApproachProblemTest, ConstraintNamesCoverEveryRowAndBoundsAreConsistent) {
   ApproachProblem problem(Reference(), GraspTask::FromDegrees(60, 45, 90, -4));
@@ -86,6 +93,27 @@ TEST(ApproachProblemTest, ConstraintNamesCoverEveryRowAndBoundsAreConsistent) {
   EXPECT_EQ(problem.ConstraintName(0), "pregrasp_position_x");
   EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 8), "grasp_closing_dot_z_G");
   EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 1), "extension_joint_position[joint 7]");
+}
+
+TEST(ApproachProblemTest, InitialTrackingRateRowsOnlyWithoutTheTrackingBlock) {
+  ApproachOptions stage1;
+  stage1.constrain_tracking = false;
+  const ApproachProblem plain(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), stage1);
+  stage1.initial_tracking_rate_fraction = 0.5;
+  const ApproachProblem bounded(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), stage1);
+  ASSERT_EQ(bounded.num_constraints(), plain.num_constraints() + 7);
+  EXPECT_EQ(bounded.ConstraintName(bounded.num_constraints() - 1), "initial_tracking_joint_speed[joint 7]");
+  Eigen::VectorXd gl, gu;
+  bounded.ConstraintBounds(&gl, &gu);
+  const Eigen::VectorXd vmax = Reference().robot.VelocityLimits().cwiseMin(Reference().tolerances.joint_speed_limit);
+  EXPECT_NEAR(gu(gu.size() - 1), 0.5 * (vmax(6) - stage1.tracking_speed_safety), 1e-12);
+  EXPECT_NEAR(gl(gl.size() - 1), -gu(gu.size() - 1), 1e-12);
+  ApproachOptions with_block;
+  with_block.initial_tracking_rate_fraction = 0.5;  // ignored: the tracking block bounds the rates itself
+  EXPECT_EQ(ApproachProblem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), with_block).num_constraints(),
+            ApproachProblem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4)).num_constraints());
+  stage1.initial_tracking_rate_fraction = 1.5;
+  EXPECT_THROW(ApproachProblem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), stage1), std::invalid_argument);
 }
 
 TEST(ApproachProblemTest, BadInputIsRejected) {
