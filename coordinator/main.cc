@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include "coordinator/log.h"
+#include "services/common/log_option.h"
 #include "coordinator/service.h"
 #include "coordinator/task_codec.h"
 #include "proto/dds.h"
@@ -62,11 +63,7 @@ int Run(int argc, char** argv) {
   app.add_option("--progress-s", o.progress_period_s, "print a progress line at least this often [s]")
       ->check(CLI::Range(0.5, 86400.0))
       ->capture_default_str();
-  std::string log_format;
-  app.add_option("--log-format", log_format,
-                 "log records on stderr: text (\"<UTC time> <component>: <text>\") or json (one object per line: "
-                 "time, component, level, event, msg, fields); default: $SPINGRASP_LOG_FORMAT, else text")
-      ->check(CLI::IsMember({"text", "json"}));
+  logging::AddLogFormatOption(app);
   bool version = false;
   app.add_flag("--version", version, "print the build version (workers must have the same) and exit");
   try {
@@ -79,7 +76,6 @@ int Run(int argc, char** argv) {
     std::cout << BuildVersion() << "\n";
     return 0;
   }
-  if (!log_format.empty()) logging::SetFormat(logging::ParseFormat(log_format));
   if (max_iterations > 0) o.max_iterations = max_iterations;
 
   TableSetup setup;

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "coordinator/log.h"
+#include "services/common/log_option.h"
 #include "coordinator/task_codec.h"
 #include "proto/dds.h"
 #include "worker/service.h"
@@ -42,11 +43,7 @@ int Run(int argc, char** argv) {
   app.add_option("--max-tasks", o.max_tasks, "exit after this many acknowledged tasks (0: no limit)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  std::string log_format;
-  app.add_option("--log-format", log_format,
-                 "log records on stderr: text (\"<UTC time> <component>: <text>\") or json (one object per line: "
-                 "time, component, level, event, msg, fields); default: $SPINGRASP_LOG_FORMAT, else text")
-      ->check(CLI::IsMember({"text", "json"}));
+  logging::AddLogFormatOption(app);
   bool version = false;
   app.add_flag("--version", version, "print the build version and exit");
   try {
@@ -59,7 +56,6 @@ int Run(int argc, char** argv) {
     std::cout << coordinator::BuildVersion() << "\n";
     return 0;
   }
-  if (!log_format.empty()) logging::SetFormat(logging::ParseFormat(log_format));
   try {
     o.poison = PoisonHook::FromEnvironment();
   } catch (const std::invalid_argument& e) {

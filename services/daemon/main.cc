@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "services/common/log.h"
+#include "services/common/log_option.h"
 #include "services/daemon/daemon.h"
 
 namespace {
@@ -73,11 +74,7 @@ int Run(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0.1, 100.0));
   app.add_option("--cache", o.cache_size, "replies kept for repeated request ids")->capture_default_str();
-  std::string log_format;
-  app.add_option("--log-format", log_format,
-                 "log records on stderr: text (\"<UTC time> <component>: <text>\") or json (one object per line: "
-                 "time, component, level, event, msg, fields); default: $SPINGRASP_LOG_FORMAT, else text")
-      ->check(CLI::IsMember({"text", "json"}));
+  logging::AddLogFormatOption(app);
   app.footer(
       "Exit codes: 0 stopped by SIGINT/SIGTERM, 2 bad arguments, a missing database, an unknown table or a bad\n"
       "scenario, 3 internal (DDS, SQLite) error.");
@@ -87,7 +84,6 @@ int Run(int argc, char** argv) {
     const int code = app.exit(e);  // --help prints and gives 0
     return code == 0 ? 0 : kExitBadInput;
   }
-  if (!log_format.empty()) logging::SetFormat(logging::ParseFormat(log_format));
 
   o.domain = domain;
   o.rule = ParseLookupRule(rule);
