@@ -7,7 +7,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "planner/problem/stabilisation_problem.h"
 #include "planner/target/target_orientation.h"
 
 namespace spingrasp {
@@ -16,72 +15,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-// Ipopt 3.11's max_cpu_time counts CPU time, which on a loaded machine runs well behind the wall
-// clock that deadlines are in. This wrapper refuses derivative evaluations once a wall-clock
-// deadline has passed (values still evaluate, so the solver's final report works): Ipopt then stops
-// within an iteration, and `expired()` says the stop was ours.
-class WallClockLimited : public NlpProblem {
- public:
-  WallClockLimited(NlpProblem& problem, Clock::time_point deadline) : problem_(problem), deadline_(deadline) {}
-  int num_variables() const override { return problem_.num_variables(); }
-  int num_constraints() const override { return problem_.num_constraints(); }
-  void VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override {
-    problem_.VariableBounds(lower, upper);
-  }
-  void ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override {
-    problem_.ConstraintBounds(lower, upper);
-  }
-  bool Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) override {
-    if (with_derivatives && Clock::now() > deadline_) {
-      expired_ = true;
-      return false;
-    }
-    return problem_.Evaluate(x, with_derivatives, out);
-  }
-  std::string ConstraintName(int i) const override { return problem_.ConstraintName(i); }
-  bool expired() const { return expired_; }
-
- private:
-  NlpProblem& problem_;
-  Clock::time_point deadline_;
-  bool expired_ = false;
-};
-
-// SolveStabilisation (stabilisation_phase.h) with the wall-clock stop above: the same problem, start
-// point, fixed-data check and limited-memory history.
-StabilisationSolveResult SolveStabilisationWithin(const Scenario& scenario, const StabilisationStart& start,
-                                                  const StabilisationOptions& options, const SolverOptions& solver,
-                                                  const Eigen::VectorXd& guess, Clock::time_point deadline,
-                                                  bool* expired) {
-  StabilisationProblem problem(scenario, start, options);
-  PrimalDual x0;
-  Eigen::VectorXd lo, hi;
-  problem.VariableBounds(&lo, &hi);
-  // The entry's p3 when it fits this layout, else the problem's own guess.
-  x0.x = guess.size() == problem.num_variables() ? Eigen::VectorXd(guess.cwiseMax(lo).cwiseMin(hi))
-                                                 : problem.InitialGuess();
-  StabilisationSolveResult r;
-  const std::string issue = problem.FixedDataIssue();
-  if (!issue.empty()) {
-    r.solve.status = SolveStatus::kInfeasible;
-    r.solve.message = "stabilisation infeasible from its fixed data: " + issue;
-    r.solve.solution.x = x0.x;
-    r.p3 = x0.x;
-    return r;
-  }
-  SolverOptions o = solver;
-  o.lbfgs_memory = std::max(o.lbfgs_memory, problem.num_variables());
-  WallClockLimited limited(problem, deadline);
-  r.solve = SolveNlp(limited, x0, o);
-  *expired = limited.expired();
-  if (*expired && !Converged(r.solve.status)) {
-    r.solve.status = SolveStatus::kTimeLimit;
-    r.solve.message += ", stopped at the wall-clock budget";
-  }
-  r.p3 = r.solve.solution.x;
-  return r;
-}
 
 // Golden-section search of f on [a, b] (f unimodal there: the refinement around a scanned sample).
 template <typename F>
@@ -298,6 +231,11 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
 
   ApproachOptions approach = options.approach;
   approach.constrain_tracking = true;
+  // Every solve of the request stops here (SolverOptions::deadline), keeping validation_reserve_s of
+  // the budget for the re-simulation and validation after it.
+  const Clock::time_point solve_deadline =
+      t_begin + std::chrono::duration_cast<Clock::duration>(
+                    std::chrono::duration<double>(options.time_budget_s - options.validation_reserve_s));
   bool out_of_time = false;
   for (const GraspCandidate& c : candidates) {
     if (cancel && cancel()) {
@@ -330,24 +268,19 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     start.x = entry.p1.cwiseMax(xl).cwiseMin(xu);
     SolverOptions solver = options.solver;
     solver.max_cpu_time_s = std::max(0.05, std::min(solver.max_cpu_time_s, remaining - options.validation_reserve_s));
+    solver.deadline = solve_deadline;
     const auto t_solve = Clock::now();
-    WallClockLimited limited(problem, t_solve + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                                                    std::max(0.0, remaining - options.validation_reserve_s))));
-    SolveResult solve = SolveNlp(limited, start, solver);
-    if (limited.expired() && !Converged(solve.status)) {
-      solve.status = SolveStatus::kTimeLimit;
-      solve.message += ", stopped at the wall-clock budget";
-    }
+    const SolveResult solve = SolveNlp(problem, start, solver);
     attempt.solve_s = SecondsSince(t_solve);
     result.solve_s += attempt.solve_s;
     attempt.solve_status = solve.status;
     attempt.iterations = solve.iterations;
     attempt.report = "solve: " + solve.BriefReport();
     if (!Converged(solve.status)) {
-      // A solve stopped by the budget (wall clock, or a max_cpu_time the budget set) ends the plan;
-      // one stopped by its own smaller cap (solver.max_cpu_time_s) is a failed candidate.
+      // A solve stopped by the budget (its wall-clock deadline, or a max_cpu_time the budget set) ends
+      // the plan; one stopped by its own smaller cap (solver.max_cpu_time_s) is a failed candidate.
       const bool budget_cap = solver.max_cpu_time_s >= remaining - options.validation_reserve_s - 1e-9;
-      out_of_time = limited.expired() || (solve.status == SolveStatus::kTimeLimit && budget_cap);
+      out_of_time = solve.status == SolveStatus::kTimeLimit && (budget_cap || Clock::now() >= solve_deadline);
       result.attempts.push_back(attempt);
       if (out_of_time) break;
       continue;
@@ -376,13 +309,14 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
                                  trajectory.base_grasp, trajectory.theta_2plus);
       SolverOptions stabilisation_solver = options.solver;
       stabilisation_solver.max_cpu_time_s = std::max(0.05, std::min(stabilisation_solver.max_cpu_time_s, left));
+      stabilisation_solver.deadline = solve_deadline;
+      // The entry's p3 when it fits the layout (interior points per joint, JointSplineLayout::
+      // Stabilisation; a table built with other options may not), else SolveStabilisation's own guess.
+      const bool p3_fits = entry.p3.size() == scenario.robot.num_joints() * options.stabilisation.interior_points;
       const auto t_stabilise = Clock::now();
-      bool stabilisation_expired = false;
-      const StabilisationSolveResult stabilisation = SolveStabilisationWithin(
-          scenario, stabilisation_start, options.stabilisation, stabilisation_solver, entry.p3,
-          t_begin + std::chrono::duration_cast<Clock::duration>(
-                        std::chrono::duration<double>(options.time_budget_s - options.validation_reserve_s)),
-          &stabilisation_expired);
+      const StabilisationSolveResult stabilisation =
+          SolveStabilisation(scenario, stabilisation_start, options.stabilisation, stabilisation_solver,
+                             p3_fits ? entry.p3 : Eigen::VectorXd());
       const double stabilise_s = SecondsSince(t_stabilise);
       attempt.solve_s += stabilise_s;
       result.solve_s += stabilise_s;
@@ -395,7 +329,7 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
       report = ValidateTrajectory(scenario, trajectory, options.validation);
       if (!Converged(stabilisation.solve.status)) report.feasible = false;
       attempt.validation_s += SecondsSince(t_revalidate);
-      if (stabilisation_expired || stabilisation.solve.status == SolveStatus::kTimeLimit) out_of_time = true;
+      if (stabilisation.solve.status == SolveStatus::kTimeLimit) out_of_time = true;
     }
     result.validation_s += attempt.validation_s;
     attempt.validated = true;

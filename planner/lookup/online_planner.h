@@ -75,13 +75,15 @@ struct OnlineOptions {
   /// Entries farther than this from their key are not tried (no-entry when none is near enough).
   double max_key_distance = std::numeric_limits<double>::infinity();
   double scan_step_s = 0.1;      ///< extended mode: grasp-time sampling step
-  /// Time kept for the re-simulation and validation after a solve (its Ipopt max_cpu_time, and a
-  /// wall-clock stop, since Ipopt 3.11 counts CPU time only, are the remaining budget minus this); a
-  /// candidate is not started with less than twice this left.
+  /// Time kept for the re-simulation and validation after a solve (its Ipopt max_cpu_time is the
+  /// remaining budget minus this, and every solve's SolverOptions::deadline, a wall-clock stop since
+  /// Ipopt 3.11 counts CPU time only, is the request's start + time_budget_s - this); a candidate is
+  /// not started with less than twice this left.
   double validation_reserve_s = 0.5;
   ApproachOptions approach;      ///< constrain_tracking is forced on (stage 2 of the global search)
   /// SolverOptions::Online() with no cap of its own on CPU time (max_cpu_time_s = 1e6): each solve
-  /// gets what is left of time_budget_s. A smaller max_cpu_time_s caps every candidate's solve.
+  /// gets what is left of time_budget_s. A smaller max_cpu_time_s caps every candidate's solve; a
+  /// deadline set here is replaced by the one from time_budget_s.
   SolverOptions solver = SolverOptions::Online();
   SimulationOptions simulation;
   ValidationTolerances validation;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -34,9 +35,10 @@ namespace {
 
 class IpoptAdapter : public Ipopt::TNLP {
  public:
-  IpoptAdapter(NlpProblem& problem, const PrimalDual& start, bool warm, bool dense_bfgs)
-      : problem_(problem), start_(start), warm_(warm), dense_bfgs_(dense_bfgs), n_(problem.num_variables()),
-        m_(problem.num_constraints()) {
+  IpoptAdapter(NlpProblem& problem, const PrimalDual& start, bool warm, bool dense_bfgs,
+               std::optional<std::chrono::steady_clock::time_point> deadline)
+      : problem_(problem), start_(start), warm_(warm), dense_bfgs_(dense_bfgs), deadline_(deadline),
+        n_(problem.num_variables()), m_(problem.num_constraints()) {
     problem_.VariableBounds(&xl_, &xu_);
     problem_.ConstraintBounds(&gl_, &gu_);
   }
@@ -161,7 +163,8 @@ class IpoptAdapter : public Ipopt::TNLP {
                              Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Index,
                              const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
-    return true;
+    // false makes Ipopt stop with User_Requested_Stop (also from its restoration phase).
+    return !(deadline_ && std::chrono::steady_clock::now() >= *deadline_);
   }
 
   const PrimalDual& final_point() const { return final_; }
@@ -209,6 +212,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   NlpProblem& problem_;
   PrimalDual start_;
   bool warm_, dense_bfgs_;
+  std::optional<std::chrono::steady_clock::time_point> deadline_;
   int n_, m_;
   Eigen::VectorXd xl_, xu_, gl_, gu_;
   Eigen::VectorXd cached_x_;
@@ -231,6 +235,7 @@ SolveStatus Translate(Ipopt::ApplicationReturnStatus s, bool evaluation_failed) 
     case Ipopt::Infeasible_Problem_Detected: return SolveStatus::kInfeasible;
     case Ipopt::Maximum_Iterations_Exceeded: return SolveStatus::kIterationLimit;
     case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::kTimeLimit;
+    case Ipopt::User_Requested_Stop: return SolveStatus::kTimeLimit;  // only SolverOptions::deadline asks
     case Ipopt::Invalid_Number_Detected: return SolveStatus::kEvaluationError;
     default: return evaluation_failed ? SolveStatus::kEvaluationError : SolveStatus::kSolverError;
   }
@@ -329,7 +334,8 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   std::lock_guard<std::mutex> lock(IpoptMutex());
   const auto t_start = std::chrono::steady_clock::now();
   const bool dense_bfgs = options.hessian == SolverOptions::Hessian::kDenseBfgs;
-  Ipopt::SmartPtr<IpoptAdapter> nlp = new IpoptAdapter(problem, start, options.warm_start, dense_bfgs);
+  Ipopt::SmartPtr<IpoptAdapter> nlp =
+      new IpoptAdapter(problem, start, options.warm_start, dense_bfgs, options.deadline);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto& o = *app->Options();
   o.SetIntegerValue("print_level", options.print_level);
@@ -371,6 +377,7 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   result.status = Translate(status, nlp->evaluation_failed());
   result.message = IpoptStatusName(status);
+  if (status == Ipopt::User_Requested_Stop) result.message += ", stopped at the wall-clock deadline";
   result.solution = nlp->final_point().x.size() == problem.num_variables() ? nlp->final_point() : start;
   result.iterations = nlp->iterations();
   result.evaluations = nlp->evaluations();

@@ -5,6 +5,8 @@
 // run in separate processes). SolveNlp enforces this with a process-wide mutex.
 #pragma once
 
+#include <chrono>
+#include <optional>
 #include <string>
 
 #include "planner/solver/nlp.h"
@@ -27,6 +29,15 @@ struct SolverOptions {
   bool derivative_test = false;         ///< Ipopt's first-order derivative checker
   bool warm_start = false;              ///< use the multipliers given to SolveNlp
   std::string mu_strategy = "adaptive";
+  /// Wall-clock stop: an absolute steady-clock time point, checked once per Ipopt iteration
+  /// (intermediate_callback); once it has passed, the solve ends with SolveStatus::kTimeLimit and the
+  /// last iterate, so it may overrun by one iteration's evaluations. Absolute rather than a duration
+  /// from the solve's start because PlanOnline has one time budget across look-up, several solves and
+  /// validation: every solve of a request gets the same point. Unlike max_cpu_time_s (Ipopt 3.11
+  /// counts CPU time, which on a loaded machine runs behind the wall clock) this is wall time. A
+  /// point already past is valid (the solve stops at its first iteration); none: no stop. Not in the
+  /// task JSON (coordinator/task_codec.cc): a deadline is not part of a deterministic table task.
+  std::optional<std::chrono::steady_clock::time_point> deadline;
 
   /// Offline table generation: tight tolerances.
   static SolverOptions TableGeneration();
@@ -55,7 +66,7 @@ struct PrimalDual {
 
 struct SolveResult {
   SolveStatus status = SolveStatus::kSolverError;
-  std::string message;              ///< Ipopt's return status name
+  std::string message;              ///< Ipopt's return status name (and, at the deadline, that it passed)
   PrimalDual solution;
   double f = 0.0;
   double max_violation = 0.0;       ///< at the returned x

@@ -18,11 +18,13 @@
 #include "planner/search/search_json.h"
 #include "planner/validation/trajectory_file.h"
 #include "services/cli/parallel_search.h"
+#include "services/common/cli_main.h"
 
 namespace spingrasp {
 namespace {
 
-constexpr int kExitNothingFeasible = 1, kExitBadInput = 2, kExitInternal = 3;
+using services::kExitBadInput;
+constexpr int kExitNothingFeasible = 1;  // bad input and internal errors: cli_main.h
 
 struct TaskArgs {
   std::vector<double> phi{30.0, 0.0, 0.0};
@@ -104,7 +106,7 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   search->add_option("--out", out_path, "write the JSON here instead of stdout");
 
-  CLI11_PARSE(app, argc, argv);
+  if (const std::optional<int> code = services::ParseCommandLine(app, argc, argv)) return *code;
 
   Scenario scenario;
   try {
@@ -213,13 +215,5 @@ int Run(int argc, char** argv) {
 }  // namespace spingrasp
 
 int main(int argc, char** argv) {
-  try {
-    return spingrasp::Run(argc, argv);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "spingrasp: " << e.what() << "\n";
-    return spingrasp::kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "spingrasp: internal error: " << e.what() << "\n";
-    return spingrasp::kExitInternal;
-  }
+  return spingrasp::services::RunMain("spingrasp", [&] { return spingrasp::Run(argc, argv); });
 }

@@ -14,6 +14,7 @@
 
 #include "services/client/evaluation.h"
 #include "services/client/pictures.h"
+#include "services/common/cli_main.h"
 #include "services/common/plan_client.h"
 #include "services/common/plan_codec.h"
 
@@ -21,8 +22,6 @@ namespace {
 
 using namespace spingrasp;
 using namespace spingrasp::services;
-
-constexpr int kExitBadInput = 2, kExitInternal = 3;
 
 TrialOutcome FromResult(const OnlinePlanResult& r, const std::vector<TableEntry>& entries) {
   TrialOutcome t;
@@ -102,7 +101,7 @@ int Run(int argc, char** argv) {
   range_option("--phi2", phi2_range, ranges.phi2_lo, ranges.phi2_hi, "[deg]");
   range_option("--phi3", phi3_range, ranges.phi3_lo, ranges.phi3_hi, "[deg]");
   range_option("--spin", spin_range, ranges.spin_lo, ranges.spin_hi, "[deg/s]");
-  CLI11_PARSE(app, argc, argv);
+  if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
   auto apply_range = [](const char* name, const std::vector<double>& v, double* lo, double* hi) {
     if (v.empty()) return true;
     if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || v[0] > v[1]) {
@@ -215,16 +214,5 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return Run(argc, argv);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "spingrasp-evaluate: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const spingrasp::storage::SchemaError& e) {
-    std::cerr << "spingrasp-evaluate: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "spingrasp-evaluate: internal error: " << e.what() << "\n";
-    return kExitInternal;
-  }
+  return RunMain<storage::SchemaError>("spingrasp-evaluate", [&] { return Run(argc, argv); });
 }

@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "services/client/pictures.h"
+#include "services/common/cli_main.h"
 #include "services/common/plan_client.h"
 #include "services/common/plan_codec.h"
 
@@ -21,7 +22,7 @@ namespace {
 using namespace spingrasp;
 using namespace spingrasp::services;
 
-constexpr int kExitNotSuccess = 1, kExitBadInput = 2, kExitInternal = 3, kExitTimeout = 4;
+constexpr int kExitNotSuccess = 1, kExitTimeout = 4;  // bad input and internal errors: cli_main.h
 
 std::shared_ptr<const Scenario> ScenarioFor(const std::string& db_path, const std::string& scenario_path,
                                             const std::string& table) {
@@ -112,7 +113,7 @@ int Run(int argc, char** argv) {
   app.add_option("--svg", svg_path,
                  "write the plan's joint-velocity profile here (SVG, as the paper's Fig. 3: theta_dot vs time, phases "
                  "marked; tracking = the scenario's t_f2 before the grasp, from --db/--scenario, else 2.5 s)");
-  CLI11_PARSE(app, argc, argv);
+  if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
   if (phi.empty() && quaternion.empty()) throw std::invalid_argument("give the state: --phi (+ --spin) or --quaternion + --omega");
   if (!quaternion.empty() && omega.size() != 3) throw std::invalid_argument("--quaternion needs --omega");
   if (request_id.empty()) request_id = "r" + std::to_string(static_cast<long long>(UnixNow() * 1000));
@@ -192,14 +193,4 @@ int Run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return Run(argc, argv);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "spingrasp-plan: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "spingrasp-plan: internal error: " << e.what() << "\n";
-    return kExitInternal;
-  }
-}
+int main(int argc, char** argv) { return RunMain("spingrasp-plan", [&] { return Run(argc, argv); }); }

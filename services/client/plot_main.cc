@@ -10,12 +10,11 @@
 #include <CLI/CLI.hpp>
 
 #include "services/client/pictures.h"
+#include "services/common/cli_main.h"
 
 namespace {
 
 using namespace spingrasp::services;
-
-constexpr int kExitBadInput = 2, kExitInternal = 3;
 
 int Run(int argc, char** argv) {
   CLI::App app{
@@ -43,7 +42,7 @@ int Run(int argc, char** argv) {
   evaluation->add_option("trials", in_path, "spingrasp-evaluate --csv file")->required();
   evaluation->add_option("--dir,-d", dir, "directory for the SVG files (made if missing)")->required();
   evaluation->add_option("--title", title, "title suffix; default the CSV's file name");
-  CLI11_PARSE(app, argc, argv);
+  if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
 
   if (*profile) {
     ProfileReadOptions options;
@@ -64,14 +63,4 @@ int Run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return Run(argc, argv);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "spingrasp-plot: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "spingrasp-plot: internal error: " << e.what() << "\n";
-    return kExitInternal;
-  }
-}
+int main(int argc, char** argv) { return RunMain("spingrasp-plot", [&] { return Run(argc, argv); }); }

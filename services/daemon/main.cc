@@ -6,13 +6,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include "services/common/cli_main.h"
 #include "services/common/log.h"
 #include "services/common/log_option.h"
 #include "services/daemon/daemon.h"
 
 namespace {
-
-constexpr int kExitBadInput = 2, kExitInternal = 3;
 
 int Run(int argc, char** argv) {
   using namespace spingrasp;
@@ -78,12 +77,7 @@ int Run(int argc, char** argv) {
   app.footer(
       "Exit codes: 0 stopped by SIGINT/SIGTERM, 2 bad arguments, a missing database, an unknown table or a bad\n"
       "scenario, 3 internal (DDS, SQLite) error.");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);  // --help prints and gives 0
-    return code == 0 ? 0 : kExitBadInput;
-  }
+  if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
 
   o.domain = domain;
   o.rule = ParseLookupRule(rule);
@@ -97,19 +91,7 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    return Run(argc, argv);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "spingrasp-daemon: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const spingrasp::storage::SchemaError& e) {
-    std::cerr << "spingrasp-daemon: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const spingrasp::ScenarioError& e) {
-    std::cerr << "spingrasp-daemon: the table's scenario: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "spingrasp-daemon: internal error: " << e.what() << "\n";
-    return kExitInternal;
-  }
+  // A bad stored scenario is bad input; its what() names the database and the scenario's hash.
+  return spingrasp::services::RunMain<spingrasp::storage::SchemaError, spingrasp::ScenarioError>(
+      "spingrasp-daemon", [&] { return Run(argc, argv); });
 }

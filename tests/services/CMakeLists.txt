@@ -16,3 +16,6 @@ spingrasp_test(services_pictures_test
   DEPS spingrasp::pictures
   TIMEOUT 120)
 add_dependencies(services_pictures_test spingrasp-plot)
+# The main() helper of the executables (exception -> exit code, parse errors): no DDS (fast).
+spingrasp_test(services_cli_main_test SOURCES cli_main_test.cc DEPS CLI11::CLI11 TIMEOUT 60)
+target_include_directories(services_cli_main_test PRIVATE ${PROJECT_SOURCE_DIR})

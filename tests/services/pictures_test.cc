@@ -629,6 +629,9 @@ TEST(SpingraspPlot, MakesPicturesAndReportsBadInput) {
   EXPECT_EQ(RunCommand(exe + " --help", &out), 0);
   EXPECT_NE(out.find("profile"), std::string::npos);
   EXPECT_NE(out.find("evaluation"), std::string::npos);
+  // Bad arguments: exit 2 as documented, not CLI11's own codes.
+  EXPECT_EQ(RunCommand(exe + " profile --no-such-option", &out), 2) << out;
+  EXPECT_EQ(RunCommand(exe + " profile '" + (dir / "traj.csv").string() + "'", &out), 2) << out;  // no --out
 }
 
 }  // namespace

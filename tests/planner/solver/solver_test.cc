@@ -1,0 +1,147 @@
+// Tests of SolveNlp on the extended Rosenbrock function (optimum x = 1 known in closed form): the
+// wall-clock deadline (SolverOptions::deadline) stops a solve with the time-limit status, and a
+// deadline that does not pass leaves the solve exactly as it is without one.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "planner/solver/solver.h"
+
+namespace spingrasp {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// sum_i 100 (x_{i+1} - x_i^2)^2 + (1 - x_i)^2 subject to x_0 + x_1 <= 10 (inactive at x = 1), from
+// the classical start (-1.2, 1, -1.2, 1, ...). With sleep_at > 0, the derivative evaluation of that
+// number sleeps until sleep_until: the deadline passes at a known point of the solve, whatever the
+// machine's speed.
+class Rosenbrock : public NlpProblem {
+ public:
+  explicit Rosenbrock(int n) : n_(n) {}
+  int num_variables() const override { return n_; }
+  int num_constraints() const override { return 1; }
+  void VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override {
+    lower->setConstant(n_, -10.0);
+    upper->setConstant(n_, 10.0);
+  }
+  void ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override {
+    lower->setConstant(1, -1e30);
+    upper->setConstant(1, 10.0);
+  }
+  bool Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) override {
+    out->f = 0.0;
+    out->g.resize(1);
+    out->g(0) = x(0) + x(1);
+    out->has_derivatives = with_derivatives;
+    if (with_derivatives) {
+      out->grad_f.setZero(n_);
+      out->jac_g.setZero(1, n_);
+      out->jac_g(0, 0) = out->jac_g(0, 1) = 1.0;
+    }
+    for (int i = 0; i + 1 < n_; ++i) {
+      const double a = x(i + 1) - x(i) * x(i), b = 1.0 - x(i);
+      out->f += 100.0 * a * a + b * b;
+      if (with_derivatives) {
+        out->grad_f(i) += -400.0 * a * x(i) - 2.0 * b;
+        out->grad_f(i + 1) += 200.0 * a;
+      }
+    }
+    if (with_derivatives && ++derivative_calls_ == sleep_at) std::this_thread::sleep_until(sleep_until);
+    return true;
+  }
+
+  int sleep_at = 0;
+  Clock::time_point sleep_until;
+
+ private:
+  int n_;
+  int derivative_calls_ = 0;
+};
+
+constexpr int kN = 8;
+
+PrimalDual ClassicalStart() {
+  PrimalDual start;
+  start.x.resize(kN);
+  for (int i = 0; i < kN; ++i) start.x(i) = i % 2 == 0 ? -1.2 : 1.0;
+  return start;
+}
+
+SolveResult Solve(const SolverOptions& options, int sleep_at = 0, Clock::time_point sleep_until = Clock::time_point()) {
+  Rosenbrock problem(kN);
+  problem.sleep_at = sleep_at;
+  problem.sleep_until = sleep_until;
+  return SolveNlp(problem, ClassicalStart(), options);
+}
+
+TEST(SolveNlpDeadline, NoDeadlineConvergesToTheKnownOptimum) {
+  const SolveResult r = Solve(SolverOptions());
+  ASSERT_TRUE(Converged(r.status)) << r.BriefReport();
+  EXPECT_LT((r.solution.x - Eigen::VectorXd::Ones(kN)).cwiseAbs().maxCoeff(), 1e-3) << r.solution.x.transpose();
+  EXPECT_GT(r.iterations, 10) << "the deadline tests below need a solve of many iterations";
+}
+
+TEST(SolveNlpDeadline, DeadlineThatDoesNotPassChangesNothing) {
+  for (const SolverOptions::Hessian hessian : {SolverOptions::Hessian::kLimitedMemory, SolverOptions::Hessian::kDenseBfgs}) {
+    SolverOptions plain;
+    plain.hessian = hessian;
+    SolverOptions far = plain;
+    far.deadline = Clock::now() + std::chrono::hours(1);
+    const SolveResult a = Solve(plain), b = Solve(far);
+    EXPECT_EQ(a.status, b.status);
+    EXPECT_EQ(a.message, b.message);
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_EQ(a.evaluations, b.evaluations);
+    EXPECT_EQ(a.derivative_evaluations, b.derivative_evaluations);
+    EXPECT_EQ(a.BriefReport(), b.BriefReport());
+    ASSERT_EQ(a.solution.x.size(), b.solution.x.size());
+    EXPECT_TRUE(a.solution.x == b.solution.x) << a.solution.x.transpose() << "\n" << b.solution.x.transpose();
+  }
+}
+
+TEST(SolveNlpDeadline, PastDeadlineStopsAtOnceWithTimeLimit) {
+  const SolveResult reference = Solve(SolverOptions());
+  SolverOptions o;
+  o.deadline = Clock::now() - std::chrono::seconds(1);
+  const SolveResult r = Solve(o);
+  EXPECT_EQ(r.status, SolveStatus::kTimeLimit) << r.BriefReport();
+  EXPECT_NE(r.message.find("User_Requested_Stop"), std::string::npos) << r.message;
+  EXPECT_LE(r.iterations, 1);
+  EXPECT_LT(r.iterations, reference.iterations);
+  // The last iterate comes back, evaluated: here still the start.
+  ASSERT_EQ(r.solution.x.size(), kN);
+  EXPECT_TRUE(r.solution.x.allFinite());
+  EXPECT_TRUE(std::isfinite(r.f));
+}
+
+TEST(SolveNlpDeadline, DeadlinePassingMidSolveStopsAtTheNextIteration) {
+  const SolveResult reference = Solve(SolverOptions());
+  constexpr int kSleepAt = 4;  // the 4th derivative evaluation: iterate 3 at the latest
+  ASSERT_GT(reference.derivative_evaluations, kSleepAt + 2);
+  for (const SolverOptions::Hessian hessian : {SolverOptions::Hessian::kLimitedMemory, SolverOptions::Hessian::kDenseBfgs}) {
+    SolverOptions o;
+    o.hessian = hessian;
+    o.deadline = Clock::now() + std::chrono::milliseconds(20);
+    // Sleeping does not count as CPU time: Ipopt's own max_cpu_time_s cannot be what stops it.
+    const SolveResult r = Solve(o, kSleepAt, *o.deadline + std::chrono::milliseconds(1));
+    EXPECT_EQ(r.status, SolveStatus::kTimeLimit) << r.BriefReport();
+    EXPECT_LE(r.iterations, kSleepAt) << r.BriefReport();
+    EXPECT_LE(r.derivative_evaluations, kSleepAt + 1) << r.BriefReport();
+    EXPECT_LT(r.iterations, reference.iterations);
+    ASSERT_EQ(r.solution.x.size(), kN);
+    EXPECT_TRUE(r.solution.x.allFinite());
+  }
+}
+
+TEST(SolveNlpDeadline, DeadlineIsNotAnInvalidOption) {
+  SolverOptions o;
+  o.deadline = Clock::time_point();  // the clock's epoch: long past
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+}
+
+}  // namespace
+}  // namespace spingrasp

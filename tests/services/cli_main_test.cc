@@ -1,0 +1,82 @@
+// The main() helper of the services/ executables (services/common/cli_main.h): which escaping
+// exception gives which exit code and line on stderr, and the parse's codes for --help and bad
+// command lines.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "services/common/cli_main.h"
+
+namespace spingrasp::services {
+namespace {
+
+struct CustomBadInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+struct Other : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+template <typename... BadInput, typename Body>
+int CodeOf(Body body, std::string* err) {
+  testing::internal::CaptureStderr();
+  const int code = RunMain<BadInput...>("prog", body);
+  *err = testing::internal::GetCapturedStderr();
+  return code;
+}
+
+TEST(RunMain, ReturnsTheBodysCode) {
+  std::string err;
+  EXPECT_EQ(CodeOf([] { return 0; }, &err), 0);
+  EXPECT_EQ(CodeOf([] { return 4; }, &err), 4);
+  EXPECT_EQ(err, "");
+}
+
+TEST(RunMain, InvalidArgumentAndListedTypesAreBadInput) {
+  std::string err;
+  EXPECT_EQ(CodeOf([]() -> int { throw std::invalid_argument("no --table"); }, &err), kExitBadInput);
+  EXPECT_EQ(err, "prog: no --table\n");
+  EXPECT_EQ(CodeOf<CustomBadInput>([]() -> int { throw CustomBadInput("bad file"); }, &err), kExitBadInput);
+  EXPECT_EQ(err, "prog: bad file\n");
+  const int code = CodeOf<Other, CustomBadInput>([]() -> int { throw CustomBadInput("second of two"); }, &err);
+  EXPECT_EQ(code, kExitBadInput);
+  EXPECT_EQ(err, "prog: second of two\n");
+}
+
+TEST(RunMain, AnythingElseIsInternal) {
+  std::string err;
+  EXPECT_EQ(CodeOf([]() -> int { throw Other("boom"); }, &err), kExitInternal);
+  EXPECT_EQ(err, "prog: internal error: boom\n");
+  // Listed for another program only: internal here.
+  EXPECT_EQ(CodeOf([]() -> int { throw CustomBadInput("not listed"); }, &err), kExitInternal);
+  EXPECT_EQ(err, "prog: internal error: not listed\n");
+}
+
+std::optional<int> Parse(std::vector<std::string> args, int* value) {
+  CLI::App app{"test"};
+  app.add_option("--value", *value)->check(CLI::Range(0, 10));
+  args.insert(args.begin(), "prog");
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  const std::optional<int> code = ParseCommandLine(app, static_cast<int>(argv.size()), argv.data());
+  testing::internal::GetCapturedStdout();
+  testing::internal::GetCapturedStderr();
+  return code;
+}
+
+TEST(ParseCommandLine, GoesOnOrGivesTheDocumentedCodes) {
+  int value = 0;
+  EXPECT_EQ(Parse({"--value", "3"}, &value), std::nullopt);
+  EXPECT_EQ(value, 3);
+  EXPECT_EQ(Parse({"--help"}, &value), std::optional<int>(0));
+  EXPECT_EQ(Parse({"--no-such-option"}, &value), std::optional<int>(kExitBadInput));
+  EXPECT_EQ(Parse({"--value", "11"}, &value), std::optional<int>(kExitBadInput));
+  EXPECT_EQ(Parse({"--value", "x"}, &value), std::optional<int>(kExitBadInput));
+}
+
+}  // namespace
+}  // namespace spingrasp::services
