@@ -26,12 +26,19 @@ double Quantile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
 }
 double stage1_rate_fraction = 0.0;  // --stage1-rate-fraction
+int base_aware_passes = -1;         // --base-passes (-1: the preset's)
+double stage1_tolerance = 0.0;      // --stage1-tol (0: the preset's)
+double nlp_integrator_tolerance = 0.0;  // --nlp-integrator-tol (0: the preset's)
 int first_start = 0;                // --first
 
 Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian, int lbfgs_memory) {
   SearchOptions o;
   o.approach.initial_tracking_rate_fraction = stage1_rate_fraction;
   o.finite_differences = fd;
+  if (base_aware_passes >= 0) o.base_aware_passes = base_aware_passes;
+  if (stage1_tolerance > 0) o.stage1_tolerance = stage1_tolerance;
+  if (nlp_integrator_tolerance > 0)
+    o.approach.integrator.abs_tolerance = o.approach.integrator.rel_tolerance = nlp_integrator_tolerance;
   o.solver.hessian = hessian;
   if (lbfgs_memory > 0) o.solver.lbfgs_memory = lbfgs_memory;
   Stats st;
@@ -43,9 +50,10 @@ Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOp
     st.iterations.push_back(r.iterations_approach);
     st.converged += Converged(r.approach_status) ? 1 : 0;
     st.feasible += r.feasible ? 1 : 0;
-    std::fprintf(stderr, "  %s start %d: %s%s, %d iterations, %.2f s (cpu %.2f s)\n", fd ? "fd" : "exact", i,
-                 ToString(r.approach_status), r.feasible ? " FEASIBLE" : "", r.iterations_approach, r.time_s,
-                 st.cpu.back());
+    std::fprintf(stderr, "  %s start %d: guess off by %.3g, %s%s, %d iterations (stage 1: %d, tracking block then off by %.3g), %.2f s (cpu %.2f s)\n",
+                 fd ? "fd" : "exact", i, r.initial_guess_residual, ToString(r.approach_status), r.feasible ? " FEASIBLE" : "",
+                 r.iterations_approach, r.iterations_stage1, r.stage1_tracking_violation, r.time_s, st.cpu.back());
+    if (!r.feasible) std::fprintf(stderr, "    %s\n", r.solver_report.c_str());
   }
   return st;
 }
@@ -72,6 +80,12 @@ int main(int argc, char** argv) {
       fd = m == "none" ? 0 : m == "central" ? 2 : 1;
     } else if (!std::strcmp(argv[i], "--stage1-rate-fraction") && i + 1 < argc) {
       stage1_rate_fraction = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--nlp-integrator-tol") && i + 1 < argc) {
+      nlp_integrator_tolerance = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--stage1-tol") && i + 1 < argc) {
+      stage1_tolerance = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--base-passes") && i + 1 < argc) {
+      base_aware_passes = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) {
       first_start = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--lbfgs-memory") && i + 1 < argc) {
@@ -88,7 +102,7 @@ int main(int argc, char** argv) {
       }
       hessian = m == "dense" ? SolverOptions::Hessian::kDenseBfgs : SolverOptions::Hessian::kLimitedMemory;
     } else {
-      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--first I]\n");
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--first I]\n");
       return 2;
     }
   }

@@ -41,7 +41,10 @@ struct ApproachOptions {
   enum class SpeedLimits { kControlPoints, kViaPoints };
   SpeedLimits speed_limits = SpeedLimits::kControlPoints;
   int quadrature_points = 4;  ///< Gauss-Legendre points per knot span for Gamma_energy
-  BaseMotionOptions integrator;  ///< tolerances default from the scenario
+  /// The NLP's base-motion integration. 1e-7 (abs and rel) keeps its error at the tool to micrometres,
+  /// far below the validator's millimetre tolerances, and the validator re-simulates every solution at
+  /// 1e-9 anyway; 1e-9 here cost ~40% more CPU per cold start for the same iterates (docs/benchmarks.md).
+  BaseMotionOptions integrator{1e-7, 1e-7, 1e-2};
   /// Tracking-phase constraints (joint limits, speeds, collisions at `tracking_steps` RK4 step ends,
   /// and the grasp pose at its end): the tracking motion depends on p1 (DESIGN section 1).
   bool constrain_tracking = true;
@@ -95,6 +98,8 @@ class ApproachProblem : public NlpProblem {
   const TargetMotion& target_motion() const { return target_; }
   const std::vector<double>& via_times() const { return via_times_; }
   const ApproachDiagnostics& last_diagnostics() const { return diagnostics_; }
+  /// Rows [tracking_row_begin(), num_constraints()) are the tracking block (empty without it).
+  int tracking_row_begin() const { return num_constraints() - n_tracking_; }
   /// Straight-line parameters to a configuration (the global search's random starts).
   Eigen::VectorXd StraightLineTo(const Eigen::VectorXd& theta) const { return layout_.StraightLineParameters(theta); }
 

@@ -4,10 +4,12 @@
 #include "planner/search/initial_guess.h"
 #include "planner/solver/finite_difference.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
-#include <random>
 #include <sstream>
+#include <stdexcept>
 
 namespace spingrasp {
 
@@ -34,6 +36,14 @@ bool SearchOptions::IsValid(std::string* why) const {
     if (why) *why = "first_start must be >= 0, got " + std::to_string(first_start);
     return false;
   }
+  if (!(stage1_tolerance > 0) || !(stage1_tolerance <= 1)) {
+    if (why) *why = "stage1_tolerance must be in (0, 1], got " + std::to_string(stage1_tolerance);
+    return false;
+  }
+  if (base_aware_passes < 0 || base_aware_passes > 10) {
+    if (why) *why = "base_aware_passes must be in 0..10, got " + std::to_string(base_aware_passes);
+    return false;
+  }
   return solver.IsValid(why) && simulation.integrator.IsValid(why);
 }
 
@@ -42,6 +52,20 @@ std::uint64_t StartSeed(std::uint64_t table_seed, const GraspTask& task, int sta
   for (double v : {task.phi(0), task.phi(1), task.phi(2), task.spin_rate}) h = SplitMix64(h ^ Bits(v));
   return SplitMix64(h ^ static_cast<std::uint64_t>(start_index));
 }
+
+namespace {
+// Worst violation of the tracking block's bounds at x (0 when it holds).
+double TrackingBlockViolation(ApproachProblem& problem, const Eigen::VectorXd& x) {
+  NlpEvaluation eval;
+  if (!problem.Evaluate(x, false, &eval)) return INFINITY;
+  Eigen::VectorXd lower, upper;
+  problem.ConstraintBounds(&lower, &upper);
+  double worst = 0.0;
+  for (int i = problem.tracking_row_begin(); i < problem.num_constraints(); ++i)
+    worst = std::max({worst, lower(i) - eval.g(i), eval.g(i) - upper(i)});
+  return worst;
+}
+}  // namespace
 
 StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start_index, const SearchOptions& options) {
   const auto t_begin = std::chrono::steady_clock::now();
@@ -55,35 +79,31 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
   stage1_options.constrain_tracking = false;
   ApproachProblem stage1(scenario, task, stage1_options);
   ApproachProblem problem(scenario, task, options.approach);
-  // A random configuration inside the approach limits; std::mt19937_64 and our own uniform map
-  // (not std::uniform_real_distribution, whose output is library-specific) keep it reproducible.
-  std::mt19937_64 rng(out.seed);
-  Eigen::VectorXd xl, xu;
-  problem.VariableBounds(&xl, &xu);
-  const Eigen::VectorXd lo = scenario.robot.LowerLimits(), hi = scenario.robot.UpperLimits();
-  const double f = scenario.tolerances.approach_range_fraction;
-  Eigen::VectorXd theta(lo.size());
-  for (int j = 0; j < theta.size(); ++j) {
-    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-    const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
-    theta(j) = mid + f * half * (2.0 * u - 1.0);
-  }
-  if (options.project_start) theta = ProjectOntoPreGrasp(scenario, problem.target_motion(), theta).theta;
+  const ApproachStartGuess guess =
+      MakeApproachStartGuess(scenario, stage1, out.seed, options.project_start, options.base_aware_passes);
+  out.initial_guess_residual = guess.residual;
   PrimalDual start;
-  start.x = problem.StraightLineTo(theta).cwiseMax(xl).cwiseMin(xu);
-  auto solve_nlp = [&](NlpProblem& nlp, const PrimalDual& from) {
-    if (options.finite_differences == 0) return SolveNlp(nlp, from, options.solver);
+  start.x = guess.x;
+  auto solve_nlp = [&](NlpProblem& nlp, const PrimalDual& from, const SolverOptions& solver) {
+    if (options.finite_differences == 0) return SolveNlp(nlp, from, solver);
     FiniteDifferenceProblem fd(nlp, options.finite_differences == 1 ? FiniteDifferenceProblem::Scheme::kForward
                                                                     : FiniteDifferenceProblem::Scheme::kCentral);
-    return SolveNlp(fd, from, options.solver);
+    return SolveNlp(fd, from, solver);
   };
-  SolveResult solve = solve_nlp(stage1, start);
+  SolverOptions stage1_solver = options.solver;
+  if (options.stage1_tolerance > stage1_solver.tolerance) {
+    stage1_solver.tolerance = options.stage1_tolerance;
+    stage1_solver.acceptable_tolerance = std::max(stage1_solver.acceptable_tolerance, options.stage1_tolerance);
+  }
+  SolveResult solve = solve_nlp(stage1, start, stage1_solver);
   int iterations = solve.iterations;
+  out.iterations_stage1 = solve.iterations;
   if (Converged(solve.status) && options.approach.constrain_tracking) {
+    out.stage1_tracking_violation = TrackingBlockViolation(problem, solve.solution.x);
     PrimalDual from_stage1;
     from_stage1.x = solve.solution.x;
     const SolveResult stage1_result = solve;
-    solve = solve_nlp(problem, from_stage1);
+    solve = solve_nlp(problem, from_stage1, options.solver);
     iterations += solve.iterations;
     solve.message = "stage 1 " + stage1_result.message + ", stage 2 " + solve.message;
   }

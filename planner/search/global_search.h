@@ -29,6 +29,14 @@ struct SearchOptions {
   /// Move each random configuration onto the pre-grasp pose by inverse kinematics before taking the
   /// straight line to it (initial_guess.h). false = the paper's plain random configuration.
   bool project_start = true;
+  /// Passes of base-aware projection after the first: the straight-line approach to the current guess
+  /// is simulated (one value evaluation), and the inverse kinematics is redone with the base held at
+  /// the pose that approach ends in. 0 = base held at its start pose (the base's drift ignored).
+  int base_aware_passes = 2;
+  /// Stage 1 only has to hand stage 2 a start on the pre-grasp manifold, not an optimum: its Ipopt
+  /// optimality tolerance (tol; acceptable tol at least this; constraint tolerances unchanged). A value
+  /// at or below solver.tolerance keeps stage 1 at the table-generation accuracy.
+  double stage1_tolerance = 1e-6;
   /// Paper-numerics baseline: derivatives by finite differences instead of exact AD (0 = exact,
   /// 1 = forward, 2 = central differences with delta 1e-5). For benchmarks only.
   int finite_differences = 0;
@@ -47,6 +55,12 @@ struct StartOutcome {
   double gamma_margin = 0.0;        ///< eq. 14 [rad]
   Eigen::VectorXd p1, p3;
   int iterations_approach = 0, iterations_stabilisation = 0;
+  /// Stage 1 (approach without the tracking block): its iterations, and where it converged, the worst
+  /// violation of the tracking block at its solution (how far stage 2 starts from feasibility).
+  int iterations_stage1 = 0;
+  /// Norm of the pre-grasp position and orientation equalities at the initial guess [m, -].
+  double initial_guess_residual = 0.0;
+  double stage1_tracking_violation = 0.0;
   double time_s = 0.0;              ///< wall time of this start (solve + validation)
   double worst_violation = 0.0;     ///< validator's worst violation (0 if feasible)
   std::string validation;           ///< validator's one-line report (empty if not validated)

@@ -1,5 +1,8 @@
-// Pre-grasp inverse kinematics for initial guesses (damped least squares, fixed base).
+// Pre-grasp inverse kinematics for initial guesses (damped least squares, base held at a given pose).
 #include "planner/search/initial_guess.h"
+
+#include <random>
+#include <stdexcept>
 
 #include <Eigen/Cholesky>
 
@@ -8,7 +11,8 @@
 namespace spingrasp {
 
 PreGraspIkResult ProjectOntoPreGrasp(const Scenario& scenario, const TargetMotion& target,
-                                     const Eigen::VectorXd& theta_seed, int max_iterations) {
+                                     const Eigen::VectorXd& theta_seed, int max_iterations,
+                                     const Posed& X_OB) {
   const MultibodyModel& robot = scenario.robot;
   const int n = robot.num_joints(), tool = scenario.gripper.tool_frame;
   const double t1 = scenario.phases.t0 + scenario.phases.approach, d = scenario.gripper.d_pre;
@@ -22,7 +26,7 @@ PreGraspIkResult ProjectOntoPreGrasp(const Scenario& scenario, const TargetMotio
   Eigen::Matrix<double, 5, 1> e;
   Eigen::Matrix<double, 5, Eigen::Dynamic> J(5, n);
   auto evaluate = [&](const Eigen::VectorXd& q) {
-    ForwardKinematics(robot, data, Posed::Identity(), q);
+    ForwardKinematics(robot, data, X_OB, q);
     const Posed X_OE = FramePose(robot, data, tool);
     const Vector3d z_E = X_OE.R.col(2), x_E = X_OE.R.col(0);
     e.head<3>() = X_OE.p + d * z_E - X_OG.p;
@@ -46,6 +50,38 @@ PreGraspIkResult ProjectOntoPreGrasp(const Scenario& scenario, const TargetMotio
   evaluate(r.theta);
   r.residual = e.norm();
   return r;
+}
+
+ApproachStartGuess MakeApproachStartGuess(const Scenario& scenario, ApproachProblem& approach, std::uint64_t seed,
+                                          bool project, int base_aware_passes) {
+  std::mt19937_64 rng(seed);
+  const Eigen::VectorXd lo = scenario.robot.LowerLimits(), hi = scenario.robot.UpperLimits();
+  const double f = scenario.tolerances.approach_range_fraction;
+  ApproachStartGuess guess;
+  guess.theta.resize(lo.size());
+  for (int j = 0; j < guess.theta.size(); ++j) {
+    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
+    guess.theta(j) = mid + f * half * (2.0 * u - 1.0);
+  }
+  Eigen::VectorXd xl, xu;
+  approach.VariableBounds(&xl, &xu);
+  NlpEvaluation eval;
+  auto straight_line = [&] {
+    guess.x = approach.StraightLineTo(guess.theta).cwiseMax(xl).cwiseMin(xu);
+    if (!approach.Evaluate(guess.x, false, &eval))
+      throw std::runtime_error("MakeApproachStartGuess: the straight-line guess does not evaluate");
+  };
+  if (project) guess.theta = ProjectOntoPreGrasp(scenario, approach.target_motion(), guess.theta).theta;
+  straight_line();
+  for (int pass = 0; project && pass < base_aware_passes; ++pass) {
+    guess.theta = ProjectOntoPreGrasp(scenario, approach.target_motion(), guess.theta, 100,
+                                      approach.last_diagnostics().X_OB_final)
+                      .theta;
+    straight_line();
+  }
+  guess.residual = eval.g.head<5>().norm();
+  return guess;
 }
 
 }  // namespace spingrasp
