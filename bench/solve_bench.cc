@@ -12,6 +12,7 @@
 #include "bench/bench_util.h"
 #include "planner/model/scenario.h"
 #include "planner/search/global_search.h"
+#include "planner/search/initial_guess.h"
 
 using namespace spingrasp;
 
@@ -30,6 +31,7 @@ int base_aware_passes = -1;         // --base-passes (-1: the preset's)
 double stage1_tolerance = 0.0;      // --stage1-tol (0: the preset's)
 double nlp_integrator_tolerance = 0.0;  // --nlp-integrator-tol (0: the preset's)
 int first_start = 0;                // --first
+bool guess_only = false;            // --guess-only
 
 Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian, int lbfgs_memory) {
   SearchOptions o;
@@ -80,6 +82,8 @@ int main(int argc, char** argv) {
       fd = m == "none" ? 0 : m == "central" ? 2 : 1;
     } else if (!std::strcmp(argv[i], "--stage1-rate-fraction") && i + 1 < argc) {
       stage1_rate_fraction = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--guess-only")) {
+      guess_only = true;
     } else if (!std::strcmp(argv[i], "--nlp-integrator-tol") && i + 1 < argc) {
       nlp_integrator_tolerance = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--stage1-tol") && i + 1 < argc) {
@@ -102,12 +106,26 @@ int main(int argc, char** argv) {
       }
       hessian = m == "dense" ? SolverOptions::Hessian::kDenseBfgs : SolverOptions::Hessian::kLimitedMemory;
     } else {
-      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--first I]\n");
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--first I]\n");
       return 2;
     }
   }
   const Scenario s = LoadScenario(scenario_path);
   const GraspTask task = GraspTask::FromDegrees(phi[0], phi[1], phi[2], spin);
+  if (guess_only) {
+    // Initial-guess quality alone: the pre-grasp residual of each start's guess after 0..6 base-aware passes.
+    ApproachOptions o;
+    o.constrain_tracking = false;
+    ApproachProblem approach(s, task, o);
+    std::printf("# %s: pre-grasp residual of the straight-line guess by base-aware passes 0..6\n", task.ToString().c_str());
+    for (int i = first_start; i < first_start + starts; ++i) {
+      std::printf("start %3d:", i);
+      for (int passes = 0; passes <= 6; ++passes)
+        std::printf(" %8.4f", MakeApproachStartGuess(s, approach, StartSeed(1, task, i), true, passes).residual);
+      std::printf("\n");
+    }
+    return 0;
+  }
   bench::PrintMachine("solve_bench: cold-start approach solves (stage 1 + stage 2 + validation), one process, one core");
   std::printf("# grid point %s, %d starts, table-generation preset (tol 1e-6, <= 150 iterations per stage), integrator 1e-9, Hessian %s (L-BFGS memory %d)\n",
               task.ToString().c_str(), starts, hessian == SolverOptions::Hessian::kDenseBfgs ? "dense BFGS" : "Ipopt L-BFGS",
