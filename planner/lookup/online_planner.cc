@@ -327,7 +327,9 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
       params.p3 = stabilisation.p3;
       trajectory = SimulateManeuver(scenario, params, options.simulation);
       report = ValidateTrajectory(scenario, trajectory, options.validation);
-      if (!Converged(stabilisation.solve.status)) report.feasible = false;
+      // As in the global search, the validator decides: a validated p3 counts even if its solve was
+      // stopped (iteration limit, deadline) before it was optimal.
+      report.feasible = report.feasible && report.stabilisation_checked;
       attempt.validation_s += SecondsSince(t_revalidate);
       if (stabilisation.solve.status == SolveStatus::kTimeLimit) out_of_time = true;
     }

@@ -134,7 +134,10 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
       params.p3 = stabilisation.p3;
       traj = SimulateManeuver(scenario, params, options.simulation);
       report = ValidateTrajectory(scenario, traj);
-      if (!Converged(stabilisation.solve.status)) report.feasible = false;
+      // The dense validator is the gate, not the optimizer's certificate: a stabilisation stopped at
+      // its iteration limit on a feasible but not yet optimal p3 (seen: violation 0 after 150
+      // iterations) is a feasible manoeuvre, merely not the least-energy one; its status is kept.
+      report.feasible = report.feasible && report.stabilisation_checked;
     }
     out.feasible = report.feasible;
     out.gamma_margin = report.gamma_margin;

@@ -1,6 +1,7 @@
 // Global search: a few-start search of a reachable grid point finds a manoeuvre that the dense
-// validator passes (re-checked here from its parameters), a start is reproducible bit for bit, and an
-// unreachable grasp point ends as a non-converged status, never as a success.
+// validator passes (re-checked here from its parameters), feasibility is the validator's verdict and
+// not a solver status, a start is reproducible bit for bit, and an unreachable grasp point ends as a
+// non-converged status, never as a success.
 #include <gtest/gtest.h>
 
 #include "planner/model/scenario.h"
@@ -61,6 +62,24 @@ TEST(GlobalSearchTest, SameSeedGivesBitIdenticalOutcome) {
   // And the seed really matters: another table seed gives another start.
   options.seed = 2;
   EXPECT_NE(StartSeed(1, task, 1), StartSeed(2, task, 1));
+}
+
+// Feasible means exactly "the dense validator passes the whole manoeuvre, stabilisation included",
+// whatever the solvers' own statuses: at this start the stabilisation NLP stops at its iteration limit
+// on a feasible p3 (the case that used to be thrown away), so both directions are checked here.
+TEST(GlobalSearchTest, FeasibleIsWhatTheValidatorSaysNotTheSolversStatus) {
+  const GraspTask task = GraspTask::FromDegrees(45, 20, 20, 0);
+  const StartOutcome s = RunStart(Reference(), task, 7, SearchOptions());
+  ASSERT_TRUE(Converged(s.approach_status)) << s.solver_report;
+  ASSERT_NE(s.stabilisation_status, "not_planned") << s.validation;
+  ManeuverParameters params;
+  params.task = task;
+  params.p1 = s.p1;
+  params.p3 = s.p3;
+  const ValidationReport report = ValidateTrajectory(Reference(), SimulateManeuver(Reference(), params));
+  EXPECT_TRUE(report.stabilisation_checked);
+  EXPECT_EQ(s.feasible, report.feasible && report.stabilisation_checked)
+      << "stabilisation " << s.stabilisation_status << "; " << report.BriefReport();
 }
 
 TEST(GlobalSearchTest, UnreachableGraspPointIsReportedNotFeasible) {
