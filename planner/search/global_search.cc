@@ -40,6 +40,10 @@ bool SearchOptions::IsValid(std::string* why) const {
     if (why) *why = "stage1_tolerance must be in (0, 1], got " + std::to_string(stage1_tolerance);
     return false;
   }
+  if (!(stage1_handoff_violation >= 0)) {
+    if (why) *why = "stage1_handoff_violation must be >= 0, got " + std::to_string(stage1_handoff_violation);
+    return false;
+  }
   if (base_aware_passes < 0 || base_aware_passes > 10) {
     if (why) *why = "base_aware_passes must be in 0..10, got " + std::to_string(base_aware_passes);
     return false;
@@ -98,7 +102,11 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
   SolveResult solve = solve_nlp(stage1, start, stage1_solver);
   int iterations = solve.iterations;
   out.iterations_stage1 = solve.iterations;
-  if (Converged(solve.status) && options.approach.constrain_tracking) {
+  // Stage 1 only supplies stage 2's start: one stopped at its iteration limit on a feasible point
+  // (not yet optimal) is as good a start as a converged one.
+  const bool stage1_usable = Converged(solve.status) || (solve.status == SolveStatus::kIterationLimit &&
+                                                         solve.max_violation <= options.stage1_handoff_violation);
+  if (stage1_usable && options.approach.constrain_tracking) {
     out.stage1_tracking_violation = TrackingBlockViolation(problem, solve.solution.x);
     PrimalDual from_stage1;
     from_stage1.x = solve.solution.x;

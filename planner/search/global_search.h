@@ -37,6 +37,9 @@ struct SearchOptions {
   /// optimality tolerance (tol; acceptable tol at least this; constraint tolerances unchanged). A value
   /// at or below solver.tolerance keeps stage 1 at the table-generation accuracy.
   double stage1_tolerance = 1e-6;
+  /// A stage 1 stopped at its iteration limit still hands its point to stage 2 when no constraint is
+  /// violated by more than this (it needs a start, not an optimum). 0 = only converged stage-1 solves.
+  double stage1_handoff_violation = 1e-4;
   /// Paper-numerics baseline: derivatives by finite differences instead of exact AD (0 = exact,
   /// 1 = forward, 2 = central differences with delta 1e-5). For benchmarks only.
   int finite_differences = 0;

@@ -82,6 +82,26 @@ TEST(GlobalSearchTest, FeasibleIsWhatTheValidatorSaysNotTheSolversStatus) {
       << "stabilisation " << s.stabilisation_status << "; " << report.BriefReport();
 }
 
+// A stage 1 stopped at its iteration limit hands its point to stage 2 only within the hand-off violation.
+TEST(GlobalSearchTest, StageOneAtItsLimitHandsOverOnlyWhenFeasibleEnough) {
+  SearchOptions options;
+  options.solver.max_iterations = 2;  // both stages stop at their limit
+  const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
+  options.stage1_handoff_violation = 0.0;
+  const StartOutcome kept = RunStart(Reference(), task, 10, options);
+  EXPECT_EQ(kept.approach_status, SolveStatus::kIterationLimit);
+  EXPECT_EQ(kept.iterations_approach, kept.iterations_stage1) << kept.solver_report;
+  EXPECT_EQ(kept.solver_report.find("stage 2"), std::string::npos) << kept.solver_report;
+  options.stage1_handoff_violation = 1e9;
+  const StartOutcome handed = RunStart(Reference(), task, 10, options);
+  EXPECT_GT(handed.iterations_approach, handed.iterations_stage1) << handed.solver_report;
+  EXPECT_NE(handed.solver_report.find("stage 2"), std::string::npos) << handed.solver_report;
+  options.stage1_handoff_violation = -1.0;
+  std::string why;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("stage1_handoff_violation"), std::string::npos) << why;
+}
+
 TEST(GlobalSearchTest, UnreachableGraspPointIsReportedNotFeasible) {
   Scenario far = Reference();
   far.target.p_O_com = Vector3d(6.0, 0.0, 0.0);  // 4 m beyond the arm's reach
