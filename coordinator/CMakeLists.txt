@@ -4,7 +4,7 @@
 
 # The version both sides compare; change it (or pass -DSPINGRASP_BUILD_VERSION=...) whenever a change
 # alters results or the meaning of a message field, so that mixed builds refuse each other's tasks.
-set(SPINGRASP_BUILD_VERSION "${PROJECT_VERSION}+wire1" CACHE STRING
+set(SPINGRASP_BUILD_VERSION "${PROJECT_VERSION}+wire2" CACHE STRING
     "Build version carried by coordinator/worker messages; mixed versions refuse each other")
 
 spingrasp_library(task_codec

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 namespace spingrasp::coordinator {
@@ -20,6 +21,10 @@ bool DispatchOptions::IsValid(std::string* why) const {
   }
   if (!(lease_s > 0.0) || !std::isfinite(lease_s)) {
     if (why) *why = "lease_s must be positive and finite, got " + std::to_string(lease_s);
+    return false;
+  }
+  if (attempt_timeout_s && (!(*attempt_timeout_s > 0.0) || !std::isfinite(*attempt_timeout_s))) {
+    if (why) *why = "attempt_timeout_s must be positive and finite, got " + std::to_string(*attempt_timeout_s);
     return false;
   }
   return true;
@@ -108,6 +113,33 @@ storage::LeaseSweep Dispatcher::Tick(double now) {
   storage::LeaseSweep sweep = db_.ExpireLeases(table_.table_id, now, options_.max_attempts);
   Forget(sweep);
   return sweep;
+}
+
+std::vector<TimedOutAttempt> Dispatcher::ExpireDeadlines(double now) {
+  std::vector<TimedOutAttempt> timed_out;
+  if (!options_.attempt_timeout_s) return timed_out;
+  const double timeout = *options_.attempt_timeout_s;
+  for (const storage::TaskRecord& task : db_.TasksInState(table_.table_id, storage::TaskState::kLeased)) {
+    if (!task.started_at || !task.worker || now - *task.started_at < timeout) continue;
+    TimedOutAttempt t;
+    t.task_id = task.point.task_id;
+    t.attempt = task.attempts;
+    t.worker = *task.worker;
+    t.ran_s = now - *task.started_at;
+    std::ostringstream reason;
+    reason.setf(std::ios::fixed);
+    reason.precision(1);
+    reason << "timed out: attempt " << t.attempt << " on " << t.worker << " ran " << t.ran_s
+           << " s, past its deadline of " << timeout << " s";
+    t.reason = reason.str();
+    // Conditional on the worker still holding this attempt: a result or a sweep that came in
+    // between wins, and then nothing is counted twice.
+    t.outcome = db_.FailAttempt(table_.table_id, t.task_id, t.worker, t.attempt, t.reason, options_.max_attempts);
+    if (t.outcome == storage::AttemptOutcome::kNotHeld) continue;
+    ForgetIfHeld(t.worker, t.task_id, t.attempt);
+    timed_out.push_back(std::move(t));
+  }
+  return timed_out;
 }
 
 void Dispatcher::Forget(const storage::LeaseSweep& sweep) {

@@ -20,9 +20,22 @@
 namespace spingrasp::coordinator {
 
 struct DispatchOptions {
-  int max_attempts = 3;  // >= 1; attempts (crashes, lost leases, failed runs) before a task fails
+  int max_attempts = 3;  // >= 1; attempts (crashes, lost leases, timeouts, failed runs) before a task fails
   double lease_s = 20.0;  // > 0; a lease's length, renewed by heartbeats
+  // How long one attempt may run from its lease (task_codec.h: "Attempt deadline"), whatever the
+  // heartbeats say; nullopt: no deadline. The service always sets one.
+  std::optional<double> attempt_timeout_s;
   bool IsValid(std::string* why) const;
+};
+
+// An attempt that ran past its deadline, as ExpireDeadlines counted it.
+struct TimedOutAttempt {
+  std::int64_t task_id{};
+  int attempt{};
+  std::string worker;
+  double ran_s{};                   // from its lease to the sweep
+  storage::AttemptOutcome outcome;  // kRequeued or kFailed (attempt limit reached)
+  std::string reason;               // as given to FailAttempt
 };
 
 // A task result as received (the DDS message's fields, rows already converted).
@@ -84,6 +97,13 @@ class Dispatcher {
 
   // Sweeps expired leases.
   storage::LeaseSweep Tick(double now);
+
+  // Counts every leased attempt whose deadline (started_at + attempt_timeout_s) is <= now as
+  // failed, "timed out", like a crash (requeued, or failed at max_attempts with that reason). The
+  // worker may still be heartbeating: its solver is stuck, not dead. A late result of such an
+  // attempt is treated as any late result (storage/database.h): taken while the task is not
+  // done, a duplicate otherwise. Nothing when attempt_timeout_s is unset.
+  std::vector<TimedOutAttempt> ExpireDeadlines(double now);
 
   ResultDecision OnResult(const ResultSubmission& result, double now);
 

@@ -18,7 +18,8 @@ constexpr char kDescription[] =
     "resumes) the table in a SQLite database, announces the scenario on DDS and hands one grid point\n"
     "(task) at a time to each spingrasp-worker that asks, with a lease the worker's heartbeats renew.\n"
     "A task whose worker dies, hangs or is cut off goes back to pending when its lease expires or\n"
-    "the worker's DDS liveliness is lost; after --max-attempts failed attempts it is marked failed.\n"
+    "the worker's DDS liveliness is lost, or when the attempt runs past its deadline (a stuck solver:\n"
+    "--attempt-timeout-s); after --max-attempts failed attempts it is marked failed with the reason.\n"
     "Each result is committed once (exactly once per task and start) before it is acknowledged.\n"
     "Kill it at any time and start it again with the same arguments: it resumes the table.\n"
     "One coordinator per DDS domain. Set CYCLONEDDS_URI (e.g. file://$PWD/deploy/cyclonedds-loopback.xml).";
@@ -53,6 +54,12 @@ int Run(int argc, char** argv) {
                  "lease length [s]; workers heartbeat every --heartbeat-s (keep the lease >= 4 heartbeats)")
       ->check(CLI::Range(0.5, 86400.0))
       ->capture_default_str();
+  double attempt_timeout_s = 0.0;
+  app.add_option("--attempt-timeout-s", attempt_timeout_s,
+                 "deadline of one attempt of a task [s], from its lease, whatever the heartbeats say: an "
+                 "attempt past it counts as failed (timed out) and its worker abandons it. Default: starts "
+                 "x 3 solves x the solver's max_cpu_time_s x 2 + 60 s (the whole CPU budget on a loaded "
+                 "host). 1..1e7");
   app.add_option("--domain", o.domain, "DDS domain id (0..230)")->check(CLI::Range(0, 230))->capture_default_str();
   int max_iterations = 0;
   app.add_option("--max-iterations", max_iterations,
@@ -77,6 +84,7 @@ int Run(int argc, char** argv) {
     return 0;
   }
   if (max_iterations > 0) o.max_iterations = max_iterations;
+  if (app.count("--attempt-timeout-s") > 0) o.attempt_timeout_s = attempt_timeout_s;  // checked by PrepareTable
 
   TableSetup setup;
   try {

@@ -135,6 +135,18 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
   if (o.max_iterations) solver.max_iterations = *o.max_iterations;
   if (!solver.IsValid(&why)) throw std::invalid_argument("solver options: " + why);
 
+  if (o.attempt_timeout_s) {
+    CheckAttemptTimeout(*o.attempt_timeout_s, "--attempt-timeout-s");
+    setup.attempt_timeout_s = *o.attempt_timeout_s;
+    setup.attempt_timeout_origin = "--attempt-timeout-s";
+  } else {
+    setup.attempt_timeout_s = DefaultAttemptTimeoutS(o.starts, solver);
+    setup.attempt_timeout_origin = "default: " + std::to_string(o.starts) + " starts x " +
+                                   std::to_string(kSolvesPerStart) + " solves x max_cpu_time_s " +
+                                   Fixed(solver.max_cpu_time_s, 1) + " s x " + Fixed(kWallPerCpu, 1) + " + " +
+                                   Fixed(kAttemptSlackS, 0) + " s";
+  }
+
   storage::TableSpec& spec = setup.spec;
   spec.name = o.table_name.empty() ? DefaultTableName(setup.grid.name, o) : o.table_name;
   spec.scenario_hash = setup.scenario.content_hash;
@@ -163,7 +175,7 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
 struct CoordinatorService::Context {
   Context(const CoordinatorOptions& o, TableSetup s)
       : options(o), setup(std::move(s)), db(Open(o.db_path)), table(CreateOrResume()),
-        dispatcher(db, table, o.dispatch, BuildVersion()),
+        dispatcher(db, table, WithDeadline(o.dispatch, setup.attempt_timeout_s), BuildVersion()),
         participant(o.domain),
         announcement_topic(participant), status_topic(participant), request_topic(participant),
         assignment_topic(participant), result_topic(participant), ack_topic(participant),
@@ -178,6 +190,11 @@ struct CoordinatorService::Context {
     waitset.Attach(request_ready, kTagRequest);
     waitset.Attach(status_ready, kTagStatus);
     waitset.Attach(result_ready, kTagResult);
+  }
+
+  static DispatchOptions WithDeadline(DispatchOptions d, double attempt_timeout_s) {
+    d.attempt_timeout_s = attempt_timeout_s;
+    return d;
   }
 
   static storage::Database Open(const std::string& path) {
@@ -235,7 +252,7 @@ struct CoordinatorService::Context {
     m.n_starts = table.spec.starts_per_task;
     m.seed = table.spec.seed;
     dds::SetString(m.scenario_hash, table.spec.scenario_hash, "scenario_hash");
-    const std::string solver = table.spec.solver_options.dump();
+    const std::string solver = AssignmentOptionsText(table.spec.solver_options, setup.attempt_timeout_s);
     m.solver_options = const_cast<char*>(solver.c_str());
     m.lease_deadline_unix_s = lease.lease_deadline;
     dds::SetString(m.build_version, BuildVersion(), "build_version");
@@ -407,6 +424,20 @@ struct CoordinatorService::Context {
              {"failed", static_cast<long long>(sweep.failed.size())}});
       progress_dirty = true;
     }
+    for (const TimedOutAttempt& t : dispatcher.ExpireDeadlines(now)) {
+      const bool failed = t.outcome == storage::AttemptOutcome::kFailed;
+      Event(Level::kWarning, "attempt_timed_out",
+            "task " + std::to_string(t.task_id) + " " + t.reason + ": " +
+                (failed ? "FAILED: attempt limit reached" : "counted as failed, task requeued"),
+            {{"table_id", static_cast<long long>(table.table_id)},
+             {"task_id", static_cast<long long>(t.task_id)},
+             {"attempt", static_cast<long long>(t.attempt)},
+             {"worker", t.worker},
+             {"ran_s", t.ran_s},
+             {"attempt_timeout_s", setup.attempt_timeout_s},
+             {"outcome", std::string(failed ? "failed" : "requeued")}});
+      progress_dirty = true;
+    }
     for (auto it = workers_seen.begin(); it != workers_seen.end();) {
       it = now - it->second > 3.0 * options.dispatch.lease_s ? workers_seen.erase(it) : std::next(it);
     }
@@ -505,6 +536,7 @@ const storage::TableInfo& CoordinatorService::table() const { return context_->t
 int CoordinatorService::Run() {
   Context& c = *context_;
   dds::ShutdownSignal signals(c.stop);
+  LogLine(kLog, "attempt deadline " + Fixed(c.setup.attempt_timeout_s, 1) + " s (" + c.setup.attempt_timeout_origin + ")");
   c.Announce();
   double next_tick = 0.0;
   storage::TableProgress progress = c.TickAndReport(UnixNow(), true);

@@ -29,6 +29,9 @@ struct CoordinatorOptions {
   int starts = 100;
   std::uint64_t seed = 1;
   std::optional<int> max_iterations;  // solver budget override (tests, demos)
+  // Deadline of one attempt [s] (--attempt-timeout-s); nullopt: DefaultAttemptTimeoutS of the
+  // table's starts and solver options (coordinator/task_codec.h).
+  std::optional<double> attempt_timeout_s;
   DispatchOptions dispatch;
   dds_domainid_t domain = 0;
   bool exit_when_done = false;
@@ -45,6 +48,8 @@ struct TableSetup {
   Grid grid;
   storage::TableSpec spec;
   int p1_size = 0;  // approach parameters per start, from the scenario (checked on every result)
+  double attempt_timeout_s = 0;  // the deadline of every attempt, > 0
+  std::string attempt_timeout_origin;  // how it was chosen, for the log
 };
 
 // Throws GridError, ScenarioError or std::invalid_argument, naming the file and the field.

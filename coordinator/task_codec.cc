@@ -1,8 +1,10 @@
 // The coordinator/worker agreement: build version, solver options JSON, status codes, start outcomes.
 #include "coordinator/task_codec.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 #ifndef SPINGRASP_BUILD_VERSION
@@ -101,6 +103,55 @@ SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const nlohmann::
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("search options: " + why);
   return options;
+}
+
+double DefaultAttemptTimeoutS(int n_starts, const SolverOptions& solver) {
+  if (n_starts < 1) throw std::invalid_argument("DefaultAttemptTimeoutS: n_starts must be >= 1, got " + std::to_string(n_starts));
+  std::string why;
+  if (!solver.IsValid(&why)) throw std::invalid_argument("DefaultAttemptTimeoutS: solver options: " + why);
+  return std::min(n_starts * kSolvesPerStart * solver.max_cpu_time_s * kWallPerCpu + kAttemptSlackS, kMaxAttemptTimeoutS);
+}
+
+void CheckAttemptTimeout(double seconds, const std::string& what) {
+  if (!(seconds >= kMinAttemptTimeoutS && seconds <= kMaxAttemptTimeoutS)) {
+    std::ostringstream o;
+    o << what << " must be a number of seconds in [1, 1e7], got " << seconds;
+    throw std::invalid_argument(o.str());
+  }
+}
+
+std::string AssignmentOptionsText(const nlohmann::json& table_solver_options, double attempt_timeout_s) {
+  if (!table_solver_options.is_object()) {
+    throw std::invalid_argument("solver_options: must be a JSON object, got " + table_solver_options.dump());
+  }
+  if (table_solver_options.contains("attempt_timeout_s")) {
+    throw std::invalid_argument("solver_options: the table's options already hold attempt_timeout_s");
+  }
+  CheckAttemptTimeout(attempt_timeout_s, "attempt_timeout_s");
+  nlohmann::json json = table_solver_options;
+  json["attempt_timeout_s"] = attempt_timeout_s;
+  return json.dump();
+}
+
+AssignmentOptions ParseAssignmentOptions(const std::string& text) {
+  AssignmentOptions out;
+  try {
+    out.solver_options = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("solver_options: not JSON: ") + e.what());
+  }
+  if (!out.solver_options.is_object()) {
+    throw std::invalid_argument("solver_options: must be a JSON object, got " + out.solver_options.dump());
+  }
+  auto it = out.solver_options.find("attempt_timeout_s");
+  if (it != out.solver_options.end()) {
+    if (!it->is_number()) Bad("attempt_timeout_s", "must be a number, got " + it->dump());
+    const double seconds = it->get<double>();
+    CheckAttemptTimeout(seconds, "solver_options.attempt_timeout_s");
+    out.attempt_timeout_s = seconds;
+    out.solver_options.erase(it);
+  }
+  return out;
 }
 
 std::int32_t StatusCode(SolveStatus status) { return static_cast<std::int32_t>(status); }

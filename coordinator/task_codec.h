@@ -26,6 +26,48 @@ nlohmann::json SolverOptionsToJson(const SolverOptions& options, const std::stri
 // std::invalid_argument naming the field ("solver_options.max_iterations: ...").
 SolverOptions SolverOptionsFromJson(const nlohmann::json& json);
 
+// --- Attempt deadline -------------------------------------------------------------------------
+// Each attempt of a task has a deadline, measured from when it is handed out (coordinator) or
+// received (worker). Heartbeats show that a worker is alive, not that its solver makes progress: a
+// solver stuck in a loop would otherwise hold its task for ever. Past the deadline the coordinator
+// counts the attempt as failed (timed out; bounded retries as for a crash) and the worker abandons
+// it (worker/service.h says how it stays usable).
+
+// Ipopt solves per start that max_cpu_time_s caps (approach stage 1, stage 2, stabilisation).
+inline constexpr int kSolvesPerStart = 3;
+// Wall time per CPU second allowed: the cap is on CPU time, and a loaded host (workers sharing
+// cores, as they may) stretches wall time.
+inline constexpr double kWallPerCpu = 2.0;
+// Added once per attempt: scenario set-up, validation and message exchange.
+inline constexpr double kAttemptSlackS = 60.0;
+// Bounds of an attempt timeout (about 116 days at most).
+inline constexpr double kMinAttemptTimeoutS = 1.0;
+inline constexpr double kMaxAttemptTimeoutS = 1e7;
+
+// The default deadline of one attempt [s]: n_starts x kSolvesPerStart x max_cpu_time_s x
+// kWallPerCpu + kAttemptSlackS, i.e. what a task may take when every solve uses its whole CPU
+// budget on a loaded host, at most kMaxAttemptTimeoutS. Throws std::invalid_argument for
+// n_starts < 1 or invalid options.
+double DefaultAttemptTimeoutS(int n_starts, const SolverOptions& solver);
+
+// Checks an attempt timeout [s] given by a user or a message: in [kMinAttemptTimeoutS,
+// kMaxAttemptTimeoutS] (so not NaN or infinite). Throws
+// std::invalid_argument naming `what` and the value.
+void CheckAttemptTimeout(double seconds, const std::string& what);
+
+// A TaskAssignment's solver_options text is the table's solver options (tables.solver_options) plus
+// "attempt_timeout_s", the deadline of this attempt. Kept apart from the table's options: a deadline
+// does not change results, so it must not stop a table from being resumed with another one.
+std::string AssignmentOptionsText(const nlohmann::json& table_solver_options, double attempt_timeout_s);
+struct AssignmentOptions {
+  nlohmann::json solver_options;            // without attempt_timeout_s
+  std::optional<double> attempt_timeout_s;  // nullopt when the sender did not set one
+};
+// Inverse of AssignmentOptionsText: throws std::invalid_argument for text that is not a JSON object
+// or an attempt_timeout_s that is not a number accepted by CheckAttemptTimeout. The solver options
+// themselves are checked by MakeSearchOptions.
+AssignmentOptions ParseAssignmentOptions(const std::string& text);
+
 // The search options a worker runs a task with: defaults everywhere but starts, seed and solver.
 // The in-process reference of the integration tests builds the same options by hand.
 SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const nlohmann::json& solver_options);

@@ -18,13 +18,19 @@ constexpr char kDescription[] =
     "(its SHA-256 recomputed), asks for one task at a time, runs the global search of that grid point\n"
     "(one Ipopt solve at a time: run one worker per core), heartbeats while it runs, and re-sends the\n"
     "result until the coordinator acknowledges that it is committed. Tasks for a scenario it does not\n"
-    "hold or from another build version are refused, never run. Stop with SIGINT/SIGTERM (after the\n"
+    "hold or from another build version are refused, never run. Each attempt has the deadline the\n"
+    "coordinator sends (--attempt-timeout-s there; the coordinator counts the attempt as timed out):\n"
+    "2 s past it the worker abandons the attempt, and if the solver thread does not return within 5 s\n"
+    "it re-executes itself (same pid, worker id and arguments; fresh DDS and solver state), so a stuck\n"
+    "solver costs one attempt, not the worker. Stop with SIGINT/SIGTERM (after the\n"
     "current start; a second signal exits at once). Set CYCLONEDDS_URI as for the coordinator.";
 
 constexpr char kFooter[] =
-    "Exit codes: 0 stopped (signal or --max-tasks), 2 bad arguments, 3 internal (DDS) error.\n"
-    "Test hook: SPINGRASP_TEST_POISON_TASK=phi1,phi2,phi3,spin[,abort|throw] makes that grid point\n"
-    "always fail (abort() like a crashing solver, or an exception); for fault tests only.";
+    "Exit codes: 0 stopped (signal or --max-tasks), 2 bad arguments, 3 internal (DDS) error, 5 a stuck\n"
+    "attempt it could not re-execute after.\n"
+    "Test hook: SPINGRASP_TEST_POISON_TASK=phi1,phi2,phi3,spin[,abort|throw|hang] makes that grid point\n"
+    "always fail (abort() like a crashing solver, an exception, or never returning like a solver stuck\n"
+    "in a loop, without using a core); for fault tests only.";
 
 int Run(int argc, char** argv) {
   CLI::App app{kDescription};
@@ -56,7 +62,9 @@ int Run(int argc, char** argv) {
     std::cout << coordinator::BuildVersion() << "\n";
     return 0;
   }
+  o.argv.assign(argv, argv + argc);
   try {
+    TakeReexecState(&o);
     o.poison = PoisonHook::FromEnvironment();
   } catch (const std::invalid_argument& e) {
     std::cerr << "spingrasp-worker: " << e.what() << "\n";

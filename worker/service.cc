@@ -1,15 +1,24 @@
 // The worker's DDS loop (main thread) and its solver thread.
 #include "worker/service.h"
 
+#include <dirent.h>
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
+#include <iostream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <thread>
 #include <tuple>
 
@@ -29,11 +38,43 @@ using Key = std::tuple<std::int64_t, std::int64_t, int>;  // (table_id, task_id,
 constexpr dds_attach_t kTagStop = 1, kTagAnnouncement = 2, kTagAssignment = 3, kTagAck = 4, kTagSolver = 5;
 constexpr double kStopGraceS = 10.0;   // how long a stopping worker waits for its last ack
 constexpr size_t kSeenLimit = 4096;    // assignments remembered, to ignore re-sent ones
+// The worker abandons an attempt this long after its deadline, so that the coordinator (which
+// sweeps deadlines once a second) has counted it as timed out by then: one authority, one reason.
+constexpr double kDeadlineMarginS = 2.0;
 
 std::string DefaultWorkerId() {
   char host[256] = {0};
   if (gethostname(host, sizeof host - 1) != 0) std::snprintf(host, sizeof host, "host");
   return std::string(host).substr(0, 100) + "-" + std::to_string(getpid());
+}
+
+using SteadyClock = std::chrono::steady_clock;
+
+double SecondsUntil(SteadyClock::time_point t) {
+  return std::chrono::duration<double>(t - SteadyClock::now()).count();
+}
+
+std::string SecondsText(double s) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(1);
+  o << s << " s";
+  return o.str();
+}
+
+// Descriptors other than stdin, stdout and stderr (the log) must not leak into the re-executed image.
+void CloseOnExecAbove2() {
+  DIR* dir = opendir("/proc/self/fd");
+  if (dir == nullptr) {
+    for (int fd = 3; fd < 1024; ++fd) fcntl(fd, F_SETFD, FD_CLOEXEC);
+    return;
+  }
+  const int dir_fd = dirfd(dir);
+  while (const dirent* entry = readdir(dir)) {
+    const int fd = std::atoi(entry->d_name);
+    if (fd > 2 && fd != dir_fd) fcntl(fd, F_SETFD, FD_CLOEXEC);
+  }
+  closedir(dir);
 }
 
 std::string Hostname() {
@@ -55,10 +96,35 @@ bool WorkerOptions::IsValid(std::string* why) const {
     return fail("resend periods must satisfy 0 < resend_initial_s <= resend_max_s");
   }
   if (max_tasks < 0) return fail("max_tasks must be >= 0");
+  if (!(abandon_grace_s > 0) || !std::isfinite(abandon_grace_s)) return fail("abandon_grace_s must be positive");
+  if (restarts < 0) return fail("restarts must be >= 0");
   if (worker_id.size() > static_cast<size_t>(spingrasp_msg_MAX_ID_LENGTH)) {
     return fail("worker_id longer than " + std::to_string(spingrasp_msg_MAX_ID_LENGTH) + " characters");
   }
   return true;
+}
+
+void TakeReexecState(WorkerOptions* options) {
+  const char* value = std::getenv(kReexecVariable);
+  if (value == nullptr) return;
+  const std::string text(value);
+  unsetenv(kReexecVariable);
+  const auto comma = text.find(',');
+  try {
+    if (comma == std::string::npos) throw std::invalid_argument("");
+    size_t used_a = 0, used_b = 0;
+    const std::string a = text.substr(0, comma), b = text.substr(comma + 1);
+    const int restarts = std::stoi(a, &used_a);
+    const unsigned long long done = std::stoull(b, &used_b);
+    if (used_a != a.size() || used_b != b.size() || restarts < 0 || b.find('-') != std::string::npos) {
+      throw std::invalid_argument("");
+    }
+    options->restarts = restarts;
+    options->tasks_done = done;
+  } catch (const std::exception&) {
+    throw std::invalid_argument(std::string(kReexecVariable) + ": expected '<restarts>,<tasks_done>' (set by the worker "
+                                "for its re-executed self), got '" + text + "'");
+  }
 }
 
 struct WorkerService::Context {
@@ -85,6 +151,12 @@ struct WorkerService::Context {
   ~Context() {
     if (running && running->thread.joinable()) {
       cancel = true;
+      if (running->abandoned && !running->finished) {
+        // Stuck: joining would never return. The thread keeps using *running, so it is leaked.
+        running->thread.detach();
+        running.release();
+        return;
+      }
       running->thread.join();
     }
   }
@@ -95,6 +167,10 @@ struct WorkerService::Context {
     std::thread thread;
     TaskRun run;                      // written by the solver thread before `finished`
     std::atomic<bool> finished{false};
+    double attempt_timeout_s = 0.0;
+    SteadyClock::time_point deadline;       // started + attempt_timeout_s
+    bool abandoned = false;                 // past its deadline; its run is discarded
+    SteadyClock::time_point abandon_until;  // when a thread that has not returned counts as stuck
   };
 
   struct Pending {
@@ -234,14 +310,19 @@ struct WorkerService::Context {
           Refuse(spec, "scenario " + spec.scenario_hash + " is not held by this worker");
           continue;
         }
+        double attempt_timeout_s = 0.0;
         try {
-          spec.solver_options = nlohmann::json::parse(dds::GetString(a->solver_options));
-          coordinator::MakeSearchOptions(spec.n_starts, spec.seed, spec.solver_options);
+          coordinator::AssignmentOptions parsed = coordinator::ParseAssignmentOptions(std::string(dds::GetString(a->solver_options)));
+          spec.solver_options = std::move(parsed.solver_options);
+          const SearchOptions search = coordinator::MakeSearchOptions(spec.n_starts, spec.seed, spec.solver_options);
+          // A coordinator that sets no deadline gets the one it would have chosen by default.
+          attempt_timeout_s = parsed.attempt_timeout_s ? *parsed.attempt_timeout_s
+                                                       : coordinator::DefaultAttemptTimeoutS(spec.n_starts, search.solver);
         } catch (const std::exception& e) {
           Refuse(spec, std::string("unusable solver options: ") + e.what());
           continue;
         }
-        Start(spec, scenario->second);
+        Start(spec, scenario->second, attempt_timeout_s);
       }
     }
   }
@@ -255,14 +336,19 @@ struct WorkerService::Context {
     }
   }
 
-  void Start(const TaskSpec& spec, std::shared_ptr<const Scenario> scenario) {
+  void Start(const TaskSpec& spec, std::shared_ptr<const Scenario> scenario, double attempt_timeout_s) {
     running = std::make_unique<Running>();
     running->spec = spec;
     running->scenario = std::move(scenario);
+    running->attempt_timeout_s = attempt_timeout_s;
+    running->deadline = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                                                 std::chrono::duration<double>(attempt_timeout_s + kDeadlineMarginS));
     Running* r = running.get();
     const PoisonHook* poison = options.poison ? &*options.poison : nullptr;
-    Event(logging::Level::kInfo, "task_started", "running " + spec.Name() + ", " + std::to_string(spec.n_starts) + " starts",
-          spec, {{"starts", static_cast<long long>(spec.n_starts)}});
+    Event(logging::Level::kInfo, "task_started",
+          "running " + spec.Name() + ", " + std::to_string(spec.n_starts) + " starts, deadline " +
+              SecondsText(attempt_timeout_s),
+          spec, {{"starts", static_cast<long long>(spec.n_starts)}, {"attempt_timeout_s", attempt_timeout_s}});
     r->thread = std::thread([this, r, poison] {
       r->run = RunTask(*r->scenario, r->spec, cancel, poison);
       r->finished = true;
@@ -353,6 +439,14 @@ struct WorkerService::Context {
     if (!running || !running->finished) return;
     running->thread.join();
     std::unique_ptr<Running> r = std::move(running);
+    if (r->abandoned) {
+      // The coordinator has counted the attempt as timed out: what the thread brings back is not sent.
+      Log("the solver thread of the abandoned " + r->spec.Name() +
+          " returned within the grace period; its run is discarded and this process goes on");
+      if (!stopping) cancel = false;
+      SendStatus(stopping ? spingrasp_msg_WORKER_STOPPING : spingrasp_msg_WORKER_IDLE);
+      return;
+    }
     if (r->run.cancelled) {
       Log("stopped " + r->spec.Name() + " after " + std::to_string(r->run.starts.size()) + " of " +
           std::to_string(r->spec.n_starts) + " starts (worker stopping); the coordinator will requeue it");
@@ -377,6 +471,70 @@ struct WorkerService::Context {
     QueueResult(r->spec, std::move(r->run));
     if (stopping) stop_deadline = UnixNow() + kStopGraceS;  // time for this result's ack
     SendStatus(stopping ? spingrasp_msg_WORKER_STOPPING : spingrasp_msg_WORKER_IDLE);
+  }
+
+  // The attempt deadline (see service.h): abandons the attempt at its deadline, then re-executes the
+  // process if the solver thread has not returned within the grace period.
+  void CheckDeadline() {
+    if (!running) return;
+    const auto now = SteadyClock::now();
+    if (!running->abandoned && now >= running->deadline) Abandon();
+    if (running->abandoned && !running->finished && now >= running->abandon_until) Stuck();
+  }
+
+  // Seconds until CheckDeadline has something to do (a large value when nothing runs).
+  double SecondsToDeadlineCheck() const {
+    if (!running) return 3600.0;
+    return SecondsUntil(running->abandoned ? running->abandon_until : running->deadline);
+  }
+
+  void Abandon() {
+    Running& r = *running;
+    r.abandoned = true;
+    r.abandon_until = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                                                std::chrono::duration<double>(options.abandon_grace_s));
+    cancel = true;  // a solver that is only slow stops before its next start
+    // No result is sent: the coordinator has counted the attempt as timed out at its deadline.
+    Event(logging::Level::kWarning, "attempt_abandoned",
+          r.spec.Name() + " ran past its deadline of " + SecondsText(r.attempt_timeout_s) +
+              ": abandoned (the solver thread has " + SecondsText(options.abandon_grace_s) + " to return)",
+          r.spec, {{"attempt_timeout_s", r.attempt_timeout_s}});
+  }
+
+  // The solver thread did not return: this process cannot run another solve safely (service.h).
+  [[noreturn]] void Stuck() {
+    const std::string name = running->spec.Name();
+    if (stopping || options.argv.empty()) {
+      Log("the solver thread of " + name + " is stuck; " +
+          (stopping ? std::string("exiting (stop requested)") : "exiting for a supervisor to restart the worker"));
+      Goodbye();
+      std::cerr.flush();
+      std::_Exit(stopping ? kExitOk : kExitStuck);
+    }
+    Log("the solver thread of " + name + " is stuck: re-executing (same pid and worker id, restart " +
+        std::to_string(options.restarts + 1) + ")");
+    Goodbye();
+    // Deleting the participant tells the peers at once that its endpoints are gone (rather than
+    // at its lease expiry) and closes Cyclone's sockets. The stuck thread touches no DDS entity.
+    participant.Reset();
+    const std::string state = std::to_string(options.restarts + 1) + "," + std::to_string(tasks_done);
+    setenv(kReexecVariable, state.c_str(), 1);
+    CloseOnExecAbove2();
+    sigset_t none;
+    sigemptyset(&none);
+    pthread_sigmask(SIG_SETMASK, &none, nullptr);  // the mask survives execv
+    std::vector<char*> argv;
+    for (std::string& a : options.argv) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::cerr.flush();
+    std::fflush(nullptr);
+    execv("/proc/self/exe", argv.data());
+    const int proc_errno = errno;
+    execv(argv[0], argv.data());
+    Log(std::string("could not re-execute (/proc/self/exe: ") + std::strerror(proc_errno) + "; " + argv[0] + ": " +
+        std::strerror(errno) + "): exiting for a supervisor to restart the worker");
+    std::cerr.flush();
+    std::_Exit(kExitStuck);
   }
 
   void Goodbye() {
@@ -421,7 +579,7 @@ struct WorkerService::Context {
   std::atomic<bool> cancel{false};
   bool stopping = false;
   double stop_deadline = 0.0;
-  std::uint64_t tasks_done = 0;
+  std::uint64_t tasks_done = options.tasks_done;
   double next_heartbeat = 0.0;
   double next_request = 0.0;
   bool waiting_logged = false;
@@ -442,6 +600,10 @@ int WorkerService::Run() {
   dds::ShutdownSignal signals(c.stop);
   c.Log(std::string("started: build ") + coordinator::BuildVersion() + ", domain " + std::to_string(c.options.domain) +
         ", pid " + std::to_string(getpid()));
+  if (c.options.restarts > 0) {
+    c.Log("re-executed after a stuck attempt (restart " + std::to_string(c.options.restarts) + ", " +
+          std::to_string(c.tasks_done) + " tasks acknowledged before)");
+  }
   if (c.options.poison) c.Log("TEST HOOK ACTIVE: SPINGRASP_TEST_POISON_TASK " + c.options.poison->ToString());
   c.SendStatus(spingrasp_msg_WORKER_IDLE);
   c.next_heartbeat = UnixNow() + c.options.heartbeat_s;
@@ -453,6 +615,7 @@ int WorkerService::Run() {
     if (idle && !c.scenarios.empty()) wake = std::min(wake, c.next_request);
     if (c.pending) wake = std::min(wake, c.pending->next_send);
     if (c.stopping) wake = std::min(wake, c.stop_deadline);
+    wake = std::min(wake, now + std::max(0.0, c.SecondsToDeadlineCheck()));
     const double wait_s = std::clamp(wake - now, 0.0, 1.0);
     c.waitset.Wait(std::chrono::microseconds(static_cast<int64_t>(wait_s * 1e6)));
 
@@ -474,6 +637,7 @@ int WorkerService::Run() {
     c.HandleAnnouncements();
     c.HandleAcks();
     c.CollectFinished();
+    c.CheckDeadline();
     c.HandleAssignments();
 
     now = UnixNow();

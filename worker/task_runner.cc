@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "coordinator/task_codec.h"
 
@@ -34,7 +35,7 @@ PoisonHook PoisonHook::Parse(const std::string& text) {
   std::vector<std::string> items;
   while (std::getline(in, item, ',')) items.push_back(item);
   if (items.size() != 4 && items.size() != 5) {
-    throw std::invalid_argument("SPINGRASP_TEST_POISON_TASK: expected 'phi1,phi2,phi3,spin[,abort|throw]', got '" + text + "'");
+    throw std::invalid_argument("SPINGRASP_TEST_POISON_TASK: expected 'phi1,phi2,phi3,spin[,abort|throw|hang]', got '" + text + "'");
   }
   for (int i = 0; i < 4; ++i) {
     try {
@@ -50,8 +51,10 @@ PoisonHook PoisonHook::Parse(const std::string& text) {
       hook.mode = Mode::kAbort;
     } else if (items[4] == "throw") {
       hook.mode = Mode::kThrow;
+    } else if (items[4] == "hang") {
+      hook.mode = Mode::kHang;
     } else {
-      throw std::invalid_argument("SPINGRASP_TEST_POISON_TASK: mode must be abort or throw, got '" + items[4] + "'");
+      throw std::invalid_argument("SPINGRASP_TEST_POISON_TASK: mode must be abort, throw or hang, got '" + items[4] + "'");
     }
   }
   return hook;
@@ -74,7 +77,7 @@ bool PoisonHook::Matches(const TaskSpec& t) const {
 std::string PoisonHook::ToString() const {
   std::ostringstream o;
   o << "(" << key[0] << ", " << key[1] << ", " << key[2] << ", " << key[3] << ") "
-    << (mode == Mode::kAbort ? "abort" : "throw");
+    << (mode == Mode::kAbort ? "abort" : mode == Mode::kThrow ? "throw" : "hang");
   return o.str();
 }
 
@@ -88,6 +91,10 @@ TaskRun RunTask(const Scenario& scenario, const TaskSpec& task, const std::atomi
     const GraspTask grasp = GraspTask::FromDegrees(task.phi1_deg, task.phi2_deg, task.phi3_deg, task.spin_deg_s);
     if (poison != nullptr && poison->Matches(task)) {
       if (poison->mode == PoisonHook::Mode::kAbort) std::abort();
+      if (poison->mode == PoisonHook::Mode::kHang) {
+        // Deliberately deaf to `cancel`: a solver stuck inside one solve never looks at it either.
+        for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
+      }
       throw std::runtime_error("test hook SPINGRASP_TEST_POISON_TASK: this grid point always fails");
     }
     for (int i = 0; i < options.starts; ++i) {

@@ -39,9 +39,11 @@ struct TaskRun {
 
 // Test hook (documented in docs/table-service.md): SPINGRASP_TEST_POISON_TASK="phi1,phi2,phi3,spin[,mode]"
 // makes every attempt of that grid point fail hard: mode "abort" (default) calls std::abort() as a
-// crashing solver would, "throw" throws from inside the task. Matching tolerance 1e-9 deg.
+// crashing solver would, "throw" throws from inside the task, "hang" never returns and ignores the
+// cancel flag, as a solver stuck in a loop would (it sleeps, so it burns no core; only the attempt
+// deadline ends it). Matching tolerance 1e-9 deg.
 struct PoisonHook {
-  enum class Mode { kAbort, kThrow };
+  enum class Mode { kAbort, kThrow, kHang };
   double key[4] = {0, 0, 0, 0};
   Mode mode = Mode::kAbort;
   // nullopt when the variable is unset; std::invalid_argument when it is set but malformed.
@@ -53,7 +55,7 @@ struct PoisonHook {
 
 // Runs starts 0 .. n_starts-1 in order, calling `on_start` after each; checks `cancel` before each
 // start. Exceptions from the planner become TaskRun::error (the worker survives a failing task);
-// a poison hook that matches aborts the process or throws (then error says so).
+// a poison hook that matches aborts the process, throws (then error says so) or never returns.
 TaskRun RunTask(const Scenario& scenario, const TaskSpec& task, const std::atomic<bool>& cancel,
                 const PoisonHook* poison = nullptr,
                 const std::function<void(const StartOutcome&)>& on_start = nullptr);

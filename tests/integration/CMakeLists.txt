@@ -9,6 +9,8 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker)
     coordinator_kill  240
     sigstop           240
     poison            300
+    hang              300
+    packet_loss       240
     bad_input         180
     worker_protocol   120)
   list(LENGTH table_tests n)

@@ -135,12 +135,19 @@ std::vector<std::string> CoordinatorArgs::Args() const {
                                 std::to_string(max_iterations), "--seed", std::to_string(seed), "--max-attempts",
                                 std::to_string(max_attempts), "--lease-s", std::to_string(lease_s), "--domain",
                                 std::to_string(TestEnv::Domain()), "--progress-s", "5"};
+  if (attempt_timeout_s) {
+    std::ostringstream timeout;
+    timeout.precision(17);
+    timeout << *attempt_timeout_s;
+    a.insert(a.end(), {"--attempt-timeout-s", timeout.str()});
+  }
   if (exit_when_done) a.push_back("--exit-when-done");
   return a;
 }
 
-std::unique_ptr<Process> StartCoordinator(const CoordinatorArgs& args, const std::string& log_name) {
-  return std::make_unique<Process>(args.Args(), TestEnv::Dir() + "/" + log_name + ".log");
+std::unique_ptr<Process> StartCoordinator(const CoordinatorArgs& args, const std::string& log_name,
+                                          std::vector<std::string> extra_env) {
+  return std::make_unique<Process>(args.Args(), TestEnv::Dir() + "/" + log_name + ".log", std::move(extra_env));
 }
 
 std::unique_ptr<Process> StartWorker(const std::string& worker_id, std::vector<std::string> extra_env) {

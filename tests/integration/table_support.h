@@ -71,11 +71,14 @@ struct CoordinatorArgs {
   std::uint64_t seed = 7;
   int max_attempts = 3;
   double lease_s = 4.0;
+  std::optional<double> attempt_timeout_s;  // --attempt-timeout-s; nullopt: the coordinator's default
   bool exit_when_done = true;
   std::vector<std::string> Args() const;
 };
 
-std::unique_ptr<Process> StartCoordinator(const CoordinatorArgs& args, const std::string& log_name);
+// `extra_env` as for Process (e.g. another CYCLONEDDS_URI).
+std::unique_ptr<Process> StartCoordinator(const CoordinatorArgs& args, const std::string& log_name,
+                                          std::vector<std::string> extra_env = {});
 std::unique_ptr<Process> StartWorker(const std::string& worker_id, std::vector<std::string> extra_env = {});
 
 // Polls `condition` every 100 ms until it is true or `timeout` passes; returns its last value. An
