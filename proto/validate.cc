@@ -230,9 +230,11 @@ std::string ValidateCoordinatorStatus(const spingrasp_msg_CoordinatorStatus& m) 
   c.AtLeast("total", m.total, 0);
   c.AtLeast("failed", m.failed, 0);
   c.AtLeast("leased", m.leased, 0);
-  if (m.done + m.failed + m.leased > m.total) {
-    c.Fail("total", "done + failed + leased = " + std::to_string(m.done + m.failed + m.leased) + " > total " +
-                        std::to_string(m.total));
+  // Compared without forming the sum, which overflows int64 for counts near its limit; the counts are
+  // non-negative here (checked above), so the differences cannot overflow.
+  if (c.ok() && (m.done > m.total || m.failed > m.total - m.done || m.leased > m.total - m.done - m.failed)) {
+    c.Fail("total", "done + failed + leased = " + std::to_string(m.done) + " + " + std::to_string(m.failed) + " + " +
+                        std::to_string(m.leased) + " > total " + std::to_string(m.total));
   }
   c.NonNegative("rate_per_hour", m.rate_per_hour);
   c.Finite("eta_s", m.eta_s);

@@ -7,6 +7,8 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <console_bridge/console.h>
@@ -78,6 +80,39 @@ RigidInertia LinkInertia(const urdf::Link& link, const std::string& label) {
   out.com = X_LC.p;
   out.inertia_com = X_LC.R * I * X_LC.R.transpose();
   return out;
+}
+
+// urdfdom links a parent to its children by shared_ptr (the parent by weak_ptr), so joints that close
+// a loop (a link its own parent, or a longer cycle) make it leak the links of the loop, whether or not
+// it then rejects the model: such files are rejected here, before urdfdom sees them.
+void RejectJointLoops(const std::multimap<std::string, std::pair<std::string, std::string>>& children,
+                      const std::string& label) {
+  enum class Mark { kOnPath, kDone };
+  std::map<std::string, Mark> mark;
+  for (const auto& root : children) {
+    if (mark.count(root.first)) continue;
+    // Depth-first from root.first; a child already on the path closes a loop through `joint`.
+    std::vector<std::pair<std::string, decltype(children.equal_range(root.first))>> path;
+    path.emplace_back(root.first, children.equal_range(root.first));
+    mark[root.first] = Mark::kOnPath;
+    while (!path.empty()) {
+      auto& [link, range] = path.back();
+      if (range.first == range.second) {
+        mark[link] = Mark::kDone;
+        path.pop_back();
+        continue;
+      }
+      const auto& [joint, child] = range.first->second;
+      ++range.first;
+      const auto it = mark.find(child);
+      if (it != mark.end() && it->second == Mark::kOnPath)
+        Fail(label, "joint '" + joint + "'", "closes a loop: link '" + child + "' is its own ancestor");
+      if (it == mark.end()) {
+        mark[child] = Mark::kOnPath;
+        path.emplace_back(child, children.equal_range(child));
+      }
+    }
+  }
 }
 
 const char* JointTypeName(int type) {
@@ -263,11 +298,17 @@ UrdfRobot ParseUrdf(const std::string& urdf_text, const std::string& label) {
   const TiXmlElement* robot = doc.RootElement();
   if (!robot || robot->ValueStr() != "robot") Fail(label, "robot", "the root element must be <robot>");
   std::vector<std::string> joint_order;
+  std::multimap<std::string, std::pair<std::string, std::string>> children;  // parent link -> (joint, child)
   for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
     const char* name = e->Attribute("name");
     if (!name) Fail(label, "joint (line " + std::to_string(e->Row()) + ")", "has no name attribute");
     joint_order.push_back(name);
+    const TiXmlElement* parent = e->FirstChildElement("parent");
+    const TiXmlElement* child = e->FirstChildElement("child");
+    if (parent && child && parent->Attribute("link") && child->Attribute("link"))
+      children.emplace(parent->Attribute("link"), std::make_pair(std::string(name), child->Attribute("link")));
   }
+  RejectJointLoops(children, label);
 
   const urdf::ModelInterfaceSharedPtr urdf = ParseWithUrdfdom(urdf_text, label);
   Builder builder(label);

@@ -7,7 +7,8 @@
 // - a fixed joint merges its child link into the body it hangs from: inertia combined
 //   (RigidInertia::Combined), the link kept as a Frame of that body, its collision elements moved onto it
 //   with the composed pose; every link name is a frame name;
-// - prismatic, floating and planar joints are rejected;
+// - prismatic, floating and planar joints are rejected, and so are joints that close a loop (a link its
+//   own ancestor; urdfdom would leak the links of the loop);
 // - body order is deterministic: parents first, otherwise the order of the <joint> elements in the file
 //   (urdfdom itself keeps joints in a name-sorted map, so the file order is read with TinyXML);
 // - every <collision> needs a unique `name` attribute (the collision body name). <box> -> box;

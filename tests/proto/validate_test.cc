@@ -175,5 +175,19 @@ TEST(Validate, CoordinatorCountsAddUp) {
   EXPECT_TRUE(Names(ValidateCoordinatorStatus(*status), "CoordinatorStatus.total"));
 }
 
+// Found by fuzz/dds_validate_fuzz: counts near the int64 limit overflowed the sum (undefined
+// behaviour); they are compared without forming it, and negative counts are named, not summed.
+TEST(Validate, CoordinatorCountsNearTheLimitsDoNotOverflow) {
+  auto status = testing::MakeCoordinatorStatus(1);
+  status->total = INT64_MAX;
+  status->done = INT64_MAX;
+  status->failed = INT64_MAX;
+  status->leased = 0;
+  EXPECT_TRUE(Names(ValidateCoordinatorStatus(*status), "CoordinatorStatus.total"));
+  status->done = -5945264786027711236;
+  status->failed = -8149489932555944163;
+  EXPECT_TRUE(Names(ValidateCoordinatorStatus(*status), "CoordinatorStatus.done"));
+}
+
 }  // namespace
 }  // namespace spingrasp::dds

@@ -144,6 +144,14 @@ TEST_F(LoaderErrors, UrdfPrismaticJointRejected) {
   ExpectError("servicer.urdf", "joint 'arm_joint_4'", {"prismatic", "not supported"});
 }
 
+// Found by fuzz/urdf_fuzz: urdfdom leaks the links of a joint loop, so loops are rejected before it.
+TEST_F(LoaderErrors, UrdfJointLoopRejected) {
+  EditUrdf([](TiXmlElement* robot) {
+    Child(Named(robot, "joint", "arm_joint_6"), "parent")->SetAttribute("link", "arm_link_6");
+  });
+  ExpectError("servicer.urdf", "joint 'arm_joint_6'", {"loop", "arm_link_6"});
+}
+
 TEST_F(LoaderErrors, UrdfCollisionWithoutName) {
   EditUrdf([](TiXmlElement* robot) { Child(Named(robot, "link", "arm_link_5"), "collision")->RemoveAttribute("name"); });
   ExpectError("servicer.urdf", "link 'arm_link_5' collision", {"name"});
