@@ -4,10 +4,11 @@
 #include <CLI/CLI.hpp>
 
 #include "coordinator/log.h"
-#include "services/common/log_option.h"
 #include "coordinator/service.h"
+#include "coordinator/service_main.h"
 #include "coordinator/task_codec.h"
 #include "proto/dds.h"
+#include "services/common/log_option.h"
 #include "storage/errors.h"
 
 namespace spingrasp::coordinator {
@@ -73,12 +74,7 @@ int Run(int argc, char** argv) {
   logging::AddLogFormatOption(app);
   bool version = false;
   app.add_flag("--version", version, "print the build version (workers must have the same) and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitBadInput;
-  }
+  if (const auto code = services::ParseCommandLine(app, argc, argv)) return *code;
   if (version) {
     std::cout << BuildVersion() << "\n";
     return 0;
@@ -115,14 +111,13 @@ int Run(int argc, char** argv) {
 }  // namespace spingrasp::coordinator
 
 int main(int argc, char** argv) {
-  try {
-    return spingrasp::coordinator::Run(argc, argv);
-  } catch (const spingrasp::dds::DdsError& e) {
-    std::cerr << "spingrasp-coordinator: DDS error: " << e.what() << "\n";
-  } catch (const spingrasp::storage::StorageError& e) {
-    std::cerr << "spingrasp-coordinator: database error: " << e.what() << "\n";
-  } catch (const std::exception& e) {
-    std::cerr << "spingrasp-coordinator: internal error: " << e.what() << "\n";
-  }
-  return spingrasp::coordinator::kExitInternal;
+  return spingrasp::coordinator::RunServiceMain("spingrasp-coordinator", [&] {
+    // A database error from the running service is internal (3) too, and says so.
+    try {
+      return spingrasp::coordinator::Run(argc, argv);
+    } catch (const spingrasp::storage::StorageError& e) {
+      std::cerr << "spingrasp-coordinator: database error: " << e.what() << "\n";
+      return spingrasp::coordinator::kExitInternal;
+    }
+  });
 }

@@ -8,10 +8,10 @@
 #include <filesystem>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include "coordinator/log.h"
 #include "coordinator/task_codec.h"
+#include "coordinator/text_format.h"
 #include "planner/problem/approach_problem.h"
 #include "proto/messages.h"
 #include "proto/validate.h"
@@ -29,14 +29,6 @@ using logging::Level;
 // A structured record of this component: `text` is the line in text format (tests read it).
 void Event(Level level, std::string_view event, const std::string& text, const Fields& fields = {}) {
   logging::Record(level, kLog, event, text, fields);
-}
-
-std::string Fixed(double v, int digits) {
-  std::ostringstream os;
-  os.setf(std::ios::fixed);
-  os.precision(digits);
-  os << v;
-  return os.str();
 }
 
 std::string Duration(double s) {

@@ -7,7 +7,6 @@
 #include <iostream>
 #include <map>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -16,6 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "coordinator/log.h"
+#include "coordinator/service_main.h"
+#include "coordinator/text_format.h"
 #include "proto/dds.h"
 #include "proto/messages.h"
 #include "proto/validate.h"
@@ -25,7 +26,8 @@
 namespace spingrasp::coordinator {
 namespace {
 
-constexpr int kExitOk = 0, kExitFailedTasks = 1, kExitBadInput = 2, kExitInternal = 3;
+constexpr int kExitOk = 0, kExitFailedTasks = 1;
+using services::kExitBadInput;  // 2; an internal error (3) is RunServiceMain's
 
 constexpr char kDescription[] =
     "spingrasp-status: the state of the look-up tables in a SpinGrasp database and of the workers building\n"
@@ -50,14 +52,6 @@ std::string UtcTime(double unix_s) {
   char buffer[64];
   std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &utc);
   return buffer;
-}
-
-std::string Fixed(double v, int digits) {
-  std::ostringstream os;
-  os.setf(std::ios::fixed);
-  os.precision(digits);
-  os << v;
-  return os.str();
 }
 
 struct LiveWorker {
@@ -138,12 +132,7 @@ int Run(int argc, char** argv) {
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
   app.add_flag("--json", json, "one JSON document on stdout instead of text");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitBadInput;
-  }
+  if (const auto code = services::ParseCommandLine(app, argc, argv)) return *code;
 
   std::optional<storage::Database> db;
   try {
@@ -270,12 +259,6 @@ int Run(int argc, char** argv) {
 }  // namespace spingrasp::coordinator
 
 int main(int argc, char** argv) {
-  try {
-    return spingrasp::coordinator::Run(argc, argv);
-  } catch (const spingrasp::dds::DdsError& e) {
-    std::cerr << "spingrasp-status: DDS error: " << e.what() << "\n";
-  } catch (const std::exception& e) {
-    std::cerr << "spingrasp-status: internal error: " << e.what() << "\n";
-  }
-  return spingrasp::coordinator::kExitInternal;
+  return spingrasp::coordinator::RunServiceMain("spingrasp-status",
+                                                [&] { return spingrasp::coordinator::Run(argc, argv); });
 }

@@ -5,9 +5,9 @@
 #include <CLI/CLI.hpp>
 
 #include "coordinator/log.h"
-#include "services/common/log_option.h"
+#include "coordinator/service_main.h"
 #include "coordinator/task_codec.h"
-#include "proto/dds.h"
+#include "services/common/log_option.h"
 #include "worker/service.h"
 
 namespace spingrasp::worker {
@@ -52,12 +52,7 @@ int Run(int argc, char** argv) {
   logging::AddLogFormatOption(app);
   bool version = false;
   app.add_flag("--version", version, "print the build version and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitBadInput;
-  }
+  if (const auto code = services::ParseCommandLine(app, argc, argv)) return *code;
   if (version) {
     std::cout << coordinator::BuildVersion() << "\n";
     return 0;
@@ -83,12 +78,6 @@ int Run(int argc, char** argv) {
 }  // namespace spingrasp::worker
 
 int main(int argc, char** argv) {
-  try {
-    return spingrasp::worker::Run(argc, argv);
-  } catch (const spingrasp::dds::DdsError& e) {
-    std::cerr << "spingrasp-worker: DDS error: " << e.what() << "\n";
-  } catch (const std::exception& e) {
-    std::cerr << "spingrasp-worker: internal error: " << e.what() << "\n";
-  }
-  return spingrasp::worker::kExitInternal;
+  // Run's own codes (0, 2, and 5 for a stuck attempt) pass through.
+  return spingrasp::coordinator::RunServiceMain("spingrasp-worker", [&] { return spingrasp::worker::Run(argc, argv); });
 }

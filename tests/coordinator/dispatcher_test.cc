@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/coordinator/dispatch_support.h"
+
 namespace spingrasp::coordinator {
 namespace {
 
@@ -12,56 +14,22 @@ constexpr char kHash[] = "0123abcd";
 constexpr char kBuild[] = "build-1";
 constexpr int kStarts = 2;
 
-std::vector<storage::StartRow> Rows() {
-  std::vector<storage::StartRow> rows;
-  for (int i = 0; i < kStarts; ++i) {
-    storage::StartRow r;
-    r.start_index = i;
-    r.seed = 100 + i;
-    r.approach_status = "iteration_limit";
-    r.stabilisation_status = "not_planned";
-    r.p1 = std::vector<double>(14, 0.5 * i);
-    r.iterations_approach = 5;
-    r.time_s = 0.1;
-    r.found_order = i;
-    rows.push_back(r);
-  }
-  return rows;
-}
-
 class DispatcherTest : public ::testing::Test {
  protected:
   DispatcherTest() : db(":memory:") {
-    db.PutScenario(kHash, "scenario", "content");
-    storage::TableSpec spec;
-    spec.name = "t";
-    spec.scenario_hash = kHash;
-    spec.grid_name = "g";
-    spec.starts_per_task = kStarts;
-    spec.seed = 3;
-    spec.build_version = kBuild;
     std::vector<storage::GridPoint> points;
     for (int i = 0; i < 3; ++i) points.push_back({i, 30.0, 0.0, 45.0 * i, 4.0});
-    db.CreateTable(spec, points);
     DispatchOptions options;
     options.max_attempts = 2;
     options.lease_s = 10.0;
-    dispatcher = std::make_unique<Dispatcher>(db, *db.FindTable("t"), options, kBuild);
+    dispatcher = std::make_unique<Dispatcher>(db, test_support::CreateTestTable(db, "t", kHash, kBuild, kStarts, points),
+                                              options, kBuild);
   }
 
   WorkDecision Ask(const std::string& worker, double now) { return dispatcher->OnWorkRequest(worker, kBuild, {kHash}, now); }
 
   ResultSubmission Result(const std::string& worker, std::int64_t task_id, int attempt) const {
-    ResultSubmission r;
-    r.table_id = dispatcher->table().table_id;
-    r.task_id = task_id;
-    r.attempt = attempt;
-    r.worker = worker;
-    r.scenario_hash = kHash;
-    r.build_version = kBuild;
-    r.elapsed_s = 1.0;
-    r.rows = Rows();
-    return r;
+    return test_support::TestResult(dispatcher->table(), worker, task_id, attempt, 0.5);
   }
 
   storage::TaskRecord Task(std::int64_t id) { return *db.Task(dispatcher->table().table_id, id); }

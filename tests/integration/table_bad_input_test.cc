@@ -145,14 +145,10 @@ class TableBadMessagesTest : public TableBadInputTest {
   void SetUp() override {
     domain = TestEnv::Domain();
     participant = std::make_unique<dds::Participant>(domain);
-    result_topic = std::make_unique<dds::Topic<spingrasp_msg_TaskResult>>(*participant);
-    ack_topic = std::make_unique<dds::Topic<spingrasp_msg_ResultAck>>(*participant);
-    request_topic = std::make_unique<dds::Topic<spingrasp_msg_WorkRequest>>(*participant);
-    assignment_topic = std::make_unique<dds::Topic<spingrasp_msg_TaskAssignment>>(*participant);
-    result_writer = std::make_unique<dds::Writer<spingrasp_msg_TaskResult>>(*participant, *result_topic);
-    request_writer = std::make_unique<dds::Writer<spingrasp_msg_WorkRequest>>(*participant, *request_topic);
-    ack_reader = std::make_unique<dds::Reader<spingrasp_msg_ResultAck>>(*participant, *ack_topic);
-    assignment_reader = std::make_unique<dds::Reader<spingrasp_msg_TaskAssignment>>(*participant, *assignment_topic);
+    result_writer = std::make_unique<TopicWriter<spingrasp_msg_TaskResult>>(*participant);
+    request_writer = std::make_unique<TopicWriter<spingrasp_msg_WorkRequest>>(*participant);
+    ack_reader = std::make_unique<TopicReader<spingrasp_msg_ResultAck>>(*participant);
+    assignment_reader = std::make_unique<TopicReader<spingrasp_msg_TaskAssignment>>(*participant);
   }
 
   // A TaskResult of `n_starts` well-formed starts with `n_params` parameters each.
@@ -201,14 +197,10 @@ class TableBadMessagesTest : public TableBadInputTest {
   dds_domainid_t domain{};
   std::string scenario_hash;
   std::unique_ptr<dds::Participant> participant;
-  std::unique_ptr<dds::Topic<spingrasp_msg_TaskResult>> result_topic;
-  std::unique_ptr<dds::Topic<spingrasp_msg_ResultAck>> ack_topic;
-  std::unique_ptr<dds::Topic<spingrasp_msg_WorkRequest>> request_topic;
-  std::unique_ptr<dds::Topic<spingrasp_msg_TaskAssignment>> assignment_topic;
-  std::unique_ptr<dds::Writer<spingrasp_msg_TaskResult>> result_writer;
-  std::unique_ptr<dds::Writer<spingrasp_msg_WorkRequest>> request_writer;
-  std::unique_ptr<dds::Reader<spingrasp_msg_ResultAck>> ack_reader;
-  std::unique_ptr<dds::Reader<spingrasp_msg_TaskAssignment>> assignment_reader;
+  std::unique_ptr<TopicWriter<spingrasp_msg_TaskResult>> result_writer;
+  std::unique_ptr<TopicWriter<spingrasp_msg_WorkRequest>> request_writer;
+  std::unique_ptr<TopicReader<spingrasp_msg_ResultAck>> ack_reader;
+  std::unique_ptr<TopicReader<spingrasp_msg_TaskAssignment>> assignment_reader;
 };
 
 TEST_F(TableBadMessagesTest, MalformedResultsAndRequestsAreRejectedWithNothingWritten) {

@@ -67,10 +67,7 @@ TEST_F(TableCoordinatorKillTest, RestartResumesWithoutLosingAcknowledgedResults)
   second = StartCoordinator(args, "coordinator_kill_second");
   ASSERT_EQ(second->WaitExit(Seconds(180)), std::optional<int>(0));
   EXPECT_FALSE(LinesWith(second->Log(), "resuming table 'test'").empty());
-  w1->Signal(SIGTERM);
-  w2->Signal(SIGTERM);
-  EXPECT_EQ(w1->WaitExit(Seconds(60)), std::optional<int>(0));
-  EXPECT_EQ(w2->WaitExit(Seconds(60)), std::optional<int>(0));
+  ExpectCleanStop({w1.get(), w2.get()});
 
   const std::string& db = args.db;
   EXPECT_EQ(Query(db, "PRAGMA integrity_check"), (std::vector<std::vector<std::string>>{{"ok"}}));

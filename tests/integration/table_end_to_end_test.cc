@@ -21,13 +21,7 @@ constexpr int kStarts = 2;
 constexpr int kMaxIterations = 5;
 constexpr std::uint64_t kSeed = 11;
 
-class TableEndToEndTest : public ::testing::Test {
- protected:
-  void TearDown() override {
-    if (HasFailure()) DumpLogs({coordinator.get(), w1.get(), w2.get()});
-  }
-  std::unique_ptr<Process> coordinator, w1, w2;
-};
+class TableEndToEndTest : public TableTest {};
 
 TEST_F(TableEndToEndTest, TwoWorkersCompleteTinyGridWithRowsEqualToInProcessRuns) {
   CoordinatorArgs args;
@@ -42,8 +36,8 @@ TEST_F(TableEndToEndTest, TwoWorkersCompleteTinyGridWithRowsEqualToInProcessRuns
   dds::Reader<spingrasp_msg_CoordinatorStatus> status_reader(participant, status_topic);
   std::optional<dds::Owned<spingrasp_msg_CoordinatorStatus>> last_status;
 
-  w1 = StartWorker("e2e-w1");
-  w2 = StartWorker("e2e-w2");
+  Process& w1 = AddWorker("e2e-w1");
+  Process& w2 = AddWorker("e2e-w2");
   coordinator = StartCoordinator(args, "end_to_end_coordinator");
   const bool exited = WaitUntil(
       [&] {
@@ -66,10 +60,7 @@ TEST_F(TableEndToEndTest, TwoWorkersCompleteTinyGridWithRowsEqualToInProcessRuns
   EXPECT_EQ((*last_status)->total, 4);
   EXPECT_EQ((*last_status)->failed, 0);
   EXPECT_EQ((*last_status)->eta_s, 0.0);
-  w1->Signal(SIGTERM);
-  w2->Signal(SIGTERM);
-  EXPECT_EQ(w1->WaitExit(Seconds(60)), std::optional<int>(0));
-  EXPECT_EQ(w2->WaitExit(Seconds(60)), std::optional<int>(0));
+  ExpectWorkersStopCleanly();
 
   const std::string& db = args.db;
   EXPECT_EQ(Query(db, "PRAGMA integrity_check"), (std::vector<std::vector<std::string>>{{"ok"}}));
@@ -84,7 +75,7 @@ TEST_F(TableEndToEndTest, TwoWorkersCompleteTinyGridWithRowsEqualToInProcessRuns
             4);
   EXPECT_EQ(QueryInt(db, "SELECT sum(duplicates) FROM tasks"), 0);
   // Every worker that committed a task says so in its log, once per task.
-  const size_t acked = LinesWith(w1->Log(), "ack committed").size() + LinesWith(w2->Log(), "ack committed").size();
+  const size_t acked = LinesWith(w1.Log(), "ack committed").size() + LinesWith(w2.Log(), "ack committed").size();
   EXPECT_EQ(acked, 4u);
 
   // The look-up view has one entry per grid point with a feasible start, and that entry is the

@@ -9,18 +9,13 @@
 
 #include "coordinator/dispatcher.h"
 #include "coordinator/task_codec.h"
+#include "tests/coordinator/dispatch_support.h"
 #include "tests/integration/table_support.h"
 
 namespace spingrasp::integration {
 namespace {
 
-class TableHangTest : public ::testing::Test {
- protected:
-  void TearDown() override {
-    if (HasFailure()) DumpLogs({coordinator.get(), worker.get()});
-  }
-  std::unique_ptr<Process> coordinator, worker;
-};
+class TableHangTest : public TableTest {};
 
 size_t Count(const std::string& text, const std::string& needle) { return LinesWith(text, needle).size(); }
 
@@ -35,43 +30,31 @@ TEST_F(TableHangTest, HangingTaskTimesOutAfterMaxAttemptsAndTheSameWorkerDoesThe
   // Task 1 of grids/tiny (task ids: phi3 outer, spin inner). Task 0 runs before it, tasks 2 and
   // 3 only after it failed (the lowest pending task is leased first, and a requeued task 1 is the
   // lowest), so they are run by the worker's re-executed self.
-  worker = StartWorker("hang-w1", {"SPINGRASP_TEST_POISON_TASK=30,0,0,4,hang"});
-  const pid_t pid = worker->pid();
+  const GridPoint point{30, 0, 0, 4};
+  Process& worker = AddWorker("hang-w1", {PoisonEnv(point, "hang")});
+  const pid_t pid = worker.pid();
   coordinator = StartCoordinator(args, "hang_coordinator");
   // 1: every task is done or failed, and some failed.
   ASSERT_EQ(coordinator->WaitExit(Seconds(200)), std::optional<int>(1));
-  ASSERT_FALSE(worker->Exited()) << "the worker must survive its stuck attempts";
-  EXPECT_EQ(worker->pid(), pid);
+  ASSERT_FALSE(worker.Exited()) << "the worker must survive its stuck attempts";
+  EXPECT_EQ(worker.pid(), pid);
 
   const std::string& db = args.db;
-  const auto hung = Query(db, "SELECT task_id, state, attempts, error FROM tasks WHERE phi1_deg = 30 AND phi2_deg = 0 "
-                              "AND phi3_deg = 0 AND spin_deg_s = 4");
-  ASSERT_EQ(hung.size(), 1u);
-  EXPECT_EQ(hung[0][0], "1");
-  EXPECT_EQ(hung[0][1], "failed");
-  EXPECT_EQ(hung[0][2], "3");
-  EXPECT_NE(hung[0][3].find("timed out"), std::string::npos) << hung[0][3];
-  EXPECT_NE(hung[0][3].find("no result after 3 attempts"), std::string::npos) << hung[0][3];
+  const auto hung = ExpectOnlyTaskFailed(db, point, 3, 4, args.starts);
+  ASSERT_TRUE(hung);
+  EXPECT_EQ(hung->task_id, "1");
+  EXPECT_NE(hung->error.find("timed out"), std::string::npos) << hung->error;
+  EXPECT_NE(hung->error.find("no result after 3 attempts"), std::string::npos) << hung->error;
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts WHERE task_id = 1"), 0);
 
   // Every other task done by this worker, exactly one row per start.
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE state = 'done' AND worker = 'hang-w1'"), 3);
-  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts"), 3 * args.starts);
-  const auto per_task = Query(db, "SELECT t.task_id, count(s.start_index), count(DISTINCT s.start_index), "
-                                  "min(s.start_index), max(s.start_index) FROM tasks AS t JOIN starts AS s "
-                                  "USING (table_id, task_id) GROUP BY t.task_id ORDER BY t.task_id");
-  ASSERT_EQ(per_task.size(), 3u);
-  for (const auto& row : per_task) {
-    EXPECT_EQ(row[1], std::to_string(args.starts)) << "task " << row[0];
-    EXPECT_EQ(row[2], std::to_string(args.starts)) << "task " << row[0];
-    EXPECT_EQ(row[3], "0") << "task " << row[0];
-    EXPECT_EQ(row[4], std::to_string(args.starts - 1)) << "task " << row[0];
-  }
+  ASSERT_NO_FATAL_FAILURE(ExpectOneRowPerStart(db, 3, args.starts));
   EXPECT_EQ(QueryInt(db, "SELECT sum(duplicates) FROM tasks"), 0);
 
   // One abandoned attempt and one re-execution per attempt of task 1; tasks 2 and 3 finished by
   // the process after its last re-execution.
-  const std::string log = worker->Log();
+  const std::string log = worker.Log();
   EXPECT_EQ(Count(log, "ran past its deadline of 10.0 s: abandoned"), 3u);
   EXPECT_EQ(Count(log, "is stuck: re-executing"), 3u);
   const size_t last_restart = log.find("re-executed after a stuck attempt (restart 3,");
@@ -87,8 +70,7 @@ TEST_F(TableHangTest, HangingTaskTimesOutAfterMaxAttemptsAndTheSameWorkerDoesThe
   EXPECT_EQ(Count(coordinator_log, "counted as failed, task requeued"), 2u);
   EXPECT_EQ(Count(coordinator_log, "FAILED: attempt limit reached"), 1u);
 
-  worker->Signal(SIGTERM);
-  EXPECT_EQ(worker->WaitExit(Seconds(60)), std::optional<int>(0)) << "the re-executed worker stops cleanly";
+  ExpectWorkersStopCleanly("the re-executed worker stops cleanly");
   EXPECT_EQ(Query(db, "PRAGMA integrity_check"), (std::vector<std::vector<std::string>>{{"ok"}}));
 }
 
@@ -102,44 +84,19 @@ class DeadlineDispatchTest : public ::testing::Test {
   static constexpr int kStarts = 2;
 
   DeadlineDispatchTest() : db(":memory:") {
-    db.PutScenario(kHash, "scenario", "content");
-    storage::TableSpec spec;
-    spec.name = "deadline";
-    spec.scenario_hash = kHash;
-    spec.grid_name = "g";
-    spec.starts_per_task = kStarts;
-    spec.seed = 3;
-    spec.build_version = kBuild;
-    db.CreateTable(spec, {{0, 30.0, 0.0, 0.0, 4.0}, {1, 30.0, 0.0, 45.0, 4.0}});
     coordinator::DispatchOptions options;
     options.max_attempts = 2;
     options.lease_s = 10.0;
     options.attempt_timeout_s = 30.0;
-    dispatcher = std::make_unique<coordinator::Dispatcher>(db, *db.FindTable("deadline"), options, kBuild);
+    dispatcher = std::make_unique<coordinator::Dispatcher>(
+        db,
+        coordinator::test_support::CreateTestTable(db, "deadline", kHash, kBuild, kStarts,
+                                                   {{0, 30.0, 0.0, 0.0, 4.0}, {1, 30.0, 0.0, 45.0, 4.0}}),
+        options, kBuild);
   }
 
   coordinator::ResultSubmission Result(const std::string& worker, std::int64_t task_id, int attempt) const {
-    coordinator::ResultSubmission r;
-    r.table_id = dispatcher->table().table_id;
-    r.task_id = task_id;
-    r.attempt = attempt;
-    r.worker = worker;
-    r.scenario_hash = kHash;
-    r.build_version = kBuild;
-    r.elapsed_s = 1.0;
-    for (int i = 0; i < kStarts; ++i) {
-      storage::StartRow row;
-      row.start_index = i;
-      row.seed = 100 + i;
-      row.approach_status = "iteration_limit";
-      row.stabilisation_status = "not_planned";
-      row.p1 = std::vector<double>(14, 0.25 * i);
-      row.iterations_approach = 5;
-      row.time_s = 0.1;
-      row.found_order = i;
-      r.rows.push_back(row);
-    }
-    return r;
+    return coordinator::test_support::TestResult(dispatcher->table(), worker, task_id, attempt, 0.25);
   }
 
   storage::Database db;

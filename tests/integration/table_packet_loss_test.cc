@@ -3,7 +3,6 @@
 // mille, honoured by Cyclone 0.10's transmit path for data, heartbeats, acknowledgements and
 // discovery alike). Reliable retransmission, the result re-sends and the leases must still give
 // every task done with exactly one row per (task, start), the same rows as a run without loss.
-#include <csignal>
 #include <fstream>
 
 #include "tests/integration/table_support.h"
@@ -41,32 +40,18 @@ constexpr char kRowsSql[] =
     "gamma_margin, p1, p3, iterations_approach, iterations_stabilisation, worst_violation "
     "FROM starts ORDER BY task_id, start_index";
 
-class TablePacketLossTest : public ::testing::Test {
+class TablePacketLossTest : public TableTest {
  protected:
-  void TearDown() override {
-    if (HasFailure()) {
-      std::vector<const Process*> all = {coordinator.get()};
-      for (const auto& w : workers) all.push_back(w.get());
-      DumpLogs(all);
-    }
-  }
-
   // Builds the table with two workers; every process gets `env`. Returns the coordinator's exit code.
   std::optional<int> Build(const CoordinatorArgs& args, const std::string& name, const std::vector<std::string>& env) {
     workers.clear();
-    workers.push_back(StartWorker(name + "-w1", env));
-    workers.push_back(StartWorker(name + "-w2", env));
+    AddWorker(name + "-w1", env);
+    AddWorker(name + "-w2", env);
     coordinator = StartCoordinator(args, name + "_coordinator", env);
     const std::optional<int> code = coordinator->WaitExit(Seconds(150));
-    for (auto& w : workers) {
-      w->Signal(SIGTERM);
-      EXPECT_EQ(w->WaitExit(Seconds(60)), std::optional<int>(0)) << w->log_path();
-    }
+    ExpectWorkersStopCleanly();
     return code;
   }
-
-  std::unique_ptr<Process> coordinator;
-  std::vector<std::unique_ptr<Process>> workers;
 };
 
 TEST_F(TablePacketLossTest, AllTasksDoneOnceWithTheRowsOfALosslessRun) {
@@ -98,15 +83,7 @@ TEST_F(TablePacketLossTest, AllTasksDoneOnceWithTheRowsOfALosslessRun) {
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE state <> 'done'"), 0);
   // Exactly one committed row per (task, start): the count, and each task's indices 0..starts-1.
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts"), 4 * args.starts);
-  const auto per_task = Query(db, "SELECT task_id, count(*), count(DISTINCT start_index), min(start_index), "
-                                  "max(start_index) FROM starts GROUP BY task_id ORDER BY task_id");
-  ASSERT_EQ(per_task.size(), 4u);
-  for (const auto& row : per_task) {
-    EXPECT_EQ(row[1], std::to_string(args.starts)) << "task " << row[0];
-    EXPECT_EQ(row[2], std::to_string(args.starts)) << "task " << row[0];
-    EXPECT_EQ(row[3], "0") << "task " << row[0];
-    EXPECT_EQ(row[4], std::to_string(args.starts - 1)) << "task " << row[0];
-  }
+  ASSERT_NO_FATAL_FAILURE(ExpectOneRowPerStart(db, 4, args.starts));
   EXPECT_EQ(Query(db, kRowsSql), reference) << "lost packets must not change what is stored";
   EXPECT_EQ(Query(db, "PRAGMA integrity_check"), (std::vector<std::vector<std::string>>{{"ok"}}));
   // A task may legitimately run twice here (a lease lost with its heartbeats); it is then counted

@@ -13,17 +13,8 @@
 namespace spingrasp::integration {
 namespace {
 
-class TablePoisonTest : public ::testing::Test {
+class TablePoisonTest : public TableTest {
  protected:
-  void TearDown() override {
-    if (HasFailure()) {
-      std::vector<const Process*> all = {coordinator.get()};
-      for (const auto& w : workers) all.push_back(w.get());
-      DumpLogs(all);
-    }
-  }
-  std::unique_ptr<Process> coordinator;
-  std::vector<std::unique_ptr<Process>> workers;
   void SetUp() override {
     // The aborting workers (children, which inherit this limit) leave no core files behind.
     const rlimit no_core{0, 0};
@@ -36,25 +27,17 @@ TEST_F(TablePoisonTest, ThrowingTaskFailsAfterMaxAttemptsOthersDone) {
   args.db = TestEnv::Dir() + "/poison_throw.db";
   args.table = "poison-throw";
   args.max_attempts = 3;
-  const std::string poison = "SPINGRASP_TEST_POISON_TASK=30,0,45,4,throw";
-  workers.push_back(StartWorker("throw-w1", {poison}));
-  workers.push_back(StartWorker("throw-w2", {poison}));
+  const GridPoint point{30, 0, 45, 4};
+  AddWorker("throw-w1", {PoisonEnv(point, "throw")});
+  AddWorker("throw-w2", {PoisonEnv(point, "throw")});
   coordinator = StartCoordinator(args, "poison_throw_coordinator");
   // 1: every task is done or failed, and some failed.
   ASSERT_EQ(coordinator->WaitExit(Seconds(180)), std::optional<int>(1));
-  for (auto& w : workers) {
-    w->Signal(SIGTERM);
-    EXPECT_EQ(w->WaitExit(Seconds(60)), std::optional<int>(0)) << "a throwing task must not take its worker down";
-  }
+  ExpectWorkersStopCleanly("a throwing task must not take its worker down");
   const std::string& db = args.db;
-  const auto poisoned = Query(db, "SELECT state, attempts, error FROM tasks WHERE phi1_deg = 30 AND phi2_deg = 0 "
-                                  "AND phi3_deg = 45 AND spin_deg_s = 4");
-  ASSERT_EQ(poisoned.size(), 1u);
-  EXPECT_EQ(poisoned[0][0], "failed");
-  EXPECT_EQ(poisoned[0][1], "3");
-  EXPECT_NE(poisoned[0][2].find("always fails"), std::string::npos) << poisoned[0][2];
-  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE state = 'done'"), 3);
-  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts"), 3 * args.starts);
+  const auto poisoned = ExpectOnlyTaskFailed(db, point, 3, 4, args.starts);
+  ASSERT_TRUE(poisoned);
+  EXPECT_NE(poisoned->error.find("always fails"), std::string::npos) << poisoned->error;
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts JOIN tasks USING (table_id, task_id) WHERE tasks.state = 'failed'"), 0);
 }
 
@@ -63,9 +46,9 @@ TEST_F(TablePoisonTest, AbortingTaskFailsAfterMaxAttemptsOthersDone) {
   args.db = TestEnv::Dir() + "/poison_abort.db";
   args.table = "poison-abort";
   args.max_attempts = 3;
-  const std::string poison = "SPINGRASP_TEST_POISON_TASK=30,0,0,-4,abort";
+  const GridPoint point{30, 0, 0, -4};
   int started = 0;
-  auto start_worker = [&] { workers.push_back(StartWorker("abort-w" + std::to_string(++started), {poison})); };
+  auto start_worker = [&] { AddWorker("abort-w" + std::to_string(++started), {PoisonEnv(point, "abort")}); };
   start_worker();
   start_worker();
   coordinator = StartCoordinator(args, "poison_abort_coordinator");
@@ -91,16 +74,10 @@ TEST_F(TablePoisonTest, AbortingTaskFailsAfterMaxAttemptsOthersDone) {
     }
   }
   EXPECT_EQ(aborted, 3) << "one crash per attempt of the poison task";
-  const std::string& db = args.db;
-  const auto poisoned = Query(db, "SELECT state, attempts, error FROM tasks WHERE phi1_deg = 30 AND phi2_deg = 0 "
-                                  "AND phi3_deg = 0 AND spin_deg_s = -4");
-  ASSERT_EQ(poisoned.size(), 1u);
-  EXPECT_EQ(poisoned[0][0], "failed");
-  EXPECT_EQ(poisoned[0][1], "3");
-  EXPECT_NE(poisoned[0][2], "NULL");
-  EXPECT_FALSE(poisoned[0][2].empty());
-  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE state = 'done'"), 3);
-  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts"), 3 * args.starts);
+  const auto poisoned = ExpectOnlyTaskFailed(args.db, point, 3, 4, args.starts);
+  ASSERT_TRUE(poisoned);
+  EXPECT_NE(poisoned->error, "NULL");
+  EXPECT_FALSE(poisoned->error.empty());
 }
 
 }  // namespace

@@ -9,13 +9,7 @@
 namespace spingrasp::integration {
 namespace {
 
-class TableSigstopTest : public ::testing::Test {
- protected:
-  void TearDown() override {
-    if (HasFailure()) DumpLogs({coordinator.get(), stopped.get(), other.get()});
-  }
-  std::unique_ptr<Process> coordinator, stopped, other;
-};
+class TableSigstopTest : public TableTest {};
 
 TEST_F(TableSigstopTest, LateResultOfExpiredLeaseIsDroppedAndCounted) {
   CoordinatorArgs args;
@@ -25,22 +19,22 @@ TEST_F(TableSigstopTest, LateResultOfExpiredLeaseIsDroppedAndCounted) {
   args.lease_s = 3.0;
   args.exit_when_done = false;  // it must still be there when the late result arrives
   coordinator = StartCoordinator(args, "sigstop_coordinator");
-  stopped = StartWorker("stop-w1");
+  Process& stopped = AddWorker("stop-w1");
 
   std::string task_id;
   ASSERT_TRUE(WaitUntil(
       [&] {
-        const auto lines = LinesWith(stopped->Log(), "running table 1 task ");
+        const auto lines = LinesWith(stopped.Log(), "running table 1 task ");
         std::smatch m;
         if (lines.empty() || !std::regex_search(lines.front(), m, std::regex("task (\\d+) attempt 1"))) return false;
         task_id = m[1];
         return true;
       },
       Seconds(60)));
-  stopped->Signal(SIGSTOP);
+  stopped.Signal(SIGSTOP);
   ASSERT_EQ(QueryInt(args.db, "SELECT count(*) FROM starts WHERE task_id = " + task_id), 0)
       << "the worker finished before it was stopped; the test needs a longer task";
-  other = StartWorker("stop-w2");
+  AddWorker("stop-w2");
 
   // Past the lease, the task goes to the other worker and is committed from a later attempt.
   ASSERT_TRUE(WaitUntil(
@@ -49,11 +43,11 @@ TEST_F(TableSigstopTest, LateResultOfExpiredLeaseIsDroppedAndCounted) {
                                      " AND state = 'done' AND result_attempt >= 2") == 1;
       },
       Seconds(120)));
-  stopped->Signal(SIGCONT);
+  stopped.Signal(SIGCONT);
 
   // The stopped worker finishes its attempt 1 and sends it: a duplicate.
   ASSERT_TRUE(WaitUntil(
-      [&] { return !LinesWith(stopped->Log(), "ack duplicate table=1 task=" + task_id + " attempt=1").empty(); },
+      [&] { return !LinesWith(stopped.Log(), "ack duplicate table=1 task=" + task_id + " attempt=1").empty(); },
       Seconds(120)));
   const std::string& db = args.db;
   EXPECT_EQ(QueryInt(db, "SELECT duplicates FROM tasks WHERE task_id = " + task_id), 1);
@@ -64,10 +58,7 @@ TEST_F(TableSigstopTest, LateResultOfExpiredLeaseIsDroppedAndCounted) {
                         Seconds(120)));
   coordinator->Signal(SIGTERM);
   EXPECT_EQ(coordinator->WaitExit(Seconds(30)), std::optional<int>(0)) << "complete table, clean stop";
-  stopped->Signal(SIGTERM);
-  other->Signal(SIGTERM);
-  EXPECT_EQ(stopped->WaitExit(Seconds(60)), std::optional<int>(0));
-  EXPECT_EQ(other->WaitExit(Seconds(60)), std::optional<int>(0));
+  ExpectWorkersStopCleanly();
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts"), 4 * args.starts);
   EXPECT_EQ(Query(db, "PRAGMA integrity_check"), (std::vector<std::vector<std::string>>{{"ok"}}));
 }

@@ -241,4 +241,82 @@ void DumpLogs(const std::vector<const Process*>& processes) {
   }
 }
 
+void ExpectCleanStop(const std::vector<Process*>& processes, const std::string& context, Seconds timeout) {
+  for (Process* p : processes) p->Signal(SIGTERM);
+  for (Process* p : processes) {
+    EXPECT_EQ(p->WaitExit(timeout), std::optional<int>(0)) << p->log_path() << (context.empty() ? "" : ": ") << context;
+  }
+}
+
+void TableTest::TearDown() {
+  if (!HasFailure()) return;
+  std::vector<const Process*> all = {coordinator.get()};
+  for (const auto& w : workers) all.push_back(w.get());
+  DumpLogs(all);
+}
+
+Process& TableTest::AddWorker(const std::string& worker_id, std::vector<std::string> extra_env) {
+  workers.push_back(StartWorker(worker_id, std::move(extra_env)));
+  return *workers.back();
+}
+
+void TableTest::ExpectWorkersStopCleanly(const std::string& context) {
+  std::vector<Process*> all;
+  for (const auto& w : workers) all.push_back(w.get());
+  ExpectCleanStop(all, context);
+}
+
+namespace {
+
+// Shortest text that reads back as `v` ("30", "-4", "0.5").
+std::string Number(double v) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.17g", v);
+  return buffer;
+}
+
+}  // namespace
+
+std::string PoisonEnv(const GridPoint& point, const std::string& mode) {
+  return "SPINGRASP_TEST_POISON_TASK=" + Number(point.phi1_deg) + "," + Number(point.phi2_deg) + "," +
+         Number(point.phi3_deg) + "," + Number(point.spin_deg_s) + "," + mode;
+}
+
+std::vector<TaskRow> TasksAt(const std::string& db, const GridPoint& point) {
+  std::vector<TaskRow> out;
+  for (const auto& r : Query(db, "SELECT task_id, state, attempts, error FROM tasks WHERE phi1_deg = " +
+                                     Number(point.phi1_deg) + " AND phi2_deg = " + Number(point.phi2_deg) +
+                                     " AND phi3_deg = " + Number(point.phi3_deg) +
+                                     " AND spin_deg_s = " + Number(point.spin_deg_s))) {
+    out.push_back({r[0], r[1], r[2], r[3]});
+  }
+  return out;
+}
+
+std::optional<TaskRow> ExpectOnlyTaskFailed(const std::string& db, const GridPoint& point, int attempts, int tasks,
+                                            int starts) {
+  const std::vector<TaskRow> rows = TasksAt(db, point);
+  EXPECT_EQ(rows.size(), 1u);
+  if (rows.size() != 1) return std::nullopt;
+  const TaskRow& failed = rows[0];
+  EXPECT_EQ(failed.state, "failed");
+  EXPECT_EQ(failed.attempts, std::to_string(attempts));
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts WHERE task_id = " + failed.task_id), 0);
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE state = 'done'"), tasks - 1);
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts"), (tasks - 1) * starts);
+  return failed;
+}
+
+void ExpectOneRowPerStart(const std::string& db, size_t tasks, int starts) {
+  const auto per_task = Query(db, "SELECT task_id, count(*), count(DISTINCT start_index), min(start_index), "
+                                  "max(start_index) FROM starts GROUP BY task_id ORDER BY task_id");
+  ASSERT_EQ(per_task.size(), tasks);
+  for (const auto& row : per_task) {
+    EXPECT_EQ(row[1], std::to_string(starts)) << "task " << row[0];
+    EXPECT_EQ(row[2], std::to_string(starts)) << "task " << row[0];
+    EXPECT_EQ(row[3], "0") << "task " << row[0];
+    EXPECT_EQ(row[4], std::to_string(starts - 1)) << "task " << row[0];
+  }
+}
+
 }  // namespace spingrasp::integration

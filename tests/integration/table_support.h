@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "proto/dds.h"
+
 namespace spingrasp::integration {
 
 using Seconds = std::chrono::duration<double>;
@@ -98,5 +100,69 @@ long long QueryInt(const std::string& db, const std::string& sql);
 
 // Attaches every process log to the failure output (called by the tests' TearDown on failure).
 void DumpLogs(const std::vector<const Process*>& processes);
+
+// Sends SIGTERM to each process (all first, so that they stop together), then expects each to exit
+// with code 0 within `timeout`; `context` goes with a failure.
+void ExpectCleanStop(const std::vector<Process*>& processes, const std::string& context = {},
+                     Seconds timeout = Seconds(60));
+
+// A fixture owning a test's coordinator and workers: their logs go with a failure.
+class TableTest : public ::testing::Test {
+ protected:
+  void TearDown() override;
+  // Starts a worker (StartWorker) that the fixture owns.
+  Process& AddWorker(const std::string& worker_id, std::vector<std::string> extra_env = {});
+  // ExpectCleanStop of every worker.
+  void ExpectWorkersStopCleanly(const std::string& context = {});
+
+  std::unique_ptr<Process> coordinator;
+  std::vector<std::unique_ptr<Process>> workers;
+};
+
+// A writer or a reader with its own topic, for a test that plays the coordinator or a worker over
+// DDS (the topic is made first and deleted last).
+template <typename T>
+struct OwnTopic {
+  explicit OwnTopic(const dds::Participant& participant) : topic(participant) {}
+  dds::Topic<T> topic;
+};
+template <typename T>
+class TopicWriter : private OwnTopic<T>, public dds::Writer<T> {
+ public:
+  explicit TopicWriter(const dds::Participant& participant)
+      : OwnTopic<T>(participant), dds::Writer<T>(participant, this->topic) {}
+};
+template <typename T>
+class TopicReader : private OwnTopic<T>, public dds::Reader<T> {
+ public:
+  explicit TopicReader(const dds::Participant& participant)
+      : OwnTopic<T>(participant), dds::Reader<T>(participant, this->topic) {}
+};
+
+// A grid point, as the tasks table and the worker's poison hook name it.
+struct GridPoint {
+  double phi1_deg, phi2_deg, phi3_deg, spin_deg_s;
+};
+// SPINGRASP_TEST_POISON_TASK=phi1,phi2,phi3,spin,mode: the worker's test hook that makes the task
+// at `point` always fail that way (abort, throw or hang).
+std::string PoisonEnv(const GridPoint& point, const std::string& mode);
+
+// A row of the tasks table, the columns the fault tests read (as Query gives them: error "NULL").
+struct TaskRow {
+  std::string task_id, state, attempts, error;
+};
+// The task rows at `point` (one, in a table of a grid without repeated points).
+std::vector<TaskRow> TasksAt(const std::string& db, const GridPoint& point);
+
+// The end of a table of `tasks` tasks in which the one at `point` failed: its row says failed after
+// `attempts` attempts and it has no starts; every other task is done, with its `starts` rows.
+// Returns the failed task's row (nullopt if there is not exactly one) for the caller's checks of
+// its reason.
+std::optional<TaskRow> ExpectOnlyTaskFailed(const std::string& db, const GridPoint& point, int attempts, int tasks,
+                                            int starts);
+
+// Exactly one committed row per (task, start): `tasks` tasks have starts, each the indices
+// 0..starts-1 once.
+void ExpectOneRowPerStart(const std::string& db, size_t tasks, int starts);
 
 }  // namespace spingrasp::integration

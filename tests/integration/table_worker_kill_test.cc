@@ -9,13 +9,7 @@
 namespace spingrasp::integration {
 namespace {
 
-class TableWorkerKillTest : public ::testing::Test {
- protected:
-  void TearDown() override {
-    if (HasFailure()) DumpLogs({coordinator.get(), victim.get(), survivor.get()});
-  }
-  std::unique_ptr<Process> coordinator, victim, survivor;
-};
+class TableWorkerKillTest : public TableTest {};
 
 TEST_F(TableWorkerKillTest, KilledWorkersTaskCompletesOnAnotherExactlyOnce) {
   CoordinatorArgs args;
@@ -24,13 +18,13 @@ TEST_F(TableWorkerKillTest, KilledWorkersTaskCompletesOnAnotherExactlyOnce) {
   args.max_iterations = 15;  // a few seconds per task: time to kill the worker inside one
   args.lease_s = 4.0;
   coordinator = StartCoordinator(args, "worker_kill_coordinator");
-  victim = StartWorker("kill-victim");
+  Process& victim = AddWorker("kill-victim");
 
   // The victim takes the first task; kill it while the task is leased to it and not done.
   std::string task_id;
   ASSERT_TRUE(WaitUntil(
       [&] {
-        const auto lines = LinesWith(victim->Log(), "running table 1 task ");
+        const auto lines = LinesWith(victim.Log(), "running table 1 task ");
         if (lines.empty()) return false;
         std::smatch m;
         if (!std::regex_search(lines.front(), m, std::regex("task (\\d+) attempt 1"))) return false;
@@ -41,15 +35,14 @@ TEST_F(TableWorkerKillTest, KilledWorkersTaskCompletesOnAnotherExactlyOnce) {
   ASSERT_EQ(QueryInt(args.db, "SELECT count(*) FROM tasks WHERE task_id = " + task_id +
                                   " AND state = 'leased' AND worker = 'kill-victim'"),
             1);
-  victim->Signal(SIGKILL);
-  ASSERT_TRUE(WaitUntil([&] { return victim->Exited(); }, Seconds(10)));
+  victim.Signal(SIGKILL);
+  ASSERT_TRUE(WaitUntil([&] { return victim.Exited(); }, Seconds(10)));
   ASSERT_EQ(QueryInt(args.db, "SELECT count(*) FROM starts WHERE task_id = " + task_id), 0)
       << "the victim was killed after its task completed; the test needs a longer task";
 
-  survivor = StartWorker("kill-survivor");
+  Process& survivor = AddWorker("kill-survivor");
   ASSERT_EQ(coordinator->WaitExit(Seconds(180)), std::optional<int>(0));
-  survivor->Signal(SIGTERM);
-  EXPECT_EQ(survivor->WaitExit(Seconds(60)), std::optional<int>(0));
+  ExpectCleanStop({&survivor});
 
   const std::string& db = args.db;
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE state = 'done'"), 4);

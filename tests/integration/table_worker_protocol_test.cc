@@ -20,16 +20,11 @@ class TableWorkerProtocolTest : public ::testing::Test {
   void SetUp() override {
     const dds_domainid_t domain = TestEnv::Domain();
     participant = std::make_unique<dds::Participant>(domain);
-    announcement_topic = std::make_unique<dds::Topic<spingrasp_msg_ScenarioAnnouncement>>(*participant);
-    request_topic = std::make_unique<dds::Topic<spingrasp_msg_WorkRequest>>(*participant);
-    assignment_topic = std::make_unique<dds::Topic<spingrasp_msg_TaskAssignment>>(*participant);
-    result_topic = std::make_unique<dds::Topic<spingrasp_msg_TaskResult>>(*participant);
-    ack_topic = std::make_unique<dds::Topic<spingrasp_msg_ResultAck>>(*participant);
-    announcement_writer = std::make_unique<dds::Writer<spingrasp_msg_ScenarioAnnouncement>>(*participant, *announcement_topic);
-    assignment_writer = std::make_unique<dds::Writer<spingrasp_msg_TaskAssignment>>(*participant, *assignment_topic);
-    ack_writer = std::make_unique<dds::Writer<spingrasp_msg_ResultAck>>(*participant, *ack_topic);
-    request_reader = std::make_unique<dds::Reader<spingrasp_msg_WorkRequest>>(*participant, *request_topic);
-    result_reader = std::make_unique<dds::Reader<spingrasp_msg_TaskResult>>(*participant, *result_topic);
+    announcement_writer = std::make_unique<TopicWriter<spingrasp_msg_ScenarioAnnouncement>>(*participant);
+    assignment_writer = std::make_unique<TopicWriter<spingrasp_msg_TaskAssignment>>(*participant);
+    ack_writer = std::make_unique<TopicWriter<spingrasp_msg_ResultAck>>(*participant);
+    request_reader = std::make_unique<TopicReader<spingrasp_msg_WorkRequest>>(*participant);
+    result_reader = std::make_unique<TopicReader<spingrasp_msg_TaskResult>>(*participant);
   }
   void TearDown() override {
     if (HasFailure()) DumpLogs({worker.get()});
@@ -95,16 +90,11 @@ class TableWorkerProtocolTest : public ::testing::Test {
   std::string solver_text;
   std::unique_ptr<Process> worker;
   std::unique_ptr<dds::Participant> participant;
-  std::unique_ptr<dds::Topic<spingrasp_msg_ScenarioAnnouncement>> announcement_topic;
-  std::unique_ptr<dds::Topic<spingrasp_msg_WorkRequest>> request_topic;
-  std::unique_ptr<dds::Topic<spingrasp_msg_TaskAssignment>> assignment_topic;
-  std::unique_ptr<dds::Topic<spingrasp_msg_TaskResult>> result_topic;
-  std::unique_ptr<dds::Topic<spingrasp_msg_ResultAck>> ack_topic;
-  std::unique_ptr<dds::Writer<spingrasp_msg_ScenarioAnnouncement>> announcement_writer;
-  std::unique_ptr<dds::Writer<spingrasp_msg_TaskAssignment>> assignment_writer;
-  std::unique_ptr<dds::Writer<spingrasp_msg_ResultAck>> ack_writer;
-  std::unique_ptr<dds::Reader<spingrasp_msg_WorkRequest>> request_reader;
-  std::unique_ptr<dds::Reader<spingrasp_msg_TaskResult>> result_reader;
+  std::unique_ptr<TopicWriter<spingrasp_msg_ScenarioAnnouncement>> announcement_writer;
+  std::unique_ptr<TopicWriter<spingrasp_msg_TaskAssignment>> assignment_writer;
+  std::unique_ptr<TopicWriter<spingrasp_msg_ResultAck>> ack_writer;
+  std::unique_ptr<TopicReader<spingrasp_msg_WorkRequest>> request_reader;
+  std::unique_ptr<TopicReader<spingrasp_msg_TaskResult>> result_reader;
 };
 
 TEST_F(TableWorkerProtocolTest, RefusesWhatItCannotRunAndResendsResultsUntilAcknowledged) {
