@@ -32,6 +32,7 @@ double stage1_tolerance = 0.0;      // --stage1-tol (0: the preset's)
 double nlp_integrator_tolerance = 0.0;  // --nlp-integrator-tol (0: the preset's)
 int first_start = 0;                // --first
 bool guess_only = false;            // --guess-only
+double null_space_gain = -1.0;      // --null-space-gain (-1: the preset's), NLP and validator alike
 
 Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian, int lbfgs_memory) {
   SearchOptions o;
@@ -39,6 +40,7 @@ Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOp
   o.finite_differences = fd;
   if (base_aware_passes >= 0) o.base_aware_passes = base_aware_passes;
   if (stage1_tolerance > 0) o.stage1_tolerance = stage1_tolerance;
+  if (null_space_gain >= 0) o.approach.tracking.null_space_gain = o.simulation.tracking.null_space_gain = null_space_gain;
   if (nlp_integrator_tolerance > 0)
     o.approach.integrator.abs_tolerance = o.approach.integrator.rel_tolerance = nlp_integrator_tolerance;
   o.solver.hessian = hessian;
@@ -82,6 +84,8 @@ int main(int argc, char** argv) {
       fd = m == "none" ? 0 : m == "central" ? 2 : 1;
     } else if (!std::strcmp(argv[i], "--stage1-rate-fraction") && i + 1 < argc) {
       stage1_rate_fraction = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--null-space-gain") && i + 1 < argc) {
+      null_space_gain = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--guess-only")) {
       guess_only = true;
     } else if (!std::strcmp(argv[i], "--nlp-integrator-tol") && i + 1 < argc) {
@@ -106,7 +110,7 @@ int main(int argc, char** argv) {
       }
       hessian = m == "dense" ? SolverOptions::Hessian::kDenseBfgs : SolverOptions::Hessian::kLimitedMemory;
     } else {
-      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--first I]\n");
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I]\n");
       return 2;
     }
   }
