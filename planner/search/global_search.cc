@@ -62,12 +62,7 @@ namespace {
 double TrackingBlockViolation(ApproachProblem& problem, const Eigen::VectorXd& x) {
   NlpEvaluation eval;
   if (!problem.Evaluate(x, false, &eval)) return INFINITY;
-  Eigen::VectorXd lower, upper;
-  problem.ConstraintBounds(&lower, &upper);
-  double worst = 0.0;
-  for (int i = problem.tracking_row_begin(); i < problem.num_constraints(); ++i)
-    worst = std::max({worst, lower(i) - eval.g(i), eval.g(i) - upper(i)});
-  return worst;
+  return MaxConstraintViolation(problem, eval, problem.tracking_row_begin(), problem.num_constraints());
 }
 }  // namespace
 

@@ -58,11 +58,11 @@ struct StartOutcome {
   double gamma_margin = 0.0;        ///< eq. 14 [rad]
   Eigen::VectorXd p1, p3;
   int iterations_approach = 0, iterations_stabilisation = 0;
-  /// Stage 1 (approach without the tracking block): its iterations, and where it converged, the worst
-  /// violation of the tracking block at its solution (how far stage 2 starts from feasibility).
-  int iterations_stage1 = 0;
   /// Norm of the pre-grasp position and orientation equalities at the initial guess [m, -].
   double initial_guess_residual = 0.0;
+  /// Stage 1 (approach without the tracking block): its iterations, and where it handed on to stage 2,
+  /// the worst violation of the tracking block at its solution (how far stage 2 starts from feasibility).
+  int iterations_stage1 = 0;
   double stage1_tracking_violation = 0.0;
   double time_s = 0.0;              ///< wall time of this start (solve + validation)
   double worst_violation = 0.0;     ///< validator's worst violation (0 if feasible)

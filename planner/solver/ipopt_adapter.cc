@@ -14,19 +14,26 @@
 
 namespace spingrasp {
 
-double MaxViolation(const NlpProblem& problem, const Eigen::VectorXd& x, const NlpEvaluation& eval, int* worst) {
-  Eigen::VectorXd gl, gu, xl, xu;
+double MaxConstraintViolation(const NlpProblem& problem, const NlpEvaluation& eval, int first_row, int end_row,
+                              int* worst) {
+  Eigen::VectorXd gl, gu;
   problem.ConstraintBounds(&gl, &gu);
-  problem.VariableBounds(&xl, &xu);
   double v = 0.0;
   if (worst) *worst = -1;
-  for (int i = 0; i < eval.g.size(); ++i) {
+  for (int i = first_row; i < end_row; ++i) {
     const double vi = std::max({0.0, gl(i) - eval.g(i), eval.g(i) - gu(i)});
     if (vi > v || std::isnan(eval.g(i))) {
       v = std::isnan(eval.g(i)) ? INFINITY : vi;
       if (worst) *worst = i;
     }
   }
+  return v;
+}
+
+double MaxViolation(const NlpProblem& problem, const Eigen::VectorXd& x, const NlpEvaluation& eval, int* worst) {
+  double v = MaxConstraintViolation(problem, eval, 0, static_cast<int>(eval.g.size()), worst);
+  Eigen::VectorXd xl, xu;
+  problem.VariableBounds(&xl, &xu);
   for (int i = 0; i < x.size(); ++i) v = std::max({v, xl(i) - x(i), x(i) - xu(i)});
   return v;
 }

@@ -35,4 +35,9 @@ class NlpProblem {
 double MaxViolation(const NlpProblem& problem, const Eigen::VectorXd& x, const NlpEvaluation& eval,
                     int* worst_index = nullptr);
 
+/// The same over constraint rows [first_row, end_row) only (a NaN row counts as infinitely violated);
+/// worst_index gets that row, or -1 when none is violated.
+double MaxConstraintViolation(const NlpProblem& problem, const NlpEvaluation& eval, int first_row, int end_row,
+                              int* worst_index = nullptr);
+
 }  // namespace spingrasp

@@ -1,6 +1,7 @@
 // Tests of SolveNlp on the extended Rosenbrock function (optimum x = 1 known in closed form): the
 // wall-clock deadline (SolverOptions::deadline) stops a solve with the time-limit status, and a
-// deadline that does not pass leaves the solve exactly as it is without one.
+// deadline that does not pass leaves the solve exactly as it is without one. And the violation
+// measures over row ranges (MaxConstraintViolation) and the whole problem (MaxViolation).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -141,6 +142,41 @@ TEST(SolveNlpDeadline, DeadlineIsNotAnInvalidOption) {
   o.deadline = Clock::time_point();  // the clock's epoch: long past
   std::string why;
   EXPECT_TRUE(o.IsValid(&why)) << why;
+}
+
+// Three rows with bounds [0, 1], [-inf, 2], [3, 3] and one variable in [0, 1]; Evaluate is not used.
+class ThreeRows : public NlpProblem {
+ public:
+  int num_variables() const override { return 1; }
+  int num_constraints() const override { return 3; }
+  void VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override {
+    lower->setConstant(1, 0.0);
+    upper->setConstant(1, 1.0);
+  }
+  void ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override {
+    *lower = Eigen::Vector3d(0.0, -INFINITY, 3.0);
+    *upper = Eigen::Vector3d(1.0, 2.0, 3.0);
+  }
+  bool Evaluate(const Eigen::VectorXd&, bool, NlpEvaluation*) override { return false; }
+};
+
+TEST(Violation, RowRangesAndNaN) {
+  ThreeRows problem;
+  NlpEvaluation eval;
+  eval.g = Eigen::Vector3d(-0.5, 2.25, 3.0);  // row 0 under by 0.5, row 1 over by 0.25, row 2 on its bound
+  int worst = -2;
+  EXPECT_DOUBLE_EQ(MaxConstraintViolation(problem, eval, 0, 3, &worst), 0.5);
+  EXPECT_EQ(worst, 0);
+  EXPECT_DOUBLE_EQ(MaxConstraintViolation(problem, eval, 1, 3, &worst), 0.25);
+  EXPECT_EQ(worst, 1);
+  EXPECT_DOUBLE_EQ(MaxConstraintViolation(problem, eval, 2, 3, &worst), 0.0);
+  EXPECT_EQ(worst, -1);
+  // The whole problem: the rows and the variable bounds (x = 1.75 is over by 0.75).
+  EXPECT_DOUBLE_EQ(MaxViolation(problem, Eigen::VectorXd::Constant(1, 1.75), eval, &worst), 0.75);
+  EXPECT_EQ(worst, 0);
+  eval.g(2) = NAN;
+  EXPECT_EQ(MaxConstraintViolation(problem, eval, 1, 3, &worst), INFINITY);
+  EXPECT_EQ(worst, 2);
 }
 
 }  // namespace
