@@ -99,6 +99,16 @@ GraspTask TaskAt(const TargetSpec& target, const TargetMotion& motion, double t)
 OnlineOptions::OnlineOptions() {
   // The request's budget bounds each solve, not the online preset's own cap.
   solver.max_cpu_time_s = 1e6;
+  stabilisation_solver.max_cpu_time_s = 1e6;
+  // The approach starts from a table entry's solution of a nearby task, so keep it: Ipopt's defaults
+  // (adaptive barrier from mu 0.1, start pushed 1e-2 into its bounds) first move the iterate away
+  // from the active collision and limit constraints and then back. A monotone barrier from mu 1e-4
+  // with the start pushed 1e-6 in halved the iterations (docs/benchmarks.md). Not for the
+  // stabilisation: its warm start (the entry's p3 for another start state) is not near a solution,
+  // and the same settings there took 30-150 iterations instead of 19-57.
+  solver.mu_strategy = "monotone";
+  solver.mu_init = 1e-4;
+  solver.bound_push = 1e-6;
 }
 
 OnlineOptions OnlineOptions::Paper() { return OnlineOptions(); }
@@ -121,6 +131,9 @@ bool OnlineOptions::IsValid(std::string* why) const {
   else if (!(std::isfinite(validation_reserve_s) && validation_reserve_s >= 0))
     e << "validation_reserve_s must be >= 0, got " << validation_reserve_s;
   if (e.str().empty() && !solver.IsValid(&metric_why)) e << "solver: " << metric_why;
+  if (e.str().empty() && !stabilisation_solver.IsValid(&metric_why)) e << "stabilisation_solver: " << metric_why;
+  if (e.str().empty() && quick_stabilisation_iterations < 0)
+    e << "quick_stabilisation_iterations must be >= 0, got " << quick_stabilisation_iterations;
   if (why) *why = e.str();
   return e.str().empty();
 }
@@ -295,8 +308,8 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     ValidationReport report = ValidateTrajectory(scenario, trajectory, options.validation);
     attempt.validation_s = SecondsSince(t_validate);
     if (report.feasible && options.plan_stabilisation) {
-      // As the global search does: stabilisation only once approach and tracking passed, warm-started
-      // from the entry's p3 when it has one of the right size; then the whole manoeuvre is validated.
+      // As the global search does: stabilisation only once approach and tracking passed; then the
+      // whole manoeuvre is validated.
       const double left = options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s;
       if (left <= 0.0) {
         attempt.report += "; approach and tracking validated, no time left for the stabilisation";
@@ -307,31 +320,51 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
       const StabilisationStart stabilisation_start =
           MakeStabilisationStart(scenario, problem.target_motion(), trajectory.theta_grasp, trajectory.theta_dot_grasp,
                                  trajectory.base_grasp, trajectory.theta_2plus);
-      SolverOptions stabilisation_solver = options.solver;
-      stabilisation_solver.max_cpu_time_s = std::max(0.05, std::min(stabilisation_solver.max_cpu_time_s, left));
-      stabilisation_solver.deadline = solve_deadline;
-      // The entry's p3 when it fits the layout (interior points per joint, JointSplineLayout::
-      // Stabilisation; a table built with other options may not), else SolveStabilisation's own guess.
-      const bool p3_fits = entry.p3.size() == scenario.robot.num_joints() * options.stabilisation.interior_points;
-      const auto t_stabilise = Clock::now();
-      const StabilisationSolveResult stabilisation =
-          SolveStabilisation(scenario, stabilisation_start, options.stabilisation, stabilisation_solver,
-                             p3_fits ? entry.p3 : Eigen::VectorXd());
-      const double stabilise_s = SecondsSince(t_stabilise);
-      attempt.solve_s += stabilise_s;
-      result.solve_s += stabilise_s;
+      // The entry's p3 when it fits the layout (a table built with other options may not), else
+      // SolveStabilisation's own guess. Round 1 stops after quick_stabilisation_iterations; the
+      // validator, not optimality, decides (as in the global search), so round 2 (the solve resumed from
+      // round 1's p3 with the full limit) runs only when round 1's plan fails the dense check.
+      const bool p3_fits =
+          entry.p3.size() == JointSplineLayout::StabilisationParameterCount(scenario.robot.num_joints(),
+                                                                            options.stabilisation.interior_points);
+      Eigen::VectorXd p3_start = p3_fits ? entry.p3 : Eigen::VectorXd();
+      const int full_limit = options.stabilisation_solver.max_iterations;
+      const int quick_limit = options.quick_stabilisation_iterations;
+      const int rounds = quick_limit > 0 && quick_limit < full_limit ? 2 : 1;
       attempt.stabilisation_ran = true;
-      attempt.stabilisation_status = stabilisation.solve.status;
-      attempt.report += "; stabilisation: " + stabilisation.solve.BriefReport();
-      const auto t_revalidate = Clock::now();
-      params.p3 = stabilisation.p3;
-      trajectory = SimulateManeuver(scenario, params, options.simulation);
-      report = ValidateTrajectory(scenario, trajectory, options.validation);
-      // As in the global search, the validator decides: a validated p3 counts even if its solve was
-      // stopped (iteration limit, deadline) before it was optimal.
-      report.feasible = report.feasible && report.stabilisation_checked;
-      attempt.validation_s += SecondsSince(t_revalidate);
-      if (stabilisation.solve.status == SolveStatus::kTimeLimit) out_of_time = true;
+      for (int round = 1; round <= rounds; ++round) {
+        const double left_now = options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s;
+        if (round > 1 && left_now <= 0.0) {
+          out_of_time = true;
+          break;
+        }
+        SolverOptions stabilisation_solver = options.stabilisation_solver;
+        stabilisation_solver.max_iterations = rounds == 2 && round == 1 ? quick_limit : full_limit;
+        stabilisation_solver.max_cpu_time_s =
+            std::max(0.05, std::min(stabilisation_solver.max_cpu_time_s, std::max(left_now, 0.0)));
+        stabilisation_solver.deadline = solve_deadline;
+        const auto t_stabilise = Clock::now();
+        const StabilisationSolveResult stabilisation =
+            SolveStabilisation(scenario, stabilisation_start, options.stabilisation, stabilisation_solver, p3_start);
+        const double stabilise_s = SecondsSince(t_stabilise);
+        attempt.solve_s += stabilise_s;
+        result.solve_s += stabilise_s;
+        attempt.stabilisation_status = stabilisation.solve.status;
+        attempt.stabilisation_iterations.push_back(stabilisation.solve.iterations);
+        attempt.report += (round == 1 ? "; stabilisation: " : "; stabilisation resumed: ") +
+                          stabilisation.solve.BriefReport();
+        const auto t_revalidate = Clock::now();
+        params.p3 = stabilisation.p3;
+        trajectory = SimulateManeuver(scenario, params, options.simulation);
+        report = ValidateTrajectory(scenario, trajectory, options.validation);
+        // A validated p3 counts even if its solve was stopped (iteration limit, deadline) before it
+        // was optimal.
+        report.feasible = report.feasible && report.stabilisation_checked;
+        attempt.validation_s += SecondsSince(t_revalidate);
+        if (stabilisation.solve.status == SolveStatus::kTimeLimit) out_of_time = true;
+        if (report.feasible || out_of_time || Converged(stabilisation.solve.status)) break;
+        p3_start = stabilisation.p3;
+      }
     }
     result.validation_s += attempt.validation_s;
     attempt.validated = true;

@@ -19,8 +19,10 @@
 //   distances are tried in turn.
 //
 // Each candidate: the approach NLP with the tracking constraints (stage 2 of the global search) from
-// the entry's p1; if approach and tracking validate, the stabilisation NLP from the entry's p3 (as
-// RunStart does); then the whole manoeuvre is validated. Success = that validation passed.
+// the entry's p1, keeping that warm start (OnlineOptions() sets a monotone barrier from a small mu);
+// if approach and tracking validate, the stabilisation NLP from the entry's p3 (as RunStart does), a
+// few iterations first and resumed only if that plan fails validation; then the whole manoeuvre is
+// validated. Success = that validation passed.
 //
 // Not implemented (DESIGN's N = 17 online variables): the mating point (phase 0, 2 parameters; the
 // Servicer stays at the Observation Point) and the grasp-time shift as an NLP variable; the grasp
@@ -85,6 +87,14 @@ struct OnlineOptions {
   /// gets what is left of time_budget_s. A smaller max_cpu_time_s caps every candidate's solve; a
   /// deadline set here is replaced by the one from time_budget_s.
   SolverOptions solver = SolverOptions::Online();
+  /// The stabilisation solve's options (its CPU cap and deadline come from the budget, as above).
+  SolverOptions stabilisation_solver = SolverOptions::Online();
+  /// The stabilisation is solved first with at most this many iterations and the plan validated; only
+  /// a plan that fails the dense check has its solve resumed (from that p3, up to
+  /// stabilisation_solver.max_iterations). The validator, not optimality, decides success, as in the
+  /// global search; measured (docs/benchmarks.md) 5 iterations validated every plan of 8 that 15-113
+  /// would. 0: one solve with the full limit.
+  int quick_stabilisation_iterations = 5;
   SimulationOptions simulation;
   ValidationTolerances validation;
   /// Plan the stabilisation phase (p3) too; false stops after approach and tracking (then a success
@@ -127,7 +137,10 @@ struct OnlineAttempt {
   GraspCandidate candidate;
   SolveStatus solve_status = SolveStatus::kSolverError;              ///< the approach solve
   bool stabilisation_ran = false;
-  SolveStatus stabilisation_status = SolveStatus::kSolverError;      ///< if it ran
+  SolveStatus stabilisation_status = SolveStatus::kSolverError;      ///< of its last round, if it ran
+  /// Iterations of each stabilisation round: one entry, or two when the quick round's plan failed
+  /// validation and its solve was resumed (OnlineOptions::quick_stabilisation_iterations).
+  std::vector<int> stabilisation_iterations;
   int iterations = 0;
   bool validated = false;      ///< the dense check ran
   bool feasible = false;       ///< and passed

@@ -1,5 +1,6 @@
 // Ipopt adapter: an internal TNLP over NlpProblem that caches evaluations keyed on x (Ipopt asks for
 // f, g and their derivatives in separate callbacks at the same point), plus SolveNlp.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -304,6 +305,8 @@ bool SolverOptions::IsValid(std::string* why) const {
   else if (!(max_cpu_time_s > 0)) e << "max_cpu_time_s must be positive, got " << max_cpu_time_s;
   else if (lbfgs_memory < 1) e << "lbfgs_memory must be >= 1, got " << lbfgs_memory;
   else if (mu_strategy != "adaptive" && mu_strategy != "monotone") e << "mu_strategy must be adaptive or monotone";
+  else if (!(mu_init > 0 && std::isfinite(mu_init))) e << "mu_init must be positive, got " << mu_init;
+  else if (!(bound_push > 0 && bound_push <= 0.5)) e << "bound_push must be in (0, 0.5], got " << bound_push;
   if (why) *why = e.str();
   return e.str().empty();
 }
@@ -326,7 +329,8 @@ std::string SolveResult::BriefReport() const {
   o << ToString(status) << " (" << message << "): f=" << f << " max_violation=" << max_violation;
   if (!worst_constraint.empty()) o << " (" << worst_constraint << ")";
   o
-    << " iterations=" << iterations << " evaluations=" << evaluations << "/" << derivative_evaluations;
+    << " iterations=" << iterations << " evaluations=" << evaluations << "/" << derivative_evaluations << " in "
+    << time_s << " s";
   return o.str();
 }
 
@@ -361,6 +365,10 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   o.SetIntegerValue("max_iter", options.max_iterations);
   o.SetNumericValue("max_cpu_time", options.max_cpu_time_s);
   o.SetStringValue("mu_strategy", options.mu_strategy);
+  o.SetNumericValue("mu_init", options.mu_init);
+  for (const char* name : {"bound_push", "bound_frac", "slack_bound_push", "slack_bound_frac"}) {
+    o.SetNumericValue(name, std::min(options.bound_push, 0.5));  // the fractions are capped at 0.5 by Ipopt
+  }
   o.SetStringValue("linear_solver", "mumps");
   if (options.derivative_test) {
     o.SetStringValue("derivative_test", "first-order");

@@ -29,6 +29,14 @@ struct SolverOptions {
   bool derivative_test = false;         ///< Ipopt's first-order derivative checker
   bool warm_start = false;              ///< use the multipliers given to SolveNlp
   std::string mu_strategy = "adaptive";
+  /// Ipopt's mu_init: the first barrier parameter (it matters with mu_strategy monotone; the adaptive
+  /// strategy chooses its own after the first iteration). Ipopt's default.
+  double mu_init = 0.1;
+  /// Ipopt's bound_push and bound_frac (and their slack twins): how far the start is moved into the
+  /// interior of its bounds and inequalities. Ipopt's default; a warm start from a nearby solution
+  /// keeps more of itself with a smaller value. Neither is in the task JSON: table tasks use
+  /// Ipopt's defaults.
+  double bound_push = 1e-2;
   /// Wall-clock stop: an absolute steady-clock time point, checked once per Ipopt iteration
   /// (intermediate_callback); once it has passed, the solve ends with SolveStatus::kTimeLimit and the
   /// last iterate, so it may overrun by one iteration's evaluations. Absolute rather than a duration

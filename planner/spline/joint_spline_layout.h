@@ -92,6 +92,9 @@ class JointSplineLayout {
   // few control points for the degree.
   static JointSplineLayout Approach(const ApproachLayoutSpec& spec);
   static JointSplineLayout Stabilisation(const StabilisationLayoutSpec& spec);
+  // p3's size for a stabilisation layout with these counts (its interior control points are the
+  // parameters), without building one: e.g. to check a stored p3 before using it as a warm start.
+  static int StabilisationParameterCount(int num_joints, int num_interior) { return num_joints * num_interior; }
 
   SplineLayoutKind kind() const { return kind_; }
   const BSpline& spline() const { return spline_; }

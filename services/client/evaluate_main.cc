@@ -38,7 +38,8 @@ TrialOutcome FromResult(const OnlinePlanResult& r, const std::vector<TableEntry>
   t.total_s = r.total_s;
   t.gamma_margin = r.validation.gamma_margin;
   t.least_distance = r.validation.least_distance;
-  if (!t.success) t.message = r.message;
+  // A success records its solver and validator one-liners (iterations, status), a failure why it failed.
+  t.message = t.success && !r.attempts.empty() ? r.attempts.back().report : r.message;
   return t;
 }
 
@@ -81,6 +82,25 @@ int Run(int argc, char** argv) {
   app.add_option("--window", window, "prediction window [s]")->capture_default_str();
   app.add_option("--paper-neighbours", paper_neighbours, "in-process: entries tried in paper mode")->capture_default_str();
   app.add_option("--extended-neighbours", extended_neighbours, "in-process: entries tried in extended mode")->capture_default_str();
+  // Solver tuning of the in-process online solves (approach and stabilisation), for experiments.
+  SolverOptions online_solver = OnlineOptions().solver;
+  app.add_option("--online-mu-strategy", online_solver.mu_strategy, "in-process: Ipopt mu_strategy of the online approach solves")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"adaptive", "monotone"}));
+  app.add_option("--online-mu-init", online_solver.mu_init, "in-process: Ipopt mu_init of the online approach solves (monotone)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--online-bound-push", online_solver.bound_push,
+                 "in-process: Ipopt bound_push/bound_frac of the online approach solves (how far the warm start is pushed "
+                 "into its bounds)")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-12, 0.5));
+  int quick_stabilisation = OnlineOptions().quick_stabilisation_iterations;
+  app.add_option("--online-quick-stabilisation", quick_stabilisation,
+                 "in-process: iterations of the first stabilisation solve, resumed only if its plan fails "
+                 "validation (0: one solve to convergence)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
   app.add_flag("--daemon", use_daemon, "send the trials to spingrasp-daemon over DDS instead");
   app.add_option("--domain", domain, "DDS domain id (--daemon)")->capture_default_str()->check(CLI::Range(0, 232));
   app.add_flag("--recheck", recheck, "--daemon: re-simulate and validate every returned plan here");
@@ -155,6 +175,10 @@ int Run(int argc, char** argv) {
           OnlineOptions opt = m == "paper" ? OnlineOptions::Paper() : OnlineOptions::Extended();
           opt.neighbours = m == "paper" ? paper_neighbours : extended_neighbours;
           opt.time_budget_s = budget;
+          opt.solver.mu_strategy = online_solver.mu_strategy;
+          opt.solver.mu_init = online_solver.mu_init;
+          opt.solver.bound_push = online_solver.bound_push;
+          opt.quick_stabilisation_iterations = quick_stabilisation;
           o = FromResult(PlanOnline(scenario, t.entries, state, opt), t.entries);
         } else {
           dds::Owned<spingrasp_msg_PlanRequest> request;

@@ -1,8 +1,10 @@
 // Tests of the look-up key, its metric (phi3 periodic), nearest-entry search and the grasp-time choice
-// of both online modes. Solves are not run here (tests/services/ runs PlanOnline end to end).
+// of both online modes, and PlanOnline's paths. One test solves for real (the quick stabilisation
+// round, from a real entry); tests/services/ runs PlanOnline end to end through the daemon.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <random>
 
@@ -11,6 +13,7 @@
 #include "planner/lookup/lookup_key.h"
 #include "planner/lookup/online_planner.h"
 #include "planner/model/scenario.h"
+#include "planner/search/global_search.h"
 #include "planner/target/target_orientation.h"
 
 namespace spingrasp {
@@ -255,6 +258,63 @@ TEST(PlanOnline, CandidatesAreTriedInTurnUntilOneValidates) {
   EXPECT_EQ(res.status, OnlineStatus::kInfeasible) << res.BriefReport();
   EXPECT_EQ(res.p1.size(), 0);
   EXPECT_TRUE(res.trajectory.samples.empty());
+}
+
+// From a real entry (start 10 of (30, 0, 45, +4), the global-search test's feasible start) to a query
+// near it: with a quick stabilisation round of q iterations the first round runs at most q, a second
+// round runs only when the first round's plan failed validation (forced with a p3 1 rad off), and
+// every success passes an independent re-simulation; with q = 0 there is one round.
+TEST(PlanOnline, QuickStabilisationRoundIsResumedOnlyIfItsPlanFailsValidation) {
+  const Scenario& s = Reference();
+  const StartOutcome start = RunStart(s, GraspTask::FromDegrees(30, 0, 45, 4), 10, SearchOptions());
+  ASSERT_TRUE(start.feasible) << start.solver_report << " / " << start.validation;
+  TableEntry e = EntryAt(30, 0, 45, 4);
+  e.p1 = start.p1;
+  e.p3 = start.p3;
+  const OnlineRequest query = OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 47, 3.5});
+  TableEntry without_p3 = e;
+  without_p3.p3.resize(0);  // the stabilisation then starts from its own guess
+  TableEntry far_p3 = e;
+  far_p3.p3.array() += 1.0;  // every interior control point 1 rad off: one iteration cannot repair it
+  const struct {
+    const TableEntry& entry;
+    int quick;
+    int rounds;  // expected; 0: 1 or 2
+  } cases[] = {{e, 1, 0}, {e, 5, 0}, {e, 0, 1}, {without_p3, 1, 0}, {far_p3, 1, 2}};
+  for (const auto& [entry, quick, rounds] : cases) {
+    OnlineOptions o = OnlineOptions::Paper();
+    o.time_budget_s = 300.0;  // not a timing test: the budget must not decide
+    o.quick_stabilisation_iterations = quick;
+    const OnlinePlanResult res = PlanOnline(s, {entry}, query, o);
+    ASSERT_EQ(res.status, OnlineStatus::kSuccess) << "quick " << quick << ": " << res.BriefReport();
+    ASSERT_EQ(res.attempts.size(), 1u);
+    const OnlineAttempt& a = res.attempts[0];
+    ASSERT_FALSE(a.stabilisation_iterations.empty());
+    if (rounds > 0) {
+      EXPECT_EQ(a.stabilisation_iterations.size(), static_cast<size_t>(rounds)) << a.report;
+    }
+    if (quick > 0) {
+      EXPECT_LE(a.stabilisation_iterations[0], quick) << a.report;
+      EXPECT_LE(a.stabilisation_iterations.size(), 2u) << a.report;
+      EXPECT_EQ(a.stabilisation_iterations.size() == 2, a.report.find("stabilisation resumed") != std::string::npos)
+          << a.report;
+    }
+    std::printf("quick %d, %s: stabilisation rounds of %s iterations; %s\n", quick,
+                &entry == &far_p3 ? "p3 1 rad off" : entry.p3.size() > 0 ? "entry p3" : "no entry p3",
+                [&] {
+                  std::string r;
+                  for (int it : a.stabilisation_iterations) r += (r.empty() ? "" : " + ") + std::to_string(it);
+                  return r;
+                }()
+                    .c_str(),
+                res.BriefReport().c_str());
+    ManeuverParameters params;
+    params.task = res.task;
+    params.p1 = res.p1;
+    params.p3 = res.p3;
+    const ValidationReport check = ValidateTrajectory(s, SimulateManeuver(s, params));
+    EXPECT_TRUE(check.feasible && check.stabilisation_checked && check.stabilisation_ok) << check.BriefReport();
+  }
 }
 
 }  // namespace

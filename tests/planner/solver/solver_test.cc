@@ -1,11 +1,13 @@
 // Tests of SolveNlp on the extended Rosenbrock function (optimum x = 1 known in closed form): the
 // wall-clock deadline (SolverOptions::deadline) stops a solve with the time-limit status, and a
 // deadline that does not pass leaves the solve exactly as it is without one. And the violation
-// measures over row ranges (MaxConstraintViolation) and the whole problem (MaxViolation).
+// measures over row ranges (MaxConstraintViolation) and the whole problem (MaxViolation). And that
+// bound_push and mu_init reach Ipopt.
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <thread>
 
 #include "planner/solver/solver.h"
@@ -97,7 +99,8 @@ TEST(SolveNlpDeadline, DeadlineThatDoesNotPassChangesNothing) {
     EXPECT_EQ(a.iterations, b.iterations);
     EXPECT_EQ(a.evaluations, b.evaluations);
     EXPECT_EQ(a.derivative_evaluations, b.derivative_evaluations);
-    EXPECT_EQ(a.BriefReport(), b.BriefReport());
+    EXPECT_EQ(a.f, b.f);
+    EXPECT_EQ(a.max_violation, b.max_violation);
     ASSERT_EQ(a.solution.x.size(), b.solution.x.size());
     EXPECT_TRUE(a.solution.x == b.solution.x) << a.solution.x.transpose() << "\n" << b.solution.x.transpose();
   }
@@ -177,6 +180,79 @@ TEST(Violation, RowRangesAndNaN) {
   eval.g(2) = NAN;
   EXPECT_EQ(MaxConstraintViolation(problem, eval, 1, 3, &worst), INFINITY);
   EXPECT_EQ(worst, 2);
+}
+
+// min (x - 2)^2 on [0, 1], no constraints; records the first point evaluated off the start (the
+// adapter itself evaluates the start). Started on the lower bound, Ipopt first moves x into the
+// interior by min(bound_push * max(1, |0|), bound_frac * 1).
+class FirstPoint : public NlpProblem {
+ public:
+  int num_variables() const override { return 1; }
+  int num_constraints() const override { return 0; }
+  void VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override {
+    lower->setConstant(1, 0.0);
+    upper->setConstant(1, 1.0);
+  }
+  void ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override {
+    lower->resize(0);
+    upper->resize(0);
+  }
+  bool Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) override {
+    if (!first && x(0) != 0.0) first = x(0);
+    out->f = (x(0) - 2.0) * (x(0) - 2.0);
+    out->g.resize(0);
+    out->has_derivatives = with_derivatives;
+    if (with_derivatives) {
+      out->grad_f = Eigen::VectorXd::Constant(1, 2.0 * (x(0) - 2.0));
+      out->jac_g.resize(0, 1);
+    }
+    return true;
+  }
+  std::optional<double> first;
+};
+
+TEST(SolverOptions, BoundPushMovesTheStartIntoItsBoundsByThatMuch) {
+  for (const double push : {1e-2, 1e-6}) {
+    FirstPoint problem;
+    PrimalDual start;
+    start.x = Eigen::VectorXd::Zero(1);
+    SolverOptions o;
+    o.bound_push = push;
+    const SolveResult r = SolveNlp(problem, start, o);
+    ASSERT_TRUE(problem.first.has_value());
+    // Ipopt first relaxes the bound by bound_relax_factor (1e-8): the pushed point is 1e-8 short.
+    EXPECT_NEAR(*problem.first, push, 1e-3 * push + 2e-8) << "bound_push " << push;
+    EXPECT_NEAR(r.solution.x(0), 1.0, 1e-6) << r.BriefReport();  // the optimum on the upper bound
+  }
+}
+
+TEST(SolverOptions, MonotoneBarrierFromSmallMuConvergesToo) {
+  SolverOptions o;
+  o.mu_strategy = "monotone";
+  o.mu_init = 1e-4;
+  o.bound_push = 1e-6;
+  const SolveResult r = Solve(o);
+  ASSERT_TRUE(Converged(r.status)) << r.BriefReport();
+  for (int i = 0; i < kN; ++i) EXPECT_NEAR(r.solution.x(i), 1.0, 1e-4) << i;
+}
+
+TEST(SolverOptions, BadBarrierAndBoundPushAreRejectedByName) {
+  const double bad_mu[] = {0.0, -1.0, NAN, INFINITY};
+  for (const double mu : bad_mu) {
+    SolverOptions o;
+    o.mu_init = mu;
+    std::string why;
+    EXPECT_FALSE(o.IsValid(&why)) << mu;
+    EXPECT_NE(why.find("mu_init"), std::string::npos) << why;
+  }
+  const double bad_push[] = {0.0, -1e-3, 0.6, NAN};
+  for (const double push : bad_push) {
+    SolverOptions o;
+    o.bound_push = push;
+    std::string why;
+    EXPECT_FALSE(o.IsValid(&why)) << push;
+    EXPECT_NE(why.find("bound_push"), std::string::npos) << why;
+  }
 }
 
 }  // namespace

@@ -291,6 +291,7 @@ TEST(JointSplineLayoutTest, StabilisationBoundaryConditionsHoldExactly) {
         const Eigen::VectorXd theta_end = RandomVector(rng, kJoints, -2.0, 2.0);
         const JointSplineLayout layout = MakeStabilisation(duration, degree, m, theta0, theta_dot0, theta_end);
         ASSERT_EQ(layout.num_params_per_joint(), m);
+        ASSERT_EQ(layout.num_params(), JointSplineLayout::StabilisationParameterCount(kJoints, m));
         ASSERT_EQ(layout.num_control_points(), 6 + m);
         for (int trial = 0; trial < 5; ++trial) {
           const Eigen::VectorXd p = RandomVector(rng, layout.num_params(), -2.0, 2.0);
