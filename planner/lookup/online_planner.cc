@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
@@ -38,6 +39,14 @@ double GoldenMinimum(const F& f, double a, double b, int iterations) {
     }
   }
   return fc <= fd ? c : d;
+}
+
+// A solver's one-line report with its wall time (SolveResult::BriefReport has none: it must compare
+// equal across runs; an online plan's report is read for where its time went).
+std::string TimedReport(const SolveResult& solve) {
+  std::ostringstream o;
+  o << solve.BriefReport() << " in " << std::setprecision(3) << solve.time_s << " s";
+  return o.str();
 }
 }  // namespace
 
@@ -288,7 +297,7 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     result.solve_s += attempt.solve_s;
     attempt.solve_status = solve.status;
     attempt.iterations = solve.iterations;
-    attempt.report = "solve: " + solve.BriefReport();
+    attempt.report = "solve: " + TimedReport(solve);
     if (!Converged(solve.status)) {
       // A solve stopped by the budget (its wall-clock deadline, or a max_cpu_time the budget set) ends
       // the plan; one stopped by its own smaller cap (solver.max_cpu_time_s) is a failed candidate.
@@ -352,7 +361,7 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
         attempt.stabilisation_status = stabilisation.solve.status;
         attempt.stabilisation_iterations.push_back(stabilisation.solve.iterations);
         attempt.report += (round == 1 ? "; stabilisation: " : "; stabilisation resumed: ") +
-                          stabilisation.solve.BriefReport();
+                          TimedReport(stabilisation.solve);
         const auto t_revalidate = Clock::now();
         params.p3 = stabilisation.p3;
         trajectory = SimulateManeuver(scenario, params, options.simulation);

@@ -329,8 +329,7 @@ std::string SolveResult::BriefReport() const {
   o << ToString(status) << " (" << message << "): f=" << f << " max_violation=" << max_violation;
   if (!worst_constraint.empty()) o << " (" << worst_constraint << ")";
   o
-    << " iterations=" << iterations << " evaluations=" << evaluations << "/" << derivative_evaluations << " in "
-    << time_s << " s";
+    << " iterations=" << iterations << " evaluations=" << evaluations << "/" << derivative_evaluations;
   return o.str();
 }
 
