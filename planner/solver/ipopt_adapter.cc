@@ -366,7 +366,7 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   o.SetStringValue("mu_strategy", options.mu_strategy);
   o.SetNumericValue("mu_init", options.mu_init);
   for (const char* name : {"bound_push", "bound_frac", "slack_bound_push", "slack_bound_frac"}) {
-    o.SetNumericValue(name, std::min(options.bound_push, 0.5));  // the fractions are capped at 0.5 by Ipopt
+    o.SetNumericValue(name, options.bound_push);  // IsValid keeps it <= 0.5, the fractions' cap
   }
   o.SetStringValue("linear_solver", "mumps");
   if (options.derivative_test) {

@@ -82,7 +82,8 @@ int Run(int argc, char** argv) {
   app.add_option("--window", window, "prediction window [s]")->capture_default_str();
   app.add_option("--paper-neighbours", paper_neighbours, "in-process: entries tried in paper mode")->capture_default_str();
   app.add_option("--extended-neighbours", extended_neighbours, "in-process: entries tried in extended mode")->capture_default_str();
-  // Solver tuning of the in-process online solves (approach and stabilisation), for experiments.
+  // Tuning of the in-process online solves, for experiments (docs/benchmarks.md): the approach
+  // solver's barrier and bound push, and the quick stabilisation round.
   SolverOptions online_solver = OnlineOptions().solver;
   app.add_option("--online-mu-strategy", online_solver.mu_strategy, "in-process: Ipopt mu_strategy of the online approach solves")
       ->capture_default_str()
