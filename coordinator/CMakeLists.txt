@@ -2,15 +2,22 @@
 # and the spingrasp-coordinator executable; and spingrasp::task_codec, what coordinator and workers
 # must agree on (build version, solver options JSON, status codes), linked by both.
 
-# The version both sides compare; change it (or pass -DSPINGRASP_BUILD_VERSION=...) whenever a change
-# alters results or the meaning of a message field, so that mixed builds refuse each other's tasks.
-set(SPINGRASP_BUILD_VERSION "${PROJECT_VERSION}+wire2" CACHE STRING
-    "Build version carried by coordinator/worker messages; mixed versions refuse each other")
+# The version both sides compare: bump the +wireN suffix here whenever a change alters results or the
+# meaning of a message field, so that mixed builds refuse each other's tasks. A plain variable, not a
+# cache entry, so that an existing build directory picks a bump up (a cache entry kept the old one);
+# -DSPINGRASP_BUILD_VERSION_OVERRIDE=... replaces it, e.g. to tag a deployment.
+set(SPINGRASP_BUILD_VERSION_OVERRIDE "" CACHE STRING
+    "Replaces the build version carried by coordinator/worker messages (empty: the source's)")
+if(SPINGRASP_BUILD_VERSION_OVERRIDE)
+  set(spingrasp_build_version "${SPINGRASP_BUILD_VERSION_OVERRIDE}")
+else()
+  set(spingrasp_build_version "${PROJECT_VERSION}+wire2")
+endif()
 
 spingrasp_library(task_codec
   SOURCES task_codec.cc
   DEPS spingrasp::proto spingrasp::search spingrasp::service_log nlohmann_json::nlohmann_json)
-target_compile_definitions(spingrasp_task_codec PRIVATE SPINGRASP_BUILD_VERSION="${SPINGRASP_BUILD_VERSION}")
+target_compile_definitions(spingrasp_task_codec PRIVATE SPINGRASP_BUILD_VERSION="${spingrasp_build_version}")
 
 spingrasp_library(coordinator
   SOURCES grid.cc dispatcher.cc service.cc
