@@ -319,8 +319,11 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     if (report.feasible && options.plan_stabilisation) {
       // As the global search does: stabilisation only once approach and tracking passed; then the
       // whole manoeuvre is validated.
-      const double left = options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s;
-      if (left <= 0.0) {
+      // Solve time left in the budget, the validation reserve kept back.
+      const auto solve_time_left = [&] {
+        return options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s;
+      };
+      if (solve_time_left() <= 0.0) {
         attempt.report += "; approach and tracking validated, no time left for the stabilisation";
         result.attempts.push_back(attempt);
         out_of_time = true;
@@ -342,15 +345,14 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
       const int rounds = quick_limit > 0 && quick_limit < full_limit ? 2 : 1;
       attempt.stabilisation_ran = true;
       for (int round = 1; round <= rounds; ++round) {
-        const double left_now = options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s;
-        if (round > 1 && left_now <= 0.0) {
+        const double left = solve_time_left();
+        if (round > 1 && left <= 0.0) {
           out_of_time = true;
           break;
         }
         SolverOptions stabilisation_solver = options.stabilisation_solver;
         stabilisation_solver.max_iterations = rounds == 2 && round == 1 ? quick_limit : full_limit;
-        stabilisation_solver.max_cpu_time_s =
-            std::max(0.05, std::min(stabilisation_solver.max_cpu_time_s, std::max(left_now, 0.0)));
+        stabilisation_solver.max_cpu_time_s = std::max(0.05, std::min(stabilisation_solver.max_cpu_time_s, left));
         stabilisation_solver.deadline = solve_deadline;
         const auto t_stabilise = Clock::now();
         const StabilisationSolveResult stabilisation =
