@@ -80,7 +80,7 @@ declare -A start_s
 for w in $worker_counts; do
   db="$work/w$w.db"
   rm -f "$db" "$db"-wal "$db"-shm
-  domain=$(( (RANDOM % 200) + 20 ))
+  domain=$(( (RANDOM % 115) + 116 ))  # clear of the tests' 1..115 (tests/support/dds_test_domain.h)
   pids=()
   for ((i = 1; i <= w; i++)); do
     "$bin_dir/spingrasp-worker" --domain "$domain" --worker-id "bench-w$i" >"$work/w$w-worker$i.log" 2>&1 &

@@ -26,7 +26,7 @@ Starts spingrasp-daemon on a table and evaluates it over DDS on loopback (the pa
   --budget S      time budget per plan [s] (default: $budget)
   --mode M        paper, extended or both (default: $mode)
   --seed N        trial seed (default: $seed)
-  --domain ID     DDS domain id 0..230 (default: random in 1..230)
+  --domain ID     DDS domain id 0..230 (default: random in 116..230; the tests use 1..115)
   --out DIR       trial CSV and pictures (default: <db folder>/evaluation-<table>)
   --bin DIR       folder with spingrasp-daemon and spingrasp-evaluate (default: \$SPINGRASP_BIN_DIR,
                   else the first of build/bin, build-*/bin that has both)
@@ -57,7 +57,8 @@ done
 [[ -f "$db" ]] || die "database '$db' does not exist (build a table first: deploy/run-local.sh)"
 [[ "$trials" =~ ^[1-9][0-9]*$ ]] || die "--trials must be a positive integer, got '$trials'"
 [[ "$seed" =~ ^[0-9]+$ ]] || die "--seed must be a non-negative integer, got '$seed'"
-if [[ -z "$domain" ]]; then domain=$(( (RANDOM % 230) + 1 )); fi
+# 116..230: the tests take 1..115 (tests/support/dds_test_domain.h), so a local job never meets them.
+if [[ -z "$domain" ]]; then domain=$(( (RANDOM % 115) + 116 )); fi
 [[ "$domain" =~ ^[0-9]+$ && "$domain" -le 230 ]] || die "--domain must be in 0..230, got '$domain'"
 if [[ -z "$bin_dir" ]]; then
   for candidate in "$repo/build/bin" "$repo"/build-*/bin; do

@@ -36,7 +36,7 @@ Builds a look-up table with a coordinator and local workers over DDS on loopback
   --seed N             table seed (default: $seed)
   --db FILE            SQLite database (default: $db, relative to the current folder)
   --table NAME         table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>])
-  --domain ID          DDS domain id 0..230 (default: random in 1..230)
+  --domain ID          DDS domain id 0..230 (default: random in 116..230; the tests use 1..115)
   --lease-s S          task lease (default: $lease_s)
   --max-attempts N     attempts before a task is marked failed (default: $max_attempts)
   --bin DIR            folder with spingrasp-coordinator and spingrasp-worker
@@ -76,7 +76,8 @@ done
 [[ "$starts" =~ ^[1-9][0-9]*$ ]] || die "--starts must be a positive integer, got '$starts'"
 [[ "$max_iterations" =~ ^[0-9]+$ ]] || die "--max-iterations must be a non-negative integer, got '$max_iterations'"
 [[ "$seed" =~ ^[0-9]+$ ]] || die "--seed must be a non-negative integer, got '$seed'"
-if [[ -z "$domain" ]]; then domain=$(( (RANDOM % 230) + 1 )); fi
+# 116..230: the tests take 1..115 (tests/support/dds_test_domain.h), so a local job never meets them.
+if [[ -z "$domain" ]]; then domain=$(( (RANDOM % 115) + 116 )); fi
 [[ "$domain" =~ ^[0-9]+$ && "$domain" -le 230 ]] || die "--domain must be in 0..230, got '$domain'"
 
 if [[ -z "$bin_dir" ]]; then

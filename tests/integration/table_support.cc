@@ -20,6 +20,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "tests/support/dds_test_domain.h"
+
 extern char** environ;
 
 namespace spingrasp::integration {
@@ -59,8 +61,7 @@ const std::string& TestEnv::Dir() {
 int TestEnv::Domain() {
   static const int domain = [] {
     setenv("CYCLONEDDS_URI", ("file://" + Source("deploy/cyclonedds-loopback.xml")).c_str(), 1);
-    // 1..230 from the pid, as the proto tests do, so test processes running in parallel do not meet.
-    return static_cast<int>(1 + getpid() % 230);
+    return spingrasp::testing::TestDomainForPid(getpid());
   }();
   return domain;
 }

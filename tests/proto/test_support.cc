@@ -1,6 +1,8 @@
 // Test environment, sample messages and comparisons for the proto tests (see test_support.h).
 #include "tests/proto/test_support.h"
 
+#include "tests/support/dds_test_domain.h"
+
 #include <unistd.h>
 
 #include <cstdlib>
@@ -14,7 +16,7 @@ dds_domainid_t TestDomain() {
     const std::string root = source_dir != nullptr ? source_dir : ".";
     const std::string uri = "file://" + root + "/deploy/cyclonedds-loopback.xml";
     setenv("CYCLONEDDS_URI", uri.c_str(), 1);
-    return static_cast<dds_domainid_t>(1 + getpid() % 230);
+    return static_cast<dds_domainid_t>(spingrasp::testing::TestDomainForPid(getpid()));
   }();
   return domain;
 }

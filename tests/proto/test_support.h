@@ -14,7 +14,7 @@
 namespace spingrasp::dds::testing {
 
 // Sets CYCLONEDDS_URI to deploy/cyclonedds-loopback.xml (from SPINGRASP_SOURCE_DIR) and returns a
-// domain id in 1..230 derived from the pid, so test processes running in parallel do not meet.
+// domain id from the pid (tests/support/dds_test_domain.h: 1..115, clear of the local jobs).
 // Call before the process creates its first participant.
 dds_domainid_t TestDomain();
 

@@ -15,6 +15,7 @@
 
 #include "planner/lookup/lookup_key.h"
 #include "storage/database.h"
+#include "tests/support/dds_test_domain.h"
 
 namespace spingrasp::services::testing {
 
@@ -22,7 +23,7 @@ dds_domainid_t TestDomain() {
   static const dds_domainid_t domain = [] {
     const std::string uri = "file://" + SourceDir() + "/deploy/cyclonedds-loopback.xml";
     setenv("CYCLONEDDS_URI", uri.c_str(), 1);
-    return static_cast<dds_domainid_t>(1 + getpid() % 230);
+    return static_cast<dds_domainid_t>(spingrasp::testing::TestDomainForPid(getpid()));
   }();
   return domain;
 }

@@ -15,8 +15,9 @@
 
 namespace spingrasp::services::testing {
 
-// Sets CYCLONEDDS_URI to deploy/cyclonedds-loopback.xml and returns a domain id in 1..230 from the
-// pid (parallel test processes do not meet). Call before the first participant.
+// Sets CYCLONEDDS_URI to deploy/cyclonedds-loopback.xml and returns a domain id from the pid
+// (tests/support/dds_test_domain.h: parallel test processes and local jobs do not meet). Call
+// before the first participant.
 dds_domainid_t TestDomain();
 std::string SourceDir();
 std::string BinaryDir();
