@@ -6,42 +6,161 @@
 // scenario's approach_cone_deg, 5 deg steps). The stretched arm reaches its wrist centre at ~1.55 m
 // (scenarios/reference/README.md). Base recoil is ignored: a necessary condition only.
 //
-//   build/bin/reach_scan [--scenario F] [--tool-length L (0.25 m)] phi1 phi2 phi3 spin [...]
+// With --ik N it also solves the pre-grasp pose itself, from N random configurations inside the
+// approach range (the global search's draw, then its damped-Newton projection, base held at rest):
+// how many reach the 5 pre-grasp equalities, how many of those keep the approach axis inside the
+// cone, and how many of those are collision-free at that instant, with the pair that stops the rest.
+// A key where none survives is out of reach for any trajectory the NLP could find (base recoil
+// aside); a key where many do but the global search finds nothing is limited by the path, not the
+// end pose. For the clear poses it also runs the straight-line approach to them (the global
+// search's initial guess, base free-floating) and prints the median base rotation and translation it
+// ends with and how far the pre-grasp point then is from G: the recoil the NLP has to absorb. The
+// same for the pre-grasp pose nearest theta_in (the projection seeded with theta_in itself), the
+// smallest swing the arm can make.
+//
+//   build/bin/reach_scan [--scenario F] [--tool-length L (0.25 m)] [--ik N] phi1 phi2 phi3 spin [...]
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
+#include "planner/collision/collision_world.h"
+#include "planner/dynamics/algorithms.h"
 #include "planner/model/scenario.h"
+#include "planner/problem/approach_problem.h"
 #include "planner/problem/grasp_task.h"
+#include "planner/search/global_search.h"
+#include "planner/search/initial_guess.h"
 
 using namespace spingrasp;
+
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// The --ik part (file comment): pre-grasp poses from the global search's random draws (table seed 1).
+void ScanPreGraspPoses(const Scenario& s, const GraspTask& task, const TargetMotion& motion, const CollisionWorld& world,
+                       int samples) {
+  const MultibodyModel& robot = s.robot;
+  const int n = robot.num_joints();
+  const double t_pre = s.phases.t0 + s.phases.approach;
+  const Posed X_OG = motion.GraspFramePose(t_pre), X_OT = motion.BodyPose(t_pre);
+  const Eigen::VectorXd lo = robot.LowerLimits(), hi = robot.UpperLimits();
+  const double f = s.tolerances.approach_range_fraction, cos_cone = std::cos(s.gripper.approach_cone_deg * M_PI / 180.0);
+  MultibodyData<double> data(robot);
+  SignedDistanceRequest request;
+  SignedDistanceResult distances;
+  int reached = 0, in_cone = 0, clear = 0;
+  std::map<std::string, int> blocking;  // least pair of the reached, in-cone poses that collide
+  std::vector<int> at_bound(n, 0);      // joints on the approach-range bound in poses that did not reach
+  ApproachOptions approach_options;
+  approach_options.constrain_tracking = false;
+  ApproachProblem approach(s, task, approach_options);
+  Eigen::VectorXd xl, xu;
+  approach.VariableBounds(&xl, &xu);
+  NlpEvaluation eval;
+  std::vector<double> base_turn_deg, base_shift_m, pre_grasp_miss_m;
+  // Base rotation [deg] and pre-grasp miss [m] at the end of the straight-line approach to theta.
+  auto recoil = [&](const Eigen::VectorXd& theta, double* turn_deg, double* miss_m) {
+    if (!approach.Evaluate(approach.StraightLineTo(theta).cwiseMax(xl).cwiseMin(xu), false, &eval)) return false;
+    *turn_deg = Eigen::AngleAxisd(approach.last_diagnostics().X_OB_final.R).angle() * 180.0 / M_PI;
+    *miss_m = eval.g.head<3>().norm();
+    return true;
+  };
+  {
+    const PreGraspIkResult nearest = ProjectOntoPreGrasp(s, motion, s.theta_in, 300);
+    ForwardKinematics(robot, data, Posed::Identity(), nearest.theta);
+    const double cone_deg =
+        std::acos(std::clamp(FramePose(robot, data, s.gripper.tool_frame).R.col(2).dot(X_OG.R.col(2)), -1.0, 1.0)) * 180.0 / M_PI;
+    ComputeSignedDistances(world, robot, data, X_OT, request, &distances);
+    double turn = NAN, miss = NAN;
+    recoil(nearest.theta, &turn, &miss);
+    std::printf("    pre-grasp pose nearest theta_in: residual %.2g, approach axis %.0f deg off z_G, least distance %.3f m; straight line to it turns the base %.1f deg, pre-grasp point %.3f m off G\n",
+                nearest.residual, cone_deg, distances.least_distance, turn, miss);
+  }
+  for (int k = 0; k < samples; ++k) {
+    const Eigen::VectorXd seed = MakeApproachStartGuess(s, approach, StartSeed(1, task, k), false, 0).theta;
+    const PreGraspIkResult ik = ProjectOntoPreGrasp(s, motion, seed, 300);
+    if (ik.residual > 1e-4) {
+      for (int j = 0; j < n; ++j) {
+        const double mid = 0.5 * (lo(j) + hi(j)), bound = f * 0.5 * (hi(j) - lo(j));
+        if (std::abs(std::abs(ik.theta(j) - mid) - bound) < 1e-6) ++at_bound[j];
+      }
+      continue;
+    }
+    ++reached;
+    ForwardKinematics(robot, data, Posed::Identity(), ik.theta);
+    if (FramePose(robot, data, s.gripper.tool_frame).R.col(2).dot(X_OG.R.col(2)) < cos_cone) continue;
+    ++in_cone;
+    ComputeSignedDistances(world, robot, data, X_OT, request, &distances);
+    if (distances.least_distance >= 0.0) {
+      ++clear;
+      double turn = 0.0, miss = 0.0;
+      if (!recoil(ik.theta, &turn, &miss)) continue;
+      base_turn_deg.push_back(turn);
+      base_shift_m.push_back(approach.last_diagnostics().X_OB_final.p.norm());
+      pre_grasp_miss_m.push_back(miss);
+    } else {
+      ++blocking[world.pair_name(distances.least_pair)];
+    }
+  }
+  std::printf("    pre-grasp IK from %d approach-range samples (base at rest): %d reach it, %d of those inside the cone, %d of those collision-free",
+              samples, reached, in_cone, clear);
+  if (!blocking.empty()) {
+    std::printf("; blocked by");
+    for (const auto& [pair, count] : blocking) std::printf(" %s x%d", pair.c_str(), count);
+  }
+  if (!base_turn_deg.empty())
+    std::printf("\n    straight-line approach to the clear poses (base free): base turned %.1f deg, moved %.3f m, pre-grasp point %.3f m off G (medians)",
+                Median(base_turn_deg), Median(base_shift_m), Median(pre_grasp_miss_m));
+  std::printf("\n    not reached: joints at their approach-range bound");
+  for (int j = 0; j < n; ++j) std::printf(" %d:%d", j + 1, at_bound[j]);
+  std::printf("\n");
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   std::string scenario_path = "scenarios/reference/scenario.yaml";
   double tool_length = 0.25;
+  int ik_samples = 0;
   std::vector<double> keys;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc) {
       scenario_path = argv[++i];
     } else if (!std::strcmp(argv[i], "--tool-length") && i + 1 < argc) {
       tool_length = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--ik") && i + 1 < argc) {
+      ik_samples = std::atoi(argv[++i]);
+      if (ik_samples < 1) {
+        std::fprintf(stderr, "reach_scan: --ik needs a positive number of samples, got '%s'\n", argv[i]);
+        return 2;
+      }
     } else {
       char* end = nullptr;
       keys.push_back(std::strtod(argv[i], &end));
       if (end == argv[i] || *end != '\0') {
-        std::fprintf(stderr, "reach_scan: '%s' is not a number\nusage: reach_scan [--scenario F] [--tool-length L] phi1 phi2 phi3 spin [...]\n", argv[i]);
+        std::fprintf(stderr, "reach_scan: '%s' is not a number\nusage: reach_scan [--scenario F] [--tool-length L] [--ik N] phi1 phi2 phi3 spin [...]\n", argv[i]);
         return 2;
       }
     }
   }
   if (keys.empty() || keys.size() % 4 != 0) {
-    std::fprintf(stderr, "usage: reach_scan [--scenario F] [--tool-length L] phi1 phi2 phi3 spin [...] (groups of 4)\n");
+    std::fprintf(stderr, "usage: reach_scan [--scenario F] [--tool-length L] [--ik N] phi1 phi2 phi3 spin [...] (groups of 4)\n");
     return 2;
   }
   const Scenario s = LoadScenario(scenario_path);
+  const CollisionWorld world(s);
   // Shoulder: arm_joint_2's origin in O with the base at its initial pose (identity) and q = 0.
   const MultibodyModel& model = s.robot;
   int shoulder_body = -1;
@@ -59,6 +178,12 @@ int main(int argc, char** argv) {
   const double cone = s.gripper.approach_cone_deg;
   std::printf("# reach_scan: %s, shoulder (arm_joint_2) at (%.3f %.3f %.3f) m, wrist centre %.2f m behind G, cone +-%.0f deg\n",
               scenario_path.c_str(), shoulder(0), shoulder(1), shoulder(2), behind, cone);
+  {
+    MultibodyData<double> data(model);
+    ForwardKinematics(model, data, Posed::Identity(), s.theta_in);
+    const Vector3d tool = FramePose(model, data, s.gripper.tool_frame).p;
+    std::printf("# at theta_in (base at rest) the tool point is at (%.2f %.2f %.2f) m\n", tool(0), tool(1), tool(2));
+  }
   const double t_pre = s.phases.t0 + s.phases.approach, t_grasp = s.phases.GraspTime();
   for (size_t k = 0; k < keys.size(); k += 4) {
     const GraspTask task = GraspTask::FromDegrees(keys[k], keys[k + 1], keys[k + 2], keys[k + 3]);
@@ -78,6 +203,7 @@ int main(int argc, char** argv) {
                   keys[k], keys[k + 1], keys[k + 2], keys[k + 3], t, G.p(0), G.p(1), G.p(2), x(0), x(1), x(2), z(0), z(1),
                   z(2), (G.p - shoulder).norm(), near, far);
     }
+    if (ik_samples > 0) ScanPreGraspPoses(s, task, motion, world, ik_samples);
   }
   return 0;
 }
