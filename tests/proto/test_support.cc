@@ -1,12 +1,12 @@
 // Test environment, sample messages and comparisons for the proto tests (see test_support.h).
 #include "tests/proto/test_support.h"
 
-#include "tests/support/dds_test_domain.h"
-
 #include <unistd.h>
 
 #include <cstdlib>
 #include <string>
+
+#include "tests/support/dds_test_domain.h"
 
 namespace spingrasp::dds::testing {
 
