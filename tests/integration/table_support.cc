@@ -59,10 +59,7 @@ const std::string& TestEnv::Dir() {
 }
 
 int TestEnv::Domain() {
-  static const int domain = [] {
-    setenv("CYCLONEDDS_URI", ("file://" + Source("deploy/cyclonedds-loopback.xml")).c_str(), 1);
-    return spingrasp::testing::TestDomainForPid(getpid());
-  }();
+  static const int domain = spingrasp::testing::UseLoopbackTestDomain(Source("deploy/cyclonedds-loopback.xml"));
   return domain;
 }
 

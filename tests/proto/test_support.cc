@@ -14,9 +14,7 @@ dds_domainid_t TestDomain() {
   static const dds_domainid_t domain = [] {
     const char* source_dir = std::getenv("SPINGRASP_SOURCE_DIR");
     const std::string root = source_dir != nullptr ? source_dir : ".";
-    const std::string uri = "file://" + root + "/deploy/cyclonedds-loopback.xml";
-    setenv("CYCLONEDDS_URI", uri.c_str(), 1);
-    return static_cast<dds_domainid_t>(spingrasp::testing::TestDomainForPid(getpid()));
+    return static_cast<dds_domainid_t>(spingrasp::testing::UseLoopbackTestDomain(root + "/deploy/cyclonedds-loopback.xml"));
   }();
   return domain;
 }

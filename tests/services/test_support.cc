@@ -20,11 +20,8 @@
 namespace spingrasp::services::testing {
 
 dds_domainid_t TestDomain() {
-  static const dds_domainid_t domain = [] {
-    const std::string uri = "file://" + SourceDir() + "/deploy/cyclonedds-loopback.xml";
-    setenv("CYCLONEDDS_URI", uri.c_str(), 1);
-    return static_cast<dds_domainid_t>(spingrasp::testing::TestDomainForPid(getpid()));
-  }();
+  static const dds_domainid_t domain = static_cast<dds_domainid_t>(
+      spingrasp::testing::UseLoopbackTestDomain(SourceDir() + "/deploy/cyclonedds-loopback.xml"));
   return domain;
 }
 

@@ -6,11 +6,21 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
+#include <string>
+
 namespace spingrasp::testing {
 
 inline constexpr int kFirstTestDomain = 1;
 inline constexpr int kTestDomainCount = 115;  // local jobs: 116..230
 
 inline int TestDomainForPid(pid_t pid) { return kFirstTestDomain + static_cast<int>(pid % kTestDomainCount); }
+
+/// Points Cyclone DDS at the loopback configuration `loopback_xml` (CYCLONEDDS_URI) and returns this
+/// process's test domain. Call before the process creates its first participant.
+inline int UseLoopbackTestDomain(const std::string& loopback_xml) {
+  setenv("CYCLONEDDS_URI", ("file://" + loopback_xml).c_str(), 1);
+  return TestDomainForPid(getpid());
+}
 
 }  // namespace spingrasp::testing
