@@ -70,6 +70,16 @@ void ScanPreGraspPoses(const Scenario& s, const GraspTask& task, const TargetMot
   approach.VariableBounds(&xl, &xu);
   NlpEvaluation eval;
   std::vector<double> base_turn_deg, base_shift_m, pre_grasp_miss_m;
+  // cos of the angle between the tool's approach axis and z_G at theta (base at rest); leaves the
+  // configuration in `data` for least_distance_there().
+  auto approach_cos_at = [&](const Eigen::VectorXd& theta) {
+    ForwardKinematics(robot, data, Posed::Identity(), theta);
+    return FramePose(robot, data, s.gripper.tool_frame).R.col(2).dot(X_OG.R.col(2));
+  };
+  auto least_distance_there = [&] {
+    ComputeSignedDistances(world, robot, data, X_OT, request, &distances);
+    return distances.least_distance;
+  };
   // Base rotation [deg] and pre-grasp miss [m] at the end of the straight-line approach to theta.
   auto recoil = [&](const Eigen::VectorXd& theta, double* turn_deg, double* miss_m) {
     if (!approach.Evaluate(approach.StraightLineTo(theta).cwiseMax(xl).cwiseMin(xu), false, &eval)) return false;
@@ -79,14 +89,12 @@ void ScanPreGraspPoses(const Scenario& s, const GraspTask& task, const TargetMot
   };
   {
     const PreGraspIkResult nearest = ProjectOntoPreGrasp(s, motion, s.theta_in, 300);
-    ForwardKinematics(robot, data, Posed::Identity(), nearest.theta);
-    const double cone_deg =
-        std::acos(std::clamp(FramePose(robot, data, s.gripper.tool_frame).R.col(2).dot(X_OG.R.col(2)), -1.0, 1.0)) * 180.0 / M_PI;
-    ComputeSignedDistances(world, robot, data, X_OT, request, &distances);
+    const double cone_deg = std::acos(std::clamp(approach_cos_at(nearest.theta), -1.0, 1.0)) * 180.0 / M_PI;
+    const double least_distance = least_distance_there();
     double turn = NAN, miss = NAN;
     recoil(nearest.theta, &turn, &miss);
     std::printf("    pre-grasp pose nearest theta_in: residual %.2g, approach axis %.0f deg off z_G, least distance %.3f m; straight line to it turns the base %.1f deg, pre-grasp point %.3f m off G\n",
-                nearest.residual, cone_deg, distances.least_distance, turn, miss);
+                nearest.residual, cone_deg, least_distance, turn, miss);
   }
   for (int k = 0; k < samples; ++k) {
     const Eigen::VectorXd seed = MakeApproachStartGuess(s, approach, StartSeed(1, task, k), false, 0).theta;
@@ -99,11 +107,9 @@ void ScanPreGraspPoses(const Scenario& s, const GraspTask& task, const TargetMot
       continue;
     }
     ++reached;
-    ForwardKinematics(robot, data, Posed::Identity(), ik.theta);
-    if (FramePose(robot, data, s.gripper.tool_frame).R.col(2).dot(X_OG.R.col(2)) < cos_cone) continue;
+    if (approach_cos_at(ik.theta) < cos_cone) continue;
     ++in_cone;
-    ComputeSignedDistances(world, robot, data, X_OT, request, &distances);
-    if (distances.least_distance >= 0.0) {
+    if (least_distance_there() >= 0.0) {
       ++clear;
       double turn = 0.0, miss = 0.0;
       if (!recoil(ik.theta, &turn, &miss)) continue;
