@@ -189,6 +189,42 @@ int main(int argc, char** argv) {
     ForwardKinematics(model, data, Posed::Identity(), s.theta_in);
     const Vector3d tool = FramePose(model, data, s.gripper.tool_frame).p;
     std::printf("# at theta_in (base at rest) the tool point is at (%.2f %.2f %.2f) m\n", tool(0), tool(1), tool(2));
+    // The sphere about the Target's com that its bodies sweep in any attitude, and how far the arm's
+    // bodies at theta_in stay outside it: a start that is safe whatever the Target's attitude at t0.
+    double sweep = 0.0;
+    for (const CollisionBody& b : s.collision_bodies) {
+      if (!b.on_target) continue;
+      if (b.shape.kind == CollisionShape::Kind::kBox) {
+        for (int corner = 0; corner < 8; ++corner) {
+          const Vector3d u((corner & 1) ? 0.5 : -0.5, (corner & 2) ? 0.5 : -0.5, (corner & 4) ? 0.5 : -0.5);
+          sweep = std::max(sweep, (b.X_BG * Vector3d(u.cwiseProduct(b.shape.box_size))).norm());
+        }
+      } else {
+        for (double end : {-0.5, 0.5})
+          sweep = std::max(sweep, (b.X_BG * Vector3d(0, 0, end * b.shape.length)).norm() + b.shape.radius);
+      }
+    }
+    double clearance = INFINITY;
+    std::string closest;
+    for (const CollisionBody& b : s.collision_bodies) {
+      if (b.on_target) continue;
+      const Posed X_OG = data.X_O[b.robot_body] * b.X_BG;
+      const Vector3d c = X_OG.Inverse() * s.target.p_O_com;  // the com in the geometry's frame
+      double d = 0.0;
+      if (b.shape.kind == CollisionShape::Kind::kBox) {
+        const Vector3d h = 0.5 * b.shape.box_size;
+        d = (c - c.cwiseMax(-h).cwiseMin(h)).norm();
+      } else {
+        const double z = std::clamp(c(2), -0.5 * b.shape.length, 0.5 * b.shape.length);
+        d = (c - Vector3d(0, 0, z)).norm() - b.shape.radius;
+      }
+      if (d - sweep < clearance) {
+        clearance = d - sweep;
+        closest = b.name;
+      }
+    }
+    std::printf("# at theta_in the robot's bodies clear the Target's swept sphere (radius %.2f m about its com) by %.3f m (%s)\n",
+                sweep, clearance, closest.c_str());
   }
   const double t_pre = s.phases.t0 + s.phases.approach, t_grasp = s.phases.GraspTime();
   for (size_t k = 0; k < keys.size(); k += 4) {

@@ -11,7 +11,7 @@ set(SPINGRASP_BUILD_VERSION_OVERRIDE "" CACHE STRING
 if(SPINGRASP_BUILD_VERSION_OVERRIDE)
   set(spingrasp_build_version "${SPINGRASP_BUILD_VERSION_OVERRIDE}")
 else()
-  set(spingrasp_build_version "${PROJECT_VERSION}+wire2")
+  set(spingrasp_build_version "${PROJECT_VERSION}+wire3")
 endif()
 
 spingrasp_library(task_codec

@@ -18,6 +18,7 @@ template <typename T> using Vec4 = Eigen::Matrix<T, 4, 1>;
 template <typename T> using Vec6 = Eigen::Matrix<T, 6, 1>;
 template <typename T> using Mat3 = Eigen::Matrix<T, 3, 3>;
 template <typename T> using Mat6 = Eigen::Matrix<T, 6, 6>;
+using Vector2d = Eigen::Vector2d;
 using Vector3d = Eigen::Vector3d;
 using Matrix3d = Eigen::Matrix3d;
 using Vector6d = Eigen::Matrix<double, 6, 1>;

@@ -3,6 +3,7 @@
 // is documented, value by value, in scenarios/reference/README.md.
 #include "planner/model/scenario.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -192,7 +193,8 @@ YamlMap YamlValue::Map(std::vector<std::string> allowed) const {
 }
 
 const std::vector<std::string> kRootKeys = {"name",    "urdf",       "theta_in_deg", "target",
-                                            "phases",  "gripper",    "tolerances",   "collision_pairs"};
+                                            "phases",  "gripper",    "tolerances",   "collision_pairs",
+                                            "servicer_maneuver"};
 
 YAML::Node ParseYamlText(const std::string& text, const std::string& label) {
   try {
@@ -223,7 +225,8 @@ Posed ReadPose(const YamlMap& map, bool rpy_required) {
 
 void ReadTolerances(const YamlValue& v, Tolerances* t) {
   const YamlMap m = v.Map({"approach_range_fraction", "stabilisation_range_fraction", "joint_speed_limit",
-                           "integrator_tolerance", "pose_position", "pose_orientation_deg", "margin_k", "via_points"});
+                           "integrator_tolerance", "pose_position", "pose_orientation_deg", "margin_k", "via_points",
+                           "joint_acceleration_limit"});
   if (auto x = m.Optional("approach_range_fraction")) t->approach_range_fraction = x->InRange(0.0, true, 1.0);
   if (auto x = m.Optional("stabilisation_range_fraction")) t->stabilisation_range_fraction = x->InRange(0.0, true, 1.0);
   if (auto x = m.Optional("joint_speed_limit")) t->joint_speed_limit = x->Positive();
@@ -231,6 +234,7 @@ void ReadTolerances(const YamlValue& v, Tolerances* t) {
   if (auto x = m.Optional("pose_position")) t->pose_position = x->Positive();
   if (auto x = m.Optional("pose_orientation_deg")) t->pose_orientation_deg = x->InRange(0.0, true, 180.0);
   if (auto x = m.Optional("margin_k")) t->margin_k = x->InRange(0.0, false, 1.0);
+  if (auto x = m.Optional("joint_acceleration_limit")) t->joint_acceleration_limit = x->Positive();
   if (auto x = m.Optional("via_points")) {
     t->via_points = x->Integer();
     if (t->via_points < 2) x->Fail("must be at least 2, got " + std::to_string(t->via_points));
@@ -238,12 +242,52 @@ void ReadTolerances(const YamlValue& v, Tolerances* t) {
 }
 
 void ReadPhases(const YamlValue& v, PhaseTimes* p) {
-  const YamlMap m = v.Map({"t0", "approach", "tracking", "tracking_extension", "stabilisation"});
+  const YamlMap m = v.Map({"t0", "approach", "tracking", "tracking_extension", "tracking_ramp", "stabilisation"});
   if (auto x = m.Optional("t0")) p->t0 = x->Number();
   if (auto x = m.Optional("approach")) p->approach = x->Positive();
   if (auto x = m.Optional("tracking")) p->tracking = x->Positive();
   if (auto x = m.Optional("tracking_extension")) p->tracking_extension = x->NonNegative();
   if (auto x = m.Optional("stabilisation")) p->stabilisation = x->Positive();
+  if (auto x = m.Optional("tracking_ramp")) {
+    p->tracking_ramp = x->NonNegative();
+    // The law must be at full rate before the grasp, or the homing's last part is not tracked.
+    if (p->tracking_ramp > 0.8 * p->tracking)
+      x->Fail("must be at most 80% of phases.tracking (" + Str(p->tracking) + " s), got " + Str(p->tracking_ramp));
+  }
+}
+
+Vector2d ReadXz(const YamlValue& v, const std::string& what) {
+  const std::vector<YamlValue> items = v.Items(2, what);
+  return Vector2d(items[0].Number(), items[1].Number());
+}
+
+void ReadServicerManeuver(const YamlValue& v, ServicerManeuverSpec* m) {
+  const YamlMap map = v.Map({"observation_point", "duration", "max_speed", "profile", "mating_point_lower",
+                             "mating_point_upper", "via_points", "check_rate_hz", "cost_weight"});
+  if (auto x = map.Optional("observation_point")) m->observation_point = ReadXz(*x, "x z in metres (orbital plane)");
+  if (auto x = map.Optional("duration")) m->duration = x->InRange(0.0, true, 1e5);
+  if (auto x = map.Optional("max_speed")) m->max_speed = x->InRange(0.0, true, 10.0);
+  if (auto x = map.Optional("profile")) {
+    const std::string p = x->String();
+    if (p == "quintic") m->profile = ServicerManeuverSpec::Profile::kQuintic;
+    else if (p == "trapezoid") m->profile = ServicerManeuverSpec::Profile::kTrapezoid;
+    else x->Fail("must be quintic or trapezoid, got '" + p + "'");
+  }
+  if (auto x = map.Optional("mating_point_lower")) m->lower = ReadXz(*x, "x z in metres (orbital plane)");
+  if (auto x = map.Optional("mating_point_upper")) {
+    m->upper = ReadXz(*x, "x z in metres (orbital plane)");
+    if (!(m->upper.array() > m->lower.array()).all())
+      x->Fail("must exceed mating_point_lower in x and in z");
+  }
+  if (!((m->observation_point.array() >= m->lower.array()).all() &&
+        (m->observation_point.array() <= m->upper.array()).all()))
+    v.Fail("observation_point must lie inside [mating_point_lower, mating_point_upper] (staying put is a mating point)");
+  if (auto x = map.Optional("via_points")) {
+    m->via_points = x->Integer();
+    if (m->via_points < 2 || m->via_points > 5000) x->Fail("must be in 2..5000, got " + std::to_string(m->via_points));
+  }
+  if (auto x = map.Optional("check_rate_hz")) m->check_rate_hz = x->InRange(0.0, true, 1000.0);
+  if (auto x = map.Optional("cost_weight")) m->cost_weight = x->NonNegative();
 }
 
 void ReadGripper(const YamlValue& v, const MultibodyModel& robot, const std::string& urdf_name, GripperSpec* g) {
@@ -404,6 +448,7 @@ Scenario Build(const YAML::Node& doc, const std::string& yaml_label, const std::
   s.collision_bodies = std::move(robot.collision_bodies);
   if (auto t = root.Optional("tolerances")) ReadTolerances(*t, &s.tolerances);
   if (auto p = root.Optional("phases")) ReadPhases(*p, &s.phases);
+  if (auto m = root.Optional("servicer_maneuver")) ReadServicerManeuver(*m, &s.servicer_maneuver);
   ReadGripper(root.Required("gripper"), s.robot, s.urdf_name, &s.gripper);
   s.theta_in = ReadThetaIn(root.Required("theta_in_deg"), s.robot, s.urdf_name, s.tolerances);
   ReadTarget(root.Required("target"), s.urdf_name, &s.target, &s.collision_bodies);
@@ -467,6 +512,24 @@ Scenario ParseScenarioBundle(const std::string& bundle, const std::string& origi
   s.content = MakeScenarioBundle(files);
   s.content_hash = Sha256Hex(s.content);
   return s;
+}
+
+double ServicerManeuverSpec::Progress(double u) const {
+  u = std::clamp(u, 0.0, 1.0);
+  if (profile == Profile::kQuintic) return u * u * u * (10 - 15 * u + 6 * u * u);
+  // Constant acceleration a over [0, 1/3], cruise, deceleration over [2/3, 1]; a = 4.5 (in units of
+  // the distance per duration^2) puts the end at 1.
+  if (u < 1.0 / 3) return 2.25 * u * u;
+  if (u < 2.0 / 3) return 0.25 + 1.5 * (u - 1.0 / 3);
+  return 1.0 - 2.25 * (1 - u) * (1 - u);
+}
+
+double ServicerManeuverSpec::ProgressRate(double u) const {
+  if (u <= 0.0 || u >= 1.0) return 0.0;
+  if (profile == Profile::kQuintic) return 30 * u * u * (1 - u) * (1 - u);
+  if (u < 1.0 / 3) return 4.5 * u;
+  if (u < 2.0 / 3) return 1.5;
+  return 4.5 * (1 - u);
 }
 
 }  // namespace spingrasp

@@ -69,8 +69,38 @@ struct PhaseTimes {
   double approach = 10.0;            ///< t_f1
   double tracking = 2.5;             ///< t_f2
   double tracking_extension = 2.0;   ///< t_f2+ - t_f2
+  /// The tracking law's rates are faded in over this time from the rest in which the approach ends
+  /// (a quintic: rates, accelerations and jerks are zero at the boundary, as the approach spline's),
+  /// so the joint rates are continuous across the approach/tracking boundary. 0 = the paper's eq. 6
+  /// as it stands: the law starts at full rate and the rates step (kept for comparison only).
+  double tracking_ramp = 1.0;
   double stabilisation = 10.0;       ///< t_f3
   double GraspTime() const { return t0 + approach + tracking; }
+};
+
+/// Phase 0, the Servicer's own manoeuvre before the approach (paper II-B and III-E): a rest-to-rest
+/// translation in the orbital plane from the Observation Point to the mating point (x, z in O; y = 0),
+/// attitude fixed, arm at theta_in, over `duration` seconds ending at t0. Off in the table search by
+/// default (the Servicer then starts the approach at the Observation Point, as in the paper); switched
+/// on per table, its mating point becomes two NLP variables inside [lower, upper].
+struct ServicerManeuverSpec {
+  enum class Profile { kQuintic, kTrapezoid };
+  Vector2d observation_point = Vector2d::Zero();  ///< (x, z) in O [m]
+  double duration = 200.0;                        ///< [s]
+  double max_speed = 0.02;                        ///< [m/s]
+  /// kQuintic: s = 10 u^3 - 15 u^4 + 6 u^5 (smooth, peak speed 1.875 d / T); kTrapezoid: constant
+  /// acceleration over the first and last third (peak speed 1.5 d / T).
+  Profile profile = Profile::kQuintic;
+  Vector2d lower = Vector2d(-0.6, -0.6), upper = Vector2d(0.6, 0.6);  ///< mating point box (x, z) in O [m]
+  int via_points = 200;        ///< NLP collision samples over the duration
+  double check_rate_hz = 20.0;  ///< the dense validator's samples
+  /// Weight of |mating point - observation point|^2 in the approach cost [W^2 s / m^2]: without it
+  /// the optimizer would let the Servicer do the arm's work (the paper's Gamma_energy -> 0 remark).
+  double cost_weight = 100.0;
+  double PeakSpeedFactor() const { return profile == Profile::kQuintic ? 1.875 : 1.5; }
+  /// Fraction of the way travelled at u = elapsed / duration in [0, 1], and its rate d/du.
+  double Progress(double u) const;
+  double ProgressRate(double u) const;
 };
 
 /// The gripper's tool frame E: z_E = approach axis, x_E = closing axis.
@@ -92,6 +122,10 @@ struct Tolerances {
   double pose_position = 1e-3;             ///< validator: pre-grasp / grasp position error [m]
   double pose_orientation_deg = 0.5;       ///< validator: orientation error [deg]
   double margin_k = 0.5;                   ///< k of Gamma_margin (eq. 14)
+  /// Joint acceleration bound of the dense check over the whole manoeuvre [rad/s^2], measured as the
+  /// rate change between consecutive samples over their spacing, so a rate step at a phase boundary
+  /// shows as a violation.
+  double joint_acceleration_limit = 2.0;
   int via_points = 20;                     ///< k via points per phase
 };
 
@@ -107,6 +141,7 @@ struct Scenario {
   std::vector<CollisionBody> collision_bodies;
   std::vector<CollisionPair> pairs;
   PhaseTimes phases;
+  ServicerManeuverSpec servicer_maneuver;
   GripperSpec gripper;
   Tolerances tolerances;
 

@@ -9,6 +9,7 @@
 #include "planner/collision/collision_world.h"
 #include "planner/dynamics/autodiff.h"
 #include "planner/problem/nlp_rows.h"
+#include "planner/problem/servicer_maneuver.h"
 #include "planner/problem/spline_trajectory.h"
 
 namespace spingrasp {
@@ -90,6 +91,14 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
       throw std::invalid_argument("ApproachProblem: initial_tracking_rate_fraction must be in (0, 1]");
     n_initial_rates_ = n_joints_;
   }
+  if (options_.free_mating_point) {
+    servicer_distances_ = std::make_unique<ServicerManeuverDistances>(scenario, *collision_, target_,
+                                                                      scenario.servicer_maneuver.via_points);
+    n_servicer_ = 1 + servicer_distances_->num_rows();
+  }
+  if (num_variables() > kMaxAdDirections)
+    throw std::invalid_argument("ApproachProblem: " + std::to_string(num_variables()) +
+                                " variables exceed the AD limit of " + std::to_string(kMaxAdDirections));
 
   std::vector<double> gx, gw;
   GaussLegendre(options_.quadrature_points, &gx, &gw);
@@ -106,9 +115,23 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
 
 ApproachProblem::~ApproachProblem() = default;
 
-int ApproachProblem::num_variables() const { return layout_.num_params(); }
+int ApproachProblem::num_variables() const { return layout_.num_params() + (options_.free_mating_point ? 2 : 0); }
 int ApproachProblem::num_constraints() const {
-  return n_pregrasp_ + n_speed_ + n_position_ + n_collision_ + n_initial_rates_ + n_tracking_;
+  return n_pregrasp_ + n_speed_ + n_position_ + n_collision_ + n_initial_rates_ + n_servicer_ + n_tracking_;
+}
+
+Vector2d ApproachProblem::MatingPointOf(const Eigen::VectorXd& x) const {
+  if (options_.free_mating_point) return x.segment<2>(layout_.num_params());
+  return options_.fixed_mating_point.value_or(scenario_.servicer_maneuver.observation_point);
+}
+
+Eigen::VectorXd ApproachProblem::StraightLineTo(const Eigen::VectorXd& theta,
+                                                const std::optional<Vector2d>& mating_point) const {
+  const Eigen::VectorXd p = layout_.StraightLineParameters(theta);
+  if (!options_.free_mating_point) return p;
+  Eigen::VectorXd x(num_variables());
+  x << p, mating_point.value_or(scenario_.servicer_maneuver.observation_point);
+  return x;
 }
 
 void ApproachProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
@@ -126,6 +149,10 @@ void ApproachProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* up
       (*lower)(layout_.ParameterOffset(j) + i) = mid - f * half;
       (*upper)(layout_.ParameterOffset(j) + i) = mid + f * half;
     }
+  }
+  if (options_.free_mating_point) {
+    lower->tail<2>() = scenario_.servicer_maneuver.lower;
+    upper->tail<2>() = scenario_.servicer_maneuver.upper;
   }
 }
 
@@ -161,6 +188,18 @@ void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* 
     const double bound = options_.initial_tracking_rate_fraction * (vmax(j) - options_.tracking_speed_safety);
     (*lower)(row) = -bound;
     (*upper)(row) = bound;
+  }
+  if (n_servicer_ > 0) {
+    // |MP - OP|^2 <= (v_max T / c)^2: the profile's peak speed c |MP - OP| / T within the limit.
+    const ServicerManeuverSpec& m = scenario_.servicer_maneuver;
+    const double reach = m.max_speed * m.duration / m.PeakSpeedFactor();
+    (*lower)(row) = -INFINITY;
+    (*upper)(row) = reach * reach;
+    ++row;
+    for (int r = 0; r < servicer_distances_->num_rows(); ++r, ++row) {
+      (*lower)(row) = servicer_distances_->RequiredDistance(r) + options_.distance_safety;
+      (*upper)(row) = INFINITY;
+    }
   }
   if (n_tracking_ == 0) return;
   const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
@@ -218,8 +257,13 @@ std::string ApproachProblem::ConstraintName(int i) const {
   };
   if (i >= n_collision_ && i < n_collision_ + n_initial_rates_)
     return "initial_tracking_joint_speed[joint " + std::to_string(i - n_collision_ + 1) + "]";
+  if (i >= n_collision_ + n_initial_rates_ && i < n_collision_ + n_initial_rates_ + n_servicer_) {
+    const int r = i - n_collision_ - n_initial_rates_;
+    if (r == 0) return "servicer_maneuver_speed";
+    return "servicer_maneuver_signed_distance" + servicer_distances_->RowName(r - 1);
+  }
   if (i >= n_collision_) {
-    i -= n_collision_ + n_initial_rates_;
+    i -= n_collision_ + n_initial_rates_ + n_servicer_;
     const int per_step = 2 * n + static_cast<int>(tracking_pairs_.size());
     const int step = i / per_step, r = i % per_step;
     if (step >= options_.tracking_steps) {
@@ -241,8 +285,9 @@ std::string ApproachProblem::ConstraintName(int i) const {
 
 void ApproachProblem::FreezeStepSequence(const Eigen::VectorXd& x) {
   frozen_steps_.clear();
-  SplineTrajectory traj(layout_, x, scenario_.phases.t0);
-  frozen_steps_ = IntegrateBaseMotion(scenario_.robot, traj.AsFunction(), StateOfPose(Posed::Identity()), Vector6d::Zero(),
+  SplineTrajectory traj(layout_, x.head(layout_.num_params()), scenario_.phases.t0);
+  const Posed X_OB0(Matrix3d::Identity(), PositionOfMatingPoint(MatingPointOf(x)));
+  frozen_steps_ = IntegrateBaseMotion(scenario_.robot, traj.AsFunction(), StateOfPose(X_OB0), Vector6d::Zero(),
                                       scenario_.phases.t0, scenario_.phases.t0 + scenario_.phases.approach, via_times_,
                                       SampleMode::kStepToSamples, options_.integrator)
                       .step_times;
@@ -253,14 +298,15 @@ bool ApproachProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivatives, 
     throw std::invalid_argument("ApproachProblem::Evaluate: x has size " + std::to_string(x.size()) + ", expected " +
                                 std::to_string(num_variables()));
   if (!x.allFinite()) return false;
-  SplineTrajectory traj(layout_, x, scenario_.phases.t0);
+  const int n_spline = layout_.num_params();
+  SplineTrajectory traj(layout_, x.head(n_spline), scenario_.phases.t0);
+  const Posed X_OB0(Matrix3d::Identity(), PositionOfMatingPoint(MatingPointOf(x)));
   BaseMotionResult nominal;
   if (!frozen_steps_.empty()) {
     nominal.step_times = frozen_steps_;
   } else {
     try {
-      nominal = IntegrateBaseMotion(scenario_.robot, traj.AsFunction(), StateOfPose(Posed::Identity()),
-                                    Vector6d::Zero(), scenario_.phases.t0,
+      nominal = IntegrateBaseMotion(scenario_.robot, traj.AsFunction(), StateOfPose(X_OB0), Vector6d::Zero(), scenario_.phases.t0,
                                     scenario_.phases.t0 + scenario_.phases.approach, via_times_,
                                     SampleMode::kStepToSamples, options_.integrator);
     } catch (const std::exception&) {
@@ -285,12 +331,12 @@ bool ApproachProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivatives, 
     out->grad_f.resize(np);
   }
   // Linear rows: exact by construction.
-  out->g.segment(n_pregrasp_, n_speed_) = speed_rows_ * x + speed_offset_;
-  if (with_derivatives) out->jac_g.middleRows(n_pregrasp_, n_speed_) = speed_rows_;
+  out->g.segment(n_pregrasp_, n_speed_) = speed_rows_ * x.head(n_spline) + speed_offset_;
+  if (with_derivatives) out->jac_g.block(n_pregrasp_, 0, n_speed_, n_spline) = speed_rows_;
   diagnostics_.max_joint_speed = out->g.segment(n_pregrasp_, n_speed_).cwiseAbs().maxCoeff();
   if (n_position_ > 0) {
-    out->g.segment(n_pregrasp_ + n_speed_, n_position_) = position_rows_ * x + position_offset_;
-    if (with_derivatives) out->jac_g.middleRows(n_pregrasp_ + n_speed_, n_position_) = position_rows_;
+    out->g.segment(n_pregrasp_ + n_speed_, n_position_) = position_rows_ * x.head(n_spline) + position_offset_;
+    if (with_derivatives) out->jac_g.block(n_pregrasp_ + n_speed_, 0, n_position_, n_spline) = position_rows_;
   }
   try {
     if (with_derivatives) {
@@ -309,8 +355,9 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
                                         const std::vector<int>& via_index, NlpEvaluation* out) {
   constexpr bool kAd = !std::is_same_v<T, double>;
   const MultibodyModel& robot = scenario_.robot;
-  const int nd = num_variables();
-  SplineTrajectory traj(layout_, x, scenario_.phases.t0);
+  const int nd = num_variables(), n_spline = layout_.num_params();
+  SplineTrajectory traj(layout_, x.head(n_spline), scenario_.phases.t0);
+  const Vector2d mating_point = MatingPointOf(x);
   MultibodyData<T> data(robot);
   JointSample<T> js;
   auto sample = [&](double t) {
@@ -321,8 +368,15 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
   std::vector<BaseState<T>> via_states;
   {
     BaseState<T> x0;
-    const BaseStated x0d = StateOfPose(Posed::Identity());
+    const BaseStated x0d = StateOfPose(Posed(Matrix3d::Identity(), PositionOfMatingPoint(mating_point)));
     for (int i = 0; i < 7; ++i) x0(i) = Lift<T>(x0d(i), nd);
+    if constexpr (kAd) {
+      // The base starts at the mating point: its x and z are the last two variables when free.
+      if (options_.free_mating_point) {
+        x0(0).derivatives()(n_spline) = 1.0;
+        x0(2).derivatives()(n_spline + 1) = 1.0;
+      }
+    }
     Vec6<T> h0;
     for (int i = 0; i < 6; ++i) h0(i) = Lift<T>(0.0, nd);
     JointTrajectoryFn<T> fn = [&](double t, JointSample<T>& s) {
@@ -403,9 +457,26 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
   }
 
   if (n_initial_rates_ > 0) {
-    const TrackingReference<T> ref = MakeTrackingReference(scenario_, target_, X_OE_final, tf);
+    // The rates the law fades in to: bounding them keeps the approach's end where tracking can start.
+    TrackingReference<T> ref = MakeTrackingReference(scenario_, target_, X_OE_final, tf);
+    ref.fade_in = false;
     const VecX<T> qd = TrackingJointRates<T>(scenario_, target_, ref, options_.tracking, data, q_final, base_final, tf);
     for (int j = 0; j < n_initial_rates_; ++j) Store(qd(j), row++, out);
+  }
+
+  // Phase 0: the Servicer manoeuvre's speed and its sampled distances, functions of the mating point only.
+  if (n_servicer_ > 0) {
+    const Vector2d d = mating_point - scenario_.servicer_maneuver.observation_point;
+    out->g(row) = d.squaredNorm();
+    if constexpr (kAd) out->jac_g.block<1, 2>(row, n_spline) = 2.0 * d.transpose();
+    ++row;
+    std::vector<ServicerManeuverDistances::Row> rows;
+    servicer_distances_->Evaluate(mating_point, &rows);
+    for (const ServicerManeuverDistances::Row& r : rows) {
+      out->g(row) = r.distance;
+      if constexpr (kAd) out->jac_g.block<1, 2>(row, n_spline) = r.gradient.transpose();
+      ++row;
+    }
   }
 
   // Tracking: the IK law integrated with fixed-step RK4 from the end of the approach; constraints at
@@ -478,7 +549,19 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     gamma += T(quad_weights_[i]) * power * power;
   }
   diagnostics_.gamma_energy = ValueOf(gamma);
-  const T f = T(options_.cost_scale) * gamma;
+  T f = T(options_.cost_scale) * gamma;
+  if (options_.free_mating_point) {
+    // The Servicer manoeuvre's cost (ServicerManeuverSpec::cost_weight): without it the optimizer
+    // would move the Servicer instead of the arm.
+    const double w = options_.cost_scale * scenario_.servicer_maneuver.cost_weight;
+    const Vector2d d = mating_point - scenario_.servicer_maneuver.observation_point;
+    T term = Lift<T>(w * d.squaredNorm(), nd);
+    if constexpr (kAd) {
+      term.derivatives()(n_spline) = 2.0 * w * d(0);
+      term.derivatives()(n_spline + 1) = 2.0 * w * d(1);
+    }
+    f += term;
+  }
   out->f = ValueOf(f);
   if constexpr (kAd) {
     out->grad_f = f.derivatives().head(nd);

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,7 @@
 namespace spingrasp {
 
 class CollisionWorld;
+class ServicerManeuverDistances;
 
 struct ApproachOptions {
   int interior_points = 1;   ///< m: free interior control points per joint
@@ -64,6 +66,12 @@ struct ApproachOptions {
   bool check_collisions = true;
   /// Scales Gamma_energy [W^2 s] into the objective so that it is O(1) for typical motions.
   double cost_scale = 1.0;
+  /// Phase 0 (planner/problem/servicer_maneuver.h): true makes the mating point (x, z in O) two NLP
+  /// variables after the spline's, inside the scenario's box, with the Servicer manoeuvre's speed row,
+  /// its collision rows and its cost term; false fixes it at `fixed_mating_point` (the scenario's
+  /// Observation Point when unset: the paper's table search, the Servicer at the origin).
+  bool free_mating_point = false;
+  std::optional<Vector2d> fixed_mating_point;
 };
 
 /// Everything the evaluation computes besides the NLP values, for reports and the validator.
@@ -100,8 +108,15 @@ class ApproachProblem : public NlpProblem {
   const ApproachDiagnostics& last_diagnostics() const { return diagnostics_; }
   /// Rows [tracking_row_begin(), num_constraints()) are the tracking block (empty without it).
   int tracking_row_begin() const { return num_constraints() - n_tracking_; }
-  /// Straight-line parameters to a configuration (the global search's random starts).
-  Eigen::VectorXd StraightLineTo(const Eigen::VectorXd& theta) const { return layout_.StraightLineParameters(theta); }
+  /// Number of spline parameters (the first variables); the mating point, when free, follows them.
+  int num_spline_parameters() const { return layout_.num_params(); }
+  bool free_mating_point() const { return options_.free_mating_point; }
+  /// The mating point at x (its variables when free, else the fixed one).
+  Vector2d MatingPointOf(const Eigen::VectorXd& x) const;
+  /// Variables of the straight line to a configuration (the global search's random starts), with the
+  /// mating point, when free, at `mating_point` (the Observation Point if unset).
+  Eigen::VectorXd StraightLineTo(const Eigen::VectorXd& theta,
+                                 const std::optional<Vector2d>& mating_point = std::nullopt) const;
 
  private:
   template <typename T>
@@ -125,6 +140,8 @@ class ApproachProblem : public NlpProblem {
   int n_joints_ = 0;
   int n_initial_rates_ = 0;               ///< tracking law's rates at the start of tracking (stage 1 only)
   int n_tracking_ = 0;                     ///< tracking block: per step q, qd, distances; then 5 grasp rows
+  int n_servicer_ = 0;                     ///< phase 0 (free mating point): speed row, then distance rows
+  std::unique_ptr<ServicerManeuverDistances> servicer_distances_;
   std::vector<int> tracking_pairs_;        ///< pairs checked during tracking (not the grasp contact)
   ApproachDiagnostics diagnostics_;
   std::vector<double> frozen_steps_;

@@ -87,7 +87,11 @@ VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target,
     const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
     toward_mid(j) = T(options.null_space_gain / (half * half)) * (T(mid) - q(j));
   }
-  const VecX<T> qd = Jpinv * v + (toward_mid - Jpinv * (J * toward_mid));
+  VecX<T> qd = Jpinv * v + (toward_mid - Jpinv * (J * toward_mid));
+  // Fade the law in from the approach's rest (phases.tracking_ramp): the quintic's value, slope and
+  // curvature vanish at the boundary, so rates, accelerations and jerks join the spline's zeros.
+  const double ramp = scenario.phases.tracking_ramp;
+  if (ref.fade_in && ramp > 0.0 && t < ref.t_start + ramp) qd *= T(Quintic((t - ref.t_start) / ramp));
   if (V_B) {
     Vec6<T> zero;
     for (int i = 0; i < 6; ++i) zero(i) = q(0) * T(0.0);

@@ -2,6 +2,9 @@
 // follows the moving grasp frame and homes the pre-grasp offset d_pre to zero over t_f2, by
 // free-floating inverse kinematics with the generalised Jacobian (zero momentum before the grasp):
 //   qd = J*^T (J* J*^T + lambda^2 I)^-1 (V_des + K sat(e)) + (I - J*^+ J*) k_0 (theta_mid - theta) / half^2
+// faded in from rest over phases.tracking_ramp (qd scaled by a quintic in time), so that the joint
+// rates are continuous with the approach, which ends at rest (paper eq. 6); the lag this leaves is
+// taken up by the pose feedback before the grasp.
 // Damped least squares with a constant lambda keeps the law smooth, so the approach NLP can
 // differentiate through it (TrackingJointRates is templated: double and AdScalar). The approach NLP
 // integrates it with fixed-step RK4 at its tracking via points; the validator with adaptive
@@ -37,6 +40,8 @@ struct TrackingReference {
   Mat3<T> R_GE0;           ///< tool orientation in G at the start of tracking
   double t_start = 0.0, duration = 0.0;
   T d_pre;                 ///< start offset along z_E [m]
+  /// false: the law at full rate from t_start (the rates the fade-in leads to; stage 1's rows).
+  bool fade_in = true;
   Vec3<T> p_GE(double t) const;   ///< desired tool position in G at t
   Vec3<T> v_GE(double t) const;   ///< its rate, in G axes
 };

@@ -113,11 +113,13 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
   out.approach_status = solve.status;
   out.iterations_approach = iterations;
   out.solver_report = solve.BriefReport();
-  out.p1 = solve.solution.x;
+  out.p1 = solve.solution.x.head(problem.num_spline_parameters());
+  if (problem.free_mating_point()) out.mating_point = problem.MatingPointOf(solve.solution.x);
   if (Converged(solve.status)) {
     ManeuverParameters params;
     params.task = task;
     params.p1 = out.p1;
+    params.mating_point = out.mating_point;
     params.interior_points = options.approach.interior_points;
     params.degree = options.approach.degree;
     ManeuverTrajectory traj = SimulateManeuver(scenario, params, options.simulation);
@@ -147,7 +149,7 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
     out.worst_violation = report.worst_violation;
     out.validation = report.BriefReport();
     NlpEvaluation eval;
-    problem.Evaluate(out.p1, false, &eval);
+    problem.Evaluate(solve.solution.x, false, &eval);
     out.gamma_energy = problem.last_diagnostics().gamma_energy;
   } else {
     out.worst_violation = solve.max_violation;

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,7 +57,9 @@ struct StartOutcome {
   bool feasible = false;            ///< the dense validator passed
   double gamma_energy = 0.0;        ///< [W^2 s]
   double gamma_margin = 0.0;        ///< eq. 14 [rad]
-  Eigen::VectorXd p1, p3;
+  Eigen::VectorXd p1, p3;           ///< spline parameters of approach and stabilisation
+  /// The approach's start (x, z in O) when the search frees the mating point; unset otherwise.
+  std::optional<Vector2d> mating_point;
   int iterations_approach = 0, iterations_stabilisation = 0;
   /// Norm of the pre-grasp position and orientation equalities at the initial guess [m, -].
   double initial_guess_residual = 0.0;

@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 
 #include "planner/dynamics/algorithms.h"
+#include "planner/problem/servicer_maneuver.h"
 
 namespace spingrasp {
 
@@ -64,15 +65,25 @@ ApproachStartGuess MakeApproachStartGuess(const Scenario& scenario, ApproachProb
     const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
     guess.theta(j) = mid + f * half * (2.0 * u - 1.0);
   }
+  // A free mating point is drawn after the joints (paper III-B: uniformly between its bounds), so the
+  // joints' draw of a seed is the same with the mating point on or off.
+  const ServicerManeuverSpec& maneuver = scenario.servicer_maneuver;
+  Vector2d mating_point = approach.MatingPointOf(Eigen::VectorXd());
+  if (approach.free_mating_point())
+    for (int i = 0; i < 2; ++i) {
+      const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+      mating_point(i) = maneuver.lower(i) + u * (maneuver.upper(i) - maneuver.lower(i));
+    }
+  const Posed X_OB0(Matrix3d::Identity(), PositionOfMatingPoint(mating_point));
   Eigen::VectorXd xl, xu;
   approach.VariableBounds(&xl, &xu);
   NlpEvaluation eval;
   auto straight_line = [&] {
-    guess.x = approach.StraightLineTo(guess.theta).cwiseMax(xl).cwiseMin(xu);
+    guess.x = approach.StraightLineTo(guess.theta, mating_point).cwiseMax(xl).cwiseMin(xu);
     if (!approach.Evaluate(guess.x, false, &eval))
       throw std::runtime_error("MakeApproachStartGuess: the straight-line guess does not evaluate");
   };
-  if (project) guess.theta = ProjectOntoPreGrasp(scenario, approach.target_motion(), guess.theta).theta;
+  if (project) guess.theta = ProjectOntoPreGrasp(scenario, approach.target_motion(), guess.theta, 100, X_OB0).theta;
   straight_line();
   for (int pass = 0; project && pass < base_aware_passes; ++pass) {
     guess.theta = ProjectOntoPreGrasp(scenario, approach.target_motion(), guess.theta, 100,

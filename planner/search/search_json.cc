@@ -46,8 +46,19 @@ SolveStatus SolveStatusFromString(const std::string& name) {
   throw std::invalid_argument("unknown solve status '" + name + "'");
 }
 
+namespace {
+// "mating_point": [x, z] in metres, present only when the search freed it (older files lack it).
+std::optional<Vector2d> MatingPointField(const nlohmann::json& j, const std::string& origin) {
+  if (!j.contains("mating_point") || j.at("mating_point").is_null()) return std::nullopt;
+  const Eigen::VectorXd v = VectorField(j, "mating_point", origin, true);
+  if (v.size() != 2 || !v.allFinite())
+    throw std::invalid_argument(origin + ": mating_point must be 2 finite values [x, z] in metres");
+  return Vector2d(v(0), v(1));
+}
+}  // namespace
+
 nlohmann::json ToJson(const StartOutcome& s) {
-  return {{"start_index", s.start_index},
+  nlohmann::json j = {{"start_index", s.start_index},
           {"seed", s.seed},
           {"approach_status", ToString(s.approach_status)},
           {"stabilisation_status", s.stabilisation_status},
@@ -62,6 +73,8 @@ nlohmann::json ToJson(const StartOutcome& s) {
           {"worst_violation", s.worst_violation},
           {"validation", s.validation},
           {"solver_report", s.solver_report}};
+  if (s.mating_point) j["mating_point"] = {(*s.mating_point)(0), (*s.mating_point)(1)};
+  return j;
 }
 
 StartOutcome StartOutcomeFromJson(const nlohmann::json& j) {
@@ -82,6 +95,7 @@ StartOutcome StartOutcomeFromJson(const nlohmann::json& j) {
   s.worst_violation = Field<double>(j, "worst_violation", origin);
   s.validation = Field<std::string>(j, "validation", origin);
   s.solver_report = Field<std::string>(j, "solver_report", origin);
+  s.mating_point = MatingPointField(j, origin);
   return s;
 }
 
@@ -108,15 +122,18 @@ ManeuverParameters ManeuverParametersFromJson(const nlohmann::json& j, const std
   p.p1 = VectorField(j, "p1", origin, true);
   p.p3 = VectorField(j, "p3", origin, false);
   if (j.contains("interior_points")) p.interior_points = Field<int>(j, "interior_points", origin);
+  p.mating_point = MatingPointField(j, origin);
   return p;
 }
 
 nlohmann::json ToJson(const ManeuverParameters& p) {
-  return {{"phi_deg", {p.task.phi(0) * kRadToDeg, p.task.phi(1) * kRadToDeg, p.task.phi(2) * kRadToDeg}},
-          {"spin_deg_s", p.task.spin_rate * kRadToDeg},
-          {"p1", ToVector(p.p1)},
-          {"p3", ToVector(p.p3)},
-          {"interior_points", p.interior_points}};
+  nlohmann::json j = {{"phi_deg", {p.task.phi(0) * kRadToDeg, p.task.phi(1) * kRadToDeg, p.task.phi(2) * kRadToDeg}},
+                      {"spin_deg_s", p.task.spin_rate * kRadToDeg},
+                      {"p1", ToVector(p.p1)},
+                      {"p3", ToVector(p.p3)},
+                      {"interior_points", p.interior_points}};
+  if (p.mating_point) j["mating_point"] = {(*p.mating_point)(0), (*p.mating_point)(1)};
+  return j;
 }
 
 }  // namespace spingrasp

@@ -45,7 +45,10 @@ ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverPara
   const double t0 = scenario.phases.t0, t1 = t0 + scenario.phases.approach;
   SplineTrajectory traj(layout, params.p1, t0);
   const std::vector<double> times = Grid(t0, t1, options.rate_hz);
-  const auto base = IntegrateBaseMotion(robot, traj.AsFunction(), StateOfPose(Posed::Identity()), Vector6d::Zero(), t0,
+  const Vector2d mating_point = params.mating_point.value_or(scenario.servicer_maneuver.observation_point);
+  out.servicer_maneuver = CheckServicerManeuver(scenario, target, mating_point);
+  const Posed X_OB0(Matrix3d::Identity(), PositionOfMatingPoint(mating_point));
+  const auto base = IntegrateBaseMotion(robot, traj.AsFunction(), StateOfPose(X_OB0), Vector6d::Zero(), t0,
                                         t1, times, SampleMode::kDenseOutput, options.integrator);
   out.approach_steps = static_cast<int>(base.step_times.size()) - 1;
   MultibodyData<double> data(robot);
@@ -157,10 +160,12 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
   bool phase_ok[4] = {true, true, true, true};
   bool has_phase[4] = {false, false, false, false};
   r.least_distance = INFINITY;
-  auto violate = [&](Phase phase, double amount, const std::string& what) {
+  // The first 8 violations are kept as text; one at a phase boundary always is (it is the check that
+  // only ever fires there, and would otherwise hide behind a phase's own violations).
+  auto violate = [&](Phase phase, double amount, const std::string& what, bool always_kept = false) {
     phase_ok[static_cast<int>(phase)] = false;
     r.worst_violation = std::max(r.worst_violation, amount);
-    if (r.violations.size() < 8) r.violations.push_back(what);
+    if (r.violations.size() < 8 || always_kept) r.violations.push_back(what);
   };
   for (const ManeuverSample& s : trajectory.samples) {
     const int ph = static_cast<int>(s.phase);
@@ -197,6 +202,44 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
           << scenario.collision_bodies[pair.a].name << " and " << scenario.collision_bodies[pair.b].name
           << " is below the margin " << pair.margin;
         violate(s.phase, short_by, o.str());
+      }
+    }
+  }
+  // Base attitude relative to the start of the approach (quaternions w, x, y, z in the state's tail).
+  if (!trajectory.samples.empty()) {
+    const Eigen::Vector4d q0 = trajectory.samples.front().base.tail<4>();
+    const double t1 = scenario.phases.t0 + scenario.phases.approach;
+    for (const ManeuverSample& s : trajectory.samples) {
+      if (s.phase == Phase::kStabilisation) continue;
+      const double c = std::min(1.0, std::abs(q0.dot(Eigen::Vector4d(s.base.tail<4>())) / s.base.tail<4>().norm() / q0.norm()));
+      const double angle = 2.0 * std::acos(c) * kRadToDeg;
+      r.max_base_rotation_deg = std::max(r.max_base_rotation_deg, angle);
+      if (s.phase == Phase::kApproach && std::abs(s.t - t1) < 1e-9) r.base_rotation_approach_deg = angle;
+    }
+  }
+  // Joint accelerations between consecutive samples: inside a phase the smoothness of the motion, at a
+  // phase boundary the rate continuity (a step of dv in one sample spacing dt reads dv / dt).
+  const char* phase_names[] = {"", "approach", "tracking", "stabilisation"};
+  for (size_t i = 1; i < trajectory.samples.size(); ++i) {
+    const ManeuverSample& a = trajectory.samples[i - 1];
+    const ManeuverSample& b = trajectory.samples[i];
+    const double dt = b.t - a.t;
+    if (!(dt > 1e-9) || a.qd.size() != b.qd.size()) continue;
+    const Eigen::VectorXd dqd = b.qd - a.qd;
+    const bool boundary = a.phase != b.phase;
+    if (boundary) r.max_boundary_rate_jump = std::max(r.max_boundary_rate_jump, dqd.cwiseAbs().maxCoeff());
+    for (int j = 0; j < dqd.size(); ++j) {
+      const double acc = std::abs(dqd(j)) / dt;
+      r.max_joint_acceleration = std::max(r.max_joint_acceleration, acc);
+      const double over = acc - scenario.tolerances.joint_acceleration_limit;
+      if (over > tol.acceleration) {
+        std::ostringstream o;
+        o << "t=" << a.t << ".." << b.t << " s";
+        if (boundary) o << " (" << phase_names[static_cast<int>(a.phase)] << "/" << phase_names[static_cast<int>(b.phase)]
+                        << " boundary)";
+        o << ": joint " << j + 1 << " rate changes by " << dqd(j) << " rad/s, " << acc << " rad/s^2 exceeds "
+          << scenario.tolerances.joint_acceleration_limit;
+        violate(b.phase, over, o.str(), boundary);
       }
     }
   }
@@ -244,6 +287,17 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
         violate(Phase::kTracking, closing, "grasp closing-axis error " + std::to_string(closing) + " deg");
     }
   }
+  // Phase 0 (its own dense check, made by SimulateManeuver): a failure there fails the approach it leads to.
+  const ServicerManeuverCheck& m = trajectory.servicer_maneuver;
+  r.servicer_maneuver_planned = m.planned;
+  r.servicer_maneuver_ok = m.ok;
+  r.servicer_maneuver_delta_v = m.figures.delta_v;
+  r.servicer_maneuver_least_margin = m.planned ? m.least_margin : 0.0;
+  if (!m.ok) {
+    phase_ok[1] = false;
+    r.worst_violation = std::max(r.worst_violation, m.planned ? std::max(0.0, -m.least_margin) : 0.0);
+    for (const std::string& v : m.violations) r.violations.push_back("servicer manoeuvre: " + v);
+  }
   r.approach_ok = has_phase[1] && phase_ok[1];
   r.tracking_ok = has_phase[2] && phase_ok[2];
   r.stabilisation_checked = has_phase[3];
@@ -255,13 +309,19 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
 
 std::string ValidationReport::BriefReport() const {
   std::ostringstream o;
-  o << (feasible ? "feasible" : "infeasible") << ": approach " << (approach_ok ? "ok" : "FAIL") << ", tracking "
+  o << (feasible ? "feasible" : "infeasible") << ": ";
+  if (servicer_maneuver_planned)
+    o << "servicer manoeuvre " << (servicer_maneuver_ok ? "ok" : "FAIL") << " (delta-v " << servicer_maneuver_delta_v
+      << " m/s, margin " << servicer_maneuver_least_margin << " m), ";
+  o << "approach " << (approach_ok ? "ok" : "FAIL") << ", tracking "
     << (tracking_ok ? "ok" : "FAIL") << ", stabilisation "
     << (stabilisation_checked ? (stabilisation_ok ? "ok" : "FAIL") : "not planned") << "; pre-grasp error "
     << pregrasp_position_error * 1e3 << " mm / " << pregrasp_orientation_error_deg << " deg, grasp error "
     << grasp_position_error * 1e3 << " mm / " << grasp_orientation_error_deg << " deg, least distance "
     << least_distance << " m (" << least_distance_pair << "), max speed " << max_joint_speed
-    << " rad/s, Gamma_margin " << gamma_margin;
+    << " rad/s, max acceleration " << max_joint_acceleration << " rad/s^2, boundary rate jump "
+    << max_boundary_rate_jump << " rad/s, base rotation " << base_rotation_approach_deg << " deg (max "
+    << max_base_rotation_deg << "), Gamma_margin " << gamma_margin;
   if (!violations.empty()) o << "; first violation: " << violations.front();
   return o.str();
 }

@@ -6,11 +6,13 @@
 // replay), FCL on the true shapes, and joint torques from the floating-base inverse dynamics.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "planner/model/scenario.h"
 #include "planner/problem/grasp_task.h"
+#include "planner/problem/servicer_maneuver.h"
 #include "planner/problem/stabilisation_phase.h"
 #include "planner/problem/tracking.h"
 
@@ -34,6 +36,9 @@ struct ManeuverParameters {
   GraspTask task;
   Eigen::VectorXd p1;                ///< approach spline parameters
   Eigen::VectorXd p3;                ///< stabilisation parameters (empty: not planned)
+  /// Where the approach starts (x, z in O): the end of the Servicer manoeuvre (phase 0). Unset: the
+  /// scenario's Observation Point, the Servicer does not move before t0.
+  std::optional<Vector2d> mating_point;
   int interior_points = 1, degree = 4;
 };
 
@@ -52,6 +57,8 @@ struct ManeuverTrajectory {
   /// no samples unless ManeuverParameters::p3 was given.
   StabilisationTrajectory stabilisation;
   int approach_steps = 0;            ///< integrator steps of the approach
+  /// Phase 0, checked densely (its samples are not in `samples`: they span minutes at rest).
+  ServicerManeuverCheck servicer_maneuver;
 };
 
 /// Simulates the manoeuvre; throws std::invalid_argument on wrong parameter sizes.
@@ -63,12 +70,20 @@ struct ValidationTolerances {
   double distance = 1e-5;        ///< signed distance may fall this far below the margin [m]
   double speed = 1e-3;           ///< joint speed may exceed its limit by this [rad/s]
   double position_limit = 1e-6;  ///< joint position may exceed its (reduced) limit by this [rad]
+  /// Joint acceleration (rate change between consecutive samples over their spacing) may exceed
+  /// Tolerances::joint_acceleration_limit by this [rad/s^2].
+  double acceleration = 1e-3;
 };
 
 struct ValidationReport {
   bool feasible = false;
   bool approach_ok = false, tracking_ok = false;
   bool stabilisation_checked = false, stabilisation_ok = false;
+  /// Phase 0: planned when the mating point is not the Observation Point; ok when its speed, box and
+  /// collision checks pass (always ok when not planned).
+  bool servicer_maneuver_planned = false, servicer_maneuver_ok = true;
+  double servicer_maneuver_delta_v = 0.0;      ///< [m/s]
+  double servicer_maneuver_least_margin = 0.0; ///< least distance beyond what the sampling needs [m]
   double pregrasp_position_error = 0.0;        ///< [m]
   double pregrasp_orientation_error_deg = 0.0; ///< closing axis vs ring tangent
   double pregrasp_cone_angle_deg = 0.0;        ///< approach axis vs the grasp frame's
@@ -77,6 +92,15 @@ struct ValidationReport {
   double least_distance = 0.0;
   std::string least_distance_pair;
   double max_joint_speed = 0.0;
+  /// Largest joint acceleration between consecutive samples, over the whole manoeuvre [rad/s^2].
+  double max_joint_acceleration = 0.0;
+  /// Largest joint-rate change across a phase boundary (approach/tracking, tracking/stabilisation),
+  /// between the last sample of one phase and the first of the next [rad/s].
+  double max_boundary_rate_jump = 0.0;
+  /// The Servicer base's attitude change from the start of the approach [deg]: at its end, and the
+  /// largest over approach and tracking (the free-floating base's reaction to the arm).
+  double base_rotation_approach_deg = 0.0;
+  double max_base_rotation_deg = 0.0;
   double gamma_margin = 0.0;                   ///< eq. 14 over the checked phases
   double worst_violation = 0.0;                ///< largest violation, in its own unit (0 if none)
   std::vector<std::string> violations;         ///< first few, human-readable, with times

@@ -35,15 +35,8 @@ Eigen::VectorXd TestPoint(ApproachProblem& problem, unsigned seed, bool project)
 // instead of the tracking block)
 class ApproachGradientTest : public ::testing::TestWithParam<std::tuple<unsigned, bool, bool>> {};
 
-TEST_P(ApproachGradientTest, ExactDerivativesMatchCentralDifferences) {
-  const auto [seed, project, stage1_rates] = GetParam();
-  ApproachOptions options;
-  if (stage1_rates) {
-    options.constrain_tracking = false;
-    options.initial_tracking_rate_fraction = 0.5;
-  }
-  ApproachProblem problem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), options);
-  const Eigen::VectorXd x = TestPoint(problem, seed, project);
+// Central differences of every row and the cost in every variable at x (step sequence frozen).
+void ExpectDerivativesMatchCentralDifferences(ApproachProblem& problem, const Eigen::VectorXd& x) {
   problem.FreezeStepSequence(x);
   NlpEvaluation exact;
   ASSERT_TRUE(problem.Evaluate(x, true, &exact));
@@ -72,6 +65,61 @@ TEST_P(ApproachGradientTest, ExactDerivativesMatchCentralDifferences) {
     }
   }
   EXPECT_GT(compared, 20 * skipped) << "too many kinks skipped: the check would lose its teeth";
+}
+
+TEST_P(ApproachGradientTest, ExactDerivativesMatchCentralDifferences) {
+  const auto [seed, project, stage1_rates] = GetParam();
+  ApproachOptions options;
+  if (stage1_rates) {
+    options.constrain_tracking = false;
+    options.initial_tracking_rate_fraction = 0.5;
+  }
+  ApproachProblem problem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), options);
+  ExpectDerivativesMatchCentralDifferences(problem, TestPoint(problem, seed, project));
+}
+
+// With the mating point free: its two variables (base start, the Servicer manoeuvre's speed,
+// distance and cost terms) and every other row's dependence on them.
+TEST(ApproachMatingPointTest, ExactDerivativesMatchCentralDifferences) {
+  ApproachOptions options;
+  options.free_mating_point = true;
+  ApproachProblem problem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), options);
+  ASSERT_EQ(problem.num_variables(), problem.num_spline_parameters() + 2);
+  Eigen::VectorXd x = TestPoint(problem, 2, true);
+  x.tail<2>() = Eigen::Vector2d(0.25, -0.2);
+  EXPECT_EQ(problem.MatingPointOf(x), Eigen::Vector2d(0.25, -0.2));
+  ExpectDerivativesMatchCentralDifferences(problem, x);
+  int servicer_rows = 0, moving_rows = 0;
+  NlpEvaluation e;
+  ASSERT_TRUE(problem.Evaluate(x, true, &e));
+  for (int i = 0; i < problem.num_constraints(); ++i)
+    if (problem.ConstraintName(i).rfind("servicer_maneuver", 0) == 0) {
+      ++servicer_rows;
+      moving_rows += e.jac_g.row(i).tail<2>().norm() > 1e-3 ? 1 : 0;
+      EXPECT_EQ(e.jac_g.row(i).head(problem.num_spline_parameters()).norm(), 0.0) << problem.ConstraintName(i);
+    }
+  // A combination whose least distance falls at the Observation Point (before the Servicer moves)
+  // has a zero gradient; most move with the mating point.
+  EXPECT_GT(moving_rows, servicer_rows / 2);
+  // The speed row and one per (robot body, Target body): 9 x 4 in the reference scenario.
+  EXPECT_EQ(servicer_rows, 1 + 9 * 4);
+}
+
+TEST(ApproachMatingPointTest, TheBaseStartsAtTheMatingPointAndTheSplineAloneIsUnchanged) {
+  ApproachOptions options;
+  ApproachProblem fixed(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), options);
+  options.free_mating_point = true;
+  ApproachProblem free(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), options);
+  const Eigen::VectorXd p = TestPoint(fixed, 3, true);
+  Eigen::VectorXd x(free.num_variables());
+  x << p, 0.3, -0.1;
+  NlpEvaluation a, b;
+  ASSERT_TRUE(fixed.Evaluate(p, false, &a));
+  ASSERT_TRUE(free.Evaluate(x, false, &b));
+  // Zero momentum: moving the start moves the whole motion rigidly, so the base ends shifted by it.
+  const Eigen::Vector3d shift = free.last_diagnostics().X_OB_final.p - fixed.last_diagnostics().X_OB_final.p;
+  EXPECT_NEAR((shift - Eigen::Vector3d(0.3, 0.0, -0.1)).norm(), 0.0, 1e-7);
+  EXPECT_NEAR(free.last_diagnostics().gamma_energy, fixed.last_diagnostics().gamma_energy, 1e-9 * (1 + a.f));
 }
 
 INSTANTIATE_TEST_SUITE_P(Points, ApproachGradientTest,
