@@ -245,6 +245,24 @@ int main(int argc, char** argv) {
                   keys[k], keys[k + 1], keys[k + 2], keys[k + 3], t, G.p(0), G.p(1), G.p(2), x(0), x(1), x(2), z(0), z(1),
                   z(2), (G.p - shoulder).norm(), near, far);
     }
+    {
+      // The arm held at theta_in over the approach's first second: the Target must not sweep into it
+      // before the arm can move (the approach starts at theta_in whatever the optimizer does).
+      MultibodyData<double> data(model);
+      ForwardKinematics(model, data, Posed::Identity(), s.theta_in);
+      SignedDistanceRequest request;
+      SignedDistanceResult distances;
+      double least = INFINITY;
+      std::string pair;
+      for (double t = s.phases.t0; t <= s.phases.t0 + 1.0 + 1e-9; t += 0.1) {
+        ComputeSignedDistances(world, model, data, motion.BodyPose(t), request, &distances);
+        if (distances.least_distance < least) {
+          least = distances.least_distance;
+          pair = world.pair_name(distances.least_pair);
+        }
+      }
+      std::printf("    arm at theta_in over [t0, t0 + 1 s]: least distance %.3f m (%s)\n", least, pair.c_str());
+    }
     if (ik_samples > 0) ScanPreGraspPoses(s, task, motion, world, ik_samples);
   }
   return 0;

@@ -183,7 +183,7 @@ int Run(int argc, char** argv) {
   const Scenario scenario = LoadScenario(scenario_path);
   SearchOptions options;
   options.seed = static_cast<std::uint64_t>(seed);
-  if (mating) Die("--mating-point: not in this build");
+  options.approach.free_mating_point = mating;
   std::string why;
   if (!options.IsValid(&why)) Die(why);
 
@@ -223,6 +223,7 @@ int Run(int argc, char** argv) {
               p.task = task;
               p.p1 = o.p1;
               p.p3 = o.p3;
+              p.mating_point = o.mating_point;
               const ValidationReport v = ValidateTrajectory(scenario, SimulateManeuver(scenario, p, options.simulation));
               r.base_rotation_deg = v.base_rotation_approach_deg;
               r.max_base_rotation_deg = v.max_base_rotation_deg;

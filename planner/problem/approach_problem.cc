@@ -121,7 +121,12 @@ int ApproachProblem::num_constraints() const {
 }
 
 Vector2d ApproachProblem::MatingPointOf(const Eigen::VectorXd& x) const {
-  if (options_.free_mating_point) return x.segment<2>(layout_.num_params());
+  if (options_.free_mating_point) {
+    if (x.size() != num_variables())
+      throw std::invalid_argument("ApproachProblem::MatingPointOf: x has size " + std::to_string(x.size()) +
+                                  ", expected " + std::to_string(num_variables()));
+    return x.segment<2>(layout_.num_params());
+  }
   return options_.fixed_mating_point.value_or(scenario_.servicer_maneuver.observation_point);
 }
 

@@ -68,12 +68,15 @@ ApproachStartGuess MakeApproachStartGuess(const Scenario& scenario, ApproachProb
   // A free mating point is drawn after the joints (paper III-B: uniformly between its bounds), so the
   // joints' draw of a seed is the same with the mating point on or off.
   const ServicerManeuverSpec& maneuver = scenario.servicer_maneuver;
-  Vector2d mating_point = approach.MatingPointOf(Eigen::VectorXd());
-  if (approach.free_mating_point())
+  Vector2d mating_point = maneuver.observation_point;
+  if (approach.free_mating_point()) {
     for (int i = 0; i < 2; ++i) {
       const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
       mating_point(i) = maneuver.lower(i) + u * (maneuver.upper(i) - maneuver.lower(i));
     }
+  } else {
+    mating_point = approach.MatingPointOf(approach.StraightLineTo(guess.theta));
+  }
   const Posed X_OB0(Matrix3d::Identity(), PositionOfMatingPoint(mating_point));
   Eigen::VectorXd xl, xu;
   approach.VariableBounds(&xl, &xu);
