@@ -40,8 +40,8 @@ int Run(int argc, char** argv) {
   app.add_option("--grid", o.grid_path, "grid file: grids/paper-demo (64 points), grids/full-560, grids/tiny")
       ->capture_default_str();
   app.add_option("--table", o.table_name,
-                 "table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>]); an existing table "
-                 "is resumed if scenario, grid, starts, seed and solver options are equal");
+                 "table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp]); an existing "
+                 "table is resumed if scenario, grid, starts, seed, solver options and --mating-point are equal");
   app.add_option("--starts", o.starts, "random starts per grid point")
       ->check(CLI::Range(1, static_cast<int>(spingrasp_msg_MAX_STARTS)))
       ->capture_default_str();
@@ -67,6 +67,11 @@ int Run(int argc, char** argv) {
                  "solver iteration budget per start (default: the table-generation preset's); small values "
                  "for tests and demos")
       ->check(CLI::Range(1, 100000));
+  app.add_flag("--mating-point", o.free_mating_point,
+               "free the Servicer's mating point in the table search (its approach start, two more NLP "
+               "variables inside the scenario's servicer_maneuver box; the paper fixes the Servicer at "
+               "the Observation Point). Off by default; part of the table's definition (default name "
+               "gets -mp)");
   app.add_flag("--exit-when-done", o.exit_when_done, "exit once every task is done or failed (else serve until SIGINT)");
   app.add_option("--progress-s", o.progress_period_s, "print a progress line at least this often [s]")
       ->check(CLI::Range(0.5, 86400.0))

@@ -54,8 +54,20 @@ bool Converged(std::int32_t code) {
   return code == StatusCode(SolveStatus::kSolved) || code == StatusCode(SolveStatus::kAcceptable);
 }
 
-// The TaskResult's starts as storage rows; throws std::invalid_argument naming the field.
-std::vector<storage::StartRow> RowsOf(const spingrasp_msg_TaskResult& m) {
+spingrasp_msg_AckOutcome AckOutcomeOf(Verdict v) {
+  switch (v) {
+    case Verdict::kCommitted:
+    case Verdict::kResent:
+    case Verdict::kFailureRecorded: return spingrasp_msg_ACK_COMMITTED;
+    case Verdict::kDuplicate: return spingrasp_msg_ACK_DUPLICATE;
+    case Verdict::kRejected: return spingrasp_msg_ACK_REJECTED;
+  }
+  return spingrasp_msg_ACK_REJECTED;
+}
+
+}  // namespace
+
+std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& m, bool free_mating_point) {
   std::vector<storage::StartRow> rows;
   rows.reserve(m.starts._length);
   for (uint32_t i = 0; i < m.starts._length; ++i) {
@@ -87,28 +99,24 @@ std::vector<storage::StartRow> RowsOf(const spingrasp_msg_TaskResult& m) {
     row.iterations_stabilisation = s.iterations_stabilisation;
     row.time_s = s.time_s;
     if (s.worst_violation >= 0.0) row.worst_violation = s.worst_violation;
+    // Both sides run the same build (checked), so a mismatch is a worker bug: refuse the result
+    // rather than store a table whose rows disagree on where the Servicer started.
+    if (s.has_mating_point != free_mating_point) {
+      throw std::invalid_argument(field + "has_mating_point: " + (s.has_mating_point ? "set" : "not set") +
+                                  ", but the table's search " + (free_mating_point ? "frees" : "does not free") +
+                                  " the mating point");
+    }
+    if (s.has_mating_point) row.mating_point = storage::MatingPoint{s.mating_point_x, s.mating_point_z};
     row.found_order = static_cast<int>(i);
     rows.push_back(std::move(row));
   }
   return rows;
 }
 
-spingrasp_msg_AckOutcome AckOutcomeOf(Verdict v) {
-  switch (v) {
-    case Verdict::kCommitted:
-    case Verdict::kResent:
-    case Verdict::kFailureRecorded: return spingrasp_msg_ACK_COMMITTED;
-    case Verdict::kDuplicate: return spingrasp_msg_ACK_DUPLICATE;
-    case Verdict::kRejected: return spingrasp_msg_ACK_REJECTED;
-  }
-  return spingrasp_msg_ACK_REJECTED;
-}
-
-}  // namespace
-
 std::string DefaultTableName(const std::string& grid_name, const CoordinatorOptions& o) {
   std::string name = grid_name + "-s" + std::to_string(o.starts) + "-seed" + std::to_string(o.seed);
   if (o.max_iterations) name += "-it" + std::to_string(*o.max_iterations);
+  if (o.free_mating_point) name += "-mp";
   return name;
 }
 
@@ -146,7 +154,10 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
   spec.grid_spec = setup.grid.Spec();
   spec.starts_per_task = o.starts;
   spec.seed = o.seed;
-  spec.solver_options = SolverOptionsToJson(solver);
+  TableOptions table_options;
+  table_options.solver = solver;
+  table_options.free_mating_point = o.free_mating_point;
+  spec.solver_options = TableOptionsToJson(table_options);
   spec.build_version = BuildVersion();
   // Every point must make a valid planning task, and all share the parameter count.
   const std::vector<storage::GridPoint> points = setup.grid.Points();
@@ -157,10 +168,15 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
       throw GridError(o.grid_path, 0, "(grid point " + std::to_string(p.task_id) + ")", e.what());
     }
   }
+  // Built as the workers will (a scenario that cannot free its mating point throws here, before the
+  // database is opened); p1 holds the spline parameters only, the mating point travels apart.
   const storage::GridPoint& first = points.front();
+  ApproachOptions approach;
+  approach.free_mating_point = o.free_mating_point;
   ApproachProblem problem(setup.scenario,
-                          GraspTask::FromDegrees(first.phi1_deg, first.phi2_deg, first.phi3_deg, first.spin_deg_s));
-  setup.p1_size = problem.num_variables();
+                          GraspTask::FromDegrees(first.phi1_deg, first.phi2_deg, first.phi3_deg, first.spin_deg_s),
+                          approach);
+  setup.p1_size = problem.num_spline_parameters();
   return setup;
 }
 
@@ -183,6 +199,9 @@ struct CoordinatorService::Context {
     waitset.Attach(status_ready, kTagStatus);
     waitset.Attach(result_ready, kTagResult);
   }
+
+  // The stored table's setting (equal to this run's: a resume with another one is a conflict).
+  bool FreeMatingPoint() const { return TableOptionsFromJson(table.spec.solver_options).free_mating_point; }
 
   static DispatchOptions WithDeadline(DispatchOptions d, double attempt_timeout_s) {
     d.attempt_timeout_s = attempt_timeout_s;
@@ -290,7 +309,7 @@ struct CoordinatorService::Context {
       r.elapsed_s = m.elapsed_s;
       r.error = dds::GetString(m.error);
       try {
-        r.rows = RowsOf(m);
+        r.rows = StartRowsOf(m, free_mating_point);
       } catch (const std::invalid_argument& e) {
         problem = e.what();
       }
@@ -487,6 +506,7 @@ struct CoordinatorService::Context {
   storage::Database db;
   storage::TableInfo table;
   Dispatcher dispatcher;
+  bool free_mating_point = FreeMatingPoint();
 
   dds::Participant participant;
   dds::Topic<spingrasp_msg_ScenarioAnnouncement> announcement_topic;

@@ -13,10 +13,12 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "coordinator/dispatcher.h"
 #include "coordinator/grid.h"
 #include "planner/model/scenario.h"
+#include "proto/messages.h"
 #include "storage/database.h"
 
 namespace spingrasp::coordinator {
@@ -29,6 +31,9 @@ struct CoordinatorOptions {
   int starts = 100;
   std::uint64_t seed = 1;
   std::optional<int> max_iterations;  // solver budget override (tests, demos)
+  // --mating-point: the table's search frees the Servicer's mating point (TableOptions); off, the
+  // paper's table, the Servicer at the Observation Point. Part of the table's definition.
+  bool free_mating_point = false;
   // Deadline of one attempt [s] (--attempt-timeout-s); nullopt: DefaultAttemptTimeoutS of the
   // table's starts and solver options (coordinator/task_codec.h).
   std::optional<double> attempt_timeout_s;
@@ -38,8 +43,8 @@ struct CoordinatorOptions {
   double progress_period_s = 10.0;  // a progress line at least this often
 };
 
-// "<grid>-s<starts>-seed<seed>" plus "-it<n>" when max_iterations is set, so that runs with other
-// settings get their own table instead of a resume conflict.
+// "<grid>-s<starts>-seed<seed>" plus "-it<n>" when max_iterations is set and "-mp" with
+// free_mating_point, so that runs with other settings get their own table instead of a resume conflict.
 std::string DefaultTableName(const std::string& grid_name, const CoordinatorOptions& options);
 
 // Everything a run needs, read and checked before the database is opened, so bad input writes nothing.
@@ -54,6 +59,12 @@ struct TableSetup {
 
 // Throws GridError, ScenarioError or std::invalid_argument, naming the file and the field.
 TableSetup PrepareTable(const CoordinatorOptions& options);
+
+// A TaskResult's starts as storage rows. `free_mating_point`: the table's (TableOptions); a start
+// must carry a mating point exactly when it is set. Throws std::invalid_argument naming the field
+// for an unknown status code, a feasible start that did not converge, or a mating point where the
+// table has none (or none where it has).
+std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& result, bool free_mating_point);
 
 // Exit codes of spingrasp-coordinator.
 inline constexpr int kExitComplete = 0;          // every task done

@@ -1,4 +1,4 @@
-// The coordinator/worker agreement: build version, solver options JSON, status codes, start outcomes.
+// The coordinator/worker agreement: build version, table options JSON, status codes, start outcomes.
 #include "coordinator/task_codec.h"
 
 #include <algorithm>
@@ -95,11 +95,33 @@ SolverOptions SolverOptionsFromJson(const nlohmann::json& json) {
   return o;
 }
 
+nlohmann::json TableOptionsToJson(const TableOptions& options) {
+  nlohmann::json json = SolverOptionsToJson(options.solver);
+  if (options.free_mating_point) json["free_mating_point"] = true;
+  return json;
+}
+
+TableOptions TableOptionsFromJson(const nlohmann::json& json) {
+  if (!json.is_object()) throw std::invalid_argument("solver_options: must be a JSON object, got " + json.dump());
+  TableOptions options;
+  nlohmann::json solver = json;
+  auto it = solver.find("free_mating_point");
+  if (it != solver.end()) {
+    if (!it->is_boolean()) Bad("free_mating_point", "must be true or false, got " + it->dump());
+    options.free_mating_point = it->get<bool>();
+    solver.erase(it);
+  }
+  options.solver = SolverOptionsFromJson(solver);
+  return options;
+}
+
 SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const nlohmann::json& solver_options) {
+  const TableOptions table = TableOptionsFromJson(solver_options);
   SearchOptions options;
   options.starts = starts;
   options.seed = seed;
-  options.solver = SolverOptionsFromJson(solver_options);
+  options.solver = table.solver;
+  options.approach.free_mating_point = table.free_mating_point;
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("search options: " + why);
   return options;
@@ -190,6 +212,9 @@ void FillStartOutcome(const StartOutcome& s, spingrasp_msg_StartOutcome* out) {
   out->iterations_stabilisation = s.iterations_stabilisation;
   out->time_s = s.time_s;
   out->worst_violation = std::isfinite(s.worst_violation) ? s.worst_violation : kViolationUnavailable;
+  out->has_mating_point = s.mating_point.has_value();
+  out->mating_point_x = s.mating_point ? (*s.mating_point)(0) : 0.0;
+  out->mating_point_z = s.mating_point ? (*s.mating_point)(1) : 0.0;
 }
 
 }  // namespace spingrasp::coordinator

@@ -1,5 +1,5 @@
 // What the coordinator and the workers must agree on beyond the IDL: the build version they compare,
-// the JSON form of a table's solver budget, the wire codes of solve statuses, and how one start's
+// the JSON form of a table's search options (solver budget, free mating point), the wire codes of solve statuses, and how one start's
 // outcome is put into a TaskResult. Both sides link this one library, so they cannot drift apart.
 #pragma once
 
@@ -25,6 +25,21 @@ nlohmann::json SolverOptionsToJson(const SolverOptions& options, const std::stri
 // Inverse of SolverOptionsToJson. Unknown or missing fields, wrong types and invalid values throw
 // std::invalid_argument naming the field ("solver_options.max_iterations: ...").
 SolverOptions SolverOptionsFromJson(const nlohmann::json& json);
+
+// Everything a table fixes about its search beyond starts and seed: the solver budget, and whether
+// the search frees the Servicer's mating point (SearchOptions::approach.free_mating_point; off, the
+// paper's table: the Servicer starts the approach at the Observation Point).
+struct TableOptions {
+  SolverOptions solver = SolverOptions::TableGeneration();
+  bool free_mating_point = false;
+};
+// The JSON stored in tables.solver_options and sent in every TaskAssignment: SolverOptionsToJson's
+// fields, plus "free_mating_point": true only when it is set. Absent means false, so that a table
+// built before the field existed resumes with the same arguments (ResumeTable compares the JSON).
+nlohmann::json TableOptionsToJson(const TableOptions& options);
+// Inverse of TableOptionsToJson; "free_mating_point" may be absent (false) or a boolean. Throws
+// std::invalid_argument naming the field, as SolverOptionsFromJson does for the others.
+TableOptions TableOptionsFromJson(const nlohmann::json& json);
 
 // --- Attempt deadline -------------------------------------------------------------------------
 // Each attempt of a task has a deadline, measured from when it is handed out (coordinator) or
@@ -68,8 +83,9 @@ struct AssignmentOptions {
 // themselves are checked by MakeSearchOptions.
 AssignmentOptions ParseAssignmentOptions(const std::string& text);
 
-// The search options a worker runs a task with: defaults everywhere but starts, seed and solver.
-// The in-process reference of the integration tests builds the same options by hand.
+// The search options a worker runs a task with: defaults everywhere but starts, seed and the table's
+// options (TableOptionsFromJson of `solver_options`: the solver and free_mating_point). The in-process
+// reference of the integration tests builds the same options by hand.
 SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const nlohmann::json& solver_options);
 
 // Wire codes of StartOutcome.approach_status / stabilisation_status: the SolveStatus value, and
@@ -90,6 +106,7 @@ inline constexpr double kViolationUnavailable = -1.0;
 // Fills `out` (a zeroed or previously filled element of TaskResult.starts) from a planner outcome.
 // gamma_energy and gamma_margin are sent as computed; the coordinator stores them only for starts
 // whose approach converged (the others were never validated, and their 0 would read as a best margin).
+// has_mating_point is set with the outcome's mating point (the search freed it); else x and z are 0.
 void FillStartOutcome(const StartOutcome& outcome, spingrasp_msg_StartOutcome* out);
 
 }  // namespace spingrasp::coordinator

@@ -208,6 +208,10 @@ std::string ValidateTaskResult(const spingrasp_msg_TaskResult& m, const TaskResu
     c.AtLeast(f + "iterations_stabilisation", s.iterations_stabilisation, 0);
     c.NonNegative(f + "time_s", s.time_s);
     c.Finite(f + "worst_violation", s.worst_violation);
+    if (s.has_mating_point) {
+      c.Finite(f + "mating_point_x", s.mating_point_x);
+      c.Finite(f + "mating_point_z", s.mating_point_z);
+    }
   }
   return c.error();
 }

@@ -488,6 +488,10 @@ std::vector<EncodedStart> ValidateStarts(std::string_view operation,
       Invalid(operation,
               field + ".found_order is " + std::to_string(row.found_order) + ", must be >= 0");
     }
+    if (row.mating_point) {
+      RequireFinite(operation, field + ".mating_point.x", row.mating_point->x);
+      RequireFinite(operation, field + ".mating_point.z", row.mating_point->z);
+    }
     EncodedStart text;
     text.p1 = DumpVector(operation, field + ".p1", row.p1);
     if (row.p3) text.p3 = DumpVector(operation, field + ".p3", *row.p3);
@@ -588,8 +592,8 @@ constexpr char kSqlCountDuplicate[] =
 constexpr char kSqlInsertStart[] =
     "INSERT INTO starts (table_id, task_id, start_index, seed, approach_status, "
     "stabilisation_status, feasible, gamma_energy, gamma_margin, p1, p3, iterations_approach, "
-    "iterations_stabilisation, time_s, worst_violation, found_order) "
-    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)";
+    "iterations_stabilisation, time_s, worst_violation, found_order, mating_point_x, mating_point_z) "
+    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18)";
 constexpr char kSqlMarkDone[] =
     "UPDATE tasks SET state = 'done', worker = ?3, result_attempt = ?4, lease_deadline = NULL, "
     "finished_at = ?5, elapsed_s = ?6, error = NULL WHERE table_id = ?1 AND task_id = ?2";
@@ -611,16 +615,24 @@ constexpr char kSqlSelectTasksInState[] =
     "SELECT task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, state, attempts, worker, "
     "lease_deadline, started_at, finished_at, elapsed_s, error, duplicates, result_attempt "
     "FROM tasks WHERE table_id = ?1 AND state = ?2 ORDER BY task_id";
-constexpr char kSqlSelectStarts[] =
-    "SELECT start_index, seed, approach_status, stabilisation_status, feasible, gamma_energy, "
-    "gamma_margin, p1, p3, iterations_approach, iterations_stabilisation, time_s, worst_violation, "
-    "found_order FROM starts WHERE table_id = ?1 AND task_id = ?2 ORDER BY start_index";
-#define SPINGRASP_LOOKUP_SELECT(view)                                                        \
+// The start and look-up reads, each in two forms: the mating point columns, or NULL in their place
+// for a file of a version before internal::kMatingPointVersion (read-only connections do not migrate).
+#define SPINGRASP_SELECT_STARTS(mating_point)                                                     \
+  "SELECT start_index, seed, approach_status, stabilisation_status, feasible, gamma_energy, "     \
+  "gamma_margin, p1, p3, iterations_approach, iterations_stabilisation, time_s, worst_violation, " \
+  "found_order, " mating_point " FROM starts WHERE table_id = ?1 AND task_id = ?2 ORDER BY start_index"
+constexpr char kSqlSelectStarts[] = SPINGRASP_SELECT_STARTS("mating_point_x, mating_point_z");
+constexpr char kSqlSelectStartsV1[] = SPINGRASP_SELECT_STARTS("NULL, NULL");
+#undef SPINGRASP_SELECT_STARTS
+#define SPINGRASP_LOOKUP_SELECT(view, mating_point)                                              \
   "SELECT task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, start_index, seed, gamma_margin, " \
-  "gamma_energy, worst_violation, p1, p3, feasible_starts FROM " view                         \
+  "gamma_energy, worst_violation, p1, p3, feasible_starts, " mating_point " FROM " view         \
   " WHERE table_id = ?1 ORDER BY task_id"
-constexpr char kSqlLookupBest[] = SPINGRASP_LOOKUP_SELECT("lookup");
-constexpr char kSqlLookupFirst[] = SPINGRASP_LOOKUP_SELECT("lookup_first_found");
+constexpr char kSqlLookupBest[] = SPINGRASP_LOOKUP_SELECT("lookup", "mating_point_x, mating_point_z");
+constexpr char kSqlLookupFirst[] =
+    SPINGRASP_LOOKUP_SELECT("lookup_first_found", "mating_point_x, mating_point_z");
+constexpr char kSqlLookupBestV1[] = SPINGRASP_LOOKUP_SELECT("lookup", "NULL, NULL");
+constexpr char kSqlLookupFirstV1[] = SPINGRASP_LOOKUP_SELECT("lookup_first_found", "NULL, NULL");
 #undef SPINGRASP_LOOKUP_SELECT
 
 // ------------------------------------------------------------------------------------------------
@@ -684,6 +696,24 @@ std::string QueryText(Connection& connection, const char* sql) {
     throw StorageError(std::string(connection.operation) + ": no result from " + sql);
   }
   return statement.Text(0);
+}
+
+// Whether the file has the mating point columns. Asked inside each read transaction, not once at
+// open: a read-only connection to an older file sees a coordinator's migration as soon as it commits.
+bool HasMatingPointColumns(Connection& connection) {
+  return QueryInt(connection, kSqlUserVersion) >= internal::kMatingPointVersion;
+}
+
+// The mating point in columns x_column and x_column + 1: both NULL or both set (a CHECK of the schema).
+std::optional<MatingPoint> ReadMatingPoint(const Connection& connection, const Statement& row,
+                                           int x_column) {
+  const bool has_x = !row.IsNull(x_column), has_z = !row.IsNull(x_column + 1);
+  if (has_x != has_z) {
+    throw StorageError(std::string(connection.operation) + " on '" + connection.path +
+                       "': a stored mating point has only one of its two coordinates");
+  }
+  if (!has_x) return std::nullopt;
+  return MatingPoint{row.Real(x_column), row.Real(x_column + 1)};
 }
 
 std::string Hex(std::int64_t value) {
@@ -779,11 +809,12 @@ Database::Database(const std::string& path, DatabaseOptions options)
       throw SchemaError("'" + path + "' is empty, not a SpinGrasp database; the coordinator creates "
                         "it (read-write open)");
     }
+    // An older version is read as it is (the daemon must serve a table built before a migration
+    // without writing to its file): each read names only the columns of the file's version.
     const std::int64_t version = QueryInt(c, kSqlUserVersion);
-    if (version != SchemaVersion()) {
+    if (version < 1) {
       throw SchemaError("'" + path + "' has schema version " + std::to_string(version) +
-                        ", older than this build's " + std::to_string(SchemaVersion()) +
-                        "; open it read-write once to migrate");
+                        ", it holds no SpinGrasp schema; the coordinator creates it (read-write open)");
     }
     c.Exec(kSqlQueryOnly);
   } else {
@@ -1185,6 +1216,8 @@ CommitOutcome Database::CommitResult(std::int64_t table_id, std::int64_t task_id
         .BindReal(14, row.time_s)
         .BindOptionalReal(15, row.worst_violation)
         .BindInt(16, row.found_order)
+        .BindOptionalReal(17, row.mating_point ? std::optional<double>(row.mating_point->x) : std::nullopt)
+        .BindOptionalReal(18, row.mating_point ? std::optional<double>(row.mating_point->z) : std::nullopt)
         .Run();
     c.CrashPoint("CommitResult/after-start");
   }
@@ -1263,7 +1296,7 @@ std::vector<StartRow> Database::StartsOf(std::int64_t table_id, std::int64_t tas
   Transaction transaction(c, Transaction::Kind::kRead, "StartsOf");
   std::vector<StartRow> rows;
   {
-    Statement row(c, kSqlSelectStarts);
+    Statement row(c, HasMatingPointColumns(c) ? kSqlSelectStarts : kSqlSelectStartsV1);
     row.BindInt(1, table_id).BindInt(2, task_id);
     while (row.Step()) {
       StartRow start;
@@ -1281,6 +1314,7 @@ std::vector<StartRow> Database::StartsOf(std::int64_t table_id, std::int64_t tas
       start.time_s = row.Real(11);
       start.worst_violation = row.OptionalReal(12);
       start.found_order = static_cast<int>(row.Int(13));
+      start.mating_point = ReadMatingPoint(c, row, 14);
       rows.push_back(std::move(start));
     }
   }
@@ -1294,7 +1328,9 @@ std::vector<LookupEntry> Database::LookupEntries(std::int64_t table_id, LookupRu
   RequireTable(c, table_id);
   std::vector<LookupEntry> entries;
   {
-    Statement row(c, rule == LookupRule::kBestMargin ? kSqlLookupBest : kSqlLookupFirst);
+    const bool best = rule == LookupRule::kBestMargin;
+    Statement row(c, HasMatingPointColumns(c) ? (best ? kSqlLookupBest : kSqlLookupFirst)
+                                              : (best ? kSqlLookupBestV1 : kSqlLookupFirstV1));
     row.BindInt(1, table_id);
     while (row.Step()) {
       LookupEntry entry;
@@ -1307,6 +1343,7 @@ std::vector<LookupEntry> Database::LookupEntries(std::int64_t table_id, LookupRu
       entry.p1 = ParseVector(c, "p1", row.Text(10));
       if (!row.IsNull(11)) entry.p3 = ParseVector(c, "p3", row.Text(11));
       entry.feasible_starts = static_cast<int>(row.Int(12));
+      entry.mating_point = ReadMatingPoint(c, row, 13);
       entries.push_back(std::move(entry));
     }
   }

@@ -39,7 +39,9 @@ int SchemaVersion();
 
 enum class OpenMode {
   kReadWriteCreate,  // Coordinator: creates the file if needed and migrates it to SchemaVersion().
-  kReadOnly,         // Daemon: the file must exist at exactly SchemaVersion(); writes throw.
+  kReadOnly,         // Daemon: the file must exist, at any version up to SchemaVersion(); an older
+                     // one is read as it is, never migrated (what it lacks reads as absent, e.g. no
+                     // mating point before version 2); writes throw.
 };
 
 struct DatabaseOptions {

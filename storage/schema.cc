@@ -1,4 +1,4 @@
-// Schema v1 of a SpinGrasp database (see schema.h for the migration rules).
+// The schema of a SpinGrasp database, as migrations from v1 (see schema.h for the migration rules).
 //
 // Decisions:
 // - STRICT tables: a value of the wrong type is an error, not silently stored as text.
@@ -12,6 +12,11 @@
 //   picks the feasible start with the lowest start_index: "first found" is what a sequential search
 //   over the starts would have found first, which is deterministic; found_order (the workers'
 //   completion order) is kept for information only.
+// - v2 adds the mating point of a start (the Servicer's approach start when the table's search freed
+//   it): two nullable columns, NULL for every row written before (those tables kept the Servicer at
+//   the Observation Point) and for starts of tables that do not free it. ADD COLUMN, not a rebuilt
+//   table, so that the migration of a large table is instant. The views are redefined with the two
+//   columns appended (a SELECT * reader keeps its column positions).
 #include "storage/schema.h"
 
 namespace spingrasp::storage::internal {
@@ -125,11 +130,54 @@ FROM (
 WHERE pick = 1;
 )sql";
 
+constexpr char kSchemaV2[] = R"sql(
+ALTER TABLE starts ADD COLUMN mating_point_x REAL;
+ALTER TABLE starts ADD COLUMN mating_point_z REAL
+  CHECK ((mating_point_x IS NULL) = (mating_point_z IS NULL));
+
+DROP VIEW lookup;
+DROP VIEW lookup_first_found;
+
+CREATE VIEW lookup AS
+SELECT table_id, task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, start_index, seed,
+       gamma_margin, gamma_energy, worst_violation, p1, p3, feasible_starts,
+       mating_point_x, mating_point_z
+FROM (
+  SELECT t.table_id, t.task_id, t.phi1_deg, t.phi2_deg, t.phi3_deg, t.spin_deg_s,
+         s.start_index, s.seed, s.gamma_margin, s.gamma_energy, s.worst_violation, s.p1, s.p3,
+         s.mating_point_x, s.mating_point_z,
+         count(*) OVER (PARTITION BY t.table_id, t.task_id) AS feasible_starts,
+         row_number() OVER (PARTITION BY t.table_id, t.task_id
+                            ORDER BY s.gamma_margin, s.start_index) AS pick
+  FROM tasks AS t
+  JOIN starts AS s ON s.table_id = t.table_id AND s.task_id = t.task_id
+  WHERE t.state = 'done' AND s.feasible = 1
+)
+WHERE pick = 1;
+
+CREATE VIEW lookup_first_found AS
+SELECT table_id, task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, start_index, seed,
+       gamma_margin, gamma_energy, worst_violation, p1, p3, feasible_starts,
+       mating_point_x, mating_point_z
+FROM (
+  SELECT t.table_id, t.task_id, t.phi1_deg, t.phi2_deg, t.phi3_deg, t.spin_deg_s,
+         s.start_index, s.seed, s.gamma_margin, s.gamma_energy, s.worst_violation, s.p1, s.p3,
+         s.mating_point_x, s.mating_point_z,
+         count(*) OVER (PARTITION BY t.table_id, t.task_id) AS feasible_starts,
+         row_number() OVER (PARTITION BY t.table_id, t.task_id ORDER BY s.start_index) AS pick
+  FROM tasks AS t
+  JOIN starts AS s ON s.table_id = t.table_id AND s.task_id = t.task_id
+  WHERE t.state = 'done' AND s.feasible = 1
+)
+WHERE pick = 1;
+)sql";
+
 }  // namespace
 
 const std::vector<Migration>& Migrations() {
   static const std::vector<Migration> migrations = {
       {1, "scenarios, tables, tasks, starts, lookup views", kSchemaV1},
+      {2, "starts.mating_point_x, mating_point_z; lookup views with them", kSchemaV2},
   };
   return migrations;
 }

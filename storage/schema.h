@@ -15,4 +15,8 @@ struct Migration {
 // All migrations, in order; Migrations().size() == SchemaVersion().
 const std::vector<Migration>& Migrations();
 
+// The first version with starts.mating_point_x / mating_point_z (and the views' columns of them): a
+// read-only connection to an older file reads NULL in their place.
+inline constexpr int kMatingPointVersion = 2;
+
 }  // namespace spingrasp::storage::internal

@@ -86,6 +86,15 @@ struct TaskRecord {
   std::optional<int> result_attempt;      // Attempt whose result was committed.
 };
 
+// Where the Servicer starts the approach (x, z in the orbital frame O) [m]: the end of its own
+// manoeuvre (phase 0), stored only for starts of a table whose search freed it.
+struct MatingPoint {
+  double x{};
+  double z{};
+  bool operator==(const MatingPoint& other) const { return x == other.x && z == other.z; }
+  bool operator!=(const MatingPoint& other) const { return !(*this == other); }
+};
+
 // The outcome of one start of the global search (one row of table starts).
 struct StartRow {
   int start_index{};                 // 0 .. starts_per_task-1; each index exactly once per result.
@@ -102,6 +111,9 @@ struct StartRow {
   double time_s{};                     // >= 0, this start's solve time.
   std::optional<double> worst_violation;  // Largest constraint violation found by the dense check.
   int found_order{};  // >= 0, order in which the worker finished this start (informational).
+  // Finite when set; nullopt: the search did not free it (the Servicer stayed at the Observation
+  // Point), and for every row of a database written before schema version 2.
+  std::optional<MatingPoint> mating_point;
 };
 
 struct CommitTimings {
@@ -168,6 +180,7 @@ struct LookupEntry {
   std::vector<double> p1;
   std::optional<std::vector<double>> p3;
   int feasible_starts{};  // Feasible starts of this grid point.
+  std::optional<MatingPoint> mating_point;  // As StartRow::mating_point.
 };
 
 }  // namespace spingrasp::storage

@@ -20,11 +20,13 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "planner/dynamics/spatial.h"
 #include "planner/problem/grasp_task.h"
 
 namespace spingrasp {
@@ -63,6 +65,9 @@ struct TableEntry {
   double gamma_energy = 0.0;
   Eigen::VectorXd p1;          ///< approach parameters (the warm start)
   Eigen::VectorXd p3;          ///< stabilisation parameters; empty when not planned
+  /// Where the entry's approach starts (x, z in O) [m], when its table's search freed the mating point;
+  /// unset: the scenario's Observation Point (the paper's table). p1 is the warm start for that start.
+  std::optional<Vector2d> mating_point;
 };
 
 struct Neighbour {

@@ -143,6 +143,9 @@ bool OnlineOptions::IsValid(std::string* why) const {
   if (e.str().empty() && !stabilisation_solver.IsValid(&metric_why)) e << "stabilisation_solver: " << metric_why;
   if (e.str().empty() && quick_stabilisation_iterations < 0)
     e << "quick_stabilisation_iterations must be >= 0, got " << quick_stabilisation_iterations;
+  if (e.str().empty() && approach.free_mating_point)
+    e << "approach.free_mating_point is set: freeing the mating point online is not implemented (a candidate "
+         "starts at its entry's)";
   if (why) *why = e.str();
   return e.str().empty();
 }
@@ -218,7 +221,8 @@ std::string OnlinePlanResult::BriefReport() const {
   o << ToString(status);
   if (status == OnlineStatus::kSuccess) {
     o << ": grasp at " << grasp_time_s << " s, entry " << entry << " at distance " << key_distance << ", Gamma_margin "
-      << validation.gamma_margin << ", least distance " << validation.least_distance << " m";
+      << validation.gamma_margin << ", least distance " << validation.least_distance << " m, mating point ("
+      << mating_point(0) << ", " << mating_point(1) << ") m";
   } else {
     o << ": " << message;
   }
@@ -276,7 +280,11 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     result.entry = c.entry;
     result.key_distance = c.distance;
     const TableEntry& entry = entries[c.entry];
-    ApproachProblem problem(scenario, c.task, approach);
+    // The entry's p1 is a warm start for the base position its search started from.
+    ApproachOptions candidate_approach = approach;
+    if (entry.mating_point) candidate_approach.fixed_mating_point = *entry.mating_point;
+    ApproachProblem problem(scenario, c.task, candidate_approach);
+    attempt.mating_point = problem.MatingPointOf(entry.p1);  // fixed: x is not read
     if (entry.p1.size() != problem.num_variables()) {
       attempt.solve_status = SolveStatus::kEvaluationError;
       attempt.report = "entry p1 has " + std::to_string(entry.p1.size()) + " parameters, the approach problem " +
@@ -311,6 +319,7 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     ManeuverParameters params;
     params.task = c.task;
     params.p1 = solve.solution.x;
+    params.mating_point = attempt.mating_point;
     params.interior_points = approach.interior_points;
     params.degree = approach.degree;
     ManeuverTrajectory trajectory = SimulateManeuver(scenario, params, options.simulation);
@@ -393,6 +402,7 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     result.task = c.task;
     result.p1 = params.p1;
     result.p3 = params.p3;
+    result.mating_point = attempt.mating_point;
     NlpEvaluation eval;
     problem.Evaluate(result.p1, false, &eval);
     result.gamma_energy = problem.last_diagnostics().gamma_energy;

@@ -24,9 +24,14 @@
 // few iterations first and resumed only if that plan fails validation; then the whole manoeuvre is
 // validated. Success = that validation passed.
 //
-// Not implemented (DESIGN's N = 17 online variables): the mating point (phase 0, 2 parameters; the
-// Servicer stays at the Observation Point) and the grasp-time shift as an NLP variable; the grasp
-// time is chosen by the look-up only.
+// Mating point (phase 0): an entry of a table whose search freed it carries one; that candidate's
+// approach starts there (ApproachOptions::fixed_mating_point, the entry's p1 being the warm start for
+// that base position), and the validated manoeuvre includes the Servicer's manoeuvre to it. An entry
+// without one starts where options.approach fixes it (the Observation Point by default).
+//
+// Not implemented (DESIGN's N = 17 online variables): freeing the mating point online (2 parameters;
+// it stays at the entry's) and the grasp-time shift as an NLP variable; the grasp time is chosen by
+// the look-up only.
 #pragma once
 
 #include <functional>
@@ -82,7 +87,9 @@ struct OnlineOptions {
   /// Ipopt 3.11 counts CPU time only, is the request's start + time_budget_s - this); a candidate is
   /// not started with less than twice this left.
   double validation_reserve_s = 0.5;
-  ApproachOptions approach;      ///< constrain_tracking is forced on (stage 2 of the global search)
+  /// constrain_tracking is forced on (stage 2 of the global search); free_mating_point must be off
+  /// (not implemented online); fixed_mating_point is replaced by an entry's mating point if it has one.
+  ApproachOptions approach;
   /// SolverOptions::Online() with no cap of its own on CPU time (max_cpu_time_s = 1e6): each solve
   /// gets what is left of time_budget_s. A smaller max_cpu_time_s caps every candidate's solve; a
   /// deadline set here is replaced by the one from time_budget_s.
@@ -135,6 +142,7 @@ const char* ToString(OnlineStatus status);  ///< "success", "infeasible", "no-en
 /// What happened to one candidate.
 struct OnlineAttempt {
   GraspCandidate candidate;
+  Vector2d mating_point = Vector2d::Zero();  ///< where its approach starts (x, z in O) [m]
   SolveStatus solve_status = SolveStatus::kSolverError;              ///< the approach solve
   bool stabilisation_ran = false;
   SolveStatus stabilisation_status = SolveStatus::kSolverError;      ///< of its last round, if it ran
@@ -156,6 +164,9 @@ struct OnlinePlanResult {
   double time_offset_s = 0.0;  ///< epoch time = scenario time + this (grasp_time_s - GraspTime())
   GraspTask task;
   Eigen::VectorXd p1, p3;      ///< p3 empty only with plan_stabilisation false
+  /// Where the plan's approach starts (x, z in O) [m]: its entry's mating point, else the one
+  /// options.approach fixes (the Observation Point by default).
+  Vector2d mating_point = Vector2d::Zero();
   ManeuverTrajectory trajectory;  ///< scenario time; add time_offset_s for time since the epoch
   ValidationReport validation;
   double gamma_energy = 0.0;

@@ -226,7 +226,7 @@ Posed ReadPose(const YamlMap& map, bool rpy_required) {
 void ReadTolerances(const YamlValue& v, Tolerances* t) {
   const YamlMap m = v.Map({"approach_range_fraction", "stabilisation_range_fraction", "joint_speed_limit",
                            "integrator_tolerance", "pose_position", "pose_orientation_deg", "margin_k", "via_points",
-                           "joint_acceleration_limit"});
+                           "joint_acceleration_limit", "max_base_rotation_deg"});
   if (auto x = m.Optional("approach_range_fraction")) t->approach_range_fraction = x->InRange(0.0, true, 1.0);
   if (auto x = m.Optional("stabilisation_range_fraction")) t->stabilisation_range_fraction = x->InRange(0.0, true, 1.0);
   if (auto x = m.Optional("joint_speed_limit")) t->joint_speed_limit = x->Positive();
@@ -235,6 +235,7 @@ void ReadTolerances(const YamlValue& v, Tolerances* t) {
   if (auto x = m.Optional("pose_orientation_deg")) t->pose_orientation_deg = x->InRange(0.0, true, 180.0);
   if (auto x = m.Optional("margin_k")) t->margin_k = x->InRange(0.0, false, 1.0);
   if (auto x = m.Optional("joint_acceleration_limit")) t->joint_acceleration_limit = x->Positive();
+  if (auto x = m.Optional("max_base_rotation_deg")) t->max_base_rotation_deg = x->InRange(0.0, false, 180.0);
   if (auto x = m.Optional("via_points")) {
     t->via_points = x->Integer();
     if (t->via_points < 2) x->Fail("must be at least 2, got " + std::to_string(t->via_points));

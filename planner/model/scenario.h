@@ -126,6 +126,11 @@ struct Tolerances {
   /// rate change between consecutive samples over their spacing, so a rate step at a phase boundary
   /// shows as a violation.
   double joint_acceleration_limit = 2.0;
+  /// The Servicer base may turn at most this far from its attitude at the start of the approach, over
+  /// approach and tracking [deg] (its attitude control must keep the Target in its sensors' view and
+  /// recover the compound afterwards). 0 = unbounded. An NLP row at every via point and at the grasp,
+  /// and a check of the dense validator.
+  double max_base_rotation_deg = 0.0;
   int via_points = 20;                     ///< k via points per phase
 };
 

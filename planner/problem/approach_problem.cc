@@ -86,11 +86,14 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
   if (options_.constrain_tracking) {
     if (options_.tracking_steps < 1) throw std::invalid_argument("ApproachProblem: tracking_steps must be >= 1");
     n_tracking_ = options_.tracking_steps * (2 * n_joints_ + static_cast<int>(tracking_pairs_.size())) + 5 + n_joints_;
+    grasp_base_rotation_ = scenario.tolerances.max_base_rotation_deg > 0;
+    n_tracking_ += grasp_base_rotation_ ? 1 : 0;
   } else if (options_.initial_tracking_rate_fraction > 0) {
     if (options_.initial_tracking_rate_fraction > 1)
       throw std::invalid_argument("ApproachProblem: initial_tracking_rate_fraction must be in (0, 1]");
     n_initial_rates_ = n_joints_;
   }
+  if (scenario.tolerances.max_base_rotation_deg > 0) n_base_rotation_ = K;
   if (options_.free_mating_point) {
     servicer_distances_ = std::make_unique<ServicerManeuverDistances>(scenario, *collision_, target_,
                                                                       scenario.servicer_maneuver.via_points);
@@ -117,7 +120,8 @@ ApproachProblem::~ApproachProblem() = default;
 
 int ApproachProblem::num_variables() const { return layout_.num_params() + (options_.free_mating_point ? 2 : 0); }
 int ApproachProblem::num_constraints() const {
-  return n_pregrasp_ + n_speed_ + n_position_ + n_collision_ + n_initial_rates_ + n_servicer_ + n_tracking_;
+  return n_pregrasp_ + n_speed_ + n_position_ + n_collision_ + n_initial_rates_ + n_servicer_ + n_base_rotation_ +
+         n_tracking_;
 }
 
 Vector2d ApproachProblem::MatingPointOf(const Eigen::VectorXd& x) const {
@@ -206,6 +210,14 @@ void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* 
       (*upper)(row) = INFINITY;
     }
   }
+  // Base attitude: cos^2 of half the turn from the start, q_w^2 / |q|^2 >= cos^2(max / 2), with a
+  // little safety for the turn between via points (the validator checks every 100 Hz sample).
+  const double half_turn =
+      0.5 * std::max(0.0, scenario_.tolerances.max_base_rotation_deg - options_.base_rotation_safety_deg) * kDegToRad;
+  for (int k = 0; k < n_base_rotation_; ++k, ++row) {
+    (*lower)(row) = std::cos(half_turn) * std::cos(half_turn);
+    (*upper)(row) = INFINITY;
+  }
   if (n_tracking_ == 0) return;
   const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
   const double f = scenario_.tolerances.stabilisation_range_fraction;
@@ -238,6 +250,10 @@ void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* 
     (*lower)(row) = mid - f * half + options_.tracking_limit_safety;
     (*upper)(row) = mid + f * half - options_.tracking_limit_safety;
   }
+  if (grasp_base_rotation_) {
+    (*lower)(row) = std::cos(half_turn) * std::cos(half_turn);
+    (*upper)(row) = INFINITY;
+  }
 }
 
 std::string ApproachProblem::ConstraintName(int i) const {
@@ -267,8 +283,12 @@ std::string ApproachProblem::ConstraintName(int i) const {
     if (r == 0) return "servicer_maneuver_speed";
     return "servicer_maneuver_signed_distance" + servicer_distances_->RowName(r - 1);
   }
+  {
+    const int r = i - n_collision_ - n_initial_rates_ - n_servicer_;
+    if (r >= 0 && r < n_base_rotation_) return "base_rotation[via " + std::to_string(r + 1) + "]";
+  }
   if (i >= n_collision_) {
-    i -= n_collision_ + n_initial_rates_ + n_servicer_;
+    i -= n_collision_ + n_initial_rates_ + n_servicer_ + n_base_rotation_;
     const int per_step = 2 * n + static_cast<int>(tracking_pairs_.size());
     const int step = i / per_step, r = i % per_step;
     if (step >= options_.tracking_steps) {
@@ -276,6 +296,7 @@ std::string ApproachProblem::ConstraintName(int i) const {
                                     "grasp_closing_dot_z_G"};
       const int g = i - options_.tracking_steps * per_step;
       if (g < 5) return grasp[g];
+      if (g >= 5 + n) return "grasp_base_rotation";
       return "extension_joint_position[joint " + std::to_string(g - 5 + 1) + "]";
     }
     const std::string at = "[tracking step " + std::to_string(step + 1) + "]";
@@ -484,6 +505,13 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     }
   }
 
+  // Base attitude at the via points (start attitude: identity), cos^2 of half its turn.
+  auto half_turn_cos2 = [](const BaseState<T>& xb) {
+    const Vec4<T> q = xb.template tail<4>();
+    return T(q(0) * q(0) / q.squaredNorm());
+  };
+  for (int k = 0; k < n_base_rotation_; ++k) Store(half_turn_cos2(via_states[k]), row++, out);
+
   // Tracking: the IK law integrated with fixed-step RK4 from the end of the approach; constraints at
   // every step end, and the grasp pose at the end.
   if (n_tracking_ > 0) {
@@ -537,6 +565,7 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
         // The extension keeps following the Target for tracking_extension seconds: its end, to first
         // order, must leave the stabilisation a reachable goal.
         for (int j = 0; j < n; ++j) Store(T(q(j) + T(scenario_.phases.tracking_extension) * qd(j)), row++, out);
+        if (grasp_base_rotation_) Store(half_turn_cos2(BaseState<T>(y.template tail<7>())), row++, out);
       }
     }
   }

@@ -62,6 +62,7 @@ struct ApproachOptions {
   double distance_safety = 0.01;
   double tracking_limit_safety = 0.005;
   double tracking_speed_safety = 0.02;
+  double base_rotation_safety_deg = 0.2;  ///< [deg] off Tolerances::max_base_rotation_deg in the NLP
   /// Diagnostic switch: false drops the signed-distance constraints (never for table generation).
   bool check_collisions = true;
   /// Scales Gamma_energy [W^2 s] into the objective so that it is O(1) for typical motions.
@@ -141,6 +142,8 @@ class ApproachProblem : public NlpProblem {
   int n_initial_rates_ = 0;               ///< tracking law's rates at the start of tracking (stage 1 only)
   int n_tracking_ = 0;                     ///< tracking block: per step q, qd, distances; then 5 grasp rows
   int n_servicer_ = 0;                     ///< phase 0 (free mating point): speed row, then distance rows
+  int n_base_rotation_ = 0;                ///< base attitude at every via point (max_base_rotation_deg > 0)
+  bool grasp_base_rotation_ = false;       ///< and at the grasp, last row of the tracking block
   std::unique_ptr<ServicerManeuverDistances> servicer_distances_;
   std::vector<int> tracking_pairs_;        ///< pairs checked during tracking (not the grasp contact)
   ApproachDiagnostics diagnostics_;

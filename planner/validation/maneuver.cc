@@ -217,6 +217,16 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
       if (s.phase == Phase::kApproach && std::abs(s.t - t1) < 1e-9) r.base_rotation_approach_deg = angle;
     }
   }
+  if (scenario.tolerances.max_base_rotation_deg > 0 &&
+      r.max_base_rotation_deg > scenario.tolerances.max_base_rotation_deg + tol.base_rotation_deg) {
+    // Attributed to the approach when it already turned too far there, else to the tracking.
+    const bool in_approach = r.base_rotation_approach_deg > scenario.tolerances.max_base_rotation_deg + tol.base_rotation_deg;
+    std::ostringstream o;
+    o << "base turned " << r.max_base_rotation_deg << " deg from its start attitude, more than "
+      << scenario.tolerances.max_base_rotation_deg;
+    violate(in_approach ? Phase::kApproach : Phase::kTracking,
+            r.max_base_rotation_deg - scenario.tolerances.max_base_rotation_deg, o.str());
+  }
   // Joint accelerations between consecutive samples: inside a phase the smoothness of the motion, at a
   // phase boundary the rate continuity (a step of dv in one sample spacing dt reads dv / dt).
   const char* phase_names[] = {"", "approach", "tracking", "stabilisation"};

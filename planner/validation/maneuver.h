@@ -73,6 +73,7 @@ struct ValidationTolerances {
   /// Joint acceleration (rate change between consecutive samples over their spacing) may exceed
   /// Tolerances::joint_acceleration_limit by this [rad/s^2].
   double acceleration = 1e-3;
+  double base_rotation_deg = 1e-3;  ///< the base may turn this far past Tolerances::max_base_rotation_deg
 };
 
 struct ValidationReport {

@@ -57,7 +57,7 @@ void PrintReply(const spingrasp_msg_PlanReply& r, double round_trip_s) {
   if (r.status == spingrasp_msg_PLAN_SUCCESS) {
     std::cout << "grasp time: " << r.grasp_time_s << " s after the epoch\n"
               << "mating point: (" << r.mating_point_x << ", " << r.mating_point_z
-              << ") m (the Servicer stays at the Observation Point)\n"
+              << ") m (x, z in O: where the Servicer starts the approach)\n"
               << "p1: " << r.p1._length << " parameters, p3: " << r.p3._length
               << (r.p3._length == 0 ? " (stabilisation not planned)" : "") << "\n"
               << "trajectory: " << r.trajectory._length << " samples";

@@ -50,8 +50,9 @@ std::vector<TableEntry> ToTableEntries(const std::vector<storage::LookupEntry>& 
     bool finite = std::isfinite(e.key.phi1_deg) && std::isfinite(e.key.phi2_deg) && std::isfinite(e.key.phi3_deg) &&
                   std::isfinite(e.key.spin_deg_s);
     for (double v : e.p1) finite = finite && std::isfinite(v);
+    if (e.mating_point) finite = finite && std::isfinite(e.mating_point->x) && std::isfinite(e.mating_point->z);
     if (!finite) {
-      if (skipped) skipped->push_back(name + ": key or p1 not finite");
+      if (skipped) skipped->push_back(name + ": key, p1 or mating point not finite");
       continue;
     }
     TableEntry t;
@@ -62,6 +63,7 @@ std::vector<TableEntry> ToTableEntries(const std::vector<storage::LookupEntry>& 
     t.gamma_energy = e.gamma_energy;
     t.p1 = Eigen::Map<const Eigen::VectorXd>(e.p1.data(), static_cast<Eigen::Index>(e.p1.size()));
     if (e.p3) t.p3 = Eigen::Map<const Eigen::VectorXd>(e.p3->data(), static_cast<Eigen::Index>(e.p3->size()));
+    if (e.mating_point) t.mating_point = Vector2d(e.mating_point->x, e.mating_point->z);
     out.push_back(std::move(t));
   }
   return out;
@@ -224,6 +226,8 @@ void FillPlanReply(const spingrasp_msg_PlanRequest& request, const OnlinePlanRes
   reply->mating_point_z = 0.0;
   if (result.status != OnlineStatus::kSuccess) return;
   reply->grasp_time_s = result.grasp_time_s;
+  reply->mating_point_x = result.mating_point(0);
+  reply->mating_point_z = result.mating_point(1);
   dds::SetSequence(reply->p1, std::vector<double>(result.p1.data(), result.p1.data() + result.p1.size()), "PlanReply.p1");
   dds::SetSequence(reply->p3, std::vector<double>(result.p3.data(), result.p3.data() + result.p3.size()), "PlanReply.p3");
   reply->gamma_energy = result.gamma_energy;
@@ -280,6 +284,9 @@ Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const
   params.p1 = Eigen::Map<const Eigen::VectorXd>(p1.data(), static_cast<Eigen::Index>(p1.size()));
   const std::vector<double> p3 = dds::ToVector(reply.p3);
   params.p3 = Eigen::Map<const Eigen::VectorXd>(p3.data(), static_cast<Eigen::Index>(p3.size()));
+  // Unset at the Observation Point, as a plan from a table that keeps the Servicer there is simulated.
+  const Vector2d mating_point(reply.mating_point_x, reply.mating_point_z);
+  if (mating_point != scenario.servicer_maneuver.observation_point) params.mating_point = mating_point;
   const int expected = ApproachParameterCount(scenario);
   if (params.p1.size() != expected) {
     throw std::invalid_argument("RecheckReply: p1 has " + std::to_string(params.p1.size()) + " parameters, expected " +

@@ -25,7 +25,8 @@ namespace spingrasp::services {
 struct LoadedTable {
   storage::TableInfo info;
   std::shared_ptr<const Scenario> scenario;  // parsed from the exact bundle the table was built from
-  std::vector<TableEntry> entries;           // feasible grid points (LookupEntries), p1 sizes checked
+  std::vector<TableEntry> entries;           // feasible grid points (LookupEntries, with their mating
+                                             // points), p1 sizes checked
   std::vector<std::string> skipped;          // entries dropped at load, each with its reason
 };
 
@@ -89,7 +90,8 @@ void FillErrorReply(const spingrasp_msg_PlanRequest& request, spingrasp_msg_Plan
 
 // A reply from the planner's result. The trajectory is the validated one at every `stride`-th
 // sample (and the last), times since the epoch; cut to the IDL bound by a larger stride if needed.
-// Mating point 0, 0: the Servicer stays at the Observation Point (phase 0 is not planned).
+// The mating point is the plan's (OnlinePlanResult::mating_point: its entry's, else the Observation
+// Point); 0, 0 in a reply that is not a success.
 void FillPlanReply(const spingrasp_msg_PlanRequest& request, const OnlinePlanResult& result,
                    const std::vector<TableEntry>& entries, int stride, spingrasp_msg_PlanReply* reply);
 
@@ -98,8 +100,9 @@ void FillPlanReply(const spingrasp_msg_PlanRequest& request, const OnlinePlanRes
 std::string ValidatePlanReplyWithoutStabilisation(const spingrasp_msg_PlanReply& reply);
 
 // The client's check of a success, by its own route: the GraspTask from its own state at the reply's
-// grasp time, the reply's p1 and p3, the manoeuvre re-simulated and validated (stabilisation too when
-// p3 is given), and the reply's joint samples compared with the re-simulation at the same times.
+// grasp time, the reply's p1, p3 and mating point (the Servicer's manoeuvre to it checked too when it
+// is not the scenario's Observation Point), the manoeuvre re-simulated and validated (stabilisation
+// too when p3 is given), and the reply's joint samples compared with the re-simulation at the same times.
 struct Recheck {
   bool feasible = false;
   ValidationReport report;

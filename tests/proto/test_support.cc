@@ -130,6 +130,13 @@ Owned<spingrasp_msg_TaskResult> MakeTaskResult(uint64_t seed, uint32_t n_starts,
     s.iterations_stabilisation = v.NextInt();
     s.time_s = v.Next();
     s.worst_violation = v.Next() * 1e-9;
+    // Starts with and without a mating point in one result (a table frees it for every start or for
+    // none, but the wire carries each start's own flag).
+    s.has_mating_point = i % 2 == 1;
+    if (s.has_mating_point) {
+      s.mating_point_x = v.Next() * 1e-3;
+      s.mating_point_z = -v.Next() * 1e-3;
+    }
   }
   return m;
 }
@@ -280,6 +287,9 @@ void ExpectEqual(const spingrasp_msg_StartOutcome& a, const spingrasp_msg_StartO
   EXPECT_FIELD(iterations_stabilisation);
   EXPECT_FIELD(time_s);
   EXPECT_FIELD(worst_violation);
+  EXPECT_FIELD(has_mating_point);
+  EXPECT_FIELD(mating_point_x);
+  EXPECT_FIELD(mating_point_z);
 }
 
 void ExpectEqual(const spingrasp_msg_JointSample& a, const spingrasp_msg_JointSample& b) {

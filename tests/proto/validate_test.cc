@@ -42,6 +42,18 @@ TEST(Validate, NanOrInfinityNamesTheField) {
   result->starts._buffer[9].gamma_margin = -kInf;
   EXPECT_TRUE(Names(ValidateTaskResult(*result), "TaskResult.starts[9].gamma_margin"));
 
+  // A mating point must be finite when it is there; without has_mating_point its fields are not read.
+  result = testing::MakeTaskResult(1, 10, 14);
+  ASSERT_TRUE(result->starts._buffer[5].has_mating_point);
+  result->starts._buffer[5].mating_point_z = kNaN;
+  EXPECT_TRUE(Names(ValidateTaskResult(*result), "TaskResult.starts[5].mating_point_z"));
+  result->starts._buffer[5].has_mating_point = false;
+  EXPECT_EQ(ValidateTaskResult(*result), "");
+  result->starts._buffer[5].has_mating_point = true;
+  result->starts._buffer[5].mating_point_z = 0.0;
+  result->starts._buffer[5].mating_point_x = kInf;
+  EXPECT_TRUE(Names(ValidateTaskResult(*result), "TaskResult.starts[5].mating_point_x"));
+
   auto assignment = testing::MakeTaskAssignment(1);
   assignment->phi3_deg = kNaN;
   EXPECT_TRUE(Names(ValidateTaskAssignment(*assignment), "TaskAssignment.phi3_deg"));

@@ -148,6 +148,8 @@ TEST_F(CommitTest, RoundTripIsBitExact) {
   rows[1].stabilisation_status = "not_run";
   rows[2].p1.clear();
   rows[2].p3 = std::vector<double>{};
+  rows[0].mating_point = MatingPoint{0.1 + 0.2, -std::numeric_limits<double>::denorm_min()};
+  rows[2].mating_point = MatingPoint{-0.35, std::numeric_limits<double>::max()};
   ASSERT_EQ(db_.CommitResult(table_id_, 0, "w1", 1, rows, testing::kTimings),
             CommitOutcome::kCommitted);
   EXPECT_TRUE(SameStarts(rows, db_.StartsOf(table_id_, 0)));

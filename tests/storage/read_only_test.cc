@@ -1,6 +1,9 @@
 // Read-only connections (the daemon's): writes refused with a clear error, committed data visible
-// while a writer is in the middle of a transaction (WAL).
+// while a writer is in the middle of a transaction (WAL), a file of an older schema version read as
+// it is without writing to it.
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -98,6 +101,64 @@ TEST(ReadOnlyTest, OpensAFileNoWriterHasOpen) {
   EXPECT_EQ(reader.Progress(table_id).total, 3);
   EXPECT_EQ(reader.FindTable("demo")->table_id, table_id);
   EXPECT_EQ(reader.GetScenario(testing::kScenarioHash)->content, testing::kScenarioContent);
+}
+
+std::string FileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// The daemon must serve a table built before the mating point columns existed: it reads the version-1
+// file (no mating points) and neither migrates nor otherwise writes it.
+TEST(ReadOnlyTest, ReadsAVersion1FileWithoutMigratingOrWritingIt) {
+  TempDir dir;
+  const std::string path = dir.File("v1.db");
+  testing::MakeVersion1Database(path);
+  ASSERT_FALSE(std::filesystem::exists(path + "-wal"));  // checkpointed on the last close
+  const std::string before = FileBytes(path);
+  ASSERT_FALSE(before.empty());
+  {
+    Database reader(path, kReadOnly);
+    EXPECT_TRUE(testing::SameStarts(testing::Version1Starts(), reader.StartsOf(1, 0)));
+    const auto best = reader.LookupEntries(1, LookupRule::kBestMargin);
+    ASSERT_EQ(best.size(), 1u);
+    EXPECT_EQ(best[0].start_index, 1);
+    EXPECT_FALSE(best[0].mating_point);
+    const auto first = reader.LookupEntries(1, LookupRule::kFirstFound);
+    ASSERT_EQ(first.size(), 1u);
+    EXPECT_EQ(first[0].start_index, 0);
+    EXPECT_EQ(reader.Progress(1).done, 1);
+    EXPECT_EQ(reader.FindTable("old")->table_id, 1);
+    EXPECT_EQ(reader.IntegrityCheck(), "ok");
+    EXPECT_TRUE(ThrowsWith<ReadOnlyError>([&] { reader.SetTableStatus(1, TableStatus::kComplete); },
+                                          {"read-only", path}));
+  }
+  EXPECT_EQ(FileBytes(path), before);
+  EXPECT_EQ(testing::RawDb(path, SQLITE_OPEN_READONLY).Int("PRAGMA user_version"), 1);
+}
+
+// A reader opened on a version-1 file while a coordinator migrates it and commits results with a
+// mating point sees them from its next read on (the version is asked per read, not once at open).
+TEST(ReadOnlyTest, AReaderOfAVersion1FileSeesTheMigrationOfAWriter) {
+  TempDir dir;
+  const std::string path = dir.File("v1-live.db");
+  testing::MakeVersion1Database(path);
+  Database reader(path, kReadOnly);
+  EXPECT_FALSE(reader.LookupEntries(1)[0].mating_point);
+  Database writer(path);
+  const auto lease = writer.LeaseNextPending(1, "w2", 1e9, 10.0);
+  ASSERT_TRUE(lease);
+  std::vector<StartRow> rows = testing::Version1Starts();
+  rows[0].mating_point = MatingPoint{0.25, -0.125};
+  rows[1].mating_point = MatingPoint{0.5, 0.375};
+  ASSERT_EQ(writer.CommitResult(1, lease->point.task_id, "w2", lease->attempt, rows, testing::kTimings),
+            CommitOutcome::kCommitted);
+  EXPECT_TRUE(testing::SameStarts(rows, reader.StartsOf(1, lease->point.task_id)));
+  const auto entries = reader.LookupEntries(1);
+  ASSERT_EQ(entries.size(), 2u);
+  EXPECT_FALSE(entries[0].mating_point);
+  ASSERT_TRUE(entries[1].mating_point);
+  EXPECT_EQ(*entries[1].mating_point, *rows[1].mating_point);
 }
 
 TEST(ReadOnlyTest, RefusesAMissingFileWithoutCreatingIt) {

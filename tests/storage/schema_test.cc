@@ -1,4 +1,5 @@
-// Schema tests: application_id / user_version stamping, reopening, refusing other files, PRAGMAs.
+// Schema tests: application_id / user_version stamping, reopening, refusing other files, PRAGMAs,
+// and the migration of a version-1 file (no mating point columns) to the current version.
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -85,6 +86,73 @@ TEST(SchemaTest, RefusesNewerSchemaVersion) {
   EXPECT_TRUE(ThrowsWith<SchemaError>([&] { Database db(path); }, {path, version, "newer"}));
   DatabaseOptions read_only{OpenMode::kReadOnly};
   EXPECT_TRUE(ThrowsWith<SchemaError>([&] { Database db(path, read_only); }, {path, version}));
+}
+
+TEST(SchemaTest, Version1FileMigratesAndKeepsItsRowsWithoutAMatingPoint) {
+  ASSERT_GE(SchemaVersion(), 2);
+  TempDir dir;
+  const std::string path = dir.File("v1.db");
+  testing::MakeVersion1Database(path);
+  {
+    RawDb raw(path);
+    ASSERT_EQ(raw.Int("PRAGMA user_version"), 1);
+    ASSERT_EQ(raw.Int("SELECT count(*) FROM pragma_table_info('starts') WHERE name LIKE 'mating_point%'"), 0);
+  }
+  Database db(path);
+  {
+    RawDb raw(path);
+    EXPECT_EQ(raw.Int("PRAGMA user_version"), SchemaVersion());
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM pragma_table_info('starts') WHERE name LIKE 'mating_point%'"), 2);
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM pragma_table_info('lookup') WHERE name LIKE 'mating_point%'"), 2);
+  }
+  const std::vector<StartRow> old_rows = testing::Version1Starts();
+  EXPECT_TRUE(testing::SameStarts(old_rows, db.StartsOf(1, 0)));  // mating_point nullopt in both
+  for (LookupRule rule : {LookupRule::kBestMargin, LookupRule::kFirstFound}) {
+    const auto entries = db.LookupEntries(1, rule);
+    ASSERT_EQ(entries.size(), 1u);
+    EXPECT_EQ(entries[0].start_index, rule == LookupRule::kBestMargin ? 1 : 0);
+    EXPECT_FALSE(entries[0].mating_point);
+  }
+  EXPECT_EQ(db.FindTable("old")->spec.build_version, "v1-build");
+  EXPECT_EQ(db.IntegrityCheck(), "ok");
+
+  // The migrated file stores a mating point with a new result, and a reopen reads both tasks.
+  const auto lease = db.LeaseNextPending(1, "w2", 1e9, 10.0);
+  ASSERT_TRUE(lease);
+  ASSERT_EQ(lease->point.task_id, 1);
+  std::vector<StartRow> new_rows = old_rows;
+  new_rows[0].mating_point = MatingPoint{0.125, -0.375};
+  new_rows[1].mating_point = MatingPoint{-0.5, 0.1 + 0.2};
+  ASSERT_EQ(db.CommitResult(1, 1, "w2", lease->attempt, new_rows, testing::kTimings), CommitOutcome::kCommitted);
+  Database reopened(path);
+  EXPECT_TRUE(testing::SameStarts(old_rows, reopened.StartsOf(1, 0)));
+  EXPECT_TRUE(testing::SameStarts(new_rows, reopened.StartsOf(1, 1)));
+  const auto best = reopened.LookupEntries(1, LookupRule::kBestMargin);
+  ASSERT_EQ(best.size(), 2u);
+  EXPECT_FALSE(best[0].mating_point);
+  ASSERT_TRUE(best[1].mating_point);
+  EXPECT_EQ(*best[1].mating_point, *new_rows[1].mating_point);
+}
+
+TEST(SchemaTest, AMatingPointIsStoredWholeOrNotAtAll) {
+  TempDir dir;
+  const std::string path = dir.File("half.db");
+  {
+    Database db(path);
+    testing::MakeTable(db, 1, 1);
+  }
+  // Past Database's own checks: the schema refuses one coordinate without the other.
+  RawDb raw(path);
+  raw.Exec("UPDATE tasks SET state = 'done', attempts = 1, result_attempt = 1");
+  const std::string insert =
+      "INSERT INTO starts (table_id, task_id, start_index, seed, approach_status, stabilisation_status, "
+      "feasible, p1, iterations_approach, iterations_stabilisation, time_s, found_order, mating_point_x, "
+      "mating_point_z) VALUES (1, 0, 0, 1, 'solved', 'not_planned', 0, '[]', 0, 0, 0, 0, ";
+  std::string message;
+  EXPECT_NE(raw.TryExec(insert + "0.5, NULL)", &message), SQLITE_OK);
+  EXPECT_NE(message.find("CHECK"), std::string::npos) << message;
+  EXPECT_NE(raw.TryExec(insert + "NULL, 0.5)", &message), SQLITE_OK);
+  EXPECT_EQ(raw.TryExec(insert + "0.5, 0.25)", &message), SQLITE_OK) << message;
 }
 
 TEST(SchemaTest, RefusesAFileThatIsNotSqlite) {

@@ -4,8 +4,11 @@
 #include <stdlib.h>
 
 #include <cstring>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
+
+#include "storage/schema.h"
 
 namespace spingrasp::storage::testing {
 
@@ -175,11 +178,78 @@ bool SameBits(const std::optional<std::vector<double>>& a,
     if (!SameBits(e.time_s, a.time_s)) differences << " time_s";
     if (!SameBits(e.worst_violation, a.worst_violation)) differences << " worst_violation";
     if (e.found_order != a.found_order) differences << " found_order";
+    if (e.mating_point.has_value() != a.mating_point.has_value() ||
+        (e.mating_point && !(SameBits(e.mating_point->x, a.mating_point->x) &&
+                             SameBits(e.mating_point->z, a.mating_point->z)))) {
+      differences << " mating_point";
+    }
     if (!differences.str().empty()) {
       return ::testing::AssertionFailure() << "row " << i << " differs in" << differences.str();
     }
   }
   return ::testing::AssertionSuccess();
+}
+
+std::vector<StartRow> Version1Starts() {
+  std::vector<StartRow> rows(2);
+  rows[0].start_index = 0;
+  rows[0].seed = 7;
+  rows[0].approach_status = "solved";
+  rows[0].stabilisation_status = "solved";
+  rows[0].feasible = true;
+  rows[0].gamma_energy = 10.5;
+  rows[0].gamma_margin = 0.5;
+  rows[0].p1 = {0.25, -0.5, 0.1 + 0.2};
+  rows[0].p3 = std::vector<double>{1.5, -2.25};
+  rows[0].iterations_approach = 30;
+  rows[0].iterations_stabilisation = 12;
+  rows[0].time_s = 2.0;
+  rows[0].worst_violation = 1e-9;
+  rows[0].found_order = 1;
+  rows[1] = rows[0];
+  rows[1].start_index = 1;
+  rows[1].seed = 8;
+  rows[1].gamma_energy = 11.0;
+  rows[1].gamma_margin = 0.25;
+  rows[1].p1 = {0.75, 0.125, -3.0};
+  rows[1].p3.reset();
+  rows[1].stabilisation_status = "not_planned";
+  rows[1].worst_violation.reset();
+  rows[1].found_order = 0;
+  return rows;
+}
+
+void MakeVersion1Database(const std::string& path) {
+  const auto sql_number = [](double v) {
+    std::ostringstream o;
+    o << std::setprecision(17) << v;
+    return o.str();
+  };
+  const auto optional_number = [&](const std::optional<double>& v) { return v ? sql_number(*v) : "NULL"; };
+  RawDb raw(path);
+  raw.Exec("PRAGMA journal_mode = WAL");
+  raw.Exec("BEGIN");
+  raw.Exec(internal::Migrations().at(0).sql);
+  raw.Exec("PRAGMA application_id = " + std::to_string(kApplicationId) + "; PRAGMA user_version = 1");
+  raw.Exec(std::string("INSERT INTO scenarios VALUES ('") + kScenarioHash + "', 'reference', '" +
+           kScenarioContent + "', 1.0)");
+  raw.Exec(std::string("INSERT INTO tables VALUES (1, 'old', '") + kScenarioHash +
+           "', 'unit', '{}', 2, 5, '{\"tol\":1e-06}', 'building', 'v1-build', 1.0, 2.0)");
+  raw.Exec("INSERT INTO tasks VALUES (1, 0, 30, 0, 45, 4, 'done', 1, 'w1', NULL, 1.0, 2.0, 1.0, NULL, 0, 1)");
+  raw.Exec("INSERT INTO tasks (table_id, task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s) "
+           "VALUES (1, 1, 60, 0, 45, 4)");
+  for (const StartRow& r : Version1Starts()) {
+    // Version 1's 16 columns, in its order.
+    raw.Exec("INSERT INTO starts VALUES (1, 0, " + std::to_string(r.start_index) + ", " +
+             std::to_string(static_cast<std::int64_t>(r.seed)) + ", '" + r.approach_status + "', '" +
+             r.stabilisation_status + "', " + (r.feasible ? "1" : "0") + ", " +
+             optional_number(r.gamma_energy) + ", " + optional_number(r.gamma_margin) + ", '" +
+             nlohmann::json(r.p1).dump() + "', " + (r.p3 ? "'" + nlohmann::json(*r.p3).dump() + "'" : "NULL") +
+             ", " + std::to_string(r.iterations_approach) + ", " + std::to_string(r.iterations_stabilisation) +
+             ", " + sql_number(r.time_s) + ", " + optional_number(r.worst_violation) + ", " +
+             std::to_string(r.found_order) + ")");
+  }
+  raw.Exec("COMMIT");
 }
 
 std::int64_t MakeTable(Database& db, int n_points, int starts_per_task, const std::string& name) {

@@ -63,6 +63,13 @@ std::int64_t MakeTable(Database& db, int n_points, int starts_per_task = 3,
 
 inline constexpr CommitTimings kTimings{1000.0, 12.5};
 
+// A file as a build of schema version 1 left it: migration 1's SQL (storage/schema.cc keeps released
+// migrations unchanged), stamped 'SPGR' / user_version 1, in WAL mode, rows written by plain SQL with
+// version 1's columns: scenario kScenarioHash, table "old" (table_id 1, 2 starts per task) with task 0
+// done (the rows of Version1Starts(), both feasible, start 1 the lower margin) and task 1 pending.
+void MakeVersion1Database(const std::string& path);
+std::vector<StartRow> Version1Starts();
+
 // Field-by-field equality, doubles compared bit for bit (so -0.0 differs from 0.0).
 ::testing::AssertionResult SameStarts(const std::vector<StartRow>& expected,
                                       const std::vector<StartRow>& actual);

@@ -45,6 +45,8 @@ TEST(ValidationTest, BadStartValuesAreNamedAndNothingIsWritten) {
       {[](StartRow& r) { r.start_index = -1; }, "starts[1].start_index is -1"},
       {[](StartRow& r) { r.approach_status.clear(); }, "starts[1].approach_status is empty"},
       {[](StartRow& r) { r.gamma_margin.reset(); }, "starts[1].gamma_margin is missing"},
+      {[](StartRow& r) { r.mating_point = MatingPoint{kNaN, 0.0}; }, "starts[1].mating_point.x is nan"},
+      {[](StartRow& r) { r.mating_point = MatingPoint{0.0, -kInf}; }, "starts[1].mating_point.z is -inf"},
   };
   for (const Case& c : cases) {
     std::vector<StartRow> rows = good;

@@ -3,7 +3,10 @@
 // distances, pre-grasp, tracking block); constraint bookkeeping; bad input.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+
+#include <Eigen/Geometry>
 
 #include "planner/model/scenario.h"
 #include "planner/problem/approach_problem.h"
@@ -103,6 +106,35 @@ TEST(ApproachMatingPointTest, ExactDerivativesMatchCentralDifferences) {
   EXPECT_GT(moving_rows, servicer_rows / 2);
   // The speed row and one per (robot body, Target body): 9 x 4 in the reference scenario.
   EXPECT_EQ(servicer_rows, 1 + 9 * 4);
+}
+
+// The base-rotation rows (Tolerances::max_base_rotation_deg): derivatives, and the last via row
+// against the turn of the final base rotation matrix (another route than the quaternion).
+TEST(ApproachBaseRotationTest, RowsMatchCentralDifferencesAndTheFinalTurn) {
+  Scenario s = Reference();
+  s.tolerances.max_base_rotation_deg = 10.0;
+  ApproachProblem problem(s, GraspTask::FromDegrees(30, 0, 45, 4));
+  ApproachProblem plain(Reference(), GraspTask::FromDegrees(30, 0, 45, 4));
+  ASSERT_EQ(problem.num_constraints(), plain.num_constraints() + s.tolerances.via_points + 1);
+  const Eigen::VectorXd x = TestPoint(problem, 1, true);
+  ExpectDerivativesMatchCentralDifferences(problem, x);
+  problem.Unfreeze();
+  NlpEvaluation e;
+  ASSERT_TRUE(problem.Evaluate(x, false, &e));
+  int last_via = -1, grasp = -1;
+  for (int i = 0; i < problem.num_constraints(); ++i) {
+    if (problem.ConstraintName(i) == "base_rotation[via " + std::to_string(s.tolerances.via_points) + "]") last_via = i;
+    if (problem.ConstraintName(i) == "grasp_base_rotation") grasp = i;
+  }
+  ASSERT_GE(last_via, 0);
+  ASSERT_EQ(grasp, problem.num_constraints() - 1);
+  const double turn = Eigen::AngleAxisd(problem.last_diagnostics().X_OB_final.R).angle();
+  EXPECT_NEAR(e.g(last_via), std::cos(0.5 * turn) * std::cos(0.5 * turn), 1e-9);
+  Eigen::VectorXd gl, gu;
+  problem.ConstraintBounds(&gl, &gu);
+  const double bound = 0.5 * (10.0 - ApproachOptions().base_rotation_safety_deg) * M_PI / 180.0;
+  EXPECT_NEAR(gl(last_via), std::cos(bound) * std::cos(bound), 1e-15);
+  EXPECT_NEAR(gl(grasp), gl(last_via), 1e-15);
 }
 
 TEST(ApproachMatingPointTest, TheBaseStartsAtTheMatingPointAndTheSplineAloneIsUnchanged) {
