@@ -194,7 +194,7 @@ YamlMap YamlValue::Map(std::vector<std::string> allowed) const {
 
 const std::vector<std::string> kRootKeys = {"name",    "urdf",       "theta_in_deg", "target",
                                             "phases",  "gripper",    "tolerances",   "collision_pairs",
-                                            "servicer_maneuver"};
+                                            "servicer_maneuver", "costs"};
 
 YAML::Node ParseYamlText(const std::string& text, const std::string& label) {
   try {
@@ -450,6 +450,10 @@ Scenario Build(const YAML::Node& doc, const std::string& yaml_label, const std::
   if (auto t = root.Optional("tolerances")) ReadTolerances(*t, &s.tolerances);
   if (auto p = root.Optional("phases")) ReadPhases(*p, &s.phases);
   if (auto m = root.Optional("servicer_maneuver")) ReadServicerManeuver(*m, &s.servicer_maneuver);
+  if (auto c = root.Optional("costs")) {
+    const YamlMap m = c->Map({"base_rotation_weight"});
+    if (auto x = m.Optional("base_rotation_weight")) s.costs.base_rotation = x->NonNegative();
+  }
   ReadGripper(root.Required("gripper"), s.robot, s.urdf_name, &s.gripper);
   s.theta_in = ReadThetaIn(root.Required("theta_in_deg"), s.robot, s.urdf_name, s.tolerances);
   ReadTarget(root.Required("target"), s.urdf_name, &s.target, &s.collision_bodies);

@@ -134,6 +134,14 @@ struct Tolerances {
   int via_points = 20;                     ///< k via points per phase
 };
 
+/// Terms of the approach cost besides Gamma_energy (paper eq. 13).
+struct CostWeights {
+  /// Weight [W^2 s] on the mean over the approach's via points of sin^2(turn / 2) of the Servicer
+  /// base (turn from its start attitude; about turn^2 / 4). Gamma_energy alone is blind to the base:
+  /// its optima turn the base two to three times as far as the straight-line guesses do. 0 = off.
+  double base_rotation = 0.0;
+};
+
 struct Scenario {
   std::string name;
   std::string source_path;            ///< the YAML file it came from (the bundle's origin if parsed from one)
@@ -147,6 +155,7 @@ struct Scenario {
   std::vector<CollisionPair> pairs;
   PhaseTimes phases;
   ServicerManeuverSpec servicer_maneuver;
+  CostWeights costs;
   GripperSpec gripper;
   Tolerances tolerances;
 

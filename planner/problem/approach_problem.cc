@@ -584,6 +584,15 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
   }
   diagnostics_.gamma_energy = ValueOf(gamma);
   T f = T(options_.cost_scale) * gamma;
+  if (scenario_.costs.base_rotation > 0) {
+    // Mean over the via points of sin^2(turn / 2) = 1 - q_w^2 / |q|^2 (start attitude: identity).
+    T turn = Lift<T>(0.0, nd);
+    for (const BaseState<T>& xb : via_states) {
+      const Vec4<T> q = xb.template tail<4>();
+      turn += T(1.0) - q(0) * q(0) / q.squaredNorm();
+    }
+    f += T(options_.cost_scale * scenario_.costs.base_rotation / static_cast<double>(via_states.size())) * turn;
+  }
   if (options_.free_mating_point) {
     // The Servicer manoeuvre's cost (ServicerManeuverSpec::cost_weight): without it the optimizer
     // would move the Servicer instead of the arm.

@@ -1,10 +1,16 @@
-// The coordinator/worker agreement: solver options survive JSON, unknown fields are refused, and
-// status codes map one to one onto the planner's names.
+// The coordinator/worker agreement: solver options and the table's free_mating_point survive JSON
+// (absent = false, as in tables built before it), unknown fields are refused, status codes map one to
+// one onto the planner's names, and a start outcome comes out of the coordinator's decoding as the
+// worker encoded it, with or without a mating point.
 #include "coordinator/task_codec.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+
+#include "coordinator/service.h"
+#include "storage/database.h"
 
 namespace spingrasp::coordinator {
 namespace {
@@ -49,6 +55,181 @@ TEST(TaskCodecTest, SolverOptionsFromJsonRefusesUnknownMissingAndInvalidFields) 
   }
 }
 
+TEST(TaskCodecTest, TableOptionsRoundTripWithTheMatingPointOnOffOrAbsent) {
+  TableOptions on;
+  on.solver.max_iterations = 23;
+  on.free_mating_point = true;
+  const nlohmann::json on_json = nlohmann::json::parse(TableOptionsToJson(on).dump());
+  EXPECT_EQ(on_json.at("free_mating_point"), true);
+  const TableOptions on_back = TableOptionsFromJson(on_json);
+  EXPECT_TRUE(on_back.free_mating_point);
+  EXPECT_EQ(on_back.solver.max_iterations, 23);
+
+  // Off: the JSON is the solver's alone, byte for byte what a table built before the field stored,
+  // so such a table resumes with the same arguments (ResumeTable compares the JSON).
+  TableOptions off = on;
+  off.free_mating_point = false;
+  const nlohmann::json off_json = TableOptionsToJson(off);
+  EXPECT_FALSE(off_json.contains("free_mating_point"));
+  EXPECT_EQ(off_json.dump(), SolverOptionsToJson(off.solver).dump());
+  const TableOptions off_back = TableOptionsFromJson(off_json);
+  EXPECT_FALSE(off_back.free_mating_point);
+  EXPECT_EQ(off_back.solver.max_iterations, 23);
+
+  nlohmann::json explicit_false = off_json;
+  explicit_false["free_mating_point"] = false;
+  EXPECT_FALSE(TableOptionsFromJson(explicit_false).free_mating_point);
+
+  nlohmann::json wrong_type = off_json;
+  wrong_type["free_mating_point"] = 1;
+  try {
+    TableOptionsFromJson(wrong_type);
+    FAIL() << "an integer free_mating_point was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("solver_options.free_mating_point"), std::string::npos) << e.what();
+  }
+  nlohmann::json unknown = on_json;
+  unknown["free_mating_points"] = true;
+  EXPECT_THROW(TableOptionsFromJson(unknown), std::invalid_argument);
+  // The solver-only decoder keeps refusing what it does not know.
+  EXPECT_THROW(SolverOptionsFromJson(on_json), std::invalid_argument);
+}
+
+TEST(TaskCodecTest, TheMatingPointSwitchTravelsInTheAssignmentToTheSearchOptions) {
+  TableOptions table;
+  table.free_mating_point = true;
+  for (const bool free : {true, false}) {
+    table.free_mating_point = free;
+    const AssignmentOptions parsed = ParseAssignmentOptions(AssignmentOptionsText(TableOptionsToJson(table), 42.0));
+    ASSERT_EQ(parsed.attempt_timeout_s, std::optional<double>(42.0));
+    const SearchOptions search = MakeSearchOptions(3, 9, parsed.solver_options);
+    EXPECT_EQ(search.approach.free_mating_point, free);
+    EXPECT_EQ(search.starts, 3);
+    EXPECT_EQ(search.seed, 9u);
+    EXPECT_EQ(search.solver.max_iterations, table.solver.max_iterations);
+  }
+  // A table built before the field: its stored options (the solver's only) search as the paper does.
+  EXPECT_FALSE(MakeSearchOptions(3, 9, SolverOptionsToJson(SolverOptions::TableGeneration())).approach.free_mating_point);
+}
+
+// An outcome as RunStart makes it for a converged, validated start (p3 set).
+StartOutcome ConvergedOutcome(int index) {
+  StartOutcome s;
+  s.start_index = index;
+  s.seed = 0x0123456789abcdefULL + static_cast<std::uint64_t>(index);
+  s.approach_status = SolveStatus::kSolved;
+  s.stabilisation_status = "acceptable";
+  s.feasible = index % 2 == 0;
+  s.gamma_energy = 2.5 + index;
+  s.gamma_margin = 0.125 * index;
+  s.p1 = Eigen::VectorXd::LinSpaced(14, -1.0 - index, 1.0);
+  s.p3 = Eigen::VectorXd::LinSpaced(14, 0.5, 2.0 + index);
+  s.iterations_approach = 40 + index;
+  s.iterations_stabilisation = 9 + index;
+  s.time_s = 1.25 + index;
+  s.worst_violation = 1e-9 * (index + 1);
+  return s;
+}
+
+// Worker encoding (FillStartOutcome) to coordinator decoding (StartRowsOf): every stored field equals
+// the outcome's, the mating point included when the table frees it.
+TEST(TaskCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
+  for (const bool free : {true, false}) {
+    SCOPED_TRACE(free ? "mating point freed" : "mating point fixed");
+    std::vector<StartOutcome> outcomes = {ConvergedOutcome(0), ConvergedOutcome(1), ConvergedOutcome(2)};
+    outcomes[2].approach_status = SolveStatus::kIterationLimit;  // not converged: no costs, not feasible
+    outcomes[2].feasible = false;
+    outcomes[2].stabilisation_status = "not_planned";
+    outcomes[2].p3.resize(0);
+    outcomes[2].worst_violation = INFINITY;
+    if (free) {
+      outcomes[0].mating_point = Vector2d(0.25, -0.375);
+      outcomes[1].mating_point = Vector2d(-0.5, 0.1 + 0.2);
+      outcomes[2].mating_point = Vector2d(0.0, 0.0);
+    }
+    dds::Owned<spingrasp_msg_TaskResult> result;
+    spingrasp_msg_StartOutcome* out = dds::ResizeSequence(result->starts, outcomes.size(), "starts");
+    for (size_t i = 0; i < outcomes.size(); ++i) FillStartOutcome(outcomes[i], &out[i]);
+    EXPECT_EQ(out[0].has_mating_point, free);
+    const std::vector<storage::StartRow> rows = StartRowsOf(result.get(), free);
+    ASSERT_EQ(rows.size(), outcomes.size());
+    for (size_t i = 0; i < rows.size(); ++i) {
+      SCOPED_TRACE("start " + std::to_string(i));
+      const StartOutcome& s = outcomes[i];
+      const storage::StartRow& r = rows[i];
+      const bool converged = i != 2;
+      EXPECT_EQ(r.start_index, s.start_index);
+      EXPECT_EQ(r.seed, s.seed);
+      EXPECT_EQ(r.approach_status, ToString(s.approach_status));
+      EXPECT_EQ(r.stabilisation_status, s.stabilisation_status);
+      EXPECT_EQ(r.feasible, s.feasible);
+      EXPECT_EQ(r.gamma_energy, converged ? std::optional<double>(s.gamma_energy) : std::nullopt);
+      EXPECT_EQ(r.gamma_margin, converged ? std::optional<double>(s.gamma_margin) : std::nullopt);
+      EXPECT_EQ(r.p1, std::vector<double>(s.p1.data(), s.p1.data() + s.p1.size()));
+      if (s.p3.size() > 0) {
+        ASSERT_TRUE(r.p3);
+        EXPECT_EQ(*r.p3, std::vector<double>(s.p3.data(), s.p3.data() + s.p3.size()));
+      } else {
+        EXPECT_FALSE(r.p3);
+      }
+      EXPECT_EQ(r.iterations_approach, s.iterations_approach);
+      EXPECT_EQ(r.iterations_stabilisation, s.iterations_stabilisation);
+      EXPECT_EQ(r.time_s, s.time_s);
+      EXPECT_EQ(r.worst_violation, std::isfinite(s.worst_violation) ? std::optional<double>(s.worst_violation)
+                                                                     : std::nullopt);
+      ASSERT_EQ(r.mating_point.has_value(), s.mating_point.has_value());
+      if (s.mating_point) {
+        EXPECT_EQ(r.mating_point->x, (*s.mating_point)(0));
+        EXPECT_EQ(r.mating_point->z, (*s.mating_point)(1));
+      }
+    }
+    // A result that disagrees with the table about the mating point is refused, naming the field.
+    try {
+      StartRowsOf(result.get(), !free);
+      FAIL() << "a mismatched mating point was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("TaskResult.starts[0].has_mating_point"), std::string::npos) << e.what();
+    }
+  }
+}
+
+std::string Source(const std::string& relative) {
+  const char* root = std::getenv("SPINGRASP_SOURCE_DIR");
+  return std::string(root != nullptr ? root : ".") + "/" + relative;
+}
+
+// --mating-point is part of the table's definition: stored with it (so a resume keeps it), in the
+// default name, and a resume with the other setting is a conflict.
+TEST(TaskCodecTest, TheTablesMatingPointSwitchIsStoredAndResumeChecksIt) {
+  CoordinatorOptions o;
+  o.scenario_path = Source("scenarios/reference/scenario.yaml");
+  o.grid_path = Source("grids/tiny");
+  o.starts = 2;
+  o.max_iterations = 5;
+  const TableSetup fixed = PrepareTable(o);
+  o.free_mating_point = true;
+  const TableSetup freed = PrepareTable(o);
+  EXPECT_EQ(fixed.spec.name, "tiny-s2-seed1-it5");
+  EXPECT_EQ(freed.spec.name, "tiny-s2-seed1-it5-mp");
+  EXPECT_FALSE(TableOptionsFromJson(fixed.spec.solver_options).free_mating_point);
+  EXPECT_TRUE(TableOptionsFromJson(freed.spec.solver_options).free_mating_point);
+  EXPECT_EQ(freed.p1_size, fixed.p1_size);  // p1 holds the spline only; the mating point travels apart
+
+  storage::Database db(":memory:");
+  db.PutScenario(freed.spec.scenario_hash, freed.scenario.name, freed.scenario.content);
+  db.CreateTable(freed.spec, freed.grid.Points());
+  const storage::TableInfo resumed = db.ResumeTable(freed.spec);
+  EXPECT_TRUE(MakeSearchOptions(2, 1, resumed.spec.solver_options).approach.free_mating_point);
+  storage::TableSpec other = fixed.spec;
+  other.name = freed.spec.name;
+  try {
+    db.ResumeTable(other);
+    FAIL() << "resumed a freed table without --mating-point";
+  } catch (const storage::ConflictError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();
+  }
+}
+
 TEST(TaskCodecTest, StatusCodesMapOneToOneOntoNames) {
   for (SolveStatus s : {SolveStatus::kSolved, SolveStatus::kAcceptable, SolveStatus::kInfeasible,
                         SolveStatus::kIterationLimit, SolveStatus::kTimeLimit, SolveStatus::kEvaluationError,
@@ -90,6 +271,15 @@ TEST(TaskCodecTest, FillStartOutcomeCarriesEveryFieldAndMarksAnUnavailableViolat
   EXPECT_EQ(out->iterations_approach, 12);
   EXPECT_EQ(out->time_s, 0.75);
   EXPECT_EQ(out->worst_violation, kViolationUnavailable);
+  EXPECT_FALSE(out->has_mating_point);
+  EXPECT_EQ(out->mating_point_x, 0.0);
+  EXPECT_EQ(out->mating_point_z, 0.0);
+
+  s.mating_point = Vector2d(0.375, -0.0625);
+  FillStartOutcome(s, out);
+  EXPECT_TRUE(out->has_mating_point);
+  EXPECT_EQ(out->mating_point_x, 0.375);
+  EXPECT_EQ(out->mating_point_z, -0.0625);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // Tests of services/common/plan_codec (no DDS, no daemon): request checks, request <-> planner state,
-// entry conversion, and that a reply's trajectory and the client's re-check agree on time offsets.
+// entry conversion and table loading (mating points included), and that a reply's trajectory and the
+// client's re-check agree on time offsets and on where the Servicer starts.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -79,6 +80,73 @@ TEST(ToTableEntries, SkipsEntriesThatDoNotFitTheProblem) {
   EXPECT_EQ(ApproachParameterCount(Reference()), 14);
 }
 
+TEST(ToTableEntries, CarriesTheMatingPointAndSkipsANonFiniteOne) {
+  storage::LookupEntry without;
+  without.key = storage::GridPoint{3, 30, 0, 45, -4};
+  without.p1.assign(14, 0.1);
+  storage::LookupEntry with = without;
+  with.key.task_id = 4;
+  with.mating_point = storage::MatingPoint{0.25, -0.125};
+  storage::LookupEntry nan_point = with;
+  nan_point.key.task_id = 5;
+  nan_point.mating_point->z = std::nan("");
+  std::vector<std::string> skipped;
+  const std::vector<TableEntry> e = ToTableEntries({without, with, nan_point}, 14, &skipped);
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_FALSE(e[0].mating_point);
+  ASSERT_TRUE(e[1].mating_point);
+  EXPECT_EQ(*e[1].mating_point, Vector2d(0.25, -0.125));
+  ASSERT_EQ(skipped.size(), 1u);
+  EXPECT_NE(skipped[0].find("task 5"), std::string::npos) << skipped[0];
+  EXPECT_NE(skipped[0].find("mating point"), std::string::npos) << skipped[0];
+}
+
+// The daemon's read of a table (LoadTable on a read-only connection, best-margin look-up) returns each
+// entry's mating point as the coordinator stored it.
+TEST(LoadTable, ReturnsTheMatingPointOfEachEntry) {
+  const Scenario& s = Reference();
+  const std::string path = TempDir("load-table") + "/table.db";
+  {
+    storage::Database db(path);
+    db.PutScenario(s.content_hash, s.name, s.content);
+    storage::TableSpec spec;
+    spec.name = "mp";
+    spec.scenario_hash = s.content_hash;
+    spec.grid_name = "two";
+    spec.starts_per_task = 2;
+    spec.seed = 1;
+    spec.build_version = "test";
+    const std::int64_t id = db.CreateTable(spec, {{0, 30, 0, 45, 4}, {1, 30, 0, 0, 4}});
+    for (std::int64_t task = 0; task < 2; ++task) {
+      const auto lease = db.LeaseNextPending(id, "w", 1e9, 1.0);
+      ASSERT_TRUE(lease);
+      std::vector<storage::StartRow> rows(2);
+      for (int i = 0; i < 2; ++i) {
+        rows[i].start_index = i;
+        rows[i].approach_status = "solved";
+        rows[i].stabilisation_status = "solved";
+        rows[i].feasible = true;
+        rows[i].gamma_energy = 1.0;
+        rows[i].gamma_margin = i == 1 ? 0.25 : 0.5;  // start 1 is the best-margin entry
+        rows[i].p1.assign(14, 0.01 * (i + 1));
+        if (task == 0) rows[i].mating_point = storage::MatingPoint{0.125 * (i + 1), -0.0625};
+      }
+      ASSERT_EQ(db.CommitResult(id, lease->point.task_id, "w", lease->attempt, rows, {2.0, 1.0}),
+                storage::CommitOutcome::kCommitted);
+    }
+  }
+  storage::DatabaseOptions read_only;
+  read_only.mode = storage::OpenMode::kReadOnly;
+  storage::Database db(path, read_only);
+  const LoadedTable t = LoadTable(db, "mp", storage::LookupRule::kBestMargin);
+  EXPECT_TRUE(t.skipped.empty());
+  ASSERT_EQ(t.entries.size(), 2u);
+  EXPECT_EQ(t.entries[0].start_index, 1);
+  ASSERT_TRUE(t.entries[0].mating_point);
+  EXPECT_EQ(*t.entries[0].mating_point, Vector2d(0.25, -0.0625));
+  EXPECT_FALSE(t.entries[1].mating_point);
+}
+
 // The daemon shifts the scenario's manoeuvre to the chosen grasp time; the client rebuilds the task
 // from its own state at the reply's grasp time. Both must describe the same motion. The "plan" here
 // is a straight-line p1 (NOT a validated plan: the result is marked success only to exercise the
@@ -135,6 +203,47 @@ TEST(FillPlanReply, ReplyTrajectoryAndClientRecheckAgreeAtAShiftedGraspTime) {
   EXPECT_THROW(RecheckReply(s, state, reply.get()), std::invalid_argument);
 }
 
+// A plan that starts off the Observation Point: the reply carries its mating point, and the client's
+// re-check simulates from there (the Servicer's manoeuvre checked, the same joint samples); the same
+// reply with the mating point at the Observation Point is re-checked without a Servicer manoeuvre.
+// As above, a straight-line p1 marked success only to exercise the codec.
+TEST(FillPlanReply, ReplyCarriesThePlansMatingPointAndTheRecheckStartsThere) {
+  const Scenario& s = Reference();
+  const OnlineRequest state = OnlineRequest::FromCardanAtEpoch(s.target, 40, 20, 10, 3.0);
+  OnlinePlanResult result;
+  result.status = OnlineStatus::kSuccess;
+  result.grasp_time_s = s.phases.GraspTime();
+  result.task = TaskAt(s.target, state.Motion(s.target), result.grasp_time_s);
+  ApproachProblem problem(s, result.task);
+  result.p1 = problem.StraightLineTo(s.theta_in + Eigen::VectorXd::Constant(7, 0.2));
+  result.mating_point = s.servicer_maneuver.observation_point + Vector2d(0.05, -0.02);
+  ManeuverParameters params;
+  params.task = result.task;
+  params.p1 = result.p1;
+  params.mating_point = result.mating_point;
+  result.trajectory = SimulateManeuver(s, params);
+  result.validation = ValidateTrajectory(s, result.trajectory);
+  result.entry = 0;
+  TableEntry entry;
+  entry.mating_point = result.mating_point;
+
+  dds::Owned<spingrasp_msg_PlanReply> reply;
+  FillPlanReply(CardanRequest().get(), result, {entry}, 5, &reply.get());
+  EXPECT_EQ(reply->mating_point_x, result.mating_point(0));
+  EXPECT_EQ(reply->mating_point_z, result.mating_point(1));
+  EXPECT_EQ(ValidatePlanReplyWithoutStabilisation(reply.get()), "");
+
+  const Recheck check = RecheckReply(s, state, reply.get());
+  EXPECT_TRUE(check.report.servicer_maneuver_planned) << check.BriefReport();
+  EXPECT_EQ(check.samples_compared, static_cast<int>(reply->trajectory._length));
+  EXPECT_LT(check.max_joint_error_rad, 1e-9) << check.BriefReport();
+  EXPECT_NEAR(check.report.gamma_margin, result.validation.gamma_margin, 1e-9);
+
+  reply->mating_point_x = s.servicer_maneuver.observation_point(0);
+  reply->mating_point_z = s.servicer_maneuver.observation_point(1);
+  EXPECT_FALSE(RecheckReply(s, state, reply.get()).report.servicer_maneuver_planned);
+}
+
 TEST(FillPlanReply, FailureCarriesTheMessageAndNoPlan) {
   OnlinePlanResult result;
   result.status = OnlineStatus::kNoEntry;
@@ -144,6 +253,8 @@ TEST(FillPlanReply, FailureCarriesTheMessageAndNoPlan) {
   EXPECT_EQ(reply->status, spingrasp_msg_PLAN_NO_ENTRY);
   EXPECT_EQ(std::string(dds::GetString(reply->message)), result.message);
   EXPECT_EQ(reply->trajectory._length, 0u);
+  EXPECT_EQ(reply->mating_point_x, 0.0);
+  EXPECT_EQ(reply->mating_point_z, 0.0);
   EXPECT_EQ(dds::ValidatePlanReply(reply.get()), "");
 }
 

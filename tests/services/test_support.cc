@@ -144,6 +144,7 @@ storage::StartRow ToRow(const StartOutcome& s, bool mark_feasible) {
   row.time_s = s.time_s;
   if (std::isfinite(s.worst_violation)) row.worst_violation = s.worst_violation;
   row.found_order = s.start_index;
+  if (s.mating_point) row.mating_point = storage::MatingPoint{(*s.mating_point)(0), (*s.mating_point)(1)};
   return row;
 }
 }  // namespace

@@ -1,6 +1,7 @@
 // Tests of the look-up key, its metric (phi3 periodic), nearest-entry search and the grasp-time choice
-// of both online modes, and PlanOnline's paths. One test solves for real (the quick stabilisation
-// round, from a real entry); tests/services/ runs PlanOnline end to end through the daemon.
+// of both online modes, and PlanOnline's paths. Two tests solve for real from one real entry (the
+// quick stabilisation round; an entry's mating point); tests/services/ runs PlanOnline end to end
+// through the daemon.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -33,6 +34,12 @@ TableEntry EntryAt(double phi1, double phi2, double phi3, double spin) {
   TableEntry e;
   e.key = LookupKey{phi1, phi2, phi3, spin};
   return e;
+}
+
+// Start 10 of (30, 0, 45, +4), the global-search test's feasible start, computed once per process.
+const StartOutcome& RealStart() {
+  static const StartOutcome start = RunStart(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), 10, SearchOptions());
+  return start;
 }
 
 double Uniform(std::mt19937_64& rng, double lo, double hi) {
@@ -266,7 +273,7 @@ TEST(PlanOnline, CandidatesAreTriedInTurnUntilOneValidates) {
 // every success passes an independent re-simulation; with q = 0 there is one round.
 TEST(PlanOnline, QuickStabilisationRoundIsResumedOnlyIfItsPlanFailsValidation) {
   const Scenario& s = Reference();
-  const StartOutcome start = RunStart(s, GraspTask::FromDegrees(30, 0, 45, 4), 10, SearchOptions());
+  const StartOutcome& start = RealStart();
   ASSERT_TRUE(start.feasible) << start.solver_report << " / " << start.validation;
   TableEntry e = EntryAt(30, 0, 45, 4);
   e.p1 = start.p1;
@@ -315,6 +322,79 @@ TEST(PlanOnline, QuickStabilisationRoundIsResumedOnlyIfItsPlanFailsValidation) {
     const ValidationReport check = ValidateTrajectory(s, SimulateManeuver(s, params));
     EXPECT_TRUE(check.feasible && check.stabilisation_checked && check.stabilisation_ok) << check.BriefReport();
   }
+}
+
+// Each candidate's approach problem starts at its entry's mating point (an entry without one at the
+// Observation Point): read back from the problem PlanOnline built. Synthetic entries and a 1-iteration
+// budget, so nothing validates; only where the problems start is asserted.
+TEST(PlanOnline, EachCandidateStartsAtItsEntrysMatingPoint) {
+  const Scenario& s = Reference();
+  ApproachProblem problem(s, GraspTask::FromDegrees(30, 0, 0, 4));
+  std::vector<TableEntry> entries = {EntryAt(30, 0, 0, 4), EntryAt(30, 0, 45, 4), EntryAt(30, 0, 90, 4)};
+  for (TableEntry& e : entries) e.p1 = problem.StraightLineTo(s.theta_in);
+  const Vector2d mating_point(0.125, -0.25);
+  entries[0].mating_point = mating_point;
+  entries[2].mating_point = Vector2d(-0.0625, 0.5);
+  entries[2].p1 = Eigen::VectorXd::Zero(3);  // skipped, but its attempt still says where it would start
+  OnlineOptions o = OnlineOptions::Paper();
+  o.neighbours = 3;
+  o.time_budget_s = 60.0;
+  o.solver.max_iterations = 1;
+  o.plan_stabilisation = false;
+  const OnlinePlanResult res = PlanOnline(s, entries, OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 10, 4}), o);
+  ASSERT_EQ(res.attempts.size(), 3u) << res.BriefReport();
+  for (const OnlineAttempt& a : res.attempts) {
+    const TableEntry& e = entries[a.candidate.entry];
+    const Vector2d expected = e.mating_point.value_or(s.servicer_maneuver.observation_point);
+    EXPECT_EQ(a.mating_point, expected) << "entry " << a.candidate.entry << ": " << a.mating_point.transpose();
+  }
+  EXPECT_NE(mating_point, s.servicer_maneuver.observation_point);  // else the test could not tell them apart
+
+  // Freeing it online is not implemented: a caller asking for it is told so.
+  OnlineOptions free = o;
+  free.approach.free_mating_point = true;
+  try {
+    PlanOnline(s, entries, OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 10, 4}), free);
+    FAIL() << "approach.free_mating_point was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("free_mating_point"), std::string::npos) << e.what();
+  }
+}
+
+// From the real entry with a mating point 2 cm off the Observation Point: the validated plan starts
+// there (its first base position, the Servicer's manoeuvre to it checked by the validator), the
+// result says so, and an independent re-simulation with that mating point passes. Approach and
+// tracking only (no stabilisation): cheap, and enough to see where the base starts.
+TEST(PlanOnline, AnEntrysMatingPointIsWhereTheValidatedPlanStarts) {
+  const Scenario& s = Reference();
+  const StartOutcome& start = RealStart();
+  ASSERT_TRUE(start.feasible) << start.solver_report << " / " << start.validation;
+  TableEntry e = EntryAt(30, 0, 45, 4);
+  e.p1 = start.p1;
+  const Vector2d mating_point = s.servicer_maneuver.observation_point + Vector2d(0.02, -0.01);
+  e.mating_point = mating_point;
+  OnlineOptions o = OnlineOptions::Paper();
+  o.time_budget_s = 300.0;  // not a timing test: the budget must not decide
+  o.plan_stabilisation = false;
+  const OnlinePlanResult res = PlanOnline(s, {e}, OnlineRequest::FromKeyAtPaperGraspTime(s, e.key), o);
+  ASSERT_EQ(res.status, OnlineStatus::kSuccess) << res.BriefReport();
+  EXPECT_EQ(res.mating_point, mating_point);
+  ASSERT_FALSE(res.trajectory.samples.empty());
+  const Vector3d p_OB0 = res.trajectory.samples.front().base.head<3>();
+  EXPECT_NEAR(p_OB0.x(), mating_point.x(), 1e-12);
+  EXPECT_NEAR(p_OB0.y(), 0.0, 1e-12);
+  EXPECT_NEAR(p_OB0.z(), mating_point.y(), 1e-12);
+  EXPECT_TRUE(res.validation.servicer_maneuver_planned) << res.validation.BriefReport();
+  EXPECT_TRUE(res.validation.servicer_maneuver_ok) << res.validation.BriefReport();
+
+  ManeuverParameters params;
+  params.task = res.task;
+  params.p1 = res.p1;
+  params.mating_point = mating_point;
+  const ManeuverTrajectory again = SimulateManeuver(s, params);
+  EXPECT_TRUE(ValidateTrajectory(s, again).feasible);
+  ASSERT_EQ(again.samples.size(), res.trajectory.samples.size());
+  EXPECT_LT((again.samples.back().base - res.trajectory.samples.back().base).norm(), 1e-9);
 }
 
 }  // namespace

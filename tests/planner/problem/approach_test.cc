@@ -108,11 +108,13 @@ TEST(ApproachMatingPointTest, ExactDerivativesMatchCentralDifferences) {
   EXPECT_EQ(servicer_rows, 1 + 9 * 4);
 }
 
-// The base-rotation rows (Tolerances::max_base_rotation_deg): derivatives, and the last via row
+// The base-rotation rows (Tolerances::max_base_rotation_deg) and cost (CostWeights::base_rotation):
+// derivatives, and the last via row
 // against the turn of the final base rotation matrix (another route than the quaternion).
 TEST(ApproachBaseRotationTest, RowsMatchCentralDifferencesAndTheFinalTurn) {
   Scenario s = Reference();
   s.tolerances.max_base_rotation_deg = 10.0;
+  s.costs.base_rotation = 1000.0;  // and the cost term on the turn
   ApproachProblem problem(s, GraspTask::FromDegrees(30, 0, 45, 4));
   ApproachProblem plain(Reference(), GraspTask::FromDegrees(30, 0, 45, 4));
   ASSERT_EQ(problem.num_constraints(), plain.num_constraints() + s.tolerances.via_points + 1);
