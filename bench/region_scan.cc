@@ -12,8 +12,8 @@
 // (the default scenario path is relative: run from the repository root, or pass --scenario)
 //   build/bin/region_scan summary FILE [FILE ...]
 //
-// The default region is the paper-demo grid (64 points). Shards split the points' starts between
-// processes (one per core: Ipopt with MUMPS is not thread-safe), each with its own CSV file; the
+// The default region is the paper-demo grid (64 points). Shards split every point's starts by start
+// index (start k goes to shard k mod N) between processes (one per core: Ipopt with MUMPS is not thread-safe), each with its own CSV file; the
 // summary reads them all: feasible starts per point, per (phi1, phi2, spin) corner, overall
 // convergence, and the base rotation and joint accelerations of the feasible manoeuvres (median, p90).
 #include <algorithm>
@@ -198,13 +198,14 @@ int Run(int argc, char** argv) {
               scenario_path.c_str(), scenario.content_hash.substr(0, 12).c_str(), starts, seed, shard, shards,
               mating ? "free" : "off", phi1.size() * phi2.size() * phi3.size() * spin.size(), done.size(), csv.c_str());
   std::fflush(stdout);
-  int index = 0;
   for (double a : phi1)
     for (double b : phi2)
       for (double s : spin)
         for (double c : phi3)
-          for (int k = 0; k < starts; ++k, ++index) {
-            if (index % shards != shard) continue;
+          for (int k = 0; k < starts; ++k) {
+            // By start index, not by position in the loop: a later run with more starts per point
+            // gives every shard the same starts it had, so the shards' files never overlap.
+            if (k % shards != shard) continue;
             const Key key(a, b, c, s);
             if (done.count({key, k})) continue;
             const GraspTask task = GraspTask::FromDegrees(a, b, c, s);
@@ -246,8 +247,17 @@ int Run(int argc, char** argv) {
 int Summary(int argc, char** argv) {
   if (argc < 3) Die("summary needs at least one CSV file");
   std::map<Key, std::vector<Row>> by_point;
+  std::set<std::pair<Key, int>> seen;  // a start in two files (shards run twice) counts once
+  int duplicates = 0;
   for (int i = 2; i < argc; ++i)
-    for (const Row& r : ReadRows(argv[i], true)) by_point[r.key].push_back(r);
+    for (const Row& r : ReadRows(argv[i], true)) {
+      if (!seen.insert({r.key, r.start}).second) {
+        ++duplicates;
+        continue;
+      }
+      by_point[r.key].push_back(r);
+    }
+  if (duplicates > 0) std::printf("# %d duplicate starts ignored\n", duplicates);
   if (by_point.empty()) Die("no rows in the given files");
   std::printf("# region_scan summary of %d file(s)\n", argc - 2);
   // Per (phi1, phi2, spin): feasible counts per phi3, in phi3 order.

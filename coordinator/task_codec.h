@@ -1,6 +1,7 @@
 // What the coordinator and the workers must agree on beyond the IDL: the build version they compare,
-// the JSON form of a table's search options (solver budget, free mating point), the wire codes of solve statuses, and how one start's
-// outcome is put into a TaskResult. Both sides link this one library, so they cannot drift apart.
+// the JSON form of a table's search options (solver budget, free mating point), the wire codes of
+// solve statuses, and how one start's outcome is put into a TaskResult. Both sides link this one
+// library, so they cannot drift apart.
 #pragma once
 
 #include <cstdint>
@@ -19,8 +20,9 @@ namespace spingrasp::coordinator {
 // solver behaviour are only reproducible on the same build.
 const std::string& BuildVersion();
 
-// The solver budget of a table as stored in tables.solver_options and sent in every
-// TaskAssignment: every SolverOptions field that changes a result, by name, plus "preset".
+// The solver budget of a table: every SolverOptions field that changes a result, by name, plus
+// "preset". TableOptionsToJson adds the table's other search settings; that is what
+// tables.solver_options holds and every TaskAssignment carries.
 nlohmann::json SolverOptionsToJson(const SolverOptions& options, const std::string& preset = "table_generation");
 // Inverse of SolverOptionsToJson. Unknown or missing fields, wrong types and invalid values throw
 // std::invalid_argument naming the field ("solver_options.max_iterations: ...").

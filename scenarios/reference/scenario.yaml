@@ -7,8 +7,10 @@ name: reference
 urdf: servicer.urdf
 
 # Initial arm configuration, one value per URDF revolute joint in chain order (arm_joint_1 .. arm_joint_7).
-# Folded up in front of the bus's +x face; no joint at a singular value (joints 2, 4, 6 far from 0).
-theta_in_deg: [0, -75, 0, -60, 0, 60, 0]
+# Elbow up, the tool forward towards the work region at (1.34, 0, 1.27) m; no joint at a singular value
+# (joints 2, 4, 6 far from 0). Revised from [0, -75, 0, -60, 0, 60, 0] (folded above the bus): the
+# approach from there turned the base by 50-60 deg (README.md).
+theta_in_deg: [0, -30, 0, -90, 0, 60, 0]
 
 target:
   mass: 535.0                 # [kg] bus 480 + two panels 20 each + ring 15
@@ -35,6 +37,7 @@ phases:                       # [s]
   tracking: 2.5
   tracking_extension: 2.0
   stabilisation: 10.0
+  tracking_ramp: 1.0          # the tracking law fades in from rest: no rate step at the boundary
 
 gripper:
   tool_frame: tool            # URDF link (kept as a frame): z = approach axis, x = closing axis
@@ -52,6 +55,24 @@ tolerances:
   pose_orientation_deg: 0.5
   margin_k: 0.5
   via_points: 20
+  joint_acceleration_limit: 2.0   # [rad/s^2] validator, between consecutive 100 Hz samples
+
+costs:
+  # [W^2 s] on the mean sin^2(turn / 2) of the base over the approach: keeps the base's reaction down
+  # (Gamma_energy alone is blind to it) and helped convergence in the study (README.md).
+  base_rotation_weight: 5000.0
+
+# Phase 0, the Servicer manoeuvre to a mating point (used only by tables and plans that free it).
+servicer_maneuver:
+  observation_point: [0.0, 0.0]     # [m] x, z in O: where the Servicer waits
+  duration: 200.0                   # [s] rest to rest, ending at t0
+  max_speed: 0.02                   # [m/s]
+  profile: quintic
+  mating_point_lower: [-0.6, -0.6]  # [m] x, z box of the mating point
+  mating_point_upper: [0.6, 0.6]
+  via_points: 200                   # NLP samples of the manoeuvre
+  check_rate_hz: 20.0               # validator
+  cost_weight: 100.0                # [W^2 s / m^2] on |MP - OP|^2
 
 # Checked pairs, by collision body name (URDF <collision name> or target.collision name):
 # [a, b], [a, b, margin_m], or {pair: [a, b], margin: m, grasp_contact: true}.

@@ -12,7 +12,8 @@
   - Collision geometry: every <collision> has a `name` (the collision body name used by the scenario's pair
     list). <box> is a box (full side lengths). EVERY <cylinder> IS A CAPSULE: `length` is the cylinder part
     without the hemispherical caps, `radius` is the radius of cylinder and caps, axis = local z.
-  - Inertias: uniform solid cylinders (links) and boxes (bus, gripper) about the centre of mass.
+  - Inertias: uniform solid cylinders (links), a uniform box (gripper) and a thin-walled box (bus) about
+    the centre of mass.
   - Tool frame `tool`: z = approach axis (out of the gripper), x = closing axis.
 -->
 <robot name="spingrasp_servicer">
@@ -21,7 +22,9 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="200.0"/>
-      <inertia ixx="48.0" ixy="0" ixz="0" iyy="48.0" iyz="0" izz="48.0"/>
+      <!-- A 1.2 m box whose 200 kg sit in its walls, panels and wall-mounted equipment (thin-walled box:
+           5/18 m a^2 = 80 kg m^2), not a solid block (48): the base's reaction to the arm scales with it. -->
+      <inertia ixx="80.0" ixy="0" ixz="0" iyy="80.0" iyz="0" izz="80.0"/>
     </inertial>
     <collision name="servicer_bus">
       <origin xyz="0 0 0" rpy="0 0 0"/>

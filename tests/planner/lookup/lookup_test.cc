@@ -364,9 +364,13 @@ TEST(PlanOnline, EachCandidateStartsAtItsEntrysMatingPoint) {
 // From the real entry with a mating point 2 cm off the Observation Point: the validated plan starts
 // there (its first base position, the Servicer's manoeuvre to it checked by the validator), the
 // result says so, and an independent re-simulation with that mating point passes. Approach and
-// tracking only (no stabilisation): cheap, and enough to see where the base starts.
+// tracking only (no stabilisation): cheap, and enough to see where the base starts. Phase 0 is cut to
+// 10 s: over the reference scenario's 200 s the spinning Target's panels sweep through the arm at
+// theta_in wherever the Servicer waits (the validator's Servicer-manoeuvre check fails at every
+// mating point), which is not what this test is about.
 TEST(PlanOnline, AnEntrysMatingPointIsWhereTheValidatedPlanStarts) {
-  const Scenario& s = Reference();
+  Scenario s = Reference();
+  s.servicer_maneuver.duration = 10.0;
   const StartOutcome& start = RealStart();
   ASSERT_TRUE(start.feasible) << start.solver_report << " / " << start.validation;
   TableEntry e = EntryAt(30, 0, 45, 4);

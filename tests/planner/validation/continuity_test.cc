@@ -6,9 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
-#include <stdexcept>
 #include <string>
 
 #include "planner/model/scenario.h"
@@ -21,35 +18,18 @@
 namespace spingrasp {
 namespace {
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void Replace(std::string* text, const std::string& from, const std::string& to) {
-  const size_t at = text->find(from);
-  if (at == std::string::npos) throw std::runtime_error("'" + from + "' not in the reference URDF");
-  text->replace(at, from.size(), to);
-}
-
-// The reference scenario with the Servicer bus made 10^4 times heavier: the base then hardly reacts,
-// so the straight line to a configuration projected onto the pre-grasp pose ends on it, and the
-// tracking law runs in its useful regime, as after a solved approach, without a solve here.
+// The reference scenario with 2000 t and 10^6 kg m^2 added at the bus centre: the base then hardly
+// reacts, so the straight line to a configuration projected onto the pre-grasp pose ends on it, and
+// the tracking law runs in its useful regime, as after a solved approach, without a solve here.
 const Scenario& HeavyBase() {
   static const Scenario s = [] {
-    const std::string dir = std::string(std::getenv("SPINGRASP_SOURCE_DIR")) + "/scenarios/reference/";
-    std::string urdf = ReadFile(dir + "servicer.urdf");
-    Replace(&urdf, "<mass value=\"200.0\"/>", "<mass value=\"2000000.0\"/>");
-    Replace(&urdf, "ixx=\"48.0\" ixy=\"0\" ixz=\"0\" iyy=\"48.0\" iyz=\"0\" izz=\"48.0\"",
-            "ixx=\"480000.0\" ixy=\"0\" ixz=\"0\" iyy=\"480000.0\" iyz=\"0\" izz=\"480000.0\"");
-    char tmpl[] = "/tmp/spingrasp-continuity-XXXXXX";
-    const std::string out = std::string(mkdtemp(tmpl)) + "/";
-    std::ofstream(out + "servicer.urdf") << urdf;
-    std::ofstream(out + "scenario.yaml") << ReadFile(dir + "scenario.yaml");
-    return LoadScenario(out + "scenario.yaml");
+    Scenario heavy =
+        LoadScenario(std::string(std::getenv("SPINGRASP_SOURCE_DIR")) + "/scenarios/reference/scenario.yaml");
+    RigidInertia ballast;
+    ballast.mass = 2e6;
+    ballast.inertia_com = 1e6 * Matrix3d::Identity();
+    heavy.robot = heavy.robot.WithPayload(0, ballast, Posed::Identity());
+    return heavy;
   }();
   return s;
 }

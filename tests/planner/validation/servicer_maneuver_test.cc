@@ -60,12 +60,12 @@ struct ObstacleCase {
   Vector2d mating_point;
 };
 
-bool CaseFor(const Vector2d& mating_point, ObstacleCase* out) {
+bool CaseFor(const GraspTask& task, const Vector2d& mating_point, ObstacleCase* out) {
   out->scenario = Reference();
   Scenario& s = out->scenario;
   s.servicer_maneuver.lower = Vector2d(-1, -1);
   s.servicer_maneuver.upper = Vector2d(1, 1);
-  out->task = GraspTask::FromDegrees(30, 0, 45, 0);
+  out->task = task;
   out->mating_point = mating_point;
   const TargetMotion target = MakeTargetMotion(s, out->task);
   MultibodyData<double> data(s.robot);
@@ -82,7 +82,9 @@ bool CaseFor(const Vector2d& mating_point, ObstacleCase* out) {
   obstacle.shape.box_size = Vector3d(0.02, 0.02, 0.02);
   obstacle.X_BG = target.BodyPose(0.0).Inverse() * Posed(Matrix3d::Identity(), p_mid);
   s.collision_bodies.push_back(obstacle);
-  // The premise: every robot body clears the obstacle at both ends of the path.
+  // The premise: without the obstacle the manoeuvre is clear (for a Target at rest the arm at theta_in
+  // can sit close to a panel at some keys); with it, every robot body clears it at both ends.
+  if (!CheckServicerManeuver(Reference(), target, mating_point).ok) return false;
   const CollisionWorld world(s);
   const int o = static_cast<int>(s.collision_bodies.size()) - 1;
   for (const Vector3d& shift : {Vector3d::Zero().eval(), PositionOfMatingPoint(mating_point)})
@@ -100,8 +102,12 @@ bool CaseFor(const Vector2d& mating_point, ObstacleCase* out) {
 TEST(ServicerManeuverCheckTest, CatchesAPathThroughAnObstacleThatBothEndsClear) {
   ObstacleCase c;
   bool found = false;
-  for (const Vector2d& mp : {Vector2d(-0.6, 0.0), Vector2d(0.0, -0.6), Vector2d(0.0, 0.6), Vector2d(0.6, 0.0)})
-    if ((found = CaseFor(mp, &c))) break;
+  for (const GraspTask& task : {GraspTask::FromDegrees(30, 0, 45, 0), GraspTask::FromDegrees(30, 45, 90, 0),
+                                 GraspTask::FromDegrees(60, 0, 180, 0), GraspTask::FromDegrees(60, 45, 270, 0)}) {
+    for (const Vector2d& mp : {Vector2d(-0.6, 0.0), Vector2d(0.0, -0.6), Vector2d(0.0, 0.6), Vector2d(0.6, 0.0)})
+      if ((found = CaseFor(task, mp, &c))) break;
+    if (found) break;
+  }
   ASSERT_TRUE(found) << "no direction with both ends clear of the obstacle";
   const TargetMotion target = MakeTargetMotion(c.scenario, c.task);
   const ServicerManeuverCheck check = CheckServicerManeuver(c.scenario, target, c.mating_point);
