@@ -89,6 +89,11 @@ int Run(int argc, char** argv) {
   bool derivative_test = false, no_collision = false;
   solve->add_flag("--no-collision", no_collision, "diagnostic: drop the signed-distance constraints");
   solve->add_flag("--derivative-test", derivative_test, "run Ipopt's first-order derivative checker");
+  bool mating_point = false;
+  const char* mating_help =
+      "free the Servicer's mating point (phase 0: the base's start in the orbital plane, inside the scenario's "
+      "servicer_maneuver box); off, the Servicer starts at the Observation Point as in the paper's table";
+  solve->add_flag("--mating-point", mating_point, mating_help);
 
   // search
   CLI::App* search = app.add_subcommand("search", "global search of one grid point: N seeded starts, JSON with every start");
@@ -105,6 +110,7 @@ int Run(int argc, char** argv) {
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   search->add_option("--out", out_path, "write the JSON here instead of stdout");
+  search->add_flag("--mating-point", mating_point, mating_help);
 
   if (const std::optional<int> code = services::ParseCommandLine(app, argc, argv)) return *code;
 
@@ -156,6 +162,7 @@ int Run(int argc, char** argv) {
     opt.simulation.rate_hz = rate;
     opt.solver.derivative_test = derivative_test;
     opt.approach.check_collisions = !no_collision;
+    opt.approach.free_mating_point = mating_point;
     if (derivative_test) opt.solver.print_level = 4;
     if (const char* lvl = std::getenv("SPINGRASP_IPOPT_PRINT_LEVEL")) opt.solver.print_level = std::atoi(lvl);
     if (const char* mu = std::getenv("SPINGRASP_IPOPT_MU")) opt.solver.mu_strategy = mu;
@@ -176,6 +183,7 @@ int Run(int argc, char** argv) {
       params.task = task;
       params.p1 = s.p1;
       params.p3 = s.p3;
+      params.mating_point = s.mating_point;
       SimulationOptions so;
       so.rate_hz = rate;
       WriteTrajectory(out_path, scenario, SimulateManeuver(scenario, params, so), task.ToString());
@@ -188,6 +196,7 @@ int Run(int argc, char** argv) {
     opt.starts = starts;
     opt.first_start = first_start;
     opt.seed = seed;
+    opt.approach.free_mating_point = mating_point;
     GraspTask task;
     try {
       task = search_task.Task();
