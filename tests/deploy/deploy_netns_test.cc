@@ -4,8 +4,8 @@
 // auto). A worker's link goes down while it holds a task, for longer than the task lease and the DDS
 // participant lease, then comes back: every task must end done exactly once. Then spingrasp-status
 // lists the live workers across namespaces, and a client in a worker's namespace asks the daemon in
-// its own namespace for a plan at the key of an entry known to be feasible (RunStart start 10 of (30, 0, 45,
-// +4), written by the daemon test's BuildTestTable into a database of its own, because the tiny table's
+// its own namespace for a plan at the key of an entry known to be feasible (the known feasible start
+// of (30, 0, 45, +4), tests/support/known_feasible_start.h, written by the daemon test's BuildTestTable into a database of its own, because the tiny table's
 // 5-iteration starts are never feasible): the reply must be a success that the client's own
 // re-simulation validates.
 //
@@ -19,6 +19,7 @@
 #include "planner/model/scenario.h"
 #include "tests/integration/table_support.h"
 #include "tests/services/test_support.h"
+#include "tests/support/known_feasible_start.h"
 
 namespace spingrasp::integration {
 namespace {
@@ -70,10 +71,10 @@ TEST_F(DeployNetnsTest, TinyTableAcrossNamespacesSurvivesAPartitionAndTheDaemonA
   {
     const Scenario scenario = LoadScenario(scenario_path);
     const auto entries = services::testing::BuildTestTable(
-        served_db, "served", scenario, {services::testing::TestPoint{GraspTask::FromDegrees(30, 0, 45, 4), {10}}},
+        served_db, "served", scenario, {services::testing::TestPoint{GraspTask::FromDegrees(30, 0, 45, 4), {spingrasp::testing::kKnownFeasibleStart}}},
         /*synthetic_fallback=*/false);
-    ASSERT_EQ(entries.size(), 1u) << "RunStart start 10 of (30, 0, 45, +4) is no longer feasible: pick another "
-                                     "known-feasible start for this test (and for services_daemon_test)";
+    ASSERT_EQ(entries.size(), 1u) << "the known feasible start of (30, 0, 45, +4) is no longer feasible: see "
+                                     "tests/support/known_feasible_start.h";
   }
   lab = std::make_unique<NetnsLab>(std::vector<std::string>{"coord", "w1", "w2", "daemon"});
   lab->ArmHardDeadline(kHardDeadlineS);

@@ -4,8 +4,8 @@
 // malformed input -> bad-request and the daemon keeps serving; a repeated request id computed once;
 // several clients answered; deadlines; only a validated plan is a success; clean stop on SIGTERM.
 //
-// The table's entries (BuildTestTable): (30, 0, 45, 4) deg, deg/s from RunStart start 10 with the
-// table budget, which the global-search test knows to validate (REAL); (30, 0, 0, -4) from start 0
+// The table's entries (BuildTestTable): (30, 0, 45, 4) deg, deg/s from RunStart of the known feasible
+// start (tests/support/known_feasible_start.h) with the table budget, which the global-search test knows to validate (REAL); (30, 0, 0, -4) from start 0
 // with a small budget, normally not validated and then stored as a SYNTHETIC entry (a real solve's p1,
 // marked feasible) so that the failure paths are exercised. If the real start stops validating after
 // planner changes, it becomes synthetic too and the success test checks consistency only; the test
@@ -28,6 +28,7 @@
 #include "services/common/plan_client.h"
 #include "services/common/plan_codec.h"
 #include "tests/services/test_support.h"
+#include "tests/support/known_feasible_start.h"
 
 namespace spingrasp::services::testing {
 namespace {
@@ -45,7 +46,7 @@ const Scenario& Reference() {
 // picks another if the planner changes.
 int RealStart() {
   const char* s = std::getenv("SPINGRASP_TEST_REAL_START");
-  return s != nullptr ? std::atoi(s) : 10;
+  return s != nullptr ? std::atoi(s) : spingrasp::testing::kKnownFeasibleStart;
 }
 
 struct Shared {

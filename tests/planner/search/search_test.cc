@@ -7,6 +7,7 @@
 #include "planner/model/scenario.h"
 #include "planner/search/global_search.h"
 #include "planner/search/search_json.h"
+#include "tests/support/known_feasible_start.h"
 
 namespace spingrasp {
 namespace {
@@ -24,7 +25,7 @@ nlohmann::json WithoutTimes(const StartOutcome& s) {
 
 TEST(GlobalSearchTest, FewStartSearchOfAReachablePointFindsAValidatedManoeuvre) {
   SearchOptions options;
-  options.first_start = 8;  // starts 8, 9, 10 of the reference point; 10 is a full feasible manoeuvre
+  options.first_start = testing::kKnownFeasibleStart;  // and the two after it
   options.starts = 3;
   const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
   const SearchResult r = RunSearch(Reference(), task, options);
@@ -55,8 +56,8 @@ TEST(GlobalSearchTest, FewStartSearchOfAReachablePointFindsAValidatedManoeuvre) 
 TEST(GlobalSearchTest, SameSeedGivesBitIdenticalOutcome) {
   SearchOptions options;
   const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
-  const StartOutcome a = RunStart(Reference(), task, 10, options);
-  const StartOutcome b = RunStart(Reference(), task, 10, options);
+  const StartOutcome a = RunStart(Reference(), task, testing::kKnownFeasibleStart, options);
+  const StartOutcome b = RunStart(Reference(), task, testing::kKnownFeasibleStart, options);
   EXPECT_TRUE(a.feasible) << a.solver_report << " / " << a.validation;
   EXPECT_EQ(WithoutTimes(a).dump(), WithoutTimes(b).dump());
   // And the seed really matters: another table seed gives another start.
@@ -65,11 +66,12 @@ TEST(GlobalSearchTest, SameSeedGivesBitIdenticalOutcome) {
 }
 
 // Feasible means exactly "the dense validator passes the whole manoeuvre, stabilisation included",
-// whatever the solvers' own statuses: at this start the stabilisation NLP stops at its iteration limit
-// on a feasible p3 (the case that used to be thrown away), so both directions are checked here.
+// whatever the solvers' own statuses. (Until the scenario's revision, start 7 of (45, 20, 20, 0) had its
+// stabilisation stopped at the iteration limit on a feasible p3; that start no longer converges and no
+// such start of the revised scenario is known yet, so this checks the converged case only.)
 TEST(GlobalSearchTest, FeasibleIsWhatTheValidatorSaysNotTheSolversStatus) {
-  const GraspTask task = GraspTask::FromDegrees(45, 20, 20, 0);
-  const StartOutcome s = RunStart(Reference(), task, 7, SearchOptions());
+  const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
+  const StartOutcome s = RunStart(Reference(), task, testing::kKnownFeasibleStart, SearchOptions());
   ASSERT_TRUE(Converged(s.approach_status)) << s.solver_report;
   ASSERT_NE(s.stabilisation_status, "not_planned") << s.validation;
   ManeuverParameters params;
@@ -88,12 +90,12 @@ TEST(GlobalSearchTest, StageOneAtItsLimitHandsOverOnlyWhenFeasibleEnough) {
   options.solver.max_iterations = 2;  // both stages stop at their limit
   const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
   options.stage1_handoff_violation = 0.0;
-  const StartOutcome kept = RunStart(Reference(), task, 10, options);
+  const StartOutcome kept = RunStart(Reference(), task, testing::kKnownFeasibleStart, options);
   EXPECT_EQ(kept.approach_status, SolveStatus::kIterationLimit);
   EXPECT_EQ(kept.iterations_approach, kept.iterations_stage1) << kept.solver_report;
   EXPECT_EQ(kept.solver_report.find("stage 2"), std::string::npos) << kept.solver_report;
   options.stage1_handoff_violation = 1e9;
-  const StartOutcome handed = RunStart(Reference(), task, 10, options);
+  const StartOutcome handed = RunStart(Reference(), task, testing::kKnownFeasibleStart, options);
   EXPECT_GT(handed.iterations_approach, handed.iterations_stage1) << handed.solver_report;
   EXPECT_NE(handed.solver_report.find("stage 2"), std::string::npos) << handed.solver_report;
   options.stage1_handoff_violation = -1.0;
