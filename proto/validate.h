@@ -30,7 +30,8 @@ struct TaskResultExpectations {
   std::optional<uint32_t> p3_size;
 };
 // Also: start indices distinct and >= 0, times and iteration counts >= 0, every double finite (an
-// infeasible start still reports the finite costs of its last iterate).
+// infeasible start still reports the finite costs of its last iterate; mating_point_x/z only when
+// has_mating_point is set, else they are not read).
 std::string ValidateTaskResult(const spingrasp_msg_TaskResult& message, const TaskResultExpectations& expect = {});
 
 std::string ValidateResultAck(const spingrasp_msg_ResultAck& message);

@@ -115,6 +115,43 @@ TEST(GlobalSearchTest, UnreachableGraspPointIsReportedNotFeasible) {
   EXPECT_GT(s.worst_violation, 1.0);  // the pre-grasp position is metres off
 }
 
+// The mating point reaches what the arm cannot reach from the Observation Point: with the Target
+// 0.5 m farther the known feasible start fails from the origin; with the mating point free in a box
+// around x = 0.5 m the relative geometry is the original one (zero momentum: the motion translates
+// rigidly), and the search finds a manoeuvre the validator passes, the Servicer manoeuvre included.
+TEST(GlobalSearchTest, AMatingPointReachesAGraspPointTheOriginCannot) {
+  Scenario far = Reference();
+  far.target.p_O_com += Vector3d(0.5, 0.0, 0.0);
+  far.servicer_maneuver.lower = Vector2d(0.45, -0.05);
+  far.servicer_maneuver.upper = Vector2d(0.55, 0.05);
+  // A short, brisk phase 0: held at theta_in for the reference's 200 s, the arm is in the spinning
+  // panels' way at almost every key (docs/benchmarks.md), which is not what this test is about.
+  far.servicer_maneuver.duration = 10.0;
+  far.servicer_maneuver.max_speed = 0.2;
+  const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
+  SearchOptions options;
+  const StartOutcome fixed = RunStart(far, task, testing::kKnownFeasibleStart, options);
+  EXPECT_FALSE(fixed.feasible) << fixed.validation;
+  EXPECT_FALSE(fixed.mating_point.has_value());
+  options.approach.free_mating_point = true;
+  const StartOutcome moved = RunStart(far, task, testing::kKnownFeasibleStart, options);
+  ASSERT_TRUE(moved.mating_point.has_value());
+  EXPECT_TRUE(moved.feasible) << moved.solver_report << " / " << moved.validation;
+  // Inside the box (the cost on |MP - OP|^2 pulls it to the box's near edge).
+  EXPECT_GE((*moved.mating_point)(0), 0.45 - 1e-9);
+  EXPECT_LE((*moved.mating_point)(0), 0.55 + 1e-9);
+  ManeuverParameters params;
+  params.task = task;
+  params.p1 = moved.p1;
+  params.p3 = moved.p3;
+  params.mating_point = moved.mating_point;
+  const ValidationReport report = ValidateTrajectory(far, SimulateManeuver(far, params));
+  EXPECT_EQ(report.feasible, moved.feasible) << report.BriefReport();
+  EXPECT_TRUE(report.servicer_maneuver_planned);
+  EXPECT_TRUE(report.servicer_maneuver_ok) << report.BriefReport();
+  EXPECT_GT(report.servicer_maneuver_delta_v, 0.0);
+}
+
 TEST(GlobalSearchTest, JsonRoundTripAndBadFields) {
   SearchOptions options;
   options.solver.max_iterations = 3;
