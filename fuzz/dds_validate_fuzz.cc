@@ -36,6 +36,9 @@ void Fill(MessageBuilder& b, spingrasp_msg_StartOutcome& s) {
   s.iterations_stabilisation = b.Integer<int32_t>();
   s.time_s = b.Double();
   s.worst_violation = b.Double();
+  s.has_mating_point = b.in().ConsumeBool();
+  s.mating_point_x = b.Double();
+  s.mating_point_z = b.Double();
 }
 
 }  // namespace
