@@ -35,6 +35,7 @@
 #include "planner/model/scenario.h"
 #include "planner/problem/approach_problem.h"
 #include "planner/problem/grasp_task.h"
+#include "planner/problem/servicer_maneuver.h"
 #include "planner/search/global_search.h"
 #include "planner/search/initial_guess.h"
 
@@ -191,19 +192,7 @@ int main(int argc, char** argv) {
     std::printf("# at theta_in (base at rest) the tool point is at (%.2f %.2f %.2f) m\n", tool(0), tool(1), tool(2));
     // The sphere about the Target's com that its bodies sweep in any attitude, and how far the arm's
     // bodies at theta_in stay outside it: a start that is safe whatever the Target's attitude at t0.
-    double sweep = 0.0;
-    for (const CollisionBody& b : s.collision_bodies) {
-      if (!b.on_target) continue;
-      if (b.shape.kind == CollisionShape::Kind::kBox) {
-        for (int corner = 0; corner < 8; ++corner) {
-          const Vector3d u((corner & 1) ? 0.5 : -0.5, (corner & 2) ? 0.5 : -0.5, (corner & 4) ? 0.5 : -0.5);
-          sweep = std::max(sweep, (b.X_BG * Vector3d(u.cwiseProduct(b.shape.box_size))).norm());
-        }
-      } else {
-        for (double end : {-0.5, 0.5})
-          sweep = std::max(sweep, (b.X_BG * Vector3d(0, 0, end * b.shape.length)).norm() + b.shape.radius);
-      }
-    }
+    const double sweep = TargetReach(s);
     double clearance = INFINITY;
     std::string closest;
     for (const CollisionBody& b : s.collision_bodies) {

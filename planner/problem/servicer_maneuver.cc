@@ -19,7 +19,8 @@ double BoundingRadius(const CollisionShape& shape) {
   return shape.kind == CollisionShape::Kind::kBox ? 0.5 * shape.box_size.norm() : 0.5 * shape.length + shape.radius;
 }
 
-// How far the Target's bodies reach from its com [m].
+}  // namespace
+
 double TargetReach(const Scenario& s) {
   double reach = 0.0;
   for (const CollisionBody& b : s.collision_bodies) {
@@ -36,8 +37,6 @@ double TargetReach(const Scenario& s) {
   }
   return reach;
 }
-
-}  // namespace
 
 ServicerManeuverFigures ServicerManeuverFiguresOf(const ServicerManeuverSpec& spec, const Vector2d& mating_point) {
   ServicerManeuverFigures f;

@@ -22,6 +22,10 @@ namespace spingrasp {
 
 class CollisionWorld;
 
+/// How far the Target's collision bodies reach from its centre of mass [m]: the radius of the sphere
+/// they sweep in any attitude.
+double TargetReach(const Scenario& scenario);
+
 /// Base position in O at a mating point (x, z in the orbital plane; y = 0).
 inline Vector3d PositionOfMatingPoint(const Vector2d& mp) { return Vector3d(mp(0), 0.0, mp(1)); }
 

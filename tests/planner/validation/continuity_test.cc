@@ -9,6 +9,7 @@
 #include <string>
 
 #include "planner/model/scenario.h"
+#include "tests/support/reference_scenario.h"
 #include "planner/problem/grasp_task.h"
 #include "planner/problem/tracking.h"
 #include "planner/search/initial_guess.h"
@@ -23,8 +24,7 @@ namespace {
 // the tracking law runs in its useful regime, as after a solved approach, without a solve here.
 const Scenario& HeavyBase() {
   static const Scenario s = [] {
-    Scenario heavy =
-        LoadScenario(std::string(std::getenv("SPINGRASP_SOURCE_DIR")) + "/scenarios/reference/scenario.yaml");
+    Scenario heavy = testing::ReferenceScenario();
     RigidInertia ballast;
     ballast.mass = 2e6;
     ballast.inertia_com = 1e6 * Matrix3d::Identity();

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "planner/model/scenario.h"
+#include "tests/support/reference_scenario.h"
 #include "planner/problem/grasp_task.h"
 #include "planner/search/initial_guess.h"
 #include "planner/spline/joint_spline_layout.h"
@@ -20,11 +21,7 @@
 namespace spingrasp {
 namespace {
 
-const Scenario& Reference() {
-  static const Scenario s =
-      LoadScenario(std::string(std::getenv("SPINGRASP_SOURCE_DIR")) + "/scenarios/reference/scenario.yaml");
-  return s;
-}
+const Scenario& Reference() { return testing::ReferenceScenario(); }
 
 // The pre-grasp miss [m] and the base's turn [deg] of the fixed-base plan for `task`, flown on `s`;
 // false if the fixed-base pose itself is not reached.

@@ -11,6 +11,7 @@
 #include "planner/collision/collision_world.h"
 #include "planner/dynamics/algorithms.h"
 #include "planner/model/scenario.h"
+#include "tests/support/reference_scenario.h"
 #include "planner/problem/approach_problem.h"
 #include "planner/problem/grasp_task.h"
 #include "planner/problem/servicer_maneuver.h"
@@ -18,11 +19,7 @@
 namespace spingrasp {
 namespace {
 
-const Scenario& Reference() {
-  static const Scenario s =
-      LoadScenario(std::string(std::getenv("SPINGRASP_SOURCE_DIR")) + "/scenarios/reference/scenario.yaml");
-  return s;
-}
+const Scenario& Reference() { return testing::ReferenceScenario(); }
 
 TEST(ServicerManeuverProfile, RestToRestWithThePeakSpeedItsFactorStates) {
   for (auto profile : {ServicerManeuverSpec::Profile::kQuintic, ServicerManeuverSpec::Profile::kTrapezoid}) {
