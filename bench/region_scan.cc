@@ -8,7 +8,7 @@
 //
 //   build/bin/region_scan run --csv FILE [--scenario F] [--starts N (20)] [--seed S (1)]
 //                             [--phi1 "30 60"] [--phi2 "0 45"] [--phi3 "0 45 ... 315"] [--spin "-4 4"]
-//                             [--shard K/N (0/1)] [--mating-point]
+//                             [--shard K/N (0/1)] [--mating-point] [--points "a,b,c,s a,b,c,s ..."]
 // (the default scenario path is relative: run from the repository root, or pass --scenario)
 //   build/bin/region_scan summary FILE [FILE ...]
 //
@@ -155,6 +155,7 @@ int Run(int argc, char** argv) {
   int starts = 20, shard = 0, shards = 1;
   long seed = 1;
   bool mating = false;
+  std::vector<Key> points;  // --points: these keys instead of the grid product
   std::vector<double> phi1 = {30, 60}, phi2 = {0, 45}, phi3 = {0, 45, 90, 135, 180, 225, 270, 315}, spin = {-4, 4};
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
@@ -171,6 +172,18 @@ int Run(int argc, char** argv) {
     else if (a == "--phi3") phi3 = Numbers(a, value());
     else if (a == "--spin") spin = Numbers(a, value());
     else if (a == "--mating-point") mating = true;
+    else if (a == "--points") {
+      std::istringstream in(value());
+      std::string item;
+      while (in >> item) {
+        double k[4];
+        char tail = 0;
+        if (std::sscanf(item.c_str(), "%lf,%lf,%lf,%lf%c", &k[0], &k[1], &k[2], &k[3], &tail) != 4)
+          Die("--points takes phi1,phi2,phi3,spin groups separated by spaces, got '" + item + "'");
+        points.emplace_back(k[0], k[1], k[2], k[3]);
+      }
+      if (points.empty()) Die("--points needs at least one point");
+    }
     else if (a == "--shard") {
       const std::string v = value();
       if (std::sscanf(v.c_str(), "%d/%d", &shard, &shards) != 2 || shards < 1 || shard < 0 || shard >= shards)
@@ -196,51 +209,56 @@ int Run(int argc, char** argv) {
   bench::PrintMachine("region_scan");
   std::printf("# scenario %s (%s), %d starts per point, table seed %ld, shard %d/%d, mating point %s, %zu points; %zu starts already in %s\n",
               scenario_path.c_str(), scenario.content_hash.substr(0, 12).c_str(), starts, seed, shard, shards,
-              mating ? "free" : "off", phi1.size() * phi2.size() * phi3.size() * spin.size(), done.size(), csv.c_str());
+              mating ? "free" : "off", points.empty() ? phi1.size() * phi2.size() * phi3.size() * spin.size() : points.size(),
+              done.size(), csv.c_str());
   std::fflush(stdout);
-  for (double a : phi1)
-    for (double b : phi2)
-      for (double s : spin)
-        for (double c : phi3)
-          for (int k = 0; k < starts; ++k) {
-            // By start index, not by position in the loop: a later run with more starts per point
-            // gives every shard the same starts it had, so the shards' files never overlap.
-            if (k % shards != shard) continue;
-            const Key key(a, b, c, s);
-            if (done.count({key, k})) continue;
-            const GraspTask task = GraspTask::FromDegrees(a, b, c, s);
-            const StartOutcome o = RunStart(scenario, task, k, options);
-            Row r;
-            r.key = key;
-            r.start = k;
-            r.converged = Converged(o.approach_status);
-            r.feasible = o.feasible;
-            r.status = ToString(o.approach_status);
-            r.iterations = o.iterations_approach;
-            r.time_s = o.time_s;
-            r.worst_violation = o.worst_violation;
-            if (r.converged) {
-              ManeuverParameters p;
-              p.task = task;
-              p.p1 = o.p1;
-              p.p3 = o.p3;
-              p.mating_point = o.mating_point;
-              const ValidationReport v = ValidateTrajectory(scenario, SimulateManeuver(scenario, p, options.simulation));
-              r.base_rotation_deg = v.base_rotation_approach_deg;
-              r.max_base_rotation_deg = v.max_base_rotation_deg;
-              r.max_acceleration = v.max_joint_acceleration;
-              r.boundary_jump = v.max_boundary_rate_jump;
-              r.gamma_margin = v.gamma_margin;
-              if (!v.violations.empty()) r.first_violation = v.violations.front();
-            } else {
-              r.first_violation = o.solver_report;
-            }
-            out << Csv(r) << "\n";
-            out.flush();
-            std::printf("(%g, %g, %g, %+g) start %d: %s%s, %.1f s\n", a, b, c, s, k, r.status.c_str(),
-                        r.feasible ? " FEASIBLE" : "", r.time_s);
-            std::fflush(stdout);
-          }
+  if (points.empty())
+    for (double a : phi1)
+      for (double b : phi2)
+        for (double s : spin)
+          for (double c : phi3) points.emplace_back(a, b, c, s);
+  for (const Key& point : points) {
+    const auto [a, b, c, s] = point;
+    for (int k = 0; k < starts; ++k) {
+      // By start index, not by position in the loop: a later run with more starts per point
+      // gives every shard the same starts it had, so the shards' files never overlap.
+      if (k % shards != shard) continue;
+      const Key key(a, b, c, s);
+      if (done.count({key, k})) continue;
+      const GraspTask task = GraspTask::FromDegrees(a, b, c, s);
+      const StartOutcome o = RunStart(scenario, task, k, options);
+      Row r;
+      r.key = key;
+      r.start = k;
+      r.converged = Converged(o.approach_status);
+      r.feasible = o.feasible;
+      r.status = ToString(o.approach_status);
+      r.iterations = o.iterations_approach;
+      r.time_s = o.time_s;
+      r.worst_violation = o.worst_violation;
+      if (r.converged) {
+        ManeuverParameters p;
+        p.task = task;
+        p.p1 = o.p1;
+        p.p3 = o.p3;
+        p.mating_point = o.mating_point;
+        const ValidationReport v = ValidateTrajectory(scenario, SimulateManeuver(scenario, p, options.simulation));
+        r.base_rotation_deg = v.base_rotation_approach_deg;
+        r.max_base_rotation_deg = v.max_base_rotation_deg;
+        r.max_acceleration = v.max_joint_acceleration;
+        r.boundary_jump = v.max_boundary_rate_jump;
+        r.gamma_margin = v.gamma_margin;
+        if (!v.violations.empty()) r.first_violation = v.violations.front();
+      } else {
+        r.first_violation = o.solver_report;
+      }
+      out << Csv(r) << "\n";
+      out.flush();
+      std::printf("(%g, %g, %g, %+g) start %d: %s%s, %.1f s\n", a, b, c, s, k, r.status.c_str(),
+                  r.feasible ? " FEASIBLE" : "", r.time_s);
+      std::fflush(stdout);
+    }
+  }
   return 0;
 }
 
