@@ -20,6 +20,7 @@ namespace {
 struct Stats {
   std::vector<double> time, cpu, iterations;
   int converged = 0, feasible = 0;
+  std::vector<StartProfile> profiles;
 };
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -33,6 +34,7 @@ double nlp_integrator_tolerance = 0.0;  // --nlp-integrator-tol (0: the preset's
 int first_start = 0;                // --first
 bool guess_only = false;            // --guess-only
 double null_space_gain = -1.0;      // --null-space-gain (-1: the preset's), NLP and validator alike
+std::string mu_strategy;            // --mu-strategy (empty: the preset's)
 
 Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian, int lbfgs_memory) {
   SearchOptions o;
@@ -45,10 +47,13 @@ Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOp
     o.approach.integrator.abs_tolerance = o.approach.integrator.rel_tolerance = nlp_integrator_tolerance;
   o.solver.hessian = hessian;
   if (lbfgs_memory > 0) o.solver.lbfgs_memory = lbfgs_memory;
+  if (!mu_strategy.empty()) o.solver.mu_strategy = mu_strategy;
   Stats st;
   for (int i = first_start; i < first_start + starts; ++i) {
     const std::clock_t c0 = std::clock();
-    const StartOutcome r = RunStart(s, task, i, o);
+    StartProfile profile;
+    const StartOutcome r = RunStart(s, task, i, o, &profile);
+    st.profiles.push_back(profile);
     st.cpu.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
     st.time.push_back(r.time_s);
     st.iterations.push_back(r.iterations_approach);
@@ -66,6 +71,38 @@ void Print(const char* name, const Stats& st) {
               name, Quantile(st.time, 0.5), Quantile(st.time, 0.9), Quantile(st.cpu, 0.5), Quantile(st.cpu, 0.9),
               Quantile(st.iterations, 0.5),
               Quantile(st.iterations, 0.9), st.converged, st.feasible, st.time.size());
+}
+// Where the time goes, summed over all starts (so shares are of the whole run), per solve kind.
+void PrintProfile(const Stats& st) {
+  StartProfile::Solve sum[3];
+  double guess = 0, validation = 0, total = 0;
+  for (size_t k = 0; k < st.profiles.size(); ++k) {
+    const StartProfile& p = st.profiles[k];
+    const StartProfile::Solve* parts[3] = {&p.stage1, &p.stage2, &p.stabilisation};
+    for (int j = 0; j < 3; ++j) {
+      sum[j].total_s += parts[j]->total_s;
+      sum[j].value_s += parts[j]->value_s;
+      sum[j].derivative_s += parts[j]->derivative_s;
+      sum[j].iterations += parts[j]->iterations;
+      sum[j].evaluations += parts[j]->evaluations;
+      sum[j].derivative_evaluations += parts[j]->derivative_evaluations;
+    }
+    guess += p.guess_s;
+    validation += p.validation_s;
+    total += st.time[k];
+  }
+  const double n = std::max<size_t>(1, st.profiles.size());
+  std::printf("  profile, mean per start (wall %.2f s): guess %.3f s, validation %.3f s\n", total / n, guess / n, validation / n);
+  const char* names[3] = {"stage 1", "stage 2", "stabilisation"};
+  for (int j = 0; j < 3; ++j) {
+    const StartProfile::Solve& s = sum[j];
+    const double it = std::max(1, s.iterations);
+    std::printf("  %-13s %6.3f s: values %6.3f s (%5.1f evals, %.2f ms each), derivatives %6.3f s (%5.1f, %.2f ms each), "
+                "Ipopt %6.3f s (%.2f ms per iteration); %5.1f iterations\n",
+                names[j], s.total_s / n, s.value_s / n, s.evaluations / n, 1e3 * s.value_s / std::max(1, s.evaluations),
+                s.derivative_s / n, s.derivative_evaluations / n, 1e3 * s.derivative_s / std::max(1, s.derivative_evaluations),
+                s.ipopt_s() / n, 1e3 * s.ipopt_s() / it, s.iterations / n);
+  }
 }
 }  // namespace
 
@@ -86,6 +123,12 @@ int main(int argc, char** argv) {
       stage1_rate_fraction = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--null-space-gain") && i + 1 < argc) {
       null_space_gain = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--mu-strategy") && i + 1 < argc) {
+      mu_strategy = argv[++i];
+      if (mu_strategy != "adaptive" && mu_strategy != "monotone") {
+        std::fprintf(stderr, "solve_bench: --mu-strategy must be adaptive or monotone, got %s\n", mu_strategy.c_str());
+        return 2;
+      }
     } else if (!std::strcmp(argv[i], "--guess-only")) {
       guess_only = true;
     } else if (!std::strcmp(argv[i], "--nlp-integrator-tol") && i + 1 < argc) {
@@ -110,7 +153,7 @@ int main(int argc, char** argv) {
       }
       hessian = m == "dense" ? SolverOptions::Hessian::kDenseBfgs : SolverOptions::Hessian::kLimitedMemory;
     } else {
-      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I]\n");
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I] [--mu-strategy adaptive|monotone]\n");
       return 2;
     }
   }
@@ -136,9 +179,11 @@ int main(int argc, char** argv) {
               lbfgs_memory > 0 ? lbfgs_memory : SolverOptions::TableGeneration().lbfgs_memory);
   const Stats exact = Run(s, task, starts, 0, hessian, lbfgs_memory);
   Print("exact (AD) gradients", exact);
+  PrintProfile(exact);
   if (fd != 0) {
     const Stats diff = Run(s, task, starts, fd, hessian, lbfgs_memory);
     Print(fd == 1 ? "forward differences" : "central differences", diff);
+    PrintProfile(diff);
     std::printf("ratio (finite differences / exact), median time: %.2f\n",
                 Quantile(diff.time, 0.5) / std::max(1e-9, Quantile(exact.time, 0.5)));
   }

@@ -66,8 +66,25 @@ double TrackingBlockViolation(ApproachProblem& problem, const Eigen::VectorXd& x
 }
 }  // namespace
 
-StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start_index, const SearchOptions& options) {
-  const auto t_begin = std::chrono::steady_clock::now();
+namespace {
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+void Record(const SolveResult& r, StartProfile::Solve* s) {
+  s->total_s = r.time_s;
+  s->value_s = r.value_time_s;
+  s->derivative_s = r.derivative_time_s;
+  s->iterations = r.iterations;
+  s->evaluations = r.evaluations;
+  s->derivative_evaluations = r.derivative_evaluations;
+}
+}  // namespace
+
+StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start_index, const SearchOptions& options,
+                      StartProfile* profile) {
+  StartProfile unused;
+  if (!profile) profile = &unused;
+  *profile = StartProfile();
+  const auto t_begin = Clock::now();
   StartOutcome out;
   out.start_index = start_index;
   out.seed = StartSeed(options.seed, task, start_index);
@@ -81,6 +98,7 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
   const ApproachStartGuess guess =
       MakeApproachStartGuess(scenario, stage1, out.seed, options.project_start, options.base_aware_passes);
   out.initial_guess_residual = guess.residual;
+  profile->guess_s = SecondsSince(t_begin);
   PrimalDual start;
   start.x = guess.x;
   auto solve_nlp = [&](NlpProblem& nlp, const PrimalDual& from, const SolverOptions& solver) {
@@ -95,6 +113,7 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
     stage1_solver.acceptable_tolerance = std::max(stage1_solver.acceptable_tolerance, options.stage1_tolerance);
   }
   SolveResult solve = solve_nlp(stage1, start, stage1_solver);
+  Record(solve, &profile->stage1);
   int iterations = solve.iterations;
   out.iterations_stage1 = solve.iterations;
   // Stage 1 only supplies stage 2's start: one stopped at its iteration limit on a feasible point
@@ -107,6 +126,7 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
     from_stage1.x = solve.solution.x;
     const SolveResult stage1_result = solve;
     solve = solve_nlp(problem, from_stage1, options.solver);
+    Record(solve, &profile->stage2);
     iterations += solve.iterations;
     solve.message = "stage 1 " + stage1_result.message + ", stage 2 " + solve.message;
   }
@@ -122,8 +142,10 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
     params.mating_point = out.mating_point;
     params.interior_points = options.approach.interior_points;
     params.degree = options.approach.degree;
+    auto t_validation = Clock::now();
     ManeuverTrajectory traj = SimulateManeuver(scenario, params, options.simulation);
     ValidationReport report = ValidateTrajectory(scenario, traj);
+    profile->validation_s += SecondsSince(t_validation);
     if (report.feasible) {
       // Stabilisation only where approach and tracking passed (paper III-B); the manoeuvre is feasible
       // only if the whole of it, stabilisation included, passes the dense validator.
@@ -132,13 +154,16 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
                                  traj.base_grasp, traj.theta_2plus);
       const StabilisationSolveResult stabilisation =
           SolveStabilisation(scenario, stabilisation_start, options.stabilisation, options.solver);
+      Record(stabilisation.solve, &profile->stabilisation);
       out.stabilisation_status = ToString(stabilisation.solve.status);
       out.iterations_stabilisation = stabilisation.solve.iterations;
       out.p3 = stabilisation.p3;
       out.solver_report += "; stabilisation " + stabilisation.solve.BriefReport();
       params.p3 = stabilisation.p3;
+      t_validation = Clock::now();
       traj = SimulateManeuver(scenario, params, options.simulation);
       report = ValidateTrajectory(scenario, traj);
+      profile->validation_s += SecondsSince(t_validation);
       // The dense validator is the gate, not the optimizer's certificate: a stabilisation stopped at
       // its iteration limit on a feasible but not yet optimal p3 (seen: violation 0 after 150
       // iterations) is a feasible manoeuvre, merely not the least-energy one; its status is kept.
@@ -154,7 +179,7 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
   } else {
     out.worst_violation = solve.max_violation;
   }
-  out.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  out.time_s = SecondsSince(t_begin);
   return out;
 }
 

@@ -88,8 +88,23 @@ struct SearchResult {
 /// Seed of start `start_index` of the grid point `task` in a table seeded `table_seed`.
 std::uint64_t StartSeed(std::uint64_t table_seed, const GraspTask& task, int start_index);
 
-/// Runs one start (independent of every other start).
-StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start_index, const SearchOptions& options);
+/// Where one start's time goes (benchmarks: bench/solve_bench prints it). Each solve's wall time splits
+/// into value evaluations, derivative evaluations and the rest, Ipopt's own work (linear algebra,
+/// barrier and quasi-Newton updates).
+struct StartProfile {
+  struct Solve {
+    double total_s = 0.0, value_s = 0.0, derivative_s = 0.0;
+    int iterations = 0, evaluations = 0, derivative_evaluations = 0;
+    double ipopt_s() const { return total_s - value_s - derivative_s; }
+  };
+  double guess_s = 0.0;       ///< initial guess (inverse kinematics, base-aware passes)
+  Solve stage1, stage2, stabilisation;
+  double validation_s = 0.0;  ///< dense re-simulations and validation (approach and whole manoeuvre)
+};
+
+/// Runs one start (independent of every other start); fills `profile` when given.
+StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start_index, const SearchOptions& options,
+                      StartProfile* profile = nullptr);
 
 /// Runs starts [first_start, first_start + starts) in this process, calling progress after each.
 SearchResult RunSearch(const Scenario& scenario, const GraspTask& task, const SearchOptions& options,
