@@ -1,23 +1,12 @@
 // Composite inertia in joint directions, chained to the parameter directions (see the header).
 #include "planner/dynamics/joint_direction_inertia.h"
 
-#include <memory>
 #include <stdexcept>
 
 namespace spingrasp {
 
 MultibodyData<JointAd>& JointDirectionWorkspace(const MultibodyModel& model) {
-  thread_local std::unique_ptr<MultibodyData<JointAd>> data;
-  const int nb = model.num_bodies();
-  if (!data || static_cast<int>(data->X_PJ.size()) != nb || data->H_m.rows() != model.num_joints()) {
-    data = std::make_unique<MultibodyData<JointAd>>(model);
-  } else {
-    for (int i = 0; i < nb; ++i) {
-      data->X_PJ[i] = model.body(i).X_PJ.template Cast<JointAd>();
-      data->inertia[i] = model.body(i).inertia.SpatialMatrix().template cast<JointAd>();
-    }
-  }
-  return *data;
+  return ThreadWorkspace<JointAd>(model);
 }
 
 namespace {

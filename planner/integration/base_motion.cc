@@ -10,6 +10,7 @@
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
 
 #include "planner/dynamics/autodiff.h"
+#include "planner/dynamics/base_twist_sensitivity.h"
 #include "planner/dynamics/joint_direction_inertia.h"
 
 #include <memory>
@@ -115,46 +116,34 @@ BaseState<AdScalar> BasePoseRate<AdScalar>(const MultibodyModel& model, Multibod
                                            const JointSample<AdScalar>& joints, const BaseState<AdScalar>& x,
                                            const Vec6<AdScalar>& h_O, Vec6<AdScalar>* V_B_out) {
   const int n = model.num_joints();
-  if (n > kJointDirections) throw std::invalid_argument("BasePoseRate: more joints than the joint-AD size");
-  MultibodyData<JointAd>* data8 = &JointDirectionWorkspace(model);
   constexpr int nd = kMaxAdDirections;
-  auto derivs = [](const AdScalar& a) -> const AdDerivatives& { return a.derivatives(); };
-  VecX<JointAd> q8(n);
-  Eigen::VectorXd qd(n);
-  Eigen::MatrixXd dq(n, nd), dqd(n, nd);
+  Eigen::VectorXd q(n), qd(n);
+  Eigen::Matrix<double, Eigen::Dynamic, nd> dq(n, nd), dqd(n, nd);
   for (int i = 0; i < n; ++i) {
-    q8(i) = JointAd(joints.q(i).value(), Eigen::Matrix<double, kJointDirections, 1>::Unit(i));
+    q(i) = joints.q(i).value();
     qd(i) = joints.qd(i).value();
-    dq.row(i) = derivs(joints.q(i)).transpose();
-    dqd.row(i) = derivs(joints.qd(i)).transpose();
+    dq.row(i) = joints.q(i).derivatives().transpose();
+    dqd.row(i) = joints.qd(i).derivatives().transpose();
   }
-  CompositeInertia(model, *data8, q8);
   // h_B from the state (AD in all directions: cheap, 6 numbers).
   const Pose<AdScalar> X_OB = PoseOfState(x);
   const Vec6<AdScalar> h_B = X_OB.ApplyInverseForce(h_O);
   Vector6d h_val;
-  Eigen::MatrixXd dh(6, nd);
+  Eigen::Matrix<double, 6, nd> dh;
   for (int i = 0; i < 6; ++i) {
     h_val(i) = h_B(i).value();
-    dh.row(i) = derivs(h_B(i)).transpose();
+    dh.row(i) = h_B(i).derivatives().transpose();
   }
-  // V_B = I_C^-1 (h_B - H qd): derivatives in the joint directions from JointAd, the rest by hand.
-  Vec6<JointAd> rhs8;
-  const VecX<JointAd> Hqd = data8->H_bm * qd.cast<JointAd>();
-  for (int i = 0; i < 6; ++i) rhs8(i) = JointAd(h_val(i)) - Hqd(i);
-  const Vec6<JointAd> V8 = data8->I_C.llt().solve(rhs8);
-  Matrix6d I_C;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> H(6, n);
-  for (int r = 0; r < 6; ++r) {
-    for (int c = 0; c < 6; ++c) I_C(r, c) = data8->I_C(r, c).value();
-    for (int c = 0; c < n; ++c) H(r, c) = data8->H_bm(r, c).value();
-  }
-  const Eigen::LLT<Matrix6d> llt(I_C);
-  Eigen::MatrixXd dV_dtheta(6, n);
-  for (int r = 0; r < 6; ++r) dV_dtheta.row(r) = V8(r).derivatives().head(n).transpose();
-  const Eigen::MatrixXd dV = dV_dtheta * dq - llt.solve(H) * dqd + llt.solve(dh);
+  // V_B = I_C^-1 (h_B - H qd): its joint-angle derivatives in closed form, chained with dq/dp; the
+  // rate and momentum terms are linear.
+  MultibodyData<double>& data = ThreadWorkspace<double>(model);
+  BaseTwistSensitivity sensitivity;
+  BaseTwistJointSensitivity(model, data, q, qd, h_val, &sensitivity);
+  const Eigen::LLT<Matrix6d> llt(data.I_C);
+  const Eigen::Matrix<double, 6, nd> dV =
+      sensitivity.dV_dq * dq - llt.solve(data.H_bm) * dqd + llt.solve(dh);
   Vec6<AdScalar> V_B;
-  for (int i = 0; i < 6; ++i) V_B(i) = AdScalar(V8(i).value(), dV.row(i).transpose());
+  for (int i = 0; i < 6; ++i) V_B(i) = AdScalar(sensitivity.V_B(i), dV.row(i).transpose());
   if (V_B_out) *V_B_out = V_B;
   BaseState<AdScalar> dx;
   dx.template head<3>() = X_OB.R * V_B.template tail<3>();

@@ -65,10 +65,10 @@ BaseState<T> BasePoseRate(const MultibodyModel& model, MultibodyData<T>& data, c
   return dx;
 }
 
-/// AdScalar specialisation: the composite inertia depends on the parameters only through the n joint
-/// angles, so its derivatives are taken in n directions (a small fixed-size AD type) and chained with
-/// d(theta)/dp, d(theta_dot)/dp and d(h_B)/dp, instead of running the CRBA in all parameter
-/// directions. Same values and derivatives as the generic template, at about a third of the cost.
+/// AdScalar specialisation: the base twist depends on the parameters only through theta, theta_dot and
+/// h_B; its derivatives with respect to theta come in closed form (planner/dynamics/
+/// base_twist_sensitivity.h), chained with d(theta)/dp, d(theta_dot)/dp and d(h_B)/dp, instead of
+/// running the CRBA in AD. Same values and derivatives as the generic template, to round-off.
 template <>
 BaseState<AdScalar> BasePoseRate<AdScalar>(const MultibodyModel& model, MultibodyData<AdScalar>& data,
                                            const JointSample<AdScalar>& joints, const BaseState<AdScalar>& x,

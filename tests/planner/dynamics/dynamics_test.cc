@@ -5,6 +5,7 @@
 
 #include "planner/dynamics/algorithms.h"
 #include "planner/dynamics/autodiff.h"
+#include "planner/dynamics/base_twist_sensitivity.h"
 #include "planner/dynamics/joint_direction_inertia.h"
 #include "tests/support/random_chain.h"
 
@@ -184,6 +185,48 @@ TEST_P(DynamicsTest, JointDirectionInertiaEqualsFullAutoDiff) {
       expect_same(full.X_base[b].p(i), chained.X_base[b].p(i), "X_base.p");
       for (int j = 0; j < 3; ++j) expect_same(full.X_base[b].R(i, j), chained.X_base[b].R(i, j), "X_base.R");
     }
+}
+
+TEST_P(DynamicsTest, BaseTwistSensitivityMatchesCentralDifferencesAndFullAutoDiff) {
+  // The closed-form dV_B/dq against two independent routes: central differences of
+  // BaseTwistFromMomentum, and the CRBA run in AD with the joint angles as the directions.
+  const int n = model_.num_joints();
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const double h_scale : {0.0, 1.0}) {  // approach (zero momentum) and after the grasp
+    const Vector6d h_B = h_scale * Vector6d::NullaryExpr([&] { return u(rng_); });
+    MultibodyData<double> data(model_);
+    BaseTwistSensitivity sens;
+    BaseTwistJointSensitivity(model_, data, s_.q, s_.qd, h_B, &sens);
+    auto twist = [&](const VectorXd& q) {
+      MultibodyData<double> d(model_);
+      CompositeInertia(model_, d, q);
+      return Vector6d(BaseTwistFromMomentum(d, s_.qd, h_B));
+    };
+    EXPECT_LT((sens.V_B - twist(s_.q)).norm(), 1e-12 * (1 + sens.V_B.norm()));
+    ASSERT_EQ(sens.dV_dq.cols(), n);
+    VecX<AdScalar> q_ad(n), qd_ad(n);
+    for (int j = 0; j < n; ++j) {
+      q_ad(j) = AdVariable(s_.q(j), n, j);
+      qd_ad(j) = AdConstant(s_.qd(j), n);
+    }
+    MultibodyData<AdScalar> data_ad(model_);
+    CompositeInertia(model_, data_ad, q_ad);
+    Vec6<AdScalar> h_ad;
+    for (int r = 0; r < 6; ++r) h_ad(r) = AdConstant(h_B(r), n);
+    const Vec6<AdScalar> V_ad = BaseTwistFromMomentum(data_ad, qd_ad, h_ad);
+    const double delta = 1e-6;
+    for (int j = 0; j < n; ++j) {
+      VectorXd qp = s_.q, qm = s_.q;
+      qp(j) += delta;
+      qm(j) -= delta;
+      const Vector6d fd = (twist(qp) - twist(qm)) / (2 * delta);
+      for (int r = 0; r < 6; ++r) {
+        EXPECT_NEAR(sens.dV_dq(r, j), fd(r), 1e-7 * (1 + std::abs(fd(r)))) << "row " << r << " joint " << j;
+        EXPECT_NEAR(sens.dV_dq(r, j), V_ad(r).derivatives()(j), 1e-10 * (1 + std::abs(fd(r))))
+            << "row " << r << " joint " << j;
+      }
+    }
+  }
 }
 
 TEST(DynamicsLimitTest, GeneralisedJacobianTendsToFixedBaseJacobian) {
