@@ -35,6 +35,8 @@ int first_start = 0;                // --first
 bool guess_only = false;            // --guess-only
 double null_space_gain = -1.0;      // --null-space-gain (-1: the preset's), NLP and validator alike
 std::string mu_strategy;            // --mu-strategy (empty: the preset's)
+double row_screening = -1.0;        // --row-screening SLACK, stage 2 (-1: the preset's; 0 = off)
+double stage1_row_screening = -1.0; // --stage1-row-screening SLACK
 
 Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian, int lbfgs_memory) {
   SearchOptions o;
@@ -48,6 +50,8 @@ Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOp
   o.solver.hessian = hessian;
   if (lbfgs_memory > 0) o.solver.lbfgs_memory = lbfgs_memory;
   if (!mu_strategy.empty()) o.solver.mu_strategy = mu_strategy;
+  if (row_screening >= 0) o.row_screening.slack = row_screening;
+  if (stage1_row_screening >= 0) o.stage1_row_screening.slack = stage1_row_screening;
   Stats st;
   for (int i = first_start; i < first_start + starts; ++i) {
     const std::clock_t c0 = std::clock();
@@ -129,6 +133,14 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "solve_bench: --mu-strategy must be adaptive or monotone, got %s\n", mu_strategy.c_str());
         return 2;
       }
+    } else if ((!std::strcmp(argv[i], "--row-screening") || !std::strcmp(argv[i], "--stage1-row-screening")) &&
+               i + 1 < argc) {
+      double& slack = !std::strcmp(argv[i], "--row-screening") ? row_screening : stage1_row_screening;
+      slack = std::atof(argv[++i]);
+      if (!(slack >= 0)) {
+        std::fprintf(stderr, "solve_bench: %s must be >= 0 (0 = off), got %s\n", argv[i - 1], argv[i]);
+        return 2;
+      }
     } else if (!std::strcmp(argv[i], "--guess-only")) {
       guess_only = true;
     } else if (!std::strcmp(argv[i], "--nlp-integrator-tol") && i + 1 < argc) {
@@ -153,7 +165,7 @@ int main(int argc, char** argv) {
       }
       hessian = m == "dense" ? SolverOptions::Hessian::kDenseBfgs : SolverOptions::Hessian::kLimitedMemory;
     } else {
-      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I] [--mu-strategy adaptive|monotone]\n");
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I] [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK]\n");
       return 2;
     }
   }

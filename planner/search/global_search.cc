@@ -48,7 +48,7 @@ bool SearchOptions::IsValid(std::string* why) const {
     if (why) *why = "base_aware_passes must be in 0..10, got " + std::to_string(base_aware_passes);
     return false;
   }
-  return solver.IsValid(why) && simulation.integrator.IsValid(why);
+  return solver.IsValid(why) && stage1_row_screening.IsValid(why) && row_screening.IsValid(why) && simulation.integrator.IsValid(why);
 }
 
 std::uint64_t StartSeed(std::uint64_t table_seed, const GraspTask& task, int start_index) {
@@ -101,18 +101,19 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
   profile->guess_s = SecondsSince(t_begin);
   PrimalDual start;
   start.x = guess.x;
-  auto solve_nlp = [&](NlpProblem& nlp, const PrimalDual& from, const SolverOptions& solver) {
-    if (options.finite_differences == 0) return SolveNlp(nlp, from, solver);
+  auto solve_nlp = [&](NlpProblem& nlp, const PrimalDual& from, const SolverOptions& solver,
+                       const RowScreeningOptions& screening) {
+    if (options.finite_differences == 0) return SolveNlpWithRowScreening(nlp, from, solver, screening);
     FiniteDifferenceProblem fd(nlp, options.finite_differences == 1 ? FiniteDifferenceProblem::Scheme::kForward
                                                                     : FiniteDifferenceProblem::Scheme::kCentral);
-    return SolveNlp(fd, from, solver);
+    return SolveNlpWithRowScreening(fd, from, solver, screening);
   };
   SolverOptions stage1_solver = options.solver;
   if (options.stage1_tolerance > stage1_solver.tolerance) {
     stage1_solver.tolerance = options.stage1_tolerance;
     stage1_solver.acceptable_tolerance = std::max(stage1_solver.acceptable_tolerance, options.stage1_tolerance);
   }
-  SolveResult solve = solve_nlp(stage1, start, stage1_solver);
+  SolveResult solve = solve_nlp(stage1, start, stage1_solver, options.stage1_row_screening);
   Record(solve, &profile->stage1);
   int iterations = solve.iterations;
   out.iterations_stage1 = solve.iterations;
@@ -125,7 +126,7 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start
     PrimalDual from_stage1;
     from_stage1.x = solve.solution.x;
     const SolveResult stage1_result = solve;
-    solve = solve_nlp(problem, from_stage1, options.solver);
+    solve = solve_nlp(problem, from_stage1, options.solver, options.row_screening);
     Record(solve, &profile->stage2);
     iterations += solve.iterations;
     solve.message = "stage 1 " + stage1_result.message + ", stage 2 " + solve.message;

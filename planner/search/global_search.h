@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "planner/problem/approach_problem.h"
+#include "planner/solver/row_screening.h"
 #include "planner/solver/solver.h"
 #include "planner/validation/maneuver.h"
 
@@ -25,6 +26,10 @@ struct SearchOptions {
   std::uint64_t seed = 1;
   ApproachOptions approach;
   SolverOptions solver = SolverOptions::TableGeneration();
+  /// Constraint generation (planner/solver/row_screening.h) in stage 1 (from the random start: the
+  /// iterate travels far, so rows join late and each extra round restarts Ipopt) and in stage 2 (from
+  /// stage 1's solution, which already shows the rows that matter).
+  RowScreeningOptions stage1_row_screening, row_screening;
   SimulationOptions simulation;
   StabilisationOptions stabilisation;
   /// Move each random configuration onto the pre-grasp pose by inverse kinematics before taking the
