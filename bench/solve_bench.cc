@@ -2,6 +2,8 @@
 // starts of one grid point, with exact derivatives and with the paper's finite-difference gradients;
 // median / p90 time and iterations, feasible counts, and the ratio. Prints figures; asserts nothing.
 //   build/bin/solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--scenario F]
+//                         [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK] (the usage line lists the rest)
+// After each run it prints where the time went: per solve, value evaluations, derivatives, Ipopt itself.
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
