@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cassert>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -85,6 +86,24 @@ struct MultibodyData {
   MatX<T> H_m;                      ///< joint-space inertia (n x n)
   VecX<T> tau;                      ///< joint torques from the last RNEA / inverse dynamics
 };
+
+/// This thread's workspace of scalar T for `model`. The model's constants are copied in on every call:
+/// keying a cache on the model's address alone would hand a model built at a reused address the
+/// previous model's inertias.
+template <typename T>
+MultibodyData<T>& ThreadWorkspace(const MultibodyModel& model) {
+  thread_local std::unique_ptr<MultibodyData<T>> data;
+  const int nb = model.num_bodies();
+  if (!data || static_cast<int>(data->X_PJ.size()) != nb || data->H_m.rows() != model.num_joints()) {
+    data = std::make_unique<MultibodyData<T>>(model);
+  } else {
+    for (int i = 0; i < nb; ++i) {
+      data->X_PJ[i] = model.body(i).X_PJ.template Cast<T>();
+      data->inertia[i] = model.body(i).inertia.SpatialMatrix().template cast<T>();
+    }
+  }
+  return *data;
+}
 
 // ---- kinematics -----------------------------------------------------------------------------
 

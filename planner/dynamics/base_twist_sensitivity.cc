@@ -8,7 +8,7 @@ void BaseTwistJointSensitivity(const MultibodyModel& model, MultibodyData<double
   CheckJointVector(model, qd.size(), "joint rates qd");
   CompositeInertia(model, data, q);  // X_parent, X_base, composite (subtree inertias, body coordinates), I_C, H_bm
   const int nb = model.num_bodies(), n = model.num_joints();
-  const Eigen::LLT<Matrix6d> llt(data.I_C);
+  const Eigen::LLT<Matrix6d>& llt = out->I_C_llt.compute(data.I_C);
   out->V_B = llt.solve(h_B - data.H_bm * qd);
   // Body twists (outward) and subtree momenta (inward), in body coordinates.
   data.v[0] = out->V_B;

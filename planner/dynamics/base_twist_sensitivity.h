@@ -19,11 +19,12 @@ namespace spingrasp {
 struct BaseTwistSensitivity {
   Vector6d V_B = Vector6d::Zero();                      ///< base twist [omega; v], base coordinates
   Eigen::Matrix<double, 6, Eigen::Dynamic> dV_dq;       ///< 6 x n: dV_B/dq at fixed h_B and qd
+  Eigen::LLT<Matrix6d> I_C_llt;                         ///< factor of I_C, for the linear terms
 };
 
 /// V_B = I_C^-1 (h_B - H_bm qd) and dV_B/dq at (q, qd, h_B). Leaves CompositeInertia's results in data
-/// (I_C, H_bm: dV_B/dqd = -I_C^-1 H_bm, dV_B/dh_B = I_C^-1), and body twists and subtree momenta in
-/// data.v and data.f (body coordinates).
+/// (I_C, H_bm: with out->I_C_llt, dV_B/dqd = -I_C^-1 H_bm and dV_B/dh_B = I_C^-1), and body twists and
+/// subtree momenta in data.v and data.f (body coordinates).
 void BaseTwistJointSensitivity(const MultibodyModel& model, MultibodyData<double>& data, const Eigen::VectorXd& q,
                                const Eigen::VectorXd& qd, const Vector6d& h_B, BaseTwistSensitivity* out);
 

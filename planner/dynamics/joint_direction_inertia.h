@@ -5,8 +5,6 @@
 // algorithm on the full AdScalar, and it is where the tracking law's exact gradients spend their time.
 #pragma once
 
-#include <memory>
-
 #include "planner/dynamics/algorithms.h"
 #include "planner/dynamics/autodiff.h"
 
@@ -14,24 +12,6 @@ namespace spingrasp {
 
 constexpr int kJointDirections = 8;  ///< >= joints of the arm (7); a multiple of the SIMD width
 using JointAd = Eigen::AutoDiffScalar<Eigen::Matrix<double, kJointDirections, 1>>;
-
-/// This thread's workspace of scalar T for `model`. The model's constants are copied in on every call:
-/// keying a cache on the model's address alone would hand a model built at a reused address the
-/// previous model's inertias.
-template <typename T>
-MultibodyData<T>& ThreadWorkspace(const MultibodyModel& model) {
-  thread_local std::unique_ptr<MultibodyData<T>> data;
-  const int nb = model.num_bodies();
-  if (!data || static_cast<int>(data->X_PJ.size()) != nb || data->H_m.rows() != model.num_joints()) {
-    data = std::make_unique<MultibodyData<T>>(model);
-  } else {
-    for (int i = 0; i < nb; ++i) {
-      data->X_PJ[i] = model.body(i).X_PJ.template Cast<T>();
-      data->inertia[i] = model.body(i).inertia.SpatialMatrix().template cast<T>();
-    }
-  }
-  return *data;
-}
 
 /// This thread's JointAd workspace for `model` (ThreadWorkspace<JointAd>).
 MultibodyData<JointAd>& JointDirectionWorkspace(const MultibodyModel& model);

@@ -11,7 +11,6 @@
 
 #include "planner/dynamics/autodiff.h"
 #include "planner/dynamics/base_twist_sensitivity.h"
-#include "planner/dynamics/joint_direction_inertia.h"
 
 #include <memory>
 
@@ -139,7 +138,7 @@ BaseState<AdScalar> BasePoseRate<AdScalar>(const MultibodyModel& model, Multibod
   MultibodyData<double>& data = ThreadWorkspace<double>(model);
   BaseTwistSensitivity sensitivity;
   BaseTwistJointSensitivity(model, data, q, qd, h_val, &sensitivity);
-  const Eigen::LLT<Matrix6d> llt(data.I_C);
+  const Eigen::LLT<Matrix6d>& llt = sensitivity.I_C_llt;
   const Eigen::Matrix<double, 6, nd> dV =
       sensitivity.dV_dq * dq - llt.solve(data.H_bm) * dqd + llt.solve(dh);
   Vec6<AdScalar> V_B;

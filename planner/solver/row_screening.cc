@@ -95,15 +95,13 @@ SolveResult SolveNlpWithRowScreening(NlpProblem& problem, const PrimalDual& star
     total.derivative_time_s += r.derivative_time_s;
     if (rounds) *rounds = round;
     if (rows_out) *rows_out = static_cast<int>(rows.size());
-    // The full problem at the round's point: rows that were omitted and are now within half the
-    // screening slack (violated or close) join, with every row near its bound there.
+    // The full problem at the round's point: if a row that was left out has come within half the
+    // screening slack (or is violated, or not finite there), every row near its bound there joins.
     NlpEvaluation full;
+    const bool evaluated = problem.Evaluate(r.solution.x, false, &full);
     bool missing = false;
-    if (problem.Evaluate(r.solution.x, false, &full)) {
-      Eigen::VectorXd gl, gu;
-      problem.ConstraintBounds(&gl, &gu);
-      for (int i = 0; i < m && !missing; ++i)
-        missing = !included[i] && !(std::min(full.g(i) - gl(i), gu(i) - full.g(i)) >= 0.5 * screening.slack);
+    if (evaluated) {
+      for (int i : ScreenRows(problem, full, 0.5 * screening.slack)) missing = missing || !included[i];
       if (missing)
         for (int i : ScreenRows(problem, full, screening.slack)) included[i] = 1;
     }
@@ -118,7 +116,7 @@ SolveResult SolveNlpWithRowScreening(NlpProblem& problem, const PrimalDual& star
       if (r.solution.lambda.size() == static_cast<Eigen::Index>(rows.size()))
         for (size_t k = 0; k < rows.size(); ++k) total.solution.lambda(rows[k]) = r.solution.lambda(k);
       total.f = r.f;
-      if (problem.Evaluate(r.solution.x, false, &full)) {
+      if (evaluated) {
         int worst = -1;
         total.max_violation = MaxViolation(problem, r.solution.x, full, &worst);
         total.worst_constraint = worst >= 0 && total.max_violation > 0 ? problem.ConstraintName(worst) : "";
