@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages SpinGrasp builds against (see ../shared/DEPENDENCIES.md),
+# Installs the Debian 12 packages SpinGrasp builds against (the list below; README "Set-up"),
 # only those that are missing, so a second run is a no-op. Needs root (or sudo).
 set -euo pipefail
 packages=(

@@ -1,7 +1,7 @@
 // The one class that talks to sqlite3: the table-building service's durable state (scenarios, tables,
 // the task queue with leases, every start's result) and the look-up views the daemon reads.
 //
-// Guarantees (docs: ../shared/RELIABILITY.md):
+// Guarantees (docs/reliability.md):
 // - Every public operation is one transaction; writers take BEGIN IMMEDIATE, so concurrent writers
 //   serialise on the lock (waiting up to busy_timeout, then SqliteError with code SQLITE_BUSY).
 // - A result is committed exactly once per task: CommitResult inserts a task's start rows and marks it
