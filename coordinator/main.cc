@@ -43,30 +43,32 @@ int Run(int argc, char** argv) {
                  "table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp]); an existing "
                  "table is resumed if scenario, grid, starts, seed, solver options and --mating-point are equal");
   app.add_option("--starts", o.starts, "random starts per grid point")
-      ->check(CLI::Range(1, static_cast<int>(spingrasp_msg_MAX_STARTS)))
+      ->check(services::Integer(1, spingrasp_msg_MAX_STARTS))
       ->capture_default_str();
   app.add_option("--seed", o.seed, "table seed (each start's seed derives from it, the grid point and the start index)")
+      ->check(services::Unsigned())
       ->capture_default_str();
   app.add_option("--max-attempts", o.dispatch.max_attempts,
                  "attempts per task (crashed, timed-out or failed runs) before it is marked failed")
-      ->check(CLI::Range(1, 100))
+      ->check(services::Integer(1, 100))
       ->capture_default_str();
   app.add_option("--lease-s", o.dispatch.lease_s,
                  "lease length [s]; workers heartbeat every --heartbeat-s (keep the lease >= 4 heartbeats)")
-      ->check(CLI::Range(0.5, 86400.0))
+      ->check(services::Real(0.5, 86400.0))
       ->capture_default_str();
   double attempt_timeout_s = 0.0;
   app.add_option("--attempt-timeout-s", attempt_timeout_s,
                  "deadline of one attempt of a task [s], from its lease, whatever the heartbeats say: an "
                  "attempt past it counts as failed (timed out) and its worker abandons it. Default: starts "
                  "x 3 solves x the solver's max_cpu_time_s x 2 + 60 s (the whole CPU budget on a loaded "
-                 "host). 1..1e7");
-  app.add_option("--domain", o.domain, "DDS domain id (0..230)")->check(CLI::Range(0, 230))->capture_default_str();
+                 "host). 1..1e7")
+      ->check(services::Real(1.0, 1e7));
+  app.add_option("--domain", o.domain, "DDS domain id (0..230)")->check(services::Integer(0, 230))->capture_default_str();
   int max_iterations = 0;
   app.add_option("--max-iterations", max_iterations,
                  "solver iteration budget per start (default: the table-generation preset's); small values "
                  "for tests and demos")
-      ->check(CLI::Range(1, 100000));
+      ->check(services::Integer(1, 100000));
   app.add_flag("--mating-point", o.free_mating_point,
                "free the Servicer's mating point in the table search (its approach start, two more NLP "
                "variables inside the scenario's servicer_maneuver box; the paper fixes the Servicer at "
@@ -74,7 +76,7 @@ int Run(int argc, char** argv) {
                "gets -mp)");
   app.add_flag("--exit-when-done", o.exit_when_done, "exit once every task is done or failed (else serve until SIGINT)");
   app.add_option("--progress-s", o.progress_period_s, "print a progress line at least this often [s]")
-      ->check(CLI::Range(0.5, 86400.0))
+      ->check(services::Real(0.5, 86400.0))
       ->capture_default_str();
   logging::AddLogFormatOption(app);
   bool version = false;

@@ -125,11 +125,11 @@ int Run(int argc, char** argv) {
   app.add_option("--table", table_name, "only this table (default: every table)");
   app.add_option("--live-s", live_s,
                  "listen this long on DDS for live workers and the coordinator's status (0: database only)")
-      ->check(CLI::Range(0.0, 600.0))
+      ->check(services::Real(0.0, 600.0))
       ->capture_default_str();
-  app.add_option("--domain", domain, "DDS domain id for --live-s (0..230)")->check(CLI::Range(0, 230))->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain id for --live-s (0..230)")->check(services::Integer(0, 230))->capture_default_str();
   app.add_option("--failed-limit", failed_limit, "failed tasks listed per table (their count is always shown)")
-      ->check(CLI::Range(0, 1000000))
+      ->check(services::Integer(0, 1000000))
       ->capture_default_str();
   app.add_flag("--json", json, "one JSON document on stdout instead of text");
   if (const auto code = services::ParseCommandLine(app, argc, argv)) return *code;

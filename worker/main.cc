@@ -37,17 +37,17 @@ int Run(int argc, char** argv) {
   app.footer(kFooter);
   WorkerOptions o;
   app.add_option("--domain", o.domain, "DDS domain id (0..230), the coordinator's")
-      ->check(CLI::Range(0, 230))
+      ->check(services::Integer(0, 230))
       ->capture_default_str();
   app.add_option("--worker-id", o.worker_id, "unique worker name (default <hostname>-<pid>)");
   app.add_option("--heartbeat-s", o.heartbeat_s, "heartbeat period [s]; the coordinator's --lease-s should be >= 4x")
-      ->check(CLI::Range(0.05, 3600.0))
+      ->check(services::Real(0.05, 3600.0))
       ->capture_default_str();
   app.add_option("--resend-max-s", o.resend_max_s, "longest wait between re-sends of an unacknowledged result [s]")
-      ->check(CLI::Range(1.0, 3600.0))
+      ->check(services::Real(1.0, 3600.0))
       ->capture_default_str();
   app.add_option("--max-tasks", o.max_tasks, "exit after this many acknowledged tasks (0: no limit)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(services::Integer(0, 1000000000))
       ->capture_default_str();
   logging::AddLogFormatOption(app);
   bool version = false;

@@ -72,16 +72,20 @@ int Run(int argc, char** argv) {
   bool use_daemon = false, recheck = false;
   app.add_option("--db", db_path, "table database (read-only)")->required();
   app.add_option("--table", table, "table name")->required();
-  app.add_option("--trials", trials, "number of random trials")->capture_default_str()->check(CLI::Range(1, 100000));
-  app.add_option("--seed", seed, "trial seed (the same seed draws the same trials)")->capture_default_str();
+  app.add_option("--trials", trials, "number of random trials")->capture_default_str()->check(Integer(1, 100000));
+  app.add_option("--seed", seed, "trial seed (the same seed draws the same trials)")->capture_default_str()->check(Unsigned());
   app.add_option("--mode", mode, "paper, extended or both")->capture_default_str()->check(CLI::IsMember({"paper", "extended", "both"}));
   app.add_option("--rule", rule, "in-process entries: best-margin, first-found or both")
       ->capture_default_str()
       ->check(CLI::IsMember({"best-margin", "first-found", "both"}));
-  app.add_option("--budget", budget, "time budget per plan [s]")->capture_default_str();
-  app.add_option("--window", window, "prediction window [s]")->capture_default_str();
-  app.add_option("--paper-neighbours", paper_neighbours, "in-process: entries tried in paper mode")->capture_default_str();
-  app.add_option("--extended-neighbours", extended_neighbours, "in-process: entries tried in extended mode")->capture_default_str();
+  app.add_option("--budget", budget, "time budget per plan [s]")->capture_default_str()->check(Real(0.01, 600.0));
+  app.add_option("--window", window, "prediction window [s]")->capture_default_str()->check(Real(1.0, 3600.0));
+  app.add_option("--paper-neighbours", paper_neighbours, "in-process: entries tried in paper mode")
+      ->capture_default_str()
+      ->check(Integer(1, 64));
+  app.add_option("--extended-neighbours", extended_neighbours, "in-process: entries tried in extended mode")
+      ->capture_default_str()
+      ->check(Integer(1, 64));
   // Tuning of the in-process online solves, for experiments (docs/benchmarks.md): the approach
   // solver's barrier and bound push, and the quick stabilisation round.
   SolverOptions online_solver = OnlineOptions().solver;
@@ -90,20 +94,20 @@ int Run(int argc, char** argv) {
       ->check(CLI::IsMember({"adaptive", "monotone"}));
   app.add_option("--online-mu-init", online_solver.mu_init, "in-process: Ipopt mu_init of the online approach solves (monotone)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Real(1e-12, 1e3));
   app.add_option("--online-bound-push", online_solver.bound_push,
                  "in-process: Ipopt bound_push/bound_frac of the online approach solves (how far the warm start is pushed "
                  "into its bounds)")
       ->capture_default_str()
-      ->check(CLI::Range(1e-12, 0.5));
+      ->check(Real(1e-12, 0.5));
   int quick_stabilisation = OnlineOptions().quick_stabilisation_iterations;
   app.add_option("--online-quick-stabilisation", quick_stabilisation,
                  "in-process: iterations of the first stabilisation solve, resumed only if its plan fails "
                  "validation (0: one solve to convergence)")
       ->capture_default_str()
-      ->check(CLI::Range(0, 100000));
+      ->check(Integer(0, 100000));
   app.add_flag("--daemon", use_daemon, "send the trials to spingrasp-daemon over DDS instead");
-  app.add_option("--domain", domain, "DDS domain id (--daemon)")->capture_default_str()->check(CLI::Range(0, 232));
+  app.add_option("--domain", domain, "DDS domain id (--daemon)")->capture_default_str()->check(Integer(0, 232));
   app.add_flag("--recheck", recheck, "--daemon: re-simulate and validate every returned plan here");
   app.add_option("--csv", csv_path, "write one row per trial and configuration here");
   app.add_option("--plots", plots_dir,
@@ -111,17 +115,17 @@ int Run(int argc, char** argv) {
                  "this directory (made if missing); `spingrasp-plot evaluation` remakes them from --csv");
   TrialRanges ranges;
   std::vector<double> phi1_range, phi2_range, phi3_range, spin_range;
-  auto range_option = [&](const char* name, std::vector<double>& v, double lo, double hi, const char* unit) {
+  auto range_option = [&](const char* name, std::vector<double>& v, double lo, double hi, const char* unit,
+                          double bound) {
     std::ostringstream help;
     help << "trial range [lo hi] " << unit << " (default " << lo << " " << hi
          << ", the paper's); narrow it to the region a partial table covers";
-    app.add_option(name, v, help.str())
-        ->expected(2);
+    app.add_option(name, v, help.str())->expected(2)->check(Real(-bound, bound));
   };
-  range_option("--phi1", phi1_range, ranges.phi1_lo, ranges.phi1_hi, "[deg]");
-  range_option("--phi2", phi2_range, ranges.phi2_lo, ranges.phi2_hi, "[deg]");
-  range_option("--phi3", phi3_range, ranges.phi3_lo, ranges.phi3_hi, "[deg]");
-  range_option("--spin", spin_range, ranges.spin_lo, ranges.spin_hi, "[deg/s]");
+  range_option("--phi1", phi1_range, ranges.phi1_lo, ranges.phi1_hi, "[deg]", 360.0);
+  range_option("--phi2", phi2_range, ranges.phi2_lo, ranges.phi2_hi, "[deg]", 90.0);
+  range_option("--phi3", phi3_range, ranges.phi3_lo, ranges.phi3_hi, "[deg]", 360.0);
+  range_option("--spin", spin_range, ranges.spin_lo, ranges.spin_hi, "[deg/s]", 90.0);
   if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
   auto apply_range = [](const char* name, const std::vector<double>& v, double* lo, double* hi) {
     if (v.empty()) return true;

@@ -89,23 +89,30 @@ int Run(int argc, char** argv) {
   double epoch = 0.0;
   bool key_at_grasp = false, recheck = false;
   app.add_option("--table", table, "table name the daemon serves")->required();
-  app.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 232));
+  app.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(Integer(0, 232));
   app.add_option("--client-id", client_id, "client id (reply reader USER_DATA); default plan-<pid>");
   app.add_option("--request-id", request_id, "request id; default r<unix ms>; repeat one to get its cached reply");
-  auto* phi_opt = app.add_option("--phi", phi, "Cardan angles phi1 phi2 phi3 [deg]")->expected(3);
-  app.add_option("--spin", spin, "spin rate about the major axis [deg/s]")->capture_default_str();
-  auto* q_opt = app.add_option("--quaternion", quaternion, "orientation q_OT w x y z")->expected(4)->excludes(phi_opt);
-  app.add_option("--omega", omega, "angular velocity in O [rad/s]")->expected(3)->needs(q_opt);
+  auto* phi_opt = app.add_option("--phi", phi, "Cardan angles phi1 phi2 phi3 [deg]")->expected(3)->check(Real(-360.0, 360.0));
+  app.add_option("--spin", spin, "spin rate about the major axis [deg/s]")->capture_default_str()->check(Real(-90.0, 90.0));
+  auto* q_opt = app.add_option("--quaternion", quaternion, "orientation q_OT w x y z")
+                    ->expected(4)
+                    ->excludes(phi_opt)
+                    ->check(Real(-1.0, 1.0));
+  app.add_option("--omega", omega, "angular velocity in O [rad/s]")->expected(3)->needs(q_opt)->check(Real(-10.0, 10.0));
   app.add_flag("--key-at-grasp", key_at_grasp, "--phi/--spin are the key at the paper-mode grasp time")->needs(phi_opt);
-  app.add_option("--epoch", epoch, "the state's epoch [unix s]; default now");
-  app.add_option("--window", window, "prediction window [s]")->capture_default_str();
+  app.add_option("--epoch", epoch, "the state's epoch [unix s]; default now")->check(Real(0.0, 1e10));
+  app.add_option("--window", window, "prediction window [s]")->capture_default_str()->check(Real(1.0, 3600.0));
   app.add_option("--mode", mode, "paper (fixed grasp time, nearest entry) or extended (grasp-time choice, k nearest)")
       ->capture_default_str()
       ->check(CLI::IsMember({"paper", "extended"}));
-  app.add_option("--budget", budget, "planning time budget [s]")->capture_default_str();
-  app.add_option("--deadline", deadline, "the reply is useless this many seconds from now; default budget + 5");
-  app.add_option("--timeout", timeout, "give up waiting after this many seconds; default deadline + 5");
-  app.add_option("--resend", resend, "re-send the request every this many seconds")->capture_default_str();
+  app.add_option("--budget", budget, "planning time budget [s]")->capture_default_str()->check(Real(0.01, 600.0));
+  app.add_option("--deadline", deadline, "the reply is useless this many seconds from now; default budget + 5")
+      ->check(Real(0.01, 86400.0));
+  app.add_option("--timeout", timeout, "give up waiting after this many seconds; default deadline + 5")
+      ->check(Real(0.01, 86400.0));
+  app.add_option("--resend", resend, "re-send the request every this many seconds")
+      ->capture_default_str()
+      ->check(Real(0.01, 3600.0));
   app.add_option("--db", db_path, "table database, read for the scenario (--key-at-grasp, --recheck)");
   app.add_option("--scenario", scenario_path, "scenario YAML instead of --db");
   app.add_flag("--recheck", recheck, "re-simulate and validate a returned plan here (needs --db or --scenario)");

@@ -37,7 +37,7 @@ int Run(int argc, char** argv) {
   profile->add_option("--tracking", tracking,
                       "spingrasp-plan --csv files only: tracking duration before the grasp [s] (t_f2 of the scenario)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1000.0));
+      ->check(Real(0.0, 1000.0));
   CLI::App* evaluation = app.add_subcommand("evaluation", "evaluation pictures of a spingrasp-evaluate --csv file -> SVGs");
   evaluation->add_option("trials", in_path, "spingrasp-evaluate --csv file")->required();
   evaluation->add_option("--dir,-d", dir, "directory for the SVG files (made if missing)")->required();

@@ -11,6 +11,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "services/common/option_check.h"
+
 namespace spingrasp::services {
 
 inline constexpr int kExitBadInput = 2;  ///< bad arguments or input files
@@ -50,8 +52,10 @@ int RunMain(const char* program, Body body) {
 }
 
 /// Parses the command line. nullopt: parsed, go on. Otherwise the exit code, once CLI11 has printed
-/// what it prints: --help gives 0, a bad command line kExitBadInput (not CLI11's own codes).
+/// what it prints: --help gives 0, a bad command line kExitBadInput (not CLI11's own codes). A numeric
+/// option without the common checker (option_check.h) throws std::logic_error first, whatever argv.
 inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv) {
+  CheckEveryNumberIsChecked(app);
   try {
     app.parse(argc, argv);
     return std::nullopt;

@@ -34,7 +34,7 @@ int Run(int argc, char** argv) {
   app.add_option("--table", o.tables,
                  "table name(s) to serve (repeatable); default: every table in the database, new ones picked up "
                  "at the next refresh");
-  app.add_option("--domain", domain, "DDS domain id (clients must use the same)")->capture_default_str()->check(CLI::Range(0, 232));
+  app.add_option("--domain", domain, "DDS domain id (clients must use the same)")->capture_default_str()->check(Integer(0, 232));
   app.add_option("--rule", rule, "which feasible start represents a grid point: best-margin (lowest Gamma_margin) or "
                                  "first-found (lowest start index)")
       ->capture_default_str()
@@ -45,34 +45,36 @@ int Run(int argc, char** argv) {
       ->check(CLI::IsMember({"request", "paper", "extended"}));
   app.add_option("--paper-neighbours", o.paper_neighbours, "entries tried in turn in paper mode (the paper: 1)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 64));
+      ->check(Integer(1, 64));
   app.add_option("--extended-neighbours", o.extended_neighbours, "entries tried in turn in extended mode")
       ->capture_default_str()
-      ->check(CLI::Range(1, 64));
+      ->check(Integer(1, 64));
   app.add_option("--spin-weight", o.metric.spin_weight, "look-up metric: degrees per deg/s of spin-rate difference")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1000.0));
+      ->check(Real(0.0, 1000.0));
   double max_key_distance = 0.0;
   app.add_option("--max-key-distance", max_key_distance,
                  "entries farther than this from the key are not tried (no-entry); 0 = no limit")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(Real(0.0, 1e6));
   app.add_option("--refresh", o.refresh_s, "re-read the look-up entries every this many seconds")
       ->capture_default_str()
-      ->check(CLI::Range(0.1, 86400.0));
+      ->check(Real(0.1, 86400.0));
   app.add_option("--max-budget", o.limits.max_time_budget_s, "largest time_budget_s a request may ask for [s]")
       ->capture_default_str()
-      ->check(CLI::Range(0.01, 86400.0));
+      ->check(Real(0.01, 86400.0));
   app.add_option("--deadline-margin", o.deadline_margin_s, "planning stops this long before a request's deadline [s]")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 60.0));
+      ->check(Real(0.0, 60.0));
   app.add_option("--reply-wait", o.reply_wait_s, "a reply waits this long for the client's reply reader [s]")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 3600.0));
+      ->check(Real(0.0, 3600.0));
   app.add_option("--reply-rate", o.reply_rate_hz, "joint samples per second in a reply (validation runs at 100 Hz)")
       ->capture_default_str()
-      ->check(CLI::Range(0.1, 100.0));
-  app.add_option("--cache", o.cache_size, "replies kept for repeated request ids")->capture_default_str();
+      ->check(Real(0.1, 100.0));
+  app.add_option("--cache", o.cache_size, "replies kept for repeated request ids")
+      ->capture_default_str()
+      ->check(Unsigned(1000000));
   logging::AddLogFormatOption(app);
   app.footer(
       "Exit codes: 0 stopped by SIGINT/SIGTERM, 2 bad arguments, a missing database, an unknown table or a bad\n"

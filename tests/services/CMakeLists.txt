@@ -19,3 +19,9 @@ add_dependencies(services_pictures_test spingrasp-plot)
 # The main() helper of the executables (exception -> exit code, parse errors): no DDS (fast).
 spingrasp_test(services_cli_main_test SOURCES cli_main_test.cc DEPS CLI11::CLI11 TIMEOUT 60)
 target_include_directories(services_cli_main_test PRIVATE ${PROJECT_SOURCE_DIR})
+# The common numeric-option checker, and every executable's use of it (their --help and the issue-17
+# values on the real executables; no DDS, no planning: fast).
+spingrasp_test(services_option_check_test SOURCES option_check_test.cc DEPS CLI11::CLI11 TIMEOUT 120)
+target_include_directories(services_option_check_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(services_option_check_test spingrasp spingrasp-daemon spingrasp-plan spingrasp-evaluate spingrasp-plot
+                 spingrasp-coordinator spingrasp-worker spingrasp-status)
