@@ -64,6 +64,8 @@ ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverPara
     ComputeSignedDistances(world, robot, data, target.BodyPose(s.t), request, &dist);
     s.least_distance = dist.least_distance;
     s.least_pair = dist.least_pair;
+    s.pair_distances.resize(dist.pairs.size());
+    for (size_t k = 0; k < dist.pairs.size(); ++k) s.pair_distances[k] = dist.pairs[k].distance;
   };
   for (size_t i = 0; i < times.size(); ++i) {
     ManeuverSample s;
@@ -188,24 +190,28 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
         violate(s.phase, over, o.str());
       }
     }
-    if (s.least_pair >= 0) {
+    if (s.least_pair >= 0 && s.least_distance < r.least_distance) {
       const CollisionPair& pair = scenario.pairs[s.least_pair];
-      if (s.least_distance < r.least_distance) {
-        r.least_distance = s.least_distance;
-        r.least_distance_pair =
-            scenario.collision_bodies[pair.a].name + "-" + scenario.collision_bodies[pair.b].name;
-      }
-      const double short_by = pair.margin - s.least_distance;
+      r.least_distance = s.least_distance;
+      r.least_distance_pair = scenario.collision_bodies[pair.a].name + "-" + scenario.collision_bodies[pair.b].name;
+    }
+    // Every pair against its own margin; a sample without per-pair distances has only its least pair.
+    const bool all_pairs = s.pair_distances.size() == scenario.pairs.size();
+    for (size_t k = 0; k < scenario.pairs.size(); ++k) {
+      if (!all_pairs && static_cast<int>(k) != s.least_pair) continue;
+      const CollisionPair& pair = scenario.pairs[k];
+      const double d = all_pairs ? s.pair_distances[k] : s.least_distance;
+      const double short_by = pair.margin - d;
       if (short_by > tol.distance) {
         std::ostringstream o;
-        o << "t=" << s.t << " s: signed distance " << s.least_distance << " m between "
-          << scenario.collision_bodies[pair.a].name << " and " << scenario.collision_bodies[pair.b].name
-          << " is below the margin " << pair.margin;
+        o << "t=" << s.t << " s: signed distance " << d << " m between " << scenario.collision_bodies[pair.a].name
+          << " and " << scenario.collision_bodies[pair.b].name << " is below the margin " << pair.margin;
         violate(s.phase, short_by, o.str());
       }
     }
   }
   // Base attitude relative to the start of the approach (quaternions w, x, y, z in the state's tail).
+  double max_rotation_in_approach = 0.0;
   if (!trajectory.samples.empty()) {
     const Eigen::Vector4d q0 = trajectory.samples.front().base.tail<4>();
     const double t1 = scenario.phases.t0 + scenario.phases.approach;
@@ -214,13 +220,15 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
       const double c = std::min(1.0, std::abs(q0.dot(Eigen::Vector4d(s.base.tail<4>())) / s.base.tail<4>().norm() / q0.norm()));
       const double angle = 2.0 * std::acos(c) * kRadToDeg;
       r.max_base_rotation_deg = std::max(r.max_base_rotation_deg, angle);
+      if (s.phase == Phase::kApproach) max_rotation_in_approach = std::max(max_rotation_in_approach, angle);
       if (s.phase == Phase::kApproach && std::abs(s.t - t1) < 1e-9) r.base_rotation_approach_deg = angle;
     }
   }
   if (scenario.tolerances.max_base_rotation_deg > 0 &&
       r.max_base_rotation_deg > scenario.tolerances.max_base_rotation_deg + tol.base_rotation_deg) {
-    // Attributed to the approach when it already turned too far there, else to the tracking.
-    const bool in_approach = r.base_rotation_approach_deg > scenario.tolerances.max_base_rotation_deg + tol.base_rotation_deg;
+    // Attributed to the approach when it already turned too far there (anywhere in it, not only at its
+    // end: the base may turn back), else to the tracking.
+    const bool in_approach = max_rotation_in_approach > scenario.tolerances.max_base_rotation_deg + tol.base_rotation_deg;
     std::ostringstream o;
     o << "base turned " << r.max_base_rotation_deg << " deg from its start attitude, more than "
       << scenario.tolerances.max_base_rotation_deg;
@@ -271,10 +279,12 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
   // Pre-grasp at the end of the approach; grasp at the end of tracking.
   const double t1 = scenario.phases.t0 + scenario.phases.approach, t2 = t1 + scenario.phases.tracking;
   const double max_angle = scenario.tolerances.pose_orientation_deg;
+  bool pregrasp_seen = false, grasp_seen = false;
   for (const ManeuverSample& s : trajectory.samples) {
     const Vector3d x_E = s.X_OE.R.col(0), z_E = s.X_OE.R.col(2), x_G = s.X_OG.R.col(0), z_G = s.X_OG.R.col(2);
     const double closing = std::min(AngleDeg(x_E, x_G), AngleDeg(x_E, -x_G));
     if (s.phase == Phase::kApproach && std::abs(s.t - t1) < 1e-9) {
+      pregrasp_seen = true;
       r.pregrasp_position_error = (s.X_OE.p + scenario.gripper.d_pre * z_E - s.X_OG.p).norm();
       r.pregrasp_orientation_error_deg = closing;
       r.pregrasp_cone_angle_deg = AngleDeg(z_E, z_G);
@@ -288,6 +298,7 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
                 "approach axis " + std::to_string(r.pregrasp_cone_angle_deg) + " deg off the grasp frame's");
     }
     if (s.phase == Phase::kTracking && std::abs(s.t - t2) < 1e-9) {
+      grasp_seen = true;
       r.grasp_position_error = (s.X_OE.p - s.X_OG.p).norm();
       r.grasp_orientation_error_deg = closing;
       if (r.grasp_position_error > scenario.tolerances.pose_position)
@@ -297,6 +308,11 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
         violate(Phase::kTracking, closing, "grasp closing-axis error " + std::to_string(closing) + " deg");
     }
   }
+  // A pose not sampled is a pose not checked: that fails the phase rather than passing it unseen.
+  if (has_phase[1] && !pregrasp_seen)
+    violate(Phase::kApproach, 0.0, "no approach sample at the pre-grasp time t=" + std::to_string(t1) + " s");
+  if (has_phase[2] && !grasp_seen)
+    violate(Phase::kTracking, 0.0, "no tracking sample at the grasp time t=" + std::to_string(t2) + " s");
   // Phase 0 (its own dense check, made by SimulateManeuver): a failure there fails the approach it leads to.
   const ServicerManeuverCheck& m = trajectory.servicer_maneuver;
   r.servicer_maneuver_planned = m.planned;

@@ -30,6 +30,10 @@ struct ManeuverSample {
   Posed X_OG;                        ///< grasp frame
   double least_distance = 0.0;       ///< least signed distance over the checked pairs [m]
   int least_pair = -1;               ///< index into Scenario::pairs
+  /// Signed distance of every Scenario::pairs entry (+infinity where not evaluated) [m]. The
+  /// validator checks each against its own margin: with per-pair margins the least distance need not
+  /// be the tightest pair. Empty (samples from elsewhere): only least_pair is checked.
+  std::vector<double> pair_distances;
 };
 
 struct ManeuverParameters {
