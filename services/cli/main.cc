@@ -19,6 +19,7 @@
 #include "planner/validation/trajectory_file.h"
 #include "services/cli/parallel_search.h"
 #include "services/common/cli_main.h"
+#include "services/common/output_file.h"
 
 namespace spingrasp {
 namespace {
@@ -41,23 +42,11 @@ struct TaskArgs {
   GraspTask Task() const { return GraspTask::FromDegrees(phi[0], phi[1], phi[2], spin); }
 };
 
-void WriteFileAtomically(const std::string& path, const std::string& content) {
-  // Write to a temporary next to the target and rename, so a reader never sees half a file.
-  const std::string tmp = path + ".tmp." + std::to_string(getpid());
-  {
-    std::ofstream f(tmp);
-    if (!f) throw std::invalid_argument("cannot write '" + path + "'");
-    f << content;
-    if (!f.flush()) throw std::runtime_error("write to '" + tmp + "' failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("rename to '" + path + "' failed");
-}
-
 void WriteTrajectory(const std::string& path, const Scenario& scenario, const ManeuverTrajectory& traj,
                      const std::string& comment) {
   std::ostringstream s;
   WriteTrajectoryCsv(s, scenario, traj, comment);
-  WriteFileAtomically(path, s.str());
+  services::WriteFileAtomically(path, s.str());
   std::cerr << "wrote " << traj.samples.size() << " samples to " << path << "\n";
 }
 
@@ -116,6 +105,8 @@ int Run(int argc, char** argv) {
   search->add_flag("--mating-point", mating_point, mating_help);
 
   if (const std::optional<int> code = services::ParseCommandLine(app, argc, argv)) return *code;
+  // Before any work: a search of hours must not end in "cannot write".
+  if (!out_path.empty()) services::CheckOutputFile(out_path, "--out");
 
   Scenario scenario;
   try {
@@ -216,7 +207,7 @@ int Run(int argc, char** argv) {
     });
     std::cerr << "\n";
     const std::string json = ToJson(r).dump(1) + "\n";
-    if (out_path.empty()) std::cout << json; else WriteFileAtomically(out_path, json);
+    if (out_path.empty()) std::cout << json; else services::WriteFileAtomically(out_path, json);
     std::cerr << "summary: " << r.SummaryLine() << "\n";
     return r.feasible_count > 0 ? 0 : kExitNothingFeasible;
   }

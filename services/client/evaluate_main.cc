@@ -127,6 +127,9 @@ int Run(int argc, char** argv) {
   range_option("--phi3", phi3_range, ranges.phi3_lo, ranges.phi3_hi, "[deg]", 360.0);
   range_option("--spin", spin_range, ranges.spin_lo, ranges.spin_hi, "[deg/s]", 90.0);
   if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
+  // Before the trials (hours against a daemon): the outputs can be written.
+  if (!csv_path.empty()) CheckOutputFile(csv_path, "--csv");
+  if (!plots_dir.empty()) CheckOutputFolder(plots_dir, "--plots");
   auto apply_range = [](const char* name, const std::vector<double>& v, double* lo, double* hi) {
     if (v.empty()) return true;
     if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || v[0] > v[1]) {

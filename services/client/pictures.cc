@@ -440,28 +440,9 @@ std::string SuccessBySpinSvg(const std::vector<TrialRecord>& trials, const std::
   return svg::RenderSuccessGrids(fig);
 }
 
-void WriteFileAtomically(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::invalid_argument("cannot write '" + tmp + "'");
-    f << content;
-    f.close();
-    if (!f) throw std::invalid_argument("cannot write '" + tmp + "'");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::invalid_argument("cannot write '" + path + "': rename failed");
-  }
-}
-
 std::vector<std::string> WriteEvaluationPictures(const std::vector<TrialRecord>& trials, const std::string& dir,
                                                  const std::string& title) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::invalid_argument("cannot make directory '" + dir + "': " + ec.message());
+  CheckOutputFolder(dir, "");
   const std::filesystem::path d(dir);
   const std::vector<std::pair<std::string, std::string>> files = {
       {"planning_time_histogram.svg", PlanningTimeHistogramSvg(trials, "Planning time: " + title)},

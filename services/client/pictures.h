@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "services/common/output_file.h"  // WriteFileAtomically, CheckOutputFile, CheckOutputFolder
+
 namespace spingrasp::services {
 
 // ---- joint-velocity profile -----------------------------------------------------------------------
@@ -94,9 +96,5 @@ std::string SuccessBySpinSvg(const std::vector<TrialRecord>& trials, const std::
 // if missing); returns their paths.
 std::vector<std::string> WriteEvaluationPictures(const std::vector<TrialRecord>& trials, const std::string& dir,
                                                  const std::string& title);
-
-// Writes content to path by a temporary file and a rename; throws std::invalid_argument naming the
-// path when it cannot.
-void WriteFileAtomically(const std::string& path, const std::string& content);
 
 }  // namespace spingrasp::services

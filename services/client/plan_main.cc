@@ -121,6 +121,8 @@ int Run(int argc, char** argv) {
                  "write the plan's joint-velocity profile here (SVG, as the paper's Fig. 3: theta_dot vs time, phases "
                  "marked; tracking = the scenario's t_f2 before the grasp, from --db/--scenario, else 2.5 s)");
   if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
+  if (!csv_path.empty()) CheckOutputFile(csv_path, "--csv");
+  if (!svg_path.empty()) CheckOutputFile(svg_path, "--svg");
   if (phi.empty() && quaternion.empty()) throw std::invalid_argument("give the state: --phi (+ --spin) or --quaternion + --omega");
   if (!quaternion.empty() && omega.size() != 3) throw std::invalid_argument("--quaternion needs --omega");
   if (request_id.empty()) request_id = "r" + std::to_string(static_cast<long long>(UnixNow() * 1000));
@@ -175,9 +177,7 @@ int Run(int argc, char** argv) {
     std::cerr << "spingrasp-plan: no trajectory in a " << dds::ToString(reply->get().status) << " reply; " << csv_path
               << " not written\n";
   } else if (!csv_path.empty()) {
-    std::ofstream f(csv_path);
-    if (!f) throw std::invalid_argument("cannot write '" + csv_path + "'");
-    f << JointTrajectoryCsv(reply->get());
+    WriteFileAtomically(csv_path, JointTrajectoryCsv(reply->get()));
     std::cerr << "wrote " << reply->get().trajectory._length << " samples to " << csv_path << "\n";
   }
   if (!svg_path.empty() && reply->get().trajectory._length == 0) {

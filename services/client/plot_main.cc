@@ -43,6 +43,8 @@ int Run(int argc, char** argv) {
   evaluation->add_option("--dir,-d", dir, "directory for the SVG files (made if missing)")->required();
   evaluation->add_option("--title", title, "title suffix; default the CSV's file name");
   if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
+  if (*profile) CheckOutputFile(out_path, "--out");
+  if (*evaluation) CheckOutputFolder(dir, "--dir");
 
   if (*profile) {
     ProfileReadOptions options;

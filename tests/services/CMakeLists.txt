@@ -25,3 +25,7 @@ spingrasp_test(services_option_check_test SOURCES option_check_test.cc DEPS CLI1
 target_include_directories(services_option_check_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_option_check_test spingrasp spingrasp-daemon spingrasp-plan spingrasp-evaluate spingrasp-plot
                  spingrasp-coordinator spingrasp-worker spingrasp-status)
+# Output files of every writing command: checked before the work, no temporary left on failure (fast).
+spingrasp_test(services_output_path_test SOURCES output_path_test.cc DEPS CLI11::CLI11 TIMEOUT 120)
+target_include_directories(services_output_path_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(services_output_path_test spingrasp spingrasp-plan spingrasp-evaluate spingrasp-plot)
