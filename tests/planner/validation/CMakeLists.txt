@@ -2,3 +2,4 @@ spingrasp_test(continuity_test SOURCES continuity_test.cc DEPS spingrasp::valida
 spingrasp_test(servicer_maneuver_test SOURCES servicer_maneuver_test.cc DEPS spingrasp::validation spingrasp::problem spingrasp::model TIMEOUT 600)
 spingrasp_test(fixed_base_test SOURCES fixed_base_test.cc DEPS spingrasp::validation spingrasp::search spingrasp::model TIMEOUT 600)
 spingrasp_test(validator_test SOURCES validator_test.cc DEPS spingrasp::validation spingrasp::search spingrasp::model TIMEOUT 600)
+spingrasp_test(independent_check_test SOURCES independent_check_test.cc DEPS spingrasp::validation spingrasp::search spingrasp::model TIMEOUT 600)

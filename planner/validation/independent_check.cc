@@ -1,0 +1,375 @@
+// The independent re-check: second-order base dynamics and fixed-step RK4, its own constraint
+// evaluation (independent_check.h says what is and is not shared with the dense validator).
+#include "planner/validation/independent_check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "planner/collision/collision_world.h"
+#include "planner/dynamics/algorithms.h"
+#include "planner/problem/spline_trajectory.h"
+
+namespace spingrasp {
+
+namespace {
+
+constexpr double kDegPerRad = 57.29577951308232;
+using State13 = Eigen::Matrix<double, 13, 1>;
+
+const char* PhaseName(Phase p) {
+  return p == Phase::kApproach ? "approach" : p == Phase::kTracking ? "tracking" : "stabilisation";
+}
+
+// Sample times of [a, b] at `rate`, both ends included, evenly spaced (the sampled bounds are defined
+// at this rate, so the grid is part of the check's definition).
+std::vector<double> SampleTimes(double a, double b, double rate) {
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a) * rate - 1e-9)));
+  std::vector<double> t(n + 1);
+  for (int i = 0; i <= n; ++i) t[i] = a + (b - a) * i / n;
+  return t;
+}
+
+// One classical RK4 step of dx/dt = f(t, x); the quaternion at quat_offset (w, x, y, z) renormalised.
+template <typename State, typename F>
+void Rk4Step(F&& f, double t, double h, Eigen::Index quat_offset, State& x) {
+  const State k1 = f(t, x);
+  const State k2 = f(t + 0.5 * h, State(x + 0.5 * h * k1));
+  const State k3 = f(t + 0.5 * h, State(x + 0.5 * h * k2));
+  const State k4 = f(t + h, State(x + h * k3));
+  x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  x.template segment<4>(quat_offset).normalize();
+}
+
+template <typename State, typename F>
+void Rk4Advance(F&& f, double ta, double tb, double max_step, Eigen::Index quat_offset, State& x) {
+  const int m = std::max(1, static_cast<int>(std::ceil((tb - ta) / max_step - 1e-9)));
+  const double h = (tb - ta) / m;
+  for (int k = 0; k < m; ++k) Rk4Step(f, ta + k * h, h, quat_offset, x);
+}
+
+double AngleDegByAcos(const Vector3d& a, const Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * kDegPerRad;
+}
+
+double TurnDeg(const Matrix3d& R0, const Matrix3d& R) {
+  return std::acos(std::clamp(0.5 * ((R0.transpose() * R).trace() - 1.0), -1.0, 1.0)) * kDegPerRad;
+}
+
+// Second-order base dynamics of `model` along the joint trajectory `traj`: [p (3), q_OB (4), V_B (6)].
+struct SecondOrderBase {
+  const MultibodyModel& model;
+  MultibodyData<double>& data;
+  SplineTrajectory& traj;
+  JointSample<double> js;
+  State13 operator()(double t, const State13& x) {
+    traj.Sample(t, js);
+    const Vector6d V = x.tail<6>();
+    const Vector6d A_B = FloatingBaseInverseDynamics(model, data, js.q, V, js.qd, js.qdd).A_B;
+    const Matrix3d R = PoseOfState<double>(BaseStated(x.head<7>())).R;
+    State13 dx;
+    dx.head<3>() = R * V.tail<3>();
+    dx.segment<4>(3) = QuatDerivative<double>(Eigen::Vector4d(x.segment<4>(3)), Vector3d(V.head<3>()));
+    dx.tail<6>() = A_B;
+    return dx;
+  }
+};
+
+// The constraint evaluation, fed sample by sample in time order.
+class Checker {
+ public:
+  Checker(const Scenario& s, const IndependentCheckOptions& o, IndependentReport* r) : s_(s), o_(o), r_(*r) {
+    r_.least_slack = INFINITY;
+  }
+
+  void Violate(Phase p, const std::string& kind, const std::string& text) {
+    ok_[static_cast<int>(p)] = false;
+    if (counts_[kind]++ < 8) r_.violations.push_back(std::string(PhaseName(p)) + ": " + text);
+  }
+
+  // Joint range, speed, the rate change from the previous sample (phase boundaries included), Gamma_margin.
+  void Joints(Phase p, double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+    seen_[static_cast<int>(p)] = true;
+    ++r_.samples;
+    const double f = p == Phase::kApproach ? s_.tolerances.approach_range_fraction : s_.tolerances.stabilisation_range_fraction;
+    if (worst_margin_.size() == 0) worst_margin_ = Eigen::VectorXd::Zero(q.size());
+    for (int j = 0; j < q.size(); ++j) {
+      const Body& b = s_.robot.body(j + 1);
+      const double shrink = 0.5 * (1.0 - f) * (b.upper - b.lower);
+      const double low = b.lower + shrink, high = b.upper - shrink;
+      if (q(j) > high + o_.tolerances.position_limit || q(j) < low - o_.tolerances.position_limit) {
+        std::ostringstream m;
+        m << "t=" << t << " s: joint " << j + 1 << " at " << q(j) << " rad outside [" << low << ", " << high << "]";
+        Violate(p, "position", m.str());
+      }
+      const double vmax = std::min(b.velocity_limit, s_.tolerances.joint_speed_limit);
+      r_.max_joint_speed = std::max(r_.max_joint_speed, std::abs(qd(j)));
+      if (std::abs(qd(j)) > vmax + o_.tolerances.speed) {
+        std::ostringstream m;
+        m << "t=" << t << " s: joint " << j + 1 << " speed " << qd(j) << " rad/s beyond " << vmax;
+        Violate(p, "speed", m.str());
+      }
+      const double mid = 0.5 * (b.lower + b.upper), k_half = s_.tolerances.margin_k * 0.5 * (b.upper - b.lower);
+      worst_margin_(j) = std::max({worst_margin_(j), q(j) - (mid + k_half), (mid - k_half) - q(j)});
+    }
+    if (has_prev_ && t > t_prev_ + 1e-9) {
+      const bool boundary = p != phase_prev_;
+      for (int j = 0; j < qd.size(); ++j) {
+        const double step = std::abs(qd(j) - qd_prev_(j)), acc = step / (t - t_prev_);
+        r_.max_joint_acceleration = std::max(r_.max_joint_acceleration, acc);
+        if (boundary) r_.max_boundary_rate_jump = std::max(r_.max_boundary_rate_jump, step);
+        if (acc > s_.tolerances.joint_acceleration_limit + o_.tolerances.acceleration) {
+          std::ostringstream m;
+          m << "t=" << t_prev_ << ".." << t << " s";
+          if (boundary) m << " (" << PhaseName(phase_prev_) << "/" << PhaseName(p) << " boundary)";
+          m << ": joint " << j + 1 << " acceleration " << acc << " rad/s^2 beyond " << s_.tolerances.joint_acceleration_limit;
+          Violate(p, boundary ? "boundary" : "acceleration", m.str());
+        }
+      }
+    }
+    has_prev_ = true;
+    t_prev_ = t;
+    qd_prev_ = qd;
+    phase_prev_ = p;
+  }
+
+  // Every evaluated pair against its own margin.
+  void Distances(Phase p, double t, const SignedDistanceResult& d, const CollisionWorld& world) {
+    for (int k = 0; k < world.num_pairs(); ++k) {
+      const PairSignedDistance& pd = d.pairs[k];
+      if (!pd.evaluated) continue;
+      const double slack = pd.distance - world.pairs()[k].margin;
+      if (slack < r_.least_slack) {
+        r_.least_slack = slack;
+        r_.least_slack_pair = world.pair_name(k);
+      }
+      if (slack < -o_.tolerances.distance) {
+        std::ostringstream m;
+        m << "t=" << t << " s: pair " << world.pair_name(k) << " at " << pd.distance << " m, margin "
+          << world.pairs()[k].margin;
+        Violate(p, "distance", m.str());
+      }
+    }
+  }
+
+  void BaseTurn(Phase p, double turn_deg) {
+    r_.max_base_rotation_deg = std::max(r_.max_base_rotation_deg, turn_deg);
+    const double budget = s_.tolerances.max_base_rotation_deg;
+    if (budget > 0 && turn_deg > budget + o_.tolerances.base_rotation_deg && !turned_too_far_) {
+      turned_too_far_ = true;  // one violation, in the phase where the budget is first exceeded
+      std::ostringstream m;
+      m << "base turned " << turn_deg << " deg, budget " << budget;
+      Violate(p, "base", m.str());
+    }
+  }
+
+  void Finish() {
+    r_.approach_ok = seen_[1] && ok_[1];
+    r_.tracking_ok = seen_[2] && ok_[2];
+    r_.stabilisation_ok = seen_[3] && ok_[3];
+    r_.feasible = r_.approach_ok && r_.tracking_ok && (!r_.stabilisation_checked || r_.stabilisation_ok);
+    r_.gamma_margin = worst_margin_.size() ? worst_margin_.cwiseMax(0.0).sum() : 0.0;
+  }
+
+ private:
+  const Scenario& s_;
+  const IndependentCheckOptions& o_;
+  IndependentReport& r_;
+  bool ok_[4] = {true, true, true, true}, seen_[4] = {false, false, false, false};
+  std::map<std::string, int> counts_;
+  bool has_prev_ = false, turned_too_far_ = false;
+  double t_prev_ = 0.0;
+  Eigen::VectorXd qd_prev_, worst_margin_;
+  Phase phase_prev_ = Phase::kApproach;
+};
+
+}  // namespace
+
+bool IndependentCheckOptions::IsValid(std::string* why) const {
+  if (!(rate_hz >= 1.0)) {
+    *why = "rate_hz must be >= 1, got " + std::to_string(rate_hz);
+    return false;
+  }
+  if (!(step > 0.0) || !(step <= 1.0 / rate_hz)) {
+    *why = "step must be in (0, 1 / rate_hz], got " + std::to_string(step);
+    return false;
+  }
+  return true;
+}
+
+IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParameters& params,
+                                   const IndependentCheckOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("IndependentCheck: " + why);
+  const MultibodyModel& robot = scenario.robot;
+  const int n = robot.num_joints();
+  const JointSplineLayout layout = JointSplineLayout::Approach(ApproachLayoutSpec{
+      scenario.phases.approach, scenario.theta_in, params.interior_points, params.degree, n});
+  if (params.p1.size() != layout.num_params())
+    throw std::invalid_argument("IndependentCheck: p1 has " + std::to_string(params.p1.size()) + " values, expected " +
+                                std::to_string(layout.num_params()));
+  IndependentReport r;
+  Checker check(scenario, options, &r);
+  const TargetMotion target = MakeTargetMotion(scenario, params.task);
+  const CollisionWorld world(scenario);
+  const int tool = scenario.gripper.tool_frame;
+  const double ang_tol = scenario.tolerances.pose_orientation_deg, pos_tol = scenario.tolerances.pose_position;
+  MultibodyData<double> data(robot);
+  SignedDistanceResult dist;
+  SignedDistanceRequest request;
+
+  // Approach: spline joints, second-order base from rest at the mating point.
+  const double t0 = scenario.phases.t0, t1 = t0 + scenario.phases.approach;
+  SplineTrajectory traj(layout, params.p1, t0);
+  SecondOrderBase approach_rhs{robot, data, traj, {}};
+  const Vector2d mp = params.mating_point.value_or(scenario.servicer_maneuver.observation_point);
+  State13 x;
+  x.head<3>() = Vector3d(mp(0), 0.0, mp(1));
+  x.segment<4>(3) << 1.0, 0.0, 0.0, 0.0;
+  JointSample<double> js;
+  traj.Sample(t0, js);
+  CompositeInertia(robot, data, js.q);
+  x.tail<6>() = BaseTwistFromMomentum(data, js.qd, Vector6d::Zero());  // zero momentum before the grasp
+  const Matrix3d R0 = Matrix3d::Identity();
+  const std::vector<double> ta = SampleTimes(t0, t1, options.rate_hz);
+  Posed X_OE1;
+  for (size_t i = 0; i < ta.size(); ++i) {
+    if (i > 0) Rk4Advance(approach_rhs, ta[i - 1], ta[i], options.step, 3, x);
+    traj.Sample(ta[i], js);
+    const Posed X_OB = PoseOfState<double>(BaseStated(x.head<7>()));
+    check.Joints(Phase::kApproach, ta[i], js.q, js.qd);
+    check.BaseTurn(Phase::kApproach, TurnDeg(R0, X_OB.R));
+    ForwardKinematics(robot, data, X_OB, js.q);
+    request.skip_grasp_contact = false;
+    ComputeSignedDistances(world, robot, data, target.BodyPose(ta[i]), request, &dist);
+    check.Distances(Phase::kApproach, ta[i], dist, world);
+    X_OE1 = FramePose(robot, data, tool);
+  }
+  const Eigen::VectorXd theta1 = js.q;
+  {
+    const Posed X_OG = target.GraspFramePose(t1);
+    const Vector3d z_E = X_OE1.R.col(2);
+    r.pregrasp_position_error = (X_OE1.p + scenario.gripper.d_pre * z_E - X_OG.p).norm();
+    r.pregrasp_closing_deg = std::acos(std::clamp(std::abs(X_OE1.R.col(0).dot(X_OG.R.col(0))), 0.0, 1.0)) * kDegPerRad;
+    r.pregrasp_cone_deg = AngleDegByAcos(z_E, X_OG.R.col(2));
+    if (r.pregrasp_position_error > pos_tol)
+      check.Violate(Phase::kApproach, "pose", "pre-grasp position error " + std::to_string(r.pregrasp_position_error) + " m");
+    if (r.pregrasp_closing_deg > ang_tol)
+      check.Violate(Phase::kApproach, "pose", "pre-grasp closing axis off by " + std::to_string(r.pregrasp_closing_deg) + " deg");
+    if (r.pregrasp_cone_deg > scenario.gripper.approach_cone_deg + ang_tol)
+      check.Violate(Phase::kApproach, "pose", "approach axis " + std::to_string(r.pregrasp_cone_deg) + " deg outside the cone");
+  }
+
+  // Tracking: the law's joint rates integrated with the base pose [q (n), p (3), q_OB (4)].
+  const double t2 = t1 + scenario.phases.tracking, t_end = t2 + scenario.phases.tracking_extension;
+  const TrackingReference<double> ref = MakeTrackingReference(scenario, target, X_OE1, t1);
+  auto tracking_rhs = [&](double t, const Eigen::VectorXd& y) {
+    Vector6d V;
+    Eigen::VectorXd dy(n + 7);
+    dy.head(n) = TrackingJointRates<double>(scenario, target, ref, options.tracking, data, Eigen::VectorXd(y.head(n)),
+                                            BaseStated(y.tail<7>()), t, &V);
+    dy.segment<3>(n) = PoseOfState<double>(BaseStated(y.tail<7>())).R * V.tail<3>();
+    dy.tail<4>() = QuatDerivative<double>(Eigen::Vector4d(y.tail<4>()), Vector3d(V.head<3>()));
+    return dy;
+  };
+  Eigen::VectorXd y(n + 7);
+  y << theta1, x.head<7>();
+  std::vector<double> tt = SampleTimes(t1, t2, options.rate_hz);
+  Eigen::VectorXd theta_grasp, theta_dot_grasp;
+  BaseStated base_grasp;
+  for (size_t i = 1; i < tt.size(); ++i) {
+    Rk4Advance(tracking_rhs, tt[i - 1], tt[i], options.step, n + 3, y);
+    const Eigen::VectorXd qd = tracking_rhs(tt[i], y).head(n);
+    const Posed X_OB = PoseOfState<double>(BaseStated(y.tail<7>()));
+    check.Joints(Phase::kTracking, tt[i], y.head(n), qd);
+    check.BaseTurn(Phase::kTracking, TurnDeg(R0, X_OB.R));
+    ForwardKinematics(robot, data, X_OB, Eigen::VectorXd(y.head(n)));
+    request.skip_grasp_contact = true;  // the gripper closing on the ring is the grasp
+    ComputeSignedDistances(world, robot, data, target.BodyPose(tt[i]), request, &dist);
+    check.Distances(Phase::kTracking, tt[i], dist, world);
+    if (i + 1 == tt.size()) {
+      const Posed X_OE = FramePose(robot, data, tool), X_OG = target.GraspFramePose(t2);
+      r.grasp_position_error = (X_OE.p - X_OG.p).norm();
+      r.grasp_closing_deg = std::acos(std::clamp(std::abs(X_OE.R.col(0).dot(X_OG.R.col(0))), 0.0, 1.0)) * kDegPerRad;
+      if (r.grasp_position_error > pos_tol)
+        check.Violate(Phase::kTracking, "pose", "grasp position error " + std::to_string(r.grasp_position_error) + " m");
+      if (r.grasp_closing_deg > ang_tol)
+        check.Violate(Phase::kTracking, "pose", "grasp closing axis off by " + std::to_string(r.grasp_closing_deg) + " deg");
+      theta_grasp = y.head(n);
+      theta_dot_grasp = qd;
+      base_grasp = y.tail<7>();
+    }
+  }
+
+  if (params.p3.size() > 0) {
+    // theta_2+: the law run on past the grasp (the stabilisation's end configuration).
+    Rk4Advance(tracking_rhs, t2, t_end, options.step, n + 3, y);
+    const Eigen::VectorXd theta_2plus = y.head(n);
+    const StabilisationStart start =
+        MakeStabilisationStart(scenario, target, theta_grasp, theta_dot_grasp, base_grasp, theta_2plus);
+    const StabilisationSimulationOptions layout_of_p3;  // p3's layout: the stabilisation's defaults
+    const JointSplineLayout layout3 = JointSplineLayout::Stabilisation(StabilisationLayoutSpec{
+        scenario.phases.stabilisation, start.theta, start.theta_dot, start.theta_end, layout_of_p3.interior_points,
+        layout_of_p3.degree, n});
+    if (params.p3.size() != layout3.num_params())
+      throw std::invalid_argument("IndependentCheck: p3 has " + std::to_string(params.p3.size()) + " values, expected " +
+                                  std::to_string(layout3.num_params()));
+    r.stabilisation_checked = true;
+    const CompoundSystem sys = MakeCompoundSystem(scenario, start);
+    const CollisionWorld world3(robot, scenario.collision_bodies, StabilisationPairs(scenario));
+    MultibodyData<double> d3(sys.model);
+    SplineTrajectory traj3(layout3, params.p3, start.t_grasp);
+    SecondOrderBase stab_rhs{sys.model, d3, traj3, {}};
+    State13 z;
+    traj3.Sample(start.t_grasp, js);
+    z << start.base, CompoundDynamics<double>(sys, d3, js, PoseOfState<double>(start.base), sys.h_O).V_B;
+    const std::vector<double> ts = SampleTimes(start.t_grasp, start.t_grasp + scenario.phases.stabilisation, options.rate_hz);
+    const StabilisationTolerances& st = options.stabilisation_tolerances;
+    for (size_t i = 0; i < ts.size(); ++i) {
+      if (i > 0) Rk4Advance(stab_rhs, ts[i - 1], ts[i], options.step, 3, z);
+      traj3.Sample(ts[i], js);
+      const Posed X_OB = PoseOfState<double>(BaseStated(z.head<7>()));
+      if (i > 0) check.Joints(Phase::kStabilisation, ts[i], js.q, js.qd);  // ts[0] is the grasp, checked above
+      ForwardKinematics(sys.model, d3, X_OB, js.q);
+      const Posed X_OT = d3.X_O[sys.body] * sys.X_BT;
+      request.skip_grasp_contact = false;
+      ComputeSignedDistances(world3, sys.model, d3, X_OT, request, &dist);
+      check.Distances(Phase::kStabilisation, ts[i], dist, world3);
+      const CompoundInstant<double> c = CompoundDynamics<double>(sys, d3, js, X_OB, sys.h_O);
+      const double f = c.force_E.norm(), m = c.torque_E.norm();
+      r.max_force = std::max(r.max_force, f);
+      r.max_torque = std::max(r.max_torque, m);
+      if (f > scenario.gripper.max_force * (1.0 + st.wrench))
+        check.Violate(Phase::kStabilisation, "wrench", "t=" + std::to_string(ts[i]) + " s: gripper force " + std::to_string(f) + " N");
+      if (m > scenario.gripper.max_torque * (1.0 + st.wrench))
+        check.Violate(Phase::kStabilisation, "wrench", "t=" + std::to_string(ts[i]) + " s: gripper torque " + std::to_string(m) + " N m");
+    }
+    r.end_speed = js.qd.cwiseAbs().maxCoeff();
+    r.end_position_error = (js.q - theta_2plus).cwiseAbs().maxCoeff();
+    if (r.end_speed > st.end_speed)
+      check.Violate(Phase::kStabilisation, "rest", "joints moving at the end: " + std::to_string(r.end_speed) + " rad/s");
+    if (r.end_position_error > st.end_position)
+      check.Violate(Phase::kStabilisation, "rest", "end off theta_2+ by " + std::to_string(r.end_position_error) + " rad");
+  }
+  check.Finish();
+  return r;
+}
+
+std::string IndependentReport::BriefReport() const {
+  std::ostringstream o;
+  o << "independent re-check " << (feasible ? "feasible" : "infeasible") << ": approach " << (approach_ok ? "ok" : "FAIL")
+    << ", tracking " << (tracking_ok ? "ok" : "FAIL") << ", stabilisation "
+    << (stabilisation_checked ? (stabilisation_ok ? "ok" : "FAIL") : "not planned") << "; pre-grasp "
+    << pregrasp_position_error * 1e3 << " mm / " << pregrasp_closing_deg << " deg (cone " << pregrasp_cone_deg
+    << " deg), grasp " << grasp_position_error * 1e3 << " mm / " << grasp_closing_deg << " deg, least slack " << least_slack
+    << " m (" << least_slack_pair << "), max speed " << max_joint_speed << " rad/s, max acceleration "
+    << max_joint_acceleration << " rad/s^2, boundary jump " << max_boundary_rate_jump << " rad/s, base turn "
+    << max_base_rotation_deg << " deg, Gamma_margin " << gamma_margin << ", " << samples << " samples";
+  if (stabilisation_checked) o << ", gripper " << max_force << " N / " << max_torque << " N m";
+  if (!violations.empty()) o << "; first violation: " << violations.front();
+  return o.str();
+}
+
+}  // namespace spingrasp
