@@ -18,6 +18,25 @@ namespace spingrasp {
 
 namespace odeint = boost::numeric::odeint;
 
+namespace {
+
+// Steps (accepted and rejected) one integration may take beyond one per sample: the reference
+// manoeuvres take tens to hundreds, so 1e5 is far above any plausible motion; dynamics that need more
+// (a link of 1e308 kg, a non-finite rate) used to run for ever with memory growing, and now stop
+// with an error naming where they stalled.
+constexpr long kMaxExtraSteps = 100000;
+
+[[noreturn]] void StepLimitReached(long limit, double t0, double t_end, double t, double h) {
+  std::ostringstream err;
+  err << "IntegrateBaseMotion: step limit reached: " << limit << " Dormand-Prince steps over [" << t0 << ", "
+      << t_end << "] s stopped at t = " << t << " s with step " << h
+      << " s (the base dynamics are too stiff or not finite: check the masses and inertias of the model "
+         "and the joint trajectory)";
+  throw std::invalid_argument(err.str());
+}
+
+}  // namespace
+
 bool BaseMotionOptions::IsValid(std::string* why) const {
   std::ostringstream err;
   if (!(abs_tolerance > 0.0) || !(rel_tolerance >= 0.0) || !std::isfinite(abs_tolerance) ||
@@ -55,6 +74,8 @@ BaseMotionResult IntegrateBaseMotion(const MultibodyModel& model, const JointTra
   using Stepper = odeint::runge_kutta_dopri5<BaseStated, double, BaseStated, double, odeint::vector_space_algebra>;
   BaseStated x = x0;
   result.step_times.push_back(t0);
+  const long max_steps = kMaxExtraSteps + 4 * static_cast<long>(sample_times.size());
+  long steps = 0;
 
   if (mode == SampleMode::kStepToSamples) {
     auto stepper = odeint::make_controlled(options.abs_tolerance, options.rel_tolerance, Stepper());
@@ -70,6 +91,7 @@ BaseMotionResult IntegrateBaseMotion(const MultibodyModel& model, const JointTra
     for (double t_seg : ends) {
       // Segment-wise so that each sample is a step end point; the natural step size carries over.
       while (t < t_seg) {
+        if (++steps > max_steps) StepLimitReached(max_steps, t0, t_end, t, dt);
         const bool truncated = dt >= t_seg - t;
         double h = truncated ? t_seg - t : dt;
         if (stepper.try_step(rhs, x, t, h) == odeint::success) {
@@ -101,7 +123,12 @@ BaseMotionResult IntegrateBaseMotion(const MultibodyModel& model, const JointTra
       const double remaining = t_end - stepper.current_time();
       if (stepper.current_time_step() > remaining)
         stepper.initialize(stepper.current_state(), stepper.current_time(), remaining);
-      stepper.do_step(rhs);
+      if (++steps > max_steps) StepLimitReached(max_steps, t0, t_end, stepper.current_time(), stepper.current_time_step());
+      try {
+        stepper.do_step(rhs);  // retries a rejected step itself, up to Odeint's own limit of 500
+      } catch (const odeint::step_adjustment_error&) {
+        StepLimitReached(steps, t0, t_end, stepper.current_time(), stepper.current_time_step());
+      }
       result.step_times.push_back(stepper.current_time());
     }
   }

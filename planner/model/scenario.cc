@@ -27,6 +27,25 @@ constexpr double kDegToRad = kPi / 180.0;
 // at a limit in both files is accepted despite rounding.
 constexpr double kLimitSlack = 1e-9;
 
+// Upper bounds of the scenario's values (scenarios/reference/README.md, "Bounds"): each far above any
+// real Servicer/Target pair, low enough that no value makes a solve, a simulation or the coordinator's
+// bundle run for hours or exhaust memory (1e7 s of approach, 1e8 via points, 1e308 kg did).
+constexpr double kMaxMass = 1e5;           // [kg]
+constexpr double kMaxInertia = 1e7;        // [kg m^2] every component
+constexpr double kMaxDistance = 100.0;     // [m] positions of frames and bodies, com_distance
+constexpr double kMaxSize = 20.0;          // [m] box sides, capsule lengths; radii half of it
+constexpr double kMaxMargin = 1.0;         // [m] collision pair margin
+constexpr double kMaxAngleDeg = 360.0;     // [deg] rpy, theta_in
+constexpr double kMaxPhase = 1000.0;       // [s] approach, stabilisation (x 100 Hz validation samples)
+constexpr double kMaxTracking = 100.0;     // [s] tracking, its extension and ramp
+constexpr double kMaxT0 = 1e6;             // [s] |t0|
+constexpr int kMaxViaPoints = 1000;        // per phase (NLP rows per via point)
+constexpr int kMaxCollisionBodies = 64;    // target bodies (the URDF's are bounded by urdf_loader)
+constexpr int kMaxPairs = 1024;
+constexpr double kMaxForce = 1e5;          // [N], [N m]
+constexpr double kMaxWeight = 1e9;         // cost weights
+constexpr std::size_t kMaxFileBytes = 16u << 20;  // YAML, URDF
+
 std::string Str(double v) {
   std::ostringstream os;
   os << v;
@@ -66,14 +85,20 @@ class YamlValue {
     if (!std::isfinite(v)) Fail("must be finite, got " + node_.Scalar());
     return v;
   }
-  double Positive() const {
+  // Every number has an upper bound too (the constants above).
+  double Positive(double hi) const {
     const double v = Number();
     if (!(v > 0.0)) Fail("must be positive, got " + Str(v));
-    return v;
+    return AtMost(v, hi);
   }
-  double NonNegative() const {
+  double NonNegative(double hi) const {
     const double v = Number();
     if (v < 0.0) Fail("must be >= 0, got " + Str(v));
+    return AtMost(v, hi);
+  }
+  double Bounded(double bound) const { return InRange(-bound, false, bound); }
+  double AtMost(double v, double hi) const {
+    if (v > hi) Fail("must be at most " + Str(hi) + ", got " + Str(v));
     return v;
   }
   double InRange(double lo, bool lo_open, double hi) const {
@@ -89,6 +114,11 @@ class YamlValue {
     } catch (const YAML::Exception&) {
       Fail("expected an integer, got '" + node_.Scalar() + "'");
     }
+  }
+  int Integer(int lo, int hi) const {
+    const int v = Integer();
+    if (v < lo || v > hi) Fail("must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(v));
+    return v;
   }
   bool Boolean() const {
     if (!node_.IsScalar()) Fail("expected true or false, got " + Kind());
@@ -115,9 +145,9 @@ class YamlValue {
       Fail("expected " + std::to_string(expected) + " values (" + what + "), got " + std::to_string(items.size()));
     return items;
   }
-  Vector3d Vector3(const std::string& what) const {
+  Vector3d Vector3(const std::string& what, double bound) const {
     const std::vector<YamlValue> items = Items(3, what);
-    return Vector3d(items[0].Number(), items[1].Number(), items[2].Number());
+    return Vector3d(items[0].Bounded(bound), items[1].Bounded(bound), items[2].Bounded(bound));
   }
   YamlMap Map(std::vector<std::string> allowed) const;
 
@@ -217,9 +247,9 @@ std::string UrdfName(const YamlMap& root) {
 
 Posed ReadPose(const YamlMap& map, bool rpy_required) {
   Posed X;
-  X.p = map.Required("xyz").Vector3("x y z in metres");
+  X.p = map.Required("xyz").Vector3("x y z in metres", kMaxDistance);
   std::optional<YamlValue> rpy = rpy_required ? std::optional<YamlValue>(map.Required("rpy_deg")) : map.Optional("rpy_deg");
-  if (rpy) X.R = RotationFromRpy(rpy->Vector3("roll pitch yaw in degrees") * kDegToRad);
+  if (rpy) X.R = RotationFromRpy(rpy->Vector3("roll pitch yaw in degrees", kMaxAngleDeg) * kDegToRad);
   return X;
 }
 
@@ -229,28 +259,26 @@ void ReadTolerances(const YamlValue& v, Tolerances* t) {
                            "joint_acceleration_limit", "max_base_rotation_deg"});
   if (auto x = m.Optional("approach_range_fraction")) t->approach_range_fraction = x->InRange(0.0, true, 1.0);
   if (auto x = m.Optional("stabilisation_range_fraction")) t->stabilisation_range_fraction = x->InRange(0.0, true, 1.0);
-  if (auto x = m.Optional("joint_speed_limit")) t->joint_speed_limit = x->Positive();
-  if (auto x = m.Optional("integrator_tolerance")) t->integrator_tolerance = x->InRange(0.0, true, 1e-2);
-  if (auto x = m.Optional("pose_position")) t->pose_position = x->Positive();
+  if (auto x = m.Optional("joint_speed_limit")) t->joint_speed_limit = x->Positive(100.0);
+  // Below 1e-13 the error control asks for steps under the round-off of the state.
+  if (auto x = m.Optional("integrator_tolerance")) t->integrator_tolerance = x->InRange(1e-13, false, 1e-2);
+  if (auto x = m.Optional("pose_position")) t->pose_position = x->Positive(1.0);
   if (auto x = m.Optional("pose_orientation_deg")) t->pose_orientation_deg = x->InRange(0.0, true, 180.0);
   if (auto x = m.Optional("margin_k")) t->margin_k = x->InRange(0.0, false, 1.0);
-  if (auto x = m.Optional("joint_acceleration_limit")) t->joint_acceleration_limit = x->Positive();
+  if (auto x = m.Optional("joint_acceleration_limit")) t->joint_acceleration_limit = x->Positive(1e4);
   if (auto x = m.Optional("max_base_rotation_deg")) t->max_base_rotation_deg = x->InRange(0.0, false, 180.0);
-  if (auto x = m.Optional("via_points")) {
-    t->via_points = x->Integer();
-    if (t->via_points < 2) x->Fail("must be at least 2, got " + std::to_string(t->via_points));
-  }
+  if (auto x = m.Optional("via_points")) t->via_points = x->Integer(2, kMaxViaPoints);
 }
 
 void ReadPhases(const YamlValue& v, PhaseTimes* p) {
   const YamlMap m = v.Map({"t0", "approach", "tracking", "tracking_extension", "tracking_ramp", "stabilisation"});
-  if (auto x = m.Optional("t0")) p->t0 = x->Number();
-  if (auto x = m.Optional("approach")) p->approach = x->Positive();
-  if (auto x = m.Optional("tracking")) p->tracking = x->Positive();
-  if (auto x = m.Optional("tracking_extension")) p->tracking_extension = x->NonNegative();
-  if (auto x = m.Optional("stabilisation")) p->stabilisation = x->Positive();
+  if (auto x = m.Optional("t0")) p->t0 = x->Bounded(kMaxT0);
+  if (auto x = m.Optional("approach")) p->approach = x->Positive(kMaxPhase);
+  if (auto x = m.Optional("tracking")) p->tracking = x->Positive(kMaxTracking);
+  if (auto x = m.Optional("tracking_extension")) p->tracking_extension = x->NonNegative(kMaxTracking);
+  if (auto x = m.Optional("stabilisation")) p->stabilisation = x->Positive(kMaxPhase);
   if (auto x = m.Optional("tracking_ramp")) {
-    p->tracking_ramp = x->NonNegative();
+    p->tracking_ramp = x->NonNegative(kMaxTracking);
     // The law must be at full rate before the grasp, or the homing's last part is not tracked.
     if (p->tracking_ramp > 0.8 * p->tracking)
       x->Fail("must be at most 80% of phases.tracking (" + Str(p->tracking) + " s), got " + Str(p->tracking_ramp));
@@ -259,14 +287,14 @@ void ReadPhases(const YamlValue& v, PhaseTimes* p) {
 
 Vector2d ReadXz(const YamlValue& v, const std::string& what) {
   const std::vector<YamlValue> items = v.Items(2, what);
-  return Vector2d(items[0].Number(), items[1].Number());
+  return Vector2d(items[0].Bounded(1000.0), items[1].Bounded(1000.0));
 }
 
 void ReadServicerManeuver(const YamlValue& v, ServicerManeuverSpec* m) {
   const YamlMap map = v.Map({"observation_point", "duration", "max_speed", "profile", "mating_point_lower",
                              "mating_point_upper", "via_points", "check_rate_hz", "cost_weight"});
   if (auto x = map.Optional("observation_point")) m->observation_point = ReadXz(*x, "x z in metres (orbital plane)");
-  if (auto x = map.Optional("duration")) m->duration = x->InRange(0.0, true, 1e5);
+  if (auto x = map.Optional("duration")) m->duration = x->InRange(0.0, true, 3600.0);
   if (auto x = map.Optional("max_speed")) m->max_speed = x->InRange(0.0, true, 10.0);
   if (auto x = map.Optional("profile")) {
     const std::string p = x->String();
@@ -287,8 +315,8 @@ void ReadServicerManeuver(const YamlValue& v, ServicerManeuverSpec* m) {
     m->via_points = x->Integer();
     if (m->via_points < 2 || m->via_points > 5000) x->Fail("must be in 2..5000, got " + std::to_string(m->via_points));
   }
-  if (auto x = map.Optional("check_rate_hz")) m->check_rate_hz = x->InRange(0.0, true, 1000.0);
-  if (auto x = map.Optional("cost_weight")) m->cost_weight = x->NonNegative();
+  if (auto x = map.Optional("check_rate_hz")) m->check_rate_hz = x->InRange(0.0, true, 100.0);
+  if (auto x = map.Optional("cost_weight")) m->cost_weight = x->NonNegative(kMaxWeight);
 }
 
 void ReadGripper(const YamlValue& v, const MultibodyModel& robot, const std::string& urdf_name, GripperSpec* g) {
@@ -301,10 +329,10 @@ void ReadGripper(const YamlValue& v, const MultibodyModel& robot, const std::str
     tool.Fail("no frame '" + g->tool_frame_name + "' in " + urdf_name + " (frames: " + frames + ")");
   }
   g->tool_frame = robot.FrameIndex(g->tool_frame_name);
-  if (auto x = m.Optional("d_pre")) g->d_pre = x->Positive();
+  if (auto x = m.Optional("d_pre")) g->d_pre = x->Positive(1.0);
   if (auto x = m.Optional("approach_cone_deg")) g->approach_cone_deg = x->InRange(0.0, true, 180.0);
-  if (auto x = m.Optional("max_force")) g->max_force = x->Positive();
-  if (auto x = m.Optional("max_torque")) g->max_torque = x->Positive();
+  if (auto x = m.Optional("max_force")) g->max_force = x->Positive(kMaxForce);
+  if (auto x = m.Optional("max_torque")) g->max_torque = x->Positive(kMaxForce);
 }
 
 Eigen::VectorXd ReadThetaIn(const YamlValue& v, const MultibodyModel& robot, const std::string& urdf_name,
@@ -314,7 +342,7 @@ Eigen::VectorXd ReadThetaIn(const YamlValue& v, const MultibodyModel& robot, con
       v.Items(static_cast<std::size_t>(n), "one per revolute joint of " + urdf_name + ", in degrees");
   Eigen::VectorXd theta(n);
   for (int j = 0; j < n; ++j) {
-    const double deg = items[j].Number();
+    const double deg = items[j].Bounded(kMaxAngleDeg);
     const double rad = deg * kDegToRad;
     const Body& b = robot.body(j + 1);
     const std::string joint = "joint '" + b.joint_name + "': " + Str(deg) + " deg";
@@ -337,12 +365,14 @@ Eigen::VectorXd ReadThetaIn(const YamlValue& v, const MultibodyModel& robot, con
 void ReadTarget(const YamlValue& v, const std::string& urdf_name, TargetSpec* target,
                 std::vector<CollisionBody>* bodies) {
   const YamlMap m = v.Map({"mass", "inertia", "com_distance", "grasp_frame", "collision"});
-  target->inertia.mass = m.Required("mass").Positive();
+  target->inertia.mass = m.Required("mass").Positive(kMaxMass);
   target->inertia.com = Vector3d::Zero();
   const YamlValue inertia_value = m.Required("inertia");
   const YamlMap im = inertia_value.Map({"ixx", "iyy", "izz", "ixy", "ixz", "iyz"});
-  const double ixx = im.Required("ixx").Number(), iyy = im.Required("iyy").Number(), izz = im.Required("izz").Number();
-  const double ixy = im.Required("ixy").Number(), ixz = im.Required("ixz").Number(), iyz = im.Required("iyz").Number();
+  const double ixx = im.Required("ixx").Bounded(kMaxInertia), iyy = im.Required("iyy").Bounded(kMaxInertia),
+               izz = im.Required("izz").Bounded(kMaxInertia);
+  const double ixy = im.Required("ixy").Bounded(kMaxInertia), ixz = im.Required("ixz").Bounded(kMaxInertia),
+               iyz = im.Required("iyz").Bounded(kMaxInertia);
   Matrix3d I;
   I << ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz;
   const std::string problem = InertiaProblem(I);
@@ -352,14 +382,17 @@ void ReadTarget(const YamlValue& v, const std::string& urdf_name, TargetSpec* ta
     inertia_value.Fail("the major principal axis (the flat-spin axis) must be unique; principal moments " +
                        Str(moments(0)) + ", " + Str(moments(1)) + ", " + Str(moments(2)));
   target->inertia.inertia_com = I;
-  target->p_O_com = Vector3d(m.Required("com_distance").Positive(), 0.0, 0.0);
+  target->p_O_com = Vector3d(m.Required("com_distance").Positive(kMaxDistance), 0.0, 0.0);
 
   const YamlValue grasp = m.Required("grasp_frame");
   target->X_TG = ReadPose(grasp.Map({"xyz", "rpy_deg"}), /*rpy_required=*/true);
   if (!(target->X_TG.p.norm() > 1e-6))
     grasp.Fail("the grasp point must not be at the centre of mass (its direction defines the Cardan angles)");
 
-  const std::vector<YamlValue> items = m.Required("collision").Items();
+  const YamlValue collision = m.Required("collision");
+  const std::vector<YamlValue> items = collision.Items();
+  if (items.size() > static_cast<std::size_t>(kMaxCollisionBodies))
+    collision.Fail("at most " + std::to_string(kMaxCollisionBodies) + " bodies, got " + std::to_string(items.size()));
   for (const YamlValue& item : items) {
     const YamlMap cm = item.Map({"name", "box", "capsule", "xyz", "rpy_deg"});
     CollisionBody cb;
@@ -376,12 +409,12 @@ void ReadTarget(const YamlValue& v, const std::string& urdf_name, TargetSpec* ta
     if (auto box = cm.Optional("box")) {
       cb.shape.kind = CollisionShape::Kind::kBox;
       const std::vector<YamlValue> sides = box->Items(3, "full side lengths in metres");
-      cb.shape.box_size = Vector3d(sides[0].Positive(), sides[1].Positive(), sides[2].Positive());
+      cb.shape.box_size = Vector3d(sides[0].Positive(kMaxSize), sides[1].Positive(kMaxSize), sides[2].Positive(kMaxSize));
     } else {
       const YamlMap cap = cm.Required("capsule").Map({"radius", "length"});
       cb.shape.kind = CollisionShape::Kind::kCapsule;
-      cb.shape.radius = cap.Required("radius").Positive();
-      cb.shape.length = cap.Required("length").NonNegative();
+      cb.shape.radius = cap.Required("radius").Positive(kMaxSize / 2);
+      cb.shape.length = cap.Required("length").NonNegative(kMaxSize);
     }
     bodies->push_back(cb);
   }
@@ -389,20 +422,22 @@ void ReadTarget(const YamlValue& v, const std::string& urdf_name, TargetSpec* ta
 
 void ReadPairs(const YamlValue& v, Scenario* s) {
   const std::vector<YamlValue> items = v.Items();
+  if (items.size() > static_cast<std::size_t>(kMaxPairs))
+    v.Fail("at most " + std::to_string(kMaxPairs) + " pairs, got " + std::to_string(items.size()));
   for (std::size_t i = 0; i < items.size(); ++i) {
     const YamlValue& item = items[i];
     CollisionPair pair;
     std::vector<YamlValue> names;
     if (item.IsSequence()) {
       names = item.Items();
-      if (names.size() == 3) pair.margin = names[2].NonNegative();
+      if (names.size() == 3) pair.margin = names[2].NonNegative(kMaxMargin);
       if (names.size() != 2 && names.size() != 3)
         item.Fail("expected [a, b] or [a, b, margin], got " + std::to_string(names.size()) + " values");
       names.erase(names.begin() + 2, names.end());
     } else if (item.IsMap()) {
       const YamlMap pm = item.Map({"pair", "margin", "grasp_contact"});
       names = pm.Required("pair").Items(2, "two collision body names");
-      if (auto x = pm.Optional("margin")) pair.margin = x->NonNegative();
+      if (auto x = pm.Optional("margin")) pair.margin = x->NonNegative(kMaxMargin);
       if (auto x = pm.Optional("grasp_contact")) pair.is_grasp_contact = x->Boolean();
     } else {
       item.Fail("expected [a, b], [a, b, margin] or {pair: [a, b], margin: m, grasp_contact: true}");
@@ -452,7 +487,7 @@ Scenario Build(const YAML::Node& doc, const std::string& yaml_label, const std::
   if (auto m = root.Optional("servicer_maneuver")) ReadServicerManeuver(*m, &s.servicer_maneuver);
   if (auto c = root.Optional("costs")) {
     const YamlMap m = c->Map({"base_rotation_weight"});
-    if (auto x = m.Optional("base_rotation_weight")) s.costs.base_rotation = x->NonNegative();
+    if (auto x = m.Optional("base_rotation_weight")) s.costs.base_rotation = x->NonNegative(kMaxWeight);
   }
   ReadGripper(root.Required("gripper"), s.robot, s.urdf_name, &s.gripper);
   s.theta_in = ReadThetaIn(root.Required("theta_in_deg"), s.robot, s.urdf_name, s.tolerances);
@@ -467,6 +502,9 @@ std::string ReadFile(const std::string& path, const std::string& error_file, con
   std::ostringstream os;
   os << in.rdbuf();
   if (in.bad()) throw ScenarioError(error_file, error_field, "error reading '" + path + "'");
+  if (os.str().size() > kMaxFileBytes)
+    throw ScenarioError(error_file, error_field, "'" + path + "' has " + std::to_string(os.str().size()) +
+                                                     " bytes, more than the " + std::to_string(kMaxFileBytes) + " allowed");
   return os.str();
 }
 
@@ -498,6 +536,9 @@ Scenario LoadScenario(const std::string& yaml_path) {
 }
 
 Scenario ParseScenarioBundle(const std::string& bundle, const std::string& origin) {
+  if (bundle.size() > 2 * kMaxFileBytes)
+    throw ScenarioError(origin, "bundle", std::to_string(bundle.size()) + " bytes, more than the " +
+                                              std::to_string(2 * kMaxFileBytes) + " allowed");
   const std::vector<BundleFile> files = SplitScenarioBundle(bundle, origin);
   const BundleFile& yaml = files[0];
   const std::string yaml_label = origin + "[" + yaml.name + "]";

@@ -22,6 +22,32 @@ namespace {
   throw ScenarioError(file, field, problem);
 }
 
+// Upper bounds of the URDF's values, as the scenario loader's (scenarios/reference/README.md,
+// "Bounds"): far above any real arm, low enough that no value hangs an integration (a link of 1e308
+// kg did) or makes the model huge.
+constexpr double kMaxMass = 1e5;          // [kg]
+constexpr double kMaxInertia = 1e7;       // [kg m^2] every component
+constexpr double kMaxDistance = 100.0;    // [m] every origin
+constexpr double kMaxSize = 20.0;         // [m] box sides, cylinder lengths; radii half of it
+constexpr double kMaxJointAngle = 4 * 3.14159265358979323846;  // [rad] |lower|, |upper|
+constexpr double kMaxVelocity = 100.0;    // [rad/s]
+constexpr double kMaxEffort = 1e6;        // [N m]
+constexpr int kMaxBodies = 64;            // moving bodies (revolute joints + base)
+constexpr int kMaxElements = 1024;        // <link> and <joint> elements, collision bodies
+
+std::string Str(double v);
+
+void CheckBound(const std::string& label, const std::string& field, double v, double lo, double hi) {
+  if (!std::isfinite(v) || v < lo || v > hi)
+    Fail(label, field, "must be in [" + Str(lo) + ", " + Str(hi) + "], got " + Str(v));
+}
+
+void CheckOrigin(const std::string& label, const std::string& field, const urdf::Pose& pose) {
+  CheckBound(label, field + " x", pose.position.x, -kMaxDistance, kMaxDistance);
+  CheckBound(label, field + " y", pose.position.y, -kMaxDistance, kMaxDistance);
+  CheckBound(label, field + " z", pose.position.z, -kMaxDistance, kMaxDistance);
+}
+
 std::string Str(double v) {
   std::ostringstream os;
   os << v;
@@ -71,6 +97,11 @@ RigidInertia LinkInertia(const urdf::Link& link, const std::string& label) {
   const urdf::Inertial& in = *link.inertial;
   const std::string field = "link '" + link.name + "' inertial";
   if (!std::isfinite(in.mass) || !(in.mass > 0.0)) Fail(label, field + " mass", "must be positive, got " + Str(in.mass));
+  CheckBound(label, field + " mass", in.mass, 0.0, kMaxMass);
+  for (const auto& [name, v] : {std::pair<const char*, double>{"ixx", in.ixx}, {"iyy", in.iyy}, {"izz", in.izz},
+                                {"ixy", in.ixy}, {"ixz", in.ixz}, {"iyz", in.iyz}})
+    CheckBound(label, field + " inertia " + name, v, -kMaxInertia, kMaxInertia);
+  CheckOrigin(label, field + " origin", in.origin);
   Matrix3d I;
   I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
   const std::string problem = InertiaProblem(I);
@@ -144,6 +175,7 @@ class Builder {
 
   void AddJoint(const urdf::Joint& joint, const urdf::Link& child) {
     const Owner parent = owner_.at(joint.parent_link_name);
+    CheckOrigin(label_, "joint '" + joint.name + "' origin", joint.parent_to_joint_origin_transform);
     const Posed X_BJ = parent.X_BL * ToPose(joint.parent_to_joint_origin_transform);
     const std::string field = "joint '" + joint.name + "'";
     if (joint.type == urdf::Joint::FIXED) {
@@ -174,6 +206,12 @@ class Builder {
       b.upper = joint.limits->upper;
       b.velocity_limit = joint.limits->velocity;
       b.effort_limit = joint.limits->effort;
+      CheckBound(label_, field + " limit velocity", b.velocity_limit, 0.0, kMaxVelocity);
+      CheckBound(label_, field + " limit effort", b.effort_limit, 0.0, kMaxEffort);
+      if (joint.type == urdf::Joint::REVOLUTE) {
+        CheckBound(label_, field + " limit lower", b.lower, -kMaxJointAngle, kMaxJointAngle);
+        CheckBound(label_, field + " limit upper", b.upper, -kMaxJointAngle, kMaxJointAngle);
+      }
     }
     if (joint.type == urdf::Joint::CONTINUOUS) {
       b.lower = -std::numeric_limits<double>::infinity();
@@ -181,6 +219,8 @@ class Builder {
     } else if (!std::isfinite(b.lower) || !std::isfinite(b.upper)) {
       Fail(label_, field + " limit", "lower and upper must be finite for a revolute joint");
     }
+    if (static_cast<int>(bodies_.size()) >= kMaxBodies)
+      Fail(label_, field, "more than " + std::to_string(kMaxBodies) + " bodies (base and revolute joints)");
     bodies_.push_back(b);
     const int index = static_cast<int>(bodies_.size()) - 1;
     owner_[child.name] = Owner{index, Posed::Identity()};
@@ -215,6 +255,9 @@ class Builder {
       for (const CollisionBody& other : collisions_)
         if (other.name == c->name) Fail(label_, field, "duplicate collision name");
       if (!c->geometry) Fail(label_, field, "has no geometry");
+      if (collisions_.size() >= static_cast<std::size_t>(kMaxElements))
+        Fail(label_, field, "more than " + std::to_string(kMaxElements) + " collision bodies");
+      CheckOrigin(label_, field + " origin", c->origin);
       CollisionBody cb;
       cb.name = c->name;
       cb.on_target = false;
@@ -227,6 +270,9 @@ class Builder {
           cb.shape.box_size = Vector3d(box.dim.x, box.dim.y, box.dim.z);
           if (!cb.shape.box_size.allFinite() || !(cb.shape.box_size.minCoeff() > 0.0))
             Fail(label_, field + " box size", "all sides must be positive");
+          if (cb.shape.box_size.maxCoeff() > kMaxSize)
+            Fail(label_, field + " box size", "sides must be at most " + Str(kMaxSize) + " m, got " +
+                                                  Str(cb.shape.box_size.maxCoeff()));
           break;
         }
         case urdf::Geometry::CYLINDER: {
@@ -238,6 +284,8 @@ class Builder {
             Fail(label_, field + " radius", "must be positive, got " + Str(cyl.radius));
           if (!std::isfinite(cyl.length) || cyl.length < 0.0)
             Fail(label_, field + " length", "must be >= 0, got " + Str(cyl.length));
+          CheckBound(label_, field + " radius", cyl.radius, 0.0, kMaxSize / 2);
+          CheckBound(label_, field + " length", cyl.length, 0.0, kMaxSize);
           break;
         }
         case urdf::Geometry::SPHERE: {
@@ -247,6 +295,7 @@ class Builder {
           cb.shape.length = 0.0;
           if (!std::isfinite(sphere.radius) || !(sphere.radius > 0.0))
             Fail(label_, field + " radius", "must be positive, got " + Str(sphere.radius));
+          CheckBound(label_, field + " radius", sphere.radius, 0.0, kMaxSize / 2);
           break;
         }
         default:
@@ -297,6 +346,10 @@ UrdfRobot ParseUrdf(const std::string& urdf_text, const std::string& label) {
                            ": " + doc.ErrorDesc());
   const TiXmlElement* robot = doc.RootElement();
   if (!robot || robot->ValueStr() != "robot") Fail(label, "robot", "the root element must be <robot>");
+  int elements = 0;
+  for (const TiXmlElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) ++elements;
+  if (elements > kMaxElements)
+    Fail(label, "robot", std::to_string(elements) + " elements, more than the " + std::to_string(kMaxElements) + " allowed");
   std::vector<std::string> joint_order;
   std::multimap<std::string, std::pair<std::string, std::string>> children;  // parent link -> (joint, child)
   for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
