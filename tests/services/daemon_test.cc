@@ -7,9 +7,9 @@
 // The table's entries (BuildTestTable): (30, 0, 45, 4) deg, deg/s from RunStart of the known feasible
 // start (tests/support/known_feasible_start.h) with the table budget, which the global-search test knows to validate (REAL); (30, 0, 0, -4) from start 0
 // with a small budget, normally not validated and then stored as a SYNTHETIC entry (a real solve's p1,
-// marked feasible) so that the failure paths are exercised. If the real start stops validating after
-// planner changes, it becomes synthetic too and the success test checks consistency only; the test
-// prints which case it ran.
+// marked feasible) so that the failure paths are exercised. The success test asserts that the first
+// entry is real (if the known start stops validating after planner changes, that test fails and names
+// tests/support/known_feasible_start.h).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "planner/lookup/online_planner.h"
+#include "planner/validation/independent_check.h"
 #include "proto/validate.h"
 #include "services/common/plan_client.h"
 #include "services/common/plan_codec.h"
@@ -227,20 +228,26 @@ TEST_F(DaemonTest, TooShortDeadlineOrBudgetGivesDeadline) {
 }
 
 // A trial next to a table entry: exactly at its key (paper mode) and 3 deg away in phi3. Success
-// only with a plan that the client's own re-simulation validates; with a real (validated) entry at
-// distance 0 the warm start starts at a validated plan, so it must succeed.
+// only with a plan that the client's own re-simulation validates, by the dense validator and by the
+// independent route. At distance 0 the entry is a validated plan (the known feasible start: asserted
+// to be REAL) and the warm start starts on it, so that trial must succeed; its budget is generous so
+// that a loaded machine does not turn it into a deadline. 3 deg away success is not guaranteed: either
+// outcome is checked for what it must carry.
 TEST_F(DaemonTest, NearEntryTrialSucceedsOnlyWithAValidatedPlan) {
   ASSERT_FALSE(shared->entries.empty());
   const TestEntry& entry = shared->entries.front();
+  ASSERT_TRUE(entry.real) << "the known feasible start no longer validates: update tests/support/known_feasible_start.h";
   const LookupKey key = LookupKey::FromTask(entry.task);
+  int successes_at_key = 0;
   for (double offset : {0.0, 3.0}) {
     const LookupKey query{key.phi1_deg, key.phi2_deg, key.phi3_deg + offset, key.spin_deg_s};
     const OnlineRequest state = OnlineRequest::FromKeyAtPaperGraspTime(Reference(), query);
     dds::Owned<spingrasp_msg_PlanRequest> r;
+    const double budget = offset == 0.0 ? 120.0 : 20.0;
     InitPlanRequest(&r.get(), "test-client", "near-" + std::to_string(offset), kTable, spingrasp_msg_MODE_PAPER, 100.0,
-                    20.0, 60.0);
+                    budget, budget + 40.0);
     SetQuaternionState(&r.get(), Reference().target, state);
-    const auto reply = SendAndAwait(r.get(), seconds(90));
+    const auto reply = SendAndAwait(r.get(), seconds(static_cast<int>(budget) + 70));
     EXPECT_EQ(dds::ValidatePlanReply(reply.get()), "");  // a success carries p1, p3 and a trajectory
     std::cout << "[ near     ] offset " << offset << " deg: " << dds::ToString(reply->status) << " "
               << dds::GetString(reply->message) << " (solve " << reply->solve_s << " s, validation "
@@ -248,6 +255,7 @@ TEST_F(DaemonTest, NearEntryTrialSucceedsOnlyWithAValidatedPlan) {
     EXPECT_NEAR(reply->entry_key[0], key.phi1_deg, 1e-9);
     EXPECT_NEAR(reply->entry_key[2], key.phi3_deg, 1e-9);
     if (reply->status == spingrasp_msg_PLAN_SUCCESS) {
+      if (offset == 0.0) ++successes_at_key;
       const Recheck check = RecheckReply(Reference(), state, reply.get());
       EXPECT_TRUE(check.feasible) << check.BriefReport();
       EXPECT_GT(check.samples_compared, 10);
@@ -255,14 +263,21 @@ TEST_F(DaemonTest, NearEntryTrialSucceedsOnlyWithAValidatedPlan) {
       EXPECT_NEAR(reply->grasp_time_s, Reference().phases.GraspTime(), 1e-9);  // paper mode
       EXPECT_TRUE(check.report.stabilisation_checked && check.report.stabilisation_ok) << check.BriefReport();
       EXPECT_GT(reply->p3._length, 0u);
+      ManeuverParameters params;
+      params.task = TaskAt(Reference().target, state.Motion(Reference().target), reply->grasp_time_s);
+      const std::vector<double> p1 = dds::ToVector(reply->p1), p3 = dds::ToVector(reply->p3);
+      params.p1 = Eigen::Map<const Eigen::VectorXd>(p1.data(), static_cast<Eigen::Index>(p1.size()));
+      params.p3 = Eigen::Map<const Eigen::VectorXd>(p3.data(), static_cast<Eigen::Index>(p3.size()));
+      const IndependentReport independent = IndependentCheck(Reference(), params);
+      EXPECT_TRUE(independent.feasible && independent.stabilisation_checked) << independent.BriefReport();
     } else {
       EXPECT_TRUE(reply->status == spingrasp_msg_PLAN_INFEASIBLE || reply->status == spingrasp_msg_PLAN_DEADLINE)
           << dds::ToString(reply->status) << ": " << dds::GetString(reply->message);
       EXPECT_EQ(reply->trajectory._length, 0u);
       EXPECT_EQ(reply->p1._length, 0u);
-      if (entry.real && offset == 0.0) ADD_FAILURE() << "a validated entry queried at its own key did not succeed";
     }
   }
+  EXPECT_EQ(successes_at_key, 1) << "a validated entry queried at its own key did not succeed";
 }
 
 // While a writer commits a new table, the daemon's read-only connection holds no read transaction

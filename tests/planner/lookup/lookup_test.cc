@@ -4,10 +4,13 @@
 // through the daemon.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -15,6 +18,7 @@
 #include "planner/lookup/online_planner.h"
 #include "planner/model/scenario.h"
 #include "planner/search/global_search.h"
+#include "planner/validation/independent_check.h"
 #include "planner/target/target_orientation.h"
 
 namespace spingrasp {
@@ -106,6 +110,23 @@ TEST(LookupMetric, IsAMetricWithTheDocumentedSpinWeight) {
   EXPECT_FALSE((LookupMetric{0.0, 0.0}.IsValid(&why)));
 }
 
+// Brute force: every entry's distance, sorted by (distance, index) (the documented order: ties to the
+// lower index), the first k.
+std::vector<int> BruteForceNearest(const std::vector<TableEntry>& entries, const LookupKey& q, int k) {
+  std::vector<std::pair<double, int>> all;
+  for (int e = 0; e < static_cast<int>(entries.size()); ++e) all.emplace_back(KeyDistance(entries[e].key, q), e);
+  std::sort(all.begin(), all.end());
+  std::vector<int> out;
+  for (int i = 0; i < k && i < static_cast<int>(all.size()); ++i) out.push_back(all[i].second);
+  return out;
+}
+
+std::vector<int> Indices(const std::vector<Neighbour>& n) {
+  std::vector<int> out;
+  for (const Neighbour& x : n) out.push_back(x.index);
+  return out;
+}
+
 TEST(NearestEntries, SortedByDistanceTiesToLowerIndexAndAgreesWithBruteForce) {
   std::mt19937_64 rng(17);
   std::vector<TableEntry> entries;
@@ -115,14 +136,26 @@ TEST(NearestEntries, SortedByDistanceTiesToLowerIndexAndAgreesWithBruteForce) {
         for (double s : {-4.0, 4.0}) entries.push_back(EntryAt(p1, p2, 45.0 * k, s));
   for (int i = 0; i < 100; ++i) {
     const LookupKey q{Uniform(rng, 30, 60), Uniform(rng, 0, 45), Uniform(rng, 0, 45), Uniform(rng, -4, 4)};
-    const std::vector<Neighbour> n = NearestEntries(entries, q, 5);
-    ASSERT_EQ(n.size(), 5u);
-    for (size_t j = 1; j < n.size(); ++j) EXPECT_LE(n[j - 1].distance, n[j].distance);
-    for (int e = 0; e < static_cast<int>(entries.size()); ++e) {
-      EXPECT_GE(KeyDistance(entries[e].key, q) + 1e-12, n[0].distance);
+    for (int k : {1, 5, 17}) {
+      const std::vector<Neighbour> n = NearestEntries(entries, q, k);
+      ASSERT_EQ(n.size(), static_cast<size_t>(k));
+      // The same k entries in the same order as the brute force, with their distances.
+      EXPECT_EQ(Indices(n), BruteForceNearest(entries, q, k)) << "query " << i << ", k " << k;
+      for (const Neighbour& x : n) EXPECT_EQ(x.distance, KeyDistance(entries[x.index].key, q));
     }
   }
-  const std::vector<TableEntry> twins = {EntryAt(0, 0, 10, 0), EntryAt(0, 0, -10, 0)};
+  // Ties: the same keys at several indices (bit-identical distances), queried at keys and between them.
+  std::vector<TableEntry> dup;
+  const LookupKey keys[] = {{30, 0, 45, 4}, {30, 0, 90, 4}, {60, 45, 0, -4}};
+  for (int rep = 0; rep < 3; ++rep)
+    for (const LookupKey& key : keys) dup.push_back(EntryAt(key.phi1_deg, key.phi2_deg, key.phi3_deg, key.spin_deg_s));
+  for (const LookupKey& q : {keys[0], keys[1], keys[2], LookupKey{30, 0, 67.5, 4}, LookupKey{45, 20, 30, 0}})
+    for (int k = 1; k <= static_cast<int>(dup.size()) + 2; ++k)
+      EXPECT_EQ(Indices(NearestEntries(dup, q, k)), BruteForceNearest(dup, q, k)) << "k " << k;
+  // At keys[1]: its three copies (indices 1, 4, 7) first, in index order.
+  const std::vector<int> at1 = Indices(NearestEntries(dup, keys[1], 3));
+  EXPECT_EQ(at1, (std::vector<int>{1, 4, 7}));
+  const std::vector<TableEntry> twins = {EntryAt(0, 0, 10, 0), EntryAt(0, 0, 10, 0)};
   EXPECT_EQ(NearestEntry(twins, LookupKey{0, 0, 0, 0}).index, 0);
   EXPECT_EQ(NearestEntries(twins, LookupKey{0, 0, 0, 0}, 10).size(), 2u);
   EXPECT_EQ(NearestEntry({}, LookupKey{}).index, -1);
@@ -321,6 +354,9 @@ TEST(PlanOnline, QuickStabilisationRoundIsResumedOnlyIfItsPlanFailsValidation) {
     params.p3 = res.p3;
     const ValidationReport check = ValidateTrajectory(s, SimulateManeuver(s, params));
     EXPECT_TRUE(check.feasible && check.stabilisation_checked && check.stabilisation_ok) << check.BriefReport();
+    // And by the independent route (not the code that accepted the plan).
+    const IndependentReport independent = IndependentCheck(s, params);
+    EXPECT_TRUE(independent.feasible && independent.stabilisation_checked) << independent.BriefReport();
   }
 }
 
@@ -397,6 +433,9 @@ TEST(PlanOnline, AnEntrysMatingPointIsWhereTheValidatedPlanStarts) {
   params.mating_point = mating_point;
   const ManeuverTrajectory again = SimulateManeuver(s, params);
   EXPECT_TRUE(ValidateTrajectory(s, again).feasible);
+  // The independent route starts its approach at the mating point too (phase 0 itself: the validator's).
+  const IndependentReport independent = IndependentCheck(s, params);
+  EXPECT_TRUE(independent.feasible) << independent.BriefReport();
   ASSERT_EQ(again.samples.size(), res.trajectory.samples.size());
   EXPECT_LT((again.samples.back().base - res.trajectory.samples.back().base).norm(), 1e-9);
 }

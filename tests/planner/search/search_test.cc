@@ -1,5 +1,6 @@
 // Global search: a few-start search of a reachable grid point finds a manoeuvre that the dense
-// validator passes (re-checked here from its parameters), feasibility is the validator's verdict and
+// validator passes (re-checked here from its parameters, by the validator and by the independent
+// route of planner/validation/independent_check.h), feasibility is the validator's verdict and
 // not a solver status, a start is reproducible bit for bit, and an unreachable grasp point ends as a
 // non-converged status, never as a success.
 #include <gtest/gtest.h>
@@ -7,6 +8,7 @@
 #include "planner/model/scenario.h"
 #include "planner/search/global_search.h"
 #include "planner/search/search_json.h"
+#include "planner/validation/independent_check.h"
 #include "tests/support/known_feasible_start.h"
 
 namespace spingrasp {
@@ -44,6 +46,8 @@ TEST(GlobalSearchTest, FewStartSearchOfAReachablePointFindsAValidatedManoeuvre) 
     EXPECT_TRUE(report.stabilisation_checked && report.stabilisation_ok) << report.BriefReport();
     EXPECT_LE(report.grasp_position_error, Reference().tolerances.pose_position);
     EXPECT_DOUBLE_EQ(report.gamma_margin, s.gamma_margin);
+    const IndependentReport independent = IndependentCheck(Reference(), params);
+    EXPECT_TRUE(independent.feasible && independent.stabilisation_checked) << independent.BriefReport();
   }
   // Selections: first found is the lowest feasible index; best by margin has the least margin.
   for (const StartOutcome& s : r.starts)
@@ -66,9 +70,7 @@ TEST(GlobalSearchTest, SameSeedGivesBitIdenticalOutcome) {
 }
 
 // Feasible means exactly "the dense validator passes the whole manoeuvre, stabilisation included",
-// whatever the solvers' own statuses. (Until the scenario's revision, start 7 of (45, 20, 20, 0) had its
-// stabilisation stopped at the iteration limit on a feasible p3; that start no longer converges and no
-// such start of the revised scenario is known yet, so this checks the converged case only.)
+// whatever the solvers' own statuses: on a converged start, RunStart's verdict is the validator's.
 TEST(GlobalSearchTest, FeasibleIsWhatTheValidatorSaysNotTheSolversStatus) {
   const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
   const StartOutcome s = RunStart(Reference(), task, testing::kKnownFeasibleStart, SearchOptions());
@@ -82,6 +84,38 @@ TEST(GlobalSearchTest, FeasibleIsWhatTheValidatorSaysNotTheSolversStatus) {
   EXPECT_TRUE(report.stabilisation_checked);
   EXPECT_EQ(s.feasible, report.feasible && report.stabilisation_checked)
       << "stabilisation " << s.stabilisation_status << "; " << report.BriefReport();
+
+  // A stabilisation stopped at its iteration limit: made here (RunStart's one solver budget cannot
+  // stop the stabilisation alone), from the start's grasp state, with the budget cut to fewer
+  // iterations than its converged solve took, largest first, until one stops at the limit on a p3 the
+  // validator passes. The case must occur (a feasible, not optimal p3 is what the limit leaves near
+  // convergence), and both routes must call it feasible although the solver did not converge.
+  ASSERT_GT(s.iterations_stabilisation, 2) << s.solver_report;
+  const ManeuverTrajectory approach = SimulateManeuver(Reference(), [&] {
+    ManeuverParameters p = params;
+    p.p3.resize(0);
+    return p;
+  }());
+  const StabilisationStart start =
+      MakeStabilisationStart(Reference(), MakeTargetMotion(Reference(), task), approach.theta_grasp,
+                             approach.theta_dot_grasp, approach.base_grasp, approach.theta_2plus);
+  bool found = false;
+  for (int limit = s.iterations_stabilisation - 1; limit >= 1 && !found; --limit) {
+    SolverOptions solver = SearchOptions().solver;
+    solver.max_iterations = limit;
+    const StabilisationSolveResult stopped = SolveStabilisation(Reference(), start, SearchOptions().stabilisation, solver);
+    if (stopped.solve.status != SolveStatus::kIterationLimit) continue;
+    ManeuverParameters p = params;
+    p.p3 = stopped.p3;
+    const ValidationReport r = ValidateTrajectory(Reference(), SimulateManeuver(Reference(), p));
+    if (!r.feasible) continue;
+    found = true;
+    EXPECT_TRUE(r.stabilisation_checked && r.stabilisation_ok) << r.BriefReport();
+    const IndependentReport independent = IndependentCheck(Reference(), p);
+    EXPECT_TRUE(independent.feasible && independent.stabilisation_ok) << "limit " << limit << ": " << independent.BriefReport();
+  }
+  EXPECT_TRUE(found) << "no iteration limit below " << s.iterations_stabilisation
+                     << " left a feasible p3: the case this test is about did not occur";
 }
 
 // A stage 1 stopped at its iteration limit hands its point to stage 2 only within the hand-off violation.
