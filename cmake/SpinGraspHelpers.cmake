@@ -16,19 +16,25 @@ function(spingrasp_library name)
   target_link_libraries(spingrasp_${name} PUBLIC ${ARG_DEPS})
 endfunction()
 
-# spingrasp_test(<name> SOURCES ... [DEPS ...] [TIMEOUT s] [LABELS ...])
+# spingrasp_test(<name> SOURCES ... [DEPS ...] [TIMEOUT s] [LABELS ...] [RESOURCE_LOCK ...])
 # One GoogleTest executable, registered with ctest as one test (the suite's cases run inside it).
+# Its main (tests/support/gtest_main.cc) exits 77 when a case skipped itself and none failed: ctest
+# then shows the test as skipped, not passed. RESOURCE_LOCK: ctest -j never runs two tests holding
+# the same lock at once.
 function(spingrasp_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS;RESOURCE_LOCK" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} spingrasp_gtest_main)
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-maybe-uninitialized)
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} SKIP_RETURN_CODE 77
     ENVIRONMENT "SPINGRASP_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPINGRASP_BINARY_DIR=${PROJECT_BINARY_DIR}")
+  if(ARG_RESOURCE_LOCK)
+    set_tests_properties(${name} PROPERTIES RESOURCE_LOCK "${ARG_RESOURCE_LOCK}")
+  endif()
   if(ARG_LABELS)
     set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
   endif()

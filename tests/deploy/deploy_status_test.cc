@@ -64,14 +64,25 @@ TEST_F(DeployStatusTest, StatusShowsProgressFailedTasksAndLiveWorkersAndLogsAreJ
   ASSERT_EQ(failed_rows.size(), 1u);
   const long long done = QueryInt(args.db, "SELECT count(*) FROM tasks WHERE state = 'done'");
 
-  // JSON, with the live worker heard on DDS (the worker is idle and heartbeating).
+  // JSON, with the live worker heard on DDS (the worker is idle and heartbeating). One listening
+  // window of 3 s may miss it on a loaded machine (discovery, a late heartbeat): ask again until it is
+  // heard, for up to a minute, rather than trusting a single window.
   std::string out;
-  ASSERT_EQ(RunScript({DeployPaths::Status(), "--db", args.db, "--json", "--live-s", "3", "--domain",
-                       std::to_string(TestEnv::Domain())},
-                      &out),
-            1)
-      << "exit 1: a task failed\n" << out;
-  const nlohmann::json status = nlohmann::json::parse(out.substr(out.find('{')));
+  nlohmann::json status;
+  int code = -1;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        out.clear();
+        code = RunScript({DeployPaths::Status(), "--db", args.db, "--json", "--live-s", "3", "--domain",
+                          std::to_string(TestEnv::Domain())},
+                         &out);
+        if (out.find('{') == std::string::npos) return false;
+        status = nlohmann::json::parse(out.substr(out.find('{')));
+        return status.contains("live") && status["live"]["workers"].size() >= 1;
+      },
+      Seconds(60)))
+      << "the live worker was never heard\n" << out;
+  ASSERT_EQ(code, 1) << "exit 1: a task failed\n" << out;
   ASSERT_EQ(status["tables"].size(), 1u);
   const auto& t = status["tables"][0];
   EXPECT_EQ(t["name"], "test");

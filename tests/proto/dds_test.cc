@@ -3,12 +3,16 @@
 // state notifications, QoS argument checks and the error paths.
 #include "proto/dds.h"
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <thread>
 
 #include "proto/messages.h"
 #include "tests/proto/test_support.h"
+#include "tests/support/dds_test_domain.h"
 
 namespace spingrasp::dds {
 namespace {
@@ -201,6 +205,19 @@ TEST(DdsLayer, ReadLeavesSamplesTakeRemovesThem) {
   EXPECT_EQ(again[0].info.sample_state, DDS_SST_READ);
   EXPECT_EQ(reader.Take().size(), 1u);
   EXPECT_TRUE(reader.ReadWithInfo().empty());
+}
+
+// This process's domain is reserved: its lock cannot be taken by another open file description (another
+// test process would find it held and move on to the next domain), and a free one can.
+TEST(TestDomainAllocation, TheDomainInUseIsLockedAgainstOtherProcesses) {
+  const int domain = static_cast<int>(TestDomain());
+  ASSERT_GE(domain, spingrasp::testing::kFirstTestDomain);
+  ASSERT_LT(domain, spingrasp::testing::kFirstTestDomain + spingrasp::testing::kTestDomainCount);
+  EXPECT_EQ(spingrasp::testing::AllocateTestDomain(), domain);  // once per process
+  const int fd = open(spingrasp::testing::TestDomainLockPath(domain).c_str(), O_RDWR);
+  ASSERT_GE(fd, 0);
+  EXPECT_NE(flock(fd, LOCK_EX | LOCK_NB), 0) << "domain " << domain << " is not reserved";
+  close(fd);
 }
 
 TEST(DdsLayer, InvalidDomainGivesDdsErrorNamingTheFunction) {
