@@ -1,5 +1,6 @@
 // Schema tests: application_id / user_version stamping, reopening, refusing other files, PRAGMAs,
-// and the migration of a version-1 file (no mating point columns) to the current version.
+// the migration of a version-1 file (no mating point columns) to the current version, and the
+// rollback of a migration that fails part way (the file is left as it was, at version 1).
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -132,6 +133,52 @@ TEST(SchemaTest, Version1FileMigratesAndKeepsItsRowsWithoutAMatingPoint) {
   EXPECT_FALSE(best[0].mating_point);
   ASSERT_TRUE(best[1].mating_point);
   EXPECT_EQ(*best[1].mating_point, *new_rows[1].mating_point);
+}
+
+// Migration 2 made to fail at its fourth statement (the view it drops is already gone), after its two
+// ALTER TABLEs and its first DROP VIEW succeeded: the open fails naming the migration, and the whole
+// migration is rolled back, so the file is the version-1 file it was (same schema text, same rows,
+// user_version 1), still readable, and migrates once the obstacle is removed.
+TEST(SchemaTest, AFailingMigrationIsRolledBackWhole) {
+  ASSERT_GE(SchemaVersion(), 2);
+  TempDir dir;
+  const std::string path = dir.File("v1-broken.db");
+  testing::MakeVersion1Database(path);
+  const char* kSchemaSql = "SELECT group_concat(type || ' ' || name || ': ' || coalesce(sql, ''), char(10)) FROM "
+                           "(SELECT * FROM sqlite_schema ORDER BY type, name)";
+  std::string schema_before;
+  {
+    RawDb raw(path);
+    raw.Exec("DROP VIEW lookup_first_found;");
+    schema_before = raw.Text(kSchemaSql);
+    ASSERT_EQ(raw.Int("PRAGMA user_version"), 1);
+  }
+  EXPECT_TRUE(ThrowsWith<SchemaError>([&] { Database db(path); },
+                                      {path, "migration to schema version 2", "mating_point_x", "lookup_first_found"}));
+  {
+    RawDb raw(path);
+    EXPECT_EQ(raw.Int("PRAGMA user_version"), 1);
+    EXPECT_EQ(raw.Text(kSchemaSql), schema_before);
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM pragma_table_info('starts') WHERE name LIKE 'mating_point%'"), 0);
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_schema WHERE name = 'lookup'"), 1);
+    EXPECT_EQ(raw.Text("PRAGMA integrity_check"), "ok");
+  }
+  {
+    DatabaseOptions read_only{OpenMode::kReadOnly};
+    Database db(path, read_only);
+    EXPECT_TRUE(testing::SameStarts(testing::Version1Starts(), db.StartsOf(1, 0)));
+  }
+  // With the view back (as version 1 made it) the same file migrates.
+  {
+    TempDir fresh;
+    const std::string good = fresh.File("v1.db");
+    testing::MakeVersion1Database(good);
+    const std::string view = RawDb(good).Text("SELECT sql FROM sqlite_schema WHERE name = 'lookup_first_found'");
+    RawDb(path).Exec(view + ";");
+  }
+  Database db(path);
+  EXPECT_EQ(RawDb(path).Int("PRAGMA user_version"), SchemaVersion());
+  EXPECT_TRUE(testing::SameStarts(testing::Version1Starts(), db.StartsOf(1, 0)));
 }
 
 TEST(SchemaTest, AMatingPointIsStoredWholeOrNotAtAll) {
