@@ -8,6 +8,7 @@
 #include "coordinator/service_main.h"
 #include "coordinator/task_codec.h"
 #include "proto/dds.h"
+#include "services/common/database_exit.h"
 #include "services/common/log_option.h"
 #include "storage/errors.h"
 
@@ -119,9 +120,11 @@ int Run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   return spingrasp::coordinator::RunServiceMain("spingrasp-coordinator", [&] {
-    // A database error from the running service is internal (3) too, and says so.
+    // An unusable database file is bad input (2) as in every tool; any other database error from
+    // the running service is internal (3), and says so.
     try {
-      return spingrasp::coordinator::Run(argc, argv);
+      return spingrasp::services::WithDatabaseExitCodes("spingrasp-coordinator",
+                                                        [&] { return spingrasp::coordinator::Run(argc, argv); });
     } catch (const spingrasp::storage::StorageError& e) {
       std::cerr << "spingrasp-coordinator: database error: " << e.what() << "\n";
       return spingrasp::coordinator::kExitInternal;

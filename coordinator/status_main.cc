@@ -1,5 +1,7 @@
 // spingrasp-status: what an operator asks of a table build — tables, progress, running and failed
 // tasks with their reasons (from the SQLite file, read-only), and the live workers (heard on DDS).
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -20,6 +22,7 @@
 #include "proto/dds.h"
 #include "proto/messages.h"
 #include "proto/validate.h"
+#include "services/common/database_exit.h"
 #include "storage/database.h"
 #include "storage/errors.h"
 
@@ -134,15 +137,15 @@ int Run(int argc, char** argv) {
   app.add_flag("--json", json, "one JSON document on stdout instead of text");
   if (const auto code = services::ParseCommandLine(app, argc, argv)) return *code;
 
-  std::optional<storage::Database> db;
-  try {
-    storage::DatabaseOptions options;
-    options.mode = storage::OpenMode::kReadOnly;
-    db.emplace(db_path, options);
-  } catch (const storage::StorageError& e) {
-    std::cerr << "spingrasp-status: " << db_path << ": " << e.what() << "\n";
+  struct stat st {};
+  if (stat(db_path.c_str(), &st) != 0) {
+    std::cerr << "spingrasp-status: database '" << db_path << "' does not exist\n";
     return kExitBadInput;
   }
+  std::optional<storage::Database> db;
+  storage::DatabaseOptions options;
+  options.mode = storage::OpenMode::kReadOnly;
+  db.emplace(db_path, options);  // an unusable file: 2 (WithDatabaseExitCodes), other failures 3
   std::vector<storage::TableInfo> tables = db->ListTables();
   if (!table_name.empty()) {
     tables.erase(std::remove_if(tables.begin(), tables.end(), [&](const auto& t) { return t.spec.name != table_name; }),
@@ -259,6 +262,8 @@ int Run(int argc, char** argv) {
 }  // namespace spingrasp::coordinator
 
 int main(int argc, char** argv) {
-  return spingrasp::coordinator::RunServiceMain("spingrasp-status",
-                                                [&] { return spingrasp::coordinator::Run(argc, argv); });
+  return spingrasp::coordinator::RunServiceMain("spingrasp-status", [&] {
+    return spingrasp::services::WithDatabaseExitCodes("spingrasp-status",
+                                                      [&] { return spingrasp::coordinator::Run(argc, argv); });
+  });
 }

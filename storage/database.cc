@@ -3,6 +3,7 @@
 #include "storage/database.h"
 
 #include <sqlite3.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cassert>
@@ -112,9 +113,47 @@ class Connection {
     if (crash_hook) crash_hook(point);
   }
 
+  // Opens `path` (read-only connections: as a URI, immutable=1 when `immutable`), replacing any
+  // handle held; the caller applies the PRAGMAs.
+  void OpenHandle(bool immutable_open) {
+    statements_.clear();
+    if (db != nullptr) sqlite3_close_v2(db);
+    db = nullptr;
+    immutable = immutable_open;
+    int flags = (read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) | SQLITE_OPEN_EXRESCODE;
+    std::string name = path;
+    if (immutable_open) {
+      flags |= SQLITE_OPEN_URI;
+      name = "file:" + UriPath(path) + "?mode=ro&immutable=1";
+    }
+    const int rc = sqlite3_open_v2(name.c_str(), &db, flags, nullptr);
+    if (rc != SQLITE_OK) Fail(rc, nullptr);  // ~Connection closes the handle sqlite returned.
+    Check(sqlite3_busy_timeout(db, busy_timeout_ms), nullptr);
+  }
+
+  // A path as the path part of a file: URI (RFC 3986 percent-encoding of what a URI gives meaning).
+  static std::string UriPath(const std::string& raw) {
+    std::string out;
+    for (const unsigned char ch : raw) {
+      if (ch == '%' || ch == '?' || ch == '#' || ch <= 0x20 || ch >= 0x7f) {
+        static const char kHex[] = "0123456789ABCDEF";
+        out += '%';
+        out += kHex[ch >> 4];
+        out += kHex[ch & 0xf];
+      } else {
+        out += static_cast<char>(ch);
+      }
+    }
+    return out;
+  }
+
   sqlite3* db = nullptr;
   std::string path;
   bool read_only = false;
+  // Read-only connection opened with immutable=1 (no locks, no WAL): its folder took no -shm/-wal
+  // file and no writer was active. Read transactions reopen it normally once a -wal file appears.
+  bool immutable = false;
+  int busy_timeout_ms = 5000;
   const char* operation = "open";  // Public operation in progress, for error messages.
   std::function<void(std::string_view)> crash_hook;
 
@@ -189,6 +228,7 @@ class Statement {
   bool IsNull(int column) const { return sqlite3_column_type(statement_, column) == SQLITE_NULL; }
   std::int64_t Int(int column) const { return sqlite3_column_int64(statement_, column); }
   double Real(int column) const { return sqlite3_column_double(statement_, column); }
+  sqlite3_stmt* statement() const { return statement_; }
   std::string Text(int column) const {
     const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(statement_, column));
     const int bytes = sqlite3_column_bytes(statement_, column);
@@ -214,6 +254,23 @@ constexpr char kSqlCommit[] = "COMMIT";
 // RAII transaction: BEGIN IMMEDIATE for writers (takes the write lock up front, so a writer never
 // fails half-way with SQLITE_BUSY on lock upgrade), BEGIN DEFERRED for readers. Rolls back unless
 // committed. Also names the public operation for error messages.
+constexpr char kSqlQueryOnlyOn[] = "PRAGMA query_only = ON";
+constexpr char kSqlForeignKeysOnForReopen[] = "PRAGMA foreign_keys = ON";
+
+bool FileExists(const std::string& path) {
+  struct stat st {};
+  return stat(path.c_str(), &st) == 0;
+}
+
+// An immutable connection reads the main file as it was; once a writer has started (its -wal file
+// exists, and with it the -shm), a normal read-only connection can and must be used instead.
+void LeaveImmutableIfWritten(Connection& connection) {
+  if (!FileExists(connection.path + "-wal")) return;
+  connection.OpenHandle(false);
+  connection.Exec(kSqlQueryOnlyOn);
+  connection.Exec(kSqlForeignKeysOnForReopen);
+}
+
 class Transaction {
  public:
   enum class Kind { kRead, kWrite };
@@ -225,6 +282,7 @@ class Transaction {
                           "' is open read-only");
     }
     assert(sqlite3_get_autocommit(connection.db) && "operations do not nest");
+    if (connection.immutable) LeaveImmutableIfWritten(connection);
     connection_.operation = operation;
     try {
       Statement(connection_, kind == Kind::kWrite ? kSqlBeginWrite : kSqlBeginRead).Run();
@@ -796,14 +854,23 @@ Database::Database(const std::string& path, DatabaseOptions options)
   Connection& c = *connection_;
   c.path = path;
   c.read_only = options.mode == OpenMode::kReadOnly;
-  const int flags = (c.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) |
-                    SQLITE_OPEN_EXRESCODE;
-  const int rc = sqlite3_open_v2(path.c_str(), &c.db, flags, nullptr);
-  if (rc != SQLITE_OK) c.Fail(rc, nullptr);  // ~Connection closes the handle sqlite returned.
-  c.Check(sqlite3_busy_timeout(c.db, options.busy_timeout_ms), nullptr);
+  c.busy_timeout_ms = options.busy_timeout_ms;
+  c.OpenHandle(false);
 
   // Read the header before changing anything, so another application's file is left untouched.
-  const bool empty = CheckSchemaState(c);
+  bool empty = false;
+  try {
+    empty = CheckSchemaState(c);
+  } catch (const SqliteError& e) {
+    // A WAL database in a folder this process cannot write, with no writer active (no -wal file):
+    // SQLite cannot create the -shm it reads through, and says "attempt to write a readonly
+    // database". Nobody can be writing it then, which is what immutable=1 promises SQLite
+    // (sqlite.org/uri.html); a writer that starts later is noticed by LeaveImmutableIfWritten.
+    const bool cannot_create_shm = e.code() == SQLITE_READONLY || e.code() == SQLITE_CANTOPEN;
+    if (!c.read_only || !cannot_create_shm || FileExists(path + "-wal") || !FileExists(path)) throw;
+    c.OpenHandle(true);
+    empty = CheckSchemaState(c);
+  }
   if (c.read_only) {
     if (empty) {
       throw SchemaError("'" + path + "' is empty, not a SpinGrasp database; the coordinator creates "
@@ -839,6 +906,7 @@ Database& Database::operator=(Database&&) noexcept = default;
 
 const std::string& Database::path() const { return connection_->path; }
 bool Database::read_only() const { return connection_->read_only; }
+bool Database::immutable() const { return connection_->immutable; }
 
 void Database::SetCrashPointForTesting(std::function<void(std::string_view point)> hook) {
   connection_->crash_hook = std::move(hook);
@@ -1322,7 +1390,8 @@ std::vector<StartRow> Database::StartsOf(std::int64_t table_id, std::int64_t tas
   return rows;
 }
 
-std::vector<LookupEntry> Database::LookupEntries(std::int64_t table_id, LookupRule rule) {
+std::vector<LookupEntry> Database::LookupEntries(std::int64_t table_id, LookupRule rule,
+                                                std::vector<std::string>* skipped) {
   Connection& c = *connection_;
   Transaction transaction(c, Transaction::Kind::kRead, "LookupEntries");
   RequireTable(c, table_id);
@@ -1332,18 +1401,45 @@ std::vector<LookupEntry> Database::LookupEntries(std::int64_t table_id, LookupRu
     Statement row(c, HasMatingPointColumns(c) ? (best ? kSqlLookupBest : kSqlLookupFirst)
                                               : (best ? kSqlLookupBestV1 : kSqlLookupFirstV1));
     row.BindInt(1, table_id);
+    // A row that does not decode (a column of the wrong type, p1 that is not a list of numbers) is
+    // skipped and reported, not fatal: one bad row must not keep a daemon from serving the others.
+    static const char* const kColumns[] = {"task_id", "phi1_deg", "phi2_deg", "phi3_deg", "spin_deg_s",
+                                           "start_index", "seed", "gamma_margin", "gamma_energy",
+                                           "worst_violation", "p1", "p3", "feasible_starts",
+                                           "mating_point_x", "mating_point_z"};
     while (row.Step()) {
+      const std::string name = "task " + std::to_string(row.Int(0)) + " start " + std::to_string(row.Int(5));
+      std::string problem;
+      for (int k : {0, 5, 6, 12}) {
+        if (sqlite3_column_type(row.statement(), k) != SQLITE_INTEGER) problem = std::string(kColumns[k]) + " is not an integer";
+      }
+      for (int k : {1, 2, 3, 4, 7, 8, 9, 13, 14}) {
+        const int type = sqlite3_column_type(row.statement(), k);
+        const bool nullable = k == 9 || k >= 13;
+        if (!(type == SQLITE_INTEGER || type == SQLITE_FLOAT || (nullable && type == SQLITE_NULL)))
+          problem = std::string(kColumns[k]) + " is not a number";
+      }
       LookupEntry entry;
-      entry.key = GridPoint{row.Int(0), row.Real(1), row.Real(2), row.Real(3), row.Real(4)};
-      entry.start_index = static_cast<int>(row.Int(5));
-      entry.seed = SeedFromSql(row.Int(6));
-      entry.gamma_margin = row.Real(7);
-      entry.gamma_energy = row.Real(8);
-      entry.worst_violation = row.OptionalReal(9);
-      entry.p1 = ParseVector(c, "p1", row.Text(10));
-      if (!row.IsNull(11)) entry.p3 = ParseVector(c, "p3", row.Text(11));
-      entry.feasible_starts = static_cast<int>(row.Int(12));
-      entry.mating_point = ReadMatingPoint(c, row, 13);
+      if (problem.empty()) {
+        try {
+          entry.key = GridPoint{row.Int(0), row.Real(1), row.Real(2), row.Real(3), row.Real(4)};
+          entry.start_index = static_cast<int>(row.Int(5));
+          entry.seed = SeedFromSql(row.Int(6));
+          entry.gamma_margin = row.Real(7);
+          entry.gamma_energy = row.Real(8);
+          entry.worst_violation = row.OptionalReal(9);
+          entry.p1 = ParseVector(c, "p1", row.Text(10));
+          if (!row.IsNull(11)) entry.p3 = ParseVector(c, "p3", row.Text(11));
+          entry.feasible_starts = static_cast<int>(row.Int(12));
+          entry.mating_point = ReadMatingPoint(c, row, 13);
+        } catch (const StorageError& e) {
+          problem = e.what();
+        }
+      }
+      if (!problem.empty()) {
+        if (skipped) skipped->push_back(name + ": " + problem);
+        continue;
+      }
       entries.push_back(std::move(entry));
     }
   }

@@ -64,6 +64,10 @@ class Database {
 
   const std::string& path() const;
   bool read_only() const;
+  // A read-only open of a WAL database whose folder this process cannot write, with no writer
+  // active (no -wal file), is immutable (SQLite's immutable=1): read as the file is, without locks.
+  // Each read checks for a -wal file first and, once a writer has started, reopens normally.
+  bool immutable() const;
 
   // --- Scenarios --------------------------------------------------------------------------------
 
@@ -138,9 +142,12 @@ class Database {
   std::optional<TaskRecord> Task(std::int64_t table_id, std::int64_t task_id);
   std::vector<TaskRecord> TasksInState(std::int64_t table_id, TaskState state);  // By task_id.
   std::vector<StartRow> StartsOf(std::int64_t table_id, std::int64_t task_id);  // By start_index.
-  // One entry per done grid point with a feasible start, ordered by task_id.
+  // One entry per done grid point with a feasible start, ordered by task_id. A row that does not
+  // decode (a value of the wrong type, p1 or p3 not a JSON list of numbers) is left out, and named
+  // with its problem in *skipped when given.
   std::vector<LookupEntry> LookupEntries(std::int64_t table_id,
-                                         LookupRule rule = LookupRule::kBestMargin);
+                                         LookupRule rule = LookupRule::kBestMargin,
+                                         std::vector<std::string>* skipped = nullptr);
 
   // PRAGMA integrity_check: "ok", or the problems it lists, one per line.
   std::string IntegrityCheck();

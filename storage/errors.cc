@@ -24,4 +24,11 @@ SqliteError::SqliteError(int code, int extended_code, std::string sqlite_message
       sqlite_message_(std::move(sqlite_message)),
       sql_(std::move(sql)) {}
 
+bool IsBadDatabaseFile(const StorageError& e) {
+  if (dynamic_cast<const SchemaError*>(&e) != nullptr) return true;
+  const auto* sqlite = dynamic_cast<const SqliteError*>(&e);
+  return sqlite != nullptr &&
+         (sqlite->code() == SQLITE_NOTADB || sqlite->code() == SQLITE_CORRUPT || sqlite->code() == SQLITE_CANTOPEN);
+}
+
 }  // namespace spingrasp::storage

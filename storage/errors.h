@@ -49,4 +49,11 @@ class ReadOnlyError : public StorageError {
   using StorageError::StorageError;
 };
 
+// True when `e` says the database FILE is unusable, so that running again will not help: not a
+// SpinGrasp database or of a newer schema (SchemaError), SQLite's "file is not a database"
+// (SQLITE_NOTADB) or "database disk image is malformed" (SQLITE_CORRUPT), or a file that cannot be
+// opened (SQLITE_CANTOPEN: missing, or a folder). Every executable exits 2 for these and 3 for any
+// other StorageError (docs/exit-codes.md).
+bool IsBadDatabaseFile(const StorageError& e);
+
 }  // namespace spingrasp::storage

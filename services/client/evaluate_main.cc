@@ -15,6 +15,7 @@
 #include "services/client/evaluation.h"
 #include "services/client/pictures.h"
 #include "services/common/cli_main.h"
+#include "services/common/database_exit.h"
 #include "services/common/plan_client.h"
 #include "services/common/plan_codec.h"
 
@@ -246,5 +247,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return RunMain<storage::SchemaError>("spingrasp-evaluate", [&] { return Run(argc, argv); });
+  return RunMain("spingrasp-evaluate",
+                 [&] { return WithDatabaseExitCodes("spingrasp-evaluate", [&] { return Run(argc, argv); }); });
 }

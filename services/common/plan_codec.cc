@@ -91,7 +91,8 @@ LoadedTable LoadTable(storage::Database& db, const std::string& name, storage::L
     }
     t.scenario = std::move(parsed);
   }
-  t.entries = ToTableEntries(db.LookupEntries(info->table_id, rule), ApproachParameterCount(*t.scenario), &t.skipped);
+  const std::vector<storage::LookupEntry> stored = db.LookupEntries(info->table_id, rule, &t.skipped);
+  t.entries = ToTableEntries(stored, ApproachParameterCount(*t.scenario), &t.skipped);
   return t;
 }
 

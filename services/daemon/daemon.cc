@@ -161,7 +161,8 @@ struct PlanningDaemon::Context {
             old->second.info.status != t.info.status) {
           Log("table '" + name + "' (" + std::string(storage::ToString(t.info.status)) + "): " +
               std::to_string(t.entries.size()) + " feasible entries (" + std::string(ToString(options.rule)) +
-              "), scenario " + t.info.spec.scenario_hash.substr(0, 12) + " '" + t.scenario->name + "'");
+              "), " + std::to_string(t.skipped.size()) + " skipped, scenario " +
+              t.info.spec.scenario_hash.substr(0, 12) + " '" + t.scenario->name + "'");
           for (const std::string& s : t.skipped) Log("table '" + name + "': skipped entry " + s);
         }
         tables[name] = std::move(t);
@@ -391,6 +392,10 @@ PlanningDaemon::PlanningDaemon(const DaemonOptions& options) : context_(std::mak
   storage::DatabaseOptions db_options;
   db_options.mode = storage::OpenMode::kReadOnly;
   c.db = std::make_unique<storage::Database>(options.db_path, db_options);
+  if (c.db->immutable()) {
+    Log("database " + options.db_path + " opened immutable: its folder is not writable by this process and no "
+        "coordinator writes it (no -wal file); reopened normally once one does");
+  }
   for (const std::string& name : options.tables) {
     if (!c.db->FindTable(name)) {
       std::string known;

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "services/common/cli_main.h"
+#include "services/common/database_exit.h"
 #include "services/common/log.h"
 #include "services/common/log_option.h"
 #include "services/daemon/daemon.h"
@@ -94,6 +95,7 @@ int Run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   // A bad stored scenario is bad input; its what() names the database and the scenario's hash.
-  return spingrasp::services::RunMain<spingrasp::storage::SchemaError, spingrasp::ScenarioError>(
-      "spingrasp-daemon", [&] { return Run(argc, argv); });
+  return spingrasp::services::RunMain<spingrasp::ScenarioError>("spingrasp-daemon", [&] {
+    return spingrasp::services::WithDatabaseExitCodes("spingrasp-daemon", [&] { return Run(argc, argv); });
+  });
 }
