@@ -2,10 +2,12 @@
 // StartOutcomeFromJson (start outcomes of `spingrasp search` output) and ManeuverParametersFromJson
 // (`simulate --params` files). The text is parsed as the callers do (nlohmann::json::parse; its
 // parse_error is the caller's to catch). Documented errors: std::invalid_argument.
-// Property: what the decoders accept, ToJson gives back in a form they accept again.
+// Property: what the decoders accept, ToJson gives back in a form they accept again, and that decodes
+// to the same value (its JSON text is the same).
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -18,7 +20,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const spingrasp::StartOutcome s = spingrasp::StartOutcomeFromJson(j);
     try {
-      (void)spingrasp::StartOutcomeFromJson(spingrasp::ToJson(s));
+      const nlohmann::json once = spingrasp::ToJson(s);
+      const std::string twice = spingrasp::ToJson(spingrasp::StartOutcomeFromJson(once)).dump();
+      if (twice != once.dump())
+        spingrasp::fuzz::PropertyFailed("ToJson(StartOutcomeFromJson(ToJson(s))) == ToJson(s)", once.dump() + " vs " + twice);
     } catch (const std::invalid_argument& e) {
       spingrasp::fuzz::PropertyFailed("StartOutcomeFromJson(ToJson(s))", e.what());
     }
@@ -28,7 +33,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const spingrasp::ManeuverParameters p = spingrasp::ManeuverParametersFromJson(j, "fuzz.json");
     try {
-      (void)spingrasp::ManeuverParametersFromJson(spingrasp::ToJson(p), "ToJson");
+      const nlohmann::json once = spingrasp::ToJson(p);
+      const std::string twice = spingrasp::ToJson(spingrasp::ManeuverParametersFromJson(once, "ToJson")).dump();
+      if (twice != once.dump())
+        spingrasp::fuzz::PropertyFailed("ToJson(ManeuverParametersFromJson(ToJson(p))) == ToJson(p)",
+                                        once.dump() + " vs " + twice);
     } catch (const std::invalid_argument& e) {
       spingrasp::fuzz::PropertyFailed("ManeuverParametersFromJson(ToJson(p))", e.what());
     }

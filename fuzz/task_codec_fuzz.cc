@@ -2,7 +2,8 @@
 // TaskAssignment: ParseAssignmentOptions (the solver_options text, when this tree has it), then
 // SolverOptionsFromJson / MakeSearchOptions / DefaultAttemptTimeoutS on the JSON, and the status
 // name decoders. Documented errors: std::invalid_argument.
-// Property: options that decode encode (SolverOptionsToJson) to JSON that decodes again.
+// Property: options that decode encode (SolverOptionsToJson) to JSON that decodes again to the same
+// options (the same JSON text).
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -20,7 +21,11 @@ void DecodeOptions(const nlohmann::json& j, int starts, std::uint64_t seed) {
   try {
     const SolverOptions o = coordinator::SolverOptionsFromJson(j);
     try {
-      (void)coordinator::SolverOptionsFromJson(coordinator::SolverOptionsToJson(o));
+      const nlohmann::json once = coordinator::SolverOptionsToJson(o);
+      const std::string twice = coordinator::SolverOptionsToJson(coordinator::SolverOptionsFromJson(once)).dump();
+      if (twice != once.dump())
+        fuzz::PropertyFailed("SolverOptionsToJson(SolverOptionsFromJson(SolverOptionsToJson(o))) == SolverOptionsToJson(o)",
+                             once.dump() + " vs " + twice);
       (void)coordinator::DefaultAttemptTimeoutS(1, o);
     } catch (const std::invalid_argument& e) {
       fuzz::PropertyFailed("SolverOptionsFromJson(SolverOptionsToJson(o))", e.what());
