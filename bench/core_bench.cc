@@ -71,6 +71,61 @@ int main(int argc, char** argv) {
            bench::TimePerCall([&] { ComputeSignedDistances(world, robot, data, X_OT, req, &res); sink = res.least_distance; }, 2000));
   }
   {
+    // Where an exact gradient's time goes: the approach without the tracking block (the search's
+    // stage 1), then with one part switched off at a time; the differences are the parts' costs.
+    const GraspTask task = GraspTask::FromDegrees(30, 0, 0, 4);
+    NlpEvaluation eval;
+    auto time_gradient = [&](const char* name, const ApproachOptions& o) {
+      ApproachProblem problem(scenario, task, o);
+      const double value = bench::TimePerCall([&] { problem.Evaluate(p, false, &eval); }, 10, 5);
+      const double gradient = bench::TimePerCall([&] { problem.Evaluate(p, true, &eval); }, 3, 5);
+      std::printf("%-44s %10.3f us values, %10.3f us gradients (%.1f values)\n", name, value * 1e6, gradient * 1e6,
+                  gradient / value);
+      return gradient;
+    };
+    ApproachOptions stage1;
+    stage1.constrain_tracking = false;
+    const double full = time_gradient("stage 1 (no tracking block)", stage1);
+    ApproachOptions no_collision = stage1;
+    no_collision.check_collisions = false;
+    const double without_distances = time_gradient("  without collision rows", no_collision);
+    ApproachOptions one_point = stage1;
+    one_point.quadrature_points = 1;
+    const double one_point_quadrature = time_gradient("  with 1 quadrature point per span", one_point);
+    std::printf("%-44s %10.3f us (distance rows), %.3f us (Gamma quadrature, by %d/%d of the difference)\n",
+                "  gradient parts", (full - without_distances) * 1e6,
+                (full - one_point_quadrature) * 1e6 * stage1.quadrature_points / (stage1.quadrature_points - 1),
+                stage1.quadrature_points, stage1.quadrature_points - 1);
+  }
+  {
+    // Gamma_energy's quadrature error: Gauss-Legendre with 1..4 points per knot span at five seeded
+    // straight-line approaches, relative to 5 points per span (the most nlp_rows.h tabulates).
+    std::printf("# Gamma_energy relative to 5 points per span (5 seeded approaches): points per span: worst |error|\n");
+    const GraspTask task = GraspTask::FromDegrees(30, 0, 0, 4);
+    std::mt19937 gamma_rng(11);
+    std::vector<Eigen::VectorXd> points;
+    for (int i = 0; i < 5; ++i)
+      points.push_back(layout.StraightLineParameters(
+          scenario.theta_in + 0.5 * Eigen::VectorXd::NullaryExpr(7, [&] { return u(gamma_rng); })));
+    auto gamma_at = [&](int per_span, const Eigen::VectorXd& x) {
+      ApproachOptions o;
+      o.constrain_tracking = false;
+      o.quadrature_points = per_span;
+      ApproachProblem problem(scenario, task, o);
+      NlpEvaluation eval;
+      problem.Evaluate(x, false, &eval);
+      return problem.last_diagnostics().gamma_energy;
+    };
+    std::vector<double> reference;
+    for (const auto& x : points) reference.push_back(gamma_at(5, x));
+    for (int per_span : {1, 2, 3, 4}) {
+      double worst = 0;
+      for (size_t i = 0; i < points.size(); ++i)
+        worst = std::max(worst, std::abs(gamma_at(per_span, points[i]) - reference[i]) / reference[i]);
+      std::printf("  %d points per span%28s %10.2e\n", per_span, "", worst);
+    }
+  }
+  {
     ApproachProblem problem(scenario, GraspTask::FromDegrees(30, 0, 0, 4));
     NlpEvaluation eval;
     report("approach constraints + cost, values", bench::TimePerCall([&] { problem.Evaluate(p, false, &eval); }, 10, 5));

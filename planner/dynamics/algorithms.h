@@ -226,11 +226,24 @@ MatX<T> MassMatrix(const MultibodyModel& model, const MultibodyData<T>& data) {
 /// joint accelerations qdd, returns the base wrench (base coordinates, about the base origin) that the
 /// motion needs and leaves the joint torques in data.tau. Equals M [A_B; qdd] + C(q, V_B, qd).
 template <typename T>
+Vec6<T> RneaAfterKinematics(const MultibodyModel& model, MultibodyData<T>& data, const In<Vec6<T>>& V_B,
+                            const In<VecX<T>>& qd, const In<Vec6<T>>& A_B, const In<VecX<T>>& qdd);
+
+template <typename T>
 Vec6<T> Rnea(const MultibodyModel& model, MultibodyData<T>& data, const In<VecX<T>>& q, const In<Vec6<T>>& V_B,
              const In<VecX<T>>& qd, const In<Vec6<T>>& A_B, const In<VecX<T>>& qdd) {
+  KinematicsRelativeToBase(model, data, q);
+  return RneaAfterKinematics(model, data, V_B, qd, A_B, qdd);
+}
+
+/// Rnea's passes for the configuration that KinematicsRelativeToBase (or CompositeInertia, which runs
+/// it) last saw: callers that already hold data.X_parent at q skip the kinematics, which in AdScalar
+/// costs as much as the passes themselves.
+template <typename T>
+Vec6<T> RneaAfterKinematics(const MultibodyModel& model, MultibodyData<T>& data, const In<Vec6<T>>& V_B,
+                            const In<VecX<T>>& qd, const In<Vec6<T>>& A_B, const In<VecX<T>>& qdd) {
   CheckJointVector(model, qd.size(), "joint rates qd");
   CheckJointVector(model, qdd.size(), "joint accelerations qdd");
-  KinematicsRelativeToBase(model, data, q);
   const int nb = model.num_bodies();
   data.v[0] = V_B;
   data.a[0] = A_B;
@@ -263,16 +276,34 @@ struct FloatingBaseAcceleration {
 /// Inverse dynamics with an unactuated base: the base acceleration that makes the base wrench zero,
 /// and the joint torques that then produce qdd (RBDA 9.5, via two RNEA-equivalent passes).
 template <typename T>
+FloatingBaseAcceleration<T> FloatingBaseInverseDynamicsAfterInertia(const MultibodyModel& model,
+                                                                    MultibodyData<T>& data,
+                                                                    const Eigen::LLT<Mat6<T>>& I_C_llt,
+                                                                    const In<Vec6<T>>& V_B, const In<VecX<T>>& qd,
+                                                                    const In<VecX<T>>& qdd);
+
+template <typename T>
 FloatingBaseAcceleration<T> FloatingBaseInverseDynamics(const MultibodyModel& model, MultibodyData<T>& data,
                                                         const In<VecX<T>>& q, const In<Vec6<T>>& V_B,
                                                         const In<VecX<T>>& qd, const In<VecX<T>>& qdd) {
-  // With A_B = 0 the base wrench is H_bm qdd + c_b; RNEA is linear in A_B, so A_B = -I_C^-1 (that).
-  const Vec6<T> w0 = Rnea(model, data, q, V_B, qd, Vec6<T>::Zero(), qdd);
-  const VecX<T> tau0 = data.tau;
   CompositeInertia(model, data, q);
+  return FloatingBaseInverseDynamicsAfterInertia(model, data, Eigen::LLT<Mat6<T>>(data.I_C), V_B, qd, qdd);
+}
+
+/// FloatingBaseInverseDynamics for the configuration CompositeInertia last saw, with I_C's Cholesky
+/// factor: the Gamma_energy quadrature and the stabilisation have both already, and in AdScalar a
+/// second CRBA would double the cost.
+template <typename T>
+FloatingBaseAcceleration<T> FloatingBaseInverseDynamicsAfterInertia(const MultibodyModel& model,
+                                                                    MultibodyData<T>& data,
+                                                                    const Eigen::LLT<Mat6<T>>& I_C_llt,
+                                                                    const In<Vec6<T>>& V_B, const In<VecX<T>>& qd,
+                                                                    const In<VecX<T>>& qdd) {
+  // With A_B = 0 the base wrench is H_bm qdd + c_b; RNEA is linear in A_B, so A_B = -I_C^-1 (that).
+  const Vec6<T> w0 = RneaAfterKinematics(model, data, V_B, qd, Vec6<T>::Zero(), qdd);
   FloatingBaseAcceleration<T> out;
-  out.A_B = -data.I_C.llt().solve(w0);
-  out.tau = tau0 + data.H_bm.transpose() * out.A_B;
+  out.A_B = -I_C_llt.solve(w0);
+  out.tau = data.tau + data.H_bm.transpose() * out.A_B;
   data.tau = out.tau;
   return out;
 }

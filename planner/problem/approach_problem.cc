@@ -2,12 +2,15 @@
 // evaluation that runs on double (values) and AdScalar (values and exact derivatives).
 #include "planner/problem/approach_problem.h"
 
+#include <array>
 #include <cmath>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 
 #include "planner/collision/collision_world.h"
 #include "planner/dynamics/autodiff.h"
+#include "planner/dynamics/joint_power.h"
 #include "planner/problem/nlp_rows.h"
 #include "planner/problem/servicer_maneuver.h"
 #include "planner/problem/spline_trajectory.h"
@@ -421,8 +424,11 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
   SignedDistanceRequest request;
   diagnostics_.min_signed_distance = INFINITY;
   // d = nhat . (p_b - p_a) to first order; the witness points move with their bodies (Target bodies
-  // do not depend on x). data.X_O must hold the configuration the distance was computed at.
-  auto StoreDistance = [&](int c, const PairSignedDistance& d, int out_row) {
+  // do not depend on x). `point_derivatives` gives a robot point's derivatives (3 x directions) from
+  // its body and position in O at the configuration the distance was computed at.
+  using PointDerivatives = Eigen::Matrix<double, 3, kMaxAdDirections>;
+  auto StoreDistance = [&](int c, const PairSignedDistance& d, int out_row,
+                           const std::function<PointDerivatives(int, const Vector3d&)>& point_derivatives) {
     if (d.distance < diagnostics_.min_signed_distance) {
       diagnostics_.min_signed_distance = d.distance;
       diagnostics_.min_distance_pair = c;
@@ -430,35 +436,64 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     if constexpr (kAd) {
       AdScalar value = AdConstant(d.distance, nd);
       const CollisionPair& pair = scenario_.pairs[c];
-      auto moving_point = [&](int body_index, const Vector3d& p_world) -> Vec3<AdScalar> {
+      auto moving = [&](int body_index, const Vector3d& p_world) -> PointDerivatives {
         const CollisionBody& cb = scenario_.collision_bodies[body_index];
-        if (cb.on_target) return p_world.cast<AdScalar>();
-        const Vector3d p_local = X_O_bodies[cb.robot_body].Inverse() * p_world;
-        return data.X_O[cb.robot_body] * p_local.cast<AdScalar>();
+        if (cb.on_target) return PointDerivatives::Zero();
+        return point_derivatives(cb.robot_body, p_world);
       };
-      const Vec3<AdScalar> a = moving_point(pair.a, d.p_Oa), b = moving_point(pair.b, d.p_Ob);
-      AdDerivatives grad = AdZeroDerivatives();
-      for (int i = 0; i < 3; ++i) {
-        grad += d.nhat_AB_O(i) * b(i).derivatives();
-        grad -= d.nhat_AB_O(i) * a(i).derivatives();
-      }
-      value.derivatives() = grad;
+      value.derivatives() = (d.nhat_AB_O.transpose() * (moving(pair.b, d.p_Ob) - moving(pair.a, d.p_Oa))).transpose();
       Store(value, out_row, out);
     } else {
       Store(d.distance, out_row, out);
     }
   };
+  // Through a body pose held in AdScalar (the tracking law's data.X_O).
+  auto derivatives_through_ad_poses = [&](int robot_body, const Vector3d& p_world) -> PointDerivatives {
+    PointDerivatives out_d = PointDerivatives::Zero();
+    if constexpr (kAd) {
+      const Vector3d p_local = X_O_bodies[robot_body].Inverse() * p_world;
+      const Vec3<AdScalar> p = data.X_O[robot_body] * p_local.cast<AdScalar>();
+      for (int i = 0; i < 3; ++i) out_d.row(i) = p(i).derivatives().transpose();
+    }
+    return out_d;
+  };
+  // At a via point the configuration is the base state (AdScalar from the replay) and the spline's
+  // joint angles: kinematics in double, and the point's derivatives in closed form,
+  //   dp = dp_OB + dR_OB p_B + sum over the joints k below the body of (a_k x (p - o_k)) dtheta_k,
+  // a_k and o_k joint k's axis and origin in O. An AdScalar forward kinematics at every via point
+  // cost a fifth of the stage-1 gradient.
+  PointDerivatives dp_OB = PointDerivatives::Zero();
+  std::array<PointDerivatives, 3> dR_OB_cols;  // column c: derivatives of R_OB's column c
+  Eigen::Matrix<double, Eigen::Dynamic, kMaxAdDirections> dq(robot.num_joints(), kMaxAdDirections);
+  Posed X_OB_value;
+  auto derivatives_at_via_point = [&](int robot_body, const Vector3d& p_world) -> PointDerivatives {
+    const Vector3d p_B = X_OB_value.R.transpose() * (p_world - X_OB_value.p);
+    PointDerivatives out_d = dp_OB;
+    for (int col = 0; col < 3; ++col) out_d += p_B(col) * dR_OB_cols[col];
+    for (int i = robot_body; i > 0; i = robot.body(i).parent) {
+      const Vector3d axis_O = X_O_bodies[i].R * robot.body(i).axis;
+      out_d += axis_O.cross(Vector3d(p_world - X_O_bodies[i].p)) * dq.row(i - 1);
+    }
+    return out_d;
+  };
   for (size_t k = 0; k < via_times_.size() && n_collision_ > 0; ++k) {
     sample(via_times_[k]);
     const Pose<T> X_OB = PoseOfState<T>(via_states[k]);
-    ForwardKinematics(robot, data, X_OB, js.q);
-    for (int b = 0; b < robot.num_bodies(); ++b)
-      X_O_bodies[b] = Posed(data.X_O[b].R.unaryExpr([](const T& v) { return ValueOf(v); }),
-                            data.X_O[b].p.unaryExpr([](const T& v) { return ValueOf(v); }));
+    X_OB_value = Posed(X_OB.R.unaryExpr([](const T& v) { return ValueOf(v); }),
+                       X_OB.p.unaryExpr([](const T& v) { return ValueOf(v); }));
+    const Eigen::VectorXd q_value = js.q.unaryExpr([](const T& v) { return ValueOf(v); });
+    if constexpr (kAd) {
+      for (int i = 0; i < 3; ++i) {
+        dp_OB.row(i) = X_OB.p(i).derivatives().transpose();
+        for (int col = 0; col < 3; ++col) dR_OB_cols[col].row(i) = X_OB.R(i, col).derivatives().transpose();
+      }
+      for (int j = 0; j < robot.num_joints(); ++j) dq.row(j) = js.q(j).derivatives().transpose();
+    }
+    ForwardKinematics(robot, data_values, X_OB_value, q_value);
+    X_O_bodies = data_values.X_O;
     const Posed X_OT = target_.BodyPose(via_times_[k]);
-    data_values.X_O = X_O_bodies;
     ComputeSignedDistances(*collision_, robot, data_values, X_OT, request, &distances);
-    for (int c = 0; c < n_pairs; ++c, ++row) StoreDistance(c, distances.pairs[c], row);
+    for (int c = 0; c < n_pairs; ++c, ++row) StoreDistance(c, distances.pairs[c], row, derivatives_at_via_point);
   }
 
   // Pre-grasp at the end of the approach: the point d_pre ahead of the tool along z_E is the grasp
@@ -553,7 +588,7 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
         data_values.X_O = X_O_bodies;
         request.skip_grasp_contact = true;
         ComputeSignedDistances(*collision_, robot, data_values, target_.BodyPose(t_next), request, &distances);
-        for (int c : tracking_pairs_) StoreDistance(c, distances.pairs[c], row++);
+        for (int c : tracking_pairs_) StoreDistance(c, distances.pairs[c], row++, derivatives_through_ad_poses);
       }
       if (k + 1 == options_.tracking_steps) {
         const Pose<T> X_OE = FramePose(robot, data, scenario_.gripper.tool_frame);
@@ -570,16 +605,27 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     }
   }
 
-  // Gamma_energy = integral of (tau . theta_dot)^2, Gauss-Legendre per knot span (smooth inside).
+  // Gamma_energy = integral of (tau . theta_dot)^2, Gauss-Legendre per knot span (smooth inside). The
+  // joint power and its partials in (q, qd, qdd) in closed form (planner/dynamics/joint_power.h),
+  // chained with the spline's derivatives: the same P as tau . qd from the inverse dynamics, whose
+  // 16-direction AD was half of a stage-1 gradient.
   T gamma = Lift<T>(0.0, nd);
   for (size_t i = 0; i < quad_times_.size(); ++i) {
     sample(quad_times_[i]);
-    CompositeInertia(robot, data, js.q);
-    Vec6<T> zero;
-    for (int r = 0; r < 6; ++r) zero(r) = Lift<T>(0.0, nd);
-    const Vec6<T> V_B = BaseTwistFromMomentum(data, js.qd, zero);
-    const auto id = FloatingBaseInverseDynamics(robot, data, js.q, V_B, js.qd, js.qdd);
-    const T power = id.tau.dot(js.qd);
+    const Eigen::VectorXd q = js.q.unaryExpr([](const T& v) { return ValueOf(v); });
+    const Eigen::VectorXd qd = js.qd.unaryExpr([](const T& v) { return ValueOf(v); });
+    const Eigen::VectorXd qdd = js.qdd.unaryExpr([](const T& v) { return ValueOf(v); });
+    T power;
+    if constexpr (kAd) {
+      const JointPower jp = FreeFloatingJointPower(robot, q, qd, qdd);
+      AdDerivatives d = AdZeroDerivatives();
+      for (int j = 0; j < robot.num_joints(); ++j)
+        d += jp.d_q(j) * js.q(j).derivatives() + jp.d_qd(j) * js.qd(j).derivatives() +
+             jp.d_qdd(j) * js.qdd(j).derivatives();
+      power = AdScalar(jp.power, d);
+    } else {
+      power = FreeFloatingJointPowerValue(robot, data_values, q, qd, qdd);
+    }
     gamma += T(quad_weights_[i]) * power * power;
   }
   diagnostics_.gamma_energy = ValueOf(gamma);

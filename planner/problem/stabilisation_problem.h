@@ -111,7 +111,7 @@ CompoundInstant<T> CompoundDynamics(const CompoundSystem& system, MultibodyData<
   out.V_B = I_C.solve(Vec6<T>(X_OB.ApplyInverseForce(h_O) - data.H_bm * joints.qd));
   // Floating-base inverse dynamics (as FloatingBaseInverseDynamics, reusing this composite inertia):
   // RNEA at zero base acceleration, then the A_B that zeroes the base wrench (RNEA is affine in A_B).
-  const Vec6<T> w0 = Rnea(model, data, joints.q, out.V_B, joints.qd, Vec6<T>::Zero(), joints.qdd);
+  const Vec6<T> w0 = RneaAfterKinematics(model, data, out.V_B, joints.qd, Vec6<T>::Zero(), joints.qdd);
   out.A_B = -I_C.solve(w0);
   out.tau = data.tau + data.H_bm.transpose() * out.A_B;
   data.tau = out.tau;
