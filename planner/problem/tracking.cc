@@ -57,7 +57,11 @@ VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target,
   const int n = robot.num_joints();
   const int tool = scenario.gripper.tool_frame;
   ConfigurationTerms<T>(robot, data, PoseOfState<T>(xb), q);
-  const MatX<T> J = GeneralisedJacobian(robot, data, tool);
+  // The generalised Jacobian J* = J_m - J_b I_C^-1 H_bm, keeping I_C^-1 H_bm: under zero momentum the
+  // base twist is -(I_C^-1 H_bm) qd, so it needs no second factorisation of I_C.
+  const Mat6X<T> J_full = FrameJacobian(robot, data, tool);
+  const Mat6X<T> base_reaction = Eigen::LLT<Mat6<T>>(data.I_C).solve(data.H_bm);
+  const MatX<T> J = J_full.rightCols(n) - J_full.leftCols(6) * base_reaction;
   const Pose<T> X_OE = FramePose(robot, data, tool);
   const double t_grasp = ref.t_start + ref.duration;
   const double tr = std::min(t, t_grasp);
@@ -80,23 +84,20 @@ VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target,
   Mat6<T> JJt = J * J.transpose();
   for (int i = 0; i < 6; ++i) JJt(i, i) += T(options.damping * options.damping);
   const Eigen::LLT<Mat6<T>> llt(JJt);
-  const Eigen::Matrix<T, Eigen::Dynamic, 6> Jpinv = J.transpose() * llt.solve(Mat6<T>(Mat6<T>::Identity()));
   const Eigen::VectorXd lo = robot.LowerLimits(), hi = robot.UpperLimits();
   VecX<T> toward_mid(n);
   for (int j = 0; j < n; ++j) {
     const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
     toward_mid(j) = T(options.null_space_gain / (half * half)) * (T(mid) - q(j));
   }
-  VecX<T> qd = Jpinv * v + (toward_mid - Jpinv * (J * toward_mid));
+  // J# v + (I - J# J) m with J# = J^T (J J^T + d^2 I)^-1, as one solve: in AdScalar, forming J# costs
+  // six solves and a 7 x 6 x 6 product.
+  VecX<T> qd = toward_mid + J.transpose() * llt.solve(Vec6<T>(v - J * toward_mid));
   // Fade the law in from the approach's rest (phases.tracking_ramp): the quintic's value, slope and
   // curvature vanish at the boundary, so rates, accelerations and jerks join the spline's zeros.
   const double ramp = scenario.phases.tracking_ramp;
   if (ref.fade_in && ramp > 0.0 && t < ref.t_start + ramp) qd *= T(Quintic((t - ref.t_start) / ramp));
-  if (V_B) {
-    Vec6<T> zero;
-    for (int i = 0; i < 6; ++i) zero(i) = q(0) * T(0.0);
-    *V_B = BaseTwistFromMomentum(data, qd, zero);
-  }
+  if (V_B) *V_B = -(base_reaction * qd);
   return qd;
 }
 
