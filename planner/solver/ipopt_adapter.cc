@@ -369,6 +369,10 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
     o.SetNumericValue(name, options.bound_push);  // IsValid keeps it <= 0.5, the fractions' cap
   }
   o.SetStringValue("linear_solver", "mumps");
+  // MUMPS's automatic scaling (77) is recomputed at every factorisation and was 30-60% of Ipopt's own
+  // time per iteration on the approach and stabilisation KKT systems; without it the same starts
+  // reached the same outcomes (docs/benchmarks.md, "Solve time").
+  o.SetIntegerValue("mumps_scaling", 0);
   if (options.derivative_test) {
     o.SetStringValue("derivative_test", "first-order");
     o.SetNumericValue("derivative_test_perturbation", 1e-6);
