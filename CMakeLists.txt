@@ -13,6 +13,20 @@ option(SPINGRASP_BUILD_BENCH "Build the benchmarks in bench/" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SpinGraspHelpers)
+include(SpinGraspArch)
+
+# Instruction set. The planner's exact derivatives are forward-mode AD on 16-wide derivative vectors;
+# with AVX2 and FMA they take 30-45% less time (docs/benchmarks.md, "Solve time"). "auto" uses
+# x86-64-v3 when the building machine has it (the binaries then need it too); set SPINGRASP_ARCH to
+# "" for binaries that run on any x86-64, e.g. a container image built on one machine for many.
+set(SPINGRASP_ARCH "auto" CACHE STRING "-march value: auto, empty (compiler default), or e.g. x86-64-v3, native")
+spingrasp_select_arch("${SPINGRASP_ARCH}" spingrasp_march)
+if(spingrasp_march)
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-march=${spingrasp_march}>)
+  message(STATUS "SpinGrasp: compiling for -march=${spingrasp_march} (SPINGRASP_ARCH=${SPINGRASP_ARCH})")
+else()
+  message(STATUS "SpinGrasp: compiling for the compiler's default x86-64 (SPINGRASP_ARCH=${SPINGRASP_ARCH})")
+endif()
 
 # Third-party packages, all from Debian 12 (deploy/install-deps.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
