@@ -77,6 +77,8 @@ SolveResult SolveNlpWithRowScreening(NlpProblem& problem, const PrimalDual& star
   for (int i : ScreenRows(problem, eval, screening.slack)) included[i] = 1;
   PrimalDual from;
   from.x = start.x;
+  SolverOptions round_options = options;
+  Eigen::VectorXd lambda_full = Eigen::VectorXd::Zero(m);  // the last round's multipliers, full size
   SolveResult total;
   for (int round = 1;; ++round) {
     const bool last = round == screening.max_rounds;
@@ -85,7 +87,9 @@ SolveResult SolveNlpWithRowScreening(NlpProblem& problem, const PrimalDual& star
     for (int i = 0; i < m; ++i)
       if (included[i]) rows.push_back(i);
     RowSubsetProblem subset(problem, rows);
-    SolveResult r = SolveNlp(subset, from, options);
+    from.lambda.resize(static_cast<Eigen::Index>(rows.size()));
+    for (size_t k = 0; k < rows.size(); ++k) from.lambda(k) = lambda_full(rows[k]);
+    SolveResult r = SolveNlp(subset, from, round_options);
     // Accumulate the effort of every round.
     total.iterations += r.iterations;
     total.evaluations += r.evaluations;
@@ -126,7 +130,16 @@ SolveResult SolveNlpWithRowScreening(NlpProblem& problem, const PrimalDual& star
       }
       return total;
     }
+    // The next round resumes from this one's primal-dual point: the rows it kept keep their
+    // multipliers, the added ones start at zero (inactive, they were outside the slack). A cold
+    // restart would throw away what the round learnt about the active set.
     from.x = r.solution.x;
+    from.z_lower = r.solution.z_lower;
+    from.z_upper = r.solution.z_upper;
+    lambda_full.setZero();
+    if (r.solution.lambda.size() == static_cast<Eigen::Index>(rows.size()))
+      for (size_t k = 0; k < rows.size(); ++k) lambda_full(rows[k]) = r.solution.lambda(k);
+    round_options.warm_start = from.z_lower.size() == from.x.size() && from.z_upper.size() == from.x.size();
   }
 }
 
