@@ -2,6 +2,7 @@
 #include "proto/validate.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <set>
 #include <sstream>
@@ -54,9 +55,21 @@ class Checker {
     }
     return true;
   }
+  // Ids (of workers, clients, requests, tables, builds, hashes) end up in log lines, SQL rows and
+  // file names: a control character (a newline could forge a log line) is refused, never stored.
   template <size_t N>
   void Id(const std::string& field, const char (&text)[N]) {
-    if (Terminated(field, text) && text[0] == '\0') Fail(field, "empty");
+    if (!Terminated(field, text)) return;
+    if (text[0] == '\0') Fail(field, "empty");
+    for (size_t i = 0; text[i] != '\0'; ++i) {
+      const unsigned char ch = static_cast<unsigned char>(text[i]);
+      if (ch < 0x20 || ch == 0x7f) {
+        char code[8];
+        std::snprintf(code, sizeof code, "0x%02x", ch);
+        Fail(field, std::string("control character ") + code + " at offset " + std::to_string(i));
+        return;
+      }
+    }
   }
 
   template <typename Enum>

@@ -98,6 +98,9 @@ bool WorkerOptions::IsValid(std::string* why) const {
   if (max_tasks < 0) return fail("max_tasks must be >= 0");
   if (!(abandon_grace_s > 0) || !std::isfinite(abandon_grace_s)) return fail("abandon_grace_s must be positive");
   if (restarts < 0) return fail("restarts must be >= 0");
+  for (const char ch : worker_id) {
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) return fail("worker_id contains a control character");
+  }
   if (worker_id.size() > static_cast<size_t>(spingrasp_msg_MAX_ID_LENGTH)) {
     return fail("worker_id longer than " + std::to_string(spingrasp_msg_MAX_ID_LENGTH) + " characters");
   }

@@ -59,6 +59,25 @@ void AppendJsonString(std::string& out, std::string_view s) {
   out += '"';
 }
 
+void AppendEscapedText(std::string& out, std::string_view s) {
+  for (const char c : s) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (u < 0x20 || u == 0x7f) {
+      char buffer[8];
+      std::snprintf(buffer, sizeof buffer, "\\x%02x", static_cast<unsigned>(u));
+      out += buffer;
+    } else {
+      out += c;
+    }
+  }
+}
+
 void AppendValue(std::string& out, const FieldValue& v) {
   if (const auto* s = std::get_if<std::string>(&v)) {
     AppendJsonString(out, *s);
@@ -132,18 +151,19 @@ std::string JsonLine(std::string_view time, Level level, std::string_view compon
   return line;
 }
 
+std::string TextLine(std::string_view time, std::string_view component, std::string_view text) {
+  std::string line(time);
+  line += ' ';
+  AppendEscapedText(line, component);
+  line += ": ";
+  AppendEscapedText(line, text);
+  return line;
+}
+
 void Record(Level level, std::string_view component, std::string_view event, std::string_view text,
             const Fields& fields) {
-  std::string line;
-  if (CurrentFormat() == Format::kJson) {
-    line = JsonLine(UtcStamp(), level, component, event, text, fields);
-  } else {
-    line = UtcStamp();
-    line += ' ';
-    line.append(component);
-    line += ": ";
-    line.append(text);
-  }
+  std::string line = CurrentFormat() == Format::kJson ? JsonLine(UtcStamp(), level, component, event, text, fields)
+                                                      : TextLine(UtcStamp(), component, text);
   line += '\n';
   WriteAll(line);
 }

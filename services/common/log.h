@@ -36,6 +36,10 @@ void Record(Level level, std::string_view component, std::string_view event, std
 // An info record with event "message": the plain form for free text.
 void LogLine(std::string_view component, std::string_view text);
 
+// The text line Record would print at `time`: control characters of component and text written as
+// \n, \r, \t or \xNN, so that one record is one line whatever a peer put into an id or a message.
+std::string TextLine(std::string_view time, std::string_view component, std::string_view text);
+
 // The JSON line Record would print for these arguments at `time` (exposed for tests).
 std::string JsonLine(std::string_view time, Level level, std::string_view component, std::string_view event,
                      std::string_view text, const Fields& fields);

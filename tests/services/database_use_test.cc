@@ -24,6 +24,7 @@
 #include "services/common/plan_codec.h"
 #include "storage/database.h"
 #include "tests/services/command_support.h"
+#include "tests/services/small_table.h"
 #include "tests/support/dds_test_domain.h"
 
 namespace spingrasp::services {
@@ -42,40 +43,6 @@ std::string TempDir() {
   return dir;
 }
 
-// A database with the reference scenario and a done table of two grid points, one feasible start
-// each; task 1's stored p1 is then made not a list of numbers (the "non-numeric p1").
-void MakeTableWithABadRow(const std::string& path) {
-  const Scenario scenario = LoadScenario(testing::SourcePath("scenarios/reference/scenario.yaml"));
-  storage::Database db(path);
-  db.PutScenario(scenario.content_hash, scenario.name, scenario.content);
-  storage::TableSpec spec;
-  spec.name = "t";
-  spec.scenario_hash = scenario.content_hash;
-  spec.grid_name = "two";
-  spec.starts_per_task = 1;
-  spec.build_version = "test";
-  spec.seed = 1;
-  const std::int64_t table = db.CreateTable(spec, {{0, 30, 0, 45, 4}, {1, 30, 0, 0, 4}});
-  for (int k = 0; k < 2; ++k) {
-    const auto lease = db.LeaseNextPending(table, "w", 2e9, 1e9);
-    ASSERT_TRUE(lease);
-    storage::StartRow row;
-    row.seed = 7;
-    row.approach_status = "converged";
-    row.stabilisation_status = "not_run";
-    row.feasible = true;
-    row.gamma_energy = 1.0;
-    row.gamma_margin = 0.5;
-    row.p1.assign(static_cast<std::size_t>(ApproachParameterCount(scenario)), 0.0);
-    db.CommitResult(table, lease->point.task_id, "w", lease->attempt, {row}, {1e9, 1.0});
-  }
-  sqlite3* raw = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &raw), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(raw, "UPDATE starts SET p1 = '[0, \"nan\"]' WHERE task_id = 1", nullptr, nullptr, nullptr),
-            SQLITE_OK);
-  sqlite3_close(raw);
-}
-
 bool WaitForText(const std::string& path, const std::string& text, pid_t pid) {
   for (int i = 0; i < 600; ++i) {  // 60 s: the daemon starts in well under a second
     if (Slurp(path).find(text) != std::string::npos) return true;
@@ -90,7 +57,7 @@ TEST(DatabaseUse, TheDaemonServesFromAFolderItCannotWriteAndSkipsABadRow) {
   const std::string folder = TempDir() + "/ro";
   ASSERT_EQ(mkdir(folder.c_str(), 0755), 0);
   const std::string db = folder + "/tables.db";
-  MakeTableWithABadRow(db);
+  testing::MakeSmallTable(db, true);
   ASSERT_EQ(chmod(db.c_str(), 0644), 0);
   ASSERT_EQ(chmod(folder.c_str(), 0555), 0);
   const std::string log = TempDir() + "/daemon.log";

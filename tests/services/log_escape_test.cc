@@ -1,0 +1,108 @@
+// Log injection (issue 17 item 5): a record is one line in either format whatever its text holds
+// (services/common/log.cc escapes control characters in text lines; JSON escapes them anyway); and
+// the real daemon, sent a request whose id carries a newline and a forged log line, refuses it at
+// the protocol's validation and writes no forged line.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "services/common/log.h"
+#include "services/common/plan_client.h"
+#include "services/common/plan_codec.h"
+#include "tests/services/command_support.h"
+#include "tests/services/small_table.h"
+#include "tests/support/dds_test_domain.h"
+
+namespace spingrasp::services {
+namespace {
+
+using testing::Slurp;
+
+constexpr char kForged[] = "2026-01-01T00:00:00.000Z daemon: request c/x: success reply written";
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+TEST(LogEscape, ATextLineStaysOneLine) {
+  const std::string line = logging::TextLine("T", "daemon", std::string("request c/r1\n") + kForged + "\r\t\x1b[2J\x7f end");
+  EXPECT_EQ(line, std::string("T daemon: request c/r1\\n") + kForged + "\\r\\t\\x1b[2J\\x7f end");
+  EXPECT_EQ(logging::TextLine("T", "comp\nonent", "x"), "T comp\\nonent: x");
+  EXPECT_EQ(logging::TextLine("T", "worker", "caf\xc3\xa9 \\ ok"), "T worker: caf\xc3\xa9 \\ ok");  // UTF-8 kept
+}
+
+TEST(LogEscape, RecordWritesOneLineInBothFormats) {
+  for (const logging::Format format : {logging::Format::kText, logging::Format::kJson}) {
+    logging::SetFormat(format);
+    ::testing::internal::CaptureStderr();
+    logging::Record(logging::Level::kWarning, "daemon", "request_rejected", std::string("id r\n") + kForged,
+                    {{"request", std::string("r\n") + kForged}});
+    const std::string out = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(Lines(out).size(), 1u) << out;
+    EXPECT_EQ(out.back(), '\n');
+  }
+  logging::SetFormat(logging::Format::kText);
+}
+
+TEST(LogEscape, TheDaemonRefusesAnIdWithANewlineAndForgesNoLine) {
+  const std::string dir = "/tmp/spingrasp-log-escape-" + std::to_string(getpid());
+  mkdir(dir.c_str(), 0755);
+  const std::string db = dir + "/t.db", log = dir + "/daemon.log";
+  testing::MakeSmallTable(db, false);
+  const int domain = spingrasp::testing::UseLoopbackTestDomain(testing::SourcePath("deploy/cyclonedds-loopback.xml"));
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int err = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(err, 2);
+    dup2(err, 1);
+    const std::string exe = testing::BinPath("spingrasp-daemon"), d = std::to_string(domain);
+    execl(exe.c_str(), exe.c_str(), "--db", db.c_str(), "--domain", d.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int i = 0; i < 600 && Slurp(log).find("; ready") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_NE(Slurp(log).find("; ready"), std::string::npos) << Slurp(log);
+  {
+    PlanClient client(static_cast<dds_domainid_t>(domain), "c");
+    dds::Owned<spingrasp_msg_PlanRequest> request;
+    const std::string request_id = std::string("x\n") + kForged;
+    InitPlanRequest(&request.get(), "c", request_id.substr(0, spingrasp_msg_MAX_ID_LENGTH), "t",
+                    spingrasp_msg_MODE_PAPER, 100.0, 5.0, 10.0);
+    SetCardanState(&request.get(), 30, 0, 45, 4);
+    const auto reply = client.Plan(request.get(), std::chrono::seconds(60), std::chrono::seconds(1));
+    ASSERT_TRUE(reply);
+    EXPECT_EQ(reply->get().status, spingrasp_msg_PLAN_BAD_REQUEST);
+    EXPECT_NE(std::string(dds::GetString(reply->get().message)).find("PlanRequest.request_id: control character 0x0a"),
+              std::string::npos)
+        << dds::GetString(reply->get().message);
+  }
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const std::string text = Slurp(log);
+  EXPECT_NE(text.find("bad-request: PlanRequest.request_id: control character 0x0a"), std::string::npos) << text;
+  for (const std::string& line : Lines(text)) {
+    if (line.find(kForged) != std::string::npos) {
+      EXPECT_LT(line.find("\\n"), line.find(kForged)) << line;
+    }
+    EXPECT_NE(line.rfind("2026-01-01T00:00:00.000Z", 0), 0u) << "a forged line: " << line;
+  }
+}
+
+}  // namespace
+}  // namespace spingrasp::services
