@@ -140,8 +140,13 @@ TEST(DdsLayer, TransientLocalLateJoinerGetsLatestAnnouncementPerHash) {
   Reader<Announcement> reader(worker, worker_topic);
   std::vector<Owned<Announcement>> received = TakeAtLeast(reader, 2, kTimeout);
   ASSERT_EQ(received.size(), 2u);
-  std::this_thread::sleep_for(kShort);
-  EXPECT_TRUE(reader.Take().empty()) << "only the latest sample per hash is kept";
+  // Nothing else was kept: a live sample written now (same writer, reliable, in order) arrives after
+  // any history still on its way, so it must come alone. (A fixed wait would pass vacuously when late.)
+  auto sentinel = testing::MakeScenarioAnnouncement(4);
+  writer.Write(*sentinel);
+  const std::vector<Owned<Announcement>> after = TakeAtLeast(reader, 1, kTimeout);
+  ASSERT_EQ(after.size(), 1u) << "only the latest sample per hash is kept";
+  EXPECT_EQ(GetString(after[0]->scenario_hash), GetString(sentinel->scenario_hash));
   const bool second_first = GetString(received[0]->scenario_hash) == GetString(second->scenario_hash);
   testing::ExpectEqual(*second, *received[second_first ? 0 : 1]);
   testing::ExpectEqual(*first_updated, *received[second_first ? 1 : 0]);
