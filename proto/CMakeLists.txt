@@ -13,7 +13,7 @@ idlc_generate(TARGET spingrasp_idl
 get_target_property(spingrasp_idl_sources spingrasp_idl INTERFACE_SOURCES)
 
 spingrasp_library(proto
-  SOURCES dds.cc messages.cc validate.cc ${spingrasp_idl_sources}
+  SOURCES dds.cc bind_address.cc messages.cc validate.cc ${spingrasp_idl_sources}
   DEPS CycloneDDS::ddsc)
 target_include_directories(spingrasp_proto PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>)
 add_dependencies(spingrasp_proto spingrasp_idl_generate)

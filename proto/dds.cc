@@ -1,6 +1,7 @@
 // The RAII layer over Cyclone DDS's C API (see dds.h); Check() is the single place where dds_*
 // return codes become exceptions.
 #include "proto/dds.h"
+#include "proto/bind_address.h"
 
 #include <dds/ddsi/ddsi_cdrstream.h>
 #include <fcntl.h>
@@ -188,8 +189,16 @@ void Entity::Reset() noexcept {
   handle_ = 0;
 }
 
+namespace {
+// The bind policy must be in force before Cyclone opens the domain's sockets (bind_address.h).
+dds_domainid_t WithBindPolicy(dds_domainid_t domain_id) {
+  ApplyBindPolicy();
+  return domain_id;
+}
+}  // namespace
+
 Participant::Participant(dds_domainid_t domain_id, const Qos& qos)
-    : Entity(Check(dds_create_participant(domain_id, qos.get(), nullptr), "dds_create_participant",
+    : Entity(Check(dds_create_participant(WithBindPolicy(domain_id), qos.get(), nullptr), "dds_create_participant",
                    "domain " + std::to_string(domain_id))) {}
 
 TopicBase::TopicBase(const Participant& participant, const dds_topic_descriptor_t& descriptor,

@@ -38,3 +38,11 @@ endif()
 
 spingrasp_test(deploy_log_test SOURCES deploy_log_test.cc DEPS spingrasp::service_log nlohmann_json::nlohmann_json
   TIMEOUT 30 LABELS deploy)
+
+# Loopback that is loopback: the sockets real processes hold on the loopback configuration, and the
+# bind policy on the shipped and inline configurations.
+spingrasp_test(deploy_loopback_test SOURCES deploy_loopback_test.cc
+  DEPS spingrasp::proto spingrasp::plan_service SQLite::SQLite3
+  TIMEOUT 120 LABELS deploy dds)
+target_include_directories(deploy_loopback_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(deploy_loopback_test spingrasp-coordinator spingrasp-worker spingrasp-daemon)
