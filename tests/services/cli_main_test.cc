@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "services/common/cli_main.h"
+#include "services/common/option_check.h"
 
 namespace spingrasp::services {
 namespace {
@@ -54,18 +55,26 @@ TEST(RunMain, AnythingElseIsInternal) {
   EXPECT_EQ(err, "prog: internal error: not listed\n");
 }
 
-std::optional<int> Parse(std::vector<std::string> args, int* value) {
+std::optional<int> Parse(std::vector<std::string> args, int* value, bool common_checker = true) {
   CLI::App app{"test"};
-  app.add_option("--value", *value)->check(CLI::Range(0, 10));
+  // The common numeric checker (option_check.h): ParseCommandLine refuses an option without it.
+  if (common_checker)
+    app.add_option("--value", *value)->check(Integer(0, 10));
+  else
+    app.add_option("--value", *value)->check(CLI::Range(0, 10));
   args.insert(args.begin(), "prog");
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   testing::internal::CaptureStdout();
   testing::internal::CaptureStderr();
-  const std::optional<int> code = ParseCommandLine(app, static_cast<int>(argv.size()), argv.data());
-  testing::internal::GetCapturedStdout();
-  testing::internal::GetCapturedStderr();
-  return code;
+  // Released also when ParseCommandLine throws, or the rest of the run's output would be swallowed.
+  struct Release {
+    ~Release() {
+      testing::internal::GetCapturedStdout();
+      testing::internal::GetCapturedStderr();
+    }
+  } release;
+  return ParseCommandLine(app, static_cast<int>(argv.size()), argv.data());
 }
 
 TEST(ParseCommandLine, GoesOnOrGivesTheDocumentedCodes) {
@@ -76,6 +85,7 @@ TEST(ParseCommandLine, GoesOnOrGivesTheDocumentedCodes) {
   EXPECT_EQ(Parse({"--no-such-option"}, &value), std::optional<int>(kExitBadInput));
   EXPECT_EQ(Parse({"--value", "11"}, &value), std::optional<int>(kExitBadInput));
   EXPECT_EQ(Parse({"--value", "x"}, &value), std::optional<int>(kExitBadInput));
+  EXPECT_THROW(Parse({"--value", "3"}, &value, false), std::logic_error);
 }
 
 }  // namespace
