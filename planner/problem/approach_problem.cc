@@ -369,9 +369,12 @@ bool ApproachProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivatives, 
   }
   try {
     if (with_derivatives) {
-      EvaluateNonlinear<AdScalar>(x, nominal.step_times, via_index, out);
+      EvaluateNonlinear<AdScalar>(x, nominal.step_times, via_index, nullptr, out);
     } else {
-      EvaluateNonlinear<double>(x, nominal.step_times, via_index, out);
+      // The adaptive run just computed the via-point states on these very steps with the same
+      // tableau: replaying them would double a value evaluation's base-motion work.
+      const bool integrated = frozen_steps_.empty() && nominal.samples.size() == via_times_.size();
+      EvaluateNonlinear<double>(x, nominal.step_times, via_index, integrated ? &nominal.samples : nullptr, out);
     }
   } catch (const std::exception&) {
     return false;
@@ -381,7 +384,8 @@ bool ApproachProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivatives, 
 
 template <typename T>
 void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vector<double>& step_times,
-                                        const std::vector<int>& via_index, NlpEvaluation* out) {
+                                        const std::vector<int>& via_index,
+                                        const std::vector<BaseStated>* integrated_via_states, NlpEvaluation* out) {
   constexpr bool kAd = !std::is_same_v<T, double>;
   const MultibodyModel& robot = scenario_.robot;
   const int nd = num_variables(), n_spline = layout_.num_params();
@@ -395,7 +399,10 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
 
   // Base states at the via points, by the frozen-step replay (exact derivatives through it).
   std::vector<BaseState<T>> via_states;
-  {
+  if constexpr (!kAd) {
+    if (integrated_via_states) via_states = *integrated_via_states;
+  }
+  if (via_states.empty()) {
     BaseState<T> x0;
     const BaseStated x0d = StateOfPose(Posed(Matrix3d::Identity(), PositionOfMatingPoint(mating_point)));
     for (int i = 0; i < 7; ++i) x0(i) = Lift<T>(x0d(i), nd);
@@ -658,9 +665,11 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
 }
 
 template void ApproachProblem::EvaluateNonlinear<double>(const Eigen::VectorXd&, const std::vector<double>&,
-                                                         const std::vector<int>&, NlpEvaluation*);
+                                                         const std::vector<int>&, const std::vector<BaseStated>*,
+                                                         NlpEvaluation*);
 template void ApproachProblem::EvaluateNonlinear<AdScalar>(const Eigen::VectorXd&, const std::vector<double>&,
-                                                           const std::vector<int>&, NlpEvaluation*);
+                                                           const std::vector<int>&, const std::vector<BaseStated>*,
+                                                           NlpEvaluation*);
 
 GraspTask GraspTask::FromDegrees(double phi1, double phi2, double phi3, double spin) {
   for (double v : {phi1, phi2, phi3, spin})

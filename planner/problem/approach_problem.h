@@ -120,9 +120,12 @@ class ApproachProblem : public NlpProblem {
                                  const std::optional<Vector2d>& mating_point = std::nullopt) const;
 
  private:
+  /// `integrated_via_states`: the base states at the via points when the caller has just integrated
+  /// them on `step_times` (values only); otherwise the frozen-step replay computes them.
   template <typename T>
   void EvaluateNonlinear(const Eigen::VectorXd& x, const std::vector<double>& step_times,
-                         const std::vector<int>& via_step_index, NlpEvaluation* out);
+                         const std::vector<int>& via_step_index, const std::vector<BaseStated>* integrated_via_states,
+                         NlpEvaluation* out);
 
   const Scenario& scenario_;
   GraspTask task_;
