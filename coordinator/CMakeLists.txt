@@ -20,7 +20,7 @@ spingrasp_library(task_codec
 target_compile_definitions(spingrasp_task_codec PRIVATE SPINGRASP_BUILD_VERSION="${spingrasp_build_version}")
 
 spingrasp_library(coordinator
-  SOURCES grid.cc dispatcher.cc service.cc
+  SOURCES grid.cc dispatcher.cc service.cc writer_lock.cc
   DEPS spingrasp::task_codec spingrasp::storage spingrasp::model spingrasp::search yaml-cpp)
 
 add_executable(spingrasp-coordinator main.cc)

@@ -97,8 +97,8 @@ bool Dispatcher::OnHeartbeat(const std::string& worker, std::int64_t table_id, s
     it->second.lease.lease_deadline = deadline;
     it->second.renewed_at = now;
   }
-  // A lease this instance did not hand out (a previous coordinator's) cannot be renewed: startup
-  // reset them all to pending, so RenewLease returned false above.
+  // A lease this instance did not hand out (a previous coordinator's, kept at startup by
+  // KeepLeasedOnStartup) is renewed all the same: the restarted coordinator adopts the running task.
   return true;
 }
 

@@ -1,4 +1,5 @@
 // spingrasp-coordinator: builds one look-up table with workers over DDS (docs/table-service.md).
+#include <filesystem>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -7,6 +8,7 @@
 #include "coordinator/service.h"
 #include "coordinator/service_main.h"
 #include "coordinator/task_codec.h"
+#include "coordinator/writer_lock.h"
 #include "proto/dds.h"
 #include "services/common/database_exit.h"
 #include "services/common/log_option.h"
@@ -95,6 +97,17 @@ int Run(int argc, char** argv) {
     setup = PrepareTable(o);
   } catch (const std::exception& e) {
     // GridError, ScenarioError and std::invalid_argument all name the file and the field.
+    std::cerr << "spingrasp-coordinator: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  // One writer per database, taken before the database is opened (a second coordinator must not
+  // touch the first one's leases).
+  std::unique_ptr<WriterLock> lock;
+  try {
+    const std::filesystem::path folder = std::filesystem::path(o.db_path).parent_path();
+    if (!folder.empty()) std::filesystem::create_directories(folder);
+    lock = std::make_unique<WriterLock>(o.db_path, setup.spec.name);
+  } catch (const std::exception& e) {
     std::cerr << "spingrasp-coordinator: " << e.what() << "\n";
     return kExitBadInput;
   }

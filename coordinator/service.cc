@@ -219,11 +219,15 @@ struct CoordinatorService::Context {
     storage::TableInfo info;
     if (db.FindTable(setup.spec.name)) {
       info = db.ResumeTable(setup.spec);
-      const int reset = db.ResetLeasedOnStartup(info.table_id);
+      // Adopt, do not reset: a worker may still be running a task of the previous coordinator (it
+      // ran twice when reset); its heartbeats renew the kept lease, a dead worker's lease runs out.
+      const int kept = db.KeepLeasedOnStartup(info.table_id, UnixNow() + options.dispatch.lease_s);
       const storage::TableProgress p = db.Progress(info.table_id);
       LogLine(kLog, "resuming table '" + info.spec.name + "' (id " + std::to_string(info.table_id) + "): " +
                         std::to_string(p.done) + "/" + std::to_string(p.total) + " done, " + std::to_string(p.failed) +
-                        " failed, " + std::to_string(reset) + " leased tasks put back to pending");
+                        " failed, " + std::to_string(kept) +
+                        " leased tasks kept for one lease (adopted when their workers report them, else back to "
+                        "pending)");
       if (info.status != storage::TableStatus::kBuilding && (p.pending > 0 || p.leased > 0)) {
         db.SetTableStatus(info.table_id, storage::TableStatus::kBuilding);
       }

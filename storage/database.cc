@@ -640,6 +640,9 @@ constexpr char kSqlResetLeased[] =
     "UPDATE tasks SET state = 'pending', lease_deadline = NULL "
     "WHERE table_id = ?1 AND state = 'leased'";
 
+constexpr char kSqlKeepLeased[] =
+    "UPDATE tasks SET lease_deadline = ?2 WHERE table_id = ?1 AND state = 'leased'";
+
 constexpr char kSqlCommitProbe[] =
     "SELECT t.state, t.attempts, tb.starts_per_task, "
     "EXISTS (SELECT 1 FROM starts AS s WHERE s.table_id = t.table_id AND s.task_id = t.task_id) "
@@ -1223,6 +1226,18 @@ int Database::ResetLeasedOnStartup(std::int64_t table_id) {
   const int reset = sqlite3_changes(c.db);
   transaction.Commit();
   return reset;
+}
+
+int Database::KeepLeasedOnStartup(std::int64_t table_id, double lease_deadline) {
+  constexpr char kOp[] = "KeepLeasedOnStartup";
+  RequireFinite(kOp, "lease_deadline", lease_deadline);
+  Connection& c = *connection_;
+  Transaction transaction(c, Transaction::Kind::kWrite, kOp);
+  RequireTable(c, table_id);
+  Statement(c, kSqlKeepLeased).BindInt(1, table_id).BindReal(2, lease_deadline).Run();
+  const int kept = sqlite3_changes(c.db);
+  transaction.Commit();
+  return kept;
 }
 
 CommitOutcome Database::CommitResult(std::int64_t table_id, std::int64_t task_id,

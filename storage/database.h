@@ -129,6 +129,12 @@ class Database {
   // back (attempt numbers stay unique). Returns the number of tasks reset.
   int ResetLeasedOnStartup(std::int64_t table_id);
 
+  // Coordinator restart that adopts running work: every leased task of the table keeps its holder
+  // and attempt, its deadline set to `lease_deadline` (one lease from now). A live worker's heartbeat
+  // then renews it (RenewLease) and its result commits as usual; the lease of a worker that is gone
+  // runs out and ExpireLeases sweeps it. Returns the number of tasks kept.
+  int KeepLeasedOnStartup(std::int64_t table_id, double lease_deadline);
+
   // Stores a task's result exactly once; see the header comment. rows must hold every start index
   // 0 .. starts_per_task-1 exactly once. Invalid values throw std::invalid_argument naming the
   // field (e.g. "starts[3].p1[2]"), with nothing written.

@@ -12,7 +12,8 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker)
     hang              300
     packet_loss       240
     bad_input         180
-    worker_protocol   120)
+    worker_protocol   120
+    writer            180)
   list(LENGTH table_tests n)
   math(EXPR last "${n} - 1")
   foreach(i RANGE 0 ${last} 2)
