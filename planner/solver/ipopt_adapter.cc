@@ -370,8 +370,8 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   }
   o.SetStringValue("linear_solver", "mumps");
   // MUMPS's automatic scaling (77) is recomputed at every factorisation and was 30-60% of Ipopt's own
-  // time per iteration on the approach and stabilisation KKT systems; without it the same starts
-  // reached the same outcomes (docs/benchmarks.md, "Solve time").
+  // time per iteration on the approach and stabilisation KKT systems; without it the same corners
+  // gave the same feasible counts (docs/benchmarks.md, "Solve time (session 8)").
   o.SetIntegerValue("mumps_scaling", 0);
   if (options.derivative_test) {
     o.SetStringValue("derivative_test", "first-order");
