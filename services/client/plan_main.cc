@@ -16,6 +16,7 @@
 #include "planner/validation/independent_check.h"
 #include "services/client/pictures.h"
 #include "services/common/cli_main.h"
+#include "services/common/database_exit.h"
 #include "services/common/plan_client.h"
 #include "services/common/plan_codec.h"
 
@@ -220,4 +221,6 @@ int Run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return RunMain("spingrasp-plan", [&] { return Run(argc, argv); }); }
+int main(int argc, char** argv) {
+  return RunMain("spingrasp-plan", [&] { return WithDatabaseExitCodes("spingrasp-plan", [&] { return Run(argc, argv); }); });
+}

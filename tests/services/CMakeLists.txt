@@ -36,7 +36,8 @@ spingrasp_test(services_database_use_test
   DEPS spingrasp::plan_service SQLite::SQLite3 CLI11::CLI11
   TIMEOUT 300 LABELS dds)
 target_include_directories(services_database_use_test PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(services_database_use_test spingrasp-daemon spingrasp-status spingrasp-evaluate spingrasp-coordinator)
+add_dependencies(services_database_use_test spingrasp-daemon spingrasp-status spingrasp-evaluate spingrasp-coordinator
+                 spingrasp-plan)
 # Log injection: escaped text lines, and the real daemon refusing an id with a newline (DDS loopback).
 spingrasp_test(services_log_escape_test
   SOURCES log_escape_test.cc

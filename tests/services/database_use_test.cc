@@ -118,6 +118,7 @@ TEST(DatabaseUse, AnUnusableDatabaseFileIsBadInputInEveryTool) {
         {"spingrasp-daemon", "--db", file},
         {"spingrasp-status", "--db", file},
         {"spingrasp-evaluate", "--db", file, "--table", "t", "--trials", "1"},
+        {"spingrasp-plan", "--db", file, "--table", "t", "--phi", "30", "0", "45", "--key-at-grasp", "--timeout", "1"},
         {"spingrasp-coordinator", "--db", file, "--grid", "grids/tiny", "--starts", "1", "--exit-when-done"},
     };
     for (const auto& c : commands) {
