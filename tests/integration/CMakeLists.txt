@@ -13,7 +13,8 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker)
     packet_loss       240
     bad_input         180
     worker_protocol   120
-    writer            180)
+    writer            180
+    chaos             420)
   list(LENGTH table_tests n)
   math(EXPR last "${n} - 1")
   foreach(i RANGE 0 ${last} 2)
