@@ -4,7 +4,7 @@
 # stabilisation) and planning-time mean / median / p90 / max per configuration (paper mode with the
 # first-found and best-margin entries, extended mode), next to the paper's 90% and 102 s. Every plan
 # the daemon calls a success is re-simulated and validated by the client. Prints the machine first;
-# asserts nothing. The DESIGN targets: >= 97% success, median <= 0.5 s, p90 <= 1 s on one core.
+# asserts nothing. The targets (docs/requirements.md): >= 97% success, median <= 0.3 s, p90 <= 1 s on one core.
 #
 #   bench/online_evaluation.sh --db FILE [--table NAME] [--trials N (20; the paper: 100)] [--budget 10] [-- evaluate options]
 # Everything after the script's own options goes to deploy/evaluate-local.sh (see its --help).

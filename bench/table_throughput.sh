@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Table-service throughput on this machine: the same small table built with 1 and with 2 workers
-# (tasks per hour and their ratio; DESIGN.md section 5 targets >= 1.9x on 2 cores), the coordinator's
+# (tasks per hour and their ratio; docs/requirements.md targets >= 1.9x on 2 cores), the coordinator's
 # overhead per task (its CPU time, the worker-side latency from "finished" to "ack", the database
 # work per task), the message sizes, and from the measured per-start time an estimate of the full
 # 560-point table (100 starts per point) on N cores. Prints figures; asserts nothing.
