@@ -29,8 +29,9 @@ constexpr char kDescription[] =
     "One coordinator per DDS domain. Set CYCLONEDDS_URI (e.g. file://$PWD/deploy/cyclonedds-loopback.xml).";
 
 constexpr char kFooter[] =
-    "Exit codes: 0 table complete, 1 complete but some tasks failed, 2 bad arguments or input files\n"
-    "(nothing written), 3 internal (DDS/SQLite) error, 4 stopped by SIGINT/SIGTERM before completion.\n"
+    "Exit codes: 0 table complete, 1 complete but some tasks failed, 2 bad arguments or input files, an\n"
+    "unusable database file, or another coordinator holding the database (<db>.lock; nothing written),\n"
+    "3 internal (DDS/SQLite) error, 4 stopped by SIGINT/SIGTERM before completion (docs/exit-codes.md).\n"
     "Grid file format: coordinator/grid.h. Example SQL: docs/table-service.md. Table state at any time:\n"
     "spingrasp-status --db FILE.";
 

@@ -46,7 +46,8 @@ constexpr char kDescription[] =
 
 constexpr char kFooter[] =
     "Exit codes: 0 shown and no selected table has failed tasks, 1 shown and some task failed, 2 bad\n"
-    "arguments, a missing database or an unknown --table, 3 internal (SQLite, DDS) error.";
+    "arguments, a missing or unusable database file or an unknown --table, 3 internal (SQLite, DDS) error\n"
+    "(docs/exit-codes.md).";
 
 std::string UtcTime(double unix_s) {
   const std::time_t t = static_cast<std::time_t>(unix_s);

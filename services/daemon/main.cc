@@ -78,8 +78,10 @@ int Run(int argc, char** argv) {
       ->check(Unsigned(1000000));
   logging::AddLogFormatOption(app);
   app.footer(
-      "Exit codes: 0 stopped by SIGINT/SIGTERM, 2 bad arguments, a missing database, an unknown table or a bad\n"
-      "scenario, 3 internal (DDS, SQLite) error.");
+      "Exit codes: 0 stopped by SIGINT/SIGTERM, 2 bad arguments, a missing or unusable database file, an unknown\n"
+      "table or a bad scenario, 3 internal (DDS, SQLite) error (docs/exit-codes.md). A database in a folder this\n"
+      "process cannot write is read immutable while no coordinator writes it; rows that do not decode are\n"
+      "skipped and logged.");
   if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
 
   o.domain = domain;
