@@ -1,7 +1,7 @@
 # SpinGrasp: trajectory planning for grasping a spinning target with a free-flying 7-DOF robot,
 # plus the distributed look-up-table service around it. See README.md and docs/.
 cmake_minimum_required(VERSION 3.22)
-# C is enabled because Cyclone DDS's idlc generates C sources (see DEPENDENCIES.md).
+# C is enabled because Cyclone DDS's idlc generates C sources from proto/*.idl.
 project(SpinGrasp VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
