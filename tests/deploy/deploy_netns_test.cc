@@ -140,9 +140,11 @@ TEST_F(DeployNetnsTest, TinyTableAcrossNamespacesSurvivesAPartitionAndTheDaemonA
   }
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE duplicates > attempts - 1"), 0)
       << "more duplicates than extra attempts";
-  // Both workers, each in its own namespace, took part.
-  EXPECT_FALSE(LinesWith(coordinator->Log(), "worker 'ns-w1' joined").empty());
-  EXPECT_FALSE(LinesWith(coordinator->Log(), "worker 'ns-w2' joined").empty());
+  // Both workers, each in its own namespace, took part: the coordinator heard each one's work request
+  // (a task assigned to it). Not "joined" (its first status): the link may be cut before ns-w1's first
+  // status arrives, and the other worker can finish the table before the heal (seen once in 20 runs).
+  for (const char* w : {"ns-w1", "ns-w2"})
+    EXPECT_FALSE(LinesWith(coordinator->Log(), std::string("to '") + w + "' (lease").empty()) << w << " was never assigned a task";
 
   // After the heal both workers are alive again and heard from the coordinator's namespace.
   std::string status;
