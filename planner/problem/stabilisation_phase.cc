@@ -155,21 +155,31 @@ StabilisationTrajectory SimulateStabilisation(const Scenario& scenario, const St
   const double scale = sys.h_O.norm() + (data.H_bm * js.qd).norm();
   using Stepper = odeint::runge_kutta_dopri5<State, double, State, double, odeint::vector_space_algebra>;
   size_t index = 0;
-  // A controlled stepper steps to every sample time: no dense-output interpolation error in V_B.
-  odeint::integrate_times(odeint::make_controlled(options.integrator.abs_tolerance, options.integrator.rel_tolerance,
-                                                  Stepper()),
-                          rhs, x, times.begin(), times.end(), options.integrator.initial_step,
-                          [&](const State& s, double t) {
-                            traj.Sample(t, js);
-                            const Posed X = PoseOfState<double>(BaseStated(s.head<7>()));
-                            CompositeInertia(model, data, js.q);
-                            const Vector6d h = X.ApplyForce(SpatialMomentumInBase(data, Vector6d(s.tail<6>()), js.qd));
-                            if (scale > 0.0) out.momentum_drift = std::max(out.momentum_drift, (h - sys.h_O).norm() / scale);
-                            const Posed Y = PoseOfState<double>(out.samples[index].base);
-                            out.route_gap_position = std::max(out.route_gap_position, (X.p - Y.p).norm());
-                            out.route_gap_angle = std::max(out.route_gap_angle, LogSO3(X.R * Y.R.transpose()).norm());
-                            ++index;
-                          });
+  // A controlled stepper steps to every sample time: no dense-output interpolation error in V_B. A
+  // step limit between samples ends a stiff or non-finite system with an error, not a hang.
+  constexpr int kMaxStepsBetweenSamples = 100000;
+  try {
+    odeint::integrate_times(odeint::make_controlled(options.integrator.abs_tolerance, options.integrator.rel_tolerance,
+                                                    Stepper()),
+                            rhs, x, times.begin(), times.end(), options.integrator.initial_step,
+                            [&](const State& s, double t) {
+                              traj.Sample(t, js);
+                              const Posed X = PoseOfState<double>(BaseStated(s.head<7>()));
+                              CompositeInertia(model, data, js.q);
+                              const Vector6d h = X.ApplyForce(SpatialMomentumInBase(data, Vector6d(s.tail<6>()), js.qd));
+                              if (scale > 0.0) out.momentum_drift = std::max(out.momentum_drift, (h - sys.h_O).norm() / scale);
+                              const Posed Y = PoseOfState<double>(out.samples[index].base);
+                              out.route_gap_position = std::max(out.route_gap_position, (X.p - Y.p).norm());
+                              out.route_gap_angle = std::max(out.route_gap_angle, LogSO3(X.R * Y.R.transpose()).norm());
+                              ++index;
+                            },
+                            odeint::max_step_checker(kMaxStepsBetweenSamples));
+  } catch (const odeint::odeint_error&) {
+    throw std::invalid_argument("SimulateStabilisation (cross-check): step limit reached: more than " +
+                                std::to_string(kMaxStepsBetweenSamples) + " Dormand-Prince steps between two samples after t = " +
+                                std::to_string(index > 0 ? times[index - 1] : times.front()) +
+                                " s (the compound's dynamics are too stiff or not finite)");
+  }
   out.cross_checked = index == times.size();
   return out;
 }

@@ -13,6 +13,8 @@
 namespace spingrasp {
 
 namespace {
+constexpr int kMaxStepsBetweenSamples = 100000;
+
 double Quintic(double s) { return s <= 0 ? 0 : s >= 1 ? 1 : s * s * s * (10 - 15 * s + 6 * s * s); }
 double QuinticRate(double s) { return s <= 0 || s >= 1 ? 0 : 30 * s * s * (1 - s) * (1 - s); }
 
@@ -145,14 +147,25 @@ TrackingResult SimulateTracking(const Scenario& scenario, const TargetMotion& ta
   using Stepper = odeint::runge_kutta_dopri5<State, double, State, double, odeint::vector_space_algebra>;
   auto stepper = odeint::make_dense_output(options.integrator.abs_tolerance, options.integrator.rel_tolerance, Stepper());
   std::vector<TrackingSample> all;
-  odeint::integrate_times(stepper, rhs, y, times.begin(), times.end(), 1e-3, [&](const State& s, double t) {
-    TrackingSample ts;
-    ts.t = t;
-    ts.q = s.head(n);
-    ts.base = s.tail<7>();
-    ts.qd = rates(s, t, nullptr);
-    all.push_back(ts);
-  });
+  try {
+    // A step limit between samples: a stiff or non-finite law ends with an error, not a hang.
+    odeint::integrate_times(
+        stepper, rhs, y, times.begin(), times.end(), 1e-3,
+        [&](const State& s, double t) {
+          TrackingSample ts;
+          ts.t = t;
+          ts.q = s.head(n);
+          ts.base = s.tail<7>();
+          ts.qd = rates(s, t, nullptr);
+          all.push_back(ts);
+        },
+        odeint::max_step_checker(kMaxStepsBetweenSamples));
+  } catch (const odeint::odeint_error&) {
+    throw std::invalid_argument(
+        "SimulateTracking: step limit reached (more than " + std::to_string(kMaxStepsBetweenSamples) +
+        " Dormand-Prince steps between two samples, or no step size that meets the tolerance) after t = " + std::to_string(all.empty() ? t_start : all.back().t) +
+        " s (the tracking dynamics are too stiff or not finite: check the model's masses and inertias)");
+  }
   for (const TrackingSample& s : all) {
     if (s.t == t_grasp) {
       result.theta_grasp = s.q;
