@@ -126,6 +126,8 @@ StabilisationTrajectory SimulateStabilisation(const Scenario& scenario, const St
     ComputeSignedDistances(world, model, data, s.X_OT, request, &dist);
     s.least_distance = dist.least_distance;
     s.least_pair = dist.least_pair;
+    s.pair_distances.clear();
+    for (const PairSignedDistance& d : dist.pairs) s.pair_distances.push_back(d.evaluated ? d.distance : INFINITY);
     const CompoundInstant<double> c = CompoundDynamics<double>(sys, data, js, X_OB, sys.h_O);
     s.V_B = c.V_B;
     s.tau = c.tau;
@@ -221,18 +223,24 @@ StabilisationReport ValidateStabilisation(const Scenario& scenario, const Stabil
         violate(over, o.str());
       }
     }
-    if (s.least_pair >= 0) {
-      const CollisionPair& pair = trajectory.pairs[s.least_pair];
-      if (s.least_distance < r.least_distance) {
-        r.least_distance = s.least_distance;
-        r.least_distance_pair = trajectory.pair_names[s.least_pair];
-      }
-      if (pair.margin - s.least_distance > tol.distance) {
+    if (s.least_pair >= 0 && s.least_distance < r.least_distance) {
+      r.least_distance = s.least_distance;
+      r.least_distance_pair = trajectory.pair_names[s.least_pair];
+    }
+    // Every pair against its own margin (a record without per-pair distances: its nearest pair).
+    auto check_pair = [&](int c, double distance) {
+      const CollisionPair& pair = trajectory.pairs[c];
+      if (pair.margin - distance > tol.distance) {
         std::ostringstream o;
-        o << "t=" << s.t << " s: signed distance " << s.least_distance << " m of the held Target pair "
-          << trajectory.pair_names[s.least_pair] << " is below the margin " << pair.margin;
-        violate(pair.margin - s.least_distance, o.str());
+        o << "t=" << s.t << " s: signed distance " << distance << " m of the held Target pair "
+          << trajectory.pair_names[c] << " is below the margin " << pair.margin;
+        violate(pair.margin - distance, o.str());
       }
+    };
+    if (s.pair_distances.size() == trajectory.pairs.size()) {
+      for (size_t c = 0; c < s.pair_distances.size(); ++c) check_pair(static_cast<int>(c), s.pair_distances[c]);
+    } else if (s.least_pair >= 0) {
+      check_pair(s.least_pair, s.least_distance);
     }
     const double f = s.force_E.norm(), m = s.torque_E.norm();
     r.max_force = std::max(r.max_force, f);

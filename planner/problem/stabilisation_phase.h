@@ -56,6 +56,9 @@ struct StabilisationSample {
   Vector3d force_E = Vector3d::Zero(), torque_E = Vector3d::Zero();  ///< gripper wrench on the Target, E axes
   double least_distance = 0.0;     ///< over StabilisationPairs [m]
   int least_pair = -1;             ///< index into StabilisationTrajectory::pairs
+  /// Every pair's signed distance [m] (infinity where not evaluated), in StabilisationTrajectory::pairs
+  /// order: pairs have margins of their own, so the nearest is not the only one that can violate its.
+  std::vector<double> pair_distances;
 };
 
 struct StabilisationTrajectory {

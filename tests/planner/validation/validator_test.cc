@@ -296,6 +296,35 @@ TEST(ValidatorTest, EachPairsMarginJustPastAndJustInsideItsLeastDistance) {
   EXPECT_EQ(checked, static_cast<int>(num_pairs));
 }
 
+// Every held-Target pair is checked against its own margin, not only the nearest pair of a sample:
+// a margin just past the closest approach of a pair that is never the nearest one fails that pair.
+TEST(ValidatorTest, HeldTargetPairThatIsNeverTheNearestIsCheckedToo) {
+  const StabilisationTrajectory& st = KnownFeasible().trajectory.stabilisation;
+  const StabilisationTolerances tol;
+  const size_t num_pairs = st.pairs.size();
+  std::vector<double> closest(num_pairs, INFINITY);
+  std::vector<char> ever_nearest(num_pairs, 0);
+  for (const StabilisationSample& s : st.samples) {
+    ASSERT_EQ(s.pair_distances.size(), num_pairs);
+    for (size_t c = 0; c < num_pairs; ++c) closest[c] = std::min(closest[c], s.pair_distances[c]);
+    if (s.least_pair >= 0) ever_nearest[s.least_pair] = 1;
+  }
+  int pair = -1;
+  for (size_t c = 0; c < num_pairs; ++c)
+    if (!ever_nearest[c] && std::isfinite(closest[c]) && (pair < 0 || closest[c] < closest[pair])) pair = static_cast<int>(c);
+  ASSERT_GE(pair, 0) << "every held-Target pair is the nearest at some sample: nothing to test";
+  for (double eps : {+0.5 * tol.distance, -0.5 * tol.distance}) {
+    ManeuverTrajectory m = KnownFeasible().trajectory;
+    m.stabilisation.pairs[pair].margin = closest[pair] + tol.distance + eps;
+    const ValidationReport r = ValidateTrajectory(Reference(), m);
+    SCOPED_TRACE("eps " + std::to_string(eps));
+    if (eps > 0)
+      ExpectOnlyPhaseFails(r, Phase::kStabilisation, "held Target pair " + st.pair_names[pair]);
+    else
+      ExpectFeasible(r);
+  }
+}
+
 // The held Target's pairs in the stabilisation record: the margin of the pair nearest at the
 // record's closest sample, just past and just inside that distance.
 TEST(ValidatorTest, HeldTargetPairMarginJustPastAndJustInside) {
