@@ -7,7 +7,7 @@
 // - seed columns hold the 64-bit seeds as the int64 with the same bits.
 // - A start row exists only for a done task (CommitResult writes both in one transaction); the
 //   primary key (table_id, task_id, start_index) is what makes a second row impossible.
-// - `lookup` picks, per done grid point, the feasible start with the lowest gamma_margin (DESIGN eq.
+// - `lookup` picks, per done grid point, the feasible start with the lowest gamma_margin (paper eq.
 //   14: an excursion penalty, lower is better), ties to the lowest start_index. `lookup_first_found`
 //   picks the feasible start with the lowest start_index: "first found" is what a sequential search
 //   over the starts would have found first, which is deterministic; found_order (the workers'

@@ -103,7 +103,7 @@ struct StartRow {
   std::string stabilisation_status;  // Non-empty, e.g. "converged" or "not_run".
   bool feasible{};                   // The dense validator passed on the whole maneuver.
   std::optional<double> gamma_energy;  // Required when feasible.
-  std::optional<double> gamma_margin;  // Required when feasible; lower is better (DESIGN eq. 14).
+  std::optional<double> gamma_margin;  // Required when feasible; lower is better (paper eq. 14).
   std::vector<double> p1;              // Approach parameters (a JSON array in SQL).
   std::optional<std::vector<double>> p3;  // Stabilisation parameters; nullopt when not computed.
   int iterations_approach{};           // >= 0.

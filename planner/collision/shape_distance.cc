@@ -58,7 +58,7 @@ bool TryFcl(const internal::FclShape& a, const Posed& X_OA, const internal::FclS
   fcl::DistanceRequestd request;
   request.enable_nearest_points = true;
   request.enable_signed_distance = true;
-  request.gjk_solver_type = fcl::GST_LIBCCD;  // GST_INDEP with signed distance aborts (DEPENDENCIES.md)
+  request.gjk_solver_type = fcl::GST_LIBCCD;  // FCL 0.7: GST_INDEP with signed distance aborts
   request.distance_tolerance = tolerance;
   fcl::DistanceResultd result;  // fresh per query: FCL keeps the minimum over calls
   try {

@@ -13,7 +13,7 @@
 //              (p_Oa - p_Ob) / |...|. Always p_Ob - p_Oa = d nhat (to 1e-9 m where the points
 //              nearly coincide), and for small motions of the witness points with their bodies
 //              dd = nhat . (dp_Ob - dp_Oa).
-//   (DESIGN section 6 writes the same rule with n = -nhat: dd = n . (da - db).)
+//   (with n = -nhat the same rule reads dd = n . (da - db).)
 // Where the witness points coincide (touching) the normal still comes from the geometry: the
 // separating axis for pairs with a box, the segments' direction for capsule pairs (their common
 // perpendicular when the core segments cross, signed towards B's centre). Where the witness points

@@ -1,6 +1,6 @@
 // Spatial algebra for the multibody code: poses, quaternions, 6-D motion and force vectors.
 //
-// Conventions (DESIGN section 6): a twist is V = [omega; v], a wrench or momentum is [n; f] (angular
+// Conventions: a twist is V = [omega; v], a wrench or momentum is [n; f] (angular
 // first). X_AB is the pose of frame B in frame A: p_AB = R_AB p_B + p_AB. A motion vector "in B" has
 // v = velocity of the point at B's origin, both parts in B's axes. Quaternions are (w, x, y, z),
 // Hamilton convention, and represent R_AB. Everything is templated on the scalar so the same code

@@ -1,7 +1,7 @@
 // Base-motion integration of the free-floating Servicer: for a given joint trajectory, the base pose
 // follows from conservation of spatial momentum (zero before the grasp, the Target's after it). The
 // base attitude obeys a non-holonomic constraint, so the pose is integrated with Dormand-Prince 4(5)
-// at tight tolerance (DESIGN section 6).
+// at tight tolerance (docs/numerics.md).
 //
 // Two routes, deliberately separate:
 //  * IntegrateBaseMotion: Boost.Odeint's controlled/dense-output dopri5, double precision. The dense

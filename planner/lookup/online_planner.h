@@ -1,4 +1,4 @@
-// Online planning (paper III-E, DESIGN section 1 "Online"): from the Target's predicted flat spin over
+// Online planning (paper III-E): from the Target's predicted flat spin over
 // the prediction window, choose grasp times and table entries (the look-up), warm-start the approach
 // NLP from each chosen entry's p1 with the online solver options, re-simulate and validate; the
 // first plan that passes the dense validator is the answer. No DDS, no SQLite.
@@ -29,7 +29,7 @@
 // that base position), and the validated manoeuvre includes the Servicer's manoeuvre to it. An entry
 // without one starts where options.approach fixes it (the Observation Point by default).
 //
-// Not implemented (DESIGN's N = 17 online variables): freeing the mating point online (2 parameters;
+// Not implemented (the paper's N = 17 online variables): freeing the mating point online (2 parameters;
 // it stays at the entry's) and the grasp-time shift as an NLP variable; the grasp time is chosen by
 // the look-up only.
 #pragma once

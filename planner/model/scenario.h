@@ -63,7 +63,7 @@ struct TargetSpec {
   Vector3d p_O_com = Vector3d::Zero();  ///< centre of mass in O (fixed over the manoeuvre)
 };
 
-/// Phase timing [s] (DESIGN section 1, paper's values as defaults).
+/// Phase timing [s] (the paper's values as defaults).
 struct PhaseTimes {
   double t0 = 0.0;
   double approach = 10.0;            ///< t_f1

@@ -1,4 +1,4 @@
-// The approach NLP of one grasp task (DESIGN section 1, paper eqs. 1-6): B-spline joint parameters p1,
+// The approach NLP of one grasp task (paper eqs. 1-6; docs/numerics.md): B-spline joint parameters p1,
 // base free-floating with zero momentum, constraints at k via points and the pre-grasp conditions at
 // the end, cost Gamma_energy (eq. 13).
 //
@@ -48,7 +48,7 @@ struct ApproachOptions {
   /// 1e-9 anyway; 1e-9 here cost ~40% more CPU per cold start for the same iterates (docs/benchmarks.md).
   BaseMotionOptions integrator{1e-7, 1e-7, 1e-2};
   /// Tracking-phase constraints (joint limits, speeds, collisions at `tracking_steps` RK4 step ends,
-  /// and the grasp pose at its end): the tracking motion depends on p1 (DESIGN section 1).
+  /// and the grasp pose at its end): the tracking motion depends on p1.
   bool constrain_tracking = true;
   int tracking_steps = 10;
   /// Without the tracking block (the global search's stage 1): > 0 bounds the tracking law's joint

@@ -1,4 +1,4 @@
-// One planning task: the Target's orientation at the grasp time (Cardan angles, DESIGN section 1)
+// One planning task: the Target's orientation at the grasp time (Cardan angles, paper eq. 7)
 // and its spin rate. A grid point of the look-up table is one GraspTask.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The stabilisation NLP (DESIGN section 1 phase 3, paper eqs. 8-12): from the grasp on, the Target is
+// The stabilisation NLP (phase 3, paper eqs. 8-12): from the grasp on, the Target is
 // rigidly held by the gripper and rides on the tool body as a payload; the compound (Servicer + Target)
 // keeps the momentum it had at the grasp (the Servicer's, zero, plus the Target's). Variables p3: the
 // interior control points of the stabilisation splines (JointSplineLayout::Stabilisation), which start

@@ -1,4 +1,4 @@
-// The tracking phase (DESIGN section 1, phase 2): from the end of the approach the end-effector
+// The tracking phase (phase 2): from the end of the approach the end-effector
 // follows the moving grasp frame and homes the pre-grasp offset d_pre to zero over t_f2, by
 // free-floating inverse kinematics with the generalised Jacobian (zero momentum before the grasp):
 //   qd = J*^T (J* J*^T + lambda^2 I)^-1 (V_des + K sat(e)) + (I - J*^+ J*) k_0 (theta_mid - theta) / half^2

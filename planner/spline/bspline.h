@@ -1,5 +1,5 @@
 // Clamped B-spline with uniform interior knots on [0, T], evaluated for all joints at once, with time
-// derivatives up to third order (DESIGN.md section 1, "Trajectory parameterisation").
+// derivatives up to third order (docs/numerics.md).
 #pragma once
 
 #include <Eigen/Dense>

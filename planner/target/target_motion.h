@@ -1,4 +1,4 @@
-// Torque-free flat spin of the Target about its major principal axis (DESIGN section 1): the angular
+// Torque-free flat spin of the Target about its major principal axis: the angular
 // velocity is constant in T and in O, so the orientation has the closed form
 //   R_OT(t) = R_OT(t_ref) * exp([omega_T] (t - t_ref)),   omega_T = spin_rate * major_axis_T,
 // propagated as a quaternion product. The centre of mass stays at TargetSpec::p_O_com. Queries are

@@ -1,5 +1,5 @@
 // The Target's principal axes and the Cardan-angle parameterisation of its orientation at the grasp
-// time (DESIGN sections 1 and 6, paper eq. 7): R_OT = Rz(phi1) Ry(phi2) Rx(phi3) R_pre, where R_pre
+// time (paper eq. 7): R_OT = Rz(phi1) Ry(phi2) Rx(phi3) R_pre, where R_pre
 // turns the grasp point's position vector (from the centre of mass, T axes) onto -x of O.
 //
 // Conventions fixed here (the table keys depend on them):

@@ -1,6 +1,6 @@
 // Dense re-simulation of a whole manoeuvre (approach, tracking, and stabilisation once it exists) and
 // the validator that checks every constraint on it, independently of the optimizer's via points
-// (DESIGN section 4). "Feasible" anywhere in SpinGrasp means ValidateManeuver passed.
+// (docs/validation.md). "Feasible" anywhere in SpinGrasp means ValidateManeuver passed.
 //
 // The re-simulation uses Odeint's dense output at the sample rate (not the optimizer's frozen-step
 // replay), FCL on the true shapes, and joint torques from the floating-base inverse dynamics.

@@ -1,4 +1,4 @@
-// Grid files: the shipped grids expand to the paper's points (DESIGN section 1), and malformed
+// Grid files: the shipped grids expand to the paper's points, and malformed
 // files fail naming the line and the field.
 #include "coordinator/grid.h"
 

@@ -1,4 +1,4 @@
-// A task that never ends (RELIABILITY.md, fault tests): the attempt deadline stops it and the worker
+// A task that never ends (docs/reliability.md): the attempt deadline stops it and the worker
 // stays usable. The grid point is made to hang by the worker's test hook
 // SPINGRASP_TEST_POISON_TASK=...,hang (the attempt sleeps for ever and ignores the cancel flag, like
 // a solver stuck in a loop, while the worker keeps heartbeating). Real coordinator and worker

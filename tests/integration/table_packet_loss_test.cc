@@ -1,4 +1,4 @@
-// Packet loss (RELIABILITY.md, fault tests): the tiny table built by a coordinator and two workers
+// Packet loss (docs/reliability.md): the tiny table built by a coordinator and two workers
 // whose Cyclone DDS drops 30 % of the packets it sends (Internal/Test/XmitLossiness, per
 // mille, honoured by Cyclone 0.10's transmit path for data, heartbeats, acknowledgements and
 // discovery alike). Reliable retransmission, the result re-sends and the leases must still give

@@ -1,4 +1,4 @@
-# SpinGrasp reference scenario (DESIGN.md section 2). Every value and its reason: README.md beside this file.
+# SpinGrasp reference scenario (docs/requirements.md says what it stands for). Every value and its reason: README.md beside this file.
 # Units: metres, kilograms, seconds, newtons; angles in DEGREES (keys ending in _deg), converted on load.
 # Rotations are URDF roll-pitch-yaw: R = Rz(yaw) * Ry(pitch) * Rx(roll), fixed axes.
 # Unknown keys are rejected at every level, so a typo stops the load instead of silently using a default.

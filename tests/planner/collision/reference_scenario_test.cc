@@ -1,7 +1,7 @@
 // The collision model and the Target motion on the reference scenario (scenarios/reference): the
 // world builds from the loaded file, the initial arm configuration clears the Servicer's own bus, the
 // distance gradients match finite differences at the initial and at random in-limit configurations,
-// and the Target's major axis and Cardan placement behave as DESIGN section 1 says.
+// and the Target's major axis and Cardan placement behave as docs/requirements.md says.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -111,7 +111,7 @@ TEST(ReferenceScenario, TargetSpinAxisAndCardanPlacement) {
   const Scenario s = LoadReference();
   const Vector3d axis = MajorAxis(s.target.inertia.inertia_com);
   const PrincipalAxes pa = ComputePrincipalAxes(s.target.inertia.inertia_com);
-  EXPECT_GT(pa.moments(2), 1.1 * pa.moments(1)) << "DESIGN section 2: major axis at least 10% above";
+  EXPECT_GT(pa.moments(2), 1.1 * pa.moments(1)) << "the spin axis must be the major axis, at least 10% above";
   const double r = s.target.X_TG.p.norm();
   for (double phi3 = 0.0; phi3 < 360.0; phi3 += 45.0) {
     const TargetMotion m = TargetMotion::FromCardan(s.target, Vector3d(0.0, 0.0, phi3 * kDeg), s.phases.GraspTime(),

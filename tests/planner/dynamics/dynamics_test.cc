@@ -1,4 +1,4 @@
-// Free-floating dynamics checked against invariants and independent code paths (DESIGN section 4).
+// Free-floating dynamics checked against invariants and independent code paths.
 #include <gtest/gtest.h>
 
 #include <random>

@@ -1,4 +1,4 @@
-// The reference scenario (scenarios/reference) against the requirements of DESIGN.md section 2, computed
+// The reference scenario (scenarios/reference) against the requirements of docs/requirements.md, computed
 // from its geometry with kinematics written here (independent of planner/dynamics algorithms), and the
 // bundle round trip LoadScenario -> content -> ParseScenarioBundle.
 #include <cstdlib>

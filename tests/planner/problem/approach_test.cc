@@ -56,7 +56,7 @@ void ExpectDerivativesMatchCentralDifferences(ApproachProblem& problem, const Ei
     EXPECT_NEAR(exact.grad_f(k), fd_f, 1e-6 * (1.0 + std::abs(fd_f))) << "d f / d x" << k;
     for (int i = 0; i < problem.num_constraints(); ++i) {
       const double fd = (ep.g(i) - em.g(i)) / (2 * h);
-      // Signed distances have kinks where the witness points jump (DESIGN section 6): there the
+      // Signed distances have kinks where the witness points jump (docs/numerics.md): there the
       // one-sided slopes differ, so compare only where both sides agree with each other.
       const double one_sided_gap = std::abs((ep.g(i) - exact.g(i)) - (exact.g(i) - em.g(i))) / h;
       if (one_sided_gap > 1e-3 * (1.0 + std::abs(fd))) {

@@ -1,5 +1,5 @@
 // Tests of the Target's flat spin and Cardan orientation: the closed form against numerical
-// integration of Euler's equations, the geometry of R_pre and the Cardan angles (DESIGN section 1),
+// integration of Euler's equations, the geometry of R_pre and the Cardan angles (paper eq. 7),
 // the grasp-frame twist and acceleration against finite differences, and AD in time.
 #include <array>
 #include <cmath>

@@ -1,4 +1,4 @@
-// The reference scenario's mass ratio matters (DESIGN: "a fixed-base controller would fail"): a joint
+// The reference scenario's mass ratio matters (a fixed-base controller would fail): a joint
 // trajectory planned as if the base were held fixed (the straight line to a configuration that reaches
 // the pre-grasp pose with the base at rest) misses the pre-grasp pose by far more than the validator's
 // tolerance once the base floats freely, over keys across the demo region. And the same plan does hit
