@@ -1,101 +1,17 @@
 // Bad scenario input stops the load with a ScenarioError naming the file and the field. Each case writes
 // a broken copy of the reference scenario into a temporary folder (YAML edited with yaml-cpp, URDF with
 // TinyXML, so the cases follow the reference files as they change).
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <functional>
-#include <sstream>
-#include <string>
-
-#include <gtest/gtest.h>
-#include <tinyxml.h>
-#include <unistd.h>
-#include <yaml-cpp/yaml.h>
-
 #include "planner/model/scenario.h"
 #include "planner/model/scenario_bundle.h"
+#include "tests/planner/model/reference_copy.h"
 
 namespace spingrasp {
 namespace {
 
-namespace fs = std::filesystem;
+using testing::Child;
+using testing::Named;
 
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-fs::path ReferenceDir() {
-  const char* root = std::getenv("SPINGRASP_SOURCE_DIR");
-  return fs::path(root ? root : ".") / "scenarios" / "reference";
-}
-
-TiXmlElement* Named(TiXmlElement* parent, const char* tag, const std::string& name) {
-  for (TiXmlElement* e = parent->FirstChildElement(tag); e; e = e->NextSiblingElement(tag))
-    if (e->Attribute("name") && name == e->Attribute("name")) return e;
-  throw std::logic_error(std::string("reference URDF has no <") + tag + " name='" + name + "'>");
-}
-
-TiXmlElement* Child(TiXmlElement* parent, const char* tag) {
-  TiXmlElement* e = parent->FirstChildElement(tag);
-  if (!e) throw std::logic_error(std::string("reference URDF: missing <") + tag + ">");
-  return e;
-}
-
-class LoaderErrors : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    dir_ = fs::temp_directory_path() / ("spingrasp_model_" + std::to_string(getpid()) + "_" + test);
-    fs::create_directories(dir_);
-    yaml_ = ReadAll(ReferenceDir() / "scenario.yaml");
-    urdf_ = ReadAll(ReferenceDir() / "servicer.urdf");
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  YAML::Node Yaml() const { return YAML::Load(yaml_); }
-  void SetYaml(const YAML::Node& node) {
-    YAML::Emitter out;
-    out << node;
-    yaml_ = out.c_str();
-  }
-  void EditUrdf(const std::function<void(TiXmlElement* robot)>& edit) {
-    TiXmlDocument doc;
-    doc.Parse(urdf_.c_str());
-    ASSERT_FALSE(doc.Error());
-    edit(doc.RootElement());
-    TiXmlPrinter printer;
-    doc.Accept(&printer);
-    urdf_ = printer.CStr();
-  }
-
-  std::string Write() const {
-    std::ofstream(dir_ / "scenario.yaml", std::ios::binary) << yaml_;
-    std::ofstream(dir_ / "servicer.urdf", std::ios::binary) << urdf_;
-    return (dir_ / "scenario.yaml").string();
-  }
-
-  // Loads the broken copy; the error must name `file` (a file name) and `field`, plus any further words.
-  void ExpectError(const std::string& file, const std::string& field, std::vector<std::string> words = {}) {
-    const std::string path = Write();
-    try {
-      LoadScenario(path);
-      ADD_FAILURE() << "loaded without error; expected an error on " << file << " / " << field;
-    } catch (const ScenarioError& e) {
-      const std::string what = e.what();
-      EXPECT_NE(e.file().find(file), std::string::npos) << what;
-      EXPECT_NE(what.find(file), std::string::npos) << what;
-      EXPECT_NE(e.field().find(field), std::string::npos) << "field '" << e.field() << "' in: " << what;
-      for (const std::string& w : words) EXPECT_NE(what.find(w), std::string::npos) << "'" << w << "' in: " << what;
-    }
-  }
-
-  fs::path dir_;
-  std::string yaml_, urdf_;
-};
+class LoaderErrors : public testing::ReferenceCopyTest {};
 
 TEST_F(LoaderErrors, TheUnmodifiedCopyLoads) {
   EXPECT_NO_THROW(LoadScenario(Write()));
