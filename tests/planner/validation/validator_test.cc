@@ -68,7 +68,9 @@ void ExpectOnlyPhaseFails(const ValidationReport& r, Phase phase, const std::str
   EXPECT_TRUE(AnyContains(r.violations, what)) << "no violation naming '" << what << "': " << r.BriefReport();
   for (Phase p : {Phase::kApproach, Phase::kTracking, Phase::kStabilisation})
     EXPECT_EQ(PhaseOk(r, p), p != phase) << Name(p) << ": " << r.BriefReport();
-  if (has_amount) EXPECT_GT(r.worst_violation, 0.0);
+  if (has_amount) {
+    EXPECT_GT(r.worst_violation, 0.0);
+  }
 }
 
 void ExpectFeasible(const ValidationReport& r) {
@@ -296,11 +298,26 @@ TEST(ValidatorTest, EachPairsMarginJustPastAndJustInsideItsLeastDistance) {
   EXPECT_EQ(checked, static_cast<int>(num_pairs));
 }
 
+// The held-Target pair `pair`, whose closest approach in the record is `closest`, gets a margin just
+// past it (the stabilisation alone must fail, naming the pair) and just inside it (feasible).
+void ExpectHeldPairMarginChecked(int pair, double closest) {
+  const StabilisationTolerances tol;
+  for (double eps : {+0.5 * tol.distance, -0.5 * tol.distance}) {
+    ManeuverTrajectory m = KnownFeasible().trajectory;
+    m.stabilisation.pairs[pair].margin = closest + tol.distance + eps;
+    const ValidationReport r = ValidateTrajectory(Reference(), m);
+    SCOPED_TRACE("eps " + std::to_string(eps));
+    if (eps > 0)
+      ExpectOnlyPhaseFails(r, Phase::kStabilisation, "held Target pair " + m.stabilisation.pair_names[pair]);
+    else
+      ExpectFeasible(r);
+  }
+}
+
 // Every held-Target pair is checked against its own margin, not only the nearest pair of a sample:
 // a margin just past the closest approach of a pair that is never the nearest one fails that pair.
 TEST(ValidatorTest, HeldTargetPairThatIsNeverTheNearestIsCheckedToo) {
   const StabilisationTrajectory& st = KnownFeasible().trajectory.stabilisation;
-  const StabilisationTolerances tol;
   const size_t num_pairs = st.pairs.size();
   std::vector<double> closest(num_pairs, INFINITY);
   std::vector<char> ever_nearest(num_pairs, 0);
@@ -313,23 +330,13 @@ TEST(ValidatorTest, HeldTargetPairThatIsNeverTheNearestIsCheckedToo) {
   for (size_t c = 0; c < num_pairs; ++c)
     if (!ever_nearest[c] && std::isfinite(closest[c]) && (pair < 0 || closest[c] < closest[pair])) pair = static_cast<int>(c);
   ASSERT_GE(pair, 0) << "every held-Target pair is the nearest at some sample: nothing to test";
-  for (double eps : {+0.5 * tol.distance, -0.5 * tol.distance}) {
-    ManeuverTrajectory m = KnownFeasible().trajectory;
-    m.stabilisation.pairs[pair].margin = closest[pair] + tol.distance + eps;
-    const ValidationReport r = ValidateTrajectory(Reference(), m);
-    SCOPED_TRACE("eps " + std::to_string(eps));
-    if (eps > 0)
-      ExpectOnlyPhaseFails(r, Phase::kStabilisation, "held Target pair " + st.pair_names[pair]);
-    else
-      ExpectFeasible(r);
-  }
+  ExpectHeldPairMarginChecked(pair, closest[pair]);
 }
 
 // The held Target's pairs in the stabilisation record: the margin of the pair nearest at the
 // record's closest sample, just past and just inside that distance.
 TEST(ValidatorTest, HeldTargetPairMarginJustPastAndJustInside) {
   const StabilisationTrajectory& st = KnownFeasible().trajectory.stabilisation;
-  const StabilisationTolerances tol;
   double least = INFINITY;
   int pair = -1;
   for (const StabilisationSample& s : st.samples)
@@ -338,16 +345,7 @@ TEST(ValidatorTest, HeldTargetPairMarginJustPastAndJustInside) {
       pair = s.least_pair;
     }
   ASSERT_GE(pair, 0);
-  for (double eps : {+0.5 * tol.distance, -0.5 * tol.distance}) {
-    ManeuverTrajectory m = KnownFeasible().trajectory;
-    m.stabilisation.pairs[pair].margin = least + tol.distance + eps;
-    const ValidationReport r = ValidateTrajectory(Reference(), m);
-    SCOPED_TRACE("eps " + std::to_string(eps));
-    if (eps > 0)
-      ExpectOnlyPhaseFails(r, Phase::kStabilisation, "held Target pair " + st.pair_names[pair]);
-    else
-      ExpectFeasible(r);
-  }
+  ExpectHeldPairMarginChecked(pair, least);
 }
 
 // A grasp frame placed relative to the tool frame at sample i: position error `position` along a
