@@ -40,8 +40,8 @@ add_dependencies(services_database_use_test spingrasp-daemon spingrasp-status sp
                  spingrasp-plan)
 # Log injection: escaped text lines, and the real daemon refusing an id with a newline (DDS loopback).
 spingrasp_test(services_log_escape_test
-  SOURCES log_escape_test.cc
-  DEPS spingrasp::plan_service SQLite::SQLite3
+  SOURCES log_escape_test.cc test_support.cc
+  DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
   TIMEOUT 300 LABELS dds)
 target_include_directories(services_log_escape_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_log_escape_test spingrasp-daemon)

@@ -4,16 +4,13 @@
 // the protocol's validation and writes no forged line.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "services/common/log.h"
@@ -21,12 +18,12 @@
 #include "services/common/plan_codec.h"
 #include "tests/services/command_support.h"
 #include "tests/services/small_table.h"
+#include "tests/services/test_support.h"
 #include "tests/support/dds_test_domain.h"
 
 namespace spingrasp::services {
 namespace {
 
-using testing::Slurp;
 
 constexpr char kForged[] = "2026-01-01T00:00:00.000Z daemon: request c/x: success reply written";
 
@@ -63,20 +60,9 @@ TEST(LogEscape, TheDaemonRefusesAnIdWithANewlineAndForgesNoLine) {
   const std::string db = dir + "/t.db", log = dir + "/daemon.log";
   testing::MakeSmallTable(db, false);
   const int domain = spingrasp::testing::UseLoopbackTestDomain(testing::SourcePath("deploy/cyclonedds-loopback.xml"));
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int err = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(err, 2);
-    dup2(err, 1);
-    const std::string exe = testing::BinPath("spingrasp-daemon"), d = std::to_string(domain);
-    execl(exe.c_str(), exe.c_str(), "--db", db.c_str(), "--domain", d.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  for (int i = 0; i < 600 && Slurp(log).find("; ready") == std::string::npos; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  ASSERT_NE(Slurp(log).find("; ready"), std::string::npos) << Slurp(log);
+  testing::Process daemon({testing::BinPath("spingrasp-daemon"), "--db", db, "--domain", std::to_string(domain)},
+                          dir + "/daemon.out", log);
+  ASSERT_TRUE(daemon.WaitForStderr("; ready", std::chrono::seconds(60))) << daemon.Stderr();
   {
     PlanClient client(static_cast<dds_domainid_t>(domain), "c");
     dds::Owned<spingrasp_msg_PlanRequest> request;
@@ -91,10 +77,8 @@ TEST(LogEscape, TheDaemonRefusesAnIdWithANewlineAndForgesNoLine) {
               std::string::npos)
         << dds::GetString(reply->get().message);
   }
-  kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  const std::string text = Slurp(log);
+  daemon.Stop(SIGTERM, std::chrono::seconds(30));
+  const std::string text = daemon.Stdout() + daemon.Stderr();
   EXPECT_NE(text.find("bad-request: PlanRequest.request_id: control character 0x0a"), std::string::npos) << text;
   for (const std::string& line : Lines(text)) {
     if (line.find(kForged) != std::string::npos) {
