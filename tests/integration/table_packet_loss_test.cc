@@ -3,7 +3,15 @@
 // mille, honoured by Cyclone 0.10's transmit path for data, heartbeats, acknowledgements and
 // discovery alike). Reliable retransmission, the result re-sends and the leases must still give
 // every task done with exactly one row per (task, start), the same rows as a run without loss.
+//
+// That the loss happened is read from Cyclone's own trace of every process: each UDP send is
+// logged with its destination, and a send the loss setting swallowed carries "(dropped)"; a
+// writer answering a reader's NACK logs "rexmit#<n>". The kernel cannot be asked instead: this
+// machine's kernel has neither netem nor tc actions nor netfilter to drop and count packets.
+#include <cstdlib>
 #include <fstream>
+#include <iostream>
+#include <sstream>
 
 #include "tests/integration/table_support.h"
 
@@ -12,8 +20,8 @@ namespace {
 
 constexpr int kLossPerMille = 300;
 
-// deploy/cyclonedds-loopback.xml plus the loss, and Cyclone's "config" trace (one short file per
-// process: every setting with its value) so that the test can see the setting was taken.
+// deploy/cyclonedds-loopback.xml plus the loss, and Cyclone's full trace (one file per process, a
+// few MB: every setting with its value, every send and every retransmission).
 std::string WriteLossyConfig() {
   const std::string path = TestEnv::Dir() + "/cyclonedds-lossy.xml";
   std::ofstream f(path);
@@ -26,12 +34,43 @@ std::string WriteLossyConfig() {
        "    <Internal><Test><XmitLossiness>"
     << kLossPerMille
     << "</XmitLossiness></Test></Internal>\n"
-       "    <Tracing><Category>config</Category><OutputFile>"
+       "    <Tracing><Category>trace</Category><OutputFile>"
     << TestEnv::Dir()
-    << "/cyclone-config-${CYCLONEDDS_PID}.log</OutputFile></Tracing>\n"
+    << "/cyclone-trace-${CYCLONEDDS_PID}.log</OutputFile></Tracing>\n"
        "  </Domain>\n"
        "</CycloneDDS>\n";
   return path;
+}
+
+// What one process's trace says it sent: UDP datagrams handed to a destination (each send line lists
+// its destinations between "[" and "]"), how many of them the loss setting dropped, and how many
+// messages its writers retransmitted on a NACK.
+struct Traffic {
+  long long sends = 0, dropped = 0, retransmitted = 0;
+};
+
+long long Count(const std::string& text, const std::string& needle, size_t from = 0) {
+  long long n = 0;
+  for (size_t at = text.find(needle, from); at != std::string::npos; at = text.find(needle, at + needle.size())) ++n;
+  return n;
+}
+
+Traffic ReadTraffic(const std::string& trace) {
+  Traffic t;
+  std::istringstream in(trace);
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t send = line.find("xpack_send ");
+    const size_t list = send == std::string::npos ? std::string::npos : line.find(" [", send);
+    if (list != std::string::npos) {
+      t.sends += Count(line, " udp/", list);
+      t.dropped += Count(line, "(dropped)", list);
+    }
+    for (size_t at = line.find(" rexmit#"); at != std::string::npos; at = line.find(" rexmit#", at + 1)) {
+      t.retransmitted += std::atoll(line.c_str() + at + 8);
+    }
+  }
+  return t;
 }
 
 // Every stored column that a re-run reproduces bit for bit (not time_s or found_order).
@@ -69,14 +108,29 @@ TEST_F(TablePacketLossTest, AllTasksDoneOnceWithTheRowsOfALosslessRun) {
   args.db = TestEnv::Dir() + "/lossy.db";
   ASSERT_EQ(Build(args, "lossy", {"CYCLONEDDS_URI=file://" + config}), std::optional<int>(0));
 
-  // Cyclone took the setting in every process (it rejects an unknown element instead).
+  // Cyclone took the setting in every process (it rejects an unknown element instead), and it had an
+  // effect: each process lost sends, at about the configured rate (each send is dropped on its own
+  // draw, so with >= 500 sends the observed fraction is within 0.15 of 0.3 but for odds below 1e-12).
+  // Retransmissions are shown, not asserted: a late joiner's request for transient-local history is
+  // one too, with or without loss.
   std::vector<pid_t> pids = {coordinator->pid()};
   for (const auto& w : workers) pids.push_back(w->pid());
+  Traffic all;
   for (pid_t pid : pids) {
-    const std::string trace = ReadFile(TestEnv::Dir() + "/cyclone-config-" + std::to_string(pid) + ".log");
+    const std::string trace = ReadFile(TestEnv::Dir() + "/cyclone-trace-" + std::to_string(pid) + ".log");
     EXPECT_FALSE(LinesWith(trace, "Internal/Test/XmitLossiness/#text: " + std::to_string(kLossPerMille)).empty())
         << "pid " << pid << " trace:\n" << trace.substr(0, 2000);
+    const Traffic t = ReadTraffic(trace);
+    std::cerr << "pid " << pid << ": " << t.sends << " sends, " << t.dropped << " dropped, " << t.retransmitted
+              << " retransmitted\n";
+    EXPECT_GT(t.dropped, 0) << "pid " << pid << " lost nothing of its " << t.sends << " sends";
+    all.sends += t.sends;
+    all.dropped += t.dropped;
+    all.retransmitted += t.retransmitted;
   }
+  ASSERT_GE(all.sends, 500) << "too few sends traced to judge the loss rate";
+  const double fraction = static_cast<double>(all.dropped) / static_cast<double>(all.sends);
+  EXPECT_NEAR(fraction, kLossPerMille / 1000.0, 0.15) << all.dropped << " of " << all.sends << " sends dropped";
 
   const std::string& db = args.db;
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE state = 'done' AND result_attempt IS NOT NULL"), 4);
