@@ -3,8 +3,8 @@
 // scenario, refuses (with an error result, never rows) assignments from another build, for a
 // scenario it does not hold or with unreadable solver options, runs a valid one with the real
 // planner, and re-sends that result until it is acknowledged.
+#include <chrono>
 #include <csignal>
-#include <thread>
 
 #include "coordinator/task_codec.h"
 #include "planner/model/scenario.h"
@@ -25,6 +25,7 @@ class TableWorkerProtocolTest : public ::testing::Test {
     ack_writer = std::make_unique<TopicWriter<spingrasp_msg_ResultAck>>(*participant);
     request_reader = std::make_unique<TopicReader<spingrasp_msg_WorkRequest>>(*participant);
     result_reader = std::make_unique<TopicReader<spingrasp_msg_TaskResult>>(*participant);
+    status_reader = std::make_unique<TopicReader<spingrasp_msg_WorkerStatus>>(*participant);
   }
   void TearDown() override {
     if (HasFailure()) DumpLogs({worker.get()});
@@ -95,7 +96,12 @@ class TableWorkerProtocolTest : public ::testing::Test {
   std::unique_ptr<TopicWriter<spingrasp_msg_ResultAck>> ack_writer;
   std::unique_ptr<TopicReader<spingrasp_msg_WorkRequest>> request_reader;
   std::unique_ptr<TopicReader<spingrasp_msg_TaskResult>> result_reader;
+  std::unique_ptr<TopicReader<spingrasp_msg_WorkerStatus>> status_reader;
 };
+
+double UnixNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 
 TEST_F(TableWorkerProtocolTest, RefusesWhatItCannotRunAndResendsResultsUntilAcknowledged) {
   const Scenario scenario = LoadScenario(TestEnv::Source("scenarios/reference/scenario.yaml"));
@@ -108,6 +114,9 @@ TEST_F(TableWorkerProtocolTest, RefusesWhatItCannotRunAndResendsResultsUntilAckn
   ASSERT_TRUE(dds::WaitForReaders(*announcement_writer, 1, std::chrono::seconds(60)));
   ASSERT_TRUE(dds::WaitForReaders(*assignment_writer, 1, std::chrono::seconds(60)));
   ASSERT_TRUE(dds::WaitForReaders(*ack_writer, 1, std::chrono::seconds(60)));
+  // Matched both ways before anything is judged absent: a request written before the match is lost.
+  ASSERT_TRUE(dds::WaitForWriters(*request_reader, 1, std::chrono::seconds(60)));
+  ASSERT_TRUE(dds::WaitForWriters(*status_reader, 1, std::chrono::seconds(60)));
 
   // An announcement whose key is not the content's hash is not taken; the worker asks for nothing.
   const std::string forged(64, 'a');
@@ -115,7 +124,21 @@ TEST_F(TableWorkerProtocolTest, RefusesWhatItCannotRunAndResendsResultsUntilAckn
   ASSERT_TRUE(WaitUntil([&] { return !LinesWith(worker->Log(), "rejected scenario announcement " + forged).empty(); },
                         Seconds(30)));
   EXPECT_NE(worker->Log().find("the content's SHA-256 is " + hash), std::string::npos);
-  std::this_thread::sleep_for(std::chrono::seconds(2));
+  // "Asks for nothing" is judged once the worker's loop has gone round past the rejection: its
+  // heartbeat status and its work request come from the same loop (heartbeat, then request), so the
+  // second status written after the rejection is written after any request that iteration made; the
+  // third leaves a heartbeat period for a lost request datagram's retransmission.
+  const double rejected_by = UnixNow();
+  int statuses_after = 0;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        for (const auto& st : status_reader->Take()) {
+          if (dds::GetString(st->worker_id) == kWorker && st->timestamp_unix_s > rejected_by) ++statuses_after;
+        }
+        return statuses_after >= 3;
+      },
+      Seconds(30)))
+      << "the worker sent " << statuses_after << " statuses after the rejection";
   EXPECT_TRUE(request_reader->Take().empty()) << "a worker without a scenario asks for no work";
 
   // The real one is taken; the work requests then list its hash and this build.
