@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 
 namespace spingrasp::coordinator {
 
@@ -47,6 +49,60 @@ Dispatcher::Dispatcher(storage::Database& db, storage::TableInfo table, Dispatch
   std::string why;
   if (!options_.IsValid(&why)) throw std::invalid_argument("DispatchOptions: " + why);
   if (build_version_.empty()) throw std::invalid_argument("Dispatcher: build_version is empty");
+  // Only a previous coordinator can have left leases behind: this instance has handed out none yet.
+  for (const storage::TaskRecord& task : db_.TasksInState(table_.table_id, storage::TaskState::kLeased)) {
+    if (task.worker) inherited_[task.point.task_id] = Inherited{task.attempts, *task.worker};
+  }
+}
+
+int Dispatcher::AttemptLimit(std::int64_t task_id) const {
+  const auto it = not_counted_.find(task_id);
+  return options_.max_attempts + (it == not_counted_.end() ? 0 : it->second);
+}
+
+void Dispatcher::FailAgainstOwnLimit(std::int64_t task_id, int attempt, const std::string& worker,
+                                     const std::string& reason, storage::LeaseSweep& sweep) {
+  const storage::AttemptOutcome outcome =
+      db_.FailAttempt(table_.table_id, task_id, worker, attempt, reason, AttemptLimit(task_id));
+  if (outcome == storage::AttemptOutcome::kNotHeld) return;
+  auto& list = outcome == storage::AttemptOutcome::kFailed ? sweep.failed : sweep.requeued;
+  list.push_back(storage::TaskRef{table_.table_id, task_id, attempt, worker});
+}
+
+storage::LeaseSweep Dispatcher::SweepOwnLimits(double now) {
+  storage::LeaseSweep sweep;
+  std::vector<std::int64_t> ids;
+  for (const auto& [id, inherited] : inherited_) ids.push_back(id);
+  for (const auto& [id, n] : not_counted_) {
+    if (!inherited_.count(id)) ids.push_back(id);
+  }
+  for (const std::int64_t id : ids) {
+    const auto task = db_.Task(table_.table_id, id);
+    const auto inherited = inherited_.find(id);
+    const bool still_inherited = inherited != inherited_.end() && task && task->state == storage::TaskState::kLeased &&
+                                 task->attempts == inherited->second.attempt && task->worker == inherited->second.worker;
+    // Committed, swept by a lost worker, or renewed by its worker: no longer the previous coordinator's.
+    if (inherited != inherited_.end() && !still_inherited) inherited_.erase(inherited);
+    if (!task || task->state != storage::TaskState::kLeased || !task->worker || !task->lease_deadline ||
+        *task->lease_deadline > now) {
+      continue;
+    }
+    std::string reason = "lease expired";
+    if (still_inherited) {
+      inherited_.erase(id);
+      ++not_counted_[id];
+      not_counted_since_.push_back(storage::TaskRef{table_.table_id, id, task->attempts, *task->worker});
+      reason = "lease of a previous coordinator expired unreported";
+    }
+    FailAgainstOwnLimit(id, task->attempts, *task->worker, reason, sweep);
+  }
+  return sweep;
+}
+
+std::vector<storage::TaskRef> Dispatcher::TakeNotCounted() {
+  std::vector<storage::TaskRef> out;
+  out.swap(not_counted_since_);
+  return out;
 }
 
 WorkDecision Dispatcher::OnWorkRequest(const std::string& worker, const std::string& build_version,
@@ -93,6 +149,8 @@ bool Dispatcher::OnHeartbeat(const std::string& worker, std::int64_t table_id, s
   }
   const double deadline = now + options_.lease_s;
   if (!db_.RenewLease(table_id, task_id, worker, attempt, deadline)) return false;
+  // Its worker reported it: adopted, and from now on lost only as this instance sees it lost.
+  if (auto in = inherited_.find(task_id); in != inherited_.end() && in->second.attempt == attempt) inherited_.erase(in);
   if (it != held_.end() && it->second.lease.point.task_id == task_id && it->second.lease.attempt == attempt) {
     it->second.lease.lease_deadline = deadline;
     it->second.renewed_at = now;
@@ -102,15 +160,35 @@ bool Dispatcher::OnHeartbeat(const std::string& worker, std::int64_t table_id, s
   return true;
 }
 
+namespace {
+// Appends `more` to `sweep`, each list kept sorted by (table_id, task_id) as storage gives them.
+void Merge(storage::LeaseSweep& sweep, const storage::LeaseSweep& more) {
+  const auto by_task = [](const storage::TaskRef& a, const storage::TaskRef& b) {
+    return std::tie(a.table_id, a.task_id) < std::tie(b.table_id, b.task_id);
+  };
+  for (auto [to, from] : {std::pair{&sweep.requeued, &more.requeued}, std::pair{&sweep.failed, &more.failed}}) {
+    to->insert(to->end(), from->begin(), from->end());
+    std::sort(to->begin(), to->end(), by_task);
+  }
+}
+}  // namespace
+
 storage::LeaseSweep Dispatcher::OnWorkerLost(const std::string& worker) {
+  storage::LeaseSweep own;
+  if (auto it = held_.find(worker); it != held_.end() && not_counted_.count(it->second.lease.point.task_id)) {
+    FailAgainstOwnLimit(it->second.lease.point.task_id, it->second.lease.attempt, worker, "worker lost", own);
+  }
   storage::LeaseSweep sweep = db_.ReleaseWorkerTasks(worker, options_.max_attempts);
+  Merge(sweep, own);
   held_.erase(worker);
   Forget(sweep);
   return sweep;
 }
 
 storage::LeaseSweep Dispatcher::Tick(double now) {
+  const storage::LeaseSweep own = SweepOwnLimits(now);
   storage::LeaseSweep sweep = db_.ExpireLeases(table_.table_id, now, options_.max_attempts);
+  Merge(sweep, own);
   Forget(sweep);
   return sweep;
 }
@@ -134,7 +212,7 @@ std::vector<TimedOutAttempt> Dispatcher::ExpireDeadlines(double now) {
     t.reason = reason.str();
     // Conditional on the worker still holding this attempt: a result or a sweep that came in
     // between wins, and then nothing is counted twice.
-    t.outcome = db_.FailAttempt(table_.table_id, t.task_id, t.worker, t.attempt, t.reason, options_.max_attempts);
+    t.outcome = db_.FailAttempt(table_.table_id, t.task_id, t.worker, t.attempt, t.reason, AttemptLimit(t.task_id));
     if (t.outcome == storage::AttemptOutcome::kNotHeld) continue;
     ForgetIfHeld(t.worker, t.task_id, t.attempt);
     timed_out.push_back(std::move(t));
@@ -160,7 +238,7 @@ void Dispatcher::ForgetIfHeld(const std::string& worker, std::int64_t task_id, i
 ResultDecision Dispatcher::RecordFailure(const std::string& worker, std::int64_t task_id, int attempt,
                                          const std::string& reason, bool rejected) {
   const storage::AttemptOutcome outcome =
-      db_.FailAttempt(table_.table_id, task_id, worker, attempt, reason, options_.max_attempts);
+      db_.FailAttempt(table_.table_id, task_id, worker, attempt, reason, AttemptLimit(task_id));
   ForgetIfHeld(worker, task_id, attempt);
   ResultDecision d;
   d.verdict = rejected ? Verdict::kRejected : Verdict::kFailureRecorded;
@@ -170,7 +248,7 @@ ResultDecision Dispatcher::RecordFailure(const std::string& worker, std::int64_t
       break;
     case storage::AttemptOutcome::kFailed:
       d.message = reason + "; " + TaskName(task_id, attempt) + " was the last allowed attempt (max " +
-                  std::to_string(options_.max_attempts) + "): task failed";
+                  std::to_string(AttemptLimit(task_id)) + "): task failed";
       break;
     case storage::AttemptOutcome::kNotHeld:
       d.verdict = Verdict::kRejected;

@@ -7,6 +7,15 @@
 // what only a live coordinator knows: which lease it last handed each worker (to re-send an
 // assignment the volatile topic lost) and when each lease was last renewed (so a heartbeat renews
 // it only once half of the lease has passed, instead of one fsync per heartbeat).
+//
+// Attempts lost with a coordinator do not count against max_attempts: a lease that a previous
+// coordinator handed out (kept at startup by KeepLeasedOnStartup) and that runs out before its worker
+// reports it was lost with that coordinator (both died together, or the worker died while no
+// coordinator watched), not shown to be the task's doing; it is requeued and the task may have one
+// more attempt. A worker this instance saw alive and then lost, an error result, a timeout or a lease
+// of this instance running out counts as before. The allowance is kept in memory: a further
+// coordinator death forgets it (the attempt is then counted, as before this rule), so a poison task
+// still fails after max_attempts plus at most one attempt per coordinator restart.
 #pragma once
 
 #include <cstdint>
@@ -119,6 +128,9 @@ class Dispatcher {
   std::int64_t commits() const { return commits_; }        // results committed by this instance
   std::int64_t duplicates() const { return duplicates_; }  // duplicates dropped by this instance
   std::int64_t resends() const { return resends_; }        // same-attempt re-sends re-acknowledged
+  // Attempts of inherited leases that ran out unreported and were not counted (see the header
+  // comment), since the last call; each ref's attempts is the attempt number lost.
+  std::vector<storage::TaskRef> TakeNotCounted();
 
  private:
   struct Held {
@@ -130,12 +142,28 @@ class Dispatcher {
   void ForgetIfHeld(const std::string& worker, std::int64_t task_id, int attempt);
   ResultDecision RecordFailure(const std::string& worker, std::int64_t task_id, int attempt, const std::string& reason,
                                bool rejected);
+  // max_attempts plus the task's attempts lost with a coordinator.
+  int AttemptLimit(std::int64_t task_id) const;
+  // Fails (requeues) `attempt` of `worker` against the task's own limit; the outcome goes to `sweep`.
+  void FailAgainstOwnLimit(std::int64_t task_id, int attempt, const std::string& worker, const std::string& reason,
+                           storage::LeaseSweep& sweep);
+  // The expired leases of inherited attempts and of tasks with attempts not counted, which the
+  // table-wide sweep (one max_attempts for all) would judge against the wrong limit.
+  storage::LeaseSweep SweepOwnLimits(double now);
 
   storage::Database& db_;
   storage::TableInfo table_;
   DispatchOptions options_;
   std::string build_version_;
   std::map<std::string, Held> held_;  // worker -> the lease this instance handed it, while it holds it
+  struct Inherited {
+    int attempt{};
+    std::string worker;
+  };
+  // task -> the attempt a previous coordinator left leased, until its worker reports it or it runs out.
+  std::map<std::int64_t, Inherited> inherited_;
+  std::map<std::int64_t, int> not_counted_;  // task -> attempts lost with a coordinator
+  std::vector<storage::TaskRef> not_counted_since_;
   std::int64_t commits_ = 0, duplicates_ = 0, resends_ = 0;
 };
 

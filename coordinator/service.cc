@@ -433,6 +433,16 @@ struct CoordinatorService::Context {
   // Sweeps leases, publishes CoordinatorStatus and prints progress; returns the current progress.
   storage::TableProgress TickAndReport(double now, bool force_line) {
     const storage::LeaseSweep sweep = dispatcher.Tick(now);
+    for (const storage::TaskRef& r : dispatcher.TakeNotCounted()) {
+      Event(Level::kWarning, "attempt_not_counted",
+            "task " + std::to_string(r.task_id) + " attempt " + std::to_string(r.attempts) + " of " + r.worker +
+                " was lost with the previous coordinator (its lease ran out unreported): not counted against "
+                "--max-attempts",
+            {{"table_id", static_cast<long long>(r.table_id)},
+             {"task_id", static_cast<long long>(r.task_id)},
+             {"attempt", static_cast<long long>(r.attempts)},
+             {"worker", r.worker}});
+    }
     if (!sweep.requeued.empty() || !sweep.failed.empty()) {
       Event(Level::kWarning, "leases_expired", "leases expired:" + SweepText(sweep),
             {{"requeued", static_cast<long long>(sweep.requeued.size())},

@@ -139,6 +139,84 @@ TEST_F(DispatcherTest, ALostWorkersTaskGoesBackToPending) {
   EXPECT_EQ(b.lease->attempt, 2);
 }
 
+// A coordinator restart on this database, as the service does it: the leases left behind are kept
+// for one lease (KeepLeasedOnStartup at `now`), then a new Dispatcher with `max_attempts` takes over.
+class DispatcherRestartTest : public DispatcherTest {
+ protected:
+  void Restart(double now, int max_attempts) {
+    db.KeepLeasedOnStartup(dispatcher->table().table_id, now + 10.0);
+    DispatchOptions options;
+    options.max_attempts = max_attempts;
+    options.lease_s = 10.0;
+    dispatcher = std::make_unique<Dispatcher>(db, dispatcher->table(), options, kBuild);
+  }
+};
+
+TEST_F(DispatcherRestartTest, AnInheritedLeaseThatRunsOutUnreportedIsNotCounted) {
+  ASSERT_TRUE(Ask("a", 1000.0).lease);
+  // The coordinator and "a" die together; the restarted one allows a single attempt per task.
+  Restart(1001.0, 1);
+  EXPECT_TRUE(dispatcher->Tick(1005.0).requeued.empty()) << "kept for one lease";
+  EXPECT_EQ(Task(0).state, storage::TaskState::kLeased);
+  const storage::LeaseSweep sweep = dispatcher->Tick(1012.0);
+  EXPECT_TRUE(sweep.failed.empty()) << "an attempt lost with the coordinator failed the task";
+  ASSERT_EQ(sweep.requeued.size(), 1u);
+  EXPECT_EQ(sweep.requeued[0].task_id, 0);
+  EXPECT_EQ(Task(0).state, storage::TaskState::kPending);
+  const std::vector<storage::TaskRef> not_counted = dispatcher->TakeNotCounted();
+  ASSERT_EQ(not_counted.size(), 1u);
+  EXPECT_EQ(not_counted[0].task_id, 0);
+  EXPECT_EQ(not_counted[0].attempts, 1);
+  EXPECT_EQ(not_counted[0].worker, "a");
+  EXPECT_TRUE(dispatcher->TakeNotCounted().empty());
+
+  // Attempt numbers stay unique: the next one is 2, and it runs to a commit.
+  const WorkDecision b = Ask("b", 1013.0);
+  ASSERT_TRUE(b.lease);
+  EXPECT_EQ(b.lease->point.task_id, 0);
+  EXPECT_EQ(b.lease->attempt, 2);
+  EXPECT_EQ(dispatcher->OnResult(Result("b", 0, 2), 1014.0).verdict, Verdict::kCommitted);
+}
+
+TEST_F(DispatcherRestartTest, AWorkerCrashAfterTheAllowanceStillCounts) {
+  ASSERT_TRUE(Ask("a", 1000.0).lease);
+  Restart(1001.0, 1);
+  dispatcher->Tick(1012.0);
+  ASSERT_EQ(dispatcher->TakeNotCounted().size(), 1u);
+  ASSERT_TRUE(Ask("b", 1013.0).lease);
+  // "b" is seen and lost (a real crash): with max_attempts 1 that is the task's one counted attempt.
+  const storage::LeaseSweep sweep = dispatcher->OnWorkerLost("b");
+  ASSERT_EQ(sweep.failed.size(), 1u);
+  EXPECT_EQ(sweep.failed[0].task_id, 0);
+  EXPECT_EQ(Task(0).state, storage::TaskState::kFailed);
+  EXPECT_EQ(Task(0).attempts, 2);
+  // The same for an error result and for a lease of this instance running out.
+  ResultSubmission failed = Result("c", 1, 1);
+  failed.error = "solver threw";
+  failed.rows.clear();
+  ASSERT_EQ(Ask("c", 1014.0).lease->point.task_id, 1);
+  EXPECT_EQ(dispatcher->OnResult(failed, 1015.0).verdict, Verdict::kFailureRecorded);
+  EXPECT_EQ(Task(1).state, storage::TaskState::kFailed);
+  ASSERT_EQ(Ask("d", 1016.0).lease->point.task_id, 2);
+  dispatcher->Tick(1027.0);
+  EXPECT_EQ(Task(2).state, storage::TaskState::kFailed);
+  EXPECT_TRUE(dispatcher->TakeNotCounted().empty()) << "only the inherited lease goes uncounted";
+}
+
+TEST_F(DispatcherRestartTest, AnAdoptedLeaseIsCountedWhenItsWorkerIsLost) {
+  ASSERT_TRUE(Ask("a", 1000.0).lease);
+  ASSERT_TRUE(Ask("b", 1000.0).lease);
+  Restart(1001.0, 1);
+  // Both report their tasks: adopted. "a" then crashes, "b" stops and its lease runs out.
+  EXPECT_TRUE(dispatcher->OnHeartbeat("a", dispatcher->table().table_id, 0, 1, 1002.0));
+  EXPECT_TRUE(dispatcher->OnHeartbeat("b", dispatcher->table().table_id, 1, 1, 1002.0));
+  EXPECT_EQ(dispatcher->OnWorkerLost("a").failed.size(), 1u);
+  EXPECT_EQ(Task(0).state, storage::TaskState::kFailed);
+  EXPECT_EQ(dispatcher->Tick(1013.0).failed.size(), 1u);
+  EXPECT_EQ(Task(1).state, storage::TaskState::kFailed);
+  EXPECT_TRUE(dispatcher->TakeNotCounted().empty());
+}
+
 TEST_F(DispatcherTest, ResultsForAnotherTableBuildOrScenarioAreRejected) {
   ASSERT_TRUE(Ask("a", 1000.0).lease);
   ResultSubmission other_table = Result("a", 0, 1);

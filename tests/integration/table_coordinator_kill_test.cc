@@ -1,6 +1,9 @@
 // kill -9 the coordinator in the middle of a run and start it again on the same database: every
 // result a worker saw acknowledged is still there, PRAGMA integrity_check is ok, and the restarted
 // coordinator resumes (leased tasks back to pending, re-sent results taken) and completes the table.
+// And kill -9 the coordinator and the worker running a task together: the attempt lost with them is
+// not counted against --max-attempts (docs/table-service.md "Restarts"), so with one attempt allowed
+// the task is still run to its result after the restart instead of failing.
 #include <csignal>
 #include <regex>
 #include <set>
@@ -78,6 +81,48 @@ TEST_F(TableCoordinatorKillTest, RestartResumesWithoutLosingAcknowledgedResults)
   for (const auto& [task, attempt] : acked) {
     EXPECT_EQ(QueryInt(db, "SELECT result_attempt FROM tasks WHERE task_id = " + task), std::stoll(attempt));
   }
+}
+
+TEST_F(TableCoordinatorKillTest, AnAttemptLostWithTheCoordinatorIsNotCounted) {
+  CoordinatorArgs args;
+  args.db = TestEnv::Dir() + "/coordinator_and_worker_kill.db";
+  args.table = "together";
+  args.max_attempts = 1;  // a counted loss fails the task at once
+  args.starts = 8;        // a task of seconds, so that it is still running when the two are killed
+  args.lease_s = 4.0;
+  w1 = StartWorker("ckt-w1");
+  first = StartCoordinator(args, "together_first");
+  long long task = -1;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const auto rows = Query(args.db, "SELECT task_id FROM tasks WHERE state = 'leased' AND worker = 'ckt-w1'");
+        if (!rows.empty()) task = std::stoll(rows[0][0]);
+        return task >= 0;
+      },
+      Seconds(120)));
+  // The coordinator first, so that it cannot see the worker go (that loss would be counted).
+  first->Signal(SIGKILL);
+  w1->Signal(SIGKILL);
+  ASSERT_TRUE(WaitUntil([&] { return first->Exited() && w1->Exited(); }, Seconds(10)));
+  const std::string where = " WHERE task_id = " + std::to_string(task);
+  ASSERT_EQ(Query(args.db, "SELECT state, attempts FROM tasks" + where),
+            (std::vector<std::vector<std::string>>{{"leased", "1"}}));
+
+  w2 = StartWorker("ckt-w2");
+  second = StartCoordinator(args, "together_second");
+  ASSERT_EQ(second->WaitExit(Seconds(180)), std::optional<int>(0)) << "the table did not complete without failures";
+  ExpectCleanStop({w2.get()});
+
+  const std::string& db = args.db;
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE state = 'done'"), 4);
+  // The lost attempt 1 kept its number; attempt 2 ran the task.
+  EXPECT_EQ(Query(db, "SELECT state, attempts, result_attempt, worker FROM tasks" + where),
+            (std::vector<std::vector<std::string>>{{"done", "2", "2", "ckt-w2"}}));
+  EXPECT_FALSE(LinesWith(second->Log(), "task " + std::to_string(task) +
+                                            " attempt 1 of ckt-w1 was lost with the previous coordinator")
+                   .empty());
+  ASSERT_NO_FATAL_FAILURE(ExpectOneRowPerStart(db, 4, args.starts));
+  EXPECT_EQ(Query(db, "PRAGMA integrity_check"), (std::vector<std::vector<std::string>>{{"ok"}}));
 }
 
 }  // namespace
