@@ -18,6 +18,9 @@ constexpr int kMaxStepsBetweenSamples = 100000;
 double Quintic(double s) { return s <= 0 ? 0 : s >= 1 ? 1 : s * s * s * (10 - 15 * s + 6 * s * s); }
 double QuinticRate(double s) { return s <= 0 || s >= 1 ? 0 : 30 * s * s * (1 - s) * (1 - s); }
 
+/// Rotation by `angle` [rad] about the unit axis n.
+Matrix3d AxisRotation(const Vector3d& n, double angle) { return Eigen::AngleAxisd(angle, n).toRotationMatrix(); }
+
 /// Orientation error vee(R - R^T)/2 of R = R_des R^T: equals the rotation vector to first order,
 /// is smooth everywhere (unlike the logarithm at zero), and vanishes exactly at R_des = R.
 template <typename T>
@@ -44,6 +47,7 @@ TrackingReference<T> MakeTrackingReference(const Scenario& scenario, const Targe
   const Pose<T> X_GE0 = target.GraspFramePose(t_start).template Cast<T>().Inverse() * X_OE;
   TrackingReference<T> ref;
   ref.R_GE0 = X_GE0.R;
+  ref.X_OE0 = X_OE;
   ref.t_start = t_start;
   ref.duration = scenario.phases.tracking;
   // The start offset is the actual one along z_E (d_pre when the pre-grasp equalities hold).
@@ -68,9 +72,31 @@ VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target,
   const double t_grasp = ref.t_start + ref.duration;
   const double tr = std::min(t, t_grasp);
   const Pose<T> X_OG = target.GraspFramePose(t).template Cast<T>();
-  const Vec3<T> p_des = X_OG * ref.p_GE(tr);
-  const Mat3<T> R_des = X_OG.R * ref.R_GE0;
   const Vec6<T> V_G = target.GraspFrameTwist(t).template cast<T>();
+  // Following the grasp frame: the pose the tool keeps relative to G (offset homing to zero) and its twist.
+  Vec3<T> p_des = X_OG * ref.p_GE(tr);
+  Mat3<T> R_des = X_OG.R * ref.R_GE0;
+  Vec3<T> w_des = V_G.template head<3>();
+  Vec3<T> v_des = V_G.template tail<3>() + Vec3<T>(V_G.template head<3>()).cross(Vec3<T>(p_des - X_OG.p)) +
+                  (t < t_grasp ? Vec3<T>(X_OG.R * ref.v_GE(tr)) : Vec3<T>(Vec3<T>::Zero()));
+  // The blend from rest (header): sigma and its time rate; the grasp frame turns at a constant rate
+  // about a fixed axis (flat spin), so the following orientation is the start one turned by
+  // omega (t - t_start), and the blended one is turned by sigma times that.
+  const double ramp = ref.fade_in ? scenario.phases.tracking_ramp : 0.0;
+  double sigma = 1.0;
+  if (ramp > 0.0 && t < ref.t_start + ramp) {
+    const double u = (t - ref.t_start) / ramp, elapsed = t - ref.t_start;
+    sigma = Quintic(u);
+    const double sigma_rate = QuinticRate(u) / ramp;
+    const Vector3d omega = target.AngularVelocity_O();
+    const double rate = omega.norm();
+    const Vec3<T> p_follow = p_des;
+    p_des = ref.X_OE0.p + T(sigma) * Vec3<T>(p_follow - ref.X_OE0.p);
+    v_des = T(sigma) * v_des + T(sigma_rate) * Vec3<T>(p_follow - ref.X_OE0.p);
+    R_des = rate > 0.0 ? Mat3<T>(AxisRotation(omega / rate, sigma * rate * elapsed).template cast<T>() * ref.X_OE0.R)
+                       : ref.X_OE0.R;
+    w_des = (omega * (sigma + sigma_rate * elapsed)).template cast<T>();
+  }
   // Pose error [rotation; position], saturated smoothly (the rotation error scaled to metres by 1 m).
   Vec6<T> e;
   e.template head<3>() = OrientationError<T>(Mat3<T>(R_des * X_OE.R.transpose()));
@@ -79,10 +105,8 @@ VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target,
   const T e_norm = sqrt(e.squaredNorm() + T(1e-12));
   e *= T(options.position_gain) / (T(1.0) + e_norm / T(options.error_saturation));
   Vec6<T> v;
-  v.template head<3>() = V_G.template head<3>() + Vec3<T>(e.template head<3>());
-  v.template tail<3>() = V_G.template tail<3>() + Vec3<T>(V_G.template head<3>()).cross(Vec3<T>(p_des - X_OG.p)) +
-                         (t < t_grasp ? Vec3<T>(X_OG.R * ref.v_GE(tr)) : Vec3<T>(Vec3<T>::Zero())) +
-                         Vec3<T>(e.template tail<3>());
+  v.template head<3>() = w_des + Vec3<T>(e.template head<3>());
+  v.template tail<3>() = v_des + Vec3<T>(e.template tail<3>());
   Mat6<T> JJt = J * J.transpose();
   for (int i = 0; i < 6; ++i) JJt(i, i) += T(options.damping * options.damping);
   const Eigen::LLT<Mat6<T>> llt(JJt);
@@ -90,15 +114,11 @@ VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target,
   VecX<T> toward_mid(n);
   for (int j = 0; j < n; ++j) {
     const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
-    toward_mid(j) = T(options.null_space_gain / (half * half)) * (T(mid) - q(j));
+    toward_mid(j) = T(sigma * options.null_space_gain / (half * half)) * (T(mid) - q(j));
   }
   // J# v + (I - J# J) m with J# = J^T (J J^T + d^2 I)^-1, as one solve: in AdScalar, forming J# costs
   // six solves and a 7 x 6 x 6 product.
-  VecX<T> qd = toward_mid + J.transpose() * llt.solve(Vec6<T>(v - J * toward_mid));
-  // Fade the law in from the approach's rest (phases.tracking_ramp): the quintic's value, slope and
-  // curvature vanish at the boundary, so rates, accelerations and jerks join the spline's zeros.
-  const double ramp = scenario.phases.tracking_ramp;
-  if (ref.fade_in && ramp > 0.0 && t < ref.t_start + ramp) qd *= T(Quintic((t - ref.t_start) / ramp));
+  const VecX<T> qd = toward_mid + J.transpose() * llt.solve(Vec6<T>(v - J * toward_mid));
   if (V_B) *V_B = -(base_reaction * qd);
   return qd;
 }

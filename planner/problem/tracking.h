@@ -2,9 +2,14 @@
 // follows the moving grasp frame and homes the pre-grasp offset d_pre to zero over t_f2, by
 // free-floating inverse kinematics with the generalised Jacobian (zero momentum before the grasp):
 //   qd = J*^T (J* J*^T + lambda^2 I)^-1 (V_des + K sat(e)) + (I - J*^+ J*) k_0 (theta_mid - theta) / half^2
-// faded in from rest over phases.tracking_ramp (qd scaled by a quintic in time), so that the joint
-// rates are continuous with the approach, which ends at rest (paper eq. 6); the lag this leaves is
-// taken up by the pose feedback before the grasp.
+// The approach ends at rest (paper eq. 6) while the grasp frame moves, so the desired tool motion
+// blends, over phases.tracking_ramp, from the tool's pose at rest to following the grasp frame: a
+// quintic sigma(t) carries the desired pose from the start pose to the following one (position
+// interpolated, rotation about the Target's fixed spin axis by sigma times the angle the grasp frame
+// has turned) and the desired twist is that blend's exact derivative. The rates, accelerations and
+// jerks then start at zero, and the tool has no lag to make up by feedback after the blend (fading the
+// rates themselves in, as before, left a lag that the saturated feedback closed in a burst of up to
+// 1 rad/s and 4 rad/s^2). The null-space pull is faded in by the same sigma.
 // Damped least squares with a constant lambda keeps the law smooth, so the approach NLP can
 // differentiate through it (TrackingJointRates is templated: double and AdScalar). The approach NLP
 // integrates it with fixed-step RK4 at its tracking via points; the validator with adaptive
@@ -38,9 +43,11 @@ struct TrackingOptions {
 template <typename T>
 struct TrackingReference {
   Mat3<T> R_GE0;           ///< tool orientation in G at the start of tracking
+  Pose<T> X_OE0;           ///< tool pose in O at the start of tracking (at rest): where the blend begins
   double t_start = 0.0, duration = 0.0;
   T d_pre;                 ///< start offset along z_E [m]
-  /// false: the law at full rate from t_start (the rates the fade-in leads to; stage 1's rows).
+  /// false: the tool follows the grasp frame from t_start, without the blend from rest (the law at
+  /// full rate; stage 1's rows bound those rates).
   bool fade_in = true;
   Vec3<T> p_GE(double t) const;   ///< desired tool position in G at t
   Vec3<T> v_GE(double t) const;   ///< its rate, in G axes

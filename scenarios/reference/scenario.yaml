@@ -37,7 +37,7 @@ phases:                       # [s]
   tracking: 2.5
   tracking_extension: 2.0
   stabilisation: 10.0
-  tracking_ramp: 1.0          # the tracking law fades in from rest: no rate step at the boundary
+  tracking_ramp: 1.0          # the tracking law blends in from rest: no rate step at the boundary
 
 gripper:
   tool_frame: tool            # URDF link (kept as a frame): z = approach axis, x = closing axis

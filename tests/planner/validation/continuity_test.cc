@@ -1,8 +1,9 @@
-// Joint-rate continuity at the phase boundaries: the tracking law fades in from the rest in which
-// the approach ends (phases.tracking_ramp), so the rates join without a step; with the fade-in off
-// (the paper's eq. 6 as it stands) the step returns and the dense validator's acceleration check
-// names the boundary. The check itself is tested on a manoeuvre with one injected rate step just
-// past and just inside its bound.
+// Joint-rate continuity at the phase boundaries: the tracking law's desired tool motion blends from
+// the rest in which the approach ends to following the grasp frame (phases.tracking_ramp), so the
+// rates join without a step and the tool has no lag left at the blend's end; with the blend off (the
+// paper's eq. 6 as it stands) the step returns and the dense validator's acceleration check names
+// the boundary. The check itself is tested on a manoeuvre with one injected rate step just past and
+// just inside its bound.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -89,7 +90,8 @@ TEST(TrackingFadeIn, RatesStartAtRestAndReachTheFullLawAfterTheRamp) {
   const LawAtStart at0 = RatesAt(s, task, q, 0.0);
   // The full law does not start at rest: that is the step the fade-in removes.
   EXPECT_GT(at0.full.cwiseAbs().maxCoeff(), 1e-2);
-  EXPECT_EQ(at0.faded.cwiseAbs().maxCoeff(), 0.0);
+  // Zero up to the round-off of the orientation error of R R^T.
+  EXPECT_LT(at0.faded.cwiseAbs().maxCoeff(), 1e-12);
   // Zero slope at the boundary: over h the rates grow faster than linearly (o(h)), so the
   // acceleration joins the spline's zero too.
   const double h = 1e-3;
@@ -137,6 +139,34 @@ TEST_P(BoundaryTest, FadeInJoinsTheRatesAndTheRestOptionStepsAndIsCaught) {
   EXPECT_TRUE(AnyContains(rs.violations, "approach/tracking boundary")) << rs.BriefReport();
   EXPECT_FALSE(rs.feasible);
   EXPECT_FALSE(rs.tracking_ok);
+}
+
+// The blend's desired twist is its pose's derivative, so the tool rides the blend and, when it ends,
+// is where following the grasp frame puts it (the offset along the approach axis homing, the start
+// orientation in G kept): no lag is left for the pose feedback to close in a burst of rates. (Fading
+// the law's rates in instead, as before, leaves it 3-4 mm behind here.)
+TEST_P(BoundaryTest, TheToolFollowsTheGraspFrameWhenTheBlendEnds) {
+  const auto [phi1, phi2, phi3, spin] = GetParam();
+  const Scenario& s = Reference();
+  const GraspTask task = GraspTask::FromDegrees(phi1, phi2, phi3, spin);
+  const TargetMotion target = MakeTargetMotion(s, task);
+  const ManeuverTrajectory m = SimulateManeuver(s, NearPreGrasp(s, task));
+  const double t_start = s.phases.t0 + s.phases.approach, t_blend = t_start + s.phases.tracking_ramp;
+  const ManeuverSample* start = nullptr;
+  const ManeuverSample* blended = nullptr;
+  for (const ManeuverSample& x : m.samples) {
+    if (!start && x.t >= t_start - 1e-9) start = &x;
+    if (!blended && x.t >= t_blend - 1e-9) blended = &x;
+  }
+  ASSERT_TRUE(start && blended);
+  ASSERT_NEAR(blended->t, t_blend, 1e-9);
+  const TrackingReference<double> ref = MakeTrackingReference(s, target, start->X_OE, start->t);
+  const Posed X_OG = target.GraspFramePose(blended->t);
+  const Vector3d lag = X_OG * ref.p_GE(blended->t) - blended->X_OE.p;
+  // The grasp point moves at up to 0.05 m/s: a lag of 1 mm is 2% of one second's motion.
+  EXPECT_LT(lag.norm(), 1e-3) << "lag " << lag.transpose();
+  const Matrix3d R_err = X_OG.R * ref.R_GE0 * blended->X_OE.R.transpose();
+  EXPECT_LT(Eigen::AngleAxisd(R_err).angle(), 1e-3);
 }
 
 INSTANTIATE_TEST_SUITE_P(Keys, BoundaryTest,
