@@ -29,6 +29,14 @@ add_compile_options(-fsanitize=fuzzer-no-link,${SPINGRASP_SANITIZERS} -fno-sanit
 get_filename_component(SPINGRASP_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
 add_subdirectory(${SPINGRASP_ROOT} tree)
 
+# The tree's -march (SPINGRASP_ARCH, top-level CMakeLists.txt) applies below it only; the targets
+# here need the same one. Eigen's allocation depends on it: with AVX (x86-64-v3) a dynamic matrix is
+# allocated 32-byte aligned by Eigen's own aligned malloc and must be freed by the matching code, so
+# a target compiled without it freeing a Scenario the tree allocated is an invalid free (every
+# target that loads the scenario crashed on its first inputs that way).
+include(${SPINGRASP_ROOT}/cmake/SpinGraspArch.cmake)
+spingrasp_select_arch("${SPINGRASP_ARCH}" spingrasp_fuzz_march)
+
 # spingrasp_fuzzer(<name> DEPS ...): fuzz/<name>.cc -> bin/<name>, linked with libFuzzer's main.
 set(SPINGRASP_FUZZERS "")
 function(spingrasp_fuzzer name)
@@ -37,6 +45,9 @@ function(spingrasp_fuzzer name)
   target_include_directories(${name} PRIVATE ${SPINGRASP_ROOT})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS})
   target_compile_options(${name} PRIVATE -Wall -Wextra)
+  if(spingrasp_fuzz_march)
+    target_compile_options(${name} PRIVATE -march=${spingrasp_fuzz_march})
+  endif()
   target_compile_definitions(${name} PRIVATE SPINGRASP_SOURCE_DIR="${SPINGRASP_ROOT}")
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,${SPINGRASP_SANITIZERS})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -71,12 +71,14 @@ fi
 build_targets=fuzzers
 if [ -n "$only" ]; then build_targets=$(sed 's/\([^,]*\)/\1_fuzz/g; s/,/ /g' <<<"$only"); fi
 echo "building $build_targets in $build (-j${JOBS:-2}) ..."
+build_started=$SECONDS
 # shellcheck disable=SC2086  # one word per target
 if ! cmake --build "$build" --target $build_targets -j"${JOBS:-2}" >"$build/build.log" 2>&1; then
   tail -40 "$build/build.log" >&2
   echo "run.sh: build failed (log: $build/build.log)" >&2
   exit 2
 fi
+echo "built in $((SECONDS - build_started)) s"
 
 mkdir -p "$build/corpus" "$build/findings" "$build/logs"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:allocator_may_return_null=1}
@@ -111,6 +113,13 @@ for entry in "${targets[@]}"; do
     input=$(sed -n 's/.*Test unit written to \(.*\)$/\1/p' "$log" | tail -1)
     reason=$(grep -m1 -E 'ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error:|FINDING:' "$log" | cut -c1-200)
     result="FINDING (exit $rc): ${reason:-see log} input: ${input:-none saved} log: $log"
+    # The log of a CI run may be all that is left of it: the sanitizer's report and the input itself.
+    echo "-- $name: the report (from $log):"
+    grep -m1 -A30 -E 'ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error:|FINDING:' "$log" || tail -30 "$log"
+    if [ -n "$input" ] && [ -f "$input" ] && [ "$(stat -c %s "$input")" -le 65536 ]; then
+      echo "-- $name: $input as base64 (base64 -d > input; $exe input to reproduce):"
+      base64 -w 120 "$input"
+    fi
   fi
   line=$(printf '%-16s execs %-10s cov %-6s ft %-6s corp %-5s %s' "$name" "${execs:-?}" "${cov:-?}" "${ft:-?}" \
          "${corp:-?}" "$result")
