@@ -83,6 +83,10 @@ storage::LeaseSweep Dispatcher::SweepOwnLimits(double now) {
                                  task->attempts == inherited->second.attempt && task->worker == inherited->second.worker;
     // Committed, swept by a lost worker, or renewed by its worker: no longer the previous coordinator's.
     if (inherited != inherited_.end() && !still_inherited) inherited_.erase(inherited);
+    // Done or failed for good: no attempt of it is judged any more.
+    if (!task || task->state == storage::TaskState::kDone || task->state == storage::TaskState::kFailed) {
+      not_counted_.erase(id);
+    }
     if (!task || task->state != storage::TaskState::kLeased || !task->worker || !task->lease_deadline ||
         *task->lease_deadline > now) {
       continue;
