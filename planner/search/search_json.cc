@@ -2,6 +2,9 @@
 #include "planner/search/search_json.h"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
 #include <stdexcept>
 
 namespace spingrasp {
@@ -30,10 +33,33 @@ Eigen::VectorXd VectorField(const nlohmann::json& j, const char* name, const std
 template <typename T>
 T Field(const nlohmann::json& j, const char* name, const std::string& origin) {
   if (!j.contains(name)) throw std::invalid_argument(origin + ": missing field '" + name + "'");
-  try {
-    return j[name].get<T>();
-  } catch (const nlohmann::json::exception&) {
-    throw std::invalid_argument(origin + ": field '" + name + "' has the wrong type");
+  const nlohmann::json& v = j[name];
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    // get<T>() would convert a float or an integer outside T's range with a cast (undefined for 8.9e48,
+    // found by fuzzing): only an integer that fits is taken.
+    const auto out_of_range = [&] {
+      return std::invalid_argument(origin + ": field '" + name + "' is out of range: " + v.dump());
+    };
+    if (!v.is_number_integer()) throw std::invalid_argument(origin + ": field '" + name + "' must be an integer, got " + v.dump());
+    if (v.is_number_unsigned()) {
+      const std::uint64_t u = v.get<std::uint64_t>();
+      if (u > static_cast<std::uint64_t>(std::numeric_limits<T>::max())) throw out_of_range();
+      return static_cast<T>(u);
+    }
+    const std::int64_t i = v.get<std::int64_t>();
+    if constexpr (std::is_signed_v<T>) {
+      if (i < static_cast<std::int64_t>(std::numeric_limits<T>::min()) || i > static_cast<std::int64_t>(std::numeric_limits<T>::max()))
+        throw out_of_range();
+    } else if (i < 0) {
+      throw out_of_range();
+    }
+    return static_cast<T>(i);
+  } else {
+    try {
+      return v.get<T>();
+    } catch (const nlohmann::json::exception&) {
+      throw std::invalid_argument(origin + ": field '" + name + "' has the wrong type");
+    }
   }
 }
 }  // namespace

@@ -195,6 +195,25 @@ TEST(GlobalSearchTest, JsonRoundTripAndBadFields) {
   nlohmann::json bad = ToJson(s);
   bad.erase("p1");
   EXPECT_THROW(StartOutcomeFromJson(bad), std::invalid_argument);
+  // Integers must be integers in range, not cast (a float of 8.9e48 was undefined behaviour, found by
+  // fuzzing); a value that fits still reads.
+  for (const nlohmann::json& v : {nlohmann::json(8.9e48), nlohmann::json(2.5), nlohmann::json(std::int64_t{1} << 40),
+                                  nlohmann::json(-(std::int64_t{1} << 40)), nlohmann::json(std::uint64_t{1} << 63)}) {
+    nlohmann::json wrong = ToJson(s);
+    wrong["start_index"] = v;
+    try {
+      StartOutcomeFromJson(wrong);
+      ADD_FAILURE() << "start_index " << v.dump() << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("'start_index'"), std::string::npos) << e.what();
+    }
+  }
+  nlohmann::json negative_seed = ToJson(s);
+  negative_seed["seed"] = -1;
+  EXPECT_THROW(StartOutcomeFromJson(negative_seed), std::invalid_argument);
+  nlohmann::json fits = ToJson(s);
+  fits["start_index"] = 7;
+  EXPECT_EQ(StartOutcomeFromJson(fits).start_index, 7);
   nlohmann::json params = {{"phi_deg", {30, 0}}, {"spin_deg_s", 4}, {"p1", {1.0}}};
   try {
     ManeuverParametersFromJson(params, "params.json");
