@@ -4,8 +4,9 @@
   networks): unicast discovery to listed peers. Use on every host:
 
     export SPINGRASP_DDS_INTERFACE=eth0                 # the cluster network's interface (default eth0)
-    export SPINGRASP_DDS_PEER_COORDINATOR=node01        # the coordinator's host (name or address)
-    export SPINGRASP_DDS_PEER_DAEMON=node01             # the planning daemon's host (default: the coordinator's)
+    export SPINGRASP_DDS_PEER_COORDINATOR=10.0.0.1      # the coordinator's host: its address on that interface
+                                                        # (or a name resolving to it on every host; not localhost)
+    export SPINGRASP_DDS_PEER_DAEMON=10.0.0.1           # the planning daemon's host (default: the coordinator's)
     export CYCLONEDDS_URI=file:///path/to/deploy/cyclonedds-cluster.xml
     # secured: CYCLONEDDS_URI=file:///path/to/deploy/cyclonedds-cluster.xml,file:///path/to/deploy/cyclonedds-secure.xml
 
@@ -22,6 +23,12 @@
   - LeaseDuration 10 s (Cyclone's default, said explicitly): a host that crashes or is cut off is
     noticed by the coordinator after 10 s (its tasks then go back to pending; the coordinator's task
     lease catches the rest). Shorter leases expire live peers on loaded nodes.
+  - Bound to the interface: Cyclone 0.10 binds its receive sockets to 0.0.0.0 whatever Interfaces
+    says; for this file (one interface, no multicast) the SpinGrasp executables bind them to the
+    IPv4 address of SPINGRASP_DDS_INTERFACE themselves (proto/bind_address.h; tested in network
+    namespaces by tests/deploy/deploy_bind_test.cc). Hence the peers above must be addresses on the
+    cluster interface (or names resolving to them): localhost, the default, reaches nothing. An
+    interface that does not exist or has no IPv4 address stops each process with an error naming it.
   - Domain id="any": the domain id comes from the executables' dash-dash-domain option.
 -->
 <CycloneDDS xmlns="https://cdds.io/config"

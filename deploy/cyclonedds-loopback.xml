@@ -17,9 +17,9 @@
     every core running a solver the 1 s margin must absorb scheduling delays, or live peers expire.
   - Bound to 127.0.0.1 only: Cyclone 0.10 binds its receive sockets to 0.0.0.0 whatever
     Interfaces says (only its transmit socket takes the interface's address), so the SpinGrasp
-    executables bind them to 127.0.0.1 themselves for a configuration like this one, which lists
-    only loopback interfaces and AllowMulticast=false (proto/bind_address.h; checked by
-    tests/deploy/deploy_loopback_test.cc, which reads the sockets the processes hold). Other
+    executables bind them to the address of the one interface listed (lo: 127.0.0.1) themselves for
+    a configuration like this one, with one interface and AllowMulticast=false (proto/bind_address.h;
+    checked by tests/deploy/deploy_loopback_test.cc, which reads the sockets the processes hold). Other
     programs (ddsperf, cyclonedds-tools) on this file still listen on 0.0.0.0.
   - Domain id="any": the domain id passed to dds_create_participant picks the domain, so parallel
     test runs isolate themselves by using different ids.

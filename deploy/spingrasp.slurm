@@ -36,7 +36,16 @@ for exe in spingrasp-coordinator spingrasp-worker; do
 done
 
 export SPINGRASP_DDS_INTERFACE="${SPINGRASP_DDS_INTERFACE:-eth0}"
-export SPINGRASP_DDS_PEER_COORDINATOR="$first"
+# The peer is the first node's address on that interface, not its name: every process binds its DDS
+# sockets to that address (deploy/README.md, "Bound to the interface"), and a node's own name may
+# resolve to 127.0.1.1 there (Debian's /etc/hosts), where nothing listens. This script runs on the
+# first node.
+first_address="$(ip -4 -o addr show dev "$SPINGRASP_DDS_INTERFACE" 2>/dev/null | awk '{ split($4, a, "/"); print a[1]; exit }')"
+[[ -n "$first_address" ]] || {
+  echo "spingrasp.slurm: interface '$SPINGRASP_DDS_INTERFACE' has no IPv4 address on $first (set SPINGRASP_DDS_INTERFACE)" >&2
+  exit 2
+}
+export SPINGRASP_DDS_PEER_COORDINATOR="$first_address"
 export CYCLONEDDS_URI="file://$repo/deploy/cyclonedds-cluster.xml"
 if [[ -n "${SPINGRASP_SECURITY_DIR:-}" ]]; then
   export CYCLONEDDS_URI="$CYCLONEDDS_URI,file://$repo/deploy/cyclonedds-secure.xml"

@@ -1,5 +1,6 @@
 # Deployment tests (issue 6): DDS Security with certificates made by deploy/make-security.sh, a
-# multi-host cluster in network namespaces (root; skipped with the reason otherwise), and the
+# multi-host cluster in network namespaces (root; skipped with the reason otherwise), the sockets
+# bound to the cluster interface there (issue 17), and the
 # operations tools (spingrasp-status, structured logs). Real processes, real DDS, real SQLite.
 # Label "deploy"; each bounded by its TIMEOUT (the namespace test also by its own hard deadline,
 # which removes its namespaces before the ctest timeout could kill it).
@@ -9,6 +10,7 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp
   set(deploy_tests
     security   240
     netns      480
+    bind       240
     status     180)
   list(LENGTH deploy_tests n)
   math(EXPR last "${n} - 1")
@@ -17,7 +19,7 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp
     math(EXPR j "${i} + 1")
     list(GET deploy_tests ${j} timeout)
     spingrasp_test(deploy_${name}_test
-      SOURCES deploy_${name}_test.cc deploy_support.cc netns_lab.cc ../integration/table_support.cc
+      SOURCES deploy_${name}_test.cc deploy_support.cc netns_lab.cc udp_sockets.cc ../integration/table_support.cc
       DEPS spingrasp::coordinator spingrasp::proto spingrasp::storage SQLite::SQLite3 nlohmann_json::nlohmann_json
       TIMEOUT ${timeout}
       LABELS deploy)
@@ -34,6 +36,8 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp
   # The namespace test's daemon serves an entry from a real RunStart (the daemon test's table builder).
   target_sources(deploy_netns_test PRIVATE ../services/test_support.cc)
   target_link_libraries(deploy_netns_test PRIVATE spingrasp::plan_service spingrasp::search)
+  # The bind test's daemon reads a small table (tests/services/small_table.h).
+  target_link_libraries(deploy_bind_test PRIVATE spingrasp::plan_service)
 endif()
 
 spingrasp_test(deploy_log_test SOURCES deploy_log_test.cc DEPS spingrasp::service_log nlohmann_json::nlohmann_json
@@ -41,7 +45,7 @@ spingrasp_test(deploy_log_test SOURCES deploy_log_test.cc DEPS spingrasp::servic
 
 # Loopback that is loopback: the sockets real processes hold on the loopback configuration, and the
 # bind policy on the shipped and inline configurations.
-spingrasp_test(deploy_loopback_test SOURCES deploy_loopback_test.cc
+spingrasp_test(deploy_loopback_test SOURCES deploy_loopback_test.cc udp_sockets.cc
   DEPS spingrasp::proto spingrasp::plan_service SQLite::SQLite3
   TIMEOUT 120 LABELS deploy dds)
 target_include_directories(deploy_loopback_test PRIVATE ${PROJECT_SOURCE_DIR})

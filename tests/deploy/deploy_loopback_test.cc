@@ -1,11 +1,11 @@
 // The loopback configuration binds only to loopback (issue 17 item 6): a real coordinator, worker and
 // daemon on deploy/cyclonedds-loopback.xml hold UDP sockets, every one bound to 127.0.0.1 (read from
 // /proc/<pid>/fd socket inodes and /proc/net/udp, what `ss -lunp` shows), none to 0.0.0.0; and the
-// bind policy (proto/bind_address.h) on the shipped configurations and inline ones: loopback-only
-// without multicast binds 127.0.0.1, anything else is left to Cyclone.
+// bind policy (proto/bind_address.h) on the shipped configurations and inline ones: one interface
+// without multicast binds its address (127.0.0.1 for lo), an interface the host lacks is an error
+// naming it, anything else is left to Cyclone.
 #include <gtest/gtest.h>
 
-#include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "proto/bind_address.h"
+#include "tests/deploy/udp_sockets.h"
 #include "tests/services/command_support.h"
 #include "tests/services/small_table.h"
 #include "tests/support/dds_test_domain.h"
@@ -34,83 +35,80 @@ using services::testing::SourcePath;
 
 std::string LoopbackXml() { return "file://" + SourcePath("deploy/cyclonedds-loopback.xml"); }
 
+// The error a configuration gives, or "" when it gives none.
+std::string ErrorOf(const std::string& uri) {
+  try {
+    dds::BindAddress(uri);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(BindPolicy, TheShippedConfigurations) {
-  EXPECT_EQ(dds::LoopbackBindAddress(LoopbackXml()), std::optional<std::string>("127.0.0.1"));
-  EXPECT_EQ(dds::LoopbackBindAddress(LoopbackXml() + ",file://" + SourcePath("deploy/cyclonedds-secure.xml")),
+  EXPECT_EQ(dds::BindAddress(LoopbackXml()), std::optional<std::string>("127.0.0.1"));
+  EXPECT_EQ(dds::BindAddress(LoopbackXml() + ",file://" + SourcePath("deploy/cyclonedds-secure.xml")),
             std::optional<std::string>("127.0.0.1"));
-  EXPECT_EQ(dds::LoopbackBindAddress("file://" + SourcePath("deploy/cyclonedds-cluster.xml")), std::nullopt);
-  EXPECT_EQ(dds::LoopbackBindAddress("file:///nonexistent.xml"), std::nullopt);
-  EXPECT_EQ(dds::LoopbackBindAddress(""), std::nullopt);
+  // The cluster file names its interface by SPINGRASP_DDS_INTERFACE; a real non-loopback one is
+  // deploy_bind_test's (namespaces whose addresses the lab gave).
+  const std::string cluster = "file://" + SourcePath("deploy/cyclonedds-cluster.xml");
+  setenv("SPINGRASP_DDS_INTERFACE", "lo", 1);
+  EXPECT_EQ(dds::BindAddress(cluster), std::optional<std::string>("127.0.0.1"));
+  setenv("SPINGRASP_DDS_INTERFACE", "sgnosuch0", 1);
+  const std::string error = ErrorOf(cluster);
+  EXPECT_NE(error.find("'sgnosuch0', which does not exist on this host"), std::string::npos) << error;
+  EXPECT_NE(error.find("lo"), std::string::npos) << "the host's interfaces are not listed: " << error;
+  unsetenv("SPINGRASP_DDS_INTERFACE");
+  EXPECT_EQ(dds::BindAddress("file:///nonexistent.xml"), std::nullopt);
+  EXPECT_EQ(dds::BindAddress(""), std::nullopt);
 }
 
 TEST(BindPolicy, InlineConfigurations) {
   const auto inline_xml = [](const std::string& general) {
     return "<CycloneDDS><Domain id=\"any\"><General>" + general + "</General></Domain></CycloneDDS>";
   };
-  const std::string off = "<AllowMulticast>false</AllowMulticast>";
-  EXPECT_EQ(dds::LoopbackBindAddress(inline_xml("<Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>" + off)),
-            std::optional<std::string>("127.0.0.1"));
-  EXPECT_EQ(dds::LoopbackBindAddress(inline_xml("<NetworkInterfaceAddress>127.0.0.1</NetworkInterfaceAddress>" + off)),
-            std::optional<std::string>("127.0.0.1"));
-  // Multicast on, another interface, two interfaces, none: Cyclone's ANY.
-  EXPECT_EQ(dds::LoopbackBindAddress(inline_xml("<Interfaces><NetworkInterface name=\"lo\"/></Interfaces>")), std::nullopt);
-  EXPECT_EQ(dds::LoopbackBindAddress(
-                inline_xml("<Interfaces><NetworkInterface name=\"lo\" multicast=\"true\"/></Interfaces>" + off)),
+  const auto one = [&](const std::string& interface, const std::string& more = "") {
+    return inline_xml("<Interfaces>" + interface + "</Interfaces><AllowMulticast>false</AllowMulticast>" + more);
+  };
+  const std::optional<std::string> lo("127.0.0.1");
+  EXPECT_EQ(dds::BindAddress(one("<NetworkInterface address=\"127.0.0.1\"/>")), lo);
+  EXPECT_EQ(dds::BindAddress(one("<NetworkInterface name=\"lo\" address=\"127.0.0.1\"/>")), lo);
+  EXPECT_EQ(dds::BindAddress(one("<NetworkInterface address=\"127.0.0.0\"/>")), lo) << "lo's network";
+  EXPECT_EQ(dds::BindAddress(inline_xml("<NetworkInterfaceAddress>lo</NetworkInterfaceAddress>"
+                                        "<AllowMulticast>false</AllowMulticast>")),
+            lo);
+  EXPECT_EQ(dds::BindAddress(inline_xml("<NetworkInterfaceAddress>127.0.0.1</NetworkInterfaceAddress>"
+                                        "<AllowMulticast>false</AllowMulticast>")),
+            lo);
+  EXPECT_EQ(dds::BindAddress(one("<NetworkInterface name=\"lo\"/>", "<Transport>udp</Transport>")), lo);
+  // Multicast on (or not said off), two interfaces, none, auto, another transport: Cyclone's ANY.
+  EXPECT_EQ(dds::BindAddress(inline_xml("<Interfaces><NetworkInterface name=\"lo\"/></Interfaces>")), std::nullopt);
+  EXPECT_EQ(dds::BindAddress(one("<NetworkInterface name=\"lo\" multicast=\"true\"/>")), std::nullopt);
+  EXPECT_EQ(dds::BindAddress(one("<NetworkInterface name=\"lo\"/><NetworkInterface name=\"sgnosuch0\"/>")),
             std::nullopt);
-  EXPECT_EQ(dds::LoopbackBindAddress(inline_xml("<Interfaces><NetworkInterface name=\"eth0\"/></Interfaces>" + off)),
+  EXPECT_EQ(dds::BindAddress(inline_xml("<AllowMulticast>false</AllowMulticast>")), std::nullopt);
+  EXPECT_EQ(dds::BindAddress(inline_xml("<NetworkInterfaceAddress>auto</NetworkInterfaceAddress>"
+                                        "<AllowMulticast>false</AllowMulticast>")),
             std::nullopt);
-  EXPECT_EQ(dds::LoopbackBindAddress(inline_xml(
-                "<Interfaces><NetworkInterface name=\"lo\"/><NetworkInterface address=\"10.0.0.2\"/></Interfaces>" + off)),
-            std::nullopt);
-  EXPECT_EQ(dds::LoopbackBindAddress(inline_xml(off)), std::nullopt);
+  EXPECT_EQ(dds::BindAddress(one("<NetworkInterface name=\"lo\"/>", "<Transport>udp6</Transport>")), std::nullopt);
+  EXPECT_EQ(dds::BindAddress(one("<NetworkInterface name=\"lo\"/>", "<Transport>tcp</Transport>")), std::nullopt);
+  EXPECT_EQ(dds::BindAddress(one("<NetworkInterface address=\"::1\"/>")), std::nullopt);
+  // An absent interface that need not be present is Cyclone's to replace.
+  EXPECT_EQ(dds::BindAddress(one("<NetworkInterface name=\"sgnosuch0\" presence_required=\"false\"/>")), std::nullopt);
+  // One interface that this host cannot give an IPv4 address for: an error naming it.
+  std::string error = ErrorOf(one("<NetworkInterface address=\"203.0.113.254\"/>"));
+  EXPECT_NE(error.find("with address 203.0.113.254, which no interface of this host has"), std::string::npos) << error;
+  error = ErrorOf(one("<NetworkInterface name=\"lo\" address=\"203.0.113.254\"/>"));
+  EXPECT_NE(error.find("'lo', which has no IPv4 address 203.0.113.254"), std::string::npos) << error;
   // A later entry refines an earlier one; ${VAR:-default} is expanded as Cyclone does.
-  EXPECT_EQ(dds::LoopbackBindAddress(LoopbackXml() + "," + inline_xml("<AllowMulticast>true</AllowMulticast>")),
+  EXPECT_EQ(dds::BindAddress(LoopbackXml() + "," + inline_xml("<AllowMulticast>true</AllowMulticast>")),
             std::nullopt);
   unsetenv("SPINGRASP_TEST_BIND_IF");
-  const std::string with_variable =
-      inline_xml("<Interfaces><NetworkInterface name=\"${SPINGRASP_TEST_BIND_IF:-lo}\"/></Interfaces>" + off);
-  EXPECT_EQ(dds::LoopbackBindAddress(with_variable), std::optional<std::string>("127.0.0.1"));
-  setenv("SPINGRASP_TEST_BIND_IF", "eth0", 1);
-  EXPECT_EQ(dds::LoopbackBindAddress(with_variable), std::nullopt);
+  const std::string with_variable = one("<NetworkInterface name=\"${SPINGRASP_TEST_BIND_IF:-lo}\"/>");
+  EXPECT_EQ(dds::BindAddress(with_variable), lo);
+  setenv("SPINGRASP_TEST_BIND_IF", "sgnosuch1", 1);
+  EXPECT_NE(ErrorOf(with_variable).find("'sgnosuch1'"), std::string::npos);
   unsetenv("SPINGRASP_TEST_BIND_IF");
-}
-
-// Inode -> "addr:port" (hex, as the kernel prints it) of every IPv4 and IPv6 UDP socket.
-std::map<std::string, std::string> UdpSockets() {
-  std::map<std::string, std::string> by_inode;
-  for (const char* table : {"/proc/net/udp", "/proc/net/udp6"}) {
-    std::ifstream f(table);
-    std::string line;
-    std::getline(f, line);  // header
-    while (std::getline(f, line)) {
-      std::istringstream in(line);
-      std::vector<std::string> cols;
-      for (std::string c; in >> c;) cols.push_back(c);
-      if (cols.size() > 9) by_inode[cols[9]] = cols[1];
-    }
-  }
-  return by_inode;
-}
-
-// The local addresses of the UDP sockets process `pid` holds.
-std::vector<std::string> SocketsOf(pid_t pid) {
-  const std::map<std::string, std::string> udp = UdpSockets();
-  std::vector<std::string> out;
-  const std::string dir = "/proc/" + std::to_string(pid) + "/fd";
-  DIR* d = opendir(dir.c_str());
-  if (d == nullptr) return out;
-  while (const dirent* e = readdir(d)) {
-    char target[256];
-    const ssize_t n = readlink((dir + "/" + e->d_name).c_str(), target, sizeof target - 1);
-    if (n <= 0) continue;
-    target[n] = '\0';
-    const std::string t = target;
-    if (t.rfind("socket:[", 0) != 0) continue;
-    const auto found = udp.find(t.substr(8, t.size() - 9));
-    if (found != udp.end()) out.push_back(found->second);
-  }
-  closedir(d);
-  return out;
 }
 
 pid_t Start(const std::vector<std::string>& argv, const std::string& log) {
@@ -151,7 +149,7 @@ TEST(LoopbackSockets, CoordinatorWorkerAndDaemonHoldOnlyLoopbackSockets) {
   for (int i = 0; i < 300; ++i) {
     bool all = true;
     for (const auto& [name, pid] : pids) {
-      sockets[name] = SocketsOf(pid);
+      sockets[name] = deploy_test::UdpSocketsOf(pid);
       all = all && sockets[name].size() >= 3;
     }
     if (all) break;
@@ -164,8 +162,7 @@ TEST(LoopbackSockets, CoordinatorWorkerAndDaemonHoldOnlyLoopbackSockets) {
   for (const auto& [name, list] : sockets) {
     EXPECT_GE(list.size(), 3u) << name << ": " << services::testing::Slurp(dir + "/" + name + ".log");
     for (const std::string& local : list) {
-      // 0100007F = 127.0.0.1 in /proc's little-endian hex; 00000000 is 0.0.0.0.
-      EXPECT_EQ(local.substr(0, 9), "0100007F:") << name << " holds a UDP socket bound to " << local;
+      EXPECT_EQ(local.substr(0, 9), deploy_test::KernelHex("127.0.0.1") + ":") << name << " holds a UDP socket bound to " << local;
     }
   }
 }
