@@ -91,6 +91,15 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
     n_tracking_ = options_.tracking_steps * (2 * n_joints_ + static_cast<int>(tracking_pairs_.size())) + 5 + n_joints_;
     grasp_base_rotation_ = scenario.tolerances.max_base_rotation_deg > 0;
     n_tracking_ += grasp_base_rotation_ ? 1 : 0;
+    // Joint accelerations at the step ends up to the end of the blend from rest, where
+    // the law's rates grow fastest: the dense validator bounds them, the speed rows alone do not.
+    const double h = scenario.phases.tracking / options_.tracking_steps;
+    n_acceleration_steps_ = 0;
+    if (options_.tracking_acceleration_safety >= 0 && scenario.tolerances.joint_acceleration_limit > 0)
+      while (n_acceleration_steps_ < options_.tracking_steps &&
+             n_acceleration_steps_ * h < scenario.phases.tracking_ramp - 1e-9)
+        ++n_acceleration_steps_;
+    n_tracking_ += n_acceleration_steps_ * n_joints_;
   } else if (options_.initial_tracking_rate_fraction > 0) {
     if (options_.initial_tracking_rate_fraction > 1)
       throw std::invalid_argument("ApproachProblem: initial_tracking_rate_fraction must be in (0, 1]");
@@ -256,6 +265,12 @@ void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* 
   if (grasp_base_rotation_) {
     (*lower)(row) = std::cos(half_turn) * std::cos(half_turn);
     (*upper)(row) = INFINITY;
+    ++row;
+  }
+  const double a_max = scenario_.tolerances.joint_acceleration_limit - options_.tracking_acceleration_safety;
+  for (int k = 0; k < n_acceleration_steps_ * n; ++k, ++row) {
+    (*lower)(row) = -a_max;
+    (*upper)(row) = a_max;
   }
 }
 
@@ -299,8 +314,11 @@ std::string ApproachProblem::ConstraintName(int i) const {
                                     "grasp_closing_dot_z_G"};
       const int g = i - options_.tracking_steps * per_step;
       if (g < 5) return grasp[g];
-      if (g >= 5 + n) return "grasp_base_rotation";
-      return "extension_joint_position[joint " + std::to_string(g - 5 + 1) + "]";
+      if (g < 5 + n) return "extension_joint_position[joint " + std::to_string(g - 5 + 1) + "]";
+      const int a = g - 5 - n - (grasp_base_rotation_ ? 1 : 0);
+      if (a < 0) return "grasp_base_rotation";
+      return "tracking_joint_acceleration[tracking step " + std::to_string(a / n + 1) + "][joint " +
+             std::to_string(a % n + 1) + "]";
     }
     const std::string at = "[tracking step " + std::to_string(step + 1) + "]";
     if (r < n) return "tracking_joint_position" + at + "[joint " + std::to_string(r + 1) + "]";
@@ -575,6 +593,13 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     const double h = scenario_.phases.tracking / options_.tracking_steps;
     // The rates at a step end are the next step's first stage: one evaluation serves both.
     State k1 = f(tf, y);
+    // Accelerations as the rates' change along the flow over 10 ms, (f(t + d, y + d f) - f) / d: the
+    // validator's own measure (rate change between 100 Hz samples). A much shorter d would divide the
+    // AD path's round-off (its closed-form partials are not bit-identical to the value path) by d.
+    // Written after the grasp rows.
+    constexpr double kAccelerationDt = 1e-2;
+    std::vector<T> accelerations;
+    accelerations.reserve(n_acceleration_steps_ * n);
     for (int k = 0; k < options_.tracking_steps; ++k) {
       const double t = tf + k * h;
       const State k2 = f(t + 0.5 * h, State(y + T(0.5 * h) * k1));
@@ -597,6 +622,10 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
         ComputeSignedDistances(*collision_, robot, data_values, target_.BodyPose(t_next), request, &distances);
         for (int c : tracking_pairs_) StoreDistance(c, distances.pairs[c], row++, derivatives_through_ad_poses);
       }
+      if (k < n_acceleration_steps_) {
+        const State ahead = f(t_next + kAccelerationDt, State(y + T(kAccelerationDt) * k1));
+        for (int j = 0; j < n; ++j) accelerations.push_back(T((ahead(j) - k1(j)) / T(kAccelerationDt)));
+      }
       if (k + 1 == options_.tracking_steps) {
         const Pose<T> X_OE = FramePose(robot, data, scenario_.gripper.tool_frame);
         const Posed X_OG = target_.GraspFramePose(t_next);
@@ -608,6 +637,7 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
         // order, must leave the stabilisation a reachable goal.
         for (int j = 0; j < n; ++j) Store(T(q(j) + T(scenario_.phases.tracking_extension) * qd(j)), row++, out);
         if (grasp_base_rotation_) Store(half_turn_cos2(BaseState<T>(y.template tail<7>())), row++, out);
+        for (const T& a : accelerations) Store(a, row++, out);
       }
     }
   }

@@ -12,7 +12,8 @@
 // points (linear), optionally joint position at via points (linear), signed distance >= margin for
 // every listed pair at every via point, and the tracking block: at every tracking step end the joint
 // positions (full range), speeds and the signed distances of every pair but the grasp contact, then
-// the grasp pose error at the end of tracking (position, closing axis).
+// the grasp pose error at the end of tracking (position, closing axis), the extension's joints, and
+// the joint accelerations at the step ends inside the blend from rest.
 #pragma once
 
 #include <memory>
@@ -62,6 +63,9 @@ struct ApproachOptions {
   double distance_safety = 0.01;
   double tracking_limit_safety = 0.005;
   double tracking_speed_safety = 0.02;
+  /// The tracking block also bounds the joint accelerations at its step ends inside the blend from
+  /// rest (phases.tracking_ramp) by the validator's limit less this [rad/s^2]; negative drops the rows.
+  double tracking_acceleration_safety = 0.2;
   double base_rotation_safety_deg = 0.2;  ///< [deg] off Tolerances::max_base_rotation_deg in the NLP
   /// Diagnostic switch: false drops the signed-distance constraints (never for table generation).
   bool check_collisions = true;
@@ -144,6 +148,7 @@ class ApproachProblem : public NlpProblem {
   int n_joints_ = 0;
   int n_initial_rates_ = 0;               ///< tracking law's rates at the start of tracking (stage 1 only)
   int n_tracking_ = 0;                     ///< tracking block: per step q, qd, distances; then 5 grasp rows
+  int n_acceleration_steps_ = 0;           ///< tracking step ends whose accelerations are rows (end of the block)
   int n_servicer_ = 0;                     ///< phase 0 (free mating point): speed row, then distance rows
   int n_base_rotation_ = 0;                ///< base attitude at every via point (max_base_rotation_deg > 0)
   bool grasp_base_rotation_ = false;       ///< and at the grasp, last row of the tracking block

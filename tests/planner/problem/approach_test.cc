@@ -129,7 +129,8 @@ TEST(ApproachBaseRotationTest, RowsMatchCentralDifferencesAndTheFinalTurn) {
     if (problem.ConstraintName(i) == "grasp_base_rotation") grasp = i;
   }
   ASSERT_GE(last_via, 0);
-  ASSERT_EQ(grasp, problem.num_constraints() - 1);
+  // The last row before the blend's acceleration rows (4 step ends x 7 joints in the reference).
+  ASSERT_EQ(grasp, problem.num_constraints() - 1 - 4 * s.robot.num_joints());
   const double turn = Eigen::AngleAxisd(problem.last_diagnostics().X_OB_final.R).angle();
   EXPECT_NEAR(e.g(last_via), std::cos(0.5 * turn) * std::cos(0.5 * turn), 1e-9);
   Eigen::VectorXd gl, gu;
@@ -171,10 +172,18 @@ TEST(ApproachProblemTest, ConstraintNamesCoverEveryRowAndBoundsAreConsistent) {
     EXPECT_EQ(problem.ConstraintName(i).find("invalid"), std::string::npos);
   }
   EXPECT_TRUE((xl.array() < xu.array()).all());
-  // 6 pre-grasp rows, then speed, distances and the tracking block (ending with the grasp rows).
+  // 6 pre-grasp rows, then speed, distances and the tracking block (ending with the grasp rows, the
+  // extension's joints and the accelerations at the step ends inside the 1 s blend: 4 x 7 rows).
+  const int accelerations = 4 * 7;
   EXPECT_EQ(problem.ConstraintName(0), "pregrasp_position_x");
-  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 8), "grasp_closing_dot_z_G");
-  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 1), "extension_joint_position[joint 7]");
+  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 8 - accelerations), "grasp_closing_dot_z_G");
+  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 1 - accelerations), "extension_joint_position[joint 7]");
+  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - accelerations),
+            "tracking_joint_acceleration[tracking step 1][joint 1]");
+  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 1), "tracking_joint_acceleration[tracking step 4][joint 7]");
+  const double a_max = Reference().tolerances.joint_acceleration_limit - ApproachOptions().tracking_acceleration_safety;
+  EXPECT_DOUBLE_EQ(gu(problem.num_constraints() - 1), a_max);
+  EXPECT_DOUBLE_EQ(gl(problem.num_constraints() - 1), -a_max);
 }
 
 TEST(ApproachProblemTest, InitialTrackingRateRowsOnlyWithoutTheTrackingBlock) {
