@@ -41,18 +41,16 @@ find_package(CycloneDDS REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
-# Modules, lowest layer first. The planner knows nothing of DDS or SQLite.
-add_subdirectory(planner)
-foreach(module proto storage coordinator worker services)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
+# Modules, lowest layer first. The planner knows nothing of DDS or SQLite; runtime/ knows nothing of
+# the planner, DDS or SQLite. A missing module is an error, not a quietly smaller build.
+foreach(module runtime planner proto storage protocol coordinator worker services)
+  add_subdirectory(${module})
 endforeach()
 
 if(SPINGRASP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(SPINGRASP_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+if(SPINGRASP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

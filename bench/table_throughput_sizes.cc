@@ -11,9 +11,10 @@
 #include <iostream>
 #include <string>
 
-#include "coordinator/task_codec.h"
 #include "planner/model/scenario.h"
 #include "proto/messages.h"
+#include "protocol/build_version.h"
+#include "protocol/solver_options.h"
 #include "storage/database.h"
 
 namespace spingrasp {
@@ -28,7 +29,7 @@ dds::Owned<spingrasp_msg_TaskResult> FullResult(int starts, int params) {
   r->attempt = 1;
   dds::SetString(r->worker_id, "node01.cluster-12345", "worker_id");
   dds::SetString(r->scenario_hash, std::string(64, 'a'), "scenario_hash");
-  dds::SetString(r->build_version, coordinator::BuildVersion(), "build_version");
+  dds::SetString(r->build_version, protocol::BuildVersion(), "build_version");
   spingrasp_msg_StartOutcome* s = dds::ResizeSequence(r->starts, starts, "starts");
   for (int i = 0; i < starts; ++i) {
     s[i].start_index = i;
@@ -53,26 +54,26 @@ int Run(int argc, char** argv) {
   dds::SetString(a.scenario_hash, scenario.content_hash, "scenario_hash");
   dds::SetString(a.name, scenario.name, "name");
   a.content = const_cast<char*>(scenario.content.c_str());
-  dds::SetString(a.build_version, coordinator::BuildVersion(), "build_version");
+  dds::SetString(a.build_version, protocol::BuildVersion(), "build_version");
   std::cout << "size_announcement " << dds::SerializedSize(a) << "\n";
 
   spingrasp_msg_TaskAssignment t{};
   dds::SetString(t.worker_id, "node01.cluster-12345", "worker_id");
   dds::SetString(t.scenario_hash, scenario.content_hash, "scenario_hash");
-  const std::string solver = coordinator::SolverOptionsToJson(SolverOptions::TableGeneration()).dump();
+  const std::string solver = protocol::SolverOptionsToJson(SolverOptions::TableGeneration()).dump();
   t.solver_options = const_cast<char*>(solver.c_str());
-  dds::SetString(t.build_version, coordinator::BuildVersion(), "build_version");
+  dds::SetString(t.build_version, protocol::BuildVersion(), "build_version");
   std::cout << "size_assignment " << dds::SerializedSize(t) << "\n";
 
   spingrasp_msg_WorkerStatus w{};
   dds::SetString(w.worker_id, "node01.cluster-12345", "worker_id");
   dds::SetString(w.host, "node01.cluster", "host");
-  dds::SetString(w.build_version, coordinator::BuildVersion(), "build_version");
+  dds::SetString(w.build_version, protocol::BuildVersion(), "build_version");
   std::cout << "size_heartbeat " << dds::SerializedSize(w) << "\n";
 
   spingrasp_msg_WorkRequest q{};
   dds::SetString(q.worker_id, "node01.cluster-12345", "worker_id");
-  dds::SetString(q.build_version, coordinator::BuildVersion(), "build_version");
+  dds::SetString(q.build_version, protocol::BuildVersion(), "build_version");
   dds::SetScenarioHashes(q, {scenario.content_hash});
   std::cout << "size_request " << dds::SerializedSize(q) << "\n";
   dds::ClearSequence(q.scenario_hashes);
@@ -98,7 +99,7 @@ int Run(int argc, char** argv) {
     spec.grid_name = "bench";
     spec.starts_per_task = 100;
     spec.seed = 1;
-    spec.build_version = coordinator::BuildVersion();
+    spec.build_version = protocol::BuildVersion();
     std::vector<storage::GridPoint> points;
     for (int i = 0; i < tasks; ++i) points.push_back({i, 30.0, 0.0, static_cast<double>(i), 4.0});
     const std::int64_t table = db.CreateTable(spec, points);

@@ -4,18 +4,20 @@
 
 #include <CLI/CLI.hpp>
 
-#include "coordinator/log.h"
 #include "coordinator/service.h"
-#include "coordinator/service_main.h"
-#include "coordinator/task_codec.h"
 #include "coordinator/writer_lock.h"
 #include "proto/dds.h"
-#include "services/common/database_exit.h"
-#include "services/common/log_option.h"
+#include "protocol/build_version.h"
+#include "runtime/cli_main.h"
+#include "runtime/exit_codes.h"
+#include "runtime/log_option.h"
+#include "storage/database_exit.h"
 #include "storage/errors.h"
 
 namespace spingrasp::coordinator {
 namespace {
+
+using runtime::kExitBadInput;
 
 constexpr char kDescription[] =
     "spingrasp-coordinator: builds a look-up table. Loads a scenario and a grid file, creates (or\n"
@@ -47,18 +49,18 @@ int Run(int argc, char** argv) {
                  "table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp]); an existing "
                  "table is resumed if scenario, grid, starts, seed, solver options and --mating-point are equal");
   app.add_option("--starts", o.starts, "random starts per grid point")
-      ->check(services::Integer(1, spingrasp_msg_MAX_STARTS))
+      ->check(runtime::Integer(1, spingrasp_msg_MAX_STARTS))
       ->capture_default_str();
   app.add_option("--seed", o.seed, "table seed (each start's seed derives from it, the grid point and the start index)")
-      ->check(services::Unsigned())
+      ->check(runtime::Unsigned())
       ->capture_default_str();
   app.add_option("--max-attempts", o.dispatch.max_attempts,
                  "attempts per task (crashed, timed-out or failed runs) before it is marked failed")
-      ->check(services::Integer(1, 100))
+      ->check(runtime::Integer(1, 100))
       ->capture_default_str();
   app.add_option("--lease-s", o.dispatch.lease_s,
                  "lease length [s]; workers heartbeat every --heartbeat-s (keep the lease >= 4 heartbeats)")
-      ->check(services::Real(0.5, 86400.0))
+      ->check(runtime::Real(0.5, 86400.0))
       ->capture_default_str();
   double attempt_timeout_s = 0.0;
   app.add_option("--attempt-timeout-s", attempt_timeout_s,
@@ -66,13 +68,13 @@ int Run(int argc, char** argv) {
                  "attempt past it counts as failed (timed out) and its worker abandons it. Default: starts "
                  "x 3 solves x the solver's max_cpu_time_s x 2 + 60 s (the whole CPU budget on a loaded "
                  "host). 1..1e7")
-      ->check(services::Real(1.0, 1e7));
-  app.add_option("--domain", o.domain, "DDS domain id (0..230)")->check(services::Integer(0, 230))->capture_default_str();
+      ->check(runtime::Real(1.0, 1e7));
+  app.add_option("--domain", o.domain, "DDS domain id (0..230)")->check(runtime::Integer(0, 230))->capture_default_str();
   int max_iterations = 0;
   app.add_option("--max-iterations", max_iterations,
                  "solver iteration budget per start (default: the table-generation preset's); small values "
                  "for tests and demos")
-      ->check(services::Integer(1, 100000));
+      ->check(runtime::Integer(1, 100000));
   app.add_flag("--mating-point", o.free_mating_point,
                "free the Servicer's mating point in the table search (its approach start, two more NLP "
                "variables inside the scenario's servicer_maneuver box; the paper fixes the Servicer at "
@@ -80,14 +82,14 @@ int Run(int argc, char** argv) {
                "gets -mp)");
   app.add_flag("--exit-when-done", o.exit_when_done, "exit once every task is done or failed (else serve until SIGINT)");
   app.add_option("--progress-s", o.progress_period_s, "print a progress line at least this often [s]")
-      ->check(services::Real(0.5, 86400.0))
+      ->check(runtime::Real(0.5, 86400.0))
       ->capture_default_str();
   logging::AddLogFormatOption(app);
   bool version = false;
   app.add_flag("--version", version, "print the build version (workers must have the same) and exit");
-  if (const auto code = services::ParseCommandLine(app, argc, argv)) return *code;
+  if (const auto code = runtime::ParseCommandLine(app, argc, argv)) return *code;
   if (version) {
-    std::cout << BuildVersion() << "\n";
+    std::cout << protocol::BuildVersion() << "\n";
     return 0;
   }
   if (max_iterations > 0) o.max_iterations = max_iterations;
@@ -133,15 +135,15 @@ int Run(int argc, char** argv) {
 }  // namespace spingrasp::coordinator
 
 int main(int argc, char** argv) {
-  return spingrasp::coordinator::RunServiceMain("spingrasp-coordinator", [&] {
+  return spingrasp::runtime::RunServiceMain<spingrasp::dds::DdsError>("spingrasp-coordinator", "DDS", [&] {
     // An unusable database file is bad input (2) as in every tool; any other database error from
     // the running service is internal (3), and says so.
     try {
-      return spingrasp::services::WithDatabaseExitCodes("spingrasp-coordinator",
+      return spingrasp::storage::WithDatabaseExitCodes("spingrasp-coordinator",
                                                         [&] { return spingrasp::coordinator::Run(argc, argv); });
     } catch (const spingrasp::storage::StorageError& e) {
       std::cerr << "spingrasp-coordinator: database error: " << e.what() << "\n";
-      return spingrasp::coordinator::kExitInternal;
+      return spingrasp::runtime::kExitInternal;
     }
   });
 }

@@ -9,12 +9,17 @@
 #include <map>
 #include <set>
 
-#include "coordinator/log.h"
-#include "coordinator/task_codec.h"
-#include "coordinator/text_format.h"
 #include "planner/problem/approach_problem.h"
 #include "proto/messages.h"
 #include "proto/validate.h"
+#include "protocol/assignment_codec.h"
+#include "protocol/build_version.h"
+#include "protocol/result_codec.h"
+#include "protocol/solver_options.h"
+#include "runtime/clock.h"
+#include "runtime/exit_codes.h"
+#include "runtime/log.h"
+#include "runtime/text_format.h"
 
 namespace spingrasp::coordinator {
 namespace {
@@ -24,7 +29,13 @@ constexpr dds_attach_t kTagStop = 1, kTagRequest = 2, kTagStatus = 3, kTagResult
 constexpr double kTickPeriodS = 1.0;
 
 using logging::Fields;
+using protocol::BuildVersion;
+using protocol::TableOptions;
+using protocol::TableOptionsFromJson;
 using logging::Level;
+using logging::LogLine;
+using runtime::Fixed;
+using runtime::UnixNow;
 
 // A structured record of this component: `text` is the line in text format (tests read it).
 void Event(Level level, std::string_view event, const std::string& text, const Fields& fields = {}) {
@@ -50,10 +61,6 @@ std::string SweepText(const storage::LeaseSweep& sweep) {
   return text;
 }
 
-bool Converged(std::int32_t code) {
-  return code == StatusCode(SolveStatus::kSolved) || code == StatusCode(SolveStatus::kAcceptable);
-}
-
 spingrasp_msg_AckOutcome AckOutcomeOf(Verdict v) {
   switch (v) {
     case Verdict::kCommitted:
@@ -66,52 +73,6 @@ spingrasp_msg_AckOutcome AckOutcomeOf(Verdict v) {
 }
 
 }  // namespace
-
-std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& m, bool free_mating_point) {
-  std::vector<storage::StartRow> rows;
-  rows.reserve(m.starts._length);
-  for (uint32_t i = 0; i < m.starts._length; ++i) {
-    const spingrasp_msg_StartOutcome& s = m.starts._buffer[i];
-    const std::string field = "TaskResult.starts[" + std::to_string(i) + "].";
-    storage::StartRow row;
-    row.start_index = s.start_index;
-    row.seed = s.seed;
-    const auto approach = ApproachStatusName(s.approach_status);
-    if (!approach) throw std::invalid_argument(field + "approach_status: unknown code " + std::to_string(s.approach_status));
-    const auto stabilisation = StabilisationStatusName(s.stabilisation_status);
-    if (!stabilisation) {
-      throw std::invalid_argument(field + "stabilisation_status: unknown code " + std::to_string(s.stabilisation_status));
-    }
-    row.approach_status = *approach;
-    row.stabilisation_status = *stabilisation;
-    row.feasible = s.feasible;
-    if (s.feasible && !Converged(s.approach_status)) {
-      throw std::invalid_argument(field + "feasible: set for a start whose approach did not converge (" + *approach + ")");
-    }
-    // Costs exist only for validated (converged) starts; the others carry placeholders.
-    if (Converged(s.approach_status)) {
-      row.gamma_energy = s.gamma_energy;
-      row.gamma_margin = s.gamma_margin;
-    }
-    row.p1 = dds::ToVector(s.p1);
-    if (s.p3._length > 0) row.p3 = dds::ToVector(s.p3);
-    row.iterations_approach = s.iterations_approach;
-    row.iterations_stabilisation = s.iterations_stabilisation;
-    row.time_s = s.time_s;
-    if (s.worst_violation >= 0.0) row.worst_violation = s.worst_violation;
-    // Both sides run the same build (checked), so a mismatch is a worker bug: refuse the result
-    // rather than store a table whose rows disagree on where the Servicer started.
-    if (s.has_mating_point != free_mating_point) {
-      throw std::invalid_argument(field + "has_mating_point: " + (s.has_mating_point ? "set" : "not set") +
-                                  ", but the table's search " + (free_mating_point ? "frees" : "does not free") +
-                                  " the mating point");
-    }
-    if (s.has_mating_point) row.mating_point = storage::MatingPoint{s.mating_point_x, s.mating_point_z};
-    row.found_order = static_cast<int>(i);
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
 
 std::string DefaultTableName(const std::string& grid_name, const CoordinatorOptions& o) {
   std::string name = grid_name + "-s" + std::to_string(o.starts) + "-seed" + std::to_string(o.seed);
@@ -136,15 +97,15 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
   if (!solver.IsValid(&why)) throw std::invalid_argument("solver options: " + why);
 
   if (o.attempt_timeout_s) {
-    CheckAttemptTimeout(*o.attempt_timeout_s, "--attempt-timeout-s");
+    protocol::CheckAttemptTimeout(*o.attempt_timeout_s, "--attempt-timeout-s");
     setup.attempt_timeout_s = *o.attempt_timeout_s;
     setup.attempt_timeout_origin = "--attempt-timeout-s";
   } else {
-    setup.attempt_timeout_s = DefaultAttemptTimeoutS(o.starts, solver);
+    setup.attempt_timeout_s = protocol::DefaultAttemptTimeoutS(o.starts, solver);
     setup.attempt_timeout_origin = "default: " + std::to_string(o.starts) + " starts x " +
-                                   std::to_string(kSolvesPerStart) + " solves x max_cpu_time_s " +
-                                   Fixed(solver.max_cpu_time_s, 1) + " s x " + Fixed(kWallPerCpu, 1) + " + " +
-                                   Fixed(kAttemptSlackS, 0) + " s";
+                                   std::to_string(protocol::kSolvesPerStart) + " solves x max_cpu_time_s " +
+                                   Fixed(solver.max_cpu_time_s, 1) + " s x " + Fixed(protocol::kWallPerCpu, 1) + " + " +
+                                   Fixed(protocol::kAttemptSlackS, 0) + " s";
   }
 
   storage::TableSpec& spec = setup.spec;
@@ -157,7 +118,7 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
   TableOptions table_options;
   table_options.solver = solver;
   table_options.free_mating_point = o.free_mating_point;
-  spec.solver_options = TableOptionsToJson(table_options);
+  spec.solver_options = protocol::TableOptionsToJson(table_options);
   spec.build_version = BuildVersion();
   // Every point must make a valid planning task, and all share the parameter count.
   const std::vector<storage::GridPoint> points = setup.grid.Points();
@@ -255,23 +216,7 @@ struct CoordinatorService::Context {
   }
 
   void SendAssignment(const storage::Lease& lease) {
-    spingrasp_msg_TaskAssignment m{};
-    dds::SetString(m.worker_id, lease.worker, "worker_id");
-    m.table_id = lease.table_id;
-    m.task_id = lease.point.task_id;
-    m.attempt = lease.attempt;
-    m.phi1_deg = lease.point.phi1_deg;
-    m.phi2_deg = lease.point.phi2_deg;
-    m.phi3_deg = lease.point.phi3_deg;
-    m.spin_deg_s = lease.point.spin_deg_s;
-    m.n_starts = table.spec.starts_per_task;
-    m.seed = table.spec.seed;
-    dds::SetString(m.scenario_hash, table.spec.scenario_hash, "scenario_hash");
-    const std::string solver = AssignmentOptionsText(table.spec.solver_options, setup.attempt_timeout_s);
-    m.solver_options = const_cast<char*>(solver.c_str());
-    m.lease_deadline_unix_s = lease.lease_deadline;
-    dds::SetString(m.build_version, BuildVersion(), "build_version");
-    assignment_writer.Write(m);
+    assignment_writer.Write(*protocol::EncodeAssignment(lease, table.spec, setup.attempt_timeout_s));
   }
 
   void SendAck(std::int64_t table_id, std::int64_t task_id, int attempt, const std::string& worker,
@@ -313,7 +258,7 @@ struct CoordinatorService::Context {
       r.elapsed_s = m.elapsed_s;
       r.error = dds::GetString(m.error);
       try {
-        r.rows = StartRowsOf(m, free_mating_point);
+        r.rows = protocol::StartRowsOf(m, free_mating_point);
       } catch (const std::invalid_argument& e) {
         problem = e.what();
       }
@@ -609,8 +554,8 @@ int CoordinatorService::Run() {
                       std::to_string(c.dispatcher.resends()) + " re-sent results");
   }
   const bool finished = progress.pending == 0 && progress.leased == 0;
-  if (!finished) return kExitStopped;
-  return progress.failed > 0 ? kExitCompleteWithFailed : kExitComplete;
+  if (!finished) return runtime::kExitStopped;
+  return progress.failed > 0 ? runtime::kExitNegative : runtime::kExitOk;
 }
 
 }  // namespace spingrasp::coordinator

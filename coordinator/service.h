@@ -35,7 +35,7 @@ struct CoordinatorOptions {
   // paper's table, the Servicer at the Observation Point. Part of the table's definition.
   bool free_mating_point = false;
   // Deadline of one attempt [s] (--attempt-timeout-s); nullopt: DefaultAttemptTimeoutS of the
-  // table's starts and solver options (coordinator/task_codec.h).
+  // table's starts and solver options (protocol/solver_options.h).
   std::optional<double> attempt_timeout_s;
   DispatchOptions dispatch;
   dds_domainid_t domain = 0;
@@ -60,18 +60,10 @@ struct TableSetup {
 // Throws GridError, ScenarioError or std::invalid_argument, naming the file and the field.
 TableSetup PrepareTable(const CoordinatorOptions& options);
 
-// A TaskResult's starts as storage rows. `free_mating_point`: the table's (TableOptions); a start
-// must carry a mating point exactly when it is set. Throws std::invalid_argument naming the field
-// for an unknown status code, a feasible start that did not converge, or a mating point where the
-// table has none (or none where it has).
-std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& result, bool free_mating_point);
-
-// Exit codes of spingrasp-coordinator.
-inline constexpr int kExitComplete = 0;          // every task done
-inline constexpr int kExitCompleteWithFailed = 1;  // every task done or failed, some failed
-inline constexpr int kExitBadInput = 2;          // arguments, grid, scenario or database unusable
-inline constexpr int kExitInternal = 3;          // DDS or SQLite failure
-inline constexpr int kExitStopped = 4;           // stopped by a signal before the table was finished
+// Exit codes of spingrasp-coordinator (runtime/exit_codes.h): kExitOk every task done, kExitNegative
+// every task done or failed and some failed, kExitBadInput arguments, grid, scenario or database
+// unusable, kExitInternal a DDS or SQLite failure, kExitStopped stopped by a signal before the table
+// was finished.
 
 class CoordinatorService {
  public:
@@ -83,7 +75,7 @@ class CoordinatorService {
 
   const storage::TableInfo& table() const;
 
-  // Serves the table; returns one of the exit codes above.
+  // Serves the table; returns kExitOk, kExitNegative or kExitStopped.
   int Run();
 
  private:

@@ -16,21 +16,25 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "coordinator/log.h"
-#include "coordinator/service_main.h"
-#include "coordinator/text_format.h"
 #include "proto/dds.h"
 #include "proto/messages.h"
 #include "proto/validate.h"
-#include "services/common/database_exit.h"
+#include "runtime/cli_main.h"
+#include "runtime/clock.h"
+#include "runtime/exit_codes.h"
+#include "runtime/text_format.h"
 #include "storage/database.h"
+#include "storage/database_exit.h"
 #include "storage/errors.h"
 
 namespace spingrasp::coordinator {
 namespace {
 
-constexpr int kExitOk = 0, kExitFailedTasks = 1;
-using services::kExitBadInput;  // 2; an internal error (3) is RunServiceMain's
+using runtime::Fixed;
+using runtime::kExitBadInput;  // an internal error is RunServiceMain's
+using runtime::kExitOk;
+using runtime::UnixNow;
+constexpr int kExitFailedTasks = runtime::kExitNegative;
 
 constexpr char kDescription[] =
     "spingrasp-status: the state of the look-up tables in a SpinGrasp database and of the workers building\n"
@@ -129,14 +133,14 @@ int Run(int argc, char** argv) {
   app.add_option("--table", table_name, "only this table (default: every table)");
   app.add_option("--live-s", live_s,
                  "listen this long on DDS for live workers and the coordinator's status (0: database only)")
-      ->check(services::Real(0.0, 600.0))
+      ->check(runtime::Real(0.0, 600.0))
       ->capture_default_str();
-  app.add_option("--domain", domain, "DDS domain id for --live-s (0..230)")->check(services::Integer(0, 230))->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain id for --live-s (0..230)")->check(runtime::Integer(0, 230))->capture_default_str();
   app.add_option("--failed-limit", failed_limit, "failed tasks listed per table (their count is always shown)")
-      ->check(services::Integer(0, 1000000))
+      ->check(runtime::Integer(0, 1000000))
       ->capture_default_str();
   app.add_flag("--json", json, "one JSON document on stdout instead of text");
-  if (const auto code = services::ParseCommandLine(app, argc, argv)) return *code;
+  if (const auto code = runtime::ParseCommandLine(app, argc, argv)) return *code;
 
   struct stat st {};
   if (stat(db_path.c_str(), &st) != 0) {
@@ -263,8 +267,8 @@ int Run(int argc, char** argv) {
 }  // namespace spingrasp::coordinator
 
 int main(int argc, char** argv) {
-  return spingrasp::coordinator::RunServiceMain("spingrasp-status", [&] {
-    return spingrasp::services::WithDatabaseExitCodes("spingrasp-status",
+  return spingrasp::runtime::RunServiceMain<spingrasp::dds::DdsError>("spingrasp-status", "DDS", [&] {
+    return spingrasp::storage::WithDatabaseExitCodes("spingrasp-status",
                                                       [&] { return spingrasp::coordinator::Run(argc, argv); });
   });
 }

@@ -22,25 +22,6 @@ std::optional<uint32_t> MaybeSize(FuzzedDataProvider& in) {
   return in.ConsumeBool() ? in.ConsumeIntegralInRange<uint32_t>(0, 130) : in.ConsumeIntegral<uint32_t>();
 }
 
-void Fill(MessageBuilder& b, spingrasp_msg_StartOutcome& s) {
-  s.start_index = b.Integer<int32_t>();
-  s.seed = b.Integer<uint64_t>();
-  s.approach_status = b.Integer<int32_t>();
-  s.stabilisation_status = b.Integer<int32_t>();
-  s.feasible = b.in().ConsumeBool();
-  s.gamma_energy = b.Double();
-  s.gamma_margin = b.Double();
-  Fill(b, s.p1);
-  Fill(b, s.p3);
-  s.iterations_approach = b.Integer<int32_t>();
-  s.iterations_stabilisation = b.Integer<int32_t>();
-  s.time_s = b.Double();
-  s.worst_violation = b.Double();
-  s.has_mating_point = b.in().ConsumeBool();
-  s.mating_point_x = b.Double();
-  s.mating_point_z = b.Double();
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -104,15 +85,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
       case 4: {
         spingrasp_msg_TaskResult m{};
-        m.table_id = b.Integer<int64_t>();
-        m.task_id = b.Integer<int64_t>();
-        m.attempt = b.Integer<int32_t>();
-        b.Bounded(m.worker_id);
-        b.Bounded(m.scenario_hash);
-        b.Bounded(m.build_version);
-        m.elapsed_s = b.Double();
-        m.error = b.Unbounded();
-        b.Sequence(m.starts, spingrasp_msg_MAX_STARTS, [&](spingrasp_msg_StartOutcome& s) { Fill(b, s); });
+        Fill(b, m);
         TaskResultExpectations expect;
         expect.n_starts = MaybeSize(in);
         expect.p1_size = MaybeSize(in);

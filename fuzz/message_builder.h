@@ -158,6 +158,37 @@ inline void Fill(MessageBuilder& b, spingrasp_msg_ParamSeq& seq) {
   b.Sequence(seq, spingrasp_msg_MAX_PARAMS, [&](double& d) { d = b.Double(); });
 }
 
+inline void Fill(MessageBuilder& b, spingrasp_msg_StartOutcome& s) {
+  s.start_index = b.Integer<int32_t>();
+  s.seed = b.Integer<uint64_t>();
+  s.approach_status = b.Integer<int32_t>();
+  s.stabilisation_status = b.Integer<int32_t>();
+  s.feasible = b.in().ConsumeBool();
+  s.gamma_energy = b.Double();
+  s.gamma_margin = b.Double();
+  Fill(b, s.p1);
+  Fill(b, s.p3);
+  s.iterations_approach = b.Integer<int32_t>();
+  s.iterations_stabilisation = b.Integer<int32_t>();
+  s.time_s = b.Double();
+  s.worst_violation = b.Double();
+  s.has_mating_point = b.in().ConsumeBool();
+  s.mating_point_x = b.Double();
+  s.mating_point_z = b.Double();
+}
+
+inline void Fill(MessageBuilder& b, spingrasp_msg_TaskResult& m) {
+  m.table_id = b.Integer<int64_t>();
+  m.task_id = b.Integer<int64_t>();
+  m.attempt = b.Integer<int32_t>();
+  b.Bounded(m.worker_id);
+  b.Bounded(m.scenario_hash);
+  b.Bounded(m.build_version);
+  m.elapsed_s = b.Double();
+  m.error = b.Unbounded();
+  b.Sequence(m.starts, spingrasp_msg_MAX_STARTS, [&](spingrasp_msg_StartOutcome& s) { Fill(b, s); });
+}
+
 inline void Fill(MessageBuilder& b, spingrasp_msg_PlanRequest& m) {
   b.Bounded(m.client_id);
   b.Bounded(m.request_id);

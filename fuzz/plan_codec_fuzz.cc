@@ -1,4 +1,4 @@
-// libFuzzer target: the planning daemon's decoders of outside input (services/common/plan_codec.h),
+// libFuzzer target: the planning daemon's decoders of outside input (protocol/plan_codec.h),
 // messages built field by field as in dds_validate_fuzz. The first byte picks the path:
 // - a PlanRequest through what the daemon does with it: CheckPlanRequest with the reference
 //   scenario's grasp time as the least window, then ToOnlineRequest (std::invalid_argument
@@ -17,7 +17,8 @@
 #include "fuzz/fuzz_util.h"
 #include "fuzz/message_builder.h"
 #include "planner/model/scenario.h"
-#include "services/common/plan_codec.h"
+#include "protocol/plan_codec.h"
+#include "services/common/plan_service.h"  // ParseLookupRule
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace spingrasp;
@@ -30,10 +31,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       spingrasp_msg_PlanRequest r{};
       fuzz::Fill(b, r);
       try {
-        const std::string error = services::CheckPlanRequest(r, services::RequestLimits(), scenario.phases.GraspTime());
+        const std::string error = protocol::CheckPlanRequest(r, protocol::RequestLimits(), scenario.phases.GraspTime());
         if (error.empty()) {
           try {
-            (void)services::ToOnlineRequest(r, scenario.target);
+            (void)protocol::ToOnlineRequest(r, scenario.target);
           } catch (const std::invalid_argument&) {
           }
         }
@@ -45,8 +46,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       spingrasp_msg_PlanReply reply{};
       fuzz::Fill(b, reply);
       try {
-        if (services::ValidatePlanReplyWithoutStabilisation(reply).empty()) {
-          (void)services::JointTrajectoryCsv(reply);
+        if (protocol::ValidatePlanReplyWithoutStabilisation(reply).empty()) {
+          (void)protocol::JointTrajectoryCsv(reply);
         }
       }
       SPINGRASP_FUZZ_UNEXPECTED("ValidatePlanReplyWithoutStabilisation/JointTrajectoryCsv")

@@ -1,6 +1,4 @@
 # User-facing executables: the `spingrasp` CLI, the planning daemon and its clients.
 foreach(dir cli common daemon client)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()

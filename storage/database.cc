@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cassert>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <iomanip>
@@ -18,6 +17,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "runtime/clock.h"
 #include "storage/schema.h"
 
 namespace spingrasp::storage {
@@ -166,6 +166,7 @@ class Connection {
 namespace {
 
 using internal::Connection;
+using runtime::UnixNow;
 
 // ------------------------------------------------------------------------------------------------
 // Statement use and transactions.
@@ -456,10 +457,6 @@ TaskRecord ReadTaskRow(const Connection& c, Statement& row, std::int64_t table_i
   task.duplicates = row.Int(13);
   if (!row.IsNull(14)) task.result_attempt = static_cast<int>(row.Int(14));
   return task;
-}
-
-double UnixNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 void ValidateSpec(std::string_view operation, const TableSpec& spec) {

@@ -2,7 +2,7 @@
 # spingrasp-coordinator over DDS. One task, and one Ipopt solve, at a time per process.
 spingrasp_library(worker
   SOURCES task_runner.cc service.cc
-  DEPS spingrasp::task_codec spingrasp::model spingrasp::search)
+  DEPS spingrasp::protocol spingrasp::model spingrasp::search spingrasp::runtime)
 
 add_executable(spingrasp-worker main.cc)
 target_link_libraries(spingrasp-worker PRIVATE spingrasp::worker CLI11::CLI11)

@@ -4,14 +4,17 @@
 
 #include <CLI/CLI.hpp>
 
-#include "coordinator/log.h"
-#include "coordinator/service_main.h"
-#include "coordinator/task_codec.h"
-#include "services/common/log_option.h"
+#include "proto/dds.h"
+#include "protocol/build_version.h"
+#include "runtime/cli_main.h"
+#include "runtime/exit_codes.h"
+#include "runtime/log_option.h"
 #include "worker/service.h"
 
 namespace spingrasp::worker {
 namespace {
+
+using runtime::kExitBadInput;
 
 constexpr char kDescription[] =
     "spingrasp-worker: joins a DDS domain, takes the scenario from the coordinator's announcement\n"
@@ -37,24 +40,24 @@ int Run(int argc, char** argv) {
   app.footer(kFooter);
   WorkerOptions o;
   app.add_option("--domain", o.domain, "DDS domain id (0..230), the coordinator's")
-      ->check(services::Integer(0, 230))
+      ->check(runtime::Integer(0, 230))
       ->capture_default_str();
   app.add_option("--worker-id", o.worker_id, "unique worker name (default <hostname>-<pid>)");
   app.add_option("--heartbeat-s", o.heartbeat_s, "heartbeat period [s]; the coordinator's --lease-s should be >= 4x")
-      ->check(services::Real(0.05, 3600.0))
+      ->check(runtime::Real(0.05, 3600.0))
       ->capture_default_str();
   app.add_option("--resend-max-s", o.resend_max_s, "longest wait between re-sends of an unacknowledged result [s]")
-      ->check(services::Real(1.0, 3600.0))
+      ->check(runtime::Real(1.0, 3600.0))
       ->capture_default_str();
   app.add_option("--max-tasks", o.max_tasks, "exit after this many acknowledged tasks (0: no limit)")
-      ->check(services::Integer(0, 1000000000))
+      ->check(runtime::Integer(0, 1000000000))
       ->capture_default_str();
   logging::AddLogFormatOption(app);
   bool version = false;
   app.add_flag("--version", version, "print the build version and exit");
-  if (const auto code = services::ParseCommandLine(app, argc, argv)) return *code;
+  if (const auto code = runtime::ParseCommandLine(app, argc, argv)) return *code;
   if (version) {
-    std::cout << coordinator::BuildVersion() << "\n";
+    std::cout << protocol::BuildVersion() << "\n";
     return 0;
   }
   o.argv.assign(argv, argv + argc);
@@ -79,5 +82,5 @@ int Run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   // Run's own codes (0, 2, and 5 for a stuck attempt) pass through.
-  return spingrasp::coordinator::RunServiceMain("spingrasp-worker", [&] { return spingrasp::worker::Run(argc, argv); });
+  return spingrasp::runtime::RunServiceMain<spingrasp::dds::DdsError>("spingrasp-worker", "DDS", [&] { return spingrasp::worker::Run(argc, argv); });
 }

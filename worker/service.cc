@@ -22,17 +22,26 @@
 #include <thread>
 #include <tuple>
 
-#include "coordinator/log.h"
-#include "coordinator/task_codec.h"
 #include "planner/model/sha256.h"
 #include "proto/messages.h"
 #include "proto/validate.h"
+#include "protocol/assignment_codec.h"
+#include "protocol/build_version.h"
+#include "protocol/result_codec.h"
+#include "runtime/clock.h"
+#include "runtime/exit_codes.h"
+#include "runtime/log.h"
+#include "runtime/text_format.h"
 
 namespace spingrasp::worker {
 namespace {
 
-using coordinator::LogLine;
-using coordinator::UnixNow;
+using logging::LogLine;
+using protocol::BuildVersion;
+using runtime::kExitOk;
+using runtime::kExitStuck;
+using runtime::SecondsText;
+using runtime::UnixNow;
 using Key = std::tuple<std::int64_t, std::int64_t, int>;  // (table_id, task_id, attempt)
 
 constexpr dds_attach_t kTagStop = 1, kTagAnnouncement = 2, kTagAssignment = 3, kTagAck = 4, kTagSolver = 5;
@@ -48,19 +57,8 @@ std::string DefaultWorkerId() {
   return std::string(host).substr(0, 100) + "-" + std::to_string(getpid());
 }
 
-using SteadyClock = std::chrono::steady_clock;
-
-double SecondsUntil(SteadyClock::time_point t) {
-  return std::chrono::duration<double>(t - SteadyClock::now()).count();
-}
-
-std::string SecondsText(double s) {
-  std::ostringstream o;
-  o.setf(std::ios::fixed);
-  o.precision(1);
-  o << s << " s";
-  return o.str();
-}
+using runtime::SecondsUntil;
+using runtime::SteadyClock;
 
 // Descriptors other than stdin, stdout and stderr (the log) must not leak into the re-executed image.
 void CloseOnExecAbove2() {
@@ -185,7 +183,7 @@ struct WorkerService::Context {
   };
 
   void Log(const std::string& text) const { LogLine("worker " + worker_id, text); }
-  // A structured record (services/common/log.h); `text` is the text-format line the tests read.
+  // A structured record (runtime/log.h); `text` is the text-format line the tests read.
   void Event(logging::Level level, std::string_view event, const std::string& text, const TaskSpec& spec,
              logging::Fields fields = {}) const {
     fields.insert(fields.begin(), {{"table_id", static_cast<long long>(spec.table_id)},
@@ -199,7 +197,7 @@ struct WorkerService::Context {
     dds::SetString(s.worker_id, worker_id, "worker_id");
     dds::SetString(s.host, host, "host");
     s.pid = static_cast<int32_t>(getpid());
-    dds::SetString(s.build_version, coordinator::BuildVersion(), "build_version");
+    dds::SetString(s.build_version, BuildVersion(), "build_version");
     s.state = state;
     if (running && state != spingrasp_msg_WORKER_IDLE) {
       s.table_id = running->spec.table_id;
@@ -214,7 +212,7 @@ struct WorkerService::Context {
   void SendRequest() {
     spingrasp_msg_WorkRequest r{};
     dds::SetString(r.worker_id, worker_id, "worker_id");
-    dds::SetString(r.build_version, coordinator::BuildVersion(), "build_version");
+    dds::SetString(r.build_version, BuildVersion(), "build_version");
     std::vector<std::string> hashes;
     for (const auto& h : scenario_order) hashes.push_back(h);
     dds::SetScenarioHashes(r, hashes);
@@ -250,9 +248,9 @@ struct WorkerService::Context {
             scenario_order.pop_front();
           }
           Log("holds scenario '" + scenario->name + "' " + hash);
-          if (dds::GetString(a->build_version) != coordinator::BuildVersion()) {
+          if (dds::GetString(a->build_version) != BuildVersion()) {
             Log("note: the announcing coordinator's build is '" + std::string(dds::GetString(a->build_version)) +
-                "', this worker's is '" + coordinator::BuildVersion() + "': its tasks will be refused");
+                "', this worker's is '" + BuildVersion() + "': its tasks will be refused");
           }
         } catch (const std::exception& e) {
           Log("rejected scenario announcement " + hash + ": " + e.what());
@@ -285,17 +283,7 @@ struct WorkerService::Context {
           Log("ignored malformed assignment: " + problem);
           continue;
         }
-        TaskSpec spec;
-        spec.table_id = a->table_id;
-        spec.task_id = a->task_id;
-        spec.attempt = a->attempt;
-        spec.phi1_deg = a->phi1_deg;
-        spec.phi2_deg = a->phi2_deg;
-        spec.phi3_deg = a->phi3_deg;
-        spec.spin_deg_s = a->spin_deg_s;
-        spec.n_starts = a->n_starts;
-        spec.seed = a->seed;
-        spec.scenario_hash = dds::GetString(a->scenario_hash);
+        TaskSpec spec = protocol::TaskOf(*a);
         if (stopping || running || pending) {
           if (busy_logged.insert(key).second) {
             Log(std::string("ignored ") + spec.Name() + ": " + (stopping ? "stopping" : "busy with another task"));
@@ -304,8 +292,8 @@ struct WorkerService::Context {
         }
         Remember(key);
         const std::string build(dds::GetString(a->build_version));
-        if (build != coordinator::BuildVersion()) {
-          Refuse(spec, "build version '" + build + "' differs from this worker's '" + coordinator::BuildVersion() + "'");
+        if (build != BuildVersion()) {
+          Refuse(spec, "build version '" + build + "' differs from this worker's '" + BuildVersion() + "'");
           continue;
         }
         auto scenario = scenarios.find(spec.scenario_hash);
@@ -315,12 +303,7 @@ struct WorkerService::Context {
         }
         double attempt_timeout_s = 0.0;
         try {
-          coordinator::AssignmentOptions parsed = coordinator::ParseAssignmentOptions(std::string(dds::GetString(a->solver_options)));
-          spec.solver_options = std::move(parsed.solver_options);
-          const SearchOptions search = coordinator::MakeSearchOptions(spec.n_starts, spec.seed, spec.solver_options);
-          // A coordinator that sets no deadline gets the one it would have chosen by default.
-          attempt_timeout_s = parsed.attempt_timeout_s ? *parsed.attempt_timeout_s
-                                                       : coordinator::DefaultAttemptTimeoutS(spec.n_starts, search.solver);
+          attempt_timeout_s = protocol::DecodeBudget(*a, &spec);
         } catch (const std::exception& e) {
           Refuse(spec, std::string("unusable solver options: ") + e.what());
           continue;
@@ -344,8 +327,7 @@ struct WorkerService::Context {
     running->spec = spec;
     running->scenario = std::move(scenario);
     running->attempt_timeout_s = attempt_timeout_s;
-    running->deadline = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
-                                                 std::chrono::duration<double>(attempt_timeout_s + kDeadlineMarginS));
+    running->deadline = runtime::Later(SteadyClock::now(), attempt_timeout_s + kDeadlineMarginS);
     Running* r = running.get();
     const PoisonHook* poison = options.poison ? &*options.poison : nullptr;
     Event(logging::Level::kInfo, "task_started",
@@ -369,32 +351,9 @@ struct WorkerService::Context {
     auto m = std::make_unique<Pending>();
     m->key = Key{spec.table_id, spec.task_id, spec.attempt};
     m->name = spec.Name();
-    spingrasp_msg_TaskResult& r = *m->message;
-    r.table_id = spec.table_id;
-    r.task_id = spec.task_id;
-    r.attempt = spec.attempt;
-    dds::SetString(r.worker_id, worker_id, "worker_id");
-    dds::SetString(r.scenario_hash, spec.scenario_hash, "scenario_hash");
-    dds::SetString(r.build_version, coordinator::BuildVersion(), "build_version");
-    r.elapsed_s = run.elapsed_s;
     std::string error = run.error;
-    if (error.empty()) {
-      try {
-        spingrasp_msg_StartOutcome* out = dds::ResizeSequence(r.starts, run.starts.size(), "TaskResult.starts");
-        for (size_t i = 0; i < run.starts.size(); ++i) coordinator::FillStartOutcome(run.starts[i], &out[i]);
-        dds::TaskResultExpectations expect;
-        expect.n_starts = static_cast<uint32_t>(spec.n_starts);
-        const std::string problem = dds::ValidateTaskResult(r, expect);
-        if (!problem.empty()) error = "the worker produced an invalid result: " + problem;
-      } catch (const std::exception& e) {
-        error = std::string("the worker could not encode its result: ") + e.what();
-      }
-      if (!error.empty()) {
-        dds::ClearSequence(r.starts);
-        Log(spec.Name() + ": " + error);
-      }
-    }
-    dds::SetString(r.error, error, "error");
+    m->message = protocol::EncodeResult(spec, worker_id, run.starts, run.elapsed_s, &error);
+    if (run.error.empty() && !error.empty()) Log(spec.Name() + ": " + error);
     m->backoff = options.resend_initial_s;
     m->next_send = 0.0;  // send now
     pending = std::move(m);
@@ -494,8 +453,7 @@ struct WorkerService::Context {
   void Abandon() {
     Running& r = *running;
     r.abandoned = true;
-    r.abandon_until = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
-                                                std::chrono::duration<double>(options.abandon_grace_s));
+    r.abandon_until = runtime::Later(SteadyClock::now(), options.abandon_grace_s);
     cancel = true;  // a solver that is only slow stops before its next start
     // No result is sent: the coordinator has counted the attempt as timed out at its deadline.
     Event(logging::Level::kWarning, "attempt_abandoned",
@@ -601,7 +559,7 @@ const std::string& WorkerService::worker_id() const { return context_->worker_id
 int WorkerService::Run() {
   Context& c = *context_;
   dds::ShutdownSignal signals(c.stop);
-  c.Log(std::string("started: build ") + coordinator::BuildVersion() + ", domain " + std::to_string(c.options.domain) +
+  c.Log(std::string("started: build ") + BuildVersion() + ", domain " + std::to_string(c.options.domain) +
         ", pid " + std::to_string(getpid()));
   if (c.options.restarts > 0) {
     c.Log("re-executed after a stuck attempt (restart " + std::to_string(c.options.restarts) + ", " +

@@ -8,7 +8,7 @@
 // a wrong row is worse than no row. On SIGINT/SIGTERM it stops after the current start (a second
 // signal exits at once), disposes its status (the coordinator releases its task) and exits 0.
 //
-// Attempt deadline (coordinator/task_codec.h). The assignment carries attempt_timeout_s. The
+// Attempt deadline (protocol/solver_options.h). The assignment carries attempt_timeout_s. The
 // coordinator, measuring from the lease, counts the attempt as failed (timed out) at the deadline;
 // the worker, measuring from when it received the assignment, abandons it a little later (the
 // coordinator is the one authority on the attempt's fate, the worker only has to stay usable). It
@@ -47,7 +47,7 @@ struct WorkerOptions {
   std::optional<PoisonHook> poison;
   double abandon_grace_s = 5.0;  // how long a solver thread past its deadline may take to return
   // The command line to re-execute with after a stuck attempt (argv[0] first); empty: exit with
-  // kExitStuck instead, for a supervisor to restart the worker.
+  // runtime::kExitStuck instead, for a supervisor to restart the worker.
   std::vector<std::string> argv;
   int restarts = 0;                 // re-executions so far (from SPINGRASP_WORKER_REEXEC)
   std::uint64_t tasks_done = 0;     // acknowledged before the last re-execution
@@ -59,10 +59,6 @@ struct WorkerOptions {
 void TakeReexecState(WorkerOptions* options);
 inline constexpr char kReexecVariable[] = "SPINGRASP_WORKER_REEXEC";
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitBadInput = 2;
-inline constexpr int kExitInternal = 3;
-inline constexpr int kExitStuck = 5;  // a stuck attempt and no way to re-execute (see above)
 
 class WorkerService {
  public:
@@ -70,7 +66,8 @@ class WorkerService {
   explicit WorkerService(WorkerOptions options);
   ~WorkerService();
   const std::string& worker_id() const;
-  // Serves until a signal (or max_tasks); returns an exit code.
+  // Serves until a signal (or max_tasks); returns runtime::kExitOk (a stuck attempt that cannot
+  // re-execute exits the process with runtime::kExitStuck, see above).
   int Run();
 
  private:

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "coordinator/task_codec.h"
+#include "protocol/solver_options.h"
 
 namespace spingrasp::worker {
 namespace {
@@ -20,13 +20,6 @@ double ThreadCpuSeconds() {
   return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 }  // namespace
-
-std::string TaskSpec::Name() const {
-  std::ostringstream o;
-  o << "table " << table_id << " task " << task_id << " attempt " << attempt << " (" << phi1_deg << ", " << phi2_deg
-    << ", " << phi3_deg << ", " << spin_deg_s << ")";
-  return o.str();
-}
 
 PoisonHook PoisonHook::Parse(const std::string& text) {
   PoisonHook hook;
@@ -87,7 +80,7 @@ TaskRun RunTask(const Scenario& scenario, const TaskSpec& task, const std::atomi
   const double cpu_begin = ThreadCpuSeconds();
   TaskRun run;
   try {
-    const SearchOptions options = coordinator::MakeSearchOptions(task.n_starts, task.seed, task.solver_options);
+    const SearchOptions options = protocol::MakeSearchOptions(task.n_starts, task.seed, task.solver_options);
     const GraspTask grasp = GraspTask::FromDegrees(task.phi1_deg, task.phi2_deg, task.phi3_deg, task.spin_deg_s);
     if (poison != nullptr && poison->Matches(task)) {
       if (poison->mode == PoisonHook::Mode::kAbort) std::abort();

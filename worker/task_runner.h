@@ -13,21 +13,12 @@
 
 #include "planner/model/scenario.h"
 #include "planner/search/global_search.h"
+#include "protocol/assignment_codec.h"
 
 namespace spingrasp::worker {
 
-// A task as the worker runs it (from a TaskAssignment).
-struct TaskSpec {
-  std::int64_t table_id{};
-  std::int64_t task_id{};
-  int attempt{};
-  double phi1_deg{}, phi2_deg{}, phi3_deg{}, spin_deg_s{};
-  int n_starts{};
-  std::uint64_t seed{};
-  std::string scenario_hash;
-  nlohmann::json solver_options;
-  std::string Name() const;  // "table 1 task 3 attempt 1 (30, 0, 45, -4)"
-};
+// A task as the worker runs it (decoded from a TaskAssignment by protocol/assignment_codec.h).
+using TaskSpec = protocol::TaskSpec;
 
 struct TaskRun {
   std::vector<StartOutcome> starts;  // start-index order; all n_starts unless error or cancelled

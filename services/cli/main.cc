@@ -17,14 +17,14 @@
 #include "planner/model/scenario.h"
 #include "planner/search/search_json.h"
 #include "planner/validation/trajectory_file.h"
+#include "runtime/cli_main.h"
 #include "services/cli/parallel_search.h"
-#include "services/common/cli_main.h"
 #include "services/common/output_file.h"
 
 namespace spingrasp {
 namespace {
 
-using services::kExitBadInput;
+using runtime::kExitBadInput;
 constexpr int kExitNothingFeasible = 1;  // bad input and internal errors: cli_main.h
 
 struct TaskArgs {
@@ -33,10 +33,10 @@ struct TaskArgs {
   void Add(CLI::App* app) {
     app->add_option("--phi", phi, "Cardan angles phi1 phi2 phi3 of the Target at the grasp time [deg]")
         ->expected(3)
-        ->check(services::Real(-360.0, 360.0))
+        ->check(runtime::Real(-360.0, 360.0))
         ->capture_default_str();
     app->add_option("--spin", spin, "spin rate about the Target's major axis [deg/s]")
-        ->check(services::Real(-90.0, 90.0))
+        ->check(runtime::Real(-90.0, 90.0))
         ->capture_default_str();
   }
   GraspTask Task() const { return GraspTask::FromDegrees(phi[0], phi[1], phi[2], spin); }
@@ -64,7 +64,7 @@ int Run(int argc, char** argv) {
   sim->add_option("--params", params_path, "JSON: {phi_deg:[3], spin_deg_s, p1:[...], p3:[...]} (as `search` writes per start)")
       ->required();
   sim->add_option("--out", out_path, "trajectory CSV to write (docs/trajectory-format.md)");
-  sim->add_option("--rate", rate, "sample rate [Hz]")->check(services::Real(1.0, 10000.0))->capture_default_str();
+  sim->add_option("--rate", rate, "sample rate [Hz]")->check(runtime::Real(1.0, 10000.0))->capture_default_str();
 
   // solve
   CLI::App* solve = app.add_subcommand("solve", "one seeded start of the global search; writes its trajectory");
@@ -72,12 +72,12 @@ int Run(int argc, char** argv) {
   solve_task.Add(solve);
   std::uint64_t seed = 1;
   int start_index = 0;
-  solve->add_option("--seed", seed, "table seed")->check(services::Unsigned())->capture_default_str();
+  solve->add_option("--seed", seed, "table seed")->check(runtime::Unsigned())->capture_default_str();
   solve->add_option("--start", start_index, "start index (its seed derives from --seed, the grid point and this)")
-      ->check(services::Integer(0, 1000000))
+      ->check(runtime::Integer(0, 1000000))
       ->capture_default_str();
   solve->add_option("--out", out_path, "trajectory CSV of the solution");
-  solve->add_option("--rate", rate, "sample rate [Hz]")->check(services::Real(1.0, 10000.0))->capture_default_str();
+  solve->add_option("--rate", rate, "sample rate [Hz]")->check(runtime::Real(1.0, 10000.0))->capture_default_str();
   bool derivative_test = false, no_collision = false;
   solve->add_flag("--no-collision", no_collision, "diagnostic: drop the signed-distance constraints");
   solve->add_flag("--derivative-test", derivative_test, "run Ipopt's first-order derivative checker");
@@ -92,19 +92,19 @@ int Run(int argc, char** argv) {
   TaskArgs search_task;
   search_task.Add(search);
   int starts = 100, jobs = 1;
-  search->add_option("--starts", starts, "number of random starts")->check(services::Integer(1, 10000))->capture_default_str();
-  search->add_option("--seed", seed, "table seed")->check(services::Unsigned())->capture_default_str();
+  search->add_option("--starts", starts, "number of random starts")->check(runtime::Integer(1, 10000))->capture_default_str();
+  search->add_option("--seed", seed, "table seed")->check(runtime::Unsigned())->capture_default_str();
   int first_start = 0;
   search->add_option("--first-start", first_start, "index of the first start (starts first..first+N-1)")
-      ->check(services::Integer(0, 1000000))
+      ->check(runtime::Integer(0, 1000000))
       ->capture_default_str();
   search->add_option("--jobs", jobs, "parallel processes (Ipopt/MUMPS is not thread-safe; one per core)")
-      ->check(services::Integer(1, 256))
+      ->check(runtime::Integer(1, 256))
       ->capture_default_str();
   search->add_option("--out", out_path, "write the JSON here instead of stdout");
   search->add_flag("--mating-point", mating_point, mating_help);
 
-  if (const std::optional<int> code = services::ParseCommandLine(app, argc, argv)) return *code;
+  if (const std::optional<int> code = runtime::ParseCommandLine(app, argc, argv)) return *code;
   // Before any work: a search of hours must not end in "cannot write".
   if (!out_path.empty()) services::CheckOutputFile(out_path, "--out");
 
@@ -218,5 +218,5 @@ int Run(int argc, char** argv) {
 }  // namespace spingrasp
 
 int main(int argc, char** argv) {
-  return spingrasp::services::RunMain("spingrasp", [&] { return spingrasp::Run(argc, argv); });
+  return spingrasp::runtime::RunMain("spingrasp", [&] { return spingrasp::Run(argc, argv); });
 }

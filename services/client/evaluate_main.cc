@@ -12,17 +12,21 @@
 
 #include <CLI/CLI.hpp>
 
+#include "protocol/plan_codec.h"
+#include "runtime/cli_main.h"
 #include "services/client/evaluation.h"
 #include "services/client/pictures.h"
-#include "services/common/cli_main.h"
-#include "services/common/database_exit.h"
 #include "services/common/plan_client.h"
-#include "services/common/plan_codec.h"
+#include "services/common/plan_service.h"
+#include "storage/database_exit.h"
 
 namespace {
 
 using namespace spingrasp;
 using namespace spingrasp::services;
+using namespace spingrasp::protocol;
+using namespace spingrasp::runtime;
+using spingrasp::storage::WithDatabaseExitCodes;
 
 TrialOutcome FromResult(const OnlinePlanResult& r, const std::vector<TableEntry>& entries) {
   TrialOutcome t;

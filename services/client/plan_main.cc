@@ -14,18 +14,22 @@
 #include <CLI/CLI.hpp>
 
 #include "planner/validation/independent_check.h"
+#include "protocol/plan_codec.h"
+#include "runtime/cli_main.h"
 #include "services/client/pictures.h"
-#include "services/common/cli_main.h"
-#include "services/common/database_exit.h"
 #include "services/common/plan_client.h"
-#include "services/common/plan_codec.h"
+#include "services/common/plan_service.h"
+#include "storage/database_exit.h"
 
 namespace {
 
 using namespace spingrasp;
 using namespace spingrasp::services;
+using namespace spingrasp::protocol;
+using namespace spingrasp::runtime;
+using spingrasp::storage::WithDatabaseExitCodes;
 
-constexpr int kExitNotSuccess = 1, kExitTimeout = 4;  // bad input and internal errors: cli_main.h
+constexpr int kExitNotSuccess = kExitNegative, kExitTimeout = kExitStopped;  // bad input, internal errors: cli_main.h
 
 std::shared_ptr<const Scenario> ScenarioFor(const std::string& db_path, const std::string& scenario_path,
                                             const std::string& table) {

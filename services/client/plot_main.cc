@@ -9,12 +9,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include "runtime/cli_main.h"
 #include "services/client/pictures.h"
-#include "services/common/cli_main.h"
 
 namespace {
 
 using namespace spingrasp::services;
+using namespace spingrasp::runtime;
 
 int Run(int argc, char** argv) {
   CLI::App app{

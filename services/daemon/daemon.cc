@@ -16,11 +16,19 @@
 
 #include <sys/stat.h>
 
+#include "runtime/text_format.h"
+
 namespace spingrasp::services {
+
+using protocol::CheckPlanRequest;
+using protocol::FillErrorReply;
+using protocol::FillPlanReply;
+using protocol::ToOnlineRequest;
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using runtime::Fixed;
 using Request = spingrasp_msg_PlanRequest;
 using Reply = spingrasp_msg_PlanReply;
 using ReplyPtr = std::shared_ptr<dds::Owned<Reply>>;
@@ -29,7 +37,7 @@ constexpr dds_attach_t kRequestTag = 1;
 constexpr dds_attach_t kGuardTag = 2;
 
 void Log(const std::string& text) { LogLine("spingrasp-daemon", text); }
-// A structured record (services/common/log.h) about one request; `text` is the text-format line.
+// A structured record (runtime/log.h) about one request; `text` is the text-format line.
 void RequestEvent(logging::Level level, std::string_view event, const std::string& request, const std::string& text,
                   logging::Fields fields = {}) {
   fields.insert(fields.begin(), logging::Fields::value_type("request", request));
@@ -45,14 +53,6 @@ std::string KeyOf(const Request& r) {
 
 std::string NameOf(const Request& r) {
   return std::string(dds::GetString(r.client_id)) + "/" + std::string(dds::GetString(r.request_id));
-}
-
-std::string Fixed(double v, int digits = 3) {
-  std::ostringstream o;
-  o.setf(std::ios::fixed);
-  o.precision(digits);
-  o << v;
-  return o.str();
 }
 
 // Recent replies by request key, least recently used evicted first.
@@ -283,9 +283,9 @@ struct PlanningDaemon::Context {
                      std::string(dds::GetString(r.table_name)) + "' is no longer served", &reply->get());
     } else if (budget <= 0.0) {
       FillErrorReply(r, spingrasp_msg_PLAN_DEADLINE,
-                     "the deadline left no time to plan (" + Fixed(now - q.received_unix_s) + " s queued, " +
-                         Fixed(r.deadline_unix_s - now) + " s to the deadline, margin " +
-                         Fixed(options.deadline_margin_s) + " s)",
+                     "the deadline left no time to plan (" + Fixed(now - q.received_unix_s, 3) + " s queued, " +
+                         Fixed(r.deadline_unix_s - now, 3) + " s to the deadline, margin " +
+                         Fixed(options.deadline_margin_s, 3) + " s)",
                      &reply->get());
       Log("request " + name + ": deadline before planning started");
     } else {
@@ -297,7 +297,7 @@ struct PlanningDaemon::Context {
       o.time_budget_s = budget;
       o.validation_reserve_s = options.validation_reserve_s;
       Log("request " + name + ": computing (solve #" + std::to_string(counters.computed) + ", " + ToString(mode) +
-          " mode, table '" + table->info.spec.name + "', budget " + Fixed(budget) + " s" +
+          " mode, table '" + table->info.spec.name + "', budget " + Fixed(budget, 3) + " s" +
           (to_deadline < r.time_budget_s ? " set by the deadline" : "") + ", " + std::to_string(queue.size()) +
           " more queued)");
       try {

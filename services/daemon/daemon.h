@@ -5,7 +5,7 @@
 //   read transaction, so the coordinator's WAL can be checkpointed while it writes. Entries are
 //   loaded at start and re-read every refresh period (and at once, rate-limited, when a request
 //   names a table not loaded yet).
-// - Requests: checked (proto's ValidatePlanRequest plus the domain limits of plan_codec.h and the
+// - Requests: checked (proto's ValidatePlanRequest plus the domain limits of protocol/plan_codec.h and the
 //   table's existence); a malformed one gets a bad-request reply naming the field, and the daemon
 //   goes on. Accepted requests wait in a FIFO queue and are planned one at a time (Ipopt with MUMPS
 //   is not thread-safe), so any number of clients is served, in arrival order.
@@ -26,7 +26,8 @@
 #include <string>
 #include <vector>
 
-#include "services/common/plan_codec.h"
+#include "protocol/plan_codec.h"
+#include "services/common/plan_service.h"
 
 namespace spingrasp::services {
 
@@ -43,7 +44,7 @@ struct DaemonOptions {
   int extended_neighbours = 4;          // entries tried in extended mode
   double max_key_distance = std::numeric_limits<double>::infinity();
   LookupMetric metric;
-  RequestLimits limits;
+  protocol::RequestLimits limits;
   double reply_wait_s = 10.0;           // a computed reply waits this long for the client's reader
   size_t cache_size = 128;              // replies kept for repeated request ids
   double reply_rate_hz = 100.0;         // joint samples per second in a reply (<= the 100 Hz check)

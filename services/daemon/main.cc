@@ -6,17 +6,18 @@
 
 #include <CLI/CLI.hpp>
 
-#include "services/common/cli_main.h"
-#include "services/common/database_exit.h"
-#include "services/common/log.h"
-#include "services/common/log_option.h"
+#include "runtime/cli_main.h"
+#include "runtime/log.h"
+#include "runtime/log_option.h"
 #include "services/daemon/daemon.h"
+#include "storage/database_exit.h"
 
 namespace {
 
 int Run(int argc, char** argv) {
   using namespace spingrasp;
   using namespace spingrasp::services;
+  using namespace spingrasp::runtime;
   CLI::App app{
       "spingrasp-daemon: answers PlanRequests over DDS from a look-up table (paper III-E).\n"
       "For each request: the key of the Target's predicted motion, the nearest table entries (Euclidean on\n"
@@ -97,7 +98,7 @@ int Run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   // A bad stored scenario is bad input; its what() names the database and the scenario's hash.
-  return spingrasp::services::RunMain<spingrasp::ScenarioError>("spingrasp-daemon", [&] {
-    return spingrasp::services::WithDatabaseExitCodes("spingrasp-daemon", [&] { return Run(argc, argv); });
+  return spingrasp::runtime::RunMain<spingrasp::ScenarioError>("spingrasp-daemon", [&] {
+    return spingrasp::storage::WithDatabaseExitCodes("spingrasp-daemon", [&] { return Run(argc, argv); });
   });
 }

@@ -40,7 +40,7 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp
   target_link_libraries(deploy_bind_test PRIVATE spingrasp::plan_service)
 endif()
 
-spingrasp_test(deploy_log_test SOURCES deploy_log_test.cc DEPS spingrasp::service_log nlohmann_json::nlohmann_json
+spingrasp_test(deploy_log_test SOURCES deploy_log_test.cc DEPS spingrasp::runtime nlohmann_json::nlohmann_json
   TIMEOUT 30 LABELS deploy)
 
 # Loopback that is loopback: the sockets real processes hold on the loopback configuration, and the

@@ -1,4 +1,4 @@
-// The structured log records (services/common/log.h): a JSON line is one valid JSON object that an
+// The structured log records (runtime/log.h): a JSON line is one valid JSON object that an
 // independent parser (nlohmann::json) reads back to the same time, component, level, event, text
 // and fields, whatever characters the text holds; non-finite numbers become null; unknown format
 // names are refused.
@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "services/common/log.h"
+#include "runtime/log.h"
 
 namespace spingrasp::logging {
 namespace {

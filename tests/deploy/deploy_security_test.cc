@@ -9,9 +9,10 @@
 #include <csignal>
 #include <set>
 
-#include "coordinator/task_codec.h"
 #include "proto/dds.h"
 #include "proto/messages.h"
+#include "protocol/build_version.h"
+#include "protocol/status_codes.h"
 #include "tests/deploy/deploy_support.h"
 #include "tests/integration/table_support.h"
 
@@ -115,7 +116,7 @@ TEST_F(DeploySecurityTest, OnlyTheAuthenticatedWorkerContributes) {
 
   spingrasp_msg_WorkRequest request{};
   dds::SetString(request.worker_id, "sec-intruder", "worker_id");
-  dds::SetString(request.build_version, coordinator::BuildVersion(), "build_version");
+  dds::SetString(request.build_version, protocol::BuildVersion(), "build_version");
   dds::SetScenarioHashes(request, {hash});
   // Well-formed results for every task, attempt 1: committed at once if the coordinator took them.
   std::vector<dds::Owned<spingrasp_msg_TaskResult>> forged;
@@ -126,14 +127,14 @@ TEST_F(DeploySecurityTest, OnlyTheAuthenticatedWorkerContributes) {
     r->attempt = 1;
     dds::SetString(r->worker_id, "sec-intruder", "worker_id");
     dds::SetString(r->scenario_hash, hash, "scenario_hash");
-    dds::SetString(r->build_version, coordinator::BuildVersion(), "build_version");
+    dds::SetString(r->build_version, protocol::BuildVersion(), "build_version");
     r->elapsed_s = 1.0;
     spingrasp_msg_StartOutcome* s = dds::ResizeSequence(r->starts, static_cast<uint32_t>(args.starts), "starts");
     for (int i = 0; i < args.starts; ++i) {
       s[i].start_index = i;
       s[i].seed = 1000 + i;
-      s[i].approach_status = coordinator::StatusCode(SolveStatus::kIterationLimit);
-      s[i].stabilisation_status = coordinator::kNotPlannedCode;
+      s[i].approach_status = protocol::StatusCode(SolveStatus::kIterationLimit);
+      s[i].stabilisation_status = protocol::kNotPlannedCode;
       dds::SetSequence(s[i].p1, std::vector<double>(14, 0.25), "p1");
       s[i].iterations_approach = 5;
       s[i].time_s = 0.5;

@@ -1,10 +1,10 @@
 # The fuzz corpora replayed in the suite (replay_test.cc): every fuzz/<target>.cc compiled with the
 # normal compiler, its LLVMFuzzerTestOneInput renamed FuzzOne_<target>, all linked into one test.
 set(root ${PROJECT_SOURCE_DIR})
-set(targets scenario_yaml_fuzz urdf_fuzz scenario_bundle_fuzz search_json_fuzz task_codec_fuzz plan_codec_fuzz
-            trajectory_csv_fuzz trial_csv_fuzz grid_fuzz dds_validate_fuzz)
-# FuzzedDataProvider (dds_validate, plan_codec) is a header-only part of clang's libFuzzer; without it
-# those two targets are left out of the replay (the rest need nothing of clang).
+set(targets scenario_yaml_fuzz urdf_fuzz scenario_bundle_fuzz search_json_fuzz assignment_codec_fuzz result_codec_fuzz
+            plan_codec_fuzz trajectory_csv_fuzz trial_csv_fuzz grid_fuzz dds_validate_fuzz)
+# FuzzedDataProvider (dds_validate, result_codec, plan_codec) is a header-only part of clang's libFuzzer;
+# without it those three targets are left out of the replay (the rest need nothing of clang).
 find_path(SPINGRASP_FUZZED_DATA_PROVIDER_DIR fuzzer/FuzzedDataProvider.h
           PATHS /usr/lib/llvm-16/lib/clang/16/include /usr/lib/llvm-15/lib/clang/15.0.7/include
                 /usr/lib/llvm-14/lib/clang/14.0.6/include /usr/lib/clang/14/include)
@@ -17,8 +17,8 @@ if(NOT SPINGRASP_FUZZED_DATA_PROVIDER_DIR)
   endforeach()
 endif()
 if(NOT SPINGRASP_FUZZED_DATA_PROVIDER_DIR)
-  message(STATUS "fuzz replay: fuzzer/FuzzedDataProvider.h not found (clang); dds_validate and plan_codec not replayed")
-  list(REMOVE_ITEM targets dds_validate_fuzz plan_codec_fuzz)
+  message(STATUS "fuzz replay: fuzzer/FuzzedDataProvider.h not found (clang); dds_validate, result_codec and plan_codec not replayed")
+  list(REMOVE_ITEM targets dds_validate_fuzz result_codec_fuzz plan_codec_fuzz)
 endif()
 set(sources replay_test.cc ${root}/fuzz/fuzz_util.cc)
 set(names "")
@@ -28,7 +28,7 @@ foreach(t ${targets})
   string(APPEND names "SPINGRASP_FUZZ_TARGET(${t}) ")
 endforeach()
 spingrasp_test(fuzz_corpus_replay_test SOURCES ${sources}
-  DEPS spingrasp::model spingrasp::search spingrasp::task_codec spingrasp::proto spingrasp::plan_service
+  DEPS spingrasp::model spingrasp::search spingrasp::protocol spingrasp::proto spingrasp::plan_service
        spingrasp::pictures spingrasp::coordinator
   TIMEOUT 120)
 target_include_directories(fuzz_corpus_replay_test PRIVATE ${root})
@@ -38,7 +38,3 @@ if(SPINGRASP_FUZZED_DATA_PROVIDER_DIR)
 endif()
 target_compile_definitions(fuzz_corpus_replay_test PRIVATE SPINGRASP_SOURCE_DIR="${root}"
                            "SPINGRASP_FUZZ_TARGETS=${names}")
-file(STRINGS ${root}/coordinator/task_codec.h has_assignment_options REGEX "ParseAssignmentOptions\\(")
-if(has_assignment_options)
-  set_property(SOURCE ${root}/fuzz/task_codec_fuzz.cc APPEND PROPERTY COMPILE_DEFINITIONS SPINGRASP_HAVE_ASSIGNMENT_OPTIONS=1)
-endif()

@@ -5,9 +5,10 @@
 #include <csignal>
 #include <fstream>
 
-#include "coordinator/task_codec.h"
 #include "planner/model/scenario.h"
 #include "proto/messages.h"
+#include "protocol/build_version.h"
+#include "protocol/status_codes.h"
 #include "tests/integration/table_support.h"
 
 namespace spingrasp::integration {
@@ -160,14 +161,14 @@ class TableBadMessagesTest : public TableBadInputTest {
     r->attempt = attempt;
     dds::SetString(r->worker_id, worker, "worker_id");
     dds::SetString(r->scenario_hash, scenario_hash, "scenario_hash");
-    dds::SetString(r->build_version, coordinator::BuildVersion(), "build_version");
+    dds::SetString(r->build_version, protocol::BuildVersion(), "build_version");
     r->elapsed_s = 1.0;
     spingrasp_msg_StartOutcome* s = dds::ResizeSequence(r->starts, n_starts, "starts");
     for (uint32_t i = 0; i < n_starts; ++i) {
       s[i].start_index = static_cast<int32_t>(i);
       s[i].seed = 1000 + i;
-      s[i].approach_status = coordinator::StatusCode(SolveStatus::kIterationLimit);
-      s[i].stabilisation_status = coordinator::kNotPlannedCode;
+      s[i].approach_status = protocol::StatusCode(SolveStatus::kIterationLimit);
+      s[i].stabilisation_status = protocol::kNotPlannedCode;
       dds::SetSequence(s[i].p1, std::vector<double>(n_params, 0.25), "p1");
       s[i].iterations_approach = 5;
       s[i].time_s = 0.5;
@@ -266,7 +267,7 @@ TEST_F(TableBadMessagesTest, MalformedResultsAndRequestsAreRejectedWithNothingWr
   // wait for the lease to run out), still without a row.
   spingrasp_msg_WorkRequest holder{};
   dds::SetString(holder.worker_id, "impostor", "worker_id");
-  dds::SetString(holder.build_version, coordinator::BuildVersion(), "build_version");
+  dds::SetString(holder.build_version, protocol::BuildVersion(), "build_version");
   dds::SetScenarioHashes(holder, {scenario_hash});
   std::optional<std::int64_t> task;
   ASSERT_TRUE(WaitUntil(

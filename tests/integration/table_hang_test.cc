@@ -8,7 +8,8 @@
 #include <csignal>
 
 #include "coordinator/dispatcher.h"
-#include "coordinator/task_codec.h"
+#include "protocol/assignment_codec.h"
+#include "protocol/solver_options.h"
 #include "tests/coordinator/dispatch_support.h"
 #include "tests/integration/table_support.h"
 
@@ -178,11 +179,11 @@ TEST_F(DeadlineDispatchTest, AResultBeforeTheDeadlineIsNotTimedOut) {
 TEST(AttemptTimeoutValuesTest, DefaultFollowsTheSolverBudgetAndBadValuesAreNamed) {
   SolverOptions solver = SolverOptions::TableGeneration();
   solver.max_cpu_time_s = 10.0;
-  EXPECT_DOUBLE_EQ(coordinator::DefaultAttemptTimeoutS(4, solver),
-                   4 * coordinator::kSolvesPerStart * 10.0 * coordinator::kWallPerCpu + coordinator::kAttemptSlackS);
-  EXPECT_THROW(coordinator::DefaultAttemptTimeoutS(0, solver), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(protocol::DefaultAttemptTimeoutS(4, solver),
+                   4 * protocol::kSolvesPerStart * 10.0 * protocol::kWallPerCpu + protocol::kAttemptSlackS);
+  EXPECT_THROW(protocol::DefaultAttemptTimeoutS(0, solver), std::invalid_argument);
   for (double bad : {0.0, 0.5, -3.0, 2e7, std::nan(""), HUGE_VAL}) {
-    EXPECT_THROW(coordinator::CheckAttemptTimeout(bad, "--attempt-timeout-s"), std::invalid_argument) << bad;
+    EXPECT_THROW(protocol::CheckAttemptTimeout(bad, "--attempt-timeout-s"), std::invalid_argument) << bad;
   }
   coordinator::DispatchOptions options;
   options.attempt_timeout_s = std::nan("");
@@ -191,16 +192,16 @@ TEST(AttemptTimeoutValuesTest, DefaultFollowsTheSolverBudgetAndBadValuesAreNamed
   EXPECT_NE(why.find("attempt_timeout_s"), std::string::npos) << why;
 
   // The assignment carries the deadline beside the table's solver options, and takes it back out.
-  const nlohmann::json table_options = coordinator::SolverOptionsToJson(solver);
-  const coordinator::AssignmentOptions parsed =
-      coordinator::ParseAssignmentOptions(coordinator::AssignmentOptionsText(table_options, 42.0));
+  const nlohmann::json table_options = protocol::SolverOptionsToJson(solver);
+  const protocol::AssignmentOptions parsed =
+      protocol::ParseAssignmentOptions(protocol::AssignmentOptionsText(table_options, 42.0));
   EXPECT_EQ(parsed.solver_options, table_options);
   EXPECT_EQ(parsed.attempt_timeout_s, std::optional<double>(42.0));
-  EXPECT_FALSE(coordinator::ParseAssignmentOptions(table_options.dump()).attempt_timeout_s);
+  EXPECT_FALSE(protocol::ParseAssignmentOptions(table_options.dump()).attempt_timeout_s);
   for (const char* bad : {R"({"attempt_timeout_s": "x"})", R"({"attempt_timeout_s": -1})", R"({"attempt_timeout_s": 0})",
                           "[1]", "not json"}) {
     try {
-      coordinator::ParseAssignmentOptions(bad);
+      protocol::ParseAssignmentOptions(bad);
       ADD_FAILURE() << "accepted " << bad;
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();

@@ -6,10 +6,11 @@
 #include <chrono>
 #include <csignal>
 
-#include "coordinator/task_codec.h"
 #include "planner/model/scenario.h"
 #include "proto/messages.h"
 #include "proto/validate.h"
+#include "protocol/build_version.h"
+#include "protocol/solver_options.h"
 #include "tests/integration/table_support.h"
 
 namespace spingrasp::integration {
@@ -36,7 +37,7 @@ class TableWorkerProtocolTest : public ::testing::Test {
     dds::SetString(a.scenario_hash, hash, "scenario_hash");
     dds::SetString(a.name, "reference", "name");
     a.content = const_cast<char*>(content.c_str());
-    dds::SetString(a.build_version, coordinator::BuildVersion(), "build_version");
+    dds::SetString(a.build_version, protocol::BuildVersion(), "build_version");
     announcement_writer->Write(a);
   }
 
@@ -108,7 +109,7 @@ TEST_F(TableWorkerProtocolTest, RefusesWhatItCannotRunAndResendsResultsUntilAckn
   const std::string hash = scenario.content_hash;
   SolverOptions budget = SolverOptions::TableGeneration();
   budget.max_iterations = 3;
-  const std::string solver = coordinator::SolverOptionsToJson(budget).dump();
+  const std::string solver = protocol::SolverOptionsToJson(budget).dump();
 
   worker = StartWorker(kWorker);
   ASSERT_TRUE(dds::WaitForReaders(*announcement_writer, 1, std::chrono::seconds(60)));
@@ -148,7 +149,7 @@ TEST_F(TableWorkerProtocolTest, RefusesWhatItCannotRunAndResendsResultsUntilAckn
       [&] {
         for (const auto& r : request_reader->Take()) {
           EXPECT_EQ(dds::ValidateWorkRequest(*r), "");
-          EXPECT_EQ(dds::GetString(r->build_version), coordinator::BuildVersion());
+          EXPECT_EQ(dds::GetString(r->build_version), protocol::BuildVersion());
           hashes = dds::GetScenarioHashes(*r);
         }
         return !hashes.empty();
@@ -164,8 +165,8 @@ TEST_F(TableWorkerProtocolTest, RefusesWhatItCannotRunAndResendsResultsUntilAckn
   };
   const Refusal refusals[] = {
       {1, hash, "0.0.0-other", solver, "build version '0.0.0-other' differs"},
-      {2, std::string(64, 'f'), coordinator::BuildVersion(), solver, "is not held by this worker"},
-      {3, hash, coordinator::BuildVersion(), "{\"preset\": \"fast\"}", "unusable solver options"},
+      {2, std::string(64, 'f'), protocol::BuildVersion(), solver, "is not held by this worker"},
+      {3, hash, protocol::BuildVersion(), "{\"preset\": \"fast\"}", "unusable solver options"},
   };
   for (const Refusal& r : refusals) {
     SCOPED_TRACE(r.reason);
@@ -183,7 +184,7 @@ TEST_F(TableWorkerProtocolTest, RefusesWhatItCannotRunAndResendsResultsUntilAckn
   }
 
   // A valid assignment runs with the real planner; its result comes again until acknowledged.
-  assignment_writer->Write(Assignment(4, hash, coordinator::BuildVersion(), solver));
+  assignment_writer->Write(Assignment(4, hash, protocol::BuildVersion(), solver));
   auto first = NextResult(4, Seconds(120));
   ASSERT_TRUE(first.has_value());
   EXPECT_EQ(dds::GetString((*first)->error), "");

@@ -16,18 +16,13 @@ spingrasp_test(services_pictures_test
   DEPS spingrasp::pictures
   TIMEOUT 120)
 add_dependencies(services_pictures_test spingrasp-plot)
-# The main() helper of the executables (exception -> exit code, parse errors): no DDS (fast).
-spingrasp_test(services_cli_main_test SOURCES cli_main_test.cc DEPS CLI11::CLI11 TIMEOUT 60)
-target_include_directories(services_cli_main_test PRIVATE ${PROJECT_SOURCE_DIR})
 # The common numeric-option checker, and every executable's use of it (their --help and the issue-17
 # values on the real executables; no DDS, no planning: fast).
-spingrasp_test(services_option_check_test SOURCES option_check_test.cc DEPS CLI11::CLI11 TIMEOUT 120)
-target_include_directories(services_option_check_test PRIVATE ${PROJECT_SOURCE_DIR})
+spingrasp_test(services_option_check_test SOURCES option_check_test.cc DEPS spingrasp::runtime TIMEOUT 120)
 add_dependencies(services_option_check_test spingrasp spingrasp-daemon spingrasp-plan spingrasp-evaluate spingrasp-plot
                  spingrasp-coordinator spingrasp-worker spingrasp-status)
 # Output files of every writing command: checked before the work, no temporary left on failure (fast).
-spingrasp_test(services_output_path_test SOURCES output_path_test.cc DEPS CLI11::CLI11 TIMEOUT 120)
-target_include_directories(services_output_path_test PRIVATE ${PROJECT_SOURCE_DIR})
+spingrasp_test(services_output_path_test SOURCES output_path_test.cc DEPS spingrasp::runtime TIMEOUT 120)
 add_dependencies(services_output_path_test spingrasp spingrasp-plan spingrasp-evaluate spingrasp-plot)
 # Database use by the real executables: the daemon on a read-only folder with a bad row, one exit code
 # for an unusable database file in every tool (real SQLite files; the daemon on DDS loopback).

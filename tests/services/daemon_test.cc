@@ -26,13 +26,16 @@
 #include "planner/lookup/online_planner.h"
 #include "planner/validation/independent_check.h"
 #include "proto/validate.h"
+#include "protocol/plan_codec.h"
 #include "services/common/plan_client.h"
-#include "services/common/plan_codec.h"
+#include "services/common/plan_service.h"
 #include "tests/services/test_support.h"
 #include "tests/support/known_feasible_start.h"
 
 namespace spingrasp::services::testing {
 namespace {
+
+using namespace spingrasp::protocol;
 
 using std::chrono::milliseconds;
 using std::chrono::seconds;

@@ -20,8 +20,8 @@
 #include <vector>
 
 #include "planner/model/scenario.h"
-#include "services/common/cli_main.h"
-#include "services/common/plan_codec.h"
+#include "runtime/cli_main.h"
+#include "services/common/plan_service.h"
 #include "storage/database.h"
 #include "tests/services/command_support.h"
 #include "tests/services/small_table.h"
@@ -30,6 +30,7 @@
 namespace spingrasp::services {
 namespace {
 
+using runtime::kExitBadInput;
 using testing::CommandResult;
 using testing::RunCommand;
 using testing::Slurp;

@@ -1,5 +1,5 @@
 // Log injection (issue 17 item 5): a record is one line in either format whatever its text holds
-// (services/common/log.cc escapes control characters in text lines; JSON escapes them anyway); and
+// (runtime/log.cc escapes control characters in text lines; JSON escapes them anyway); and
 // the real daemon, sent a request whose id carries a newline and a forged log line, refuses it at
 // the protocol's validation and writes no forged line.
 #include <gtest/gtest.h>
@@ -13,9 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "services/common/log.h"
+#include "protocol/plan_codec.h"
+#include "runtime/log.h"
 #include "services/common/plan_client.h"
-#include "services/common/plan_codec.h"
+#include "services/common/plan_service.h"
 #include "tests/services/command_support.h"
 #include "tests/services/small_table.h"
 #include "tests/services/test_support.h"
@@ -23,6 +24,8 @@
 
 namespace spingrasp::services {
 namespace {
+
+using namespace spingrasp::protocol;
 
 
 constexpr char kForged[] = "2026-01-01T00:00:00.000Z daemon: request c/x: success reply written";

@@ -1,4 +1,4 @@
-// The common checker of numeric options (services/common/option_check.h): its validators on the text
+// The common checker of numeric options (runtime/option_check.h): its validators on the text
 // typed, the guard that every numeric option of an executable carries one (every executable's --help
 // runs it), and the issue-17 cases on the real executables: each exits 2 before any work with a
 // message naming the option and the value.
@@ -9,12 +9,13 @@
 #include <string>
 #include <vector>
 
-#include "services/common/cli_main.h"
+#include "runtime/cli_main.h"
 #include "tests/services/command_support.h"
 
 namespace spingrasp::services {
 namespace {
 
+using namespace runtime;
 using testing::CommandResult;
 using testing::RunCommand;
 

@@ -11,13 +11,14 @@
 #include <string>
 #include <vector>
 
-#include "services/common/cli_main.h"
+#include "runtime/cli_main.h"
 #include "services/common/output_file.h"
 #include "tests/services/command_support.h"
 
 namespace spingrasp::services {
 namespace {
 
+using runtime::kExitBadInput;
 using testing::CommandResult;
 using testing::RunCommand;
 

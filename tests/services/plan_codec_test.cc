@@ -7,11 +7,14 @@
 #include <sstream>
 
 #include "proto/validate.h"
-#include "services/common/plan_codec.h"
+#include "protocol/plan_codec.h"
+#include "services/common/plan_service.h"
 #include "tests/services/test_support.h"
 
 namespace spingrasp::services::testing {
 namespace {
+
+using namespace spingrasp::protocol;
 
 const Scenario& Reference() {
   static const Scenario s = LoadScenario(SourceDir() + "/scenarios/reference/scenario.yaml");

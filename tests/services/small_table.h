@@ -9,7 +9,7 @@
 #include <string>
 
 #include "planner/model/scenario.h"
-#include "services/common/plan_codec.h"
+#include "services/common/plan_service.h"
 #include "storage/database.h"
 #include "tests/services/command_support.h"
 

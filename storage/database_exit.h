@@ -6,22 +6,22 @@
 
 #include <iostream>
 
-#include "services/common/cli_main.h"
+#include "runtime/exit_codes.h"
 #include "storage/errors.h"
 
-namespace spingrasp::services {
+namespace spingrasp::storage {
 
-/// Runs body(); a storage::StorageError that IsBadDatabaseFile prints `program: database: what()` and
-/// gives kExitBadInput; any other escapes unchanged.
+/// Runs body(); a StorageError that IsBadDatabaseFile prints `program: unusable database: what()`
+/// and gives runtime::kExitBadInput; any other escapes unchanged.
 template <typename Body>
 int WithDatabaseExitCodes(const char* program, Body body) {
   try {
     return body();
-  } catch (const storage::StorageError& e) {
-    if (!storage::IsBadDatabaseFile(e)) throw;
+  } catch (const StorageError& e) {
+    if (!IsBadDatabaseFile(e)) throw;
     std::cerr << program << ": unusable database: " << e.what() << "\n";
-    return kExitBadInput;
+    return runtime::kExitBadInput;
   }
 }
 
-}  // namespace spingrasp::services
+}  // namespace spingrasp::storage

@@ -1,4 +1,4 @@
-// The main() helper of the services/ executables (services/common/cli_main.h): which escaping
+// The main() helpers of every executable (runtime/cli_main.h): which escaping
 // exception gives which exit code and line on stderr, and the parse's codes for --help and bad
 // command lines.
 #include <gtest/gtest.h>
@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "services/common/cli_main.h"
-#include "services/common/option_check.h"
+#include "runtime/cli_main.h"
+#include "runtime/option_check.h"
 
-namespace spingrasp::services {
+namespace spingrasp::runtime {
 namespace {
 
 struct CustomBadInput : std::runtime_error {
@@ -55,6 +55,26 @@ TEST(RunMain, AnythingElseIsInternal) {
   EXPECT_EQ(err, "prog: internal error: not listed\n");
 }
 
+// The service executables' wrapper: a transport error names the transport, and nothing that escapes
+// the body, std::invalid_argument included, is bad input (their bodies answer bad input themselves).
+TEST(RunServiceMain, EverythingEscapingIsInternal) {
+  const auto code_of = [](auto body, std::string* err) {
+    testing::internal::CaptureStderr();
+    const int code = RunServiceMain<Other>("svc", "DDS", body);
+    *err = testing::internal::GetCapturedStderr();
+    return code;
+  };
+  std::string err;
+  EXPECT_EQ(code_of([] { return kExitStuck; }, &err), kExitStuck);
+  EXPECT_EQ(err, "");
+  EXPECT_EQ(code_of([]() -> int { throw Other("no participant"); }, &err), kExitInternal);
+  EXPECT_EQ(err, "svc: DDS error: no participant\n");
+  EXPECT_EQ(code_of([]() -> int { throw std::invalid_argument("late"); }, &err), kExitInternal);
+  EXPECT_EQ(err, "svc: internal error: late\n");
+  EXPECT_EQ(code_of([]() -> int { throw CustomBadInput("else"); }, &err), kExitInternal);
+  EXPECT_EQ(err, "svc: internal error: else\n");
+}
+
 std::optional<int> Parse(std::vector<std::string> args, int* value, bool common_checker = true) {
   CLI::App app{"test"};
   // The common numeric checker (option_check.h): ParseCommandLine refuses an option without it.
@@ -89,4 +109,4 @@ TEST(ParseCommandLine, GoesOnOrGivesTheDocumentedCodes) {
 }
 
 }  // namespace
-}  // namespace spingrasp::services
+}  // namespace spingrasp::runtime

@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "services/common/log.h"
+#include "runtime/log.h"
 
 namespace spingrasp::logging {
 

@@ -1,24 +1,16 @@
-// What the coordinator and the workers must agree on beyond the IDL: the build version they compare,
-// the JSON form of a table's search options (solver budget, free mating point), the wire codes of
-// solve statuses, and how one start's outcome is put into a TaskResult. Both sides link this one
-// library, so they cannot drift apart.
+// The table's search settings as the protocol carries them: the JSON of a table's solver options
+// (tables.solver_options, and every TaskAssignment's), the search options a worker runs a task with,
+// and the attempt deadline both sides derive from them.
 #pragma once
 
 #include <cstdint>
-#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "planner/search/global_search.h"
-#include "proto/messages.h"
 
-namespace spingrasp::coordinator {
-
-// The build's version string (CMake SPINGRASP_BUILD_VERSION, default "<project version>+wire<N>").
-// Coordinator and worker refuse each other's tasks and results when it differs: start seeds and
-// solver behaviour are only reproducible on the same build.
-const std::string& BuildVersion();
+namespace spingrasp::protocol {
 
 // The solver budget of a table: every SolverOptions field that changes a result, by name, plus
 // "preset". TableOptionsToJson adds the table's other search settings; that is what
@@ -72,43 +64,9 @@ double DefaultAttemptTimeoutS(int n_starts, const SolverOptions& solver);
 // std::invalid_argument naming `what` and the value.
 void CheckAttemptTimeout(double seconds, const std::string& what);
 
-// A TaskAssignment's solver_options text is the table's solver options (tables.solver_options) plus
-// "attempt_timeout_s", the deadline of this attempt. Kept apart from the table's options: a deadline
-// does not change results, so it must not stop a table from being resumed with another one.
-std::string AssignmentOptionsText(const nlohmann::json& table_solver_options, double attempt_timeout_s);
-struct AssignmentOptions {
-  nlohmann::json solver_options;            // without attempt_timeout_s
-  std::optional<double> attempt_timeout_s;  // nullopt when the sender did not set one
-};
-// Inverse of AssignmentOptionsText: throws std::invalid_argument for text that is not a JSON object
-// or an attempt_timeout_s that is not a number accepted by CheckAttemptTimeout. The solver options
-// themselves are checked by MakeSearchOptions.
-AssignmentOptions ParseAssignmentOptions(const std::string& text);
-
 // The search options a worker runs a task with: defaults everywhere but starts, seed and the table's
 // options (TableOptionsFromJson of `solver_options`: the solver and free_mating_point). The in-process
 // reference of the integration tests builds the same options by hand.
 SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const nlohmann::json& solver_options);
 
-// Wire codes of StartOutcome.approach_status / stabilisation_status: the SolveStatus value, and
-// kNotPlanned (-1) for a stabilisation that was not attempted ("not_planned").
-inline constexpr std::int32_t kNotPlannedCode = -1;
-std::int32_t StatusCode(SolveStatus status);
-// "solved", "iteration_limit", ... (ToString(SolveStatus)); nullopt for a code outside the enum.
-std::optional<std::string> ApproachStatusName(std::int32_t code);
-// As ApproachStatusName, plus kNotPlannedCode -> "not_planned".
-std::optional<std::string> StabilisationStatusName(std::int32_t code);
-// Throws std::invalid_argument for a name that is neither "not_planned" nor a SolveStatus name.
-std::int32_t StabilisationStatusCode(const std::string& name);
-
-// On the wire, worst_violation < 0 means "not available": the solver's last iterate could not be
-// evaluated, so its violation is +inf, which the protocol (every double finite) cannot carry.
-inline constexpr double kViolationUnavailable = -1.0;
-
-// Fills `out` (a zeroed or previously filled element of TaskResult.starts) from a planner outcome.
-// gamma_energy and gamma_margin are sent as computed; the coordinator stores them only for starts
-// whose approach converged (the others were never validated, and their 0 would read as a best margin).
-// has_mating_point is set with the outcome's mating point (the search freed it); else x and z are 0.
-void FillStartOutcome(const StartOutcome& outcome, spingrasp_msg_StartOutcome* out);
-
-}  // namespace spingrasp::coordinator
+}  // namespace spingrasp::protocol

@@ -9,24 +9,19 @@
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
-namespace spingrasp::services {
+#include "runtime/text_format.h"
+
+namespace spingrasp::runtime {
 
 /// The name every validator below carries: CheckEveryNumberIsChecked looks for it.
 inline constexpr char kNumberCheckName[] = "spingrasp-number";
 
 namespace option_check_internal {
-
-inline std::string Shown(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
 
 // Only the characters of a plain decimal number: no "nan", "inf", hexadecimal or whitespace.
 inline bool DecimalCharacters(const std::string& s, bool real) {
@@ -49,8 +44,7 @@ inline bool DecimalCharacters(const std::string& s, bool real) {
 
 /// A finite real number in [lo, hi].
 inline CLI::Validator Real(double lo, double hi) {
-  using option_check_internal::Shown;
-  const std::string range = "[" + Shown(lo) + ", " + Shown(hi) + "]";
+  const std::string range = "[" + General(lo) + ", " + General(hi) + "]";
   return CLI::Validator(
       [lo, hi, range](std::string& text) -> std::string {
         const std::string bad = "value '" + text + "' ";
@@ -117,10 +111,10 @@ inline void CheckEveryNumberIsChecked(CLI::App& app) {
     }
     if (!checked) {
       throw std::logic_error((app.get_name().empty() ? "" : app.get_name() + " ") + option->get_name() +
-                             " takes a number without services::Real/Integer/Unsigned (option_check.h)");
+                             " takes a number without runtime::Real/Integer/Unsigned (option_check.h)");
     }
   }
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) CheckEveryNumberIsChecked(*sub);
 }
 
-}  // namespace spingrasp::services
+}  // namespace spingrasp::runtime

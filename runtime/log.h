@@ -44,7 +44,4 @@ std::string TextLine(std::string_view time, std::string_view component, std::str
 std::string JsonLine(std::string_view time, Level level, std::string_view component, std::string_view event,
                      std::string_view text, const Fields& fields);
 
-// Wall clock as unix seconds (CLOCK_REALTIME): lease deadlines, epochs, message timestamps.
-double UnixNow();
-
 }  // namespace spingrasp::logging

@@ -1,7 +1,12 @@
-// The main() of the services/ executables (spingrasp, spingrasp-daemon, -plan, -evaluate, -plot): one
-// mapping of what escapes the program's body to the exit codes their header comments and --help give
-// (2 bad arguments or input, 3 internal error; codes of their own, such as 1 or 4, the body returns),
-// and one command-line parse whose errors are bad arguments too.
+// The main() of every executable: one mapping of what escapes the program's body to the exit codes
+// of runtime/exit_codes.h, and one command-line parse whose errors are bad arguments too.
+// - RunMain (spingrasp, spingrasp-daemon, -plan, -evaluate, -plot): std::invalid_argument and the
+//   BadInput types give 2, any other exception 3; codes of their own (1, 4) the body returns.
+// - RunServiceMain (spingrasp-coordinator, -worker, -status), as their --help and deploy/systemd
+//   document them (bad input, 2, is never restarted; internal, 3, is): whatever escapes the body is
+//   internal, std::invalid_argument too, because these bodies answer bad arguments and input files
+//   with 2 where they read them, so one thrown later (from the DDS loop) is not the operator's input;
+//   and an error of the transport (dds::DdsError) says so ("program: DDS error: what()").
 #pragma once
 
 #include <exception>
@@ -11,12 +16,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include "services/common/option_check.h"
+#include "runtime/exit_codes.h"
+#include "runtime/option_check.h"
 
-namespace spingrasp::services {
-
-inline constexpr int kExitBadInput = 2;  ///< bad arguments or input files
-inline constexpr int kExitInternal = 3;  ///< any other exception
+namespace spingrasp::runtime {
 
 namespace cli_main_internal {
 
@@ -51,6 +54,22 @@ int RunMain(const char* program, Body body) {
   }
 }
 
+/// Returns body()'s exit code; everything that escapes it is kExitInternal: a TransportError prints
+/// `program: <transport_name> error: what()`, anything else `program: internal error: what()`.
+template <typename TransportError, typename Body>
+int RunServiceMain(const char* program, const char* transport_name, Body body) {
+  return RunMain(program, [&]() -> int {
+    try {
+      return body();
+    } catch (const TransportError& e) {
+      std::cerr << program << ": " << transport_name << " error: " << e.what() << "\n";
+    } catch (const std::invalid_argument& e) {
+      std::cerr << program << ": internal error: " << e.what() << "\n";
+    }
+    return kExitInternal;
+  });
+}
+
 /// Parses the command line. nullopt: parsed, go on. Otherwise the exit code, once CLI11 has printed
 /// what it prints: --help gives 0, a bad command line kExitBadInput (not CLI11's own codes). A numeric
 /// option without the common checker (option_check.h) throws std::logic_error first, whatever argv.
@@ -60,8 +79,8 @@ inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv)
     app.parse(argc, argv);
     return std::nullopt;
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kExitBadInput;
+    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
   }
 }
 
-}  // namespace spingrasp::services
+}  // namespace spingrasp::runtime

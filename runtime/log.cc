@@ -1,5 +1,5 @@
-// Log records in text or JSON lines, and the wall clock.
-#include "services/common/log.h"
+// Log records in text or JSON lines.
+#include "runtime/log.h"
 
 #include <unistd.h>
 
@@ -169,9 +169,5 @@ void Record(Level level, std::string_view component, std::string_view event, std
 }
 
 void LogLine(std::string_view component, std::string_view text) { Record(Level::kInfo, component, "message", text); }
-
-double UnixNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 }  // namespace spingrasp::logging

@@ -1,21 +1,24 @@
-// The coordinator/worker agreement: solver options and the table's free_mating_point survive JSON
-// (absent = false, as in tables built before it), unknown fields are refused, status codes map one to
-// one onto the planner's names, and a start outcome comes out of the coordinator's decoding as the
-// worker encoded it, with or without a mating point.
-#include "coordinator/task_codec.h"
-
+// The coordinator/worker agreement (protocol/): solver options and the table's free_mating_point
+// survive JSON (absent = false, as in tables built before it), unknown fields are refused, status
+// codes map one to one onto the planner's names, an assignment decodes as the coordinator encoded
+// it, and a start outcome comes out of the coordinator's decoding as the worker encoded it, with or
+// without a mating point.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 
-#include "coordinator/service.h"
-#include "storage/database.h"
+#include "proto/validate.h"
+#include "protocol/assignment_codec.h"
+#include "protocol/build_version.h"
+#include "protocol/result_codec.h"
+#include "protocol/solver_options.h"
+#include "protocol/status_codes.h"
 
-namespace spingrasp::coordinator {
+namespace spingrasp::protocol {
 namespace {
 
-TEST(TaskCodecTest, SolverOptionsRoundTripThroughJson) {
+TEST(TableCodecTest, SolverOptionsRoundTripThroughJson) {
   SolverOptions o = SolverOptions::TableGeneration();
   o.max_iterations = 17;
   o.tolerance = 3e-7;
@@ -31,7 +34,7 @@ TEST(TaskCodecTest, SolverOptionsRoundTripThroughJson) {
   EXPECT_EQ(back.lbfgs_memory, o.lbfgs_memory);
 }
 
-TEST(TaskCodecTest, SolverOptionsFromJsonRefusesUnknownMissingAndInvalidFields) {
+TEST(TableCodecTest, SolverOptionsFromJsonRefusesUnknownMissingAndInvalidFields) {
   nlohmann::json j = SolverOptionsToJson(SolverOptions::TableGeneration());
   nlohmann::json unknown = j;
   unknown["warp"] = 9;
@@ -55,7 +58,7 @@ TEST(TaskCodecTest, SolverOptionsFromJsonRefusesUnknownMissingAndInvalidFields) 
   }
 }
 
-TEST(TaskCodecTest, TableOptionsRoundTripWithTheMatingPointOnOffOrAbsent) {
+TEST(TableCodecTest, TableOptionsRoundTripWithTheMatingPointOnOffOrAbsent) {
   TableOptions on;
   on.solver.max_iterations = 23;
   on.free_mating_point = true;
@@ -95,7 +98,7 @@ TEST(TaskCodecTest, TableOptionsRoundTripWithTheMatingPointOnOffOrAbsent) {
   EXPECT_THROW(SolverOptionsFromJson(on_json), std::invalid_argument);
 }
 
-TEST(TaskCodecTest, TheMatingPointSwitchTravelsInTheAssignmentToTheSearchOptions) {
+TEST(TableCodecTest, TheMatingPointSwitchTravelsInTheAssignmentToTheSearchOptions) {
   TableOptions table;
   table.free_mating_point = true;
   for (const bool free : {true, false}) {
@@ -110,6 +113,68 @@ TEST(TaskCodecTest, TheMatingPointSwitchTravelsInTheAssignmentToTheSearchOptions
   }
   // A table built before the field: its stored options (the solver's only) search as the paper does.
   EXPECT_FALSE(MakeSearchOptions(3, 9, SolverOptionsToJson(SolverOptions::TableGeneration())).approach.free_mating_point);
+}
+
+// The coordinator's encoding of a lease (EncodeAssignment) decodes on the worker (TaskOf,
+// DecodeBudget) to the same task, the table's options and the attempt's deadline.
+TEST(TableCodecTest, AnAssignmentDecodesAsTheCoordinatorEncodedIt) {
+  storage::Lease lease;
+  lease.table_id = 7;
+  lease.point = storage::GridPoint{12, 30.0, -15.0, 45.0, -4.0};
+  lease.attempt = 2;
+  lease.worker = "host-1234";
+  lease.lease_deadline = 1.5e9;
+  storage::TableSpec spec;
+  spec.scenario_hash = std::string(64, 'a');
+  spec.starts_per_task = 5;
+  spec.seed = 99;
+  TableOptions table;
+  table.free_mating_point = true;
+  table.solver.max_iterations = 23;
+  spec.solver_options = TableOptionsToJson(table);
+  const dds::Owned<spingrasp_msg_TaskAssignment> m = EncodeAssignment(lease, spec, 321.0);
+  EXPECT_EQ(dds::ValidateTaskAssignment(*m), "");
+  EXPECT_EQ(dds::GetString(m->worker_id), "host-1234");
+  EXPECT_EQ(dds::GetString(m->build_version), BuildVersion());
+  EXPECT_EQ(m->lease_deadline_unix_s, 1.5e9);
+  TaskSpec task = TaskOf(*m);
+  EXPECT_EQ(task.table_id, 7);
+  EXPECT_EQ(task.task_id, 12);
+  EXPECT_EQ(task.attempt, 2);
+  EXPECT_EQ(task.phi1_deg, 30.0);
+  EXPECT_EQ(task.phi2_deg, -15.0);
+  EXPECT_EQ(task.phi3_deg, 45.0);
+  EXPECT_EQ(task.spin_deg_s, -4.0);
+  EXPECT_EQ(task.n_starts, 5);
+  EXPECT_EQ(task.seed, 99u);
+  EXPECT_EQ(task.scenario_hash, spec.scenario_hash);
+  EXPECT_EQ(DecodeBudget(*m, &task), 321.0);
+  EXPECT_EQ(task.solver_options, spec.solver_options);  // without attempt_timeout_s
+  EXPECT_TRUE(MakeSearchOptions(task.n_starts, task.seed, task.solver_options).approach.free_mating_point);
+  // A coordinator that sends no deadline: the worker takes the one the coordinator's default would be.
+  dds::Owned<spingrasp_msg_TaskAssignment> bare = EncodeAssignment(lease, spec, 321.0);
+  dds::SetString(bare->solver_options, spec.solver_options.dump(), "solver_options");
+  TaskSpec bare_task = TaskOf(*bare);
+  EXPECT_EQ(DecodeBudget(*bare, &bare_task), DefaultAttemptTimeoutS(5, table.solver));
+  // Options the worker cannot run are refused with the field named.
+  dds::SetString(bare->solver_options, R"({"preset": "table_generation"})", "solver_options");
+  try {
+    DecodeBudget(*bare, &bare_task);
+    FAIL() << "incomplete solver options were accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("solver_options."), std::string::npos) << e.what();
+  }
+}
+
+// A task as a worker holds it once decoded, with ids a TaskResult may carry.
+TaskSpec SomeTask(int n_starts) {
+  TaskSpec task;
+  task.table_id = 1;
+  task.task_id = 3;
+  task.attempt = 1;
+  task.n_starts = n_starts;
+  task.scenario_hash = std::string(64, 'b');
+  return task;
 }
 
 // An outcome as RunStart makes it for a converged, validated start (p3 set).
@@ -131,9 +196,9 @@ StartOutcome ConvergedOutcome(int index) {
   return s;
 }
 
-// Worker encoding (FillStartOutcome) to coordinator decoding (StartRowsOf): every stored field equals
+// Worker encoding (EncodeResult) to coordinator decoding (StartRowsOf): every stored field equals
 // the outcome's, the mating point included when the table frees it.
-TEST(TaskCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
+TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
   for (const bool free : {true, false}) {
     SCOPED_TRACE(free ? "mating point freed" : "mating point fixed");
     std::vector<StartOutcome> outcomes = {ConvergedOutcome(0), ConvergedOutcome(1), ConvergedOutcome(2)};
@@ -147,10 +212,12 @@ TEST(TaskCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
       outcomes[1].mating_point = Vector2d(-0.5, 0.1 + 0.2);
       outcomes[2].mating_point = Vector2d(0.0, 0.0);
     }
-    dds::Owned<spingrasp_msg_TaskResult> result;
-    spingrasp_msg_StartOutcome* out = dds::ResizeSequence(result->starts, outcomes.size(), "starts");
-    for (size_t i = 0; i < outcomes.size(); ++i) FillStartOutcome(outcomes[i], &out[i]);
-    EXPECT_EQ(out[0].has_mating_point, free);
+    const TaskSpec task = SomeTask(static_cast<int>(outcomes.size()));
+    std::string error;
+    const dds::Owned<spingrasp_msg_TaskResult> result = EncodeResult(task, "w", outcomes, 2.5, &error);
+    ASSERT_EQ(error, "");
+    EXPECT_EQ(dds::GetString(result->error), "");
+    EXPECT_EQ(result->starts._buffer[0].has_mating_point, free);
     const std::vector<storage::StartRow> rows = StartRowsOf(result.get(), free);
     ASSERT_EQ(rows.size(), outcomes.size());
     for (size_t i = 0; i < rows.size(); ++i) {
@@ -193,47 +260,11 @@ TEST(TaskCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
   }
 }
 
-std::string Source(const std::string& relative) {
-  const char* root = std::getenv("SPINGRASP_SOURCE_DIR");
-  return std::string(root != nullptr ? root : ".") + "/" + relative;
-}
-
-// --mating-point is part of the table's definition: stored with it (so a resume keeps it), in the
-// default name, and a resume with the other setting is a conflict.
-TEST(TaskCodecTest, TheTablesMatingPointSwitchIsStoredAndResumeChecksIt) {
-  CoordinatorOptions o;
-  o.scenario_path = Source("scenarios/reference/scenario.yaml");
-  o.grid_path = Source("grids/tiny");
-  o.starts = 2;
-  o.max_iterations = 5;
-  const TableSetup fixed = PrepareTable(o);
-  o.free_mating_point = true;
-  const TableSetup freed = PrepareTable(o);
-  EXPECT_EQ(fixed.spec.name, "tiny-s2-seed1-it5");
-  EXPECT_EQ(freed.spec.name, "tiny-s2-seed1-it5-mp");
-  EXPECT_FALSE(TableOptionsFromJson(fixed.spec.solver_options).free_mating_point);
-  EXPECT_TRUE(TableOptionsFromJson(freed.spec.solver_options).free_mating_point);
-  EXPECT_EQ(freed.p1_size, fixed.p1_size);  // p1 holds the spline only; the mating point travels apart
-
-  storage::Database db(":memory:");
-  db.PutScenario(freed.spec.scenario_hash, freed.scenario.name, freed.scenario.content);
-  db.CreateTable(freed.spec, freed.grid.Points());
-  const storage::TableInfo resumed = db.ResumeTable(freed.spec);
-  EXPECT_TRUE(MakeSearchOptions(2, 1, resumed.spec.solver_options).approach.free_mating_point);
-  storage::TableSpec other = fixed.spec;
-  other.name = freed.spec.name;
-  try {
-    db.ResumeTable(other);
-    FAIL() << "resumed a freed table without --mating-point";
-  } catch (const storage::ConflictError& e) {
-    EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();
-  }
-}
-
-TEST(TaskCodecTest, StatusCodesMapOneToOneOntoNames) {
-  for (SolveStatus s : {SolveStatus::kSolved, SolveStatus::kAcceptable, SolveStatus::kInfeasible,
-                        SolveStatus::kIterationLimit, SolveStatus::kTimeLimit, SolveStatus::kEvaluationError,
-                        SolveStatus::kSolverError}) {
+TEST(TableCodecTest, StatusCodesMapOneToOneOntoNames) {
+  int count = 0;
+  for (SolveStatus s : kAllSolveStatuses) {
+    ++count;
+    EXPECT_EQ(ConvergedCode(StatusCode(s)), Converged(s)) << ToString(s);
     EXPECT_EQ(ApproachStatusName(StatusCode(s)), std::optional<std::string>(ToString(s)));
     EXPECT_EQ(StabilisationStatusCode(ToString(s)), StatusCode(s));
   }
@@ -242,9 +273,12 @@ TEST(TaskCodecTest, StatusCodesMapOneToOneOntoNames) {
   EXPECT_EQ(ApproachStatusName(kNotPlannedCode), std::nullopt);
   EXPECT_EQ(ApproachStatusName(99), std::nullopt);
   EXPECT_THROW(StabilisationStatusCode("converged-ish"), std::invalid_argument);
+  EXPECT_FALSE(ConvergedCode(kNotPlannedCode));
+  // The list is the whole enum: its last value is the last one listed.
+  EXPECT_EQ(count, static_cast<int>(SolveStatus::kSolverError) + 1);
 }
 
-TEST(TaskCodecTest, FillStartOutcomeCarriesEveryFieldAndMarksAnUnavailableViolation) {
+TEST(TableCodecTest, FillStartOutcomeCarriesEveryFieldAndMarksAnUnavailableViolation) {
   StartOutcome s;
   s.start_index = 4;
   s.seed = 0xfedcba9876543210ULL;
@@ -282,5 +316,21 @@ TEST(TaskCodecTest, FillStartOutcomeCarriesEveryFieldAndMarksAnUnavailableViolat
   EXPECT_EQ(out->mating_point_z, -0.0625);
 }
 
+// A run the worker cannot send as rows (here: fewer starts than the task has) goes out as an error
+// result without rows, never half right; a run that failed keeps its own error.
+TEST(TableCodecTest, AnInvalidRunIsSentAsAnErrorWithoutRows) {
+  const TaskSpec task = SomeTask(3);
+  std::string error;
+  const dds::Owned<spingrasp_msg_TaskResult> short_run = EncodeResult(task, "w", {ConvergedOutcome(0)}, 1.0, &error);
+  EXPECT_NE(error.find("the worker produced an invalid result"), std::string::npos) << error;
+  EXPECT_EQ(dds::GetString(short_run->error), error);
+  EXPECT_EQ(short_run->starts._length, 0u);
+  error = "solver threw";
+  const dds::Owned<spingrasp_msg_TaskResult> failed = EncodeResult(task, "w", {}, 1.0, &error);
+  EXPECT_EQ(error, "solver threw");
+  EXPECT_EQ(dds::GetString(failed->error), "solver threw");
+  EXPECT_EQ(dds::ValidateTaskResult(*failed), "");
+}
+
 }  // namespace
-}  // namespace spingrasp::coordinator
+}  // namespace spingrasp::protocol

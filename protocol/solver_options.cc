@@ -1,5 +1,5 @@
-// The coordinator/worker agreement: build version, table options JSON, status codes, start outcomes.
-#include "coordinator/task_codec.h"
+// The table's solver options JSON, search options and attempt deadline (solver_options.h).
+#include "protocol/solver_options.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,21 +7,13 @@
 #include <sstream>
 #include <stdexcept>
 
-#ifndef SPINGRASP_BUILD_VERSION
-#error "SPINGRASP_BUILD_VERSION must be defined by coordinator/CMakeLists.txt"
-#endif
+#include "protocol/json_fields.h"
 
-namespace spingrasp::coordinator {
+namespace spingrasp::protocol {
+
+using json_fields::Bad;
+
 namespace {
-
-constexpr SolveStatus kAllStatuses[] = {SolveStatus::kSolved,         SolveStatus::kAcceptable,
-                                        SolveStatus::kInfeasible,     SolveStatus::kIterationLimit,
-                                        SolveStatus::kTimeLimit,      SolveStatus::kEvaluationError,
-                                        SolveStatus::kSolverError};
-
-[[noreturn]] void Bad(const std::string& field, const std::string& problem) {
-  throw std::invalid_argument("solver_options." + field + ": " + problem);
-}
 
 const nlohmann::json& Require(const nlohmann::json& json, const char* field) {
   auto it = json.find(field);
@@ -52,11 +44,6 @@ std::string Text(const nlohmann::json& json, const char* field) {
 }
 
 }  // namespace
-
-const std::string& BuildVersion() {
-  static const std::string version = SPINGRASP_BUILD_VERSION;
-  return version;
-}
 
 nlohmann::json SolverOptionsToJson(const SolverOptions& o, const std::string& preset) {
   return {{"preset", preset},
@@ -142,79 +129,4 @@ void CheckAttemptTimeout(double seconds, const std::string& what) {
   }
 }
 
-std::string AssignmentOptionsText(const nlohmann::json& table_solver_options, double attempt_timeout_s) {
-  if (!table_solver_options.is_object()) {
-    throw std::invalid_argument("solver_options: must be a JSON object, got " + table_solver_options.dump());
-  }
-  if (table_solver_options.contains("attempt_timeout_s")) {
-    throw std::invalid_argument("solver_options: the table's options already hold attempt_timeout_s");
-  }
-  CheckAttemptTimeout(attempt_timeout_s, "attempt_timeout_s");
-  nlohmann::json json = table_solver_options;
-  json["attempt_timeout_s"] = attempt_timeout_s;
-  return json.dump();
-}
-
-AssignmentOptions ParseAssignmentOptions(const std::string& text) {
-  AssignmentOptions out;
-  try {
-    out.solver_options = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(std::string("solver_options: not JSON: ") + e.what());
-  }
-  if (!out.solver_options.is_object()) {
-    throw std::invalid_argument("solver_options: must be a JSON object, got " + out.solver_options.dump());
-  }
-  auto it = out.solver_options.find("attempt_timeout_s");
-  if (it != out.solver_options.end()) {
-    if (!it->is_number()) Bad("attempt_timeout_s", "must be a number, got " + it->dump());
-    const double seconds = it->get<double>();
-    CheckAttemptTimeout(seconds, "solver_options.attempt_timeout_s");
-    out.attempt_timeout_s = seconds;
-    out.solver_options.erase(it);
-  }
-  return out;
-}
-
-std::int32_t StatusCode(SolveStatus status) { return static_cast<std::int32_t>(status); }
-
-std::optional<std::string> ApproachStatusName(std::int32_t code) {
-  for (SolveStatus s : kAllStatuses) {
-    if (StatusCode(s) == code) return std::string(ToString(s));
-  }
-  return std::nullopt;
-}
-
-std::optional<std::string> StabilisationStatusName(std::int32_t code) {
-  if (code == kNotPlannedCode) return std::string("not_planned");
-  return ApproachStatusName(code);
-}
-
-std::int32_t StabilisationStatusCode(const std::string& name) {
-  if (name == "not_planned") return kNotPlannedCode;
-  for (SolveStatus s : kAllStatuses) {
-    if (name == ToString(s)) return StatusCode(s);
-  }
-  throw std::invalid_argument("stabilisation_status: unknown status '" + name + "'");
-}
-
-void FillStartOutcome(const StartOutcome& s, spingrasp_msg_StartOutcome* out) {
-  out->start_index = s.start_index;
-  out->seed = s.seed;
-  out->approach_status = StatusCode(s.approach_status);
-  out->stabilisation_status = StabilisationStatusCode(s.stabilisation_status);
-  out->feasible = s.feasible;
-  out->gamma_energy = s.gamma_energy;
-  out->gamma_margin = s.gamma_margin;
-  dds::SetSequence(out->p1, std::vector<double>(s.p1.data(), s.p1.data() + s.p1.size()), "StartOutcome.p1");
-  dds::SetSequence(out->p3, std::vector<double>(s.p3.data(), s.p3.data() + s.p3.size()), "StartOutcome.p3");
-  out->iterations_approach = s.iterations_approach;
-  out->iterations_stabilisation = s.iterations_stabilisation;
-  out->time_s = s.time_s;
-  out->worst_violation = std::isfinite(s.worst_violation) ? s.worst_violation : kViolationUnavailable;
-  out->has_mating_point = s.mating_point.has_value();
-  out->mating_point_x = s.mating_point ? (*s.mating_point)(0) : 0.0;
-  out->mating_point_z = s.mating_point ? (*s.mating_point)(1) : 0.0;
-}
-
-}  // namespace spingrasp::coordinator
+}  // namespace spingrasp::protocol

@@ -1,0 +1,84 @@
+// libFuzzer target: the coordinator's decoder of the TaskResult (protocol/result_codec.h), messages
+// built field by field as in dds_validate_fuzz. The first byte picks the path:
+// - a TaskResult through what the coordinator does with it: dds::ValidateTaskResult (with the
+//   table's starts and p1 size drawn from the input), then StartRowsOf for a table that frees the
+//   mating point and for one that does not (std::invalid_argument documented: the coordinator
+//   records the attempt as malformed);
+// - the status decoders on their own: a status name (StabilisationStatusCode, std::invalid_argument
+//   documented) and a wire code (ApproachStatusName, StabilisationStatusName).
+// Property: a decoded result has one row per start, in order, and a feasible row converged.
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include <fuzzer/FuzzedDataProvider.h>
+
+#include "fuzz/fuzz_util.h"
+#include "fuzz/message_builder.h"
+#include "proto/validate.h"
+#include "protocol/result_codec.h"
+#include "protocol/status_codes.h"
+
+namespace {
+
+void DecodeRows(const spingrasp_msg_TaskResult& m, bool free_mating_point) {
+  using namespace spingrasp;
+  try {
+    const std::vector<storage::StartRow> rows = protocol::StartRowsOf(m, free_mating_point);
+    if (rows.size() != m.starts._length) {
+      fuzz::PropertyFailed("StartRowsOf: one row per start",
+                           std::to_string(rows.size()) + " rows of " + std::to_string(m.starts._length));
+    }
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (rows[i].found_order != static_cast<int>(i) || rows[i].start_index != m.starts._buffer[i].start_index) {
+        fuzz::PropertyFailed("StartRowsOf: rows in message order", "row " + std::to_string(i));
+      }
+      if (rows[i].feasible && rows[i].approach_status != "solved" && rows[i].approach_status != "acceptable") {
+        fuzz::PropertyFailed("StartRowsOf: a feasible row converged", rows[i].approach_status);
+      }
+    }
+  } catch (const std::invalid_argument&) {
+  }
+  SPINGRASP_FUZZ_UNEXPECTED("StartRowsOf")
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace spingrasp;
+  FuzzedDataProvider in(data, size);
+  switch (in.ConsumeIntegralInRange<int>(0, 2)) {
+    case 0: {
+      fuzz::MessageBuilder b(in);
+      spingrasp_msg_TaskResult m{};
+      fuzz::Fill(b, m);
+      dds::TaskResultExpectations expect;
+      expect.n_starts = in.ConsumeIntegralInRange<uint32_t>(1, spingrasp_msg_MAX_STARTS);
+      expect.p1_size = in.ConsumeIntegralInRange<uint32_t>(0, spingrasp_msg_MAX_PARAMS);
+      try {
+        // As the coordinator: only a result that passed the validator is decoded.
+        if (!dds::ValidateTaskResult(m, expect).empty()) return 0;
+      }
+      SPINGRASP_FUZZ_UNEXPECTED("ValidateTaskResult")
+      DecodeRows(m, false);
+      DecodeRows(m, true);
+      break;
+    }
+    case 1: {
+      try {
+        (void)protocol::StabilisationStatusCode(in.ConsumeRemainingBytesAsString());
+      } catch (const std::invalid_argument&) {
+      }
+      SPINGRASP_FUZZ_UNEXPECTED("StabilisationStatusCode")
+      break;
+    }
+    default: {
+      const auto code = in.ConsumeIntegral<std::int32_t>();
+      (void)protocol::ApproachStatusName(code);
+      (void)protocol::StabilisationStatusName(code);
+      break;
+    }
+  }
+  return 0;
+}

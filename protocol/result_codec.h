@@ -1,0 +1,44 @@
+// Both directions of the TaskResult, the message that brings one attempt's starts back: the worker
+// encodes its run (EncodeResult, FillStartOutcome), the coordinator decodes the starts into storage
+// rows (StartRowsOf) after dds::ValidateTaskResult.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "planner/search/global_search.h"
+#include "proto/messages.h"
+#include "protocol/assignment_codec.h"
+#include "storage/types.h"
+
+namespace spingrasp::protocol {
+
+// On the wire, worst_violation < 0 means "not available": the solver's last iterate could not be
+// evaluated, so its violation is +inf, which the protocol (every double finite) cannot carry.
+inline constexpr double kViolationUnavailable = -1.0;
+
+// ---- worker: encode -------------------------------------------------------------------------
+
+// Fills `out` (a zeroed or previously filled element of TaskResult.starts) from a planner outcome.
+// gamma_energy and gamma_margin are sent as computed; the coordinator stores them only for starts
+// whose approach converged (the others were never validated, and their 0 would read as a best margin).
+// has_mating_point is set with the outcome's mating point (the search freed it); else x and z are 0.
+void FillStartOutcome(const StartOutcome& outcome, spingrasp_msg_StartOutcome* out);
+
+// The result of `task`'s attempt from worker `worker_id`: its starts when `error` is empty, else
+// none and the error. A run that cannot be encoded or does not pass dds::ValidateTaskResult (a
+// worker bug) is sent as an error result instead, whose text *error then holds; the rows are never
+// sent half right.
+dds::Owned<spingrasp_msg_TaskResult> EncodeResult(const TaskSpec& task, const std::string& worker_id,
+                                                  const std::vector<StartOutcome>& starts, double elapsed_s,
+                                                  std::string* error);
+
+// ---- coordinator: decode --------------------------------------------------------------------
+
+// A TaskResult's starts as storage rows. `free_mating_point`: the table's (TableOptions); a start
+// must carry a mating point exactly when it is set. Throws std::invalid_argument naming the field
+// for an unknown status code, a feasible start that did not converge, or a mating point where the
+// table has none (or none where it has).
+std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& result, bool free_mating_point);
+
+}  // namespace spingrasp::protocol

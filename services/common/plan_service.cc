@@ -1,0 +1,141 @@
+// Tables and the client's re-check (plan_service.h).
+#include "services/common/plan_service.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "planner/problem/approach_problem.h"
+#include "proto/validate.h"
+#include "protocol/plan_codec.h"
+
+namespace spingrasp::services {
+
+// ---- tables -------------------------------------------------------------------------------------
+
+int ApproachParameterCount(const Scenario& scenario, const ApproachOptions& options) {
+  ApproachOptions o = options;
+  o.constrain_tracking = false;  // the count does not depend on it; construction is cheaper
+  return ApproachProblem(scenario, GraspTask(), o).num_variables();
+}
+
+std::vector<TableEntry> ToTableEntries(const std::vector<storage::LookupEntry>& entries, int expected_p1_size,
+                                       std::vector<std::string>* skipped) {
+  std::vector<TableEntry> out;
+  for (const storage::LookupEntry& e : entries) {
+    const std::string name = "task " + std::to_string(e.key.task_id) + " start " + std::to_string(e.start_index);
+    if (static_cast<int>(e.p1.size()) != expected_p1_size) {
+      if (skipped) {
+        skipped->push_back(name + ": p1 has " + std::to_string(e.p1.size()) + " parameters, the approach problem " +
+                           std::to_string(expected_p1_size));
+      }
+      continue;
+    }
+    bool finite = std::isfinite(e.key.phi1_deg) && std::isfinite(e.key.phi2_deg) && std::isfinite(e.key.phi3_deg) &&
+                  std::isfinite(e.key.spin_deg_s);
+    for (double v : e.p1) finite = finite && std::isfinite(v);
+    if (e.mating_point) finite = finite && std::isfinite(e.mating_point->x) && std::isfinite(e.mating_point->z);
+    if (!finite) {
+      if (skipped) skipped->push_back(name + ": key, p1 or mating point not finite");
+      continue;
+    }
+    TableEntry t;
+    t.key = LookupKey{e.key.phi1_deg, e.key.phi2_deg, e.key.phi3_deg, e.key.spin_deg_s};
+    t.task_id = e.key.task_id;
+    t.start_index = e.start_index;
+    t.gamma_margin = e.gamma_margin;
+    t.gamma_energy = e.gamma_energy;
+    t.p1 = Eigen::Map<const Eigen::VectorXd>(e.p1.data(), static_cast<Eigen::Index>(e.p1.size()));
+    if (e.p3) t.p3 = Eigen::Map<const Eigen::VectorXd>(e.p3->data(), static_cast<Eigen::Index>(e.p3->size()));
+    if (e.mating_point) t.mating_point = Vector2d(e.mating_point->x, e.mating_point->z);
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+LoadedTable LoadTable(storage::Database& db, const std::string& name, storage::LookupRule rule,
+                      const std::vector<std::shared_ptr<const Scenario>>& scenario_cache) {
+  const std::optional<storage::TableInfo> info = db.FindTable(name);
+  if (!info) throw std::invalid_argument("unknown table '" + name + "' in " + db.path());
+  LoadedTable t;
+  t.info = *info;
+  for (const auto& s : scenario_cache) {
+    if (s && s->content_hash == info->spec.scenario_hash) t.scenario = s;
+  }
+  if (!t.scenario) {
+    const std::optional<storage::Scenario> stored = db.GetScenario(info->spec.scenario_hash);
+    if (!stored) {
+      throw std::runtime_error("table '" + name + "': scenario " + info->spec.scenario_hash + " is not in " + db.path());
+    }
+    auto parsed = std::make_shared<Scenario>(
+        ParseScenarioBundle(stored->content, db.path() + ":scenario " + info->spec.scenario_hash.substr(0, 12)));
+    if (parsed->content_hash != info->spec.scenario_hash) {
+      throw std::runtime_error("table '" + name + "': the stored scenario hashes to " + parsed->content_hash +
+                               ", not " + info->spec.scenario_hash);
+    }
+    t.scenario = std::move(parsed);
+  }
+  const std::vector<storage::LookupEntry> stored = db.LookupEntries(info->table_id, rule, &t.skipped);
+  t.entries = ToTableEntries(stored, ApproachParameterCount(*t.scenario), &t.skipped);
+  return t;
+}
+
+storage::LookupRule ParseLookupRule(std::string_view text) {
+  if (text == "best-margin") return storage::LookupRule::kBestMargin;
+  if (text == "first-found") return storage::LookupRule::kFirstFound;
+  throw std::invalid_argument("unknown look-up rule '" + std::string(text) + "' (best-margin or first-found)");
+}
+
+std::string_view ToString(storage::LookupRule rule) {
+  return rule == storage::LookupRule::kBestMargin ? "best-margin" : "first-found";
+}
+
+std::string Recheck::BriefReport() const {
+  std::ostringstream o;
+  o << (feasible ? "re-check passed" : "re-check FAILED") << ": " << report.BriefReport() << "; " << samples_compared
+    << " reply samples within " << max_joint_error_rad << " rad of the re-simulation";
+  return o.str();
+}
+
+Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const spingrasp_msg_PlanReply& reply,
+                     const SimulationOptions& simulation) {
+  if (reply.status != spingrasp_msg_PLAN_SUCCESS) {
+    throw std::invalid_argument("RecheckReply: the reply is " + dds::ToString(reply.status) + ", not a success");
+  }
+  const std::vector<double> p1 = dds::ToVector(reply.p1);
+  ManeuverParameters params;
+  params.task = TaskAt(scenario.target, state.Motion(scenario.target), reply.grasp_time_s);
+  params.p1 = Eigen::Map<const Eigen::VectorXd>(p1.data(), static_cast<Eigen::Index>(p1.size()));
+  const std::vector<double> p3 = dds::ToVector(reply.p3);
+  params.p3 = Eigen::Map<const Eigen::VectorXd>(p3.data(), static_cast<Eigen::Index>(p3.size()));
+  // Unset at the Observation Point, as a plan from a table that keeps the Servicer there is simulated.
+  const Vector2d mating_point(reply.mating_point_x, reply.mating_point_z);
+  if (mating_point != scenario.servicer_maneuver.observation_point) params.mating_point = mating_point;
+  const int expected = ApproachParameterCount(scenario);
+  if (params.p1.size() != expected) {
+    throw std::invalid_argument("RecheckReply: p1 has " + std::to_string(params.p1.size()) + " parameters, expected " +
+                                std::to_string(expected));
+  }
+  Recheck out;
+  const ManeuverTrajectory traj = SimulateManeuver(scenario, params, simulation);
+  out.report = ValidateTrajectory(scenario, traj);
+  out.feasible = out.report.feasible;
+  // The reply's samples against ours: the same time (since the epoch) must give the same joints.
+  const double offset = reply.grasp_time_s - scenario.phases.GraspTime();
+  for (uint32_t i = 0; i < reply.trajectory._length; ++i) {
+    const spingrasp_msg_JointSample& r = reply.trajectory._buffer[i];
+    const double t = r.t_s - offset;
+    auto it = std::min_element(traj.samples.begin(), traj.samples.end(), [&](const ManeuverSample& a, const ManeuverSample& b) {
+      return std::abs(a.t - t) < std::abs(b.t - t);
+    });
+    if (it == traj.samples.end() || std::abs(it->t - t) > 1e-6) continue;
+    for (int j = 0; j < it->q.size() && j < spingrasp_msg_NUM_JOINTS; ++j) {
+      out.max_joint_error_rad = std::max(out.max_joint_error_rad, std::abs(it->q(j) - r.theta_rad[j]));
+    }
+    ++out.samples_compared;
+  }
+  return out;
+}
+
+}  // namespace spingrasp::services

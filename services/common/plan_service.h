@@ -1,0 +1,75 @@
+// What the planning daemon and its clients share beyond the protocol (protocol/plan_codec.h): reading
+// a table's look-up entries and scenario from the database, and the client's independent re-check
+// of a returned plan. One library, so the daemon and the clients cannot drift apart.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "planner/lookup/online_planner.h"
+#include "planner/model/scenario.h"
+#include "proto/messages.h"
+#include "runtime/clock.h"
+#include "runtime/log.h"
+#include "storage/database.h"
+
+namespace spingrasp::services {
+
+// ---- tables -------------------------------------------------------------------------------------
+
+// One table as the online planner uses it.
+struct LoadedTable {
+  storage::TableInfo info;
+  std::shared_ptr<const Scenario> scenario;  // parsed from the exact bundle the table was built from
+  std::vector<TableEntry> entries;           // feasible grid points (LookupEntries, with their mating
+                                             // points), p1 sizes checked
+  std::vector<std::string> skipped;          // entries dropped at load, each with its reason
+};
+
+// p1 length of the approach problem of `scenario` with `options` (what a usable entry must carry).
+int ApproachParameterCount(const Scenario& scenario, const ApproachOptions& options = ApproachOptions());
+
+// Converts the database's entries; entries whose p1 length differs from expected_p1_size (or whose
+// values are not finite) go to `skipped` with the reason instead.
+std::vector<TableEntry> ToTableEntries(const std::vector<storage::LookupEntry>& entries, int expected_p1_size,
+                                       std::vector<std::string>* skipped);
+
+// Reads the table named `name`: its info, its scenario (GetScenario + ParseScenarioBundle; a parsed
+// scenario from `scenario_cache` with the same hash is reused) and its entries under `rule`. Each
+// read is one short read transaction of `db`. Throws std::invalid_argument for an unknown table and
+// std::runtime_error when the table's scenario is missing or its hash does not match its content.
+LoadedTable LoadTable(storage::Database& db, const std::string& name, storage::LookupRule rule,
+                      const std::vector<std::shared_ptr<const Scenario>>& scenario_cache = {});
+
+// "best-margin" / "first-found" <-> LookupRule; std::invalid_argument for anything else.
+storage::LookupRule ParseLookupRule(std::string_view text);
+std::string_view ToString(storage::LookupRule rule);
+
+// ---- re-check -----------------------------------------------------------------------------------
+
+// The client's check of a success, by its own route: the GraspTask from its own state at the reply's
+// grasp time, the reply's p1, p3 and mating point (the Servicer's manoeuvre to it checked too when it
+// is not the scenario's Observation Point), the manoeuvre re-simulated and validated (stabilisation
+// too when p3 is given), and the reply's joint samples compared with the re-simulation at the same times.
+struct Recheck {
+  bool feasible = false;
+  ValidationReport report;
+  double max_joint_error_rad = 0.0;  // |reply theta - re-simulated theta| over the reply's samples
+  int samples_compared = 0;
+  std::string BriefReport() const;
+};
+// Throws std::invalid_argument if the reply is not a success or its p1 has the wrong length.
+Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const spingrasp_msg_PlanReply& reply,
+                     const SimulationOptions& simulation = SimulationOptions());
+
+// ---- misc ---------------------------------------------------------------------------------------
+
+// Log records (runtime/log.h) and the wall clock, under the names the services use.
+using logging::LogLine;
+using runtime::UnixNow;
+
+}  // namespace spingrasp::services

@@ -1,0 +1,3 @@
+# Unit tests of spingrasp::runtime: no DDS, no SQLite, no planner (fast).
+# The main() helpers of every executable (exception -> exit code, parse errors).
+spingrasp_test(runtime_cli_main_test SOURCES cli_main_test.cc DEPS spingrasp::runtime TIMEOUT 60)
