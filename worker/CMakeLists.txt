@@ -1,7 +1,8 @@
 # The table-building worker: runs tasks (the global search of one grid point) handed out by
-# spingrasp-coordinator over DDS. One task, and one Ipopt solve, at a time per process.
+# spingrasp-coordinator over DDS. One task, and one Ipopt solve, at a time per process. The task
+# runner and the attempt state machine know nothing of DDS; the service is their DDS shell.
 spingrasp_library(worker
-  SOURCES task_runner.cc service.cc
+  SOURCES attempt.cc task_runner.cc service.cc
   DEPS spingrasp::protocol spingrasp::model spingrasp::search spingrasp::runtime)
 
 add_executable(spingrasp-worker main.cc)

@@ -32,6 +32,7 @@
 #include "runtime/exit_codes.h"
 #include "runtime/log.h"
 #include "runtime/text_format.h"
+#include "worker/attempt.h"
 
 namespace spingrasp::worker {
 namespace {
@@ -45,11 +46,7 @@ using runtime::UnixNow;
 using Key = std::tuple<std::int64_t, std::int64_t, int>;  // (table_id, task_id, attempt)
 
 constexpr dds_attach_t kTagStop = 1, kTagAnnouncement = 2, kTagAssignment = 3, kTagAck = 4, kTagSolver = 5;
-constexpr double kStopGraceS = 10.0;   // how long a stopping worker waits for its last ack
 constexpr size_t kSeenLimit = 4096;    // assignments remembered, to ignore re-sent ones
-// The worker abandons an attempt this long after its deadline, so that the coordinator (which
-// sweeps deadlines once a second) has counted it as timed out by then: one authority, one reason.
-constexpr double kDeadlineMarginS = 2.0;
 
 std::string DefaultWorkerId() {
   char host[256] = {0};
@@ -57,8 +54,19 @@ std::string DefaultWorkerId() {
   return std::string(host).substr(0, 100) + "-" + std::to_string(getpid());
 }
 
+using runtime::Later;
 using runtime::SecondsUntil;
 using runtime::SteadyClock;
+using SteadyTime = runtime::SteadyTime;
+
+// The machine's intervals from the options; the deadline margin and the stop grace are its defaults.
+AttemptTiming TimingOf(const WorkerOptions& o) {
+  AttemptTiming t;
+  t.abandon_grace_s = o.abandon_grace_s;
+  t.resend_initial_s = o.resend_initial_s;
+  t.resend_max_s = o.resend_max_s;
+  return t;
+}
 
 // Descriptors other than stdin, stdout and stderr (the log) must not leak into the re-executed image.
 void CloseOnExecAbove2() {
@@ -141,7 +149,7 @@ struct WorkerService::Context {
         announcement_reader(participant, announcement_topic), assignment_reader(participant, assignment_topic),
         ack_reader(participant, ack_topic),
         announcement_ready(announcement_reader), assignment_ready(assignment_reader), ack_ready(ack_reader),
-        stop(participant), solver_done(participant), waitset(participant) {
+        stop(participant), solver_done(participant), waitset(participant), attempt(TimingOf(options)) {
     waitset.Attach(stop, kTagStop);
     waitset.Attach(announcement_ready, kTagAnnouncement);
     waitset.Attach(assignment_ready, kTagAssignment);
@@ -152,7 +160,7 @@ struct WorkerService::Context {
   ~Context() {
     if (running && running->thread.joinable()) {
       cancel = true;
-      if (running->abandoned && !running->finished) {
+      if (attempt.phase() == AttemptPhase::kAbandoned && !running->finished) {
         // Stuck: joining would never return. The thread keeps using *running, so it is leaked.
         running->thread.detach();
         running.release();
@@ -169,17 +177,12 @@ struct WorkerService::Context {
     TaskRun run;                      // written by the solver thread before `finished`
     std::atomic<bool> finished{false};
     double attempt_timeout_s = 0.0;
-    SteadyClock::time_point deadline;       // started + attempt_timeout_s
-    bool abandoned = false;                 // past its deadline; its run is discarded
-    SteadyClock::time_point abandon_until;  // when a thread that has not returned counts as stuck
   };
 
   struct Pending {
     dds::Owned<spingrasp_msg_TaskResult> message;
     Key key;
     std::string name;
-    double next_send = 0.0;
-    double backoff = 0.0;
   };
 
   void Log(const std::string& text) const { LogLine("worker " + worker_id, text); }
@@ -264,6 +267,7 @@ struct WorkerService::Context {
     Log("refused " + spec.Name() + ": " + reason);
     TaskRun run;
     run.error = "refused by " + worker_id + ": " + reason;
+    attempt.Refuse();
     QueueResult(spec, run);
   }
 
@@ -284,9 +288,10 @@ struct WorkerService::Context {
           continue;
         }
         TaskSpec spec = protocol::TaskOf(*a);
-        if (stopping || running || pending) {
+        if (!attempt.accepting()) {
           if (busy_logged.insert(key).second) {
-            Log(std::string("ignored ") + spec.Name() + ": " + (stopping ? "stopping" : "busy with another task"));
+            Log(std::string("ignored ") + spec.Name() + ": " +
+                (attempt.stopping() ? "stopping" : "busy with another task"));
           }
           continue;
         }
@@ -327,7 +332,7 @@ struct WorkerService::Context {
     running->spec = spec;
     running->scenario = std::move(scenario);
     running->attempt_timeout_s = attempt_timeout_s;
-    running->deadline = runtime::Later(SteadyClock::now(), attempt_timeout_s + kDeadlineMarginS);
+    attempt.Start(SteadyClock::now(), attempt_timeout_s);
     Running* r = running.get();
     const PoisonHook* poison = options.poison ? &*options.poison : nullptr;
     Event(logging::Level::kInfo, "task_started",
@@ -344,9 +349,10 @@ struct WorkerService::Context {
       }
     });
     SendStatus(spingrasp_msg_WORKER_BUSY);
-    next_heartbeat = UnixNow() + options.heartbeat_s;
+    next_heartbeat = Later(SteadyClock::now(), options.heartbeat_s);
   }
 
+  // The result of the attempt that is now reporting (a refusal or a finished run), sent at once.
   void QueueResult(const TaskSpec& spec, TaskRun run) {
     auto m = std::make_unique<Pending>();
     m->key = Key{spec.table_id, spec.task_id, spec.attempt};
@@ -354,25 +360,19 @@ struct WorkerService::Context {
     std::string error = run.error;
     m->message = protocol::EncodeResult(spec, worker_id, run.starts, run.elapsed_s, &error);
     if (run.error.empty() && !error.empty()) Log(spec.Name() + ": " + error);
-    m->backoff = options.resend_initial_s;
-    m->next_send = 0.0;  // send now
     pending = std::move(m);
     SendPending();
   }
 
   void SendPending() {
     if (!pending) return;
-    const double now = UnixNow();
+    const SteadyTime now = SteadyClock::now();
     try {
       result_writer.Write(*pending->message);
     } catch (const dds::DdsError& e) {
       Log("could not send the result of " + pending->name + " (will retry): " + e.what());
     }
-    if (pending->next_send > 0.0) {
-      Log("re-sent the result of " + pending->name + " (no acknowledgement yet)");
-      pending->backoff = std::min(2.0 * pending->backoff, options.resend_max_s);
-    }
-    pending->next_send = now + pending->backoff;
+    if (attempt.Sent(now)) Log("re-sent the result of " + pending->name + " (no acknowledgement yet)");
   }
 
   void HandleAcks() {
@@ -390,8 +390,9 @@ struct WorkerService::Context {
         } catch (const dds::DdsError&) {
         }
         pending.reset();
+        attempt.Acknowledged();
         ++tasks_done;
-        next_request = 0.0;  // ask for the next task at once
+        next_request = SteadyTime{};  // ask for the next task at once
       }
     }
   }
@@ -401,15 +402,16 @@ struct WorkerService::Context {
     if (!running || !running->finished) return;
     running->thread.join();
     std::unique_ptr<Running> r = std::move(running);
-    if (r->abandoned) {
+    const SolverOutcome outcome = attempt.SolverReturned(SteadyClock::now(), r->run.cancelled);
+    if (outcome == SolverOutcome::kDiscarded) {
       // The coordinator has counted the attempt as timed out: what the thread brings back is not sent.
       Log("the solver thread of the abandoned " + r->spec.Name() +
           " returned within the grace period; its run is discarded and this process goes on");
-      if (!stopping) cancel = false;
-      SendStatus(stopping ? spingrasp_msg_WORKER_STOPPING : spingrasp_msg_WORKER_IDLE);
+      if (!attempt.stopping()) cancel = false;
+      SendStatus(attempt.stopping() ? spingrasp_msg_WORKER_STOPPING : spingrasp_msg_WORKER_IDLE);
       return;
     }
-    if (r->run.cancelled) {
+    if (outcome == SolverOutcome::kCancelled) {
       Log("stopped " + r->spec.Name() + " after " + std::to_string(r->run.starts.size()) + " of " +
           std::to_string(r->spec.n_starts) + " starts (worker stopping); the coordinator will requeue it");
       return;
@@ -431,29 +433,19 @@ struct WorkerService::Context {
             {{"reason", r->run.error}});
     }
     QueueResult(r->spec, std::move(r->run));
-    if (stopping) stop_deadline = UnixNow() + kStopGraceS;  // time for this result's ack
-    SendStatus(stopping ? spingrasp_msg_WORKER_STOPPING : spingrasp_msg_WORKER_IDLE);
+    SendStatus(attempt.stopping() ? spingrasp_msg_WORKER_STOPPING : spingrasp_msg_WORKER_IDLE);
   }
 
   // The attempt deadline (see service.h): abandons the attempt at its deadline, then re-executes the
   // process if the solver thread has not returned within the grace period.
   void CheckDeadline() {
-    if (!running) return;
-    const auto now = SteadyClock::now();
-    if (!running->abandoned && now >= running->deadline) Abandon();
-    if (running->abandoned && !running->finished && now >= running->abandon_until) Stuck();
-  }
-
-  // Seconds until CheckDeadline has something to do (a large value when nothing runs).
-  double SecondsToDeadlineCheck() const {
-    if (!running) return 3600.0;
-    return SecondsUntil(running->abandoned ? running->abandon_until : running->deadline);
+    const SteadyTime now = SteadyClock::now();
+    if (attempt.AbandonDue(now)) Abandon();
+    if (attempt.StuckDue(now) && !running->finished) Stuck();
   }
 
   void Abandon() {
     Running& r = *running;
-    r.abandoned = true;
-    r.abandon_until = runtime::Later(SteadyClock::now(), options.abandon_grace_s);
     cancel = true;  // a solver that is only slow stops before its next start
     // No result is sent: the coordinator has counted the attempt as timed out at its deadline.
     Event(logging::Level::kWarning, "attempt_abandoned",
@@ -465,12 +457,13 @@ struct WorkerService::Context {
   // The solver thread did not return: this process cannot run another solve safely (service.h).
   [[noreturn]] void Stuck() {
     const std::string name = running->spec.Name();
-    if (stopping || options.argv.empty()) {
+    if (attempt.stopping() || options.argv.empty()) {
       Log("the solver thread of " + name + " is stuck; " +
-          (stopping ? std::string("exiting (stop requested)") : "exiting for a supervisor to restart the worker"));
+          (attempt.stopping() ? std::string("exiting (stop requested)")
+                              : "exiting for a supervisor to restart the worker"));
       Goodbye();
       std::cerr.flush();
-      std::_Exit(stopping ? kExitOk : kExitStuck);
+      std::_Exit(attempt.stopping() ? kExitOk : kExitStuck);
     }
     Log("the solver thread of " + name + " is stuck: re-executing (same pid and worker id, restart " +
         std::to_string(options.restarts + 1) + ")");
@@ -535,14 +528,15 @@ struct WorkerService::Context {
   std::set<Key> seen;
   std::deque<Key> seen_order;
   std::set<Key> busy_logged;
+  // The attempt's phase and timing; `running` holds its solver thread while it solves, `pending` its
+  // result while it reports.
+  AttemptLifecycle attempt;
   std::unique_ptr<Running> running;
   std::unique_ptr<Pending> pending;
   std::atomic<bool> cancel{false};
-  bool stopping = false;
-  double stop_deadline = 0.0;
   std::uint64_t tasks_done = options.tasks_done;
-  double next_heartbeat = 0.0;
-  double next_request = 0.0;
+  SteadyTime next_heartbeat{};
+  SteadyTime next_request{};
   bool waiting_logged = false;
 };
 
@@ -567,17 +561,12 @@ int WorkerService::Run() {
   }
   if (c.options.poison) c.Log("TEST HOOK ACTIVE: SPINGRASP_TEST_POISON_TASK " + c.options.poison->ToString());
   c.SendStatus(spingrasp_msg_WORKER_IDLE);
-  c.next_heartbeat = UnixNow() + c.options.heartbeat_s;
+  c.next_heartbeat = Later(SteadyClock::now(), c.options.heartbeat_s);
   int signals_seen = 0;
   for (;;) {
-    double now = UnixNow();
-    double wake = c.next_heartbeat;
-    const bool idle = !c.running && !c.pending && !c.stopping;
-    if (idle && !c.scenarios.empty()) wake = std::min(wake, c.next_request);
-    if (c.pending) wake = std::min(wake, c.pending->next_send);
-    if (c.stopping) wake = std::min(wake, c.stop_deadline);
-    wake = std::min(wake, now + std::max(0.0, c.SecondsToDeadlineCheck()));
-    const double wait_s = std::clamp(wake - now, 0.0, 1.0);
+    SteadyTime wake = std::min(c.next_heartbeat, c.attempt.NextEvent());
+    if (c.attempt.accepting() && !c.scenarios.empty()) wake = std::min(wake, c.next_request);
+    const double wait_s = std::clamp(SecondsUntil(wake), 0.0, 1.0);
     c.waitset.Wait(std::chrono::microseconds(static_cast<int64_t>(wait_s * 1e6)));
 
     if (c.stop.TakeTriggered()) {
@@ -587,9 +576,8 @@ int WorkerService::Run() {
         c.Goodbye();
         std::_Exit(kExitOk);
       }
-      c.stopping = true;
+      c.attempt.Stop(SteadyClock::now());
       c.cancel = true;
-      c.stop_deadline = UnixNow() + kStopGraceS;
       c.Log("stopping on signal " + std::to_string(signals.signal_number()) +
             (c.running ? " after the current start" : ""));
       c.SendStatus(spingrasp_msg_WORKER_STOPPING);
@@ -601,18 +589,18 @@ int WorkerService::Run() {
     c.CheckDeadline();
     c.HandleAssignments();
 
-    now = UnixNow();
-    if (c.pending && now >= c.pending->next_send) c.SendPending();
+    const SteadyTime now = SteadyClock::now();
+    if (c.attempt.SendDue(now)) c.SendPending();
     if (now >= c.next_heartbeat) {
       try {
-        c.SendStatus(c.stopping ? spingrasp_msg_WORKER_STOPPING
-                                : (c.running ? spingrasp_msg_WORKER_BUSY : spingrasp_msg_WORKER_IDLE));
+        c.SendStatus(c.attempt.stopping() ? spingrasp_msg_WORKER_STOPPING
+                                          : (c.running ? spingrasp_msg_WORKER_BUSY : spingrasp_msg_WORKER_IDLE));
       } catch (const dds::DdsError& e) {
         c.Log(std::string("heartbeat failed: ") + e.what());
       }
-      c.next_heartbeat = now + c.options.heartbeat_s;
+      c.next_heartbeat = Later(now, c.options.heartbeat_s);
     }
-    if (!c.running && !c.pending && !c.stopping) {
+    if (c.attempt.accepting()) {
       if (c.options.max_tasks > 0 && c.tasks_done >= static_cast<std::uint64_t>(c.options.max_tasks)) {
         c.Log("done " + std::to_string(c.tasks_done) + " tasks (--max-tasks): exiting");
         break;
@@ -622,12 +610,12 @@ int WorkerService::Run() {
         c.waiting_logged = true;
       } else if (now >= c.next_request) {
         c.SendRequest();
-        c.next_request = now + c.options.request_s;
+        c.next_request = Later(now, c.options.request_s);
       }
     }
-    if (c.stopping && !c.running) {
+    if (c.attempt.stopping() && !c.attempt.solving()) {
       if (!c.pending) break;
-      if (now >= c.stop_deadline) {
+      if (c.attempt.StopGraceOver(now)) {
         c.Log("no acknowledgement for " + c.pending->name + " before the stop deadline; exiting without it");
         break;
       }
