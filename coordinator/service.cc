@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 
+#include "planner/dynamics/autodiff.h"
 #include "planner/problem/approach_problem.h"
 #include "proto/messages.h"
 #include "proto/validate.h"
@@ -129,15 +130,17 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
       throw GridError(o.grid_path, 0, "(grid point " + std::to_string(p.task_id) + ")", e.what());
     }
   }
-  // Built as the workers will (a scenario that cannot free its mating point throws here, before the
-  // database is opened); p1 holds the spline parameters only, the mating point travels apart.
-  const storage::GridPoint& first = points.front();
+  // p1 holds the spline parameters only, the mating point travels apart. A problem the workers could
+  // not build for its size (the forward-mode AD carries at most kMaxAdDirections variables) is bad
+  // input here, before the database is opened.
   ApproachOptions approach;
   approach.free_mating_point = o.free_mating_point;
-  ApproachProblem problem(setup.scenario,
-                          GraspTask::FromDegrees(first.phi1_deg, first.phi2_deg, first.phi3_deg, first.spin_deg_s),
-                          approach);
-  setup.p1_size = problem.num_spline_parameters();
+  setup.p1_size = protocol::P1Size(setup.scenario, approach);
+  const int variables = setup.p1_size + (o.free_mating_point ? 2 : 0);
+  if (variables > kMaxAdDirections) {
+    throw std::invalid_argument(o.scenario_path + ": the approach problem has " + std::to_string(variables) +
+                                " variables, above the AD limit of " + std::to_string(kMaxAdDirections));
+  }
   return setup;
 }
 

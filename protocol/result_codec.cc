@@ -4,11 +4,16 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "planner/spline/parameter_count.h"
 #include "proto/validate.h"
 #include "protocol/build_version.h"
 #include "protocol/status_codes.h"
 
 namespace spingrasp::protocol {
+
+int P1Size(const Scenario& scenario, const ApproachOptions& options) {
+  return ApproachSplineParameterCount(scenario.robot.num_joints(), options.interior_points);
+}
 
 void FillStartOutcome(const StartOutcome& s, spingrasp_msg_StartOutcome* out) {
   out->start_index = s.start_index;
@@ -68,16 +73,19 @@ std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& m, bo
     row.start_index = s.start_index;
     row.seed = s.seed;
     const auto approach = ApproachStatusName(s.approach_status);
-    if (!approach) throw std::invalid_argument(field + "approach_status: unknown code " + std::to_string(s.approach_status));
+    if (!approach)
+      throw std::invalid_argument(field + "approach_status: unknown code " + std::to_string(s.approach_status));
     const auto stabilisation = StabilisationStatusName(s.stabilisation_status);
     if (!stabilisation) {
-      throw std::invalid_argument(field + "stabilisation_status: unknown code " + std::to_string(s.stabilisation_status));
+      throw std::invalid_argument(field + "stabilisation_status: unknown code " +
+                                  std::to_string(s.stabilisation_status));
     }
     row.approach_status = *approach;
     row.stabilisation_status = *stabilisation;
     row.feasible = s.feasible;
     if (s.feasible && !ConvergedCode(s.approach_status)) {
-      throw std::invalid_argument(field + "feasible: set for a start whose approach did not converge (" + *approach + ")");
+      throw std::invalid_argument(field + "feasible: set for a start whose approach did not converge (" + *approach +
+                                  ")");
     }
     // Costs exist only for validated (converged) starts; the others carry placeholders.
     if (ConvergedCode(s.approach_status)) {

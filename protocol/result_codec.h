@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "planner/model/scenario.h"
+#include "planner/problem/approach_problem.h"
 #include "planner/search/global_search.h"
 #include "proto/messages.h"
 #include "protocol/assignment_codec.h"
@@ -16,6 +18,11 @@ namespace spingrasp::protocol {
 // On the wire, worst_violation < 0 means "not available": the solver's last iterate could not be
 // evaluated, so its violation is +inf, which the protocol (every double finite) cannot carry.
 inline constexpr double kViolationUnavailable = -1.0;
+
+// p1's length in every start of a table's results and in every stored entry: the approach spline's
+// parameters (a freed mating point travels in fields of its own), from the scenario's joints and the
+// options' interior points, without building the problem.
+int P1Size(const Scenario& scenario, const ApproachOptions& options = ApproachOptions());
 
 // ---- worker: encode -------------------------------------------------------------------------
 

@@ -6,19 +6,13 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "planner/problem/approach_problem.h"
 #include "proto/validate.h"
 #include "protocol/plan_codec.h"
+#include "protocol/result_codec.h"
 
 namespace spingrasp::services {
 
 // ---- tables -------------------------------------------------------------------------------------
-
-int ApproachParameterCount(const Scenario& scenario, const ApproachOptions& options) {
-  ApproachOptions o = options;
-  o.constrain_tracking = false;  // the count does not depend on it; construction is cheaper
-  return ApproachProblem(scenario, GraspTask(), o).num_variables();
-}
 
 std::vector<TableEntry> ToTableEntries(const std::vector<storage::LookupEntry>& entries, int expected_p1_size,
                                        std::vector<std::string>* skipped) {
@@ -77,7 +71,7 @@ LoadedTable LoadTable(storage::Database& db, const std::string& name, storage::L
     t.scenario = std::move(parsed);
   }
   const std::vector<storage::LookupEntry> stored = db.LookupEntries(info->table_id, rule, &t.skipped);
-  t.entries = ToTableEntries(stored, ApproachParameterCount(*t.scenario), &t.skipped);
+  t.entries = ToTableEntries(stored, protocol::P1Size(*t.scenario), &t.skipped);
   return t;
 }
 
@@ -112,7 +106,7 @@ Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const
   // Unset at the Observation Point, as a plan from a table that keeps the Servicer there is simulated.
   const Vector2d mating_point(reply.mating_point_x, reply.mating_point_z);
   if (mating_point != scenario.servicer_maneuver.observation_point) params.mating_point = mating_point;
-  const int expected = ApproachParameterCount(scenario);
+  const int expected = protocol::P1Size(scenario);
   if (params.p1.size() != expected) {
     throw std::invalid_argument("RecheckReply: p1 has " + std::to_string(params.p1.size()) + " parameters, expected " +
                                 std::to_string(expected));

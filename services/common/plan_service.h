@@ -30,9 +30,6 @@ struct LoadedTable {
   std::vector<std::string> skipped;          // entries dropped at load, each with its reason
 };
 
-// p1 length of the approach problem of `scenario` with `options` (what a usable entry must carry).
-int ApproachParameterCount(const Scenario& scenario, const ApproachOptions& options = ApproachOptions());
-
 // Converts the database's entries; entries whose p1 length differs from expected_p1_size (or whose
 // values are not finite) go to `skipped` with the reason instead.
 std::vector<TableEntry> ToTableEntries(const std::vector<storage::LookupEntry>& entries, int expected_p1_size,

@@ -1,4 +1,4 @@
-// Tests of services/common/plan_codec (no DDS, no daemon): request checks, request <-> planner state,
+// Tests of protocol/plan_codec and services/common/plan_service (no DDS, no daemon): request checks, request <-> planner state,
 // entry conversion and table loading (mating points included), and that a reply's trajectory and the
 // client's re-check agree on time offsets and on where the Servicer starts.
 #include <gtest/gtest.h>
@@ -6,8 +6,10 @@
 #include <cmath>
 #include <sstream>
 
+#include "planner/problem/approach_problem.h"
 #include "proto/validate.h"
 #include "protocol/plan_codec.h"
+#include "protocol/result_codec.h"
 #include "services/common/plan_service.h"
 #include "tests/services/test_support.h"
 
@@ -80,7 +82,22 @@ TEST(ToTableEntries, SkipsEntriesThatDoNotFitTheProblem) {
   EXPECT_EQ(e[0].p1.size(), 14);
   ASSERT_EQ(skipped.size(), 2u);
   EXPECT_NE(skipped[0].find("task 4"), std::string::npos);
-  EXPECT_EQ(ApproachParameterCount(Reference()), 14);
+  EXPECT_EQ(P1Size(Reference()), 14);
+}
+
+// p1's size as the protocol counts it (no problem built) is the problem's own, with and without a
+// freed mating point (which travels apart from p1) and with another interior point count.
+TEST(P1Size, IsTheApproachProblemsSplineParameterCount) {
+  for (const bool free : {false, true}) {
+    for (const int interior : {0, 1}) {  // 2 would exceed the AD limit (kMaxAdDirections)
+      ApproachOptions options;
+      options.free_mating_point = free;
+      options.interior_points = interior;
+      options.constrain_tracking = false;  // the count does not depend on it; construction is cheaper
+      const ApproachProblem problem(Reference(), GraspTask(), options);
+      EXPECT_EQ(P1Size(Reference(), options), problem.num_spline_parameters()) << free << " " << interior;
+    }
+  }
 }
 
 TEST(ToTableEntries, CarriesTheMatingPointAndSkipsANonFiniteOne) {

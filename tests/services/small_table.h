@@ -9,6 +9,7 @@
 #include <string>
 
 #include "planner/model/scenario.h"
+#include "protocol/result_codec.h"
 #include "services/common/plan_service.h"
 #include "storage/database.h"
 #include "tests/services/command_support.h"
@@ -39,7 +40,7 @@ inline void MakeSmallTable(const std::string& path, bool bad_row) {
     row.feasible = true;
     row.gamma_energy = 1.0;
     row.gamma_margin = 0.5;
-    row.p1.assign(static_cast<std::size_t>(ApproachParameterCount(scenario)), 0.0);
+    row.p1.assign(static_cast<std::size_t>(protocol::P1Size(scenario)), 0.0);
     db.CommitResult(table, lease->point.task_id, "w", lease->attempt, {row}, {1e9, 1.0});
   }
   if (!bad_row) return;
