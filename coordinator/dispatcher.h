@@ -31,7 +31,7 @@ namespace spingrasp::coordinator {
 struct DispatchOptions {
   int max_attempts = 3;  // >= 1; attempts (crashes, lost leases, timeouts, failed runs) before a task fails
   double lease_s = 20.0;  // > 0; a lease's length, renewed by heartbeats
-  // How long one attempt may run from its lease (task_codec.h: "Attempt deadline"), whatever the
+  // How long one attempt may run from its lease (protocol/solver_options.h: "Attempt deadline"), whatever the
   // heartbeats say; nullopt: no deadline. The service always sets one.
   std::optional<double> attempt_timeout_s;
   bool IsValid(std::string* why) const;

@@ -16,7 +16,8 @@ namespace {
 using runtime::General;
 
 std::string OutsideRange(const char* field, double v, double lo, double hi) {
-  return std::string("PlanRequest.") + field + ": " + General(v) + " is outside [" + General(lo) + ", " + General(hi) + "]";
+  return std::string("PlanRequest.") + field + ": " + General(v) + " is outside [" + General(lo) + ", " + General(hi) +
+         "]";
 }
 }  // namespace
 
@@ -36,7 +37,8 @@ std::string CheckPlanRequest(const spingrasp_msg_PlanRequest& r, const RequestLi
     for (double v : r.angular_velocity_rad_s) w += v * v;
     const double max_rate = limits.max_spin_deg_s * M_PI / 180.0;
     if (std::sqrt(w) > max_rate) {
-      return "PlanRequest.angular_velocity_rad_s: |omega| = " + General(std::sqrt(w)) + " rad/s exceeds " + General(max_rate);
+      return "PlanRequest.angular_velocity_rad_s: |omega| = " + General(std::sqrt(w)) + " rad/s exceeds " +
+             General(max_rate);
     }
   }
   if (r.prediction_window_s < min_window_s || r.prediction_window_s > limits.max_prediction_window_s) {
@@ -82,7 +84,8 @@ void InitPlanRequest(spingrasp_msg_PlanRequest* r, const std::string& client_id,
   for (double& v : r->angular_velocity_rad_s) v = 0.0;
 }
 
-void SetCardanState(spingrasp_msg_PlanRequest* r, double phi1_deg, double phi2_deg, double phi3_deg, double spin_deg_s) {
+void SetCardanState(spingrasp_msg_PlanRequest* r, double phi1_deg, double phi2_deg, double phi3_deg,
+                    double spin_deg_s) {
   r->kind = spingrasp_msg_TARGET_CARDAN;
   r->phi1_deg = phi1_deg;
   r->phi2_deg = phi2_deg;
@@ -143,8 +146,10 @@ void FillPlanReply(const spingrasp_msg_PlanRequest& request, const OnlinePlanRes
   reply->grasp_time_s = result.grasp_time_s;
   reply->mating_point_x = result.mating_point(0);
   reply->mating_point_z = result.mating_point(1);
-  dds::SetSequence(reply->p1, std::vector<double>(result.p1.data(), result.p1.data() + result.p1.size()), "PlanReply.p1");
-  dds::SetSequence(reply->p3, std::vector<double>(result.p3.data(), result.p3.data() + result.p3.size()), "PlanReply.p3");
+  dds::SetSequence(reply->p1, std::vector<double>(result.p1.data(), result.p1.data() + result.p1.size()),
+                   "PlanReply.p1");
+  dds::SetSequence(reply->p3, std::vector<double>(result.p3.data(), result.p3.data() + result.p3.size()),
+                   "PlanReply.p3");
   reply->gamma_energy = result.gamma_energy;
   reply->gamma_margin = result.validation.gamma_margin;
   reply->min_signed_distance = result.validation.least_distance;

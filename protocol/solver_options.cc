@@ -59,10 +59,9 @@ nlohmann::json SolverOptionsToJson(const SolverOptions& o, const std::string& pr
 
 SolverOptions SolverOptionsFromJson(const nlohmann::json& json) {
   if (!json.is_object()) throw std::invalid_argument("solver_options: must be a JSON object, got " + json.dump());
-  static const std::set<std::string> known = {"preset",         "tolerance",    "constraint_tolerance",
-                                              "acceptable_tolerance", "acceptable_iterations",
-                                              "max_iterations", "max_cpu_time_s", "lbfgs_memory",
-                                              "mu_strategy"};
+  static const std::set<std::string> known = {
+      "preset",         "tolerance",      "constraint_tolerance", "acceptable_tolerance", "acceptable_iterations",
+      "max_iterations", "max_cpu_time_s", "lbfgs_memory",         "mu_strategy"};
   for (const auto& item : json.items()) {
     if (known.count(item.key()) == 0) Bad(item.key(), "unknown field (another build's options?)");
   }
@@ -115,10 +114,12 @@ SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const nlohmann::
 }
 
 double DefaultAttemptTimeoutS(int n_starts, const SolverOptions& solver) {
-  if (n_starts < 1) throw std::invalid_argument("DefaultAttemptTimeoutS: n_starts must be >= 1, got " + std::to_string(n_starts));
+  if (n_starts < 1)
+    throw std::invalid_argument("DefaultAttemptTimeoutS: n_starts must be >= 1, got " + std::to_string(n_starts));
   std::string why;
   if (!solver.IsValid(&why)) throw std::invalid_argument("DefaultAttemptTimeoutS: solver options: " + why);
-  return std::min(n_starts * kSolvesPerStart * solver.max_cpu_time_s * kWallPerCpu + kAttemptSlackS, kMaxAttemptTimeoutS);
+  return std::min(n_starts * kSolvesPerStart * solver.max_cpu_time_s * kWallPerCpu + kAttemptSlackS,
+                  kMaxAttemptTimeoutS);
 }
 
 void CheckAttemptTimeout(double seconds, const std::string& what) {

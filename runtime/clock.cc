@@ -3,9 +3,7 @@
 
 namespace spingrasp::runtime {
 
-double UnixNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
+double UnixNow() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
 SteadyTime Later(SteadyTime t, double seconds) {
   return t + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(seconds));

@@ -7,9 +7,8 @@
 namespace spingrasp {
 
 /// Every SolveStatus, in declaration order.
-inline constexpr SolveStatus kAllSolveStatuses[] = {SolveStatus::kSolved,         SolveStatus::kAcceptable,
-                                                    SolveStatus::kInfeasible,     SolveStatus::kIterationLimit,
-                                                    SolveStatus::kTimeLimit,      SolveStatus::kEvaluationError,
-                                                    SolveStatus::kSolverError};
+inline constexpr SolveStatus kAllSolveStatuses[] = {
+    SolveStatus::kSolved,    SolveStatus::kAcceptable,      SolveStatus::kInfeasible, SolveStatus::kIterationLimit,
+    SolveStatus::kTimeLimit, SolveStatus::kEvaluationError, SolveStatus::kSolverError};
 
 }  // namespace spingrasp
