@@ -1,5 +1,7 @@
-// Database: every sqlite3 call of the project. Return codes go through Connection::Check / Fail, the
-// one place that turns them into SqliteError; statements are prepared once per connection and reused.
+// Database's operations: the SQL, the row readers, opening and migrating, and every public method,
+// on the connection, statements and transactions of connection.h and the checks of validation.h.
+// Return codes go through Connection::Check / Fail, the one place that turns them into SqliteError;
+// statements are prepared once per connection and reused.
 #include "storage/database.h"
 
 #include <sqlite3.h>
@@ -18,7 +20,9 @@
 #include <utility>
 
 #include "runtime/clock.h"
+#include "storage/connection.h"
 #include "storage/schema.h"
+#include "storage/validation.h"
 
 namespace spingrasp::storage {
 
@@ -56,504 +60,32 @@ std::string_view ToString(CommitOutcome outcome) {
   return "";
 }
 
-namespace internal {
-
-struct StatementDeleter {
-  void operator()(sqlite3_stmt* statement) const noexcept { sqlite3_finalize(statement); }
-};
-
-class Connection {
- public:
-  Connection() = default;
-  Connection(const Connection&) = delete;
-  Connection& operator=(const Connection&) = delete;
-  ~Connection() {
-    statements_.clear();  // Finalize before closing, or sqlite3_close_v2 defers the close.
-    if (db != nullptr) sqlite3_close_v2(db);
-  }
-
-  // The one translation of a sqlite3 result code into an exception.
-  [[noreturn]] void Fail(int rc, const char* sql) const {
-    const int extended = db != nullptr ? sqlite3_extended_errcode(db) : rc;
-    // sqlite3_errmsg describes the connection's last error, which is rc's unless rc came from a call
-    // that does not set it; fall back to the code's generic text then.
-    std::string message = db != nullptr && (extended & 0xff) == (rc & 0xff)
-                              ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
-    const int code = rc & 0xff;
-    throw SqliteError(code, (extended & 0xff) == code ? extended : rc, std::move(message),
-                      sql != nullptr ? sql : "", std::string(operation) + " on '" + path + "'");
-  }
-  void Check(int rc, const char* sql) const {
-    if (rc != SQLITE_OK) Fail(rc, sql);
-  }
-
-  // Prepared once per connection (keyed by the SQL constant's address), then reused.
-  sqlite3_stmt* Prepare(const char* sql) {
-    auto found = statements_.find(sql);
-    if (found != statements_.end()) return found->second.get();
-    sqlite3_stmt* statement = nullptr;
-    const int rc = sqlite3_prepare_v3(db, sql, -1, SQLITE_PREPARE_PERSISTENT, &statement, nullptr);
-    if (rc != SQLITE_OK) {
-      sqlite3_finalize(statement);
-      Fail(rc, sql);
-    }
-    statements_.emplace(sql, std::unique_ptr<sqlite3_stmt, StatementDeleter>(statement));
-    return statement;
-  }
-
-  // Multi-statement SQL with no parameters (migrations, PRAGMAs of our own constants).
-  void Exec(const char* sql) {
-    char* message = nullptr;
-    const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &message);
-    sqlite3_free(message);  // The same text is available from sqlite3_errmsg in Fail.
-    Check(rc, sql);
-  }
-
-  void CrashPoint(std::string_view point) const {
-    if (crash_hook) crash_hook(point);
-  }
-
-  // Opens `path` (read-only connections: as a URI, immutable=1 when `immutable`), replacing any
-  // handle held; the caller applies the PRAGMAs.
-  void OpenHandle(bool immutable_open) {
-    statements_.clear();
-    if (db != nullptr) sqlite3_close_v2(db);
-    db = nullptr;
-    immutable = immutable_open;
-    int flags = (read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) | SQLITE_OPEN_EXRESCODE;
-    std::string name = path;
-    if (immutable_open) {
-      flags |= SQLITE_OPEN_URI;
-      name = "file:" + UriPath(path) + "?mode=ro&immutable=1";
-    }
-    const int rc = sqlite3_open_v2(name.c_str(), &db, flags, nullptr);
-    if (rc != SQLITE_OK) Fail(rc, nullptr);  // ~Connection closes the handle sqlite returned.
-    Check(sqlite3_busy_timeout(db, busy_timeout_ms), nullptr);
-  }
-
-  // A path as the path part of a file: URI (RFC 3986 percent-encoding of what a URI gives meaning).
-  static std::string UriPath(const std::string& raw) {
-    std::string out;
-    for (const unsigned char ch : raw) {
-      if (ch == '%' || ch == '?' || ch == '#' || ch <= 0x20 || ch >= 0x7f) {
-        static const char kHex[] = "0123456789ABCDEF";
-        out += '%';
-        out += kHex[ch >> 4];
-        out += kHex[ch & 0xf];
-      } else {
-        out += static_cast<char>(ch);
-      }
-    }
-    return out;
-  }
-
-  sqlite3* db = nullptr;
-  std::string path;
-  bool read_only = false;
-  // Read-only connection opened with immutable=1 (no locks, no WAL): its folder took no -shm/-wal
-  // file and no writer was active. Read transactions reopen it normally once a -wal file appears.
-  bool immutable = false;
-  int busy_timeout_ms = 5000;
-  const char* operation = "open";  // Public operation in progress, for error messages.
-  std::function<void(std::string_view)> crash_hook;
-
- private:
-  std::unordered_map<const char*, std::unique_ptr<sqlite3_stmt, StatementDeleter>> statements_;
-};
-
-}  // namespace internal
-
 namespace {
 
 using internal::Connection;
+using internal::DumpJson;
+using internal::DumpVector;
+using internal::EncodedStart;
+using internal::FileExists;
+using internal::Invalid;
+using internal::Number;
+using internal::ParseJson;
+using internal::ParseTableStatus;
+using internal::ParseTaskState;
+using internal::ParseVector;
+using internal::RequireFinite;
+using internal::RequireFiniteJson;
+using internal::RequireMaxAttempts;
+using internal::RequireNonEmpty;
+using internal::RequireNonNegative;
+using internal::SeedFromSql;
+using internal::SeedToSql;
+using internal::Statement;
+using internal::Transaction;
+using internal::ValidatePoints;
+using internal::ValidateSpec;
+using internal::ValidateStarts;
 using runtime::UnixNow;
-
-// ------------------------------------------------------------------------------------------------
-// Statement use and transactions.
-
-// One use of a cached statement: bind, step, read columns; reset and unbound on scope exit, so no
-// statement keeps a read snapshot open after its operation.
-class Statement {
- public:
-  Statement(Connection& connection, const char* sql)
-      : connection_(connection), sql_(sql), statement_(connection.Prepare(sql)) {
-    assert(!sqlite3_stmt_busy(statement_) && "statement already in use");
-  }
-  ~Statement() {
-    sqlite3_reset(statement_);  // Its code repeats the failed step's, which was already reported.
-    sqlite3_clear_bindings(statement_);
-  }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-
-  Statement& BindInt(int index, std::int64_t value) {
-    connection_.Check(sqlite3_bind_int64(statement_, index, value), sql_);
-    return *this;
-  }
-  Statement& BindReal(int index, double value) {
-    assert(std::isfinite(value) && "validate before binding: sqlite stores NaN as NULL");
-    connection_.Check(sqlite3_bind_double(statement_, index, value), sql_);
-    return *this;
-  }
-  Statement& BindText(int index, std::string_view value) {
-    connection_.Check(sqlite3_bind_text64(statement_, index, value.data(), value.size(),
-                                          SQLITE_TRANSIENT, SQLITE_UTF8),
-                      sql_);
-    return *this;
-  }
-  Statement& BindNull(int index) {
-    connection_.Check(sqlite3_bind_null(statement_, index), sql_);
-    return *this;
-  }
-  Statement& BindOptionalReal(int index, const std::optional<double>& value) {
-    return value ? BindReal(index, *value) : BindNull(index);
-  }
-  Statement& BindOptionalText(int index, const std::optional<std::string>& value) {
-    return value ? BindText(index, *value) : BindNull(index);
-  }
-
-  // True when a row is available, false when the statement is done.
-  bool Step() {
-    const int rc = sqlite3_step(statement_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    connection_.Fail(rc, sql_);
-  }
-  // Runs a statement that returns no rows.
-  void Run() {
-    if (Step()) {
-      throw StorageError(std::string(connection_.operation) + ": statement returned a row: " + sql_);
-    }
-  }
-
-  bool IsNull(int column) const { return sqlite3_column_type(statement_, column) == SQLITE_NULL; }
-  std::int64_t Int(int column) const { return sqlite3_column_int64(statement_, column); }
-  double Real(int column) const { return sqlite3_column_double(statement_, column); }
-  sqlite3_stmt* statement() const { return statement_; }
-  std::string Text(int column) const {
-    const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(statement_, column));
-    const int bytes = sqlite3_column_bytes(statement_, column);
-    return text != nullptr ? std::string(text, static_cast<std::size_t>(bytes)) : std::string();
-  }
-  std::optional<double> OptionalReal(int column) const {
-    return IsNull(column) ? std::nullopt : std::optional<double>(Real(column));
-  }
-  std::optional<std::string> OptionalText(int column) const {
-    return IsNull(column) ? std::nullopt : std::optional<std::string>(Text(column));
-  }
-
- private:
-  Connection& connection_;
-  const char* sql_;
-  sqlite3_stmt* statement_;
-};
-
-constexpr char kSqlBeginRead[] = "BEGIN DEFERRED";
-constexpr char kSqlBeginWrite[] = "BEGIN IMMEDIATE";
-constexpr char kSqlCommit[] = "COMMIT";
-
-// RAII transaction: BEGIN IMMEDIATE for writers (takes the write lock up front, so a writer never
-// fails half-way with SQLITE_BUSY on lock upgrade), BEGIN DEFERRED for readers. Rolls back unless
-// committed. Also names the public operation for error messages.
-constexpr char kSqlQueryOnlyOn[] = "PRAGMA query_only = ON";
-constexpr char kSqlForeignKeysOnForReopen[] = "PRAGMA foreign_keys = ON";
-
-bool FileExists(const std::string& path) {
-  struct stat st {};
-  return stat(path.c_str(), &st) == 0;
-}
-
-// An immutable connection reads the main file as it was; once a writer has started (its -wal file
-// exists, and with it the -shm), a normal read-only connection can and must be used instead.
-void LeaveImmutableIfWritten(Connection& connection) {
-  if (!FileExists(connection.path + "-wal")) return;
-  connection.OpenHandle(false);
-  connection.Exec(kSqlQueryOnlyOn);
-  connection.Exec(kSqlForeignKeysOnForReopen);
-}
-
-class Transaction {
- public:
-  enum class Kind { kRead, kWrite };
-
-  Transaction(Connection& connection, Kind kind, const char* operation)
-      : connection_(connection), kind_(kind), outer_operation_(connection.operation) {
-    if (kind == Kind::kWrite && connection.read_only) {
-      throw ReadOnlyError(std::string(operation) + ": database '" + connection.path +
-                          "' is open read-only");
-    }
-    assert(sqlite3_get_autocommit(connection.db) && "operations do not nest");
-    if (connection.immutable) LeaveImmutableIfWritten(connection);
-    connection_.operation = operation;
-    try {
-      Statement(connection_, kind == Kind::kWrite ? kSqlBeginWrite : kSqlBeginRead).Run();
-    } catch (...) {
-      connection_.operation = outer_operation_;
-      throw;
-    }
-    active_ = true;
-  }
-
-  ~Transaction() {
-    // COMMIT may have failed, or sqlite may have rolled back already (e.g. SQLITE_FULL).
-    if (active_ && !sqlite3_get_autocommit(connection_.db)) {
-      sqlite3_exec(connection_.db, "ROLLBACK", nullptr, nullptr, nullptr);
-    }
-    connection_.operation = outer_operation_;
-  }
-  Transaction(const Transaction&) = delete;
-  Transaction& operator=(const Transaction&) = delete;
-
-  void Commit() {
-    assert(active_);
-    if (kind_ == Kind::kWrite && connection_.crash_hook) {
-      connection_.CrashPoint(std::string(connection_.operation) + "/before-commit");
-    }
-    Statement(connection_, kSqlCommit).Run();
-    active_ = false;
-  }
-
- private:
-  Connection& connection_;
-  Kind kind_;
-  const char* outer_operation_;
-  bool active_ = false;
-};
-
-// ------------------------------------------------------------------------------------------------
-// Validation and conversions.
-
-std::string Number(double value) {
-  std::ostringstream out;
-  out << std::setprecision(17) << value;
-  return out.str();
-}
-
-[[noreturn]] void Invalid(std::string_view operation, const std::string& message) {
-  throw std::invalid_argument(std::string(operation) + ": " + message);
-}
-
-void RequireFinite(std::string_view operation, const std::string& field, double value) {
-  if (!std::isfinite(value)) Invalid(operation, field + " is " + Number(value) + ", must be finite");
-}
-
-void RequireNonNegative(std::string_view operation, const std::string& field, double value) {
-  RequireFinite(operation, field, value);
-  if (value < 0) Invalid(operation, field + " is " + Number(value) + ", must be >= 0");
-}
-
-void RequireNonEmpty(std::string_view operation, const std::string& field, const std::string& value) {
-  if (value.empty()) Invalid(operation, field + " is empty");
-}
-
-void RequireMaxAttempts(std::string_view operation, int max_attempts) {
-  if (max_attempts < 1) {
-    Invalid(operation, "max_attempts is " + std::to_string(max_attempts) + ", must be >= 1");
-  }
-}
-
-void RequireFiniteJson(std::string_view operation, const std::string& field,
-                       const nlohmann::json& value) {
-  if (value.is_number_float()) {
-    RequireFinite(operation, field, value.get<double>());
-  } else if (value.is_array()) {
-    for (std::size_t i = 0; i < value.size(); ++i) {
-      RequireFiniteJson(operation, field + "[" + std::to_string(i) + "]", value[i]);
-    }
-  } else if (value.is_object()) {
-    for (const auto& item : value.items()) {
-      RequireFiniteJson(operation, field + "." + item.key(), item.value());
-    }
-  }
-}
-
-// Canonical text (nlohmann sorts object keys); throws for invalid UTF-8 strings.
-std::string DumpJson(std::string_view operation, const std::string& field,
-                     const nlohmann::json& value) {
-  RequireFiniteJson(operation, field, value);
-  try {
-    return value.dump();
-  } catch (const nlohmann::json::exception& e) {
-    Invalid(operation, field + " cannot be written as JSON: " + e.what());
-  }
-}
-
-// A JSON array of finite numbers. nlohmann writes doubles so that they read back bit-identical.
-std::string DumpVector(std::string_view operation, const std::string& field,
-                       const std::vector<double>& values) {
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    RequireFinite(operation, field + "[" + std::to_string(i) + "]", values[i]);
-  }
-  return nlohmann::json(values).dump();
-}
-
-// Reading back what this class wrote; anything else means the file was edited or damaged.
-nlohmann::json ParseJson(const Connection& connection, const std::string& field,
-                         const std::string& text) {
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw StorageError(std::string(connection.operation) + " on '" + connection.path +
-                       "': stored " + field + " is not valid JSON: " + e.what());
-  }
-}
-
-std::vector<double> ParseVector(const Connection& connection, const std::string& field,
-                                const std::string& text) {
-  const nlohmann::json value = ParseJson(connection, field, text);
-  std::vector<double> result;
-  if (value.is_array()) {
-    result.reserve(value.size());
-    for (const auto& element : value) {
-      if (!element.is_number()) break;
-      result.push_back(element.get<double>());
-    }
-    if (result.size() == value.size()) return result;
-  }
-  throw StorageError(std::string(connection.operation) + " on '" + connection.path + "': stored " +
-                     field + " is not a JSON array of numbers");
-}
-
-// 64-bit seeds are stored as the int64 with the same bits (SQLite integers are signed).
-std::int64_t SeedToSql(std::uint64_t seed) {
-  std::int64_t value;
-  std::memcpy(&value, &seed, sizeof value);
-  return value;
-}
-std::uint64_t SeedFromSql(std::int64_t value) {
-  std::uint64_t seed;
-  std::memcpy(&seed, &value, sizeof seed);
-  return seed;
-}
-
-TableStatus ParseTableStatus(const Connection& connection, const std::string& text) {
-  for (TableStatus status : {TableStatus::kBuilding, TableStatus::kComplete, TableStatus::kFailed}) {
-    if (text == ToString(status)) return status;
-  }
-  throw StorageError(std::string(connection.operation) + ": unknown table status '" + text + "'");
-}
-
-TaskState ParseTaskState(const Connection& connection, const std::string& text) {
-  for (TaskState state :
-       {TaskState::kPending, TaskState::kLeased, TaskState::kDone, TaskState::kFailed}) {
-    if (text == ToString(state)) return state;
-  }
-  throw StorageError(std::string(connection.operation) + ": unknown task state '" + text + "'");
-}
-
-/// A task row of kSqlSelectTask / kSqlSelectTasksInState (same column order).
-TaskRecord ReadTaskRow(const Connection& c, Statement& row, std::int64_t table_id) {
-  TaskRecord task;
-  task.table_id = table_id;
-  task.point = GridPoint{row.Int(0), row.Real(1), row.Real(2), row.Real(3), row.Real(4)};
-  task.state = ParseTaskState(c, row.Text(5));
-  task.attempts = static_cast<int>(row.Int(6));
-  task.worker = row.OptionalText(7);
-  task.lease_deadline = row.OptionalReal(8);
-  task.started_at = row.OptionalReal(9);
-  task.finished_at = row.OptionalReal(10);
-  task.elapsed_s = row.OptionalReal(11);
-  task.error = row.OptionalText(12);
-  task.duplicates = row.Int(13);
-  if (!row.IsNull(14)) task.result_attempt = static_cast<int>(row.Int(14));
-  return task;
-}
-
-void ValidateSpec(std::string_view operation, const TableSpec& spec) {
-  RequireNonEmpty(operation, "name", spec.name);
-  RequireNonEmpty(operation, "scenario_hash", spec.scenario_hash);
-  RequireNonEmpty(operation, "grid_name", spec.grid_name);
-  RequireNonEmpty(operation, "build_version", spec.build_version);
-  if (spec.starts_per_task <= 0) {
-    Invalid(operation,
-            "starts_per_task is " + std::to_string(spec.starts_per_task) + ", must be > 0");
-  }
-  RequireFiniteJson(operation, "grid_spec", spec.grid_spec);
-  RequireFiniteJson(operation, "solver_options", spec.solver_options);
-}
-
-void ValidatePoints(std::string_view operation, const std::vector<GridPoint>& points) {
-  if (points.empty()) Invalid(operation, "the grid has no points");
-  std::set<std::int64_t> task_ids;
-  std::set<std::tuple<double, double, double, double>> keys;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const GridPoint& point = points[i];
-    const std::string field = "points[" + std::to_string(i) + "]";
-    if (point.task_id < 0) {
-      Invalid(operation, field + ".task_id is " + std::to_string(point.task_id) + ", must be >= 0");
-    }
-    RequireFinite(operation, field + ".phi1_deg", point.phi1_deg);
-    RequireFinite(operation, field + ".phi2_deg", point.phi2_deg);
-    RequireFinite(operation, field + ".phi3_deg", point.phi3_deg);
-    RequireFinite(operation, field + ".spin_deg_s", point.spin_deg_s);
-    if (!task_ids.insert(point.task_id).second) {
-      Invalid(operation, field + ".task_id " + std::to_string(point.task_id) + " is repeated");
-    }
-    if (!keys.emplace(point.phi1_deg, point.phi2_deg, point.phi3_deg, point.spin_deg_s).second) {
-      Invalid(operation, field + " (task " + std::to_string(point.task_id) +
-                             ") repeats the key of an earlier grid point");
-    }
-  }
-}
-
-// The JSON text of one start row, computed (and validated) before the transaction.
-struct EncodedStart {
-  std::string p1;
-  std::optional<std::string> p3;
-};
-
-std::vector<EncodedStart> ValidateStarts(std::string_view operation,
-                                         const std::vector<StartRow>& rows) {
-  std::vector<EncodedStart> encoded;
-  encoded.reserve(rows.size());
-  std::set<int> indices;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const StartRow& row = rows[i];
-    const std::string field = "starts[" + std::to_string(i) + "]";
-    if (row.start_index < 0) {
-      Invalid(operation,
-              field + ".start_index is " + std::to_string(row.start_index) + ", must be >= 0");
-    }
-    if (!indices.insert(row.start_index).second) {
-      Invalid(operation, field + ".start_index " + std::to_string(row.start_index) + " is repeated");
-    }
-    RequireNonEmpty(operation, field + ".approach_status", row.approach_status);
-    RequireNonEmpty(operation, field + ".stabilisation_status", row.stabilisation_status);
-    if (row.gamma_energy) RequireFinite(operation, field + ".gamma_energy", *row.gamma_energy);
-    if (row.gamma_margin) RequireFinite(operation, field + ".gamma_margin", *row.gamma_margin);
-    if (row.feasible && !row.gamma_energy) {
-      Invalid(operation, field + ".gamma_energy is missing for a feasible start");
-    }
-    if (row.feasible && !row.gamma_margin) {
-      Invalid(operation, field + ".gamma_margin is missing for a feasible start");
-    }
-    if (row.iterations_approach < 0) {
-      Invalid(operation, field + ".iterations_approach is " +
-                             std::to_string(row.iterations_approach) + ", must be >= 0");
-    }
-    if (row.iterations_stabilisation < 0) {
-      Invalid(operation, field + ".iterations_stabilisation is " +
-                             std::to_string(row.iterations_stabilisation) + ", must be >= 0");
-    }
-    RequireNonNegative(operation, field + ".time_s", row.time_s);
-    if (row.worst_violation) {
-      RequireFinite(operation, field + ".worst_violation", *row.worst_violation);
-    }
-    if (row.found_order < 0) {
-      Invalid(operation,
-              field + ".found_order is " + std::to_string(row.found_order) + ", must be >= 0");
-    }
-    if (row.mating_point) {
-      RequireFinite(operation, field + ".mating_point.x", row.mating_point->x);
-      RequireFinite(operation, field + ".mating_point.z", row.mating_point->z);
-    }
-    EncodedStart text;
-    text.p1 = DumpVector(operation, field + ".p1", row.p1);
-    if (row.p3) text.p3 = DumpVector(operation, field + ".p3", *row.p3);
-    encoded.push_back(std::move(text));
-  }
-  return encoded;
-}
 
 // ------------------------------------------------------------------------------------------------
 // SQL. Every value is a bound parameter; the only text built at run time is PRAGMA user_version /
@@ -695,6 +227,24 @@ constexpr char kSqlLookupFirstV1[] = SPINGRASP_LOOKUP_SELECT("lookup_first_found
 
 // ------------------------------------------------------------------------------------------------
 // Row readers.
+
+/// A task row of kSqlSelectTask / kSqlSelectTasksInState (same column order).
+TaskRecord ReadTaskRow(const Connection& c, Statement& row, std::int64_t table_id) {
+  TaskRecord task;
+  task.table_id = table_id;
+  task.point = GridPoint{row.Int(0), row.Real(1), row.Real(2), row.Real(3), row.Real(4)};
+  task.state = ParseTaskState(c, row.Text(5));
+  task.attempts = static_cast<int>(row.Int(6));
+  task.worker = row.OptionalText(7);
+  task.lease_deadline = row.OptionalReal(8);
+  task.started_at = row.OptionalReal(9);
+  task.finished_at = row.OptionalReal(10);
+  task.elapsed_s = row.OptionalReal(11);
+  task.error = row.OptionalText(12);
+  task.duplicates = row.Int(13);
+  if (!row.IsNull(14)) task.result_attempt = static_cast<int>(row.Int(14));
+  return task;
+}
 
 TableInfo ReadTable(const Connection& connection, const Statement& row) {
   TableInfo info;

@@ -29,7 +29,7 @@
 
 namespace spingrasp::storage {
 namespace internal {
-class Connection;  // sqlite3 handle, statement cache and open-transaction state (database.cc).
+class Connection;  // sqlite3 handle, statement cache and open-transaction state (connection.h).
 }  // namespace internal
 
 // PRAGMA application_id of every SpinGrasp database: 'SPGR'.
