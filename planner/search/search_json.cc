@@ -4,8 +4,10 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <type_traits>
 #include <stdexcept>
+#include <type_traits>
+
+#include "planner/solver/solve_statuses.h"
 
 namespace spingrasp {
 
@@ -65,9 +67,7 @@ T Field(const nlohmann::json& j, const char* name, const std::string& origin) {
 }  // namespace
 
 SolveStatus SolveStatusFromString(const std::string& name) {
-  for (SolveStatus s : {SolveStatus::kSolved, SolveStatus::kAcceptable, SolveStatus::kInfeasible,
-                        SolveStatus::kIterationLimit, SolveStatus::kTimeLimit, SolveStatus::kEvaluationError,
-                        SolveStatus::kSolverError})
+  for (SolveStatus s : kAllSolveStatuses)
     if (name == ToString(s)) return s;
   throw std::invalid_argument("unknown solve status '" + name + "'");
 }
