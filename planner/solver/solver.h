@@ -44,7 +44,7 @@ struct SolverOptions {
   /// validation: every solve of a request gets the same point. Unlike max_cpu_time_s (Ipopt 3.11
   /// counts CPU time, which on a loaded machine runs behind the wall clock) this is wall time. A
   /// point already past is valid (the solve stops at its first iteration); none: no stop. Not in the
-  /// task JSON (coordinator/task_codec.cc): a deadline is not part of a deterministic table task.
+  /// task JSON (protocol/solver_options.cc): a deadline is not part of a deterministic table task.
   std::optional<std::chrono::steady_clock::time_point> deadline;
 
   /// Offline table generation: tight tolerances.
