@@ -596,7 +596,7 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     // Accelerations as the rates' change along the flow over 10 ms, (f(t + d, y + d f) - f) / d: the
     // validator's own measure (rate change between 100 Hz samples). A much shorter d would divide the
     // AD path's round-off (its closed-form partials are not bit-identical to the value path) by d.
-    // Written after the grasp rows.
+    // Stored after the whole block, behind the grasp rows.
     constexpr double kAccelerationDt = 1e-2;
     std::vector<T> accelerations;
     accelerations.reserve(n_acceleration_steps_ * n);
@@ -622,10 +622,6 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
         ComputeSignedDistances(*collision_, robot, data_values, target_.BodyPose(t_next), request, &distances);
         for (int c : tracking_pairs_) StoreDistance(c, distances.pairs[c], row++, derivatives_through_ad_poses);
       }
-      if (k < n_acceleration_steps_) {
-        const State ahead = f(t_next + kAccelerationDt, State(y + T(kAccelerationDt) * k1));
-        for (int j = 0; j < n; ++j) accelerations.push_back(T((ahead(j) - k1(j)) / T(kAccelerationDt)));
-      }
       if (k + 1 == options_.tracking_steps) {
         const Pose<T> X_OE = FramePose(robot, data, scenario_.gripper.tool_frame);
         const Posed X_OG = target_.GraspFramePose(t_next);
@@ -637,9 +633,15 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
         // order, must leave the stabilisation a reachable goal.
         for (int j = 0; j < n; ++j) Store(T(q(j) + T(scenario_.phases.tracking_extension) * qd(j)), row++, out);
         if (grasp_base_rotation_) Store(half_turn_cos2(BaseState<T>(y.template tail<7>())), row++, out);
-        for (const T& a : accelerations) Store(a, row++, out);
+      }
+      // After the grasp rows: evaluating the law ahead leaves `data` at the state 10 ms on, which the
+      // grasp rows' tool pose must not see (with few steps the last step end is inside the blend).
+      if (k < n_acceleration_steps_) {
+        const State ahead = f(t_next + kAccelerationDt, State(y + T(kAccelerationDt) * k1));
+        for (int j = 0; j < n; ++j) accelerations.push_back(T((ahead(j) - k1(j)) / T(kAccelerationDt)));
       }
     }
+    for (const T& a : accelerations) Store(a, row++, out);
   }
 
   // Gamma_energy = integral of (tau . theta_dot)^2, Gauss-Legendre per knot span (smooth inside). The

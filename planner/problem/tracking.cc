@@ -85,7 +85,7 @@ VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target,
   const double ramp = ref.fade_in ? scenario.phases.tracking_ramp : 0.0;
   double sigma = 1.0;
   if (ramp > 0.0 && t < ref.t_start + ramp) {
-    const double u = (t - ref.t_start) / ramp, elapsed = t - ref.t_start;
+    const double elapsed = t - ref.t_start, u = elapsed / ramp;
     sigma = Quintic(u);
     const double sigma_rate = QuinticRate(u) / ramp;
     const Vector3d omega = target.AngularVelocity_O();

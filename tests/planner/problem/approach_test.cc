@@ -186,6 +186,26 @@ TEST(ApproachProblemTest, ConstraintNamesCoverEveryRowAndBoundsAreConsistent) {
   EXPECT_DOUBLE_EQ(gl(problem.num_constraints() - 1), -a_max);
 }
 
+// The acceleration rows evaluate the law 10 ms ahead; the rows before them must not see that state.
+// With one tracking step its end is inside the blend's rows, so the grasp rows are compared with a
+// problem whose acceleration rows are dropped (tracking_acceleration_safety < 0).
+TEST(ApproachProblemTest, AccelerationRowsLeaveTheOtherTrackingRowsUnchanged) {
+  const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
+  ApproachOptions with, without;
+  with.tracking_steps = without.tracking_steps = 1;
+  without.tracking_acceleration_safety = -1.0;
+  ApproachProblem a(Reference(), task, with), b(Reference(), task, without);
+  ASSERT_EQ(a.num_constraints(), b.num_constraints() + Reference().robot.num_joints());
+  const Eigen::VectorXd x = TestPoint(a, 5, true);
+  NlpEvaluation ea, eb;
+  ASSERT_TRUE(a.Evaluate(x, false, &ea));
+  ASSERT_TRUE(b.Evaluate(x, false, &eb));
+  for (int i = 0; i < b.num_constraints(); ++i) {
+    ASSERT_EQ(a.ConstraintName(i), b.ConstraintName(i));
+    EXPECT_EQ(ea.g(i), eb.g(i)) << a.ConstraintName(i);
+  }
+}
+
 TEST(ApproachProblemTest, InitialTrackingRateRowsOnlyWithoutTheTrackingBlock) {
   ApproachOptions stage1;
   stage1.constrain_tracking = false;
