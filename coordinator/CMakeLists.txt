@@ -4,7 +4,7 @@
 
 spingrasp_library(coordinator
   SOURCES grid.cc dispatcher.cc service.cc writer_lock.cc
-  DEPS spingrasp::protocol spingrasp::storage spingrasp::model spingrasp::search spingrasp::runtime yaml-cpp)
+  DEPS spingrasp::protocol spingrasp::storage spingrasp::model spingrasp::search spingrasp::runtime spingrasp::strict_yaml yaml-cpp)
 
 add_executable(spingrasp-coordinator main.cc)
 target_link_libraries(spingrasp-coordinator PRIVATE spingrasp::coordinator CLI11::CLI11)

@@ -17,6 +17,8 @@
 #include "planner/model/scenario_bundle.h"
 #include "planner/model/sha256.h"
 #include "planner/model/urdf_loader.h"
+#include "runtime/strict_yaml.h"
+#include "runtime/text_format.h"
 
 namespace spingrasp {
 namespace {
@@ -46,181 +48,10 @@ constexpr double kMaxForce = 1e5;          // [N], [N m]
 constexpr double kMaxWeight = 1e9;         // cost weights
 constexpr std::size_t kMaxFileBytes = 16u << 20;  // YAML, URDF
 
-std::string Str(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
-std::string LineOf(const YAML::Node& node) {
-  const YAML::Mark mark = node.Mark();
-  if (mark.is_null()) return "";
-  return " (line " + std::to_string(mark.line + 1) + ")";
-}
-
-class YamlMap;
-
-// One value of the YAML document with its dotted path ("target.inertia.ixx", "collision_pairs[3]").
-class YamlValue {
- public:
-  YamlValue(const std::string* file, YAML::Node node, std::string path)
-      : file_(file), node_(std::move(node)), path_(std::move(path)) {}
-
-  const std::string& path() const { return path_; }
-  bool IsSequence() const { return node_.IsSequence(); }
-  bool IsMap() const { return node_.IsMap(); }
-
-  [[noreturn]] void Fail(const std::string& problem) const {
-    throw ScenarioError(*file_, path_, problem + LineOf(node_));
-  }
-
-  double Number() const {
-    if (!node_.IsScalar()) Fail("expected a number, got " + Kind());
-    double v = 0.0;
-    try {
-      v = node_.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail("expected a number, got '" + node_.Scalar() + "'");
-    }
-    if (!std::isfinite(v)) Fail("must be finite, got " + node_.Scalar());
-    return v;
-  }
-  // Every number has an upper bound too (the constants above).
-  double Positive(double hi) const {
-    const double v = Number();
-    if (!(v > 0.0)) Fail("must be positive, got " + Str(v));
-    return AtMost(v, hi);
-  }
-  double NonNegative(double hi) const {
-    const double v = Number();
-    if (v < 0.0) Fail("must be >= 0, got " + Str(v));
-    return AtMost(v, hi);
-  }
-  double Bounded(double bound) const { return InRange(-bound, false, bound); }
-  double AtMost(double v, double hi) const {
-    if (v > hi) Fail("must be at most " + Str(hi) + ", got " + Str(v));
-    return v;
-  }
-  double InRange(double lo, bool lo_open, double hi) const {
-    const double v = Number();
-    if (v < lo || (lo_open && v == lo) || v > hi)
-      Fail("must be in " + std::string(lo_open ? "(" : "[") + Str(lo) + ", " + Str(hi) + "], got " + Str(v));
-    return v;
-  }
-  int Integer() const {
-    if (!node_.IsScalar()) Fail("expected an integer, got " + Kind());
-    try {
-      return node_.as<int>();
-    } catch (const YAML::Exception&) {
-      Fail("expected an integer, got '" + node_.Scalar() + "'");
-    }
-  }
-  int Integer(int lo, int hi) const {
-    const int v = Integer();
-    if (v < lo || v > hi) Fail("must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(v));
-    return v;
-  }
-  bool Boolean() const {
-    if (!node_.IsScalar()) Fail("expected true or false, got " + Kind());
-    try {
-      return node_.as<bool>();
-    } catch (const YAML::Exception&) {
-      Fail("expected true or false, got '" + node_.Scalar() + "'");
-    }
-  }
-  std::string String() const {
-    if (!node_.IsScalar() || node_.Scalar().empty()) Fail("expected a non-empty string, got " + Kind());
-    return node_.Scalar();
-  }
-  std::vector<YamlValue> Items() const {
-    if (!node_.IsSequence()) Fail("expected a list, got " + Kind());
-    std::vector<YamlValue> out;
-    for (std::size_t i = 0; i < node_.size(); ++i)
-      out.emplace_back(file_, node_[i], path_ + "[" + std::to_string(i) + "]");
-    return out;
-  }
-  std::vector<YamlValue> Items(std::size_t expected, const std::string& what) const {
-    std::vector<YamlValue> items = Items();
-    if (items.size() != expected)
-      Fail("expected " + std::to_string(expected) + " values (" + what + "), got " + std::to_string(items.size()));
-    return items;
-  }
-  Vector3d Vector3(const std::string& what, double bound) const {
-    const std::vector<YamlValue> items = Items(3, what);
-    return Vector3d(items[0].Bounded(bound), items[1].Bounded(bound), items[2].Bounded(bound));
-  }
-  YamlMap Map(std::vector<std::string> allowed) const;
-
- private:
-  std::string Kind() const {
-    if (!node_.IsDefined() || node_.IsNull()) return "nothing (null)";
-    if (node_.IsSequence()) return "a list";
-    if (node_.IsMap()) return "a map";
-    return "'" + node_.Scalar() + "'";
-  }
-
-  const std::string* file_;
-  YAML::Node node_;
-  std::string path_;
-};
-
-// A YAML map whose keys are checked against the allowed ones up front, so a misspelt key is reported as
-// unknown rather than as a missing neighbour.
-class YamlMap {
- public:
-  YamlMap(const std::string* file, const YAML::Node& node, const std::string& path, std::vector<std::string> allowed)
-      : file_(file), node_(node), path_(path) {
-    const YamlValue self(file, node, path.empty() ? "(document)" : path);
-    if (!node.IsMap()) self.Fail("expected a map with keys " + Join(allowed));
-    for (const auto& entry : node) {
-      const YAML::Node key = entry.first;
-      if (!key.IsScalar()) self.Fail("map keys must be plain names");
-      const std::string name = key.Scalar();
-      const std::string key_path = Child(name);
-      bool known = false;
-      for (const std::string& a : allowed) known = known || (a == name);
-      if (!known) throw ScenarioError(*file_, key_path, "unknown key (allowed: " + Join(allowed) + ")" + LineOf(key));
-      for (const auto& e : entries_)
-        if (e.first == name) throw ScenarioError(*file_, key_path, "key given twice" + LineOf(key));
-      entries_.emplace_back(name, entry.second);
-    }
-  }
-
-  std::optional<YamlValue> Optional(const std::string& key) const {
-    for (const auto& e : entries_)
-      if (e.first == key) return YamlValue(file_, e.second, Child(key));
-    return std::nullopt;
-  }
-  YamlValue Required(const std::string& key) const {
-    std::optional<YamlValue> v = Optional(key);
-    if (!v) {
-      const YAML::Mark mark = node_.Mark();
-      throw ScenarioError(*file_, Child(key),
-                          "missing" + (mark.is_null() ? std::string()
-                                                      : " (from the map at line " + std::to_string(mark.line + 1) + ")"));
-    }
-    return *v;
-  }
-  bool Has(const std::string& key) const { return Optional(key).has_value(); }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string Child(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  static std::string Join(const std::vector<std::string>& names) {
-    std::string s;
-    for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
-    return s;
-  }
-
-  const std::string* file_;
-  YAML::Node node_;
-  std::string path_;
-  std::vector<std::pair<std::string, YAML::Node>> entries_;
-};
-
-YamlMap YamlValue::Map(std::vector<std::string> allowed) const {
-  return YamlMap(file_, node_, path_, std::move(allowed));
-}
+using runtime::General;
+using runtime::YamlFieldError;
+using runtime::YamlMap;
+using runtime::YamlValue;
 
 const std::vector<std::string> kRootKeys = {"name",    "urdf",       "theta_in_deg", "target",
                                             "phases",  "gripper",    "tolerances",   "collision_pairs",
@@ -245,11 +76,16 @@ std::string UrdfName(const YamlMap& root) {
   return name;
 }
 
+Vector3d ReadVector3(const YamlValue& v, const std::string& what, double bound) {
+  const std::vector<YamlValue> items = v.Items(3, what);
+  return Vector3d(items[0].Bounded(bound), items[1].Bounded(bound), items[2].Bounded(bound));
+}
+
 Posed ReadPose(const YamlMap& map, bool rpy_required) {
   Posed X;
-  X.p = map.Required("xyz").Vector3("x y z in metres", kMaxDistance);
+  X.p = ReadVector3(map.Required("xyz"), "x y z in metres", kMaxDistance);
   std::optional<YamlValue> rpy = rpy_required ? std::optional<YamlValue>(map.Required("rpy_deg")) : map.Optional("rpy_deg");
-  if (rpy) X.R = RotationFromRpy(rpy->Vector3("roll pitch yaw in degrees", kMaxAngleDeg) * kDegToRad);
+  if (rpy) X.R = RotationFromRpy(ReadVector3(*rpy, "roll pitch yaw in degrees", kMaxAngleDeg) * kDegToRad);
   return X;
 }
 
@@ -281,7 +117,7 @@ void ReadPhases(const YamlValue& v, PhaseTimes* p) {
     p->tracking_ramp = x->NonNegative(kMaxTracking);
     // The law must be at full rate before the grasp, or the homing's last part is not tracked.
     if (p->tracking_ramp > 0.8 * p->tracking)
-      x->Fail("must be at most 80% of phases.tracking (" + Str(p->tracking) + " s), got " + Str(p->tracking_ramp));
+      x->Fail("must be at most 80% of phases.tracking (" + General(p->tracking) + " s), got " + General(p->tracking_ramp));
   }
 }
 
@@ -345,17 +181,17 @@ Eigen::VectorXd ReadThetaIn(const YamlValue& v, const MultibodyModel& robot, con
     const double deg = items[j].Bounded(kMaxAngleDeg);
     const double rad = deg * kDegToRad;
     const Body& b = robot.body(j + 1);
-    const std::string joint = "joint '" + b.joint_name + "': " + Str(deg) + " deg";
+    const std::string joint = "joint '" + b.joint_name + "': " + General(deg) + " deg";
     if (rad < b.lower - kLimitSlack || rad > b.upper + kLimitSlack)
-      items[j].Fail(joint + " is outside the joint limits [" + Str(b.lower / kDegToRad) + ", " +
-                    Str(b.upper / kDegToRad) + "] deg");
+      items[j].Fail(joint + " is outside the joint limits [" + General(b.lower / kDegToRad) + ", " +
+                    General(b.upper / kDegToRad) + "] deg");
     if (std::isfinite(b.lower) && std::isfinite(b.upper)) {
       // The approach starts at theta_in, so it must lie inside the approach's reduced range too.
       const double mid = 0.5 * (b.lower + b.upper), half = 0.5 * (b.upper - b.lower) * tol.approach_range_fraction;
       if (rad < mid - half - kLimitSlack || rad > mid + half + kLimitSlack)
-        items[j].Fail(joint + " is outside the approach range [" + Str((mid - half) / kDegToRad) + ", " +
-                      Str((mid + half) / kDegToRad) + "] deg (tolerances.approach_range_fraction " +
-                      Str(tol.approach_range_fraction) + " of the joint range)");
+        items[j].Fail(joint + " is outside the approach range [" + General((mid - half) / kDegToRad) + ", " +
+                      General((mid + half) / kDegToRad) + "] deg (tolerances.approach_range_fraction " +
+                      General(tol.approach_range_fraction) + " of the joint range)");
     }
     theta(j) = rad;
   }
@@ -380,7 +216,7 @@ void ReadTarget(const YamlValue& v, const std::string& urdf_name, TargetSpec* ta
   const Vector3d moments = Eigen::SelfAdjointEigenSolver<Matrix3d>(I).eigenvalues();  // ascending
   if (!(moments(2) > moments(1) * (1.0 + 1e-6)))
     inertia_value.Fail("the major principal axis (the flat-spin axis) must be unique; principal moments " +
-                       Str(moments(0)) + ", " + Str(moments(1)) + ", " + Str(moments(2)));
+                       General(moments(0)) + ", " + General(moments(1)) + ", " + General(moments(2)));
   target->inertia.inertia_com = I;
   target->p_O_com = Vector3d(m.Required("com_distance").Positive(kMaxDistance), 0.0, 0.0);
 
@@ -473,9 +309,8 @@ void ReadPairs(const YamlValue& v, Scenario* s) {
 }
 
 // Everything but content, content_hash and source_path, from the texts.
-Scenario Build(const YAML::Node& doc, const std::string& yaml_label, const std::string& urdf_text,
-               const std::string& urdf_label) {
-  const YamlMap root(&yaml_label, doc, "", kRootKeys);
+Scenario BuildChecked(const YAML::Node& doc, const std::string& urdf_text, const std::string& urdf_label) {
+  const YamlMap root(doc, "", kRootKeys);
   Scenario s;
   s.name = root.Required("name").String();
   s.urdf_name = UrdfName(root);
@@ -494,6 +329,25 @@ Scenario Build(const YAML::Node& doc, const std::string& yaml_label, const std::
   ReadTarget(root.Required("target"), s.urdf_name, &s.target, &s.collision_bodies);
   ReadPairs(root.Required("collision_pairs"), &s);
   return s;
+}
+
+// The reader's errors as ScenarioErrors naming the YAML file (the URDF's are ScenarioErrors already).
+template <typename Read>
+auto ReadYaml(const std::string& yaml_label, Read read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const YamlFieldError& e) {
+    throw ScenarioError(yaml_label, e.field(), e.problem_at_line());
+  }
+}
+
+Scenario Build(const YAML::Node& doc, const std::string& yaml_label, const std::string& urdf_text,
+               const std::string& urdf_label) {
+  return ReadYaml(yaml_label, [&] { return BuildChecked(doc, urdf_text, urdf_label); });
+}
+
+std::string UrdfNameOf(const YAML::Node& doc, const std::string& yaml_label) {
+  return ReadYaml(yaml_label, [&] { return UrdfName(YamlMap(doc, "", kRootKeys)); });
 }
 
 std::string ReadFile(const std::string& path, const std::string& error_file, const std::string& error_field) {
@@ -519,7 +373,7 @@ int Scenario::CollisionBodyIndex(const std::string& body_name) const {
 Scenario LoadScenario(const std::string& yaml_path) {
   const std::string yaml_text = ReadFile(yaml_path, yaml_path, "file");
   const YAML::Node doc = ParseYamlText(yaml_text, yaml_path);
-  const std::string urdf_name = UrdfName(YamlMap(&yaml_path, doc, "", kRootKeys));
+  const std::string urdf_name = UrdfNameOf(doc, yaml_path);
   const std::filesystem::path yaml_fs(yaml_path);
   const std::string urdf_path = (yaml_fs.parent_path() / urdf_name).string();
   const std::string urdf_text = ReadFile(urdf_path, yaml_path, "urdf");
@@ -543,7 +397,7 @@ Scenario ParseScenarioBundle(const std::string& bundle, const std::string& origi
   const BundleFile& yaml = files[0];
   const std::string yaml_label = origin + "[" + yaml.name + "]";
   const YAML::Node doc = ParseYamlText(yaml.text, yaml_label);
-  const std::string urdf_name = UrdfName(YamlMap(&yaml_label, doc, "", kRootKeys));
+  const std::string urdf_name = UrdfNameOf(doc, yaml_label);
   const BundleFile* urdf = nullptr;
   for (std::size_t i = 1; i < files.size(); ++i) {
     if (files[i].name == urdf_name)

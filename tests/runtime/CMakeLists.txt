@@ -1,3 +1,5 @@
 # Unit tests of spingrasp::runtime: no DDS, no SQLite, no planner (fast).
 # The main() helpers of every executable (exception -> exit code, parse errors).
 spingrasp_test(runtime_cli_main_test SOURCES cli_main_test.cc DEPS spingrasp::runtime TIMEOUT 60)
+# The strict YAML reader under the scenario and grid loaders.
+spingrasp_test(runtime_strict_yaml_test SOURCES strict_yaml_test.cc DEPS spingrasp::strict_yaml TIMEOUT 60)
