@@ -11,6 +11,7 @@
 
 #include "planner/dynamics/autodiff.h"
 #include "planner/dynamics/base_twist_sensitivity.h"
+#include "planner/dynamics/numerical_failure.h"
 
 #include <memory>
 
@@ -32,7 +33,7 @@ constexpr long kMaxExtraSteps = 100000;
       << t_end << "] s stopped at t = " << t << " s with step " << h
       << " s (the base dynamics are too stiff or not finite: check the masses and inertias of the model "
          "and the joint trajectory)";
-  throw std::invalid_argument(err.str());
+  throw NumericalFailure(err.str());
 }
 
 }  // namespace

@@ -100,7 +100,8 @@ enum class SampleMode {
 
 /// Integrates the base pose from t0 (state x0) while the joints follow `joints`, with constant system
 /// momentum h_O (about O's origin, in O axes). sample_times must be sorted and inside [t0, t_end];
-/// the integration runs to t_end. Throws std::invalid_argument on bad options or times.
+/// the integration runs to t_end. Throws std::invalid_argument on bad options or times, and
+/// NumericalFailure (planner/dynamics/numerical_failure.h) when the step limit is reached.
 BaseMotionResult IntegrateBaseMotion(const MultibodyModel& model, const JointTrajectoryFn<double>& joints,
                                      const BaseStated& x0, const Vector6d& h_O, double t0, double t_end,
                                      const std::vector<double>& sample_times, SampleMode mode,

@@ -9,6 +9,7 @@
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
 
 #include "planner/collision/collision_world.h"
+#include "planner/dynamics/numerical_failure.h"
 #include "planner/problem/spline_trajectory.h"
 
 namespace spingrasp {
@@ -177,7 +178,7 @@ StabilisationTrajectory SimulateStabilisation(const Scenario& scenario, const St
                             },
                             odeint::max_step_checker(kMaxStepsBetweenSamples));
   } catch (const odeint::odeint_error&) {
-    throw std::invalid_argument("SimulateStabilisation (cross-check): step limit reached: more than " +
+    throw NumericalFailure("SimulateStabilisation (cross-check): step limit reached: more than " +
                                 std::to_string(kMaxStepsBetweenSamples) + " Dormand-Prince steps between two samples after t = " +
                                 std::to_string(index > 0 ? times[index - 1] : times.front()) +
                                 " s (the compound's dynamics are too stiff or not finite)");

@@ -76,7 +76,7 @@ struct StabilisationTrajectory {
 };
 
 /// Dense re-simulation of the stabilisation phase. Throws std::invalid_argument on a bad start, a p3
-/// of the wrong size or bad options.
+/// of the wrong size or bad options; NumericalFailure when the cross-check run reaches its step limit.
 StabilisationTrajectory SimulateStabilisation(const Scenario& scenario, const StabilisationStart& start,
                                               const Eigen::VectorXd& p3,
                                               const StabilisationSimulationOptions& options = StabilisationSimulationOptions());

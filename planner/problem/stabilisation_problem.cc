@@ -9,6 +9,7 @@
 
 #include "planner/collision/collision_world.h"
 #include "planner/dynamics/autodiff.h"
+#include "planner/dynamics/numerical_failure.h"
 #include "planner/problem/nlp_rows.h"
 #include "planner/problem/spline_trajectory.h"
 
@@ -342,7 +343,7 @@ bool StabilisationProblem::StepSequence(const Eigen::VectorXd& x, std::vector<do
   try {
     nominal = IntegrateBaseMotion(compound_.model, traj.AsFunction(), start_.base, compound_.h_O, start_.t_grasp,
                                   t_end(), sample_times_, SampleMode::kStepToSamples, options_.integrator);
-  } catch (const std::exception&) {
+  } catch (const NumericalFailure&) {
     return false;
   }
   sample_step->clear();
@@ -405,7 +406,7 @@ bool StabilisationProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivati
   try {
     if (with_derivatives) EvaluateNonlinear<AdScalar>(x, step_times, sample_step, out);
     else EvaluateNonlinear<double>(x, step_times, sample_step, out);
-  } catch (const std::exception&) {
+  } catch (const NumericalFailure&) {
     return false;
   }
   return std::isfinite(out->f) && out->g.allFinite() && (!with_derivatives || (out->jac_g.allFinite() && out->grad_f.allFinite()));

@@ -9,6 +9,7 @@
 
 #include "planner/dynamics/autodiff.h"
 #include "planner/dynamics/joint_direction_inertia.h"
+#include "planner/dynamics/numerical_failure.h"
 
 namespace spingrasp {
 
@@ -181,7 +182,7 @@ TrackingResult SimulateTracking(const Scenario& scenario, const TargetMotion& ta
         },
         odeint::max_step_checker(kMaxStepsBetweenSamples));
   } catch (const odeint::odeint_error&) {
-    throw std::invalid_argument(
+    throw NumericalFailure(
         "SimulateTracking: step limit reached (more than " + std::to_string(kMaxStepsBetweenSamples) +
         " Dormand-Prince steps between two samples, or no step size that meets the tolerance) after t = " + std::to_string(all.empty() ? t_start : all.back().t) +
         " s (the tracking dynamics are too stiff or not finite: check the model's masses and inertias)");

@@ -80,6 +80,7 @@ struct TrackingResult {
 
 /// Runs the tracking phase (adaptive Dormand-Prince) from theta1 (joints at rest at the end of the
 /// approach) and base state base1 at t0 + t_f1. sample_times: sorted, inside the phase and its extension.
+/// Throws NumericalFailure when the integration reaches its step limit.
 TrackingResult SimulateTracking(const Scenario& scenario, const TargetMotion& target, const Eigen::VectorXd& theta1,
                                 const BaseStated& base1, const std::vector<double>& sample_times,
                                 const TrackingOptions& options = TrackingOptions());

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -181,6 +182,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   int evaluations() const { return evaluations_; }
   int derivative_evaluations() const { return derivative_evaluations_; }
   bool evaluation_failed() const { return evaluation_failed_; }
+  std::exception_ptr evaluate_error() const { return evaluate_error_; }
   double value_time_s() const { return value_time_s_; }
   double derivative_time_s() const { return derivative_time_s_; }
 
@@ -195,8 +197,16 @@ class IpoptAdapter : public Ipopt::TNLP {
     ++evaluations_;
     if (derivatives) ++derivative_evaluations_;
     const auto t0 = std::chrono::steady_clock::now();
-    cached_ok_ = problem_.Evaluate(cached_x_, derivatives, &eval_) && std::isfinite(eval_.f) && eval_.g.allFinite() &&
-                 (!derivatives || (eval_.grad_f.allFinite() && eval_.jac_g.allFinite()));
+    try {
+      cached_ok_ = problem_.Evaluate(cached_x_, derivatives, &eval_) && std::isfinite(eval_.f) && eval_.g.allFinite() &&
+                   (!derivatives || (eval_.grad_f.allFinite() && eval_.jac_g.allFinite()));
+    } catch (...) {
+      // Not a failed evaluation (that returns false) but a bug or a caller's error. Ipopt catches
+      // every exception and returns NonIpopt_Exception_Thrown; SolveNlp rethrows this one.
+      cached_ = false;
+      evaluate_error_ = std::current_exception();
+      throw;
+    }
     (derivatives ? derivative_time_s_ : value_time_s_) +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!cached_ok_) evaluation_failed_ = true;
@@ -225,6 +235,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   Eigen::VectorXd xl_, xu_, gl_, gu_;
   Eigen::VectorXd cached_x_;
   bool cached_ = false, cached_ok_ = false, evaluation_failed_ = false;
+  std::exception_ptr evaluate_error_;
   NlpEvaluation eval_;
   PrimalDual final_;
   double final_f_ = NAN;
@@ -392,6 +403,7 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
     return result;
   }
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
+  if (nlp->evaluate_error()) std::rethrow_exception(nlp->evaluate_error());
   result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   result.status = Translate(status, nlp->evaluation_failed());
   result.message = IpoptStatusName(status);

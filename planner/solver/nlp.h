@@ -24,8 +24,9 @@ class NlpProblem {
   virtual int num_constraints() const = 0;
   virtual void VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const = 0;
   virtual void ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const = 0;
-  /// Evaluates f and g at x, and grad_f, jac_g when with_derivatives. Throws only on caller errors;
-  /// a numerically failed evaluation returns false (the solver then backtracks).
+  /// Evaluates f and g at x, and grad_f, jac_g when with_derivatives. Throws only on caller errors
+  /// and bugs (SolveNlp rethrows them); a numerically failed evaluation returns false (the solver
+  /// then backtracks).
   virtual bool Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) = 0;
   /// Human-readable name of constraint i, for reports ("collision[via 12](link6, panel_left)").
   virtual std::string ConstraintName(int i) const { return "g[" + std::to_string(i) + "]"; }

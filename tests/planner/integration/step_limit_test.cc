@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "planner/dynamics/numerical_failure.h"
 #include "planner/integration/base_motion.h"
 #include "tests/support/random_chain.h"
 
@@ -37,7 +38,7 @@ void ExpectStepLimit(SampleMode mode) {
     IntegrateBaseMotion(model, FastOscillation(model.num_joints(), 1e5), x0, Vector6d::Zero(), 0.0, 10.0, samples, mode,
                         BaseMotionOptions());
     FAIL() << "integrated a 16 kHz oscillation over 10 s without reaching the step limit";
-  } catch (const std::invalid_argument& e) {
+  } catch (const NumericalFailure& e) {  // what the NLPs treat as a failed evaluation
     const std::string what = e.what();
     EXPECT_NE(what.find("step limit reached"), std::string::npos) << what;
     EXPECT_NE(what.find("[0, 10] s"), std::string::npos) << what;
