@@ -71,7 +71,7 @@ class CollisionWorld {
   std::vector<std::unique_ptr<internal::FclShape>> fcl_shapes_;  ///< for DistanceMethod::kFcl
 };
 
-/// What to compute (options in, STYLE 5/7).
+/// What to compute: the options of ComputeSignedDistances (checked by IsValid).
 struct SignedDistanceRequest {
   /// Fill SignedDistanceResult::gradient (only with the MultibodyData overload).
   bool compute_gradient = false;

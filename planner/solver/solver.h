@@ -1,4 +1,4 @@
-// Solving an NlpProblem with Ipopt: options in, result out (STYLE 4-5). The Ipopt TNLP adapter is an
+// Solving an NlpProblem with Ipopt: an options struct in, a result struct out. The Ipopt TNLP adapter is an
 // implementation detail (ipopt_adapter.cc); nothing else includes Ipopt headers.
 //
 // Ipopt 3.11 with MUMPS is not thread-safe: at most one solve per process at a time (parallel starts

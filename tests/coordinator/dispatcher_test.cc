@@ -1,6 +1,6 @@
 // The dispatch state machine on an in-memory database: leases and re-sends, renewals, expiry and
-// lost workers, bounded retries, and the verdict on every kind of result (STYLE 9: each protocol
-// transition asserted, like beanstalkd's testserv.c).
+// lost workers, bounded retries, and the verdict on every kind of result (each protocol transition
+// asserted, like beanstalkd's testserv.c).
 #include "coordinator/dispatcher.h"
 
 #include <gtest/gtest.h>
