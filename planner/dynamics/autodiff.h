@@ -12,6 +12,8 @@
 #include <Eigen/Core>
 #include <unsupported/Eigen/AutoDiff>
 
+#include "planner/dynamics/spatial.h"
+
 namespace spingrasp {
 
 constexpr int kMaxAdDirections = 16;
@@ -20,6 +22,17 @@ using AdScalar = Eigen::AutoDiffScalar<AdDerivatives>;
 
 inline double ValueOf(double x) { return x; }
 inline double ValueOf(const AdScalar& x) { return x.value(); }
+
+/// The values of a vector or matrix of AdScalar (or double), the derivatives dropped.
+template <typename Derived>
+Eigen::Matrix<double, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime> ValuesOf(const Eigen::MatrixBase<Derived>& m) {
+  return m.unaryExpr([](const typename Derived::Scalar& v) { return ValueOf(v); });
+}
+/// The value part of a pose of AdScalar (or double): what double-precision kinematics and reports use.
+template <typename T>
+Posed PoseValueOf(const Pose<T>& X) {
+  return Posed(ValuesOf(X.R), ValuesOf(X.p));
+}
 
 /// Throws unless n directions fit in AdScalar.
 inline void CheckAdDirections(int n) {

@@ -21,11 +21,6 @@ using problem_internal::GaussLegendre;
 using problem_internal::Lift;
 using problem_internal::Store;
 
-template <typename T>
-Posed ValuePose(const Pose<T>& X) {
-  return Posed(X.R.unaryExpr([](const T& v) { return ValueOf(v); }), X.p.unaryExpr([](const T& v) { return ValueOf(v); }));
-}
-
 void CheckFinite(const Eigen::Ref<const Eigen::MatrixXd>& v, const char* name) {
   if (!v.allFinite()) throw std::invalid_argument(std::string("StabilisationStart: ") + name + " is not finite");
 }
@@ -438,7 +433,7 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
     states = ReplayBaseMotion<T>(model, data, fn, x0, h_O, step_times);
   }
   auto base_at_sample = [&](int s) -> const BaseState<T>& { return s < 0 ? x0 : states[sample_step[s]]; };
-  diagnostics_.base_final = states.back().unaryExpr([](const T& v) { return ValueOf(v); });
+  diagnostics_.base_final = ValuesOf(states.back());
 
   const Pose<T> X_BT = compound_.X_BT.Cast<T>();
   std::vector<Posed> X_O_bodies(model.num_bodies());
@@ -454,10 +449,10 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
     const Pose<T> X_OB = PoseOfState<T>(base_at_sample(via_sample_[k]));
     if (k > 0 && n_pairs_ > 0) {
       ForwardKinematics(model, data, X_OB, js.q);
-      for (int b = 0; b < model.num_bodies(); ++b) X_O_bodies[b] = ValuePose(data.X_O[b]);
+      for (int b = 0; b < model.num_bodies(); ++b) X_O_bodies[b] = PoseValueOf(data.X_O[b]);
       // During the hold the Target rides on the holding body.
       const Pose<T> X_OT = data.X_O[compound_.body] * X_BT;
-      const Posed X_OT_value = ValuePose(X_OT);
+      const Posed X_OT_value = PoseValueOf(X_OT);
       data_values.X_O = X_O_bodies;
       ComputeSignedDistances(*world_, model, data_values, X_OT_value, request, &distances);
       for (int c = 0; c < n_pairs_; ++c, ++row) {
