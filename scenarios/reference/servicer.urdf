@@ -1,7 +1,8 @@
 <?xml version="1.0"?>
 <!--
-  SpinGrasp reference Servicer: a 1.2 m, 200 kg bus carrying a 7-DOF S-R-S arm (joint axes z y z y z y z,
-  like the DLR/KUKA lightweight arm, scaled to 1.8 m reach from the shoulder) and a parallel gripper.
+  SpinGrasp reference Servicer: a 1.2 m, 200 kg bus with two 15 kg solar wings, carrying a 7-DOF S-R-S
+  arm (joint axes z y z y z y z, like the DLR/KUKA lightweight arm, scaled to 1.8 m reach from the
+  shoulder) and a parallel gripper.
   Values and reasons: README.md beside this file.
 
   Conventions
@@ -29,6 +30,45 @@
     <collision name="servicer_bus">
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><box size="1.2 1.2 1.2"/></geometry>
+    </collision>
+  </link>
+
+  <!-- Solar wings along +-z of the bus (in the orbital plane, edge-on to the Target at +x), rigid on
+       their yokes for the manoeuvre: each a 1.0 m x 3.0 m panel of 15 kg (5 kg/m^2 with hinges and
+       yoke), from 0.65 m to 3.65 m off the bus centre. They raise the Servicer's inertia about x and y,
+       the axes the arm's swing turns the bus about, to about 240 kg m^2 (README.md: the base-turn
+       study). Fixed joints: the loader merges them into the bus body. -->
+  <joint name="servicer_wing_pos_mount" type="fixed">
+    <parent link="servicer_bus"/>
+    <child link="servicer_wing_pos"/>
+    <origin xyz="0 0 2.15" rpy="0 0 0"/>
+  </joint>
+  <link name="servicer_wing_pos">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="15.0"/>
+      <!-- thin uniform plate 1.0 (x) x 0.03 (y) x 3.0 (z) m: m/12 (b^2 + c^2) -->
+      <inertia ixx="11.2511" ixy="0" ixz="0" iyy="12.5" iyz="0" izz="1.2511"/>
+    </inertial>
+    <collision name="servicer_wing_pos">
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="1.0 0.03 3.0"/></geometry>
+    </collision>
+  </link>
+  <joint name="servicer_wing_neg_mount" type="fixed">
+    <parent link="servicer_bus"/>
+    <child link="servicer_wing_neg"/>
+    <origin xyz="0 0 -2.15" rpy="0 0 0"/>
+  </joint>
+  <link name="servicer_wing_neg">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="15.0"/>
+      <inertia ixx="11.2511" ixy="0" ixz="0" iyy="12.5" iyz="0" izz="1.2511"/>
+    </inertial>
+    <collision name="servicer_wing_neg">
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="1.0 0.03 3.0"/></geometry>
     </collision>
   </link>
 

@@ -1,5 +1,6 @@
 // The collision model and the Target motion on the reference scenario (scenarios/reference): the
-// world builds from the loaded file, the initial arm configuration clears the Servicer's own bus, the
+// world builds from the loaded file, the initial arm configuration clears the Servicer's own bus, every
+// arm body that can reach a bus-fixed body is a checked pair, the
 // distance gradients match finite differences at the initial and at random in-limit configurations,
 // and the Target's major axis and Cardan placement behave as docs/requirements.md says.
 #include <algorithm>
@@ -8,6 +9,8 @@
 #include <cstdlib>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -122,6 +125,45 @@ TEST(ReferenceScenario, TargetSpinAxisAndCardanPlacement) {
     const Vector3d phi = CardanAnglesOf(s.target, m.Orientation(s.phases.GraspTime()));
     EXPECT_LT(std::abs(std::remainder(phi(2) - phi3 * kDeg, 2.0 * 3.14159265358979323846)), 1e-9);
   }
+}
+
+// The pair list is complete for the Servicer's own bodies: every arm body that is not checked against a
+// body fixed on the bus (the bus box, the solar wings) keeps a positive distance from it anywhere in the
+// joint limits. The two move together with the base, so joint angles alone decide; seeded random
+// configurations over the full range (the stabilisation's) stand in for the box. A pair that fails here
+// must be added to scenario.yaml (build/bin/self_clearance gives the least distance of every pair).
+TEST(ReferenceScenario, UncheckedArmServicerPairsCannotTouch) {
+  const Scenario s = LoadReference();
+  const CollisionWorld world(s);
+  const Eigen::VectorXd lo = s.robot.LowerLimits(), hi = s.robot.UpperLimits();
+  std::vector<std::pair<int, int>> unchecked;
+  for (int a = 0; a < world.num_bodies(); ++a)
+    for (int b = 0; b < world.num_bodies(); ++b) {
+      const CollisionBody &arm = world.body(a), &bus = world.body(b);
+      if (arm.on_target || bus.on_target || arm.robot_body <= 0 || bus.robot_body != 0) continue;
+      bool checked = false;
+      for (const CollisionPair& p : world.pairs()) checked |= (p.a == a && p.b == b) || (p.a == b && p.b == a);
+      if (!checked) unchecked.emplace_back(a, b);
+    }
+  ASSERT_FALSE(unchecked.empty()) << "the first links sit on the bus face and need no pair";
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  MultibodyData<double> data(s.robot);
+  std::vector<double> least(unchecked.size(), INFINITY);
+  for (int k = 0; k < 20000; ++k) {
+    Eigen::VectorXd q(lo.size());
+    for (int j = 0; j < q.size(); ++j) q(j) = lo(j) + (hi(j) - lo(j)) * unit(rng);
+    ForwardKinematics(s.robot, data, Posed::Identity(), q);
+    for (std::size_t i = 0; i < unchecked.size(); ++i) {
+      const CollisionBody &arm = world.body(unchecked[i].first), &bus = world.body(unchecked[i].second);
+      least[i] = std::min(least[i], world.BodyDistance(unchecked[i].first, data.X_O[arm.robot_body] * arm.X_BG,
+                                                       unchecked[i].second, data.X_O[bus.robot_body] * bus.X_BG)
+                                        .distance);
+    }
+  }
+  for (std::size_t i = 0; i < unchecked.size(); ++i)
+    EXPECT_GT(least[i], 0.0) << world.body(unchecked[i].first).name << " - " << world.body(unchecked[i].second).name
+                             << " is not a checked pair but comes within " << least[i] << " m";
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include "planner/search/global_search.h"
 #include "planner/validation/independent_check.h"
 #include "planner/target/target_orientation.h"
+#include "tests/support/known_feasible_start.h"
 
 namespace spingrasp {
 namespace {
@@ -42,7 +43,8 @@ TableEntry EntryAt(double phi1, double phi2, double phi3, double spin) {
 
 // Start 10 of (30, 0, 45, +4), the global-search test's feasible start, computed once per process.
 const StartOutcome& RealStart() {
-  static const StartOutcome start = RunStart(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), 10, SearchOptions());
+  static const StartOutcome start = RunStart(Reference(), GraspTask::FromDegrees(30, 0, 45, 4),
+                                             testing::kKnownFeasibleStart, SearchOptions());
   return start;
 }
 
@@ -300,7 +302,7 @@ TEST(PlanOnline, CandidatesAreTriedInTurnUntilOneValidates) {
   EXPECT_TRUE(res.trajectory.samples.empty());
 }
 
-// From a real entry (start 10 of (30, 0, 45, +4), the global-search test's feasible start) to a query
+// From a real entry (the known feasible start of (30, 0, 45, +4), tests/support) to a query
 // near it: with a quick stabilisation round of q iterations the first round runs at most q, a second
 // round runs only when the first round's plan failed validation (forced with a p3 1 rad off), and
 // every success passes an independent re-simulation; with q = 0 there is one round.

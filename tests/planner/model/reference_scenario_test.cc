@@ -102,7 +102,23 @@ TEST(ReferenceScenario, LoadsASevenJointChain) {
     EXPECT_EQ(s.robot.body(i).joint_name, "arm_joint_" + std::to_string(i)) << "URDF order";
     EXPECT_NEAR(s.robot.body(i).velocity_limit, 1.0, 1e-12);
   }
-  EXPECT_NEAR(s.robot.body(0).inertia.mass, 200.0, 10.0) << "bus about 200 kg";
+  // The base body is the bus and its two solar wings, merged by the loader through their fixed joints.
+  EXPECT_NEAR(s.robot.body(0).inertia.mass, 230.0, 1e-9) << "bus 200 kg + two 15 kg wings";
+}
+
+// The merged base inertia against the parts computed here: the bus (a thin-walled 1.2 m box, 80 kg m^2
+// about each axis) and two 15 kg plates 1.0 x 0.03 x 3.0 m centred 2.15 m along +-z (parallel axes).
+// The base-turn requirement (docs/requirements.md) needs about 160 kg m^2 or more about x and y.
+TEST(ReferenceScenario, BaseInertiaIsBusPlusWings) {
+  const RigidInertia& base = Reference().robot.body(0).inertia;
+  const double m = 15.0, a = 1.0, b = 0.03, c = 3.0, d = 2.15;
+  const Vector3d plate(m / 12 * (b * b + c * c), m / 12 * (a * a + c * c), m / 12 * (a * a + b * b));
+  const Vector3d expected = Vector3d::Constant(80.0) + 2 * plate + 2 * m * d * d * Vector3d(1, 1, 0);
+  EXPECT_LT(base.com.norm(), 1e-12) << "the wings are symmetric about the bus centre";
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(base.inertia_com(i, i), expected(i), 1e-3) << "axis " << i;
+  EXPECT_LT((base.inertia_com - Matrix3d(base.inertia_com.diagonal().asDiagonal())).norm(), 1e-9);
+  EXPECT_GE(base.inertia_com(0, 0), 160.0);
+  EXPECT_GE(base.inertia_com(1, 1), 160.0);
 }
 
 TEST(ReferenceScenario, SrsAxesLikeTheLightweightArm) {
@@ -179,7 +195,7 @@ TEST(ReferenceScenario, CollisionModel) {
       EXPECT_GT(c.shape.box_size.minCoeff(), 0.0);
     }
   }
-  EXPECT_EQ(robot, 9);
+  EXPECT_EQ(robot, 11) << "bus, two wings, seven links, gripper";
   EXPECT_EQ(target, 4);
   EXPECT_EQ(capsules, 7) << "one capsule per arm link";
   EXPECT_EQ(bodies_with_geometry.size(), 8u) << "every body has geometry";
@@ -191,7 +207,7 @@ TEST(ReferenceScenario, CollisionModel) {
 TEST(ReferenceScenario, PairsResolved) {
   const Scenario& s = Reference();
   EXPECT_GE(s.pairs.size(), 13u);
-  EXPECT_LE(s.pairs.size(), 20u);
+  EXPECT_LE(s.pairs.size(), 40u);
   int grasp_contacts = 0;
   for (const CollisionPair& p : s.pairs) {
     ASSERT_GE(p.a, 0);

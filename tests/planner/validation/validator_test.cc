@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -268,15 +269,17 @@ TEST(ValidatorTest, EachPairsMarginJustPastAndJustInsideItsLeastDistance) {
   ASSERT_GE(num_pairs, 10u);
   int checked = 0;
   for (size_t k = 0; k < num_pairs; ++k) {
+    // The least distance over the record and over each phase: a pair whose bodies hardly move
+    // relative to each other across a boundary (the arm against its own bus or wings, at rest at the
+    // end of the approach) has its least distance in two phases at once.
     double least = INFINITY;
-    Phase at = Phase::kApproach;
+    std::map<Phase, double> least_in;
     for (const ManeuverSample& s : m.samples) {
       if (s.pair_distances.empty()) continue;  // stabilisation: its own held-Target pairs
       ASSERT_EQ(s.pair_distances.size(), num_pairs);
-      if (s.pair_distances[k] < least) {
-        least = s.pair_distances[k];
-        at = s.phase;
-      }
+      least = std::min(least, s.pair_distances[k]);
+      auto it = least_in.emplace(s.phase, INFINITY).first;
+      it->second = std::min(it->second, s.pair_distances[k]);
     }
     ASSERT_TRUE(std::isfinite(least)) << "pair " << k << " never evaluated";
     ASSERT_GT(least, 0.0);
@@ -288,10 +291,18 @@ TEST(ValidatorTest, EachPairsMarginJustPastAndJustInsideItsLeastDistance) {
       s.pairs[k].margin = least + tol.distance + eps;
       const ValidationReport r = ValidateTrajectory(s, m);
       SCOPED_TRACE(a + "-" + b + " eps " + std::to_string(eps));
-      if (eps > 0)
-        ExpectOnlyPhaseFails(r, at, "between " + a + " and " + b + " is below the margin");
-      else
+      if (eps > 0) {
+        // Exactly the phases whose own least distance is below the margin less the tolerance fail.
+        EXPECT_FALSE(r.feasible) << r.BriefReport();
+        EXPECT_TRUE(AnyContains(r.violations, "between " + a + " and " + b + " is below the margin")) << r.BriefReport();
+        for (Phase p : {Phase::kApproach, Phase::kTracking}) {
+          const bool below = least_in.count(p) && least_in[p] < s.pairs[k].margin - tol.distance;
+          EXPECT_EQ(PhaseOk(r, p), !below) << Name(p) << ": " << r.BriefReport();
+        }
+        EXPECT_TRUE(r.stabilisation_ok) << r.BriefReport();
+      } else {
         ExpectFeasible(r);
+      }
     }
     ++checked;
   }
