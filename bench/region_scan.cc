@@ -10,6 +10,7 @@
 //                             [--phi1 "30 60"] [--phi2 "0 45"] [--phi3 "0 45 ... 315"] [--spin "-4 4"]
 //                             [--shard K/N (0/1)] [--mating-point] [--points "a,b,c,s a,b,c,s ..."]
 //                             [--interior-points M (the search's default)] [--tracking-steps K (default)]
+//                             [--distance-aggregation B (the search's default; 0 = a row per pair and point)]
 // (the default scenario path is relative: run from the repository root, or pass --scenario)
 //   build/bin/region_scan summary FILE [FILE ...]
 //
@@ -158,6 +159,7 @@ int Run(int argc, char** argv) {
   bool mating = false;
   int interior_points = 0;  // 0: the search's default
   int tracking_steps = 0;   // 0: the search's default
+  double distance_aggregation = -1;  // < 0: the search's default
   std::vector<Key> points;  // --points: these keys instead of the grid product
   std::vector<double> phi1 = {30, 60}, phi2 = {0, 45}, phi3 = {0, 45, 90, 135, 180, 225, 270, 315}, spin = {-4, 4};
   for (int i = 2; i < argc; ++i) {
@@ -177,6 +179,11 @@ int Run(int argc, char** argv) {
     else if (a == "--mating-point") mating = true;
     else if (a == "--interior-points") interior_points = PositiveInt(a, value());
     else if (a == "--tracking-steps") tracking_steps = PositiveInt(a, value());
+    else if (a == "--distance-aggregation") {
+      const std::vector<double> b = Numbers(a, value());
+      if (b.size() != 1 || b[0] < 0 || b[0] > 1) Die("--distance-aggregation takes one buffer in [0, 1] m");
+      distance_aggregation = b[0];
+    }
     else if (a == "--points") {
       std::istringstream in(value());
       std::string item;
@@ -204,6 +211,7 @@ int Run(int argc, char** argv) {
   options.approach.free_mating_point = mating;
   if (interior_points > 0) options.approach.interior_points = interior_points;
   if (tracking_steps > 0) options.approach.tracking_steps = tracking_steps;
+  if (distance_aggregation >= 0) options.approach.distance_aggregation = distance_aggregation;
   std::string why;
   if (!options.IsValid(&why)) Die(why);
 
@@ -214,9 +222,9 @@ int Run(int argc, char** argv) {
   if (!out) Die("cannot write '" + csv + "'");
   if (fresh) out << kHeader << "\n";
   bench::PrintMachine("region_scan");
-  std::printf("# scenario %s (%s), %d starts per point, table seed %ld, shard %d/%d, mating point %s, %d interior points, %d tracking steps, %zu points; %zu starts already in %s\n",
+  std::printf("# scenario %s (%s), %d starts per point, table seed %ld, shard %d/%d, mating point %s, %d interior points, %d tracking steps, distance aggregation %g m, %zu points; %zu starts already in %s\n",
               scenario_path.c_str(), scenario.content_hash.substr(0, 12).c_str(), starts, seed, shard, shards,
-              mating ? "free" : "off", options.approach.interior_points, options.approach.tracking_steps, points.empty() ? phi1.size() * phi2.size() * phi3.size() * spin.size() : points.size(),
+              mating ? "free" : "off", options.approach.interior_points, options.approach.tracking_steps, options.approach.distance_aggregation, points.empty() ? phi1.size() * phi2.size() * phi3.size() * spin.size() : points.size(),
               done.size(), csv.c_str());
   std::fflush(stdout);
   if (points.empty())

@@ -2,7 +2,8 @@
 // starts of one grid point, with exact derivatives and with the paper's finite-difference gradients;
 // median / p90 time and iterations, feasible counts, and the ratio. Prints figures; asserts nothing.
 //   build/bin/solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--scenario F]
-//                         [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK] (the usage line lists the rest)
+//                         [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK]
+//                         [--distance-aggregation BUFFER] (the usage line lists the rest)
 // After each run it prints where the time went: per solve, value evaluations, derivatives, Ipopt itself.
 #include <algorithm>
 #include <cstdio>
@@ -39,6 +40,7 @@ double null_space_gain = -1.0;      // --null-space-gain (-1: the preset's), NLP
 std::string mu_strategy;            // --mu-strategy (empty: the preset's)
 double row_screening = -1.0;        // --row-screening SLACK, stage 2 (-1: the preset's; 0 = off)
 double stage1_row_screening = -1.0; // --stage1-row-screening SLACK
+double distance_aggregation = -1.0; // --distance-aggregation BUFFER (-1: the preset's; 0 = a row per pair and point)
 
 Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian, int lbfgs_memory) {
   SearchOptions o;
@@ -54,6 +56,7 @@ Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOp
   if (!mu_strategy.empty()) o.solver.mu_strategy = mu_strategy;
   if (row_screening >= 0) o.row_screening.slack = row_screening;
   if (stage1_row_screening >= 0) o.stage1_row_screening.slack = stage1_row_screening;
+  if (distance_aggregation >= 0) o.approach.distance_aggregation = distance_aggregation;
   Stats st;
   for (int i = first_start; i < first_start + starts; ++i) {
     const std::clock_t c0 = std::clock();
@@ -143,6 +146,12 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "solve_bench: %s must be >= 0 (0 = off), got %s\n", argv[i - 1], argv[i]);
         return 2;
       }
+    } else if (!std::strcmp(argv[i], "--distance-aggregation") && i + 1 < argc) {
+      distance_aggregation = std::atof(argv[++i]);
+      if (!(distance_aggregation >= 0 && distance_aggregation <= 1)) {
+        std::fprintf(stderr, "solve_bench: --distance-aggregation must be in [0, 1] m (0 = off), got %s\n", argv[i]);
+        return 2;
+      }
     } else if (!std::strcmp(argv[i], "--guess-only")) {
       guess_only = true;
     } else if (!std::strcmp(argv[i], "--nlp-integrator-tol") && i + 1 < argc) {
@@ -167,7 +176,7 @@ int main(int argc, char** argv) {
       }
       hessian = m == "dense" ? SolverOptions::Hessian::kDenseBfgs : SolverOptions::Hessian::kLimitedMemory;
     } else {
-      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I] [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK]\n");
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I] [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK] [--distance-aggregation BUFFER]\n");
       return 2;
     }
   }

@@ -84,12 +84,20 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
   }
   n_speed_ = static_cast<int>(speed_rows_.rows());
   n_position_ = options_.position_limits == ApproachOptions::PositionLimits::kViaPoints ? K * n : 0;
-  n_collision_ = options_.check_collisions ? K * static_cast<int>(scenario.pairs.size()) : 0;
+  if (!(options_.distance_aggregation >= 0.0 && options_.distance_aggregation <= 1.0))
+    throw std::invalid_argument("ApproachProblem: distance_aggregation must be in [0, 1] m, got " +
+                                std::to_string(options_.distance_aggregation));
+  const bool aggregate = options_.distance_aggregation > 0.0;
+  n_collision_ = options_.check_collisions ? (aggregate ? 1 : K) * static_cast<int>(scenario.pairs.size()) : 0;
   for (int c = 0; c < static_cast<int>(scenario.pairs.size()); ++c)
     if (!scenario.pairs[c].is_grasp_contact && options_.check_collisions) tracking_pairs_.push_back(c);
   if (options_.constrain_tracking) {
     if (options_.tracking_steps < 1) throw std::invalid_argument("ApproachProblem: tracking_steps must be >= 1");
-    n_tracking_ = options_.tracking_steps * (2 * n_joints_ + static_cast<int>(tracking_pairs_.size())) + 5 + n_joints_;
+    const int tracking_pairs = static_cast<int>(tracking_pairs_.size());
+    n_tracking_step_distances_ = aggregate ? 0 : tracking_pairs;
+    n_tracking_aggregates_ = aggregate ? tracking_pairs : 0;
+    n_tracking_ = options_.tracking_steps * (2 * n_joints_ + n_tracking_step_distances_) + 5 + n_joints_ +
+                  n_tracking_aggregates_;
     grasp_base_rotation_ = scenario.tolerances.max_base_rotation_deg > 0;
     n_tracking_ += grasp_base_rotation_ ? 1 : 0;
     // Joint accelerations at the step ends up to the end of the blend from rest, where
@@ -201,10 +209,11 @@ void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* 
       }
   }
   const int np = static_cast<int>(scenario_.pairs.size());
+  const bool aggregate = options_.distance_aggregation > 0.0;
   for (int k = 0; k < n_collision_ / std::max(np, 1); ++k)
     for (int c = 0; c < np; ++c, ++row) {
-      (*lower)(row) = scenario_.pairs[c].margin + options_.distance_safety;
-      (*upper)(row) = INFINITY;
+      (*lower)(row) = aggregate ? -INFINITY : scenario_.pairs[c].margin + options_.distance_safety;
+      (*upper)(row) = aggregate ? 1.0 : INFINITY;
     }
   for (int j = 0; j < n_initial_rates_; ++j, ++row) {
     const double bound = options_.initial_tracking_rate_fraction * (vmax(j) - options_.tracking_speed_safety);
@@ -244,10 +253,9 @@ void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* 
       (*lower)(row) = -(vmax(j) - options_.tracking_speed_safety);
       (*upper)(row) = vmax(j) - options_.tracking_speed_safety;
     }
-    for (int c : tracking_pairs_) {
-      (*lower)(row) = scenario_.pairs[c].margin + options_.distance_safety;
+    for (int i = 0; i < n_tracking_step_distances_; ++i, ++row) {
+      (*lower)(row) = scenario_.pairs[tracking_pairs_[i]].margin + options_.distance_safety;
       (*upper)(row) = INFINITY;
-      ++row;
     }
   }
   // Grasp pose: half the validator's tolerances, so that the adaptive re-simulation passes too.
@@ -272,6 +280,10 @@ void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* 
   for (int k = 0; k < n_acceleration_steps_ * n; ++k, ++row) {
     (*lower)(row) = -a_max;
     (*upper)(row) = a_max;
+  }
+  for (int i = 0; i < n_tracking_aggregates_; ++i, ++row) {
+    (*lower)(row) = -INFINITY;
+    (*upper)(row) = 1.0;
   }
 }
 
@@ -308,7 +320,7 @@ std::string ApproachProblem::ConstraintName(int i) const {
   }
   if (i >= n_collision_) {
     i -= n_collision_ + n_initial_rates_ + n_servicer_ + n_base_rotation_;
-    const int per_step = 2 * n + static_cast<int>(tracking_pairs_.size());
+    const int per_step = 2 * n + n_tracking_step_distances_;
     const int step = i / per_step, r = i % per_step;
     if (step >= options_.tracking_steps) {
       static const char* grasp[] = {"grasp_position_x", "grasp_position_y", "grasp_position_z", "grasp_closing_dot_y_G",
@@ -318,6 +330,8 @@ std::string ApproachProblem::ConstraintName(int i) const {
       if (g < 5 + n) return "extension_joint_position[joint " + std::to_string(g - 5 + 1) + "]";
       const int a = g - 5 - n - (grasp_base_rotation_ ? 1 : 0);
       if (a < 0) return "grasp_base_rotation";
+      if (a >= n_acceleration_steps_ * n)
+        return "tracking_signed_distance_aggregate" + pair_name(tracking_pairs_[a - n_acceleration_steps_ * n]);
       return "tracking_joint_acceleration[tracking step " + std::to_string(a / n + 1) + "][joint " +
              std::to_string(a % n + 1) + "]";
     }
@@ -326,6 +340,7 @@ std::string ApproachProblem::ConstraintName(int i) const {
     if (r < 2 * n) return "tracking_joint_speed" + at + "[joint " + std::to_string(r - n + 1) + "]";
     return "tracking_signed_distance" + at + pair_name(tracking_pairs_[r - 2 * n]);
   }
+  if (options_.distance_aggregation > 0.0) return "signed_distance_aggregate" + pair_name(i);
   const CollisionPair& pair = scenario_.pairs[i % np];
   return "signed_distance[via " + std::to_string(i / np + 1) + "](" + scenario_.collision_bodies[pair.a].name + ", " +
          scenario_.collision_bodies[pair.b].name + ")";
@@ -453,12 +468,9 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
   // do not depend on x). `point_derivatives` gives a robot point's derivatives (3 x directions) from
   // its body and position in O at the configuration the distance was computed at.
   using PointDerivatives = Eigen::Matrix<double, 3, kMaxAdDirections>;
-  auto StoreDistance = [&](int c, const PairSignedDistance& d, int out_row,
-                           const std::function<PointDerivatives(int, const Vector3d&)>& point_derivatives) {
-    if (d.distance < diagnostics_.min_signed_distance) {
-      diagnostics_.min_signed_distance = d.distance;
-      diagnostics_.min_distance_pair = c;
-    }
+  const double buffer = options_.distance_aggregation;
+  auto DistanceOf = [&](int c, const PairSignedDistance& d,
+                        const std::function<PointDerivatives(int, const Vector3d&)>& point_derivatives) -> T {
     if constexpr (kAd) {
       AdScalar value = AdConstant(d.distance, nd);
       const CollisionPair& pair = scenario_.pairs[c];
@@ -468,11 +480,29 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
         return point_derivatives(cb.robot_body, p_world);
       };
       value.derivatives() = (d.nhat_AB_O.transpose() * (moving(pair.b, d.p_Ob) - moving(pair.a, d.p_Oa))).transpose();
-      Store(value, out_row, out);
+      return value;
     } else {
-      Store(d.distance, out_row, out);
+      return d.distance;
     }
   };
+  // One row per pair and point, or (aggregated) the point's term added to the pair's row; a point
+  // outside the buffer adds nothing, and its witness-point derivatives are not formed.
+  auto StoreDistance = [&](int c, const PairSignedDistance& d, int out_row, T* aggregate,
+                           const std::function<PointDerivatives(int, const Vector3d&)>& point_derivatives) {
+    if (d.distance < diagnostics_.min_signed_distance) {
+      diagnostics_.min_signed_distance = d.distance;
+      diagnostics_.min_distance_pair = c;
+    }
+    if (buffer <= 0.0) {
+      Store(DistanceOf(c, d, point_derivatives), out_row, out);
+      return;
+    }
+    const double lb = scenario_.pairs[c].margin + options_.distance_safety;
+    if (d.distance >= lb + buffer) return;
+    const T excess = (T(lb + buffer) - DistanceOf(c, d, point_derivatives)) / T(buffer);
+    *aggregate += excess * excess;
+  };
+  std::vector<T> aggregates(buffer > 0.0 ? n_pairs : 0, Lift<T>(0.0, nd));
   // Through a body pose held in AdScalar (the tracking law's data.X_O).
   auto derivatives_through_ad_poses = [&](int robot_body, const Vector3d& p_world) -> PointDerivatives {
     PointDerivatives out_d = PointDerivatives::Zero();
@@ -519,8 +549,13 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     X_O_bodies = data_values.X_O;
     const Posed X_OT = target_.BodyPose(via_times_[k]);
     ComputeSignedDistances(*collision_, robot, data_values, X_OT, request, &distances);
-    for (int c = 0; c < n_pairs; ++c, ++row) StoreDistance(c, distances.pairs[c], row, derivatives_at_via_point);
+    for (int c = 0; c < n_pairs; ++c) {
+      StoreDistance(c, distances.pairs[c], row, buffer > 0.0 ? &aggregates[c] : nullptr, derivatives_at_via_point);
+      if (buffer <= 0.0) ++row;
+    }
   }
+  if (buffer > 0.0 && n_collision_ > 0)
+    for (int c = 0; c < n_pairs; ++c) Store(aggregates[c], row++, out);
 
   // Pre-grasp at the end of the approach: the point d_pre ahead of the tool along z_E is the grasp
   // point, x_E is parallel to the ring tangent x_G, and z_E is within the cone about z_G.
@@ -601,6 +636,7 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     constexpr double kAccelerationDt = 1e-2;
     std::vector<T> accelerations;
     accelerations.reserve(n_acceleration_steps_ * n);
+    std::vector<T> tracking_aggregates(n_tracking_aggregates_, Lift<T>(0.0, nd));
     for (int k = 0; k < options_.tracking_steps; ++k) {
       const double t = tf + k * h;
       const State k2 = f(t + 0.5 * h, State(y + T(0.5 * h) * k1));
@@ -621,7 +657,12 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
         data_values.X_O = X_O_bodies;
         request.skip_grasp_contact = true;
         ComputeSignedDistances(*collision_, robot, data_values, target_.BodyPose(t_next), request, &distances);
-        for (int c : tracking_pairs_) StoreDistance(c, distances.pairs[c], row++, derivatives_through_ad_poses);
+        for (size_t i = 0; i < tracking_pairs_.size(); ++i) {
+          const int c = tracking_pairs_[i];
+          StoreDistance(c, distances.pairs[c], row, buffer > 0.0 ? &tracking_aggregates[i] : nullptr,
+                        derivatives_through_ad_poses);
+          if (buffer <= 0.0) ++row;
+        }
       }
       if (k + 1 == options_.tracking_steps) {
         const Pose<T> X_OE = FramePose(robot, data, scenario_.gripper.tool_frame);
@@ -643,6 +684,7 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
       }
     }
     for (const T& a : accelerations) Store(a, row++, out);
+    for (const T& g : tracking_aggregates) Store(g, row++, out);
   }
 
   // Gamma_energy = integral of (tau . theta_dot)^2, Gauss-Legendre per knot span (smooth inside). The

@@ -10,10 +10,11 @@
 // Constraint layout (see ConstraintName): pre-grasp position (3 equalities), closing axis parallel to
 // the ring tangent (2 equalities), approach axis within the cone (1 inequality), joint speed at via
 // points (linear), optionally joint position at via points (linear), signed distance >= margin for
-// every listed pair at every via point, and the tracking block: at every tracking step end the joint
-// positions (full range), speeds and the signed distances of every pair but the grasp contact, then
-// the grasp pose error at the end of tracking (position, closing axis), the extension's joints, and
-// the joint accelerations at the step ends inside the blend from rest.
+// every listed pair at every via point (or one aggregated row per pair: distance_aggregation), and the
+// tracking block: at every tracking step end the joint positions (full range), speeds and the signed
+// distances of every pair but the grasp contact, then the grasp pose error at the end of tracking
+// (position, closing axis), the extension's joints, the joint accelerations at the step ends inside
+// the blend from rest, and (aggregated) one distance row per tracking pair.
 #pragma once
 
 #include <memory>
@@ -69,6 +70,13 @@ struct ApproachOptions {
   double base_rotation_safety_deg = 0.2;  ///< [deg] off Tolerances::max_base_rotation_deg in the NLP
   /// Diagnostic switch: false drops the signed-distance constraints (never for table generation).
   bool check_collisions = true;
+  /// > 0: the signed distances enter as one row per pair over the approach's via points, and one per
+  /// pair over the tracking steps, instead of one row per pair and point. The row is
+  ///   G = sum over the points of max(0, (lb + b - d) / b)^2 <= 1,   lb = margin + distance_safety,
+  /// with b this buffer [m]: every term is at most 1, so each point keeps d >= lb exactly as its own
+  /// row would; G is once differentiable and its gradient is nonzero where it is active. Points
+  /// farther than lb + b contribute nothing (no derivative work). 0 = one row per pair and point.
+  double distance_aggregation = 0.0;
   /// Scales Gamma_energy [W^2 s] into the objective so that it is O(1) for typical motions.
   double cost_scale = 1.0;
   /// Phase 0 (planner/problem/servicer_maneuver.h): true makes the mating point (x, z in O) two NLP
@@ -149,6 +157,9 @@ class ApproachProblem : public NlpProblem {
   int n_initial_rates_ = 0;               ///< tracking law's rates at the start of tracking (stage 1 only)
   int n_tracking_ = 0;                     ///< tracking block: per step q, qd, distances; then 5 grasp rows
   int n_acceleration_steps_ = 0;           ///< tracking step ends whose accelerations are rows (end of the block)
+  /// Distance rows per tracking step (0 when aggregated) and aggregated tracking rows (after the
+  /// acceleration rows: one per tracking pair, or 0).
+  int n_tracking_step_distances_ = 0, n_tracking_aggregates_ = 0;
   int n_servicer_ = 0;                     ///< phase 0 (free mating point): speed row, then distance rows
   int n_base_rotation_ = 0;                ///< base attitude at every via point (max_base_rotation_deg > 0)
   bool grasp_base_rotation_ = false;       ///< and at the grasp, last row of the tracking block

@@ -3,8 +3,11 @@
 // distances, pre-grasp, tracking block); constraint bookkeeping; bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
+#include <string>
 
 #include <Eigen/Geometry>
 
@@ -38,20 +41,27 @@ Eigen::VectorXd TestPoint(ApproachProblem& problem, unsigned seed, bool project)
 // instead of the tracking block)
 class ApproachGradientTest : public ::testing::TestWithParam<std::tuple<unsigned, bool, bool>> {};
 
-// Central differences of every row and the cost in every variable at x (step sequence frozen).
+// Central differences of every row and the cost in every variable at x (step sequence frozen), with
+// two steps: 1e-6, and 1e-4 for rows whose round-off is amplified (the tracking accelerations divide a
+// rate difference by 10 ms, so at 1e-6 their central differences carry noise near 1e-5; a wrong
+// derivative disagrees at both steps). An entry passes when it agrees at either step.
 void ExpectDerivativesMatchCentralDifferences(ApproachProblem& problem, const Eigen::VectorXd& x) {
   problem.FreezeStepSequence(x);
   NlpEvaluation exact;
   ASSERT_TRUE(problem.Evaluate(x, true, &exact));
-  const double h = 1e-6;
+  const double h = 1e-6, h_coarse = 1e-4;
   int compared = 0, skipped = 0;
   for (int k = 0; k < problem.num_variables(); ++k) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp(k) += h;
-    xm(k) -= h;
-    NlpEvaluation ep, em;
-    ASSERT_TRUE(problem.Evaluate(xp, false, &ep));
-    ASSERT_TRUE(problem.Evaluate(xm, false, &em));
+    auto central = [&](double step, NlpEvaluation* ep, NlpEvaluation* em) {
+      Eigen::VectorXd xp = x, xm = x;
+      xp(k) += step;
+      xm(k) -= step;
+      ASSERT_TRUE(problem.Evaluate(xp, false, ep));
+      ASSERT_TRUE(problem.Evaluate(xm, false, em));
+    };
+    NlpEvaluation ep, em, cp, cm;
+    central(h, &ep, &em);
+    central(h_coarse, &cp, &cm);
     const double fd_f = (ep.f - em.f) / (2 * h);
     EXPECT_NEAR(exact.grad_f(k), fd_f, 1e-6 * (1.0 + std::abs(fd_f))) << "d f / d x" << k;
     for (int i = 0; i < problem.num_constraints(); ++i) {
@@ -64,7 +74,11 @@ void ExpectDerivativesMatchCentralDifferences(ApproachProblem& problem, const Ei
         continue;
       }
       ++compared;
-      EXPECT_NEAR(exact.jac_g(i, k), fd, 1e-5 * (1.0 + std::abs(fd))) << problem.ConstraintName(i) << " / x" << k;
+      const double fd_coarse = (cp.g(i) - cm.g(i)) / (2 * h_coarse);
+      const double error = std::min(std::abs(exact.jac_g(i, k) - fd), std::abs(exact.jac_g(i, k) - fd_coarse));
+      EXPECT_LE(error, 1e-5 * (1.0 + std::abs(fd))) << problem.ConstraintName(i) << " / x" << k << ": exact "
+                                                    << exact.jac_g(i, k) << ", central " << fd << " (h = 1e-6), "
+                                                    << fd_coarse << " (h = 1e-4)";
     }
   }
   EXPECT_GT(compared, 20 * skipped) << "too many kinks skipped: the check would lose its teeth";
@@ -104,8 +118,10 @@ TEST(ApproachMatingPointTest, ExactDerivativesMatchCentralDifferences) {
   // A combination whose least distance falls at the Observation Point (before the Servicer moves)
   // has a zero gradient; most move with the mating point.
   EXPECT_GT(moving_rows, servicer_rows / 2);
-  // The speed row and one per (robot body, Target body): 9 x 4 in the reference scenario.
-  EXPECT_EQ(servicer_rows, 1 + 9 * 4);
+  // The speed row and one per (robot body, Target body).
+  int robot_bodies = 0, target_bodies = 0;
+  for (const CollisionBody& b : Reference().collision_bodies) (b.on_target ? target_bodies : robot_bodies) += 1;
+  EXPECT_EQ(servicer_rows, 1 + robot_bodies * target_bodies);
 }
 
 // The base-rotation rows (Tolerances::max_base_rotation_deg) and cost (CostWeights::base_rotation):
@@ -206,6 +222,68 @@ TEST(ApproachProblemTest, AccelerationRowsLeaveTheOtherTrackingRowsUnchanged) {
   }
 }
 
+// Aggregated distance rows (ApproachOptions::distance_aggregation): derivatives against central
+// differences (a 1 m buffer, so that most pairs have terms), and every aggregated row against the sum
+// formed here from the per-point rows of the same problem without aggregation; all other rows equal.
+TEST(ApproachDistanceAggregationTest, ExactDerivativesMatchCentralDifferences) {
+  ApproachOptions options;
+  options.distance_aggregation = 1.0;
+  ApproachProblem problem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), options);
+  ExpectDerivativesMatchCentralDifferences(problem, TestPoint(problem, 3, true));
+}
+
+TEST(ApproachDistanceAggregationTest, RowsAreTheSumsOfThePerPointRows) {
+  const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
+  ApproachOptions per_point, aggregated;
+  aggregated.distance_aggregation = 0.3;
+  ApproachProblem a(Reference(), task, per_point), b(Reference(), task, aggregated);
+  const int pairs = static_cast<int>(Reference().pairs.size());
+  const int via = static_cast<int>(a.via_times().size()), steps = per_point.tracking_steps;
+  const int tracking_pairs = pairs - 1;  // all but the grasp contact
+  ASSERT_EQ(a.num_constraints() - b.num_constraints(), (via - 1) * pairs + (steps - 1) * tracking_pairs);
+  const Eigen::VectorXd x = TestPoint(a, 4, true);
+  NlpEvaluation ea, eb;
+  ASSERT_TRUE(a.Evaluate(x, false, &ea));
+  ASSERT_TRUE(b.Evaluate(x, false, &eb));
+  Eigen::VectorXd al, au, bl, bu;
+  a.ConstraintBounds(&al, &au);
+  b.ConstraintBounds(&bl, &bu);
+  // Sum the per-point rows by name: "signed_distance[via k](A, B)" -> "signed_distance_aggregate(A, B)".
+  std::map<std::string, double> expected;
+  std::map<std::string, int> terms_seen;
+  for (int i = 0; i < a.num_constraints(); ++i) {
+    const std::string name = a.ConstraintName(i);
+    std::string key;
+    if (name.rfind("signed_distance[via ", 0) == 0) key = "signed_distance_aggregate" + name.substr(name.find(']') + 1);
+    if (name.rfind("tracking_signed_distance[tracking step ", 0) == 0)
+      key = "tracking_signed_distance_aggregate" + name.substr(name.find(']') + 1);
+    if (key.empty()) continue;
+    const double lb = al(i), excess = std::max(0.0, (lb + 0.3 - ea.g(i)) / 0.3);
+    expected[key] += excess * excess;
+    terms_seen[key] += 1;
+  }
+  int aggregates = 0, active = 0;
+  std::map<std::string, double> others_a, others_b;
+  for (int i = 0; i < a.num_constraints(); ++i)
+    if (!terms_seen.count(a.ConstraintName(i)) && a.ConstraintName(i).find("signed_distance[") == std::string::npos)
+      others_a[a.ConstraintName(i)] = ea.g(i);
+  for (int i = 0; i < b.num_constraints(); ++i) {
+    const std::string name = b.ConstraintName(i);
+    if (expected.count(name)) {
+      ++aggregates;
+      active += eb.g(i) > 0 ? 1 : 0;
+      EXPECT_NEAR(eb.g(i), expected[name], 1e-12 * (1 + expected[name])) << name;
+      EXPECT_EQ(bu(i), 1.0) << name;
+      EXPECT_EQ(bl(i), -INFINITY) << name;
+    } else {
+      others_b[name] = eb.g(i);
+    }
+  }
+  EXPECT_EQ(aggregates, pairs + tracking_pairs);
+  EXPECT_GT(active, 0) << "no pair within the buffer: the comparison would be vacuous";
+  EXPECT_EQ(others_a, others_b) << "every other row is unchanged";
+}
+
 TEST(ApproachProblemTest, InitialTrackingRateRowsOnlyWithoutTheTrackingBlock) {
   ApproachOptions stage1;
   stage1.constrain_tracking = false;
@@ -236,6 +314,12 @@ TEST(ApproachProblemTest, BadInputIsRejected) {
   EXPECT_FALSE(problem.Evaluate(x, false, &e));  // a failed evaluation, not a crash or a value
   EXPECT_THROW(GraspTask::FromDegrees(30, 0, NAN, 4), std::invalid_argument);
   EXPECT_THROW(GraspTask::FromDegrees(30, 0, 0, 400), std::invalid_argument);
+  for (double buffer : {-0.1, 1.5, static_cast<double>(NAN)}) {
+    ApproachOptions options;
+    options.distance_aggregation = buffer;
+    EXPECT_THROW(ApproachProblem(Reference(), GraspTask::FromDegrees(30, 0, 0, 4), options), std::invalid_argument)
+        << buffer;
+  }
 }
 
 }  // namespace
