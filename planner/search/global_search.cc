@@ -27,6 +27,44 @@ std::uint64_t Bits(double v) {
 }
 }  // namespace
 
+const char* ToString(MatingPointMode mode) {
+  switch (mode) {
+    case MatingPointMode::kOff: return "off";
+    case MatingPointMode::kFree: return "free";
+    case MatingPointMode::kFallback: return "fallback";
+  }
+  return "?";
+}
+
+std::optional<MatingPointMode> MatingPointModeFromString(std::string_view text) {
+  for (MatingPointMode m : {MatingPointMode::kOff, MatingPointMode::kFree, MatingPointMode::kFallback}) {
+    if (text == ToString(m)) return m;
+  }
+  return std::nullopt;
+}
+
+MatingPointMode MatingPointModeOf(const SearchOptions& options) {
+  if (options.mating_point_fallback) return MatingPointMode::kFallback;
+  return options.approach.free_mating_point ? MatingPointMode::kFree : MatingPointMode::kOff;
+}
+
+void SetMatingPointMode(MatingPointMode mode, SearchOptions* options) {
+  options->approach.free_mating_point = mode == MatingPointMode::kFree;
+  options->mating_point_fallback = mode == MatingPointMode::kFallback;
+}
+
+int MaxStartsRun(const SearchOptions& options) {
+  return options.mating_point_fallback ? 2 * options.starts : options.starts;
+}
+
+SearchOptions SecondPassOptions(const SearchOptions& options) {
+  SearchOptions second = options;
+  second.mating_point_fallback = false;
+  second.approach.free_mating_point = true;
+  second.start_index_offset = options.start_index_offset + options.starts;
+  return second;
+}
+
 bool SearchOptions::IsValid(std::string* why) const {
   if (starts < 1 || starts > 10000) {
     if (why) *why = "starts must be in 1..10000, got " + std::to_string(starts);
@@ -42,6 +80,14 @@ bool SearchOptions::IsValid(std::string* why) const {
   }
   if (!(stage1_handoff_violation >= 0)) {
     if (why) *why = "stage1_handoff_violation must be >= 0, got " + std::to_string(stage1_handoff_violation);
+    return false;
+  }
+  if (mating_point_fallback && approach.free_mating_point) {
+    if (why) *why = "mating_point_fallback needs approach.free_mating_point off (its first pass fixes the mating point)";
+    return false;
+  }
+  if (start_index_offset < 0 || start_index_offset > 1000000) {
+    if (why) *why = "start_index_offset must be in 0..1000000, got " + std::to_string(start_index_offset);
     return false;
   }
   if (base_aware_passes < 0 || base_aware_passes > 10) {
@@ -79,15 +125,15 @@ void Record(const SolveResult& r, StartProfile::Solve* s) {
 }
 }  // namespace
 
-StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start_index, const SearchOptions& options,
+StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int draw, const SearchOptions& options,
                       StartProfile* profile) {
   StartProfile unused;
   if (!profile) profile = &unused;
   *profile = StartProfile();
   const auto t_begin = Clock::now();
   StartOutcome out;
-  out.start_index = start_index;
-  out.seed = StartSeed(options.seed, task, start_index);
+  out.start_index = draw + options.start_index_offset;
+  out.seed = StartSeed(options.seed, task, draw);
   // Two stages: the approach alone first (from a random start the tracking law is meaningless far
   // from the pre-grasp pose: its commanded rates explode), then, from there, with the tracking
   // constraints that decide whether the grasp is reachable.
@@ -208,6 +254,7 @@ std::string SearchResult::SummaryLine() const {
   }
   o << task.ToString() << ": " << feasible_count << "/" << starts.size() << " feasible (" << converged
     << " approach solves converged)";
+  if (second_pass) o << ", fell back to the mating point (the Observation Point's starts found nothing)";
   if (best_by_margin >= 0)
     o << ", best Gamma_margin " << starts[best_by_margin].gamma_margin << " (start " << starts[best_by_margin].start_index
       << "), first found start " << starts[first_found].start_index;
@@ -215,20 +262,52 @@ std::string SearchResult::SummaryLine() const {
   return o.str();
 }
 
-SearchResult RunSearch(const Scenario& scenario, const GraspTask& task, const SearchOptions& options,
-                       const std::function<void(const StartOutcome&)>& progress) {
+SearchResult RunSearchPasses(const GraspTask& task, const SearchOptions& options, const PassRunner& run_pass,
+                             const SearchHooks& hooks) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("SearchOptions: " + why);
   const auto t_begin = std::chrono::steady_clock::now();
   SearchResult result;
   result.task = task;
-  for (int i = options.first_start; i < options.first_start + options.starts; ++i) {
-    result.starts.push_back(RunStart(scenario, task, i, options));
-    if (progress) progress(result.starts.back());
+  SearchOptions first = options;
+  first.mating_point_fallback = false;
+  result.starts = run_pass(first);
+  result.stopped = static_cast<int>(result.starts.size()) < options.starts;
+  const bool found = std::any_of(result.starts.begin(), result.starts.end(),
+                                 [](const StartOutcome& s) { return s.feasible; });
+  if (options.mating_point_fallback && !found && !result.stopped) {
+    if (hooks.on_second_pass) hooks.on_second_pass(result.starts);
+    result.second_pass = true;
+    std::vector<StartOutcome> second = run_pass(SecondPassOptions(options));
+    result.stopped = static_cast<int>(second.size()) < options.starts;
+    for (StartOutcome& s : second) result.starts.push_back(std::move(s));
   }
   result.Summarise();
   result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   return result;
+}
+
+SearchResult RunSearch(const Scenario& scenario, const GraspTask& task, const SearchOptions& options,
+                       const SearchHooks& hooks) {
+  return RunSearchPasses(
+      task, options,
+      [&](const SearchOptions& pass) {
+        std::vector<StartOutcome> starts;
+        for (int i = pass.first_start; i < pass.first_start + pass.starts; ++i) {
+          if (hooks.stop && hooks.stop()) break;
+          starts.push_back(RunStart(scenario, task, i, pass));
+          if (hooks.on_start) hooks.on_start(starts.back());
+        }
+        return starts;
+      },
+      hooks);
+}
+
+SearchResult RunSearch(const Scenario& scenario, const GraspTask& task, const SearchOptions& options,
+                       const std::function<void(const StartOutcome&)>& progress) {
+  SearchHooks hooks;
+  hooks.on_start = progress;
+  return RunSearch(scenario, task, options, hooks);
 }
 
 }  // namespace spingrasp

@@ -3,14 +3,16 @@
 // solved from there and, where it converged, the manoeuvre is re-simulated and validated. Every
 // start's outcome is kept, so both table selections (best by Gamma_margin, first found) can be formed.
 //
-// Determinism: a start's seed is a hash of (table seed, grid point key, start index), so a start
-// gives bit-identical results on the same build, whichever process or order runs it.
+// Determinism: a start's seed is a hash of (table seed, grid point key, draw), so a start gives
+// bit-identical results on the same build, whichever process or order runs it. The draw is the
+// start index, except in the fallback's second pass (MatingPointMode::kFallback below).
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "planner/problem/approach_problem.h"
@@ -19,6 +21,20 @@
 #include "planner/validation/maneuver.h"
 
 namespace spingrasp {
+
+/// Where the search starts the Servicer's approach (phase 0, the scenario's servicer_maneuver).
+/// - kOff: at the Observation Point, the paper's table (approach.free_mating_point false).
+/// - kFree: at a mating point the NLP chooses (2 more variables), every start checked through the
+///   Servicer's own manoeuvre to it (approach.free_mating_point true).
+/// - kFallback: the kOff search first; only if none of its starts is feasible, a second pass of the
+///   same draws with the mating point free. The second pass's start of draw i is stored with start
+///   index i + starts (so a table of N starts holds 0..N-1, and N..2N-1 where it fell back) and has
+///   draw i's seed: the same random arm configuration, its rows those a kFree search gives for
+///   draw i. Costs nothing more where the first pass finds a start, twice the starts where not.
+enum class MatingPointMode { kOff, kFree, kFallback };
+/// "off", "free", "fallback": the one spelling of every interface (CLI options, table JSON).
+const char* ToString(MatingPointMode mode);
+std::optional<MatingPointMode> MatingPointModeFromString(std::string_view text);
 
 struct SearchOptions {
   int starts = 100;
@@ -49,8 +65,24 @@ struct SearchOptions {
   /// Paper-numerics baseline: derivatives by finite differences instead of exact AD (0 = exact,
   /// 1 = forward, 2 = central differences with delta 1e-5). For benchmarks only.
   int finite_differences = 0;
+  /// The fallback of MatingPointMode::kFallback: with approach.free_mating_point false, a search whose
+  /// starts are all infeasible runs them again with it free (second pass). Set both through
+  /// SetMatingPointMode; both set is invalid.
+  bool mating_point_fallback = false;
+  /// Added to each start's draw to give its start_index (the second pass's N; 0 otherwise). The seed
+  /// derives from the draw, not from the stored index.
+  int start_index_offset = 0;
   bool IsValid(std::string* why) const;
 };
+
+MatingPointMode MatingPointModeOf(const SearchOptions& options);
+void SetMatingPointMode(MatingPointMode mode, SearchOptions* options);
+/// How many starts a search with these options runs at most: starts, or 2 x starts with the fallback
+/// (what a task's result may hold and its deadline must allow for).
+int MaxStartsRun(const SearchOptions& options);
+/// The options of the fallback's second pass: the mating point free, the same draws, stored at
+/// start_index draw + starts.
+SearchOptions SecondPassOptions(const SearchOptions& options);
 
 struct StartOutcome {
   int start_index = 0;
@@ -84,6 +116,10 @@ struct SearchResult {
   int best_by_margin = -1;           ///< index into starts of the feasible start with least Gamma_margin
   int first_found = -1;              ///< feasible start with the lowest start index
   int feasible_count = 0;
+  /// The fallback ran its second pass (MatingPointMode::kFallback and no first-pass start feasible).
+  bool second_pass = false;
+  /// Stopped between starts by SearchHooks::stop: starts holds what ran.
+  bool stopped = false;
   double time_s = 0.0;
   /// Fills best_by_margin, first_found and feasible_count from starts.
   void Summarise();
@@ -107,12 +143,35 @@ struct StartProfile {
   double validation_s = 0.0;  ///< dense re-simulations and validation (approach and whole manoeuvre)
 };
 
-/// Runs one start (independent of every other start); fills `profile` when given.
-StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int start_index, const SearchOptions& options,
+/// Runs one start (independent of every other start): the draw `draw`, stored with start_index
+/// draw + options.start_index_offset; fills `profile` when given.
+StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int draw, const SearchOptions& options,
                       StartProfile* profile = nullptr);
 
-/// Runs starts [first_start, first_start + starts) in this process, calling progress after each.
+struct SearchHooks {
+  std::function<void(const StartOutcome&)> on_start;  ///< after each start
+  /// Once, when the fallback's first pass found nothing feasible and the second pass begins.
+  std::function<void(const std::vector<StartOutcome>& first_pass)> on_second_pass;
+  /// Asked before each start: true stops the search there (SearchResult::stopped).
+  std::function<bool()> stop;
+};
+
+/// One pass's starts: draws [first_start, first_start + starts) with `pass` (its own mating point
+/// setting and index offset), in start-index order, or fewer when stopped.
+using PassRunner = std::function<std::vector<StartOutcome>(const SearchOptions& pass)>;
+
+/// The search with its mating-point mode: one pass, or with the fallback the first pass and, if none
+/// of its starts is feasible, the second (SecondPassOptions). `run_pass` runs a pass (in this process,
+/// or spread over processes); the result is summarised over both passes, so its best entry may come
+/// from either.
+SearchResult RunSearchPasses(const GraspTask& task, const SearchOptions& options, const PassRunner& run_pass,
+                             const SearchHooks& hooks = {});
+
+/// Runs the search in this process (RunSearchPasses with RunStart per draw), calling progress after
+/// each start.
 SearchResult RunSearch(const Scenario& scenario, const GraspTask& task, const SearchOptions& options,
                        const std::function<void(const StartOutcome&)>& progress = nullptr);
+SearchResult RunSearch(const Scenario& scenario, const GraspTask& task, const SearchOptions& options,
+                       const SearchHooks& hooks);
 
 }  // namespace spingrasp

@@ -134,6 +134,8 @@ nlohmann::json ToJson(const SearchResult& r) {
             {"phi3_deg", r.task.phi(2) * kRadToDeg},
             {"spin_deg_s", r.task.spin_rate * kRadToDeg}}},
           {"feasible_count", r.feasible_count},
+          // The fallback's second pass ran: its starts are those with start_index >= the per-pass count.
+          {"second_pass", r.second_pass},
           {"best_by_margin", r.best_by_margin >= 0 ? nlohmann::json(r.starts[r.best_by_margin].start_index) : nlohmann::json()},
           {"first_found", r.first_found >= 0 ? nlohmann::json(r.starts[r.first_found].start_index) : nlohmann::json()},
           {"starts", starts}};

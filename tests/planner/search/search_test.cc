@@ -186,6 +186,99 @@ TEST(GlobalSearchTest, AMatingPointReachesAGraspPointTheOriginCannot) {
   EXPECT_GT(report.servicer_maneuver_delta_v, 0.0);
 }
 
+// The fallback (MatingPointMode::kFallback) on a first pass that must fail: the geometry of the test
+// above, where the known feasible start cannot reach from the Observation Point and reaches with the
+// mating point free. The second pass runs the same draw with the mating point free, stored one pass
+// further (start_index draw + starts) with the draw's seed, and is exactly the kFree search's start;
+// the search's best entry is that second-pass start. Where the first pass finds a start (the
+// reference scenario), there is no second pass.
+TEST(GlobalSearchTest, FallbackRunsTheMatingPointPassOnlyWhenTheObservationPointFindsNothing) {
+  Scenario far = Reference();
+  far.target.p_O_com += Vector3d(0.5, 0.0, 0.0);
+  far.servicer_maneuver.lower = Vector2d(0.45, -0.05);
+  far.servicer_maneuver.upper = Vector2d(0.55, 0.05);
+  far.servicer_maneuver.duration = 10.0;
+  far.servicer_maneuver.max_speed = 0.2;
+  const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
+  SearchOptions options;
+  options.first_start = testing::kKnownFeasibleStart;
+  options.starts = 1;
+  SetMatingPointMode(MatingPointMode::kFallback, &options);
+  ASSERT_EQ(MatingPointModeOf(options), MatingPointMode::kFallback);
+  EXPECT_EQ(MaxStartsRun(options), 2);
+  int second_passes = 0;
+  SearchHooks hooks;
+  hooks.on_second_pass = [&](const std::vector<StartOutcome>& first) {
+    ++second_passes;
+    ASSERT_EQ(first.size(), 1u);
+    EXPECT_FALSE(first[0].feasible);
+  };
+  const SearchResult r = RunSearch(far, task, options, hooks);
+  EXPECT_EQ(second_passes, 1);
+  EXPECT_TRUE(r.second_pass);
+  ASSERT_EQ(r.starts.size(), 2u);
+  EXPECT_EQ(r.starts[0].start_index, testing::kKnownFeasibleStart);
+  EXPECT_FALSE(r.starts[0].mating_point.has_value());
+  EXPECT_FALSE(r.starts[0].feasible) << r.starts[0].validation;
+  const StartOutcome& second = r.starts[1];
+  EXPECT_EQ(second.start_index, testing::kKnownFeasibleStart + 1);
+  EXPECT_EQ(second.seed, StartSeed(options.seed, task, testing::kKnownFeasibleStart));
+  ASSERT_TRUE(second.mating_point.has_value());
+  EXPECT_TRUE(second.feasible) << second.solver_report << " / " << second.validation;
+  EXPECT_EQ(r.best_by_margin, 1);
+  EXPECT_EQ(r.first_found, 1);
+  SearchOptions free_options;
+  free_options.approach.free_mating_point = true;
+  nlohmann::json free_start = WithoutTimes(RunStart(far, task, testing::kKnownFeasibleStart, free_options));
+  free_start["start_index"] = second.start_index;
+  EXPECT_EQ(WithoutTimes(second).dump(), free_start.dump());
+  EXPECT_EQ(ToJson(r).at("second_pass"), true);
+
+  // Found from the Observation Point: one pass.
+  second_passes = 0;
+  const SearchResult found = RunSearch(Reference(), task, options, hooks);
+  EXPECT_EQ(second_passes, 0);
+  EXPECT_FALSE(found.second_pass);
+  ASSERT_EQ(found.starts.size(), 1u);
+  EXPECT_TRUE(found.starts[0].feasible) << found.starts[0].validation;
+  EXPECT_FALSE(found.starts[0].mating_point.has_value());
+
+  // Stopped before the first start: nothing run, no second pass.
+  hooks.stop = [] { return true; };
+  const SearchResult stopped = RunSearch(far, task, options, hooks);
+  EXPECT_TRUE(stopped.stopped);
+  EXPECT_TRUE(stopped.starts.empty());
+  EXPECT_FALSE(stopped.second_pass);
+}
+
+TEST(GlobalSearchTest, MatingPointModesHaveOneSpellingAndTheFallbackFixesItsFirstPass) {
+  for (MatingPointMode m : {MatingPointMode::kOff, MatingPointMode::kFree, MatingPointMode::kFallback}) {
+    EXPECT_EQ(MatingPointModeFromString(ToString(m)), m);
+    SearchOptions options;
+    SetMatingPointMode(m, &options);
+    EXPECT_EQ(MatingPointModeOf(options), m);
+    EXPECT_TRUE(options.IsValid(nullptr));
+    EXPECT_EQ(MaxStartsRun(options), m == MatingPointMode::kFallback ? 2 * options.starts : options.starts);
+  }
+  EXPECT_FALSE(MatingPointModeFromString("on").has_value());
+  EXPECT_FALSE(MatingPointModeFromString("").has_value());
+  SearchOptions both;
+  both.approach.free_mating_point = true;
+  both.mating_point_fallback = true;
+  std::string why;
+  EXPECT_FALSE(both.IsValid(&why));
+  EXPECT_NE(why.find("mating_point_fallback"), std::string::npos) << why;
+  SearchOptions options;
+  options.starts = 5;
+  options.start_index_offset = 2;
+  SetMatingPointMode(MatingPointMode::kFallback, &options);
+  const SearchOptions second = SecondPassOptions(options);
+  EXPECT_TRUE(second.approach.free_mating_point);
+  EXPECT_FALSE(second.mating_point_fallback);
+  EXPECT_EQ(second.start_index_offset, 7);
+  EXPECT_EQ(second.first_start, options.first_start);
+}
+
 TEST(GlobalSearchTest, JsonRoundTripAndBadFields) {
   SearchOptions options;
   options.solver.max_iterations = 3;
