@@ -83,6 +83,7 @@ using internal::SeedToSql;
 using internal::Statement;
 using internal::Transaction;
 using internal::ValidatePoints;
+using internal::ValidateResultShape;
 using internal::ValidateSpec;
 using internal::ValidateStarts;
 using runtime::UnixNow;
@@ -109,19 +110,24 @@ constexpr char kSqlInsertScenario[] =
     "INSERT INTO scenarios (scenario_hash, name, content, created_at) VALUES (?1, ?2, ?3, ?4)";
 constexpr char kSqlScenarioExists[] = "SELECT 1 FROM scenarios WHERE scenario_hash = ?1";
 
-#define SPINGRASP_TABLE_COLUMNS                                                               \
+// The table reads in two forms: with tables.search_passes, or 1 in its place for a file of a
+// version before internal::kSearchPassesVersion (read-only connections do not migrate).
+#define SPINGRASP_TABLE_COLUMNS(passes)                                                       \
   "table_id, name, scenario_hash, grid_name, grid_spec, starts_per_task, seed, solver_options, " \
-  "status, build_version, created_at, updated_at"
+  "status, build_version, created_at, updated_at, " passes
 constexpr char kSqlSelectTableByName[] =
-    "SELECT " SPINGRASP_TABLE_COLUMNS " FROM tables WHERE name = ?1";
+    "SELECT " SPINGRASP_TABLE_COLUMNS("search_passes") " FROM tables WHERE name = ?1";
 constexpr char kSqlSelectTables[] =
-    "SELECT " SPINGRASP_TABLE_COLUMNS " FROM tables ORDER BY table_id";
+    "SELECT " SPINGRASP_TABLE_COLUMNS("search_passes") " FROM tables ORDER BY table_id";
+constexpr char kSqlSelectTableByNameV2[] =
+    "SELECT " SPINGRASP_TABLE_COLUMNS("1") " FROM tables WHERE name = ?1";
+constexpr char kSqlSelectTablesV2[] = "SELECT " SPINGRASP_TABLE_COLUMNS("1") " FROM tables ORDER BY table_id";
 #undef SPINGRASP_TABLE_COLUMNS
 constexpr char kSqlStartsPerTask[] = "SELECT starts_per_task FROM tables WHERE table_id = ?1";
 constexpr char kSqlInsertTable[] =
     "INSERT INTO tables (name, scenario_hash, grid_name, grid_spec, starts_per_task, seed, "
-    "solver_options, status, build_version, created_at, updated_at) "
-    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, 'building', ?8, ?9, ?9) RETURNING table_id";
+    "solver_options, status, build_version, created_at, updated_at, search_passes) "
+    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, 'building', ?8, ?9, ?9, ?10) RETURNING table_id";
 constexpr char kSqlSetTableStatus[] =
     "UPDATE tables SET status = ?2, updated_at = ?3 WHERE table_id = ?1";
 constexpr char kSqlTouchTable[] = "UPDATE tables SET updated_at = ?2 WHERE table_id = ?1";
@@ -174,7 +180,8 @@ constexpr char kSqlKeepLeased[] =
 
 constexpr char kSqlCommitProbe[] =
     "SELECT t.state, t.attempts, tb.starts_per_task, "
-    "EXISTS (SELECT 1 FROM starts AS s WHERE s.table_id = t.table_id AND s.task_id = t.task_id) "
+    "EXISTS (SELECT 1 FROM starts AS s WHERE s.table_id = t.table_id AND s.task_id = t.task_id), "
+    "tb.search_passes "
     "FROM tasks AS t JOIN tables AS tb ON tb.table_id = t.table_id "
     "WHERE t.table_id = ?1 AND t.task_id = ?2";
 constexpr char kSqlCountDuplicate[] =
@@ -197,6 +204,13 @@ constexpr char kSqlFeasiblePoints[] =
     "SELECT count(*) FROM tasks AS t WHERE t.table_id = ?1 AND t.state = 'done' AND EXISTS "
     "(SELECT 1 FROM starts AS s WHERE s.table_id = t.table_id AND s.task_id = t.task_id "
     "AND s.feasible = 1)";
+// A second pass stores start_index starts_per_task .. 2 x starts_per_task - 1, so its first row is
+// one primary-key lookup per task.
+constexpr char kSqlSecondPassPoints[] =
+    "SELECT count(*) FROM tasks AS t JOIN tables AS tb ON tb.table_id = t.table_id "
+    "WHERE t.table_id = ?1 AND t.state = 'done' AND EXISTS "
+    "(SELECT 1 FROM starts AS s WHERE s.table_id = t.table_id AND s.task_id = t.task_id "
+    "AND s.start_index = tb.starts_per_task)";
 constexpr char kSqlSelectTask[] =
     "SELECT task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, state, attempts, worker, "
     "lease_deadline, started_at, finished_at, elapsed_s, error, duplicates, result_attempt "
@@ -260,6 +274,7 @@ TableInfo ReadTable(const Connection& connection, const Statement& row) {
   info.spec.build_version = row.Text(9);
   info.created_at = row.Real(10);
   info.updated_at = row.Real(11);
+  info.spec.search_passes = static_cast<int>(row.Int(12));
   return info;
 }
 
@@ -310,6 +325,9 @@ std::string QueryText(Connection& connection, const char* sql) {
 // open: a read-only connection to an older file sees a coordinator's migration as soon as it commits.
 bool HasMatingPointColumns(Connection& connection) {
   return QueryInt(connection, kSqlUserVersion) >= internal::kMatingPointVersion;
+}
+bool HasSearchPassesColumn(Connection& connection) {
+  return QueryInt(connection, kSqlUserVersion) >= internal::kSearchPassesVersion;
 }
 
 // The mating point in columns x_column and x_column + 1: both NULL or both set (a CHECK of the schema).
@@ -539,7 +557,8 @@ std::int64_t Database::CreateTable(const TableSpec& spec, const std::vector<Grid
         .BindInt(6, SeedToSql(spec.seed))
         .BindText(7, solver_options)
         .BindText(8, spec.build_version)
-        .BindReal(9, UnixNow());
+        .BindReal(9, UnixNow())
+        .BindInt(10, spec.search_passes);
     if (!insert.Step()) throw StorageError(std::string(kOp) + ": INSERT returned no table_id");
     table_id = insert.Int(0);
     insert.Run();
@@ -586,6 +605,7 @@ TableInfo Database::ResumeTable(const TableSpec& spec) {
   compare("starts_per_task", std::to_string(old_spec.starts_per_task),
           std::to_string(spec.starts_per_task));
   compare("seed", std::to_string(old_spec.seed), std::to_string(spec.seed));
+  compare("search_passes", std::to_string(old_spec.search_passes), std::to_string(spec.search_passes));
   if (old_spec.solver_options != spec.solver_options) {
     compare("solver_options", old_spec.solver_options.dump(),
             DumpJson(kOp, "solver_options", spec.solver_options));
@@ -606,7 +626,7 @@ std::optional<TableInfo> Database::FindTable(const std::string& name) {
   Transaction transaction(c, Transaction::Kind::kRead, "FindTable");
   std::optional<TableInfo> result;
   {
-    Statement statement(c, kSqlSelectTableByName);
+    Statement statement(c, HasSearchPassesColumn(c) ? kSqlSelectTableByName : kSqlSelectTableByNameV2);
     statement.BindText(1, name);
     if (statement.Step()) result = ReadTable(c, statement);
   }
@@ -619,7 +639,7 @@ std::vector<TableInfo> Database::ListTables() {
   Transaction transaction(c, Transaction::Kind::kRead, "ListTables");
   std::vector<TableInfo> result;
   {
-    Statement statement(c, kSqlSelectTables);
+    Statement statement(c, HasSearchPassesColumn(c) ? kSqlSelectTables : kSqlSelectTablesV2);
     while (statement.Step()) result.push_back(ReadTable(c, statement));
   }
   transaction.Commit();
@@ -801,7 +821,7 @@ CommitOutcome Database::CommitResult(std::int64_t table_id, std::int64_t task_id
 
   Connection& c = *connection_;
   Transaction transaction(c, Transaction::Kind::kWrite, kOp);
-  int starts_per_task = 0;
+  int starts_per_task = 0, search_passes = 1;
   {
     Statement probe(c, kSqlCommitProbe);
     probe.BindInt(1, table_id).BindInt(2, task_id);
@@ -816,17 +836,9 @@ CommitOutcome Database::CommitResult(std::int64_t table_id, std::int64_t task_id
       return CommitOutcome::kDuplicate;
     }
     starts_per_task = static_cast<int>(probe.Int(2));
+    search_passes = static_cast<int>(probe.Int(4));
   }
-  // Indices are distinct and >= 0 (ValidateStarts), so this many below the bound is all of them.
-  const bool complete =
-      rows.size() == static_cast<std::size_t>(starts_per_task) &&
-      std::all_of(rows.begin(), rows.end(),
-                  [&](const StartRow& row) { return row.start_index < starts_per_task; });
-  if (!complete) {
-    Invalid(context, "the result has " + std::to_string(rows.size()) +
-                         " starts; the table needs start_index 0.." +
-                         std::to_string(starts_per_task - 1) + " exactly once each");
-  }
+  ValidateResultShape(context, rows, starts_per_task, search_passes);
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const StartRow& row = rows[i];
     Statement insert(c, kSqlInsertStart);
@@ -886,6 +898,12 @@ TableProgress Database::Progress(std::int64_t table_id) {
     feasible.BindInt(1, table_id);
     feasible.Step();
     progress.feasible_points = feasible.Int(0);
+  }
+  {
+    Statement second(c, kSqlSecondPassPoints);
+    second.BindInt(1, table_id);
+    second.Step();
+    progress.second_pass_points = second.Int(0);
   }
   transaction.Commit();
   return progress;

@@ -85,7 +85,7 @@ class Database {
   std::int64_t CreateTable(const TableSpec& spec, const std::vector<GridPoint>& points);
 
   // Returns the existing table named spec.name after checking that it was built with the same
-  // scenario_hash, grid_name, grid_spec, starts_per_task, seed and solver_options; a mismatch throws
+  // scenario_hash, grid_name, grid_spec, starts_per_task, search_passes, seed and solver_options; a mismatch throws
   // ConflictError listing every differing field. Throws std::invalid_argument if no such table.
   TableInfo ResumeTable(const TableSpec& spec);
 
@@ -136,7 +136,8 @@ class Database {
   int KeepLeasedOnStartup(std::int64_t table_id, double lease_deadline);
 
   // Stores a task's result exactly once; see the header comment. rows must hold every start index
-  // 0 .. starts_per_task-1 exactly once. Invalid values throw std::invalid_argument naming the
+  // 0 .. starts_per_task-1 exactly once, and in a table of search_passes 2, where none of those is
+  // feasible, may also hold the second pass, starts_per_task .. 2 x starts_per_task-1. Invalid values throw std::invalid_argument naming the
   // field (e.g. "starts[3].p1[2]"), with nothing written.
   CommitOutcome CommitResult(std::int64_t table_id, std::int64_t task_id, const std::string& worker,
                              int attempt, const std::vector<StartRow>& rows,

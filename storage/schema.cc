@@ -17,6 +17,11 @@
 //   the Observation Point) and for starts of tables that do not free it. ADD COLUMN, not a rebuilt
 //   table, so that the migration of a large table is instant. The views are redefined with the two
 //   columns appended (a SELECT * reader keeps its column positions).
+// - v3 adds tables.search_passes: 1, or 2 for a table whose search falls back to a second pass (the
+//   mating point free) at grid points where none of the first pass's starts is feasible. Such a
+//   point holds start_index 0..N-1 (first pass) and N..2N-1 (second pass: draw i stored at N + i),
+//   N = starts_per_task, so the primary key and the views need no change: the look-up picks over both
+//   passes. DEFAULT 1 is what every table written before was. ADD COLUMN: instant.
 #include "storage/schema.h"
 
 namespace spingrasp::storage::internal {
@@ -172,12 +177,17 @@ FROM (
 WHERE pick = 1;
 )sql";
 
+constexpr char kSchemaV3[] = R"sql(
+ALTER TABLE tables ADD COLUMN search_passes INTEGER NOT NULL DEFAULT 1 CHECK (search_passes IN (1, 2));
+)sql";
+
 }  // namespace
 
 const std::vector<Migration>& Migrations() {
   static const std::vector<Migration> migrations = {
       {1, "scenarios, tables, tasks, starts, lookup views", kSchemaV1},
       {2, "starts.mating_point_x, mating_point_z; lookup views with them", kSchemaV2},
+      {3, "tables.search_passes (a second pass where the first finds nothing)", kSchemaV3},
   };
   return migrations;
 }

@@ -18,5 +18,7 @@ const std::vector<Migration>& Migrations();
 // The first version with starts.mating_point_x / mating_point_z (and the views' columns of them): a
 // read-only connection to an older file reads NULL in their place.
 inline constexpr int kMatingPointVersion = 2;
+// The first version with tables.search_passes: an older file's tables read 1 (one pass).
+inline constexpr int kSearchPassesVersion = 3;
 
 }  // namespace spingrasp::storage::internal

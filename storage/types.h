@@ -39,7 +39,11 @@ struct TableSpec {
   std::string scenario_hash;  // Must already be stored with Database::PutScenario.
   std::string grid_name;      // e.g. "paper-demo".
   nlohmann::json grid_spec = nlohmann::json::object();       // The grid file's content; finite numbers.
-  int starts_per_task{};                                      // > 0.
+  int starts_per_task{};                                      // > 0; per pass.
+  // 1, or 2 for a table whose search runs a second pass (the mating point free) at a grid point where
+  // none of its first starts_per_task starts is feasible: that point's result then holds start_index
+  // 0 .. 2 x starts_per_task - 1 (the second pass from starts_per_task on). Column tables.search_passes.
+  int search_passes = 1;
   std::uint64_t seed{};                                       // Table seed; start seeds derive from it.
   nlohmann::json solver_options = nlohmann::json::object();  // Finite numbers only.
   std::string build_version;  // Build that created the table; informational, not compared on resume.
@@ -97,7 +101,8 @@ struct MatingPoint {
 
 // The outcome of one start of the global search (one row of table starts).
 struct StartRow {
-  int start_index{};                 // 0 .. starts_per_task-1; each index exactly once per result.
+  int start_index{};                 // 0 .. starts_per_task-1, each exactly once per result; and
+                                     // starts_per_task .. 2 x starts_per_task-1 after a second pass.
   std::uint64_t seed{};              // Stored as the int64 with the same bits.
   std::string approach_status;       // Non-empty solver status word, e.g. "converged".
   std::string stabilisation_status;  // Non-empty, e.g. "converged" or "not_run".
@@ -158,6 +163,7 @@ struct TableProgress {
   std::int64_t done{};
   std::int64_t failed{};
   std::int64_t feasible_points{};  // Done grid points with at least one feasible start.
+  std::int64_t second_pass_points{};  // Done grid points whose search ran its second pass.
   std::int64_t duplicates{};       // Results dropped as duplicates, over all tasks.
   std::optional<double> mean_elapsed_s;  // Mean worker run time over done tasks; nullopt if none.
 };

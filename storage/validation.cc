@@ -134,6 +134,9 @@ void ValidateSpec(std::string_view operation, const TableSpec& spec) {
     Invalid(operation,
             "starts_per_task is " + std::to_string(spec.starts_per_task) + ", must be > 0");
   }
+  if (spec.search_passes != 1 && spec.search_passes != 2) {
+    Invalid(operation, "search_passes is " + std::to_string(spec.search_passes) + ", must be 1 or 2");
+  }
   RequireFiniteJson(operation, "grid_spec", spec.grid_spec);
   RequireFiniteJson(operation, "solver_options", spec.solver_options);
 }
@@ -213,6 +216,38 @@ std::vector<EncodedStart> ValidateStarts(std::string_view operation,
     encoded.push_back(std::move(text));
   }
   return encoded;
+}
+
+void ValidateResultShape(std::string_view operation, const std::vector<StartRow>& rows, int starts_per_task,
+                         int search_passes) {
+  const std::string n = std::to_string(starts_per_task);
+  std::size_t first = 0, second = 0;
+  bool first_feasible = false;
+  for (const StartRow& row : rows) {
+    if (row.start_index < starts_per_task) {
+      ++first;
+      first_feasible = first_feasible || row.feasible;
+    } else if (search_passes == 2 && row.start_index < 2 * starts_per_task) {
+      ++second;
+    } else {
+      Invalid(operation, "start_index " + std::to_string(row.start_index) + " is outside the table's 0.." +
+                             std::to_string(search_passes * starts_per_task - 1) +
+                             (search_passes == 2 ? " (two passes of " + n + ")" : ""));
+    }
+  }
+  // Indices are distinct (ValidateStarts), so this many below the bound is all of them.
+  const auto count = static_cast<std::size_t>(starts_per_task);
+  if (first != count || (second != 0 && second != count)) {
+    Invalid(operation, "the result has " + std::to_string(rows.size()) + " starts; the table needs start_index 0.." +
+                           std::to_string(starts_per_task - 1) + " exactly once each" +
+                           (search_passes == 2 ? ", and after a second pass " + n + ".." +
+                                                     std::to_string(2 * starts_per_task - 1) + " exactly once each"
+                                               : std::string()));
+  }
+  if (second != 0 && first_feasible) {
+    Invalid(operation, "the result has a second pass (start_index " + n + " on) although a start of its first pass is "
+                           "feasible: the second pass runs only where the first found nothing");
+  }
 }
 
 }  // namespace spingrasp::storage::internal

@@ -50,5 +50,10 @@ struct EncodedStart {
   std::optional<std::string> p3;
 };
 std::vector<EncodedStart> ValidateStarts(std::string_view operation, const std::vector<StartRow>& rows);
+// The start indices of one task's result, rows already through ValidateStarts (distinct, >= 0):
+// 0 .. starts_per_task-1 once each; with search_passes 2 also, only if none of those is feasible,
+// starts_per_task .. 2 x starts_per_task-1 once each (the second pass). Anything else throws.
+void ValidateResultShape(std::string_view operation, const std::vector<StartRow>& rows, int starts_per_task,
+                         int search_passes);
 
 }  // namespace spingrasp::storage::internal

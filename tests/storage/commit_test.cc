@@ -157,6 +157,77 @@ TEST_F(CommitTest, RoundTripIsBitExact) {
 
 // Several coordinators' connections committing the same tasks at once: every task is stored once
 // and every other attempt is counted as a duplicate.
+// A table of search_passes 2 (the mating-point fallback): a result holds the first pass's indices
+// 0..N-1, and where none of them is feasible may hold the second pass's N..2N-1; the look-up then
+// picks over both and returns the second pass's mating point. Every other shape is refused whole.
+TEST(CommitTwoPassesTest, TheSecondPassIsStoredOnlyWholeAndOnlyAfterAFirstPassWithNothingFeasible) {
+  Database db(":memory:");
+  db.PutScenario(testing::kScenarioHash, "reference", testing::kScenarioContent);
+  TableSpec spec = testing::SampleSpec("fallback", 2);
+  spec.search_passes = 2;
+  const std::int64_t table_id = db.CreateTable(spec, testing::SamplePoints(3));
+  EXPECT_EQ(db.FindTable("fallback")->spec.search_passes, 2);
+  std::mt19937_64 rng(5);
+  const auto lease = [&](std::int64_t task_id) {
+    const auto l = db.LeaseNextPending(table_id, "w", 1e9, 1.0);
+    EXPECT_TRUE(l && l->point.task_id == task_id);
+    return l ? l->attempt : 0;
+  };
+  // Task 0: nothing feasible from the Observation Point, the second pass finds a start.
+  std::vector<StartRow> first = testing::SampleStarts(2, rng);
+  for (StartRow& r : first) r.feasible = false;
+  std::vector<StartRow> second = testing::SampleStarts(2, rng);
+  for (StartRow& r : second) {
+    r.start_index += 2;
+    r.mating_point = MatingPoint{0.25, -0.125 * r.start_index};
+  }
+  std::vector<StartRow> both = first;
+  both.insert(both.end(), second.begin(), second.end());
+  const int attempt = lease(0);
+  std::vector<StartRow> partial = both;
+  partial.pop_back();
+  EXPECT_TRUE(ThrowsWith<std::invalid_argument>(
+      [&] { db.CommitResult(table_id, 0, "w", attempt, partial, testing::kTimings); }, {"after a second pass 2..3"}));
+  std::vector<StartRow> beyond = both;
+  beyond.back().start_index = 4;
+  EXPECT_TRUE(ThrowsWith<std::invalid_argument>(
+      [&] { db.CommitResult(table_id, 0, "w", attempt, beyond, testing::kTimings); }, {"start_index 4", "0..3"}));
+  std::vector<StartRow> found_first = both;
+  found_first[1].feasible = true;
+  found_first[1].gamma_margin = found_first[1].gamma_energy = 1.0;
+  EXPECT_TRUE(ThrowsWith<std::invalid_argument>(
+      [&] { db.CommitResult(table_id, 0, "w", attempt, found_first, testing::kTimings); }, {"second pass", "feasible"}));
+  EXPECT_TRUE(db.StartsOf(table_id, 0).empty()) << "a refused result wrote rows";
+  ASSERT_EQ(db.CommitResult(table_id, 0, "w", attempt, both, testing::kTimings), CommitOutcome::kCommitted);
+  EXPECT_TRUE(SameStarts(both, db.StartsOf(table_id, 0)));
+
+  // Task 1: found in the first pass, one pass stored.
+  std::vector<StartRow> found = testing::SampleStarts(2, rng);
+  ASSERT_EQ(db.CommitResult(table_id, 1, "w", lease(1), found, testing::kTimings), CommitOutcome::kCommitted);
+
+  const TableProgress progress = db.Progress(table_id);
+  EXPECT_EQ(progress.done, 2);
+  EXPECT_EQ(progress.second_pass_points, 1);
+  EXPECT_EQ(progress.feasible_points, 2);
+  const auto entries = db.LookupEntries(table_id, LookupRule::kBestMargin);
+  ASSERT_EQ(entries.size(), 2u);
+  EXPECT_GE(entries[0].start_index, 2);
+  EXPECT_EQ(entries[0].feasible_starts, 2);
+  ASSERT_TRUE(entries[0].mating_point);
+  EXPECT_EQ(*entries[0].mating_point, *second[entries[0].start_index - 2].mating_point);
+  EXPECT_LT(entries[1].start_index, 2);
+  EXPECT_FALSE(entries[1].mating_point);
+  const auto first_found = db.LookupEntries(table_id, LookupRule::kFirstFound);
+  ASSERT_EQ(first_found.size(), 2u);
+  EXPECT_EQ(first_found[0].start_index, 2);
+
+  TableSpec bad = spec;
+  bad.name = "three";
+  bad.search_passes = 3;
+  EXPECT_TRUE(ThrowsWith<std::invalid_argument>([&] { db.CreateTable(bad, testing::SamplePoints(1)); },
+                                                {"search_passes is 3"}));
+}
+
 TEST(CommitConcurrencyTest, ConcurrentCommittersStoreEachTaskOnce) {
   testing::TempDir dir;
   const std::string path = dir.File("concurrent.db");

@@ -135,6 +135,54 @@ TEST(SchemaTest, Version1FileMigratesAndKeepsItsRowsWithoutAMatingPoint) {
   EXPECT_EQ(*best[1].mating_point, *new_rows[1].mating_point);
 }
 
+// A version-2 file (no tables.search_passes): read-only it reads its table as one pass without being
+// migrated; opened read-write it migrates, the table reads search_passes 1, resumes with a one-pass
+// spec (and conflicts with a two-pass one), and its rows and look-up are unchanged.
+TEST(SchemaTest, Version2FileMigratesAndItsTablesAreOnePass) {
+  ASSERT_GE(SchemaVersion(), 3);
+  TempDir dir;
+  const std::string path = dir.File("v2.db");
+  testing::MakeVersion2Database(path);
+  const char* kColumn = "SELECT count(*) FROM pragma_table_info('tables') WHERE name = 'search_passes'";
+  ASSERT_EQ(RawDb(path).Int("PRAGMA user_version"), 2);
+  ASSERT_EQ(RawDb(path).Int(kColumn), 0);
+  {
+    Database db(path, DatabaseOptions{OpenMode::kReadOnly});
+    ASSERT_TRUE(db.FindTable("old"));
+    EXPECT_EQ(db.FindTable("old")->spec.search_passes, 1);
+    EXPECT_EQ(db.ListTables().at(0).spec.search_passes, 1);
+    EXPECT_EQ(db.Progress(1).second_pass_points, 0);
+    EXPECT_TRUE(testing::SameStarts(testing::Version1Starts(), db.StartsOf(1, 0)));
+  }
+  EXPECT_EQ(RawDb(path).Int("PRAGMA user_version"), 2) << "a read-only open migrated the file";
+  Database db(path);
+  EXPECT_EQ(RawDb(path).Int("PRAGMA user_version"), SchemaVersion());
+  EXPECT_EQ(RawDb(path).Int(kColumn), 1);
+  const std::optional<TableInfo> old = db.FindTable("old");
+  ASSERT_TRUE(old);
+  EXPECT_EQ(old->spec.search_passes, 1);
+  EXPECT_EQ(db.ResumeTable(old->spec).table_id, 1);
+  TableSpec two_passes = old->spec;
+  two_passes.search_passes = 2;
+  EXPECT_TRUE(ThrowsWith<ConflictError>([&] { db.ResumeTable(two_passes); }, {"search_passes (stored 1, given 2)"}));
+  EXPECT_TRUE(testing::SameStarts(testing::Version1Starts(), db.StartsOf(1, 0)));
+  const auto best = db.LookupEntries(1, LookupRule::kBestMargin);
+  ASSERT_EQ(best.size(), 1u);
+  EXPECT_EQ(best[0].start_index, 1);
+  EXPECT_EQ(db.IntegrityCheck(), "ok");
+  // A one-pass table of the migrated file still refuses a second pass.
+  const auto lease = db.LeaseNextPending(1, "w2", 1e9, 10.0);
+  ASSERT_TRUE(lease);
+  std::vector<StartRow> rows = testing::Version1Starts();
+  for (StartRow r : testing::Version1Starts()) {
+    r.start_index += 2;
+    rows.push_back(r);
+  }
+  for (StartRow& r : rows) r.feasible = false;
+  EXPECT_TRUE(ThrowsWith<std::invalid_argument>(
+      [&] { db.CommitResult(1, 1, "w2", lease->attempt, rows, testing::kTimings); }, {"start_index 2", "0..1"}));
+}
+
 // Migration 2 made to fail at its fourth statement (the view it drops is already gone), after its two
 // ALTER TABLEs and its first DROP VIEW succeeded: the open fails naming the migration, and the whole
 // migration is rolled back, so the file is the version-1 file it was (same schema text, same rows,

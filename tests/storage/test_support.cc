@@ -252,6 +252,15 @@ void MakeVersion1Database(const std::string& path) {
   raw.Exec("COMMIT");
 }
 
+void MakeVersion2Database(const std::string& path) {
+  MakeVersion1Database(path);
+  RawDb raw(path);
+  raw.Exec("BEGIN");
+  raw.Exec(internal::Migrations().at(1).sql);
+  raw.Exec("PRAGMA user_version = 2");
+  raw.Exec("COMMIT");
+}
+
 std::int64_t MakeTable(Database& db, int n_points, int starts_per_task, const std::string& name) {
   db.PutScenario(kScenarioHash, "reference", kScenarioContent);
   return db.CreateTable(SampleSpec(name, starts_per_task), SamplePoints(n_points));

@@ -69,6 +69,9 @@ inline constexpr CommitTimings kTimings{1000.0, 12.5};
 // done (the rows of Version1Starts(), both feasible, start 1 the lower margin) and task 1 pending.
 void MakeVersion1Database(const std::string& path);
 std::vector<StartRow> Version1Starts();
+// The same file as a build of schema version 2 left it: MakeVersion1Database, then migration 2's SQL,
+// user_version 2 (no tables.search_passes).
+void MakeVersion2Database(const std::string& path);
 
 // Field-by-field equality, doubles compared bit for bit (so -0.0 differs from 0.0).
 ::testing::AssertionResult SameStarts(const std::vector<StartRow>& expected,
