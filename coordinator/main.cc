@@ -11,6 +11,7 @@
 #include "runtime/cli_main.h"
 #include "runtime/exit_codes.h"
 #include "runtime/log_option.h"
+#include "runtime/choice_option.h"
 #include "storage/database_exit.h"
 #include "storage/errors.h"
 
@@ -46,7 +47,7 @@ int Run(int argc, char** argv) {
   app.add_option("--grid", o.grid_path, "grid file: grids/paper-demo (64 points), grids/full-560, grids/tiny")
       ->capture_default_str();
   app.add_option("--table", o.table_name,
-                 "table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp]); an existing "
+                 "table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp|-mpf]); an existing "
                  "table is resumed if scenario, grid, starts, seed, solver options and --mating-point are equal");
   app.add_option("--starts", o.starts, "random starts per grid point")
       ->check(runtime::Integer(1, spingrasp_msg_MAX_STARTS))
@@ -75,11 +76,12 @@ int Run(int argc, char** argv) {
                  "solver iteration budget per start (default: the table-generation preset's); small values "
                  "for tests and demos")
       ->check(runtime::Integer(1, 100000));
-  app.add_flag("--mating-point", o.free_mating_point,
-               "free the Servicer's mating point in the table search (its approach start, two more NLP "
-               "variables inside the scenario's servicer_maneuver box; the paper fixes the Servicer at "
-               "the Observation Point). Off by default; part of the table's definition (default name "
-               "gets -mp)");
+  std::string mating_point = ToString(MatingPointMode::kOff);
+  runtime::AddChoiceOption(app, "--mating-point", mating_point, {"off", "free", "fallback"},
+                           ToString(MatingPointMode::kFree),
+                           std::string(kMatingPointModesHelp) +
+                               ". Part of the table's definition (a resume must repeat it); the default "
+                               "table name gets -mp (free) or -mpf (fallback)");
   app.add_flag("--exit-when-done", o.exit_when_done, "exit once every task is done or failed (else serve until SIGINT)");
   app.add_option("--progress-s", o.progress_period_s, "print a progress line at least this often [s]")
       ->check(runtime::Real(0.5, 86400.0))
@@ -93,6 +95,7 @@ int Run(int argc, char** argv) {
     return 0;
   }
   if (max_iterations > 0) o.max_iterations = max_iterations;
+  o.mating_point = *MatingPointModeFromString(mating_point);  // checked by the option's validator
   if (app.count("--attempt-timeout-s") > 0) o.attempt_timeout_s = attempt_timeout_s;  // checked by PrepareTable
 
   TableSetup setup;

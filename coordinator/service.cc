@@ -78,7 +78,8 @@ spingrasp_msg_AckOutcome AckOutcomeOf(Verdict v) {
 std::string DefaultTableName(const std::string& grid_name, const CoordinatorOptions& o) {
   std::string name = grid_name + "-s" + std::to_string(o.starts) + "-seed" + std::to_string(o.seed);
   if (o.max_iterations) name += "-it" + std::to_string(*o.max_iterations);
-  if (o.free_mating_point) name += "-mp";
+  if (o.mating_point == MatingPointMode::kFree) name += "-mp";
+  if (o.mating_point == MatingPointMode::kFallback) name += "-mpf";
   return name;
 }
 
@@ -97,30 +98,36 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
   if (o.max_iterations) solver.max_iterations = *o.max_iterations;
   if (!solver.IsValid(&why)) throw std::invalid_argument("solver options: " + why);
 
-  if (o.attempt_timeout_s) {
-    protocol::CheckAttemptTimeout(*o.attempt_timeout_s, "--attempt-timeout-s");
-    setup.attempt_timeout_s = *o.attempt_timeout_s;
-    setup.attempt_timeout_origin = "--attempt-timeout-s";
-  } else {
-    setup.attempt_timeout_s = protocol::DefaultAttemptTimeoutS(o.starts, solver);
-    setup.attempt_timeout_origin = "default: " + std::to_string(o.starts) + " starts x " +
-                                   std::to_string(protocol::kSolvesPerStart) + " solves x max_cpu_time_s " +
-                                   Fixed(solver.max_cpu_time_s, 1) + " s x " + Fixed(protocol::kWallPerCpu, 1) + " + " +
-                                   Fixed(protocol::kAttemptSlackS, 0) + " s";
-  }
-
   storage::TableSpec& spec = setup.spec;
   spec.name = o.table_name.empty() ? DefaultTableName(setup.grid.name, o) : o.table_name;
   spec.scenario_hash = setup.scenario.content_hash;
   spec.grid_name = setup.grid.name;
   spec.grid_spec = setup.grid.Spec();
   spec.starts_per_task = o.starts;
+  // The fallback stores its second pass as further start indices of the same task (storage's rule).
+  spec.search_passes = o.mating_point == MatingPointMode::kFallback ? 2 : 1;
   spec.seed = o.seed;
   TableOptions table_options;
   table_options.solver = solver;
-  table_options.free_mating_point = o.free_mating_point;
+  table_options.mating_point = o.mating_point;
   spec.solver_options = protocol::TableOptionsToJson(table_options);
   spec.build_version = BuildVersion();
+
+  if (o.attempt_timeout_s) {
+    protocol::CheckAttemptTimeout(*o.attempt_timeout_s, "--attempt-timeout-s");
+    setup.attempt_timeout_s = *o.attempt_timeout_s;
+    setup.attempt_timeout_origin = "--attempt-timeout-s";
+  } else {
+    // What the worker derives from the same options when an assignment carries no deadline.
+    const int max_starts = MaxStartsRun(protocol::MakeSearchOptions(o.starts, o.seed, spec.solver_options));
+    setup.attempt_timeout_s = protocol::DefaultAttemptTimeoutS(max_starts, solver);
+    setup.attempt_timeout_origin = "default: " + std::to_string(max_starts) + " starts" +
+                                   (max_starts > o.starts ? " (two passes)" : "") + " x " +
+                                   std::to_string(protocol::kSolvesPerStart) + " solves x max_cpu_time_s " +
+                                   Fixed(solver.max_cpu_time_s, 1) + " s x " + Fixed(protocol::kWallPerCpu, 1) + " + " +
+                                   Fixed(protocol::kAttemptSlackS, 0) + " s";
+  }
+
   // Every point must make a valid planning task, and all share the parameter count.
   const std::vector<storage::GridPoint> points = setup.grid.Points();
   for (const storage::GridPoint& p : points) {
@@ -134,9 +141,9 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
   // not build for its size (the forward-mode AD carries at most kMaxAdDirections variables) is bad
   // input here, before the database is opened.
   ApproachOptions approach;
-  approach.free_mating_point = o.free_mating_point;
+  approach.free_mating_point = o.mating_point != MatingPointMode::kOff;  // the largest problem a start solves
   setup.p1_size = protocol::P1Size(setup.scenario, approach);
-  const int variables = setup.p1_size + (o.free_mating_point ? 2 : 0);
+  const int variables = setup.p1_size + (approach.free_mating_point ? 2 : 0);
   if (variables > kMaxAdDirections) {
     throw std::invalid_argument(o.scenario_path + ": the approach problem has " + std::to_string(variables) +
                                 " variables, above the AD limit of " + std::to_string(kMaxAdDirections));
@@ -165,7 +172,9 @@ struct CoordinatorService::Context {
   }
 
   // The stored table's setting (equal to this run's: a resume with another one is a conflict).
-  bool FreeMatingPoint() const { return TableOptionsFromJson(table.spec.solver_options).free_mating_point; }
+  MatingPointMode StoredMatingPointMode() const {
+    return TableOptionsFromJson(table.spec.solver_options).mating_point;
+  }
 
   static DispatchOptions WithDeadline(DispatchOptions d, double attempt_timeout_s) {
     d.attempt_timeout_s = attempt_timeout_s;
@@ -247,6 +256,7 @@ struct CoordinatorService::Context {
     const std::string worker(dds::GetString(m.worker_id));
     dds::TaskResultExpectations expect;
     expect.n_starts = static_cast<uint32_t>(table.spec.starts_per_task);
+    expect.second_pass_allowed = mating_point == MatingPointMode::kFallback;
     expect.p1_size = static_cast<uint32_t>(setup.p1_size);
     std::string problem = dds::ValidateTaskResult(m, expect);
     ResultDecision decision;
@@ -261,7 +271,7 @@ struct CoordinatorService::Context {
       r.elapsed_s = m.elapsed_s;
       r.error = dds::GetString(m.error);
       try {
-        r.rows = protocol::StartRowsOf(m, free_mating_point);
+        r.rows = protocol::StartRowsOf(m, mating_point, table.spec.starts_per_task);
       } catch (const std::invalid_argument& e) {
         problem = e.what();
       }
@@ -282,7 +292,25 @@ struct CoordinatorService::Context {
     if (m.attempt >= 1 && !worker.empty()) {
       SendAck(m.table_id, m.task_id, m.attempt, worker, AckOutcomeOf(decision.verdict), decision.message);
     }
+    if (decision.verdict == Verdict::kCommitted) LogSecondPass(m);
     if (decision.verdict == Verdict::kCommitted || decision.verdict == Verdict::kFailureRecorded) progress_dirty = true;
+  }
+
+  // A committed result of a fallback table whose search ran its second pass: which point fell back
+  // and what the mating point found there.
+  void LogSecondPass(const spingrasp_msg_TaskResult& m) {
+    const int n = table.spec.starts_per_task;
+    if (static_cast<int>(m.starts._length) <= n) return;
+    int feasible = 0;
+    for (uint32_t i = 0; i < m.starts._length; ++i) feasible += m.starts._buffer[i].feasible ? 1 : 0;
+    Event(Level::kInfo, "second_pass",
+          "task " + std::to_string(m.task_id) + " fell back to the mating point: no start of " + std::to_string(n) +
+              " feasible from the Observation Point, " + std::to_string(feasible) + " of " + std::to_string(n) +
+              " with the mating point free",
+          {{"table_id", static_cast<long long>(m.table_id)},
+           {"task_id", static_cast<long long>(m.task_id)},
+           {"second_pass_feasible", static_cast<long long>(feasible)},
+           {"starts_per_pass", static_cast<long long>(n)}});
   }
 
   void HandleStatuses() {
@@ -443,6 +471,9 @@ struct CoordinatorService::Context {
                   std::to_string(p.failed) + " failed, " + std::to_string(p.leased) + " running, " +
                   std::to_string(workers_seen.size()) + " workers, " + Fixed(rate_per_s * 3600.0, 1) +
                   " tasks/h, ETA " + Duration(eta) + ", feasible grid points " + std::to_string(p.feasible_points) +
+                  (mating_point == MatingPointMode::kFallback
+                       ? ", fell back to the mating point at " + std::to_string(p.second_pass_points)
+                       : std::string()) +
                   ", duplicates " + std::to_string(p.duplicates),
               {{"table", table.spec.name},
                {"done", static_cast<long long>(p.done)},
@@ -453,6 +484,7 @@ struct CoordinatorService::Context {
                {"tasks_per_hour", rate_per_s * 3600.0},
                {"eta_s", eta},
                {"feasible_points", static_cast<long long>(p.feasible_points)},
+               {"second_pass_points", static_cast<long long>(p.second_pass_points)},
                {"duplicates", static_cast<long long>(p.duplicates)}});
         last_line_at = now;
         last_done = p.done;
@@ -468,7 +500,7 @@ struct CoordinatorService::Context {
   storage::Database db;
   storage::TableInfo table;
   Dispatcher dispatcher;
-  bool free_mating_point = FreeMatingPoint();
+  MatingPointMode mating_point = StoredMatingPointMode();
 
   dds::Participant participant;
   dds::Topic<spingrasp_msg_ScenarioAnnouncement> announcement_topic;

@@ -18,6 +18,7 @@
 #include "coordinator/dispatcher.h"
 #include "coordinator/grid.h"
 #include "planner/model/scenario.h"
+#include "planner/search/global_search.h"
 #include "proto/messages.h"
 #include "storage/database.h"
 
@@ -31,9 +32,11 @@ struct CoordinatorOptions {
   int starts = 100;
   std::uint64_t seed = 1;
   std::optional<int> max_iterations;  // solver budget override (tests, demos)
-  // --mating-point: the table's search frees the Servicer's mating point (TableOptions); off, the
-  // paper's table, the Servicer at the Observation Point. Part of the table's definition.
-  bool free_mating_point = false;
+  // --mating-point: where the table's search starts the Servicer (TableOptions, MatingPointMode):
+  // off, the paper's table, at the Observation Point; free, the mating point an NLP variable at every
+  // point; fallback, freed only where the Observation Point's starts find nothing. Part of the
+  // table's definition.
+  MatingPointMode mating_point = MatingPointMode::kOff;
   // Deadline of one attempt [s] (--attempt-timeout-s); nullopt: DefaultAttemptTimeoutS of the
   // table's starts and solver options (protocol/solver_options.h).
   std::optional<double> attempt_timeout_s;
@@ -43,8 +46,9 @@ struct CoordinatorOptions {
   double progress_period_s = 10.0;  // a progress line at least this often
 };
 
-// "<grid>-s<starts>-seed<seed>" plus "-it<n>" when max_iterations is set and "-mp" with
-// free_mating_point, so that runs with other settings get their own table instead of a resume conflict.
+// "<grid>-s<starts>-seed<seed>" plus "-it<n>" when max_iterations is set, "-mp" with the mating point
+// free and "-mpf" with the fallback, so that runs with other settings get their own table instead of
+// a resume conflict.
 std::string DefaultTableName(const std::string& grid_name, const CoordinatorOptions& options);
 
 // Everything a run needs, read and checked before the database is opened, so bad input writes nothing.

@@ -186,7 +186,7 @@ inline void Fill(MessageBuilder& b, spingrasp_msg_TaskResult& m) {
   b.Bounded(m.build_version);
   m.elapsed_s = b.Double();
   m.error = b.Unbounded();
-  b.Sequence(m.starts, spingrasp_msg_MAX_STARTS, [&](spingrasp_msg_StartOutcome& s) { Fill(b, s); });
+  b.Sequence(m.starts, spingrasp_msg_MAX_RESULT_STARTS, [&](spingrasp_msg_StartOutcome& s) { Fill(b, s); });
 }
 
 inline void Fill(MessageBuilder& b, spingrasp_msg_PlanRequest& m) {

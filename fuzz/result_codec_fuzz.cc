@@ -1,9 +1,9 @@
 // libFuzzer target: the coordinator's decoder of the TaskResult (protocol/result_codec.h), messages
 // built field by field as in dds_validate_fuzz. The first byte picks the path:
 // - a TaskResult through what the coordinator does with it: dds::ValidateTaskResult (with the
-//   table's starts and p1 size drawn from the input), then StartRowsOf for a table that frees the
-//   mating point and for one that does not (std::invalid_argument documented: the coordinator
-//   records the attempt as malformed);
+//   table's starts, p1 size and whether a second pass is allowed drawn from the input), then
+//   StartRowsOf for a table of each mating-point mode (std::invalid_argument documented: the
+//   coordinator records the attempt as malformed);
 // - the status decoders on their own: a status name (StabilisationStatusCode, std::invalid_argument
 //   documented) and a wire code (ApproachStatusName, StabilisationStatusName).
 // Property: a decoded result has one row per start, in order, and a feasible row converged.
@@ -22,10 +22,10 @@
 
 namespace {
 
-void DecodeRows(const spingrasp_msg_TaskResult& m, bool free_mating_point) {
+void DecodeRows(const spingrasp_msg_TaskResult& m, spingrasp::MatingPointMode mode, int starts_per_pass) {
   using namespace spingrasp;
   try {
-    const std::vector<storage::StartRow> rows = protocol::StartRowsOf(m, free_mating_point);
+    const std::vector<storage::StartRow> rows = protocol::StartRowsOf(m, mode, starts_per_pass);
     if (rows.size() != m.starts._length) {
       fuzz::PropertyFailed("StartRowsOf: one row per start",
                            std::to_string(rows.size()) + " rows of " + std::to_string(m.starts._length));
@@ -56,13 +56,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       dds::TaskResultExpectations expect;
       expect.n_starts = in.ConsumeIntegralInRange<uint32_t>(1, spingrasp_msg_MAX_STARTS);
       expect.p1_size = in.ConsumeIntegralInRange<uint32_t>(0, spingrasp_msg_MAX_PARAMS);
+      expect.second_pass_allowed = in.ConsumeBool();
       try {
         // As the coordinator: only a result that passed the validator is decoded.
         if (!dds::ValidateTaskResult(m, expect).empty()) return 0;
       }
       SPINGRASP_FUZZ_UNEXPECTED("ValidateTaskResult")
-      DecodeRows(m, false);
-      DecodeRows(m, true);
+      for (MatingPointMode mode : {MatingPointMode::kOff, MatingPointMode::kFree, MatingPointMode::kFallback}) {
+        DecodeRows(m, mode, static_cast<int>(*expect.n_starts));
+      }
       break;
     }
     case 1: {

@@ -57,7 +57,7 @@ struct SequenceTraits<spingrasp_msg_ParamSeq> {
 
 template <>
 struct SequenceTraits<spingrasp_msg_StartOutcomeSeq> {
-  static constexpr uint32_t kBound = spingrasp_msg_MAX_STARTS;
+  static constexpr uint32_t kBound = spingrasp_msg_MAX_RESULT_STARTS;
   static void FreeElementContents(spingrasp_msg_StartOutcome& start) noexcept {
     ClearSequence(start.p1);
     ClearSequence(start.p3);

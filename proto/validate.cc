@@ -185,7 +185,18 @@ std::string ValidateTaskResult(const spingrasp_msg_TaskResult& m, const TaskResu
   c.NonNegative("elapsed_s", m.elapsed_s);
   if (!c.Sequence("starts", m.starts)) return c.error();
   const bool ran = GetString(m.error).empty();
-  if (ran && expect.n_starts) c.Length("starts", m.starts._length, *expect.n_starts, "(the assignment's n_starts)");
+  // The count the start indices must stay below: n_starts, or twice that for a result with the
+  // fallback's second pass (any other length fails the length check first).
+  std::optional<uint32_t> index_bound = expect.n_starts;
+  if (ran && expect.n_starts) {
+    if (expect.second_pass_allowed && m.starts._length == 2 * *expect.n_starts) {
+      index_bound = 2 * *expect.n_starts;
+    } else {
+      c.Length("starts", m.starts._length, *expect.n_starts,
+               expect.second_pass_allowed ? "(the assignment's n_starts, or twice it with the second pass)"
+                                          : "(the assignment's n_starts)");
+    }
+  }
 
   std::set<int32_t> indices;
   uint32_t first_p3_size = 0;
@@ -193,8 +204,10 @@ std::string ValidateTaskResult(const spingrasp_msg_TaskResult& m, const TaskResu
     const spingrasp_msg_StartOutcome& s = m.starts._buffer[i];
     const std::string f = Indexed("starts", i) + ".";
     c.AtLeast(f + "start_index", s.start_index, 0);
-    if (expect.n_starts && s.start_index >= 0 && static_cast<uint32_t>(s.start_index) >= *expect.n_starts) {
-      c.Fail(f + "start_index", std::to_string(s.start_index) + " >= n_starts " + std::to_string(*expect.n_starts));
+    if (index_bound && s.start_index >= 0 && static_cast<uint32_t>(s.start_index) >= *index_bound) {
+      c.Fail(f + "start_index", std::to_string(s.start_index) + " >= " +
+                                    (*index_bound == *expect.n_starts ? "n_starts " : "2 x n_starts ") +
+                                    std::to_string(*index_bound));
     }
     if (!indices.insert(s.start_index).second) c.Fail(f + "start_index", "duplicate " + std::to_string(s.start_index));
     c.Finite(f + "gamma_energy", s.gamma_energy);

@@ -24,10 +24,13 @@ std::string ValidateTaskAssignment(const spingrasp_msg_TaskAssignment& message);
 // What the receiver knows of a result, e.g. from its own TaskAssignment and problem setup.
 struct TaskResultExpectations {
   std::optional<uint32_t> n_starts;  // when set and `error` is empty: starts has exactly this many,
-                                     // and every start_index is below it
+                                     // and every start_index is below it; with second_pass_allowed,
+                                     // n_starts or 2 x n_starts (the fallback's second pass), every
+                                     // start_index below their count
   std::optional<uint32_t> p1_size;   // when set: every start's p1 has this length; when not, all
                                      // starts agree with the first
   std::optional<uint32_t> p3_size;
+  bool second_pass_allowed = false;  // (last, so that {n, p1, p3} initialisers keep their meaning)
 };
 // Also: start indices distinct and >= 0, times and iteration counts >= 0, every double finite (an
 // infeasible start still reports the finite costs of its last iterate; mating_point_x/z only when

@@ -14,7 +14,7 @@ set(SPINGRASP_BUILD_VERSION_OVERRIDE "" CACHE STRING
 if(SPINGRASP_BUILD_VERSION_OVERRIDE)
   set(spingrasp_build_version "${SPINGRASP_BUILD_VERSION_OVERRIDE}")
 else()
-  set(spingrasp_build_version "${PROJECT_VERSION}+wire3")
+  set(spingrasp_build_version "${PROJECT_VERSION}+wire4")
 endif()
 
 spingrasp_library(protocol

@@ -93,7 +93,7 @@ double DecodeBudget(const spingrasp_msg_TaskAssignment& a, TaskSpec* task) {
   AssignmentOptions parsed = ParseAssignmentOptions(std::string(dds::GetString(a.solver_options)));
   task->solver_options = std::move(parsed.solver_options);
   const SearchOptions search = MakeSearchOptions(task->n_starts, task->seed, task->solver_options);
-  return parsed.attempt_timeout_s ? *parsed.attempt_timeout_s : DefaultAttemptTimeoutS(task->n_starts, search.solver);
+  return parsed.attempt_timeout_s ? *parsed.attempt_timeout_s : DefaultAttemptTimeoutS(MaxStartsRun(search), search.solver);
 }
 
 }  // namespace spingrasp::protocol

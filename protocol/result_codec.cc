@@ -7,6 +7,7 @@
 #include "planner/spline/parameter_count.h"
 #include "proto/validate.h"
 #include "protocol/build_version.h"
+#include "protocol/solver_options.h"
 #include "protocol/status_codes.h"
 
 namespace spingrasp::protocol {
@@ -52,6 +53,7 @@ dds::Owned<spingrasp_msg_TaskResult> EncodeResult(const TaskSpec& spec, const st
       for (size_t i = 0; i < starts.size(); ++i) FillStartOutcome(starts[i], &out[i]);
       dds::TaskResultExpectations expect;
       expect.n_starts = static_cast<uint32_t>(spec.n_starts);
+      expect.second_pass_allowed = TableOptionsFromJson(spec.solver_options).mating_point == MatingPointMode::kFallback;
       const std::string problem = dds::ValidateTaskResult(r, expect);
       if (!problem.empty()) *error = "the worker produced an invalid result: " + problem;
     } catch (const std::exception& e) {
@@ -63,7 +65,8 @@ dds::Owned<spingrasp_msg_TaskResult> EncodeResult(const TaskSpec& spec, const st
   return owned;
 }
 
-std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& m, bool free_mating_point) {
+std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& m, MatingPointMode mode,
+                                           int starts_per_pass) {
   std::vector<storage::StartRow> rows;
   rows.reserve(m.starts._length);
   for (uint32_t i = 0; i < m.starts._length; ++i) {
@@ -100,10 +103,16 @@ std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& m, bo
     if (s.worst_violation >= 0.0) row.worst_violation = s.worst_violation;
     // Both sides run the same build (checked), so a mismatch is a worker bug: refuse the result
     // rather than store a table whose rows disagree on where the Servicer started.
-    if (s.has_mating_point != free_mating_point) {
-      throw std::invalid_argument(field + "has_mating_point: " + (s.has_mating_point ? "set" : "not set") +
-                                  ", but the table's search " + (free_mating_point ? "frees" : "does not free") +
-                                  " the mating point");
+    const bool second_pass = mode == MatingPointMode::kFallback && s.start_index >= starts_per_pass;
+    const bool freed = mode == MatingPointMode::kFree || second_pass;
+    if (s.has_mating_point != freed) {
+      const std::string search = mode == MatingPointMode::kFallback
+                                     ? std::string("the fallback table's ") + (second_pass ? "second" : "first") +
+                                           " pass (start_index " + std::to_string(s.start_index) +
+                                           (second_pass ? " >= " : " < ") + std::to_string(starts_per_pass) + ")"
+                                     : std::string("the table's search");
+      throw std::invalid_argument(field + "has_mating_point: " + (s.has_mating_point ? "set" : "not set") + ", but " +
+                                  search + (freed ? " frees" : " does not free") + " the mating point");
     }
     if (s.has_mating_point) row.mating_point = storage::MatingPoint{s.mating_point_x, s.mating_point_z};
     row.found_order = static_cast<int>(i);

@@ -81,9 +81,15 @@ SolverOptions SolverOptionsFromJson(const nlohmann::json& json) {
   return o;
 }
 
+namespace {
+constexpr char kMatingPointField[] = "free_mating_point";
+constexpr char kFallbackValue[] = "fallback";
+}  // namespace
+
 nlohmann::json TableOptionsToJson(const TableOptions& options) {
   nlohmann::json json = SolverOptionsToJson(options.solver);
-  if (options.free_mating_point) json["free_mating_point"] = true;
+  if (options.mating_point == MatingPointMode::kFree) json[kMatingPointField] = true;
+  if (options.mating_point == MatingPointMode::kFallback) json[kMatingPointField] = kFallbackValue;
   return json;
 }
 
@@ -91,10 +97,15 @@ TableOptions TableOptionsFromJson(const nlohmann::json& json) {
   if (!json.is_object()) throw std::invalid_argument("solver_options: must be a JSON object, got " + json.dump());
   TableOptions options;
   nlohmann::json solver = json;
-  auto it = solver.find("free_mating_point");
+  auto it = solver.find(kMatingPointField);
   if (it != solver.end()) {
-    if (!it->is_boolean()) Bad("free_mating_point", "must be true or false, got " + it->dump());
-    options.free_mating_point = it->get<bool>();
+    if (it->is_boolean()) {
+      options.mating_point = it->get<bool>() ? MatingPointMode::kFree : MatingPointMode::kOff;
+    } else if (it->is_string() && it->get<std::string>() == kFallbackValue) {
+      options.mating_point = MatingPointMode::kFallback;
+    } else {
+      Bad(kMatingPointField, std::string("must be true, false or \"") + kFallbackValue + "\", got " + it->dump());
+    }
     solver.erase(it);
   }
   options.solver = SolverOptionsFromJson(solver);
@@ -107,7 +118,7 @@ SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const nlohmann::
   options.starts = starts;
   options.seed = seed;
   options.solver = table.solver;
-  options.approach.free_mating_point = table.free_mating_point;
+  SetMatingPointMode(table.mating_point, &options);
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("search options: " + why);
   return options;

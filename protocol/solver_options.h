@@ -20,19 +20,22 @@ nlohmann::json SolverOptionsToJson(const SolverOptions& options, const std::stri
 // std::invalid_argument naming the field ("solver_options.max_iterations: ...").
 SolverOptions SolverOptionsFromJson(const nlohmann::json& json);
 
-// Everything a table fixes about its search beyond starts and seed: the solver budget, and whether
-// the search frees the Servicer's mating point (SearchOptions::approach.free_mating_point; off, the
-// paper's table: the Servicer starts the approach at the Observation Point).
+// Everything a table fixes about its search beyond starts and seed: the solver budget, and where the
+// search starts the Servicer (MatingPointMode, planner/search/global_search.h: off, the paper's
+// table, at the Observation Point; free, the mating point an NLP variable at every point; fallback,
+// free only where the Observation Point's starts find nothing).
 struct TableOptions {
   SolverOptions solver = SolverOptions::TableGeneration();
-  bool free_mating_point = false;
+  MatingPointMode mating_point = MatingPointMode::kOff;
 };
 // The JSON stored in tables.solver_options and sent in every TaskAssignment: SolverOptionsToJson's
-// fields, plus "free_mating_point": true only when it is set. Absent means false, so that a table
-// built before the field existed resumes with the same arguments (ResumeTable compares the JSON).
+// fields, plus "free_mating_point": true (free) or "fallback" (fallback), absent for off. Off and
+// free are written as before the fallback existed (absent, true), so that every existing table
+// resumes with the same arguments (ResumeTable compares the JSON text).
 nlohmann::json TableOptionsToJson(const TableOptions& options);
-// Inverse of TableOptionsToJson; "free_mating_point" may be absent (false) or a boolean. Throws
-// std::invalid_argument naming the field, as SolverOptionsFromJson does for the others.
+// Inverse of TableOptionsToJson; "free_mating_point" may be absent or false (off), true (free) or
+// "fallback". Throws std::invalid_argument naming the field, as SolverOptionsFromJson does for the
+// others.
 TableOptions TableOptionsFromJson(const nlohmann::json& json);
 
 // --- Attempt deadline -------------------------------------------------------------------------
@@ -55,7 +58,8 @@ inline constexpr double kMaxAttemptTimeoutS = 1e7;
 
 // The default deadline of one attempt [s]: n_starts x kSolvesPerStart x max_cpu_time_s x
 // kWallPerCpu + kAttemptSlackS, i.e. what a task may take when every solve uses its whole CPU
-// budget on a loaded host, at most kMaxAttemptTimeoutS. Throws std::invalid_argument for
+// budget on a loaded host, at most kMaxAttemptTimeoutS. n_starts: the starts the task may run,
+// MaxStartsRun (twice the table's starts with the fallback). Throws std::invalid_argument for
 // n_starts < 1 or invalid options.
 double DefaultAttemptTimeoutS(int n_starts, const SolverOptions& solver);
 
@@ -65,8 +69,9 @@ double DefaultAttemptTimeoutS(int n_starts, const SolverOptions& solver);
 void CheckAttemptTimeout(double seconds, const std::string& what);
 
 // The search options a worker runs a task with: defaults everywhere but starts, seed and the table's
-// options (TableOptionsFromJson of `solver_options`: the solver and free_mating_point). The in-process
-// reference of the integration tests builds the same options by hand.
+// options (TableOptionsFromJson of `solver_options`: the solver and the mating-point mode). The
+// in-process reference of the integration tests builds the same options by hand. A task's result
+// holds MaxStartsRun(options) starts at most, and its default deadline allows for that many.
 SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const nlohmann::json& solver_options);
 
 }  // namespace spingrasp::protocol

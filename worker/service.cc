@@ -340,7 +340,12 @@ struct WorkerService::Context {
               SecondsText(attempt_timeout_s),
           spec, {{"starts", static_cast<long long>(spec.n_starts)}, {"attempt_timeout_s", attempt_timeout_s}});
     r->thread = std::thread([this, r, poison] {
-      r->run = RunTask(*r->scenario, r->spec, cancel, poison);
+      r->run = RunTask(*r->scenario, r->spec, cancel, poison, nullptr, [this, r](const std::vector<StartOutcome>&) {
+        Event(logging::Level::kInfo, "second_pass",
+              "no start of " + std::to_string(r->spec.n_starts) + " of " + r->spec.Name() +
+                  " feasible from the Observation Point: running them again with the mating point free",
+              r->spec, {{"starts", static_cast<long long>(r->spec.n_starts)}});
+      });
       r->finished = true;
       try {
         solver_done.Trigger();
@@ -421,11 +426,13 @@ struct WorkerService::Context {
     if (r->run.error.empty()) {
       Event(logging::Level::kInfo, "task_finished",
             "finished " + r->spec.Name() + ": " + std::to_string(feasible) + "/" +
-                std::to_string(r->run.starts.size()) + " feasible, " + std::to_string(r->run.elapsed_s) + " s (cpu " +
-                std::to_string(r->run.cpu_s) + " s)",
+                std::to_string(r->run.starts.size()) + " feasible" +
+                (r->run.second_pass ? " (with the mating point's second pass)" : "") + ", " +
+                std::to_string(r->run.elapsed_s) + " s (cpu " + std::to_string(r->run.cpu_s) + " s)",
             r->spec,
             {{"feasible", static_cast<long long>(feasible)},
              {"starts", static_cast<long long>(r->run.starts.size())},
+             {"second_pass", r->run.second_pass},
              {"elapsed_s", r->run.elapsed_s},
              {"cpu_s", r->run.cpu_s}});
     } else {

@@ -75,7 +75,8 @@ std::string PoisonHook::ToString() const {
 }
 
 TaskRun RunTask(const Scenario& scenario, const TaskSpec& task, const std::atomic<bool>& cancel,
-                const PoisonHook* poison, const std::function<void(const StartOutcome&)>& on_start) {
+                const PoisonHook* poison, const std::function<void(const StartOutcome&)>& on_start,
+                const std::function<void(const std::vector<StartOutcome>&)>& on_second_pass) {
   const auto begin = std::chrono::steady_clock::now();
   const double cpu_begin = ThreadCpuSeconds();
   TaskRun run;
@@ -90,14 +91,14 @@ TaskRun RunTask(const Scenario& scenario, const TaskSpec& task, const std::atomi
       }
       throw std::runtime_error("test hook SPINGRASP_TEST_POISON_TASK: this grid point always fails");
     }
-    for (int i = 0; i < options.starts; ++i) {
-      if (cancel.load()) {
-        run.cancelled = true;
-        break;
-      }
-      run.starts.push_back(RunStart(scenario, grasp, i, options));
-      if (on_start) on_start(run.starts.back());
-    }
+    SearchHooks hooks;
+    hooks.on_start = on_start;
+    hooks.on_second_pass = on_second_pass;
+    hooks.stop = [&cancel] { return cancel.load(); };
+    SearchResult result = RunSearch(scenario, grasp, options, hooks);
+    run.starts = std::move(result.starts);
+    run.second_pass = result.second_pass;
+    run.cancelled = result.stopped;
   } catch (const std::exception& e) {
     run.starts.clear();
     run.error = std::string("task failed: ") + e.what();

@@ -21,7 +21,10 @@ namespace spingrasp::worker {
 using TaskSpec = protocol::TaskSpec;
 
 struct TaskRun {
-  std::vector<StartOutcome> starts;  // start-index order; all n_starts unless error or cancelled
+  // start-index order; all n_starts (and n_starts more after a fallback's second pass) unless error
+  // or cancelled
+  std::vector<StartOutcome> starts;
+  bool second_pass = false;          // the table's fallback ran its second pass (SearchResult)
   std::string error;                 // non-empty: the task failed (the solver threw, bad options)
   bool cancelled = false;            // stopped between starts by the cancel flag
   double elapsed_s = 0.0;
@@ -44,11 +47,14 @@ struct PoisonHook {
   std::string ToString() const;
 };
 
-// Runs starts 0 .. n_starts-1 in order, calling `on_start` after each; checks `cancel` before each
-// start. Exceptions from the planner become TaskRun::error (the worker survives a failing task);
-// a poison hook that matches aborts the process, throws (then error says so) or never returns.
+// Runs the table's search of the task (RunSearch: starts 0 .. n_starts-1 in order, and with the
+// mating-point fallback, where none is feasible, its second pass), calling `on_start` after each start
+// and `on_second_pass` when the second pass begins; checks `cancel` before each start. Exceptions
+// from the planner become TaskRun::error (the worker survives a failing task); a poison hook that
+// matches aborts the process, throws (then error says so) or never returns.
 TaskRun RunTask(const Scenario& scenario, const TaskSpec& task, const std::atomic<bool>& cancel,
                 const PoisonHook* poison = nullptr,
-                const std::function<void(const StartOutcome&)>& on_start = nullptr);
+                const std::function<void(const StartOutcome&)>& on_start = nullptr,
+                const std::function<void(const std::vector<StartOutcome>& first_pass)>& on_second_pass = nullptr);
 
 }  // namespace spingrasp::worker

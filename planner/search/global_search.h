@@ -35,6 +35,15 @@ enum class MatingPointMode { kOff, kFree, kFallback };
 /// "off", "free", "fallback": the one spelling of every interface (CLI options, table JSON).
 const char* ToString(MatingPointMode mode);
 std::optional<MatingPointMode> MatingPointModeFromString(std::string_view text);
+/// The modes as a command line offers them (spingrasp search, spingrasp-coordinator), with their cost.
+inline constexpr char kMatingPointModesHelp[] =
+    "where the search starts the Servicer's approach (phase 0, the scenario's servicer_maneuver): off "
+    "(default), at the Observation Point as in the paper's table; free, at a mating point the NLP "
+    "chooses (2 more variables, the Servicer's manoeuvre to it checked for collisions), at every point, "
+    "which loses points whose wait at theta_in collides; fallback, off first and, only where none of its "
+    "starts is feasible, the same draws again with the mating point free (stored as start indices N..2N-1): "
+    "no extra cost where the Observation Point finds a start, twice the CPU where it finds none. "
+    "--mating-point alone means free, as the former flag did";
 
 struct SearchOptions {
   int starts = 100;

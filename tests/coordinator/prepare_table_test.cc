@@ -21,34 +21,71 @@ std::string Source(const std::string& relative) {
 }
 
 // --mating-point is part of the table's definition: stored with it (so a resume keeps it), in the
-// default name, and a resume with the other setting is a conflict.
-TEST(TaskCodecTest, TheTablesMatingPointSwitchIsStoredAndResumeChecksIt) {
+// default name, and a resume with another setting is a conflict.
+TEST(TaskCodecTest, TheTablesMatingPointModeIsStoredAndResumeChecksIt) {
   CoordinatorOptions o;
   o.scenario_path = Source("scenarios/reference/scenario.yaml");
   o.grid_path = Source("grids/tiny");
   o.starts = 2;
   o.max_iterations = 5;
   const TableSetup fixed = PrepareTable(o);
-  o.free_mating_point = true;
+  o.mating_point = MatingPointMode::kFree;
   const TableSetup freed = PrepareTable(o);
+  o.mating_point = MatingPointMode::kFallback;
+  const TableSetup fallback = PrepareTable(o);
   EXPECT_EQ(fixed.spec.name, "tiny-s2-seed1-it5");
   EXPECT_EQ(freed.spec.name, "tiny-s2-seed1-it5-mp");
-  EXPECT_FALSE(TableOptionsFromJson(fixed.spec.solver_options).free_mating_point);
-  EXPECT_TRUE(TableOptionsFromJson(freed.spec.solver_options).free_mating_point);
+  EXPECT_EQ(fallback.spec.name, "tiny-s2-seed1-it5-mpf");
+  EXPECT_EQ(TableOptionsFromJson(fixed.spec.solver_options).mating_point, MatingPointMode::kOff);
+  EXPECT_EQ(TableOptionsFromJson(freed.spec.solver_options).mating_point, MatingPointMode::kFree);
+  EXPECT_EQ(TableOptionsFromJson(fallback.spec.solver_options).mating_point, MatingPointMode::kFallback);
+  EXPECT_EQ(fixed.spec.search_passes, 1);
+  EXPECT_EQ(freed.spec.search_passes, 1);
+  EXPECT_EQ(fallback.spec.search_passes, 2);
   EXPECT_EQ(freed.p1_size, fixed.p1_size);  // p1 holds the spline only; the mating point travels apart
+  EXPECT_EQ(fallback.p1_size, fixed.p1_size);
+  // The default deadline allows for both passes.
+  EXPECT_EQ(freed.attempt_timeout_s, fixed.attempt_timeout_s);
+  EXPECT_EQ(fallback.attempt_timeout_s, protocol::DefaultAttemptTimeoutS(4, SearchOptions().solver));
 
   storage::Database db(":memory:");
   db.PutScenario(freed.spec.scenario_hash, freed.scenario.name, freed.scenario.content);
   db.CreateTable(freed.spec, freed.grid.Points());
   const storage::TableInfo resumed = db.ResumeTable(freed.spec);
   EXPECT_TRUE(MakeSearchOptions(2, 1, resumed.spec.solver_options).approach.free_mating_point);
-  storage::TableSpec other = fixed.spec;
-  other.name = freed.spec.name;
-  try {
-    db.ResumeTable(other);
-    FAIL() << "resumed a freed table without --mating-point";
-  } catch (const storage::ConflictError& e) {
-    EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();
+  for (const TableSetup* other_setup : {&fixed, &fallback}) {
+    storage::TableSpec other = other_setup->spec;
+    other.name = freed.spec.name;
+    try {
+      db.ResumeTable(other);
+      ADD_FAILURE() << "resumed a freed table with " << other.solver_options.dump();
+    } catch (const storage::ConflictError& e) {
+      EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// A table created by a build before the fallback, its solver_options text as that build stored it
+// (the solver's fields, and "free_mating_point": true for a freed one), resumes with the same
+// arguments now (--mating-point alone or free; no option for off).
+TEST(TaskCodecTest, TablesOfTheBuildBeforeTheFallbackResumeWithTheSameArguments) {
+  CoordinatorOptions o;
+  o.scenario_path = Source("scenarios/reference/scenario.yaml");
+  o.grid_path = Source("grids/tiny");
+  o.starts = 2;
+  storage::Database db(":memory:");
+  for (const bool free : {false, true}) {
+    o.mating_point = free ? MatingPointMode::kFree : MatingPointMode::kOff;
+    TableSetup setup = PrepareTable(o);
+    storage::TableSpec before = setup.spec;
+    std::string text = protocol::SolverOptionsToJson(SolverOptions::TableGeneration()).dump();
+    if (free) text = text.substr(0, text.size() - 1) + R"(,"free_mating_point":true})";
+    before.solver_options = nlohmann::json::parse(text);
+    db.PutScenario(before.scenario_hash, setup.scenario.name, setup.scenario.content);
+    db.CreateTable(before, setup.grid.Points());
+    const storage::TableInfo resumed = db.ResumeTable(setup.spec);
+    EXPECT_EQ(resumed.spec.solver_options, nlohmann::json::parse(text));
+    EXPECT_EQ(TableOptionsFromJson(resumed.spec.solver_options).mating_point, o.mating_point);
   }
 }
 

@@ -271,7 +271,7 @@ TEST(DdsLayer, OversizeSequenceIsRefusedBySetterAndByWrite) {
     EXPECT_NE(std::string(e.what()).find("TaskResult.starts[0].p1"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("64"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(ResizeSequence(result->starts, spingrasp_msg_MAX_STARTS + 1, "starts"), std::invalid_argument);
+  EXPECT_THROW(ResizeSequence(result->starts, spingrasp_msg_MAX_RESULT_STARTS + 1, "starts"), std::invalid_argument);
   EXPECT_THROW(SetString(result->worker_id, std::string(spingrasp_msg_MAX_ID_LENGTH + 1, 'w'), "worker_id"),
                std::invalid_argument);
   EXPECT_NO_THROW(SetString(result->worker_id, std::string(spingrasp_msg_MAX_ID_LENGTH, 'w'), "worker_id"));

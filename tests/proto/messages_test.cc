@@ -63,7 +63,7 @@ TEST(MessageRoundTrip, TaskResultPaperSize) {
 }
 
 TEST(MessageRoundTrip, TaskResultAtFullBounds) {
-  auto sent = testing::MakeTaskResult(6, spingrasp_msg_MAX_STARTS, spingrasp_msg_MAX_PARAMS);
+  auto sent = testing::MakeTaskResult(6, spingrasp_msg_MAX_RESULT_STARTS, spingrasp_msg_MAX_PARAMS);
   ExpectEqual(*sent, *RoundTrip(sent));
 }
 

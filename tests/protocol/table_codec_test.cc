@@ -1,8 +1,9 @@
-// The coordinator/worker agreement (protocol/): solver options and the table's free_mating_point
-// survive JSON (absent = false, as in tables built before it), unknown fields are refused, status
+// The coordinator/worker agreement (protocol/): solver options and the table's mating-point mode
+// survive JSON (absent = off and true = free, as tables built before the fallback stored them; the
+// fallback "fallback"), unknown fields are refused, status
 // codes map one to one onto the planner's names, an assignment decodes as the coordinator encoded
 // it, and a start outcome comes out of the coordinator's decoding as the worker encoded it, with or
-// without a mating point.
+// without a mating point, as the table's mode (and in a fallback table, the start's pass) says.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -58,38 +59,51 @@ TEST(TableCodecTest, SolverOptionsFromJsonRefusesUnknownMissingAndInvalidFields)
   }
 }
 
-TEST(TableCodecTest, TableOptionsRoundTripWithTheMatingPointOnOffOrAbsent) {
+TEST(TableCodecTest, TableOptionsRoundTripWithEveryMatingPointMode) {
   TableOptions on;
   on.solver.max_iterations = 23;
-  on.free_mating_point = true;
+  on.mating_point = MatingPointMode::kFree;
   const nlohmann::json on_json = nlohmann::json::parse(TableOptionsToJson(on).dump());
   EXPECT_EQ(on_json.at("free_mating_point"), true);
   const TableOptions on_back = TableOptionsFromJson(on_json);
-  EXPECT_TRUE(on_back.free_mating_point);
+  EXPECT_EQ(on_back.mating_point, MatingPointMode::kFree);
   EXPECT_EQ(on_back.solver.max_iterations, 23);
 
   // Off: the JSON is the solver's alone, byte for byte what a table built before the field stored,
   // so such a table resumes with the same arguments (ResumeTable compares the JSON).
   TableOptions off = on;
-  off.free_mating_point = false;
+  off.mating_point = MatingPointMode::kOff;
   const nlohmann::json off_json = TableOptionsToJson(off);
   EXPECT_FALSE(off_json.contains("free_mating_point"));
   EXPECT_EQ(off_json.dump(), SolverOptionsToJson(off.solver).dump());
   const TableOptions off_back = TableOptionsFromJson(off_json);
-  EXPECT_FALSE(off_back.free_mating_point);
+  EXPECT_EQ(off_back.mating_point, MatingPointMode::kOff);
   EXPECT_EQ(off_back.solver.max_iterations, 23);
+
+  TableOptions fallback = on;
+  fallback.mating_point = MatingPointMode::kFallback;
+  const nlohmann::json fallback_json = nlohmann::json::parse(TableOptionsToJson(fallback).dump());
+  EXPECT_EQ(fallback_json.at("free_mating_point"), "fallback");
+  EXPECT_EQ(TableOptionsFromJson(fallback_json).mating_point, MatingPointMode::kFallback);
+  EXPECT_EQ(TableOptionsFromJson(fallback_json).solver.max_iterations, 23);
 
   nlohmann::json explicit_false = off_json;
   explicit_false["free_mating_point"] = false;
-  EXPECT_FALSE(TableOptionsFromJson(explicit_false).free_mating_point);
+  EXPECT_EQ(TableOptionsFromJson(explicit_false).mating_point, MatingPointMode::kOff);
 
-  nlohmann::json wrong_type = off_json;
-  wrong_type["free_mating_point"] = 1;
-  try {
-    TableOptionsFromJson(wrong_type);
-    FAIL() << "an integer free_mating_point was accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("solver_options.free_mating_point"), std::string::npos) << e.what();
+  for (const nlohmann::json& bad : {nlohmann::json(1), nlohmann::json("free"), nlohmann::json("Fallback"),
+                                    nlohmann::json(nullptr), nlohmann::json::array()}) {
+    nlohmann::json wrong = off_json;
+    wrong["free_mating_point"] = bad;
+    try {
+      TableOptionsFromJson(wrong);
+      ADD_FAILURE() << "free_mating_point " << bad.dump() << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("solver_options.free_mating_point: must be true, false or \"fallback\""),
+                std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find(bad.dump()), std::string::npos) << e.what();
+    }
   }
   nlohmann::json unknown = on_json;
   unknown["free_mating_points"] = true;
@@ -98,15 +112,42 @@ TEST(TableCodecTest, TableOptionsRoundTripWithTheMatingPointOnOffOrAbsent) {
   EXPECT_THROW(SolverOptionsFromJson(on_json), std::invalid_argument);
 }
 
-TEST(TableCodecTest, TheMatingPointSwitchTravelsInTheAssignmentToTheSearchOptions) {
+// Tables stored by builds before the fallback (their solver_options text as those builds wrote it:
+// the field absent, or true) read as off and free and are written back byte-identical, which is what
+// ResumeTable compares: they resume with the same arguments, and search as before.
+TEST(TableCodecTest, TablesStoredBeforeTheFallbackReadAndResumeIdentically) {
+  const std::string solver = SolverOptionsToJson(SolverOptions::TableGeneration()).dump();
+  const std::string before_off = solver;
+  const std::string before_free = solver.substr(0, solver.size() - 1) + R"(,"free_mating_point":true})";
+  const nlohmann::json off_json = nlohmann::json::parse(before_off);
+  const nlohmann::json free_json = nlohmann::json::parse(before_free);
+  EXPECT_EQ(TableOptionsFromJson(off_json).mating_point, MatingPointMode::kOff);
+  EXPECT_EQ(TableOptionsFromJson(free_json).mating_point, MatingPointMode::kFree);
+  EXPECT_EQ(TableOptionsToJson(TableOptionsFromJson(off_json)).dump(), off_json.dump());
+  EXPECT_EQ(TableOptionsToJson(TableOptionsFromJson(free_json)).dump(), free_json.dump());
+  EXPECT_EQ(TableOptionsToJson(TableOptionsFromJson(off_json)), off_json);
+  EXPECT_EQ(TableOptionsToJson(TableOptionsFromJson(free_json)), free_json);
+  const SearchOptions off_search = MakeSearchOptions(4, 1, off_json);
+  EXPECT_EQ(MatingPointModeOf(off_search), MatingPointMode::kOff);
+  EXPECT_FALSE(off_search.approach.free_mating_point);
+  const SearchOptions free_search = MakeSearchOptions(4, 1, free_json);
+  EXPECT_EQ(MatingPointModeOf(free_search), MatingPointMode::kFree);
+  EXPECT_TRUE(free_search.approach.free_mating_point);
+  EXPECT_FALSE(free_search.mating_point_fallback);
+}
+
+TEST(TableCodecTest, TheMatingPointModeTravelsInTheAssignmentToTheSearchOptions) {
   TableOptions table;
-  table.free_mating_point = true;
-  for (const bool free : {true, false}) {
-    table.free_mating_point = free;
+  for (MatingPointMode mode : {MatingPointMode::kOff, MatingPointMode::kFree, MatingPointMode::kFallback}) {
+    SCOPED_TRACE(ToString(mode));
+    table.mating_point = mode;
     const AssignmentOptions parsed = ParseAssignmentOptions(AssignmentOptionsText(TableOptionsToJson(table), 42.0));
     ASSERT_EQ(parsed.attempt_timeout_s, std::optional<double>(42.0));
     const SearchOptions search = MakeSearchOptions(3, 9, parsed.solver_options);
-    EXPECT_EQ(search.approach.free_mating_point, free);
+    EXPECT_EQ(MatingPointModeOf(search), mode);
+    EXPECT_EQ(search.approach.free_mating_point, mode == MatingPointMode::kFree);
+    EXPECT_EQ(search.mating_point_fallback, mode == MatingPointMode::kFallback);
+    EXPECT_EQ(MaxStartsRun(search), mode == MatingPointMode::kFallback ? 6 : 3);
     EXPECT_EQ(search.starts, 3);
     EXPECT_EQ(search.seed, 9u);
     EXPECT_EQ(search.solver.max_iterations, table.solver.max_iterations);
@@ -129,7 +170,7 @@ TEST(TableCodecTest, AnAssignmentDecodesAsTheCoordinatorEncodedIt) {
   spec.starts_per_task = 5;
   spec.seed = 99;
   TableOptions table;
-  table.free_mating_point = true;
+  table.mating_point = MatingPointMode::kFree;
   table.solver.max_iterations = 23;
   spec.solver_options = TableOptionsToJson(table);
   const dds::Owned<spingrasp_msg_TaskAssignment> m = EncodeAssignment(lease, spec, 321.0);
@@ -151,6 +192,15 @@ TEST(TableCodecTest, AnAssignmentDecodesAsTheCoordinatorEncodedIt) {
   EXPECT_EQ(DecodeBudget(*m, &task), 321.0);
   EXPECT_EQ(task.solver_options, spec.solver_options);  // without attempt_timeout_s
   EXPECT_TRUE(MakeSearchOptions(task.n_starts, task.seed, task.solver_options).approach.free_mating_point);
+  // With the fallback, a task may run its starts twice: the default deadline allows for that.
+  TableOptions fallback = table;
+  fallback.mating_point = MatingPointMode::kFallback;
+  storage::TableSpec fallback_spec = spec;
+  fallback_spec.solver_options = TableOptionsToJson(fallback);
+  dds::Owned<spingrasp_msg_TaskAssignment> fallback_bare = EncodeAssignment(lease, fallback_spec, 321.0);
+  dds::SetString(fallback_bare->solver_options, fallback_spec.solver_options.dump(), "solver_options");
+  TaskSpec fallback_task = TaskOf(*fallback_bare);
+  EXPECT_EQ(DecodeBudget(*fallback_bare, &fallback_task), DefaultAttemptTimeoutS(10, table.solver));
   // A coordinator that sends no deadline: the worker takes the one the coordinator's default would be.
   dds::Owned<spingrasp_msg_TaskAssignment> bare = EncodeAssignment(lease, spec, 321.0);
   dds::SetString(bare->solver_options, spec.solver_options.dump(), "solver_options");
@@ -167,8 +217,11 @@ TEST(TableCodecTest, AnAssignmentDecodesAsTheCoordinatorEncodedIt) {
 }
 
 // A task as a worker holds it once decoded, with ids a TaskResult may carry.
-TaskSpec SomeTask(int n_starts) {
+TaskSpec SomeTask(int n_starts, MatingPointMode mode = MatingPointMode::kOff) {
   TaskSpec task;
+  TableOptions table;
+  table.mating_point = mode;
+  task.solver_options = TableOptionsToJson(table);
   task.table_id = 1;
   task.task_id = 3;
   task.attempt = 1;
@@ -212,13 +265,14 @@ TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
       outcomes[1].mating_point = Vector2d(-0.5, 0.1 + 0.2);
       outcomes[2].mating_point = Vector2d(0.0, 0.0);
     }
-    const TaskSpec task = SomeTask(static_cast<int>(outcomes.size()));
+    const MatingPointMode mode = free ? MatingPointMode::kFree : MatingPointMode::kOff;
+    const TaskSpec task = SomeTask(static_cast<int>(outcomes.size()), mode);
     std::string error;
     const dds::Owned<spingrasp_msg_TaskResult> result = EncodeResult(task, "w", outcomes, 2.5, &error);
     ASSERT_EQ(error, "");
     EXPECT_EQ(dds::GetString(result->error), "");
     EXPECT_EQ(result->starts._buffer[0].has_mating_point, free);
-    const std::vector<storage::StartRow> rows = StartRowsOf(result.get(), free);
+    const std::vector<storage::StartRow> rows = StartRowsOf(result.get(), mode, task.n_starts);
     ASSERT_EQ(rows.size(), outcomes.size());
     for (size_t i = 0; i < rows.size(); ++i) {
       SCOPED_TRACE("start " + std::to_string(i));
@@ -252,12 +306,83 @@ TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
     }
     // A result that disagrees with the table about the mating point is refused, naming the field.
     try {
-      StartRowsOf(result.get(), !free);
+      StartRowsOf(result.get(), free ? MatingPointMode::kOff : MatingPointMode::kFree, task.n_starts);
       FAIL() << "a mismatched mating point was accepted";
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find("TaskResult.starts[0].has_mating_point"), std::string::npos) << e.what();
     }
   }
+}
+
+// A fallback table's result: the first pass alone (no mating points), or both passes, the second's
+// starts (start_index >= n) each with its mating point. A start whose mating point disagrees with its
+// pass is refused naming the field and the pass; the wire check takes 2 x n starts only when told the
+// second pass is allowed, and no length between.
+TEST(TableCodecTest, AFallbackResultCarriesTheMatingPointExactlyInItsSecondPass) {
+  constexpr int n = 2;
+  const TaskSpec task = SomeTask(n, MatingPointMode::kFallback);
+  std::vector<StartOutcome> first = {ConvergedOutcome(0), ConvergedOutcome(1)};
+  std::string error;
+  const dds::Owned<spingrasp_msg_TaskResult> found = EncodeResult(task, "w", first, 1.0, &error);
+  ASSERT_EQ(error, "");
+  const std::vector<storage::StartRow> found_rows = StartRowsOf(found.get(), MatingPointMode::kFallback, n);
+  ASSERT_EQ(found_rows.size(), 2u);
+  EXPECT_FALSE(found_rows[0].mating_point || found_rows[1].mating_point);
+
+  for (StartOutcome& s : first) s.feasible = false;
+  std::vector<StartOutcome> both = first;
+  for (int draw = 0; draw < n; ++draw) {
+    StartOutcome s = ConvergedOutcome(draw);
+    s.start_index = n + draw;
+    s.mating_point = Vector2d(0.125 * draw, -0.25);
+    both.push_back(s);
+  }
+  const dds::Owned<spingrasp_msg_TaskResult> fell_back = EncodeResult(task, "w", both, 1.0, &error);
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(fell_back->starts._length, 4u);
+  dds::TaskResultExpectations expect{n, std::nullopt, std::nullopt};
+  EXPECT_NE(dds::ValidateTaskResult(*fell_back, expect).find("TaskResult.starts: length 4 != 2"), std::string::npos);
+  expect.second_pass_allowed = true;
+  EXPECT_EQ(dds::ValidateTaskResult(*fell_back, expect), "");
+  const std::vector<storage::StartRow> rows = StartRowsOf(fell_back.get(), MatingPointMode::kFallback, n);
+  ASSERT_EQ(rows.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    SCOPED_TRACE("start " + std::to_string(i));
+    EXPECT_EQ(rows[i].start_index, i);
+    ASSERT_EQ(rows[i].mating_point.has_value(), i >= n);
+    if (i >= n) EXPECT_EQ(*rows[i].mating_point, (storage::MatingPoint{0.125 * (i - n), -0.25}));
+  }
+  // Neither an off nor a free table takes it.
+  EXPECT_THROW(StartRowsOf(fell_back.get(), MatingPointMode::kOff, n), std::invalid_argument);
+  EXPECT_THROW(StartRowsOf(fell_back.get(), MatingPointMode::kFree, n), std::invalid_argument);
+
+  const auto expect_refused = [&](const std::vector<StartOutcome>& starts, const std::string& fragment) {
+    std::string e;
+    const dds::Owned<spingrasp_msg_TaskResult> m = EncodeResult(task, "w", starts, 1.0, &e);
+    ASSERT_EQ(e, "");
+    try {
+      StartRowsOf(m.get(), MatingPointMode::kFallback, n);
+      ADD_FAILURE() << "accepted: " << fragment;
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find(fragment), std::string::npos) << error.what();
+    }
+  };
+  std::vector<StartOutcome> second_without = both;
+  second_without[3].mating_point.reset();
+  expect_refused(second_without, "TaskResult.starts[3].has_mating_point: not set, but the fallback table's second pass "
+                                 "(start_index 3 >= 2) frees the mating point");
+  std::vector<StartOutcome> first_with = both;
+  first_with[1].mating_point = Vector2d(0.0, 0.0);
+  expect_refused(first_with, "TaskResult.starts[1].has_mating_point: set, but the fallback table's first pass "
+                             "(start_index 1 < 2) does not free the mating point");
+
+  // A length that is neither one pass nor two.
+  std::vector<StartOutcome> three = both;
+  three.pop_back();
+  const dds::Owned<spingrasp_msg_TaskResult> odd = EncodeResult(task, "w", three, 1.0, &error);
+  EXPECT_NE(error.find("the worker produced an invalid result"), std::string::npos) << error;
+  EXPECT_NE(error.find("twice it with the second pass"), std::string::npos) << error;
+  EXPECT_EQ(odd->starts._length, 0u);
 }
 
 TEST(TableCodecTest, StatusCodesMapOneToOneOntoNames) {

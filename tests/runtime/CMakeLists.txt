@@ -3,3 +3,5 @@
 spingrasp_test(runtime_cli_main_test SOURCES cli_main_test.cc DEPS spingrasp::runtime TIMEOUT 60)
 # The strict YAML reader under the scenario and grid loaders.
 spingrasp_test(runtime_strict_yaml_test SOURCES strict_yaml_test.cc DEPS spingrasp::strict_yaml TIMEOUT 60)
+# An option with a fixed set of words that may be given alone (runtime/choice_option.h).
+spingrasp_test(runtime_choice_option_test SOURCES choice_option_test.cc DEPS spingrasp::runtime TIMEOUT 60)
