@@ -17,6 +17,7 @@
 #include "planner/model/scenario.h"
 #include "planner/search/search_json.h"
 #include "planner/validation/trajectory_file.h"
+#include "runtime/choice_option.h"
 #include "runtime/cli_main.h"
 #include "services/cli/parallel_search.h"
 #include "services/common/output_file.h"
@@ -102,7 +103,9 @@ int Run(int argc, char** argv) {
       ->check(runtime::Integer(1, 256))
       ->capture_default_str();
   search->add_option("--out", out_path, "write the JSON here instead of stdout");
-  search->add_flag("--mating-point", mating_point, mating_help);
+  std::string search_mating_point = ToString(MatingPointMode::kOff);
+  runtime::AddChoiceOption(*search, "--mating-point", search_mating_point, {"off", "free", "fallback"},
+                           ToString(MatingPointMode::kFree), kMatingPointModesHelp);
 
   if (const std::optional<int> code = runtime::ParseCommandLine(app, argc, argv)) return *code;
   // Before any work: a search of hours must not end in "cannot write".
@@ -190,7 +193,7 @@ int Run(int argc, char** argv) {
     opt.starts = starts;
     opt.first_start = first_start;
     opt.seed = seed;
-    opt.approach.free_mating_point = mating_point;
+    SetMatingPointMode(*MatingPointModeFromString(search_mating_point), &opt);  // checked by the option
     GraspTask task;
     try {
       task = search_task.Task();
@@ -198,13 +201,22 @@ int Run(int argc, char** argv) {
       std::cerr << "spingrasp search: " << e.what() << "\n";
       return kExitBadInput;
     }
-    int done = 0, feasible = 0;
-    const SearchResult r = RunSearchInProcesses(scenario, task, opt, jobs, [&](const StartOutcome& s) {
-      ++done;
-      feasible += s.feasible ? 1 : 0;
-      std::cerr << "\r[" << done << "/" << starts << "] feasible " << feasible << ", last start " << s.start_index
-                << ": " << ToString(s.approach_status) << (s.feasible ? " (feasible)" : "") << "          " << std::flush;
-    });
+    int done = 0, feasible = 0, total = starts;
+    const SearchResult r = RunSearchInProcesses(
+        scenario, task, opt, jobs,
+        [&](const StartOutcome& s) {
+          ++done;
+          feasible += s.feasible ? 1 : 0;
+          std::cerr << "\r[" << done << "/" << total << "] feasible " << feasible << ", last start " << s.start_index
+                    << ": " << ToString(s.approach_status) << (s.feasible ? " (feasible)" : "") << "          "
+                    << std::flush;
+        },
+        [&] {
+          total += starts;
+          std::cerr << "\nno start feasible from the Observation Point: running the same " << starts
+                    << " draws again with the mating point free (start indices " << first_start + starts << ".."
+                    << first_start + 2 * starts - 1 << ")\n";
+        });
     std::cerr << "\n";
     const std::string json = ToJson(r).dump(1) + "\n";
     if (out_path.empty()) std::cout << json; else services::WriteFileAtomically(out_path, json);

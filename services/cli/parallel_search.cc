@@ -14,13 +14,13 @@
 
 namespace spingrasp {
 
-SearchResult RunSearchInProcesses(const Scenario& scenario, const GraspTask& task, const SearchOptions& options,
-                                  int jobs, const std::function<void(const StartOutcome&)>& progress) {
-  if (jobs <= 1) return RunSearch(scenario, task, options, progress);
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("SearchOptions: " + why);
-  const auto t_begin = std::chrono::steady_clock::now();
-  jobs = std::min(jobs, options.starts);
+namespace {
+
+// One pass's starts (draws [first_start, first_start + starts) with the pass's options) in `jobs`
+// forked processes, merged in start-index order; progress as they come back.
+std::vector<StartOutcome> RunPassInProcesses(const Scenario& scenario, const GraspTask& task, const SearchOptions& pass,
+                                             int jobs, const std::function<void(const StartOutcome&)>& progress) {
+  jobs = std::min(jobs, pass.starts);
   std::vector<pid_t> children;
   std::vector<FILE*> pipes;
   for (int k = 0; k < jobs; ++k) {
@@ -33,8 +33,8 @@ SearchResult RunSearchInProcesses(const Scenario& scenario, const GraspTask& tas
       FILE* out = fdopen(fd[1], "w");
       int code = 0;
       try {
-        for (int i = options.first_start + k; i < options.first_start + options.starts; i += jobs) {
-          const std::string line = ToJson(RunStart(scenario, task, i, options)).dump() + "\n";
+        for (int i = pass.first_start + k; i < pass.first_start + pass.starts; i += jobs) {
+          const std::string line = ToJson(RunStart(scenario, task, i, pass)).dump() + "\n";
           fputs(line.c_str(), out);
           fflush(out);
         }
@@ -49,8 +49,7 @@ SearchResult RunSearchInProcesses(const Scenario& scenario, const GraspTask& tas
     children.push_back(pid);
     pipes.push_back(fdopen(fd[0], "r"));
   }
-  SearchResult result;
-  result.task = task;
+  std::vector<StartOutcome> starts;
   // Read the pipes round-robin by line so that progress shows as starts finish.
   std::vector<bool> open(jobs, true);
   int remaining = jobs;
@@ -64,8 +63,8 @@ SearchResult RunSearchInProcesses(const Scenario& scenario, const GraspTask& tas
         --remaining;
         continue;
       }
-      result.starts.push_back(StartOutcomeFromJson(nlohmann::json::parse(buf)));
-      if (progress) progress(result.starts.back());
+      starts.push_back(StartOutcomeFromJson(nlohmann::json::parse(buf)));
+      if (progress) progress(starts.back());
     }
   }
   free(buf);
@@ -76,14 +75,26 @@ SearchResult RunSearchInProcesses(const Scenario& scenario, const GraspTask& tas
     waitpid(children[k], &status, 0);
     failed |= !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   }
-  if (failed || static_cast<int>(result.starts.size()) != options.starts)
-    throw std::runtime_error("a search worker process failed; " + std::to_string(result.starts.size()) + " of " +
-                             std::to_string(options.starts) + " starts came back");
-  std::sort(result.starts.begin(), result.starts.end(),
+  if (failed || static_cast<int>(starts.size()) != pass.starts)
+    throw std::runtime_error("a search worker process failed; " + std::to_string(starts.size()) + " of " +
+                             std::to_string(pass.starts) + " starts came back");
+  std::sort(starts.begin(), starts.end(),
             [](const StartOutcome& a, const StartOutcome& b) { return a.start_index < b.start_index; });
-  result.Summarise();
-  result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-  return result;
+  return starts;
+}
+
+}  // namespace
+
+SearchResult RunSearchInProcesses(const Scenario& scenario, const GraspTask& task, const SearchOptions& options,
+                                  int jobs, const std::function<void(const StartOutcome&)>& progress,
+                                  const std::function<void()>& on_second_pass) {
+  SearchHooks hooks;
+  hooks.on_start = progress;
+  if (on_second_pass) hooks.on_second_pass = [&](const std::vector<StartOutcome>&) { on_second_pass(); };
+  if (jobs <= 1) return RunSearch(scenario, task, options, hooks);
+  return RunSearchPasses(
+      task, options,
+      [&](const SearchOptions& pass) { return RunPassInProcesses(scenario, task, pass, jobs, progress); }, hooks);
 }
 
 }  // namespace spingrasp
