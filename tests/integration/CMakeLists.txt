@@ -5,6 +5,7 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker)
   # name            timeout [s]
   set(table_tests
     end_to_end        240
+    fallback          240
     worker_kill       240
     coordinator_kill  240
     sigstop           240

@@ -139,6 +139,7 @@ std::vector<std::string> CoordinatorArgs::Args() const {
     timeout << *attempt_timeout_s;
     a.insert(a.end(), {"--attempt-timeout-s", timeout.str()});
   }
+  if (!mating_point.empty()) a.insert(a.end(), {"--mating-point", mating_point});
   if (exit_when_done) a.push_back("--exit-when-done");
   return a;
 }

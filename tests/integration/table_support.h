@@ -74,6 +74,7 @@ struct CoordinatorArgs {
   int max_attempts = 3;
   double lease_s = 4.0;
   std::optional<double> attempt_timeout_s;  // --attempt-timeout-s; nullopt: the coordinator's default
+  std::string mating_point;                 // --mating-point MODE; empty: not given (off)
   bool exit_when_done = true;
   std::vector<std::string> Args() const;
 };
