@@ -21,6 +21,7 @@ domain=""
 table=""
 lease_s=20
 max_attempts=3
+mating_point=off
 bin_dir="${SPINGRASP_BIN_DIR:-}"
 log_dir=""
 
@@ -35,7 +36,11 @@ Builds a look-up table with a coordinator and local workers over DDS on loopback
   --max-iterations N   solver iterations per start (default: $max_iterations; 0 = the table-generation preset)
   --seed N             table seed (default: $seed)
   --db FILE            SQLite database (default: $db, relative to the current folder)
-  --table NAME         table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>])
+  --table NAME         table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp|-mpf])
+  --mating-point MODE  off (default: the Observation Point, as the paper), free (the mating point an NLP
+                       variable at every point) or fallback (freed only where no start from the
+                       Observation Point is feasible: twice the CPU at those points); see
+                       spingrasp-coordinator --help
   --domain ID          DDS domain id 0..230 (default: random in 116..230; the tests use 1..115)
   --lease-s S          task lease (default: $lease_s)
   --max-attempts N     attempts before a task is marked failed (default: $max_attempts)
@@ -65,6 +70,7 @@ while [[ $# -gt 0 ]]; do
     --domain) need_value "$@"; domain="$2"; shift 2 ;;
     --lease-s) need_value "$@"; lease_s="$2"; shift 2 ;;
     --max-attempts) need_value "$@"; max_attempts="$2"; shift 2 ;;
+    --mating-point) need_value "$@"; mating_point="$2"; shift 2 ;;
     --bin) need_value "$@"; bin_dir="$2"; shift 2 ;;
     --logs) need_value "$@"; log_dir="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
@@ -95,13 +101,16 @@ grid_name="$(basename "$grid")"
 if [[ -z "$table" ]]; then
   table="${grid_name}-s${starts}-seed${seed}"
   [[ "$max_iterations" -gt 0 ]] && table="${table}-it${max_iterations}"
+  # The coordinator's own default names (coordinator/service.h DefaultTableName).
+  [[ "$mating_point" == free ]] && table="${table}-mp"
+  [[ "$mating_point" == fallback ]] && table="${table}-mpf"
 fi
 [[ -n "$log_dir" ]] || log_dir="$(dirname "$db")/logs"
 export CYCLONEDDS_URI="file://$repo/deploy/cyclonedds-loopback.xml"
 
 coordinator_args=(--db "$db" --grid "$grid" --scenario "$scenario" --table "$table" --starts "$starts"
                   --seed "$seed" --domain "$domain" --lease-s "$lease_s" --max-attempts "$max_attempts"
-                  --exit-when-done)
+                  --mating-point "$mating_point" --exit-when-done)
 [[ "$max_iterations" -gt 0 ]] && coordinator_args+=(--max-iterations "$max_iterations")
 
 worker_pids=()
