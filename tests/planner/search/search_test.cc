@@ -153,15 +153,21 @@ TEST(GlobalSearchTest, UnreachableGraspPointIsReportedNotFeasible) {
 // 0.5 m farther the known feasible start fails from the origin; with the mating point free in a box
 // around x = 0.5 m the relative geometry is the original one (zero momentum: the motion translates
 // rigidly), and the search finds a manoeuvre the validator passes, the Servicer manoeuvre included.
-TEST(GlobalSearchTest, AMatingPointReachesAGraspPointTheOriginCannot) {
+// The reference with the Target 0.5 m farther and the mating point's box around x = 0.5 m.
+Scenario FartherTarget() {
   Scenario far = Reference();
   far.target.p_O_com += Vector3d(0.5, 0.0, 0.0);
   far.servicer_maneuver.lower = Vector2d(0.45, -0.05);
   far.servicer_maneuver.upper = Vector2d(0.55, 0.05);
   // A short, brisk phase 0: held at theta_in for the reference's 200 s, the arm is in the spinning
-  // panels' way at almost every key (docs/benchmarks.md), which is not what this test is about.
+  // panels' way at almost every key (docs/benchmarks.md), which is not what these tests are about.
   far.servicer_maneuver.duration = 10.0;
   far.servicer_maneuver.max_speed = 0.2;
+  return far;
+}
+
+TEST(GlobalSearchTest, AMatingPointReachesAGraspPointTheOriginCannot) {
+  const Scenario far = FartherTarget();
   const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
   SearchOptions options;
   const StartOutcome fixed = RunStart(far, task, testing::kKnownFeasibleStart, options);
@@ -193,12 +199,7 @@ TEST(GlobalSearchTest, AMatingPointReachesAGraspPointTheOriginCannot) {
 // the search's best entry is that second-pass start. Where the first pass finds a start (the
 // reference scenario), there is no second pass.
 TEST(GlobalSearchTest, FallbackRunsTheMatingPointPassOnlyWhenTheObservationPointFindsNothing) {
-  Scenario far = Reference();
-  far.target.p_O_com += Vector3d(0.5, 0.0, 0.0);
-  far.servicer_maneuver.lower = Vector2d(0.45, -0.05);
-  far.servicer_maneuver.upper = Vector2d(0.55, 0.05);
-  far.servicer_maneuver.duration = 10.0;
-  far.servicer_maneuver.max_speed = 0.2;
+  const Scenario far = FartherTarget();
   const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
   SearchOptions options;
   options.first_start = testing::kKnownFeasibleStart;
