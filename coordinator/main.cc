@@ -67,8 +67,8 @@ int Run(int argc, char** argv) {
   app.add_option("--attempt-timeout-s", attempt_timeout_s,
                  "deadline of one attempt of a task [s], from its lease, whatever the heartbeats say: an "
                  "attempt past it counts as failed (timed out) and its worker abandons it. Default: starts "
-                 "x 3 solves x the solver's max_cpu_time_s x 2 + 60 s (the whole CPU budget on a loaded "
-                 "host). 1..1e7")
+                 "(twice them with --mating-point fallback) x 3 solves x the solver's max_cpu_time_s x 2 + "
+                 "60 s (the whole CPU budget on a loaded host). 1..1e7")
       ->check(runtime::Real(1.0, 1e7));
   app.add_option("--domain", o.domain, "DDS domain id (0..230)")->check(runtime::Integer(0, 230))->capture_default_str();
   int max_iterations = 0;
