@@ -121,49 +121,87 @@ TEST(ToTableEntries, CarriesTheMatingPointAndSkipsANonFiniteOne) {
   EXPECT_NE(skipped[0].find("mating point"), std::string::npos) << skipped[0];
 }
 
-// The daemon's read of a table (LoadTable on a read-only connection, best-margin look-up) returns each
-// entry's mating point as the coordinator stored it.
-TEST(LoadTable, ReturnsTheMatingPointOfEachEntry) {
+// A start row as the coordinator stores it, with a straight p1 of 14 parameters.
+storage::StartRow StoredStart(int index, bool feasible, double gamma_margin,
+                              std::optional<storage::MatingPoint> mating_point = std::nullopt) {
+  storage::StartRow row;
+  row.start_index = index;
+  row.approach_status = "solved";
+  row.stabilisation_status = "solved";
+  row.feasible = feasible;
+  row.gamma_energy = 1.0;
+  row.gamma_margin = gamma_margin;
+  row.p1.assign(14, 0.01 * (index + 1));
+  row.mating_point = mating_point;
+  return row;
+}
+
+// A file with one table of two grid points (30, 0, 45, +4) and (30, 0, 0, +4), 2 starts per pass, whose
+// tasks' results are `rows[task]`, committed as a coordinator does.
+std::string TableFile(const std::string& name, int search_passes, const std::vector<std::vector<storage::StartRow>>& rows) {
   const Scenario& s = Reference();
-  const std::string path = TempDir("load-table") + "/table.db";
-  {
-    storage::Database db(path);
-    db.PutScenario(s.content_hash, s.name, s.content);
-    storage::TableSpec spec;
-    spec.name = "mp";
-    spec.scenario_hash = s.content_hash;
-    spec.grid_name = "two";
-    spec.starts_per_task = 2;
-    spec.seed = 1;
-    spec.build_version = "test";
-    const std::int64_t id = db.CreateTable(spec, {{0, 30, 0, 45, 4}, {1, 30, 0, 0, 4}});
-    for (std::int64_t task = 0; task < 2; ++task) {
-      const auto lease = db.LeaseNextPending(id, "w", 1e9, 1.0);
-      ASSERT_TRUE(lease);
-      std::vector<storage::StartRow> rows(2);
-      for (int i = 0; i < 2; ++i) {
-        rows[i].start_index = i;
-        rows[i].approach_status = "solved";
-        rows[i].stabilisation_status = "solved";
-        rows[i].feasible = true;
-        rows[i].gamma_energy = 1.0;
-        rows[i].gamma_margin = i == 1 ? 0.25 : 0.5;  // start 1 is the best-margin entry
-        rows[i].p1.assign(14, 0.01 * (i + 1));
-        if (task == 0) rows[i].mating_point = storage::MatingPoint{0.125 * (i + 1), -0.0625};
-      }
-      ASSERT_EQ(db.CommitResult(id, lease->point.task_id, "w", lease->attempt, rows, {2.0, 1.0}),
-                storage::CommitOutcome::kCommitted);
-    }
+  const std::string path = TempDir(name) + "/table.db";
+  storage::Database db(path);
+  db.PutScenario(s.content_hash, s.name, s.content);
+  storage::TableSpec spec;
+  spec.name = name;
+  spec.scenario_hash = s.content_hash;
+  spec.grid_name = "two";
+  spec.starts_per_task = 2;
+  spec.search_passes = search_passes;
+  spec.seed = 1;
+  spec.build_version = "test";
+  const std::int64_t id = db.CreateTable(spec, {{0, 30, 0, 45, 4}, {1, 30, 0, 0, 4}});
+  for (std::int64_t task = 0; task < 2; ++task) {
+    const auto lease = db.LeaseNextPending(id, "w", 1e9, 1.0);
+    EXPECT_TRUE(lease);
+    if (!lease) break;
+    EXPECT_EQ(db.CommitResult(id, lease->point.task_id, "w", lease->attempt, rows[task], {2.0, 1.0}),
+              storage::CommitOutcome::kCommitted);
   }
+  return path;
+}
+
+LoadedTable LoadReadOnly(const std::string& path, const std::string& name) {
   storage::DatabaseOptions read_only;
   read_only.mode = storage::OpenMode::kReadOnly;
   storage::Database db(path, read_only);
-  const LoadedTable t = LoadTable(db, "mp", storage::LookupRule::kBestMargin);
+  return LoadTable(db, name, storage::LookupRule::kBestMargin);
+}
+
+// The daemon's read of a table (LoadTable on a read-only connection, best-margin look-up) returns each
+// entry's mating point as the coordinator stored it (start 1 is the best-margin entry).
+TEST(LoadTable, ReturnsTheMatingPointOfEachEntry) {
+  const std::string path =
+      TableFile("mp", 1,
+                {{StoredStart(0, true, 0.5, storage::MatingPoint{0.125, -0.0625}),
+                  StoredStart(1, true, 0.25, storage::MatingPoint{0.25, -0.0625})},
+                 {StoredStart(0, true, 0.5), StoredStart(1, true, 0.25)}});
+  const LoadedTable t = LoadReadOnly(path, "mp");
   EXPECT_TRUE(t.skipped.empty());
   ASSERT_EQ(t.entries.size(), 2u);
   EXPECT_EQ(t.entries[0].start_index, 1);
   ASSERT_TRUE(t.entries[0].mating_point);
   EXPECT_EQ(*t.entries[0].mating_point, Vector2d(0.25, -0.0625));
+  EXPECT_FALSE(t.entries[1].mating_point);
+}
+
+// A fallback table (two passes): the point that fell back is served from its second pass, with that
+// start's mating point; the point its first pass reached from the Observation Point, without one.
+TEST(LoadTable, AFallbackTableServesEachEntryFromItsPassWithItsMatingPoint) {
+  const std::string path =
+      TableFile("mpf", 2,
+                {{StoredStart(0, false, 0.5), StoredStart(1, false, 0.125),
+                  StoredStart(2, true, 0.75, storage::MatingPoint{0.125, -0.25}),
+                  StoredStart(3, true, 0.375, storage::MatingPoint{-0.5, 0.25})},
+                 {StoredStart(0, true, 0.5), StoredStart(1, false, 0.25)}});
+  const LoadedTable t = LoadReadOnly(path, "mpf");
+  EXPECT_TRUE(t.skipped.empty());
+  ASSERT_EQ(t.entries.size(), 2u);
+  EXPECT_EQ(t.entries[0].start_index, 3);
+  ASSERT_TRUE(t.entries[0].mating_point);
+  EXPECT_EQ(*t.entries[0].mating_point, Vector2d(-0.5, 0.25));
+  EXPECT_EQ(t.entries[1].start_index, 0);
   EXPECT_FALSE(t.entries[1].mating_point);
 }
 
