@@ -2,10 +2,10 @@
 // workers over Cyclone DDS on loopback build a two-point table in a real SQLite file, at the full
 // table-generation solver budget, so that both branches of the fallback happen for real (not with a
 // first pass forced to fail; planner/search's search_test does that on a made-up geometry):
-// - (30, 45, 90, +4): a start from the Observation Point is feasible, so one pass is stored;
-// - (60, 0, 90, +4): neither of 2 starts from the Observation Point is feasible (docs/benchmarks.md
-//   lists this key among the 12 that only the mating point reaches), so the same 2 draws run again
-//   with the mating point free, stored as start_index 2 and 3, and one of them is feasible.
+// - (30, 45, 270, +4): a start from the Observation Point is feasible, so one pass is stored;
+// - (60, 45, 270, +4): neither of 2 starts from the Observation Point is feasible (docs/benchmarks.md,
+//   session 10: none of 20 on this seed), so the same 2 draws run again with the mating point free,
+//   stored as start_index 2 and 3, and one of them is feasible.
 // Table seed 2, 2 starts: about 10 CPU-s in the workers and as much again for the in-process
 // reference below. The rows are not copied from a run: they are compared with the same search run
 // in this process, and the test first checks that this reference still falls back where it should
@@ -33,8 +33,8 @@ TEST_F(TableFallbackTest, OnlyThePointTheObservationPointCannotReachFallsBackAnd
   const std::string grid = TestEnv::Dir() + "/fallback-grid";
   {
     std::ofstream out(grid);
-    out << "format: spingrasp-grid 1\nname: fallback-pair\ncartesian:\n  points: [[30, 45], [60, 0]]\n"
-           "phi3_deg: [90]\nspin_deg_s: [4]\n";
+    out << "format: spingrasp-grid 1\nname: fallback-pair\ncartesian:\n  points: [[30, 45], [60, 45]]\n"
+           "phi3_deg: [270]\nspin_deg_s: [4]\n";
   }
   CoordinatorArgs args;
   args.db = TestEnv::Dir() + "/fallback.db";
@@ -51,15 +51,15 @@ TEST_F(TableFallbackTest, OnlyThePointTheObservationPointCannotReachFallsBackAnd
   options.starts = kStarts;
   options.seed = kSeed;
   SetMatingPointMode(MatingPointMode::kFallback, &options);
-  const SearchResult found = RunSearch(scenario, GraspTask::FromDegrees(30, 45, 90, 4), options);
-  const SearchResult fell_back = RunSearch(scenario, GraspTask::FromDegrees(60, 0, 90, 4), options);
-  ASSERT_FALSE(found.second_pass) << "(30, 45, 90, +4) no longer has a feasible start from the Observation "
+  const SearchResult found = RunSearch(scenario, GraspTask::FromDegrees(30, 45, 270, 4), options);
+  const SearchResult fell_back = RunSearch(scenario, GraspTask::FromDegrees(60, 45, 270, 4), options);
+  ASSERT_FALSE(found.second_pass) << "(30, 45, 270, +4) no longer has a feasible start from the Observation "
                                      "Point within 2 starts: "
                                   << found.SummaryLine();
   ASSERT_GT(found.feasible_count, 0);
-  ASSERT_TRUE(fell_back.second_pass) << "(60, 0, 90, +4) now has a feasible start from the Observation Point: "
+  ASSERT_TRUE(fell_back.second_pass) << "(60, 45, 270, +4) now has a feasible start from the Observation Point: "
                                      << fell_back.SummaryLine();
-  ASSERT_GT(fell_back.feasible_count, 0) << "the mating point no longer reaches (60, 0, 90, +4) within 2 starts: "
+  ASSERT_GT(fell_back.feasible_count, 0) << "the mating point no longer reaches (60, 45, 270, +4) within 2 starts: "
                                          << fell_back.SummaryLine();
 
   Process& w1 = AddWorker("fallback-w1");
