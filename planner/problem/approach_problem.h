@@ -76,7 +76,10 @@ struct ApproachOptions {
   /// with b this buffer [m]: every term is at most 1, so each point keeps d >= lb exactly as its own
   /// row would; G is once differentiable and its gradient is nonzero where it is active. Points
   /// farther than lb + b contribute nothing (no derivative work). 0 = one row per pair and point.
-  double distance_aggregation = 0.0;
+  /// 5 cm: on 256 paired cold starts over the paper-demo region (docs/benchmarks.md, session 10) it
+  /// made Ipopt's iterations 7x cheaper (1,170 -> 77 distance rows) and found 70 feasible starts
+  /// where the per-point rows found 61.
+  double distance_aggregation = 0.05;
   /// Scales Gamma_energy [W^2 s] into the objective so that it is O(1) for typical motions.
   double cost_scale = 1.0;
   /// Phase 0 (planner/problem/servicer_maneuver.h): true makes the mating point (x, z in O) two NLP

@@ -87,6 +87,7 @@ void ExpectDerivativesMatchCentralDifferences(ApproachProblem& problem, const Ei
 TEST_P(ApproachGradientTest, ExactDerivativesMatchCentralDifferences) {
   const auto [seed, project, stage1_rates] = GetParam();
   ApproachOptions options;
+  options.distance_aggregation = 0.0;  // one row per pair and point; the aggregated rows: below
   if (stage1_rates) {
     options.constrain_tracking = false;
     options.initial_tracking_rate_fraction = 0.5;
@@ -145,8 +146,10 @@ TEST(ApproachBaseRotationTest, RowsMatchCentralDifferencesAndTheFinalTurn) {
     if (problem.ConstraintName(i) == "grasp_base_rotation") grasp = i;
   }
   ASSERT_GE(last_via, 0);
-  // The last row before the blend's acceleration rows (4 step ends x 7 joints in the reference).
-  ASSERT_EQ(grasp, problem.num_constraints() - 1 - 4 * s.robot.num_joints());
+  // The last row before the blend's acceleration rows (4 step ends x 7 joints in the reference) and
+  // the aggregated tracking distances (one per pair but the grasp contact).
+  const int tracking_aggregates = static_cast<int>(s.pairs.size()) - 1;
+  ASSERT_EQ(grasp, problem.num_constraints() - 1 - 4 * s.robot.num_joints() - tracking_aggregates);
   const double turn = Eigen::AngleAxisd(problem.last_diagnostics().X_OB_final.R).angle();
   EXPECT_NEAR(e.g(last_via), std::cos(0.5 * turn) * std::cos(0.5 * turn), 1e-9);
   Eigen::VectorXd gl, gu;
@@ -188,18 +191,23 @@ TEST(ApproachProblemTest, ConstraintNamesCoverEveryRowAndBoundsAreConsistent) {
     EXPECT_EQ(problem.ConstraintName(i).find("invalid"), std::string::npos);
   }
   EXPECT_TRUE((xl.array() < xu.array()).all());
-  // 6 pre-grasp rows, then speed, distances and the tracking block (ending with the grasp rows, the
-  // extension's joints and the accelerations at the step ends inside the 1 s blend: 4 x 7 rows).
-  const int accelerations = 4 * 7;
+  // 6 pre-grasp rows, then speed, distances (one aggregated row per pair: the default) and the
+  // tracking block, ending with the grasp rows, the extension's joints, the accelerations at the step
+  // ends inside the 1 s blend (4 x 7 rows) and one aggregated distance row per tracking pair.
+  const int accelerations = 4 * 7, aggregates = static_cast<int>(Reference().pairs.size()) - 1;
+  const int end = problem.num_constraints() - aggregates;
   EXPECT_EQ(problem.ConstraintName(0), "pregrasp_position_x");
-  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 8 - accelerations), "grasp_closing_dot_z_G");
-  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 1 - accelerations), "extension_joint_position[joint 7]");
-  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - accelerations),
-            "tracking_joint_acceleration[tracking step 1][joint 1]");
-  EXPECT_EQ(problem.ConstraintName(problem.num_constraints() - 1), "tracking_joint_acceleration[tracking step 4][joint 7]");
+  EXPECT_EQ(problem.ConstraintName(end - 8 - accelerations), "grasp_closing_dot_z_G");
+  EXPECT_EQ(problem.ConstraintName(end - 1 - accelerations), "extension_joint_position[joint 7]");
+  EXPECT_EQ(problem.ConstraintName(end - accelerations), "tracking_joint_acceleration[tracking step 1][joint 1]");
+  EXPECT_EQ(problem.ConstraintName(end - 1), "tracking_joint_acceleration[tracking step 4][joint 7]");
   const double a_max = Reference().tolerances.joint_acceleration_limit - ApproachOptions().tracking_acceleration_safety;
-  EXPECT_DOUBLE_EQ(gu(problem.num_constraints() - 1), a_max);
-  EXPECT_DOUBLE_EQ(gl(problem.num_constraints() - 1), -a_max);
+  EXPECT_DOUBLE_EQ(gu(end - 1), a_max);
+  EXPECT_DOUBLE_EQ(gl(end - 1), -a_max);
+  for (int i = end; i < problem.num_constraints(); ++i) {
+    EXPECT_EQ(problem.ConstraintName(i).rfind("tracking_signed_distance_aggregate(", 0), 0u) << i;
+    EXPECT_EQ(gu(i), 1.0);
+  }
 }
 
 // The acceleration rows evaluate the law 10 ms ahead; the rows before them must not see that state.
@@ -209,6 +217,7 @@ TEST(ApproachProblemTest, AccelerationRowsLeaveTheOtherTrackingRowsUnchanged) {
   const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
   ApproachOptions with, without;
   with.tracking_steps = without.tracking_steps = 1;
+  with.distance_aggregation = without.distance_aggregation = 0.0;  // rows compared by index
   without.tracking_acceleration_safety = -1.0;
   ApproachProblem a(Reference(), task, with), b(Reference(), task, without);
   ASSERT_EQ(a.num_constraints(), b.num_constraints() + Reference().robot.num_joints());
@@ -235,6 +244,7 @@ TEST(ApproachDistanceAggregationTest, ExactDerivativesMatchCentralDifferences) {
 TEST(ApproachDistanceAggregationTest, RowsAreTheSumsOfThePerPointRows) {
   const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
   ApproachOptions per_point, aggregated;
+  per_point.distance_aggregation = 0.0;
   aggregated.distance_aggregation = 0.3;
   ApproachProblem a(Reference(), task, per_point), b(Reference(), task, aggregated);
   const int pairs = static_cast<int>(Reference().pairs.size());
