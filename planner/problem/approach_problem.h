@@ -76,9 +76,8 @@ struct ApproachOptions {
   /// with b this buffer [m]: every term is at most 1, so each point keeps d >= lb exactly as its own
   /// row would; G is once differentiable and its gradient is nonzero where it is active. Points
   /// farther than lb + b contribute nothing (no derivative work). 0 = one row per pair and point.
-  /// 5 cm: on 256 paired cold starts over the paper-demo region (docs/benchmarks.md, session 10) it
-  /// made Ipopt's iterations 7x cheaper (1,170 -> 77 distance rows) and found 70 feasible starts
-  /// where the per-point rows found 61.
+  /// 5 cm: over the paper-demo region (docs/benchmarks.md, session 10) it made Ipopt's iterations
+  /// about 7x cheaper (1,170 -> 77 distance rows) for as many feasible starts (168 of 640 against 170).
   double distance_aggregation = 0.05;
   /// Scales Gamma_energy [W^2 s] into the objective so that it is O(1) for typical motions.
   double cost_scale = 1.0;
