@@ -485,16 +485,17 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
       return d.distance;
     }
   };
-  // One row per pair and point, or (aggregated) the point's term added to the pair's row; a point
-  // outside the buffer adds nothing, and its witness-point derivatives are not formed.
-  auto StoreDistance = [&](int c, const PairSignedDistance& d, int out_row, T* aggregate,
+  // One row per pair and point (aggregate null: stored at *row, which advances), or the point's term
+  // added to the pair's aggregated row; a point outside the buffer adds nothing, and its
+  // witness-point derivatives are not formed.
+  auto StoreDistance = [&](int c, const PairSignedDistance& d, T* aggregate, int* row,
                            const std::function<PointDerivatives(int, const Vector3d&)>& point_derivatives) {
     if (d.distance < diagnostics_.min_signed_distance) {
       diagnostics_.min_signed_distance = d.distance;
       diagnostics_.min_distance_pair = c;
     }
-    if (buffer <= 0.0) {
-      Store(DistanceOf(c, d, point_derivatives), out_row, out);
+    if (aggregate == nullptr) {
+      Store(DistanceOf(c, d, point_derivatives), (*row)++, out);
       return;
     }
     const double lb = scenario_.pairs[c].margin + options_.distance_safety;
@@ -549,13 +550,12 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     X_O_bodies = data_values.X_O;
     const Posed X_OT = target_.BodyPose(via_times_[k]);
     ComputeSignedDistances(*collision_, robot, data_values, X_OT, request, &distances);
-    for (int c = 0; c < n_pairs; ++c) {
-      StoreDistance(c, distances.pairs[c], row, buffer > 0.0 ? &aggregates[c] : nullptr, derivatives_at_via_point);
-      if (buffer <= 0.0) ++row;
-    }
+    for (int c = 0; c < n_pairs; ++c)
+      StoreDistance(c, distances.pairs[c], aggregates.empty() ? nullptr : &aggregates[c], &row,
+                    derivatives_at_via_point);
   }
-  if (buffer > 0.0 && n_collision_ > 0)
-    for (int c = 0; c < n_pairs; ++c) Store(aggregates[c], row++, out);
+  if (n_collision_ > 0)
+    for (const T& g : aggregates) Store(g, row++, out);
 
   // Pre-grasp at the end of the approach: the point d_pre ahead of the tool along z_E is the grasp
   // point, x_E is parallel to the ring tangent x_G, and z_E is within the cone about z_G.
@@ -657,12 +657,10 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
         data_values.X_O = X_O_bodies;
         request.skip_grasp_contact = true;
         ComputeSignedDistances(*collision_, robot, data_values, target_.BodyPose(t_next), request, &distances);
-        for (size_t i = 0; i < tracking_pairs_.size(); ++i) {
-          const int c = tracking_pairs_[i];
-          StoreDistance(c, distances.pairs[c], row, buffer > 0.0 ? &tracking_aggregates[i] : nullptr,
+        for (size_t i = 0; i < tracking_pairs_.size(); ++i)
+          StoreDistance(tracking_pairs_[i], distances.pairs[tracking_pairs_[i]],
+                        tracking_aggregates.empty() ? nullptr : &tracking_aggregates[i], &row,
                         derivatives_through_ad_poses);
-          if (buffer <= 0.0) ++row;
-        }
       }
       if (k + 1 == options_.tracking_steps) {
         const Pose<T> X_OE = FramePose(robot, data, scenario_.gripper.tool_frame);
