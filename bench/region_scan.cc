@@ -6,11 +6,12 @@
 // appended and flushed as it ends, so a scan killed at any point resumes where it was (rows already
 // in the file are skipped). Prints figures; asserts nothing.
 //
-//   build/bin/region_scan run --csv FILE [--scenario F] [--starts N (20)] [--seed S (1)]
+//   build/bin/region_scan run --csv FILE [--trace FILE] [--scenario F] [--starts N (20)] [--seed S (1)]
 //                             [--phi1 "30 60"] [--phi2 "0 45"] [--phi3 "0 45 ... 315"] [--spin "-4 4"]
 //                             [--shard K/N (0/1)] [--mating-point] [--points "a,b,c,s a,b,c,s ..."]
 //                             [--interior-points M (the search's default)] [--tracking-steps K (default)]
 //                             [--distance-aggregation B (the search's default; 0 = a row per pair and point)]
+//                             [--stage1-stall "W R T" (StallRule for stage 1; the search's default)]
 // (the default scenario path is relative: run from the repository root, or pass --scenario)
 //   build/bin/region_scan summary FILE [FILE ...]
 //
@@ -23,6 +24,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <map>
 #include <set>
@@ -153,13 +155,14 @@ double Quantile(std::vector<double> v, double q) {
 }
 
 int Run(int argc, char** argv) {
-  std::string csv, scenario_path = "scenarios/reference/scenario.yaml";
+  std::string csv, trace_path, scenario_path = "scenarios/reference/scenario.yaml";
   int starts = 20, shard = 0, shards = 1;
   long seed = 1;
   bool mating = false;
   int interior_points = 0;  // 0: the search's default
   int tracking_steps = 0;   // 0: the search's default
   double distance_aggregation = -1;  // < 0: the search's default
+  StallRule stage1_stall;            // --stage1-stall (off: the search's default)
   std::vector<Key> points;  // --points: these keys instead of the grid product
   std::vector<double> phi1 = {30, 60}, phi2 = {0, 45}, phi3 = {0, 45, 90, 135, 180, 225, 270, 315}, spin = {-4, 4};
   for (int i = 2; i < argc; ++i) {
@@ -169,6 +172,7 @@ int Run(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--csv") csv = value();
+    else if (a == "--trace") trace_path = value();
     else if (a == "--scenario") scenario_path = value();
     else if (a == "--starts") starts = PositiveInt(a, value());
     else if (a == "--seed") seed = PositiveInt(a, value());
@@ -183,6 +187,13 @@ int Run(int argc, char** argv) {
       const std::vector<double> b = Numbers(a, value());
       if (b.size() != 1 || b[0] < 0 || b[0] > 1) Die("--distance-aggregation takes one buffer in [0, 1] m");
       distance_aggregation = b[0];
+    }
+    else if (a == "--stage1-stall") {
+      const std::vector<double> v = Numbers(a, value());
+      if (v.size() != 3) Die("--stage1-stall takes \"W REDUCTION INFEASIBILITY\" (W = 0: off)");
+      stage1_stall.iterations = static_cast<int>(v[0]);
+      stage1_stall.reduction = v[1];
+      stage1_stall.infeasibility = v[2];
     }
     else if (a == "--points") {
       std::istringstream in(value());
@@ -212,6 +223,7 @@ int Run(int argc, char** argv) {
   if (interior_points > 0) options.approach.interior_points = interior_points;
   if (tracking_steps > 0) options.approach.tracking_steps = tracking_steps;
   if (distance_aggregation >= 0) options.approach.distance_aggregation = distance_aggregation;
+  if (stage1_stall.enabled()) options.stage1_stall = stage1_stall;
   std::string why;
   if (!options.IsValid(&why)) Die(why);
 
@@ -221,10 +233,19 @@ int Run(int argc, char** argv) {
   std::ofstream out(csv, std::ios::app);
   if (!out) Die("cannot write '" + csv + "'");
   if (fresh) out << kHeader << "\n";
+  // --trace: per start and approach stage, its status, CPU and Ipopt's primal infeasibility at every
+  // iteration (SolveResult::infeasibility_history), for studying stall rules offline.
+  std::ofstream trace;
+  if (!trace_path.empty()) {
+    const bool trace_fresh = !std::ifstream(trace_path).good();
+    trace.open(trace_path, std::ios::app);
+    if (!trace) Die("cannot write '" + trace_path + "'");
+    if (trace_fresh) trace << "phi1,phi2,phi3,spin,start,feasible,stage,status,iterations,seconds,cpu_s,history\n";
+  }
   bench::PrintMachine("region_scan");
-  std::printf("# scenario %s (%s), %d starts per point, table seed %ld, shard %d/%d, mating point %s, %d interior points, %d tracking steps, distance aggregation %g m, %zu points; %zu starts already in %s\n",
+  std::printf("# scenario %s (%s), %d starts per point, table seed %ld, shard %d/%d, mating point %s, %d interior points, %d tracking steps, distance aggregation %g m, stage-1 stall rule %d,%g,%g, %zu points; %zu starts already in %s\n",
               scenario_path.c_str(), scenario.content_hash.substr(0, 12).c_str(), starts, seed, shard, shards,
-              mating ? "free" : "off", options.approach.interior_points, options.approach.tracking_steps, options.approach.distance_aggregation, points.empty() ? phi1.size() * phi2.size() * phi3.size() * spin.size() : points.size(),
+              mating ? "free" : "off", options.approach.interior_points, options.approach.tracking_steps, options.approach.distance_aggregation, options.stage1_stall.iterations, options.stage1_stall.reduction, options.stage1_stall.infeasibility, points.empty() ? phi1.size() * phi2.size() * phi3.size() * spin.size() : points.size(),
               done.size(), csv.c_str());
   std::fflush(stdout);
   if (points.empty())
@@ -241,7 +262,23 @@ int Run(int argc, char** argv) {
       const Key key(a, b, c, s);
       if (done.count({key, k})) continue;
       const GraspTask task = GraspTask::FromDegrees(a, b, c, s);
-      const StartOutcome o = RunStart(scenario, task, k, options);
+      StartProfile profile;
+      const std::clock_t cpu0 = std::clock();
+      const StartOutcome o = RunStart(scenario, task, k, options, &profile);
+      const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+      if (trace) {
+        const std::pair<const char*, const StartProfile::Solve*> stages[] = {
+            {"stage1", &profile.stage1}, {"stage2", &profile.stage2}, {"stabilisation", &profile.stabilisation}};
+        for (const auto& [name, solve] : stages) {
+          if (solve->infeasibility_history.empty()) continue;
+          trace << a << "," << b << "," << c << "," << s << "," << k << "," << (o.feasible ? 1 : 0) << "," << name << ","
+                << ToString(solve->status) << "," << solve->iterations << "," << solve->total_s << "," << cpu_s << ",";
+          for (size_t i = 0; i < solve->infeasibility_history.size(); ++i)
+            trace << (i ? " " : "") << solve->infeasibility_history[i];
+          trace << "\n";
+        }
+        trace.flush();
+      }
       Row r;
       r.key = key;
       r.start = k;

@@ -3,7 +3,7 @@
 // median / p90 time and iterations, feasible counts, and the ratio. Prints figures; asserts nothing.
 //   build/bin/solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--scenario F]
 //                         [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK]
-//                         [--distance-aggregation BUFFER] (the usage line lists the rest)
+//                         [--distance-aggregation BUFFER] [--stabilisation-aggregation BUFFER] [--stage1-stall W,R,T] (the usage line lists the rest)
 // After each run it prints where the time went: per solve, value evaluations, derivatives, Ipopt itself.
 #include <algorithm>
 #include <cstdio>
@@ -41,6 +41,8 @@ std::string mu_strategy;            // --mu-strategy (empty: the preset's)
 double row_screening = -1.0;        // --row-screening SLACK, stage 2 (-1: the preset's; 0 = off)
 double stage1_row_screening = -1.0; // --stage1-row-screening SLACK
 double distance_aggregation = -1.0; // --distance-aggregation BUFFER (-1: the preset's; 0 = a row per pair and point)
+double stabilisation_aggregation = -1.0;  // --stabilisation-aggregation BUFFER, the stabilisation's rows
+StallRule stage1_stall;             // --stage1-stall W,R,T (iterations 0: the preset's)
 
 Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian, int lbfgs_memory) {
   SearchOptions o;
@@ -57,6 +59,8 @@ Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOp
   if (row_screening >= 0) o.row_screening.slack = row_screening;
   if (stage1_row_screening >= 0) o.stage1_row_screening.slack = stage1_row_screening;
   if (distance_aggregation >= 0) o.approach.distance_aggregation = distance_aggregation;
+  if (stabilisation_aggregation >= 0) o.stabilisation.distance_aggregation = stabilisation_aggregation;
+  if (stage1_stall.enabled()) o.stage1_stall = stage1_stall;
   Stats st;
   for (int i = first_start; i < first_start + starts; ++i) {
     const std::clock_t c0 = std::clock();
@@ -146,10 +150,18 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "solve_bench: %s must be >= 0 (0 = off), got %s\n", argv[i - 1], argv[i]);
         return 2;
       }
-    } else if (!std::strcmp(argv[i], "--distance-aggregation") && i + 1 < argc) {
-      distance_aggregation = std::atof(argv[++i]);
-      if (!(distance_aggregation >= 0 && distance_aggregation <= 1)) {
-        std::fprintf(stderr, "solve_bench: --distance-aggregation must be in [0, 1] m (0 = off), got %s\n", argv[i]);
+    } else if ((!std::strcmp(argv[i], "--distance-aggregation") || !std::strcmp(argv[i], "--stabilisation-aggregation")) &&
+               i + 1 < argc) {
+      double& buffer = !std::strcmp(argv[i], "--distance-aggregation") ? distance_aggregation : stabilisation_aggregation;
+      buffer = std::atof(argv[++i]);
+      if (!(buffer >= 0 && buffer <= 1)) {
+        std::fprintf(stderr, "solve_bench: %s must be in [0, 1] m (0 = off), got %s\n", argv[i - 1], argv[i]);
+        return 2;
+      }
+    } else if (!std::strcmp(argv[i], "--stage1-stall") && i + 1 < argc) {
+      if (std::sscanf(argv[++i], "%d,%lf,%lf", &stage1_stall.iterations, &stage1_stall.reduction,
+                      &stage1_stall.infeasibility) != 3) {
+        std::fprintf(stderr, "solve_bench: --stage1-stall takes W,REDUCTION,INFEASIBILITY, got %s\n", argv[i]);
         return 2;
       }
     } else if (!std::strcmp(argv[i], "--guess-only")) {
@@ -176,7 +188,7 @@ int main(int argc, char** argv) {
       }
       hessian = m == "dense" ? SolverOptions::Hessian::kDenseBfgs : SolverOptions::Hessian::kLimitedMemory;
     } else {
-      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I] [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK] [--distance-aggregation BUFFER]\n");
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I] [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK] [--distance-aggregation BUFFER] [--stabilisation-aggregation BUFFER] [--stage1-stall W,R,T]\n");
       return 2;
     }
   }

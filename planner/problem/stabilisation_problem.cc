@@ -169,7 +169,13 @@ StabilisationProblem::StabilisationProblem(const Scenario& scenario, const Stabi
     }
     n_position_ = K * n;
   }
+  if (!(options_.distance_aggregation >= 0.0 && options_.distance_aggregation <= 1.0))
+    throw std::invalid_argument("StabilisationProblem: distance_aggregation must be in [0, 1] m, got " +
+                                std::to_string(options_.distance_aggregation));
   n_pairs_ = options_.check_collisions ? static_cast<int>(pairs_.size()) : 0;
+  const bool aggregate = options_.distance_aggregation > 0.0;
+  n_via_distances_ = aggregate ? 0 : n_pairs_;
+  n_distance_aggregates_ = aggregate ? n_pairs_ : 0;
   n_wrench_ = options_.check_wrench ? 2 : 0;
 
   std::vector<double> gx, gw;
@@ -218,7 +224,7 @@ int StabilisationProblem::num_variables() const { return layout_.num_params(); }
 
 int StabilisationProblem::num_constraints() const {
   const int K = static_cast<int>(via_times_.size()) - 1;
-  return n_speed_ + n_position_ + K * n_pairs_ + (K + 1) * n_wrench_;
+  return n_speed_ + n_position_ + K * n_via_distances_ + (K + 1) * n_wrench_ + n_distance_aggregates_;
 }
 
 void StabilisationProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
@@ -258,7 +264,7 @@ void StabilisationProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::Vecto
   }
   for (size_t k = 0; k < via_times_.size(); ++k) {
     if (k > 0)
-      for (int c = 0; c < n_pairs_; ++c, ++row) {
+      for (int c = 0; c < n_via_distances_; ++c, ++row) {
         (*lower)(row) = pairs_[c].margin;
         (*upper)(row) = INFINITY;
       }
@@ -266,6 +272,10 @@ void StabilisationProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::Vecto
       (*lower)(row) = -INFINITY;
       (*upper)(row) = 1.0;
     }
+  }
+  for (int c = 0; c < n_distance_aggregates_; ++c, ++row) {
+    (*lower)(row) = -INFINITY;
+    (*upper)(row) = 1.0;
   }
 }
 
@@ -281,17 +291,19 @@ std::string StabilisationProblem::ConstraintName(int i) const {
   if (i < n_position_)
     return "stabilisation_joint_position[via " + std::to_string(i / n + 1) + "][joint " + std::to_string(i % n + 1) + "]";
   i -= n_position_;
+  auto pair_name = [&](int c) {
+    return "(" + scenario_.collision_bodies[pairs_[c].a].name + ", " + scenario_.collision_bodies[pairs_[c].b].name + ")";
+  };
   for (size_t k = 0; k < via_times_.size(); ++k) {
     const std::string at = "[via " + std::to_string(k) + "]";
     if (k > 0) {
-      if (i < n_pairs_)
-        return "stabilisation_signed_distance" + at + "(" + scenario_.collision_bodies[pairs_[i].a].name + ", " +
-               scenario_.collision_bodies[pairs_[i].b].name + ")";
-      i -= n_pairs_;
+      if (i < n_via_distances_) return "stabilisation_signed_distance" + at + pair_name(i);
+      i -= n_via_distances_;
     }
     if (i < n_wrench_) return (i == 0 ? "gripper_force_ratio_squared" : "gripper_torque_ratio_squared") + at;
     i -= n_wrench_;
   }
+  if (i < n_distance_aggregates_) return "stabilisation_signed_distance_aggregate" + pair_name(i);
   return "invalid constraint";
 }
 
@@ -443,6 +455,9 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
   diagnostics_.min_signed_distance = INFINITY;
   const double inv_f2 = 1.0 / (scenario_.gripper.max_force * scenario_.gripper.max_force);
   const double inv_n2 = 1.0 / (scenario_.gripper.max_torque * scenario_.gripper.max_torque);
+  const double buffer = options_.distance_aggregation;
+  const bool aggregate = n_distance_aggregates_ > 0;
+  std::vector<T> aggregates(n_distance_aggregates_, Lift<T>(0.0, nd));
   int row = n_speed_ + n_position_;
   for (size_t k = 0; k < via_times_.size(); ++k) {
     sample(via_times_[k]);
@@ -455,12 +470,15 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
       const Posed X_OT_value = PoseValueOf(X_OT);
       data_values.X_O = X_O_bodies;
       ComputeSignedDistances(*world_, model, data_values, X_OT_value, request, &distances);
-      for (int c = 0; c < n_pairs_; ++c, ++row) {
+      for (int c = 0; c < n_pairs_; ++c) {
         const PairSignedDistance& d = distances.pairs[c];
         if (d.distance < diagnostics_.min_signed_distance) {
           diagnostics_.min_signed_distance = d.distance;
           diagnostics_.min_distance_pair = c;
         }
+        const double lb = pairs_[c].margin;
+        if (aggregate && d.distance >= lb + buffer) continue;  // adds nothing: no derivatives formed
+        T distance;
         if constexpr (kAd) {
           // d = nhat . (b - a) to first order, the witness points fixed on their bodies.
           auto moving_point = [&](int body_index, const Vector3d& p_world) -> Vec3<AdScalar> {
@@ -475,9 +493,15 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
             grad += d.nhat_AB_O(i) * b(i).derivatives();
             grad -= d.nhat_AB_O(i) * a(i).derivatives();
           }
-          Store(AdScalar(d.distance, grad), row, out);
+          distance = AdScalar(d.distance, grad);
         } else {
-          Store(d.distance, row, out);
+          distance = d.distance;
+        }
+        if (aggregate) {
+          const T excess = (T(lb + buffer) - distance) / T(buffer);
+          aggregates[c] += excess * excess;
+        } else {
+          Store(distance, row++, out);
         }
       }
     }
@@ -490,6 +514,7 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
       Store(T(n2 * T(inv_n2)), row++, out);
     }
   }
+  for (const T& g : aggregates) Store(g, row++, out);
 
   // Gamma_energy and A, Gauss-Legendre per knot span (the integrands are smooth inside a span).
   T gamma = Lift<T>(0.0, nd), acceleration = Lift<T>(0.0, nd);

@@ -11,7 +11,8 @@
 //    via-point rows;
 //  * signed distance >= margin for the stabilisation pairs (StabilisationPairs): every Target body
 //    against every Servicer body that is not on the holding body (the gripper holds the Target:
-//    their relative pose is frozen, the ring is in contact);
+//    their relative pose is frozen, the ring is in contact); one row per pair and via point, or one
+//    per pair over the via points (distance_aggregation, the default), after the wrench rows;
 //  * gripper wrench, at k = 0..K (the grasp instant included: the start acceleration is p3's):
 //    (|f| / max_force)^2 <= 1 and (|n| / max_torque)^2 <= 1, see CompoundDynamics.
 // Cost: Gamma_energy of the phase, integral of (tau . theta_dot)^2, Gauss-Legendre per knot span, plus
@@ -139,6 +140,11 @@ struct StabilisationOptions {
   int quadrature_points = 4;
   BaseMotionOptions integrator;
   bool check_collisions = true;
+  /// > 0: one signed-distance row per pair over the K via points instead of one per pair and point,
+  /// G = sum over k of max(0, (margin + b - d_k) / b)^2 <= 1 with b this buffer [m], as the approach
+  /// problem's ApproachOptions::distance_aggregation (docs/numerics.md): each via point keeps
+  /// d_k >= margin exactly, and points farther than margin + b form no derivatives. 0 = per point.
+  double distance_aggregation = 0.05;
   bool check_wrench = true;
   /// Scales the objective.
   double cost_scale = 1.0;
@@ -216,6 +222,9 @@ class StabilisationProblem : public NlpProblem {
   Eigen::VectorXd speed_offset_, position_offset_;
   std::vector<int> speed_joint_;
   int n_speed_ = 0, n_position_ = 0, n_pairs_ = 0, n_wrench_ = 0;
+  /// Distance rows at each via point k >= 1 (n_pairs_, or 0 when aggregated) and aggregated rows
+  /// after the via points (0, or n_pairs_).
+  int n_via_distances_ = 0, n_distance_aggregates_ = 0;
   std::vector<double> frozen_steps_;
   std::vector<int> frozen_sample_step_;
   StabilisationDiagnostics diagnostics_;

@@ -82,6 +82,11 @@ bool SearchOptions::IsValid(std::string* why) const {
     if (why) *why = "stage1_handoff_violation must be >= 0, got " + std::to_string(stage1_handoff_violation);
     return false;
   }
+  std::string stall_why;
+  if (!stage1_stall.IsValid(&stall_why)) {
+    if (why) *why = "stage1_" + stall_why;
+    return false;
+  }
   if (mating_point_fallback && approach.free_mating_point) {
     if (why) *why = "mating_point_fallback needs approach.free_mating_point off (its first pass fixes the mating point)";
     return false;
@@ -122,6 +127,8 @@ void Record(const SolveResult& r, StartProfile::Solve* s) {
   s->iterations = r.iterations;
   s->evaluations = r.evaluations;
   s->derivative_evaluations = r.derivative_evaluations;
+  s->status = r.status;
+  s->infeasibility_history = r.infeasibility_history;
 }
 }  // namespace
 
@@ -155,6 +162,7 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int draw,
     return SolveNlpWithRowScreening(fd, from, solver, screening);
   };
   SolverOptions stage1_solver = options.solver;
+  if (options.stage1_stall.enabled()) stage1_solver.stall = options.stage1_stall;
   if (options.stage1_tolerance > stage1_solver.tolerance) {
     stage1_solver.tolerance = options.stage1_tolerance;
     stage1_solver.acceptable_tolerance = std::max(stage1_solver.acceptable_tolerance, options.stage1_tolerance);

@@ -71,6 +71,10 @@ struct SearchOptions {
   /// A stage 1 stopped at its iteration limit still hands its point to stage 2 when no constraint is
   /// violated by more than this (it needs a start, not an optimum). 0 = only converged stage-1 solves.
   double stage1_handoff_violation = 1e-4;
+  /// Stops a stage 1 that has stalled (StallRule) instead of letting it run to its iteration limit;
+  /// stage 2 and the stabilisation keep solver.stall. Off here; TableOptions (protocol) carries a
+  /// table's setting.
+  StallRule stage1_stall;
   /// Paper-numerics baseline: derivatives by finite differences instead of exact AD (0 = exact,
   /// 1 = forward, 2 = central differences with delta 1e-5). For benchmarks only.
   int finite_differences = 0;
@@ -145,6 +149,8 @@ struct StartProfile {
   struct Solve {
     double total_s = 0.0, value_s = 0.0, derivative_s = 0.0;
     int iterations = 0, evaluations = 0, derivative_evaluations = 0;
+    SolveStatus status = SolveStatus::kSolverError;
+    std::vector<double> infeasibility_history;  ///< SolveResult::infeasibility_history
     double ipopt_s() const { return total_s - value_s - derivative_s; }
   };
   double guess_s = 0.0;       ///< initial guess (inverse kinematics, base-aware passes)

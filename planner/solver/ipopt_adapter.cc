@@ -45,8 +45,8 @@ namespace {
 class IpoptAdapter : public Ipopt::TNLP {
  public:
   IpoptAdapter(NlpProblem& problem, const PrimalDual& start, bool warm, bool dense_bfgs,
-               std::optional<std::chrono::steady_clock::time_point> deadline)
-      : problem_(problem), start_(start), warm_(warm), dense_bfgs_(dense_bfgs), deadline_(deadline),
+               std::optional<std::chrono::steady_clock::time_point> deadline, const StallRule& stall)
+      : problem_(problem), start_(start), warm_(warm), dense_bfgs_(dense_bfgs), deadline_(deadline), stall_(stall),
         n_(problem.num_variables()), m_(problem.num_constraints()) {
     problem_.VariableBounds(&xl_, &xu_);
     problem_.ConstraintBounds(&gl_, &gu_);
@@ -168,13 +168,21 @@ class IpoptAdapter : public Ipopt::TNLP {
     final_.lambda = Eigen::Map<const Eigen::VectorXd>(lambda, m_);
     final_f_ = obj;
   }
-  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index iter, Ipopt::Number, Ipopt::Number, Ipopt::Number,
-                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Index,
-                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index iter, Ipopt::Number, Ipopt::Number inf_pr,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
+    infeasibility_history_.push_back(inf_pr);
     // false makes Ipopt stop with User_Requested_Stop (also from its restoration phase).
-    return !(deadline_ && std::chrono::steady_clock::now() >= *deadline_);
+    if (deadline_ && std::chrono::steady_clock::now() >= *deadline_) return false;
+    // The restoration phase reports its own problem's infeasibility: the rule waits for it to end.
+    if (stall_.enabled() && mode == Ipopt::RegularMode && Stalled()) {
+      stalled_ = true;
+      return false;
+    }
+    return true;
   }
+  bool stalled() const { return stalled_; }
 
   const PrimalDual& final_point() const { return final_; }
   double final_f() const { return final_f_; }
@@ -185,6 +193,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   std::exception_ptr evaluate_error() const { return evaluate_error_; }
   double value_time_s() const { return value_time_s_; }
   double derivative_time_s() const { return derivative_time_s_; }
+  const std::vector<double>& infeasibility_history() const { return infeasibility_history_; }
 
  private:
   // Evaluates at x unless the cache already holds it (with derivatives if needed).
@@ -213,6 +222,16 @@ class IpoptAdapter : public Ipopt::TNLP {
     return cached_ok_;
   }
 
+  // SolverOptions' stall rule on the history so far (the current iteration last).
+  bool Stalled() const {
+    const std::vector<double>& h = infeasibility_history_;
+    const size_t w = static_cast<size_t>(stall_.iterations);
+    if (h.size() <= w) return false;
+    const double before = *std::min_element(h.begin(), h.end() - w);
+    const double recent = *std::min_element(h.end() - w, h.end());
+    return recent > stall_.infeasibility && recent > stall_.reduction * before;
+  }
+
   // Powell's damping keeps B positive definite when the curvature along s is negative or small
   // (constraint curvature makes that common): y is blended with B s until s'y >= 0.2 s'B s.
   void DampedBfgsUpdate(const Eigen::VectorXd& s, const Eigen::VectorXd& y) {
@@ -231,11 +250,14 @@ class IpoptAdapter : public Ipopt::TNLP {
   PrimalDual start_;
   bool warm_, dense_bfgs_;
   std::optional<std::chrono::steady_clock::time_point> deadline_;
+  StallRule stall_;
+  bool stalled_ = false;
   int n_, m_;
   Eigen::VectorXd xl_, xu_, gl_, gu_;
   Eigen::VectorXd cached_x_;
   bool cached_ = false, cached_ok_ = false, evaluation_failed_ = false;
   std::exception_ptr evaluate_error_;
+  std::vector<double> infeasibility_history_;
   NlpEvaluation eval_;
   PrimalDual final_;
   double final_f_ = NAN;
@@ -254,7 +276,7 @@ SolveStatus Translate(Ipopt::ApplicationReturnStatus s, bool evaluation_failed) 
     case Ipopt::Infeasible_Problem_Detected: return SolveStatus::kInfeasible;
     case Ipopt::Maximum_Iterations_Exceeded: return SolveStatus::kIterationLimit;
     case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::kTimeLimit;
-    case Ipopt::User_Requested_Stop: return SolveStatus::kTimeLimit;  // only SolverOptions::deadline asks
+    case Ipopt::User_Requested_Stop: return SolveStatus::kTimeLimit;  // the deadline (the stall rule: SolveNlp)
     case Ipopt::Invalid_Number_Detected: return SolveStatus::kEvaluationError;
     default: return evaluation_failed ? SolveStatus::kEvaluationError : SolveStatus::kSolverError;
   }
@@ -309,6 +331,7 @@ SolverOptions SolverOptions::Online() {
 
 bool SolverOptions::IsValid(std::string* why) const {
   std::ostringstream e;
+  std::string stall_why;
   if (!(tolerance > 0)) e << "tolerance must be positive, got " << tolerance;
   else if (!(constraint_tolerance > 0)) e << "constraint_tolerance must be positive, got " << constraint_tolerance;
   else if (!(acceptable_tolerance > 0)) e << "acceptable_tolerance must be positive, got " << acceptable_tolerance;
@@ -318,6 +341,17 @@ bool SolverOptions::IsValid(std::string* why) const {
   else if (mu_strategy != "adaptive" && mu_strategy != "monotone") e << "mu_strategy must be adaptive or monotone";
   else if (!(mu_init > 0 && std::isfinite(mu_init))) e << "mu_init must be positive, got " << mu_init;
   else if (!(bound_push > 0 && bound_push <= 0.5)) e << "bound_push must be in (0, 0.5], got " << bound_push;
+  else if (!stall.IsValid(&stall_why)) e << stall_why;
+  if (why) *why = e.str();
+  return e.str().empty();
+}
+
+bool StallRule::IsValid(std::string* why) const {
+  std::ostringstream e;
+  if (iterations < 0) e << "stall.iterations must be >= 0 (0 = off), got " << iterations;
+  else if (!(reduction > 0 && reduction <= 1)) e << "stall.reduction must be in (0, 1], got " << reduction;
+  else if (!(infeasibility >= 0 && std::isfinite(infeasibility)))
+    e << "stall.infeasibility must be >= 0 and finite, got " << infeasibility;
   if (why) *why = e.str();
   return e.str().empty();
 }
@@ -356,7 +390,7 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   const auto t_start = std::chrono::steady_clock::now();
   const bool dense_bfgs = options.hessian == SolverOptions::Hessian::kDenseBfgs;
   Ipopt::SmartPtr<IpoptAdapter> nlp =
-      new IpoptAdapter(problem, start, options.warm_start, dense_bfgs, options.deadline);
+      new IpoptAdapter(problem, start, options.warm_start, dense_bfgs, options.deadline, options.stall);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto& o = *app->Options();
   o.SetIntegerValue("print_level", options.print_level);
@@ -407,13 +441,22 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   result.status = Translate(status, nlp->evaluation_failed());
   result.message = IpoptStatusName(status);
-  if (status == Ipopt::User_Requested_Stop) result.message += ", stopped at the wall-clock deadline";
+  if (status == Ipopt::User_Requested_Stop && nlp->stalled()) {
+    result.status = SolveStatus::kIterationLimit;
+    std::ostringstream why;
+    why << ", stalled: infeasibility not below " << options.stall.reduction << " x its least in "
+        << options.stall.iterations << " iterations";
+    result.message += why.str();
+  } else if (status == Ipopt::User_Requested_Stop) {
+    result.message += ", stopped at the wall-clock deadline";
+  }
   result.solution = nlp->final_point().x.size() == problem.num_variables() ? nlp->final_point() : start;
   result.iterations = nlp->iterations();
   result.evaluations = nlp->evaluations();
   result.derivative_evaluations = nlp->derivative_evaluations();
   result.value_time_s = nlp->value_time_s();
   result.derivative_time_s = nlp->derivative_time_s();
+  result.infeasibility_history = nlp->infeasibility_history();
   NlpEvaluation final_eval;
   if (problem.Evaluate(result.solution.x, false, &final_eval)) {
     result.f = final_eval.f;

@@ -97,6 +97,8 @@ SolveResult SolveNlpWithRowScreening(NlpProblem& problem, const PrimalDual& star
     total.time_s += r.time_s;
     total.value_time_s += r.value_time_s;
     total.derivative_time_s += r.derivative_time_s;
+    total.infeasibility_history.insert(total.infeasibility_history.end(), r.infeasibility_history.begin(),
+                                       r.infeasibility_history.end());
     if (rounds) *rounds = round;
     if (rows_out) *rows_out = static_cast<int>(rows.size());
     // The full problem at the round's point: if a row that was left out has come within half the

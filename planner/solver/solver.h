@@ -8,10 +8,26 @@
 #include <chrono>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "planner/solver/nlp.h"
 
 namespace spingrasp {
+
+/// A solve that is still infeasible and no longer getting less so is stopped early, as if it had
+/// reached its iteration limit (SolveStatus::kIterationLimit; the message says "stalled"). At iteration
+/// k >= `iterations` (W), outside Ipopt's restoration phase, it stops when the least primal
+/// infeasibility of the last W iterations is above `infeasibility` and above `reduction` times the
+/// least before them: W iterations without a reduction by that factor. Measured on table starts in
+/// docs/benchmarks.md ("Solve time, session 11").
+struct StallRule {
+  int iterations = 0;           ///< W; 0 = off
+  double reduction = 0.9;
+  double infeasibility = 0.1;   ///< Ipopt's inf_pr (its scaled NLP, max-norm)
+  bool enabled() const { return iterations > 0; }
+  /// Returns false and says why (naming the field) when a value is out of range.
+  bool IsValid(std::string* why) const;
+};
 
 struct SolverOptions {
   double tolerance = 1e-6;              ///< Ipopt tol (scaled NLP error)
@@ -46,6 +62,8 @@ struct SolverOptions {
   /// point already past is valid (the solve stops at its first iteration); none: no stop. Not in the
   /// task JSON (protocol/solver_options.cc): a deadline is not part of a deterministic table task.
   std::optional<std::chrono::steady_clock::time_point> deadline;
+  /// Stops a solve that has stopped getting less infeasible (StallRule); off by default.
+  StallRule stall;
 
   /// Offline table generation: tight tolerances.
   static SolverOptions TableGeneration();
@@ -86,6 +104,9 @@ struct SolveResult {
   /// Wall time inside NlpProblem::Evaluate: value-only calls, and calls with derivatives (the rest of
   /// time_s is Ipopt's own work: linear algebra, quasi-Newton update).
   double value_time_s = 0.0, derivative_time_s = 0.0;
+  /// Ipopt's primal infeasibility (inf_pr, its scaled NLP's max-norm) at each iteration, 0 first:
+  /// how the solve approached feasibility (benchmarks study stall rules on it).
+  std::vector<double> infeasibility_history;
   std::string BriefReport() const;  ///< one line, deterministic (no times: results must compare equal)
 };
 

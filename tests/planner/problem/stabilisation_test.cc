@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <random>
 #include <string>
 
@@ -121,9 +122,10 @@ TEST(Stabilisation, StartStateIsCollisionFreeAndPairsExcludeTheHoldingBody) {
   ASSERT_GT(r.least_distance, 0.05) << r.BriefReport(world);
 }
 
-TEST(Stabilisation, ExactDerivativesMatchCentralDifferences) {
+/// Exact derivatives against central differences, the step sequence frozen, at three random p3.
+void ExpectDerivativesMatchCentralDifferences(const StabilisationOptions& options) {
   const Scenario& s = Reference();
-  StabilisationProblem problem(s, HandMadeStart(GraspConfiguration(), GraspRates(), 4.0));
+  StabilisationProblem problem(s, HandMadeStart(GraspConfiguration(), GraspRates(), 4.0), options);
   std::mt19937_64 rng(20240611);
   for (int trial = 0; trial < 3; ++trial) {
     const VectorXd x = RandomP3(problem, rng, 0.15);
@@ -155,6 +157,71 @@ TEST(Stabilisation, ExactDerivativesMatchCentralDifferences) {
     EXPECT_GT(exact.grad_f.norm(), 0.0);
     problem.UnfreezeStepSequence();
   }
+}
+
+TEST(Stabilisation, ExactDerivativesMatchCentralDifferences) {
+  StabilisationOptions per_point;
+  per_point.distance_aggregation = 0.0;
+  ExpectDerivativesMatchCentralDifferences(per_point);
+}
+
+// Aggregated distance rows (StabilisationOptions::distance_aggregation) with a 1 m buffer, so that
+// most pairs have terms at most via points.
+TEST(Stabilisation, AggregatedDistanceDerivativesMatchCentralDifferences) {
+  StabilisationOptions aggregated;
+  aggregated.distance_aggregation = 1.0;
+  ExpectDerivativesMatchCentralDifferences(aggregated);
+}
+
+// Every aggregated row against the sum formed here from the per-point rows of the same problem
+// without aggregation; every other row unchanged.
+TEST(Stabilisation, AggregatedDistanceRowsAreTheSumsOfThePerPointRows) {
+  const Scenario& s = Reference();
+  const StabilisationStart start = HandMadeStart(GraspConfiguration(), GraspRates(), 4.0);
+  StabilisationOptions per_point, aggregated;
+  per_point.distance_aggregation = 0.0;
+  const double buffer = 0.5;
+  aggregated.distance_aggregation = buffer;
+  StabilisationProblem a(s, start, per_point), b(s, start, aggregated);
+  const int pairs = static_cast<int>(a.pairs().size()), via = static_cast<int>(a.via_times().size()) - 1;
+  ASSERT_EQ(a.num_constraints() - b.num_constraints(), (via - 1) * pairs);
+  std::mt19937_64 rng(7);
+  const VectorXd x = RandomP3(a, rng, 0.15);
+  NlpEvaluation ea, eb;
+  ASSERT_TRUE(a.Evaluate(x, false, &ea));
+  ASSERT_TRUE(b.Evaluate(x, false, &eb));
+  VectorXd al, au, bl, bu;
+  a.ConstraintBounds(&al, &au);
+  b.ConstraintBounds(&bl, &bu);
+  // "stabilisation_signed_distance[via k](A, B)" -> "stabilisation_signed_distance_aggregate(A, B)".
+  const std::string per_point_prefix = "stabilisation_signed_distance[via ";
+  std::map<std::string, double> expected, others_a, others_b;
+  for (int i = 0; i < a.num_constraints(); ++i) {
+    const std::string name = a.ConstraintName(i);
+    if (name.rfind(per_point_prefix, 0) != 0) {
+      others_a[name] = ea.g(i);
+      continue;
+    }
+    const double excess = std::max(0.0, (al(i) + buffer - ea.g(i)) / buffer);
+    expected["stabilisation_signed_distance_aggregate" + name.substr(name.find(']') + 1)] += excess * excess;
+  }
+  int aggregates = 0, active = 0;
+  for (int i = 0; i < b.num_constraints(); ++i) {
+    const std::string name = b.ConstraintName(i);
+    if (!expected.count(name)) {
+      others_b[name] = eb.g(i);
+      continue;
+    }
+    ++aggregates;
+    active += eb.g(i) > 0 ? 1 : 0;
+    EXPECT_NEAR(eb.g(i), expected[name], 1e-12 * (1 + expected[name])) << name;
+    EXPECT_EQ(bl(i), -INFINITY) << name;
+    EXPECT_EQ(bu(i), 1.0) << name;
+  }
+  EXPECT_EQ(aggregates, pairs);
+  EXPECT_GT(active, 0) << "no pair within the buffer: the comparison would be vacuous";
+  EXPECT_EQ(others_a, others_b) << "every other row is unchanged";
+  EXPECT_EQ(a.last_diagnostics().min_signed_distance, b.last_diagnostics().min_signed_distance);
 }
 
 TEST(Stabilisation, EndsAtRestAtThetaTwoPlus) {
@@ -351,6 +418,11 @@ TEST(Stabilisation, BadInputThrows) {
   StabilisationOptions bad_quadrature;
   bad_quadrature.quadrature_points = 9;
   EXPECT_THROW(StabilisationProblem(s, good, bad_quadrature), std::invalid_argument);
+  for (double buffer : {-0.01, 1.5, static_cast<double>(NAN)}) {
+    StabilisationOptions bad_buffer;
+    bad_buffer.distance_aggregation = buffer;
+    EXPECT_THROW(StabilisationProblem(s, good, bad_buffer), std::invalid_argument) << buffer;
+  }
 }
 
 TEST(Stabilisation, EndOutsideTheJointRangeIsInfeasibleWithoutASolve) {

@@ -2,13 +2,17 @@
 // wall-clock deadline (SolverOptions::deadline) stops a solve with the time-limit status, and a
 // deadline that does not pass leaves the solve exactly as it is without one. And the violation
 // measures over row ranges (MaxConstraintViolation) and the whole problem (MaxViolation). And that
-// bound_push and mu_init reach Ipopt.
+// bound_push and mu_init reach Ipopt. And the stall rule (SolverOptions::stall): it stops a solve
+// exactly where its definition, applied here to the infeasibility history of the same solve run
+// without it, says, and changes nothing where it does not apply.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
 #include <thread>
+#include <vector>
 
 #include "planner/solver/solver.h"
 
@@ -252,6 +256,104 @@ TEST(SolverOptions, BadBarrierAndBoundPushAreRejectedByName) {
     std::string why;
     EXPECT_FALSE(o.IsValid(&why)) << push;
     EXPECT_NE(why.find("bound_push"), std::string::npos) << why;
+  }
+}
+
+// Rosenbrock on a circle: sum_i 100 (x_{i+1} - x_i^2)^2 + (1 - x_i)^2 subject to x_0^2 + x_1^2 = 2
+// (x = 1 satisfies it), from the classical start, where the row is violated: the infeasibility
+// history is long and not monotone.
+class RosenbrockOnACircle : public Rosenbrock {
+ public:
+  RosenbrockOnACircle() : Rosenbrock(kN) {}
+  void ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const override {
+    lower->setConstant(1, 2.0);
+    upper->setConstant(1, 2.0);
+  }
+  bool Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) override {
+    Rosenbrock::Evaluate(x, with_derivatives, out);
+    out->g(0) = x(0) * x(0) + x(1) * x(1);
+    if (with_derivatives) {
+      out->jac_g(0, 0) = 2.0 * x(0);
+      out->jac_g(0, 1) = 2.0 * x(1);
+    }
+    return true;
+  }
+};
+
+// At most 60 iterations (L-BFGS takes hundreds to converge here): the rule needs a history, not an optimum.
+SolveResult SolveOnACircle(SolverOptions options) {
+  options.max_iterations = 60;
+  RosenbrockOnACircle problem;
+  return SolveNlp(problem, ClassicalStart(), options);
+}
+
+TEST(SolveNlpStallRule, HistoryHasOneInfeasibilityPerIterationAndStartsAtTheStartsViolation) {
+  const SolveResult r = SolveOnACircle(SolverOptions());
+  EXPECT_EQ(r.iterations, 60) << r.BriefReport();
+  ASSERT_EQ(static_cast<int>(r.infeasibility_history.size()), r.iterations + 1);
+  // The start violates x0^2 + x1^2 = 2 by 1.44 + 1 - 2 = 0.44 (Ipopt does not scale a row whose
+  // gradient is this small).
+  EXPECT_NEAR(r.infeasibility_history.front(), 0.44, 1e-12);
+  EXPECT_LT(r.infeasibility_history.back(), 1e-3);
+}
+
+TEST(SolveNlpStallRule, StopsWhereItsDefinitionSaysOnTheUnstoppedHistory) {
+  const SolveResult plain = SolveOnACircle(SolverOptions());
+  const std::vector<double>& h = plain.infeasibility_history;
+  for (const int window : {1, 2, 3}) {
+    SolverOptions o;
+    o.stall.iterations = window;
+    o.stall.reduction = 1.0;  // any window without a new least infeasibility
+    o.stall.infeasibility = 0.0;
+    // The definition, applied to the history of the solve without the rule: the first iteration k
+    // (history entries 0..k) at which the least of the last `window` entries is above both the
+    // threshold and the least before them.
+    int expected_stop = -1;
+    for (size_t n = window + 1; n <= h.size() && expected_stop < 0; ++n) {
+      const double before = *std::min_element(h.begin(), h.begin() + (n - window));
+      const double recent = *std::min_element(h.begin() + (n - window), h.begin() + n);
+      if (recent > o.stall.infeasibility && recent > o.stall.reduction * before) expected_stop = static_cast<int>(n) - 1;
+    }
+    ASSERT_GE(expected_stop, 0) << "the history never stalls for window " << window << ": the test would be vacuous";
+    const SolveResult r = SolveOnACircle(o);
+    EXPECT_EQ(r.status, SolveStatus::kIterationLimit) << r.BriefReport();
+    EXPECT_NE(r.message.find("stalled"), std::string::npos) << r.message;
+    EXPECT_EQ(r.iterations, expected_stop) << "window " << window;
+    ASSERT_EQ(r.infeasibility_history.size(), static_cast<size_t>(expected_stop) + 1);
+    for (int k = 0; k <= expected_stop; ++k) EXPECT_EQ(r.infeasibility_history[k], h[k]) << k;
+  }
+}
+
+TEST(SolveNlpStallRule, ARuleThatNeverAppliesChangesNothing) {
+  SolverOptions never;
+  never.stall.iterations = 1;
+  never.stall.infeasibility = 1e30;  // every iterate counts as feasible enough
+  const SolveResult a = SolveOnACircle(SolverOptions()), b = SolveOnACircle(never);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.message, b.message);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.infeasibility_history, b.infeasibility_history);
+  EXPECT_TRUE(a.solution.x == b.solution.x);
+}
+
+TEST(SolveNlpStallRule, BadRuleParametersAreRejectedByName) {
+  auto why_of = [](const SolverOptions& o) {
+    std::string why;
+    EXPECT_FALSE(o.IsValid(&why));
+    return why;
+  };
+  SolverOptions o;
+  o.stall.iterations = -1;
+  EXPECT_NE(why_of(o).find("stall.iterations"), std::string::npos);
+  for (const double bad : {0.0, 1.5, static_cast<double>(NAN)}) {
+    SolverOptions r;
+    r.stall.reduction = bad;
+    EXPECT_NE(why_of(r).find("stall.reduction"), std::string::npos) << bad;
+  }
+  for (const double bad : {-1.0, static_cast<double>(INFINITY), static_cast<double>(NAN)}) {
+    SolverOptions t;
+    t.stall.infeasibility = bad;
+    EXPECT_NE(why_of(t).find("stall.infeasibility"), std::string::npos) << bad;
   }
 }
 
