@@ -11,7 +11,7 @@
 //                             [--shard K/N (0/1)] [--mating-point] [--points "a,b,c,s a,b,c,s ..."]
 //                             [--interior-points M (the search's default)] [--tracking-steps K (default)]
 //                             [--distance-aggregation B (the search's default; 0 = a row per pair and point)]
-//                             [--stage1-stall "W R T" (StallRule for stage 1; the search's default)]
+//                             [--stage1-stall W,R,T|off (StallRule for stage 1; default off, the search's)]
 // (the default scenario path is relative: run from the repository root, or pass --scenario)
 //   build/bin/region_scan summary FILE [FILE ...]
 //
@@ -189,11 +189,11 @@ int Run(int argc, char** argv) {
       distance_aggregation = b[0];
     }
     else if (a == "--stage1-stall") {
-      const std::vector<double> v = Numbers(a, value());
-      if (v.size() != 3) Die("--stage1-stall takes \"W REDUCTION INFEASIBILITY\" (W = 0: off)");
-      stage1_stall.iterations = static_cast<int>(v[0]);
-      stage1_stall.reduction = v[1];
-      stage1_stall.infeasibility = v[2];
+      try {
+        stage1_stall = StallRuleFromText(value());
+      } catch (const std::invalid_argument& e) {
+        Die(std::string("--stage1-stall: ") + e.what());
+      }
     }
     else if (a == "--points") {
       std::istringstream in(value());

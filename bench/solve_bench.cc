@@ -42,7 +42,7 @@ double row_screening = -1.0;        // --row-screening SLACK, stage 2 (-1: the p
 double stage1_row_screening = -1.0; // --stage1-row-screening SLACK
 double distance_aggregation = -1.0; // --distance-aggregation BUFFER (-1: the preset's; 0 = a row per pair and point)
 double stabilisation_aggregation = -1.0;  // --stabilisation-aggregation BUFFER, the stabilisation's rows
-StallRule stage1_stall;             // --stage1-stall W,R,T (iterations 0: the preset's)
+StallRule stage1_stall;             // --stage1-stall W,R,T|off (default off)
 
 Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian, int lbfgs_memory) {
   SearchOptions o;
@@ -159,9 +159,10 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else if (!std::strcmp(argv[i], "--stage1-stall") && i + 1 < argc) {
-      if (std::sscanf(argv[++i], "%d,%lf,%lf", &stage1_stall.iterations, &stage1_stall.reduction,
-                      &stage1_stall.infeasibility) != 3) {
-        std::fprintf(stderr, "solve_bench: --stage1-stall takes W,REDUCTION,INFEASIBILITY, got %s\n", argv[i]);
+      try {
+        stage1_stall = StallRuleFromText(argv[++i]);
+      } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "solve_bench: --stage1-stall: %s\n", e.what());
         return 2;
       }
     } else if (!std::strcmp(argv[i], "--guess-only")) {

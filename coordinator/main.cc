@@ -48,7 +48,7 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--table", o.table_name,
                  "table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp|-mpf]); an existing "
-                 "table is resumed if scenario, grid, starts, seed, solver options and --mating-point are equal");
+                 "table is resumed if scenario, grid, starts, seed, solver options, --mating-point and --stage1-stall are equal");
   app.add_option("--starts", o.starts, "random starts per grid point")
       ->check(runtime::Integer(1, spingrasp_msg_MAX_STARTS))
       ->capture_default_str();
@@ -82,6 +82,23 @@ int Run(int argc, char** argv) {
                            std::string(kMatingPointModesHelp) +
                                ". Part of the table's definition (a resume must repeat it); the default "
                                "table name gets -mp (free) or -mpf (fallback)");
+  std::string stage1_stall = StallRuleText(o.stage1_stall);
+  app.add_option("--stage1-stall", stage1_stall,
+                 "stop a start's first approach stage once it has stalled: W,REDUCTION,INFEASIBILITY stops it "
+                 "when the least primal infeasibility of its last W iterations is above INFEASIBILITY and "
+                 "above REDUCTION x the least before them; off runs it to its iteration limit. Part of the "
+                 "table's definition: tables built before the rule existed have it off, so resume them with "
+                 "--stage1-stall off (and their --table name); the default table name gets -nostall (off) or "
+                 "-stall<W> (another rule)")
+      ->check([](const std::string& text) {
+        try {
+          StallRuleFromText(text);
+          return std::string();
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+      })
+      ->capture_default_str();
   app.add_flag("--exit-when-done", o.exit_when_done, "exit once every task is done or failed (else serve until SIGINT)");
   app.add_option("--progress-s", o.progress_period_s, "print a progress line at least this often [s]")
       ->check(runtime::Real(0.5, 86400.0))
@@ -96,6 +113,7 @@ int Run(int argc, char** argv) {
   }
   if (max_iterations > 0) o.max_iterations = max_iterations;
   o.mating_point = *MatingPointModeFromString(mating_point);  // checked by the option's validator
+  o.stage1_stall = StallRuleFromText(stage1_stall);  // likewise
   if (app.count("--attempt-timeout-s") > 0) o.attempt_timeout_s = attempt_timeout_s;  // checked by PrepareTable
 
   TableSetup setup;

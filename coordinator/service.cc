@@ -80,6 +80,13 @@ std::string DefaultTableName(const std::string& grid_name, const CoordinatorOpti
   if (o.max_iterations) name += "-it" + std::to_string(*o.max_iterations);
   if (o.mating_point == MatingPointMode::kFree) name += "-mp";
   if (o.mating_point == MatingPointMode::kFallback) name += "-mpf";
+  const StallRule standard = TableStage1StallRule();
+  if (!o.stage1_stall.enabled()) {
+    name += "-nostall";
+  } else if (o.stage1_stall.iterations != standard.iterations || o.stage1_stall.reduction != standard.reduction ||
+             o.stage1_stall.infeasibility != standard.infeasibility) {
+    name += "-stall" + std::to_string(o.stage1_stall.iterations);
+  }
   return name;
 }
 
@@ -110,6 +117,8 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
   TableOptions table_options;
   table_options.solver = solver;
   table_options.mating_point = o.mating_point;
+  if (!o.stage1_stall.IsValid(&why)) throw std::invalid_argument("--stage1-stall: " + why);
+  table_options.stage1_stall = o.stage1_stall;
   spec.solver_options = protocol::TableOptionsToJson(table_options);
   spec.build_version = BuildVersion();
 

@@ -37,6 +37,9 @@ struct CoordinatorOptions {
   // point; fallback, freed only where the Observation Point's starts find nothing. Part of the
   // table's definition.
   MatingPointMode mating_point = MatingPointMode::kOff;
+  // --stage1-stall: the stage-1 stall rule of the table's search (SearchOptions::stage1_stall).
+  // Part of the table's definition; tables built before it have it off.
+  StallRule stage1_stall = TableStage1StallRule();
   // Deadline of one attempt [s] (--attempt-timeout-s); nullopt: DefaultAttemptTimeoutS of the
   // table's starts and solver options (protocol/solver_options.h).
   std::optional<double> attempt_timeout_s;
@@ -47,8 +50,9 @@ struct CoordinatorOptions {
 };
 
 // "<grid>-s<starts>-seed<seed>" plus "-it<n>" when max_iterations is set, "-mp" with the mating point
-// free and "-mpf" with the fallback, so that runs with other settings get their own table instead of
-// a resume conflict.
+// free and "-mpf" with the fallback, "-nostall" with the stage-1 stall rule off and "-stall<W>" with
+// another than the default, so that runs with other settings get their own table instead of a resume
+// conflict.
 std::string DefaultTableName(const std::string& grid_name, const CoordinatorOptions& options);
 
 // Everything a run needs, read and checked before the database is opened, so bad input writes nothing.

@@ -84,12 +84,45 @@ SolverOptions SolverOptionsFromJson(const nlohmann::json& json) {
 namespace {
 constexpr char kMatingPointField[] = "free_mating_point";
 constexpr char kFallbackValue[] = "fallback";
+constexpr char kStage1StallField[] = "stage1_stall";
+
+StallRule StallRuleFromJson(const nlohmann::json& json) {
+  const std::string field = kStage1StallField;
+  if (!json.is_object()) Bad(field, "must be an object {iterations, reduction, infeasibility}, got " + json.dump());
+  static const std::set<std::string> known = {"iterations", "reduction", "infeasibility"};
+  for (const auto& item : json.items())
+    if (known.count(item.key()) == 0) Bad(field + "." + item.key(), "unknown field");
+  auto member = [&](const char* name) -> const nlohmann::json& {
+    auto it = json.find(name);
+    if (it == json.end()) Bad(field + "." + name, "missing");
+    return *it;
+  };
+  auto number = [&](const char* name) {
+    const nlohmann::json& v = member(name);
+    if (!v.is_number() || !std::isfinite(v.get<double>())) Bad(field + "." + name, "must be a finite number, got " + v.dump());
+    return v.get<double>();
+  };
+  const nlohmann::json& w = member("iterations");
+  if (!w.is_number_integer() || w.get<std::int64_t>() < 1 || w.get<std::int64_t>() > 100000)
+    Bad(field + ".iterations", "must be an integer in 1..100000 (an absent stage1_stall means off), got " + w.dump());
+  StallRule rule;
+  rule.iterations = static_cast<int>(w.get<std::int64_t>());
+  rule.reduction = number("reduction");
+  rule.infeasibility = number("infeasibility");
+  std::string why;
+  if (!rule.IsValid(&why)) Bad(field, why);
+  return rule;
+}
 }  // namespace
 
 nlohmann::json TableOptionsToJson(const TableOptions& options) {
   nlohmann::json json = SolverOptionsToJson(options.solver);
   if (options.mating_point == MatingPointMode::kFree) json[kMatingPointField] = true;
   if (options.mating_point == MatingPointMode::kFallback) json[kMatingPointField] = kFallbackValue;
+  if (options.stage1_stall.enabled())
+    json[kStage1StallField] = {{"iterations", options.stage1_stall.iterations},
+                               {"reduction", options.stage1_stall.reduction},
+                               {"infeasibility", options.stage1_stall.infeasibility}};
   return json;
 }
 
@@ -108,6 +141,11 @@ TableOptions TableOptionsFromJson(const nlohmann::json& json) {
     }
     solver.erase(it);
   }
+  auto stall = solver.find(kStage1StallField);
+  if (stall != solver.end()) {
+    options.stage1_stall = StallRuleFromJson(*stall);
+    solver.erase(stall);
+  }
   options.solver = SolverOptionsFromJson(solver);
   return options;
 }
@@ -118,6 +156,7 @@ SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const nlohmann::
   options.starts = starts;
   options.seed = seed;
   options.solver = table.solver;
+  options.stage1_stall = table.stage1_stall;
   SetMatingPointMode(table.mating_point, &options);
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("search options: " + why);

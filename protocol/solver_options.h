@@ -27,15 +27,19 @@ SolverOptions SolverOptionsFromJson(const nlohmann::json& json);
 struct TableOptions {
   SolverOptions solver = SolverOptions::TableGeneration();
   MatingPointMode mating_point = MatingPointMode::kOff;
+  /// SearchOptions::stage1_stall: off here (and in every table built before it existed).
+  StallRule stage1_stall;
 };
 // The JSON stored in tables.solver_options and sent in every TaskAssignment: SolverOptionsToJson's
 // fields, plus "free_mating_point": true (free) or "fallback" (fallback), absent for off. Off and
 // free are written as before the fallback existed (absent, true), so that every existing table
-// resumes with the same arguments (ResumeTable compares the JSON text).
+// resumes with the same arguments (ResumeTable compares the JSON text). "stage1_stall":
+// {"iterations", "reduction", "infeasibility"} when the table's stage-1 stall rule is on, absent
+// when off, for the same reason.
 nlohmann::json TableOptionsToJson(const TableOptions& options);
 // Inverse of TableOptionsToJson; "free_mating_point" may be absent or false (off), true (free) or
-// "fallback". Throws std::invalid_argument naming the field, as SolverOptionsFromJson does for the
-// others.
+// "fallback"; "stage1_stall" absent (off) or a valid rule with iterations >= 1. Throws
+// std::invalid_argument naming the field, as SolverOptionsFromJson does for the others.
 TableOptions TableOptionsFromJson(const nlohmann::json& json);
 
 // --- Attempt deadline -------------------------------------------------------------------------

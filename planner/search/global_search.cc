@@ -65,6 +65,14 @@ SearchOptions SecondPassOptions(const SearchOptions& options) {
   return second;
 }
 
+StallRule TableStage1StallRule() {
+  StallRule rule;
+  rule.iterations = 30;
+  rule.reduction = 0.9;
+  rule.infeasibility = 0.1;
+  return rule;
+}
+
 bool SearchOptions::IsValid(std::string* why) const {
   if (starts < 1 || starts > 10000) {
     if (why) *why = "starts must be in 1..10000, got " + std::to_string(starts);

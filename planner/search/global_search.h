@@ -88,6 +88,13 @@ struct SearchOptions {
   bool IsValid(std::string* why) const;
 };
 
+/// The stage-1 stall rule table generation uses unless told otherwise (spingrasp-coordinator
+/// --stage1-stall): W = 30 iterations without a 10% reduction of the least infeasibility, while above
+/// 0.1. Chosen on Ipopt's recorded histories of 256 table starts (seed 2) and checked on 256 others
+/// (seed 3): about a fifth less CPU per start for 1 in 20-30 feasible starts lost
+/// (docs/benchmarks.md, "Solve time, session 11").
+StallRule TableStage1StallRule();
+
 MatingPointMode MatingPointModeOf(const SearchOptions& options);
 void SetMatingPointMode(MatingPointMode mode, SearchOptions* options);
 /// How many starts a search with these options runs at most: starts, or 2 x starts with the fallback

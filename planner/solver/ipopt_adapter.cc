@@ -346,15 +346,6 @@ bool SolverOptions::IsValid(std::string* why) const {
   return e.str().empty();
 }
 
-bool StallRule::IsValid(std::string* why) const {
-  std::ostringstream e;
-  if (iterations < 0) e << "stall.iterations must be >= 0 (0 = off), got " << iterations;
-  else if (!(reduction > 0 && reduction <= 1)) e << "stall.reduction must be in (0, 1], got " << reduction;
-  else if (!(infeasibility >= 0 && std::isfinite(infeasibility)))
-    e << "stall.infeasibility must be >= 0 and finite, got " << infeasibility;
-  if (why) *why = e.str();
-  return e.str().empty();
-}
 
 const char* ToString(SolveStatus s) {
   switch (s) {

@@ -28,6 +28,11 @@ struct StallRule {
   /// Returns false and says why (naming the field) when a value is out of range.
   bool IsValid(std::string* why) const;
 };
+/// A stall rule as a command line gives it: "off", or "W,REDUCTION,INFEASIBILITY" (W >= 1). Throws
+/// std::invalid_argument saying what is wrong.
+StallRule StallRuleFromText(const std::string& text);
+/// For messages and --help: "off" or "W,REDUCTION,INFEASIBILITY" (6 significant digits).
+std::string StallRuleText(const StallRule& rule);
 
 struct SolverOptions {
   double tolerance = 1e-6;              ///< Ipopt tol (scaled NLP error)

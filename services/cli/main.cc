@@ -106,6 +106,21 @@ int Run(int argc, char** argv) {
   std::string search_mating_point = ToString(MatingPointMode::kOff);
   runtime::AddChoiceOption(*search, "--mating-point", search_mating_point, {"off", "free", "fallback"},
                            ToString(MatingPointMode::kFree), kMatingPointModesHelp);
+  std::string search_stage1_stall = StallRuleText(TableStage1StallRule());
+  search->add_option("--stage1-stall", search_stage1_stall,
+                     "stop a start's first approach stage once it has stalled (W,REDUCTION,INFEASIBILITY: the "
+                     "least primal infeasibility of its last W iterations above INFEASIBILITY and above "
+                     "REDUCTION x the least before them), or off; the default is the table's "
+                     "(spingrasp-coordinator --stage1-stall)")
+      ->check([](const std::string& text) {
+        try {
+          StallRuleFromText(text);
+          return std::string();
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+      })
+      ->capture_default_str();
 
   if (const std::optional<int> code = runtime::ParseCommandLine(app, argc, argv)) return *code;
   // Before any work: a search of hours must not end in "cannot write".
@@ -194,6 +209,7 @@ int Run(int argc, char** argv) {
     opt.first_start = first_start;
     opt.seed = seed;
     SetMatingPointMode(*MatingPointModeFromString(search_mating_point), &opt);  // checked by the option
+    opt.stage1_stall = StallRuleFromText(search_stage1_stall);                    // likewise
     GraspTask task;
     try {
       task = search_task.Task();

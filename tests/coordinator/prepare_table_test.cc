@@ -65,14 +65,15 @@ TEST(TaskCodecTest, TheTablesMatingPointModeIsStoredAndResumeChecksIt) {
   }
 }
 
-// A table created by a build before the fallback, its solver_options text as that build stored it
-// (the solver's fields, and "free_mating_point": true for a freed one), resumes with the same
-// arguments now (--mating-point alone or free; no option for off).
+// A table created by a build before the fallback and the stall rule, its solver_options text as that
+// build stored it (the solver's fields, and "free_mating_point": true for a freed one), resumes with
+// the same arguments plus --stage1-stall off (--mating-point alone or free; no option for off).
 TEST(TaskCodecTest, TablesOfTheBuildBeforeTheFallbackResumeWithTheSameArguments) {
   CoordinatorOptions o;
   o.scenario_path = Source("scenarios/reference/scenario.yaml");
   o.grid_path = Source("grids/tiny");
   o.starts = 2;
+  o.stage1_stall = StallRule();  // --stage1-stall off
   storage::Database db(":memory:");
   for (const bool free : {false, true}) {
     o.mating_point = free ? MatingPointMode::kFree : MatingPointMode::kOff;
@@ -86,6 +87,42 @@ TEST(TaskCodecTest, TablesOfTheBuildBeforeTheFallbackResumeWithTheSameArguments)
     const storage::TableInfo resumed = db.ResumeTable(setup.spec);
     EXPECT_EQ(resumed.spec.solver_options, nlohmann::json::parse(text));
     EXPECT_EQ(TableOptionsFromJson(resumed.spec.solver_options).mating_point, o.mating_point);
+  }
+}
+
+// --stage1-stall is part of the table's definition: the default rule is stored (and travels to the
+// workers), off and other rules get their own default names, and a table built before the rule
+// (stored without it) does not resume under the default: the conflict names solver_options.
+TEST(TaskCodecTest, TheStageOneStallRuleIsStoredNamedAndResumeChecksIt) {
+  CoordinatorOptions o;
+  o.scenario_path = Source("scenarios/reference/scenario.yaml");
+  o.grid_path = Source("grids/tiny");
+  o.starts = 2;
+  const TableSetup standard = PrepareTable(o);
+  EXPECT_EQ(standard.spec.name, "tiny-s2-seed1");
+  const SearchOptions search = MakeSearchOptions(2, 1, standard.spec.solver_options);
+  EXPECT_EQ(search.stage1_stall.iterations, TableStage1StallRule().iterations);
+  EXPECT_EQ(search.stage1_stall.reduction, TableStage1StallRule().reduction);
+  EXPECT_EQ(search.stage1_stall.infeasibility, TableStage1StallRule().infeasibility);
+  o.stage1_stall = StallRule();
+  const TableSetup off = PrepareTable(o);
+  EXPECT_EQ(off.spec.name, "tiny-s2-seed1-nostall");
+  EXPECT_FALSE(MakeSearchOptions(2, 1, off.spec.solver_options).stage1_stall.enabled());
+  o.stage1_stall = StallRuleFromText("20,0.5,0.1");
+  EXPECT_EQ(PrepareTable(o).spec.name, "tiny-s2-seed1-stall20");
+  o.stage1_stall.reduction = 2.0;
+  EXPECT_THROW(PrepareTable(o), std::invalid_argument);
+
+  storage::Database db(":memory:");
+  storage::TableSpec before = off.spec;
+  before.name = standard.spec.name;
+  db.PutScenario(before.scenario_hash, off.scenario.name, off.scenario.content);
+  db.CreateTable(before, off.grid.Points());
+  try {
+    db.ResumeTable(standard.spec);
+    ADD_FAILURE() << "a table without the stall rule resumed under the default rule";
+  } catch (const storage::ConflictError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();
   }
 }
 

@@ -93,6 +93,7 @@ TEST_F(TableEndToEndTest, TwoWorkersCompleteTinyGridWithRowsEqualToInProcessRuns
   options.starts = kStarts;
   options.seed = kSeed;
   options.solver.max_iterations = kMaxIterations;
+  options.stage1_stall = TableStage1StallRule();  // the coordinator's default
   const auto tasks = Query(db, "SELECT task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s FROM tasks ORDER BY task_id");
   ASSERT_EQ(tasks.size(), 4u);
   for (const auto& t : tasks) {

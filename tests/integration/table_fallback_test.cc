@@ -51,6 +51,7 @@ TEST_F(TableFallbackTest, OnlyThePointTheObservationPointCannotReachFallsBackAnd
   options.starts = kStarts;
   options.seed = kSeed;
   SetMatingPointMode(MatingPointMode::kFallback, &options);
+  options.stage1_stall = TableStage1StallRule();  // the coordinator's default
   const SearchResult found = RunSearch(scenario, GraspTask::FromDegrees(30, 45, 270, 4), options);
   const SearchResult fell_back = RunSearch(scenario, GraspTask::FromDegrees(60, 45, 270, 4), options);
   ASSERT_FALSE(found.second_pass) << "(30, 45, 270, +4) no longer has a feasible start from the Observation "

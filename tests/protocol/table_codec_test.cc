@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <utility>
 
 #include "proto/validate.h"
 #include "protocol/assignment_codec.h"
@@ -154,6 +155,52 @@ TEST(TableCodecTest, TheMatingPointModeTravelsInTheAssignmentToTheSearchOptions)
   }
   // A table built before the field: its stored options (the solver's only) search as the paper does.
   EXPECT_FALSE(MakeSearchOptions(3, 9, SolverOptionsToJson(SolverOptions::TableGeneration())).approach.free_mating_point);
+}
+
+// The stage-1 stall rule: written only when on, so that a table without it (every table built
+// before it) keeps its JSON byte for byte; on, it travels in the assignment to the search options;
+// bad values are refused naming the field.
+TEST(TableCodecTest, TheStageOneStallRuleTravelsOnlyWhenOnAndBadRulesAreRefusedByName) {
+  TableOptions off;
+  EXPECT_FALSE(TableOptionsToJson(off).contains("stage1_stall"));
+  EXPECT_EQ(TableOptionsToJson(off).dump(), SolverOptionsToJson(off.solver).dump());
+  EXPECT_FALSE(MakeSearchOptions(3, 9, TableOptionsToJson(off)).stage1_stall.enabled());
+
+  TableOptions on;
+  on.stage1_stall.iterations = 30;
+  on.stage1_stall.reduction = 0.75;
+  on.stage1_stall.infeasibility = 0.2;
+  const nlohmann::json on_json = nlohmann::json::parse(TableOptionsToJson(on).dump());
+  ASSERT_TRUE(on_json.contains("stage1_stall"));
+  const AssignmentOptions parsed = ParseAssignmentOptions(AssignmentOptionsText(on_json, 42.0));
+  const SearchOptions search = MakeSearchOptions(3, 9, parsed.solver_options);
+  EXPECT_EQ(search.stage1_stall.iterations, 30);
+  EXPECT_EQ(search.stage1_stall.reduction, 0.75);
+  EXPECT_EQ(search.stage1_stall.infeasibility, 0.2);
+  EXPECT_FALSE(search.solver.stall.enabled()) << "stage 2 and the stabilisation keep the solver's own rule (off)";
+  EXPECT_EQ(TableOptionsToJson(TableOptionsFromJson(on_json)), on_json);
+
+  const std::pair<nlohmann::json, std::string> bad[] = {
+      {nlohmann::json(30), "solver_options.stage1_stall: must be an object"},
+      {{{"iterations", 0}, {"reduction", 0.9}, {"infeasibility", 0.1}}, "solver_options.stage1_stall.iterations"},
+      {{{"iterations", 2.5}, {"reduction", 0.9}, {"infeasibility", 0.1}}, "solver_options.stage1_stall.iterations"},
+      {{{"iterations", 30}, {"infeasibility", 0.1}}, "solver_options.stage1_stall.reduction: missing"},
+      {{{"iterations", 30}, {"reduction", "0.9"}, {"infeasibility", 0.1}}, "solver_options.stage1_stall.reduction"},
+      {{{"iterations", 30}, {"reduction", 1.5}, {"infeasibility", 0.1}}, "stall.reduction must be in (0, 1]"},
+      {{{"iterations", 30}, {"reduction", 0.9}, {"infeasibility", -1}}, "stall.infeasibility"},
+      {{{"iterations", 30}, {"reduction", 0.9}, {"infeasibility", 0.1}, {"window", 3}},
+       "solver_options.stage1_stall.window: unknown field"},
+  };
+  for (const auto& [value, message] : bad) {
+    nlohmann::json wrong = on_json;
+    wrong["stage1_stall"] = value;
+    try {
+      TableOptionsFromJson(wrong);
+      ADD_FAILURE() << "stage1_stall " << value.dump() << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
 }
 
 // The coordinator's encoding of a lease (EncodeAssignment) decodes on the worker (TaskOf,

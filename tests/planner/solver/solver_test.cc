@@ -357,5 +357,24 @@ TEST(SolveNlpStallRule, BadRuleParametersAreRejectedByName) {
   }
 }
 
+TEST(SolveNlpStallRule, TextFormReadsOffAndThreeNumbersAndRefusesTheRest) {
+  EXPECT_FALSE(StallRuleFromText("off").enabled());
+  const StallRule r = StallRuleFromText("30,0.9,0.1");
+  EXPECT_EQ(r.iterations, 30);
+  EXPECT_EQ(r.reduction, 0.9);
+  EXPECT_EQ(r.infeasibility, 0.1);
+  EXPECT_EQ(StallRuleText(r), "30,0.9,0.1");
+  EXPECT_EQ(StallRuleText(StallRule()), "off");
+  for (const char* bad : {"", "30", "30,0.9", "30,0.9,0.1,1", "thirty,0.9,0.1", "30,0.9x,0.1", "0,0.9,0.1",
+                          "-3,0.9,0.1", "30,1.5,0.1", "30,0.9,-1", "2.5,0.9,0.1", "Off"}) {
+    try {
+      StallRuleFromText(bad);
+      ADD_FAILURE() << "'" << bad << "' was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("'") + bad + "'"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace spingrasp
