@@ -90,14 +90,7 @@ int Run(int argc, char** argv) {
                  "table's definition: tables built before the rule existed have it off, so resume them with "
                  "--stage1-stall off (and their --table name); the default table name gets -nostall (off) or "
                  "-stall<W> (another rule)")
-      ->check([](const std::string& text) {
-        try {
-          StallRuleFromText(text);
-          return std::string();
-        } catch (const std::invalid_argument& e) {
-          return std::string(e.what());
-        }
-      })
+      ->check(runtime::ParsedBy([](const std::string& text) { StallRuleFromText(text); }, "off or W,REDUCTION,INFEASIBILITY"))
       ->capture_default_str();
   app.add_flag("--exit-when-done", o.exit_when_done, "exit once every task is done or failed (else serve until SIGINT)");
   app.add_option("--progress-s", o.progress_period_s, "print a progress line at least this often [s]")

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -115,6 +116,21 @@ inline void CheckEveryNumberIsChecked(CLI::App& app) {
     }
   }
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) CheckEveryNumberIsChecked(*sub);
+}
+
+/// A text option whose value `parse` accepts; `parse` throws std::invalid_argument saying what is
+/// wrong otherwise, and that message is the option's error (one parser for the option and the code).
+inline CLI::Validator ParsedBy(std::function<void(const std::string&)> parse, const std::string& description) {
+  return CLI::Validator(
+      [parse](std::string& text) -> std::string {
+        try {
+          parse(text);
+          return {};
+        } catch (const std::invalid_argument& e) {
+          return e.what();
+        }
+      },
+      description);
 }
 
 }  // namespace spingrasp::runtime

@@ -112,14 +112,7 @@ int Run(int argc, char** argv) {
                      "least primal infeasibility of its last W iterations above INFEASIBILITY and above "
                      "REDUCTION x the least before them), or off; the default is the table's "
                      "(spingrasp-coordinator --stage1-stall)")
-      ->check([](const std::string& text) {
-        try {
-          StallRuleFromText(text);
-          return std::string();
-        } catch (const std::invalid_argument& e) {
-          return std::string(e.what());
-        }
-      })
+      ->check(runtime::ParsedBy([](const std::string& text) { StallRuleFromText(text); }, "off or W,REDUCTION,INFEASIBILITY"))
       ->capture_default_str();
 
   if (const std::optional<int> code = runtime::ParseCommandLine(app, argc, argv)) return *code;

@@ -111,6 +111,12 @@ int Run(int argc, char** argv) {
                  "validation (0: one solve to convergence)")
       ->capture_default_str()
       ->check(Integer(0, 100000));
+  std::string online_stall = StallRuleText(OnlineOptions().solver.stall);
+  app.add_option("--online-stall", online_stall,
+                 "in-process: stall rule of the online approach solves (W,REDUCTION,INFEASIBILITY or off; "
+                 "spingrasp-coordinator --help says what it does)")
+      ->check(runtime::ParsedBy([](const std::string& text) { StallRuleFromText(text); }, "off or W,REDUCTION,INFEASIBILITY"))
+      ->capture_default_str();
   app.add_flag("--daemon", use_daemon, "send the trials to spingrasp-daemon over DDS instead");
   app.add_option("--domain", domain, "DDS domain id (--daemon)")->capture_default_str()->check(Integer(0, 232));
   app.add_flag("--recheck", recheck, "--daemon: re-simulate and validate every returned plan here");
@@ -192,6 +198,7 @@ int Run(int argc, char** argv) {
           opt.solver.mu_init = online_solver.mu_init;
           opt.solver.bound_push = online_solver.bound_push;
           opt.quick_stabilisation_iterations = quick_stabilisation;
+          opt.solver.stall = StallRuleFromText(online_stall);  // checked by the option
           o = FromResult(PlanOnline(scenario, t.entries, state, opt), t.entries);
         } else {
           dds::Owned<spingrasp_msg_PlanRequest> request;
