@@ -161,8 +161,8 @@ inline void Fill(MessageBuilder& b, spingrasp_msg_ParamSeq& seq) {
 inline void Fill(MessageBuilder& b, spingrasp_msg_StartOutcome& s) {
   s.start_index = b.Integer<int32_t>();
   s.seed = b.Integer<uint64_t>();
-  s.approach_status = b.Integer<int32_t>();
-  s.stabilisation_status = b.Integer<int32_t>();
+  s.approach_status = b.EnumValue<spingrasp_msg_SolveStatus, spingrasp_msg_SOLVE_NOT_PLANNED>();
+  s.stabilisation_status = b.EnumValue<spingrasp_msg_SolveStatus, spingrasp_msg_SOLVE_NOT_PLANNED>();
   s.feasible = b.in().ConsumeBool();
   s.gamma_energy = b.Double();
   s.gamma_margin = b.Double();

@@ -4,11 +4,14 @@
 //   table's starts, p1 size and whether a second pass is allowed drawn from the input), then
 //   StartRowsOf for a table of each mating-point mode (std::invalid_argument documented: the
 //   coordinator records the attempt as malformed);
-// - the status decoders on their own: a status name (StabilisationStatusCode, std::invalid_argument
-//   documented) and a wire code (ApproachStatusName, StabilisationStatusName).
-// Property: a decoded result has one row per start, in order, and a feasible row converged.
+// - the status decoders on their own, on one wire value (PlannerStatus, StatusName, ConvergedStatus;
+//   std::invalid_argument documented).
+// Properties: a decoded result has one row per start, in order, a feasible row converged, and its
+// statuses are names the database accepts; a wire value's name is one the database accepts (for an
+// approach exactly when it has a planner status), and the planner status maps back to the value.
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -19,6 +22,7 @@
 #include "proto/validate.h"
 #include "protocol/result_codec.h"
 #include "protocol/status_codes.h"
+#include "storage/types.h"
 
 namespace {
 
@@ -37,6 +41,11 @@ void DecodeRows(const spingrasp_msg_TaskResult& m, spingrasp::MatingPointMode mo
       if (rows[i].feasible && rows[i].approach_status != "solved" && rows[i].approach_status != "acceptable") {
         fuzz::PropertyFailed("StartRowsOf: a feasible row converged", rows[i].approach_status);
       }
+      if (!storage::IsApproachStatus(rows[i].approach_status) ||
+          !storage::IsStabilisationStatus(rows[i].stabilisation_status)) {
+        fuzz::PropertyFailed("StartRowsOf: statuses the database accepts",
+                             rows[i].approach_status + " / " + rows[i].stabilisation_status);
+      }
     }
   } catch (const std::invalid_argument&) {
   }
@@ -48,7 +57,7 @@ void DecodeRows(const spingrasp_msg_TaskResult& m, spingrasp::MatingPointMode mo
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace spingrasp;
   FuzzedDataProvider in(data, size);
-  switch (in.ConsumeIntegralInRange<int>(0, 2)) {
+  switch (in.ConsumeIntegralInRange<int>(0, 1)) {
     case 0: {
       fuzz::MessageBuilder b(in);
       spingrasp_msg_TaskResult m{};
@@ -67,18 +76,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
       break;
     }
-    case 1: {
+    default: {
+      fuzz::MessageBuilder b(in);
+      const auto wire = b.EnumValue<spingrasp_msg_SolveStatus, spingrasp_msg_SOLVE_NOT_PLANNED>();
       try {
-        (void)protocol::StabilisationStatusCode(in.ConsumeRemainingBytesAsString());
+        const std::optional<SolveStatus> planner = protocol::PlannerStatus(wire, "status");
+        const std::string name = protocol::StatusName(wire, "status");
+        if (!storage::IsStabilisationStatus(name) || storage::IsApproachStatus(name) != planner.has_value()) {
+          fuzz::PropertyFailed("StatusName: a name the database accepts", name);
+        }
+        if (protocol::WireStatus(planner) != wire) fuzz::PropertyFailed("WireStatus(PlannerStatus(v)) == v", name);
+        if (protocol::ConvergedStatus(wire) != (planner && Converged(*planner))) {
+          fuzz::PropertyFailed("ConvergedStatus: the planner's Converged", name);
+        }
       } catch (const std::invalid_argument&) {
       }
-      SPINGRASP_FUZZ_UNEXPECTED("StabilisationStatusCode")
-      break;
-    }
-    default: {
-      const auto code = in.ConsumeIntegral<std::int32_t>();
-      (void)protocol::ApproachStatusName(code);
-      (void)protocol::StabilisationStatusName(code);
+      SPINGRASP_FUZZ_UNEXPECTED("PlannerStatus")
       break;
     }
   }

@@ -50,6 +50,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     } catch (const std::invalid_argument&) {
     }
     SPINGRASP_FUZZ_UNEXPECTED("SolveStatusFromString")
+    try {
+      (void)spingrasp::StabilisationStatusFromString(j.get<std::string>());
+    } catch (const std::invalid_argument&) {
+    }
+    SPINGRASP_FUZZ_UNEXPECTED("StabilisationStatusFromString")
   }
   return 0;
 }

@@ -210,6 +210,13 @@ std::string ValidateTaskResult(const spingrasp_msg_TaskResult& m, const TaskResu
                                     std::to_string(*index_bound));
     }
     if (!indices.insert(s.start_index).second) c.Fail(f + "start_index", "duplicate " + std::to_string(s.start_index));
+    // The wire type has both fields' values; an approach is always attempted, so it cannot be unplanned.
+    c.EnumRange(f + "approach_status", s.approach_status, spingrasp_msg_SOLVE_NOT_PLANNED);
+    if (s.approach_status == spingrasp_msg_SOLVE_NOT_PLANNED) {
+      c.Fail(f + "approach_status", "SOLVE_NOT_PLANNED (" + std::to_string(s.approach_status) +
+                                        ") is a stabilisation status only");
+    }
+    c.EnumRange(f + "stabilisation_status", s.stabilisation_status, spingrasp_msg_SOLVE_NOT_PLANNED);
     c.Finite(f + "gamma_energy", s.gamma_energy);
     c.Finite(f + "gamma_margin", s.gamma_margin);
     c.FiniteSequence(f + "p1", s.p1);

@@ -32,9 +32,10 @@ struct TaskResultExpectations {
   std::optional<uint32_t> p3_size;
   bool second_pass_allowed = false;  // (last, so that {n, p1, p3} initialisers keep their meaning)
 };
-// Also: start indices distinct and >= 0, times and iteration counts >= 0, every double finite (an
-// infeasible start still reports the finite costs of its last iterate; mating_point_x/z only when
-// has_mating_point is set, else they are not read).
+// Also: statuses in range (approach_status never SOLVE_NOT_PLANNED), start indices distinct and >= 0,
+// times and iteration counts >= 0, every double finite (an infeasible start still reports the finite
+// costs of its last iterate; mating_point_x/z only when has_mating_point is set, else they are not
+// read).
 std::string ValidateTaskResult(const spingrasp_msg_TaskResult& message, const TaskResultExpectations& expect = {});
 
 std::string ValidateResultAck(const spingrasp_msg_ResultAck& message);

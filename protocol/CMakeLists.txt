@@ -1,7 +1,7 @@
 # spingrasp::protocol: both directions of every message the services exchange beyond the IDL's own
 # checks (proto/validate.h): the table's TaskAssignment (assignment_codec) and TaskResult
 # (result_codec), the planning daemon's PlanRequest / PlanReply (plan_codec), with what they carry:
-# the build version, the table's solver options (solver_options) and the solve status codes
+# the build version, the table's solver options (solver_options) and the solve statuses
 # (status_codes). The coordinator, the worker, the daemon and its clients all link this one library,
 # so that neither side of a message can drift from the other.
 
@@ -14,7 +14,7 @@ set(SPINGRASP_BUILD_VERSION_OVERRIDE "" CACHE STRING
 if(SPINGRASP_BUILD_VERSION_OVERRIDE)
   set(spingrasp_build_version "${SPINGRASP_BUILD_VERSION_OVERRIDE}")
 else()
-  set(spingrasp_build_version "${PROJECT_VERSION}+wire4")
+  set(spingrasp_build_version "${PROJECT_VERSION}+wire5")
 endif()
 
 spingrasp_library(protocol

@@ -19,8 +19,8 @@ int P1Size(const Scenario& scenario, const ApproachOptions& options) {
 void FillStartOutcome(const StartOutcome& s, spingrasp_msg_StartOutcome* out) {
   out->start_index = s.start_index;
   out->seed = s.seed;
-  out->approach_status = StatusCode(s.approach_status);
-  out->stabilisation_status = StabilisationStatusCode(s.stabilisation_status);
+  out->approach_status = WireStatus(s.approach_status);
+  out->stabilisation_status = WireStatus(s.stabilisation_status);
   out->feasible = s.feasible;
   out->gamma_energy = s.gamma_energy;
   out->gamma_margin = s.gamma_margin;
@@ -75,23 +75,20 @@ std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& m, Ma
     storage::StartRow row;
     row.start_index = s.start_index;
     row.seed = s.seed;
-    const auto approach = ApproachStatusName(s.approach_status);
-    if (!approach)
-      throw std::invalid_argument(field + "approach_status: unknown code " + std::to_string(s.approach_status));
-    const auto stabilisation = StabilisationStatusName(s.stabilisation_status);
-    if (!stabilisation) {
-      throw std::invalid_argument(field + "stabilisation_status: unknown code " +
-                                  std::to_string(s.stabilisation_status));
+    if (s.approach_status == spingrasp_msg_SOLVE_NOT_PLANNED) {
+      throw std::invalid_argument(field + "approach_status: SOLVE_NOT_PLANNED (" +
+                                  std::to_string(s.approach_status) + ") is a stabilisation status only");
     }
-    row.approach_status = *approach;
-    row.stabilisation_status = *stabilisation;
+    row.approach_status = StatusName(s.approach_status, field + "approach_status");
+    row.stabilisation_status = StatusName(s.stabilisation_status, field + "stabilisation_status");
     row.feasible = s.feasible;
-    if (s.feasible && !ConvergedCode(s.approach_status)) {
-      throw std::invalid_argument(field + "feasible: set for a start whose approach did not converge (" + *approach +
-                                  ")");
+    const bool converged = ConvergedStatus(s.approach_status);
+    if (s.feasible && !converged) {
+      throw std::invalid_argument(field + "feasible: set for a start whose approach did not converge (" +
+                                  row.approach_status + ")");
     }
     // Costs exist only for validated (converged) starts; the others carry placeholders.
-    if (ConvergedCode(s.approach_status)) {
+    if (converged) {
       row.gamma_energy = s.gamma_energy;
       row.gamma_margin = s.gamma_margin;
     }

@@ -45,10 +45,10 @@ dds::Owned<spingrasp_msg_TaskResult> EncodeResult(const TaskSpec& task, const st
 // A TaskResult's starts as storage rows. `mode`: the table's (TableOptions), `starts_per_pass` its
 // starts per grid point. A start carries a mating point exactly when its search freed it: never in
 // an off table, always in a free one, and in a fallback table exactly the second pass's starts
-// (start_index >= starts_per_pass). Throws std::invalid_argument naming the field for an unknown
-// status code, a feasible start that did not converge, or a mating point where the start's search
-// has none (or none where it has). (Which indices a result holds: dds::ValidateTaskResult, and
-// storage's CommitResult.)
+// (start_index >= starts_per_pass). Throws std::invalid_argument naming the field and the value for a
+// status outside the enum or an unplanned approach, a feasible start that did not converge, or a
+// mating point where the start's search has none (or none where it has). (Which indices a result
+// holds: dds::ValidateTaskResult, and storage's CommitResult.)
 std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& result, MatingPointMode mode,
                                            int starts_per_pass);
 

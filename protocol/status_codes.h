@@ -1,25 +1,28 @@
-// The wire codes of solve statuses in StartOutcome.approach_status / stabilisation_status, and their
-// names as the database stores them (ToString(SolveStatus), "not_planned").
+// The one mapping of a start's solve statuses between the planner (SolveStatus; an unplanned
+// stabilisation is an empty optional), the wire (the IDL enum spingrasp_msg_SolveStatus in
+// StartOutcome.approach_status / stabilisation_status) and the database (the names storage's schema
+// CHECKs: ToString(SolveStatus), storage::kNotPlannedStatus).
 #pragma once
 
-#include <cstdint>
 #include <optional>
 #include <string>
 
 #include "planner/solver/solve_statuses.h"
+#include "proto/messages.h"
 
 namespace spingrasp::protocol {
 
-// The SolveStatus value, and kNotPlanned (-1) for a stabilisation that was not attempted ("not_planned").
-inline constexpr std::int32_t kNotPlannedCode = -1;
-std::int32_t StatusCode(SolveStatus status);
-// "solved", "iteration_limit", ... (ToString(SolveStatus)); nullopt for a code outside the enum.
-std::optional<std::string> ApproachStatusName(std::int32_t code);
-// As ApproachStatusName, plus kNotPlannedCode -> "not_planned".
-std::optional<std::string> StabilisationStatusName(std::int32_t code);
-// Throws std::invalid_argument for a name that is neither "not_planned" nor a SolveStatus name.
-std::int32_t StabilisationStatusCode(const std::string& name);
-// True for the codes of a converged solve (solved, acceptable): only those starts were validated.
-bool ConvergedCode(std::int32_t code);
+spingrasp_msg_SolveStatus WireStatus(SolveStatus status);
+// SOLVE_NOT_PLANNED for an empty optional (a stabilisation that was not attempted).
+spingrasp_msg_SolveStatus WireStatus(const std::optional<SolveStatus>& status);
+// The planner's status of a wire value: empty for SOLVE_NOT_PLANNED. Throws std::invalid_argument
+// naming `field` and the value for one outside the enum (dds::ValidateTaskResult refuses those).
+std::optional<SolveStatus> PlannerStatus(spingrasp_msg_SolveStatus status, const std::string& field);
+// The database's name of a wire value ("solved", ..., "not_planned"); throws as PlannerStatus.
+std::string StatusName(spingrasp_msg_SolveStatus status, const std::string& field);
+// The database's name of a planner status ("not_planned" for an empty optional).
+std::string StatusName(const std::optional<SolveStatus>& status);
+// True for the statuses of a converged solve (solved, acceptable): only those starts were validated.
+bool ConvergedStatus(spingrasp_msg_SolveStatus status);
 
 }  // namespace spingrasp::protocol

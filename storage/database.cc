@@ -49,6 +49,12 @@ std::string_view ToString(TaskState state) {
   return "";
 }
 
+bool IsApproachStatus(std::string_view name) {
+  return std::find(std::begin(kSolveStatusNames), std::end(kSolveStatusNames), name) != std::end(kSolveStatusNames);
+}
+
+bool IsStabilisationStatus(std::string_view name) { return name == kNotPlannedStatus || IsApproachStatus(name); }
+
 std::string_view ToString(CommitOutcome outcome) {
   switch (outcome) {
     case CommitOutcome::kCommitted: return "committed";
@@ -78,9 +84,11 @@ using internal::RequireFiniteJson;
 using internal::RequireMaxAttempts;
 using internal::RequireNonEmpty;
 using internal::RequireNonNegative;
+using internal::RequireStoredStatus;
 using internal::SeedFromSql;
 using internal::SeedToSql;
 using internal::Statement;
+using internal::StatusField;
 using internal::Transaction;
 using internal::ValidatePoints;
 using internal::ValidateResultShape;
@@ -386,12 +394,20 @@ void Migrate(Connection& connection) {
   const std::int64_t from = QueryInt(connection, kSqlUserVersion);
   for (const internal::Migration& migration : internal::Migrations()) {
     if (migration.version <= from) continue;
+    const auto failed = [&](const std::string& why) {
+      return SchemaError("'" + connection.path + "': migration to schema version " + std::to_string(migration.version) +
+                         " (" + migration.description + ") failed: " + why);
+    };
+    if (migration.refuse_if != nullptr) {
+      Statement refused(connection, migration.refuse_if);
+      if (refused.Step()) {
+        throw failed(refused.Text(0) + ", which version " + std::to_string(migration.version) + " refuses");
+      }
+    }
     try {
       connection.Exec(migration.sql);
     } catch (const SqliteError& e) {
-      throw SchemaError("'" + connection.path + "': migration to schema version " +
-                        std::to_string(migration.version) + " (" + migration.description +
-                        ") failed: " + e.what());
+      throw failed(e.what());
     }
   }
   const std::string stamp = "PRAGMA application_id = " + std::to_string(kApplicationId) +
@@ -952,6 +968,9 @@ std::vector<StartRow> Database::StartsOf(std::int64_t table_id, std::int64_t tas
       start.seed = SeedFromSql(row.Int(1));
       start.approach_status = row.Text(2);
       start.stabilisation_status = row.Text(3);
+      // Schema v4 refuses other values; a read-only connection may read an older file that has one.
+      RequireStoredStatus(c, StatusField::kApproach, start.approach_status, task_id, start.start_index);
+      RequireStoredStatus(c, StatusField::kStabilisation, start.stabilisation_status, task_id, start.start_index);
       start.feasible = row.Int(4) != 0;
       start.gamma_energy = row.OptionalReal(5);
       start.gamma_margin = row.OptionalReal(6);

@@ -22,7 +22,14 @@
 //   point holds start_index 0..N-1 (first pass) and N..2N-1 (second pass: draw i stored at N + i),
 //   N = starts_per_task, so the primary key and the views need no change: the look-up picks over both
 //   passes. DEFAULT 1 is what every table written before was. ADD COLUMN: instant.
+// - v4 CHECKs starts.approach_status and stabilisation_status against the solve status names
+//   (kSolveStatusNames, and 'not_planned' for a stabilisation), so that the file itself refuses a
+//   status no reader knows. SQLite adds a CHECK only by rebuilding the table: the migration copies
+//   every start row once (seconds for a full table), and refuses, naming the row, the field and the
+//   value, a file holding any other status.
 #include "storage/schema.h"
+
+#include <string>
 
 namespace spingrasp::storage::internal {
 namespace {
@@ -135,15 +142,9 @@ FROM (
 WHERE pick = 1;
 )sql";
 
-constexpr char kSchemaV2[] = R"sql(
-ALTER TABLE starts ADD COLUMN mating_point_x REAL;
-ALTER TABLE starts ADD COLUMN mating_point_z REAL
-  CHECK ((mating_point_x IS NULL) = (mating_point_z IS NULL));
-
-DROP VIEW lookup;
-DROP VIEW lookup_first_found;
-
-CREATE VIEW lookup AS
+// The look-up views as v2 defines them (over the starts columns of v2): v4 recreates them unchanged
+// around its rebuilt starts table.
+constexpr char kLookupViewsV2[] = R"sql(CREATE VIEW lookup AS
 SELECT table_id, task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s, start_index, seed,
        gamma_margin, gamma_energy, worst_violation, p1, p3, feasible_starts,
        mating_point_x, mating_point_z
@@ -177,17 +178,95 @@ FROM (
 WHERE pick = 1;
 )sql";
 
+constexpr char kSchemaV2Columns[] = R"sql(
+ALTER TABLE starts ADD COLUMN mating_point_x REAL;
+ALTER TABLE starts ADD COLUMN mating_point_z REAL
+  CHECK ((mating_point_x IS NULL) = (mating_point_z IS NULL));
+
+DROP VIEW lookup;
+DROP VIEW lookup_first_found;
+
+)sql";
+
 constexpr char kSchemaV3[] = R"sql(
 ALTER TABLE tables ADD COLUMN search_passes INTEGER NOT NULL DEFAULT 1 CHECK (search_passes IN (1, 2));
 )sql";
 
+// v4's values of the two status columns (kSolveStatusNames, and 'not_planned' for a stabilisation).
+// Frozen with v4: a status added later needs a migration of its own.
+constexpr char kSolveStatusesV4[] =
+    "'solved', 'acceptable', 'infeasible', 'iteration_limit', 'time_limit', 'evaluation_error', 'solver_error'";
+constexpr char kStabilisationStatusesV4[] = ", 'not_planned'";
+
+// SQLite's ALTER TABLE cannot add a CHECK to an existing column, so the table is rebuilt: its views
+// dropped around it, every column, constraint and the index as v1 and v2 made them, and the rows
+// copied in their order (SELECT *: v1's columns, then v2's).
+std::string SchemaV4() {
+  const std::string approach = kSolveStatusesV4, stabilisation = approach + kStabilisationStatusesV4;
+  return R"sql(
+DROP VIEW lookup;
+DROP VIEW lookup_first_found;
+
+CREATE TABLE starts_v4 (
+  table_id INTEGER NOT NULL,
+  task_id INTEGER NOT NULL,
+  start_index INTEGER NOT NULL CHECK (start_index >= 0),
+  seed INTEGER NOT NULL,
+  approach_status TEXT NOT NULL CHECK (approach_status IN ()sql" +
+         approach + R"sql()),
+  stabilisation_status TEXT NOT NULL CHECK (stabilisation_status IN ()sql" +
+         stabilisation + R"sql()),
+  feasible INTEGER NOT NULL CHECK (feasible IN (0, 1)),
+  gamma_energy REAL,
+  gamma_margin REAL,
+  p1 TEXT NOT NULL CHECK (json_valid(p1) AND json_type(p1) = 'array'),
+  p3 TEXT CHECK (p3 IS NULL OR (json_valid(p3) AND json_type(p3) = 'array')),
+  iterations_approach INTEGER NOT NULL CHECK (iterations_approach >= 0),
+  iterations_stabilisation INTEGER NOT NULL CHECK (iterations_stabilisation >= 0),
+  time_s REAL NOT NULL CHECK (time_s >= 0),
+  worst_violation REAL,
+  found_order INTEGER NOT NULL CHECK (found_order >= 0),
+  mating_point_x REAL,
+  mating_point_z REAL CHECK ((mating_point_x IS NULL) = (mating_point_z IS NULL)),
+  PRIMARY KEY (table_id, task_id, start_index),
+  FOREIGN KEY (table_id, task_id) REFERENCES tasks (table_id, task_id),
+  CHECK (feasible = 0 OR (gamma_margin IS NOT NULL AND gamma_energy IS NOT NULL))
+) STRICT, WITHOUT ROWID;
+
+INSERT INTO starts_v4 SELECT * FROM starts;
+DROP TABLE starts;
+ALTER TABLE starts_v4 RENAME TO starts;
+
+CREATE INDEX starts_feasible ON starts (table_id, task_id, gamma_margin, start_index)
+  WHERE feasible = 1;
+
+)sql" + std::string(kLookupViewsV2);
+}
+
+// The first row v4's CHECKs would refuse, as "<field> of <row> is <value>": the failed migration names
+// the field and the value (SQLite's own message names only the constraint).
+std::string RefuseV4() {
+  const std::string approach = kSolveStatusesV4, stabilisation = approach + kStabilisationStatusesV4;
+  return "SELECT 'starts.approach_status of table ' || table_id || ' task ' || task_id || ' start ' || start_index "
+         "|| ' is ' || quote(approach_status) FROM starts WHERE approach_status NOT IN (" + approach + ") "
+         "UNION ALL "
+         "SELECT 'starts.stabilisation_status of table ' || table_id || ' task ' || task_id || ' start ' || "
+         "start_index || ' is ' || quote(stabilisation_status) FROM starts "
+         "WHERE stabilisation_status NOT IN (" + stabilisation + ") LIMIT 1";
+}
+
 }  // namespace
 
 const std::vector<Migration>& Migrations() {
+  // The migrations assembled from shared parts, built once and kept for the process.
+  static const std::string schema_v2 = std::string(kSchemaV2Columns) + kLookupViewsV2;
+  static const std::string schema_v4 = SchemaV4(), refuse_v4 = RefuseV4();
   static const std::vector<Migration> migrations = {
       {1, "scenarios, tables, tasks, starts, lookup views", kSchemaV1},
-      {2, "starts.mating_point_x, mating_point_z; lookup views with them", kSchemaV2},
+      {2, "starts.mating_point_x, mating_point_z; lookup views with them", schema_v2.c_str()},
       {3, "tables.search_passes (a second pass where the first finds nothing)", kSchemaV3},
+      {4, "starts.approach_status, stabilisation_status CHECKed against the solve statuses", schema_v4.c_str(),
+       refuse_v4.c_str()},
   };
   return migrations;
 }

@@ -10,6 +10,9 @@ struct Migration {
   int version;              // user_version after this migration.
   const char* description;  // One line, for error messages.
   const char* sql;          // Statements run inside the migration's transaction.
+  // A query run first in the same transaction: its first row, if any, is text naming what the file
+  // holds that the migration cannot carry over (the migration then fails with it); null: none.
+  const char* refuse_if = nullptr;
 };
 
 // All migrations, in order; Migrations().size() == SchemaVersion().

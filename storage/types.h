@@ -23,6 +23,16 @@ enum class TaskState { kPending, kLeased, kDone, kFailed };
 std::string_view ToString(TableStatus status);
 std::string_view ToString(TaskState state);
 
+// The values of starts.approach_status and starts.stabilisation_status, as the schema's CHECKs (v4)
+// spell them: how a solve ended, by the planner's names for its SolveStatus (storage sits below the
+// planner, so it holds the names as text; tests/protocol checks they are the planner's), and for a
+// stabilisation also kNotPlannedStatus, not attempted because the approach did not validate.
+inline constexpr std::string_view kSolveStatusNames[] = {
+    "solved", "acceptable", "infeasible", "iteration_limit", "time_limit", "evaluation_error", "solver_error"};
+inline constexpr std::string_view kNotPlannedStatus = "not_planned";
+bool IsApproachStatus(std::string_view name);       // one of kSolveStatusNames
+bool IsStabilisationStatus(std::string_view name);  // one of kSolveStatusNames, or kNotPlannedStatus
+
 // One grid point of a table: the 4-D look-up key (angles in degrees, spin rate in deg/s).
 struct GridPoint {
   std::int64_t task_id{};  // >= 0, unique within the table.
@@ -104,8 +114,8 @@ struct StartRow {
   int start_index{};                 // 0 .. starts_per_task-1, each exactly once per result; and
                                      // starts_per_task .. 2 x starts_per_task-1 after a second pass.
   std::uint64_t seed{};              // Stored as the int64 with the same bits.
-  std::string approach_status;       // Non-empty solver status word, e.g. "converged".
-  std::string stabilisation_status;  // Non-empty, e.g. "converged" or "not_run".
+  std::string approach_status;       // IsApproachStatus, e.g. "solved".
+  std::string stabilisation_status;  // IsStabilisationStatus, e.g. "acceptable" or "not_planned".
   bool feasible{};                   // The dense validator passed on the whole maneuver.
   std::optional<double> gamma_energy;  // Required when feasible.
   std::optional<double> gamma_margin;  // Required when feasible; lower is better (paper eq. 14).

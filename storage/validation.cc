@@ -110,6 +110,35 @@ std::uint64_t SeedFromSql(std::int64_t value) {
   return seed;
 }
 
+namespace {
+// "is 'x', not one of solved, acceptable, ...", or "" for a known status.
+std::string UnknownStatus(StatusField field, const std::string& value) {
+  const bool stabilisation = field == StatusField::kStabilisation;
+  if (stabilisation ? IsStabilisationStatus(value) : IsApproachStatus(value)) return "";
+  std::string choices;
+  for (std::string_view name : kSolveStatusNames) choices += (choices.empty() ? "" : ", ") + std::string(name);
+  if (stabilisation) choices += ", " + std::string(kNotPlannedStatus);
+  return " is '" + value + "', not one of " + choices;
+}
+const char* ColumnOf(StatusField field) {
+  return field == StatusField::kStabilisation ? "stabilisation_status" : "approach_status";
+}
+}  // namespace
+
+void RequireStatus(std::string_view operation, const std::string& row, StatusField field, const std::string& value) {
+  const std::string unknown = UnknownStatus(field, value);
+  if (!unknown.empty()) Invalid(operation, row + "." + ColumnOf(field) + unknown);
+}
+
+void RequireStoredStatus(const Connection& connection, StatusField field, const std::string& value,
+                         std::int64_t task_id, int start_index) {
+  const std::string unknown = UnknownStatus(field, value);
+  if (unknown.empty()) return;
+  throw StorageError(std::string(connection.operation) + " on '" + connection.path + "': stored starts." +
+                     ColumnOf(field) + " of task " + std::to_string(task_id) + " start " +
+                     std::to_string(start_index) + unknown);
+}
+
 TableStatus ParseTableStatus(const Connection& connection, const std::string& text) {
   for (TableStatus status : {TableStatus::kBuilding, TableStatus::kComplete, TableStatus::kFailed}) {
     if (text == ToString(status)) return status;
@@ -180,8 +209,8 @@ std::vector<EncodedStart> ValidateStarts(std::string_view operation,
     if (!indices.insert(row.start_index).second) {
       Invalid(operation, field + ".start_index " + std::to_string(row.start_index) + " is repeated");
     }
-    RequireNonEmpty(operation, field + ".approach_status", row.approach_status);
-    RequireNonEmpty(operation, field + ".stabilisation_status", row.stabilisation_status);
+    RequireStatus(operation, field, StatusField::kApproach, row.approach_status);
+    RequireStatus(operation, field, StatusField::kStabilisation, row.stabilisation_status);
     if (row.gamma_energy) RequireFinite(operation, field + ".gamma_energy", *row.gamma_energy);
     if (row.gamma_margin) RequireFinite(operation, field + ".gamma_margin", *row.gamma_margin);
     if (row.feasible && !row.gamma_energy) {

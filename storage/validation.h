@@ -38,6 +38,13 @@ std::vector<double> ParseVector(const Connection& connection, const std::string&
 std::int64_t SeedToSql(std::uint64_t seed);
 std::uint64_t SeedFromSql(std::int64_t value);
 
+// A start's status as a caller passes it (std::invalid_argument, `row` e.g. "starts[2]") and as a read
+// finds it (StorageError, naming the task and start), each naming the column and the value.
+enum class StatusField { kApproach, kStabilisation };
+void RequireStatus(std::string_view operation, const std::string& row, StatusField field, const std::string& value);
+void RequireStoredStatus(const Connection& connection, StatusField field, const std::string& value,
+                         std::int64_t task_id, int start_index);
+
 TableStatus ParseTableStatus(const Connection& connection, const std::string& text);
 TaskState ParseTaskState(const Connection& connection, const std::string& text);
 

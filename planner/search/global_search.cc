@@ -202,7 +202,7 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int draw,
       const StabilisationSolveResult stabilisation =
           SolveStabilisation(scenario, stabilisation_start, options.stabilisation, options.solver);
       Record(stabilisation.solve, &profile->stabilisation);
-      out.stabilisation_status = ToString(stabilisation.solve.status);
+      out.stabilisation_status = stabilisation.solve.status;
       out.iterations_stabilisation = stabilisation.solve.iterations;
       out.p3 = stabilisation.p3;
       out.solver_report += "; stabilisation " + stabilisation.solve.BriefReport();

@@ -97,9 +97,9 @@ struct StartOutcome {
   int start_index = 0;
   std::uint64_t seed = 0;
   SolveStatus approach_status = SolveStatus::kSolverError;
-  /// "not_planned" if the approach and tracking did not validate (stabilisation not attempted); else the
-  /// stabilisation solve's SolveStatus name.
-  std::string stabilisation_status = "not_planned";
+  /// The stabilisation solve's status; empty if the approach and tracking did not validate (the
+  /// stabilisation was not attempted: "not_planned" in the search JSON, StabilisationStatusName).
+  std::optional<SolveStatus> stabilisation_status;
   bool feasible = false;            ///< the dense validator passed
   double gamma_energy = 0.0;        ///< [W^2 s]
   double gamma_margin = 0.0;        ///< eq. 14 [rad]

@@ -73,6 +73,19 @@ SolveStatus SolveStatusFromString(const std::string& name) {
 }
 
 namespace {
+constexpr char kNotPlanned[] = "not_planned";
+}  // namespace
+
+std::string StabilisationStatusName(const std::optional<SolveStatus>& status) {
+  return status ? ToString(*status) : kNotPlanned;
+}
+
+std::optional<SolveStatus> StabilisationStatusFromString(const std::string& name) {
+  if (name == kNotPlanned) return std::nullopt;
+  return SolveStatusFromString(name);
+}
+
+namespace {
 // "mating_point": [x, z] in metres, present only when the search freed it (older files lack it).
 std::optional<Vector2d> MatingPointField(const nlohmann::json& j, const std::string& origin) {
   if (!j.contains("mating_point") || j.at("mating_point").is_null()) return std::nullopt;
@@ -87,7 +100,7 @@ nlohmann::json ToJson(const StartOutcome& s) {
   nlohmann::json j = {{"start_index", s.start_index},
           {"seed", s.seed},
           {"approach_status", ToString(s.approach_status)},
-          {"stabilisation_status", s.stabilisation_status},
+          {"stabilisation_status", StabilisationStatusName(s.stabilisation_status)},
           {"feasible", s.feasible},
           {"gamma_energy", s.gamma_energy},
           {"gamma_margin", s.gamma_margin},
@@ -109,7 +122,7 @@ StartOutcome StartOutcomeFromJson(const nlohmann::json& j) {
   s.start_index = Field<int>(j, "start_index", origin);
   s.seed = Field<std::uint64_t>(j, "seed", origin);
   s.approach_status = SolveStatusFromString(Field<std::string>(j, "approach_status", origin));
-  s.stabilisation_status = Field<std::string>(j, "stabilisation_status", origin);
+  s.stabilisation_status = StabilisationStatusFromString(Field<std::string>(j, "stabilisation_status", origin));
   s.feasible = Field<bool>(j, "feasible", origin);
   s.gamma_energy = Field<double>(j, "gamma_energy", origin);
   s.gamma_margin = Field<double>(j, "gamma_margin", origin);

@@ -19,5 +19,9 @@ nlohmann::json ToJson(const ManeuverParameters& p);
 
 /// Parses a SolveStatus name as written by ToString(SolveStatus).
 SolveStatus SolveStatusFromString(const std::string& name);
+/// A stabilisation's status as the search JSON writes it: ToString(SolveStatus), or "not_planned" for
+/// one that was not attempted; and its inverse (std::invalid_argument for any other name).
+std::string StabilisationStatusName(const std::optional<SolveStatus>& status);
+std::optional<SolveStatus> StabilisationStatusFromString(const std::string& name);
 
 }  // namespace spingrasp

@@ -133,8 +133,8 @@ TEST_F(DeploySecurityTest, OnlyTheAuthenticatedWorkerContributes) {
     for (int i = 0; i < args.starts; ++i) {
       s[i].start_index = i;
       s[i].seed = 1000 + i;
-      s[i].approach_status = protocol::StatusCode(SolveStatus::kIterationLimit);
-      s[i].stabilisation_status = protocol::kNotPlannedCode;
+      s[i].approach_status = protocol::WireStatus(SolveStatus::kIterationLimit);
+      s[i].stabilisation_status = spingrasp_msg_SOLVE_NOT_PLANNED;
       dds::SetSequence(s[i].p1, std::vector<double>(14, 0.25), "p1");
       s[i].iterations_approach = 5;
       s[i].time_s = 0.5;

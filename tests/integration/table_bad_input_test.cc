@@ -167,8 +167,8 @@ class TableBadMessagesTest : public TableBadInputTest {
     for (uint32_t i = 0; i < n_starts; ++i) {
       s[i].start_index = static_cast<int32_t>(i);
       s[i].seed = 1000 + i;
-      s[i].approach_status = protocol::StatusCode(SolveStatus::kIterationLimit);
-      s[i].stabilisation_status = protocol::kNotPlannedCode;
+      s[i].approach_status = protocol::WireStatus(SolveStatus::kIterationLimit);
+      s[i].stabilisation_status = spingrasp_msg_SOLVE_NOT_PLANNED;
       dds::SetSequence(s[i].p1, std::vector<double>(n_params, 0.25), "p1");
       s[i].iterations_approach = 5;
       s[i].time_s = 0.5;
@@ -227,8 +227,11 @@ TEST_F(TableBadMessagesTest, MalformedResultsAndRequestsAreRejectedWithNothingWr
   cases.back().result->starts._buffer[0].gamma_margin = INFINITY;
   cases.push_back({"too_few_starts", Result("intruder", 2, 1, n - 1, kParams), "TaskResult.starts"});
   cases.push_back({"p1_size", Result("intruder", 3, 1, n, kParams - 1), "TaskResult.starts[0].p1"});
-  cases.push_back({"status_code", Result("intruder", 0, 1, n, kParams), "approach_status: unknown code 42"});
-  cases.back().result->starts._buffer[0].approach_status = 42;
+  // Out of the enum's range a status cannot travel (Cyclone refuses it on both ends); in range, an
+  // approach that was never planned is refused by the protocol.
+  cases.push_back(
+      {"status", Result("intruder", 0, 1, n, kParams), "TaskResult.starts[0].approach_status: SOLVE_NOT_PLANNED"});
+  cases.back().result->starts._buffer[0].approach_status = spingrasp_msg_SOLVE_NOT_PLANNED;
   cases.push_back({"wrong_table", Result("intruder", 0, 1, n, kParams), "table 9 is not served here"});
   cases.back().result->table_id = 9;
 

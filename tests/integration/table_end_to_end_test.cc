@@ -10,6 +10,7 @@
 
 #include "planner/model/scenario.h"
 #include "planner/search/global_search.h"
+#include "planner/search/search_json.h"
 #include "proto/messages.h"
 #include "proto/validate.h"
 #include "tests/integration/table_support.h"
@@ -110,7 +111,7 @@ TEST_F(TableEndToEndTest, TwoWorkersCompleteTinyGridWithRowsEqualToInProcessRuns
       EXPECT_EQ(std::stoi(row[0]), i);
       EXPECT_EQ(static_cast<std::uint64_t>(std::stoll(row[1])), expected.seed);
       EXPECT_EQ(row[2], ToString(expected.approach_status));
-      EXPECT_EQ(row[3], expected.stabilisation_status);
+      EXPECT_EQ(row[3], StabilisationStatusName(expected.stabilisation_status));
       EXPECT_EQ(row[4], expected.feasible ? "1" : "0");
       if (Converged(expected.approach_status)) {
         EXPECT_EQ(std::stod(row[5]), expected.gamma_margin);

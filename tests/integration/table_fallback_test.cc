@@ -18,6 +18,7 @@
 
 #include "planner/model/scenario.h"
 #include "planner/search/global_search.h"
+#include "planner/search/search_json.h"
 #include "storage/database.h"
 #include "tests/integration/table_support.h"
 
@@ -98,7 +99,7 @@ TEST_F(TableFallbackTest, OnlyThePointTheObservationPointCannotReachFallsBackAnd
       EXPECT_EQ(std::stoi(row[0]), s.start_index);
       EXPECT_EQ(static_cast<std::uint64_t>(std::stoll(row[1])), s.seed);
       EXPECT_EQ(row[2], ToString(s.approach_status));
-      EXPECT_EQ(row[3], s.stabilisation_status);
+      EXPECT_EQ(row[3], StabilisationStatusName(s.stabilisation_status));
       EXPECT_EQ(row[4], s.feasible ? "1" : "0");
       if (Converged(s.approach_status)) EXPECT_EQ(std::stod(row[5]), s.gamma_margin);
       EXPECT_EQ(std::stoi(row[6]), s.iterations_approach);

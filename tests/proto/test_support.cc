@@ -119,8 +119,8 @@ Owned<spingrasp_msg_TaskResult> MakeTaskResult(uint64_t seed, uint32_t n_starts,
     spingrasp_msg_StartOutcome& s = starts[i];
     s.start_index = static_cast<int32_t>(i);
     s.seed = seed * 1000003u + i;
-    s.approach_status = static_cast<int32_t>(i % 5);
-    s.stabilisation_status = static_cast<int32_t>((i + 2) % 5);
+    s.approach_status = static_cast<spingrasp_msg_SolveStatus>(i % 5);
+    s.stabilisation_status = static_cast<spingrasp_msg_SolveStatus>((i + 2) % 5);
     s.feasible = i % 3 == 0;
     s.gamma_energy = v.Next();
     s.gamma_margin = -v.Next();

@@ -156,6 +156,12 @@ TEST(Validate, EnumsMustBeKnownValues) {
   auto request = testing::MakePlanRequest(1);
   request->mode = static_cast<spingrasp_msg_PlanMode>(-1);
   EXPECT_TRUE(Names(ValidatePlanRequest(*request), "PlanRequest.mode"));
+  // One status type for both of a start's solves, but an approach is never unplanned.
+  auto result = testing::MakeTaskResult(1, 4, 14);
+  result->starts._buffer[2].stabilisation_status = spingrasp_msg_SOLVE_NOT_PLANNED;
+  EXPECT_EQ(ValidateTaskResult(*result), "");
+  result->starts._buffer[2].approach_status = spingrasp_msg_SOLVE_NOT_PLANNED;
+  EXPECT_TRUE(Names(ValidateTaskResult(*result), "TaskResult.starts[2].approach_status: SOLVE_NOT_PLANNED"));
 }
 
 TEST(Validate, PlanRequestQuaternionAndPositiveWindows) {

@@ -8,13 +8,17 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iterator>
+#include <set>
 
+#include "planner/search/search_json.h"
 #include "proto/validate.h"
 #include "protocol/assignment_codec.h"
 #include "protocol/build_version.h"
 #include "protocol/result_codec.h"
 #include "protocol/solver_options.h"
 #include "protocol/status_codes.h"
+#include "storage/types.h"
 
 namespace spingrasp::protocol {
 namespace {
@@ -236,7 +240,7 @@ StartOutcome ConvergedOutcome(int index) {
   s.start_index = index;
   s.seed = 0x0123456789abcdefULL + static_cast<std::uint64_t>(index);
   s.approach_status = SolveStatus::kSolved;
-  s.stabilisation_status = "acceptable";
+  s.stabilisation_status = SolveStatus::kAcceptable;
   s.feasible = index % 2 == 0;
   s.gamma_energy = 2.5 + index;
   s.gamma_margin = 0.125 * index;
@@ -257,7 +261,7 @@ TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
     std::vector<StartOutcome> outcomes = {ConvergedOutcome(0), ConvergedOutcome(1), ConvergedOutcome(2)};
     outcomes[2].approach_status = SolveStatus::kIterationLimit;  // not converged: no costs, not feasible
     outcomes[2].feasible = false;
-    outcomes[2].stabilisation_status = "not_planned";
+    outcomes[2].stabilisation_status.reset();
     outcomes[2].p3.resize(0);
     outcomes[2].worst_violation = INFINITY;
     if (free) {
@@ -282,7 +286,8 @@ TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
       EXPECT_EQ(r.start_index, s.start_index);
       EXPECT_EQ(r.seed, s.seed);
       EXPECT_EQ(r.approach_status, ToString(s.approach_status));
-      EXPECT_EQ(r.stabilisation_status, s.stabilisation_status);
+      // The names the planner's own JSON gives them (planner/search/search_json.h).
+      EXPECT_EQ(r.stabilisation_status, StabilisationStatusName(s.stabilisation_status));
       EXPECT_EQ(r.feasible, s.feasible);
       EXPECT_EQ(r.gamma_energy, converged ? std::optional<double>(s.gamma_energy) : std::nullopt);
       EXPECT_EQ(r.gamma_margin, converged ? std::optional<double>(s.gamma_margin) : std::nullopt);
@@ -302,6 +307,19 @@ TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
       if (s.mating_point) {
         EXPECT_EQ(r.mating_point->x, (*s.mating_point)(0));
         EXPECT_EQ(r.mating_point->z, (*s.mating_point)(1));
+      }
+    }
+    // An approach status the wire type allows but an approach cannot have is refused, naming the field.
+    {
+      dds::Owned<spingrasp_msg_TaskResult> unplanned = EncodeResult(task, "w", outcomes, 2.5, &error);
+      unplanned->starts._buffer[1].approach_status = spingrasp_msg_SOLVE_NOT_PLANNED;
+      try {
+        StartRowsOf(unplanned.get(), mode, task.n_starts);
+        ADD_FAILURE() << "an unplanned approach was accepted";
+      } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("TaskResult.starts[1].approach_status: SOLVE_NOT_PLANNED"),
+                  std::string::npos)
+            << e.what();
       }
     }
     // A result that disagrees with the table about the mating point is refused, naming the field.
@@ -385,22 +403,40 @@ TEST(TableCodecTest, AFallbackResultCarriesTheMatingPointExactlyInItsSecondPass)
   EXPECT_EQ(odd->starts._length, 0u);
 }
 
-TEST(TableCodecTest, StatusCodesMapOneToOneOntoNames) {
-  int count = 0;
+// The planner's statuses, the wire's and the database's map one to one: every SolveStatus has a wire
+// value that maps back to it and whose name is the planner's and one the database accepts; the one
+// wire value left, SOLVE_NOT_PLANNED, is the unplanned stabilisation, named as the planner's JSON names
+// it and accepted by the database for the stabilisation only; no two wire values share a name.
+TEST(TableCodecTest, StatusesMapOneToOneBetweenPlannerWireAndDatabase) {
+  std::set<int> wire_values;
+  std::set<std::string> names;
   for (SolveStatus s : kAllSolveStatuses) {
-    ++count;
-    EXPECT_EQ(ConvergedCode(StatusCode(s)), Converged(s)) << ToString(s);
-    EXPECT_EQ(ApproachStatusName(StatusCode(s)), std::optional<std::string>(ToString(s)));
-    EXPECT_EQ(StabilisationStatusCode(ToString(s)), StatusCode(s));
+    SCOPED_TRACE(ToString(s));
+    const spingrasp_msg_SolveStatus wire = WireStatus(s);
+    EXPECT_TRUE(wire_values.insert(wire).second);
+    EXPECT_EQ(PlannerStatus(wire, "f"), std::optional<SolveStatus>(s));
+    EXPECT_EQ(ConvergedStatus(wire), Converged(s));
+    const std::string name = StatusName(wire, "f");
+    EXPECT_EQ(name, ToString(s));
+    EXPECT_EQ(StatusName(std::optional<SolveStatus>(s)), name);
+    EXPECT_TRUE(names.insert(name).second);
+    EXPECT_TRUE(storage::IsApproachStatus(name));
+    EXPECT_TRUE(storage::IsStabilisationStatus(name));
   }
-  EXPECT_EQ(StabilisationStatusCode("not_planned"), kNotPlannedCode);
-  EXPECT_EQ(StabilisationStatusName(kNotPlannedCode), std::optional<std::string>("not_planned"));
-  EXPECT_EQ(ApproachStatusName(kNotPlannedCode), std::nullopt);
-  EXPECT_EQ(ApproachStatusName(99), std::nullopt);
-  EXPECT_THROW(StabilisationStatusCode("converged-ish"), std::invalid_argument);
-  EXPECT_FALSE(ConvergedCode(kNotPlannedCode));
-  // The list is the whole enum: its last value is the last one listed.
-  EXPECT_EQ(count, static_cast<int>(SolveStatus::kSolverError) + 1);
+  EXPECT_EQ(WireStatus(std::optional<SolveStatus>()), spingrasp_msg_SOLVE_NOT_PLANNED);
+  EXPECT_TRUE(wire_values.insert(spingrasp_msg_SOLVE_NOT_PLANNED).second);
+  EXPECT_EQ(PlannerStatus(spingrasp_msg_SOLVE_NOT_PLANNED, "f"), std::nullopt);
+  EXPECT_FALSE(ConvergedStatus(spingrasp_msg_SOLVE_NOT_PLANNED));
+  const std::string not_planned = StatusName(spingrasp_msg_SOLVE_NOT_PLANNED, "f");
+  EXPECT_EQ(not_planned, StabilisationStatusName(std::nullopt));
+  EXPECT_EQ(StatusName(std::optional<SolveStatus>()), not_planned);
+  EXPECT_FALSE(storage::IsApproachStatus(not_planned));
+  EXPECT_TRUE(storage::IsStabilisationStatus(not_planned));
+  EXPECT_TRUE(names.insert(not_planned).second);
+  // The wire enum holds exactly these values (0 .. SOLVE_NOT_PLANNED), and storage's names are these.
+  EXPECT_EQ(wire_values.size(), static_cast<size_t>(spingrasp_msg_SOLVE_NOT_PLANNED) + 1);
+  EXPECT_EQ(*wire_values.rbegin(), static_cast<int>(spingrasp_msg_SOLVE_NOT_PLANNED));
+  EXPECT_EQ(std::size(storage::kSolveStatusNames) + 1, names.size());
 }
 
 TEST(TableCodecTest, FillStartOutcomeCarriesEveryFieldAndMarksAnUnavailableViolation) {
@@ -419,8 +455,8 @@ TEST(TableCodecTest, FillStartOutcomeCarriesEveryFieldAndMarksAnUnavailableViola
   FillStartOutcome(s, out);
   EXPECT_EQ(out->start_index, 4);
   EXPECT_EQ(out->seed, s.seed);
-  EXPECT_EQ(out->approach_status, StatusCode(SolveStatus::kInfeasible));
-  EXPECT_EQ(out->stabilisation_status, kNotPlannedCode);
+  EXPECT_EQ(out->approach_status, spingrasp_msg_SOLVE_INFEASIBLE);
+  EXPECT_EQ(out->stabilisation_status, spingrasp_msg_SOLVE_NOT_PLANNED);
   EXPECT_FALSE(out->feasible);
   EXPECT_EQ(out->gamma_energy, 1.5);
   EXPECT_EQ(out->gamma_margin, 0.25);

@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "planner/lookup/online_planner.h"
+#include "planner/search/search_json.h"
 #include "planner/validation/independent_check.h"
 #include "proto/validate.h"
 #include "protocol/plan_codec.h"
@@ -78,8 +79,8 @@ class DaemonTest : public ::testing::Test {
     for (const TestEntry& e : shared->entries) {
       std::cout << "[ table    ] entry " << e.task.ToString() << " from start " << e.outcome.start_index << ": "
                 << (e.real ? "REAL (validated)" : "SYNTHETIC (not validated)") << ", approach "
-                << ToString(e.outcome.approach_status) << ", stabilisation " << e.outcome.stabilisation_status
-                << ", " << e.outcome.time_s << " s\n";
+                << ToString(e.outcome.approach_status) << ", stabilisation "
+                << StabilisationStatusName(e.outcome.stabilisation_status) << ", " << e.outcome.time_s << " s\n";
     }
     shared->daemon = std::make_unique<Process>(
         std::vector<std::string>{Executable("spingrasp-daemon"), "--db", shared->db_path, "--domain",

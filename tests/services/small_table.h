@@ -35,8 +35,8 @@ inline void MakeSmallTable(const std::string& path, bool bad_row) {
     ASSERT_TRUE(lease);
     storage::StartRow row;
     row.seed = 7;
-    row.approach_status = "converged";
-    row.stabilisation_status = "not_run";
+    row.approach_status = "solved";
+    row.stabilisation_status = "not_planned";
     row.feasible = true;
     row.gamma_energy = 1.0;
     row.gamma_margin = 0.5;

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "planner/lookup/lookup_key.h"
+#include "protocol/status_codes.h"
 #include "storage/database.h"
 #include "tests/support/dds_test_domain.h"
 
@@ -131,7 +132,7 @@ storage::StartRow ToRow(const StartOutcome& s, bool mark_feasible) {
   row.start_index = s.start_index;
   row.seed = s.seed;
   row.approach_status = ToString(s.approach_status);
-  row.stabilisation_status = s.stabilisation_status;
+  row.stabilisation_status = protocol::StatusName(s.stabilisation_status);
   row.feasible = mark_feasible;
   if (mark_feasible || Converged(s.approach_status)) {
     row.gamma_energy = s.gamma_energy;

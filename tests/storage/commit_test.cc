@@ -145,7 +145,7 @@ TEST_F(CommitTest, RoundTripIsBitExact) {
   rows[1].gamma_margin.reset();
   rows[1].worst_violation.reset();
   rows[1].p3.reset();
-  rows[1].stabilisation_status = "not_run";
+  rows[1].stabilisation_status = "not_planned";
   rows[2].p1.clear();
   rows[2].p3 = std::vector<double>{};
   rows[0].mating_point = MatingPoint{0.1 + 0.2, -std::numeric_limits<double>::denorm_min()};

@@ -17,8 +17,8 @@ StartRow Row(int index, bool feasible, std::optional<double> margin) {
   StartRow row;
   row.start_index = index;
   row.seed = 1000 + static_cast<std::uint64_t>(index);
-  row.approach_status = "converged";
-  row.stabilisation_status = feasible ? "converged" : "infeasible";
+  row.approach_status = "solved";
+  row.stabilisation_status = feasible ? "acceptable" : "infeasible";
   row.feasible = feasible;
   row.gamma_margin = margin;
   row.gamma_energy = margin ? std::optional<double>(100.0 + index) : std::nullopt;

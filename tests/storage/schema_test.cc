@@ -1,7 +1,11 @@
 // Schema tests: application_id / user_version stamping, reopening, refusing other files, PRAGMAs,
-// the migration of a version-1 file (no mating point columns) to the current version, and the
-// rollback of a migration that fails part way (the file is left as it was, at version 1).
+// the migration of a version-1 file (no mating point columns) and of a version-3 file (no CHECK on
+// the status columns) to the current version, and the rollback of a migration that fails part way or
+// refuses what the file holds (the file is left as it was).
 #include <fstream>
+#include <string_view>
+#include <tuple>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -14,6 +18,10 @@ namespace {
 using testing::RawDb;
 using testing::TempDir;
 using testing::ThrowsWith;
+
+// The whole schema as text, to see that a refused migration left it as it was.
+constexpr char kSchemaSql[] = "SELECT group_concat(type || ' ' || name || ': ' || coalesce(sql, ''), char(10)) FROM "
+                              "(SELECT * FROM sqlite_schema ORDER BY type, name)";
 
 TEST(SchemaTest, NewFileIsStampedAndInWalMode) {
   TempDir dir;
@@ -192,8 +200,6 @@ TEST(SchemaTest, AFailingMigrationIsRolledBackWhole) {
   TempDir dir;
   const std::string path = dir.File("v1-broken.db");
   testing::MakeVersion1Database(path);
-  const char* kSchemaSql = "SELECT group_concat(type || ' ' || name || ': ' || coalesce(sql, ''), char(10)) FROM "
-                           "(SELECT * FROM sqlite_schema ORDER BY type, name)";
   std::string schema_before;
   {
     RawDb raw(path);
@@ -224,6 +230,92 @@ TEST(SchemaTest, AFailingMigrationIsRolledBackWhole) {
     const std::string view = RawDb(good).Text("SELECT sql FROM sqlite_schema WHERE name = 'lookup_first_found'");
     RawDb(path).Exec(view + ";");
   }
+  Database db(path);
+  EXPECT_EQ(RawDb(path).Int("PRAGMA user_version"), SchemaVersion());
+  EXPECT_TRUE(testing::SameStarts(testing::Version1Starts(), db.StartsOf(1, 0)));
+}
+
+// A version-3 file (status columns without a CHECK) migrates: its rows, look-up and integrity as
+// before, and from then on the file itself refuses a status outside storage's names, for each column
+// (by raw SQL, past Database's own checks), while every name storage knows is accepted.
+TEST(SchemaTest, Version3FileMigratesAndThenRefusesAnUnknownStatus) {
+  ASSERT_GE(SchemaVersion(), 4);
+  TempDir dir;
+  const std::string path = dir.File("v3.db");
+  testing::MakeVersion3Database(path);
+  ASSERT_EQ(RawDb(path).Int("PRAGMA user_version"), 3);
+  {
+    Database db(path);
+    EXPECT_TRUE(testing::SameStarts(testing::Version1Starts(), db.StartsOf(1, 0)));
+    const auto best = db.LookupEntries(1, LookupRule::kBestMargin);
+    ASSERT_EQ(best.size(), 1u);
+    EXPECT_EQ(best[0].start_index, 1);
+    EXPECT_EQ(db.LookupEntries(1, LookupRule::kFirstFound).at(0).start_index, 0);
+    EXPECT_EQ(db.IntegrityCheck(), "ok");
+  }
+  RawDb raw(path);
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), SchemaVersion());
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_schema WHERE name IN ('starts_feasible', 'lookup', "
+                    "'lookup_first_found')"),
+            3);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_schema WHERE name LIKE 'starts_v%'"), 0);
+  raw.Exec("UPDATE tasks SET state = 'done', attempts = 1, result_attempt = 1 WHERE task_id = 1");
+  int index = 0;
+  const auto insert = [&](const std::string& approach, const std::string& stabilisation, std::string* message) {
+    return raw.TryExec("INSERT INTO starts (table_id, task_id, start_index, seed, approach_status, "
+                       "stabilisation_status, feasible, p1, iterations_approach, iterations_stabilisation, time_s, "
+                       "found_order) VALUES (1, 1, " + std::to_string(index++) + ", 1, '" + approach + "', '" +
+                           stabilisation + "', 0, '[]', 0, 0, 0, 0)",
+                       message);
+  };
+  std::string message;
+  for (std::string_view name : kSolveStatusNames) {
+    EXPECT_EQ(insert(std::string(name), std::string(name), &message), SQLITE_OK) << name << ": " << message;
+  }
+  EXPECT_EQ(insert("infeasible", std::string(kNotPlannedStatus), &message), SQLITE_OK) << message;
+  for (const auto& [approach, stabilisation, column] :
+       {std::tuple<std::string, std::string, std::string>{"converged", "solved", "approach_status"},
+        {std::string(kNotPlannedStatus), "solved", "approach_status"},
+        {"solved", "not_run", "stabilisation_status"},
+        {"Solved", "solved", "approach_status"}}) {
+    EXPECT_NE(insert(approach, stabilisation, &message), SQLITE_OK) << approach << " / " << stabilisation;
+    EXPECT_NE(message.find("CHECK"), std::string::npos) << message;
+    EXPECT_NE(message.find(column), std::string::npos) << message;
+  }
+}
+
+// A version-3 file holding a status no reader knows: a read-only open (no migration) reads the other
+// rows and names the bad one's field, value, task and start; a read-write open refuses to migrate,
+// naming the same, and leaves the file as it was (version 3, same schema, same rows); with the value
+// repaired the file migrates.
+TEST(SchemaTest, AVersion3FileWithAnUnknownStatusIsRefusedNamingFieldAndValue) {
+  ASSERT_GE(SchemaVersion(), 4);
+  TempDir dir;
+  const std::string path = dir.File("v3-bad.db");
+  testing::MakeVersion3Database(path);
+  const char* kRowsSql = "SELECT group_concat(start_index || approach_status || stabilisation_status, ',') FROM "
+                         "(SELECT * FROM starts ORDER BY task_id, start_index)";
+  for (const auto& [column, value] : {std::pair<std::string, std::string>{"stabilisation_status", "not_run"},
+                                      {"approach_status", "converged"}}) {
+    SCOPED_TRACE(column);
+    RawDb(path).Exec("UPDATE starts SET " + column + " = '" + value + "' WHERE start_index = 1");
+    const std::string schema_before = RawDb(path).Text(kSchemaSql), rows_before = RawDb(path).Text(kRowsSql);
+    {
+      Database db(path, DatabaseOptions{OpenMode::kReadOnly});
+      EXPECT_TRUE(ThrowsWith<StorageError>([&] { db.StartsOf(1, 0); },
+                                           {path, "starts." + column, "task 0 start 1", "'" + value + "'"}));
+      EXPECT_EQ(db.LookupEntries(1, LookupRule::kFirstFound).size(), 1u);
+    }
+    EXPECT_TRUE(ThrowsWith<SchemaError>(
+        [&] { Database db(path); },
+        {path, "migration to schema version 4", "starts." + column + " of table 1 task 0 start 1 is '" + value + "'"}));
+    RawDb raw(path);
+    EXPECT_EQ(raw.Int("PRAGMA user_version"), 3);
+    EXPECT_EQ(raw.Text(kSchemaSql), schema_before);
+    EXPECT_EQ(raw.Text(kRowsSql), rows_before);
+  }
+  RawDb(path).Exec("UPDATE starts SET approach_status = 'solved', stabilisation_status = 'not_planned' "
+                   "WHERE start_index = 1");
   Database db(path);
   EXPECT_EQ(RawDb(path).Int("PRAGMA user_version"), SchemaVersion());
   EXPECT_TRUE(testing::SameStarts(testing::Version1Starts(), db.StartsOf(1, 0)));

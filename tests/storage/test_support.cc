@@ -112,8 +112,8 @@ std::vector<StartRow> SampleStarts(int n, std::mt19937_64& rng, int feasible_eve
     StartRow row;
     row.start_index = i;
     row.seed = rng();
-    row.approach_status = "converged";
-    row.stabilisation_status = "converged";
+    row.approach_status = "solved";
+    row.stabilisation_status = "acceptable";
     row.feasible = i % feasible_every == 0;
     row.gamma_energy = 10.0 + unit(rng);
     row.gamma_margin = 1.0 + unit(rng);
@@ -252,14 +252,20 @@ void MakeVersion1Database(const std::string& path) {
   raw.Exec("COMMIT");
 }
 
-void MakeVersion2Database(const std::string& path) {
+namespace {
+// MakeVersion1Database, then migrations 2 .. version as a build of that version ran them.
+void MakeVersionDatabase(const std::string& path, int version) {
   MakeVersion1Database(path);
   RawDb raw(path);
   raw.Exec("BEGIN");
-  raw.Exec(internal::Migrations().at(1).sql);
-  raw.Exec("PRAGMA user_version = 2");
+  for (int v = 2; v <= version; ++v) raw.Exec(internal::Migrations().at(v - 1).sql);
+  raw.Exec("PRAGMA user_version = " + std::to_string(version));
   raw.Exec("COMMIT");
 }
+}  // namespace
+
+void MakeVersion2Database(const std::string& path) { MakeVersionDatabase(path, 2); }
+void MakeVersion3Database(const std::string& path) { MakeVersionDatabase(path, 3); }
 
 std::int64_t MakeTable(Database& db, int n_points, int starts_per_task, const std::string& name) {
   db.PutScenario(kScenarioHash, "reference", kScenarioContent);

@@ -72,6 +72,9 @@ std::vector<StartRow> Version1Starts();
 // The same file as a build of schema version 2 left it: MakeVersion1Database, then migration 2's SQL,
 // user_version 2 (no tables.search_passes).
 void MakeVersion2Database(const std::string& path);
+// And as a build of version 3 left it: then migration 3's SQL, user_version 3 (status columns without
+// a CHECK).
+void MakeVersion3Database(const std::string& path);
 
 // Field-by-field equality, doubles compared bit for bit (so -0.0 differs from 0.0).
 ::testing::AssertionResult SameStarts(const std::vector<StartRow>& expected,

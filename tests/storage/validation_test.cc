@@ -43,7 +43,12 @@ TEST(ValidationTest, BadStartValuesAreNamedAndNothingIsWritten) {
       {[](StartRow& r) { r.iterations_stabilisation = -3; }, "starts[1].iterations_stabilisation"},
       {[](StartRow& r) { r.found_order = -1; }, "starts[1].found_order"},
       {[](StartRow& r) { r.start_index = -1; }, "starts[1].start_index is -1"},
-      {[](StartRow& r) { r.approach_status.clear(); }, "starts[1].approach_status is empty"},
+      {[](StartRow& r) { r.approach_status.clear(); }, "starts[1].approach_status is '', not one of solved"},
+      {[](StartRow& r) { r.approach_status = "converged"; }, "starts[1].approach_status is 'converged', not one of"},
+      // An approach is always attempted: only the stabilisation may be unplanned.
+      {[](StartRow& r) { r.approach_status = "not_planned"; }, "starts[1].approach_status is 'not_planned'"},
+      {[](StartRow& r) { r.stabilisation_status = "not_run"; },
+       "starts[1].stabilisation_status is 'not_run', not one of solved"},
       {[](StartRow& r) { r.gamma_margin.reset(); }, "starts[1].gamma_margin is missing"},
       {[](StartRow& r) { r.mating_point = MatingPoint{kNaN, 0.0}; }, "starts[1].mating_point.x is nan"},
       {[](StartRow& r) { r.mating_point = MatingPoint{0.0, -kInf}; }, "starts[1].mating_point.z is -inf"},

@@ -75,7 +75,7 @@ TEST(GlobalSearchTest, FeasibleIsWhatTheValidatorSaysNotTheSolversStatus) {
   const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
   const StartOutcome s = RunStart(Reference(), task, testing::kKnownFeasibleStart, SearchOptions());
   ASSERT_TRUE(Converged(s.approach_status)) << s.solver_report;
-  ASSERT_NE(s.stabilisation_status, "not_planned") << s.validation;
+  ASSERT_TRUE(s.stabilisation_status.has_value()) << s.validation;
   ManeuverParameters params;
   params.task = task;
   params.p1 = s.p1;
@@ -83,7 +83,7 @@ TEST(GlobalSearchTest, FeasibleIsWhatTheValidatorSaysNotTheSolversStatus) {
   const ValidationReport report = ValidateTrajectory(Reference(), SimulateManeuver(Reference(), params));
   EXPECT_TRUE(report.stabilisation_checked);
   EXPECT_EQ(s.feasible, report.feasible && report.stabilisation_checked)
-      << "stabilisation " << s.stabilisation_status << "; " << report.BriefReport();
+      << "stabilisation " << ToString(*s.stabilisation_status) << "; " << report.BriefReport();
 
   // A stabilisation stopped at its iteration limit: made here (RunStart's one solver budget cannot
   // stop the stabilisation alone), from the start's grasp state, with the budget cut to fewer
