@@ -27,8 +27,8 @@ add_dependencies(services_output_path_test spingrasp spingrasp-plan spingrasp-ev
 # Database use by the real executables: the daemon on a read-only folder with a bad row, one exit code
 # for an unusable database file in every tool (real SQLite files; the daemon on DDS loopback).
 spingrasp_test(services_database_use_test
-  SOURCES database_use_test.cc
-  DEPS spingrasp::plan_service SQLite::SQLite3 CLI11::CLI11
+  SOURCES database_use_test.cc test_support.cc
+  DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3 CLI11::CLI11
   TIMEOUT 300 LABELS dds)
 target_include_directories(services_database_use_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_database_use_test spingrasp-daemon spingrasp-status spingrasp-evaluate spingrasp-coordinator

@@ -1,22 +1,19 @@
 // Database use by the real executables (issue 17 item 4): the daemon serves a table from a database
-// in a folder it cannot write (run as `nobody`, the folder root's with mode 0555) and skips, counts
+// in a folder it cannot write (mode 0555, the daemon run as `nobody` when the test is root) and skips, counts
 // and logs a stored row that does not decode instead of refusing to start; and one exit code, 2, for
 // an unusable database file (missing, another file, a corrupt one) in every tool that opens one.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <pwd.h>
 #include <signal.h>
 #include <sqlite3.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "planner/model/scenario.h"
@@ -25,7 +22,9 @@
 #include "storage/database.h"
 #include "tests/services/command_support.h"
 #include "tests/services/small_table.h"
+#include "tests/services/test_support.h"
 #include "tests/support/dds_test_domain.h"
+#include "tests/support/unprivileged_user.h"
 
 namespace spingrasp::services {
 namespace {
@@ -44,16 +43,6 @@ std::string TempDir() {
   return dir;
 }
 
-bool WaitForText(const std::string& path, const std::string& text, pid_t pid) {
-  for (int i = 0; i < 600; ++i) {  // 60 s: the daemon starts in well under a second
-    if (Slurp(path).find(text) != std::string::npos) return true;
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  return false;
-}
-
 TEST(DatabaseUse, TheDaemonServesFromAFolderItCannotWriteAndSkipsABadRow) {
   const std::string folder = TempDir() + "/ro";
   ASSERT_EQ(mkdir(folder.c_str(), 0755), 0);
@@ -61,30 +50,22 @@ TEST(DatabaseUse, TheDaemonServesFromAFolderItCannotWriteAndSkipsABadRow) {
   testing::MakeSmallTable(db, true);
   ASSERT_EQ(chmod(db.c_str(), 0644), 0);
   ASSERT_EQ(chmod(folder.c_str(), 0555), 0);
-  const std::string log = TempDir() + "/daemon.log";
   const int domain = spingrasp::testing::UseLoopbackTestDomain(testing::SourcePath("deploy/cyclonedds-loopback.xml"));
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int err = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(err, 2);
-    dup2(err, 1);
-    if (geteuid() == 0) {
-      const passwd* nobody = getpwnam("nobody");
-      if (nobody == nullptr || setgid(nobody->pw_gid) != 0 || setuid(nobody->pw_uid) != 0) _exit(90);
-    }
-    const std::string exe = testing::BinPath("spingrasp-daemon"), d = std::to_string(domain);
-    execl(exe.c_str(), exe.c_str(), "--db", db.c_str(), "--domain", d.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
+  const std::optional<spingrasp::testing::UserIds> reader = spingrasp::testing::UnprivilegedUser();
+  ASSERT_TRUE(reader) << "no user nobody to run the daemon as";
+  std::string text;
+  int code = -1;
+  bool ready = false;
+  {
+    testing::Process daemon({testing::BinPath("spingrasp-daemon"), "--db", db, "--domain", std::to_string(domain)},
+                            TempDir() + "/daemon.out", TempDir() + "/daemon.log", reader);
+    ready = daemon.WaitForStderr("; ready", std::chrono::seconds(60));  // it starts in well under a second
+    code = daemon.Stop(SIGTERM, std::chrono::seconds(60));
+    text = daemon.Stdout() + daemon.Stderr();
   }
-  const bool ready = WaitForText(log, "; ready", pid);
-  kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
   chmod(folder.c_str(), 0755);
-  const std::string text = Slurp(log);
   ASSERT_TRUE(ready) << text;
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status << "\n" << text;
+  EXPECT_EQ(code, 0) << text;
   EXPECT_NE(text.find("opened immutable"), std::string::npos) << text;
   EXPECT_NE(text.find("table 't' (building): 1 feasible entries (best-margin), 1 skipped"), std::string::npos) << text;
   EXPECT_NE(text.find("skipped entry task 1 start 0: "), std::string::npos) << text;

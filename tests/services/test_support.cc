@@ -59,7 +59,8 @@ int CountOccurrences(const std::string& text, const std::string& needle) {
   return n;
 }
 
-Process::Process(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path)
+Process::Process(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path,
+                 const std::optional<spingrasp::testing::UserIds>& run_as)
     : stdout_path_(stdout_path), stderr_path_(stderr_path) {
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -72,6 +73,8 @@ Process::Process(const std::vector<std::string>& argv, const std::string& stdout
     if (out < 0 || err < 0) _exit(126);
     dup2(out, STDOUT_FILENO);
     dup2(err, STDERR_FILENO);
+    // After opening the output files, which a user denied the folder could not create.
+    if (run_as && !spingrasp::testing::BecomeUser(*run_as)) _exit(90);
     execv(args[0], args.data());
     _exit(127);
   }

@@ -6,12 +6,14 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "planner/model/scenario.h"
 #include "planner/search/global_search.h"
 #include "proto/messages.h"
+#include "tests/support/unprivileged_user.h"
 
 namespace spingrasp::services::testing {
 
@@ -25,10 +27,12 @@ std::string Executable(const std::string& name);  // <build>/bin/<name>
 // A fresh temporary directory (removed by nobody: ctest's machine keeps /tmp small enough).
 std::string TempDir(const std::string& tag);
 
-// A child process (fork + exec) whose stdout and stderr go to files.
+// A child process (fork + exec) whose stdout and stderr go to files; with `run_as`, as that user
+// (spingrasp::testing::UnprivilegedUser: a process that cannot write a folder).
 class Process {
  public:
-  Process(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path);
+  Process(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path,
+          const std::optional<spingrasp::testing::UserIds>& run_as = std::nullopt);
   ~Process();  // SIGKILL if still running
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;

@@ -4,12 +4,12 @@
 // the normal way and sees the writer's last commit; an immutable reader whose file later gets a writer
 // reopens and sees the new rows. And a stored row that does not decode is skipped and named, not fatal.
 #include <fcntl.h>
-#include <pwd.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <functional>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -18,6 +18,7 @@
 
 #include "storage/database.h"
 #include "test_support.h"
+#include "tests/support/unprivileged_user.h"
 
 namespace spingrasp::storage {
 namespace {
@@ -28,15 +29,14 @@ using testing::TempDir;
 // Runs `check` in a child process that cannot write the folder: as user nobody when this process
 // is root (root writes any folder), else as this user. Returns the child's text (its stdout) and exit code.
 int RunAsReader(const std::function<std::string()>& check, std::string* text) {
+  const std::optional<spingrasp::testing::UserIds> reader = spingrasp::testing::UnprivilegedUser();
+  if (!reader) return -1;
   int fd[2];
   if (pipe(fd) != 0) return -1;
   const pid_t pid = fork();
   if (pid == 0) {
     close(fd[0]);
-    if (geteuid() == 0) {
-      const passwd* nobody = getpwnam("nobody");
-      if (nobody == nullptr || setgid(nobody->pw_gid) != 0 || setuid(nobody->pw_uid) != 0) _exit(90);
-    }
+    if (!spingrasp::testing::BecomeUser(*reader)) _exit(90);
     int code = 0;
     std::string out;
     try {
