@@ -3,6 +3,7 @@
 #include "planner/problem/approach_problem.h"
 
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -82,24 +83,13 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
     for (int k = 0; k < K; ++k)
       for (int j = 0; j < n; ++j) speed_joint_.push_back(j);
   }
-  n_speed_ = static_cast<int>(speed_rows_.rows());
-  n_position_ = options_.position_limits == ApproachOptions::PositionLimits::kViaPoints ? K * n : 0;
   if (!(options_.distance_aggregation >= 0.0 && options_.distance_aggregation <= 1.0))
     throw std::invalid_argument("ApproachProblem: distance_aggregation must be in [0, 1] m, got " +
                                 std::to_string(options_.distance_aggregation));
-  const bool aggregate = options_.distance_aggregation > 0.0;
-  n_collision_ = options_.check_collisions ? (aggregate ? 1 : K) * static_cast<int>(scenario.pairs.size()) : 0;
   for (int c = 0; c < static_cast<int>(scenario.pairs.size()); ++c)
     if (!scenario.pairs[c].is_grasp_contact && options_.check_collisions) tracking_pairs_.push_back(c);
   if (options_.constrain_tracking) {
     if (options_.tracking_steps < 1) throw std::invalid_argument("ApproachProblem: tracking_steps must be >= 1");
-    const int tracking_pairs = static_cast<int>(tracking_pairs_.size());
-    n_tracking_step_distances_ = aggregate ? 0 : tracking_pairs;
-    n_tracking_aggregates_ = aggregate ? tracking_pairs : 0;
-    n_tracking_ = options_.tracking_steps * (2 * n_joints_ + n_tracking_step_distances_) + 5 + n_joints_ +
-                  n_tracking_aggregates_;
-    grasp_base_rotation_ = scenario.tolerances.max_base_rotation_deg > 0;
-    n_tracking_ += grasp_base_rotation_ ? 1 : 0;
     // Joint accelerations at the step ends up to the end of the blend from rest, where
     // the law's rates grow fastest: the dense validator bounds them, the speed rows alone do not.
     const double h = scenario.phases.tracking / options_.tracking_steps;
@@ -108,18 +98,15 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
       while (n_acceleration_steps_ < options_.tracking_steps &&
              n_acceleration_steps_ * h < scenario.phases.tracking_ramp - 1e-9)
         ++n_acceleration_steps_;
-    n_tracking_ += n_acceleration_steps_ * n_joints_;
   } else if (options_.initial_tracking_rate_fraction > 0) {
     if (options_.initial_tracking_rate_fraction > 1)
       throw std::invalid_argument("ApproachProblem: initial_tracking_rate_fraction must be in (0, 1]");
-    n_initial_rates_ = n_joints_;
   }
-  if (scenario.tolerances.max_base_rotation_deg > 0) n_base_rotation_ = K;
   if (options_.free_mating_point) {
     servicer_distances_ = std::make_unique<ServicerManeuverDistances>(scenario, *collision_, target_,
                                                                       scenario.servicer_maneuver.via_points);
-    n_servicer_ = 1 + servicer_distances_->num_rows();
   }
+  BuildRows();
   if (num_variables() > kMaxAdDirections)
     throw std::invalid_argument("ApproachProblem: " + std::to_string(num_variables()) +
                                 " variables exceed the AD limit of " + std::to_string(kMaxAdDirections));
@@ -140,10 +127,7 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
 ApproachProblem::~ApproachProblem() = default;
 
 int ApproachProblem::num_variables() const { return layout_.num_params() + (options_.free_mating_point ? 2 : 0); }
-int ApproachProblem::num_constraints() const {
-  return n_pregrasp_ + n_speed_ + n_position_ + n_collision_ + n_initial_rates_ + n_servicer_ + n_base_rotation_ +
-         n_tracking_;
-}
+int ApproachProblem::num_constraints() const { return num_constraints_; }
 
 Vector2d ApproachProblem::MatingPointOf(const Eigen::VectorXd& x) const {
   if (options_.free_mating_point) {
@@ -186,164 +170,193 @@ void ApproachProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* up
   }
 }
 
-void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
-  lower->setZero(num_constraints());
-  upper->setZero(num_constraints());
-  (*lower)(5) = 0.0;  // z_E . z_G - cos(cone) >= 0
-  (*upper)(5) = INFINITY;
-  const int n = layout_.num_joints();
-  const Eigen::VectorXd vmax = scenario_.robot.VelocityLimits().cwiseMin(scenario_.tolerances.joint_speed_limit);
-  int row = n_pregrasp_;
-  for (int i = 0; i < n_speed_; ++i, ++row) {
-    (*lower)(row) = -vmax(speed_joint_[i]);
-    (*upper)(row) = vmax(speed_joint_[i]);
-  }
-  if (n_position_ > 0) {
-    const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
-    const double f = scenario_.tolerances.approach_range_fraction;
-    for (int k = 0; k < n_position_ / n; ++k)
-      for (int j = 0; j < n; ++j, ++row) {
-        const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
-        (*lower)(row) = mid - f * half;
-        (*upper)(row) = mid + f * half;
-      }
-  }
-  const int np = static_cast<int>(scenario_.pairs.size());
+void ApproachProblem::AddBlock(RowKind kind, Eigen::VectorXd lower, Eigen::VectorXd upper,
+                              std::function<std::string(int)> name) {
+  assert(lower.size() == upper.size());
+  RowBlock block{kind, num_constraints_, static_cast<int>(lower.size()), std::move(lower), std::move(upper),
+                 std::move(name)};
+  num_constraints_ = block.end();
+  row_blocks_.push_back(std::move(block));
+}
+
+const ApproachProblem::RowBlock& ApproachProblem::Block(RowKind kind, int step) const {
+  for (const RowBlock& block : row_blocks_)
+    if (block.kind == kind && step-- == 0) return block;
+  throw std::logic_error("ApproachProblem: no row block of kind " + std::to_string(static_cast<int>(kind)) +
+                         " for that step");
+}
+
+void ApproachProblem::BuildRows() {
+  const int n = layout_.num_joints(), K = static_cast<int>(via_times_.size());
+  const int n_pairs = static_cast<int>(scenario_.pairs.size());
   const bool aggregate = options_.distance_aggregation > 0.0;
-  for (int k = 0; k < n_collision_ / std::max(np, 1); ++k)
-    for (int c = 0; c < np; ++c, ++row) {
-      (*lower)(row) = aggregate ? -INFINITY : scenario_.pairs[c].margin + options_.distance_safety;
-      (*upper)(row) = aggregate ? 1.0 : INFINITY;
+  const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
+  const Eigen::VectorXd vmax = scenario_.robot.VelocityLimits().cwiseMin(scenario_.tolerances.joint_speed_limit);
+  auto constant = [](int count, double value) { return Eigen::VectorXd::Constant(count, value); };
+  auto pair_name = [this](int c) {
+    return "(" + scenario_.collision_bodies[scenario_.pairs[c].a].name + ", " +
+           scenario_.collision_bodies[scenario_.pairs[c].b].name + ")";
+  };
+  // The joints' ranges shrunk to `fraction` of themselves about their middles.
+  auto range = [&](double fraction, Eigen::VectorXd* lower, Eigen::VectorXd* upper) {
+    lower->resize(n);
+    upper->resize(n);
+    for (int j = 0; j < n; ++j) {
+      const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
+      (*lower)(j) = mid - fraction * half;
+      (*upper)(j) = mid + fraction * half;
     }
-  for (int j = 0; j < n_initial_rates_; ++j, ++row) {
-    const double bound = options_.initial_tracking_rate_fraction * (vmax(j) - options_.tracking_speed_safety);
-    (*lower)(row) = -bound;
-    (*upper)(row) = bound;
-  }
-  if (n_servicer_ > 0) {
-    // |MP - OP|^2 <= (v_max T / c)^2: the profile's peak speed c |MP - OP| / T within the limit.
-    const ServicerManeuverSpec& m = scenario_.servicer_maneuver;
-    const double reach = m.max_speed * m.duration / m.PeakSpeedFactor();
-    (*lower)(row) = -INFINITY;
-    (*upper)(row) = reach * reach;
-    ++row;
-    for (int r = 0; r < servicer_distances_->num_rows(); ++r, ++row) {
-      (*lower)(row) = servicer_distances_->RequiredDistance(r) + options_.distance_safety;
-      (*upper)(row) = INFINITY;
-    }
-  }
+  };
   // Base attitude: cos^2 of half the turn from the start, q_w^2 / |q|^2 >= cos^2(max / 2), with a
   // little safety for the turn between via points (the validator checks every 100 Hz sample).
   const double half_turn =
       0.5 * std::max(0.0, scenario_.tolerances.max_base_rotation_deg - options_.base_rotation_safety_deg) * kDegToRad;
-  for (int k = 0; k < n_base_rotation_; ++k, ++row) {
-    (*lower)(row) = std::cos(half_turn) * std::cos(half_turn);
-    (*upper)(row) = INFINITY;
+  const double min_half_turn_cos2 = std::cos(half_turn) * std::cos(half_turn);
+  const bool base_rotation = scenario_.tolerances.max_base_rotation_deg > 0;
+
+  {
+    static const char* pregrasp[] = {"pregrasp_position_x", "pregrasp_position_y", "pregrasp_position_z",
+                                     "closing_axis_dot_y_G", "closing_axis_dot_z_G", "approach_cone"};
+    Eigen::VectorXd upper = constant(6, 0.0);
+    upper(5) = INFINITY;  // z_E . z_G - cos(cone) >= 0
+    AddBlock(RowKind::kPregrasp, constant(6, 0.0), upper, [](int i) { return std::string(pregrasp[i]); });
   }
-  if (n_tracking_ == 0) return;
-  const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
-  const double f = scenario_.tolerances.stabilisation_range_fraction;
+  {
+    const int count = static_cast<int>(speed_rows_.rows());
+    Eigen::VectorXd lower(count), upper(count);
+    for (int i = 0; i < count; ++i) {
+      lower(i) = -vmax(speed_joint_[i]);
+      upper(i) = vmax(speed_joint_[i]);
+    }
+    const char* prefix = options_.speed_limits == ApproachOptions::SpeedLimits::kControlPoints
+                             ? "joint_speed[control point row "
+                             : "joint_speed[via row ";
+    AddBlock(RowKind::kJointSpeed, lower, upper, [this, prefix](int i) {
+      return prefix + std::to_string(i) + "][joint " + std::to_string(speed_joint_[i] + 1) + "]";
+    });
+  }
+  {
+    const int via_points = options_.position_limits == ApproachOptions::PositionLimits::kViaPoints ? K : 0;
+    Eigen::VectorXd lower(via_points * n), upper(via_points * n), l, u;
+    range(scenario_.tolerances.approach_range_fraction, &l, &u);
+    for (int k = 0; k < via_points; ++k) {
+      lower.segment(k * n, n) = l;
+      upper.segment(k * n, n) = u;
+    }
+    AddBlock(RowKind::kJointPosition, lower, upper, [n](int i) {
+      return "joint_position[via " + std::to_string(i / n + 1) + "][joint " + std::to_string(i % n + 1) + "]";
+    });
+  }
+  {
+    const int points = options_.check_collisions ? (aggregate ? 1 : K) : 0;
+    Eigen::VectorXd lower(points * n_pairs), upper(points * n_pairs);
+    for (int k = 0; k < points; ++k)
+      for (int c = 0; c < n_pairs; ++c) {
+        lower(k * n_pairs + c) = aggregate ? -INFINITY : scenario_.pairs[c].margin + options_.distance_safety;
+        upper(k * n_pairs + c) = aggregate ? 1.0 : INFINITY;
+      }
+    AddBlock(RowKind::kSignedDistance, lower, upper, [aggregate, n_pairs, pair_name](int i) {
+      if (aggregate) return "signed_distance_aggregate" + pair_name(i);
+      return "signed_distance[via " + std::to_string(i / n_pairs + 1) + "]" + pair_name(i % n_pairs);
+    });
+  }
+  {
+    const int count = !options_.constrain_tracking && options_.initial_tracking_rate_fraction > 0 ? n : 0;
+    Eigen::VectorXd bound(count);
+    for (int j = 0; j < count; ++j)
+      bound(j) = options_.initial_tracking_rate_fraction * (vmax(j) - options_.tracking_speed_safety);
+    AddBlock(RowKind::kInitialTrackingRates, -bound, bound, [](int j) {
+      return "initial_tracking_joint_speed[joint " + std::to_string(j + 1) + "]";
+    });
+  }
+  {
+    // |MP - OP|^2 <= (v_max T / c)^2: the profile's peak speed c |MP - OP| / T within the limit.
+    const int count = options_.free_mating_point ? 1 : 0;
+    const ServicerManeuverSpec& m = scenario_.servicer_maneuver;
+    const double reach = m.max_speed * m.duration / m.PeakSpeedFactor();
+    AddBlock(RowKind::kServicerSpeed, constant(count, -INFINITY), constant(count, reach * reach),
+            [](int) { return std::string("servicer_maneuver_speed"); });
+  }
+  {
+    const int count = options_.free_mating_point ? servicer_distances_->num_rows() : 0;
+    Eigen::VectorXd lower(count);
+    for (int r = 0; r < count; ++r) lower(r) = servicer_distances_->RequiredDistance(r) + options_.distance_safety;
+    AddBlock(RowKind::kServicerDistance, lower, constant(count, INFINITY),
+            [this](int r) { return "servicer_maneuver_signed_distance" + servicer_distances_->RowName(r); });
+  }
+  {
+    const int count = base_rotation ? K : 0;
+    AddBlock(RowKind::kBaseRotation, constant(count, min_half_turn_cos2), constant(count, INFINITY),
+            [](int k) { return "base_rotation[via " + std::to_string(k + 1) + "]"; });
+  }
+  tracking_row_begin_ = num_constraints_;
+  if (!options_.constrain_tracking) return;
+
+  Eigen::VectorXd joint_lower, joint_upper;
+  range(scenario_.tolerances.stabilisation_range_fraction, &joint_lower, &joint_upper);
+  joint_lower.array() += options_.tracking_limit_safety;
+  joint_upper.array() -= options_.tracking_limit_safety;
+  const Eigen::VectorXd speed = vmax.array() - options_.tracking_speed_safety;
+  const int step_distances = aggregate ? 0 : static_cast<int>(tracking_pairs_.size());
+  Eigen::VectorXd distance_lower(step_distances);
+  for (int i = 0; i < step_distances; ++i)
+    distance_lower(i) = scenario_.pairs[tracking_pairs_[i]].margin + options_.distance_safety;
   for (int k = 0; k < options_.tracking_steps; ++k) {
-    for (int j = 0; j < n; ++j, ++row) {
-      const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
-      (*lower)(row) = mid - f * half + options_.tracking_limit_safety;
-      (*upper)(row) = mid + f * half - options_.tracking_limit_safety;
-    }
-    for (int j = 0; j < n; ++j, ++row) {
-      (*lower)(row) = -(vmax(j) - options_.tracking_speed_safety);
-      (*upper)(row) = vmax(j) - options_.tracking_speed_safety;
-    }
-    for (int i = 0; i < n_tracking_step_distances_; ++i, ++row) {
-      (*lower)(row) = scenario_.pairs[tracking_pairs_[i]].margin + options_.distance_safety;
-      (*upper)(row) = INFINITY;
-    }
+    const std::string at = "[tracking step " + std::to_string(k + 1) + "]";
+    AddBlock(RowKind::kTrackingPosition, joint_lower, joint_upper,
+            [at](int j) { return "tracking_joint_position" + at + "[joint " + std::to_string(j + 1) + "]"; });
+    AddBlock(RowKind::kTrackingSpeed, -speed, speed,
+            [at](int j) { return "tracking_joint_speed" + at + "[joint " + std::to_string(j + 1) + "]"; });
+    AddBlock(RowKind::kTrackingDistance, distance_lower, constant(step_distances, INFINITY),
+            [this, at, pair_name](int i) { return "tracking_signed_distance" + at + pair_name(tracking_pairs_[i]); });
   }
-  // Grasp pose: half the validator's tolerances, so that the adaptive re-simulation passes too.
-  const double pos = 0.5 * scenario_.tolerances.pose_position;
-  const double ang = std::sin(0.5 * scenario_.tolerances.pose_orientation_deg * kDegToRad);
-  for (int i = 0; i < 5; ++i, ++row) {
-    (*lower)(row) = i < 3 ? -pos : -ang;
-    (*upper)(row) = i < 3 ? pos : ang;
+  {
+    // Grasp pose: half the validator's tolerances, so that the adaptive re-simulation passes too.
+    static const char* grasp[] = {"grasp_position_x", "grasp_position_y", "grasp_position_z", "grasp_closing_dot_y_G",
+                                  "grasp_closing_dot_z_G"};
+    const double pos = 0.5 * scenario_.tolerances.pose_position;
+    const double ang = std::sin(0.5 * scenario_.tolerances.pose_orientation_deg * kDegToRad);
+    Eigen::VectorXd bound(5);
+    bound << pos, pos, pos, ang, ang;
+    AddBlock(RowKind::kGraspPose, -bound, bound, [](int i) { return std::string(grasp[i]); });
   }
   // theta_2+ (the stabilisation's end) extrapolated from the grasp state must stay in range.
-  for (int j = 0; j < n; ++j, ++row) {
-    const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
-    (*lower)(row) = mid - f * half + options_.tracking_limit_safety;
-    (*upper)(row) = mid + f * half - options_.tracking_limit_safety;
+  AddBlock(RowKind::kExtension, joint_lower, joint_upper,
+          [](int j) { return "extension_joint_position[joint " + std::to_string(j + 1) + "]"; });
+  {
+    const int count = base_rotation ? 1 : 0;
+    AddBlock(RowKind::kGraspBaseRotation, constant(count, min_half_turn_cos2), constant(count, INFINITY),
+            [](int) { return std::string("grasp_base_rotation"); });
   }
-  if (grasp_base_rotation_) {
-    (*lower)(row) = std::cos(half_turn) * std::cos(half_turn);
-    (*upper)(row) = INFINITY;
-    ++row;
+  {
+    const double a_max = scenario_.tolerances.joint_acceleration_limit - options_.tracking_acceleration_safety;
+    const int count = n_acceleration_steps_ * n;
+    AddBlock(RowKind::kTrackingAcceleration, constant(count, -a_max), constant(count, a_max), [n](int a) {
+      return "tracking_joint_acceleration[tracking step " + std::to_string(a / n + 1) + "][joint " +
+             std::to_string(a % n + 1) + "]";
+    });
   }
-  const double a_max = scenario_.tolerances.joint_acceleration_limit - options_.tracking_acceleration_safety;
-  for (int k = 0; k < n_acceleration_steps_ * n; ++k, ++row) {
-    (*lower)(row) = -a_max;
-    (*upper)(row) = a_max;
+  {
+    const int count = aggregate ? static_cast<int>(tracking_pairs_.size()) : 0;
+    AddBlock(RowKind::kTrackingDistanceAggregate, constant(count, -INFINITY), constant(count, 1.0),
+            [this, pair_name](int i) { return "tracking_signed_distance_aggregate" + pair_name(tracking_pairs_[i]); });
   }
-  for (int i = 0; i < n_tracking_aggregates_; ++i, ++row) {
-    (*lower)(row) = -INFINITY;
-    (*upper)(row) = 1.0;
+}
+
+void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
+  lower->resize(num_constraints());
+  upper->resize(num_constraints());
+  for (const RowBlock& block : row_blocks_) {
+    lower->segment(block.offset, block.count) = block.lower;
+    upper->segment(block.offset, block.count) = block.upper;
   }
 }
 
 std::string ApproachProblem::ConstraintName(int i) const {
-  static const char* pregrasp[] = {"pregrasp_position_x", "pregrasp_position_y", "pregrasp_position_z",
-                                   "closing_axis_dot_y_G", "closing_axis_dot_z_G", "approach_cone"};
   if (i < 0 || i >= num_constraints()) return "invalid constraint " + std::to_string(i);
-  if (i < n_pregrasp_) return pregrasp[i];
-  const int n = layout_.num_joints();
-  i -= n_pregrasp_;
-  if (i < n_speed_)
-    return (options_.speed_limits == ApproachOptions::SpeedLimits::kControlPoints ? "joint_speed[control point row "
-                                                                                  : "joint_speed[via row ") +
-           std::to_string(i) + "][joint " + std::to_string(speed_joint_[i] + 1) + "]";
-  i -= n_speed_;
-  if (i < n_position_)
-    return "joint_position[via " + std::to_string(i / n + 1) + "][joint " + std::to_string(i % n + 1) + "]";
-  i -= n_position_;
-  const int np = static_cast<int>(scenario_.pairs.size());
-  auto pair_name = [&](int c) {
-    return "(" + scenario_.collision_bodies[scenario_.pairs[c].a].name + ", " +
-           scenario_.collision_bodies[scenario_.pairs[c].b].name + ")";
-  };
-  if (i >= n_collision_ && i < n_collision_ + n_initial_rates_)
-    return "initial_tracking_joint_speed[joint " + std::to_string(i - n_collision_ + 1) + "]";
-  if (i >= n_collision_ + n_initial_rates_ && i < n_collision_ + n_initial_rates_ + n_servicer_) {
-    const int r = i - n_collision_ - n_initial_rates_;
-    if (r == 0) return "servicer_maneuver_speed";
-    return "servicer_maneuver_signed_distance" + servicer_distances_->RowName(r - 1);
-  }
-  {
-    const int r = i - n_collision_ - n_initial_rates_ - n_servicer_;
-    if (r >= 0 && r < n_base_rotation_) return "base_rotation[via " + std::to_string(r + 1) + "]";
-  }
-  if (i >= n_collision_) {
-    i -= n_collision_ + n_initial_rates_ + n_servicer_ + n_base_rotation_;
-    const int per_step = 2 * n + n_tracking_step_distances_;
-    const int step = i / per_step, r = i % per_step;
-    if (step >= options_.tracking_steps) {
-      static const char* grasp[] = {"grasp_position_x", "grasp_position_y", "grasp_position_z", "grasp_closing_dot_y_G",
-                                    "grasp_closing_dot_z_G"};
-      const int g = i - options_.tracking_steps * per_step;
-      if (g < 5) return grasp[g];
-      if (g < 5 + n) return "extension_joint_position[joint " + std::to_string(g - 5 + 1) + "]";
-      const int a = g - 5 - n - (grasp_base_rotation_ ? 1 : 0);
-      if (a < 0) return "grasp_base_rotation";
-      if (a >= n_acceleration_steps_ * n)
-        return "tracking_signed_distance_aggregate" + pair_name(tracking_pairs_[a - n_acceleration_steps_ * n]);
-      return "tracking_joint_acceleration[tracking step " + std::to_string(a / n + 1) + "][joint " +
-             std::to_string(a % n + 1) + "]";
-    }
-    const std::string at = "[tracking step " + std::to_string(step + 1) + "]";
-    if (r < n) return "tracking_joint_position" + at + "[joint " + std::to_string(r + 1) + "]";
-    if (r < 2 * n) return "tracking_joint_speed" + at + "[joint " + std::to_string(r - n + 1) + "]";
-    return "tracking_signed_distance" + at + pair_name(tracking_pairs_[r - 2 * n]);
-  }
-  if (options_.distance_aggregation > 0.0) return "signed_distance_aggregate" + pair_name(i);
-  const CollisionPair& pair = scenario_.pairs[i % np];
-  return "signed_distance[via " + std::to_string(i / np + 1) + "](" + scenario_.collision_bodies[pair.a].name + ", " +
-         scenario_.collision_bodies[pair.b].name + ")";
+  for (const RowBlock& block : row_blocks_)
+    if (i < block.end()) return block.name(i - block.offset);
+  return "invalid constraint " + std::to_string(i);
 }
 
 void ApproachProblem::FreezeStepSequence(const Eigen::VectorXd& x) {
@@ -394,12 +407,14 @@ bool ApproachProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivatives, 
     out->grad_f.resize(np);
   }
   // Linear rows: exact by construction.
-  out->g.segment(n_pregrasp_, n_speed_) = speed_rows_ * x.head(n_spline) + speed_offset_;
-  if (with_derivatives) out->jac_g.block(n_pregrasp_, 0, n_speed_, n_spline) = speed_rows_;
-  diagnostics_.max_joint_speed = out->g.segment(n_pregrasp_, n_speed_).cwiseAbs().maxCoeff();
-  if (n_position_ > 0) {
-    out->g.segment(n_pregrasp_ + n_speed_, n_position_) = position_rows_ * x.head(n_spline) + position_offset_;
-    if (with_derivatives) out->jac_g.block(n_pregrasp_ + n_speed_, 0, n_position_, n_spline) = position_rows_;
+  const RowBlock& speed = Block(RowKind::kJointSpeed);
+  out->g.segment(speed.offset, speed.count) = speed_rows_ * x.head(n_spline) + speed_offset_;
+  if (with_derivatives) out->jac_g.block(speed.offset, 0, speed.count, n_spline) = speed_rows_;
+  diagnostics_.max_joint_speed = out->g.segment(speed.offset, speed.count).cwiseAbs().maxCoeff();
+  const RowBlock& position = Block(RowKind::kJointPosition);
+  if (position.count > 0) {
+    out->g.segment(position.offset, position.count) = position_rows_ * x.head(n_spline) + position_offset_;
+    if (with_derivatives) out->jac_g.block(position.offset, 0, position.count, n_spline) = position_rows_;
   }
   try {
     if (with_derivatives) {
@@ -458,7 +473,8 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
 
   // Signed distances at every via point; derivatives through the witness points fixed on their bodies.
   const int n_pairs = static_cast<int>(scenario_.pairs.size());
-  int row = n_pregrasp_ + n_speed_ + n_position_;
+  const RowBlock& distance_rows = Block(RowKind::kSignedDistance);
+  int row = distance_rows.offset;
   std::vector<Posed> X_O_bodies(robot.num_bodies());
   MultibodyData<double> data_values(robot);
   SignedDistanceResult distances;
@@ -533,7 +549,7 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     }
     return out_d;
   };
-  for (size_t k = 0; k < via_times_.size() && n_collision_ > 0; ++k) {
+  for (size_t k = 0; k < via_times_.size() && distance_rows.count > 0; ++k) {
     sample(via_times_[k]);
     const Pose<T> X_OB = PoseOfState<T>(via_states[k]);
     X_OB_value = Posed(X_OB.R.unaryExpr([](const T& v) { return ValueOf(v); }),
@@ -554,8 +570,9 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
       StoreDistance(c, distances.pairs[c], aggregates.empty() ? nullptr : &aggregates[c], &row,
                     derivatives_at_via_point);
   }
-  if (n_collision_ > 0)
+  if (distance_rows.count > 0)
     for (const T& g : aggregates) Store(g, row++, out);
+  assert(row == distance_rows.end());
 
   // Pre-grasp at the end of the approach: the point d_pre ahead of the tool along z_E is the grasp
   // point, x_E is parallel to the ring tangent x_G, and z_E is within the cone about z_G.
@@ -569,36 +586,40 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     const Posed X_OG = target_.GraspFramePose(tf);
     const Vec3<T> z_E = X_OE_final.R.col(2), x_E = X_OE_final.R.col(0);
     const Vec3<T> p_pre = X_OE_final.p + T(scenario_.gripper.d_pre) * z_E;
-    for (int i = 0; i < 3; ++i) Store(T(p_pre(i) - T(X_OG.p(i))), i, out);
-    Store(T(x_E.dot(X_OG.R.col(1).cast<T>())), 3, out);
-    Store(T(x_E.dot(X_OG.R.col(2).cast<T>())), 4, out);
-    Store(T(z_E.dot(X_OG.R.col(2).cast<T>()) - T(std::cos(scenario_.gripper.approach_cone_deg * kDegToRad))), 5, out);
+    const int pre = Block(RowKind::kPregrasp).offset;
+    for (int i = 0; i < 3; ++i) Store(T(p_pre(i) - T(X_OG.p(i))), pre + i, out);
+    Store(T(x_E.dot(X_OG.R.col(1).cast<T>())), pre + 3, out);
+    Store(T(x_E.dot(X_OG.R.col(2).cast<T>())), pre + 4, out);
+    Store(T(z_E.dot(X_OG.R.col(2).cast<T>()) - T(std::cos(scenario_.gripper.approach_cone_deg * kDegToRad))), pre + 5,
+          out);
     const Pose<T> X_OB = PoseOfState<T>(base_final);
     diagnostics_.X_OB_final = Posed(X_OB.R.unaryExpr([](const T& v) { return ValueOf(v); }),
                                     X_OB.p.unaryExpr([](const T& v) { return ValueOf(v); }));
   }
 
-  if (n_initial_rates_ > 0) {
+  if (const RowBlock& rates = Block(RowKind::kInitialTrackingRates); rates.count > 0) {
     // The rates the law fades in to: bounding them keeps the approach's end where tracking can start.
     TrackingReference<T> ref = MakeTrackingReference(scenario_, target_, X_OE_final, tf);
     ref.fade_in = false;
     const VecX<T> qd = TrackingJointRates<T>(scenario_, target_, ref, options_.tracking, data, q_final, base_final, tf);
-    for (int j = 0; j < n_initial_rates_; ++j) Store(qd(j), row++, out);
+    for (int j = 0; j < rates.count; ++j) Store(qd(j), rates.offset + j, out);
   }
 
   // Phase 0: the Servicer manoeuvre's speed and its sampled distances, functions of the mating point only.
-  if (n_servicer_ > 0) {
+  if (const RowBlock& servicer_speed = Block(RowKind::kServicerSpeed); servicer_speed.count > 0) {
     const Vector2d d = mating_point - scenario_.servicer_maneuver.observation_point;
+    row = servicer_speed.offset;
     out->g(row) = d.squaredNorm();
     if constexpr (kAd) out->jac_g.block<1, 2>(row, n_spline) = 2.0 * d.transpose();
-    ++row;
     std::vector<ServicerManeuverDistances::Row> rows;
     servicer_distances_->Evaluate(mating_point, &rows);
+    row = Block(RowKind::kServicerDistance).offset;
     for (const ServicerManeuverDistances::Row& r : rows) {
       out->g(row) = r.distance;
       if constexpr (kAd) out->jac_g.block<1, 2>(row, n_spline) = r.gradient.transpose();
       ++row;
     }
+    assert(row == Block(RowKind::kServicerDistance).end());
   }
 
   // Base attitude at the via points (start attitude: identity), cos^2 of half its turn.
@@ -606,11 +627,12 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     const Vec4<T> q = xb.template tail<4>();
     return T(q(0) * q(0) / q.squaredNorm());
   };
-  for (int k = 0; k < n_base_rotation_; ++k) Store(half_turn_cos2(via_states[k]), row++, out);
+  const RowBlock& base_rotation = Block(RowKind::kBaseRotation);
+  for (int k = 0; k < base_rotation.count; ++k) Store(half_turn_cos2(via_states[k]), base_rotation.offset + k, out);
 
   // Tracking: the IK law integrated with fixed-step RK4 from the end of the approach; constraints at
   // every step end, and the grasp pose at the end.
-  if (n_tracking_ > 0) {
+  if (options_.constrain_tracking) {
     const int n = robot.num_joints();
     const TrackingReference<T> ref = MakeTrackingReference(scenario_, target_, X_OE_final, tf);
     using State = Eigen::Matrix<T, Eigen::Dynamic, 1>;
@@ -636,7 +658,8 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     constexpr double kAccelerationDt = 1e-2;
     std::vector<T> accelerations;
     accelerations.reserve(n_acceleration_steps_ * n);
-    std::vector<T> tracking_aggregates(n_tracking_aggregates_, Lift<T>(0.0, nd));
+    const RowBlock& aggregate_rows = Block(RowKind::kTrackingDistanceAggregate);
+    std::vector<T> tracking_aggregates(aggregate_rows.count, Lift<T>(0.0, nd));
     for (int k = 0; k < options_.tracking_steps; ++k) {
       const double t = tf + k * h;
       const State k2 = f(t + 0.5 * h, State(y + T(0.5 * h) * k1));
@@ -647,12 +670,16 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
       const VecX<T> q = y.head(n);
       k1 = f(t_next, y);
       const VecX<T> qd = k1.head(n);
-      for (int j = 0; j < n; ++j) Store(q(j), row++, out);
-      for (int j = 0; j < n; ++j) Store(qd(j), row++, out);
+      const int position_row = Block(RowKind::kTrackingPosition, k).offset;
+      const int speed_row = Block(RowKind::kTrackingSpeed, k).offset;
+      for (int j = 0; j < n; ++j) Store(q(j), position_row + j, out);
+      for (int j = 0; j < n; ++j) Store(qd(j), speed_row + j, out);
       // TrackingJointRates left data.X_O at this state: distances and their gradients from it.
       for (int b = 0; b < robot.num_bodies(); ++b)
         X_O_bodies[b] = Posed(data.X_O[b].R.unaryExpr([](const T& v) { return ValueOf(v); }),
                               data.X_O[b].p.unaryExpr([](const T& v) { return ValueOf(v); }));
+      const RowBlock& step_distances = Block(RowKind::kTrackingDistance, k);
+      row = step_distances.offset;
       if (!tracking_pairs_.empty()) {
         data_values.X_O = X_O_bodies;
         request.skip_grasp_contact = true;
@@ -662,17 +689,22 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
                         tracking_aggregates.empty() ? nullptr : &tracking_aggregates[i], &row,
                         derivatives_through_ad_poses);
       }
+      assert(row == step_distances.end());
       if (k + 1 == options_.tracking_steps) {
         const Pose<T> X_OE = FramePose(robot, data, scenario_.gripper.tool_frame);
         const Posed X_OG = target_.GraspFramePose(t_next);
-        for (int i = 0; i < 3; ++i) Store(T(X_OE.p(i) - T(X_OG.p(i))), row++, out);
+        const int grasp_row = Block(RowKind::kGraspPose).offset;
+        for (int i = 0; i < 3; ++i) Store(T(X_OE.p(i) - T(X_OG.p(i))), grasp_row + i, out);
         const Vec3<T> x_E = X_OE.R.col(0);
-        Store(T(x_E.dot(X_OG.R.col(1).cast<T>())), row++, out);
-        Store(T(x_E.dot(X_OG.R.col(2).cast<T>())), row++, out);
+        Store(T(x_E.dot(X_OG.R.col(1).cast<T>())), grasp_row + 3, out);
+        Store(T(x_E.dot(X_OG.R.col(2).cast<T>())), grasp_row + 4, out);
         // The extension keeps following the Target for tracking_extension seconds: its end, to first
         // order, must leave the stabilisation a reachable goal.
-        for (int j = 0; j < n; ++j) Store(T(q(j) + T(scenario_.phases.tracking_extension) * qd(j)), row++, out);
-        if (grasp_base_rotation_) Store(half_turn_cos2(BaseState<T>(y.template tail<7>())), row++, out);
+        const int extension_row = Block(RowKind::kExtension).offset;
+        for (int j = 0; j < n; ++j)
+          Store(T(q(j) + T(scenario_.phases.tracking_extension) * qd(j)), extension_row + j, out);
+        if (const RowBlock& grasp_rotation = Block(RowKind::kGraspBaseRotation); grasp_rotation.count > 0)
+          Store(half_turn_cos2(BaseState<T>(y.template tail<7>())), grasp_rotation.offset, out);
       }
       // After the grasp rows: evaluating the law ahead leaves `data` at the state 10 ms on, which the
       // grasp rows' tool pose must not see (with few steps the last step end is inside the blend).
@@ -681,8 +713,12 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
         for (int j = 0; j < n; ++j) accelerations.push_back(T((ahead(j) - k1(j)) / T(kAccelerationDt)));
       }
     }
+    row = Block(RowKind::kTrackingAcceleration).offset;
     for (const T& a : accelerations) Store(a, row++, out);
+    assert(row == Block(RowKind::kTrackingAcceleration).end());
+    row = aggregate_rows.offset;
     for (const T& g : tracking_aggregates) Store(g, row++, out);
+    assert(row == aggregate_rows.end());
   }
 
   // Gamma_energy = integral of (tau . theta_dot)^2, Gauss-Legendre per knot span (smooth inside). The

@@ -7,16 +7,20 @@
 // inverse dynamics and the signed-distance witness points. The step sequence comes from the adaptive
 // Odeint run at the same x, so value and gradient belong to one discretisation.
 //
-// Constraint layout (see ConstraintName): pre-grasp position (3 equalities), closing axis parallel to
-// the ring tangent (2 equalities), approach axis within the cone (1 inequality), joint speed at via
-// points (linear), optionally joint position at via points (linear), signed distance >= margin for
-// every listed pair at every via point (or one aggregated row per pair: distance_aggregation), and the
-// tracking block: at every tracking step end the joint positions (full range), speeds and the signed
-// distances of every pair but the grasp contact, then the grasp pose error at the end of tracking
-// (position, closing axis), the extension's joints, the joint accelerations at the step ends inside
-// the blend from rest, and (aggregated) one distance row per tracking pair.
+// Constraint layout (RowKind, in row order; their names: ConstraintName): pre-grasp position (3
+// equalities), closing axis parallel to the ring tangent (2 equalities), approach axis within the cone
+// (1 inequality), joint speed at via points or control points (linear), optionally joint position at
+// via points (linear), signed distance >= margin for every listed pair at every via point (or one
+// aggregated row per pair: distance_aggregation), in stage 1 the tracking law's initial rates, with a
+// free mating point the Servicer manoeuvre's speed and distances, the base attitude at the via points,
+// and the tracking block: at every tracking step end the joint positions (full range), speeds and the
+// signed distances of every pair but the grasp contact, then the grasp pose error at the end of
+// tracking (position, closing axis), the extension's joints, the base attitude at the grasp, the joint
+// accelerations at the step ends inside the blend from rest, and (aggregated) one distance row per
+// tracking pair.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -122,7 +126,7 @@ class ApproachProblem : public NlpProblem {
   const std::vector<double>& via_times() const { return via_times_; }
   const ApproachDiagnostics& last_diagnostics() const { return diagnostics_; }
   /// Rows [tracking_row_begin(), num_constraints()) are the tracking block (empty without it).
-  int tracking_row_begin() const { return num_constraints() - n_tracking_; }
+  int tracking_row_begin() const { return tracking_row_begin_; }
   /// Number of spline parameters (the first variables); the mating point, when free, follows them.
   int num_spline_parameters() const { return layout_.num_params(); }
   bool free_mating_point() const { return options_.free_mating_point; }
@@ -134,6 +138,43 @@ class ApproachProblem : public NlpProblem {
                                  const std::optional<Vector2d>& mating_point = std::nullopt) const;
 
  private:
+  /// What a block of constraint rows holds, in row order. The per-step kinds (kTrackingPosition,
+  /// kTrackingSpeed, kTrackingDistance) have one block per tracking step, step after step.
+  enum class RowKind {
+    kPregrasp,              ///< pre-grasp position (3), closing axis (2), approach cone (1)
+    kJointSpeed,            ///< linear: speed_rows_ (control points or via points)
+    kJointPosition,         ///< linear: position_rows_ (via points; PositionLimits::kViaPoints only)
+    kSignedDistance,        ///< per via point and pair, or one aggregate per pair
+    kInitialTrackingRates,  ///< stage 1 only: the tracking law's rates at the start of tracking
+    kServicerSpeed,         ///< phase 0 (free mating point): the manoeuvre's peak speed
+    kServicerDistance,      ///< phase 0: its sampled signed distances
+    kBaseRotation,          ///< base attitude at every via point
+    kTrackingPosition,      ///< tracking block: per step, the joint positions
+    kTrackingSpeed,         ///< per step, the joint speeds
+    kTrackingDistance,      ///< per step, the signed distances (not aggregated)
+    kGraspPose,             ///< the grasp pose at the end of tracking (position 3, closing axis 2)
+    kExtension,             ///< the extension's joint positions
+    kGraspBaseRotation,     ///< base attitude at the grasp
+    kTrackingAcceleration,  ///< joint accelerations at the step ends inside the blend from rest
+    kTrackingDistanceAggregate,  ///< aggregated: one per tracking pair
+  };
+  /// Consecutive rows of one kind: made once by the constructor, and the one source of the rows'
+  /// offsets, bounds and names for ConstraintBounds, ConstraintName and the evaluation.
+  struct RowBlock {
+    RowKind kind;
+    int offset = 0;  ///< its first row
+    int count = 0;
+    Eigen::VectorXd lower, upper;            ///< bounds of its rows
+    std::function<std::string(int)> name;    ///< name of its row offset + i
+    int end() const { return offset + count; }
+  };
+  /// Appends the next block (possibly empty) after the last.
+  void AddBlock(RowKind kind, Eigen::VectorXd lower, Eigen::VectorXd upper, std::function<std::string(int)> name);
+  /// The block of `kind`; of the per-step kinds, that of tracking step `step` (0-based).
+  const RowBlock& Block(RowKind kind, int step = 0) const;
+  /// The blocks in row order, from the counts and options the constructor has set.
+  void BuildRows();
+
   /// `integrated_via_states`: the base states at the via points when the caller has just integrated
   /// them on `step_times` (values only); otherwise the frozen-step replay computes them.
   template <typename T>
@@ -154,17 +195,10 @@ class ApproachProblem : public NlpProblem {
   Eigen::MatrixXd position_rows_;   ///< same for theta (kViaPoints mode)
   Eigen::VectorXd position_offset_;
   std::vector<double> quad_times_, quad_weights_;
-  int n_pregrasp_ = 6, n_speed_ = 0, n_position_ = 0, n_collision_ = 0;
   int n_joints_ = 0;
-  int n_initial_rates_ = 0;               ///< tracking law's rates at the start of tracking (stage 1 only)
-  int n_tracking_ = 0;                     ///< tracking block: per step q, qd, distances; then 5 grasp rows
-  int n_acceleration_steps_ = 0;           ///< tracking step ends whose accelerations are rows (end of the block)
-  /// Distance rows per tracking step (0 when aggregated) and aggregated tracking rows (after the
-  /// acceleration rows: one per tracking pair, or 0).
-  int n_tracking_step_distances_ = 0, n_tracking_aggregates_ = 0;
-  int n_servicer_ = 0;                     ///< phase 0 (free mating point): speed row, then distance rows
-  int n_base_rotation_ = 0;                ///< base attitude at every via point (max_base_rotation_deg > 0)
-  bool grasp_base_rotation_ = false;       ///< and at the grasp, last row of the tracking block
+  int n_acceleration_steps_ = 0;           ///< tracking step ends whose accelerations are rows
+  std::vector<RowBlock> row_blocks_;       ///< in row order (BuildRows)
+  int num_constraints_ = 0, tracking_row_begin_ = 0;
   std::unique_ptr<ServicerManeuverDistances> servicer_distances_;
   std::vector<int> tracking_pairs_;        ///< pairs checked during tracking (not the grasp contact)
   ApproachDiagnostics diagnostics_;
