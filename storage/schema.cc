@@ -200,7 +200,8 @@ constexpr char kStabilisationStatusesV4[] = ", 'not_planned'";
 
 // SQLite's ALTER TABLE cannot add a CHECK to an existing column, so the table is rebuilt: its views
 // dropped around it, every column, constraint and the index as v1 and v2 made them, and the rows
-// copied in their order (SELECT *: v1's columns, then v2's).
+// copied in their order (SELECT *: v1's columns, then v2's). The new table is spelled out whole, not
+// pieced from v1's text, so that v1's released SQL stays one literal that no later edit reaches.
 std::string SchemaV4() {
   const std::string approach = kSolveStatusesV4, stabilisation = approach + kStabilisationStatusesV4;
   return R"sql(
