@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "planner/lookup/lookup_key.h"
+#include "protocol/status_codes.h"
 #include "storage/database.h"
 #include "tests/support/dds_test_domain.h"
 
@@ -58,7 +59,8 @@ int CountOccurrences(const std::string& text, const std::string& needle) {
   return n;
 }
 
-Process::Process(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path)
+Process::Process(const std::vector<std::string>& argv, const std::string& stdout_path, const std::string& stderr_path,
+                 const std::optional<spingrasp::testing::UserIds>& run_as)
     : stdout_path_(stdout_path), stderr_path_(stderr_path) {
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -71,6 +73,8 @@ Process::Process(const std::vector<std::string>& argv, const std::string& stdout
     if (out < 0 || err < 0) _exit(126);
     dup2(out, STDOUT_FILENO);
     dup2(err, STDERR_FILENO);
+    // After opening the output files, which a user denied the folder could not create.
+    if (run_as && !spingrasp::testing::BecomeUser(*run_as)) _exit(90);
     execv(args[0], args.data());
     _exit(127);
   }
@@ -131,7 +135,7 @@ storage::StartRow ToRow(const StartOutcome& s, bool mark_feasible) {
   row.start_index = s.start_index;
   row.seed = s.seed;
   row.approach_status = ToString(s.approach_status);
-  row.stabilisation_status = s.stabilisation_status;
+  row.stabilisation_status = protocol::StatusName(s.stabilisation_status);
   row.feasible = mark_feasible;
   if (mark_feasible || Converged(s.approach_status)) {
     row.gamma_energy = s.gamma_energy;
