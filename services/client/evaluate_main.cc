@@ -105,6 +105,15 @@ int Run(int argc, char** argv) {
                  "into its bounds)")
       ->capture_default_str()
       ->check(Real(1e-12, 0.5));
+  app.add_option("--online-tolerance", online_solver.tolerance,
+                 "in-process: Ipopt tol of the online approach solves (optimality; the constraint tolerance stays)")
+      ->capture_default_str()
+      ->check(Real(1e-12, 1.0));
+  app.add_option("--online-acceptable-iterations", online_solver.acceptable_iterations,
+                 "in-process: Ipopt acceptable_iter of the online approach solves (iterations at the acceptable "
+                 "level before it stops there)")
+      ->capture_default_str()
+      ->check(Integer(0, 1000));
   int quick_stabilisation = OnlineOptions().quick_stabilisation_iterations;
   app.add_option("--online-quick-stabilisation", quick_stabilisation,
                  "in-process: iterations of the first stabilisation solve, resumed only if its plan fails "
@@ -197,6 +206,8 @@ int Run(int argc, char** argv) {
           opt.solver.mu_strategy = online_solver.mu_strategy;
           opt.solver.mu_init = online_solver.mu_init;
           opt.solver.bound_push = online_solver.bound_push;
+          opt.solver.tolerance = online_solver.tolerance;
+          opt.solver.acceptable_iterations = online_solver.acceptable_iterations;
           opt.quick_stabilisation_iterations = quick_stabilisation;
           opt.solver.stall = StallRuleFromText(online_stall);  // checked by the option
           o = FromResult(PlanOnline(scenario, t.entries, state, opt), t.entries);
