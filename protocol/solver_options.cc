@@ -15,25 +15,26 @@ using json_fields::Bad;
 
 namespace {
 
-const nlohmann::json& Require(const nlohmann::json& json, const char* field) {
+// `prefix` names the object a field sits in for the error ("stage1_stall." for the stall rule's).
+const nlohmann::json& Require(const nlohmann::json& json, const char* field, const std::string& prefix = "") {
   auto it = json.find(field);
-  if (it == json.end()) Bad(field, "missing");
+  if (it == json.end()) Bad(prefix + field, "missing");
   return *it;
 }
 
-double Number(const nlohmann::json& json, const char* field) {
-  const nlohmann::json& v = Require(json, field);
-  if (!v.is_number()) Bad(field, "must be a number, got " + v.dump());
+double Number(const nlohmann::json& json, const char* field, const std::string& prefix = "") {
+  const nlohmann::json& v = Require(json, field, prefix);
+  if (!v.is_number()) Bad(prefix + field, "must be a number, got " + v.dump());
   const double d = v.get<double>();
-  if (!std::isfinite(d)) Bad(field, "must be finite");
+  if (!std::isfinite(d)) Bad(prefix + field, "must be finite");
   return d;
 }
 
-int Integer(const nlohmann::json& json, const char* field) {
-  const nlohmann::json& v = Require(json, field);
-  if (!v.is_number_integer()) Bad(field, "must be an integer, got " + v.dump());
+int Integer(const nlohmann::json& json, const char* field, const std::string& prefix = "") {
+  const nlohmann::json& v = Require(json, field, prefix);
+  if (!v.is_number_integer()) Bad(prefix + field, "must be an integer, got " + v.dump());
   const auto i = v.get<std::int64_t>();
-  if (i < INT32_MIN || i > INT32_MAX) Bad(field, "out of range: " + v.dump());
+  if (i < INT32_MIN || i > INT32_MAX) Bad(prefix + field, "out of range: " + v.dump());
   return static_cast<int>(i);
 }
 
@@ -87,28 +88,18 @@ constexpr char kFallbackValue[] = "fallback";
 constexpr char kStage1StallField[] = "stage1_stall";
 
 StallRule StallRuleFromJson(const nlohmann::json& json) {
-  const std::string field = kStage1StallField;
+  const std::string field = kStage1StallField, prefix = field + ".";
   if (!json.is_object()) Bad(field, "must be an object {iterations, reduction, infeasibility}, got " + json.dump());
   static const std::set<std::string> known = {"iterations", "reduction", "infeasibility"};
   for (const auto& item : json.items())
-    if (known.count(item.key()) == 0) Bad(field + "." + item.key(), "unknown field");
-  auto member = [&](const char* name) -> const nlohmann::json& {
-    auto it = json.find(name);
-    if (it == json.end()) Bad(field + "." + name, "missing");
-    return *it;
-  };
-  auto number = [&](const char* name) {
-    const nlohmann::json& v = member(name);
-    if (!v.is_number() || !std::isfinite(v.get<double>())) Bad(field + "." + name, "must be a finite number, got " + v.dump());
-    return v.get<double>();
-  };
-  const nlohmann::json& w = member("iterations");
-  if (!w.is_number_integer() || w.get<std::int64_t>() < 1 || w.get<std::int64_t>() > 100000)
-    Bad(field + ".iterations", "must be an integer in 1..100000 (an absent stage1_stall means off), got " + w.dump());
+    if (known.count(item.key()) == 0) Bad(prefix + item.key(), "unknown field");
   StallRule rule;
-  rule.iterations = static_cast<int>(w.get<std::int64_t>());
-  rule.reduction = number("reduction");
-  rule.infeasibility = number("infeasibility");
+  rule.iterations = Integer(json, "iterations", prefix);
+  if (rule.iterations < 1 || rule.iterations > 100000)
+    Bad(prefix + "iterations", "must be in 1..100000 (an absent stage1_stall means off), got " +
+                                   std::to_string(rule.iterations));
+  rule.reduction = Number(json, "reduction", prefix);
+  rule.infeasibility = Number(json, "infeasibility", prefix);
   std::string why;
   if (!rule.IsValid(&why)) Bad(field, why);
   return rule;

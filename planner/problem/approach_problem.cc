@@ -23,7 +23,9 @@ namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
+using problem_internal::AggregationTerm;
 using problem_internal::GaussLegendre;
+using problem_internal::InAggregationBuffer;
 using problem_internal::Lift;
 using problem_internal::Store;
 
@@ -515,9 +517,8 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
       return;
     }
     const double lb = scenario_.pairs[c].margin + options_.distance_safety;
-    if (d.distance >= lb + buffer) return;
-    const T excess = (T(lb + buffer) - DistanceOf(c, d, point_derivatives)) / T(buffer);
-    *aggregate += excess * excess;
+    if (!InAggregationBuffer(d.distance, lb, buffer)) return;
+    *aggregate += AggregationTerm(DistanceOf(c, d, point_derivatives), lb, buffer);
   };
   std::vector<T> aggregates(buffer > 0.0 ? n_pairs : 0, Lift<T>(0.0, nd));
   // Through a body pose held in AdScalar (the tracking law's data.X_O).

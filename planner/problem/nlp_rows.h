@@ -1,6 +1,6 @@
 // Small pieces shared by the problems' templated evaluations (approach, stabilisation): quadrature
-// nodes, lifting constants into the scalar type, and storing a value (with its derivatives) as a
-// constraint row.
+// nodes, lifting constants into the scalar type, storing a value (with its derivatives) as a
+// constraint row, and the terms of the aggregated distance rows.
 #pragma once
 
 #include <stdexcept>
@@ -44,6 +44,17 @@ void Store(const T& v, int row, NlpEvaluation* out) {
     out->g(row) = v.value();
     out->jac_g.row(row) = v.derivatives().head(out->jac_g.cols()).transpose();
   }
+}
+
+/// Aggregated signed-distance rows (docs/numerics.md): a point at distance d from a pair whose bound
+/// is lb adds max(0, (lb + b - d) / b)^2 to the pair's row, b the buffer. Only points inside the
+/// buffer have a term, so only they need their distance's derivatives formed.
+inline bool InAggregationBuffer(double d, double lb, double buffer) { return d < lb + buffer; }
+/// The term of a point inside the buffer (InAggregationBuffer), with the distance's derivatives.
+template <typename T>
+T AggregationTerm(const T& distance, double lb, double buffer) {
+  const T excess = (T(lb + buffer) - distance) / T(buffer);
+  return excess * excess;
 }
 
 }  // namespace spingrasp::problem_internal

@@ -17,7 +17,9 @@ namespace spingrasp {
 
 namespace {
 
+using problem_internal::AggregationTerm;
 using problem_internal::GaussLegendre;
+using problem_internal::InAggregationBuffer;
 using problem_internal::Lift;
 using problem_internal::Store;
 
@@ -477,7 +479,7 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
           diagnostics_.min_distance_pair = c;
         }
         const double lb = pairs_[c].margin;
-        if (aggregate && d.distance >= lb + buffer) continue;  // adds nothing: no derivatives formed
+        if (aggregate && !InAggregationBuffer(d.distance, lb, buffer)) continue;  // no term: no derivatives
         T distance;
         if constexpr (kAd) {
           // d = nhat . (b - a) to first order, the witness points fixed on their bodies.
@@ -498,8 +500,7 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
           distance = d.distance;
         }
         if (aggregate) {
-          const T excess = (T(lb + buffer) - distance) / T(buffer);
-          aggregates[c] += excess * excess;
+          aggregates[c] += AggregationTerm(distance, lb, buffer);
         } else {
           Store(distance, row++, out);
         }

@@ -346,7 +346,6 @@ bool SolverOptions::IsValid(std::string* why) const {
   return e.str().empty();
 }
 
-
 const char* ToString(SolveStatus s) {
   switch (s) {
     case SolveStatus::kSolved: return "solved";

@@ -92,7 +92,7 @@ int Run(int argc, char** argv) {
       ->capture_default_str()
       ->check(Integer(1, 64));
   // Tuning of the in-process online solves, for experiments (docs/benchmarks.md): the approach
-  // solver's barrier and bound push, and the quick stabilisation round.
+  // solver's barrier, bound push, tolerances and stall rule, and the quick stabilisation round.
   SolverOptions online_solver = OnlineOptions().solver;
   app.add_option("--online-mu-strategy", online_solver.mu_strategy, "in-process: Ipopt mu_strategy of the online approach solves")
       ->capture_default_str()
@@ -147,6 +147,7 @@ int Run(int argc, char** argv) {
   range_option("--phi3", phi3_range, ranges.phi3_lo, ranges.phi3_hi, "[deg]", 360.0);
   range_option("--spin", spin_range, ranges.spin_lo, ranges.spin_hi, "[deg/s]", 90.0);
   if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
+  online_solver.stall = StallRuleFromText(online_stall);  // checked by the option
   // Before the trials (hours against a daemon): the outputs can be written.
   if (!csv_path.empty()) CheckOutputFile(csv_path, "--csv");
   if (!plots_dir.empty()) CheckOutputFolder(plots_dir, "--plots");
@@ -203,13 +204,8 @@ int Run(int argc, char** argv) {
           OnlineOptions opt = m == "paper" ? OnlineOptions::Paper() : OnlineOptions::Extended();
           opt.neighbours = m == "paper" ? paper_neighbours : extended_neighbours;
           opt.time_budget_s = budget;
-          opt.solver.mu_strategy = online_solver.mu_strategy;
-          opt.solver.mu_init = online_solver.mu_init;
-          opt.solver.bound_push = online_solver.bound_push;
-          opt.solver.tolerance = online_solver.tolerance;
-          opt.solver.acceptable_iterations = online_solver.acceptable_iterations;
+          opt.solver = online_solver;  // both modes' preset, with the options above
           opt.quick_stabilisation_iterations = quick_stabilisation;
-          opt.solver.stall = StallRuleFromText(online_stall);  // checked by the option
           o = FromResult(PlanOnline(scenario, t.entries, state, opt), t.entries);
         } else {
           dds::Owned<spingrasp_msg_PlanRequest> request;
