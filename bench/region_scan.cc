@@ -12,6 +12,7 @@
 //                             [--interior-points M (the search's default)] [--tracking-steps K (default)]
 //                             [--distance-aggregation B (the search's default; 0 = a row per pair and point)]
 //                             [--stage1-stall W,R,T|off (StallRule for stage 1; default off, the search's)]
+//                             [--best-feasible on|off (SearchOptions::use_best_feasible; default on)]
 // (the default scenario path is relative: run from the repository root, or pass --scenario)
 //   build/bin/region_scan summary FILE [FILE ...]
 //
@@ -163,6 +164,7 @@ int Run(int argc, char** argv) {
   int tracking_steps = 0;   // 0: the search's default
   double distance_aggregation = -1;  // < 0: the search's default
   StallRule stage1_stall;            // --stage1-stall (off: the search's default)
+  bool best_feasible = SearchOptions().use_best_feasible;  // --best-feasible on|off
   std::vector<Key> points;  // --points: these keys instead of the grid product
   std::vector<double> phi1 = {30, 60}, phi2 = {0, 45}, phi3 = {0, 45, 90, 135, 180, 225, 270, 315}, spin = {-4, 4};
   for (int i = 2; i < argc; ++i) {
@@ -181,6 +183,11 @@ int Run(int argc, char** argv) {
     else if (a == "--phi3") phi3 = Numbers(a, value());
     else if (a == "--spin") spin = Numbers(a, value());
     else if (a == "--mating-point") mating = true;
+    else if (a == "--best-feasible") {
+      const std::string v = value();
+      if (v != "on" && v != "off") Die("--best-feasible takes on or off, got '" + v + "'");
+      best_feasible = v == "on";
+    }
     else if (a == "--interior-points") interior_points = PositiveInt(a, value());
     else if (a == "--tracking-steps") tracking_steps = PositiveInt(a, value());
     else if (a == "--distance-aggregation") {
@@ -224,6 +231,7 @@ int Run(int argc, char** argv) {
   if (tracking_steps > 0) options.approach.tracking_steps = tracking_steps;
   if (distance_aggregation >= 0) options.approach.distance_aggregation = distance_aggregation;
   if (stage1_stall.enabled()) options.stage1_stall = stage1_stall;
+  options.use_best_feasible = best_feasible;
   std::string why;
   if (!options.IsValid(&why)) Die(why);
 

@@ -313,19 +313,29 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     attempt.solve_status = solve.status;
     attempt.iterations = solve.iterations;
     attempt.report = "solve: " + TimedReport(solve);
+    // A solve that stopped short but left a feasible point behind has that point validated.
+    const bool from_best_feasible = !Converged(solve.status) && options.use_best_feasible && solve.best_feasible;
     if (!Converged(solve.status)) {
       // A solve stopped by the budget (its wall-clock deadline, or a max_cpu_time the budget set) ends
-      // the plan; one stopped by its own smaller cap (solver.max_cpu_time_s) is a failed candidate.
+      // the plan (after its best feasible point, if any, has been validated in the reserve); one
+      // stopped by its own smaller cap (solver.max_cpu_time_s) is a failed candidate.
       const bool budget_cap = solver.max_cpu_time_s >= remaining - options.validation_reserve_s - 1e-9;
       out_of_time = solve.status == SolveStatus::kTimeLimit && (budget_cap || Clock::now() >= solve_deadline);
-      result.attempts.push_back(attempt);
-      if (out_of_time) break;
-      continue;
+      if (!from_best_feasible) {
+        result.attempts.push_back(attempt);
+        if (out_of_time) break;
+        continue;
+      }
+    }
+    if (from_best_feasible) {
+      std::ostringstream o;
+      o << "; its best feasible point (f=" << solve.best_feasible->f << ") taken";
+      attempt.report += o.str();
     }
     const auto t_validate = Clock::now();
     ManeuverParameters params;
     params.task = c.task;
-    params.p1 = solve.solution.x;
+    params.p1 = from_best_feasible ? solve.best_feasible->x : solve.solution.x;
     params.mating_point = attempt.mating_point;
     params.interior_points = approach.interior_points;
     params.degree = approach.degree;

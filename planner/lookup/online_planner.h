@@ -108,6 +108,10 @@ struct OnlineOptions {
   /// carries no p3 and its validation says "stabilisation not planned").
   bool plan_stabilisation = true;
   StabilisationOptions stabilisation;
+  /// An approach solve that stops without converging (its iteration limit or the deadline) but
+  /// evaluated a feasible point (SolveResult::best_feasible) has that point validated, as the global
+  /// search does (SearchOptions::use_best_feasible). false: only converged solves are validated.
+  bool use_best_feasible = true;
 
   OnlineOptions();
   static OnlineOptions Paper();     ///< fixed grasp time, the nearest entry only

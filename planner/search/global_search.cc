@@ -181,24 +181,36 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int draw,
   out.iterations_stage1 = solve.iterations;
   // Stage 1 only supplies stage 2's start: one stopped at its iteration limit on a feasible point
   // (not yet optimal) is as good a start as a converged one.
+  // A stage 1 that left a feasible point behind hands that one on.
   const bool stage1_usable = Converged(solve.status) || (solve.status == SolveStatus::kIterationLimit &&
                                                          solve.max_violation <= options.stage1_handoff_violation);
-  if (stage1_usable && options.approach.constrain_tracking) {
-    out.stage1_tracking_violation = TrackingBlockViolation(problem, solve.solution.x);
+  const bool stage1_best_feasible = !stage1_usable && options.use_best_feasible && solve.best_feasible.has_value();
+  if ((stage1_usable || stage1_best_feasible) && options.approach.constrain_tracking) {
     PrimalDual from_stage1;
-    from_stage1.x = solve.solution.x;
+    from_stage1.x = stage1_best_feasible ? solve.best_feasible->x : solve.solution.x;
+    out.stage1_tracking_violation = TrackingBlockViolation(problem, from_stage1.x);
     const SolveResult stage1_result = solve;
     solve = solve_nlp(problem, from_stage1, options.solver, options.row_screening);
     Record(solve, &profile->stage2);
     iterations += solve.iterations;
-    solve.message = "stage 1 " + stage1_result.message + ", stage 2 " + solve.message;
+    solve.message = "stage 1 " + stage1_result.message + (stage1_best_feasible ? " (its best feasible point)" : "") +
+                    ", stage 2 " + solve.message;
   }
   out.approach_status = solve.status;
   out.iterations_approach = iterations;
   out.solver_report = solve.BriefReport();
-  out.p1 = solve.solution.x.head(problem.num_spline_parameters());
-  if (problem.free_mating_point()) out.mating_point = problem.MatingPointOf(solve.solution.x);
-  if (Converged(solve.status)) {
+  // A solve that did not converge is validated at its best feasible point, if it evaluated one.
+  out.from_best_feasible = !Converged(solve.status) && options.use_best_feasible && solve.best_feasible.has_value();
+  const Eigen::VectorXd& x_approach = out.from_best_feasible ? solve.best_feasible->x : solve.solution.x;
+  if (out.from_best_feasible) {
+    std::ostringstream o;
+    o << "; validated at its best feasible point (f=" << solve.best_feasible->f
+      << " max_violation=" << solve.best_feasible->max_violation << ")";
+    out.solver_report += o.str();
+  }
+  out.p1 = x_approach.head(problem.num_spline_parameters());
+  if (problem.free_mating_point()) out.mating_point = problem.MatingPointOf(x_approach);
+  if (Converged(solve.status) || out.from_best_feasible) {
     ManeuverParameters params;
     params.task = task;
     params.p1 = out.p1;
@@ -237,7 +249,7 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int draw,
     out.worst_violation = report.worst_violation;
     out.validation = report.BriefReport();
     NlpEvaluation eval;
-    problem.Evaluate(solve.solution.x, false, &eval);
+    problem.Evaluate(x_approach, false, &eval);
     out.gamma_energy = problem.last_diagnostics().gamma_energy;
   } else {
     out.worst_violation = solve.max_violation;

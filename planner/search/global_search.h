@@ -71,6 +71,11 @@ struct SearchOptions {
   /// A stage 1 stopped at its iteration limit still hands its point to stage 2 when no constraint is
   /// violated by more than this (it needs a start, not an optimum). 0 = only converged stage-1 solves.
   double stage1_handoff_violation = 1e-4;
+  /// An approach solve that did not converge but evaluated a feasible point (SolveResult::best_feasible)
+  /// goes on with that point: stage 1 hands it to stage 2, and a stage 2 has it validated (the dense
+  /// validator is the gate, as for a stabilisation stopped at its limit). false = only converged
+  /// solves (and stage1_handoff_violation) count, as before session 12.
+  bool use_best_feasible = true;
   /// Stops a stage 1 that has stalled (StallRule) instead of letting it run to its iteration limit;
   /// stage 2 and the stabilisation keep solver.stall. Off here; TableOptions (protocol) carries a
   /// table's setting.
@@ -124,6 +129,9 @@ struct StartOutcome {
   /// the worst violation of the tracking block at its solution (how far stage 2 starts from feasibility).
   int iterations_stage1 = 0;
   double stage1_tracking_violation = 0.0;
+  /// The approach's p1 is its solve's best feasible point, not its last iterate (use_best_feasible):
+  /// the solve stopped without converging after passing through a feasible point.
+  bool from_best_feasible = false;
   double time_s = 0.0;              ///< wall time of this start (solve + validation)
   double worst_violation = 0.0;     ///< validator's worst violation (0 if feasible)
   std::string validation;           ///< validator's one-line report (empty if not validated)

@@ -45,9 +45,11 @@ namespace {
 class IpoptAdapter : public Ipopt::TNLP {
  public:
   IpoptAdapter(NlpProblem& problem, const PrimalDual& start, bool warm, bool dense_bfgs,
-               std::optional<std::chrono::steady_clock::time_point> deadline, const StallRule& stall)
+               std::optional<std::chrono::steady_clock::time_point> deadline, const StallRule& stall,
+               double feasible_violation, bool stop_at_feasible)
       : problem_(problem), start_(start), warm_(warm), dense_bfgs_(dense_bfgs), deadline_(deadline), stall_(stall),
-        n_(problem.num_variables()), m_(problem.num_constraints()) {
+        stop_at_feasible_(stop_at_feasible), n_(problem.num_variables()), m_(problem.num_constraints()),
+        feasible_violation_(feasible_violation) {
     problem_.VariableBounds(&xl_, &xu_);
     problem_.ConstraintBounds(&gl_, &gu_);
   }
@@ -180,9 +182,14 @@ class IpoptAdapter : public Ipopt::TNLP {
       stalled_ = true;
       return false;
     }
+    if (stop_at_feasible_ && best_feasible_) {
+      stopped_at_feasible_ = true;
+      return false;
+    }
     return true;
   }
   bool stalled() const { return stalled_; }
+  bool stopped_at_feasible() const { return stopped_at_feasible_; }
 
   const PrimalDual& final_point() const { return final_; }
   double final_f() const { return final_f_; }
@@ -194,6 +201,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   double value_time_s() const { return value_time_s_; }
   double derivative_time_s() const { return derivative_time_s_; }
   const std::vector<double>& infeasibility_history() const { return infeasibility_history_; }
+  const std::optional<FeasibleIterate>& best_feasible() const { return best_feasible_; }
 
  private:
   // Evaluates at x unless the cache already holds it (with derivatives if needed).
@@ -219,7 +227,24 @@ class IpoptAdapter : public Ipopt::TNLP {
     (derivatives ? derivative_time_s_ : value_time_s_) +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!cached_ok_) evaluation_failed_ = true;
+    if (cached_ok_) KeepIfBestFeasible();
     return cached_ok_;
+  }
+
+  // SolveResult::best_feasible: the evaluation just made, if it is feasible and cheaper than the best.
+  void KeepIfBestFeasible() {
+    if (best_feasible_ && !(eval_.f < best_feasible_->f)) return;
+    double v = 0.0;
+    for (int i = 0; i < m_ && v <= feasible_violation_; ++i)
+      v = std::max({v, gl_(i) - eval_.g(i), eval_.g(i) - gu_(i)});
+    for (int i = 0; i < n_ && v <= feasible_violation_; ++i)
+      v = std::max({v, xl_(i) - cached_x_(i), cached_x_(i) - xu_(i)});
+    if (!(v <= feasible_violation_)) return;
+    if (!best_feasible_) best_feasible_.emplace();
+    best_feasible_->x = cached_x_;
+    best_feasible_->f = eval_.f;
+    best_feasible_->max_violation = v;
+    best_feasible_->evaluation = evaluations_;
   }
 
   // SolverOptions' stall rule on the history so far (the current iteration last).
@@ -252,12 +277,15 @@ class IpoptAdapter : public Ipopt::TNLP {
   std::optional<std::chrono::steady_clock::time_point> deadline_;
   StallRule stall_;
   bool stalled_ = false;
+  bool stop_at_feasible_, stopped_at_feasible_ = false;
   int n_, m_;
   Eigen::VectorXd xl_, xu_, gl_, gu_;
   Eigen::VectorXd cached_x_;
   bool cached_ = false, cached_ok_ = false, evaluation_failed_ = false;
   std::exception_ptr evaluate_error_;
   std::vector<double> infeasibility_history_;
+  double feasible_violation_;
+  std::optional<FeasibleIterate> best_feasible_;
   NlpEvaluation eval_;
   PrimalDual final_;
   double final_f_ = NAN;
@@ -309,6 +337,8 @@ std::mutex& IpoptMutex() {
 }
 
 }  // namespace
+
+double AcceptableConstraintViolation(const SolverOptions& options) { return 10 * options.constraint_tolerance; }
 
 SolverOptions SolverOptions::TableGeneration() {
   // A start that has not converged in 150 iterations rarely does later (measured on the reference
@@ -380,7 +410,8 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   const auto t_start = std::chrono::steady_clock::now();
   const bool dense_bfgs = options.hessian == SolverOptions::Hessian::kDenseBfgs;
   Ipopt::SmartPtr<IpoptAdapter> nlp =
-      new IpoptAdapter(problem, start, options.warm_start, dense_bfgs, options.deadline, options.stall);
+      new IpoptAdapter(problem, start, options.warm_start, dense_bfgs, options.deadline, options.stall,
+                       AcceptableConstraintViolation(options), options.stop_at_feasible);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto& o = *app->Options();
   o.SetIntegerValue("print_level", options.print_level);
@@ -394,7 +425,7 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   o.SetNumericValue("tol", options.tolerance);
   o.SetNumericValue("constr_viol_tol", options.constraint_tolerance);
   o.SetNumericValue("acceptable_tol", options.acceptable_tolerance);
-  o.SetNumericValue("acceptable_constr_viol_tol", 10 * options.constraint_tolerance);
+  o.SetNumericValue("acceptable_constr_viol_tol", AcceptableConstraintViolation(options));
   o.SetIntegerValue("acceptable_iter", options.acceptable_iterations);
   o.SetIntegerValue("max_iter", options.max_iterations);
   o.SetNumericValue("max_cpu_time", options.max_cpu_time_s);
@@ -437,16 +468,23 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
     why << ", stalled: infeasibility not below " << options.stall.reduction << " x its least in "
         << options.stall.iterations << " iterations";
     result.message += why.str();
+  } else if (status == Ipopt::User_Requested_Stop && nlp->stopped_at_feasible()) {
+    result.status = SolveStatus::kAcceptable;
+    result.message += ", stopped at a feasible point";
   } else if (status == Ipopt::User_Requested_Stop) {
     result.message += ", stopped at the wall-clock deadline";
   }
   result.solution = nlp->final_point().x.size() == problem.num_variables() ? nlp->final_point() : start;
+  // The feasible point need not be Ipopt's current iterate (a line-search trial can be it); the
+  // multipliers stay the iterate's.
+  if (nlp->stopped_at_feasible()) result.solution.x = nlp->best_feasible()->x;
   result.iterations = nlp->iterations();
   result.evaluations = nlp->evaluations();
   result.derivative_evaluations = nlp->derivative_evaluations();
   result.value_time_s = nlp->value_time_s();
   result.derivative_time_s = nlp->derivative_time_s();
   result.infeasibility_history = nlp->infeasibility_history();
+  result.best_feasible = nlp->best_feasible();
   NlpEvaluation final_eval;
   if (problem.Evaluate(result.solution.x, false, &final_eval)) {
     result.f = final_eval.f;

@@ -99,6 +99,17 @@ SolveResult SolveNlpWithRowScreening(NlpProblem& problem, const PrimalDual& star
     total.derivative_time_s += r.derivative_time_s;
     total.infeasibility_history.insert(total.infeasibility_history.end(), r.infeasibility_history.begin(),
                                        r.infeasibility_history.end());
+    // A round's feasible point holds only the rows it carried: it counts if the full problem holds.
+    if (r.best_feasible && (!total.best_feasible || r.best_feasible->f < total.best_feasible->f)) {
+      NlpEvaluation at_best;
+      if (problem.Evaluate(r.best_feasible->x, false, &at_best)) {
+        const double v = MaxViolation(problem, r.best_feasible->x, at_best);
+        if (v <= AcceptableConstraintViolation(options)) {
+          total.best_feasible = r.best_feasible;
+          total.best_feasible->max_violation = v;
+        }
+      }
+    }
     if (rounds) *rounds = round;
     if (rows_out) *rows_out = static_cast<int>(rows.size());
     // The full problem at the round's point: if a row that was left out has come within half the

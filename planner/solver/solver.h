@@ -69,6 +69,11 @@ struct SolverOptions {
   std::optional<std::chrono::steady_clock::time_point> deadline;
   /// Stops a solve that has stopped getting less infeasible (StallRule); off by default.
   StallRule stall;
+  /// Stops a solve at the end of the first iteration by which it has evaluated a feasible point
+  /// (SolveResult::best_feasible), with that point as its solution and SolveStatus::kAcceptable (the
+  /// message says "stopped at a feasible point"): for callers whose acceptance test is feasibility
+  /// checked elsewhere (the online planner's dense validator), not optimality. Off by default.
+  bool stop_at_feasible = false;
 
   /// Offline table generation: tight tolerances.
   static SolverOptions TableGeneration();
@@ -95,6 +100,18 @@ struct PrimalDual {
   Eigen::VectorXd x, z_lower, z_upper, lambda;
 };
 
+/// The violation Ipopt is told to accept (acceptable_constr_viol_tol): 10 x options.constraint_tolerance.
+double AcceptableConstraintViolation(const SolverOptions& options);
+
+/// A point a solve evaluated at which every constraint row and variable bound holds within
+/// AcceptableConstraintViolation: see SolveResult::best_feasible.
+struct FeasibleIterate {
+  Eigen::VectorXd x;
+  double f = 0.0;
+  double max_violation = 0.0;
+  int evaluation = 0;  ///< 1-based index among the solve's value evaluations
+};
+
 struct SolveResult {
   SolveStatus status = SolveStatus::kSolverError;
   std::string message;              ///< Ipopt's return status name (and, at the deadline, that it passed)
@@ -112,6 +129,13 @@ struct SolveResult {
   /// Ipopt's primal infeasibility (inf_pr, its scaled NLP's max-norm) at each iteration, 0 first:
   /// how the solve approached feasibility (benchmarks study stall rules on it).
   std::vector<double> infeasibility_history;
+  /// Of all the points the solve evaluated (iterates, line-search trials), the feasible one with the
+  /// least cost, if any. Ipopt can pass through a feasible point and leave it while it pursues
+  /// optimality; a solve stopped at its limit then returns an infeasible last iterate although it held
+  /// a feasible one (measured on table starts: docs/benchmarks.md, "Solve time, session 12"). Callers
+  /// that accept a feasible but not optimal point (the dense validator being the gate) use it when
+  /// the solve did not converge.
+  std::optional<FeasibleIterate> best_feasible;
   std::string BriefReport() const;  ///< one line, deterministic (no times: results must compare equal)
 };
 

@@ -120,6 +120,14 @@ int Run(int argc, char** argv) {
                  "validation (0: one solve to convergence)")
       ->capture_default_str()
       ->check(Integer(0, 100000));
+  std::string online_best_feasible = OnlineOptions().use_best_feasible ? "on" : "off";
+  app.add_option("--online-best-feasible", online_best_feasible,
+                 "in-process: validate the best feasible point of an approach solve that stopped without "
+                 "converging (on), or only converged solves (off)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"on", "off"}));
+  app.add_flag("--online-stop-at-feasible", online_solver.stop_at_feasible,
+               "in-process: stop each online approach solve at its first feasible point (SolverOptions::stop_at_feasible)");
   std::string online_stall = StallRuleText(OnlineOptions().solver.stall);
   app.add_option("--online-stall", online_stall,
                  "in-process: stall rule of the online approach solves (W,REDUCTION,INFEASIBILITY or off; "
@@ -206,6 +214,7 @@ int Run(int argc, char** argv) {
           opt.time_budget_s = budget;
           opt.solver = online_solver;  // both modes' preset, with the options above
           opt.quick_stabilisation_iterations = quick_stabilisation;
+          opt.use_best_feasible = online_best_feasible == "on";
           o = FromResult(PlanOnline(scenario, t.entries, state, opt), t.entries);
         } else {
           dds::Owned<spingrasp_msg_PlanRequest> request;

@@ -362,6 +362,77 @@ TEST(PlanOnline, QuickStabilisationRoundIsResumedOnlyIfItsPlanFailsValidation) {
   }
 }
 
+// The plan's p1 re-checked from outside: the validator and the independent route.
+void ExpectIndependentlyFeasible(const Scenario& s, const OnlinePlanResult& res) {
+  ManeuverParameters params;
+  params.task = res.task;
+  params.p1 = res.p1;
+  params.p3 = res.p3;
+  const ValidationReport check = ValidateTrajectory(s, SimulateManeuver(s, params));
+  EXPECT_TRUE(check.feasible && check.stabilisation_checked && check.stabilisation_ok) << check.BriefReport();
+  const IndependentReport independent = IndependentCheck(s, params);
+  EXPECT_TRUE(independent.feasible && independent.stabilisation_checked) << independent.BriefReport();
+}
+
+// From the real entry to a query near it, with the approach solve's iteration budget cut below what
+// it takes to converge, largest first: a solve stopped at its limit after it evaluated a feasible
+// point has that point validated (OnlineOptions::use_best_feasible), and with the option off the same
+// candidate fails. The case must occur.
+TEST(PlanOnline, AnApproachStoppedAtItsLimitIsValidatedAtItsBestFeasiblePoint) {
+  const Scenario& s = Reference();
+  const StartOutcome& start = RealStart();
+  ASSERT_TRUE(start.feasible) << start.solver_report;
+  TableEntry e = EntryAt(30, 0, 45, 4);
+  e.p1 = start.p1;
+  e.p3 = start.p3;
+  const OnlineRequest query = OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 47, 3.5});
+  OnlineOptions o = OnlineOptions::Paper();
+  o.time_budget_s = 300.0;  // not a timing test
+  const OnlinePlanResult full = PlanOnline(s, {e}, query, o);
+  ASSERT_EQ(full.status, OnlineStatus::kSuccess) << full.BriefReport();
+  ASSERT_TRUE(Converged(full.attempts[0].solve_status)) << full.attempts[0].report;
+  bool found = false;
+  for (int limit = full.attempts[0].iterations - 1; limit >= 1 && !found; --limit) {
+    o.solver.max_iterations = limit;
+    o.use_best_feasible = true;
+    const OnlinePlanResult res = PlanOnline(s, {e}, query, o);
+    if (res.status != OnlineStatus::kSuccess || res.attempts[0].solve_status != SolveStatus::kIterationLimit) continue;
+    found = true;
+    EXPECT_NE(res.attempts[0].report.find("best feasible point"), std::string::npos) << res.attempts[0].report;
+    ExpectIndependentlyFeasible(s, res);
+    o.use_best_feasible = false;
+    const OnlinePlanResult without = PlanOnline(s, {e}, query, o);
+    EXPECT_EQ(without.status, OnlineStatus::kInfeasible) << without.BriefReport();
+    ASSERT_EQ(without.attempts.size(), 1u);
+    EXPECT_FALSE(without.attempts[0].validated) << without.attempts[0].report;
+  }
+  EXPECT_TRUE(found) << "no limit below " << full.attempts[0].iterations
+                     << " left a validated feasible point: the case this test is about did not occur";
+}
+
+// SolverOptions::stop_at_feasible: the approach solve stops at its first feasible point, no later than
+// the solve that converges, with status acceptable; the plan passes the checks from outside.
+TEST(PlanOnline, StopAtFeasibleEndsTheApproachSolveNoLaterAndThePlanValidates) {
+  const Scenario& s = Reference();
+  const StartOutcome& start = RealStart();
+  ASSERT_TRUE(start.feasible) << start.solver_report;
+  TableEntry e = EntryAt(30, 0, 45, 4);
+  e.p1 = start.p1;
+  e.p3 = start.p3;
+  const OnlineRequest query = OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 52, 3.5});
+  OnlineOptions o = OnlineOptions::Paper();
+  o.time_budget_s = 300.0;
+  const OnlinePlanResult full = PlanOnline(s, {e}, query, o);
+  o.solver.stop_at_feasible = true;
+  const OnlinePlanResult early = PlanOnline(s, {e}, query, o);
+  ASSERT_EQ(early.status, OnlineStatus::kSuccess) << early.BriefReport();
+  ASSERT_EQ(full.status, OnlineStatus::kSuccess) << full.BriefReport();
+  EXPECT_EQ(early.attempts[0].solve_status, SolveStatus::kAcceptable);
+  EXPECT_NE(early.attempts[0].report.find("stopped at a feasible point"), std::string::npos) << early.attempts[0].report;
+  EXPECT_LE(early.attempts[0].iterations, full.attempts[0].iterations);
+  ExpectIndependentlyFeasible(s, early);
+}
+
 // Each candidate's approach problem starts at its entry's mating point (an entry without one at the
 // Observation Point): read back from the problem PlanOnline built. Synthetic entries and a 1-iteration
 // budget, so nothing validates; only where the problems start is asserted.

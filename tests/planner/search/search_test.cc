@@ -118,9 +118,48 @@ TEST(GlobalSearchTest, FeasibleIsWhatTheValidatorSaysNotTheSolversStatus) {
                      << " left a feasible p3: the case this test is about did not occur";
 }
 
+// A stage 2 stopped at its iteration limit after it had evaluated a feasible point has that point
+// validated (SearchOptions::use_best_feasible), and only then. Made from the known feasible start by
+// cutting the budget below its stage 2's iterations (stage 1 still converging), largest first, until a
+// stage 2 stops at the limit with a feasible point the validator passes: the case must occur, and
+// both the validator and the independent route must pass the returned parameters.
+TEST(GlobalSearchTest, AStageTwoStoppedAtItsLimitIsValidatedAtItsBestFeasiblePoint) {
+  const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
+  const StartOutcome converged = RunStart(Reference(), task, testing::kKnownFeasibleStart, SearchOptions());
+  ASSERT_TRUE(converged.feasible && Converged(converged.approach_status)) << converged.solver_report;
+  const int stage2 = converged.iterations_approach - converged.iterations_stage1;
+  bool found = false;
+  for (int limit = stage2 - 1; limit > converged.iterations_stage1 && !found; --limit) {
+    SearchOptions options;
+    options.solver.max_iterations = limit;
+    const StartOutcome s = RunStart(Reference(), task, testing::kKnownFeasibleStart, options);
+    if (s.approach_status != SolveStatus::kIterationLimit || !s.from_best_feasible || !s.feasible) continue;
+    found = true;
+    EXPECT_NE(s.solver_report.find("best feasible point"), std::string::npos) << s.solver_report;
+    ManeuverParameters params;
+    params.task = task;
+    params.p1 = s.p1;
+    params.p3 = s.p3;
+    const ValidationReport report = ValidateTrajectory(Reference(), SimulateManeuver(Reference(), params));
+    EXPECT_TRUE(report.feasible && report.stabilisation_checked) << report.BriefReport();
+    const IndependentReport independent = IndependentCheck(Reference(), params);
+    EXPECT_TRUE(independent.feasible && independent.stabilisation_checked) << independent.BriefReport();
+    // Without it the same solve is not validated at all.
+    options.use_best_feasible = false;
+    const StartOutcome without = RunStart(Reference(), task, testing::kKnownFeasibleStart, options);
+    EXPECT_EQ(without.approach_status, SolveStatus::kIterationLimit);
+    EXPECT_FALSE(without.feasible);
+    EXPECT_FALSE(without.from_best_feasible);
+    EXPECT_TRUE(without.validation.empty()) << without.validation;
+  }
+  EXPECT_TRUE(found) << "no iteration limit below stage 2's " << stage2
+                     << " left a feasible point: the case this test is about did not occur";
+}
+
 // A stage 1 stopped at its iteration limit hands its point to stage 2 only within the hand-off violation.
 TEST(GlobalSearchTest, StageOneAtItsLimitHandsOverOnlyWhenFeasibleEnough) {
   SearchOptions options;
+  options.use_best_feasible = false;  // the hand-off of a feasible point it evaluated: the test above
   options.solver.max_iterations = 2;  // both stages stop at their limit
   const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
   options.stage1_handoff_violation = 0.0;

@@ -287,6 +287,12 @@ SolveResult SolveOnACircle(SolverOptions options) {
   return SolveNlp(problem, ClassicalStart(), options);
 }
 
+// As SolveOnACircle, with the options' own iteration limit.
+SolveResult SolveOnACircleWithin(const SolverOptions& options) {
+  RosenbrockOnACircle problem;
+  return SolveNlp(problem, ClassicalStart(), options);
+}
+
 TEST(SolveNlpStallRule, HistoryHasOneInfeasibilityPerIterationAndStartsAtTheStartsViolation) {
   const SolveResult r = SolveOnACircle(SolverOptions());
   EXPECT_EQ(r.iterations, 60) << r.BriefReport();
@@ -374,6 +380,105 @@ TEST(SolveNlpStallRule, TextFormReadsOffAndThreeNumbersAndRefusesTheRest) {
       EXPECT_NE(std::string(e.what()).find(std::string("'") + bad + "'"), std::string::npos) << e.what();
     }
   }
+}
+
+// Every evaluation Ipopt asks of RosenbrockOnACircle, in order, for an independent account of the
+// solve's best feasible point.
+class RecordingCircle : public RosenbrockOnACircle {
+ public:
+  struct Record {
+    Eigen::VectorXd x;
+    double f;
+    double violation;  // MaxViolation: the problem's own measure, not the adapter's
+  };
+  bool Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) override {
+    const bool ok = RosenbrockOnACircle::Evaluate(x, with_derivatives, out);
+    records.push_back({x, out->f, MaxViolation(*this, x, *out)});
+    return ok;
+  }
+  std::vector<Record> records;
+};
+
+// The least-cost record within `bound`, among the first `evaluations` (SolveNlp evaluates the
+// returned point once more after Ipopt has finished).
+std::optional<RecordingCircle::Record> LeastCostFeasible(const RecordingCircle& p, int evaluations, double bound) {
+  std::optional<RecordingCircle::Record> best;
+  for (int i = 0; i < evaluations && i < static_cast<int>(p.records.size()); ++i)
+    if (p.records[i].violation <= bound && (!best || p.records[i].f < best->f)) best = p.records[i];
+  return best;
+}
+
+TEST(SolveNlpBestFeasible, IsTheLeastCostFeasiblePointAmongAllItsEvaluations) {
+  for (const int limit : {8, 15, 30, 60}) {
+    SolverOptions o;
+    o.max_iterations = limit;
+    RecordingCircle problem;
+    const SolveResult r = SolveNlp(problem, ClassicalStart(), o);
+    ASSERT_EQ(r.status, SolveStatus::kIterationLimit) << r.BriefReport();
+    ASSERT_GE(static_cast<int>(problem.records.size()), r.evaluations);
+    const double bound = AcceptableConstraintViolation(o);
+    const std::optional<RecordingCircle::Record> expected = LeastCostFeasible(problem, r.evaluations, bound);
+    ASSERT_EQ(r.best_feasible.has_value(), expected.has_value()) << "limit " << limit;
+    if (!expected) continue;
+    EXPECT_TRUE(r.best_feasible->x == expected->x) << "limit " << limit;
+    EXPECT_EQ(r.best_feasible->f, expected->f);
+    EXPECT_NEAR(r.best_feasible->max_violation, expected->violation, 1e-15);
+    const Eigen::VectorXd& x = r.best_feasible->x;
+    EXPECT_LE(std::abs(x(0) * x(0) + x(1) * x(1) - 2.0), bound);
+  }
+}
+
+TEST(SolveNlpBestFeasible, LaterLimitsFindCheaperOrEqualPointsAndTheTestIsNotVacuous) {
+  // The iterates of a longer solve extend those of a shorter one, so its best can only be cheaper.
+  double previous = INFINITY;
+  int found = 0;
+  for (const int limit : {8, 15, 30, 60}) {
+    SolverOptions o;
+    o.max_iterations = limit;
+    const SolveResult r = SolveOnACircle(o);
+    if (!r.best_feasible) {
+      EXPECT_EQ(found, 0) << "a feasible point found at a shorter limit is lost at " << limit;
+      continue;
+    }
+    ++found;
+    EXPECT_LE(r.best_feasible->f, previous) << "limit " << limit;
+    previous = r.best_feasible->f;
+    // The last iterate of a solve stopped at its limit need not be that point.
+    EXPECT_LE(r.best_feasible->f, r.max_violation <= AcceptableConstraintViolation(o) ? r.f : INFINITY);
+  }
+  EXPECT_GE(found, 2) << "too few of the solves reach a feasible point for the comparison to mean anything";
+}
+
+// stop_at_feasible: the solve ends at the first iteration by which a feasible point was evaluated,
+// returns that point (the least-cost feasible of the evaluations so far) as acceptable, and the
+// evaluations before the stop contain no earlier feasible iteration.
+TEST(SolveNlpBestFeasible, StopAtFeasibleEndsAtTheFirstFeasibleIterationWithThatPoint) {
+  SolverOptions o;
+  o.max_iterations = 60;
+  o.stop_at_feasible = true;
+  RecordingCircle problem;
+  const SolveResult r = SolveNlp(problem, ClassicalStart(), o);
+  ASSERT_EQ(r.status, SolveStatus::kAcceptable) << r.BriefReport();
+  EXPECT_NE(r.message.find("stopped at a feasible point"), std::string::npos) << r.message;
+  ASSERT_TRUE(r.best_feasible.has_value());
+  EXPECT_TRUE(r.solution.x == r.best_feasible->x);
+  EXPECT_LE(r.max_violation, AcceptableConstraintViolation(o));
+  const std::optional<RecordingCircle::Record> expected =
+      LeastCostFeasible(problem, r.evaluations, AcceptableConstraintViolation(o));
+  ASSERT_TRUE(expected.has_value());
+  EXPECT_TRUE(expected->x == r.solution.x);
+  // One iteration fewer and no feasible point has been evaluated yet.
+  SolverOptions shorter;
+  shorter.max_iterations = r.iterations - 1;
+  const SolveResult before = SolveOnACircleWithin(shorter);
+  EXPECT_FALSE(before.best_feasible.has_value()) << "stopped at " << r.iterations << ", but " << before.BriefReport();
+}
+
+TEST(SolveNlpBestFeasible, NoneWhenNoEvaluatedPointIsFeasible) {
+  SolverOptions o;
+  o.max_iterations = 0;  // the start only, which violates x0^2 + x1^2 = 2 by 0.44
+  const SolveResult r = SolveOnACircleWithin(o);
+  EXPECT_FALSE(r.best_feasible.has_value()) << r.BriefReport();
 }
 
 }  // namespace
