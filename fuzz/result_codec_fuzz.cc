@@ -6,7 +6,7 @@
 //   coordinator records the attempt as malformed);
 // - the status decoders on their own, on one wire value (PlannerStatus, StatusName, ConvergedStatus;
 //   std::invalid_argument documented).
-// Properties: a decoded result has one row per start, in order, a feasible row converged, and its
+// Properties: a decoded result has one row per start, in order, a feasible row carries its costs, and its
 // statuses are names the database accepts; a wire value's name is one the database accepts (for an
 // approach exactly when it has a planner status), and the planner status maps back to the value.
 #include <cstddef>
@@ -38,8 +38,10 @@ void DecodeRows(const spingrasp_msg_TaskResult& m, spingrasp::MatingPointMode mo
       if (rows[i].found_order != static_cast<int>(i) || rows[i].start_index != m.starts._buffer[i].start_index) {
         fuzz::PropertyFailed("StartRowsOf: rows in message order", "row " + std::to_string(i));
       }
-      if (rows[i].feasible && rows[i].approach_status != "solved" && rows[i].approach_status != "acceptable") {
-        fuzz::PropertyFailed("StartRowsOf: a feasible row converged", rows[i].approach_status);
+      // Feasible is the validator's verdict, whatever the approach's status (a solve stopped at its limit
+      // can have been validated at its best feasible point), and a validated row has its costs.
+      if (rows[i].feasible && (!rows[i].gamma_energy || !rows[i].gamma_margin)) {
+        fuzz::PropertyFailed("StartRowsOf: a feasible row carries its costs", rows[i].approach_status);
       }
       if (!storage::IsApproachStatus(rows[i].approach_status) ||
           !storage::IsStabilisationStatus(rows[i].stabilisation_status)) {

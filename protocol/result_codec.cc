@@ -82,13 +82,10 @@ std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& m, Ma
     row.approach_status = StatusName(s.approach_status, field + "approach_status");
     row.stabilisation_status = StatusName(s.stabilisation_status, field + "stabilisation_status");
     row.feasible = s.feasible;
-    const bool converged = ConvergedStatus(s.approach_status);
-    if (s.feasible && !converged) {
-      throw std::invalid_argument(field + "feasible: set for a start whose approach did not converge (" +
-                                  row.approach_status + ")");
-    }
-    // Costs exist only for validated (converged) starts; the others carry placeholders.
-    if (converged) {
+    // Costs exist for the starts the validator saw: every converged one, and a feasible one whose
+    // approach stopped at its limit after a feasible point (the search's use_best_feasible); the
+    // others carry placeholders.
+    if (ConvergedStatus(s.approach_status) || s.feasible) {
       row.gamma_energy = s.gamma_energy;
       row.gamma_margin = s.gamma_margin;
     }

@@ -305,7 +305,13 @@ StartOutcome ConvergedOutcome(int index) {
 TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
   for (const bool free : {true, false}) {
     SCOPED_TRACE(free ? "mating point freed" : "mating point fixed");
-    std::vector<StartOutcome> outcomes = {ConvergedOutcome(0), ConvergedOutcome(1), ConvergedOutcome(2)};
+    std::vector<StartOutcome> outcomes = {ConvergedOutcome(0), ConvergedOutcome(1), ConvergedOutcome(2),
+                                          ConvergedOutcome(3)};
+    // Not converged but feasible (validated at the best feasible point its solve evaluated): its costs
+    // and its feasibility are stored.
+    outcomes[3].approach_status = SolveStatus::kIterationLimit;
+    outcomes[3].from_best_feasible = true;
+    outcomes[3].feasible = true;
     outcomes[2].approach_status = SolveStatus::kIterationLimit;  // not converged: no costs, not feasible
     outcomes[2].feasible = false;
     outcomes[2].stabilisation_status.reset();
@@ -315,6 +321,7 @@ TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
       outcomes[0].mating_point = Vector2d(0.25, -0.375);
       outcomes[1].mating_point = Vector2d(-0.5, 0.1 + 0.2);
       outcomes[2].mating_point = Vector2d(0.0, 0.0);
+      outcomes[3].mating_point = Vector2d(0.125, 0.0);
     }
     const MatingPointMode mode = free ? MatingPointMode::kFree : MatingPointMode::kOff;
     const TaskSpec task = SomeTask(static_cast<int>(outcomes.size()), mode);
@@ -329,15 +336,15 @@ TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
       SCOPED_TRACE("start " + std::to_string(i));
       const StartOutcome& s = outcomes[i];
       const storage::StartRow& r = rows[i];
-      const bool converged = i != 2;
+      const bool validated = i != 2;  // converged, or feasible at its approach's best feasible point
       EXPECT_EQ(r.start_index, s.start_index);
       EXPECT_EQ(r.seed, s.seed);
       EXPECT_EQ(r.approach_status, ToString(s.approach_status));
       // The names the planner's own JSON gives them (planner/search/search_json.h).
       EXPECT_EQ(r.stabilisation_status, StabilisationStatusName(s.stabilisation_status));
       EXPECT_EQ(r.feasible, s.feasible);
-      EXPECT_EQ(r.gamma_energy, converged ? std::optional<double>(s.gamma_energy) : std::nullopt);
-      EXPECT_EQ(r.gamma_margin, converged ? std::optional<double>(s.gamma_margin) : std::nullopt);
+      EXPECT_EQ(r.gamma_energy, validated ? std::optional<double>(s.gamma_energy) : std::nullopt);
+      EXPECT_EQ(r.gamma_margin, validated ? std::optional<double>(s.gamma_margin) : std::nullopt);
       EXPECT_EQ(r.p1, std::vector<double>(s.p1.data(), s.p1.data() + s.p1.size()));
       if (s.p3.size() > 0) {
         ASSERT_TRUE(r.p3);
