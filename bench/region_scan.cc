@@ -13,6 +13,7 @@
 //                             [--distance-aggregation B (the search's default; 0 = a row per pair and point)]
 //                             [--stage1-stall W,R,T|off (StallRule for stage 1; default off, the search's)]
 //                             [--best-feasible on|off (SearchOptions::use_best_feasible; default on)]
+//                             [--limit-aggregation F (ApproachOptions::limit_aggregation; default the search's)]
 // (the default scenario path is relative: run from the repository root, or pass --scenario)
 //   build/bin/region_scan summary FILE [FILE ...]
 //
@@ -163,6 +164,7 @@ int Run(int argc, char** argv) {
   int interior_points = 0;  // 0: the search's default
   int tracking_steps = 0;   // 0: the search's default
   double distance_aggregation = -1;  // < 0: the search's default
+  double limit_aggregation = -1;     // < 0: the search's default
   StallRule stage1_stall;            // --stage1-stall (off: the search's default)
   bool best_feasible = SearchOptions().use_best_feasible;  // --best-feasible on|off
   std::vector<Key> points;  // --points: these keys instead of the grid product
@@ -194,6 +196,11 @@ int Run(int argc, char** argv) {
       const std::vector<double> b = Numbers(a, value());
       if (b.size() != 1 || b[0] < 0 || b[0] > 1) Die("--distance-aggregation takes one buffer in [0, 1] m");
       distance_aggregation = b[0];
+    }
+    else if (a == "--limit-aggregation") {
+      const std::vector<double> f = Numbers(a, value());
+      if (f.size() != 1 || f[0] < 0 || f[0] >= 1) Die("--limit-aggregation takes one fraction in [0, 1)");
+      limit_aggregation = f[0];
     }
     else if (a == "--stage1-stall") {
       try {
@@ -230,6 +237,7 @@ int Run(int argc, char** argv) {
   if (interior_points > 0) options.approach.interior_points = interior_points;
   if (tracking_steps > 0) options.approach.tracking_steps = tracking_steps;
   if (distance_aggregation >= 0) options.approach.distance_aggregation = distance_aggregation;
+  if (limit_aggregation >= 0) options.approach.limit_aggregation = limit_aggregation;
   if (stage1_stall.enabled()) options.stage1_stall = stage1_stall;
   options.use_best_feasible = best_feasible;
   std::string why;

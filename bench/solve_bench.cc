@@ -3,7 +3,8 @@
 // median / p90 time and iterations, feasible counts, and the ratio. Prints figures; asserts nothing.
 //   build/bin/solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--scenario F]
 //                         [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK]
-//                         [--distance-aggregation BUFFER] [--stabilisation-aggregation BUFFER] [--stage1-stall W,R,T] (the usage line lists the rest)
+//                         [--distance-aggregation BUFFER] [--stabilisation-aggregation BUFFER] [--limit-aggregation FRACTION]
+//                         [--stage1-stall W,R,T] (the usage line lists the rest)
 // After each run it prints where the time went: per solve, value evaluations, derivatives, Ipopt itself.
 #include <algorithm>
 #include <cstdio>
@@ -42,6 +43,7 @@ double row_screening = -1.0;        // --row-screening SLACK, stage 2 (-1: the p
 double stage1_row_screening = -1.0; // --stage1-row-screening SLACK
 double distance_aggregation = -1.0; // --distance-aggregation BUFFER (-1: the preset's; 0 = a row per pair and point)
 double stabilisation_aggregation = -1.0;  // --stabilisation-aggregation BUFFER, the stabilisation's rows
+double limit_aggregation = -1.0;  // --limit-aggregation FRACTION, the tracking block's limit rows (-1: the preset's)
 StallRule stage1_stall;             // --stage1-stall W,R,T|off (default off)
 
 Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian, int lbfgs_memory) {
@@ -60,6 +62,7 @@ Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOp
   if (stage1_row_screening >= 0) o.stage1_row_screening.slack = stage1_row_screening;
   if (distance_aggregation >= 0) o.approach.distance_aggregation = distance_aggregation;
   if (stabilisation_aggregation >= 0) o.stabilisation.distance_aggregation = stabilisation_aggregation;
+  if (limit_aggregation >= 0) o.approach.limit_aggregation = limit_aggregation;
   if (stage1_stall.enabled()) o.stage1_stall = stage1_stall;
   Stats st;
   for (int i = first_start; i < first_start + starts; ++i) {
@@ -158,6 +161,12 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "solve_bench: %s must be in [0, 1] m (0 = off), got %s\n", argv[i - 1], argv[i]);
         return 2;
       }
+    } else if (!std::strcmp(argv[i], "--limit-aggregation") && i + 1 < argc) {
+      limit_aggregation = std::atof(argv[++i]);
+      if (!(limit_aggregation >= 0 && limit_aggregation < 1)) {
+        std::fprintf(stderr, "solve_bench: --limit-aggregation must be in [0, 1) (0 = off), got %s\n", argv[i]);
+        return 2;
+      }
     } else if (!std::strcmp(argv[i], "--stage1-stall") && i + 1 < argc) {
       try {
         stage1_stall = StallRuleFromText(argv[++i]);
@@ -189,7 +198,7 @@ int main(int argc, char** argv) {
       }
       hessian = m == "dense" ? SolverOptions::Hessian::kDenseBfgs : SolverOptions::Hessian::kLimitedMemory;
     } else {
-      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I] [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK] [--distance-aggregation BUFFER] [--stabilisation-aggregation BUFFER] [--stage1-stall W,R,T]\n");
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I] [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK] [--distance-aggregation BUFFER] [--stabilisation-aggregation BUFFER] [--limit-aggregation FRACTION] [--stage1-stall W,R,T]\n");
       return 2;
     }
   }

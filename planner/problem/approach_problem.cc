@@ -85,6 +85,9 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
     for (int k = 0; k < K; ++k)
       for (int j = 0; j < n; ++j) speed_joint_.push_back(j);
   }
+  if (!(options_.limit_aggregation >= 0.0 && options_.limit_aggregation < 1.0))
+    throw std::invalid_argument("ApproachProblem: limit_aggregation must be in [0, 1) (a fraction of the half range), got " +
+                                std::to_string(options_.limit_aggregation));
   if (!(options_.distance_aggregation >= 0.0 && options_.distance_aggregation <= 1.0))
     throw std::invalid_argument("ApproachProblem: distance_aggregation must be in [0, 1] m, got " +
                                 std::to_string(options_.distance_aggregation));
@@ -299,15 +302,21 @@ void ApproachProblem::BuildRows() {
   joint_lower.array() += options_.tracking_limit_safety;
   joint_upper.array() -= options_.tracking_limit_safety;
   const Eigen::VectorXd speed = vmax.array() - options_.tracking_speed_safety;
+  tracking_position_lower_ = joint_lower;
+  tracking_position_upper_ = joint_upper;
+  tracking_speed_limit_ = speed;
+  tracking_acceleration_limit_ = scenario_.tolerances.joint_acceleration_limit - options_.tracking_acceleration_safety;
+  const bool aggregate_limits = options_.limit_aggregation > 0.0;
+  const int step_limits = aggregate_limits ? 0 : n;
   const int step_distances = aggregate ? 0 : static_cast<int>(tracking_pairs_.size());
   Eigen::VectorXd distance_lower(step_distances);
   for (int i = 0; i < step_distances; ++i)
     distance_lower(i) = scenario_.pairs[tracking_pairs_[i]].margin + options_.distance_safety;
   for (int k = 0; k < options_.tracking_steps; ++k) {
     const std::string at = "[tracking step " + std::to_string(k + 1) + "]";
-    AddBlock(RowKind::kTrackingPosition, joint_lower, joint_upper,
+    AddBlock(RowKind::kTrackingPosition, joint_lower.head(step_limits), joint_upper.head(step_limits),
             [at](int j) { return "tracking_joint_position" + at + "[joint " + std::to_string(j + 1) + "]"; });
-    AddBlock(RowKind::kTrackingSpeed, -speed, speed,
+    AddBlock(RowKind::kTrackingSpeed, -speed.head(step_limits), speed.head(step_limits),
             [at](int j) { return "tracking_joint_speed" + at + "[joint " + std::to_string(j + 1) + "]"; });
     AddBlock(RowKind::kTrackingDistance, distance_lower, constant(step_distances, INFINITY),
             [this, at, pair_name](int i) { return "tracking_signed_distance" + at + pair_name(tracking_pairs_[i]); });
@@ -331,8 +340,8 @@ void ApproachProblem::BuildRows() {
             [](int) { return std::string("grasp_base_rotation"); });
   }
   {
-    const double a_max = scenario_.tolerances.joint_acceleration_limit - options_.tracking_acceleration_safety;
-    const int count = n_acceleration_steps_ * n;
+    const double a_max = tracking_acceleration_limit_;
+    const int count = aggregate_limits ? 0 : n_acceleration_steps_ * n;
     AddBlock(RowKind::kTrackingAcceleration, constant(count, -a_max), constant(count, a_max), [n](int a) {
       return "tracking_joint_acceleration[tracking step " + std::to_string(a / n + 1) + "][joint " +
              std::to_string(a % n + 1) + "]";
@@ -342,6 +351,13 @@ void ApproachProblem::BuildRows() {
     const int count = aggregate ? static_cast<int>(tracking_pairs_.size()) : 0;
     AddBlock(RowKind::kTrackingDistanceAggregate, constant(count, -INFINITY), constant(count, 1.0),
             [this, pair_name](int i) { return "tracking_signed_distance_aggregate" + pair_name(tracking_pairs_[i]); });
+  }
+  {
+    const int count = aggregate_limits ? (n_acceleration_steps_ > 0 ? 3 : 2) * n : 0;
+    AddBlock(RowKind::kTrackingLimitAggregate, constant(count, -INFINITY), constant(count, 1.0), [n](int i) {
+      static const char* kinds[] = {"position", "speed", "acceleration"};
+      return std::string("tracking_joint_") + kinds[i / n] + "_aggregate[joint " + std::to_string(i % n + 1) + "]";
+    });
   }
 }
 
@@ -661,6 +677,14 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     accelerations.reserve(n_acceleration_steps_ * n);
     const RowBlock& aggregate_rows = Block(RowKind::kTrackingDistanceAggregate);
     std::vector<T> tracking_aggregates(aggregate_rows.count, Lift<T>(0.0, nd));
+    // limit_aggregation: per joint, the terms of its positions, speeds and accelerations.
+    const RowBlock& limit_rows = Block(RowKind::kTrackingLimitAggregate);
+    std::vector<T> limit_aggregates(limit_rows.count, Lift<T>(0.0, nd));
+    auto AddLimitTerm = [&](const T& v, double lo, double hi, T* aggregate) {
+      const double buffer = options_.limit_aggregation * 0.5 * (hi - lo);
+      if (problem_internal::InLimitBuffer(ValueOf(v), lo, hi, buffer))
+        *aggregate += problem_internal::LimitAggregationTerm(v, lo, hi, buffer);
+    };
     for (int k = 0; k < options_.tracking_steps; ++k) {
       const double t = tf + k * h;
       const State k2 = f(t + 0.5 * h, State(y + T(0.5 * h) * k1));
@@ -671,10 +695,17 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
       const VecX<T> q = y.head(n);
       k1 = f(t_next, y);
       const VecX<T> qd = k1.head(n);
-      const int position_row = Block(RowKind::kTrackingPosition, k).offset;
-      const int speed_row = Block(RowKind::kTrackingSpeed, k).offset;
-      for (int j = 0; j < n; ++j) Store(q(j), position_row + j, out);
-      for (int j = 0; j < n; ++j) Store(qd(j), speed_row + j, out);
+      if (limit_aggregates.empty()) {
+        const int position_row = Block(RowKind::kTrackingPosition, k).offset;
+        const int speed_row = Block(RowKind::kTrackingSpeed, k).offset;
+        for (int j = 0; j < n; ++j) Store(q(j), position_row + j, out);
+        for (int j = 0; j < n; ++j) Store(qd(j), speed_row + j, out);
+      } else {
+        for (int j = 0; j < n; ++j) {
+          AddLimitTerm(q(j), tracking_position_lower_(j), tracking_position_upper_(j), &limit_aggregates[j]);
+          AddLimitTerm(qd(j), -tracking_speed_limit_(j), tracking_speed_limit_(j), &limit_aggregates[n + j]);
+        }
+      }
       // TrackingJointRates left data.X_O at this state: distances and their gradients from it.
       for (int b = 0; b < robot.num_bodies(); ++b)
         X_O_bodies[b] = Posed(data.X_O[b].R.unaryExpr([](const T& v) { return ValueOf(v); }),
@@ -711,7 +742,13 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
       // grasp rows' tool pose must not see (with few steps the last step end is inside the blend).
       if (k < n_acceleration_steps_) {
         const State ahead = f(t_next + kAccelerationDt, State(y + T(kAccelerationDt) * k1));
-        for (int j = 0; j < n; ++j) accelerations.push_back(T((ahead(j) - k1(j)) / T(kAccelerationDt)));
+        for (int j = 0; j < n; ++j) {
+          const T a = (ahead(j) - k1(j)) / T(kAccelerationDt);
+          if (limit_aggregates.empty())
+            accelerations.push_back(a);
+          else
+            AddLimitTerm(a, -tracking_acceleration_limit_, tracking_acceleration_limit_, &limit_aggregates[2 * n + j]);
+        }
       }
     }
     row = Block(RowKind::kTrackingAcceleration).offset;
@@ -720,6 +757,9 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     row = aggregate_rows.offset;
     for (const T& g : tracking_aggregates) Store(g, row++, out);
     assert(row == aggregate_rows.end());
+    row = limit_rows.offset;
+    for (const T& g : limit_aggregates) Store(g, row++, out);
+    assert(row == limit_rows.end());
   }
 
   // Gamma_energy = integral of (tau . theta_dot)^2, Gauss-Legendre per knot span (smooth inside). The

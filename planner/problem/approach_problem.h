@@ -17,7 +17,8 @@
 // signed distances of every pair but the grasp contact, then the grasp pose error at the end of
 // tracking (position, closing axis), the extension's joints, the base attitude at the grasp, the joint
 // accelerations at the step ends inside the blend from rest, and (aggregated) one distance row per
-// tracking pair.
+// tracking pair, and (limit_aggregation) one row per joint for its positions, speeds and accelerations
+// instead of their per-step rows.
 #pragma once
 
 #include <functional>
@@ -83,6 +84,12 @@ struct ApproachOptions {
   /// 5 cm: over the paper-demo region (docs/benchmarks.md, session 10) it made Ipopt's iterations
   /// about 7x cheaper (1,170 -> 77 distance rows) for as many feasible starts (168 of 640 against 170).
   double distance_aggregation = 0.05;
+  /// > 0: the tracking block's joint positions, speeds and accelerations enter as one row per joint and
+  /// kind over the tracking steps (3 x 7 rows) instead of one per step and joint (168 with the
+  /// defaults): G = sum over the steps of max(0, (v - (hi - b)) / b)^2 + max(0, ((lo + b) - v) / b)^2
+  /// <= 1, with b this fraction of the row's half range ((hi - lo) / 2). Each step's value keeps its
+  /// bounds exactly, as the aggregated distances do; 0 = one row per step and joint.
+  double limit_aggregation = 0.0;
   /// Scales Gamma_energy [W^2 s] into the objective so that it is O(1) for typical motions.
   double cost_scale = 1.0;
   /// Phase 0 (planner/problem/servicer_maneuver.h): true makes the mating point (x, z in O) two NLP
@@ -157,6 +164,7 @@ class ApproachProblem : public NlpProblem {
     kGraspBaseRotation,     ///< base attitude at the grasp
     kTrackingAcceleration,  ///< joint accelerations at the step ends inside the blend from rest
     kTrackingDistanceAggregate,  ///< aggregated: one per tracking pair
+    kTrackingLimitAggregate,     ///< limit_aggregation: per joint, its positions, then speeds, then accelerations
   };
   /// Consecutive rows of one kind: made once by the constructor, and the one source of the rows'
   /// offsets, bounds and names for ConstraintBounds, ConstraintName and the evaluation.
@@ -197,6 +205,9 @@ class ApproachProblem : public NlpProblem {
   std::vector<double> quad_times_, quad_weights_;
   int n_joints_ = 0;
   int n_acceleration_steps_ = 0;           ///< tracking step ends whose accelerations are rows
+  /// The tracking block's per-step bounds (BuildRows): joint positions, speeds, accelerations.
+  Eigen::VectorXd tracking_position_lower_, tracking_position_upper_, tracking_speed_limit_;
+  double tracking_acceleration_limit_ = 0.0;
   std::vector<RowBlock> row_blocks_;       ///< in row order (BuildRows)
   int num_constraints_ = 0, tracking_row_begin_ = 0;
   std::unique_ptr<ServicerManeuverDistances> servicer_distances_;

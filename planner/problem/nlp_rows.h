@@ -57,4 +57,17 @@ T AggregationTerm(const T& distance, double lb, double buffer) {
   return excess * excess;
 }
 
+/// Aggregated limit rows (docs/numerics.md): a value v with bounds [lo, hi] adds
+/// max(0, (v - (hi - b)) / b)^2 + max(0, ((lo + b) - v) / b)^2 to its row, b the buffer; as for the
+/// distances, each term stays <= 1 exactly when v stays within its bounds, and only values within b of
+/// a bound have a term (and need their derivatives).
+inline bool InLimitBuffer(double v, double lo, double hi, double buffer) { return v > hi - buffer || v < lo + buffer; }
+/// The term of a value inside the buffer (InLimitBuffer), with its derivatives.
+template <typename T>
+T LimitAggregationTerm(const T& v, double lo, double hi, double buffer) {
+  const double value = ValueOf(v);
+  const T excess = value > hi - buffer ? T((v - T(hi - buffer)) / T(buffer)) : T((T(lo + buffer) - v) / T(buffer));
+  return excess * excess;
+}
+
 }  // namespace spingrasp::problem_internal

@@ -294,6 +294,74 @@ TEST(ApproachDistanceAggregationTest, RowsAreTheSumsOfThePerPointRows) {
   EXPECT_EQ(others_a, others_b) << "every other row is unchanged";
 }
 
+// Aggregated tracking limits (ApproachOptions::limit_aggregation): derivatives against central
+// differences (a buffer of 90% of the half range, so that most values have terms), and every
+// aggregated row against the sum formed here from the per-step rows of the same problem without
+// aggregation; every other row unchanged.
+TEST(ApproachLimitAggregationTest, ExactDerivativesMatchCentralDifferences) {
+  ApproachOptions options;
+  options.limit_aggregation = 0.9;
+  ApproachProblem problem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), options);
+  ExpectDerivativesMatchCentralDifferences(problem, TestPoint(problem, 3, true));
+}
+
+TEST(ApproachLimitAggregationTest, RowsAreTheSumsOfThePerStepRows) {
+  const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
+  ApproachOptions per_step, aggregated;
+  const double fraction = 0.5;
+  aggregated.limit_aggregation = fraction;
+  ApproachProblem a(Reference(), task, per_step), b(Reference(), task, aggregated);
+  const int n = Reference().robot.num_joints(), steps = per_step.tracking_steps, blend_steps = 4;
+  ASSERT_EQ(a.num_constraints() - b.num_constraints(), 2 * steps * n + blend_steps * n - 3 * n);
+  const Eigen::VectorXd x = TestPoint(a, 4, true);
+  NlpEvaluation ea, eb;
+  ASSERT_TRUE(a.Evaluate(x, false, &ea));
+  ASSERT_TRUE(b.Evaluate(x, false, &eb));
+  Eigen::VectorXd al, au, bl, bu;
+  a.ConstraintBounds(&al, &au);
+  b.ConstraintBounds(&bl, &bu);
+  // "tracking_joint_speed[tracking step k][joint j]" -> "tracking_joint_speed_aggregate[joint j]".
+  std::map<std::string, double> expected;
+  std::map<std::string, int> terms;
+  std::map<std::string, double> others_a, others_b;
+  int in_buffer = 0;
+  for (int i = 0; i < a.num_constraints(); ++i) {
+    const std::string name = a.ConstraintName(i);
+    std::string key;
+    for (const char* kind : {"position", "speed", "acceleration"}) {
+      const std::string prefix = std::string("tracking_joint_") + kind + "[tracking step ";
+      if (name.rfind(prefix, 0) == 0)
+        key = std::string("tracking_joint_") + kind + "_aggregate" + name.substr(name.find(']') + 1);
+    }
+    if (key.empty()) {
+      others_a[name] = ea.g(i);
+      continue;
+    }
+    const double lo = al(i), hi = au(i), b_i = fraction * 0.5 * (hi - lo), v = ea.g(i);
+    const double excess = std::max({0.0, (v - (hi - b_i)) / b_i, ((lo + b_i) - v) / b_i});
+    in_buffer += excess > 0 ? 1 : 0;
+    expected[key] += excess * excess;
+    terms[key] += 1;
+  }
+  int aggregates = 0;
+  for (int i = 0; i < b.num_constraints(); ++i) {
+    const std::string name = b.ConstraintName(i);
+    if (!expected.count(name)) {
+      others_b[name] = eb.g(i);
+      continue;
+    }
+    ++aggregates;
+    EXPECT_NEAR(eb.g(i), expected[name], 1e-12 * (1 + expected[name])) << name;
+    EXPECT_EQ(bu(i), 1.0) << name;
+    EXPECT_EQ(bl(i), -INFINITY) << name;
+  }
+  EXPECT_EQ(aggregates, 3 * n);
+  EXPECT_EQ(terms["tracking_joint_position_aggregate[joint 1]"], steps);
+  EXPECT_EQ(terms["tracking_joint_acceleration_aggregate[joint 7]"], blend_steps);
+  EXPECT_GT(in_buffer, 0) << "no value within the buffer: the comparison would be vacuous";
+  EXPECT_EQ(others_a, others_b) << "every other row is unchanged";
+}
+
 TEST(ApproachProblemTest, InitialTrackingRateRowsOnlyWithoutTheTrackingBlock) {
   ApproachOptions stage1;
   stage1.constrain_tracking = false;
@@ -329,6 +397,16 @@ TEST(ApproachProblemTest, BadInputIsRejected) {
     options.distance_aggregation = buffer;
     EXPECT_THROW(ApproachProblem(Reference(), GraspTask::FromDegrees(30, 0, 0, 4), options), std::invalid_argument)
         << buffer;
+  }
+  for (double fraction : {-0.1, 1.0, static_cast<double>(NAN)}) {
+    ApproachOptions options;
+    options.limit_aggregation = fraction;
+    try {
+      ApproachProblem(Reference(), GraspTask::FromDegrees(30, 0, 0, 4), options);
+      ADD_FAILURE() << "limit_aggregation " << fraction << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("limit_aggregation"), std::string::npos) << e.what();
+    }
   }
 }
 
