@@ -14,6 +14,7 @@
 //                             [--stage1-stall W,R,T|off (StallRule for stage 1; default off, the search's)]
 //                             [--best-feasible on|off (SearchOptions::use_best_feasible; default on)]
 //                             [--limit-aggregation F (ApproachOptions::limit_aggregation; default the search's)]
+//                             [--stage2-max-iterations N (SearchOptions::stage2_max_iterations; default the solver's)]
 // (the default scenario path is relative: run from the repository root, or pass --scenario)
 //   build/bin/region_scan summary FILE [FILE ...]
 //
@@ -165,6 +166,7 @@ int Run(int argc, char** argv) {
   int tracking_steps = 0;   // 0: the search's default
   double distance_aggregation = -1;  // < 0: the search's default
   double limit_aggregation = -1;     // < 0: the search's default
+  int stage2_max_iterations = 0;     // 0: the search's default (the solver's limit)
   StallRule stage1_stall;            // --stage1-stall (off: the search's default)
   bool best_feasible = SearchOptions().use_best_feasible;  // --best-feasible on|off
   std::vector<Key> points;  // --points: these keys instead of the grid product
@@ -197,6 +199,7 @@ int Run(int argc, char** argv) {
       if (b.size() != 1 || b[0] < 0 || b[0] > 1) Die("--distance-aggregation takes one buffer in [0, 1] m");
       distance_aggregation = b[0];
     }
+    else if (a == "--stage2-max-iterations") stage2_max_iterations = PositiveInt(a, value());
     else if (a == "--limit-aggregation") {
       const std::vector<double> f = Numbers(a, value());
       if (f.size() != 1 || f[0] < 0 || f[0] >= 1) Die("--limit-aggregation takes one fraction in [0, 1)");
@@ -238,6 +241,7 @@ int Run(int argc, char** argv) {
   if (tracking_steps > 0) options.approach.tracking_steps = tracking_steps;
   if (distance_aggregation >= 0) options.approach.distance_aggregation = distance_aggregation;
   if (limit_aggregation >= 0) options.approach.limit_aggregation = limit_aggregation;
+  if (stage2_max_iterations > 0) options.stage2_max_iterations = stage2_max_iterations;
   if (stage1_stall.enabled()) options.stage1_stall = stage1_stall;
   options.use_best_feasible = best_feasible;
   std::string why;

@@ -82,6 +82,10 @@ bool SearchOptions::IsValid(std::string* why) const {
     if (why) *why = "first_start must be >= 0, got " + std::to_string(first_start);
     return false;
   }
+  if (stage2_max_iterations < 0) {
+    if (why) *why = "stage2_max_iterations must be >= 0 (0: solver.max_iterations), got " + std::to_string(stage2_max_iterations);
+    return false;
+  }
   if (!(stage1_tolerance > 0) || !(stage1_tolerance <= 1)) {
     if (why) *why = "stage1_tolerance must be in (0, 1], got " + std::to_string(stage1_tolerance);
     return false;
@@ -190,7 +194,9 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int draw,
     from_stage1.x = stage1_best_feasible ? solve.best_feasible->x : solve.solution.x;
     out.stage1_tracking_violation = TrackingBlockViolation(problem, from_stage1.x);
     const SolveResult stage1_result = solve;
-    solve = solve_nlp(problem, from_stage1, options.solver, options.row_screening);
+    SolverOptions stage2_solver = options.solver;
+    if (options.stage2_max_iterations > 0) stage2_solver.max_iterations = options.stage2_max_iterations;
+    solve = solve_nlp(problem, from_stage1, stage2_solver, options.row_screening);
     Record(solve, &profile->stage2);
     iterations += solve.iterations;
     solve.message = "stage 1 " + stage1_result.message + (stage1_best_feasible ? " (its best feasible point)" : "") +

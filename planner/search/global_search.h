@@ -76,6 +76,9 @@ struct SearchOptions {
   /// validator is the gate, as for a stabilisation stopped at its limit). false = only converged
   /// solves (and stage1_handoff_violation) count, as before session 12.
   bool use_best_feasible = true;
+  /// Iteration limit of stage 2 (the approach with the tracking block); 0 = solver.max_iterations, as
+  /// stage 1. With use_best_feasible a stage 2 stopped here is still validated at its best feasible point.
+  int stage2_max_iterations = 0;
   /// Stops a stage 1 that has stalled (StallRule) instead of letting it run to its iteration limit;
   /// stage 2 and the stabilisation keep solver.stall. Off here; TableOptions (protocol) carries a
   /// table's setting.

@@ -156,6 +156,23 @@ TEST(GlobalSearchTest, AStageTwoStoppedAtItsLimitIsValidatedAtItsBestFeasiblePoi
                      << " left a feasible point: the case this test is about did not occur";
 }
 
+// stage2_max_iterations limits stage 2 alone: stage 1 runs as before.
+TEST(GlobalSearchTest, StageTwoIterationLimitLeavesStageOneAlone) {
+  const GraspTask task = GraspTask::FromDegrees(30, 0, 45, 4);
+  const StartOutcome plain = RunStart(Reference(), task, testing::kKnownFeasibleStart, SearchOptions());
+  ASSERT_GT(plain.iterations_approach - plain.iterations_stage1, 3) << plain.solver_report;
+  SearchOptions options;
+  options.stage2_max_iterations = 3;
+  const StartOutcome capped = RunStart(Reference(), task, testing::kKnownFeasibleStart, options);
+  EXPECT_EQ(capped.iterations_stage1, plain.iterations_stage1);
+  EXPECT_EQ(capped.iterations_approach - capped.iterations_stage1, 3) << capped.solver_report;
+  EXPECT_EQ(capped.approach_status, SolveStatus::kIterationLimit);
+  options.stage2_max_iterations = -1;
+  std::string why;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("stage2_max_iterations"), std::string::npos) << why;
+}
+
 // A stage 1 stopped at its iteration limit hands its point to stage 2 only within the hand-off violation.
 TEST(GlobalSearchTest, StageOneAtItsLimitHandsOverOnlyWhenFeasibleEnough) {
   SearchOptions options;
