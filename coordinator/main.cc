@@ -44,7 +44,7 @@ int Run(int argc, char** argv) {
   CoordinatorOptions o;
   app.add_option("--db", o.db_path, "SQLite database (created with its folder if missing)")->capture_default_str();
   app.add_option("--scenario", o.scenario_path, "scenario YAML (names its URDF)")->capture_default_str();
-  app.add_option("--grid", o.grid_path, "grid file: grids/paper-demo (64 points), grids/full-560, grids/tiny")
+  app.add_option("--grid", o.grid_path, "grid file: grids/paper-demo (64 points), grids/full-560, grids/protocol-dense (320, the online protocol's region), grids/tiny")
       ->capture_default_str();
   app.add_option("--table", o.table_name,
                  "table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp|-mpf]); an existing "

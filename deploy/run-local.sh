@@ -32,7 +32,7 @@ Usage: deploy/run-local.sh [options]
 Builds a look-up table with a coordinator and local workers over DDS on loopback.
 
   --workers N          worker processes (default: nproc = $(nproc))
-  --grid FILE          grid file (default: grids/paper-demo, 64 points; grids/full-560, grids/tiny)
+  --grid FILE          grid file (default: grids/paper-demo, 64 points; grids/full-560, grids/protocol-dense, grids/tiny)
   --starts N           random starts per grid point (default: $starts; the paper: 100)
   --max-iterations N   solver iterations per start (default: $max_iterations; 0 = the table-generation preset)
   --seed N             table seed (default: $seed)

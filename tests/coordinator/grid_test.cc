@@ -58,6 +58,21 @@ TEST(GridTest, Full560IsThirtyFiveCartesianPointsTimesPhi3TimesSpin) {
   ExpectDistinctKeysAndIds(points);
 }
 
+// The online protocol draws phi1 in [30, 60], phi2 and phi3 in [0, 45], spin in [-4, 4]: the dense grid
+// spans exactly that box, so that no draw is more than half a step from a grid point.
+TEST(GridTest, ProtocolDenseSpansTheProtocolsDrawRegionAtItsSteps) {
+  const Grid grid = LoadGrid(Grids("protocol-dense"));
+  std::set<std::pair<double, double>> expected;
+  for (int phi1 = 30; phi1 <= 60; phi1 += 10)
+    for (int phi2 = 0; phi2 <= 45; phi2 += 15) expected.emplace(phi1, phi2);
+  EXPECT_EQ(Cartesian(grid), expected);
+  EXPECT_EQ(grid.phi3_deg, (std::vector<double>{0, 15, 30, 45}));
+  EXPECT_EQ(grid.spin_deg_s, (std::vector<double>{-4, -2, 0, 2, 4}));
+  const auto points = grid.Points();
+  EXPECT_EQ(points.size(), 320u);
+  ExpectDistinctKeysAndIds(points);
+}
+
 TEST(GridTest, TinyHasTwoToFourPointsInsideThePaperDemo) {
   const Grid tiny = LoadGrid(Grids("tiny"));
   const auto points = tiny.Points();
