@@ -302,6 +302,19 @@ TEST(PlanOnline, CandidatesAreTriedInTurnUntilOneValidates) {
   EXPECT_TRUE(res.trajectory.samples.empty());
 }
 
+// The plan re-checked from outside: the validator and the independent route (not the code that
+// accepted it).
+void ExpectIndependentlyFeasible(const Scenario& s, const OnlinePlanResult& res) {
+  ManeuverParameters params;
+  params.task = res.task;
+  params.p1 = res.p1;
+  params.p3 = res.p3;
+  const ValidationReport check = ValidateTrajectory(s, SimulateManeuver(s, params));
+  EXPECT_TRUE(check.feasible && check.stabilisation_checked && check.stabilisation_ok) << check.BriefReport();
+  const IndependentReport independent = IndependentCheck(s, params);
+  EXPECT_TRUE(independent.feasible && independent.stabilisation_checked) << independent.BriefReport();
+}
+
 // From a real entry (the known feasible start of (30, 0, 45, +4), tests/support) to a query
 // near it: with a quick stabilisation round of q iterations the first round runs at most q, a second
 // round runs only when the first round's plan failed validation (forced with a p3 1 rad off), and
@@ -350,44 +363,36 @@ TEST(PlanOnline, QuickStabilisationRoundIsResumedOnlyIfItsPlanFailsValidation) {
                 }()
                     .c_str(),
                 res.BriefReport().c_str());
-    ManeuverParameters params;
-    params.task = res.task;
-    params.p1 = res.p1;
-    params.p3 = res.p3;
-    const ValidationReport check = ValidateTrajectory(s, SimulateManeuver(s, params));
-    EXPECT_TRUE(check.feasible && check.stabilisation_checked && check.stabilisation_ok) << check.BriefReport();
     // And by the independent route (not the code that accepted the plan).
-    const IndependentReport independent = IndependentCheck(s, params);
-    EXPECT_TRUE(independent.feasible && independent.stabilisation_checked) << independent.BriefReport();
+    ExpectIndependentlyFeasible(s, res);
   }
-}
-
-// The plan's p1 re-checked from outside: the validator and the independent route.
-void ExpectIndependentlyFeasible(const Scenario& s, const OnlinePlanResult& res) {
-  ManeuverParameters params;
-  params.task = res.task;
-  params.p1 = res.p1;
-  params.p3 = res.p3;
-  const ValidationReport check = ValidateTrajectory(s, SimulateManeuver(s, params));
-  EXPECT_TRUE(check.feasible && check.stabilisation_checked && check.stabilisation_ok) << check.BriefReport();
-  const IndependentReport independent = IndependentCheck(s, params);
-  EXPECT_TRUE(independent.feasible && independent.stabilisation_checked) << independent.BriefReport();
 }
 
 // From the real entry to a query near it, with the approach solve's iteration budget cut below what
 // it takes to converge, largest first: a solve stopped at its limit after it evaluated a feasible
 // point has that point validated (OnlineOptions::use_best_feasible), and with the option off the same
 // candidate fails. The case must occur.
+// The real entry (RealStart) at its grid point.
+TableEntry RealEntry() {
+  TableEntry e = EntryAt(30, 0, 45, 4);
+  e.p1 = RealStart().p1;
+  e.p3 = RealStart().p3;
+  return e;
+}
+
+// Paper mode with a budget that never decides (these are not timing tests).
+OnlineOptions UntimedPaper() {
+  OnlineOptions o = OnlineOptions::Paper();
+  o.time_budget_s = 300.0;
+  return o;
+}
+
 TEST(PlanOnline, AnApproachStoppedAtItsLimitIsValidatedAtItsBestFeasiblePoint) {
   const Scenario& s = Reference();
-  const StartOutcome& start = RealStart();
-  ASSERT_TRUE(start.feasible) << start.solver_report;
-  TableEntry e = EntryAt(30, 0, 45, 4);
-  e.p1 = start.p1;
-  e.p3 = start.p3;
+  ASSERT_TRUE(RealStart().feasible) << RealStart().solver_report;
+  const TableEntry e = RealEntry();
   const OnlineRequest query = OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 47, 3.5});
-  OnlineOptions o = OnlineOptions::Paper();
-  o.time_budget_s = 300.0;  // not a timing test
+  OnlineOptions o = UntimedPaper();
   const OnlinePlanResult full = PlanOnline(s, {e}, query, o);
   ASSERT_EQ(full.status, OnlineStatus::kSuccess) << full.BriefReport();
   ASSERT_TRUE(Converged(full.attempts[0].solve_status)) << full.attempts[0].report;
@@ -414,14 +419,10 @@ TEST(PlanOnline, AnApproachStoppedAtItsLimitIsValidatedAtItsBestFeasiblePoint) {
 // the solve that converges, with status acceptable; the plan passes the checks from outside.
 TEST(PlanOnline, StopAtFeasibleEndsTheApproachSolveNoLaterAndThePlanValidates) {
   const Scenario& s = Reference();
-  const StartOutcome& start = RealStart();
-  ASSERT_TRUE(start.feasible) << start.solver_report;
-  TableEntry e = EntryAt(30, 0, 45, 4);
-  e.p1 = start.p1;
-  e.p3 = start.p3;
+  ASSERT_TRUE(RealStart().feasible) << RealStart().solver_report;
+  const TableEntry e = RealEntry();
   const OnlineRequest query = OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 52, 3.5});
-  OnlineOptions o = OnlineOptions::Paper();
-  o.time_budget_s = 300.0;
+  OnlineOptions o = UntimedPaper();
   const OnlinePlanResult full = PlanOnline(s, {e}, query, o);
   o.solver.stop_at_feasible = true;
   const OnlinePlanResult early = PlanOnline(s, {e}, query, o);

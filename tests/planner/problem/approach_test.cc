@@ -231,14 +231,31 @@ TEST(ApproachProblemTest, AccelerationRowsLeaveTheOtherTrackingRowsUnchanged) {
   }
 }
 
+// Two problems of one task (per-row and aggregated) evaluated at the same x, with their bounds.
+struct BothAt {
+  BothAt(ApproachProblem& a, ApproachProblem& b, const Eigen::VectorXd& x) {
+    EXPECT_TRUE(a.Evaluate(x, false, &ea));
+    EXPECT_TRUE(b.Evaluate(x, false, &eb));
+    a.ConstraintBounds(&al, &au);
+    b.ConstraintBounds(&bl, &bu);
+  }
+  NlpEvaluation ea, eb;
+  Eigen::VectorXd al, au, bl, bu;
+};
+
 // Aggregated distance rows (ApproachOptions::distance_aggregation): derivatives against central
 // differences (a 1 m buffer, so that most pairs have terms), and every aggregated row against the sum
 // formed here from the per-point rows of the same problem without aggregation; all other rows equal.
+// The derivative check at a projected point of (30, 0, 45, +4) with these options.
+void ExpectDerivativesMatchCentralDifferencesWith(const ApproachOptions& options) {
+  ApproachProblem problem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), options);
+  ExpectDerivativesMatchCentralDifferences(problem, TestPoint(problem, 3, true));
+}
+
 TEST(ApproachDistanceAggregationTest, ExactDerivativesMatchCentralDifferences) {
   ApproachOptions options;
   options.distance_aggregation = 1.0;
-  ApproachProblem problem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), options);
-  ExpectDerivativesMatchCentralDifferences(problem, TestPoint(problem, 3, true));
+  ExpectDerivativesMatchCentralDifferencesWith(options);
 }
 
 TEST(ApproachDistanceAggregationTest, RowsAreTheSumsOfThePerPointRows) {
@@ -251,13 +268,9 @@ TEST(ApproachDistanceAggregationTest, RowsAreTheSumsOfThePerPointRows) {
   const int via = static_cast<int>(a.via_times().size()), steps = per_point.tracking_steps;
   const int tracking_pairs = pairs - 1;  // all but the grasp contact
   ASSERT_EQ(a.num_constraints() - b.num_constraints(), (via - 1) * pairs + (steps - 1) * tracking_pairs);
-  const Eigen::VectorXd x = TestPoint(a, 4, true);
-  NlpEvaluation ea, eb;
-  ASSERT_TRUE(a.Evaluate(x, false, &ea));
-  ASSERT_TRUE(b.Evaluate(x, false, &eb));
-  Eigen::VectorXd al, au, bl, bu;
-  a.ConstraintBounds(&al, &au);
-  b.ConstraintBounds(&bl, &bu);
+  const BothAt both(a, b, TestPoint(a, 4, true));
+  const NlpEvaluation &ea = both.ea, &eb = both.eb;
+  const Eigen::VectorXd &al = both.al, &bu = both.bu, &bl = both.bl;
   // Sum the per-point rows by name: "signed_distance[via k](A, B)" -> "signed_distance_aggregate(A, B)".
   std::map<std::string, double> expected;
   std::map<std::string, int> terms_seen;
@@ -301,8 +314,7 @@ TEST(ApproachDistanceAggregationTest, RowsAreTheSumsOfThePerPointRows) {
 TEST(ApproachLimitAggregationTest, ExactDerivativesMatchCentralDifferences) {
   ApproachOptions options;
   options.limit_aggregation = 0.9;
-  ApproachProblem problem(Reference(), GraspTask::FromDegrees(30, 0, 45, 4), options);
-  ExpectDerivativesMatchCentralDifferences(problem, TestPoint(problem, 3, true));
+  ExpectDerivativesMatchCentralDifferencesWith(options);
 }
 
 TEST(ApproachLimitAggregationTest, RowsAreTheSumsOfThePerStepRows) {
@@ -313,13 +325,9 @@ TEST(ApproachLimitAggregationTest, RowsAreTheSumsOfThePerStepRows) {
   ApproachProblem a(Reference(), task, per_step), b(Reference(), task, aggregated);
   const int n = Reference().robot.num_joints(), steps = per_step.tracking_steps, blend_steps = 4;
   ASSERT_EQ(a.num_constraints() - b.num_constraints(), 2 * steps * n + blend_steps * n - 3 * n);
-  const Eigen::VectorXd x = TestPoint(a, 4, true);
-  NlpEvaluation ea, eb;
-  ASSERT_TRUE(a.Evaluate(x, false, &ea));
-  ASSERT_TRUE(b.Evaluate(x, false, &eb));
-  Eigen::VectorXd al, au, bl, bu;
-  a.ConstraintBounds(&al, &au);
-  b.ConstraintBounds(&bl, &bu);
+  const BothAt both(a, b, TestPoint(a, 4, true));
+  const NlpEvaluation &ea = both.ea, &eb = both.eb;
+  const Eigen::VectorXd &al = both.al, &au = both.au, &bu = both.bu, &bl = both.bl;
   // "tracking_joint_speed[tracking step k][joint j]" -> "tracking_joint_speed_aggregate[joint j]".
   std::map<std::string, double> expected;
   std::map<std::string, int> terms;
