@@ -358,6 +358,7 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
       const StabilisationStart stabilisation_start =
           MakeStabilisationStart(scenario, problem.target_motion(), trajectory.theta_grasp, trajectory.theta_dot_grasp,
                                  trajectory.base_grasp, trajectory.theta_2plus);
+      const ManeuverTrajectory approach_and_tracking = trajectory;
       // The entry's p3 when it fits the layout (a table built with other options may not), else
       // SolveStabilisation's own guess. Round 1 stops after quick_stabilisation_iterations; the
       // validator, not optimality, decides (as in the global search), so round 2 (the solve resumed from
@@ -392,7 +393,10 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
                           TimedReport(stabilisation.solve);
         const auto t_revalidate = Clock::now();
         params.p3 = stabilisation.p3;
-        trajectory = SimulateManeuver(scenario, params, options.simulation);
+        // The approach and tracking, validated above, are not simulated again: only the stabilisation
+        // is appended, and the whole manoeuvre validated.
+        trajectory = approach_and_tracking;
+        AppendStabilisation(scenario, params, options.simulation, &trajectory);
         report = ValidateTrajectory(scenario, trajectory, options.validation);
         // A validated p3 counts even if its solve was stopped (iteration limit, deadline) before it
         // was optimal.

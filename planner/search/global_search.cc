@@ -242,7 +242,7 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int draw,
       out.solver_report += "; stabilisation " + stabilisation.solve.BriefReport();
       params.p3 = stabilisation.p3;
       t_validation = Clock::now();
-      traj = SimulateManeuver(scenario, params, options.simulation);
+      AppendStabilisation(scenario, params, options.simulation, &traj);  // approach and tracking as validated
       report = ValidateTrajectory(scenario, traj);
       profile->validation_s += SecondsSince(t_validation);
       // The dense validator is the gate, not the optimizer's certificate: a stabilisation stopped at

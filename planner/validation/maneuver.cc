@@ -114,12 +114,19 @@ ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverPara
     const Vector6d V_B = BaseTwistFromMomentum(data, s.qd, Vector6d::Zero());
     s.tau = FloatingBaseInverseDynamics(robot, data, s.q, V_B, s.qd, qdd).tau;
   }
-  if (params.p3.size() == 0) return out;
+  if (params.p3.size() > 0) AppendStabilisation(scenario, params, options, &out);
+  return out;
+}
 
+void AppendStabilisation(const Scenario& scenario, const ManeuverParameters& params, const SimulationOptions& options,
+                         ManeuverTrajectory* trajectory) {
+  ManeuverTrajectory& out = *trajectory;
+  if (out.theta_grasp.size() == 0 || out.samples.empty() || out.samples.back().phase != Phase::kTracking)
+    throw std::invalid_argument("AppendStabilisation: the trajectory must end with its tracking phase");
+  const TargetMotion target = MakeTargetMotion(scenario, params.task);
   // Stabilisation: the Target held as a payload from the grasp on (planner/problem/stabilisation_phase.h).
-  const StabilisationStart start = MakeStabilisationStart(scenario, target, tracking.theta_grasp,
-                                                          tracking.theta_dot_grasp, tracking.base_grasp,
-                                                          tracking.theta_2plus);
+  const StabilisationStart start = MakeStabilisationStart(scenario, target, out.theta_grasp, out.theta_dot_grasp,
+                                                          out.base_grasp, out.theta_2plus);
   StabilisationSimulationOptions stabilisation_options;
   stabilisation_options.rate_hz = options.rate_hz;
   stabilisation_options.integrator = options.integrator;
@@ -140,7 +147,6 @@ ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverPara
     s.least_pair = -1;  // a held-Target pair, not one of Scenario::pairs: ValidateStabilisation checks it
     out.samples.push_back(s);
   }
-  return out;
 }
 
 double GammaMargin(const Scenario& scenario, const std::vector<ManeuverSample>& samples) {

@@ -68,6 +68,12 @@ struct ManeuverTrajectory {
 /// Simulates the manoeuvre; throws std::invalid_argument on wrong parameter sizes.
 ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverParameters& params,
                                     const SimulationOptions& options = SimulationOptions());
+/// The stabilisation phase of params.p3 appended to a trajectory SimulateManeuver made without p3 (the
+/// same task, p1 and options, tracking included): the same samples SimulateManeuver with p3 gives,
+/// without re-simulating the approach and tracking (the online planner validates those first). Throws
+/// std::invalid_argument if the trajectory does not end with its tracking phase.
+void AppendStabilisation(const Scenario& scenario, const ManeuverParameters& params, const SimulationOptions& options,
+                         ManeuverTrajectory* approach_and_tracking);
 
 /// Tolerances of the dense check (documented in docs/validation.md).
 struct ValidationTolerances {

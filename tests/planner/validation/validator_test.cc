@@ -104,6 +104,35 @@ size_t SampleAt(const ManeuverTrajectory& m, Phase phase, double t) {
   return 0;
 }
 
+// AppendStabilisation on the approach and tracking gives what SimulateManeuver gives with p3, sample
+// for sample (the planners validate the approach first and then append the stabilisation only), and
+// the report is the same; a trajectory without its tracking phase is refused.
+TEST(ValidatorTest, AppendedStabilisationEqualsTheWholeSimulation) {
+  const Known& k = KnownFeasible();
+  ManeuverParameters without_p3 = k.params;
+  without_p3.p3.resize(0);
+  ManeuverTrajectory appended = SimulateManeuver(Reference(), without_p3);
+  ASSERT_LT(appended.samples.size(), k.trajectory.samples.size());
+  AppendStabilisation(Reference(), k.params, SimulationOptions(), &appended);
+  ASSERT_EQ(appended.samples.size(), k.trajectory.samples.size());
+  for (size_t i = 0; i < appended.samples.size(); ++i) {
+    const ManeuverSample &a = appended.samples[i], &b = k.trajectory.samples[i];
+    ASSERT_EQ(a.t, b.t) << i;
+    ASSERT_EQ(a.phase, b.phase) << i;
+    EXPECT_TRUE(a.q == b.q && a.qd == b.qd && a.tau == b.tau && a.base == b.base) << "sample " << i;
+    EXPECT_EQ(a.least_distance, b.least_distance) << i;
+    EXPECT_EQ(a.pair_distances, b.pair_distances) << i;
+  }
+  EXPECT_EQ(appended.stabilisation.samples.size(), k.trajectory.stabilisation.samples.size());
+  EXPECT_EQ(appended.stabilisation.momentum_drift, k.trajectory.stabilisation.momentum_drift);
+  EXPECT_EQ(ValidateTrajectory(Reference(), appended).BriefReport(),
+            ValidateTrajectory(Reference(), k.trajectory).BriefReport());
+  SimulationOptions approach_only;
+  approach_only.include_tracking = false;
+  ManeuverTrajectory short_one = SimulateManeuver(Reference(), without_p3, approach_only);
+  EXPECT_THROW(AppendStabilisation(Reference(), k.params, approach_only, &short_one), std::invalid_argument);
+}
+
 TEST(ValidatorTest, TheKnownStartIsFeasibleWithNoViolation) {
   const ManeuverTrajectory& m = KnownFeasible().trajectory;
   ASSERT_FALSE(m.stabilisation.samples.empty());
