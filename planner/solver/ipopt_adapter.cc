@@ -234,11 +234,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   // SolveResult::best_feasible: the evaluation just made, if it is feasible and cheaper than the best.
   void KeepIfBestFeasible() {
     if (best_feasible_ && !(eval_.f < best_feasible_->f)) return;
-    double v = 0.0;
-    for (int i = 0; i < m_ && v <= feasible_violation_; ++i)
-      v = std::max({v, gl_(i) - eval_.g(i), eval_.g(i) - gu_(i)});
-    for (int i = 0; i < n_ && v <= feasible_violation_; ++i)
-      v = std::max({v, xl_(i) - cached_x_(i), cached_x_(i) - xu_(i)});
+    const double v = MaxViolation(problem_, cached_x_, eval_);
     if (!(v <= feasible_violation_)) return;
     if (!best_feasible_) best_feasible_.emplace();
     best_feasible_->x = cached_x_;

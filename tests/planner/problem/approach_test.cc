@@ -14,6 +14,7 @@
 #include "planner/model/scenario.h"
 #include "planner/problem/approach_problem.h"
 #include "planner/search/initial_guess.h"
+#include "tests/support/aggregated_rows.h"
 
 namespace spingrasp {
 namespace {
@@ -231,16 +232,15 @@ TEST(ApproachProblemTest, AccelerationRowsLeaveTheOtherTrackingRowsUnchanged) {
   }
 }
 
-// Two problems of one task (per-row and aggregated) evaluated at the same x, with their bounds.
+// Two problems of one task (per-row a, aggregated b) evaluated at the same x, with a's bounds.
 struct BothAt {
   BothAt(ApproachProblem& a, ApproachProblem& b, const Eigen::VectorXd& x) {
     EXPECT_TRUE(a.Evaluate(x, false, &ea));
     EXPECT_TRUE(b.Evaluate(x, false, &eb));
     a.ConstraintBounds(&al, &au);
-    b.ConstraintBounds(&bl, &bu);
   }
   NlpEvaluation ea, eb;
-  Eigen::VectorXd al, au, bl, bu;
+  Eigen::VectorXd al, au;  ///< the per-row problem's bounds
 };
 
 // Aggregated distance rows (ApproachOptions::distance_aggregation): derivatives against central
@@ -269,8 +269,8 @@ TEST(ApproachDistanceAggregationTest, RowsAreTheSumsOfThePerPointRows) {
   const int tracking_pairs = pairs - 1;  // all but the grasp contact
   ASSERT_EQ(a.num_constraints() - b.num_constraints(), (via - 1) * pairs + (steps - 1) * tracking_pairs);
   const BothAt both(a, b, TestPoint(a, 4, true));
-  const NlpEvaluation &ea = both.ea, &eb = both.eb;
-  const Eigen::VectorXd &al = both.al, &bu = both.bu, &bl = both.bl;
+  const NlpEvaluation& ea = both.ea;
+  const Eigen::VectorXd& al = both.al;
   // Sum the per-point rows by name: "signed_distance[via k](A, B)" -> "signed_distance_aggregate(A, B)".
   std::map<std::string, double> expected;
   std::map<std::string, int> terms_seen;
@@ -285,26 +285,14 @@ TEST(ApproachDistanceAggregationTest, RowsAreTheSumsOfThePerPointRows) {
     expected[key] += excess * excess;
     terms_seen[key] += 1;
   }
-  int aggregates = 0, active = 0;
-  std::map<std::string, double> others_a, others_b;
+  std::map<std::string, double> others_a;
   for (int i = 0; i < a.num_constraints(); ++i)
     if (!terms_seen.count(a.ConstraintName(i)) && a.ConstraintName(i).find("signed_distance[") == std::string::npos)
       others_a[a.ConstraintName(i)] = ea.g(i);
-  for (int i = 0; i < b.num_constraints(); ++i) {
-    const std::string name = b.ConstraintName(i);
-    if (expected.count(name)) {
-      ++aggregates;
-      active += eb.g(i) > 0 ? 1 : 0;
-      EXPECT_NEAR(eb.g(i), expected[name], 1e-12 * (1 + expected[name])) << name;
-      EXPECT_EQ(bu(i), 1.0) << name;
-      EXPECT_EQ(bl(i), -INFINITY) << name;
-    } else {
-      others_b[name] = eb.g(i);
-    }
-  }
-  EXPECT_EQ(aggregates, pairs + tracking_pairs);
-  EXPECT_GT(active, 0) << "no pair within the buffer: the comparison would be vacuous";
-  EXPECT_EQ(others_a, others_b) << "every other row is unchanged";
+  const testing::AggregatedRows rows = testing::CompareAggregatedRows(b, both.eb, expected);
+  EXPECT_EQ(rows.compared, pairs + tracking_pairs);
+  EXPECT_GT(rows.active, 0) << "no pair within the buffer: the comparison would be vacuous";
+  EXPECT_EQ(others_a, rows.others) << "every other row is unchanged";
 }
 
 // Aggregated tracking limits (ApproachOptions::limit_aggregation): derivatives against central
@@ -326,12 +314,12 @@ TEST(ApproachLimitAggregationTest, RowsAreTheSumsOfThePerStepRows) {
   const int n = Reference().robot.num_joints(), steps = per_step.tracking_steps, blend_steps = 4;
   ASSERT_EQ(a.num_constraints() - b.num_constraints(), 2 * steps * n + blend_steps * n - 3 * n);
   const BothAt both(a, b, TestPoint(a, 4, true));
-  const NlpEvaluation &ea = both.ea, &eb = both.eb;
-  const Eigen::VectorXd &al = both.al, &au = both.au, &bu = both.bu, &bl = both.bl;
+  const NlpEvaluation& ea = both.ea;
+  const Eigen::VectorXd &al = both.al, &au = both.au;
   // "tracking_joint_speed[tracking step k][joint j]" -> "tracking_joint_speed_aggregate[joint j]".
   std::map<std::string, double> expected;
   std::map<std::string, int> terms;
-  std::map<std::string, double> others_a, others_b;
+  std::map<std::string, double> others_a;
   int in_buffer = 0;
   for (int i = 0; i < a.num_constraints(); ++i) {
     const std::string name = a.ConstraintName(i);
@@ -351,23 +339,12 @@ TEST(ApproachLimitAggregationTest, RowsAreTheSumsOfThePerStepRows) {
     expected[key] += excess * excess;
     terms[key] += 1;
   }
-  int aggregates = 0;
-  for (int i = 0; i < b.num_constraints(); ++i) {
-    const std::string name = b.ConstraintName(i);
-    if (!expected.count(name)) {
-      others_b[name] = eb.g(i);
-      continue;
-    }
-    ++aggregates;
-    EXPECT_NEAR(eb.g(i), expected[name], 1e-12 * (1 + expected[name])) << name;
-    EXPECT_EQ(bu(i), 1.0) << name;
-    EXPECT_EQ(bl(i), -INFINITY) << name;
-  }
-  EXPECT_EQ(aggregates, 3 * n);
+  const testing::AggregatedRows rows = testing::CompareAggregatedRows(b, both.eb, expected);
+  EXPECT_EQ(rows.compared, 3 * n);
   EXPECT_EQ(terms["tracking_joint_position_aggregate[joint 1]"], steps);
   EXPECT_EQ(terms["tracking_joint_acceleration_aggregate[joint 7]"], blend_steps);
   EXPECT_GT(in_buffer, 0) << "no value within the buffer: the comparison would be vacuous";
-  EXPECT_EQ(others_a, others_b) << "every other row is unchanged";
+  EXPECT_EQ(others_a, rows.others) << "every other row is unchanged";
 }
 
 TEST(ApproachProblemTest, InitialTrackingRateRowsOnlyWithoutTheTrackingBlock) {

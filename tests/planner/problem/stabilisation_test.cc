@@ -22,6 +22,7 @@
 #include "planner/model/scenario.h"
 #include "planner/problem/stabilisation_phase.h"
 #include "planner/problem/stabilisation_problem.h"
+#include "tests/support/aggregated_rows.h"
 
 namespace spingrasp {
 namespace {
@@ -190,12 +191,11 @@ TEST(Stabilisation, AggregatedDistanceRowsAreTheSumsOfThePerPointRows) {
   NlpEvaluation ea, eb;
   ASSERT_TRUE(a.Evaluate(x, false, &ea));
   ASSERT_TRUE(b.Evaluate(x, false, &eb));
-  VectorXd al, au, bl, bu;
+  VectorXd al, au;
   a.ConstraintBounds(&al, &au);
-  b.ConstraintBounds(&bl, &bu);
   // "stabilisation_signed_distance[via k](A, B)" -> "stabilisation_signed_distance_aggregate(A, B)".
   const std::string per_point_prefix = "stabilisation_signed_distance[via ";
-  std::map<std::string, double> expected, others_a, others_b;
+  std::map<std::string, double> expected, others_a;
   for (int i = 0; i < a.num_constraints(); ++i) {
     const std::string name = a.ConstraintName(i);
     if (name.rfind(per_point_prefix, 0) != 0) {
@@ -205,22 +205,10 @@ TEST(Stabilisation, AggregatedDistanceRowsAreTheSumsOfThePerPointRows) {
     const double excess = std::max(0.0, (al(i) + buffer - ea.g(i)) / buffer);
     expected["stabilisation_signed_distance_aggregate" + name.substr(name.find(']') + 1)] += excess * excess;
   }
-  int aggregates = 0, active = 0;
-  for (int i = 0; i < b.num_constraints(); ++i) {
-    const std::string name = b.ConstraintName(i);
-    if (!expected.count(name)) {
-      others_b[name] = eb.g(i);
-      continue;
-    }
-    ++aggregates;
-    active += eb.g(i) > 0 ? 1 : 0;
-    EXPECT_NEAR(eb.g(i), expected[name], 1e-12 * (1 + expected[name])) << name;
-    EXPECT_EQ(bl(i), -INFINITY) << name;
-    EXPECT_EQ(bu(i), 1.0) << name;
-  }
-  EXPECT_EQ(aggregates, pairs);
-  EXPECT_GT(active, 0) << "no pair within the buffer: the comparison would be vacuous";
-  EXPECT_EQ(others_a, others_b) << "every other row is unchanged";
+  const testing::AggregatedRows rows = testing::CompareAggregatedRows(b, eb, expected);
+  EXPECT_EQ(rows.compared, pairs);
+  EXPECT_GT(rows.active, 0) << "no pair within the buffer: the comparison would be vacuous";
+  EXPECT_EQ(others_a, rows.others) << "every other row is unchanged";
   EXPECT_EQ(a.last_diagnostics().min_signed_distance, b.last_diagnostics().min_signed_distance);
 }
 

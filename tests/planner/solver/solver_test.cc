@@ -389,7 +389,7 @@ class RecordingCircle : public RosenbrockOnACircle {
   struct Record {
     Eigen::VectorXd x;
     double f;
-    double violation;  // MaxViolation: the problem's own measure, not the adapter's
+    double violation;  // MaxViolation, recomputed here from the recorded evaluation
   };
   bool Evaluate(const Eigen::VectorXd& x, bool with_derivatives, NlpEvaluation* out) override {
     const bool ok = RosenbrockOnACircle::Evaluate(x, with_derivatives, out);
