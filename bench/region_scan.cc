@@ -15,6 +15,7 @@
 //                             [--best-feasible on|off (SearchOptions::use_best_feasible; default on)]
 //                             [--limit-aggregation F (ApproachOptions::limit_aggregation; default the search's)]
 //                             [--stage2-max-iterations N (SearchOptions::stage2_max_iterations; default the solver's)]
+//                             [--linear-solver mumps|kkt-ldl (SolverOptions::linear_solver; default the search's)]
 // (the default scenario path is relative: run from the repository root, or pass --scenario)
 //   build/bin/region_scan summary FILE [FILE ...]
 //
@@ -169,6 +170,7 @@ int Run(int argc, char** argv) {
   int stage2_max_iterations = 0;     // 0: the search's default (the solver's limit)
   StallRule stage1_stall;            // --stage1-stall (off: the search's default)
   bool best_feasible = SearchOptions().use_best_feasible;  // --best-feasible on|off
+  auto linear_solver = SearchOptions().solver.linear_solver;  // --linear-solver mumps|kkt-ldl
   std::vector<Key> points;  // --points: these keys instead of the grid product
   std::vector<double> phi1 = {30, 60}, phi2 = {0, 45}, phi3 = {0, 45, 90, 135, 180, 225, 270, 315}, spin = {-4, 4};
   for (int i = 2; i < argc; ++i) {
@@ -191,6 +193,12 @@ int Run(int argc, char** argv) {
       const std::string v = value();
       if (v != "on" && v != "off") Die("--best-feasible takes on or off, got '" + v + "'");
       best_feasible = v == "on";
+    }
+    else if (a == "--linear-solver") {
+      const std::string v = value();
+      const auto solver = LinearSolverFromString(v);
+      if (!solver) Die("--linear-solver takes mumps or kkt-ldl, got '" + v + "'");
+      linear_solver = *solver;
     }
     else if (a == "--interior-points") interior_points = PositiveInt(a, value());
     else if (a == "--tracking-steps") tracking_steps = PositiveInt(a, value());
@@ -244,6 +252,7 @@ int Run(int argc, char** argv) {
   if (stage2_max_iterations > 0) options.stage2_max_iterations = stage2_max_iterations;
   if (stage1_stall.enabled()) options.stage1_stall = stage1_stall;
   options.use_best_feasible = best_feasible;
+  options.solver.linear_solver = linear_solver;
   std::string why;
   if (!options.IsValid(&why)) Die(why);
 
@@ -263,9 +272,9 @@ int Run(int argc, char** argv) {
     if (trace_fresh) trace << "phi1,phi2,phi3,spin,start,feasible,stage,status,iterations,seconds,cpu_s,history\n";
   }
   bench::PrintMachine("region_scan");
-  std::printf("# scenario %s (%s), %d starts per point, table seed %ld, shard %d/%d, mating point %s, %d interior points, %d tracking steps, distance aggregation %g m, stage-1 stall rule %d,%g,%g, %zu points; %zu starts already in %s\n",
+  std::printf("# scenario %s (%s), %d starts per point, table seed %ld, shard %d/%d, mating point %s, %d interior points, %d tracking steps, distance aggregation %g m, stage-1 stall rule %d,%g,%g, linear solver %s, %zu points; %zu starts already in %s\n",
               scenario_path.c_str(), scenario.content_hash.substr(0, 12).c_str(), starts, seed, shard, shards,
-              mating ? "free" : "off", options.approach.interior_points, options.approach.tracking_steps, options.approach.distance_aggregation, options.stage1_stall.iterations, options.stage1_stall.reduction, options.stage1_stall.infeasibility, points.empty() ? phi1.size() * phi2.size() * phi3.size() * spin.size() : points.size(),
+              mating ? "free" : "off", options.approach.interior_points, options.approach.tracking_steps, options.approach.distance_aggregation, options.stage1_stall.iterations, options.stage1_stall.reduction, options.stage1_stall.infeasibility, ToString(options.solver.linear_solver), points.empty() ? phi1.size() * phi2.size() * phi3.size() * spin.size() : points.size(),
               done.size(), csv.c_str());
   std::fflush(stdout);
   if (points.empty())

@@ -45,6 +45,8 @@ double distance_aggregation = -1.0; // --distance-aggregation BUFFER (-1: the pr
 double stabilisation_aggregation = -1.0;  // --stabilisation-aggregation BUFFER, the stabilisation's rows
 double limit_aggregation = -1.0;  // --limit-aggregation FRACTION, the tracking block's limit rows (-1: the preset's)
 StallRule stage1_stall;             // --stage1-stall W,R,T|off (default off)
+// --linear-solver mumps|kkt-ldl (default: SolverOptions')
+SolverOptions::LinearSolver linear_solver = SolverOptions().linear_solver;
 
 Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOptions::Hessian hessian, int lbfgs_memory) {
   SearchOptions o;
@@ -57,6 +59,7 @@ Stats Run(const Scenario& s, const GraspTask& task, int starts, int fd, SolverOp
     o.approach.integrator.abs_tolerance = o.approach.integrator.rel_tolerance = nlp_integrator_tolerance;
   o.solver.hessian = hessian;
   if (lbfgs_memory > 0) o.solver.lbfgs_memory = lbfgs_memory;
+  o.solver.linear_solver = linear_solver;
   if (!mu_strategy.empty()) o.solver.mu_strategy = mu_strategy;
   if (row_screening >= 0) o.row_screening.slack = row_screening;
   if (stage1_row_screening >= 0) o.stage1_row_screening.slack = stage1_row_screening;
@@ -174,6 +177,13 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "solve_bench: --stage1-stall: %s\n", e.what());
         return 2;
       }
+    } else if (!std::strcmp(argv[i], "--linear-solver") && i + 1 < argc) {
+      const auto solver = LinearSolverFromString(argv[++i]);
+      if (!solver) {
+        std::fprintf(stderr, "solve_bench: --linear-solver must be mumps or kkt-ldl, got %s\n", argv[i]);
+        return 2;
+      }
+      linear_solver = *solver;
     } else if (!std::strcmp(argv[i], "--guess-only")) {
       guess_only = true;
     } else if (!std::strcmp(argv[i], "--nlp-integrator-tol") && i + 1 < argc) {
@@ -198,7 +208,7 @@ int main(int argc, char** argv) {
       }
       hessian = m == "dense" ? SolverOptions::Hessian::kDenseBfgs : SolverOptions::Hessian::kLimitedMemory;
     } else {
-      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I] [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK] [--distance-aggregation BUFFER] [--stabilisation-aggregation BUFFER] [--limit-aggregation FRACTION] [--stage1-stall W,R,T]\n");
+      std::fprintf(stderr, "usage: solve_bench [--starts N] [--phi a b c] [--spin s] [--fd forward|central|none] [--hessian dense|lbfgs] [--lbfgs-memory N] [--stage1-rate-fraction F] [--base-passes N] [--stage1-tol T] [--nlp-integrator-tol T] [--guess-only] [--null-space-gain K] [--first I] [--mu-strategy adaptive|monotone] [--row-screening SLACK] [--stage1-row-screening SLACK] [--distance-aggregation BUFFER] [--stabilisation-aggregation BUFFER] [--limit-aggregation FRACTION] [--stage1-stall W,R,T] [--linear-solver mumps|kkt-ldl]\n");
       return 2;
     }
   }
@@ -219,9 +229,9 @@ int main(int argc, char** argv) {
     return 0;
   }
   bench::PrintMachine("solve_bench: cold-start approach solves (stage 1 + stage 2 + validation), one process, one core");
-  std::printf("# grid point %s, %d starts, table-generation preset (tol 1e-6, <= 150 iterations per stage), integrator 1e-9, Hessian %s (L-BFGS memory %d)\n",
+  std::printf("# grid point %s, %d starts, table-generation preset (tol 1e-6, <= 150 iterations per stage), integrator 1e-9, Hessian %s (L-BFGS memory %d), linear solver %s\n",
               task.ToString().c_str(), starts, hessian == SolverOptions::Hessian::kDenseBfgs ? "dense BFGS" : "Ipopt L-BFGS",
-              lbfgs_memory > 0 ? lbfgs_memory : SolverOptions::TableGeneration().lbfgs_memory);
+              lbfgs_memory > 0 ? lbfgs_memory : SolverOptions::TableGeneration().lbfgs_memory, ToString(linear_solver));
   const Stats exact = Run(s, task, starts, 0, hessian, lbfgs_memory);
   Print("exact (AD) gradients", exact);
   PrintProfile(exact);

@@ -12,6 +12,7 @@
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
 
+#include "planner/solver/kkt_ldl.h"
 #include "planner/solver/solver.h"
 
 namespace spingrasp {
@@ -372,6 +373,20 @@ bool SolverOptions::IsValid(std::string* why) const {
   return e.str().empty();
 }
 
+const char* ToString(SolverOptions::LinearSolver solver) {
+  switch (solver) {
+    case SolverOptions::LinearSolver::kMumps: return "mumps";
+    case SolverOptions::LinearSolver::kKktLdl: return "kkt-ldl";
+  }
+  return "unknown";
+}
+
+std::optional<SolverOptions::LinearSolver> LinearSolverFromString(std::string_view text) {
+  for (auto solver : {SolverOptions::LinearSolver::kMumps, SolverOptions::LinearSolver::kKktLdl})
+    if (text == ToString(solver)) return solver;
+  return std::nullopt;
+}
+
 const char* ToString(SolveStatus s) {
   switch (s) {
     case SolveStatus::kSolved: return "solved";
@@ -430,7 +445,13 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   for (const char* name : {"bound_push", "bound_frac", "slack_bound_push", "slack_bound_frac"}) {
     o.SetNumericValue(name, options.bound_push);  // IsValid keeps it <= 0.5, the fractions' cap
   }
-  o.SetStringValue("linear_solver", "mumps");
+  if (options.linear_solver == SolverOptions::LinearSolver::kKktLdl) {
+    kkt_ldl::RegisterWithIpopt();
+    o.SetStringValue("linear_solver", "ma27");  // Ipopt's MA27 interface, driving KktLdl
+    o.SetStringValue("linear_system_scaling", "none");  // MC19 (HSL) is not there
+  } else {
+    o.SetStringValue("linear_solver", "mumps");
+  }
   // MUMPS's automatic scaling (77) is recomputed at every factorisation and was 30-60% of Ipopt's own
   // time per iteration on the approach and stabilisation KKT systems; without it the same corners
   // gave the same feasible counts (docs/benchmarks.md, "Solve time (session 8)").

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "planner/solver/nlp.h"
@@ -46,6 +47,12 @@ struct SolverOptions {
   enum class Hessian { kLimitedMemory, kDenseBfgs };
   Hessian hessian = Hessian::kLimitedMemory;
   int lbfgs_memory = 8;                 ///< limited_memory_max_history (kLimitedMemory only)
+  /// The KKT systems' linear solver: MUMPS (Ipopt's, as Debian builds it), or KktLdl
+  /// (planner/solver/kkt_ldl.h: sparse 1x1 elimination of the short rows, dense Bunch-Kaufman for the
+  /// rest), which Ipopt drives through its MA27 interface. Both give Ipopt the inertia it checks;
+  /// their round-off differs, so iterates part after some iterations.
+  enum class LinearSolver { kMumps, kKktLdl };
+  LinearSolver linear_solver = LinearSolver::kMumps;
   int print_level = 0;                  ///< Ipopt's print_level (0 = silent)
   bool derivative_test = false;         ///< Ipopt's first-order derivative checker
   bool warm_start = false;              ///< use the multipliers given to SolveNlp
@@ -99,6 +106,10 @@ inline bool Converged(SolveStatus s) { return s == SolveStatus::kSolved || s == 
 struct PrimalDual {
   Eigen::VectorXd x, z_lower, z_upper, lambda;
 };
+
+/// "mumps", "kkt-ldl": the one spelling of every interface (CLI options, task JSON).
+const char* ToString(SolverOptions::LinearSolver solver);
+std::optional<SolverOptions::LinearSolver> LinearSolverFromString(std::string_view text);
 
 /// The violation Ipopt is told to accept (acceptable_constr_viol_tol): 10 x options.constraint_tolerance.
 double AcceptableConstraintViolation(const SolverOptions& options);

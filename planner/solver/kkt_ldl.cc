@@ -1,0 +1,427 @@
+// KktLdl (kkt_ldl.h): the sparse 1x1 elimination, the dense Bunch-Kaufman tail, and the layout of
+// the factors in MA27's arrays.
+#include "planner/solver/kkt_ldl.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <mutex>
+#include <numeric>
+#include <vector>
+
+#include <HSLLoader.h>
+
+extern "C" {
+// LAPACK (linked with Ipopt): Bunch-Kaufman factorisation of a symmetric matrix and its solve.
+void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, double* work, const int* lwork,
+             int* info);
+void dsytrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda, const int* ipiv,
+             double* b, const int* ldb, int* info);
+}
+
+namespace spingrasp::kkt_ldl {
+namespace {
+
+// A row is eliminated as a 1x1 pivot only while it touches at most this many rows not yet
+// eliminated: its elimination costs the square of that, and a denser row is cheaper in the tail.
+constexpr int kMaxSparseDegree = 48;
+// The least pivot threshold u of the sparse part (MA57's default; Ipopt asks MA27 for 1e-8).
+constexpr double kMinThreshold = 1e-2;
+
+// IW's header: what Solve needs to find the factors.
+constexpr int kMagic = 0x4b4b544c;  // "KKTL"
+enum Header { kHMagic, kHN, kHBlocks, kHTail, kHEntries, kHValues, kHSize };
+
+// The sparse part is a sequence of pivot blocks (1x1 or 2x2), each with the rows below it that it
+// touches (its entries) and, per entry, one L value per pivot row; then the tail. Where the pieces
+// start, given the counts (the same arithmetic in Factorise and Solve).
+struct Layout {
+  int blocks = 0, tail = 0, entries = 0, values = 0;
+  // IW: header | block sizes | block rows (2 per block, -1 for a 1x1's second) | entry starts |
+  //     value starts | entry rows | tail rows | the tail's Bunch-Kaufman pivots
+  std::int64_t iw_sizes() const { return kHSize; }
+  std::int64_t iw_rows() const { return iw_sizes() + blocks; }
+  std::int64_t iw_entry_starts() const { return iw_rows() + 2 * static_cast<std::int64_t>(blocks); }
+  std::int64_t iw_value_starts() const { return iw_entry_starts() + blocks + 1; }
+  std::int64_t iw_entry_rows() const { return iw_value_starts() + blocks + 1; }
+  std::int64_t iw_tail_rows() const { return iw_entry_rows() + entries; }
+  std::int64_t iw_tail_pivots() const { return iw_tail_rows() + tail; }
+  std::int64_t iw_size() const { return iw_tail_pivots() + tail; }
+  // A: the blocks' D (3 per block: d11, d21, d22) | L's values | the tail's dense factor (tail^2)
+  std::int64_t a_values() const { return 3 * static_cast<std::int64_t>(blocks); }
+  std::int64_t a_tail() const { return a_values() + values; }
+  std::int64_t a_size() const { return a_tail() + static_cast<std::int64_t>(tail) * tail; }
+};
+
+// Scratch of one factorisation: the matrix as a dense lower triangle (only the touched entries are
+// ever nonzero, and they are cleared at the end, so the buffer is all zero between calls), its
+// pattern as adjacency lists. Kept per thread to avoid reallocating an n^2 buffer every call.
+struct Scratch {
+  std::vector<double> value;             // n x n, entry (max(i,j), min(i,j)) at min * n + max
+  std::vector<std::uint8_t> linked;      // the same indexing: off-diagonal pattern
+  std::vector<std::int64_t> touched;     // entries to clear afterwards
+  std::vector<std::vector<int>> adjacent;
+  void Reset(int n) {
+    const std::size_t nn = static_cast<std::size_t>(n) * n;
+    if (value.size() < nn) {
+      value.assign(nn, 0.0);
+      linked.assign(nn, 0);
+    }
+    touched.clear();
+    if (adjacent.size() < static_cast<std::size_t>(n)) adjacent.resize(n);
+    for (int i = 0; i < n; ++i) adjacent[i].clear();
+  }
+  void Clear() {
+    for (std::int64_t k : touched) {
+      value[k] = 0.0;
+      linked[k] = 0;
+    }
+    touched.clear();
+  }
+};
+
+inline std::int64_t Index(int n, int i, int j) {
+  return i >= j ? static_cast<std::int64_t>(j) * n + i : static_cast<std::int64_t>(i) * n + j;
+}
+
+// Negative eigenvalues of the block diagonal D that dsytrf leaves (1x1 and 2x2 blocks), and whether a
+// block is singular (|d| <= zero for a 1x1, det == 0 for a 2x2).
+void TailInertia(int t, const double* f, const int* ipiv, double zero, int* negative, bool* singular) {
+  for (int k = 0; k < t;) {
+    if (ipiv[k] > 0) {
+      const double d = f[static_cast<std::int64_t>(k) * t + k];
+      if (!(std::abs(d) > zero)) *singular = true;
+      else if (d < 0) ++*negative;
+      k += 1;
+    } else {
+      const double a = f[static_cast<std::int64_t>(k) * t + k];
+      const double b = f[static_cast<std::int64_t>(k) * t + k + 1];
+      const double c = f[static_cast<std::int64_t>(k + 1) * t + k + 1];
+      const double det = a * c - b * b;
+      if (!(det != 0)) *singular = true;
+      else if (det < 0) ++*negative;
+      else if (a + c < 0) *negative += 2;
+      k += 2;
+    }
+  }
+}
+
+}  // namespace
+
+void Initialise(int* icntl, double* cntl) {
+  std::fill(icntl, icntl + 30, 0);
+  std::fill(cntl, cntl + 5, 0.0);
+  cntl[0] = 0.1;  // u, as MA27
+}
+
+void Analyse(int* n_in, int* nz_in, const int* irn, const int* icn, int* /*iw*/, int* /*liw*/, int* ikeep,
+             int* /*iw1*/, int* nsteps, int* iflag, int* /*icntl*/, double* /*cntl*/, int* info, double* ops) {
+  std::fill(info, info + 20, 0);
+  const int n = *n_in, nz = *nz_in;
+  if (n < 1 || nz < 0) {
+    info[0] = n < 1 ? -1 : -2;
+    *iflag = info[0];
+    return;
+  }
+  // Off-diagonal pattern, each pair once.
+  std::vector<std::int64_t> pairs;
+  pairs.reserve(nz);
+  for (int k = 0; k < nz; ++k) {
+    const int i = irn[k] - 1, j = icn[k] - 1;
+    if (i < 0 || i >= n || j < 0 || j >= n) {
+      info[0] = 1;  // as MA27 (a warning there; Ipopt treats any flag as fatal)
+      info[1] = k + 1;
+      *iflag = 1;
+      return;
+    }
+    if (i != j) pairs.push_back(Index(n, i, j));
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  std::vector<int> degree(n, 0);
+  for (std::int64_t p : pairs) {
+    ++degree[p / n];
+    ++degree[p % n];
+  }
+  // Candidates for 1x1 elimination in order of their degree (slacks, then the rows that touch few
+  // variables; the variables, which every row touches, last): IKEEP(1..n).
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return degree[a] < degree[b]; });
+  std::copy(order.begin(), order.end(), ikeep);
+  // Advised sizes if nothing is deferred and fill is ignored (Ipopt allocates a multiple of them;
+  // Factorise asks for more through -3 / -4 if that was short).
+  Layout l;
+  for (int i = 0; i < n; ++i) {
+    if (degree[i] <= kMaxSparseDegree) {
+      ++l.blocks;
+      l.entries += degree[i];
+    }
+  }
+  l.tail = n - l.blocks;
+  l.entries /= 2;
+  l.values = l.entries;
+  info[4] = static_cast<int>(std::min<std::int64_t>(l.a_size() + n, INT32_MAX));
+  info[5] = static_cast<int>(std::min<std::int64_t>(l.iw_size() + n, INT32_MAX));
+  *nsteps = 1;
+  *iflag = 0;
+  *ops = static_cast<double>(l.tail) * l.tail * l.tail / 3.0;
+}
+
+void Factorise(int* n_in, int* nz_in, const int* irn, const int* icn, double* a, int* la, int* iw, int* liw,
+               int* ikeep, int* /*nsteps*/, int* maxfrt, int* /*iw1*/, int* /*icntl*/, double* cntl, int* info) {
+  std::fill(info, info + 20, 0);
+  const int n = *n_in, nz = *nz_in;
+  const double u = cntl[0], zero = cntl[2];
+  thread_local Scratch s;
+  s.Reset(n);
+
+  for (int k = 0; k < nz; ++k) {
+    const int i = irn[k] - 1, j = icn[k] - 1;
+    const std::int64_t e = Index(n, i, j);
+    s.value[e] += a[k];
+    s.touched.push_back(e);
+    if (i != j && !s.linked[e]) {
+      s.linked[e] = 1;
+      s.adjacent[i].push_back(j);
+      s.adjacent[j].push_back(i);
+    }
+  }
+
+  // The sparse part, in IKEEP's order: a row is taken as a 1x1 pivot if it is short and passes the
+  // threshold test; failing that, with its largest neighbour as a 2x2 pivot (a slack with a tiny
+  // barrier term and its multiplier, say) if that pair passes the 2x2 test (Duff and Reid's, as in
+  // MA27 and MA57); failing both it is left for the tail, where it keeps receiving the updates.
+  // The threshold is at least kMinThreshold, whatever Ipopt asks: a tail a little larger is cheap,
+  // a tiny pivot's growth is not.
+  const double threshold = std::max(u, kMinThreshold);
+  std::vector<std::uint8_t> eliminated(n, 0);
+  std::vector<int> block_sizes, block_rows, entry_starts{0}, value_starts{0}, entry_rows, tail_rows;
+  std::vector<double> block_d, values;
+  std::vector<int> neighbours, mark(n, -1);
+  int negative = 0;
+  auto value = [&](int i, int j) -> double& { return s.value[Index(n, i, j)]; };
+  auto link = [&](int i, int j) {
+    const std::int64_t e = Index(n, i, j);
+    s.touched.push_back(e);
+    if (i != j && !s.linked[e]) {
+      s.linked[e] = 1;
+      s.adjacent[i].push_back(j);
+      s.adjacent[j].push_back(i);
+    }
+  };
+  for (int c = 0; c < n; ++c) {
+    const int p = ikeep[c];
+    if (eliminated[p]) continue;  // the second row of an earlier 2x2
+    neighbours.clear();
+    for (int q : s.adjacent[p])
+      if (!eliminated[q]) neighbours.push_back(q);
+    if (static_cast<int>(neighbours.size()) > kMaxSparseDegree) continue;
+    const double d = value(p, p);
+    int largest = -1;
+    double column_max = 0.0;
+    for (int q : neighbours)
+      if (std::abs(value(q, p)) > column_max || largest < 0) {
+        column_max = std::abs(value(q, p));
+        largest = q;
+      }
+    int q = -1;  // the 2x2's second row
+    double d21 = 0.0, d22 = 0.0, det = 0.0;
+    if (!(std::abs(d) > zero && std::abs(d) >= threshold * column_max)) {
+      if (largest < 0) continue;
+      q = largest;
+      // The pair's rows below it: both rows' neighbours but the pair.
+      for (int r : neighbours) mark[r] = c;
+      for (int r : s.adjacent[q])
+        if (!eliminated[r] && r != p && mark[r] != c) {
+          mark[r] = c;
+          neighbours.push_back(r);
+        }
+      neighbours.erase(std::remove(neighbours.begin(), neighbours.end(), q), neighbours.end());
+      if (static_cast<int>(neighbours.size()) > kMaxSparseDegree) continue;
+      d21 = value(q, p);
+      d22 = value(q, q);
+      det = d * d22 - d21 * d21;
+      double max_p = 0.0, max_q = 0.0;
+      for (int r : neighbours) {
+        max_p = std::max(max_p, std::abs(value(r, p)));
+        max_q = std::max(max_q, std::abs(value(r, q)));
+      }
+      // |P^-1| (max_p, max_q)' <= 1 / threshold, row by row.
+      if (!(std::abs(det) > zero * zero && std::abs(det) > 0.0) ||
+          !((std::abs(d22) * max_p + std::abs(d21) * max_q) * threshold <= std::abs(det)) ||
+          !((std::abs(d21) * max_p + std::abs(d) * max_q) * threshold <= std::abs(det)))
+        continue;
+    }
+    eliminated[p] = 1;
+    block_rows.push_back(p);
+    block_rows.push_back(q);
+    block_d.push_back(d);
+    block_d.push_back(d21);
+    block_d.push_back(d22);
+    const std::size_t first = values.size();
+    if (q < 0) {
+      block_sizes.push_back(1);
+      if (d < 0) ++negative;
+      for (int r : neighbours) {
+        entry_rows.push_back(r);
+        values.push_back(value(r, p) / d);
+      }
+    } else {
+      eliminated[q] = 1;
+      block_sizes.push_back(2);
+      if (det < 0) negative += 1;
+      else if (d + d22 < 0) negative += 2;
+      for (int r : neighbours) {  // (l_rp, l_rq) = (a_rp, a_rq) P^-1
+        const double ap = value(r, p), aq = value(r, q);
+        entry_rows.push_back(r);
+        values.push_back((ap * d22 - aq * d21) / det);
+        values.push_back((aq * d - ap * d21) / det);
+      }
+    }
+    entry_starts.push_back(static_cast<int>(entry_rows.size()));
+    value_starts.push_back(static_cast<int>(values.size()));
+    // Schur complement on the rows below: a_rt -= l_r . (a_tp, a_tq) for every pair r >= t.
+    const int size = q < 0 ? 1 : 2;
+    for (std::size_t x = 0; x < neighbours.size(); ++x) {
+      const int r = neighbours[x];
+      const double* l = &values[first + size * x];
+      for (std::size_t y = 0; y <= x; ++y) {
+        const int t = neighbours[y];
+        double update = l[0] * value(t, p);
+        if (size == 2) update += l[1] * value(t, q);
+        link(r, t);
+        value(r, t) -= update;
+      }
+    }
+  }
+  for (int c = 0; c < n; ++c)
+    if (!eliminated[ikeep[c]]) tail_rows.push_back(ikeep[c]);
+
+  Layout l;
+  l.blocks = static_cast<int>(block_sizes.size());
+  l.tail = static_cast<int>(tail_rows.size());
+  l.entries = static_cast<int>(entry_rows.size());
+  l.values = static_cast<int>(values.size());
+  if (l.iw_size() > *liw || l.a_size() > *la) {
+    const bool iw_short = l.iw_size() > *liw;
+    info[0] = iw_short ? -3 : -4;
+    info[1] = static_cast<int>(std::min<std::int64_t>(iw_short ? l.iw_size() : l.a_size(), INT32_MAX));
+    s.Clear();
+    return;
+  }
+
+  // The tail, dense (lower triangle, column-major), factorised in place in A.
+  const int t = l.tail;
+  double* tail = a + l.a_tail();
+  int* tail_pivots = iw + l.iw_tail_pivots();
+  for (int y = 0; y < t; ++y)
+    for (int x = y; x < t; ++x) {
+      const std::int64_t e = Index(n, tail_rows[x], tail_rows[y]);
+      tail[static_cast<std::int64_t>(y) * t + x] = (x == y || s.linked[e]) ? s.value[e] : 0.0;
+    }
+  s.Clear();
+  bool singular = false;
+  if (t > 0) {
+    int lwork = -1, status = 0;
+    double query = 0.0;
+    dsytrf_("L", &t, tail, &t, tail_pivots, &query, &lwork, &status);
+    lwork = std::max(1, static_cast<int>(query));
+    std::vector<double> work(lwork);
+    dsytrf_("L", &t, tail, &t, tail_pivots, work.data(), &lwork, &status);
+    if (status < 0) {
+      info[0] = -5;  // an argument LAPACK refused: an internal error, reported as MA27's fatal flag
+      return;
+    }
+    TailInertia(t, tail, tail_pivots, zero, &negative, &singular);
+  }
+
+  iw[kHMagic] = kMagic;
+  iw[kHN] = n;
+  iw[kHBlocks] = l.blocks;
+  iw[kHTail] = l.tail;
+  iw[kHEntries] = l.entries;
+  iw[kHValues] = l.values;
+  std::copy(block_sizes.begin(), block_sizes.end(), iw + l.iw_sizes());
+  std::copy(block_rows.begin(), block_rows.end(), iw + l.iw_rows());
+  std::copy(entry_starts.begin(), entry_starts.end(), iw + l.iw_entry_starts());
+  std::copy(value_starts.begin(), value_starts.end(), iw + l.iw_value_starts());
+  std::copy(entry_rows.begin(), entry_rows.end(), iw + l.iw_entry_rows());
+  std::copy(tail_rows.begin(), tail_rows.end(), iw + l.iw_tail_rows());
+  std::copy(block_d.begin(), block_d.end(), a);
+  std::copy(values.begin(), values.end(), a + l.a_values());
+  *maxfrt = std::max(1, t);
+  info[14] = negative;
+  if (singular) {
+    info[0] = 3;
+    info[1] = n - 1;  // a rank below n (MA27 gives the rank; Ipopt only needs the flag)
+  }
+}
+
+void Solve(int* /*n*/, double* a, int* /*la*/, int* iw, int* /*liw*/, double* w, int* /*maxfrt*/, double* rhs,
+           int* /*iw1*/, int* /*nsteps*/, int* /*icntl*/, double* /*cntl*/) {
+  Layout l;
+  l.blocks = iw[kHBlocks];
+  l.tail = iw[kHTail];
+  l.entries = iw[kHEntries];
+  l.values = iw[kHValues];
+  const int* sizes = iw + l.iw_sizes();
+  const int* rows = iw + l.iw_rows();
+  const int* entry_starts = iw + l.iw_entry_starts();
+  const int* value_starts = iw + l.iw_value_starts();
+  const int* entry_rows = iw + l.iw_entry_rows();
+  const int* tail_rows = iw + l.iw_tail_rows();
+  const int* tail_pivots = iw + l.iw_tail_pivots();
+  const double* block_d = a;
+  const double* values = a + l.a_values();
+  // L y = b, block by block in elimination order.
+  for (int k = 0; k < l.blocks; ++k) {
+    const double y0 = rhs[rows[2 * k]], y1 = sizes[k] == 2 ? rhs[rows[2 * k + 1]] : 0.0;
+    const double* v = values + value_starts[k];
+    for (int e = entry_starts[k]; e < entry_starts[k + 1]; ++e, v += sizes[k])
+      rhs[entry_rows[e]] -= sizes[k] == 2 ? v[0] * y0 + v[1] * y1 : v[0] * y0;
+  }
+  // The tail's block, solved with its Bunch-Kaufman factors.
+  const int t = l.tail;
+  if (t > 0) {
+    for (int x = 0; x < t; ++x) w[x] = rhs[tail_rows[x]];
+    const int one = 1;
+    int status = 0;
+    dsytrs_("L", &t, &one, a + l.a_tail(), &t, tail_pivots, w, &t, &status);
+    for (int x = 0; x < t; ++x) rhs[tail_rows[x]] = w[x];
+  }
+  // D z = y for each block, then L^T x = z in reverse order.
+  for (int k = 0; k < l.blocks; ++k) {
+    const double* d = block_d + 3 * k;
+    double& y0 = rhs[rows[2 * k]];
+    if (sizes[k] == 1) {
+      y0 /= d[0];
+    } else {
+      double& y1 = rhs[rows[2 * k + 1]];
+      const double det = d[0] * d[2] - d[1] * d[1];
+      const double z0 = (d[2] * y0 - d[1] * y1) / det, z1 = (d[0] * y1 - d[1] * y0) / det;
+      y0 = z0;
+      y1 = z1;
+    }
+  }
+  for (int k = l.blocks - 1; k >= 0; --k) {
+    double s0 = 0.0, s1 = 0.0;
+    const double* v = values + value_starts[k];
+    for (int e = entry_starts[k]; e < entry_starts[k + 1]; ++e, v += sizes[k]) {
+      const double x = rhs[entry_rows[e]];
+      s0 += v[0] * x;
+      if (sizes[k] == 2) s1 += v[1] * x;
+    }
+    rhs[rows[2 * k]] -= s0;
+    if (sizes[k] == 2) rhs[rows[2 * k + 1]] -= s1;
+  }
+}
+
+void RegisterWithIpopt() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    LSL_setMA27(&Analyse, &Factorise, &Solve, &Initialise);
+  });
+}
+
+}  // namespace spingrasp::kkt_ldl
