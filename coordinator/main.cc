@@ -48,7 +48,7 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--table", o.table_name,
                  "table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp|-mpf]); an existing "
-                 "table is resumed if scenario, grid, starts, seed, solver options, --mating-point and --stage1-stall are equal");
+                 "table is resumed if scenario, grid, starts, seed, solver options, --mating-point, --stage1-stall and --linear-solver are equal");
   app.add_option("--starts", o.starts, "random starts per grid point")
       ->check(runtime::Integer(1, spingrasp_msg_MAX_STARTS))
       ->capture_default_str();
@@ -92,6 +92,16 @@ int Run(int argc, char** argv) {
                  "-stall<W> (another rule)")
       ->check(runtime::ParsedBy([](const std::string& text) { StallRuleFromText(text); }, "off or W,REDUCTION,INFEASIBILITY"))
       ->capture_default_str();
+  std::string linear_solver = ToString(o.linear_solver);
+  app.add_option("--linear-solver", linear_solver,
+                 "the KKT systems' linear solver of every start's NLPs: kkt-ldl, sparse 1x1 and 2x2 pivots "
+                 "with a dense Bunch-Kaufman tail (docs/numerics.md), or mumps, Ipopt's MUMPS. Part of the "
+                 "table's definition: tables built before the option existed used mumps, so resume them with "
+                 "--linear-solver mumps (and their --table name); the default table name gets -<solver> for "
+                 "the other one")
+      ->check(CLI::IsMember({std::string(ToString(SolverOptions::LinearSolver::kMumps)),
+                             std::string(ToString(SolverOptions::LinearSolver::kKktLdl))}))
+      ->capture_default_str();
   app.add_flag("--exit-when-done", o.exit_when_done, "exit once every task is done or failed (else serve until SIGINT)");
   app.add_option("--progress-s", o.progress_period_s, "print a progress line at least this often [s]")
       ->check(runtime::Real(0.5, 86400.0))
@@ -107,6 +117,7 @@ int Run(int argc, char** argv) {
   if (max_iterations > 0) o.max_iterations = max_iterations;
   o.mating_point = *MatingPointModeFromString(mating_point);  // checked by the option's validator
   o.stage1_stall = StallRuleFromText(stage1_stall);  // likewise
+  o.linear_solver = *LinearSolverFromString(linear_solver);  // likewise
   if (app.count("--attempt-timeout-s") > 0) o.attempt_timeout_s = attempt_timeout_s;  // checked by PrepareTable
 
   TableSetup setup;

@@ -87,6 +87,7 @@ std::string DefaultTableName(const std::string& grid_name, const CoordinatorOpti
              o.stage1_stall.infeasibility != standard.infeasibility) {
     name += "-stall" + std::to_string(o.stage1_stall.iterations);
   }
+  if (o.linear_solver != SolverOptions::TableGeneration().linear_solver) name += std::string("-") + ToString(o.linear_solver);
   return name;
 }
 
@@ -103,6 +104,7 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
 
   SolverOptions solver = SolverOptions::TableGeneration();
   if (o.max_iterations) solver.max_iterations = *o.max_iterations;
+  solver.linear_solver = o.linear_solver;
   if (!solver.IsValid(&why)) throw std::invalid_argument("solver options: " + why);
 
   storage::TableSpec& spec = setup.spec;

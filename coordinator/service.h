@@ -40,6 +40,9 @@ struct CoordinatorOptions {
   // --stage1-stall: the stage-1 stall rule of the table's search (SearchOptions::stage1_stall).
   // Part of the table's definition; tables built before it have it off.
   StallRule stage1_stall = TableStage1StallRule();
+  // --linear-solver: the KKT systems' solver of the table's search (SolverOptions::linear_solver).
+  // Part of the table's definition; tables built before it have MUMPS.
+  SolverOptions::LinearSolver linear_solver = SolverOptions::TableGeneration().linear_solver;
   // Deadline of one attempt [s] (--attempt-timeout-s); nullopt: DefaultAttemptTimeoutS of the
   // table's starts and solver options (protocol/solver_options.h).
   std::optional<double> attempt_timeout_s;
@@ -51,7 +54,7 @@ struct CoordinatorOptions {
 
 // "<grid>-s<starts>-seed<seed>" plus "-it<n>" when max_iterations is set, "-mp" with the mating point
 // free and "-mpf" with the fallback, "-nostall" with the stage-1 stall rule off and "-stall<W>" with
-// another than the default, so that runs with other settings get their own table instead of a resume
+// another than the default, "-<solver>" with another linear solver than the default, so that runs with other settings get their own table instead of a resume
 // conflict.
 std::string DefaultTableName(const std::string& grid_name, const CoordinatorOptions& options);
 

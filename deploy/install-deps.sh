@@ -5,6 +5,9 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git
   libeigen3-dev libfcl-dev libccd-dev coinor-libipopt-dev
+  # LAPACK's Bunch-Kaufman (dsytrf) for the KKT solver KktLdl (planner/solver/kkt_ldl.cc); Ipopt's
+  # packages pull it in too, but we call it directly
+  liblapack-dev
   cyclonedds-dev cyclonedds-tools libcycloneddsidl0
   libboost-dev libsqlite3-dev sqlite3
   liburdfdom-dev libyaml-cpp-dev nlohmann-json3-dev

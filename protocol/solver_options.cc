@@ -46,23 +46,31 @@ std::string Text(const nlohmann::json& json, const char* field) {
 
 }  // namespace
 
+// "linear_solver" only when it is not MUMPS: the JSON of a MUMPS table is what it was before the
+// field existed, so such tables resume with the same arguments (ResumeTable compares the text).
+constexpr char kLinearSolverField[] = "linear_solver";
+
 nlohmann::json SolverOptionsToJson(const SolverOptions& o, const std::string& preset) {
-  return {{"preset", preset},
-          {"tolerance", o.tolerance},
-          {"constraint_tolerance", o.constraint_tolerance},
-          {"acceptable_tolerance", o.acceptable_tolerance},
-          {"acceptable_iterations", o.acceptable_iterations},
-          {"max_iterations", o.max_iterations},
-          {"max_cpu_time_s", o.max_cpu_time_s},
-          {"lbfgs_memory", o.lbfgs_memory},
-          {"mu_strategy", o.mu_strategy}};
+  nlohmann::json json = {{"preset", preset},
+                         {"tolerance", o.tolerance},
+                         {"constraint_tolerance", o.constraint_tolerance},
+                         {"acceptable_tolerance", o.acceptable_tolerance},
+                         {"acceptable_iterations", o.acceptable_iterations},
+                         {"max_iterations", o.max_iterations},
+                         {"max_cpu_time_s", o.max_cpu_time_s},
+                         {"lbfgs_memory", o.lbfgs_memory},
+                         {"mu_strategy", o.mu_strategy}};
+  if (o.linear_solver != SolverOptions::LinearSolver::kMumps) json[kLinearSolverField] = ToString(o.linear_solver);
+  return json;
 }
+
+
 
 SolverOptions SolverOptionsFromJson(const nlohmann::json& json) {
   if (!json.is_object()) throw std::invalid_argument("solver_options: must be a JSON object, got " + json.dump());
   static const std::set<std::string> known = {
       "preset",         "tolerance",      "constraint_tolerance", "acceptable_tolerance", "acceptable_iterations",
-      "max_iterations", "max_cpu_time_s", "lbfgs_memory",         "mu_strategy"};
+      "max_iterations", "max_cpu_time_s", "lbfgs_memory",         "mu_strategy",         kLinearSolverField};
   for (const auto& item : json.items()) {
     if (known.count(item.key()) == 0) Bad(item.key(), "unknown field (another build's options?)");
   }
@@ -77,6 +85,15 @@ SolverOptions SolverOptionsFromJson(const nlohmann::json& json) {
   o.max_cpu_time_s = Number(json, "max_cpu_time_s");
   o.lbfgs_memory = Integer(json, "lbfgs_memory");
   o.mu_strategy = Text(json, "mu_strategy");
+  // Absent: MUMPS, what every table built before the field existed used.
+  o.linear_solver = SolverOptions::LinearSolver::kMumps;
+  if (json.contains(kLinearSolverField)) {
+    const std::string name = Text(json, kLinearSolverField);
+    const auto solver = LinearSolverFromString(name);
+    if (!solver || *solver == SolverOptions::LinearSolver::kMumps)
+      Bad(kLinearSolverField, "must be \"kkt-ldl\" (absent means mumps), got \"" + name + "\"");
+    o.linear_solver = *solver;
+  }
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument("solver_options: " + why);
   return o;

@@ -16,8 +16,11 @@ namespace spingrasp::protocol {
 // "preset". TableOptionsToJson adds the table's other search settings; that is what
 // tables.solver_options holds and every TaskAssignment carries.
 nlohmann::json SolverOptionsToJson(const SolverOptions& options, const std::string& preset = "table_generation");
+// "linear_solver": "kkt-ldl" when the KKT systems' solver is KktLdl, absent for MUMPS (every table
+// built before the field existed).
 // Inverse of SolverOptionsToJson. Unknown or missing fields, wrong types and invalid values throw
-// std::invalid_argument naming the field ("solver_options.max_iterations: ...").
+// std::invalid_argument naming the field ("solver_options.max_iterations: ..."); "linear_solver"
+// may be absent (MUMPS) or "kkt-ldl".
 SolverOptions SolverOptionsFromJson(const nlohmann::json& json);
 
 // Everything a table fixes about its search beyond starts and seed: the solver budget, and where the

@@ -47,12 +47,13 @@ struct SolverOptions {
   enum class Hessian { kLimitedMemory, kDenseBfgs };
   Hessian hessian = Hessian::kLimitedMemory;
   int lbfgs_memory = 8;                 ///< limited_memory_max_history (kLimitedMemory only)
-  /// The KKT systems' linear solver: MUMPS (Ipopt's, as Debian builds it), or KktLdl
-  /// (planner/solver/kkt_ldl.h: sparse 1x1 elimination of the short rows, dense Bunch-Kaufman for the
-  /// rest), which Ipopt drives through its MA27 interface. Both give Ipopt the inertia it checks;
-  /// their round-off differs, so iterates part after some iterations.
+  /// The KKT systems' linear solver: KktLdl (planner/solver/kkt_ldl.h: sparse 1x1 and 2x2 pivots
+  /// for the short rows, dense Bunch-Kaufman for the rest), which Ipopt drives through its MA27
+  /// interface, or MUMPS (Ipopt's, as Debian builds it). Both give Ipopt the inertia it checks; their
+  /// round-off differs, so iterates part after some iterations. KktLdl costs 20-26% less CPU per
+  /// table start at the same feasible counts (docs/benchmarks.md, "Solve time, session 13").
   enum class LinearSolver { kMumps, kKktLdl };
-  LinearSolver linear_solver = LinearSolver::kMumps;
+  LinearSolver linear_solver = LinearSolver::kKktLdl;
   int print_level = 0;                  ///< Ipopt's print_level (0 = silent)
   bool derivative_test = false;         ///< Ipopt's first-order derivative checker
   bool warm_start = false;              ///< use the multipliers given to SolveNlp

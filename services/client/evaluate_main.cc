@@ -126,6 +126,13 @@ int Run(int argc, char** argv) {
                  "converging (on), or only converged solves (off)")
       ->capture_default_str()
       ->check(CLI::IsMember({"on", "off"}));
+  std::string online_linear_solver = ToString(online_solver.linear_solver);
+  app.add_option("--online-linear-solver", online_linear_solver,
+                 "in-process: the KKT systems' linear solver of the online approach and stabilisation solves "
+                 "(spingrasp-coordinator --help says what each is)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({std::string(ToString(SolverOptions::LinearSolver::kMumps)),
+                             std::string(ToString(SolverOptions::LinearSolver::kKktLdl))}));
   app.add_flag("--online-stop-at-feasible", online_solver.stop_at_feasible,
                "in-process: stop each online approach solve at its first feasible point (SolverOptions::stop_at_feasible)");
   std::string online_stall = StallRuleText(OnlineOptions().solver.stall);
@@ -156,6 +163,7 @@ int Run(int argc, char** argv) {
   range_option("--spin", spin_range, ranges.spin_lo, ranges.spin_hi, "[deg/s]", 90.0);
   if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
   online_solver.stall = StallRuleFromText(online_stall);  // checked by the option
+  online_solver.linear_solver = *LinearSolverFromString(online_linear_solver);  // likewise
   // Before the trials (hours against a daemon): the outputs can be written.
   if (!csv_path.empty()) CheckOutputFile(csv_path, "--csv");
   if (!plots_dir.empty()) CheckOutputFolder(plots_dir, "--plots");
@@ -215,6 +223,7 @@ int Run(int argc, char** argv) {
           opt.solver = online_solver;  // both modes' preset, with the options above
           opt.quick_stabilisation_iterations = quick_stabilisation;
           opt.use_best_feasible = online_best_feasible == "on";
+          opt.stabilisation_solver.linear_solver = online_solver.linear_solver;
           o = FromResult(PlanOnline(scenario, t.entries, state, opt), t.entries);
         } else {
           dds::Owned<spingrasp_msg_PlanRequest> request;

@@ -65,21 +65,25 @@ TEST(TaskCodecTest, TheTablesMatingPointModeIsStoredAndResumeChecksIt) {
   }
 }
 
-// A table created by a build before the fallback and the stall rule, its solver_options text as that
-// build stored it (the solver's fields, and "free_mating_point": true for a freed one), resumes with
-// the same arguments plus --stage1-stall off (--mating-point alone or free; no option for off).
+// A table created by a build before the fallback, the stall rule and the linear solver option, its
+// solver_options text as that build stored it (the solver's fields, and "free_mating_point": true for
+// a freed one), resumes with the same arguments plus --stage1-stall off and --linear-solver mumps
+// (--mating-point alone or free; no option for off).
 TEST(TaskCodecTest, TablesOfTheBuildBeforeTheFallbackResumeWithTheSameArguments) {
   CoordinatorOptions o;
   o.scenario_path = Source("scenarios/reference/scenario.yaml");
   o.grid_path = Source("grids/tiny");
   o.starts = 2;
   o.stage1_stall = StallRule();  // --stage1-stall off
+  o.linear_solver = SolverOptions::LinearSolver::kMumps;  // --linear-solver mumps
+  SolverOptions before_solver = SolverOptions::TableGeneration();
+  before_solver.linear_solver = SolverOptions::LinearSolver::kMumps;
   storage::Database db(":memory:");
   for (const bool free : {false, true}) {
     o.mating_point = free ? MatingPointMode::kFree : MatingPointMode::kOff;
     TableSetup setup = PrepareTable(o);
     storage::TableSpec before = setup.spec;
-    std::string text = protocol::SolverOptionsToJson(SolverOptions::TableGeneration()).dump();
+    std::string text = protocol::SolverOptionsToJson(before_solver).dump();
     if (free) text = text.substr(0, text.size() - 1) + R"(,"free_mating_point":true})";
     before.solver_options = nlohmann::json::parse(text);
     db.PutScenario(before.scenario_hash, setup.scenario.name, setup.scenario.content);
@@ -124,6 +128,41 @@ TEST(TaskCodecTest, TheStageOneStallRuleIsStoredNamedAndResumeChecksIt) {
   } catch (const storage::ConflictError& e) {
     EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();
   }
+}
+
+// --linear-solver is part of the table's definition: KktLdl (the default) is stored and travels to
+// the workers, MUMPS gets its own default name, and a MUMPS table (stored without the field, as every
+// table before it) does not resume under the default but does with --linear-solver mumps.
+TEST(TaskCodecTest, TheLinearSolverIsStoredNamedAndResumeChecksIt) {
+  CoordinatorOptions o;
+  o.scenario_path = Source("scenarios/reference/scenario.yaml");
+  o.grid_path = Source("grids/tiny");
+  o.starts = 2;
+  ASSERT_EQ(o.linear_solver, SolverOptions::LinearSolver::kKktLdl);
+  const TableSetup standard = PrepareTable(o);
+  EXPECT_EQ(standard.spec.name, "tiny-s2-seed1");
+  EXPECT_EQ(standard.spec.solver_options.at("linear_solver"), "kkt-ldl");
+  EXPECT_EQ(MakeSearchOptions(2, 1, standard.spec.solver_options).solver.linear_solver,
+            SolverOptions::LinearSolver::kKktLdl);
+  o.linear_solver = SolverOptions::LinearSolver::kMumps;
+  const TableSetup mumps = PrepareTable(o);
+  EXPECT_EQ(mumps.spec.name, "tiny-s2-seed1-mumps");
+  EXPECT_FALSE(mumps.spec.solver_options.contains("linear_solver"));
+
+  storage::Database db(":memory:");
+  storage::TableSpec before = mumps.spec;
+  before.name = standard.spec.name;
+  db.PutScenario(before.scenario_hash, mumps.scenario.name, mumps.scenario.content);
+  db.CreateTable(before, mumps.grid.Points());
+  try {
+    db.ResumeTable(standard.spec);
+    ADD_FAILURE() << "a MUMPS table resumed under the default linear solver";
+  } catch (const storage::ConflictError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();
+  }
+  storage::TableSpec again = mumps.spec;
+  again.name = standard.spec.name;  // --linear-solver mumps --table <its name>
+  EXPECT_EQ(db.ResumeTable(again).spec.solver_options, before.solver_options);
 }
 
 }  // namespace

@@ -207,6 +207,40 @@ TEST(TableCodecTest, TheStageOneStallRuleTravelsOnlyWhenOnAndBadRulesAreRefusedB
   }
 }
 
+// The linear solver: written only when it is not MUMPS, so that a MUMPS table (every table built
+// before the field) keeps its JSON byte for byte and an absent field reads as MUMPS whatever the code's
+// default; KktLdl travels in the assignment to the search options; other values are refused by name.
+TEST(TableCodecTest, TheLinearSolverTravelsOnlyWhenNotMumpsAndAbsentMeansMumps) {
+  TableOptions mumps;
+  mumps.solver.linear_solver = SolverOptions::LinearSolver::kMumps;
+  const nlohmann::json mumps_json = TableOptionsToJson(mumps);
+  EXPECT_FALSE(mumps_json.contains("linear_solver"));
+  EXPECT_EQ(MakeSearchOptions(3, 9, mumps_json).solver.linear_solver, SolverOptions::LinearSolver::kMumps);
+
+  TableOptions kkt;
+  kkt.solver.linear_solver = SolverOptions::LinearSolver::kKktLdl;
+  const nlohmann::json kkt_json = nlohmann::json::parse(TableOptionsToJson(kkt).dump());
+  ASSERT_TRUE(kkt_json.contains("linear_solver"));
+  EXPECT_EQ(kkt_json.at("linear_solver"), "kkt-ldl");
+  const AssignmentOptions parsed = ParseAssignmentOptions(AssignmentOptionsText(kkt_json, 42.0));
+  EXPECT_EQ(MakeSearchOptions(3, 9, parsed.solver_options).solver.linear_solver, SolverOptions::LinearSolver::kKktLdl);
+  EXPECT_EQ(TableOptionsToJson(TableOptionsFromJson(kkt_json)), kkt_json);
+  nlohmann::json without = kkt_json;
+  without.erase("linear_solver");
+  EXPECT_EQ(without, mumps_json) << "the field is the only difference";
+
+  for (const nlohmann::json& value : {nlohmann::json("mumps"), nlohmann::json("ma27"), nlohmann::json(1)}) {
+    nlohmann::json wrong = kkt_json;
+    wrong["linear_solver"] = value;
+    try {
+      TableOptionsFromJson(wrong);
+      ADD_FAILURE() << "linear_solver " << value.dump() << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("solver_options.linear_solver"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // The coordinator's encoding of a lease (EncodeAssignment) decodes on the worker (TaskOf,
 // DecodeBudget) to the same task, the table's options and the attempt's deadline.
 TEST(TableCodecTest, AnAssignmentDecodesAsTheCoordinatorEncodedIt) {
