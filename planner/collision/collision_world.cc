@@ -54,6 +54,12 @@ void EvaluatePairs(const CollisionWorld& world, const ShapePose& X_O_shape, cons
   for (int k = 0; k < world.num_pairs(); ++k) {
     const CollisionPair& pair = world.pair(k);
     if (request.skip_grasp_contact && pair.is_grasp_contact) continue;
+    if (std::isfinite(request.cull_beyond_margin)) {
+      // 1e-9 m of slack: a pair at the threshold by the bound is evaluated, whatever the round-off.
+      const double apart = (X_O_shape(pair.a).p - X_O_shape(pair.b).p).norm() - world.bounding_radius(pair.a) -
+                           world.bounding_radius(pair.b);
+      if (apart > pair.margin + request.cull_beyond_margin + 1e-9) continue;
+    }
     PairSignedDistance& r = result->pairs[k];
     static_cast<ShapeDistance&>(r) = world.BodyDistance(pair.a, X_O_shape(pair.a), pair.b, X_O_shape(pair.b),
                                                         request.method, request.fcl_tolerance, &result->fcl_retries);
@@ -70,6 +76,10 @@ void EvaluatePairs(const CollisionWorld& world, const ShapePose& X_O_shape, cons
 bool SignedDistanceRequest::IsValid(std::string* why) const {
   if (!(fcl_tolerance > 0.0) || !(fcl_tolerance <= 1e-3)) {
     if (why) *why = "fcl_tolerance must be in (0, 1e-3] m, got " + std::to_string(fcl_tolerance);
+    return false;
+  }
+  if (!(cull_beyond_margin >= 0.0)) {
+    if (why) *why = "cull_beyond_margin must be >= 0 m (infinity: no culling), got " + std::to_string(cull_beyond_margin);
     return false;
   }
   return true;
@@ -96,6 +106,8 @@ CollisionWorld::CollisionWorld(const MultibodyModel& robot, std::vector<Collisio
       throw std::invalid_argument(what + ": X_BG is not a finite rigid pose");
     CheckCollisionShape(b.shape, what);
     fcl_shapes_.push_back(std::make_unique<internal::FclShape>(internal::MakeFclShape(b.shape)));
+    bounding_radii_.push_back(b.shape.kind == CollisionShape::Kind::kBox ? 0.5 * b.shape.box_size.norm()
+                                                                         : 0.5 * b.shape.length + b.shape.radius);
   }
   for (int k = 0; k < num_pairs(); ++k) {
     const CollisionPair& p = pairs_[k];

@@ -58,6 +58,9 @@ class CollisionWorld {
   /// A pair index by body names (either order); throws std::invalid_argument if not a checked pair.
   int PairIndex(const std::string& a, const std::string& b) const;
 
+  /// Radius about body i's shape frame origin that holds its whole shape (boxes: half the diagonal;
+  /// capsules: half the length plus the radius): |p_i - p_j| - r_i - r_j bounds the pair's distance.
+  double bounding_radius(int i) const { return bounding_radii_.at(i); }
   /// Signed distance between collision bodies i and j whose shape frames are at X_O_i and X_O_j.
   ShapeDistance BodyDistance(int i, const Posed& X_O_i, int j, const Posed& X_O_j,
                              DistanceMethod method = DistanceMethod::kAuto, double tolerance = 1e-9,
@@ -68,6 +71,7 @@ class CollisionWorld {
   std::vector<CollisionBody> bodies_;
   std::vector<CollisionPair> pairs_;
   std::vector<std::string> pair_names_;
+  std::vector<double> bounding_radii_;
   std::vector<std::unique_ptr<internal::FclShape>> fcl_shapes_;  ///< for DistanceMethod::kFcl
 };
 
@@ -81,6 +85,11 @@ struct SignedDistanceRequest {
   /// FCL GJK/EPA termination tolerance [m] (kFcl only). FCL's own default (1e-6) leaves errors near
   /// 1e-8 m on rounded shapes.
   double fcl_tolerance = 1e-9;
+  /// A pair whose bounding spheres (CollisionWorld::bounding_radius) are at least its margin plus
+  /// this apart is left unevaluated (distance +infinity, no gradient row): for callers to which a
+  /// distance beyond it adds nothing, as the NLPs' aggregated distance rows (a point outside their
+  /// buffer adds no term). Infinity (the default): every pair is evaluated. >= 0.
+  double cull_beyond_margin = std::numeric_limits<double>::infinity();
   /// False (with the reason) if a field is out of range.
   bool IsValid(std::string* why) const;
 };

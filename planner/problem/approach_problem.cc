@@ -503,6 +503,10 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
   // its body and position in O at the configuration the distance was computed at.
   using PointDerivatives = Eigen::Matrix<double, 3, kMaxAdDirections>;
   const double buffer = options_.distance_aggregation;
+  // Aggregated rows take a term only from points inside the buffer (d < margin + safety + buffer):
+  // pairs whose bounding spheres are farther apart are not computed (the rows are bit for bit the
+  // same; diagnostics_.min_signed_distance then covers the pairs computed).
+  if (buffer > 0.0) request.cull_beyond_margin = options_.distance_safety + buffer;
   auto DistanceOf = [&](int c, const PairSignedDistance& d,
                         const std::function<PointDerivatives(int, const Vector3d&)>& point_derivatives) -> T {
     if constexpr (kAd) {

@@ -459,6 +459,8 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
   const double inv_n2 = 1.0 / (scenario_.gripper.max_torque * scenario_.gripper.max_torque);
   const double buffer = options_.distance_aggregation;
   const bool aggregate = n_distance_aggregates_ > 0;
+  // As the approach's: pairs farther apart than the buffer add no term, so they are not computed.
+  if (aggregate) request.cull_beyond_margin = buffer;
   std::vector<T> aggregates(n_distance_aggregates_, Lift<T>(0.0, nd));
   int row = n_speed_ + n_position_;
   for (size_t k = 0; k < via_times_.size(); ++k) {

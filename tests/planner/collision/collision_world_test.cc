@@ -196,6 +196,47 @@ TEST(CollisionWorld, AllPairsQueryMatchesPairwiseDistancesAndFindsTheLeast) {
   EXPECT_THROW(ComputeSignedDistances(world, std::vector<Posed>(2), SignedDistanceRequest(), &r), std::invalid_argument);
 }
 
+// cull_beyond_margin leaves a pair unevaluated only where its exact distance is at least its margin
+// plus the cull (so a caller that adds nothing beyond that loses nothing), and leaves the pairs it
+// evaluates exactly as without it; both kinds occur.
+TEST(CollisionWorld, CulledPairsAreOnlyThoseFartherThanTheCullAndTheRestAreUnchanged) {
+  const MultibodyModel robot = MakeRobot();
+  const CollisionWorld world(robot, MakeBodies(), MakePairs());
+  std::mt19937 rng(17);
+  int culled = 0, kept = 0;
+  for (double cull : {0.0, 0.05, 0.3}) {
+    for (int trial = 0; trial < 40; ++trial) {
+      const Configuration c = RandomConfiguration(rng);
+      MultibodyData<double> data(robot);
+      ForwardKinematics(robot, data, c.X_OB, Eigen::VectorXd(c.q));
+      SignedDistanceRequest all, culling;
+      all.compute_gradient = culling.compute_gradient = true;
+      culling.cull_beyond_margin = cull;
+      SignedDistanceResult every, some;
+      ComputeSignedDistances(world, robot, data, c.X_OT, all, &every);
+      ComputeSignedDistances(world, robot, data, c.X_OT, culling, &some);
+      for (int k = 0; k < world.num_pairs(); ++k) {
+        if (!some.pairs[k].evaluated) {
+          ++culled;
+          EXPECT_EQ(some.pairs[k].distance, INFINITY);
+          EXPECT_GE(every.pairs[k].distance, world.pair(k).margin + cull) << "pair " << k;
+          EXPECT_EQ(some.gradient.row(k).norm(), 0.0);
+        } else {
+          ++kept;
+          EXPECT_EQ(some.pairs[k].distance, every.pairs[k].distance);
+          EXPECT_EQ(some.gradient.row(k), every.gradient.row(k));
+        }
+      }
+    }
+  }
+  EXPECT_GT(culled, 0);
+  EXPECT_GT(kept, 0);
+  SignedDistanceRequest negative;
+  negative.cull_beyond_margin = -0.1;
+  SignedDistanceResult r;
+  EXPECT_THROW(ComputeSignedDistances(world, std::vector<Posed>(world.num_bodies()), negative, &r), std::invalid_argument);
+}
+
 TEST(CollisionWorld, GraspContactPairsCanBeSkipped) {
   const MultibodyModel robot = MakeRobot();
   const CollisionWorld world(robot, MakeBodies(), MakePairs());
