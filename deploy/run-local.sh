@@ -23,6 +23,7 @@ lease_s=20
 max_attempts=3
 mating_point=off
 stage1_stall=""
+linear_solver=""
 bin_dir="${SPINGRASP_BIN_DIR:-}"
 log_dir=""
 
@@ -37,13 +38,15 @@ Builds a look-up table with a coordinator and local workers over DDS on loopback
   --max-iterations N   solver iterations per start (default: $max_iterations; 0 = the table-generation preset)
   --seed N             table seed (default: $seed)
   --db FILE            SQLite database (default: $db, relative to the current folder)
-  --table NAME         table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp|-mpf][-nostall|-stall<W>])
+  --table NAME         table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp|-mpf][-nostall|-stall<W>][-mumps])
   --mating-point MODE  off (default: the Observation Point, as the paper), free (the mating point an NLP
                        variable at every point) or fallback (freed only where no start from the
                        Observation Point is feasible: twice the CPU at those points); see
                        spingrasp-coordinator --help
   --stage1-stall RULE  stop a start's first approach stage once it stalls: W,REDUCTION,INFEASIBILITY or
                        off (default: the coordinator's, 30,0.9,0.1; see spingrasp-coordinator --help)
+  --linear-solver S    the KKT systems' linear solver: kkt-ldl (default, the coordinator's) or mumps (tables
+                       built before session 13 used it: resume them with --linear-solver mumps)
   --domain ID          DDS domain id 0..230 (default: random in 116..230; the tests use 1..115)
   --lease-s S          task lease (default: $lease_s)
   --max-attempts N     attempts before a task is marked failed (default: $max_attempts)
@@ -75,6 +78,7 @@ while [[ $# -gt 0 ]]; do
     --max-attempts) need_value "$@"; max_attempts="$2"; shift 2 ;;
     --mating-point) need_value "$@"; mating_point="$2"; shift 2 ;;
     --stage1-stall) need_value "$@"; stage1_stall="$2"; shift 2 ;;
+    --linear-solver) need_value "$@"; linear_solver="$2"; shift 2 ;;
     --bin) need_value "$@"; bin_dir="$2"; shift 2 ;;
     --logs) need_value "$@"; log_dir="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
@@ -111,6 +115,7 @@ if [[ -z "$table" ]]; then
   [[ "$stage1_stall" == off ]] && table="${table}-nostall"
   [[ -n "$stage1_stall" && "$stage1_stall" != off && "$stage1_stall" != 30,0.9,0.1 ]] &&
     table="${table}-stall${stage1_stall%%,*}"
+  [[ "$linear_solver" == mumps ]] && table="${table}-mumps"
 fi
 [[ -n "$log_dir" ]] || log_dir="$(dirname "$db")/logs"
 export CYCLONEDDS_URI="file://$repo/deploy/cyclonedds-loopback.xml"
@@ -120,6 +125,7 @@ coordinator_args=(--db "$db" --grid "$grid" --scenario "$scenario" --table "$tab
                   --mating-point "$mating_point" --exit-when-done)
 [[ "$max_iterations" -gt 0 ]] && coordinator_args+=(--max-iterations "$max_iterations")
 [[ -n "$stage1_stall" ]] && coordinator_args+=(--stage1-stall "$stage1_stall")
+[[ -n "$linear_solver" ]] && coordinator_args+=(--linear-solver "$linear_solver")
 
 worker_pids=()
 coordinator_pid=""

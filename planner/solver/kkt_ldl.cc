@@ -330,7 +330,10 @@ void Factorise(int* n_in, int* nz_in, const int* irn, const int* icn, double* a,
     std::vector<double> work(lwork);
     dsytrf_("L", &t, tail, &t, tail_pivots, work.data(), &lwork, &status);
     if (status < 0) {
-      info[0] = -5;  // an argument LAPACK refused: an internal error, reported as MA27's fatal flag
+      // An argument LAPACK refused: an internal error. A negative flag Ipopt does not read as memory
+      // (-3, -4) or singularity (-5) makes it a fatal error of the linear solver.
+      info[0] = -6;
+      info[1] = status;
       return;
     }
     TailInertia(t, tail, tail_pivots, zero, &negative, &singular);

@@ -94,6 +94,22 @@ TEST(TaskCodecTest, TablesOfTheBuildBeforeTheFallbackResumeWithTheSameArguments)
   }
 }
 
+// Stores `stored`'s table under `resume`'s name and expects resuming it with `resume` to be refused
+// on its solver_options (the conflict names the field).
+void ExpectSolverOptionsConflict(storage::Database* db, const TableSetup& stored, const storage::TableSpec& resume,
+                                 const std::string& failure) {
+  storage::TableSpec before = stored.spec;
+  before.name = resume.name;
+  db->PutScenario(before.scenario_hash, stored.scenario.name, stored.scenario.content);
+  db->CreateTable(before, stored.grid.Points());
+  try {
+    db->ResumeTable(resume);
+    ADD_FAILURE() << failure;
+  } catch (const storage::ConflictError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();
+  }
+}
+
 // --stage1-stall is part of the table's definition: the default rule is stored (and travels to the
 // workers), off and other rules get their own default names, and a table built before the rule
 // (stored without it) does not resume under the default: the conflict names solver_options.
@@ -118,16 +134,7 @@ TEST(TaskCodecTest, TheStageOneStallRuleIsStoredNamedAndResumeChecksIt) {
   EXPECT_THROW(PrepareTable(o), std::invalid_argument);
 
   storage::Database db(":memory:");
-  storage::TableSpec before = off.spec;
-  before.name = standard.spec.name;
-  db.PutScenario(before.scenario_hash, off.scenario.name, off.scenario.content);
-  db.CreateTable(before, off.grid.Points());
-  try {
-    db.ResumeTable(standard.spec);
-    ADD_FAILURE() << "a table without the stall rule resumed under the default rule";
-  } catch (const storage::ConflictError& e) {
-    EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();
-  }
+  ExpectSolverOptionsConflict(&db, off, standard.spec, "a table without the stall rule resumed under the default rule");
 }
 
 // --linear-solver is part of the table's definition: KktLdl (the default) is stored and travels to
@@ -150,19 +157,10 @@ TEST(TaskCodecTest, TheLinearSolverIsStoredNamedAndResumeChecksIt) {
   EXPECT_FALSE(mumps.spec.solver_options.contains("linear_solver"));
 
   storage::Database db(":memory:");
-  storage::TableSpec before = mumps.spec;
-  before.name = standard.spec.name;
-  db.PutScenario(before.scenario_hash, mumps.scenario.name, mumps.scenario.content);
-  db.CreateTable(before, mumps.grid.Points());
-  try {
-    db.ResumeTable(standard.spec);
-    ADD_FAILURE() << "a MUMPS table resumed under the default linear solver";
-  } catch (const storage::ConflictError& e) {
-    EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();
-  }
+  ExpectSolverOptionsConflict(&db, mumps, standard.spec, "a MUMPS table resumed under the default linear solver");
   storage::TableSpec again = mumps.spec;
   again.name = standard.spec.name;  // --linear-solver mumps --table <its name>
-  EXPECT_EQ(db.ResumeTable(again).spec.solver_options, before.solver_options);
+  EXPECT_EQ(db.ResumeTable(again).spec.solver_options, mumps.spec.solver_options);
 }
 
 }  // namespace
