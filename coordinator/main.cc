@@ -99,8 +99,7 @@ int Run(int argc, char** argv) {
                  "table's definition: tables built before the option existed used mumps, so resume them with "
                  "--linear-solver mumps (and their --table name); the default table name gets -<solver> for "
                  "the other one")
-      ->check(CLI::IsMember({std::string(ToString(SolverOptions::LinearSolver::kMumps)),
-                             std::string(ToString(SolverOptions::LinearSolver::kKktLdl))}))
+      ->check(CLI::IsMember(LinearSolverNames()))
       ->capture_default_str();
   app.add_flag("--exit-when-done", o.exit_when_done, "exit once every task is done or failed (else serve until SIGINT)");
   app.add_option("--progress-s", o.progress_period_s, "print a progress line at least this often [s]")

@@ -54,8 +54,8 @@ struct CoordinatorOptions {
 
 // "<grid>-s<starts>-seed<seed>" plus "-it<n>" when max_iterations is set, "-mp" with the mating point
 // free and "-mpf" with the fallback, "-nostall" with the stage-1 stall rule off and "-stall<W>" with
-// another than the default, "-<solver>" with another linear solver than the default, so that runs with other settings get their own table instead of a resume
-// conflict.
+// another than the default, "-<solver>" with another linear solver than the default, so that runs
+// with other settings get their own table instead of a resume conflict.
 std::string DefaultTableName(const std::string& grid_name, const CoordinatorOptions& options);
 
 // Everything a run needs, read and checked before the database is opened, so bad input writes nothing.

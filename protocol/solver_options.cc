@@ -64,8 +64,6 @@ nlohmann::json SolverOptionsToJson(const SolverOptions& o, const std::string& pr
   return json;
 }
 
-
-
 SolverOptions SolverOptionsFromJson(const nlohmann::json& json) {
   if (!json.is_object()) throw std::invalid_argument("solver_options: must be a JSON object, got " + json.dump());
   static const std::set<std::string> known = {

@@ -381,10 +381,21 @@ const char* ToString(SolverOptions::LinearSolver solver) {
   return "unknown";
 }
 
+namespace {
+constexpr SolverOptions::LinearSolver kLinearSolvers[] = {SolverOptions::LinearSolver::kMumps,
+                                                          SolverOptions::LinearSolver::kKktLdl};
+}  // namespace
+
 std::optional<SolverOptions::LinearSolver> LinearSolverFromString(std::string_view text) {
-  for (auto solver : {SolverOptions::LinearSolver::kMumps, SolverOptions::LinearSolver::kKktLdl})
+  for (auto solver : kLinearSolvers)
     if (text == ToString(solver)) return solver;
   return std::nullopt;
+}
+
+std::vector<std::string> LinearSolverNames() {
+  std::vector<std::string> names;
+  for (auto solver : kLinearSolvers) names.emplace_back(ToString(solver));
+  return names;
 }
 
 const char* ToString(SolveStatus s) {
@@ -451,17 +462,17 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
     o.SetStringValue("linear_system_scaling", "none");  // MC19 (HSL) is not there
   } else {
     o.SetStringValue("linear_solver", "mumps");
+    // MUMPS's automatic scaling (77) is recomputed at every factorisation and was 30-60% of Ipopt's
+    // own time per iteration on the approach and stabilisation KKT systems; without it the same
+    // corners gave the same feasible counts (docs/benchmarks.md, "Solve time (session 8)").
+    o.SetIntegerValue("mumps_scaling", 0);
+    // Ipopt's default workspace margin (1000%) makes MUMPS allocate and touch eleven times the
+    // estimated workspace at every factorisation; on these small KKT systems that was 5-7% of a
+    // start's CPU (half of it page faults). 20% (MUMPS's own default) gave the same iteration counts
+    // at the corners; should it be short, MUMPS reports it and Ipopt doubles the margin and refactors
+    // (docs/benchmarks.md, "Solve time, session 12").
+    o.SetIntegerValue("mumps_mem_percent", 20);
   }
-  // MUMPS's automatic scaling (77) is recomputed at every factorisation and was 30-60% of Ipopt's own
-  // time per iteration on the approach and stabilisation KKT systems; without it the same corners
-  // gave the same feasible counts (docs/benchmarks.md, "Solve time (session 8)").
-  o.SetIntegerValue("mumps_scaling", 0);
-  // Ipopt's default workspace margin (1000%) makes MUMPS allocate and touch eleven times the estimated
-  // workspace at every factorisation; on these small KKT systems that was 5-7% of a start's CPU (half
-  // of it page faults). 20% (MUMPS's own default) gave the same iteration counts at the corners; should
-  // it be short, MUMPS reports it and Ipopt doubles the margin and refactors (docs/benchmarks.md,
-  // "Solve time, session 12").
-  o.SetIntegerValue("mumps_mem_percent", 20);
   if (options.derivative_test) {
     o.SetStringValue("derivative_test", "first-order");
     o.SetNumericValue("derivative_test_perturbation", 1e-6);

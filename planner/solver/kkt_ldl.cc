@@ -3,6 +3,7 @@
 #include "planner/solver/kkt_ldl.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <mutex>
@@ -175,17 +176,20 @@ void Factorise(int* n_in, int* nz_in, const int* irn, const int* icn, double* a,
   const double u = cntl[0], zero = cntl[2];
   thread_local Scratch s;
   s.Reset(n);
-
-  for (int k = 0; k < nz; ++k) {
-    const int i = irn[k] - 1, j = icn[k] - 1;
+  // Entry (i, j) will be written: marked for clearing, and put into the pattern if new.
+  auto link = [&](int i, int j) {
     const std::int64_t e = Index(n, i, j);
-    s.value[e] += a[k];
     s.touched.push_back(e);
     if (i != j && !s.linked[e]) {
       s.linked[e] = 1;
       s.adjacent[i].push_back(j);
       s.adjacent[j].push_back(i);
     }
+  };
+  for (int k = 0; k < nz; ++k) {
+    const int i = irn[k] - 1, j = icn[k] - 1;
+    link(i, j);
+    s.value[Index(n, i, j)] += a[k];
   }
 
   // The sparse part, in IKEEP's order: a row is taken as a 1x1 pivot if it is short and passes the
@@ -201,15 +205,6 @@ void Factorise(int* n_in, int* nz_in, const int* irn, const int* icn, double* a,
   std::vector<int> neighbours, mark(n, -1);
   int negative = 0;
   auto value = [&](int i, int j) -> double& { return s.value[Index(n, i, j)]; };
-  auto link = [&](int i, int j) {
-    const std::int64_t e = Index(n, i, j);
-    s.touched.push_back(e);
-    if (i != j && !s.linked[e]) {
-      s.linked[e] = 1;
-      s.adjacent[i].push_back(j);
-      s.adjacent[j].push_back(i);
-    }
-  };
   for (int c = 0; c < n; ++c) {
     const int p = ikeep[c];
     if (eliminated[p]) continue;  // the second row of an earlier 2x2
@@ -361,8 +356,10 @@ void Factorise(int* n_in, int* nz_in, const int* irn, const int* icn, double* a,
   }
 }
 
-void Solve(int* /*n*/, double* a, int* /*la*/, int* iw, int* /*liw*/, double* w, int* /*maxfrt*/, double* rhs,
+void Solve(int* n, double* a, int* /*la*/, int* iw, int* /*liw*/, double* w, int* /*maxfrt*/, double* rhs,
            int* /*iw1*/, int* /*nsteps*/, int* /*icntl*/, double* /*cntl*/) {
+  assert(iw[kHMagic] == kMagic && iw[kHN] == *n && "Solve needs the arrays of a successful Factorise");
+  (void)n;
   Layout l;
   l.blocks = iw[kHBlocks];
   l.tail = iw[kHTail];

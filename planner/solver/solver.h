@@ -111,6 +111,8 @@ struct PrimalDual {
 /// "mumps", "kkt-ldl": the one spelling of every interface (CLI options, task JSON).
 const char* ToString(SolverOptions::LinearSolver solver);
 std::optional<SolverOptions::LinearSolver> LinearSolverFromString(std::string_view text);
+/// Every solver's spelling, for the CLI options' choices.
+std::vector<std::string> LinearSolverNames();
 
 /// The violation Ipopt is told to accept (acceptable_constr_viol_tol): 10 x options.constraint_tolerance.
 double AcceptableConstraintViolation(const SolverOptions& options);

@@ -131,8 +131,7 @@ int Run(int argc, char** argv) {
                  "in-process: the KKT systems' linear solver of the online approach and stabilisation solves "
                  "(spingrasp-coordinator --help says what each is)")
       ->capture_default_str()
-      ->check(CLI::IsMember({std::string(ToString(SolverOptions::LinearSolver::kMumps)),
-                             std::string(ToString(SolverOptions::LinearSolver::kKktLdl))}));
+      ->check(CLI::IsMember(LinearSolverNames()));
   app.add_flag("--online-stop-at-feasible", online_solver.stop_at_feasible,
                "in-process: stop each online approach solve at its first feasible point (SolverOptions::stop_at_feasible)");
   std::string online_stall = StallRuleText(OnlineOptions().solver.stall);
