@@ -16,13 +16,15 @@ function(spingrasp_library name)
   target_link_libraries(spingrasp_${name} PUBLIC ${ARG_DEPS})
 endfunction()
 
-# spingrasp_test(<name> SOURCES ... [DEPS ...] [TIMEOUT s] [LABELS ...] [RESOURCE_LOCK ...])
+# spingrasp_test(<name> SOURCES ... [DEPS ...] [TIMEOUT s] [LABELS ...] [RESOURCE_LOCK ...] [PROCESSORS n])
 # One GoogleTest executable, registered with ctest as one test (the suite's cases run inside it).
 # Its main (tests/support/gtest_main.cc) exits 77 when a case skipped itself and none failed: ctest
 # then shows the test as skipped, not passed. RESOURCE_LOCK: ctest -j never runs two tests holding
-# the same lock at once.
+# the same lock at once. PROCESSORS: the cores the test occupies (ctest -jN runs tests whose sum fits
+# N): a test that starts several solving processes (a coordinator and workers, a daemon and its
+# clients) says 2, so that on the suite's 2 cores it runs alone and no other test slows its processes.
 function(spingrasp_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS;RESOURCE_LOCK" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT;PROCESSORS" "SOURCES;DEPS;LABELS;RESOURCE_LOCK" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
@@ -34,6 +36,9 @@ function(spingrasp_test name)
     ENVIRONMENT "SPINGRASP_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPINGRASP_BINARY_DIR=${PROJECT_BINARY_DIR}")
   if(ARG_RESOURCE_LOCK)
     set_tests_properties(${name} PROPERTIES RESOURCE_LOCK "${ARG_RESOURCE_LOCK}")
+  endif()
+  if(ARG_PROCESSORS)
+    set_tests_properties(${name} PROPERTIES PROCESSORS ${ARG_PROCESSORS})
   endif()
   if(ARG_LABELS)
     set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")

@@ -17,3 +17,9 @@ target_link_libraries(spingrasp-status PRIVATE spingrasp::storage spingrasp::pro
                       nlohmann_json::nlohmann_json)
 target_compile_options(spingrasp-status PRIVATE -Wall -Wextra -Wno-maybe-uninitialized)
 set_target_properties(spingrasp-status PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# spingrasp-table: a table's look-up entries to a file and back, and a file's scenario check.
+add_executable(spingrasp-table table_main.cc)
+target_link_libraries(spingrasp-table PRIVATE spingrasp::coordinator CLI11::CLI11)
+target_compile_options(spingrasp-table PRIVATE -Wall -Wextra -Wno-maybe-uninitialized)
+set_target_properties(spingrasp-table PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

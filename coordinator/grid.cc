@@ -50,12 +50,26 @@ std::vector<double> Values(const YamlValue& v, double bound) {
 
 // Everything the reader checks; the caller adds the file's name to its errors.
 Grid Read(const YAML::Node& doc, const std::string& default_name) {
-  const YamlMap root(doc, "", {"format", "name", "cartesian", "phi3_deg", "spin_deg_s"});
+  const YamlMap root(doc, "", {"format", "name", "cartesian", "phi3_deg", "spin_deg_s", "keys"});
   const YamlValue format = root.Required("format");
   if (!format.IsScalar() || format.Scalar() != kFormat) format.Fail(std::string("expected '") + kFormat + "'");
   Grid grid;
   grid.name = default_name;
   if (const auto name = root.Optional("name")) grid.name = name->String();
+  if (const auto keys = root.Optional("keys")) {
+    // Grid points one by one (e.g. the keys of requests the daemon could not plan).
+    if (root.Has("cartesian") || root.Has("phi3_deg") || root.Has("spin_deg_s"))
+      keys->Fail("give either keys or cartesian, phi3_deg and spin_deg_s, not both");
+    const std::vector<YamlValue> items = keys->Items();
+    if (items.empty()) keys->Fail("expected a non-empty list of [phi1_deg, phi2_deg, phi3_deg, spin_deg_s]");
+    if (items.size() > kMaxPoints) keys->Fail("more than " + std::to_string(kMaxPoints) + " grid points");
+    for (const YamlValue& k : items) {
+      if (!k.IsSequence() || k.Items().size() != 4) k.Fail("expected [phi1_deg, phi2_deg, phi3_deg, spin_deg_s]");
+      const std::vector<YamlValue> v = k.Items();
+      grid.keys.push_back({v[0].Bounded(180.0), v[1].Bounded(180.0), v[2].Bounded(360.0), v[3].Bounded(90.0)});
+    }
+    return grid;
+  }
 
   const YamlValue cartesian_value = root.Required("cartesian");
   if (!cartesian_value.IsMap())
@@ -74,6 +88,9 @@ Grid Read(const YAML::Node& doc, const std::string& default_name) {
   } else {
     const std::vector<double> phi1 = Values(cartesian.Required("phi1_deg"), 180.0);
     const std::vector<double> phi2 = Values(cartesian.Required("phi2_deg"), 180.0);
+    // Counted before the product is made: a file of a few bytes must not ask for gigabytes.
+    if (static_cast<double>(phi1.size()) * static_cast<double>(phi2.size()) > static_cast<double>(kMaxPoints))
+      cartesian_value.Fail("more than " + std::to_string(kMaxPoints) + " Cartesian points");
     for (double a : phi1) {
       for (double b : phi2) grid.cartesian.push_back({a, b});
     }
@@ -98,7 +115,7 @@ Grid Parse(const std::string& text, const std::string& origin, const std::string
     throw GridError(origin, e.line(), e.field(), e.problem());
   }
 
-  if (grid.cartesian.size() * grid.phi3_deg.size() * grid.spin_deg_s.size() > kMaxPoints) {
+  if (grid.size() > kMaxPoints) {
     throw GridError(origin, 0, "(grid)", "more than " + std::to_string(kMaxPoints) + " grid points");
   }
   std::set<std::tuple<double, double, double, double>> seen;
@@ -124,6 +141,7 @@ std::vector<storage::GridPoint> Grid::Points() const {
   std::vector<storage::GridPoint> points;
   points.reserve(size());
   std::int64_t id = 0;
+  for (const auto& k : keys) points.push_back({id++, k[0], k[1], k[2], k[3]});
   for (const auto& c : cartesian) {
     for (double phi3 : phi3_deg) {
       for (double spin : spin_deg_s) points.push_back({id++, c[0], c[1], phi3, spin});
@@ -133,6 +151,11 @@ std::vector<storage::GridPoint> Grid::Points() const {
 }
 
 nlohmann::json Grid::Spec() const {
+  if (!keys.empty()) {
+    nlohmann::json k = nlohmann::json::array();
+    for (const auto& p : keys) k.push_back({p[0], p[1], p[2], p[3]});
+    return {{"format", kFormat}, {"keys", k}};
+  }
   nlohmann::json c = nlohmann::json::array();
   for (const auto& p : cartesian) c.push_back({p[0], p[1]});
   return {{"format", kFormat}, {"cartesian", c}, {"phi3_deg", phi3_deg}, {"spin_deg_s", spin_deg_s}};

@@ -12,6 +12,11 @@
 //   phi3_deg: {from: 0, to: 315, step: 45}
 //   spin_deg_s: [-4, 4]
 //
+// or, instead of cartesian, phi3_deg and spin_deg_s, the grid points one by one (task ids in list order):
+//
+//   keys: [[34.2, 6.1, 20.3, -3.8], [51.0, 12.5, 40.2, 1.7]]   # [phi1, phi2, phi3, spin]
+//
+// (spingrasp-table failures writes such a file of the requests the daemon could not plan).
 // A value list is a YAML sequence of numbers or a range {from, to, step} (step > 0, `to` included
 // when it is reached). Grid points are the product cartesian x phi3 x spin, task ids 0, 1, ... in
 // that order (spin fastest). Bounds: |phi1|, |phi2| <= 180, |phi3| <= 360, |spin| <= 90, at most
@@ -48,8 +53,10 @@ struct Grid {
   std::vector<std::array<double, 2>> cartesian;  // (phi1_deg, phi2_deg)
   std::vector<double> phi3_deg;
   std::vector<double> spin_deg_s;
+  // Points given one by one (phi1, phi2, phi3, spin); when set, the product above is empty.
+  std::vector<std::array<double, 4>> keys;
 
-  std::size_t size() const { return cartesian.size() * phi3_deg.size() * spin_deg_s.size(); }
+  std::size_t size() const { return keys.size() + cartesian.size() * phi3_deg.size() * spin_deg_s.size(); }
   // Every grid point with its task id, in task-id order.
   std::vector<storage::GridPoint> Points() const;
   // The expanded grid as stored in tables.grid_spec: two files that describe the same points in

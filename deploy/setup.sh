@@ -20,18 +20,33 @@ esac
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build_dir" -j"$jobs"
 if [ "$mode" = test ]; then
-  # Tests run 2 at a time: the integration tests start several processes each.
-  ctest --test-dir "$build_dir" --output-on-failure -j2 --timeout 900
+  # Tests run 2 at a time; those that start several processes occupy both cores (PROCESSORS 2) and
+  # run alone. A test that skips itself fails the run unless SPINGRASP_EXPECTED_SKIPS names it
+  # (deploy/check-skips.sh), and every skip is listed with its reason.
+  skip_log="$repo/$build_dir/skipped-tests.log"
+  rm -f "$skip_log"
+  test_status=0
+  SPINGRASP_SKIP_LOG="$skip_log" ctest --test-dir "$build_dir" --output-on-failure -j2 --timeout 900 || test_status=$?
+  skip_status=0
+  "$repo/deploy/check-skips.sh" "$skip_log" || skip_status=$?
+  [ "$test_status" -eq 0 ] || exit "$test_status"
+  exit "$skip_status"
 else
   # The main job: a table built by the coordinator and local workers over DDS, then the daemon on it
   # and the paper's evaluation against the daemon. The default is the tiny grid (one Cartesian point,
-  # phi3 0 and 45 deg, spin -4 and +4 deg/s) with 12 starts at the full solver budget, and trials drawn
-  # from the region that table covers; arguments replace the table-build defaults (run-local.sh --help),
-  # e.g. `deploy/setup.sh run --grid grids/paper-demo --starts 100 --max-iterations 0` for the paper's subset.
+  # phi3 0 and 45 deg, spin -4 and +4 deg/s) at the paper's 100 starts with the mating-point
+  # fallback, its trials drawn from the region it covers; then the table the project ships
+  # (scenarios/reference/tables/), imported into the same database, evaluated over the paper's whole
+  # region. Arguments replace the table-build defaults (run-local.sh --help) and skip the shipped
+  # table, e.g. `deploy/setup.sh run --grid grids/paper-demo --starts 100 --max-iterations 0`.
   export SPINGRASP_BIN_DIR="$repo/$build_dir/bin"
+  db="out/spingrasp.db"
+  shipped=""
   if [ $# -eq 0 ]; then
-    set -- --grid "$repo/grids/tiny" --starts 12 --max-iterations 0
-    region=(-- --phi1 30 30 --phi2 0 0 --phi3 0 45 --spin -4 4)
+    set -- --grid "$repo/grids/tiny" --starts 100 --max-iterations 0 --mating-point fallback --db "$db" \
+      --table tiny-s100-mpf
+    region=(--table tiny-s100-mpf -- --phi1 30 30 --phi2 0 0 --phi3 0 45 --spin -4 4)
+    shipped="$repo/scenarios/reference/tables/protocol-dense-s10-seed5-mpf.json"
   else
     region=()
   fi
@@ -40,4 +55,12 @@ else
   # 0 complete, 1 complete with failed tasks: the table is usable either way.
   [ "$table_status" -le 1 ] || exit "$table_status"
   "$repo/deploy/evaluate-local.sh" ${region[@]+"${region[@]}"}
+  if [ -n "$shipped" ]; then
+    shipped_table="shipped-$(basename "$shipped" .json)"
+    if ! sqlite3 -readonly "$db" "SELECT 1 FROM tables WHERE name = '$shipped_table'" | grep -q 1; then
+      "$SPINGRASP_BIN_DIR/spingrasp-table" import --db "$db" --file "$shipped" --table "$shipped_table" \
+        --scenario "$repo/scenarios/reference/scenario.yaml"
+    fi
+    "$repo/deploy/evaluate-local.sh" --db "$db" --table "$shipped_table" --trials 100
+  fi
 fi

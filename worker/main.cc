@@ -33,7 +33,9 @@ constexpr char kFooter[] =
     "attempt it could not re-execute after.\n"
     "Test hook: SPINGRASP_TEST_POISON_TASK=phi1,phi2,phi3,spin[,abort|throw|hang] makes that grid point\n"
     "always fail (abort() like a crashing solver, an exception, or never returning like a solver stuck\n"
-    "in a loop, without using a core); for fault tests only.";
+    "in a loop, without using a core); SPINGRASP_TEST_HOLD_DIR=FOLDER holds each attempt's result until\n"
+    "FOLDER/<worker>.<task>.<attempt>.release or FOLDER/open exists (it writes <...>.held first); for\n"
+    "fault tests only.";
 
 int Run(int argc, char** argv) {
   CLI::App app{kDescription};
@@ -64,6 +66,7 @@ int Run(int argc, char** argv) {
   try {
     TakeReexecState(&o);
     o.poison = PoisonHook::FromEnvironment();
+    o.hold = HoldHook::FromEnvironment();
   } catch (const std::invalid_argument& e) {
     std::cerr << "spingrasp-worker: " << e.what() << "\n";
     return kExitBadInput;

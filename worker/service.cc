@@ -346,6 +346,7 @@ struct WorkerService::Context {
                   " feasible from the Observation Point: running them again with the mating point free",
               r->spec, {{"starts", static_cast<long long>(r->spec.n_starts)}});
       });
+      if (options.hold) options.hold->Hold(worker_id, r->spec, cancel);
       r->finished = true;
       try {
         solver_done.Trigger();
@@ -567,6 +568,7 @@ int WorkerService::Run() {
           std::to_string(c.tasks_done) + " tasks acknowledged before)");
   }
   if (c.options.poison) c.Log("TEST HOOK ACTIVE: SPINGRASP_TEST_POISON_TASK " + c.options.poison->ToString());
+  if (c.options.hold) c.Log("TEST HOOK ACTIVE: SPINGRASP_TEST_HOLD_DIR " + c.options.hold->folder);
   c.SendStatus(spingrasp_msg_WORKER_IDLE);
   c.next_heartbeat = Later(SteadyClock::now(), c.options.heartbeat_s);
   int signals_seen = 0;

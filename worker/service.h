@@ -45,6 +45,7 @@ struct WorkerOptions {
   double resend_max_s = 8.0;
   int max_tasks = 0;         // exit after this many acknowledged results; 0 = no limit
   std::optional<PoisonHook> poison;
+  std::optional<HoldHook> hold;  // SPINGRASP_TEST_HOLD_DIR (task_runner.h)
   double abandon_grace_s = 5.0;  // how long a solver thread past its deadline may take to return
   // The command line to re-execute with after a stuck attempt (argv[0] first); empty: exit with
   // runtime::kExitStuck instead, for a supervisor to restart the worker.

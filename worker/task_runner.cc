@@ -1,11 +1,14 @@
 // Running one task: options from the assignment, RunStart per start, failures as values.
 #include "worker/task_runner.h"
 
+#include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -72,6 +75,36 @@ std::string PoisonHook::ToString() const {
   o << "(" << key[0] << ", " << key[1] << ", " << key[2] << ", " << key[3] << ") "
     << (mode == Mode::kAbort ? "abort" : mode == Mode::kThrow ? "throw" : "hang");
   return o.str();
+}
+
+std::optional<HoldHook> HoldHook::FromEnvironment() {
+  const char* value = std::getenv("SPINGRASP_TEST_HOLD_DIR");
+  if (value == nullptr || *value == '\0') return std::nullopt;
+  struct stat st {};
+  if (stat(value, &st) != 0 || !S_ISDIR(st.st_mode) || access(value, W_OK) != 0) {
+    throw std::invalid_argument(std::string("SPINGRASP_TEST_HOLD_DIR: '") + value + "' is not a writable folder");
+  }
+  return HoldHook{value};
+}
+
+std::string HoldHook::AttemptName(const std::string& worker_id, const TaskSpec& task) {
+  return worker_id + "." + std::to_string(task.task_id) + "." + std::to_string(task.attempt);
+}
+
+void HoldHook::Hold(const std::string& worker_id, const TaskSpec& task, const std::atomic<bool>& stop) const {
+  const std::string base = folder + "/" + AttemptName(worker_id, task);
+  {
+    // Written under a temporary name and renamed, so that a reader never sees a half-written file.
+    std::ofstream(base + ".held.tmp") << task.Name() << "\n";
+    std::rename((base + ".held.tmp").c_str(), (base + ".held").c_str());
+  }
+  const auto exists = [](const std::string& path) {
+    struct stat st {};
+    return stat(path.c_str(), &st) == 0;
+  };
+  while (!stop.load() && !exists(base + ".release") && !exists(folder + "/open")) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
 }
 
 TaskRun RunTask(const Scenario& scenario, const TaskSpec& task, const std::atomic<bool>& cancel,

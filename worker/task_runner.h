@@ -47,6 +47,21 @@ struct PoisonHook {
   std::string ToString() const;
 };
 
+// Test hook (docs/table-service.md): SPINGRASP_TEST_HOLD_DIR=<folder> holds every attempt after its
+// search has finished and before its result is sent: the worker writes <folder>/<worker>.<task>.<attempt>.held
+// and waits, heartbeating, until <folder>/<same>.release or <folder>/open exists, or the worker is told to
+// stop. A fault test can thus disturb a worker that is certainly inside a task whose result is not yet
+// committed, on a machine of any speed, instead of guessing how long a task takes.
+struct HoldHook {
+  std::string folder;
+  // nullopt when the variable is unset; std::invalid_argument when it names no writable folder.
+  static std::optional<HoldHook> FromEnvironment();
+  // The base name of the files of one attempt: "<worker>.<task>.<attempt>".
+  static std::string AttemptName(const std::string& worker_id, const TaskSpec& task);
+  // Writes the .held file, then waits (polling every 10 ms) for a release, the open file or `stop`.
+  void Hold(const std::string& worker_id, const TaskSpec& task, const std::atomic<bool>& stop) const;
+};
+
 // Runs the table's search of the task (RunSearch: starts 0 .. n_starts-1 in order, and with the
 // mating-point fallback, where none is feasible, its second pass), calling `on_start` after each start
 // and `on_second_pass` when the second pass begins; checks `cancel` before each start. Exceptions

@@ -2,11 +2,16 @@
 #include "planner/lookup/online_planner.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <iomanip>
+#include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "planner/target/target_orientation.h"
 
@@ -140,6 +145,8 @@ bool OnlineOptions::IsValid(std::string* why) const {
   std::ostringstream e;
   std::string metric_why;
   if (neighbours < 1) e << "neighbours must be >= 1, got " << neighbours;
+  else if (parallel_candidates < 1 || parallel_candidates > 256)
+    e << "parallel_candidates must be in [1, 256], got " << parallel_candidates;
   else if (!(std::isfinite(time_budget_s) && time_budget_s > 0)) e << "time_budget_s must be positive, got " << time_budget_s;
   else if (!metric.IsValid(&metric_why)) e << "metric: " << metric_why;
   else if (!(max_key_distance > 0)) e << "max_key_distance must be positive, got " << max_key_distance;
@@ -238,6 +245,170 @@ std::string OnlinePlanResult::BriefReport() const {
   return o.str();
 }
 
+namespace {
+
+// What one candidate gave: its attempt record, and on success the plan.
+struct CandidateOutcome {
+  OnlineAttempt attempt;
+  bool out_of_time = false;  ///< the request's budget ended during it (not a stop by another candidate)
+  ManeuverParameters params;
+  ManeuverTrajectory trajectory;
+  ValidationReport report;
+  double gamma_energy = 0.0;
+};
+
+// One candidate through the manoeuvre pipeline: the approach solve warm-started from the entry, its
+// dense validation, then the stabilisation (quick round, resumed only if its plan fails the check) and
+// the whole manoeuvre validated. Every solve ends at `solve_deadline` or when `*stop` becomes true.
+// Thread-safe: it shares nothing mutable with other candidates.
+CandidateOutcome TryCandidate(const Scenario& scenario, const TableEntry& entry, const GraspCandidate& c,
+                              const OnlineOptions& options, const ApproachOptions& approach, Clock::time_point t_begin,
+                              Clock::time_point solve_deadline, const std::atomic<bool>* stop, int threads) {
+  CandidateOutcome out;
+  OnlineAttempt& attempt = out.attempt;
+  attempt.candidate = c;
+  const auto stopped = [&] { return stop != nullptr && stop->load(); };
+  const double remaining = options.time_budget_s - SecondsSince(t_begin);
+  // The entry's p1 is a warm start for the base position its search started from.
+  ApproachOptions candidate_approach = approach;
+  if (entry.mating_point) candidate_approach.fixed_mating_point = *entry.mating_point;
+  ApproachProblem problem(scenario, c.task, candidate_approach);
+  attempt.mating_point = problem.MatingPointOf(entry.p1);  // fixed: x is not read
+  if (entry.p1.size() != problem.num_variables()) {
+    attempt.solve_status = SolveStatus::kEvaluationError;
+    attempt.report = "entry p1 has " + std::to_string(entry.p1.size()) + " parameters, the approach problem " +
+                     std::to_string(problem.num_variables());
+    return out;
+  }
+  Eigen::VectorXd xl, xu;
+  problem.VariableBounds(&xl, &xu);
+  PrimalDual start;
+  start.x = entry.p1.cwiseMax(xl).cwiseMin(xu);
+  // Ipopt 3.11's max_cpu_time counts the process's CPU time, which `threads` solves advance together:
+  // the budget's share is scaled by them, and the wall-clock deadline is what ends the plan.
+  const double cpu_scale = static_cast<double>(threads);
+  SolverOptions solver = options.solver;
+  solver.max_cpu_time_s =
+      std::max(0.05, std::min(solver.max_cpu_time_s, remaining - options.validation_reserve_s) * cpu_scale);
+  solver.deadline = solve_deadline;
+  solver.stop = stop;
+  const auto t_solve = Clock::now();
+  const SolveResult solve = SolveNlp(problem, start, solver);
+  attempt.solve_s = SecondsSince(t_solve);
+  attempt.solve_status = solve.status;
+  attempt.iterations = solve.iterations;
+  attempt.report = "solve: " + TimedReport(solve);
+  // A solve that stopped short but left a feasible point behind has that point validated.
+  const bool from_best_feasible = !Converged(solve.status) && options.use_best_feasible && solve.best_feasible;
+  if (!Converged(solve.status)) {
+    // A solve stopped by the budget (its wall-clock deadline, or a max_cpu_time the budget set) ends
+    // the plan (after its best feasible point, if any, has been validated in the reserve); one
+    // stopped by its own smaller cap (solver.max_cpu_time_s) is a failed candidate, and one stopped
+    // because another candidate won is neither.
+    const bool budget_cap = solver.max_cpu_time_s >= (remaining - options.validation_reserve_s) * cpu_scale - 1e-9;
+    out.out_of_time = solve.status == SolveStatus::kTimeLimit && !stopped() &&
+                      (budget_cap || Clock::now() >= solve_deadline);
+    if (!from_best_feasible || stopped()) return out;
+  }
+  if (from_best_feasible) {
+    std::ostringstream o;
+    o << "; its best feasible point (f=" << solve.best_feasible->f << ") taken";
+    attempt.report += o.str();
+  }
+  const auto t_validate = Clock::now();
+  ManeuverParameters& params = out.params;
+  params.task = c.task;
+  params.p1 = from_best_feasible ? solve.best_feasible->x : solve.solution.x;
+  params.mating_point = attempt.mating_point;
+  params.interior_points = approach.interior_points;
+  params.degree = approach.degree;
+  ManeuverTrajectory trajectory = SimulateManeuver(scenario, params, options.simulation);
+  ValidationReport report = ValidateTrajectory(scenario, trajectory, options.validation);
+  attempt.validation_s = SecondsSince(t_validate);
+  if (report.feasible && options.plan_stabilisation) {
+    // As the global search does: stabilisation only once approach and tracking passed; then the
+    // whole manoeuvre is validated.
+    // Solve time left in the budget, the validation reserve kept back.
+    const auto solve_time_left = [&] {
+      return options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s;
+    };
+    if (solve_time_left() <= 0.0) {
+      attempt.report += "; approach and tracking validated, no time left for the stabilisation";
+      out.out_of_time = true;
+      return out;
+    }
+    const StabilisationStart stabilisation_start =
+        MakeStabilisationStart(scenario, problem.target_motion(), trajectory.theta_grasp, trajectory.theta_dot_grasp,
+                               trajectory.base_grasp, trajectory.theta_2plus);
+    const ManeuverTrajectory approach_and_tracking = trajectory;
+    // The entry's p3 when it fits the layout (a table built with other options may not), else
+    // SolveStabilisation's own guess. Round 1 stops after quick_stabilisation_iterations; the
+    // validator, not optimality, decides (as in the global search), so round 2 (the solve resumed from
+    // round 1's p3 with the full limit) runs only when round 1's plan fails the dense check.
+    const bool p3_fits =
+        entry.p3.size() == JointSplineLayout::StabilisationParameterCount(scenario.robot.num_joints(),
+                                                                          options.stabilisation.interior_points);
+    Eigen::VectorXd p3_start = p3_fits ? entry.p3 : Eigen::VectorXd();
+    const int full_limit = options.stabilisation_solver.max_iterations;
+    const int quick_limit = options.quick_stabilisation_iterations;
+    const int rounds = quick_limit > 0 && quick_limit < full_limit ? 2 : 1;
+    attempt.stabilisation_ran = true;
+    bool stabilisation_validated = false;
+    for (int round = 1; round <= rounds; ++round) {
+      const double left = solve_time_left();
+      if (round > 1 && left <= 0.0) {
+        out.out_of_time = true;
+        break;
+      }
+      if (stopped()) break;
+      SolverOptions stabilisation_solver = options.stabilisation_solver;
+      stabilisation_solver.max_iterations = rounds == 2 && round == 1 ? quick_limit : full_limit;
+      stabilisation_solver.max_cpu_time_s =
+          std::max(0.05, std::min(stabilisation_solver.max_cpu_time_s, left) * cpu_scale);
+      stabilisation_solver.deadline = solve_deadline;
+      stabilisation_solver.stop = stop;
+      const auto t_stabilise = Clock::now();
+      const StabilisationSolveResult stabilisation =
+          SolveStabilisation(scenario, stabilisation_start, options.stabilisation, stabilisation_solver, p3_start);
+      attempt.solve_s += SecondsSince(t_stabilise);
+      attempt.stabilisation_status = stabilisation.solve.status;
+      attempt.stabilisation_iterations.push_back(stabilisation.solve.iterations);
+      attempt.report += (round == 1 ? "; stabilisation: " : "; stabilisation resumed: ") +
+                        TimedReport(stabilisation.solve);
+      const auto t_revalidate = Clock::now();
+      params.p3 = stabilisation.p3;
+      // The approach and tracking, validated above, are not simulated again: only the stabilisation
+      // is appended, and the whole manoeuvre validated.
+      trajectory = approach_and_tracking;
+      AppendStabilisation(scenario, params, options.simulation, &trajectory);
+      report = ValidateTrajectory(scenario, trajectory, options.validation);
+      // A validated p3 counts even if its solve was stopped (iteration limit, deadline) before it
+      // was optimal.
+      report.feasible = report.feasible && report.stabilisation_checked;
+      stabilisation_validated = true;
+      attempt.validation_s += SecondsSince(t_revalidate);
+      if (stabilisation.solve.status == SolveStatus::kTimeLimit && !stopped()) out.out_of_time = true;
+      if (report.feasible || out.out_of_time || stopped() || Converged(stabilisation.solve.status)) break;
+      p3_start = stabilisation.p3;
+    }
+    // Stopped before any stabilisation was validated: approach and tracking alone are no plan.
+    if (!stabilisation_validated) report.feasible = false;
+  }
+  attempt.validated = true;
+  attempt.feasible = report.feasible;
+  attempt.report += "; validation: " + report.BriefReport();
+  if (report.feasible) {
+    NlpEvaluation eval;
+    problem.Evaluate(params.p1, false, &eval);
+    out.gamma_energy = problem.last_diagnostics().gamma_energy;
+  }
+  out.trajectory = std::move(trajectory);
+  out.report = std::move(report);
+  return out;
+}
+
+}  // namespace
+
 OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEntry>& entries,
                             const OnlineRequest& request, const OnlineOptions& options,
                             const std::function<bool()>& cancel) {
@@ -269,172 +440,125 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
   const Clock::time_point solve_deadline =
       t_begin + std::chrono::duration_cast<Clock::duration>(
                     std::chrono::duration<double>(options.time_budget_s - options.validation_reserve_s));
-  bool out_of_time = false;
-  for (const GraspCandidate& c : candidates) {
-    if (cancel && cancel()) {
-      result.status = OnlineStatus::kCancelled;
-      result.message = "cancelled after " + std::to_string(result.attempts.size()) + " attempt(s)";
-      result.total_s = SecondsSince(t_begin);
-      return result;
-    }
-    const double remaining = options.time_budget_s - SecondsSince(t_begin);
-    if (remaining < 2.0 * options.validation_reserve_s || remaining <= 0.0) {
-      out_of_time = true;
-      break;
-    }
-    OnlineAttempt attempt;
-    attempt.candidate = c;
-    result.entry = c.entry;
-    result.key_distance = c.distance;
-    const TableEntry& entry = entries[c.entry];
-    // The entry's p1 is a warm start for the base position its search started from.
-    ApproachOptions candidate_approach = approach;
-    if (entry.mating_point) candidate_approach.fixed_mating_point = *entry.mating_point;
-    ApproachProblem problem(scenario, c.task, candidate_approach);
-    attempt.mating_point = problem.MatingPointOf(entry.p1);  // fixed: x is not read
-    if (entry.p1.size() != problem.num_variables()) {
-      attempt.solve_status = SolveStatus::kEvaluationError;
-      attempt.report = "entry p1 has " + std::to_string(entry.p1.size()) + " parameters, the approach problem " +
-                       std::to_string(problem.num_variables());
-      result.attempts.push_back(attempt);
-      continue;
-    }
-    Eigen::VectorXd xl, xu;
-    problem.VariableBounds(&xl, &xu);
-    PrimalDual start;
-    start.x = entry.p1.cwiseMax(xl).cwiseMin(xu);
-    SolverOptions solver = options.solver;
-    solver.max_cpu_time_s = std::max(0.05, std::min(solver.max_cpu_time_s, remaining - options.validation_reserve_s));
-    solver.deadline = solve_deadline;
-    const auto t_solve = Clock::now();
-    const SolveResult solve = SolveNlp(problem, start, solver);
-    attempt.solve_s = SecondsSince(t_solve);
-    result.solve_s += attempt.solve_s;
-    attempt.solve_status = solve.status;
-    attempt.iterations = solve.iterations;
-    attempt.report = "solve: " + TimedReport(solve);
-    // A solve that stopped short but left a feasible point behind has that point validated.
-    const bool from_best_feasible = !Converged(solve.status) && options.use_best_feasible && solve.best_feasible;
-    if (!Converged(solve.status)) {
-      // A solve stopped by the budget (its wall-clock deadline, or a max_cpu_time the budget set) ends
-      // the plan (after its best feasible point, if any, has been validated in the reserve); one
-      // stopped by its own smaller cap (solver.max_cpu_time_s) is a failed candidate.
-      const bool budget_cap = solver.max_cpu_time_s >= remaining - options.validation_reserve_s - 1e-9;
-      out_of_time = solve.status == SolveStatus::kTimeLimit && (budget_cap || Clock::now() >= solve_deadline);
-      if (!from_best_feasible) {
-        result.attempts.push_back(attempt);
-        if (out_of_time) break;
-        continue;
-      }
-    }
-    if (from_best_feasible) {
-      std::ostringstream o;
-      o << "; its best feasible point (f=" << solve.best_feasible->f << ") taken";
-      attempt.report += o.str();
-    }
-    const auto t_validate = Clock::now();
-    ManeuverParameters params;
-    params.task = c.task;
-    params.p1 = from_best_feasible ? solve.best_feasible->x : solve.solution.x;
-    params.mating_point = attempt.mating_point;
-    params.interior_points = approach.interior_points;
-    params.degree = approach.degree;
-    ManeuverTrajectory trajectory = SimulateManeuver(scenario, params, options.simulation);
-    ValidationReport report = ValidateTrajectory(scenario, trajectory, options.validation);
-    attempt.validation_s = SecondsSince(t_validate);
-    if (report.feasible && options.plan_stabilisation) {
-      // As the global search does: stabilisation only once approach and tracking passed; then the
-      // whole manoeuvre is validated.
-      // Solve time left in the budget, the validation reserve kept back.
-      const auto solve_time_left = [&] {
-        return options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s;
-      };
-      if (solve_time_left() <= 0.0) {
-        attempt.report += "; approach and tracking validated, no time left for the stabilisation";
-        result.attempts.push_back(attempt);
+
+  // Candidates are taken in order (nearest first) by `threads` solver threads; the first plan that
+  // validates wins and the others are stopped at their next solver iteration. With one thread this
+  // is the sequential loop: candidate after candidate until one validates or the budget ends.
+  const int n = static_cast<int>(candidates.size());
+  const int threads = std::max(1, std::min(options.parallel_candidates, n));
+  std::vector<std::optional<CandidateOutcome>> outcomes(n);
+  std::atomic<bool> stop{false};
+  std::atomic<int> next{0};
+  std::mutex mutex;
+  std::condition_variable finished;
+  int winner = -1, running = threads;
+  bool out_of_time = false, cancelled = false;
+  const auto work = [&] {
+    for (;;) {
+      if (stop.load()) break;
+      const int i = next.fetch_add(1);
+      if (i >= n) break;
+      const double remaining = options.time_budget_s - SecondsSince(t_begin);
+      if (remaining < 2.0 * options.validation_reserve_s || remaining <= 0.0) {
+        std::lock_guard<std::mutex> lock(mutex);
         out_of_time = true;
         break;
       }
-      const StabilisationStart stabilisation_start =
-          MakeStabilisationStart(scenario, problem.target_motion(), trajectory.theta_grasp, trajectory.theta_dot_grasp,
-                                 trajectory.base_grasp, trajectory.theta_2plus);
-      const ManeuverTrajectory approach_and_tracking = trajectory;
-      // The entry's p3 when it fits the layout (a table built with other options may not), else
-      // SolveStabilisation's own guess. Round 1 stops after quick_stabilisation_iterations; the
-      // validator, not optimality, decides (as in the global search), so round 2 (the solve resumed from
-      // round 1's p3 with the full limit) runs only when round 1's plan fails the dense check.
-      const bool p3_fits =
-          entry.p3.size() == JointSplineLayout::StabilisationParameterCount(scenario.robot.num_joints(),
-                                                                            options.stabilisation.interior_points);
-      Eigen::VectorXd p3_start = p3_fits ? entry.p3 : Eigen::VectorXd();
-      const int full_limit = options.stabilisation_solver.max_iterations;
-      const int quick_limit = options.quick_stabilisation_iterations;
-      const int rounds = quick_limit > 0 && quick_limit < full_limit ? 2 : 1;
-      attempt.stabilisation_ran = true;
-      for (int round = 1; round <= rounds; ++round) {
-        const double left = solve_time_left();
-        if (round > 1 && left <= 0.0) {
-          out_of_time = true;
-          break;
-        }
-        SolverOptions stabilisation_solver = options.stabilisation_solver;
-        stabilisation_solver.max_iterations = rounds == 2 && round == 1 ? quick_limit : full_limit;
-        stabilisation_solver.max_cpu_time_s = std::max(0.05, std::min(stabilisation_solver.max_cpu_time_s, left));
-        stabilisation_solver.deadline = solve_deadline;
-        const auto t_stabilise = Clock::now();
-        const StabilisationSolveResult stabilisation =
-            SolveStabilisation(scenario, stabilisation_start, options.stabilisation, stabilisation_solver, p3_start);
-        const double stabilise_s = SecondsSince(t_stabilise);
-        attempt.solve_s += stabilise_s;
-        result.solve_s += stabilise_s;
-        attempt.stabilisation_status = stabilisation.solve.status;
-        attempt.stabilisation_iterations.push_back(stabilisation.solve.iterations);
-        attempt.report += (round == 1 ? "; stabilisation: " : "; stabilisation resumed: ") +
-                          TimedReport(stabilisation.solve);
-        const auto t_revalidate = Clock::now();
-        params.p3 = stabilisation.p3;
-        // The approach and tracking, validated above, are not simulated again: only the stabilisation
-        // is appended, and the whole manoeuvre validated.
-        trajectory = approach_and_tracking;
-        AppendStabilisation(scenario, params, options.simulation, &trajectory);
-        report = ValidateTrajectory(scenario, trajectory, options.validation);
-        // A validated p3 counts even if its solve was stopped (iteration limit, deadline) before it
-        // was optimal.
-        report.feasible = report.feasible && report.stabilisation_checked;
-        attempt.validation_s += SecondsSince(t_revalidate);
-        if (stabilisation.solve.status == SolveStatus::kTimeLimit) out_of_time = true;
-        if (report.feasible || out_of_time || Converged(stabilisation.solve.status)) break;
-        p3_start = stabilisation.p3;
+      CandidateOutcome o = TryCandidate(scenario, entries[candidates[i].entry], candidates[i], options, approach,
+                                        t_begin, solve_deadline, threads > 1 ? &stop : nullptr, threads);
+      std::lock_guard<std::mutex> lock(mutex);
+      const bool won = o.attempt.feasible && winner < 0 && !cancelled;
+      if (won) {
+        winner = i;
+        stop = true;
+      }
+      if (o.out_of_time) {
+        out_of_time = true;
+        stop = true;  // the budget is spent for every candidate
+      }
+      outcomes[i] = std::move(o);
+      if (threads == 1 && cancel && !won && !out_of_time && cancel()) {
+        cancelled = true;
+        stop = true;
       }
     }
-    result.validation_s += attempt.validation_s;
-    attempt.validated = true;
-    attempt.feasible = report.feasible;
-    attempt.report += "; validation: " + report.BriefReport();
-    result.attempts.push_back(attempt);
-    if (!report.feasible) {
-      if (out_of_time) break;
-      continue;
+    std::lock_guard<std::mutex> lock(mutex);
+    --running;
+    finished.notify_all();
+  };
+  if (threads == 1) {
+    if (cancel && cancel()) {
+      cancelled = true;
+      running = 0;
+    } else {
+      work();
     }
+  } else {
+    std::vector<std::thread> pool;
+    pool.reserve(threads);
+    for (int t = 0; t < threads; ++t) pool.emplace_back(work);
+    {
+      // The cancel callback is asked here, on the caller's thread, as the candidates run.
+      std::unique_lock<std::mutex> lock(mutex);
+      while (running > 0) {
+        finished.wait_for(lock, std::chrono::milliseconds(20));
+        if (running > 0 && winner < 0 && !cancelled && cancel) {
+          lock.unlock();
+          const bool asked = cancel();
+          lock.lock();
+          if (asked && winner < 0) {
+            cancelled = true;
+            stop = true;
+          }
+        }
+      }
+    }
+    for (std::thread& t : pool) t.join();
+  }
 
+  // The attempts in candidate order; those stopped by the winner say so.
+  for (int i = 0; i < n; ++i) {
+    if (!outcomes[i]) continue;
+    OnlineAttempt& a = outcomes[i]->attempt;
+    if (winner >= 0 && i != winner && !a.feasible && a.solve_status == SolveStatus::kTimeLimit)
+      a.report += "; stopped: candidate " + std::to_string(winner + 1) + " validated first";
+    result.solve_s += a.solve_s;
+    result.validation_s += a.validation_s;
+    result.entry = a.candidate.entry;
+    result.key_distance = a.candidate.distance;
+    result.attempts.push_back(a);
+  }
+  if (winner >= 0) {
+    CandidateOutcome& w = *outcomes[winner];
+    const GraspCandidate& c = w.attempt.candidate;
     result.status = OnlineStatus::kSuccess;
+    result.entry = c.entry;
+    result.key_distance = c.distance;
     result.grasp_time_s = c.grasp_time_s;
     result.time_offset_s = c.grasp_time_s - scenario.phases.GraspTime();
     result.task = c.task;
-    result.p1 = params.p1;
-    result.p3 = params.p3;
-    result.mating_point = attempt.mating_point;
-    NlpEvaluation eval;
-    problem.Evaluate(result.p1, false, &eval);
-    result.gamma_energy = problem.last_diagnostics().gamma_energy;
-    result.trajectory = std::move(trajectory);
-    result.validation = std::move(report);
-    result.message = "validated after " + std::to_string(result.attempts.size()) + " attempt(s)";
+    result.p1 = w.params.p1;
+    result.p3 = w.params.p3;
+    result.mating_point = w.attempt.mating_point;
+    result.gamma_energy = w.gamma_energy;
+    result.trajectory = std::move(w.trajectory);
+    result.validation = std::move(w.report);
+    result.message = "validated after " + std::to_string(result.attempts.size()) + " attempt(s)" +
+                     (threads > 1 ? " on " + std::to_string(threads) + " threads (candidate " +
+                                        std::to_string(winner + 1) + " won)"
+                                  : std::string());
     result.total_s = SecondsSince(t_begin);
     return result;
   }
   std::ostringstream m;
   const int tried = static_cast<int>(result.attempts.size());
+  if (cancelled) {
+    result.status = OnlineStatus::kCancelled;
+    m << "cancelled after " << tried << " attempt(s)";
+    result.message = m.str();
+    result.total_s = SecondsSince(t_begin);
+    return result;
+  }
   if (out_of_time) {
     result.status = OnlineStatus::kDeadline;
     m << "time budget of " << options.time_budget_s << " s spent after " << tried << " of " << candidates.size()

@@ -76,7 +76,12 @@ GraspTask TaskAt(const TargetSpec& target, const TargetMotion& motion, double t)
 
 struct OnlineOptions {
   OnlineMode mode = OnlineMode::kPaper;
-  int neighbours = 1;            ///< entries tried in turn (>= 1)
+  int neighbours = 1;            ///< entries tried (>= 1), nearest first
+  /// Candidates solved at once, each on its own thread (1: one after another). The first plan that
+  /// validates wins and the other solves stop at their next iteration; every thread has ended when
+  /// PlanOnline returns. Needs a thread-safe linear solver (KktLdl: SolverOptions::linear_solver);
+  /// with MUMPS the solves queue on its process-wide lock.
+  int parallel_candidates = 1;
   double time_budget_s = 10.0;   ///< wall time for the whole plan, look-up to validation
   LookupMetric metric;
   /// Entries farther than this from their key are not tried (no-entry when none is near enough).
@@ -185,7 +190,8 @@ struct OnlinePlanResult {
 
 /// Plans one request. `entries` are the table's entries (their p1 must fit the approach problem:
 /// mismatched entries are skipped as attempts with an evaluation error). `cancel`, when given, is
-/// asked between candidates. Throws std::invalid_argument on invalid options or request.
+/// asked between candidates (with parallel candidates: every 20 ms on the calling thread, and a true
+/// answer stops the running solves). Throws std::invalid_argument on invalid options or request.
 OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEntry>& entries,
                             const OnlineRequest& request, const OnlineOptions& options,
                             const std::function<bool()>& cancel = nullptr);

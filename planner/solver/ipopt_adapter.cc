@@ -46,9 +46,10 @@ namespace {
 class IpoptAdapter : public Ipopt::TNLP {
  public:
   IpoptAdapter(NlpProblem& problem, const PrimalDual& start, bool warm, bool dense_bfgs,
-               std::optional<std::chrono::steady_clock::time_point> deadline, const StallRule& stall,
-               double feasible_violation, bool stop_at_feasible)
-      : problem_(problem), start_(start), warm_(warm), dense_bfgs_(dense_bfgs), deadline_(deadline), stall_(stall),
+               std::optional<std::chrono::steady_clock::time_point> deadline, const std::atomic<bool>* stop,
+               const StallRule& stall, double feasible_violation, bool stop_at_feasible)
+      : problem_(problem), start_(start), warm_(warm), dense_bfgs_(dense_bfgs), deadline_(deadline), stop_(stop),
+        stall_(stall),
         stop_at_feasible_(stop_at_feasible), n_(problem.num_variables()), m_(problem.num_constraints()),
         feasible_violation_(feasible_violation) {
     problem_.VariableBounds(&xl_, &xu_);
@@ -178,6 +179,10 @@ class IpoptAdapter : public Ipopt::TNLP {
     infeasibility_history_.push_back(inf_pr);
     // false makes Ipopt stop with User_Requested_Stop (also from its restoration phase).
     if (deadline_ && std::chrono::steady_clock::now() >= *deadline_) return false;
+    if (stop_ != nullptr && stop_->load(std::memory_order_relaxed)) {
+      stopped_by_caller_ = true;
+      return false;
+    }
     // The restoration phase reports its own problem's infeasibility: the rule waits for it to end.
     if (stall_.enabled() && mode == Ipopt::RegularMode && Stalled()) {
       stalled_ = true;
@@ -190,6 +195,7 @@ class IpoptAdapter : public Ipopt::TNLP {
     return true;
   }
   bool stalled() const { return stalled_; }
+  bool stopped_by_caller() const { return stopped_by_caller_; }
   bool stopped_at_feasible() const { return stopped_at_feasible_; }
 
   const PrimalDual& final_point() const { return final_; }
@@ -272,6 +278,8 @@ class IpoptAdapter : public Ipopt::TNLP {
   PrimalDual start_;
   bool warm_, dense_bfgs_;
   std::optional<std::chrono::steady_clock::time_point> deadline_;
+  const std::atomic<bool>* stop_ = nullptr;
+  bool stopped_by_caller_ = false;
   StallRule stall_;
   bool stalled_ = false;
   bool stop_at_feasible_, stopped_at_feasible_ = false;
@@ -428,11 +436,13 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
                                 std::to_string(problem.num_variables()));
   if (!start.x.allFinite()) throw std::invalid_argument("SolveNlp: start point is not finite");
 
-  std::lock_guard<std::mutex> lock(IpoptMutex());
+  // MUMPS solves one at a time per process (see solver.h); KktLdl solves run side by side.
+  std::unique_lock<std::mutex> lock(IpoptMutex(), std::defer_lock);
+  if (options.linear_solver == SolverOptions::LinearSolver::kMumps) lock.lock();
   const auto t_start = std::chrono::steady_clock::now();
   const bool dense_bfgs = options.hessian == SolverOptions::Hessian::kDenseBfgs;
   Ipopt::SmartPtr<IpoptAdapter> nlp =
-      new IpoptAdapter(problem, start, options.warm_start, dense_bfgs, options.deadline, options.stall,
+      new IpoptAdapter(problem, start, options.warm_start, dense_bfgs, options.deadline, options.stop, options.stall,
                        AcceptableConstraintViolation(options), options.stop_at_feasible);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto& o = *app->Options();
@@ -505,6 +515,8 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
   } else if (status == Ipopt::User_Requested_Stop && nlp->stopped_at_feasible()) {
     result.status = SolveStatus::kAcceptable;
     result.message += ", stopped at a feasible point";
+  } else if (status == Ipopt::User_Requested_Stop && nlp->stopped_by_caller()) {
+    result.message += ", stopped by its caller";
   } else if (status == Ipopt::User_Requested_Stop) {
     result.message += ", stopped at the wall-clock deadline";
   }

@@ -1,10 +1,13 @@
 // Solving an NlpProblem with Ipopt: an options struct in, a result struct out. The Ipopt TNLP adapter is an
 // implementation detail (ipopt_adapter.cc); nothing else includes Ipopt headers.
 //
-// Ipopt 3.11 with MUMPS is not thread-safe: at most one solve per process at a time (parallel starts
-// run in separate processes). SolveNlp enforces this with a process-wide mutex.
+// Ipopt 3.11 with MUMPS is not thread-safe: at most one MUMPS solve per process at a time (parallel
+// table starts run in separate processes); SolveNlp enforces this with a process-wide mutex. Solves
+// with KktLdl (the default) keep no shared state (its scratch is per thread, its registration with
+// Ipopt happens once) and run concurrently: the online planner solves its candidates on threads.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <optional>
 #include <string>
@@ -75,6 +78,11 @@ struct SolverOptions {
   /// point already past is valid (the solve stops at its first iteration); none: no stop. Not in the
   /// task JSON (protocol/solver_options.cc): a deadline is not part of a deterministic table task.
   std::optional<std::chrono::steady_clock::time_point> deadline;
+  /// A stop request from the caller, checked once per Ipopt iteration as the deadline is: once the
+  /// flag is true the solve ends with SolveStatus::kTimeLimit and the last iterate (the message says
+  /// "stopped by its caller"). The online planner sets it when another candidate has won. Not owned;
+  /// null: none. Not in the task JSON.
+  const std::atomic<bool>* stop = nullptr;
   /// Stops a solve that has stopped getting less infeasible (StallRule); off by default.
   StallRule stall;
   /// Stops a solve at the end of the first iteration by which it has evaluated a feasible point

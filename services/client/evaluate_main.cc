@@ -71,7 +71,7 @@ int Run(int argc, char** argv) {
       "(one PlanOnline per trial and configuration; --rule picks the entries), or --daemon: requests to\n"
       "spingrasp-daemon over DDS (the daemon's --rule applies; planning time = request-to-reply wall time)."};
   std::string db_path, table, csv_path, plots_dir, mode = "both", rule = "both";
-  int trials = 100, domain = 0, paper_neighbours = 1, extended_neighbours = 4;
+  int trials = 100, domain = 0, paper_neighbours = 1, extended_neighbours = 4, candidate_threads = 1;
   std::uint64_t seed = 1;
   double budget = 10.0, window = 100.0;
   bool use_daemon = false, recheck = false;
@@ -91,6 +91,10 @@ int Run(int argc, char** argv) {
   app.add_option("--extended-neighbours", extended_neighbours, "in-process: entries tried in extended mode")
       ->capture_default_str()
       ->check(Integer(1, 64));
+  app.add_option("--candidate-threads", candidate_threads,
+                 "in-process: candidates solved at once, one thread each (the daemon's --candidate-threads)")
+      ->capture_default_str()
+      ->check(Integer(1, 256));
   // Tuning of the in-process online solves, for experiments (docs/benchmarks.md): the approach
   // solver's barrier, bound push, tolerances and stall rule, and the quick stabilisation round.
   SolverOptions online_solver = OnlineOptions().solver;
@@ -218,6 +222,7 @@ int Run(int argc, char** argv) {
         if (!use_daemon) {
           OnlineOptions opt = m == "paper" ? OnlineOptions::Paper() : OnlineOptions::Extended();
           opt.neighbours = m == "paper" ? paper_neighbours : extended_neighbours;
+          opt.parallel_candidates = candidate_threads;
           opt.time_budget_s = budget;
           opt.solver = online_solver;  // both modes' preset, with the options above
           opt.quick_stabilisation_iterations = quick_stabilisation;
@@ -243,6 +248,15 @@ int Run(int argc, char** argv) {
             o.success = r.status == spingrasp_msg_PLAN_SUCCESS;
             o.grasp_time_s = r.grasp_time_s;
             o.entry_key = LookupKey{r.entry_key[0], r.entry_key[1], r.entry_key[2], r.entry_key[3]};
+            // The reply names the entry, not its distance: the distance (default metric) from the key
+            // at the plan's grasp time, or for a failure at the paper-mode grasp time.
+            if (r.status == spingrasp_msg_PLAN_SUCCESS || r.status == spingrasp_msg_PLAN_INFEASIBLE ||
+                r.status == spingrasp_msg_PLAN_DEADLINE) {
+              const LookupKey at = o.success ? LookupKey::FromTask(TaskAt(scenario.target, state.Motion(scenario.target),
+                                                                           r.grasp_time_s))
+                                             : keys[i];
+              o.key_distance = KeyDistance(at, o.entry_key);
+            }
             o.lookup_s = r.lookup_s;
             o.solve_s = r.solve_s;
             o.validation_s = r.validation_s;

@@ -9,6 +9,7 @@
 #include "proto/validate.h"
 #include "protocol/plan_codec.h"
 #include "protocol/result_codec.h"
+#include "storage/entry_file.h"
 
 namespace spingrasp::services {
 
@@ -75,15 +76,9 @@ LoadedTable LoadTable(storage::Database& db, const std::string& name, storage::L
   return t;
 }
 
-storage::LookupRule ParseLookupRule(std::string_view text) {
-  if (text == "best-margin") return storage::LookupRule::kBestMargin;
-  if (text == "first-found") return storage::LookupRule::kFirstFound;
-  throw std::invalid_argument("unknown look-up rule '" + std::string(text) + "' (best-margin or first-found)");
-}
+storage::LookupRule ParseLookupRule(std::string_view text) { return storage::LookupRuleFromName(text); }
 
-std::string_view ToString(storage::LookupRule rule) {
-  return rule == storage::LookupRule::kBestMargin ? "best-margin" : "first-found";
-}
+std::string_view ToString(storage::LookupRule rule) { return storage::LookupRuleName(rule); }
 
 std::string Recheck::BriefReport() const {
   std::ostringstream o;

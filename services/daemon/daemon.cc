@@ -3,6 +3,7 @@
 #include "services/daemon/daemon.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -16,7 +17,10 @@
 
 #include <sys/stat.h>
 
+#include "runtime/clock.h"
+#include "runtime/cores.h"
 #include "runtime/text_format.h"
+#include "storage/entry_file.h"
 
 namespace spingrasp::services {
 
@@ -29,6 +33,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using runtime::Fixed;
+using runtime::UnixNow;
 using Request = spingrasp_msg_PlanRequest;
 using Reply = spingrasp_msg_PlanReply;
 using ReplyPtr = std::shared_ptr<dds::Owned<Reply>>;
@@ -106,18 +111,49 @@ bool DaemonOptions::IsValid(std::string* why) const {
   else if (!(refresh_s > 0)) e << "refresh_s must be positive, got " << refresh_s;
   else if (paper_neighbours < 1) e << "paper_neighbours must be >= 1, got " << paper_neighbours;
   else if (extended_neighbours < 1) e << "extended_neighbours must be >= 1, got " << extended_neighbours;
+  else if (candidate_threads < 0 || candidate_threads > 256)
+    e << "candidate_threads must be in [0, 256], got " << candidate_threads;
   else if (!(max_key_distance > 0)) e << "max_key_distance must be positive, got " << max_key_distance;
   else if (!metric.IsValid(&m)) e << "metric: " << m;
   else if (!(reply_wait_s >= 0)) e << "reply_wait_s must be >= 0, got " << reply_wait_s;
   else if (!(reply_rate_hz > 0 && reply_rate_hz <= 100.0)) e << "reply_rate_hz must be in (0, 100], got " << reply_rate_hz;
   else if (!(deadline_margin_s >= 0)) e << "deadline_margin_s must be >= 0, got " << deadline_margin_s;
   else if (!(validation_reserve_s >= 0)) e << "validation_reserve_s must be >= 0, got " << validation_reserve_s;
+  else if (!(learn_min_distance >= 0 && std::isfinite(learn_min_distance)))
+    e << "learn_min_distance must be finite and >= 0, got " << learn_min_distance;
   if (why) *why = e.str();
   return e.str().empty();
 }
 
+// The file of a table's learned entries and failed requests (DaemonOptions::learn_dir).
+std::string LearnedPath(const std::string& folder, const std::string& table) {
+  std::string name;
+  for (const char ch : table) name += std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '.' ? ch : '_';
+  return folder + "/" + name + ".learned.json";
+}
+
+// A learned entry as the planner takes it: task ids -1, -2, ... (the file's order) say "learned".
+TableEntry LearnedTableEntry(const storage::FileEntry& e, int index) {
+  TableEntry t;
+  t.key = LookupKey{e.key.phi1_deg, e.key.phi2_deg, e.key.phi3_deg, e.key.spin_deg_s};
+  t.task_id = -1 - index;
+  t.start_index = 0;
+  t.gamma_margin = e.start.gamma_margin.value_or(0.0);
+  t.gamma_energy = e.start.gamma_energy.value_or(0.0);
+  t.p1 = Eigen::Map<const Eigen::VectorXd>(e.start.p1.data(), static_cast<Eigen::Index>(e.start.p1.size()));
+  if (e.start.p3) t.p3 = Eigen::Map<const Eigen::VectorXd>(e.start.p3->data(), static_cast<Eigen::Index>(e.start.p3->size()));
+  if (e.start.mating_point) t.mating_point = Vector2d(e.start.mating_point->x, e.start.mating_point->z);
+  return t;
+}
+
+struct Learned {
+  std::string path;
+  storage::EntryFile file;
+};
+
 struct PlanningDaemon::Context {
   DaemonOptions options;
+  std::map<std::string, Learned> learned;  // by served table (learn_dir set)
   std::unique_ptr<storage::Database> db;
   std::map<std::string, LoadedTable> tables;
   std::vector<std::shared_ptr<const Scenario>> scenarios;
@@ -153,6 +189,7 @@ struct PlanningDaemon::Context {
     for (const std::string& name : names) {
       try {
         LoadedTable t = LoadTable(*db, name, options.rule, scenarios);
+        if (!options.learn_dir.empty()) AddLearned(name, &t);
         bool known_scenario = false;
         for (const auto& s : scenarios) known_scenario = known_scenario || s == t.scenario;
         if (!known_scenario) scenarios.push_back(t.scenario);
@@ -172,6 +209,111 @@ struct PlanningDaemon::Context {
       }
     }
     next_refresh = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.refresh_s));
+  }
+
+  // The learned file of table `name` (read once, created empty if missing; a file for another
+  // scenario throws, naming both) and its entries appended to t's.
+  void AddLearned(const std::string& name, LoadedTable* t) {
+    auto it = learned.find(name);
+    if (it == learned.end()) {
+      Learned l;
+      l.path = LearnedPath(options.learn_dir, name);
+      struct stat st {};
+      if (stat(l.path.c_str(), &st) == 0) {
+        l.file = storage::ReadEntryFile(l.path);
+        if (l.file.scenario_hash != t->info.spec.scenario_hash) {
+          throw std::invalid_argument(l.path + " holds entries for scenario " + l.file.scenario_hash + " ('" +
+                                      l.file.scenario_name + "'), but table '" + name + "' is of scenario " +
+                                      t->info.spec.scenario_hash + " ('" + t->scenario->name + "')");
+        }
+        Log("table '" + name + "': " + std::to_string(l.file.entries.size()) + " learned entries and " +
+            std::to_string(l.file.failed.size()) + " failed requests from " + l.path);
+      } else {
+        l.file.scenario_hash = t->info.spec.scenario_hash;
+        l.file.scenario_name = t->scenario->name;
+        l.file.source = t->info.spec;
+        l.file.rule = options.rule;
+      }
+      it = learned.emplace(name, std::move(l)).first;
+    }
+    const std::vector<storage::FileEntry>& entries = it->second.file.entries;
+    for (size_t i = 0; i < entries.size(); ++i) {
+      TableEntry e = LearnedTableEntry(entries[i], static_cast<int>(i));
+      if (e.p1.size() == (t->entries.empty() ? e.p1.size() : t->entries.front().p1.size())) t->entries.push_back(e);
+    }
+  }
+
+  // After a plan: a validated one far enough from every entry becomes an entry; one that could not be
+  // planned is noted. The file is rewritten whole (never half-written); a failure to write is logged
+  // and the daemon goes on serving.
+  void Learn(const std::string& table_name, const Request& r, const OnlinePlanResult& result, OnlineMode mode) {
+    auto it = learned.find(table_name);
+    auto served = tables.find(table_name);
+    if (it == learned.end() || served == tables.end()) return;
+    storage::EntryFile& file = it->second.file;
+    const std::string name = NameOf(r);
+    if (result.status == OnlineStatus::kSuccess) {
+      const LookupKey key = LookupKey::FromTask(result.task);
+      const Neighbour nearest = NearestEntry(served->second.entries, key, options.metric);
+      if (nearest.index >= 0 && nearest.distance < options.learn_min_distance) return;
+      const TableEntry* from = result.entry >= 0 && result.entry < static_cast<int>(served->second.entries.size())
+                                   ? &served->second.entries[result.entry]
+                                   : nullptr;
+      storage::FileEntry e;
+      e.key = storage::GridPoint{static_cast<std::int64_t>(file.entries.size()), key.phi1_deg, key.phi2_deg,
+                                 key.phi3_deg, key.spin_deg_s};
+      e.feasible_starts = 1;
+      storage::StartRow& row = e.start;
+      row.start_index = 0;
+      row.approach_status = ToString(result.attempts.empty() ? SolveStatus::kSolved : result.attempts.back().solve_status);
+      row.stabilisation_status = result.p3.size() > 0 && !result.attempts.empty()
+                                     ? ToString(result.attempts.back().stabilisation_status)
+                                     : std::string(storage::kNotPlannedStatus);
+      row.feasible = true;
+      row.gamma_energy = result.gamma_energy;
+      row.gamma_margin = result.validation.gamma_margin;
+      row.p1.assign(result.p1.data(), result.p1.data() + result.p1.size());
+      if (result.p3.size() > 0) row.p3 = std::vector<double>(result.p3.data(), result.p3.data() + result.p3.size());
+      row.iterations_approach = result.attempts.empty() ? 0 : result.attempts.back().iterations;
+      row.time_s = result.total_s;
+      if (from != nullptr && from->mating_point)
+        row.mating_point = storage::MatingPoint{result.mating_point(0), result.mating_point(1)};
+      e.provenance = {{"kind", "online"},
+                      {"client_id", std::string(dds::GetString(r.client_id))},
+                      {"request_id", std::string(dds::GetString(r.request_id))},
+                      {"mode", ToString(mode)},
+                      {"key_distance", result.key_distance},
+                      {"created_at", UnixNow()}};
+      if (from != nullptr) {
+        e.provenance["from_entry"] = {{"task_id", from->task_id},
+                                      {"key", {from->key.phi1_deg, from->key.phi2_deg, from->key.phi3_deg,
+                                               from->key.spin_deg_s}}};
+      }
+      file.entries.push_back(e);
+      served->second.entries.push_back(LearnedTableEntry(e, static_cast<int>(file.entries.size()) - 1));
+      Log("request " + name + ": learned entry " + std::to_string(file.entries.size()) + " of table '" + table_name +
+          "' at " + key.ToString() + " (nearest entry at " + Fixed(nearest.distance, 3) + ")");
+    } else if (result.status == OnlineStatus::kInfeasible || result.status == OnlineStatus::kDeadline ||
+               result.status == OnlineStatus::kNoEntry) {
+      storage::FailedRequest f;
+      f.key = storage::GridPoint{0, result.query_key.phi1_deg, result.query_key.phi2_deg, result.query_key.phi3_deg,
+                                 result.query_key.spin_deg_s};
+      f.mode = ToString(mode);
+      f.status = ToString(result.status);
+      f.message = result.message.substr(0, 300);
+      f.client_id = std::string(dds::GetString(r.client_id));
+      f.request_id = std::string(dds::GetString(r.request_id));
+      f.created_at = UnixNow();
+      file.failed.push_back(f);
+      Log("request " + name + ": noted as failed for table '" + table_name + "' at " + result.query_key.ToString());
+    } else {
+      return;
+    }
+    try {
+      storage::WriteEntryFile(file, it->second.path);
+    } catch (const std::exception& e) {
+      Log("could not write " + it->second.path + " (kept in memory): " + e.what());
+    }
   }
 
   void QueueReply(const Request& r, ReplyPtr reply) {
@@ -292,6 +434,7 @@ struct PlanningDaemon::Context {
       ++counters.computed;
       OnlineOptions o = mode == OnlineMode::kPaper ? OnlineOptions::Paper() : OnlineOptions::Extended();
       o.neighbours = mode == OnlineMode::kPaper ? options.paper_neighbours : options.extended_neighbours;
+      o.parallel_candidates = options.candidate_threads > 0 ? options.candidate_threads : runtime::AvailableCores();
       o.metric = options.metric;
       o.max_key_distance = options.max_key_distance;
       o.time_budget_s = budget;
@@ -315,6 +458,7 @@ struct PlanningDaemon::Context {
                          "PlanReply.message");
         }
         Log("request " + name + ": " + result.BriefReport());
+        if (!options.learn_dir.empty()) Learn(table->info.spec.name, r, result, mode);
       } catch (const std::invalid_argument& e) {
         FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, e.what(), &reply->get());
         Log("request " + name + ": bad-request: " + e.what());

@@ -42,6 +42,17 @@ struct DaemonOptions {
   double refresh_s = 30.0;              // re-read the look-up entries this often
   int paper_neighbours = 1;             // entries tried in paper mode (the paper: 1)
   int extended_neighbours = 4;          // entries tried in extended mode
+  // Candidates solved at once on threads (OnlineOptions::parallel_candidates); 0: one per core this
+  // process may run on (its CPU affinity: what a cgroup, taskset or Slurm gives it).
+  int candidate_threads = 0;
+  // A table that learns from its use: with a folder, every validated plan at least
+  // learn_min_distance (in the look-up metric) from the served table's entries becomes an entry of
+  // its own, and every request that could not be planned is noted for the next search, both in
+  // <learn_dir>/<table>.learned.json (an entry file, storage/entry_file.h, rewritten whole after each
+  // change). The daemon adds that file's entries to the table's when it loads the table (a file for
+  // another scenario is refused, naming both hashes). Empty: off.
+  std::string learn_dir;
+  double learn_min_distance = 1.0;
   double max_key_distance = std::numeric_limits<double>::infinity();
   LookupMetric metric;
   protocol::RequestLimits limits;

@@ -45,12 +45,28 @@ int Run(int argc, char** argv) {
                                  "and nearest entry; extended: always the grasp-time choice and k nearest")
       ->capture_default_str()
       ->check(CLI::IsMember({"request", "paper", "extended"}));
-  app.add_option("--paper-neighbours", o.paper_neighbours, "entries tried in turn in paper mode (the paper: 1)")
+  app.add_option("--paper-neighbours", o.paper_neighbours, "entries tried in paper mode, nearest first (the paper: 1)")
       ->capture_default_str()
       ->check(Integer(1, 64));
-  app.add_option("--extended-neighbours", o.extended_neighbours, "entries tried in turn in extended mode")
+  app.add_option("--extended-neighbours", o.extended_neighbours, "entries tried in extended mode, nearest first")
       ->capture_default_str()
       ->check(Integer(1, 64));
+  app.add_option("--learn", o.learn_dir,
+                 "a folder (it must exist) where the served tables learn from their use: each validated plan "
+                 "farther than --learn-min-distance from every entry becomes an entry of its own, and each request "
+                 "that could not be planned is noted, in <folder>/<table>.learned.json (an entry file: "
+                 "spingrasp-table import serves it elsewhere, spingrasp-table failures makes a grid of the failures "
+                 "for the coordinator); its entries are added to the table's at start")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--learn-min-distance", o.learn_min_distance,
+                 "a plan this close to an entry (look-up metric) is not learned")
+      ->capture_default_str()
+      ->check(Real(0.0, 1000.0));
+  app.add_option("--candidate-threads", o.candidate_threads,
+                 "candidates solved at once, one thread each; the first validated plan wins and the others "
+                 "stop (0: one per core this process may run on)")
+      ->capture_default_str()
+      ->check(Integer(0, 256));
   app.add_option("--spin-weight", o.metric.spin_weight, "look-up metric: degrees per deg/s of spin-rate difference")
       ->capture_default_str()
       ->check(Real(0.0, 1000.0));

@@ -111,5 +111,49 @@ TEST(GridTest, ErrorsNameTheFileTheLineAndTheField) {
   EXPECT_THROW(LoadGrid(Grids("no-such-grid")), GridError);
 }
 
+// Points one by one: task ids in list order, the spec lists them, and the same checks as a product.
+TEST(GridTest, KeysGiveThePointsInListOrder) {
+  const Grid grid = ParseGrid("format: spingrasp-grid 1\nname: failed\nkeys: [[34.5, 6, 20.25, -3.5], [51, 12.5, 40, 1.75]]\n",
+                              "k.yaml", "k");
+  EXPECT_EQ(grid.name, "failed");
+  ASSERT_EQ(grid.size(), 2u);
+  const std::vector<storage::GridPoint> points = grid.Points();
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_EQ(points[0].task_id, 0);
+  EXPECT_EQ(points[0].phi1_deg, 34.5);
+  EXPECT_EQ(points[0].phi3_deg, 20.25);
+  EXPECT_EQ(points[1].task_id, 1);
+  EXPECT_EQ(points[1].spin_deg_s, 1.75);
+  EXPECT_EQ(grid.Spec()["keys"], nlohmann::json::parse("[[34.5, 6, 20.25, -3.5], [51, 12.5, 40, 1.75]]"));
+  const auto error_of = [](const std::string& text) {
+    try {
+      ParseGrid(text, "k.yaml", "k");
+    } catch (const GridError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of("format: spingrasp-grid 1\nkeys: [[30, 0, 0]]\n").find("keys[0]"), std::string::npos);
+  EXPECT_NE(error_of("format: spingrasp-grid 1\nkeys: [[30, 0, 0, 95]]\n").find("keys[0][3]: must be in [-90, 90]"),
+            std::string::npos);
+  EXPECT_NE(error_of("format: spingrasp-grid 1\nkeys: [[30, 0, 0, 4], [30, 0, 0, 4]]\n").find("appears twice"),
+            std::string::npos);
+  EXPECT_NE(error_of("format: spingrasp-grid 1\nkeys: [[30, 0, 0, 4]]\nphi3_deg: [0]\n").find("not both"),
+            std::string::npos);
+  EXPECT_NE(error_of("format: spingrasp-grid 1\nkeys: []\n").find("non-empty"), std::string::npos);
+}
+
+// A product too large for memory is refused before it is made: 36,001 x 36,001 Cartesian points.
+TEST(GridTest, AnOversizedProductIsRefusedBeforeItIsBuilt) {
+  try {
+    ParseGrid("format: spingrasp-grid 1\ncartesian:\n  phi1_deg: {from: -180, to: 180, step: 0.01}\n"
+              "  phi2_deg: {from: -180, to: 180, step: 0.01}\nphi3_deg: [0]\nspin_deg_s: [4]\n",
+              "big.yaml", "big");
+    FAIL() << "no error";
+  } catch (const GridError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 100000 Cartesian points"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace spingrasp::coordinator

@@ -22,6 +22,7 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp
       SOURCES deploy_${name}_test.cc deploy_support.cc netns_lab.cc udp_sockets.cc ../integration/table_support.cc
       DEPS spingrasp::coordinator spingrasp::proto spingrasp::storage SQLite::SQLite3 nlohmann_json::nlohmann_json
       TIMEOUT ${timeout}
+      PROCESSORS 2
       LABELS deploy)
     target_compile_definitions(deploy_${name}_test PRIVATE
       SPINGRASP_COORDINATOR_PATH="$<TARGET_FILE:spingrasp-coordinator>"

@@ -44,17 +44,22 @@ class DeployNetnsTest : public ::testing::Test {
     lab.reset();
   }
 
-  std::unique_ptr<Process> Start(const std::string& node, std::vector<std::string> argv, const std::string& log_name) {
-    auto p = std::make_unique<Process>(lab->In(node, std::move(argv)), TestEnv::Dir() + "/" + log_name + ".log", env);
+  std::unique_ptr<Process> Start(const std::string& node, std::vector<std::string> argv, const std::string& log_name,
+                                 const std::vector<std::string>& extra_env = {}) {
+    std::vector<std::string> process_env = env;
+    process_env.insert(process_env.end(), extra_env.begin(), extra_env.end());
+    auto p = std::make_unique<Process>(lab->In(node, std::move(argv)), TestEnv::Dir() + "/" + log_name + ".log",
+                                       process_env);
     NetnsLab::RegisterPid(p->pid());
     return p;
   }
 
-  std::unique_ptr<Process> Worker(const std::string& node, const std::string& id) {
+  std::unique_ptr<Process> Worker(const std::string& node, const std::string& id,
+                                  const std::vector<std::string>& extra_env = {}) {
     return Start(node,
                  {TestEnv::WorkerPath(), "--domain", std::to_string(TestEnv::Domain()), "--worker-id", id,
                   "--heartbeat-s", "0.5", "--resend-max-s", "2"},
-                 id);
+                 id, extra_env);
   }
 
   std::unique_ptr<NetnsLab> lab;
@@ -87,10 +92,12 @@ TEST_F(DeployNetnsTest, TinyTableAcrossNamespacesSurvivesAPartitionAndTheDaemonA
   CoordinatorArgs args;
   args.db = TestEnv::Dir() + "/netns.db";
   args.lease_s = kLeaseS;
-  // 0.3-2 s per start at 5 iterations (machine load): tasks of seconds, so a worker is seen holding one.
-  args.starts = 8;
+  args.starts = 3;
   coordinator = Start("coord", args.Args(), "netns_coordinator");
-  w1 = Worker("w1", "ns-w1");
+  // ns-w1 holds its first attempt (the hold hook) until the partition is over, so the link goes down
+  // while it holds a lease, whatever the machine's speed; ns-w2 is never held.
+  const HoldGate gate(TestEnv::Dir() + "/netns-hold");
+  w1 = Worker("w1", "ns-w1", {gate.Env()});
   w2 = Worker("w2", "ns-w2");
   ASSERT_TRUE(WaitUntil([&] { return QueryInt(args.db, "SELECT count(*) FROM tasks") == 4; }, Seconds(60)))
       << "the coordinator did not create the table";
@@ -99,15 +106,12 @@ TEST_F(DeployNetnsTest, TinyTableAcrossNamespacesSurvivesAPartitionAndTheDaemonA
                  "netns_daemon");
 
   // The partition: w1's link goes down while it holds a lease.
-  long long task = -1;
-  ASSERT_TRUE(WaitUntil(
-      [&] {
-        const auto rows = Query(args.db, "SELECT task_id FROM tasks WHERE state = 'leased' AND worker = 'ns-w1'");
-        if (!rows.empty()) task = std::stoll(rows[0][0]);
-        return task >= 0 || coordinator->Exited();
-      },
-      Seconds(120)));
-  ASSERT_GE(task, 0) << "ns-w1 never held a task across the namespaces";
+  const std::optional<std::string> held = gate.WaitHeld(Seconds(120), "ns-w1");
+  ASSERT_TRUE(held) << "ns-w1 never held a task across the namespaces";
+  const long long task = std::stoll(HoldGate::TaskOf(*held));
+  ASSERT_EQ(QueryInt(args.db, "SELECT count(*) FROM tasks WHERE state = 'leased' AND worker = 'ns-w1' AND task_id = " +
+                                  std::to_string(task)),
+            1);
   lab->SetLink("w1", false);
   const auto cut_at = std::chrono::steady_clock::now();
   // The coordinator gives the task back (lease expired or ns-w1's participant lost) while cut off.
@@ -116,6 +120,7 @@ TEST_F(DeployNetnsTest, TinyTableAcrossNamespacesSurvivesAPartitionAndTheDaemonA
       << "no '" << requeued << "' while ns-w1 was cut off";
   std::this_thread::sleep_until(cut_at + std::chrono::duration_cast<std::chrono::steady_clock::duration>(Seconds(kPartitionS)));
   lab->SetLink("w1", true);
+  gate.Open();  // ns-w1's late result of its requeued attempt: a duplicate
 
   ASSERT_TRUE(WaitUntil([&] { return coordinator->Exited(); }, Seconds(150))) << "the table was not completed";
   EXPECT_EQ(coordinator->WaitExit(Seconds(1)), std::optional<int>(0));

@@ -26,6 +26,7 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker)
       SOURCES table_${name}_test.cc table_support.cc
       DEPS spingrasp::coordinator spingrasp::proto spingrasp::storage SQLite::SQLite3
       TIMEOUT ${timeout}
+      PROCESSORS 2
       LABELS integration)
     target_compile_definitions(table_${name}_test PRIVATE
       SPINGRASP_COORDINATOR_PATH="$<TARGET_FILE:spingrasp-coordinator>"

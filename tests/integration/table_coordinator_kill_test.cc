@@ -3,7 +3,8 @@
 // coordinator resumes (leased tasks back to pending, re-sent results taken) and completes the table.
 // And kill -9 the coordinator and the worker running a task together: the attempt lost with them is
 // not counted against --max-attempts (docs/table-service.md "Restarts"), so with one attempt allowed
-// the task is still run to its result after the restart instead of failing.
+// the task is still run to its result after the restart instead of failing. The workers are held
+// (the hold hook) before they send a result, so that the kills fall inside a task on any machine.
 #include <csignal>
 #include <regex>
 #include <set>
@@ -40,17 +41,25 @@ TEST_F(TableCoordinatorKillTest, RestartResumesWithoutLosingAcknowledgedResults)
   args.starts = 3;
   args.max_iterations = 10;
   args.lease_s = 4.0;
-  w1 = StartWorker("ck-w1");
-  w2 = StartWorker("ck-w2");
+  const HoldGate gate(TestEnv::Dir() + "/coordinator-kill-hold");
+  w1 = StartWorker("ck-w1", {gate.Env()});
+  w2 = StartWorker("ck-w2", {gate.Env()});
   first = StartCoordinator(args, "coordinator_kill_first");
 
-  // Kill it once at least one result is committed and another task is running.
+  // Kill it once one result is committed and acknowledged and another task is held by a worker.
+  const std::optional<std::string> released = gate.WaitHeld(Seconds(120));
+  ASSERT_TRUE(released) << "no worker held an attempt";
+  gate.Release(*released);
+  const std::string released_worker = HoldGate::WorkerOf(*released);
+  Process& committer = released_worker == "ck-w1" ? *w1 : *w2;
   ASSERT_TRUE(WaitUntil(
       [&] {
-        return QueryInt(args.db, "SELECT count(*) FROM tasks WHERE state = 'done'") >= 1 &&
-               QueryInt(args.db, "SELECT count(*) FROM tasks WHERE state = 'leased'") >= 1;
+        return !LinesWith(committer.Log(), "ack committed table=1 task=" + HoldGate::TaskOf(*released)).empty() &&
+               !gate.Held().empty();
       },
       Seconds(120)));
+  ASSERT_GE(QueryInt(args.db, "SELECT count(*) FROM tasks WHERE state = 'leased'"), 1)
+      << "a task held by a worker is leased";
   first->Signal(SIGKILL);
   ASSERT_TRUE(WaitUntil([&] { return first->Exited(); }, Seconds(10)));
 
@@ -67,6 +76,7 @@ TEST_F(TableCoordinatorKillTest, RestartResumesWithoutLosingAcknowledgedResults)
   const long long done_before = QueryInt(args.db, "SELECT count(*) FROM tasks WHERE state = 'done'");
   EXPECT_GE(done_before, static_cast<long long>(acked.size()));
 
+  gate.Open();
   second = StartCoordinator(args, "coordinator_kill_second");
   ASSERT_EQ(second->WaitExit(Seconds(180)), std::optional<int>(0));
   EXPECT_FALSE(LinesWith(second->Log(), "resuming table 'test'").empty());
@@ -88,18 +98,14 @@ TEST_F(TableCoordinatorKillTest, AnAttemptLostWithTheCoordinatorIsNotCounted) {
   args.db = TestEnv::Dir() + "/coordinator_and_worker_kill.db";
   args.table = "together";
   args.max_attempts = 1;  // a counted loss fails the task at once
-  args.starts = 8;        // a task of seconds, so that it is still running when the two are killed
+  args.starts = 3;
   args.lease_s = 4.0;
-  w1 = StartWorker("ckt-w1");
+  const HoldGate gate(TestEnv::Dir() + "/together-hold");
+  w1 = StartWorker("ckt-w1", {gate.Env()});
   first = StartCoordinator(args, "together_first");
-  long long task = -1;
-  ASSERT_TRUE(WaitUntil(
-      [&] {
-        const auto rows = Query(args.db, "SELECT task_id FROM tasks WHERE state = 'leased' AND worker = 'ckt-w1'");
-        if (!rows.empty()) task = std::stoll(rows[0][0]);
-        return task >= 0;
-      },
-      Seconds(120)));
+  const std::optional<std::string> held = gate.WaitHeld(Seconds(120), "ckt-w1");
+  ASSERT_TRUE(held) << "ckt-w1 never held an attempt";
+  const long long task = std::stoll(HoldGate::TaskOf(*held));
   // The coordinator first, so that it cannot see the worker go (that loss would be counted).
   first->Signal(SIGKILL);
   w1->Signal(SIGKILL);

@@ -8,6 +8,7 @@
 // logged with its destination, and a send the loss setting swallowed carries "(dropped)"; a
 // writer answering a reader's NACK logs "rexmit#<n>". The kernel cannot be asked instead: this
 // machine's kernel has neither netem nor tc actions nor netfilter to drop and count packets.
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -109,10 +110,13 @@ TEST_F(TablePacketLossTest, AllTasksDoneOnceWithTheRowsOfALosslessRun) {
   ASSERT_EQ(Build(args, "lossy", {"CYCLONEDDS_URI=file://" + config}), std::optional<int>(0));
 
   // Cyclone took the setting in every process (it rejects an unknown element instead), and it had an
-  // effect: each process lost sends, at about the configured rate (each send is dropped on its own
-  // draw, so with >= 500 sends the observed fraction is within 0.15 of 0.3 but for odds below 1e-12).
-  // Retransmissions are shown, not asserted: a late joiner's request for transient-local history is
-  // one too, with or without loss.
+  // effect: each process lost sends, at about the configured rate. Each send is dropped on its own
+  // draw, so the observed fraction lies within 6 standard deviations of 0.3 (sqrt(0.21 / sends))
+  // but for odds below 1e-8, however many sends a run makes: a fast machine makes fewer heartbeats.
+  // The run's messages alone (discovery of every endpoint by both peers, and per task a request, an
+  // assignment, a result and its acknowledgement, each re-sent until it gets through) are well over
+  // 100 sends. Retransmissions are shown, not asserted: a late joiner's request for transient-local
+  // history is one too, with or without loss.
   std::vector<pid_t> pids = {coordinator->pid()};
   for (const auto& w : workers) pids.push_back(w->pid());
   Traffic all;
@@ -128,9 +132,11 @@ TEST_F(TablePacketLossTest, AllTasksDoneOnceWithTheRowsOfALosslessRun) {
     all.dropped += t.dropped;
     all.retransmitted += t.retransmitted;
   }
-  ASSERT_GE(all.sends, 500) << "too few sends traced to judge the loss rate";
+  ASSERT_GE(all.sends, 100) << "too few sends traced to judge the loss rate";
+  const double p = kLossPerMille / 1000.0;
   const double fraction = static_cast<double>(all.dropped) / static_cast<double>(all.sends);
-  EXPECT_NEAR(fraction, kLossPerMille / 1000.0, 0.15) << all.dropped << " of " << all.sends << " sends dropped";
+  EXPECT_NEAR(fraction, p, 6.0 * std::sqrt(p * (1.0 - p) / static_cast<double>(all.sends)))
+      << all.dropped << " of " << all.sends << " sends dropped";
 
   const std::string& db = args.db;
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM tasks WHERE state = 'done' AND result_attempt IS NOT NULL"), 4);

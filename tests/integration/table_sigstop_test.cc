@@ -1,8 +1,9 @@
 // SIGSTOP a worker in the middle of a task for longer than its lease, then SIGCONT: the task is
 // re-dispatched and done by the other worker; the stopped worker's late result for its expired
-// attempt is a duplicate: acknowledged as such, counted in tasks.duplicates, no second row.
+// attempt is a duplicate: acknowledged as such, counted in tasks.duplicates, no second row. The
+// stopped worker is held (the hold hook) after its search and before it sends the result, so it is
+// stopped inside its task whatever the machine's speed.
 #include <csignal>
-#include <regex>
 
 #include "tests/integration/table_support.h"
 
@@ -19,21 +20,17 @@ TEST_F(TableSigstopTest, LateResultOfExpiredLeaseIsDroppedAndCounted) {
   args.lease_s = 3.0;
   args.exit_when_done = false;  // it must still be there when the late result arrives
   coordinator = StartCoordinator(args, "sigstop_coordinator");
-  Process& stopped = AddWorker("stop-w1");
+  const HoldGate gate(TestEnv::Dir() + "/sigstop-hold");
+  Process& stopped = AddWorker("stop-w1", {gate.Env()});
 
-  std::string task_id;
-  ASSERT_TRUE(WaitUntil(
-      [&] {
-        const auto lines = LinesWith(stopped.Log(), "running table 1 task ");
-        std::smatch m;
-        if (lines.empty() || !std::regex_search(lines.front(), m, std::regex("task (\\d+) attempt 1"))) return false;
-        task_id = m[1];
-        return true;
-      },
-      Seconds(60)));
+  const std::optional<std::string> held = gate.WaitHeld(Seconds(120), "stop-w1");
+  ASSERT_TRUE(held) << "stop-w1 never held an attempt";
+  const std::string task_id = HoldGate::TaskOf(*held);
+  ASSERT_EQ(*held, "stop-w1." + task_id + ".1");
   stopped.Signal(SIGSTOP);
   ASSERT_EQ(QueryInt(args.db, "SELECT count(*) FROM starts WHERE task_id = " + task_id), 0)
-      << "the worker finished before it was stopped; the test needs a longer task";
+      << "a held attempt's result was committed";
+  gate.Open();  // stop-w1 sends its result when it runs again; stop-w2 is never held
   AddWorker("stop-w2");
 
   // Past the lease, the task goes to the other worker and is committed from a later attempt.

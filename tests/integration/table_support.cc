@@ -1,6 +1,7 @@
 // Processes, environment and SQL for the table-service integration tests (see table_support.h).
 #include "tests/integration/table_support.h"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -9,6 +10,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -154,6 +157,69 @@ std::unique_ptr<Process> StartWorker(const std::string& worker_id, std::vector<s
       std::vector<std::string>{TestEnv::WorkerPath(), "--domain", std::to_string(TestEnv::Domain()), "--worker-id",
                                worker_id, "--heartbeat-s", "0.5", "--resend-max-s", "2"},
       TestEnv::Dir() + "/" + worker_id + ".log", std::move(extra_env));
+}
+
+HoldGate::HoldGate(std::string folder) : folder_(std::move(folder)) {
+  if (mkdir(folder_.c_str(), 0755) != 0 && errno != EEXIST) {
+    throw std::runtime_error("mkdir " + folder_ + ": " + std::strerror(errno));
+  }
+}
+
+std::string HoldGate::Env() const { return "SPINGRASP_TEST_HOLD_DIR=" + folder_; }
+
+std::vector<std::string> HoldGate::Held() const {
+  std::vector<std::string> held;
+  DIR* dir = opendir(folder_.c_str());
+  if (dir == nullptr) return held;
+  const std::string suffix = ".held";
+  while (const dirent* entry = readdir(dir)) {
+    const std::string name = entry->d_name;
+    if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
+    const std::string attempt = name.substr(0, name.size() - suffix.size());
+    if (!FileExists(folder_ + "/" + attempt + ".release")) held.push_back(attempt);
+  }
+  closedir(dir);
+  std::sort(held.begin(), held.end());
+  return held;
+}
+
+std::optional<std::string> HoldGate::WaitHeld(Seconds timeout, const std::string& worker_id) const {
+  std::optional<std::string> found;
+  WaitUntil(
+      [&] {
+        for (const std::string& attempt : Held()) {
+          if (worker_id.empty() || WorkerOf(attempt) == worker_id) {
+            found = attempt;
+            return true;
+          }
+        }
+        return false;
+      },
+      timeout);
+  return found;
+}
+
+void HoldGate::Release(const std::string& attempt) const { std::ofstream(folder_ + "/" + attempt + ".release").put('\n'); }
+
+void HoldGate::Forget(const std::string& worker_id) const {
+  for (const std::string& attempt : Held()) {
+    if (WorkerOf(attempt) == worker_id) std::remove((folder_ + "/" + attempt + ".held").c_str());
+  }
+}
+
+void HoldGate::Open() const { std::ofstream(folder_ + "/open").put('\n'); }
+
+// "<worker>.<task>.<attempt>": the worker id is what comes before the last two dots.
+std::string HoldGate::WorkerOf(const std::string& attempt) {
+  const size_t last = attempt.rfind('.');
+  const size_t task = last == std::string::npos || last == 0 ? std::string::npos : attempt.rfind('.', last - 1);
+  return task == std::string::npos ? attempt : attempt.substr(0, task);
+}
+
+std::string HoldGate::TaskOf(const std::string& attempt) {
+  const size_t last = attempt.rfind('.');
+  const size_t task = WorkerOf(attempt).size();
+  return task >= last ? std::string() : attempt.substr(task + 1, last - task - 1);
 }
 
 bool WaitUntil(const std::function<bool()>& condition, Seconds timeout) {

@@ -148,6 +148,29 @@ struct GridPoint {
 // at `point` always fail that way (abort, throw or hang).
 std::string PoisonEnv(const GridPoint& point, const std::string& mode);
 
+// The workers' hold hook (SPINGRASP_TEST_HOLD_DIR, worker/task_runner.h) seen from the test: a worker
+// started with Env() stops each attempt after its search and before its result is sent, until the
+// test releases that attempt or opens the gate. A disturbance made while an attempt is held lands
+// inside a task whose result is not committed, on a fast machine as on a slow one.
+class HoldGate {
+ public:
+  explicit HoldGate(std::string folder);  // creates the folder
+  std::string Env() const;                // "SPINGRASP_TEST_HOLD_DIR=<folder>"
+  // The attempts held now and not released ("<worker>.<task>.<attempt>"), in name order.
+  std::vector<std::string> Held() const;
+  // Waits until an attempt is held (of `worker_id` when given); the first one's name, or nullopt.
+  std::optional<std::string> WaitHeld(Seconds timeout, const std::string& worker_id = {}) const;
+  void Release(const std::string& attempt) const;
+  // Forgets the held attempts of a worker process that has been killed (they are nobody's now).
+  void Forget(const std::string& worker_id) const;
+  void Open() const;  // every attempt, held now or later, goes on
+  static std::string WorkerOf(const std::string& attempt);
+  static std::string TaskOf(const std::string& attempt);
+
+ private:
+  std::string folder_;
+};
+
 // A row of the tasks table, the columns the fault tests read (as Query gives them: error "NULL").
 struct TaskRow {
   std::string task_id, state, attempts, error;

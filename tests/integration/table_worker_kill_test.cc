@@ -1,8 +1,8 @@
 // kill -9 a worker in the middle of a task: the coordinator notices (lease expiry or lost DDS
 // liveliness), hands the task to another worker, and the task is stored exactly once, by a later
-// attempt.
+// attempt. The victim is held (the hold hook) after its search and before it sends the result, so
+// the kill falls inside its task whatever the machine's speed.
 #include <csignal>
-#include <regex>
 
 #include "tests/integration/table_support.h"
 
@@ -15,30 +15,24 @@ TEST_F(TableWorkerKillTest, KilledWorkersTaskCompletesOnAnotherExactlyOnce) {
   CoordinatorArgs args;
   args.db = TestEnv::Dir() + "/worker_kill.db";
   args.starts = 3;
-  args.max_iterations = 15;  // a few seconds per task: time to kill the worker inside one
+  args.max_iterations = 15;
   args.lease_s = 4.0;
   coordinator = StartCoordinator(args, "worker_kill_coordinator");
-  Process& victim = AddWorker("kill-victim");
+  const HoldGate gate(TestEnv::Dir() + "/worker-kill-hold");
+  Process& victim = AddWorker("kill-victim", {gate.Env()});
 
   // The victim takes the first task; kill it while the task is leased to it and not done.
-  std::string task_id;
-  ASSERT_TRUE(WaitUntil(
-      [&] {
-        const auto lines = LinesWith(victim.Log(), "running table 1 task ");
-        if (lines.empty()) return false;
-        std::smatch m;
-        if (!std::regex_search(lines.front(), m, std::regex("task (\\d+) attempt 1"))) return false;
-        task_id = m[1];
-        return true;
-      },
-      Seconds(60)));
+  const std::optional<std::string> held = gate.WaitHeld(Seconds(120), "kill-victim");
+  ASSERT_TRUE(held) << "the victim never held an attempt";
+  const std::string task_id = HoldGate::TaskOf(*held);
+  ASSERT_EQ(*held, "kill-victim." + task_id + ".1");
   ASSERT_EQ(QueryInt(args.db, "SELECT count(*) FROM tasks WHERE task_id = " + task_id +
                                   " AND state = 'leased' AND worker = 'kill-victim'"),
             1);
   victim.Signal(SIGKILL);
   ASSERT_TRUE(WaitUntil([&] { return victim.Exited(); }, Seconds(10)));
   ASSERT_EQ(QueryInt(args.db, "SELECT count(*) FROM starts WHERE task_id = " + task_id), 0)
-      << "the victim was killed after its task completed; the test needs a longer task";
+      << "a held attempt's result was committed";
 
   Process& survivor = AddWorker("kill-survivor");
   ASSERT_EQ(coordinator->WaitExit(Seconds(180)), std::optional<int>(0));

@@ -3,7 +3,7 @@
 spingrasp_test(services_daemon_test
   SOURCES daemon_test.cc test_support.cc
   DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
-  TIMEOUT 600 LABELS integration dds)
+  TIMEOUT 600 PROCESSORS 2 LABELS integration dds)
 add_dependencies(services_daemon_test spingrasp-daemon spingrasp-plan spingrasp-evaluate)
 # The daemon/client codec without DDS (fast).
 spingrasp_test(services_plan_codec_test
@@ -40,3 +40,11 @@ spingrasp_test(services_log_escape_test
   TIMEOUT 300 LABELS dds)
 target_include_directories(services_log_escape_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_log_escape_test spingrasp-daemon)
+# A table that learns: the daemon with --learn, restarted on its learned file; spingrasp-table failures
+# and import of it (DDS loopback, real SQLite).
+spingrasp_test(services_learning_test
+  SOURCES learning_test.cc test_support.cc
+  DEPS spingrasp::plan_service spingrasp::search spingrasp::coordinator SQLite::SQLite3
+  TIMEOUT 600 PROCESSORS 2 LABELS integration dds)
+target_include_directories(services_learning_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(services_learning_test spingrasp-daemon spingrasp-table)

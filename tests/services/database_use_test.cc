@@ -1,5 +1,6 @@
 // Database use by the real executables (issue 17 item 4): the daemon serves a table from a database
-// in a folder it cannot write (mode 0555, the daemon run as `nobody` when the test is root) and skips, counts
+// in a folder it cannot write (mode 0555, the daemon run as `nobody` when the test is root, from copies
+// of its executable and DDS configuration that nobody can reach wherever the checkout is) and skips, counts
 // and logs a stored row that does not decode instead of refusing to start; and one exit code, 2, for
 // an unusable database file (missing, another file, a corrupt one) in every tool that opens one.
 #include <gtest/gtest.h>
@@ -50,14 +51,17 @@ TEST(DatabaseUse, TheDaemonServesFromAFolderItCannotWriteAndSkipsABadRow) {
   testing::MakeSmallTable(db, true);
   ASSERT_EQ(chmod(db.c_str(), 0644), 0);
   ASSERT_EQ(chmod(folder.c_str(), 0555), 0);
-  const int domain = spingrasp::testing::UseLoopbackTestDomain(testing::SourcePath("deploy/cyclonedds-loopback.xml"));
+  const std::string reachable = TempDir() + "/bin";
+  const int domain = spingrasp::testing::UseLoopbackTestDomain(
+      spingrasp::testing::CopyForAnyUser(testing::SourcePath("deploy/cyclonedds-loopback.xml"), reachable));
+  const std::string daemon_path = spingrasp::testing::CopyForAnyUser(testing::BinPath("spingrasp-daemon"), reachable);
   const std::optional<spingrasp::testing::UserIds> reader = spingrasp::testing::UnprivilegedUser();
   ASSERT_TRUE(reader) << "no user nobody to run the daemon as";
   std::string text;
   int code = -1;
   bool ready = false;
   {
-    testing::Process daemon({testing::BinPath("spingrasp-daemon"), "--db", db, "--domain", std::to_string(domain)},
+    testing::Process daemon({daemon_path, "--db", db, "--domain", std::to_string(domain)},
                             TempDir() + "/daemon.out", TempDir() + "/daemon.log", reader);
     ready = daemon.WaitForStderr("; ready", std::chrono::seconds(60));  // it starts in well under a second
     code = daemon.Stop(SIGTERM, std::chrono::seconds(60));

@@ -7,7 +7,9 @@
 #include <sys/types.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <optional>
+#include <string>
 
 namespace spingrasp::testing {
 
@@ -30,6 +32,21 @@ inline std::optional<UserIds> UnprivilegedUser() {
 inline bool BecomeUser(const UserIds& user) {
   if (getegid() != user.gid && setgid(user.gid) != 0) return false;
   return geteuid() == user.uid || setuid(user.uid) == 0;
+}
+
+// A copy of `file` in `folder` (made if missing, mode 0755), readable and executable by every user:
+// the checkout and the build may sit in a folder that only their owner can enter (mode 0700, as
+// root's home is), which an unprivileged child could not reach. Returns the copy's path.
+inline std::string CopyForAnyUser(const std::string& file, const std::string& folder) {
+  namespace fs = std::filesystem;
+  fs::create_directories(folder);
+  fs::permissions(folder, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                              fs::perms::others_read | fs::perms::others_exec);
+  const fs::path copy = fs::path(folder) / fs::path(file).filename();
+  fs::copy_file(file, copy, fs::copy_options::overwrite_existing);
+  fs::permissions(copy, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                            fs::perms::others_exec);
+  return copy.string();
 }
 
 }  // namespace spingrasp::testing

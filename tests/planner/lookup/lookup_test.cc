@@ -5,9 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <string>
 #include <random>
 #include <utility>
 #include <vector>
@@ -512,6 +516,107 @@ TEST(PlanOnline, AnEntrysMatingPointIsWhereTheValidatedPlanStarts) {
   EXPECT_TRUE(independent.feasible) << independent.BriefReport();
   ASSERT_EQ(again.samples.size(), res.trajectory.samples.size());
   EXPECT_LT((again.samples.back().base - res.trajectory.samples.back().base).norm(), 1e-9);
+}
+
+
+// Threads of this process, from /proc (the parallel candidates must all have ended on return).
+int ThreadCount() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("Threads:", 0) == 0) return std::stoi(line.substr(8));
+  }
+  return -1;
+}
+
+// Two candidates on two threads: one from a synthetic entry (a straight line, which cannot validate
+// within its few iterations), one from the real entry. The real one wins with exactly the plan it
+// gives when solved alone on one thread (a solve does not depend on what runs beside it), and no
+// thread outlives the call.
+TEST(PlanOnline, ParallelCandidatesGiveTheWinnersOwnPlanAndLeaveNoThread) {
+  const Scenario& s = Reference();
+  ASSERT_TRUE(RealStart().feasible) << RealStart().solver_report;
+  const TableEntry real = RealEntry();
+  TableEntry synthetic = EntryAt(30, 0, 44, 3.5);  // nearer the query than the real entry: tried first
+  ApproachProblem problem(s, GraspTask::FromDegrees(30, 0, 44, 3.5));
+  synthetic.p1 = problem.StraightLineTo(s.theta_in);
+  const OnlineRequest query = OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 44, 3.5});
+  OnlineOptions alone = UntimedPaper();
+  const OnlinePlanResult reference = PlanOnline(s, {real}, query, alone);
+  ASSERT_EQ(reference.status, OnlineStatus::kSuccess) << reference.BriefReport();
+
+  OnlineOptions o = UntimedPaper();
+  o.neighbours = 2;
+  o.parallel_candidates = 2;
+  const int threads_before = ThreadCount();
+  const OnlinePlanResult res = PlanOnline(s, {synthetic, real}, query, o);
+  EXPECT_EQ(ThreadCount(), threads_before);
+  ASSERT_EQ(res.status, OnlineStatus::kSuccess) << res.BriefReport();
+  EXPECT_EQ(res.entry, 1);
+  ASSERT_EQ(res.attempts.size(), 2u) << res.BriefReport();
+  EXPECT_EQ(res.attempts[0].candidate.entry, 0) << "attempts are listed in candidate order";
+  EXPECT_FALSE(res.attempts[0].feasible) << res.attempts[0].report;
+  EXPECT_TRUE(res.attempts[1].feasible) << res.attempts[1].report;
+  EXPECT_EQ(res.p1, reference.p1);
+  EXPECT_EQ(res.p3, reference.p3);
+  EXPECT_EQ(res.validation.gamma_margin, reference.validation.gamma_margin);
+  ExpectIndependentlyFeasible(s, res);
+}
+
+// A winner stops the others: whichever candidate validates first is the plan returned, the other is
+// either stopped (its report says by whom, and it counts as no plan) or ended on its own, and the call
+// returns with no thread left. Which one wins depends on the machine; the stop itself is checked
+// deterministically by the next test.
+TEST(PlanOnline, TheFirstValidatedCandidateIsThePlanAndTheOthersStop) {
+  const Scenario& s = Reference();
+  ASSERT_TRUE(RealStart().feasible) << RealStart().solver_report;
+  const TableEntry real = RealEntry();
+  TableEntry synthetic = EntryAt(30, 0, 46, 3.5);
+  ApproachProblem problem(s, GraspTask::FromDegrees(30, 0, 46, 3.5));
+  synthetic.p1 = problem.StraightLineTo(s.theta_in);
+  const OnlineRequest query = OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 45.5, 3.7});
+  OnlineOptions o = UntimedPaper();
+  o.neighbours = 2;
+  o.parallel_candidates = 2;
+  const int threads_before = ThreadCount();
+  const OnlinePlanResult res = PlanOnline(s, {real, synthetic}, query, o);
+  EXPECT_EQ(ThreadCount(), threads_before);
+  ASSERT_EQ(res.status, OnlineStatus::kSuccess) << res.BriefReport();
+  ASSERT_EQ(res.attempts.size(), 2u) << res.BriefReport();
+  int winners = 0;
+  for (size_t i = 0; i < res.attempts.size(); ++i) {
+    const OnlineAttempt& a = res.attempts[i];
+    std::cerr << "candidate " << i + 1 << " (entry " << a.candidate.entry << "): " << a.report << "\n";
+    if (a.candidate.entry == res.entry && a.feasible) ++winners;
+    if (a.solve_status == SolveStatus::kTimeLimit) {
+      EXPECT_FALSE(a.feasible) << a.report;
+      EXPECT_NE(a.report.find("stopped by its caller"), std::string::npos) << a.report;
+      EXPECT_NE(a.report.find("validated first"), std::string::npos) << a.report;
+    }
+  }
+  EXPECT_EQ(winners, 1);
+  ExpectIndependentlyFeasible(s, res);
+}
+
+// SolverOptions::stop: a solve whose stop flag is already set ends at its first iteration, as the
+// deadline does, and says it was stopped by its caller; without the flag the same solve runs on.
+TEST(SolveNlp, TheStopFlagEndsTheSolveAtItsNextIteration) {
+  const Scenario& s = Reference();
+  ApproachProblem problem(s, GraspTask::FromDegrees(30, 0, 45, 4));
+  PrimalDual start;
+  start.x = problem.StraightLineTo(s.theta_in);
+  SolverOptions options = SolverOptions::Online();
+  options.max_iterations = 5;
+  std::atomic<bool> stop{true};
+  options.stop = &stop;
+  const SolveResult stopped = SolveNlp(problem, start, options);
+  EXPECT_EQ(stopped.status, SolveStatus::kTimeLimit) << stopped.BriefReport();
+  EXPECT_NE(stopped.message.find("stopped by its caller"), std::string::npos) << stopped.message;
+  EXPECT_LE(stopped.iterations, 1);
+  stop = false;
+  const SolveResult running = SolveNlp(problem, start, options);
+  EXPECT_NE(running.status, SolveStatus::kTimeLimit) << running.BriefReport();
+  EXPECT_GT(running.iterations, 1);
 }
 
 }  // namespace
