@@ -1,8 +1,13 @@
 // Schema tests: application_id / user_version stamping, reopening, refusing other files, PRAGMAs,
 // the migration of a version-1 file (no mating point columns) and of a version-3 file (no CHECK on
 // the status columns) to the current version, and the rollback of a migration that fails part way or
-// refuses what the file holds (the file is left as it was).
+// refuses what the file holds (the file is left as it was). The old files come from the frozen SQL of
+// tests/storage/fixtures/schema-v<N>.sql (one per released version): each holds the schema its
+// released migrations made, so an edit to a released migration fails the fixture tests below.
+#include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
 #include <string_view>
 #include <tuple>
 #include <utility>
@@ -10,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "storage/database.h"
+#include "storage/schema.h"
 #include "test_support.h"
 
 namespace spingrasp::storage {
@@ -319,6 +325,150 @@ TEST(SchemaTest, AVersion3FileWithAnUnknownStatusIsRefusedNamingFieldAndValue) {
   Database db(path);
   EXPECT_EQ(RawDb(path).Int("PRAGMA user_version"), SchemaVersion());
   EXPECT_TRUE(testing::SameStarts(testing::Version1Starts(), db.StartsOf(1, 0)));
+}
+
+// Every schema object of a file: name -> "type on table: sql" (SQLite keeps each CREATE's text).
+std::map<std::string, std::string> SchemaObjects(const std::string& path) {
+  RawDb raw(path, SQLITE_OPEN_READONLY);
+  sqlite3_stmt* statement = nullptr;
+  const char* sql = "SELECT type, name, tbl_name, coalesce(sql, '') FROM sqlite_schema";
+  if (sqlite3_prepare_v2(raw.get(), sql, -1, &statement, nullptr) != SQLITE_OK) {
+    throw std::runtime_error(std::string("cannot read the schema of ") + path + ": " + sqlite3_errmsg(raw.get()));
+  }
+  std::map<std::string, std::string> objects;
+  while (sqlite3_step(statement) == SQLITE_ROW) {
+    const auto text = [&](int i) { return std::string(reinterpret_cast<const char*>(sqlite3_column_text(statement, i))); };
+    objects[text(1)] = text(0) + " on " + text(2) + ": " + text(3);
+  }
+  sqlite3_finalize(statement);
+  return objects;
+}
+
+// Success if both files hold the same schema objects with the same SQL text; else names each object
+// that differs, with both texts.
+::testing::AssertionResult SameSchema(const std::string& expected_path, const std::string& actual_path) {
+  const auto expected = SchemaObjects(expected_path), actual = SchemaObjects(actual_path);
+  std::ostringstream differences;
+  for (const auto& [name, text] : expected) {
+    const auto found = actual.find(name);
+    if (found == actual.end()) {
+      differences << "\n  " << name << " missing from " << actual_path;
+    } else if (found->second != text) {
+      differences << "\n  " << name << " differs:\n    " << expected_path << ": " << text << "\n    " << actual_path
+                  << ": " << found->second;
+    }
+  }
+  for (const auto& [name, text] : actual) {
+    if (expected.count(name) == 0) differences << "\n  " << name << " only in " << actual_path << ": " << text;
+  }
+  if (expected.empty()) differences << "\n  " << expected_path << " holds no schema object";
+  if (differences.str().empty()) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "the schemas differ:" << differences.str();
+}
+
+// A file made by the given migration texts, run in order in one transaction, as Migrate runs them.
+void MakeFromMigrations(const std::string& path, const std::vector<std::string>& migrations) {
+  RawDb raw(path);
+  raw.Exec("BEGIN");
+  for (const std::string& sql : migrations) raw.Exec(sql);
+  raw.Exec("COMMIT");
+}
+
+std::vector<std::string> CurrentMigrations(int up_to_version) {
+  std::vector<std::string> texts;
+  for (int v = 1; v <= up_to_version; ++v) texts.push_back(internal::Migrations().at(v - 1).sql);
+  return texts;
+}
+
+// Every released version has its fixture: a new schema version must commit one (made once from its
+// released SQL) in the same change.
+TEST(SchemaFixtureTest, EveryReleasedVersionHasAFixture) {
+  for (int v = 1; v <= SchemaVersion(); ++v) {
+    EXPECT_TRUE(std::filesystem::is_regular_file(testing::FixturePath(v)))
+        << testing::FixturePath(v) << " is missing: commit a fixture of schema version " << v
+        << " (its released migrations' SQL and a few rows; see the fixtures' headers)";
+  }
+  EXPECT_FALSE(std::filesystem::exists(testing::FixturePath(SchemaVersion() + 1)))
+      << "a fixture of a version this build does not have";
+}
+
+// The fixture of version N holds what the current migrations 1..N make: a released migration edited
+// since its release (its SQL text, a column, a CHECK) makes a new file differ from every file that
+// build wrote, and fails here naming the object.
+TEST(SchemaFixtureTest, EachFixtureHoldsTheSchemaOfTheReleasedMigrations) {
+  for (int v = 1; v <= SchemaVersion(); ++v) {
+    SCOPED_TRACE("schema version " + std::to_string(v));
+    TempDir dir;
+    const std::string fixture = dir.File("fixture.db"), migrated = dir.File("migrations.db");
+    testing::MakeFixtureDatabase(fixture, v);
+    EXPECT_EQ(RawDb(fixture).Int("PRAGMA user_version"), v);
+    EXPECT_EQ(RawDb(fixture).Int("PRAGMA application_id"), kApplicationId);
+    EXPECT_EQ(RawDb(fixture).Text("PRAGMA integrity_check"), "ok");
+    MakeFromMigrations(migrated, CurrentMigrations(v));
+    EXPECT_TRUE(SameSchema(fixture, migrated)) << "migrations 1.." << v << " of this build no longer make what "
+                                               << testing::FixturePath(v) << " holds: a released migration was edited";
+  }
+}
+
+// The comparison above notices an edit: migration 1 with one CHECK changed makes another schema.
+TEST(SchemaFixtureTest, AnEditedReleasedMigrationIsNoticed) {
+  TempDir dir;
+  const std::string fixture = dir.File("fixture.db"), edited = dir.File("edited.db");
+  testing::MakeFixtureDatabase(fixture, 1);
+  std::vector<std::string> migrations = CurrentMigrations(1);
+  const std::string check = "CHECK (starts_per_task > 0)";
+  const std::size_t at = migrations[0].find(check);
+  ASSERT_NE(at, std::string::npos);
+  migrations[0].replace(at, check.size(), "CHECK (starts_per_task >= 0)");
+  MakeFromMigrations(edited, migrations);
+  const ::testing::AssertionResult same = SameSchema(fixture, edited);
+  EXPECT_FALSE(same);
+  EXPECT_NE(std::string(same.message()).find("tables differs"), std::string::npos) << same.message();
+  EXPECT_NE(std::string(same.message()).find("starts_per_task >= 0"), std::string::npos) << same.message();
+}
+
+// Every fixture opened read-write by this build migrates to the schema of a new file, object for object,
+// and keeps its rows bit for bit: table 1's starts and look-up; from version 2 table 2's starts with their
+// mating point, its look-up entry carrying it, and its number of passes (1 before version 3, which
+// stored the fixture's two-pass table).
+TEST(SchemaFixtureTest, EachFixtureUpgradesToTheSchemaOfANewFileKeepingItsRows) {
+  TempDir dir;
+  const std::string fresh = dir.File("fresh.db");
+  { Database db(fresh); }
+  for (int v = 1; v <= SchemaVersion(); ++v) {
+    SCOPED_TRACE("schema version " + std::to_string(v));
+    const std::string path = dir.File("v" + std::to_string(v) + ".db");
+    testing::MakeFixtureDatabase(path, v);
+    {
+      Database db(path);
+      EXPECT_EQ(db.IntegrityCheck(), "ok");
+      EXPECT_TRUE(testing::SameStarts(testing::Version1Starts(), db.StartsOf(1, 0)));
+      EXPECT_EQ(db.Progress(1).total, 2);
+      EXPECT_EQ(db.Progress(1).pending, 1);
+      const auto best = db.LookupEntries(1, LookupRule::kBestMargin);
+      ASSERT_EQ(best.size(), 1u);
+      EXPECT_EQ(best[0].start_index, 1);
+      EXPECT_FALSE(best[0].mating_point);
+      EXPECT_EQ(db.LookupEntries(1, LookupRule::kFirstFound).at(0).start_index, 0);
+      EXPECT_EQ(db.FindTable("old")->spec.search_passes, 1);
+      if (v >= 2) {
+        const std::vector<StartRow> rows = testing::FixtureTable2Starts(v);
+        EXPECT_TRUE(testing::SameStarts(rows, db.StartsOf(2, 0)));
+        const auto entries = db.LookupEntries(2, LookupRule::kBestMargin);
+        ASSERT_EQ(entries.size(), 1u);
+        EXPECT_EQ(entries[0].start_index, rows.back().start_index);
+        ASSERT_TRUE(entries[0].mating_point);
+        EXPECT_EQ(*entries[0].mating_point, *rows.back().mating_point);
+        const std::optional<TableInfo> table = db.FindTable(v == 2 ? "mating" : "two-pass");
+        ASSERT_TRUE(table);
+        EXPECT_EQ(table->spec.search_passes, v == 2 ? 1 : 2);
+      }
+    }
+    EXPECT_EQ(RawDb(path).Int("PRAGMA user_version"), SchemaVersion());
+    EXPECT_EQ(RawDb(path).Int("PRAGMA application_id"), kApplicationId);
+    EXPECT_TRUE(SameSchema(fresh, path)) << "the upgrade of " << testing::FixturePath(v)
+                                         << " does not end at the schema of a new file";
+  }
 }
 
 TEST(SchemaTest, AMatingPointIsStoredWholeOrNotAtAll) {

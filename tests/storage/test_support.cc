@@ -3,12 +3,11 @@
 
 #include <stdlib.h>
 
+#include <cstdlib>
 #include <cstring>
-#include <iomanip>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
-
-#include "storage/schema.h"
 
 namespace spingrasp::storage::testing {
 
@@ -219,53 +218,58 @@ std::vector<StartRow> Version1Starts() {
   return rows;
 }
 
-void MakeVersion1Database(const std::string& path) {
-  const auto sql_number = [](double v) {
-    std::ostringstream o;
-    o << std::setprecision(17) << v;
-    return o.str();
-  };
-  const auto optional_number = [&](const std::optional<double>& v) { return v ? sql_number(*v) : "NULL"; };
-  RawDb raw(path);
-  raw.Exec("PRAGMA journal_mode = WAL");
-  raw.Exec("BEGIN");
-  raw.Exec(internal::Migrations().at(0).sql);
-  raw.Exec("PRAGMA application_id = " + std::to_string(kApplicationId) + "; PRAGMA user_version = 1");
-  raw.Exec(std::string("INSERT INTO scenarios VALUES ('") + kScenarioHash + "', 'reference', '" +
-           kScenarioContent + "', 1.0)");
-  raw.Exec(std::string("INSERT INTO tables VALUES (1, 'old', '") + kScenarioHash +
-           "', 'unit', '{}', 2, 5, '{\"tol\":1e-06}', 'building', 'v1-build', 1.0, 2.0)");
-  raw.Exec("INSERT INTO tasks VALUES (1, 0, 30, 0, 45, 4, 'done', 1, 'w1', NULL, 1.0, 2.0, 1.0, NULL, 0, 1)");
-  raw.Exec("INSERT INTO tasks (table_id, task_id, phi1_deg, phi2_deg, phi3_deg, spin_deg_s) "
-           "VALUES (1, 1, 60, 0, 45, 4)");
-  for (const StartRow& r : Version1Starts()) {
-    // Version 1's 16 columns, in its order.
-    raw.Exec("INSERT INTO starts VALUES (1, 0, " + std::to_string(r.start_index) + ", " +
-             std::to_string(static_cast<std::int64_t>(r.seed)) + ", '" + r.approach_status + "', '" +
-             r.stabilisation_status + "', " + (r.feasible ? "1" : "0") + ", " +
-             optional_number(r.gamma_energy) + ", " + optional_number(r.gamma_margin) + ", '" +
-             nlohmann::json(r.p1).dump() + "', " + (r.p3 ? "'" + nlohmann::json(*r.p3).dump() + "'" : "NULL") +
-             ", " + std::to_string(r.iterations_approach) + ", " + std::to_string(r.iterations_stabilisation) +
-             ", " + sql_number(r.time_s) + ", " + optional_number(r.worst_violation) + ", " +
-             std::to_string(r.found_order) + ")");
-  }
-  raw.Exec("COMMIT");
+std::string FixturePath(int version) {
+  const char* root = std::getenv("SPINGRASP_SOURCE_DIR");
+  if (root == nullptr) throw std::runtime_error("SPINGRASP_SOURCE_DIR is not set (ctest sets it)");
+  return std::string(root) + "/tests/storage/fixtures/schema-v" + std::to_string(version) + ".sql";
 }
 
-namespace {
-// MakeVersion1Database, then migrations 2 .. version as a build of that version ran them.
-void MakeVersionDatabase(const std::string& path, int version) {
-  MakeVersion1Database(path);
-  RawDb raw(path);
-  raw.Exec("BEGIN");
-  for (int v = 2; v <= version; ++v) raw.Exec(internal::Migrations().at(v - 1).sql);
-  raw.Exec("PRAGMA user_version = " + std::to_string(version));
-  raw.Exec("COMMIT");
+void MakeFixtureDatabase(const std::string& path, int version) {
+  const std::string fixture = FixturePath(version);
+  std::ifstream in(fixture);
+  if (!in) throw std::runtime_error("cannot read the fixture '" + fixture + "'");
+  std::stringstream sql;
+  sql << in.rdbuf();
+  RawDb(path).Exec(sql.str());
 }
-}  // namespace
 
-void MakeVersion2Database(const std::string& path) { MakeVersionDatabase(path, 2); }
-void MakeVersion3Database(const std::string& path) { MakeVersionDatabase(path, 3); }
+void MakeVersion1Database(const std::string& path) { MakeFixtureDatabase(path, 1); }
+void MakeVersion2Database(const std::string& path) { MakeFixtureDatabase(path, 2); }
+void MakeVersion3Database(const std::string& path) { MakeFixtureDatabase(path, 3); }
+
+std::vector<StartRow> FixtureTable2Starts(int version) {
+  StartRow feasible;
+  feasible.start_index = 0;
+  feasible.seed = 9;
+  feasible.approach_status = "solved";
+  feasible.stabilisation_status = "solved";
+  feasible.feasible = true;
+  feasible.gamma_energy = 12.5;
+  feasible.gamma_margin = 0.75;
+  feasible.p1 = {0.5, 0.25};
+  feasible.p3 = std::vector<double>{0.125};
+  feasible.iterations_approach = 40;
+  feasible.iterations_stabilisation = 15;
+  feasible.time_s = 1.5;
+  feasible.worst_violation = 0.0009765625;
+  feasible.found_order = 0;
+  feasible.mating_point = MatingPoint{0.125, -0.375};
+  if (version < 3) return {feasible};
+  StartRow first_pass = feasible;
+  first_pass.approach_status = "infeasible";
+  first_pass.stabilisation_status = "not_planned";
+  first_pass.feasible = false;
+  first_pass.gamma_energy.reset();
+  first_pass.gamma_margin.reset();
+  first_pass.p3.reset();
+  first_pass.iterations_stabilisation = 0;
+  first_pass.worst_violation = 0.5;
+  first_pass.found_order = 1;
+  first_pass.mating_point.reset();
+  feasible.start_index = 1;
+  feasible.seed = 10;
+  return {first_pass, feasible};
+}
 
 std::int64_t MakeTable(Database& db, int n_points, int starts_per_task, const std::string& name) {
   db.PutScenario(kScenarioHash, "reference", kScenarioContent);

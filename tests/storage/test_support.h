@@ -63,18 +63,21 @@ std::int64_t MakeTable(Database& db, int n_points, int starts_per_task = 3,
 
 inline constexpr CommitTimings kTimings{1000.0, 12.5};
 
-// A file as a build of schema version 1 left it: migration 1's SQL (storage/schema.cc keeps released
-// migrations unchanged), stamped 'SPGR' / user_version 1, in WAL mode, rows written by plain SQL with
-// version 1's columns: scenario kScenarioHash, table "old" (table_id 1, 2 starts per task) with task 0
-// done (the rows of Version1Starts(), both feasible, start 1 the lower margin) and task 1 pending.
-void MakeVersion1Database(const std::string& path);
+// Files as a build of an older schema version left them, from the frozen SQL of
+// tests/storage/fixtures/schema-v<N>.sql (that version's released migrations, copied from the git
+// history of storage/schema.cc, and rows with its columns; never made by the current migration code).
+// Every fixture holds scenario kScenarioHash and table "old" (table_id 1, 2 starts per task) with task 0
+// done (the rows of Version1Starts(), both feasible, start 1 the lower margin) and task 1 pending; from
+// version 2 also table 2 with one done task holding FixtureTable2Starts(version): "mating" (version 2,
+// one start with a mating point) or "two-pass" (version 3 on: search_passes 2, the first pass's start
+// infeasible, the second's feasible with a mating point).
+std::string FixturePath(int version);  // Under SPINGRASP_SOURCE_DIR.
+void MakeFixtureDatabase(const std::string& path, int version);
 std::vector<StartRow> Version1Starts();
-// The same file as a build of schema version 2 left it: MakeVersion1Database, then migration 2's SQL,
-// user_version 2 (no tables.search_passes).
-void MakeVersion2Database(const std::string& path);
-// And as a build of version 3 left it: then migration 3's SQL, user_version 3 (status columns without
-// a CHECK).
-void MakeVersion3Database(const std::string& path);
+std::vector<StartRow> FixtureTable2Starts(int version);
+void MakeVersion1Database(const std::string& path);  // MakeFixtureDatabase(path, 1)
+void MakeVersion2Database(const std::string& path);  // ... 2: no tables.search_passes
+void MakeVersion3Database(const std::string& path);  // ... 3: status columns without a CHECK
 
 // Field-by-field equality, doubles compared bit for bit (so -0.0 differs from 0.0).
 ::testing::AssertionResult SameStarts(const std::vector<StartRow>& expected,
