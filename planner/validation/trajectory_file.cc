@@ -23,6 +23,11 @@ void WriteTrajectoryCsv(std::ostream& out, const Scenario& scenario, const Maneu
   out << "# scenario: " << scenario.name << " (" << scenario.content_hash << ")\n";
   if (!comment.empty()) out << "# " << comment << "\n";
   out << TrajectoryCsvHeader(n) << "\n" << std::setprecision(12);
+  // A stabilisation row's pair is one of the held Target's (StabilisationTrajectory::pairs, named "a/b"),
+  // not of Scenario::pairs: its stabilisation sample is the next one after the grasp instant, which is
+  // the tracking's last row.
+  const StabilisationTrajectory& stabilisation = trajectory.stabilisation;
+  std::size_t stabilisation_sample = 0;
   for (const ManeuverSample& s : trajectory.samples) {
     out << s.t << ',' << static_cast<int>(s.phase);
     for (int i = 0; i < 7; ++i) out << ',' << s.base(i);
@@ -37,6 +42,14 @@ void WriteTrajectoryCsv(std::ostream& out, const Scenario& scenario, const Maneu
     if (s.least_pair >= 0) {
       const CollisionPair& p = scenario.pairs[s.least_pair];
       out << scenario.collision_bodies[p.a].name << '-' << scenario.collision_bodies[p.b].name;
+    } else if (s.phase == Phase::kStabilisation && ++stabilisation_sample < stabilisation.samples.size()) {
+      const int k = stabilisation.samples[stabilisation_sample].least_pair;
+      if (k >= 0 && static_cast<std::size_t>(k) < stabilisation.pair_names.size()) {
+        std::string name = stabilisation.pair_names[static_cast<std::size_t>(k)];
+        const std::size_t slash = name.find('/');
+        if (slash != std::string::npos) name[slash] = '-';
+        out << name;
+      }
     }
     out << '\n';
   }
