@@ -40,3 +40,12 @@ spingrasp_test(services_log_escape_test
   TIMEOUT 300 LABELS dds)
 target_include_directories(services_log_escape_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_log_escape_test spingrasp-daemon)
+# The local jobs end to end: `spingrasp solve`, `search` (two processes) and `simulate` of the known
+# feasible start, their trajectory files read against docs/trajectory-format.md (output_readers.h).
+spingrasp_test(services_cli_end_to_end_test
+  SOURCES cli_end_to_end_test.cc
+  DEPS nlohmann_json::nlohmann_json
+  TIMEOUT 300 LABELS integration)
+target_include_directories(services_cli_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(services_cli_end_to_end_test spingrasp)
+set_tests_properties(services_cli_end_to_end_test PROPERTIES PROCESSORS 2)
