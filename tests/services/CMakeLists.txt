@@ -49,3 +49,13 @@ spingrasp_test(services_cli_end_to_end_test
 target_include_directories(services_cli_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_cli_end_to_end_test spingrasp)
 set_tests_properties(services_cli_end_to_end_test PROPERTIES PROCESSORS 2)
+# The online paths end to end on a table of the known feasible start: spingrasp-plan --csv --svg
+# --recheck against a real daemon (DDS loopback), spingrasp-evaluate --plots --csv in-process; the
+# outputs read by output_readers.h and the XML parser of xml_check.cc.
+spingrasp_test(services_plan_end_to_end_test
+  SOURCES plan_end_to_end_test.cc test_support.cc xml_check.cc
+  DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
+  TIMEOUT 600 LABELS integration dds)
+target_include_directories(services_plan_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(services_plan_end_to_end_test spingrasp-daemon spingrasp-plan spingrasp-evaluate)
+set_tests_properties(services_plan_end_to_end_test PROPERTIES PROCESSORS 2)

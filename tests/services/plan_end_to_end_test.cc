@@ -1,0 +1,195 @@
+// End-to-end tests of the online user paths on a real table: `spingrasp-plan --csv --svg --recheck`
+// against a real spingrasp-daemon over Cyclone DDS on loopback (as daemon_test.cc), and
+// `spingrasp-evaluate --plots --csv` in-process. The table holds one entry, a real RunStart of the
+// known feasible start (tests/support/known_feasible_start.h), so a plan at its key must succeed. The
+// outputs are read apart from their writers: the joint CSV by output_readers.h (its columns, the
+// URDF's limits, continuous rates), the SVGs by the XML parser of xml_check.h (picture_readers.h).
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tests/services/output_readers.h"
+#include "tests/services/picture_readers.h"
+#include "tests/services/test_support.h"
+#include "tests/support/known_feasible_start.h"
+
+namespace spingrasp::services::testing {
+namespace {
+
+using std::chrono::seconds;
+namespace known = spingrasp::testing;
+constexpr char kTable[] = "user-paths";
+
+std::string Join(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const std::string& l : lines) s += "\n  " + l;
+  return s;
+}
+
+std::string Number(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+struct Shared {
+  std::string dir, db;
+  int domain = 0;
+  ScenarioFacts facts;
+  std::unique_ptr<Process> daemon;
+};
+Shared* shared = nullptr;
+
+class PlanEndToEndTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    shared = new Shared;
+    shared->domain = static_cast<int>(TestDomain());
+    shared->dir = TempDir("plan-e2e");
+    shared->db = shared->dir + "/tables.db";
+    shared->facts = ReadReferenceFacts(SourceDir() + "/scenarios/reference");
+    const Scenario scenario = LoadScenario(SourceDir() + "/scenarios/reference/scenario.yaml");
+    const TestPoint point{GraspTask::FromDegrees(known::kKnownFeasiblePhiDeg[0], known::kKnownFeasiblePhiDeg[1],
+                                                 known::kKnownFeasiblePhiDeg[2], known::kKnownFeasibleSpinDegS),
+                          {known::kKnownFeasibleStart}};
+    const std::vector<TestEntry> entries = BuildTestTable(shared->db, kTable, scenario, {point}, false);
+    ASSERT_EQ(entries.size(), 1u);
+    ASSERT_TRUE(entries[0].real) << "the known feasible start no longer validates: see tests/support/known_feasible_start.h";
+    shared->daemon = std::make_unique<Process>(
+        std::vector<std::string>{Executable("spingrasp-daemon"), "--db", shared->db, "--domain",
+                                 std::to_string(shared->domain)},
+        shared->dir + "/daemon.out", shared->dir + "/daemon.err");
+    ASSERT_TRUE(shared->daemon->WaitForStderr("ready", seconds(120))) << shared->daemon->Stderr();
+  }
+  static void TearDownTestSuite() {
+    if (shared == nullptr) return;
+    if (shared->daemon) {
+      EXPECT_EQ(shared->daemon->Stop(SIGTERM, seconds(60)), 0) << shared->daemon->Stderr();
+    }
+    if (!::testing::UnitTest::GetInstance()->Failed()) {
+      std::filesystem::remove_all(shared->dir);
+    } else {
+      std::cout << "[ kept     ] " << shared->dir << "\n";
+    }
+    delete shared;
+    shared = nullptr;
+  }
+  void SetUp() override {
+    if (shared == nullptr || !shared->daemon) GTEST_FAIL() << "no daemon (see the suite's set-up)";
+  }
+};
+
+// One plan at the entry's key (paper mode, the key at the grasp time), re-checked by the client, its
+// joints written as CSV and its joint-velocity profile as SVG.
+TEST_F(PlanEndToEndTest, PlanWritesItsJointsAsCsvAndItsProfileAsSvg) {
+  const std::string csv_path = shared->dir + "/plan.csv", svg_path = shared->dir + "/plan.svg";
+  Process plan({Executable("spingrasp-plan"), "--table", kTable, "--domain", std::to_string(shared->domain), "--db",
+                shared->db, "--client-id", "user-paths", "--request-id", "plan-1", "--phi",
+                Number(known::kKnownFeasiblePhiDeg[0]), Number(known::kKnownFeasiblePhiDeg[1]),
+                Number(known::kKnownFeasiblePhiDeg[2]), "--spin", Number(known::kKnownFeasibleSpinDegS),
+                "--key-at-grasp", "--budget", "30", "--deadline", "240", "--timeout", "300", "--recheck", "--csv",
+                csv_path, "--svg", svg_path},
+               shared->dir + "/plan.out", shared->dir + "/plan.err");
+  const int code = plan.Wait(seconds(330));
+  const std::string out = plan.Stdout();
+  ASSERT_EQ(code, 0) << out << plan.Stderr() << "\ndaemon:\n" << shared->daemon->Stderr();
+  EXPECT_NE(out.find("status: success"), std::string::npos) << out;
+  EXPECT_NE(plan.Stderr().find("wrote "), std::string::npos) << plan.Stderr();
+  // The sample count and the grasp time as the client printed them.
+  const std::size_t at = out.find("trajectory: ");
+  ASSERT_NE(at, std::string::npos) << out;
+  const std::size_t printed_samples = std::stoul(out.substr(at + 12));
+  ASSERT_GT(printed_samples, 2u);
+
+  const CsvFile csv = ReadCsv(csv_path);
+  std::vector<std::string> columns = {"t_s"};
+  for (const char* stem : {"theta_", "theta_dot_"}) {
+    for (int j = 1; j <= 7; ++j) columns.push_back(stem + std::to_string(j));
+  }
+  EXPECT_EQ(csv.header, columns);
+  EXPECT_EQ(csv.rows.size(), printed_samples);
+  double grasp_time = NAN;
+  bool has_client = false, has_request = false, has_status = false;
+  for (const std::string& c : csv.comments) {
+    has_client = has_client || c == "client_id: user-paths";
+    has_request = has_request || c == "request_id: plan-1";
+    has_status = has_status || c == "status: success";
+    if (c.rfind("grasp_time_s: ", 0) == 0) grasp_time = std::stod(c.substr(14));
+  }
+  EXPECT_TRUE(has_client && has_request && has_status) << "comments lack the reply's ids or status";
+  const std::vector<double> t = csv.Numbers("t_s");
+  ASSERT_FALSE(t.empty());
+  ASSERT_TRUE(std::isfinite(grasp_time)) << "no '# grasp_time_s:' comment";
+  // Times since the request's epoch: the plan reaches the grasp inside its window, which ends after it.
+  EXPECT_GE(t.front(), 0.0);
+  EXPECT_GT(grasp_time, t.front());
+  EXPECT_LT(grasp_time, t.back());
+  EXPECT_NEAR(t.back() - grasp_time, shared->facts.stabilisation_s, 0.02) << "the plan's stabilisation";
+  EXPECT_NEAR(grasp_time - t.front(), shared->facts.approach_s + shared->facts.tracking_s, 0.02);
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    ASSERT_GT(t[i], t[i - 1]) << "time does not increase at row " << i + 1;
+  }
+  for (int j = 0; j < 7; ++j) {
+    const std::vector<double> theta = csv.Numbers("theta_" + std::to_string(j + 1));
+    const std::vector<double> rate = csv.Numbers("theta_dot_" + std::to_string(j + 1));
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      ASSERT_GE(theta[i], shared->facts.lower[j]) << "joint " << j + 1 << " row " << i + 1;
+      ASSERT_LE(theta[i], shared->facts.upper[j]) << "joint " << j + 1 << " row " << i + 1;
+      ASSERT_LE(std::abs(rate[i]), shared->facts.velocity[j]) << "joint " << j + 1 << " row " << i + 1;
+      if (i > 0) {
+        ASSERT_LE(std::abs(rate[i] - rate[i - 1]), shared->facts.joint_acceleration_limit * (t[i] - t[i - 1]) + 1e-9)
+            << "joint " << j + 1 << " rate steps at row " << i + 1;
+      }
+    }
+    // The approach starts from and the stabilisation ends at rest.
+    EXPECT_NEAR(rate.front(), 0.0, 1e-9) << "joint " << j + 1;
+    EXPECT_NEAR(rate.back(), 0.0, 1e-6) << "joint " << j + 1;
+  }
+
+  const std::vector<std::string> problems =
+      CheckJointProfileSvg(ReadFile(svg_path), csv.rows.size(), {"approach", "tracking", "stabilisation"});
+  EXPECT_TRUE(problems.empty()) << svg_path << ":" << Join(problems);
+  std::cout << "[ plan     ] " << csv.rows.size() << " samples from " << t.front() << " to " << t.back()
+            << " s, grasp at " << grasp_time << " s\n";
+}
+
+// The evaluation in-process, two trials at the entry's key: the trial CSV's rows and the three
+// pictures agree on the trials and their successes.
+TEST_F(PlanEndToEndTest, EvaluatePlotsWhatItsTrialsFileHolds) {
+  const std::string plots = shared->dir + "/plots", trials_path = shared->dir + "/trials.csv";
+  const std::string phi1 = Number(known::kKnownFeasiblePhiDeg[0]), phi2 = Number(known::kKnownFeasiblePhiDeg[1]);
+  const std::string phi3 = Number(known::kKnownFeasiblePhiDeg[2]), spin = Number(known::kKnownFeasibleSpinDegS);
+  Process evaluate({Executable("spingrasp-evaluate"), "--db", shared->db, "--table", kTable, "--trials", "2", "--seed",
+                    "3", "--mode", "paper", "--rule", "best-margin", "--budget", "30", "--phi1", phi1, phi1, "--phi2",
+                    phi2, phi2, "--phi3", phi3, phi3, "--spin", spin, spin, "--csv", trials_path, "--plots", plots},
+                   shared->dir + "/evaluate.out", shared->dir + "/evaluate.err");
+  const int code = evaluate.Wait(seconds(300));
+  ASSERT_EQ(code, 0) << evaluate.Stdout() << evaluate.Stderr();
+  const CsvFile trials = ReadCsv(trials_path);
+  ASSERT_EQ(trials.rows.size(), 2u);
+  int successes = 0;
+  for (const std::vector<std::string>& row : trials.rows) {
+    EXPECT_EQ(row.at(static_cast<std::size_t>(trials.Column("mode"))), "paper");
+    const std::string success = row.at(static_cast<std::size_t>(trials.Column("success")));
+    EXPECT_TRUE(success == "0" || success == "1") << success;
+    successes += success == "1" ? 1 : 0;
+  }
+  const std::vector<double> key_distance = trials.Numbers("key_distance");
+  for (double d : key_distance) EXPECT_NEAR(d, 0.0, 1e-6);
+  // At the entry's own key the warm start is the validated entry itself.
+  EXPECT_EQ(successes, 2) << evaluate.Stdout();
+  for (const char* picture : {"planning_time_histogram.svg", "success_by_region.svg", "success_by_spin.svg"}) {
+    EXPECT_NE(evaluate.Stderr().find(plots + "/" + picture), std::string::npos) << evaluate.Stderr();
+  }
+  const std::vector<std::string> problems = CheckEvaluationPictures(plots, 2, successes);
+  EXPECT_TRUE(problems.empty()) << Join(problems);
+  std::cout << "[ evaluate ] " << successes << " of 2 trials succeeded\n";
+}
+
+}  // namespace
+}  // namespace spingrasp::services::testing
