@@ -50,3 +50,14 @@ spingrasp_test(deploy_loopback_test SOURCES deploy_loopback_test.cc udp_sockets.
   TIMEOUT 120 LABELS deploy dds)
 target_include_directories(deploy_loopback_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(deploy_loopback_test spingrasp-coordinator spingrasp-worker spingrasp-daemon)
+
+# The README's main job in small: deploy/run-local.sh (tiny grid, 3 starts, 2 workers) then
+# deploy/evaluate-local.sh (2 trials over DDS), their outputs read by the tests' own readers.
+spingrasp_test(deploy_main_job_test
+  SOURCES deploy_main_job_test.cc ../services/test_support.cc ../services/xml_check.cc
+  DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
+  TIMEOUT 900 LABELS deploy dds)
+target_include_directories(deploy_main_job_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(deploy_main_job_test spingrasp-coordinator spingrasp-worker spingrasp-daemon spingrasp-evaluate
+                 spingrasp-status)
+set_tests_properties(deploy_main_job_test PROPERTIES PROCESSORS 2)
