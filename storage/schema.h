@@ -1,5 +1,7 @@
 // The schema migrations of a SpinGrasp database. PRAGMA user_version = number of migrations applied;
 // migration i (1-based) turns version i-1 into version i and is never edited once released.
+// A released version N has its frozen file, tests/storage/fixtures/schema-vN.sql (its migrations' SQL as
+// released and a few rows): the schema tests fail if the current migrations 1..N no longer make it.
 #pragma once
 
 #include <vector>
