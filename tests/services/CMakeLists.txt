@@ -48,3 +48,20 @@ spingrasp_test(services_learning_test
   TIMEOUT 600 PROCESSORS 2 LABELS integration dds)
 target_include_directories(services_learning_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_learning_test spingrasp-daemon spingrasp-table)
+# The local jobs end to end: `spingrasp solve`, `search` (two processes) and `simulate` of the known
+# feasible start, their trajectory files read against docs/trajectory-format.md (output_readers.h).
+spingrasp_test(services_cli_end_to_end_test
+  SOURCES cli_end_to_end_test.cc
+  DEPS nlohmann_json::nlohmann_json
+  TIMEOUT 300 PROCESSORS 2 LABELS integration)
+target_include_directories(services_cli_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(services_cli_end_to_end_test spingrasp)
+# The online paths end to end on a table of the known feasible start: spingrasp-plan --csv --svg
+# --recheck against a real daemon (DDS loopback), spingrasp-evaluate --plots --csv in-process; the
+# outputs read by output_readers.h and the XML parser of xml_check.cc.
+spingrasp_test(services_plan_end_to_end_test
+  SOURCES plan_end_to_end_test.cc test_support.cc xml_check.cc
+  DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
+  TIMEOUT 600 PROCESSORS 2 LABELS integration dds)
+target_include_directories(services_plan_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(services_plan_end_to_end_test spingrasp-daemon spingrasp-plan spingrasp-evaluate)
