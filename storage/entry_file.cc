@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -205,8 +206,11 @@ EntryFile DecodeEntryFile(const nlohmann::json& j, const std::string& origin) {
   EntryFile file;
   const nlohmann::json& scenario = Field(j, "scenario", origin, "");
   file.scenario_hash = Text(Field(scenario, "hash", origin, "scenario"), origin, "scenario.hash");
-  if (file.scenario_hash.size() != 64 || file.scenario_hash.find_first_not_of("0123456789abcdef") != std::string::npos)
-    Bad(origin, "scenario.hash", "must be 64 lower-case hex digits (a SHA-256)");
+  // The hash's form is the scenario loader's business; here it only has to name one.
+  if (file.scenario_hash.empty() ||
+      std::any_of(file.scenario_hash.begin(), file.scenario_hash.end(),
+                  [](char c) { return static_cast<unsigned char>(c) <= 0x20 || c == 0x7f; }))
+    Bad(origin, "scenario.hash", "must be a non-empty text without spaces or control characters");
   file.scenario_name = Text(Field(scenario, "name", origin, "scenario"), origin, "scenario.name");
   const nlohmann::json& source = Field(j, "source", origin, "");
   const auto src = [&](const char* name) -> const nlohmann::json& { return Field(source, name, origin, "source"); };

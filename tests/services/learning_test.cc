@@ -26,6 +26,8 @@ namespace spingrasp::services {
 namespace {
 
 using namespace testing;
+using protocol::InitPlanRequest;
+using protocol::SetQuaternionState;
 using std::chrono::seconds;
 
 constexpr char kTable[] = "learn-test";

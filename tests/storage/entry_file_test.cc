@@ -135,7 +135,8 @@ TEST(EntryFile, MalformedFilesAreRefusedNamingTheField) {
   const std::vector<Case> cases = {
       {[](nlohmann::json& j) { j["format"] = "other"; }, "format"},
       {[](nlohmann::json& j) { j["version"] = 2; }, "version"},
-      {[](nlohmann::json& j) { j["scenario"]["hash"] = "abc"; }, "scenario.hash"},
+      {[](nlohmann::json& j) { j["scenario"]["hash"] = ""; }, "scenario.hash"},
+      {[](nlohmann::json& j) { j["scenario"]["hash"] = "ab c"; }, "scenario.hash"},
       {[](nlohmann::json& j) { j["source"].erase("seed"); }, "source.seed"},
       {[](nlohmann::json& j) { j["source"]["rule"] = "best"; }, "source.rule"},
       {[](nlohmann::json& j) { j["entries"][1]["key"] = {1, 2, 3}; }, "entries[1].key"},
