@@ -16,6 +16,7 @@ domain=""
 out_dir=""
 bin_dir="${SPINGRASP_BIN_DIR:-}"
 extra=()
+daemon_options=()
 usage() {
   cat <<EOF
 Usage: deploy/evaluate-local.sh [options]
@@ -30,6 +31,8 @@ Starts spingrasp-daemon on a table and evaluates it over DDS on loopback (the pa
   --out DIR       trial CSV and pictures (default: <db folder>/evaluation-<table>)
   --bin DIR       folder with spingrasp-daemon and spingrasp-evaluate (default: \$SPINGRASP_BIN_DIR,
                   else the first of build/bin, build-*/bin that has both)
+  --daemon-option OPT  one more spingrasp-daemon option (repeatable), e.g. --daemon-option
+                  --paper-neighbours=2 or --daemon-option --candidate-threads=1 (spingrasp-daemon --help)
   -h, --help      this text
   -- ARGS         further spingrasp-evaluate options, e.g. -- --phi1 30 30 --phi2 0 0 (trial ranges)
 Exit code: spingrasp-evaluate's (0 ran, whatever the success rate; 2 bad input; 3 internal error),
@@ -49,6 +52,7 @@ while [[ $# -gt 0 ]]; do
     --domain) need_value "$@"; domain="$2"; shift 2 ;;
     --out) need_value "$@"; out_dir="$2"; shift 2 ;;
     --bin) need_value "$@"; bin_dir="$2"; shift 2 ;;
+    --daemon-option) need_value "$@"; daemon_options+=("$2"); shift 2 ;;
     -h|--help) usage; exit 0 ;;
     --) shift; extra=("$@"); break ;;
     *) usage >&2; die "unknown option '$1'" ;;
@@ -81,7 +85,8 @@ mkdir -p "$out_dir"
 export CYCLONEDDS_URI="file://$repo/deploy/cyclonedds-loopback.xml"
 
 daemon_log="$out_dir/daemon.log"
-"$bin_dir/spingrasp-daemon" --db "$db" --table "$table" --domain "$domain" > "$daemon_log" 2>&1 &
+"$bin_dir/spingrasp-daemon" --db "$db" --table "$table" --domain "$domain" ${daemon_options[@]+"${daemon_options[@]}"} \
+  > "$daemon_log" 2>&1 &
 daemon_pid=$!
 stop_daemon() {
   kill -TERM "$daemon_pid" 2>/dev/null || true
