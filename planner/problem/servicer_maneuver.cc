@@ -137,20 +137,21 @@ ServicerManeuverCheck CheckServicerManeuver(const Scenario& scenario, const Targ
   check.mating_point = mating_point;
   check.planned = mating_point != spec.observation_point;
   check.figures = ServicerManeuverFiguresOf(spec, mating_point);
-  auto fail = [&](const std::string& what) {
+  auto fail = [&](CheckKind kind, const std::string& what) {
     check.ok = false;
+    check.fired.insert(kind);
     if (check.violations.size() < 8) check.violations.push_back(what);
   };
   std::ostringstream where;
   where << "mating point (" << mating_point(0) << ", " << mating_point(1) << ") m";
   if (!mating_point.allFinite()) {
-    fail(where.str() + " is not finite");
+    fail(CheckKind::kServicerBox, where.str() + " is not finite");
     return check;
   }
   if (!((mating_point.array() >= spec.lower.array() - 1e-9).all() && (mating_point.array() <= spec.upper.array() + 1e-9).all()))
-    fail(where.str() + " is outside the scenario's box");
+    fail(CheckKind::kServicerBox, where.str() + " is outside the scenario's box");
   if (check.figures.peak_speed > spec.max_speed * (1 + 1e-9))
-    fail("Servicer manoeuvre peak speed " + std::to_string(check.figures.peak_speed) + " m/s exceeds " +
+    fail(CheckKind::kServicerSpeed, "Servicer manoeuvre peak speed " + std::to_string(check.figures.peak_speed) + " m/s exceeds " +
          std::to_string(spec.max_speed));
   if (!check.planned) return check;  // the Servicer stays put: nothing moves before t0
   const CollisionWorld world(scenario);
@@ -172,7 +173,7 @@ ServicerManeuverCheck CheckServicerManeuver(const Scenario& scenario, const Targ
       o << "t=" << rows[r].t << " s (Servicer manoeuvre): signed distance " << rows[r].distance << " m of "
         << distances.RowName(r) << " is below the " << distances.RequiredDistance(r)
         << " m that the sampling proves safe between samples";
-      fail(o.str());
+      fail(CheckKind::kServicerDistance, o.str());
     }
   }
   return check;

@@ -12,8 +12,11 @@
 // validator (fine samples) both rely on it.
 #pragma once
 
+#include <set>
 #include <string>
 #include <vector>
+
+#include "planner/problem/check_kind.h"
 
 #include "planner/model/scenario.h"
 #include "planner/target/target_motion.h"
@@ -88,6 +91,7 @@ struct ServicerManeuverCheck {
   int samples = 0;
   bool ok = true;
   std::vector<std::string> violations;
+  std::set<CheckKind> fired;          ///< kServicerBox, kServicerSpeed, kServicerDistance
 };
 ServicerManeuverCheck CheckServicerManeuver(const Scenario& scenario, const TargetMotion& target,
                                             const Vector2d& mating_point);

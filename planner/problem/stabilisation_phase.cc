@@ -192,6 +192,7 @@ StabilisationReport ValidateStabilisation(const Scenario& scenario, const Stabil
   StabilisationReport r;
   if (trajectory.samples.empty()) {
     r.violations.push_back("no stabilisation samples");
+    r.fired.insert(CheckKind::kMissingSample);
     r.worst_violation = INFINITY;
     return r;
   }
@@ -202,8 +203,9 @@ StabilisationReport ValidateStabilisation(const Scenario& scenario, const Stabil
   const double fraction = scenario.tolerances.stabilisation_range_fraction;
   bool ok = true;
   r.least_distance = INFINITY;
-  auto violate = [&](double amount, const std::string& what) {
+  auto violate = [&](CheckKind kind, double amount, const std::string& what) {
     ok = false;
+    r.fired.insert(kind);
     r.worst_violation = std::max(r.worst_violation, amount);
     if (r.violations.size() < 8) r.violations.push_back(what);
   };
@@ -214,14 +216,14 @@ StabilisationReport ValidateStabilisation(const Scenario& scenario, const Stabil
         std::ostringstream o;
         o << "t=" << s.t << " s: joint " << j + 1 << " at " << s.q(j) * kRadToDeg << " deg exceeds " << fraction * 100
           << "% of its range by " << excess * kRadToDeg << " deg";
-        violate(excess, o.str());
+        violate(CheckKind::kJointPosition, excess, o.str());
       }
       r.max_joint_speed = std::max(r.max_joint_speed, std::abs(s.qd(j)));
       const double over = std::abs(s.qd(j)) - vmax(j);
       if (over > tol.speed) {
         std::ostringstream o;
         o << "t=" << s.t << " s: joint " << j + 1 << " speed " << std::abs(s.qd(j)) << " rad/s exceeds " << vmax(j);
-        violate(over, o.str());
+        violate(CheckKind::kJointSpeed, over, o.str());
       }
     }
     if (s.least_pair >= 0 && s.least_distance < r.least_distance) {
@@ -235,7 +237,7 @@ StabilisationReport ValidateStabilisation(const Scenario& scenario, const Stabil
         std::ostringstream o;
         o << "t=" << s.t << " s: signed distance " << distance << " m of the held Target pair "
           << trajectory.pair_names[c] << " is below the margin " << pair.margin;
-        violate(pair.margin - distance, o.str());
+        violate(CheckKind::kDistance, pair.margin - distance, o.str());
       }
     };
     if (s.pair_distances.size() == trajectory.pairs.size()) {
@@ -249,31 +251,31 @@ StabilisationReport ValidateStabilisation(const Scenario& scenario, const Stabil
     if (f > scenario.gripper.max_force * (1.0 + tol.wrench)) {
       std::ostringstream o;
       o << "t=" << s.t << " s: gripper force " << f << " N exceeds " << scenario.gripper.max_force;
-      violate(f / scenario.gripper.max_force - 1.0, o.str());
+      violate(CheckKind::kGripperWrench, f / scenario.gripper.max_force - 1.0, o.str());
     }
     if (m > scenario.gripper.max_torque * (1.0 + tol.wrench)) {
       std::ostringstream o;
       o << "t=" << s.t << " s: gripper torque " << m << " N m exceeds " << scenario.gripper.max_torque;
-      violate(m / scenario.gripper.max_torque - 1.0, o.str());
+      violate(CheckKind::kGripperWrench, m / scenario.gripper.max_torque - 1.0, o.str());
     }
   }
   const StabilisationSample& last = trajectory.samples.back();
   r.end_speed = last.qd.cwiseAbs().maxCoeff();
   r.end_position_error = trajectory.theta_end.size() == last.q.size() ? (last.q - trajectory.theta_end).cwiseAbs().maxCoeff()
                                                                        : INFINITY;
-  if (r.end_speed > tol.end_speed) violate(r.end_speed, "joints not at rest at the end: " + std::to_string(r.end_speed) + " rad/s");
+  if (r.end_speed > tol.end_speed) violate(CheckKind::kRest, r.end_speed, "joints not at rest at the end: " + std::to_string(r.end_speed) + " rad/s");
   if (r.end_position_error > tol.end_position)
-    violate(r.end_position_error, "end configuration off theta_2+ by " + std::to_string(r.end_position_error) + " rad");
+    violate(CheckKind::kRest, r.end_position_error, "end configuration off theta_2+ by " + std::to_string(r.end_position_error) + " rad");
   r.momentum_drift = trajectory.momentum_drift;
   r.route_gap_position = trajectory.route_gap_position;
   r.route_gap_angle = trajectory.route_gap_angle;
   if (!trajectory.cross_checked) {
-    violate(0.0, "momentum cross-check not run");
+    violate(CheckKind::kMomentum, 0.0, "momentum cross-check not run");
   } else {
     if (r.momentum_drift > tol.momentum_drift)
-      violate(r.momentum_drift, "compound momentum drifts by " + std::to_string(r.momentum_drift) + " (relative)");
+      violate(CheckKind::kMomentum, r.momentum_drift, "compound momentum drifts by " + std::to_string(r.momentum_drift) + " (relative)");
     if (std::max(r.route_gap_position, r.route_gap_angle) > tol.route_gap)
-      violate(std::max(r.route_gap_position, r.route_gap_angle),
+      violate(CheckKind::kMomentum, std::max(r.route_gap_position, r.route_gap_angle),
               "base motion differs between the first- and second-order routes by " +
                   std::to_string(r.route_gap_position) + " m / " + std::to_string(r.route_gap_angle) + " rad");
   }

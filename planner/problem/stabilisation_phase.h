@@ -5,8 +5,11 @@
 // momentum conservation).
 #pragma once
 
+#include <set>
 #include <string>
 #include <vector>
+
+#include "planner/problem/check_kind.h"
 
 #include "planner/problem/stabilisation_problem.h"
 #include "planner/solver/solver.h"
@@ -102,6 +105,7 @@ struct StabilisationReport {
   double momentum_drift = 0.0, route_gap_position = 0.0, route_gap_angle = 0.0;
   double worst_violation = 0.0;            ///< in its own unit (0 if none)
   std::vector<std::string> violations;     ///< first few, with times
+  std::set<CheckKind> fired;               ///< every check that failed
   std::string BriefReport() const;
 };
 

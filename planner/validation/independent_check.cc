@@ -1,5 +1,6 @@
-// The independent re-check: second-order base dynamics and fixed-step RK4, its own constraint
-// evaluation (independent_check.h says what is and is not shared with the dense validator).
+// The independent re-check: de Boor splines, second-order base dynamics and fixed-step RK4, distances
+// by projections and support functions, its own constraint evaluation (independent_check.h says what
+// is and is not shared with the dense validator).
 #include "planner/validation/independent_check.h"
 
 #include <algorithm>
@@ -8,9 +9,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "planner/collision/collision_world.h"
 #include "planner/dynamics/algorithms.h"
-#include "planner/problem/spline_trajectory.h"
+#include "planner/validation/de_boor.h"
+#include "planner/validation/support_distance.h"
 
 namespace spingrasp {
 
@@ -58,14 +59,23 @@ double TurnDeg(const Matrix3d& R0, const Matrix3d& R) {
   return std::acos(std::clamp(0.5 * ((R0.transpose() * R).trace() - 1.0), -1.0, 1.0)) * kDegPerRad;
 }
 
-// Second-order base dynamics of `model` along the joint trajectory `traj`: [p (3), q_OB (4), V_B (6)].
+// A spline phase's joints by de Boor, from the layout's control points, starting at t_start.
+struct DeBoorJoints {
+  DeBoorJoints(const JointSplineLayout& layout, const Eigen::VectorXd& p, double t_start)
+      : curve(layout.spline().degree(), layout.spline().duration(), layout.ControlPoints(p)), t0(t_start) {}
+  void Sample(double t, JointSample<double>& s) const { curve.Evaluate(t - t0, &s.q, &s.qd, &s.qdd); }
+  DeBoorCurve curve;
+  double t0;
+};
+
+// Second-order base dynamics of `model` along the joint trajectory: [p (3), q_OB (4), V_B (6)].
 struct SecondOrderBase {
   const MultibodyModel& model;
   MultibodyData<double>& data;
-  SplineTrajectory& traj;
+  const DeBoorJoints& joints;
   JointSample<double> js;
   State13 operator()(double t, const State13& x) {
-    traj.Sample(t, js);
+    joints.Sample(t, js);
     const Vector6d V = x.tail<6>();
     const Vector6d A_B = FloatingBaseInverseDynamics(model, data, js.q, V, js.qd, js.qdd).A_B;
     const Matrix3d R = PoseOfState<double>(BaseStated(x.head<7>())).R;
@@ -77,22 +87,59 @@ struct SecondOrderBase {
   }
 };
 
+double BoundingRadius(const CollisionShape& s) {
+  return s.kind == CollisionShape::Kind::kBox ? 0.5 * s.box_size.norm() : 0.5 * s.length + s.radius;
+}
+
+// Shape-frame poses of every collision body: robot bodies from the kinematics in `data`, Target
+// bodies from X_OT.
+std::vector<Posed> ShapePoses(const std::vector<CollisionBody>& bodies, const MultibodyData<double>& data,
+                              const Posed& X_OT) {
+  std::vector<Posed> out(bodies.size());
+  for (size_t i = 0; i < bodies.size(); ++i)
+    out[i] = (bodies[i].on_target ? X_OT : data.X_O[bodies[i].robot_body]) * bodies[i].X_BG;
+  return out;
+}
+
+// Momentum drift of a route that does not impose momentum: fed the momentum in O and |H_bm qd|.
+struct Drift {
+  bool started = false;
+  Vector6d h0 = Vector6d::Zero();
+  double deviation = 0.0, arm = 0.0;
+  void Add(const Vector6d& h, double arm_momentum) {
+    if (!started) {
+      h0 = h;
+      started = true;
+    }
+    deviation = std::max(deviation, (h - h0).norm());
+    arm = std::max(arm, arm_momentum);
+  }
+  double Relative() const {
+    const double scale = h0.norm() + arm;
+    return scale > 0.0 ? deviation / scale : deviation;
+  }
+};
+
 // The constraint evaluation, fed sample by sample in time order.
 class Checker {
  public:
   Checker(const Scenario& s, const IndependentCheckOptions& o, IndependentReport* r) : s_(s), o_(o), r_(*r) {
     r_.least_slack = INFINITY;
+    r_.max_abs_torque = Eigen::VectorXd::Zero(s.robot.num_joints());
   }
 
-  void Violate(Phase p, const std::string& kind, const std::string& text) {
+  void Violate(Phase p, CheckKind kind, const std::string& text) {
     ok_[static_cast<int>(p)] = false;
+    r_.fired.insert(FiredCheck{static_cast<int>(p), kind});
     if (counts_[kind]++ < 8) r_.violations.push_back(std::string(PhaseName(p)) + ": " + text);
   }
 
-  // Joint range, speed, the rate change from the previous sample (phase boundaries included), Gamma_margin.
-  void Joints(Phase p, double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+  // Joint range, speed, torque, the rate change from the previous sample (phase boundaries
+  // included), Gamma_margin.
+  void Joints(Phase p, double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& tau) {
     seen_[static_cast<int>(p)] = true;
     ++r_.samples;
+    if (o_.record_joints) r_.joints.emplace_back(t, q);
     const double f = p == Phase::kApproach ? s_.tolerances.approach_range_fraction : s_.tolerances.stabilisation_range_fraction;
     if (worst_margin_.size() == 0) worst_margin_ = Eigen::VectorXd::Zero(q.size());
     for (int j = 0; j < q.size(); ++j) {
@@ -102,14 +149,23 @@ class Checker {
       if (q(j) > high + o_.tolerances.position_limit || q(j) < low - o_.tolerances.position_limit) {
         std::ostringstream m;
         m << "t=" << t << " s: joint " << j + 1 << " at " << q(j) << " rad outside [" << low << ", " << high << "]";
-        Violate(p, "position", m.str());
+        Violate(p, CheckKind::kJointPosition, m.str());
       }
       const double vmax = std::min(b.velocity_limit, s_.tolerances.joint_speed_limit);
       r_.max_joint_speed = std::max(r_.max_joint_speed, std::abs(qd(j)));
       if (std::abs(qd(j)) > vmax + o_.tolerances.speed) {
         std::ostringstream m;
         m << "t=" << t << " s: joint " << j + 1 << " speed " << qd(j) << " rad/s beyond " << vmax;
-        Violate(p, "speed", m.str());
+        Violate(p, CheckKind::kJointSpeed, m.str());
+      }
+      r_.max_abs_torque(j) = std::max(r_.max_abs_torque(j), std::abs(tau(j)));
+      if (b.effort_limit > 0.0) {
+        r_.max_torque_ratio = std::max(r_.max_torque_ratio, std::abs(tau(j)) / b.effort_limit);
+        if (std::abs(tau(j)) > b.effort_limit + o_.tolerances.torque) {
+          std::ostringstream m;
+          m << "t=" << t << " s: joint " << j + 1 << " torque " << tau(j) << " N m beyond the effort limit " << b.effort_limit;
+          Violate(p, CheckKind::kJointTorque, m.str());
+        }
       }
       const double mid = 0.5 * (b.lower + b.upper), k_half = s_.tolerances.margin_k * 0.5 * (b.upper - b.lower);
       worst_margin_(j) = std::max({worst_margin_(j), q(j) - (mid + k_half), (mid - k_half) - q(j)});
@@ -125,7 +181,7 @@ class Checker {
           m << "t=" << t_prev_ << ".." << t << " s";
           if (boundary) m << " (" << PhaseName(phase_prev_) << "/" << PhaseName(p) << " boundary)";
           m << ": joint " << j + 1 << " acceleration " << acc << " rad/s^2 beyond " << s_.tolerances.joint_acceleration_limit;
-          Violate(p, boundary ? "boundary" : "acceleration", m.str());
+          Violate(p, boundary ? CheckKind::kBoundaryRate : CheckKind::kJointAcceleration, m.str());
         }
       }
     }
@@ -135,21 +191,29 @@ class Checker {
     phase_prev_ = p;
   }
 
-  // Every evaluated pair against its own margin.
-  void Distances(Phase p, double t, const SignedDistanceResult& d, const CollisionWorld& world) {
-    for (int k = 0; k < world.num_pairs(); ++k) {
-      const PairSignedDistance& pd = d.pairs[k];
-      if (!pd.evaluated) continue;
-      const double slack = pd.distance - world.pairs()[k].margin;
+  // Every pair (skip_grasp: not the grasp contact) against its own margin. A pair whose bounding
+  // spheres are farther apart than its margin plus the least slack found so far can neither fail nor
+  // set the least slack: its exact distance is not needed.
+  void Distances(Phase p, double t, const std::vector<CollisionBody>& bodies, const std::vector<CollisionPair>& pairs,
+                 const std::vector<Posed>& X, bool skip_grasp) {
+    for (const CollisionPair& pair : pairs) {
+      if (skip_grasp && pair.is_grasp_contact) continue;
+      const double apart = (X[pair.a].p - X[pair.b].p).norm() - BoundingRadius(bodies[pair.a].shape) -
+                           BoundingRadius(bodies[pair.b].shape);
+      if (apart - pair.margin > std::max(r_.least_slack, 0.0) + 1e-9) continue;
+      const SupportDistanceResult d = SupportDistance(bodies[pair.a].shape, X[pair.a], bodies[pair.b].shape, X[pair.b]);
+      ++r_.distance_queries;
+      if (!d.converged) ++r_.distances_unconverged;
+      const double slack = d.distance - pair.margin;
+      const std::string name = bodies[pair.a].name + "/" + bodies[pair.b].name;
       if (slack < r_.least_slack) {
         r_.least_slack = slack;
-        r_.least_slack_pair = world.pair_name(k);
+        r_.least_slack_pair = name;
       }
       if (slack < -o_.tolerances.distance) {
         std::ostringstream m;
-        m << "t=" << t << " s: pair " << world.pair_name(k) << " at " << pd.distance << " m, margin "
-          << world.pairs()[k].margin;
-        Violate(p, "distance", m.str());
+        m << "t=" << t << " s: pair " << name << " at " << d.distance << " m, margin " << pair.margin;
+        Violate(p, CheckKind::kDistance, m.str());
       }
     }
   }
@@ -161,7 +225,7 @@ class Checker {
       turned_too_far_ = true;  // one violation, in the phase where the budget is first exceeded
       std::ostringstream m;
       m << "base turned " << turn_deg << " deg, budget " << budget;
-      Violate(p, "base", m.str());
+      Violate(p, CheckKind::kBaseTurn, m.str());
     }
   }
 
@@ -178,12 +242,87 @@ class Checker {
   const IndependentCheckOptions& o_;
   IndependentReport& r_;
   bool ok_[4] = {true, true, true, true}, seen_[4] = {false, false, false, false};
-  std::map<std::string, int> counts_;
+  std::map<CheckKind, int> counts_;
   bool has_prev_ = false, turned_too_far_ = false;
   double t_prev_ = 0.0;
   Eigen::VectorXd qd_prev_, worst_margin_;
   Phase phase_prev_ = Phase::kApproach;
 };
+
+// Phase 0: the Servicer translates from the Observation Point to the mating point over the
+// manoeuvre's duration, arm at theta_in, attitude fixed. Its failures fail the approach.
+void CheckPhaseZero(const Scenario& scenario, const TargetMotion& target, const Vector2d& mp, Checker& check,
+                    IndependentReport& r) {
+  const ServicerManeuverSpec& spec = scenario.servicer_maneuver;
+  r.servicer_maneuver_planned = mp != spec.observation_point;
+  auto fail = [&](CheckKind kind, const std::string& text) {
+    r.servicer_maneuver_ok = false;
+    check.Violate(Phase::kApproach, kind, "servicer manoeuvre: " + text);
+  };
+  const bool inside = mp.allFinite() && mp(0) >= spec.lower(0) - 1e-9 && mp(0) <= spec.upper(0) + 1e-9 &&
+                      mp(1) >= spec.lower(1) - 1e-9 && mp(1) <= spec.upper(1) + 1e-9;
+  if (!inside) {
+    std::ostringstream m;
+    m << "mating point (" << mp(0) << ", " << mp(1) << ") m outside [" << spec.lower(0) << ", " << spec.upper(0)
+      << "] x [" << spec.lower(1) << ", " << spec.upper(1) << "]";
+    fail(CheckKind::kServicerBox, m.str());
+    if (!mp.allFinite()) return;
+  }
+  // The peak speed from positions 1/20000 of the duration apart (the profile's peak, to 1e-8 of it).
+  const Vector2d op = spec.observation_point;
+  constexpr int kSpeedSamples = 20000;
+  double peak = 0.0, previous = 0.0;
+  for (int k = 1; k <= kSpeedSamples; ++k) {
+    const double s = spec.Progress(static_cast<double>(k) / kSpeedSamples);
+    peak = std::max(peak, std::abs(s - previous) * (mp - op).norm() * kSpeedSamples / spec.duration);
+    previous = s;
+  }
+  r.servicer_peak_speed = peak;
+  if (peak > spec.max_speed * (1 + 1e-6)) {
+    std::ostringstream m;
+    m << "peak speed " << peak << " m/s beyond " << spec.max_speed;
+    fail(CheckKind::kServicerSpeed, m.str());
+  }
+  if (!r.servicer_maneuver_planned) return;
+  // Every (robot body, Target body) at the validator's sampling bound: a distance changes no faster
+  // than v = max_speed + |spin| r_T, so samples dt apart at >= margin + v dt / 2 prove >= margin.
+  const int samples = std::max(2, static_cast<int>(std::ceil(spec.duration * spec.check_rate_hz)) + 1);
+  const double dt = spec.duration / (samples - 1);
+  const double v = spec.max_speed + std::abs(target.spin_rate()) * TargetReach(scenario);
+  MultibodyData<double> data(scenario.robot);
+  const std::vector<CollisionBody>& bodies = scenario.collision_bodies;
+  r.servicer_least_margin = INFINITY;
+  int reported = 0;
+  for (int k = 0; k < samples; ++k) {
+    const double u = static_cast<double>(k) / (samples - 1), t = scenario.phases.t0 - spec.duration + u * spec.duration;
+    const Vector2d at = op + spec.Progress(u) * (mp - op);
+    ForwardKinematics(scenario.robot, data, Posed(Matrix3d::Identity(), Vector3d(at(0), 0.0, at(1))), scenario.theta_in);
+    const std::vector<Posed> X = ShapePoses(bodies, data, target.BodyPose(t));
+    for (size_t i = 0; i < bodies.size(); ++i) {
+      if (bodies[i].on_target) continue;
+      for (size_t j = 0; j < bodies.size(); ++j) {
+        if (!bodies[j].on_target) continue;
+        double margin = 0.0;
+        for (const CollisionPair& p : scenario.pairs)
+          if ((p.a == static_cast<int>(i) && p.b == static_cast<int>(j)) || (p.a == static_cast<int>(j) && p.b == static_cast<int>(i)))
+            margin = p.margin;
+        const double required = margin + 0.5 * v * dt;
+        const double apart = (X[i].p - X[j].p).norm() - BoundingRadius(bodies[i].shape) - BoundingRadius(bodies[j].shape);
+        if (apart - required > std::max(r.servicer_least_margin, 0.0) + 1e-9) continue;
+        const double d = SupportDistance(bodies[i].shape, X[i], bodies[j].shape, X[j]).distance;
+        r.servicer_least_margin = std::min(r.servicer_least_margin, d - required);
+        if (d < required && reported++ < 8) {
+          std::ostringstream m;
+          m << "t=" << t << " s: " << bodies[i].name << "/" << bodies[j].name << " at " << d << " m, below the "
+            << required << " m the sampling needs";
+          fail(CheckKind::kServicerDistance, m.str());
+        } else if (d < required) {
+          r.servicer_maneuver_ok = false;
+        }
+      }
+    }
+  }
+}
 
 }  // namespace
 
@@ -213,40 +352,45 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
   IndependentReport r;
   Checker check(scenario, options, &r);
   const TargetMotion target = MakeTargetMotion(scenario, params.task);
-  const CollisionWorld world(scenario);
+  const std::vector<CollisionBody>& bodies = scenario.collision_bodies;
   const int tool = scenario.gripper.tool_frame;
   const double ang_tol = scenario.tolerances.pose_orientation_deg, pos_tol = scenario.tolerances.pose_position;
   MultibodyData<double> data(robot);
-  SignedDistanceResult dist;
-  SignedDistanceRequest request;
+  const Vector2d mp = params.mating_point.value_or(scenario.servicer_maneuver.observation_point);
+  CheckPhaseZero(scenario, target, mp, check, r);
 
   // Approach: spline joints, second-order base from rest at the mating point.
   const double t0 = scenario.phases.t0, t1 = t0 + scenario.phases.approach;
-  SplineTrajectory traj(layout, params.p1, t0);
-  SecondOrderBase approach_rhs{robot, data, traj, {}};
-  const Vector2d mp = params.mating_point.value_or(scenario.servicer_maneuver.observation_point);
+  const DeBoorJoints joints1(layout, params.p1, t0);
+  SecondOrderBase approach_rhs{robot, data, joints1, {}};
   State13 x;
   x.head<3>() = Vector3d(mp(0), 0.0, mp(1));
   x.segment<4>(3) << 1.0, 0.0, 0.0, 0.0;
   JointSample<double> js;
-  traj.Sample(t0, js);
+  joints1.Sample(t0, js);
   CompositeInertia(robot, data, js.q);
   x.tail<6>() = BaseTwistFromMomentum(data, js.qd, Vector6d::Zero());  // zero momentum before the grasp
   const Matrix3d R0 = Matrix3d::Identity();
   const std::vector<double> ta = SampleTimes(t0, t1, options.rate_hz);
   Posed X_OE1;
+  Drift drift1;
   for (size_t i = 0; i < ta.size(); ++i) {
     if (i > 0) Rk4Advance(approach_rhs, ta[i - 1], ta[i], options.step, 3, x);
-    traj.Sample(ta[i], js);
+    joints1.Sample(ta[i], js);
     const Posed X_OB = PoseOfState<double>(BaseStated(x.head<7>()));
-    check.Joints(Phase::kApproach, ta[i], js.q, js.qd);
+    const Vector6d V = x.tail<6>();
+    const Eigen::VectorXd tau = FloatingBaseInverseDynamics(robot, data, js.q, V, js.qd, js.qdd).tau;
+    drift1.Add(X_OB.ApplyForce(SpatialMomentumInBase(data, V, js.qd)), (data.H_bm * js.qd).norm());
+    check.Joints(Phase::kApproach, ta[i], js.q, js.qd, tau);
     check.BaseTurn(Phase::kApproach, TurnDeg(R0, X_OB.R));
     ForwardKinematics(robot, data, X_OB, js.q);
-    request.skip_grasp_contact = false;
-    ComputeSignedDistances(world, robot, data, target.BodyPose(ta[i]), request, &dist);
-    check.Distances(Phase::kApproach, ta[i], dist, world);
+    check.Distances(Phase::kApproach, ta[i], bodies, scenario.pairs, ShapePoses(bodies, data, target.BodyPose(ta[i])), false);
     X_OE1 = FramePose(robot, data, tool);
   }
+  r.momentum_drift_approach = drift1.Relative();
+  if (r.momentum_drift_approach > options.stabilisation_tolerances.momentum_drift)
+    check.Violate(Phase::kApproach, CheckKind::kMomentum,
+                  "momentum drifts by " + std::to_string(r.momentum_drift_approach) + " (relative)");
   const Eigen::VectorXd theta1 = js.q;
   {
     const Posed X_OG = target.GraspFramePose(t1);
@@ -255,49 +399,65 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
     r.pregrasp_closing_deg = std::acos(std::clamp(std::abs(X_OE1.R.col(0).dot(X_OG.R.col(0))), 0.0, 1.0)) * kDegPerRad;
     r.pregrasp_cone_deg = AngleDegByAcos(z_E, X_OG.R.col(2));
     if (r.pregrasp_position_error > pos_tol)
-      check.Violate(Phase::kApproach, "pose", "pre-grasp position error " + std::to_string(r.pregrasp_position_error) + " m");
+      check.Violate(Phase::kApproach, CheckKind::kPreGraspPose,
+                    "pre-grasp position error " + std::to_string(r.pregrasp_position_error) + " m");
     if (r.pregrasp_closing_deg > ang_tol)
-      check.Violate(Phase::kApproach, "pose", "pre-grasp closing axis off by " + std::to_string(r.pregrasp_closing_deg) + " deg");
+      check.Violate(Phase::kApproach, CheckKind::kPreGraspPose,
+                    "pre-grasp closing axis off by " + std::to_string(r.pregrasp_closing_deg) + " deg");
     if (r.pregrasp_cone_deg > scenario.gripper.approach_cone_deg + ang_tol)
-      check.Violate(Phase::kApproach, "pose", "approach axis " + std::to_string(r.pregrasp_cone_deg) + " deg outside the cone");
+      check.Violate(Phase::kApproach, CheckKind::kPreGraspPose,
+                    "approach axis " + std::to_string(r.pregrasp_cone_deg) + " deg outside the cone");
   }
 
   // Tracking: the law's joint rates integrated with the base pose [q (n), p (3), q_OB (4)].
   const double t2 = t1 + scenario.phases.tracking, t_end = t2 + scenario.phases.tracking_extension;
   const TrackingReference<double> ref = MakeTrackingReference(scenario, target, X_OE1, t1);
-  auto tracking_rhs = [&](double t, const Eigen::VectorXd& y) {
-    Vector6d V;
+  auto tracking_rhs = [&](double t, const Eigen::VectorXd& y, Vector6d* V) {
     Eigen::VectorXd dy(n + 7);
     dy.head(n) = TrackingJointRates<double>(scenario, target, ref, options.tracking, data, Eigen::VectorXd(y.head(n)),
-                                            BaseStated(y.tail<7>()), t, &V);
-    dy.segment<3>(n) = PoseOfState<double>(BaseStated(y.tail<7>())).R * V.tail<3>();
-    dy.tail<4>() = QuatDerivative<double>(Eigen::Vector4d(y.tail<4>()), Vector3d(V.head<3>()));
+                                            BaseStated(y.tail<7>()), t, V);
+    dy.segment<3>(n) = PoseOfState<double>(BaseStated(y.tail<7>())).R * V->tail<3>();
+    dy.tail<4>() = QuatDerivative<double>(Eigen::Vector4d(y.tail<4>()), Vector3d(V->head<3>()));
     return dy;
+  };
+  auto tracking_f = [&](double t, const Eigen::VectorXd& y) {
+    Vector6d V;
+    return tracking_rhs(t, y, &V);
   };
   Eigen::VectorXd y(n + 7);
   y << theta1, x.head<7>();
   std::vector<double> tt = SampleTimes(t1, t2, options.rate_hz);
   Eigen::VectorXd theta_grasp, theta_dot_grasp;
   BaseStated base_grasp;
+  constexpr double kDiffStep = 1e-4;  // [s] central differences of the law's rates for its accelerations
   for (size_t i = 1; i < tt.size(); ++i) {
-    Rk4Advance(tracking_rhs, tt[i - 1], tt[i], options.step, n + 3, y);
-    const Eigen::VectorXd qd = tracking_rhs(tt[i], y).head(n);
+    Rk4Advance(tracking_f, tt[i - 1], tt[i], options.step, n + 3, y);
+    Vector6d V;
+    const Eigen::VectorXd qd = tracking_rhs(tt[i], y, &V).head(n);
+    Eigen::VectorXd y_plus = y, y_minus = y;
+    Rk4Step(tracking_f, tt[i], kDiffStep, n + 3, y_plus);
+    Rk4Step(tracking_f, tt[i], -kDiffStep, n + 3, y_minus);
+    const Eigen::VectorXd qdd =
+        (tracking_f(tt[i] + kDiffStep, y_plus).head(n) - tracking_f(tt[i] - kDiffStep, y_minus).head(n)) / (2 * kDiffStep);
     const Posed X_OB = PoseOfState<double>(BaseStated(y.tail<7>()));
-    check.Joints(Phase::kTracking, tt[i], y.head(n), qd);
+    const Eigen::VectorXd q = y.head(n);
+    const Eigen::VectorXd tau = FloatingBaseInverseDynamics(robot, data, q, V, qd, qdd).tau;
+    check.Joints(Phase::kTracking, tt[i], q, qd, tau);
     check.BaseTurn(Phase::kTracking, TurnDeg(R0, X_OB.R));
-    ForwardKinematics(robot, data, X_OB, Eigen::VectorXd(y.head(n)));
-    request.skip_grasp_contact = true;  // the gripper closing on the ring is the grasp
-    ComputeSignedDistances(world, robot, data, target.BodyPose(tt[i]), request, &dist);
-    check.Distances(Phase::kTracking, tt[i], dist, world);
+    ForwardKinematics(robot, data, X_OB, q);
+    // The gripper closing on the ring is the grasp, not a collision.
+    check.Distances(Phase::kTracking, tt[i], bodies, scenario.pairs, ShapePoses(bodies, data, target.BodyPose(tt[i])), true);
     if (i + 1 == tt.size()) {
       const Posed X_OE = FramePose(robot, data, tool), X_OG = target.GraspFramePose(t2);
       r.grasp_position_error = (X_OE.p - X_OG.p).norm();
       r.grasp_closing_deg = std::acos(std::clamp(std::abs(X_OE.R.col(0).dot(X_OG.R.col(0))), 0.0, 1.0)) * kDegPerRad;
       if (r.grasp_position_error > pos_tol)
-        check.Violate(Phase::kTracking, "pose", "grasp position error " + std::to_string(r.grasp_position_error) + " m");
+        check.Violate(Phase::kTracking, CheckKind::kGraspPose,
+                      "grasp position error " + std::to_string(r.grasp_position_error) + " m");
       if (r.grasp_closing_deg > ang_tol)
-        check.Violate(Phase::kTracking, "pose", "grasp closing axis off by " + std::to_string(r.grasp_closing_deg) + " deg");
-      theta_grasp = y.head(n);
+        check.Violate(Phase::kTracking, CheckKind::kGraspPose,
+                      "grasp closing axis off by " + std::to_string(r.grasp_closing_deg) + " deg");
+      theta_grasp = q;
       theta_dot_grasp = qd;
       base_grasp = y.tail<7>();
     }
@@ -305,7 +465,7 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
 
   if (params.p3.size() > 0) {
     // theta_2+: the law run on past the grasp (the stabilisation's end configuration).
-    Rk4Advance(tracking_rhs, t2, t_end, options.step, n + 3, y);
+    Rk4Advance(tracking_f, t2, t_end, options.step, n + 3, y);
     const Eigen::VectorXd theta_2plus = y.head(n);
     const StabilisationStart start =
         MakeStabilisationStart(scenario, target, theta_grasp, theta_dot_grasp, base_grasp, theta_2plus);
@@ -318,40 +478,51 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
                                   std::to_string(layout3.num_params()));
     r.stabilisation_checked = true;
     const CompoundSystem sys = MakeCompoundSystem(scenario, start);
-    const CollisionWorld world3(robot, scenario.collision_bodies, StabilisationPairs(scenario));
+    const std::vector<CollisionPair> pairs3 = StabilisationPairs(scenario);
     MultibodyData<double> d3(sys.model);
-    SplineTrajectory traj3(layout3, params.p3, start.t_grasp);
-    SecondOrderBase stab_rhs{sys.model, d3, traj3, {}};
+    const DeBoorJoints joints3(layout3, params.p3, start.t_grasp);
+    SecondOrderBase stab_rhs{sys.model, d3, joints3, {}};
     State13 z;
-    traj3.Sample(start.t_grasp, js);
+    joints3.Sample(start.t_grasp, js);
     z << start.base, CompoundDynamics<double>(sys, d3, js, PoseOfState<double>(start.base), sys.h_O).V_B;
     const std::vector<double> ts = SampleTimes(start.t_grasp, start.t_grasp + scenario.phases.stabilisation, options.rate_hz);
     const StabilisationTolerances& st = options.stabilisation_tolerances;
+    Drift drift3;
     for (size_t i = 0; i < ts.size(); ++i) {
       if (i > 0) Rk4Advance(stab_rhs, ts[i - 1], ts[i], options.step, 3, z);
-      traj3.Sample(ts[i], js);
+      joints3.Sample(ts[i], js);
       const Posed X_OB = PoseOfState<double>(BaseStated(z.head<7>()));
-      if (i > 0) check.Joints(Phase::kStabilisation, ts[i], js.q, js.qd);  // ts[0] is the grasp, checked above
+      const Vector6d V = z.tail<6>();
+      // The compound model carries the held Target as a payload of the tool body: its load is in tau.
+      const Eigen::VectorXd tau = FloatingBaseInverseDynamics(sys.model, d3, js.q, V, js.qd, js.qdd).tau;
+      drift3.Add(X_OB.ApplyForce(SpatialMomentumInBase(d3, V, js.qd)), (d3.H_bm * js.qd).norm());
+      if (i > 0) check.Joints(Phase::kStabilisation, ts[i], js.q, js.qd, tau);  // ts[0] is the grasp, checked above
       ForwardKinematics(sys.model, d3, X_OB, js.q);
       const Posed X_OT = d3.X_O[sys.body] * sys.X_BT;
-      request.skip_grasp_contact = false;
-      ComputeSignedDistances(world3, sys.model, d3, X_OT, request, &dist);
-      check.Distances(Phase::kStabilisation, ts[i], dist, world3);
+      check.Distances(Phase::kStabilisation, ts[i], bodies, pairs3, ShapePoses(bodies, d3, X_OT), false);
       const CompoundInstant<double> c = CompoundDynamics<double>(sys, d3, js, X_OB, sys.h_O);
       const double f = c.force_E.norm(), m = c.torque_E.norm();
       r.max_force = std::max(r.max_force, f);
       r.max_torque = std::max(r.max_torque, m);
       if (f > scenario.gripper.max_force * (1.0 + st.wrench))
-        check.Violate(Phase::kStabilisation, "wrench", "t=" + std::to_string(ts[i]) + " s: gripper force " + std::to_string(f) + " N");
+        check.Violate(Phase::kStabilisation, CheckKind::kGripperWrench,
+                      "t=" + std::to_string(ts[i]) + " s: gripper force " + std::to_string(f) + " N");
       if (m > scenario.gripper.max_torque * (1.0 + st.wrench))
-        check.Violate(Phase::kStabilisation, "wrench", "t=" + std::to_string(ts[i]) + " s: gripper torque " + std::to_string(m) + " N m");
+        check.Violate(Phase::kStabilisation, CheckKind::kGripperWrench,
+                      "t=" + std::to_string(ts[i]) + " s: gripper torque " + std::to_string(m) + " N m");
     }
+    r.momentum_drift_stabilisation = drift3.Relative();
+    if (r.momentum_drift_stabilisation > st.momentum_drift)
+      check.Violate(Phase::kStabilisation, CheckKind::kMomentum,
+                    "compound momentum drifts by " + std::to_string(r.momentum_drift_stabilisation) + " (relative)");
     r.end_speed = js.qd.cwiseAbs().maxCoeff();
     r.end_position_error = (js.q - theta_2plus).cwiseAbs().maxCoeff();
     if (r.end_speed > st.end_speed)
-      check.Violate(Phase::kStabilisation, "rest", "joints moving at the end: " + std::to_string(r.end_speed) + " rad/s");
+      check.Violate(Phase::kStabilisation, CheckKind::kRest,
+                    "joints moving at the end: " + std::to_string(r.end_speed) + " rad/s");
     if (r.end_position_error > st.end_position)
-      check.Violate(Phase::kStabilisation, "rest", "end off theta_2+ by " + std::to_string(r.end_position_error) + " rad");
+      check.Violate(Phase::kStabilisation, CheckKind::kRest,
+                    "end off theta_2+ by " + std::to_string(r.end_position_error) + " rad");
   }
   check.Finish();
   return r;
@@ -359,15 +530,21 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
 
 std::string IndependentReport::BriefReport() const {
   std::ostringstream o;
-  o << "independent re-check " << (feasible ? "feasible" : "infeasible") << ": approach " << (approach_ok ? "ok" : "FAIL")
-    << ", tracking " << (tracking_ok ? "ok" : "FAIL") << ", stabilisation "
+  o << "independent re-check " << (feasible ? "feasible" : "infeasible") << ": ";
+  if (servicer_maneuver_planned)
+    o << "servicer manoeuvre " << (servicer_maneuver_ok ? "ok" : "FAIL") << " (peak " << servicer_peak_speed
+      << " m/s, margin " << servicer_least_margin << " m), ";
+  o << "approach " << (approach_ok ? "ok" : "FAIL") << ", tracking " << (tracking_ok ? "ok" : "FAIL") << ", stabilisation "
     << (stabilisation_checked ? (stabilisation_ok ? "ok" : "FAIL") : "not planned") << "; pre-grasp "
     << pregrasp_position_error * 1e3 << " mm / " << pregrasp_closing_deg << " deg (cone " << pregrasp_cone_deg
     << " deg), grasp " << grasp_position_error * 1e3 << " mm / " << grasp_closing_deg << " deg, least slack " << least_slack
     << " m (" << least_slack_pair << "), max speed " << max_joint_speed << " rad/s, max acceleration "
-    << max_joint_acceleration << " rad/s^2, boundary jump " << max_boundary_rate_jump << " rad/s, base turn "
-    << max_base_rotation_deg << " deg, Gamma_margin " << gamma_margin << ", " << samples << " samples";
+    << max_joint_acceleration << " rad/s^2, boundary jump " << max_boundary_rate_jump << " rad/s, torque "
+    << max_torque_ratio * 100 << "% of its limit, base turn " << max_base_rotation_deg << " deg, momentum drift "
+    << momentum_drift_approach << " / " << momentum_drift_stabilisation << ", Gamma_margin " << gamma_margin << ", "
+    << samples << " samples";
   if (stabilisation_checked) o << ", gripper " << max_force << " N / " << max_torque << " N m";
+  if (distances_unconverged > 0) o << ", " << distances_unconverged << " distances at their lower bound";
   if (!violations.empty()) o << "; first violation: " << violations.front();
   return o.str();
 }

@@ -170,8 +170,9 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
   r.least_distance = INFINITY;
   // The first 8 violations are kept as text; one at a phase boundary always is (it is the check that
   // only ever fires there, and would otherwise hide behind a phase's own violations).
-  auto violate = [&](Phase phase, double amount, const std::string& what, bool always_kept = false) {
+  auto violate = [&](Phase phase, CheckKind kind, double amount, const std::string& what, bool always_kept = false) {
     phase_ok[static_cast<int>(phase)] = false;
+    r.fired.insert(FiredCheck{static_cast<int>(phase), kind});
     r.worst_violation = std::max(r.worst_violation, amount);
     if (r.violations.size() < 8 || always_kept) r.violations.push_back(what);
   };
@@ -186,14 +187,30 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
         std::ostringstream o;
         o << "t=" << s.t << " s: joint " << j + 1 << " at " << s.q(j) * kRadToDeg << " deg exceeds "
           << fraction * 100 << "% of its range by " << excess * kRadToDeg << " deg";
-        violate(s.phase, excess, o.str());
+        violate(s.phase, CheckKind::kJointPosition, excess, o.str());
       }
       const double over = std::abs(s.qd(j)) - vmax(j);
       r.max_joint_speed = std::max(r.max_joint_speed, std::abs(s.qd(j)));
       if (over > tol.speed) {
         std::ostringstream o;
         o << "t=" << s.t << " s: joint " << j + 1 << " speed " << std::abs(s.qd(j)) << " rad/s exceeds " << vmax(j);
-        violate(s.phase, over, o.str());
+        violate(s.phase, CheckKind::kJointSpeed, over, o.str());
+      }
+    }
+    // Joint torques against the URDF's effort limits (0: none given, not checked). The stabilisation's
+    // samples carry the compound's torques, the held Target's load included.
+    if (s.tau.size() == s.q.size()) {
+      if (r.max_abs_torque.size() != s.tau.size()) r.max_abs_torque = Eigen::VectorXd::Zero(s.tau.size());
+      for (int j = 0; j < s.tau.size(); ++j) {
+        const double effort = robot.body(j + 1).effort_limit, tau = std::abs(s.tau(j));
+        r.max_abs_torque(j) = std::max(r.max_abs_torque(j), tau);
+        if (!(effort > 0.0)) continue;
+        r.max_torque_ratio = std::max(r.max_torque_ratio, tau / effort);
+        if (tau - effort > tol.torque) {
+          std::ostringstream o;
+          o << "t=" << s.t << " s: joint " << j + 1 << " torque " << tau << " N m exceeds its effort limit " << effort;
+          violate(s.phase, CheckKind::kJointTorque, tau - effort, o.str());
+        }
       }
     }
     if (s.least_pair >= 0 && s.least_distance < r.least_distance) {
@@ -212,7 +229,7 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
         std::ostringstream o;
         o << "t=" << s.t << " s: signed distance " << d << " m between " << scenario.collision_bodies[pair.a].name
           << " and " << scenario.collision_bodies[pair.b].name << " is below the margin " << pair.margin;
-        violate(s.phase, short_by, o.str());
+        violate(s.phase, CheckKind::kDistance, short_by, o.str());
       }
     }
   }
@@ -238,7 +255,7 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
     std::ostringstream o;
     o << "base turned " << r.max_base_rotation_deg << " deg from its start attitude, more than "
       << scenario.tolerances.max_base_rotation_deg;
-    violate(in_approach ? Phase::kApproach : Phase::kTracking,
+    violate(in_approach ? Phase::kApproach : Phase::kTracking, CheckKind::kBaseTurn,
             r.max_base_rotation_deg - scenario.tolerances.max_base_rotation_deg, o.str());
   }
   // Joint accelerations between consecutive samples: inside a phase the smoothness of the motion, at a
@@ -263,7 +280,7 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
                         << " boundary)";
         o << ": joint " << j + 1 << " rate changes by " << dqd(j) << " rad/s, " << acc << " rad/s^2 exceeds "
           << scenario.tolerances.joint_acceleration_limit;
-        violate(b.phase, over, o.str(), boundary);
+        violate(b.phase, boundary ? CheckKind::kBoundaryRate : CheckKind::kJointAcceleration, over, o.str(), boundary);
       }
     }
   }
@@ -277,6 +294,7 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
     }
     if (!sr.ok) {
       phase_ok[static_cast<int>(Phase::kStabilisation)] = false;
+      for (CheckKind k : sr.fired) r.fired.insert(FiredCheck{static_cast<int>(Phase::kStabilisation), k});
       r.worst_violation = std::max(r.worst_violation, sr.worst_violation);
       for (const std::string& v : sr.violations)
         if (r.violations.size() < 8) r.violations.push_back("stabilisation: " + v);
@@ -295,12 +313,12 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
       r.pregrasp_orientation_error_deg = closing;
       r.pregrasp_cone_angle_deg = AngleDeg(z_E, z_G);
       if (r.pregrasp_position_error > scenario.tolerances.pose_position)
-        violate(Phase::kApproach, r.pregrasp_position_error,
+        violate(Phase::kApproach, CheckKind::kPreGraspPose, r.pregrasp_position_error,
                 "pre-grasp position error " + std::to_string(r.pregrasp_position_error) + " m");
       if (closing > max_angle)
-        violate(Phase::kApproach, closing, "pre-grasp closing-axis error " + std::to_string(closing) + " deg");
+        violate(Phase::kApproach, CheckKind::kPreGraspPose, closing, "pre-grasp closing-axis error " + std::to_string(closing) + " deg");
       if (r.pregrasp_cone_angle_deg > scenario.gripper.approach_cone_deg + max_angle)
-        violate(Phase::kApproach, r.pregrasp_cone_angle_deg - scenario.gripper.approach_cone_deg,
+        violate(Phase::kApproach, CheckKind::kPreGraspPose, r.pregrasp_cone_angle_deg - scenario.gripper.approach_cone_deg,
                 "approach axis " + std::to_string(r.pregrasp_cone_angle_deg) + " deg off the grasp frame's");
     }
     if (s.phase == Phase::kTracking && std::abs(s.t - t2) < 1e-9) {
@@ -308,17 +326,17 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
       r.grasp_position_error = (s.X_OE.p - s.X_OG.p).norm();
       r.grasp_orientation_error_deg = closing;
       if (r.grasp_position_error > scenario.tolerances.pose_position)
-        violate(Phase::kTracking, r.grasp_position_error,
+        violate(Phase::kTracking, CheckKind::kGraspPose, r.grasp_position_error,
                 "grasp position error " + std::to_string(r.grasp_position_error) + " m");
       if (closing > max_angle)
-        violate(Phase::kTracking, closing, "grasp closing-axis error " + std::to_string(closing) + " deg");
+        violate(Phase::kTracking, CheckKind::kGraspPose, closing, "grasp closing-axis error " + std::to_string(closing) + " deg");
     }
   }
   // A pose not sampled is a pose not checked: that fails the phase rather than passing it unseen.
   if (has_phase[1] && !pregrasp_seen)
-    violate(Phase::kApproach, 0.0, "no approach sample at the pre-grasp time t=" + std::to_string(t1) + " s");
+    violate(Phase::kApproach, CheckKind::kMissingSample, 0.0, "no approach sample at the pre-grasp time t=" + std::to_string(t1) + " s");
   if (has_phase[2] && !grasp_seen)
-    violate(Phase::kTracking, 0.0, "no tracking sample at the grasp time t=" + std::to_string(t2) + " s");
+    violate(Phase::kTracking, CheckKind::kMissingSample, 0.0, "no tracking sample at the grasp time t=" + std::to_string(t2) + " s");
   // Phase 0 (its own dense check, made by SimulateManeuver): a failure there fails the approach it leads to.
   const ServicerManeuverCheck& m = trajectory.servicer_maneuver;
   r.servicer_maneuver_planned = m.planned;
@@ -327,6 +345,7 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
   r.servicer_maneuver_least_margin = m.planned ? m.least_margin : 0.0;
   if (!m.ok) {
     phase_ok[1] = false;
+    for (CheckKind k : m.fired) r.fired.insert(FiredCheck{static_cast<int>(Phase::kApproach), k});
     r.worst_violation = std::max(r.worst_violation, m.planned ? std::max(0.0, -m.least_margin) : 0.0);
     for (const std::string& v : m.violations) r.violations.push_back("servicer manoeuvre: " + v);
   }
@@ -352,7 +371,7 @@ std::string ValidationReport::BriefReport() const {
     << grasp_position_error * 1e3 << " mm / " << grasp_orientation_error_deg << " deg, least distance "
     << least_distance << " m (" << least_distance_pair << "), max speed " << max_joint_speed
     << " rad/s, max acceleration " << max_joint_acceleration << " rad/s^2, boundary rate jump "
-    << max_boundary_rate_jump << " rad/s, base rotation " << base_rotation_approach_deg << " deg (max "
+    << max_boundary_rate_jump << " rad/s, torque " << max_torque_ratio * 100 << "% of its limit, base rotation " << base_rotation_approach_deg << " deg (max "
     << max_base_rotation_deg << "), Gamma_margin " << gamma_margin;
   if (!violations.empty()) o << "; first violation: " << violations.front();
   return o.str();

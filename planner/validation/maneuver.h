@@ -7,10 +7,12 @@
 #pragma once
 
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "planner/model/scenario.h"
+#include "planner/problem/check_kind.h"
 #include "planner/problem/grasp_task.h"
 #include "planner/problem/servicer_maneuver.h"
 #include "planner/problem/stabilisation_phase.h"
@@ -84,6 +86,7 @@ struct ValidationTolerances {
   /// Tolerances::joint_acceleration_limit by this [rad/s^2].
   double acceleration = 1e-3;
   double base_rotation_deg = 1e-3;  ///< the base may turn this far past Tolerances::max_base_rotation_deg
+  double torque = 1e-6;          ///< a joint torque may exceed the URDF's effort limit by this [N m]
 };
 
 struct ValidationReport {
@@ -108,6 +111,10 @@ struct ValidationReport {
   /// Largest joint-rate change across a phase boundary (approach/tracking, tracking/stabilisation),
   /// between the last sample of one phase and the first of the next [rad/s].
   double max_boundary_rate_jump = 0.0;
+  /// Largest |tau_j| per joint over every sample of every phase (the held Target's load in the
+  /// stabilisation) [N m], and the largest |tau_j| / effort_limit_j (joints with a limit only).
+  Eigen::VectorXd max_abs_torque;
+  double max_torque_ratio = 0.0;
   /// The Servicer base's attitude change from the start of the approach [deg]: at its end, and the
   /// largest over approach and tracking (the free-floating base's reaction to the arm).
   double base_rotation_approach_deg = 0.0;
@@ -115,6 +122,7 @@ struct ValidationReport {
   double gamma_margin = 0.0;                   ///< eq. 14 over the checked phases
   double worst_violation = 0.0;                ///< largest violation, in its own unit (0 if none)
   std::vector<std::string> violations;         ///< first few, human-readable, with times
+  std::set<FiredCheck> fired;                  ///< every check that failed, with its phase
   std::string BriefReport() const;
 };
 

@@ -142,7 +142,7 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--daemon", use_daemon, "send the trials to spingrasp-daemon over DDS instead");
   app.add_option("--domain", domain, "DDS domain id (--daemon)")->capture_default_str()->check(Integer(0, 232));
-  app.add_flag("--recheck", recheck, "--daemon: re-simulate and validate every returned plan here");
+  app.add_flag("--recheck", recheck, "--daemon: re-check every returned plan here by the independent route");
   app.add_option("--csv", csv_path, "write one row per trial and configuration here");
   app.add_option("--plots", plots_dir,
                  "write planning_time_histogram.svg, success_by_region.svg (phi1 x phi2) and success_by_spin.svg into "

@@ -1,6 +1,6 @@
 // spingrasp-plan: sends one PlanRequest to spingrasp-daemon over DDS, waits for the reply, prints it,
-// optionally re-checks the plan by its own simulation (the dense validator, and the independent route of
-// planner/validation/independent_check.h: both must pass), writes the joint trajectory as CSV and its
+// optionally re-checks the plan by the independent route (planner/validation/independent_check.h: its
+// own re-simulation, distances and checks, not the validator that accepted the plan), writes the joint trajectory as CSV and its
 // joint-velocity profile over the phases as SVG (--svg).
 // Exit codes: 0 a success reply (and, with --recheck, the re-check passed), 1 any other reply or a
 // failed re-check, 2 bad arguments, 3 internal error, 4 no reply before --timeout.
@@ -13,7 +13,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include "planner/validation/independent_check.h"
 #include "protocol/plan_codec.h"
 #include "runtime/cli_main.h"
 #include "services/client/pictures.h"
@@ -54,18 +53,6 @@ JointProfile ProfileOfReply(const spingrasp_msg_PlanReply& r, double tracking_s,
   }
   p.phases = PhasesFromGraspTime(p.t, r.grasp_time_s, tracking_s, r.p3._length > 0);
   return p;
-}
-
-// The reply's manoeuvre for the independent route, read as RecheckReply reads it.
-ManeuverParameters ParametersOfReply(const Scenario& scenario, const OnlineRequest& state, const spingrasp_msg_PlanReply& r) {
-  ManeuverParameters params;
-  params.task = TaskAt(scenario.target, state.Motion(scenario.target), r.grasp_time_s);
-  const std::vector<double> p1 = dds::ToVector(r.p1), p3 = dds::ToVector(r.p3);
-  params.p1 = Eigen::Map<const Eigen::VectorXd>(p1.data(), static_cast<Eigen::Index>(p1.size()));
-  params.p3 = Eigen::Map<const Eigen::VectorXd>(p3.data(), static_cast<Eigen::Index>(p3.size()));
-  const Vector2d mating_point(r.mating_point_x, r.mating_point_z);
-  if (mating_point != scenario.servicer_maneuver.observation_point) params.mating_point = mating_point;
-  return params;
 }
 
 void PrintReply(const spingrasp_msg_PlanReply& r, double round_trip_s) {
@@ -135,8 +122,8 @@ int Run(int argc, char** argv) {
   app.add_option("--db", db_path, "table database, read for the scenario (--key-at-grasp, --recheck)");
   app.add_option("--scenario", scenario_path, "scenario YAML instead of --db");
   app.add_flag("--recheck", recheck,
-               "re-simulate and validate a returned plan here, by the dense validator and by the independent route "
-               "(second-order base dynamics, RK4); both must pass (needs --db or --scenario)");
+               "re-check a returned plan here by the independent route (de Boor splines, second-order base dynamics, "
+               "RK4, support-function distances, every check of the validator); it must pass (needs --db or --scenario)");
   app.add_option("--csv", csv_path, "write the returned joint trajectory here (t_s, theta_1..7, theta_dot_1..7)");
   app.add_option("--svg", svg_path,
                  "write the plan's joint-velocity profile here (SVG, as the paper's Fig. 3: theta_dot vs time, phases "
@@ -192,11 +179,7 @@ int Run(int argc, char** argv) {
     if (!state) state = std::make_unique<OnlineRequest>(ToOnlineRequest(request.get(), scenario->target));
     const Recheck check = RecheckReply(*scenario, *state, reply->get());
     std::cout << check.BriefReport() << "\n";
-    const IndependentReport independent = IndependentCheck(*scenario, ParametersOfReply(*scenario, *state, reply->get()));
-    std::cout << independent.BriefReport() << "\n";
-    if (!check.feasible || !independent.feasible) rc = kExitNotSuccess;
-    if (check.feasible != independent.feasible)
-      std::cerr << "spingrasp-plan: the dense validator and the independent re-check disagree on this plan\n";
+    if (!check.feasible) rc = kExitNotSuccess;
   }
   if (!csv_path.empty() && reply->get().trajectory._length == 0) {
     std::cerr << "spingrasp-plan: no trajectory in a " << dds::ToString(reply->get().status) << " reply; " << csv_path

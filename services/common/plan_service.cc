@@ -92,8 +92,8 @@ std::string Recheck::BriefReport() const {
   return o.str();
 }
 
-Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const spingrasp_msg_PlanReply& reply,
-                     const SimulationOptions& simulation) {
+ManeuverParameters ParametersOfReply(const Scenario& scenario, const OnlineRequest& state,
+                                     const spingrasp_msg_PlanReply& reply) {
   if (reply.status != spingrasp_msg_PLAN_SUCCESS) {
     throw std::invalid_argument("RecheckReply: the reply is " + dds::ToString(reply.status) + ", not a success");
   }
@@ -111,24 +111,33 @@ Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const
     throw std::invalid_argument("RecheckReply: p1 has " + std::to_string(params.p1.size()) + " parameters, expected " +
                                 std::to_string(expected));
   }
+  return params;
+}
+
+Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const spingrasp_msg_PlanReply& reply,
+                     const IndependentCheckOptions& options) {
+  const ManeuverParameters params = ParametersOfReply(scenario, state, reply);
+  IndependentCheckOptions recording = options;
+  recording.record_joints = true;
   Recheck out;
-  const ManeuverTrajectory traj = SimulateManeuver(scenario, params, simulation);
-  out.report = ValidateTrajectory(scenario, traj);
+  out.report = IndependentCheck(scenario, params, recording);
   out.feasible = out.report.feasible;
   // The reply's samples against ours: the same time (since the epoch) must give the same joints.
+  const std::vector<std::pair<double, Eigen::VectorXd>>& ours = out.report.joints;
   const double offset = reply.grasp_time_s - scenario.phases.GraspTime();
   for (uint32_t i = 0; i < reply.trajectory._length; ++i) {
     const spingrasp_msg_JointSample& r = reply.trajectory._buffer[i];
     const double t = r.t_s - offset;
-    auto it = std::min_element(traj.samples.begin(), traj.samples.end(), [&](const ManeuverSample& a, const ManeuverSample& b) {
-      return std::abs(a.t - t) < std::abs(b.t - t);
+    auto it = std::min_element(ours.begin(), ours.end(), [&](const auto& a, const auto& b) {
+      return std::abs(a.first - t) < std::abs(b.first - t);
     });
-    if (it == traj.samples.end() || std::abs(it->t - t) > 1e-6) continue;
-    for (int j = 0; j < it->q.size() && j < spingrasp_msg_NUM_JOINTS; ++j) {
-      out.max_joint_error_rad = std::max(out.max_joint_error_rad, std::abs(it->q(j) - r.theta_rad[j]));
+    if (it == ours.end() || std::abs(it->first - t) > 1e-6) continue;
+    for (int j = 0; j < it->second.size() && j < spingrasp_msg_NUM_JOINTS; ++j) {
+      out.max_joint_error_rad = std::max(out.max_joint_error_rad, std::abs(it->second(j) - r.theta_rad[j]));
     }
     ++out.samples_compared;
   }
+  out.report.joints.clear();  // compared; not kept with the report
   return out;
 }
 

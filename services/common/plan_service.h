@@ -12,6 +12,7 @@
 
 #include "planner/lookup/online_planner.h"
 #include "planner/model/scenario.h"
+#include "planner/validation/independent_check.h"
 #include "proto/messages.h"
 #include "runtime/clock.h"
 #include "runtime/log.h"
@@ -48,20 +49,26 @@ std::string_view ToString(storage::LookupRule rule);
 
 // ---- re-check -----------------------------------------------------------------------------------
 
-// The client's check of a success, by its own route: the GraspTask from its own state at the reply's
-// grasp time, the reply's p1, p3 and mating point (the Servicer's manoeuvre to it checked too when it
-// is not the scenario's Observation Point), the manoeuvre re-simulated and validated (stabilisation
-// too when p3 is given), and the reply's joint samples compared with the re-simulation at the same times.
+// The client's check of a success, by the independent route (planner/validation/independent_check.h),
+// never by the dense validator that declared the plan feasible: the GraspTask from the client's own
+// state at the reply's grasp time, the reply's p1, p3 and mating point (the Servicer's manoeuvre to it
+// checked too when it is not the scenario's Observation Point), the manoeuvre re-simulated and
+// checked (stabilisation too when p3 is given), and the reply's joint samples compared with that
+// re-simulation at the same times.
 struct Recheck {
   bool feasible = false;
-  ValidationReport report;
+  IndependentReport report;
   double max_joint_error_rad = 0.0;  // |reply theta - re-simulated theta| over the reply's samples
   int samples_compared = 0;
   std::string BriefReport() const;
 };
-// Throws std::invalid_argument if the reply is not a success or its p1 has the wrong length.
+// The reply's manoeuvre as the re-check reads it. Throws std::invalid_argument if the reply is not a
+// success or its p1 has the wrong length.
+ManeuverParameters ParametersOfReply(const Scenario& scenario, const OnlineRequest& state,
+                                     const spingrasp_msg_PlanReply& reply);
+// Throws std::invalid_argument as ParametersOfReply does.
 Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const spingrasp_msg_PlanReply& reply,
-                     const SimulationOptions& simulation = SimulationOptions());
+                     const IndependentCheckOptions& options = IndependentCheckOptions());
 
 // ---- misc ---------------------------------------------------------------------------------------
 

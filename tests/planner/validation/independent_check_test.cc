@@ -1,11 +1,14 @@
 // The independent re-check (planner/validation/independent_check.h) against the dense validator: on
 // the known feasible start both pass and their figures agree to the accuracy of the two routes; with a
 // limit moved just beyond / short of the value both see (by a margin far above the routes' gap), both
-// give the same verdict per phase; on plans that really fail (a fixed-base plan, the rate step of the
-// tracking law without its fade-in) both fail the same phase. The RK4 figures converge with the step.
+// give the same verdict per phase and name the same checks (kind and phase) as fired; on plans that
+// really fail (a fixed-base plan, the rate step of the tracking law without its fade-in, a Servicer
+// manoeuvre outside its box or too fast) both fail the same checks. The RK4 figures converge with the
+// step.
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <set>
 #include <string>
 
 #include "planner/model/scenario.h"
@@ -15,6 +18,7 @@
 #include "planner/spline/joint_spline_layout.h"
 #include "planner/validation/independent_check.h"
 #include "planner/validation/maneuver.h"
+#include "tests/support/effort_limits.h"
 #include "tests/support/known_feasible_start.h"
 #include "tests/support/reference_scenario.h"
 
@@ -47,8 +51,16 @@ const IndependentReport& KnownIndependent() {
   return r;
 }
 
+std::string Names(const std::set<FiredCheck>& fired) {
+  std::string out;
+  for (const FiredCheck& f : fired) out += (out.empty() ? "" : ", ") + f.ToString();
+  return out.empty() ? "none" : out;
+}
+
+// The same verdict per phase and the same fired checks, each with its phase.
 void ExpectSameVerdict(const ValidationReport& v, const IndependentReport& i, const std::string& what) {
   EXPECT_EQ(v.feasible, i.feasible) << what << "\n  validator: " << v.BriefReport() << "\n  " << i.BriefReport();
+  EXPECT_EQ(Names(v.fired), Names(i.fired)) << what << "\n  validator: " << v.BriefReport() << "\n  " << i.BriefReport();
   EXPECT_EQ(v.approach_ok, i.approach_ok) << what;
   EXPECT_EQ(v.tracking_ok, i.tracking_ok) << what;
   EXPECT_EQ(v.stabilisation_checked, i.stabilisation_checked) << what;
@@ -79,6 +91,16 @@ TEST(IndependentCheckTest, BothPassTheKnownStartAndTheirFiguresAgree) {
   EXPECT_NEAR(i.max_torque, sr.max_torque, 1e-4 * sr.max_torque);
   EXPECT_LE(i.end_speed, 1e-9);
   EXPECT_LE(i.end_position_error, 1e-9);
+  // Torques by each route's own base twist and accelerations (the held Target's load in the
+  // stabilisation): the validator's tracking accelerations are sample differences, 10 ms apart.
+  ASSERT_EQ(v.max_abs_torque.size(), i.max_abs_torque.size());
+  for (int j = 0; j < v.max_abs_torque.size(); ++j)
+    EXPECT_NEAR(i.max_abs_torque(j), v.max_abs_torque(j), 2e-3 * v.max_abs_torque(j) + 1e-6) << "joint " << j + 1;
+  EXPECT_NEAR(i.max_torque_ratio, v.max_torque_ratio, 2e-3 * v.max_torque_ratio);
+  EXPECT_LT(i.momentum_drift_approach, 1e-8);
+  EXPECT_LT(i.momentum_drift_stabilisation, 1e-8);
+  EXPECT_EQ(i.distances_unconverged, 0);
+  EXPECT_GT(i.distance_queries, 0);
   // Every validator sample has its counterpart (stabilisation's grasp instant counted once).
   EXPECT_EQ(i.samples, static_cast<int>(KnownTrajectory().samples.size()));
 }
@@ -123,6 +145,36 @@ TEST(IndependentCheckTest, SameVerdictAsTheValidatorWithEachLimitJustPastOrJustS
        }},
       {"gripper torque", [](Scenario& s, const ValidationReport&, const StabilisationReport& st, double f) {
          s.gripper.max_torque = f * st.max_torque;
+       }},
+      // The joint nearest its effort limit, and joint 7 (the held Target's load is most of its torque).
+      {"effort limit, largest ratio", [](Scenario& s, const ValidationReport& v, const StabilisationReport&, double f) {
+         int j = 0;
+         for (int k = 0; k < v.max_abs_torque.size(); ++k)
+           if (v.max_abs_torque(k) / s.robot.body(k + 1).effort_limit > v.max_abs_torque(j) / s.robot.body(j + 1).effort_limit) j = k;
+         s.robot = testing::WithEffortLimit(s.robot, j, f * v.max_abs_torque(j));
+       }},
+      {"effort limit, joint 7", [](Scenario& s, const ValidationReport& v, const StabilisationReport&, double f) {
+         s.robot = testing::WithEffortLimit(s.robot, 6, f * v.max_abs_torque(6));
+       }},
+      // The held Target's nearest pair in the stabilisation (listed for the test if the scenario does not
+      // list it: then the approach and tracking check it too, on both routes).
+      {"held-Target pair margin", [](Scenario& s, const ValidationReport&, const StabilisationReport& st, double f) {
+         const std::vector<CollisionPair> held = StabilisationPairs(s);
+         for (const CollisionPair& p : held) {
+           const std::string name = s.collision_bodies[p.a].name + "/" + s.collision_bodies[p.b].name;
+           if (name != st.least_distance_pair) continue;
+           bool listed = false;
+           for (CollisionPair& q : s.pairs)
+             if ((q.a == p.a && q.b == p.b) || (q.a == p.b && q.b == p.a)) {
+               q.margin = st.least_distance / f;
+               listed = true;
+             }
+           if (!listed) {
+             CollisionPair added = p;
+             added.margin = st.least_distance / f;
+             s.pairs.push_back(added);
+           }
+         }
        }},
   };
   for (const LimitCase& c : cases)
@@ -202,6 +254,40 @@ TEST(IndependentCheckTest, BadOptionsAndSizesAreNamed) {
     FAIL() << "no exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("p1 has " + std::to_string(p.p1.size()) + " values"), std::string::npos) << e.what();
+  }
+}
+
+// Phase 0 on both routes: the known plan started from a mating point inside the box, on its edge,
+// just outside it, and with the Servicer's speed limit 2% below and above the manoeuvre's peak. The
+// approach planned from the Observation Point misses its pre-grasp pose from elsewhere: both routes
+// must say so too, and name the same checks.
+TEST(IndependentCheckTest, SameChecksFireForTheServicerManoeuvresBoxAndSpeed) {
+  const ServicerManeuverSpec& spec = Reference().servicer_maneuver;
+  struct Case {
+    std::string name;
+    Vector2d mp;
+    double speed_factor;  // max_speed = factor x the manoeuvre's peak speed (0: the scenario's)
+  };
+  const std::vector<Case> cases = {{"inside", Vector2d(0.3, 0.2), 0.0},
+                                   {"on the edge", Vector2d(spec.upper(0), 0.0), 0.0},
+                                   {"just outside", Vector2d(spec.upper(0) + 1e-6, 0.0), 0.0},
+                                   {"too fast", Vector2d(0.3, 0.2), 0.98},
+                                   {"just slow enough", Vector2d(0.3, 0.2), 1.02}};
+  for (const Case& c : cases) {
+    Scenario s = Reference();
+    if (c.speed_factor > 0)
+      s.servicer_maneuver.max_speed = c.speed_factor * ServicerManeuverFiguresOf(spec, c.mp).peak_speed;
+    ManeuverParameters p = KnownParams();
+    p.p3.resize(0);  // the stabilisation after a missed grasp says nothing here
+    p.mating_point = c.mp;
+    const ValidationReport v = ValidateTrajectory(s, SimulateManeuver(s, p));
+    const IndependentReport i = IndependentCheck(s, p);
+    ExpectSameVerdict(v, i, c.name);
+    EXPECT_TRUE(i.servicer_maneuver_planned) << c.name;
+    const bool box = c.name == "just outside", speed = c.name == "too fast";
+    EXPECT_EQ(i.fired.count(FiredCheck{1, CheckKind::kServicerBox}) == 1, box) << c.name << ": " << Names(i.fired);
+    EXPECT_EQ(i.fired.count(FiredCheck{1, CheckKind::kServicerSpeed}) == 1, speed) << c.name << ": " << Names(i.fired);
+    EXPECT_NEAR(i.servicer_peak_speed, ServicerManeuverFiguresOf(spec, c.mp).peak_speed, 1e-7 * i.servicer_peak_speed);
   }
 }
 

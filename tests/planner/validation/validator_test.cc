@@ -7,12 +7,14 @@
 
 #include <cmath>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "planner/model/scenario.h"
 #include "planner/search/global_search.h"
 #include "planner/validation/maneuver.h"
+#include "tests/support/effort_limits.h"
 #include "tests/support/known_feasible_start.h"
 #include "tests/support/reference_scenario.h"
 
@@ -590,6 +592,150 @@ TEST(ValidatorTest, GammaMarginIsTheHandSum) {
   }
   EXPECT_NEAR(GammaMargin(s, samples), expected, 1e-12);
   EXPECT_NEAR(expected, 0.49, 1e-15);
+}
+
+// Joint torques against the URDF's effort limits. One sample's torque in each phase just past and just
+// inside its joint's limit (the record edited), and the limit itself moved just beside the largest
+// torque the samples carry (the stabilisation's include the held Target's load).
+TEST(ValidatorTest, JointTorqueJustPastAndJustInsideItsEffortLimitInEachPhase) {
+  const Scenario& s = Reference();
+  const ValidationTolerances tol;
+  const int j = 1;
+  const double effort = s.robot.body(j + 1).effort_limit;
+  ASSERT_GT(effort, 0.0);
+  for (Phase phase : {Phase::kApproach, Phase::kTracking, Phase::kStabilisation})
+    for (double eps : {+0.5 * tol.torque, -0.5 * tol.torque}) {
+      ManeuverTrajectory m = KnownFeasible().trajectory;
+      ManeuverSample& sample = m.samples[MidSample(m, phase)];
+      ASSERT_EQ(sample.tau.size(), sample.q.size());
+      sample.tau(j) = -(effort + tol.torque + eps);
+      const ValidationReport r = ValidateTrajectory(s, m);
+      SCOPED_TRACE(std::string(Name(phase)) + " eps " + std::to_string(eps));
+      if (eps > 0) {
+        ExpectOnlyPhaseFails(r, phase, "joint 2 torque");
+        EXPECT_EQ(r.fired, (std::set<FiredCheck>{{static_cast<int>(phase), CheckKind::kJointTorque}})) << r.BriefReport();
+      } else {
+        ExpectFeasible(r);
+      }
+    }
+}
+
+TEST(ValidatorTest, EffortLimitJustBelowAndJustAboveTheLargestTorque) {
+  const ManeuverTrajectory& m = KnownFeasible().trajectory;
+  const ValidationTolerances tol;
+  // The largest |tau| of each joint and the phase of it, from the samples.
+  const int n = Reference().robot.num_joints();
+  Eigen::VectorXd largest = Eigen::VectorXd::Zero(n);
+  std::vector<Phase> where(n, Phase::kApproach);
+  bool stabilisation_torques = false;
+  for (const ManeuverSample& s : m.samples) {
+    ASSERT_EQ(s.tau.size(), n);
+    stabilisation_torques |= s.phase == Phase::kStabilisation && s.tau.norm() > 0.0;
+    for (int j = 0; j < n; ++j)
+      if (std::abs(s.tau(j)) > largest(j)) {
+        largest(j) = std::abs(s.tau(j));
+        where[j] = s.phase;
+      }
+  }
+  ASSERT_TRUE(stabilisation_torques);
+  for (int j : {0, 3, 6}) {
+    ASSERT_GT(largest(j), 1e-3) << "joint " << j + 1;
+    for (double eps : {+0.1 * tol.torque, -0.1 * tol.torque}) {
+      Scenario s = Reference();
+      s.robot = testing::WithEffortLimit(s.robot, j, largest(j) - tol.torque - eps);
+      const ValidationReport r = ValidateTrajectory(s, m);
+      SCOPED_TRACE("joint " + std::to_string(j + 1) + " eps " + std::to_string(eps));
+      EXPECT_NEAR(r.max_abs_torque(j), largest(j), 1e-12);
+      if (eps < 0) {
+        ExpectFeasible(r);
+      } else {
+        EXPECT_FALSE(r.feasible) << r.BriefReport();
+        EXPECT_TRUE(r.fired.count(FiredCheck{static_cast<int>(where[j]), CheckKind::kJointTorque})) << r.BriefReport();
+        for (const FiredCheck& f : r.fired) EXPECT_EQ(f.kind, CheckKind::kJointTorque) << f.ToString();
+      }
+    }
+  }
+}
+
+// ValidateStabilisation's own checks on its record: position and speed of a sample, the momentum
+// drift and the gap between its two routes, each just past and just inside its tolerance.
+TEST(ValidatorTest, StabilisationOwnPositionAndSpeedChecksJustPastAndJustInside) {
+  const Scenario& s = Reference();
+  const StabilisationTolerances tol;
+  const Eigen::VectorXd lo = s.robot.LowerLimits(), hi = s.robot.UpperLimits();
+  const Eigen::VectorXd vmax = s.robot.VelocityLimits().cwiseMin(s.tolerances.joint_speed_limit);
+  const double fraction = s.tolerances.stabilisation_range_fraction;
+  const int j = 4;
+  const double edge = hi(j) - 0.5 * (1 - fraction) * (hi(j) - lo(j));
+  ASSERT_TRUE(ValidateStabilisation(s, KnownFeasible().trajectory.stabilisation).ok);
+  for (bool position : {true, false})
+    for (double eps : {+0.5, -0.5}) {
+      StabilisationTrajectory st = KnownFeasible().trajectory.stabilisation;
+      StabilisationSample& sample = st.samples[st.samples.size() / 2];
+      if (position)
+        sample.q(j) = edge + tol.position_limit * (1 + eps);
+      else
+        sample.qd(j) = -(vmax(j) + tol.speed * (1 + eps));
+      const StabilisationReport r = ValidateStabilisation(s, st);
+      SCOPED_TRACE(std::string(position ? "position" : "speed") + " eps " + std::to_string(eps));
+      if (eps > 0) {
+        EXPECT_FALSE(r.ok) << r.BriefReport();
+        EXPECT_TRUE(AnyContains(r.violations, position ? "joint 5 at" : "joint 5 speed")) << r.BriefReport();
+        EXPECT_EQ(r.fired, (std::set<CheckKind>{position ? CheckKind::kJointPosition : CheckKind::kJointSpeed}));
+      } else {
+        EXPECT_TRUE(r.ok) << r.BriefReport();
+        EXPECT_TRUE(r.fired.empty());
+      }
+    }
+}
+
+TEST(ValidatorTest, StabilisationMomentumDriftAndRouteGapJustPastAndJustInside) {
+  const Scenario& s = Reference();
+  const StabilisationTolerances tol;
+  const StabilisationTrajectory& known = KnownFeasible().trajectory.stabilisation;
+  ASSERT_TRUE(known.cross_checked);
+  ASSERT_LT(known.momentum_drift, 0.1 * tol.momentum_drift);
+  ASSERT_LT(std::max(known.route_gap_position, known.route_gap_angle), 0.1 * tol.route_gap);
+  enum Field { kDrift, kGapPosition, kGapAngle };
+  for (Field field : {kDrift, kGapPosition, kGapAngle})
+    for (double rel : {1.01, 0.99}) {
+      ManeuverTrajectory m = KnownFeasible().trajectory;
+      StabilisationTrajectory& st = m.stabilisation;
+      if (field == kDrift) st.momentum_drift = rel * tol.momentum_drift;
+      if (field == kGapPosition) st.route_gap_position = rel * tol.route_gap;
+      if (field == kGapAngle) st.route_gap_angle = rel * tol.route_gap;
+      const ValidationReport r = ValidateTrajectory(s, m);
+      SCOPED_TRACE("field " + std::to_string(field) + " x " + std::to_string(rel));
+      if (rel > 1) {
+        ExpectOnlyPhaseFails(r, Phase::kStabilisation, field == kDrift ? "momentum drifts" : "first- and second-order routes");
+        EXPECT_EQ(r.fired, (std::set<FiredCheck>{{3, CheckKind::kMomentum}})) << r.BriefReport();
+      } else {
+        ExpectFeasible(r);
+      }
+    }
+  // A record whose cross-check did not run fails too: the check cannot pass unseen.
+  ManeuverTrajectory m = KnownFeasible().trajectory;
+  m.stabilisation.cross_checked = false;
+  ExpectOnlyPhaseFails(ValidateTrajectory(s, m), Phase::kStabilisation, "momentum cross-check not run", false);
+}
+
+// The momentum check on a real run, not an edited record: the stabilisation re-simulated at a loose
+// integrator tolerance drifts past the check's tolerance and fails it; at the default it passes.
+TEST(ValidatorTest, StabilisationAtALooseIntegratorToleranceFailsTheMomentumCheck) {
+  const Scenario& s = Reference();
+  const Known& k = KnownFeasible();
+  SimulationOptions loose;
+  loose.integrator.abs_tolerance = 1e-3;
+  loose.integrator.rel_tolerance = 1e-3;
+  ManeuverParameters without_p3 = k.params;
+  without_p3.p3.resize(0);
+  ManeuverTrajectory m = SimulateManeuver(s, without_p3);
+  AppendStabilisation(s, k.params, loose, &m);
+  const StabilisationReport r = ValidateStabilisation(s, m.stabilisation);
+  EXPECT_GT(std::max({r.momentum_drift, r.route_gap_position, r.route_gap_angle}), StabilisationTolerances().momentum_drift)
+      << r.BriefReport();
+  EXPECT_TRUE(r.fired.count(CheckKind::kMomentum)) << r.BriefReport();
+  EXPECT_TRUE(ValidateStabilisation(s, k.trajectory.stabilisation).ok);
 }
 
 }  // namespace
