@@ -203,7 +203,10 @@ class Checker {
       if (apart - pair.margin > std::max(r_.least_slack, 0.0) + 1e-9) continue;
       const SupportDistanceResult d = SupportDistance(bodies[pair.a].shape, X[pair.a], bodies[pair.b].shape, X[pair.b]);
       ++r_.distance_queries;
-      if (!d.converged) ++r_.distances_unconverged;
+      if (!d.converged) {
+        ++r_.distances_unconverged;
+        r_.worst_distance_bound_gap = std::max(r_.worst_distance_bound_gap, d.bound_gap);
+      }
       const double slack = d.distance - pair.margin;
       const std::string name = bodies[pair.a].name + "/" + bodies[pair.b].name;
       if (slack < r_.least_slack) {
@@ -544,7 +547,8 @@ std::string IndependentReport::BriefReport() const {
     << momentum_drift_approach << " / " << momentum_drift_stabilisation << ", Gamma_margin " << gamma_margin << ", "
     << samples << " samples";
   if (stabilisation_checked) o << ", gripper " << max_force << " N / " << max_torque << " N m";
-  if (distances_unconverged > 0) o << ", " << distances_unconverged << " distances at their lower bound";
+  if (distances_unconverged > 0)
+    o << ", " << distances_unconverged << " distances at their lower bound (bounds within " << worst_distance_bound_gap << " m)";
   if (!violations.empty()) o << "; first violation: " << violations.front();
   return o.str();
 }

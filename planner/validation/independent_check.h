@@ -68,7 +68,10 @@ struct IndependentReport {
   double momentum_drift_approach = 0.0, momentum_drift_stabilisation = 0.0;
   double gamma_margin = 0.0;
   int samples = 0;
+  /// Exact distances computed (pairs that cannot matter are culled by bounding spheres), those whose
+  /// bounds did not meet (their lower bound is used), and the largest such gap between the bounds [m].
   int distance_queries = 0, distances_unconverged = 0;
+  double worst_distance_bound_gap = 0.0;
   /// Every violation's phase ("approach", "tracking", "stabilisation") and text; first 8 kept per check kind.
   std::vector<std::string> violations;
   std::set<FiredCheck> fired;               ///< every check that failed, with its phase

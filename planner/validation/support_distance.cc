@@ -160,8 +160,18 @@ SupportDistanceResult SupportDistance(const CollisionShape& a, const Posed& X_OA
     r.iterations += evaluations;
     return r;
   }
-  r.converged = p.converged;
-  r.distance = p.lower;
+  if (p.converged) {
+    r.distance = p.lower;
+    return r;
+  }
+  // From B's side (the roles swapped, so its directions point from B to A).
+  const Projections q = Alternate(b, X_OB, a, X_OA, X_OB.p, kMaxProjections);
+  r.iterations += q.iterations;
+  const double lower = q.common_point ? p.lower : std::max(p.lower, q.lower);
+  const double upper = q.common_point ? p.upper : std::min(p.upper, q.upper);
+  r.converged = upper - lower <= kGap;
+  r.bound_gap = r.converged ? 0.0 : upper - lower;
+  r.distance = lower;
   return r;
 }
 
