@@ -243,9 +243,9 @@ TEST(FillPlanReply, ReplyTrajectoryAndClientRecheckAgreeAtAShiftedGraspTime) {
 
   const Recheck check = RecheckReply(s, state, reply.get());
   EXPECT_EQ(check.samples_compared, static_cast<int>(reply->trajectory._length));
-  EXPECT_LT(check.max_joint_error_rad, 1e-9) << check.BriefReport();
+  EXPECT_LT(check.max_joint_error_rad, 1e-6) << check.BriefReport();  // RK4 against Dormand-Prince in tracking
   EXPECT_EQ(check.feasible, result.validation.feasible);
-  EXPECT_NEAR(check.report.gamma_margin, result.validation.gamma_margin, 1e-9);
+  EXPECT_NEAR(check.report.gamma_margin, result.validation.gamma_margin, 1e-6);
 
   // The trajectory CSV: comment lines, a header, one row per sample.
   const std::string csv = JointTrajectoryCsv(reply.get());
@@ -294,8 +294,8 @@ TEST(FillPlanReply, ReplyCarriesThePlansMatingPointAndTheRecheckStartsThere) {
   const Recheck check = RecheckReply(s, state, reply.get());
   EXPECT_TRUE(check.report.servicer_maneuver_planned) << check.BriefReport();
   EXPECT_EQ(check.samples_compared, static_cast<int>(reply->trajectory._length));
-  EXPECT_LT(check.max_joint_error_rad, 1e-9) << check.BriefReport();
-  EXPECT_NEAR(check.report.gamma_margin, result.validation.gamma_margin, 1e-9);
+  EXPECT_LT(check.max_joint_error_rad, 1e-6) << check.BriefReport();  // RK4 against Dormand-Prince in tracking
+  EXPECT_NEAR(check.report.gamma_margin, result.validation.gamma_margin, 1e-6);
 
   reply->mating_point_x = s.servicer_maneuver.observation_point(0);
   reply->mating_point_z = s.servicer_maneuver.observation_point(1);
