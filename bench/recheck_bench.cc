@@ -4,6 +4,7 @@
 // checks), the disagreements, and each route's CPU time per plan.
 //   recheck_bench [--scenario FILE] [--all] search1.json [search2.json ...]
 // --all: also the starts the validator rejected (a sample of failing plans).
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -55,7 +56,7 @@ int main(int argc, char** argv) {
   std::printf("# scenario %s; validator: Dormand-Prince 1e-9, 100 Hz; independent: RK4 1 ms, 100 Hz; %s starts\n",
               scenario_path.c_str(), all ? "all" : "feasible");
   int plans = 0, verdict_agree = 0, checks_agree = 0, feasible_by_validator = 0, feasible_by_both = 0;
-  double validator_cpu = 0.0, independent_cpu = 0.0;
+  double validator_cpu = 0.0, independent_cpu = 0.0, torque_ratio = 0.0;
   for (const std::string& path : files) {
     std::ifstream in(path);
     if (!in) {
@@ -81,6 +82,7 @@ int main(int argc, char** argv) {
       const IndependentReport i = IndependentCheck(s, p);
       independent_cpu += CpuSeconds() - t;
       ++plans;
+      if (v.feasible) torque_ratio = std::max(torque_ratio, v.max_torque_ratio);
       feasible_by_validator += v.feasible ? 1 : 0;
       feasible_by_both += v.feasible && i.feasible ? 1 : 0;
       verdict_agree += v.feasible == i.feasible ? 1 : 0;
@@ -93,6 +95,7 @@ int main(int argc, char** argv) {
   }
   std::printf("plans %d: verdict agrees on %d, fired checks agree on %d; validator feasible %d, both feasible %d\n", plans,
               verdict_agree, checks_agree, feasible_by_validator, feasible_by_both);
+  std::printf("largest joint torque of a feasible plan: %.1f%% of its effort limit\n", 100.0 * torque_ratio);
   if (plans > 0)
     std::printf("CPU per plan: validator (simulate + validate) %.3f s, independent re-check %.3f s (%.2fx)\n",
                 validator_cpu / plans, independent_cpu / plans, independent_cpu / std::max(validator_cpu, 1e-12));

@@ -208,7 +208,7 @@ TEST(LoadTable, AFallbackTableServesEachEntryFromItsPassWithItsMatingPoint) {
 // The daemon shifts the scenario's manoeuvre to the chosen grasp time; the client rebuilds the task
 // from its own state at the reply's grasp time. Both must describe the same motion. The "plan" here
 // is a straight-line p1 (NOT a validated plan: the result is marked success only to exercise the
-// codec); the re-check must then see the same samples and the same (failing) validation.
+// codec); the independent re-check must then see the same samples and the same (failing) verdict.
 TEST(FillPlanReply, ReplyTrajectoryAndClientRecheckAgreeAtAShiftedGraspTime) {
   const Scenario& s = Reference();
   const OnlineRequest state = OnlineRequest::FromCardanAtEpoch(s.target, 40, 20, 10, 3.0);
@@ -245,7 +245,7 @@ TEST(FillPlanReply, ReplyTrajectoryAndClientRecheckAgreeAtAShiftedGraspTime) {
   EXPECT_EQ(check.samples_compared, static_cast<int>(reply->trajectory._length));
   EXPECT_LT(check.max_joint_error_rad, 1e-6) << check.BriefReport();  // RK4 against Dormand-Prince in tracking
   EXPECT_EQ(check.feasible, result.validation.feasible);
-  EXPECT_NEAR(check.report.gamma_margin, result.validation.gamma_margin, 1e-6);
+  EXPECT_NEAR(check.report.gamma_margin, result.validation.gamma_margin, 1e-5 * result.validation.gamma_margin + 1e-9);
 
   // The trajectory CSV: comment lines, a header, one row per sample.
   const std::string csv = JointTrajectoryCsv(reply.get());
@@ -295,7 +295,7 @@ TEST(FillPlanReply, ReplyCarriesThePlansMatingPointAndTheRecheckStartsThere) {
   EXPECT_TRUE(check.report.servicer_maneuver_planned) << check.BriefReport();
   EXPECT_EQ(check.samples_compared, static_cast<int>(reply->trajectory._length));
   EXPECT_LT(check.max_joint_error_rad, 1e-6) << check.BriefReport();  // RK4 against Dormand-Prince in tracking
-  EXPECT_NEAR(check.report.gamma_margin, result.validation.gamma_margin, 1e-6);
+  EXPECT_NEAR(check.report.gamma_margin, result.validation.gamma_margin, 1e-5 * result.validation.gamma_margin + 1e-9);
 
   reply->mating_point_x = s.servicer_maneuver.observation_point(0);
   reply->mating_point_z = s.servicer_maneuver.observation_point(1);
