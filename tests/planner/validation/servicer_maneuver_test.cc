@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <set>
 #include <string>
 
 #include "planner/collision/collision_world.h"
@@ -152,6 +153,48 @@ TEST(ServicerManeuverCheckTest, SampledBoundHoldsAgainstATenTimesFinerSampling) 
         << coarse.RowName(static_cast<int>(r));
     EXPECT_LE(b[r].distance, a[r].distance + 1e-12) << "the fine samples include the coarse ones";
   }
+}
+
+// The box and the peak speed, each just past and just inside its bound: the past case fires that
+// check and nothing else differs from the inside case.
+TEST(ServicerManeuverCheckTest, BoxAndPeakSpeedJustPastAndJustInside) {
+  const Scenario& s = Reference();
+  const TargetMotion target = MakeTargetMotion(s, GraspTask::FromDegrees(60, 45, 90, -4));
+  const ServicerManeuverSpec& spec = s.servicer_maneuver;
+  // The box: its upper x edge, then 1e-8 m past it (the check allows 1e-9 m of round-off).
+  for (int axis : {0, 1}) {
+    Vector2d edge(0.2, 0.2), past(0.2, 0.2);
+    edge(axis) = spec.upper(axis);
+    past(axis) = spec.upper(axis) + 1e-8;
+    const ServicerManeuverCheck inside = CheckServicerManeuver(s, target, edge);
+    const ServicerManeuverCheck outside = CheckServicerManeuver(s, target, past);
+    SCOPED_TRACE("axis " + std::to_string(axis));
+    EXPECT_EQ(inside.fired.count(CheckKind::kServicerBox), 0u);
+    EXPECT_EQ(outside.fired.count(CheckKind::kServicerBox), 1u);
+    std::set<CheckKind> rest = outside.fired;
+    rest.erase(CheckKind::kServicerBox);
+    EXPECT_EQ(rest, inside.fired);
+    EXPECT_FALSE(outside.ok);
+    bool named = false;
+    for (const std::string& v : outside.violations) named |= v.find("outside the scenario's box") != std::string::npos;
+    EXPECT_TRUE(named);
+  }
+  // The peak speed: the limit 1e-8 (relative) below and above the manoeuvre's peak.
+  const Vector2d mp(0.5, 0.4);
+  const double peak = ServicerManeuverFiguresOf(spec, mp).peak_speed;
+  ASSERT_GT(peak, 0.0);
+  for (double rel : {1.0 - 1e-8, 1.0 + 1e-8}) {
+    Scenario t = s;
+    t.servicer_maneuver.max_speed = rel * peak;
+    const ServicerManeuverCheck c = CheckServicerManeuver(t, target, mp);
+    SCOPED_TRACE("limit x " + std::to_string(rel));
+    EXPECT_EQ(c.fired.count(CheckKind::kServicerSpeed), rel < 1 ? 1u : 0u);
+    EXPECT_EQ(c.ok, rel > 1 && c.fired.empty());
+  }
+  // The inside case passes as a whole (no collision either): the check can pass, not only fail.
+  Scenario t = s;
+  t.servicer_maneuver.max_speed = (1.0 + 1e-8) * peak;
+  EXPECT_TRUE(CheckServicerManeuver(t, target, mp).ok);
 }
 
 }  // namespace
