@@ -491,8 +491,42 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
     const std::vector<double> ts = SampleTimes(start.t_grasp, start.t_grasp + scenario.phases.stabilisation, options.rate_hz);
     const StabilisationTolerances& st = options.stabilisation_tolerances;
     Drift drift3;
+    // The held Target's pose at time t from a state z of this route at time t_z (moved by one RK4
+    // step when t differs).
+    auto target_pose = [&](double t_z, const State13& state, double t) {
+      State13 moved = state;
+      if (t != t_z) Rk4Step(stab_rhs, t_z, t - t_z, 3, moved);
+      joints3.Sample(t, js);
+      ForwardKinematics(sys.model, d3, PoseOfState<double>(BaseStated(moved.head<7>())), js.q);
+      return Posed(d3.X_O[sys.body] * sys.X_BT);
+    };
+    const RigidInertia& load = scenario.target.inertia;  // about the Target's com, the origin of T
+    constexpr double kWrenchStep = 1e-3;                 // [s] differences of the Target's pose
     for (size_t i = 0; i < ts.size(); ++i) {
       if (i > 0) Rk4Advance(stab_rhs, ts[i - 1], ts[i], options.step, 3, z);
+      // The gripper wrench as the held Target's rate of momentum, f = m a_com,
+      // n = I alpha + omega x I omega + (p_com - p_E) x f, with a_com, omega and alpha from the Target's
+      // pose at instants kWrenchStep apart along this route: centred differences inside the phase,
+      // second-order one-sided ones at its ends (positions p_k, rotation vectors th_k of R_k R_0^T).
+      const double h = kWrenchStep;
+      const Posed P0 = target_pose(ts[i], z, ts[i]);
+      auto rotation = [&](const Posed& P) { return Vector3d(LogSO3(P.R * P0.R.transpose())); };
+      Vector3d a_com, omega, alpha;
+      if (i > 0 && i + 1 < ts.size()) {
+        const Posed Pm = target_pose(ts[i], z, ts[i] - h), Pp = target_pose(ts[i], z, ts[i] + h);
+        const Vector3d thm = rotation(Pm), thp = rotation(Pp);
+        a_com = ((Pp.p - P0.p) - (P0.p - Pm.p)) / (h * h);
+        omega = (thp - thm) / (2 * h);
+        alpha = (thp + thm) / (h * h);
+      } else {
+        const double dir = i == 0 ? 1.0 : -1.0;  // forward at the grasp, backward at the end
+        const Posed P1 = target_pose(ts[i], z, ts[i] + dir * h), P2 = target_pose(ts[i], z, ts[i] + 2 * dir * h),
+                    P3 = target_pose(ts[i], z, ts[i] + 3 * dir * h);
+        const Vector3d th1 = rotation(P1), th2 = rotation(P2), th3 = rotation(P3);
+        a_com = ((2 * P0.p - 5 * P1.p) + (4 * P2.p - P3.p)) / (h * h);
+        omega = dir * (4 * th1 - th2) / (2 * h);
+        alpha = (-5 * th1 + 4 * th2 - th3) / (h * h);
+      }
       joints3.Sample(ts[i], js);
       const Posed X_OB = PoseOfState<double>(BaseStated(z.head<7>()));
       const Vector6d V = z.tail<6>();
@@ -501,10 +535,12 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
       drift3.Add(X_OB.ApplyForce(SpatialMomentumInBase(d3, V, js.qd)), (d3.H_bm * js.qd).norm());
       if (i > 0) check.Joints(Phase::kStabilisation, ts[i], js.q, js.qd, tau);  // ts[0] is the grasp, checked above
       ForwardKinematics(sys.model, d3, X_OB, js.q);
-      const Posed X_OT = d3.X_O[sys.body] * sys.X_BT;
+      const Posed X_OT = d3.X_O[sys.body] * sys.X_BT, X_OE = d3.X_O[sys.body] * sys.X_BE;
       check.Distances(Phase::kStabilisation, ts[i], bodies, pairs3, ShapePoses(bodies, d3, X_OT), false);
-      const CompoundInstant<double> c = CompoundDynamics<double>(sys, d3, js, X_OB, sys.h_O);
-      const double f = c.force_E.norm(), m = c.torque_E.norm();
+      const Matrix3d I_O = X_OT.R * load.inertia_com * X_OT.R.transpose();
+      const Vector3d force = load.mass * a_com;
+      const Vector3d torque = I_O * alpha + omega.cross(I_O * omega) + (X_OT.p - X_OE.p).cross(force);
+      const double f = force.norm(), m = torque.norm();
       r.max_force = std::max(r.max_force, f);
       r.max_torque = std::max(r.max_torque, m);
       if (f > scenario.gripper.max_force * (1.0 + st.wrench))

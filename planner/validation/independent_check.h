@@ -22,9 +22,12 @@
 //    stabilisation, against the URDF's effort limits;
 //  - phase 0 (the Servicer manoeuvre to a mating point): the box, the peak speed measured from the
 //    sampled positions, and every (robot body, Target body) distance at the validator's sampling bound;
+//  - gripper wrench: the held Target's rate of momentum from differences of its pose along this route
+//    (1 ms apart), where the validator takes it from the compound's inverse dynamics;
 //  - constraints evaluated here from the re-simulated states (limits as ranges from the URDF bounds,
 //    angles by acos and rotation-matrix traces).
-// Shared with the validator: the gripper wrench (CompoundDynamics at this route's states).
+// The compound model's twist at the grasp (from the conserved momentum) is the one start value taken
+// from the shared compound dynamics.
 #pragma once
 
 #include <set>
