@@ -27,7 +27,7 @@ struct ManeuverSample {
   double t = 0.0;
   Phase phase = Phase::kApproach;
   BaseStated base;                   ///< p_OB, q_OB (w, x, y, z)
-  Eigen::VectorXd q, qd, tau;        ///< joints [rad], [rad/s], torques [N m]
+  Eigen::VectorXd q, qd, tau;        ///< joints [rad], [rad/s], torques [N m] (empty: not torque-checked)
   Posed X_OE;                        ///< tool frame
   Posed X_OG;                        ///< grasp frame
   double least_distance = 0.0;       ///< least signed distance over the checked pairs [m]
