@@ -9,7 +9,10 @@ segment from the arm's shoulder centre (0.9, 0, 0) in O (the Servicer at the Obs
 grasp point at the same instant: a stand-in for where the arm has to be. Printed per key and spin: the
 least distance between the corridor and each panel (box) over the window, and when.
 
-  python3 bench/panel_sweep.py [--spin 4] [--grid protocol-dense|paper-demo]
+  python3 bench/panel_sweep.py [--spin 4] [--grid protocol-dense|paper-demo] [--grasp-y -0.35]
+
+--grasp-y moves the grasp point to the ring's other rim point (tests/planner/problem/mirrored_grasp):
+the keys then mean orientations relative to that point.
 """
 import argparse
 import math
@@ -55,6 +58,7 @@ def pre_rotation(p):
 
 
 def orientation_at_grasp(phi_deg):
+    # R_OT = Rz(phi1) Ry(phi2) Rx(phi3) R_pre (paper eq. 7).
     p1, p2, p3 = (math.radians(a) for a in phi_deg)
     cardan = mat_mul(mat_mul(rot((0, 0, 1), p1), rot((0, 1, 0), p2)), rot((1, 0, 0), p3))
     return mat_mul(cardan, pre_rotation(GRASP_T))
@@ -91,11 +95,14 @@ def grid(name):
 
 
 def main():
+    global GRASP_T
     ap = argparse.ArgumentParser()
     ap.add_argument("--spin", type=float, default=4.0)
     ap.add_argument("--grid", default="protocol-dense")
+    ap.add_argument("--grasp-y", type=float, default=GRASP_T[1], help="y_T of the grasp point [m]")
     ap.add_argument("--threshold", type=float, default=0.15, help="count keys whose least distance is below this [m]")
     a = ap.parse_args()
+    GRASP_T = (GRASP_T[0], a.grasp_y, GRASP_T[2])
     keys = grid(a.grid)
     print("phi1 phi2 phi3 | spin | panel_pos d [m] at t [s] | panel_neg d [m] at t [s]")
     below = {}
