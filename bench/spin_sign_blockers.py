@@ -16,14 +16,20 @@ import json
 import re
 import sys
 
-PAIR = re.compile(r"((?:arm_link_\d|gripper|servicer_\w+?|target_\w+?))[ /-]+((?:arm_link_\d|gripper|servicer_\w+|target_\w+))")
+BODY = r"(arm_link_\d|gripper|servicer_bus|servicer_wing_pos|servicer_wing_neg|target_bus|target_ring|target_panel_pos|target_panel_neg)"
+PAIR = re.compile(BODY + r"(?:, | and |/| - )" + BODY)
 
 
 def phase_of(text):
-    for phase in ("approach", "tracking", "stabilisation", "servicer"):
-        if phase in text:
-            return phase
-    return "?"
+    # The reference's clock: approach [0, 10] s, tracking to 12.5 s (its extension to 14.5 s), then the
+    # stabilisation; the validator names the time of a violation.
+    if text.startswith("stabilisation"):
+        return "stabilisation"
+    m = re.match(r"t=([-\d.e+]+) s", text)
+    if not m:
+        return "?"
+    t = float(m.group(1))
+    return "approach" if t <= 10.0 else "tracking" if t <= 12.5 else "stabilisation"
 
 
 def classify(start):
@@ -46,9 +52,9 @@ def classify(start):
     row = worst[-1]
     pair = PAIR.search(row)
     if pair:
-        return ("solver " + status, "distance " + "/".join(sorted(pair.groups())),
-                "tracking" if "track" in row else "approach")
-    return ("solver " + status, re.sub(r"\d+", "#", row), "tracking" if "track" in row else "approach")
+        where = "tracking" if "track" in row else "servicer manoeuvre" if "servicer_maneuver" in row else "approach"
+        return ("solver " + status, "distance " + "/".join(sorted(pair.groups())), where)
+    return ("solver " + status, re.sub(r"\[[^]]*\]", "[.]", row), "tracking" if "track" in row else "approach")
 
 
 def main(paths):
