@@ -329,42 +329,81 @@ INSTANTIATE_TEST_SUITE_P(Keys, MirrorManeuverTest,
                                            std::make_tuple(45.0, 15.0, 0.0, -4.0, 2u),
                                            std::make_tuple(60.0, 30.0, 30.0, 2.0, 3u)));
 
+// Row i of `a` and its image in `b`, found by name with the two panels' names swapped: |g| equal.
+// Returns how many rows changed sign (the mirror flips some; a relabelling of the Target others).
+int ExpectRowsMatchWithThePanelsSwapped(ApproachProblem& a, const Eigen::VectorXd& xa, ApproachProblem& b,
+                                        const Eigen::VectorXd& xb) {
+  EXPECT_EQ(a.num_constraints(), b.num_constraints());
+  NlpEvaluation ea, eb;
+  EXPECT_TRUE(a.Evaluate(xa, false, &ea));
+  EXPECT_TRUE(b.Evaluate(xb, false, &eb));
+  EXPECT_NEAR(ea.f, eb.f, 1e-9 * (1.0 + std::abs(ea.f)));
+  auto image_name = [](std::string name) {
+    const std::string p = "target_panel_pos", q = "target_panel_neg";
+    for (size_t at = 0; (at = name.find("target_panel_", at)) != std::string::npos; at += p.size())
+      name.replace(at, p.size(), name.compare(at, p.size(), p) == 0 ? q : p);
+    return name;
+  };
+  std::map<std::string, int> rows_b;
+  for (int i = 0; i < b.num_constraints(); ++i) rows_b[b.ConstraintName(i)] = i;
+  EXPECT_EQ(rows_b.size(), static_cast<size_t>(b.num_constraints())) << "row names are not unique";
+  int compared = 0, signed_rows = 0, panel_rows = 0;
+  for (int i = 0; i < a.num_constraints(); ++i) {
+    const std::string name = a.ConstraintName(i);
+    const auto it = rows_b.find(image_name(name));
+    if (it == rows_b.end()) {
+      ADD_FAILURE() << name << " has no image row";
+      continue;
+    }
+    const double ga = ea.g(i), gb = eb.g(it->second);
+    EXPECT_NEAR(std::abs(ga), std::abs(gb), 1e-8 * (1.0 + std::abs(ga))) << name;
+    ++compared;
+    if (std::abs(ga) > 1e-6 && ga * gb < 0) ++signed_rows;
+    if (name.find("target_panel_") != std::string::npos) ++panel_rows;
+  }
+  EXPECT_EQ(compared, a.num_constraints());
+  EXPECT_GT(panel_rows, 0);
+  return signed_rows;
+}
+
 // The approach NLP at mirrored variables: the same cost, and every row the same up to the mirror (the
-// pre-grasp and grasp positions' y rows and the closing axis's y_G row change sign; a joint's speed
-// row of a sign-flipped joint changes sign; distances trade the panels).
+// pre-grasp and grasp positions' y rows and the closing axis's y_G row change sign; distances trade
+// the panels).
 TEST(SpinMirror, TheApproachNlpsRowsAndCostAreMirrored) {
   const Scenario& s = Reference();
   const Scenario& m = Mirrored();
   for (const auto& [task, seed] : {std::make_pair(GraspTask::FromDegrees(40, 15, 30, -4), 4u),
                                    std::make_pair(GraspTask::FromDegrees(30, 45, 15, 4), 5u)}) {
     ApproachProblem a(s, task), b(m, MirrorTask(task));
-    ASSERT_EQ(a.num_constraints(), b.num_constraints());
-    const Eigen::VectorXd xa = TestApproach(s, task, seed), xb = MirrorParameters(s, xa);
-    NlpEvaluation ea, eb;
-    ASSERT_TRUE(a.Evaluate(xa, true, &ea));
-    ASSERT_TRUE(b.Evaluate(xb, true, &eb));
-    EXPECT_NEAR(ea.f, eb.f, 1e-9 * (1.0 + std::abs(ea.f)));
-    // Each row of a has its image row in b, found by name (the panels swapped), with |g| equal.
-    auto image_name = [](std::string name) {
-      const std::string p = "target_panel_pos", q = "target_panel_neg";
-      for (size_t at = 0; (at = name.find("target_panel_", at)) != std::string::npos; at += p.size())
-        name.replace(at, p.size(), name.compare(at, p.size(), p) == 0 ? q : p);
-      return name;
-    };
-    std::map<std::string, int> rows_b;
-    for (int i = 0; i < b.num_constraints(); ++i) rows_b[b.ConstraintName(i)] = i;
-    ASSERT_EQ(rows_b.size(), static_cast<size_t>(b.num_constraints())) << "row names are not unique";
-    int compared = 0, signed_rows = 0;
-    for (int i = 0; i < a.num_constraints(); ++i) {
-      const auto it = rows_b.find(image_name(a.ConstraintName(i)));
-      ASSERT_NE(it, rows_b.end()) << a.ConstraintName(i);
-      const double ga = ea.g(i), gb = eb.g(it->second);
-      EXPECT_NEAR(std::abs(ga), std::abs(gb), 1e-8 * (1.0 + std::abs(ga))) << a.ConstraintName(i);
-      ++compared;
-      if (std::abs(ga) > 1e-6 && ga * gb < 0) ++signed_rows;
+    const Eigen::VectorXd xa = TestApproach(s, task, seed);
+    // The mirror does flip some rows: the comparison is not of a row with itself.
+    EXPECT_GT(ExpectRowsMatchWithThePanelsSwapped(a, xa, b, MirrorParameters(s, xa)), 0);
+  }
+}
+
+// Without a mirror: the Target's half turn about x_T (its ring's axis) maps its bodies onto themselves
+// (the panels swapped) and the +y rim point onto the -y one, and turns z_T into -z_T. So a spin -w
+// with the grasp on the +y rim is the very same motion as a spin +w with the grasp on the -y rim, at
+// the key whose phi3 is 180 deg more (the grasp frame rolled by a half turn about its approach axis,
+// which the grasp task does not see: the closing axis need only be parallel to the ring's tangent).
+TEST(SpinMirror, ANegativeSpinIsTheOtherRimPointsPositiveSpinAtPhi3PlusAHalfTurn) {
+  const Scenario& s = Reference();
+  const Scenario& m = Mirrored();
+  const Matrix3d half_turn_x = Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  const Matrix3d half_turn_z = Vector3d(-1.0, -1.0, 1.0).asDiagonal();
+  for (const auto& [phi1, phi2, phi3, seed] : {std::make_tuple(30.0, 0.0, 0.0, 6u), std::make_tuple(50.0, 30.0, 45.0, 7u)}) {
+    const GraspTask negative = GraspTask::FromDegrees(phi1, phi2, phi3, -4);
+    const GraspTask other_rim = GraspTask::FromDegrees(phi1, phi2, phi3 + 180.0, 4);
+    const TargetMotion a = MakeTargetMotion(s, negative), b = MakeTargetMotion(m, other_rim);
+    for (double t : {0.0, 5.0, 12.5, 14.5}) {
+      EXPECT_LT((b.Orientation(t) - a.Orientation(t) * half_turn_x).norm(), 1e-12) << t;
+      EXPECT_LT((b.GraspFramePose(t).p - a.GraspFramePose(t).p).norm(), 1e-12) << t;
+      EXPECT_LT((b.GraspFramePose(t).R - a.GraspFramePose(t).R * half_turn_z).norm(), 1e-12) << t;
+      EXPECT_LT((b.AngularVelocity_O() - a.AngularVelocity_O()).norm(), 1e-15);
     }
-    EXPECT_EQ(compared, a.num_constraints());
-    EXPECT_GT(signed_rows, 0);  // the mirror does flip some rows: the comparison is not of a row with itself
+    ApproachProblem pa(s, negative), pb(m, other_rim);
+    const Eigen::VectorXd x = TestApproach(s, negative, seed);
+    ExpectRowsMatchWithThePanelsSwapped(pa, x, pb, x);
   }
 }
 
