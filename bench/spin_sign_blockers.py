@@ -25,7 +25,7 @@ def phase_of(text):
     # stabilisation; the validator names the time of a violation.
     if text.startswith("stabilisation"):
         return "stabilisation"
-    m = re.match(r"t=([-\d.e+]+) s", text)
+    m = re.match(r"t=(-?\d+(?:\.\d+)?)", text)
     if not m:
         return "?"
     t = float(m.group(1))
