@@ -152,7 +152,9 @@ TEST(SpinMirror, TheServicerAndTheTargetsBodiesAreTheirOwnMirrorImages) {
   // Joint limits and theta_in map onto themselves.
   for (int j = 0; j < n; ++j) {
     const double lo = robot.body(j + 1).lower, hi = robot.body(j + 1).upper;
-    if (sign(j) < 0) EXPECT_NEAR(lo, -hi, 1e-12) << "joint " << j + 1;
+    if (sign(j) < 0) {
+      EXPECT_NEAR(lo, -hi, 1e-12) << "joint " << j + 1;
+    }
     EXPECT_NEAR(sign(j) * s.theta_in(j), s.theta_in(j), 1e-12) << "theta_in of joint " << j + 1;
   }
   // Every body's mass properties are symmetric in its own frame.
@@ -184,9 +186,10 @@ TEST(SpinMirror, TheServicerAndTheTargetsBodiesAreTheirOwnMirrorImages) {
     ASSERT_GE(k, 0) << s.collision_bodies[i].name << " has no mirror image";
     const std::string& a = s.collision_bodies[i].name;
     const std::string& b = s.collision_bodies[k].name;
-    if (a == "target_panel_pos") EXPECT_EQ(b, "target_panel_neg");
-    else if (a == "target_panel_neg") EXPECT_EQ(b, "target_panel_pos");
-    else EXPECT_EQ(b, a);
+    const std::string expected = a == "target_panel_pos"   ? "target_panel_neg"
+                                 : a == "target_panel_neg" ? "target_panel_pos"
+                                                           : a;
+    EXPECT_EQ(b, expected);
   }
   for (int k = 0; k < static_cast<int>(s.pairs.size()); ++k) EXPECT_GE(MirrorPair(s, k), 0) << "pair " << k;
   // The Target's inertia is symmetric; its spin axis lies in the mirror plane, so the mirror reverses
@@ -207,7 +210,7 @@ TEST(SpinMirror, TheGraspFrameIsWhatBreaksTheSymmetry) {
   EXPECT_LT((mir.X_TG.p - kM * ref.X_TG.p).norm(), 1e-12);
   EXPECT_LT((mir.X_TG.R - kM * ref.X_TG.R * kM).norm(), 1e-12);
   // Everything else of the Target is the same.
-  EXPECT_LT((mir.p_O_com - ref.p_O_com).norm(), 0.0 + 1e-15);
+  EXPECT_LT((mir.p_O_com - ref.p_O_com).norm(), 1e-15);
   EXPECT_LT((mir.inertia.inertia_com - ref.inertia.inertia_com).norm(), 1e-15);
 }
 

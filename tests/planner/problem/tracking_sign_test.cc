@@ -23,6 +23,8 @@
 namespace spingrasp {
 namespace {
 
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
 const Scenario& Reference() {
   static const Scenario s =
       LoadScenario(std::string(std::getenv("SPINGRASP_SOURCE_DIR")) + "/scenarios/reference/scenario.yaml");
@@ -45,7 +47,8 @@ Vector6d ToolTwistByDifferences(const Scenario& s, const Eigen::VectorXd& q, con
   };
   const Posed a = tool_at(-h), b = tool_at(h);
   Vector6d V;
-  V << LogSO3(b.R * a.R.transpose()) / (2 * h), (b.p - a.p) / (2 * h);
+  V.head<3>() = LogSO3(b.R * a.R.transpose()) / (2 * h);
+  V.tail<3>() = (b.p - a.p) / (2 * h);
   return V;
 }
 
@@ -84,8 +87,11 @@ TEST_P(TrackingSignTest, TheLawsRatesMoveTheToolWithThePredictedGraspFrame) {
   };
   const Posed a = desired(t1 - h), b = desired(t1 + h);
   Vector6d V_des;
-  V_des << LogSO3(b.R * a.R.transpose()) / (2 * h), (b.p - a.p) / (2 * h);
-  ASSERT_GT(V_des.norm(), 0.5 * std::abs(task.spin_rate) * 0.5) << "the grasp frame must move for the test to mean something";
+  V_des.head<3>() = LogSO3(b.R * a.R.transpose()) / (2 * h);
+  V_des.tail<3>() = (b.p - a.p) / (2 * h);
+  // The grasp frame turns at |w| and its origin moves at 0.71 m x |w|: the test means something only
+  // if the desired twist is of that size.
+  ASSERT_GT(V_des.norm(), 0.25 * std::abs(task.spin_rate)) << "the grasp frame does not move";
   // Damped least squares (lambda 0.03) and the null-space pull leave a few percent.
   EXPECT_LT((V_tool - V_des).norm(), 0.1 * V_des.norm()) << "tool " << V_tool.transpose() << "\ndesired "
                                                          << V_des.transpose();
@@ -109,8 +115,8 @@ TEST(TargetSpinSign, RightHandedAboutTheMajorAxisWithTheKeysSign) {
     const Matrix3d R_rel = m.Orientation(t).transpose() * m.Orientation(t + dt);  // in T
     const Vector3d x_moved = R_rel * Vector3d::UnitX();
     EXPECT_GT(x_moved.y() * spin, 0.0) << spin;
-    EXPECT_NEAR(x_moved.y(), std::sin(spin * M_PI / 180.0 * dt), 1e-12) << spin;
-    EXPECT_NEAR(m.AngularVelocity_T().dot(z), spin * M_PI / 180.0, 1e-15);
+    EXPECT_NEAR(x_moved.y(), std::sin(spin * kDeg * dt), 1e-12) << spin;
+    EXPECT_NEAR(m.AngularVelocity_T().dot(z), spin * kDeg, 1e-15);
   }
 }
 
