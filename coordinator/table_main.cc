@@ -18,6 +18,7 @@
 
 #include "coordinator/writer_lock.h"
 #include "planner/model/scenario.h"
+#include "runtime/atomic_file.h"
 #include "runtime/cli_main.h"
 #include "runtime/exit_codes.h"
 #include "storage/database.h"
@@ -74,20 +75,7 @@ int WriteFailureGrid(const storage::EntryFile& file, const std::string& file_pat
     if (!seen.insert(k).second) continue;
     text << "  - [" << k[0] << ", " << k[1] << ", " << k[2] << ", " << k[3] << "]\n";
   }
-  const std::string temporary = out_path + ".tmp-" + std::to_string(getpid());
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text.str();
-    out.flush();
-    if (!out) {
-      std::remove(temporary.c_str());
-      throw std::runtime_error("cannot write '" + temporary + "'");
-    }
-  }
-  if (std::rename(temporary.c_str(), out_path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    throw std::runtime_error("cannot rename '" + temporary + "' to '" + out_path + "'");
-  }
+  runtime::WriteFileAtomically(out_path, text.str());
   std::cout << "wrote " << seen.size() << " grid points (of " << file.failed.size() << " failed requests) to "
             << out_path << "\n";
   return kExitOk;

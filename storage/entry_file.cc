@@ -1,8 +1,6 @@
 // Look-up entries as a file (entry_file.h).
 #include "storage/entry_file.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "runtime/atomic_file.h"
 #include "runtime/clock.h"
 #include "storage/validation.h"
 
@@ -275,36 +274,24 @@ EntryFile DecodeEntryFile(const nlohmann::json& j, const std::string& origin) {
 }
 
 void WriteEntryFile(const EntryFile& file, const std::string& path) {
-  const std::string temporary = path + ".tmp-" + std::to_string(getpid());
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + temporary + "'");
-    // One entry per line keeps a diff of two exports readable; doubles keep 17 digits (nlohmann
-    // writes the shortest text that reads back exactly).
-    const nlohmann::json j = EncodeEntryFile(file);
-    out << "{\"format\": " << j["format"].dump() << ", \"version\": " << j["version"].dump() << ",\n"
-        << " \"scenario\": " << j["scenario"].dump() << ",\n"
-        << " \"source\": " << j["source"].dump() << ",\n"
-        << " \"entries\": [";
-    for (size_t i = 0; i < j["entries"].size(); ++i) out << (i == 0 ? "\n  " : ",\n  ") << j["entries"][i].dump();
+  // One entry per line keeps a diff of two exports readable; nlohmann writes the shortest text of a
+  // double that reads back exactly.
+  const nlohmann::json j = EncodeEntryFile(file);
+  std::ostringstream out;
+  out << "{\"format\": " << j["format"].dump() << ", \"version\": " << j["version"].dump() << ",\n"
+      << " \"scenario\": " << j["scenario"].dump() << ",\n"
+      << " \"source\": " << j["source"].dump() << ",\n"
+      << " \"entries\": [";
+  for (size_t i = 0; i < j["entries"].size(); ++i) out << (i == 0 ? "\n  " : ",\n  ") << j["entries"][i].dump();
+  out << "\n ]";
+  if (j.contains("failed_requests")) {
+    out << ",\n \"failed_requests\": [";
+    for (size_t i = 0; i < j["failed_requests"].size(); ++i)
+      out << (i == 0 ? "\n  " : ",\n  ") << j["failed_requests"][i].dump();
     out << "\n ]";
-    if (j.contains("failed_requests")) {
-      out << ",\n \"failed_requests\": [";
-      for (size_t i = 0; i < j["failed_requests"].size(); ++i)
-        out << (i == 0 ? "\n  " : ",\n  ") << j["failed_requests"][i].dump();
-      out << "\n ]";
-    }
-    out << "}\n";
-    out.flush();
-    if (!out) {
-      std::remove(temporary.c_str());
-      throw std::runtime_error("cannot write '" + temporary + "' (disk full?)");
-    }
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    throw std::runtime_error("cannot rename '" + temporary + "' to '" + path + "'");
-  }
+  out << "}\n";
+  runtime::WriteFileAtomically(path, out.str());
 }
 
 EntryFile ReadEntryFile(const std::string& path) {

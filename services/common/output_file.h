@@ -14,6 +14,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "runtime/atomic_file.h"
+
 namespace spingrasp::services {
 
 namespace output_file_internal {
@@ -76,34 +78,7 @@ inline void CheckOutputFolder(const std::string& dir, const std::string& option)
   ProbeFolder(dir, what);
 }
 
-/// Writes `content` to `path` through `<path>.tmp.<pid>` and a rename, so that a reader never sees
-/// half a file; on any failure the temporary is removed and std::invalid_argument names the path.
-inline void WriteFileAtomically(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(getpid());
-  const auto fail = [&](const std::string& why) {
-    const int saved = errno;
-    unlink(tmp.c_str());
-    throw std::invalid_argument("cannot write '" + path + "': " + why + (saved ? std::string(": ") + std::strerror(saved) : ""));
-  };
-  errno = 0;
-  const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) fail("cannot create '" + tmp + "'");
-  std::size_t written = 0;
-  while (written < content.size()) {
-    const ssize_t n = write(fd, content.data() + written, content.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      close(fd);
-      fail("write failed");
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (fsync(fd) != 0) {
-    close(fd);
-    fail("fsync failed");
-  }
-  if (close(fd) != 0) fail("close failed");
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) fail("rename failed");
-}
+/// Writes `content` to `path` through a temporary file and a rename (runtime/atomic_file.h).
+using runtime::WriteFileAtomically;
 
 }  // namespace spingrasp::services
