@@ -16,7 +16,10 @@
 // - extended (the paper's proposed improvement): every entry gets the grasp time in
 //   [GraspTime(), prediction window] whose key is nearest to it (scanned every scan_step_s, then
 //   refined by golden-section search around the best sample); the entries with the smallest such
-//   distances are tried in turn.
+//   distances are tried, nearest first.
+//
+// Candidates run one after another, or OnlineOptions::parallel_candidates at once on threads: the
+// first plan that validates wins and the other solves stop (SolverOptions::stop).
 //
 // Each candidate: the approach NLP with the tracking constraints (stage 2 of the global search) from
 // the entry's p1, keeping that warm start (OnlineOptions() sets a monotone barrier from a small mu);
