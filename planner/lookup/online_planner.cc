@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <exception>
 #include <iomanip>
 #include <mutex>
 #include <optional>
@@ -453,6 +454,7 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
   std::condition_variable finished;
   int winner = -1, running = threads;
   bool out_of_time = false, cancelled = false;
+  std::exception_ptr failure;
   const auto work = [&] {
     for (;;) {
       if (stop.load()) break;
@@ -464,8 +466,17 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
         out_of_time = true;
         break;
       }
-      CandidateOutcome o = TryCandidate(scenario, entries[candidates[i].entry], candidates[i], options, approach,
-                                        t_begin, solve_deadline, threads > 1 ? &stop : nullptr, threads);
+      CandidateOutcome o;
+      try {
+        o = TryCandidate(scenario, entries[candidates[i].entry], candidates[i], options, approach, t_begin,
+                         solve_deadline, threads > 1 ? &stop : nullptr, threads);
+      } catch (...) {
+        // Rethrown on the caller's thread once every thread has ended (an exception must not leave one).
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+        stop = true;
+        break;
+      }
       std::lock_guard<std::mutex> lock(mutex);
       const bool won = o.attempt.feasible && winner < 0 && !cancelled;
       if (won) {
@@ -515,6 +526,7 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     }
     for (std::thread& t : pool) t.join();
   }
+  if (failure) std::rethrow_exception(failure);
 
   // The attempts in candidate order; those stopped by the winner say so.
   for (int i = 0; i < n; ++i) {

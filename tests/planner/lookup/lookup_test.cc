@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <random>
 #include <utility>
@@ -596,6 +597,28 @@ TEST(PlanOnline, TheFirstValidatedCandidateIsThePlanAndTheOthersStop) {
   }
   EXPECT_EQ(winners, 1);
   ExpectIndependentlyFeasible(s, res);
+}
+
+// A candidate that throws (here: an entry whose p1 is not finite, which SolveNlp refuses) on a
+// solver thread: the exception reaches the caller once every thread has ended, as it does with one
+// thread, instead of ending the process.
+TEST(PlanOnline, AnExceptionOnACandidateThreadReachesTheCaller) {
+  const Scenario& s = Reference();
+  ApproachProblem problem(s, GraspTask::FromDegrees(30, 0, 0, 4));
+  std::vector<TableEntry> entries = {EntryAt(30, 0, 0, 4), EntryAt(30, 0, 15, 4)};
+  for (TableEntry& e : entries) {
+    e.p1 = problem.StraightLineTo(s.theta_in);
+    e.p1(0) = std::numeric_limits<double>::quiet_NaN();
+  }
+  const OnlineRequest query = OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 5, 4});
+  OnlineOptions o = UntimedPaper();
+  o.neighbours = 2;
+  for (const int threads : {1, 2}) {
+    o.parallel_candidates = threads;
+    const int threads_before = ThreadCount();
+    EXPECT_THROW(PlanOnline(s, entries, query, o), std::invalid_argument) << threads << " thread(s)";
+    EXPECT_EQ(ThreadCount(), threads_before);
+  }
 }
 
 // SolverOptions::stop: a solve whose stop flag is already set ends at its first iteration, as the
