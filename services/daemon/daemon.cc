@@ -17,6 +17,7 @@
 
 #include <sys/stat.h>
 
+#include "protocol/result_codec.h"
 #include "runtime/clock.h"
 #include "runtime/cores.h"
 #include "runtime/text_format.h"
@@ -132,18 +133,27 @@ std::string LearnedPath(const std::string& folder, const std::string& table) {
   return folder + "/" + name + ".learned.json";
 }
 
-// A learned entry as the planner takes it: task ids -1, -2, ... (the file's order) say "learned".
-TableEntry LearnedTableEntry(const storage::FileEntry& e, int index) {
-  TableEntry t;
-  t.key = LookupKey{e.key.phi1_deg, e.key.phi2_deg, e.key.phi3_deg, e.key.spin_deg_s};
-  t.task_id = -1 - index;
-  t.start_index = 0;
-  t.gamma_margin = e.start.gamma_margin.value_or(0.0);
-  t.gamma_energy = e.start.gamma_energy.value_or(0.0);
-  t.p1 = Eigen::Map<const Eigen::VectorXd>(e.start.p1.data(), static_cast<Eigen::Index>(e.start.p1.size()));
-  if (e.start.p3) t.p3 = Eigen::Map<const Eigen::VectorXd>(e.start.p3->data(), static_cast<Eigen::Index>(e.start.p3->size()));
-  if (e.start.mating_point) t.mating_point = Vector2d(e.start.mating_point->x, e.start.mating_point->z);
-  return t;
+// Learned entries as the table's stored entries are: task ids -1, -2, ... (the file's order) say
+// "learned". They then go through ToTableEntries with the table's, and its checks.
+std::vector<storage::LookupEntry> LearnedLookupEntries(const std::vector<storage::FileEntry>& entries, size_t first) {
+  std::vector<storage::LookupEntry> out;
+  for (size_t i = first; i < entries.size(); ++i) {
+    const storage::FileEntry& e = entries[i];
+    storage::LookupEntry l;
+    l.key = e.key;
+    l.key.task_id = -1 - static_cast<std::int64_t>(i);
+    l.start_index = 0;
+    l.seed = e.start.seed;
+    l.gamma_margin = e.start.gamma_margin.value_or(0.0);
+    l.gamma_energy = e.start.gamma_energy.value_or(0.0);
+    l.worst_violation = e.start.worst_violation;
+    l.p1 = e.start.p1;
+    l.p3 = e.start.p3;
+    l.feasible_starts = e.feasible_starts;
+    l.mating_point = e.start.mating_point;
+    out.push_back(std::move(l));
+  }
+  return out;
 }
 
 struct Learned {
@@ -236,11 +246,9 @@ struct PlanningDaemon::Context {
       }
       it = learned.emplace(name, std::move(l)).first;
     }
-    const std::vector<storage::FileEntry>& entries = it->second.file.entries;
-    for (size_t i = 0; i < entries.size(); ++i) {
-      TableEntry e = LearnedTableEntry(entries[i], static_cast<int>(i));
-      if (e.p1.size() == (t->entries.empty() ? e.p1.size() : t->entries.front().p1.size())) t->entries.push_back(e);
-    }
+    const std::vector<TableEntry> learned_entries = ToTableEntries(
+        LearnedLookupEntries(it->second.file.entries, 0), protocol::P1Size(*t->scenario), &t->skipped);
+    t->entries.insert(t->entries.end(), learned_entries.begin(), learned_entries.end());
   }
 
   // After a plan: a validated one far enough from every entry becomes an entry; one that could not be
@@ -259,22 +267,25 @@ struct PlanningDaemon::Context {
       const TableEntry* from = result.entry >= 0 && result.entry < static_cast<int>(served->second.entries.size())
                                    ? &served->second.entries[result.entry]
                                    : nullptr;
+      // The attempt that gave the plan (with parallel candidates not always the last one listed).
+      const OnlineAttempt* won = nullptr;
+      for (const OnlineAttempt& a : result.attempts)
+        if (a.feasible && a.candidate.entry == result.entry) won = &a;
       storage::FileEntry e;
       e.key = storage::GridPoint{static_cast<std::int64_t>(file.entries.size()), key.phi1_deg, key.phi2_deg,
                                  key.phi3_deg, key.spin_deg_s};
       e.feasible_starts = 1;
       storage::StartRow& row = e.start;
       row.start_index = 0;
-      row.approach_status = ToString(result.attempts.empty() ? SolveStatus::kSolved : result.attempts.back().solve_status);
-      row.stabilisation_status = result.p3.size() > 0 && !result.attempts.empty()
-                                     ? ToString(result.attempts.back().stabilisation_status)
-                                     : std::string(storage::kNotPlannedStatus);
+      row.approach_status = ToString(won != nullptr ? won->solve_status : SolveStatus::kSolved);
+      row.stabilisation_status = result.p3.size() > 0 && won != nullptr ? ToString(won->stabilisation_status)
+                                                                         : std::string(storage::kNotPlannedStatus);
       row.feasible = true;
       row.gamma_energy = result.gamma_energy;
       row.gamma_margin = result.validation.gamma_margin;
       row.p1.assign(result.p1.data(), result.p1.data() + result.p1.size());
       if (result.p3.size() > 0) row.p3 = std::vector<double>(result.p3.data(), result.p3.data() + result.p3.size());
-      row.iterations_approach = result.attempts.empty() ? 0 : result.attempts.back().iterations;
+      row.iterations_approach = won != nullptr ? won->iterations : 0;
       row.time_s = result.total_s;
       if (from != nullptr && from->mating_point)
         row.mating_point = storage::MatingPoint{result.mating_point(0), result.mating_point(1)};
@@ -290,7 +301,9 @@ struct PlanningDaemon::Context {
                                                from->key.spin_deg_s}}};
       }
       file.entries.push_back(e);
-      served->second.entries.push_back(LearnedTableEntry(e, static_cast<int>(file.entries.size()) - 1));
+      for (const TableEntry& t : ToTableEntries(LearnedLookupEntries(file.entries, file.entries.size() - 1),
+                                                 protocol::P1Size(*served->second.scenario), nullptr))
+        served->second.entries.push_back(t);
       Log("request " + name + ": learned entry " + std::to_string(file.entries.size()) + " of table '" + table_name +
           "' at " + key.ToString() + " (nearest entry at " + Fixed(nearest.distance, 3) + ")");
     } else if (result.status == OnlineStatus::kInfeasible || result.status == OnlineStatus::kDeadline ||
