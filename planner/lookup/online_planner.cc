@@ -14,6 +14,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "planner/problem/servicer_maneuver.h"
+#include "planner/search/global_search.h"
 #include "planner/target/target_orientation.h"
 
 namespace spingrasp {
@@ -152,10 +154,14 @@ bool OnlineOptions::IsValid(std::string* why) const {
   else if (!metric.IsValid(&metric_why)) e << "metric: " << metric_why;
   else if (!(max_key_distance > 0)) e << "max_key_distance must be positive, got " << max_key_distance;
   else if (!(std::isfinite(scan_step_s) && scan_step_s > 0)) e << "scan_step_s must be positive, got " << scan_step_s;
+  else if (!(std::isfinite(grasp_shift_s) && grasp_shift_s >= 0))
+    e << "grasp_shift_s must be >= 0, got " << grasp_shift_s;
   else if (!(std::isfinite(validation_reserve_s) && validation_reserve_s >= 0))
     e << "validation_reserve_s must be >= 0, got " << validation_reserve_s;
   if (e.str().empty() && !solver.IsValid(&metric_why)) e << "solver: " << metric_why;
   if (e.str().empty() && !stabilisation_solver.IsValid(&metric_why)) e << "stabilisation_solver: " << metric_why;
+  if (e.str().empty() && (cold_starts < 0 || cold_starts > 100000))
+    e << "cold_starts must be in [0, 100000], got " << cold_starts;
   if (e.str().empty() && quick_stabilisation_iterations < 0)
     e << "quick_stabilisation_iterations must be >= 0, got " << quick_stabilisation_iterations;
   if (e.str().empty() && approach.free_mating_point)
@@ -263,8 +269,9 @@ struct CandidateOutcome {
 // the whole manoeuvre validated. Every solve ends at `solve_deadline` or when `*stop` becomes true.
 // Thread-safe: it shares nothing mutable with other candidates.
 CandidateOutcome TryCandidate(const Scenario& scenario, const TableEntry& entry, const GraspCandidate& c,
-                              const OnlineOptions& options, const ApproachOptions& approach, Clock::time_point t_begin,
-                              Clock::time_point solve_deadline, const std::atomic<bool>* stop, int threads) {
+                              const OnlineOptions& options, const ApproachOptions& approach, double window_s,
+                              Clock::time_point t_begin, Clock::time_point solve_deadline,
+                              const std::atomic<bool>* stop, int threads) {
   CandidateOutcome out;
   OnlineAttempt& attempt = out.attempt;
   attempt.candidate = c;
@@ -273,18 +280,28 @@ CandidateOutcome TryCandidate(const Scenario& scenario, const TableEntry& entry,
   // The entry's p1 is a warm start for the base position its search started from.
   ApproachOptions candidate_approach = approach;
   if (entry.mating_point) candidate_approach.fixed_mating_point = *entry.mating_point;
+  if (options.grasp_shift_s > 0.0) {
+    // Never before the paper-mode grasp time (the manoeuvre would start before the epoch), never
+    // after the prediction window.
+    candidate_approach.free_grasp_shift = true;
+    candidate_approach.grasp_shift_lower = std::max(-options.grasp_shift_s, scenario.phases.GraspTime() - c.grasp_time_s);
+    candidate_approach.grasp_shift_upper = std::min(options.grasp_shift_s, window_s - c.grasp_time_s);
+  }
   ApproachProblem problem(scenario, c.task, candidate_approach);
   attempt.mating_point = problem.MatingPointOf(entry.p1);  // fixed: x is not read
-  if (entry.p1.size() != problem.num_variables()) {
+  const int n_shift = candidate_approach.free_grasp_shift ? 1 : 0;
+  if (entry.p1.size() + n_shift != problem.num_variables()) {
     attempt.solve_status = SolveStatus::kEvaluationError;
     attempt.report = "entry p1 has " + std::to_string(entry.p1.size()) + " parameters, the approach problem " +
-                     std::to_string(problem.num_variables());
+                     std::to_string(problem.num_variables() - n_shift);
     return out;
   }
   Eigen::VectorXd xl, xu;
   problem.VariableBounds(&xl, &xu);
   PrimalDual start;
-  start.x = entry.p1.cwiseMax(xl).cwiseMin(xu);
+  start.x = Eigen::VectorXd::Zero(problem.num_variables());  // the shift, if any, from 0 (the look-up's time)
+  start.x.head(entry.p1.size()) = entry.p1;
+  start.x = start.x.cwiseMax(xl).cwiseMin(xu);
   // Ipopt 3.11's max_cpu_time counts the process's CPU time, which `threads` solves advance together:
   // the budget's share is scaled by them, and the wall-clock deadline is what ends the plan.
   const double cpu_scale = static_cast<double>(threads);
@@ -295,10 +312,10 @@ CandidateOutcome TryCandidate(const Scenario& scenario, const TableEntry& entry,
   solver.stop = stop;
   const auto t_solve = Clock::now();
   const SolveResult solve = SolveNlp(problem, start, solver);
-  attempt.solve_s = SecondsSince(t_solve);
-  attempt.solve_status = solve.status;
   attempt.iterations = solve.iterations;
   attempt.report = "solve: " + TimedReport(solve);
+  attempt.solve_s = SecondsSince(t_solve);
+  attempt.solve_status = solve.status;
   // A solve that stopped short but left a feasible point behind has that point validated.
   const bool from_best_feasible = !Converged(solve.status) && options.use_best_feasible && solve.best_feasible;
   if (!Converged(solve.status)) {
@@ -317,13 +334,35 @@ CandidateOutcome TryCandidate(const Scenario& scenario, const TableEntry& entry,
     attempt.report += o.str();
   }
   const auto t_validate = Clock::now();
+  const Eigen::VectorXd x_solved = from_best_feasible ? solve.best_feasible->x : solve.solution.x;
+  // A shifted grasp is the same manoeuvre started that much later: the task becomes the Target's
+  // orientation at the shifted grasp time, p1 is unchanged.
+  const TargetMotion target_motion = problem.TargetMotionAt(x_solved);
+  if (n_shift == 1) {
+    const double shift = problem.GraspShiftOf(x_solved);
+    GraspCandidate& shifted = attempt.candidate;
+    attempt.grasp_shift_s = shift;
+    shifted.grasp_time_s = c.grasp_time_s + shift;
+    shifted.task = TaskAt(scenario.target, target_motion, scenario.phases.GraspTime());
+    shifted.key = LookupKey::FromTask(shifted.task);
+    shifted.distance = KeyDistance(shifted.key, entry.key, options.metric);
+    std::ostringstream o;
+    o << "; grasp shifted by " << shift << " s";
+    attempt.report += o.str();
+  }
   ManeuverParameters& params = out.params;
-  params.task = c.task;
-  params.p1 = from_best_feasible ? solve.best_feasible->x : solve.solution.x;
+  params.task = attempt.candidate.task;
+  params.p1 = x_solved.head(entry.p1.size());
   params.mating_point = attempt.mating_point;
   params.interior_points = approach.interior_points;
   params.degree = approach.degree;
   ManeuverTrajectory trajectory = SimulateManeuver(scenario, params, options.simulation);
+  // A plan that starts after the epoch keeps the Servicer waiting at its start point, the arm at
+  // theta_in, while the Target spins: phase 0 of such a plan is that wait. (An entry's mating point
+  // brings its own phase 0, the manoeuvre there.)
+  const double wait_s = attempt.candidate.grasp_time_s - scenario.phases.GraspTime();
+  if (wait_s > 0.0 && !trajectory.servicer_maneuver.planned)
+    trajectory.servicer_maneuver = CheckWaitAtStart(scenario, target_motion, attempt.mating_point, wait_s);
   ValidationReport report = ValidateTrajectory(scenario, trajectory, options.validation);
   attempt.validation_s = SecondsSince(t_validate);
   if (report.feasible && options.plan_stabilisation) {
@@ -339,7 +378,7 @@ CandidateOutcome TryCandidate(const Scenario& scenario, const TableEntry& entry,
       return out;
     }
     const StabilisationStart stabilisation_start =
-        MakeStabilisationStart(scenario, problem.target_motion(), trajectory.theta_grasp, trajectory.theta_dot_grasp,
+        MakeStabilisationStart(scenario, target_motion, trajectory.theta_grasp, trajectory.theta_dot_grasp,
                                trajectory.base_grasp, trajectory.theta_2plus);
     const ManeuverTrajectory approach_and_tracking = trajectory;
     // The entry's p3 when it fits the layout (a table built with other options may not), else
@@ -400,11 +439,89 @@ CandidateOutcome TryCandidate(const Scenario& scenario, const TableEntry& entry,
   attempt.report += "; validation: " + report.BriefReport();
   if (report.feasible) {
     NlpEvaluation eval;
-    problem.Evaluate(params.p1, false, &eval);
+    problem.Evaluate(x_solved, false, &eval);  // Gamma_energy: the spline's alone
     out.gamma_energy = problem.last_diagnostics().gamma_energy;
   }
   out.trajectory = std::move(trajectory);
   out.report = std::move(report);
+  return out;
+}
+
+// What the cold starts gave: one attempt per start that ran, and the first that validated.
+struct ColdStartOutcome {
+  std::vector<OnlineAttempt> attempts;
+  std::optional<StartOutcome> winner;
+  bool out_of_time = false, cancelled = false;
+};
+
+// Seeded starts of the global search at `task` on `threads` threads until one validates, all have
+// run, the budget ends or the caller cancels; the others stop at their next solver iteration.
+ColdStartOutcome RunColdStarts(const Scenario& scenario, const GraspTask& task, const OnlineOptions& options,
+                               Clock::time_point t_begin, Clock::time_point solve_deadline, int threads,
+                               const std::function<bool()>& cancel) {
+  ColdStartOutcome out;
+  std::atomic<bool> stop{false};
+  SearchOptions search;
+  search.seed = options.cold_start_seed;
+  search.approach = options.approach;
+  search.stabilisation = options.stabilisation;
+  search.simulation = options.simulation;
+  search.solver.linear_solver = options.solver.linear_solver;
+  search.solver.deadline = solve_deadline;
+  search.solver.stop = &stop;
+  // Ipopt's max_cpu_time counts the process: the threads' share of the budget, the deadline decides.
+  search.solver.max_cpu_time_s =
+      std::max(0.05, (options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s) * threads);
+  std::vector<std::optional<StartOutcome>> starts(options.cold_starts);
+  std::atomic<int> next{0};
+  std::mutex mutex;
+  int winner = -1;
+  const auto work = [&] {
+    for (;;) {
+      const int draw = next.fetch_add(1);
+      if (draw >= options.cold_starts || stop.load()) break;
+      if (options.time_budget_s - SecondsSince(t_begin) < 2.0 * options.validation_reserve_s) {
+        std::lock_guard<std::mutex> lock(mutex);
+        out.out_of_time = true;
+        break;
+      }
+      StartOutcome o = RunStart(scenario, task, draw, search);
+      std::lock_guard<std::mutex> lock(mutex);
+      if (o.feasible && winner < 0 && !stop.load()) {
+        winner = draw;
+        stop = true;
+      }
+      if (o.approach_status == SolveStatus::kTimeLimit && winner < 0 && Clock::now() >= solve_deadline)
+        out.out_of_time = true;
+      starts[draw] = std::move(o);
+      if (threads == 1 && cancel && winner < 0 && cancel()) {
+        out.cancelled = true;
+        stop = true;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  for (int draw = 0; draw < options.cold_starts; ++draw) {
+    if (!starts[draw]) continue;
+    const StartOutcome& o = *starts[draw];
+    OnlineAttempt a;
+    a.candidate.entry = -1;
+    a.candidate.grasp_time_s = scenario.phases.GraspTime();
+    a.candidate.task = task;
+    a.candidate.key = LookupKey::FromTask(task);
+    a.solve_status = o.approach_status;
+    a.iterations = o.iterations_stage1 + o.iterations_approach;
+    a.validated = !o.validation.empty();
+    a.feasible = o.feasible;
+    a.solve_s = o.time_s;
+    a.report = "cold start " + std::to_string(draw) + ": " + o.solver_report +
+               (o.validation.empty() ? std::string() : "; validation: " + o.validation);
+    out.attempts.push_back(std::move(a));
+  }
+  if (winner >= 0) out.winner = std::move(starts[winner]);
   return out;
 }
 
@@ -468,8 +585,8 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
       }
       CandidateOutcome o;
       try {
-        o = TryCandidate(scenario, entries[candidates[i].entry], candidates[i], options, approach, t_begin,
-                         solve_deadline, threads > 1 ? &stop : nullptr, threads);
+        o = TryCandidate(scenario, entries[candidates[i].entry], candidates[i], options, approach,
+                         request.prediction_window_s, t_begin, solve_deadline, threads > 1 ? &stop : nullptr, threads);
       } catch (...) {
         // Rethrown on the caller's thread once every thread has ended (an exception must not leave one).
         std::lock_guard<std::mutex> lock(mutex);
@@ -561,6 +678,54 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
                                   : std::string());
     result.total_s = SecondsSince(t_begin);
     return result;
+  }
+  const int table_attempts = static_cast<int>(result.attempts.size());
+  if (options.cold_starts > 0 && !cancelled && !out_of_time) {
+    const GraspTask task = TaskAt(scenario.target, motion, scenario.phases.GraspTime());
+    ColdStartOutcome cold = RunColdStarts(scenario, task, options, t_begin, solve_deadline,
+                                          std::max(1, options.parallel_candidates), cancel);
+    for (OnlineAttempt& a : cold.attempts) {
+      result.solve_s += a.solve_s;
+      result.attempts.push_back(std::move(a));
+    }
+    cancelled = cold.cancelled;
+    out_of_time = cold.out_of_time;
+    if (cold.winner) {
+      // The start was validated inside RunStart; the plan's trajectory is simulated once more here for
+      // the reply (the same deterministic simulation).
+      const auto t_validate = Clock::now();
+      const StartOutcome& w = *cold.winner;
+      ManeuverParameters params;
+      params.task = task;
+      params.p1 = w.p1;
+      params.p3 = w.p3;
+      params.mating_point = w.mating_point;
+      params.interior_points = options.approach.interior_points;
+      params.degree = options.approach.degree;
+      result.trajectory = SimulateManeuver(scenario, params, options.simulation);
+      result.validation = ValidateTrajectory(scenario, result.trajectory, options.validation);
+      result.validation.feasible = result.validation.feasible && result.validation.stabilisation_checked;
+      result.validation_s += SecondsSince(t_validate);
+      if (result.validation.feasible) {
+        result.status = OnlineStatus::kSuccess;
+        result.entry = -1;
+        result.cold_start = w.start_index;
+        result.key_distance = 0.0;
+        result.grasp_time_s = scenario.phases.GraspTime();
+        result.time_offset_s = 0.0;
+        result.task = task;
+        result.p1 = w.p1;
+        result.p3 = w.p3;
+        result.mating_point = w.mating_point.value_or(
+            options.approach.fixed_mating_point.value_or(scenario.servicer_maneuver.observation_point));
+        result.gamma_energy = w.gamma_energy;
+        result.message = "validated after " + std::to_string(result.attempts.size()) + " attempt(s): the " +
+                         std::to_string(table_attempts) + " table candidate(s) failed, cold start " +
+                         std::to_string(w.start_index) + " validated";
+        result.total_s = SecondsSince(t_begin);
+        return result;
+      }
+    }
   }
   std::ostringstream m;
   const int tried = static_cast<int>(result.attempts.size());

@@ -30,11 +30,15 @@
 // Mating point (phase 0): an entry of a table whose search freed it carries one; that candidate's
 // approach starts there (ApproachOptions::fixed_mating_point, the entry's p1 being the warm start for
 // that base position), and the validated manoeuvre includes the Servicer's manoeuvre to it. An entry
-// without one starts where options.approach fixes it (the Observation Point by default).
+// without one starts where options.approach fixes it (the Observation Point by default); a plan that
+// starts after the epoch (extended mode, a grasp-time shift) waits there, the arm at theta_in, and
+// that wait is its phase 0, checked for collisions with the spinning Target (CheckWaitAtStart).
 //
-// Not implemented (the paper's N = 17 online variables): freeing the mating point online (2 parameters;
-// it stays at the entry's) and the grasp-time shift as an NLP variable; the grasp time is chosen by
-// the look-up only.
+// Grasp-time shift (OnlineOptions::grasp_shift_s): the paper's online NLP has N = 17 variables, the
+// spline's 14, the mating point's 2 and the grasp time. Here the grasp time can be the 15th
+// (ApproachOptions::free_grasp_shift, exact derivatives through the Target's motion); the mating
+// point stays at the entry's (freeing it online would need the Servicer's 200 s manoeuvre to it
+// inside the prediction window).
 #pragma once
 
 #include <functional>
@@ -95,6 +99,20 @@ struct OnlineOptions {
   /// Ipopt 3.11 counts CPU time only, is the request's start + time_budget_s - this); a candidate is
   /// not started with less than twice this left.
   double validation_reserve_s = 0.5;
+  /// The grasp-time shift as an NLP variable (the paper's online N = 17 counts it; here with the 14
+  /// spline parameters, the mating point staying at the entry's): each candidate's approach may grasp
+  /// up to this many seconds before or after the look-up's grasp time, never before the paper-mode
+  /// grasp time (the manoeuvre cannot start before the epoch) nor after the prediction window. 0: the
+  /// grasp time is the look-up's.
+  double grasp_shift_s = 0.0;
+  /// When every table candidate has failed (not for lack of time): up to this many seeded starts of
+  /// the global search (RunStart with the table's search settings and this solver's linear solver) at
+  /// the request's paper-mode key, as many at once as parallel_candidates, within what is left of the
+  /// budget; the first that validates is the plan (entry -1). 0: off, the paper's planner. For keys
+  /// no entry's solution carries over to (docs/benchmarks.md: how often a trial's key has a feasible
+  /// manoeuvre at all).
+  int cold_starts = 0;
+  std::uint64_t cold_start_seed = 1;  ///< SearchOptions::seed of those starts
   /// constrain_tracking is forced on (stage 2 of the global search); free_mating_point must be off
   /// (not implemented online); fixed_mating_point is replaced by an entry's mating point if it has one.
   ApproachOptions approach;
@@ -153,7 +171,10 @@ const char* ToString(OnlineStatus status);  ///< "success", "infeasible", "no-en
 
 /// What happened to one candidate.
 struct OnlineAttempt {
+  /// The look-up's candidate; after a solve with the grasp-time shift, its grasp time, task, key and
+  /// distance are those of the shifted grasp (grasp_shift_s from the look-up's grasp time).
   GraspCandidate candidate;
+  double grasp_shift_s = 0.0;
   Vector2d mating_point = Vector2d::Zero();  ///< where its approach starts (x, z in O) [m]
   SolveStatus solve_status = SolveStatus::kSolverError;              ///< the approach solve
   bool stabilisation_ran = false;
@@ -182,7 +203,9 @@ struct OnlinePlanResult {
   ManeuverTrajectory trajectory;  ///< scenario time; add time_offset_s for time since the epoch
   ValidationReport validation;
   double gamma_energy = 0.0;
-  int entry = -1;              ///< index into the entries of the plan's (or the last tried) entry
+  /// Index into the entries of the plan's (or the last tried) entry; -1 for a plan from a cold start.
+  int entry = -1;
+  int cold_start = -1;         ///< the cold start (draw) that gave the plan, else -1
   double key_distance = 0.0;
   LookupKey query_key;         ///< the key at the paper-mode grasp time (both modes, for reports)
   // Timings [s].

@@ -2,6 +2,7 @@
 // evaluation that runs on double (values) and AdScalar (values and exact derivatives).
 #include "planner/problem/approach_problem.h"
 
+#include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
@@ -107,6 +108,16 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
     if (options_.initial_tracking_rate_fraction > 1)
       throw std::invalid_argument("ApproachProblem: initial_tracking_rate_fraction must be in (0, 1]");
   }
+  if (options_.free_grasp_shift) {
+    if (options_.free_mating_point)
+      throw std::invalid_argument("ApproachProblem: free_grasp_shift with free_mating_point is not implemented "
+                                  "(the Servicer manoeuvre's rows read the unshifted Target motion)");
+    if (!(std::isfinite(options_.grasp_shift_lower) && std::isfinite(options_.grasp_shift_upper) &&
+          options_.grasp_shift_lower <= options_.grasp_shift_upper))
+      throw std::invalid_argument("ApproachProblem: grasp shift bounds must be finite with lower <= upper, got [" +
+                                  std::to_string(options_.grasp_shift_lower) + ", " +
+                                  std::to_string(options_.grasp_shift_upper) + "]");
+  }
   if (options_.free_mating_point) {
     servicer_distances_ = std::make_unique<ServicerManeuverDistances>(scenario, *collision_, target_,
                                                                       scenario.servicer_maneuver.via_points);
@@ -131,7 +142,23 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
 
 ApproachProblem::~ApproachProblem() = default;
 
-int ApproachProblem::num_variables() const { return layout_.num_params() + (options_.free_mating_point ? 2 : 0); }
+int ApproachProblem::num_variables() const {
+  return layout_.num_params() + (options_.free_mating_point ? 2 : 0) + (options_.free_grasp_shift ? 1 : 0);
+}
+
+double ApproachProblem::GraspShiftOf(const Eigen::VectorXd& x) const {
+  if (!options_.free_grasp_shift) return 0.0;
+  if (x.size() != num_variables())
+    throw std::invalid_argument("ApproachProblem::GraspShiftOf: x has size " + std::to_string(x.size()) +
+                                ", expected " + std::to_string(num_variables()));
+  return x(num_variables() - 1);
+}
+
+TargetMotion ApproachProblem::TargetMotionAt(const Eigen::VectorXd& x) const {
+  const double shift = GraspShiftOf(x);
+  return TargetMotion(scenario_.target, target_.Orientation(target_.t_ref() + shift), target_.t_ref(),
+                      target_.spin_rate());
+}
 int ApproachProblem::num_constraints() const { return num_constraints_; }
 
 Vector2d ApproachProblem::MatingPointOf(const Eigen::VectorXd& x) const {
@@ -147,9 +174,12 @@ Vector2d ApproachProblem::MatingPointOf(const Eigen::VectorXd& x) const {
 Eigen::VectorXd ApproachProblem::StraightLineTo(const Eigen::VectorXd& theta,
                                                 const std::optional<Vector2d>& mating_point) const {
   const Eigen::VectorXd p = layout_.StraightLineParameters(theta);
-  if (!options_.free_mating_point) return p;
   Eigen::VectorXd x(num_variables());
-  x << p, mating_point.value_or(scenario_.servicer_maneuver.observation_point);
+  x.head(p.size()) = p;
+  if (options_.free_mating_point)
+    x.segment<2>(p.size()) = mating_point.value_or(scenario_.servicer_maneuver.observation_point);
+  if (options_.free_grasp_shift)
+    x(num_variables() - 1) = std::clamp(0.0, options_.grasp_shift_lower, options_.grasp_shift_upper);
   return x;
 }
 
@@ -170,8 +200,12 @@ void ApproachProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* up
     }
   }
   if (options_.free_mating_point) {
-    lower->tail<2>() = scenario_.servicer_maneuver.lower;
-    upper->tail<2>() = scenario_.servicer_maneuver.upper;
+    lower->segment<2>(layout_.num_params()) = scenario_.servicer_maneuver.lower;
+    upper->segment<2>(layout_.num_params()) = scenario_.servicer_maneuver.upper;
+  }
+  if (options_.free_grasp_shift) {
+    (*lower)(num_variables() - 1) = options_.grasp_shift_lower;
+    (*upper)(num_variables() - 1) = options_.grasp_shift_upper;
   }
 }
 
@@ -458,6 +492,14 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
   const int nd = num_variables(), n_spline = layout_.num_params();
   SplineTrajectory traj(layout_, x.head(n_spline), scenario_.phases.t0);
   const Vector2d mating_point = MatingPointOf(x);
+  // The grasp-time shift: the Target's motion is read at t + shift (null: no shift variable).
+  const int shift_index = options_.free_grasp_shift ? nd - 1 : -1;
+  const double shift_value = GraspShiftOf(x);
+  T shift_variable = Lift<T>(shift_value, nd);
+  if constexpr (kAd) {
+    if (shift_index >= 0) shift_variable = AdVariable(shift_value, nd, shift_index);
+  }
+  const T* shift = shift_index >= 0 ? &shift_variable : nullptr;
   MultibodyData<T> data(robot);
   JointSample<T> js;
   auto sample = [&](double t) {
@@ -514,8 +556,13 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
       const CollisionPair& pair = scenario_.pairs[c];
       auto moving = [&](int body_index, const Vector3d& p_world) -> PointDerivatives {
         const CollisionBody& cb = scenario_.collision_bodies[body_index];
-        if (cb.on_target) return PointDerivatives::Zero();
-        return point_derivatives(cb.robot_body, p_world);
+        if (!cb.on_target) return point_derivatives(cb.robot_body, p_world);
+        // A Target point moves only with the grasp-time shift: it turns about the fixed centre of
+        // mass at the constant angular velocity, d p / d shift = omega x (p - p_com).
+        PointDerivatives target_point = PointDerivatives::Zero();
+        if (shift_index >= 0)
+          target_point.col(shift_index) = target_.AngularVelocity_O().cross(Vector3d(p_world - target_.p_O_com()));
+        return target_point;
       };
       value.derivatives() = (d.nhat_AB_O.transpose() * (moving(pair.b, d.p_Ob) - moving(pair.a, d.p_Oa))).transpose();
       return value;
@@ -585,7 +632,7 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
     }
     ForwardKinematics(robot, data_values, X_OB_value, q_value);
     X_O_bodies = data_values.X_O;
-    const Posed X_OT = target_.BodyPose(via_times_[k]);
+    const Posed X_OT = target_.BodyPose(via_times_[k] + shift_value);
     ComputeSignedDistances(*collision_, robot, data_values, X_OT, request, &distances);
     for (int c = 0; c < n_pairs; ++c)
       StoreDistance(c, distances.pairs[c], aggregates.empty() ? nullptr : &aggregates[c], &row,
@@ -604,14 +651,14 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
   ForwardKinematics(robot, data, PoseOfState<T>(base_final), js.q);
   const Pose<T> X_OE_final = FramePose(robot, data, scenario_.gripper.tool_frame);
   {
-    const Posed X_OG = target_.GraspFramePose(tf);
+    const Pose<T> X_OG = GraspFrameAt(target_, tf, shift);
     const Vec3<T> z_E = X_OE_final.R.col(2), x_E = X_OE_final.R.col(0);
     const Vec3<T> p_pre = X_OE_final.p + T(scenario_.gripper.d_pre) * z_E;
     const int pre = Block(RowKind::kPregrasp).offset;
-    for (int i = 0; i < 3; ++i) Store(T(p_pre(i) - T(X_OG.p(i))), pre + i, out);
-    Store(T(x_E.dot(X_OG.R.col(1).cast<T>())), pre + 3, out);
-    Store(T(x_E.dot(X_OG.R.col(2).cast<T>())), pre + 4, out);
-    Store(T(z_E.dot(X_OG.R.col(2).cast<T>()) - T(std::cos(scenario_.gripper.approach_cone_deg * kDegToRad))), pre + 5,
+    for (int i = 0; i < 3; ++i) Store(T(p_pre(i) - X_OG.p(i)), pre + i, out);
+    Store(T(x_E.dot(Vec3<T>(X_OG.R.col(1)))), pre + 3, out);
+    Store(T(x_E.dot(Vec3<T>(X_OG.R.col(2)))), pre + 4, out);
+    Store(T(z_E.dot(Vec3<T>(X_OG.R.col(2))) - T(std::cos(scenario_.gripper.approach_cone_deg * kDegToRad))), pre + 5,
           out);
     const Pose<T> X_OB = PoseOfState<T>(base_final);
     diagnostics_.X_OB_final = Posed(X_OB.R.unaryExpr([](const T& v) { return ValueOf(v); }),
@@ -620,9 +667,10 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
 
   if (const RowBlock& rates = Block(RowKind::kInitialTrackingRates); rates.count > 0) {
     // The rates the law fades in to: bounding them keeps the approach's end where tracking can start.
-    TrackingReference<T> ref = MakeTrackingReference(scenario_, target_, X_OE_final, tf);
+    TrackingReference<T> ref = MakeTrackingReference(scenario_, target_, X_OE_final, tf, shift);
     ref.fade_in = false;
-    const VecX<T> qd = TrackingJointRates<T>(scenario_, target_, ref, options_.tracking, data, q_final, base_final, tf);
+    const VecX<T> qd =
+        TrackingJointRates<T>(scenario_, target_, ref, options_.tracking, data, q_final, base_final, tf, nullptr, shift);
     for (int j = 0; j < rates.count; ++j) Store(qd(j), rates.offset + j, out);
   }
 
@@ -655,12 +703,13 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
   // every step end, and the grasp pose at the end.
   if (options_.constrain_tracking) {
     const int n = robot.num_joints();
-    const TrackingReference<T> ref = MakeTrackingReference(scenario_, target_, X_OE_final, tf);
+    const TrackingReference<T> ref = MakeTrackingReference(scenario_, target_, X_OE_final, tf, shift);
     using State = Eigen::Matrix<T, Eigen::Dynamic, 1>;
     auto f = [&](double t, const State& y) {
       Vec6<T> V_B;
       const BaseState<T> xb = y.template tail<7>();
-      const VecX<T> qd = TrackingJointRates<T>(scenario_, target_, ref, options_.tracking, data, VecX<T>(y.head(n)), xb, t, &V_B);
+      const VecX<T> qd = TrackingJointRates<T>(scenario_, target_, ref, options_.tracking, data, VecX<T>(y.head(n)), xb, t, &V_B,
+                                                shift);
       State dy(n + 7);
       dy.head(n) = qd;
       dy.template segment<3>(n) = PoseOfState<T>(xb).R * Vec3<T>(V_B.template tail<3>());
@@ -719,7 +768,8 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
       if (!tracking_pairs_.empty()) {
         data_values.X_O = X_O_bodies;
         request.skip_grasp_contact = true;
-        ComputeSignedDistances(*collision_, robot, data_values, target_.BodyPose(t_next), request, &distances);
+        ComputeSignedDistances(*collision_, robot, data_values, target_.BodyPose(t_next + shift_value), request,
+                               &distances);
         for (size_t i = 0; i < tracking_pairs_.size(); ++i)
           StoreDistance(tracking_pairs_[i], distances.pairs[tracking_pairs_[i]],
                         tracking_aggregates.empty() ? nullptr : &tracking_aggregates[i], &row,
@@ -728,12 +778,12 @@ void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vec
       assert(row == step_distances.end());
       if (k + 1 == options_.tracking_steps) {
         const Pose<T> X_OE = FramePose(robot, data, scenario_.gripper.tool_frame);
-        const Posed X_OG = target_.GraspFramePose(t_next);
+        const Pose<T> X_OG = GraspFrameAt(target_, t_next, shift);
         const int grasp_row = Block(RowKind::kGraspPose).offset;
-        for (int i = 0; i < 3; ++i) Store(T(X_OE.p(i) - T(X_OG.p(i))), grasp_row + i, out);
+        for (int i = 0; i < 3; ++i) Store(T(X_OE.p(i) - X_OG.p(i)), grasp_row + i, out);
         const Vec3<T> x_E = X_OE.R.col(0);
-        Store(T(x_E.dot(X_OG.R.col(1).cast<T>())), grasp_row + 3, out);
-        Store(T(x_E.dot(X_OG.R.col(2).cast<T>())), grasp_row + 4, out);
+        Store(T(x_E.dot(Vec3<T>(X_OG.R.col(1)))), grasp_row + 3, out);
+        Store(T(x_E.dot(Vec3<T>(X_OG.R.col(2)))), grasp_row + 4, out);
         // The extension keeps following the Target for tracking_extension seconds: its end, to first
         // order, must leave the stabilisation a reachable goal.
         const int extension_row = Block(RowKind::kExtension).offset;

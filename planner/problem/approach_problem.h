@@ -98,6 +98,13 @@ struct ApproachOptions {
   /// Observation Point when unset: the paper's table search, the Servicer at the origin).
   bool free_mating_point = false;
   std::optional<Vector2d> fixed_mating_point;
+  /// The online NLP's grasp-time variable (the paper's N = 17 counts it): the last variable, a shift
+  /// s in [grasp_shift_lower, grasp_shift_upper] s of where the Target's motion is read (at t + s).
+  /// The manoeuvre keeps its own clock, so a shift s is the same manoeuvre started s later: the grasp
+  /// s later, at the Target's orientation then. Not together with free_mating_point (phase 0 reads
+  /// the unshifted motion).
+  bool free_grasp_shift = false;
+  double grasp_shift_lower = 0.0, grasp_shift_upper = 0.0;
 };
 
 /// Everything the evaluation computes besides the NLP values, for reports and the validator.
@@ -139,6 +146,9 @@ class ApproachProblem : public NlpProblem {
   bool free_mating_point() const { return options_.free_mating_point; }
   /// The mating point at x (its variables when free, else the fixed one).
   Vector2d MatingPointOf(const Eigen::VectorXd& x) const;
+  /// The grasp-time shift at x [s] (0 unless free_grasp_shift), and the Target's motion it reads.
+  double GraspShiftOf(const Eigen::VectorXd& x) const;
+  TargetMotion TargetMotionAt(const Eigen::VectorXd& x) const;
   /// Variables of the straight line to a configuration (the global search's random starts), with the
   /// mating point, when free, at `mating_point` (the Observation Point if unset).
   Eigen::VectorXd StraightLineTo(const Eigen::VectorXd& theta,

@@ -130,6 +130,40 @@ void ServicerManeuverDistances::Evaluate(const Vector2d& mating_point, std::vect
   }
 }
 
+namespace {
+
+// Phase 0's collision check (scenario.servicer_maneuver's duration and profile) into `check`.
+void CheckPhaseZeroDistances(const Scenario& scenario, const TargetMotion& target, const Vector2d& mating_point,
+                             const char* phase, ServicerManeuverCheck* check) {
+  const ServicerManeuverSpec& spec = scenario.servicer_maneuver;
+  const CollisionWorld world(scenario);
+  const int samples = std::max(2, static_cast<int>(std::ceil(spec.duration * spec.check_rate_hz)) + 1);
+  const ServicerManeuverDistances distances(scenario, world, target, samples);
+  check->samples = samples;
+  std::vector<ServicerManeuverDistances::Row> rows;
+  distances.Evaluate(mating_point, &rows);
+  check->least_margin = INFINITY;
+  for (int r = 0; r < distances.num_rows(); ++r) {
+    const double margin = rows[r].distance - distances.RequiredDistance(r);
+    if (margin < check->least_margin) {
+      check->least_margin = margin;
+      check->least_pair = distances.RowName(r);
+      check->least_time = rows[r].t;
+    }
+    if (margin < 0) {
+      std::ostringstream o;
+      o << "t=" << rows[r].t << " s (" << phase << "): signed distance " << rows[r].distance << " m of "
+        << distances.RowName(r) << " is below the " << distances.RequiredDistance(r)
+        << " m that the sampling proves safe between samples";
+      check->ok = false;
+      check->fired.insert(CheckKind::kServicerDistance);
+      if (check->violations.size() < 8) check->violations.push_back(o.str());
+    }
+  }
+}
+
+}  // namespace
+
 ServicerManeuverCheck CheckServicerManeuver(const Scenario& scenario, const TargetMotion& target,
                                             const Vector2d& mating_point) {
   const ServicerManeuverSpec& spec = scenario.servicer_maneuver;
@@ -154,28 +188,23 @@ ServicerManeuverCheck CheckServicerManeuver(const Scenario& scenario, const Targ
     fail(CheckKind::kServicerSpeed, "Servicer manoeuvre peak speed " + std::to_string(check.figures.peak_speed) + " m/s exceeds " +
          std::to_string(spec.max_speed));
   if (!check.planned) return check;  // the Servicer stays put: nothing moves before t0
-  const CollisionWorld world(scenario);
-  const int samples = std::max(2, static_cast<int>(std::ceil(spec.duration * spec.check_rate_hz)) + 1);
-  const ServicerManeuverDistances distances(scenario, world, target, samples);
-  check.samples = samples;
-  std::vector<ServicerManeuverDistances::Row> rows;
-  distances.Evaluate(mating_point, &rows);
-  check.least_margin = INFINITY;
-  for (int r = 0; r < distances.num_rows(); ++r) {
-    const double margin = rows[r].distance - distances.RequiredDistance(r);
-    if (margin < check.least_margin) {
-      check.least_margin = margin;
-      check.least_pair = distances.RowName(r);
-      check.least_time = rows[r].t;
-    }
-    if (margin < 0) {
-      std::ostringstream o;
-      o << "t=" << rows[r].t << " s (Servicer manoeuvre): signed distance " << rows[r].distance << " m of "
-        << distances.RowName(r) << " is below the " << distances.RequiredDistance(r)
-        << " m that the sampling proves safe between samples";
-      fail(CheckKind::kServicerDistance, o.str());
-    }
-  }
+  CheckPhaseZeroDistances(scenario, target, mating_point, "Servicer manoeuvre", &check);
+  return check;
+}
+
+ServicerManeuverCheck CheckWaitAtStart(const Scenario& scenario, const TargetMotion& target,
+                                       const Vector2d& start_point, double wait_s) {
+  ServicerManeuverCheck check;
+  check.mating_point = start_point;
+  check.planned = wait_s > 0.0;
+  if (!check.planned) return check;
+  if (!(std::isfinite(wait_s) && start_point.allFinite()))
+    throw std::invalid_argument("CheckWaitAtStart: wait " + std::to_string(wait_s) + " s or its start point is not finite");
+  // Phase 0 of zero length: a Servicer manoeuvre from the start point to itself over the wait.
+  Scenario waiting = scenario;
+  waiting.servicer_maneuver.observation_point = start_point;
+  waiting.servicer_maneuver.duration = wait_s;
+  CheckPhaseZeroDistances(waiting, target, start_point, "wait before the approach", &check);
   return check;
 }
 

@@ -96,4 +96,12 @@ struct ServicerManeuverCheck {
 ServicerManeuverCheck CheckServicerManeuver(const Scenario& scenario, const TargetMotion& target,
                                             const Vector2d& mating_point);
 
+/// The wait before the approach: an online plan that starts wait_s after its request's epoch keeps the
+/// Servicer at rest at `start_point` (x, z in O), the arm at theta_in, over [t0 - wait_s, t0] while the
+/// Target spins; every (robot body, Target body) combination checked as phase 0's are (sampled at the
+/// scenario's check rate, inflated by the same bound). `planned` is wait_s > 0; speed and box are not
+/// checked (nothing moves).
+ServicerManeuverCheck CheckWaitAtStart(const Scenario& scenario, const TargetMotion& target,
+                                       const Vector2d& start_point, double wait_s);
+
 }  // namespace spingrasp

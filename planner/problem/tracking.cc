@@ -44,8 +44,8 @@ Vec3<T> TrackingReference<T>::v_GE(double t) const {
 
 template <typename T>
 TrackingReference<T> MakeTrackingReference(const Scenario& scenario, const TargetMotion& target, const Pose<T>& X_OE,
-                                           double t_start) {
-  const Pose<T> X_GE0 = target.GraspFramePose(t_start).template Cast<T>().Inverse() * X_OE;
+                                           double t_start, const T* target_shift) {
+  const Pose<T> X_GE0 = GraspFrameAt(target, t_start, target_shift).Inverse() * X_OE;
   TrackingReference<T> ref;
   ref.R_GE0 = X_GE0.R;
   ref.X_OE0 = X_OE;
@@ -59,7 +59,7 @@ TrackingReference<T> MakeTrackingReference(const Scenario& scenario, const Targe
 template <typename T>
 VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target, const TrackingReference<T>& ref,
                            const TrackingOptions& options, MultibodyData<T>& data, const VecX<T>& q,
-                           const BaseState<T>& xb, double t, Vec6<T>* V_B) {
+                           const BaseState<T>& xb, double t, Vec6<T>* V_B, const T* target_shift) {
   const MultibodyModel& robot = scenario.robot;
   const int n = robot.num_joints();
   const int tool = scenario.gripper.tool_frame;
@@ -72,8 +72,9 @@ VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target,
   const Pose<T> X_OE = FramePose(robot, data, tool);
   const double t_grasp = ref.t_start + ref.duration;
   const double tr = std::min(t, t_grasp);
-  const Pose<T> X_OG = target.GraspFramePose(t).template Cast<T>();
-  const Vec6<T> V_G = target.GraspFrameTwist(t).template cast<T>();
+  const Pose<T> X_OG = GraspFrameAt(target, t, target_shift);
+  const Vec6<T> V_G =
+      target_shift ? target.GraspFrameTwist(T(T(t) + *target_shift)) : Vec6<T>(target.GraspFrameTwist(t).template cast<T>());
   // Following the grasp frame: the pose the tool keeps relative to G (offset homing to zero) and its twist.
   Vec3<T> p_des = X_OG * ref.p_GE(tr);
   Mat3<T> R_des = X_OG.R * ref.R_GE0;
@@ -201,14 +202,15 @@ TrackingResult SimulateTracking(const Scenario& scenario, const TargetMotion& ta
 
 template struct TrackingReference<double>;
 template struct TrackingReference<AdScalar>;
-template TrackingReference<double> MakeTrackingReference(const Scenario&, const TargetMotion&, const Pose<double>&, double);
+template TrackingReference<double> MakeTrackingReference(const Scenario&, const TargetMotion&, const Pose<double>&, double,
+                                                         const double*);
 template TrackingReference<AdScalar> MakeTrackingReference(const Scenario&, const TargetMotion&, const Pose<AdScalar>&,
-                                                           double);
+                                                           double, const AdScalar*);
 template VecX<double> TrackingJointRates(const Scenario&, const TargetMotion&, const TrackingReference<double>&,
                                          const TrackingOptions&, MultibodyData<double>&, const VecX<double>&,
-                                         const BaseState<double>&, double, Vec6<double>*);
+                                         const BaseState<double>&, double, Vec6<double>*, const double*);
 template VecX<AdScalar> TrackingJointRates(const Scenario&, const TargetMotion&, const TrackingReference<AdScalar>&,
                                            const TrackingOptions&, MultibodyData<AdScalar>&, const VecX<AdScalar>&,
-                                           const BaseState<AdScalar>&, double, Vec6<AdScalar>*);
+                                           const BaseState<AdScalar>&, double, Vec6<AdScalar>*, const AdScalar*);
 
 }  // namespace spingrasp

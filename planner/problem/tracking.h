@@ -54,16 +54,26 @@ struct TrackingReference {
 };
 
 /// Joint rates of the tracking law at joints q and base state xb at time t (also V_B, if asked).
-/// t_grasp: after it the offset stays at zero.
+/// t_grasp: after it the offset stays at zero. `target_shift`, when given, is added to t where the
+/// Target's motion is read (its grasp frame at t + shift): the online NLP's grasp-time variable, an
+/// AD variable there so that the rates carry its derivatives.
 template <typename T>
 VecX<T> TrackingJointRates(const Scenario& scenario, const TargetMotion& target, const TrackingReference<T>& ref,
                            const TrackingOptions& options, MultibodyData<T>& data, const VecX<T>& q,
-                           const BaseState<T>& xb, double t, Vec6<T>* V_B = nullptr);
+                           const BaseState<T>& xb, double t, Vec6<T>* V_B = nullptr, const T* target_shift = nullptr);
 
-/// Reference of a tracking phase that starts at t_start with the tool at X_OE (pose in O).
+/// Reference of a tracking phase that starts at t_start with the tool at X_OE (pose in O); the
+/// Target's grasp frame read at t_start + *target_shift when given (as above).
 template <typename T>
 TrackingReference<T> MakeTrackingReference(const Scenario& scenario, const TargetMotion& target, const Pose<T>& X_OE,
-                                           double t_start);
+                                           double t_start, const T* target_shift = nullptr);
+
+/// The Target's grasp frame at t, or at t + *shift (an AD variable's derivatives carried through).
+template <typename T>
+Pose<T> GraspFrameAt(const TargetMotion& target, double t, const T* shift) {
+  if (shift == nullptr) return target.GraspFramePose(t).template Cast<T>();
+  return target.GraspFramePose(T(T(t) + *shift));
+}
 
 struct TrackingSample {
   double t = 0.0;

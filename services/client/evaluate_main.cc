@@ -124,6 +124,18 @@ int Run(int argc, char** argv) {
                  "validation (0: one solve to convergence)")
       ->capture_default_str()
       ->check(Integer(0, 100000));
+  double grasp_shift = OnlineOptions().grasp_shift_s;
+  app.add_option("--online-grasp-shift", grasp_shift,
+                 "in-process: seconds each candidate's NLP may move its grasp time (spingrasp-daemon --grasp-shift); "
+                 "0: the look-up's grasp time")
+      ->capture_default_str()
+      ->check(Real(0.0, 3600.0));
+  int cold_starts = OnlineOptions().cold_starts;
+  app.add_option("--online-cold-starts", cold_starts,
+                 "in-process: seeded global-search starts at the trial's key once every table candidate failed "
+                 "(spingrasp-daemon --cold-starts); 0: off")
+      ->capture_default_str()
+      ->check(Integer(0, 100000));
   std::string online_best_feasible = OnlineOptions().use_best_feasible ? "on" : "off";
   app.add_option("--online-best-feasible", online_best_feasible,
                  "in-process: validate the best feasible point of an approach solve that stopped without "
@@ -226,6 +238,8 @@ int Run(int argc, char** argv) {
           opt.time_budget_s = budget;
           opt.solver = online_solver;  // both modes' preset, with the options above
           opt.quick_stabilisation_iterations = quick_stabilisation;
+          opt.grasp_shift_s = grasp_shift;
+          opt.cold_starts = cold_starts;
           opt.use_best_feasible = online_best_feasible == "on";
           opt.stabilisation_solver.linear_solver = online_solver.linear_solver;
           o = FromResult(PlanOnline(scenario, t.entries, state, opt), t.entries);

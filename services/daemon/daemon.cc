@@ -114,6 +114,9 @@ bool DaemonOptions::IsValid(std::string* why) const {
   else if (extended_neighbours < 1) e << "extended_neighbours must be >= 1, got " << extended_neighbours;
   else if (candidate_threads < 0 || candidate_threads > 256)
     e << "candidate_threads must be in [0, 256], got " << candidate_threads;
+  else if (!(std::isfinite(grasp_shift_s) && grasp_shift_s >= 0))
+    e << "grasp_shift_s must be finite and >= 0, got " << grasp_shift_s;
+  else if (cold_starts < 0 || cold_starts > 100000) e << "cold_starts must be in [0, 100000], got " << cold_starts;
   else if (!(max_key_distance > 0)) e << "max_key_distance must be positive, got " << max_key_distance;
   else if (!metric.IsValid(&m)) e << "metric: " << m;
   else if (!(reply_wait_s >= 0)) e << "reply_wait_s must be >= 0, got " << reply_wait_s;
@@ -448,6 +451,8 @@ struct PlanningDaemon::Context {
       OnlineOptions o = mode == OnlineMode::kPaper ? OnlineOptions::Paper() : OnlineOptions::Extended();
       o.neighbours = mode == OnlineMode::kPaper ? options.paper_neighbours : options.extended_neighbours;
       o.parallel_candidates = options.candidate_threads > 0 ? options.candidate_threads : runtime::AvailableCores();
+      o.grasp_shift_s = options.grasp_shift_s;
+      o.cold_starts = options.cold_starts;
       o.metric = options.metric;
       o.max_key_distance = options.max_key_distance;
       o.time_budget_s = budget;

@@ -45,6 +45,10 @@ struct DaemonOptions {
   // Candidates solved at once on threads (OnlineOptions::parallel_candidates); 0: one per core this
   // process may run on (its CPU affinity: what a cgroup, taskset or Slurm gives it).
   int candidate_threads = 0;
+  // OnlineOptions::grasp_shift_s: how far each candidate's NLP may move its grasp time [s]; 0: off.
+  double grasp_shift_s = 0.0;
+  // OnlineOptions::cold_starts: global-search starts at the request's key once the table's fail; 0: off.
+  int cold_starts = 0;
   // A table that learns from its use: with a folder, every validated plan at least
   // learn_min_distance (in the look-up metric) from the served table's entries becomes an entry of
   // its own, and every request that could not be planned is noted for the next search, both in

@@ -67,6 +67,19 @@ int Run(int argc, char** argv) {
                  "stop (0: one per core this process may run on)")
       ->capture_default_str()
       ->check(Integer(0, 256));
+  app.add_option("--grasp-shift", o.grasp_shift_s,
+                 "seconds each candidate's NLP may move its grasp time, earlier or later (never before the paper-mode "
+                 "grasp time nor past the prediction window), as a variable beside the spline parameters; 0: the "
+                 "look-up's grasp time")
+      ->capture_default_str()
+      ->check(Real(0.0, 3600.0));
+  app.add_option("--cold-starts", o.cold_starts,
+                 "once every table candidate of a request has failed, up to this many seeded global-search starts "
+                 "at its key (as many at once as --candidate-threads) within its budget; the first that validates is "
+                 "the plan. Raises the success rate where no entry's solution carries over, at the price of time on "
+                 "the requests that fail; 0: off")
+      ->capture_default_str()
+      ->check(Integer(0, 100000));
   app.add_option("--spin-weight", o.metric.spin_weight, "look-up metric: degrees per deg/s of spin-rate difference")
       ->capture_default_str()
       ->check(Real(0.0, 1000.0));

@@ -642,5 +642,74 @@ TEST(SolveNlp, TheStopFlagEndsTheSolveAtItsNextIteration) {
   EXPECT_GT(running.iterations, 1);
 }
 
+// The grasp-time shift (OnlineOptions::grasp_shift_s): a request whose Target meets the real entry's
+// key 5 s after the paper-mode grasp time. With the shift free, the plan grasps later, its task is the
+// Target's predicted orientation at that grasp time, its wait at the Observation Point is checked, and
+// the plan passes the independent re-check; the look-up's own grasp time and the shifted one are
+// reported consistently.
+TEST(PlanOnline, TheGraspTimeShiftMovesTheGraspToWhereTheEntryFits) {
+  const Scenario& s = Reference();
+  ASSERT_TRUE(RealStart().feasible) << RealStart().solver_report;
+  const TableEntry e = RealEntry();
+  const double later = 5.0;
+  const GraspTask entry_task = GraspTask::FromDegrees(30, 0, 45, 4);
+  const TargetMotion meets_later =
+      TargetMotion::FromCardan(s.target, entry_task.phi, s.phases.GraspTime() + later, entry_task.spin_rate);
+  OnlineRequest request;
+  request.R_OT_epoch = meets_later.Orientation(0.0);
+  request.spin_rate = entry_task.spin_rate;
+  OnlineOptions o = UntimedPaper();
+  o.grasp_shift_s = 8.0;
+  const OnlinePlanResult res = PlanOnline(s, {e}, request, o);
+  ASSERT_EQ(res.status, OnlineStatus::kSuccess) << res.BriefReport();
+  const OnlineAttempt& a = res.attempts.back();
+  std::printf("shift %.4f s (the entry's key is met %.1f s later); without the shift the key is %.2f from the entry; %s\n",
+              a.grasp_shift_s, later, KeyDistance(res.query_key, e.key), res.BriefReport().c_str());
+  EXPECT_GE(a.grasp_shift_s, 0.0);  // never before the paper-mode grasp time
+  EXPECT_LE(a.grasp_shift_s, o.grasp_shift_s + 1e-9);
+  EXPECT_NEAR(res.grasp_time_s, s.phases.GraspTime() + a.grasp_shift_s, 1e-12);
+  EXPECT_NEAR(res.time_offset_s, a.grasp_shift_s, 1e-12);
+  // The task is the predicted orientation at the plan's grasp time (another route: the request's motion).
+  const GraspTask at_grasp = TaskAt(s.target, request.Motion(s.target), res.grasp_time_s);
+  EXPECT_LT((at_grasp.phi - res.task.phi).norm(), 1e-9);
+  EXPECT_EQ(res.validation.servicer_maneuver_planned, a.grasp_shift_s > 0.0) << "the wait is phase 0";
+  EXPECT_TRUE(res.validation.servicer_maneuver_ok);
+  ExpectIndependentlyFeasible(s, res);
+  // Bounds: a window that ends at the paper-mode grasp time leaves no room for a later grasp.
+  OnlineRequest short_window = request;
+  short_window.prediction_window_s = s.phases.GraspTime();
+  const OnlinePlanResult pinned = PlanOnline(s, {e}, short_window, o);
+  ASSERT_FALSE(pinned.attempts.empty());
+  EXPECT_NEAR(pinned.attempts[0].grasp_shift_s, 0.0, 1e-9) << pinned.attempts[0].report;
+  OnlineOptions bad = o;
+  bad.grasp_shift_s = -1.0;
+  EXPECT_THROW(PlanOnline(s, {e}, request, bad), std::invalid_argument);
+}
+
+// The cold starts (OnlineOptions::cold_starts): with a table whose only entry cannot help (its p1 the
+// straight line to theta_in, far from any solution of the request's task), the plan comes from a
+// seeded global-search start at the request's key, marked as such, and passes the independent
+// re-check; without cold starts the same request fails.
+TEST(PlanOnline, ColdStartsPlanWhereNoEntryCarriesOver) {
+  const Scenario& s = Reference();
+  TableEntry useless = EntryAt(30, 0, 45, 4);
+  ApproachProblem problem(s, GraspTask::FromDegrees(30, 0, 45, 4));
+  useless.p1 = problem.StraightLineTo(s.theta_in);
+  const OnlineRequest request = OnlineRequest::FromKeyAtPaperGraspTime(s, LookupKey{30, 0, 45, 4});
+  OnlineOptions o = UntimedPaper();
+  const OnlinePlanResult without = PlanOnline(s, {useless}, request, o);
+  ASSERT_NE(without.status, OnlineStatus::kSuccess) << without.BriefReport();
+  o.cold_starts = testing::kKnownFeasibleStart + 1;  // the known feasible draw is among them
+  o.parallel_candidates = 2;
+  o.solver.linear_solver = SolverOptions::LinearSolver::kKktLdl;
+  const OnlinePlanResult res = PlanOnline(s, {useless}, request, o);
+  ASSERT_EQ(res.status, OnlineStatus::kSuccess) << res.BriefReport();
+  EXPECT_EQ(res.entry, -1);
+  EXPECT_GE(res.cold_start, 0);
+  EXPECT_NE(res.message.find("cold start"), std::string::npos) << res.message;
+  EXPECT_GT(res.attempts.size(), 1u);
+  ExpectIndependentlyFeasible(s, res);
+}
+
 }  // namespace
 }  // namespace spingrasp

@@ -14,6 +14,7 @@
 #include "planner/model/scenario.h"
 #include "planner/problem/approach_problem.h"
 #include "planner/search/initial_guess.h"
+#include "planner/target/target_orientation.h"
 #include "tests/support/aggregated_rows.h"
 
 namespace spingrasp {
@@ -175,6 +176,76 @@ TEST(ApproachMatingPointTest, TheBaseStartsAtTheMatingPointAndTheSplineAloneIsUn
   const Eigen::Vector3d shift = free.last_diagnostics().X_OB_final.p - fixed.last_diagnostics().X_OB_final.p;
   EXPECT_NEAR((shift - Eigen::Vector3d(0.3, 0.0, -0.1)).norm(), 0.0, 1e-7);
   EXPECT_NEAR(free.last_diagnostics().gamma_energy, fixed.last_diagnostics().gamma_energy, 1e-9 * (1 + a.f));
+}
+
+// With the grasp-time shift free (the online NLP's variable): its column of every row (the Target's
+// pose at the via points, the pre-grasp and grasp rows, the tracking law through the grasp frame's
+// motion), at both spin signs, with per-point and aggregated distance rows.
+TEST(ApproachGraspShiftTest, ExactDerivativesMatchCentralDifferences) {
+  for (const double spin : {4.0, -3.0}) {
+    for (const double aggregation : {0.0, ApproachOptions().distance_aggregation}) {
+      ApproachOptions options;
+      options.distance_aggregation = aggregation;
+      options.free_grasp_shift = true;
+      options.grasp_shift_lower = -2.0;
+      options.grasp_shift_upper = 5.0;
+      ApproachProblem problem(Reference(), GraspTask::FromDegrees(40, 15, 30, spin), options);
+      ASSERT_EQ(problem.num_variables(), problem.num_spline_parameters() + 1);
+      Eigen::VectorXd x = TestPoint(problem, 5, true);
+      x(x.size() - 1) = 1.3;
+      SCOPED_TRACE("spin " + std::to_string(spin) + ", aggregation " + std::to_string(aggregation));
+      ExpectDerivativesMatchCentralDifferences(problem, x);
+      NlpEvaluation e;
+      ASSERT_TRUE(problem.Evaluate(x, true, &e));
+      // The shift moves the Target, so the rows that read it must see it (a zero column would pass
+      // the difference check for a shift that is never read).
+      int moving = 0;
+      for (int i = 0; i < problem.num_constraints(); ++i)
+        if (std::abs(e.jac_g(i, x.size() - 1)) > 1e-6) ++moving;
+      EXPECT_GT(moving, 10);
+      EXPECT_EQ(e.grad_f(x.size() - 1), 0.0) << "Gamma_energy does not depend on when the manoeuvre starts";
+    }
+  }
+}
+
+// An independent route to the shifted rows: the problem with the shift s at x equals, row by row, the
+// problem without a shift variable whose task is the Target's orientation s later (the flat spin is
+// time-invariant), and TargetMotionAt is that motion.
+TEST(ApproachGraspShiftTest, AShiftIsTheTaskOfTheTargetThatMuchLater) {
+  const GraspTask task = GraspTask::FromDegrees(45, 20, 10, -3);
+  ApproachOptions shifted_options;
+  shifted_options.free_grasp_shift = true;
+  shifted_options.grasp_shift_lower = 0.0;
+  shifted_options.grasp_shift_upper = 10.0;
+  ApproachProblem shifted(Reference(), task, shifted_options);
+  const double s = 4.2;
+  const TargetMotion motion = MakeTargetMotion(Reference(), task);
+  GraspTask later;
+  later.phi = CardanAnglesOf(Reference().target, motion.Orientation(Reference().phases.GraspTime() + s));
+  later.spin_rate = task.spin_rate;
+  ApproachProblem fixed(Reference(), later);
+  const Eigen::VectorXd p = TestPoint(fixed, 6, true);
+  Eigen::VectorXd x(shifted.num_variables());
+  x << p, s;
+  EXPECT_DOUBLE_EQ(shifted.GraspShiftOf(x), s);
+  NlpEvaluation a, b;
+  ASSERT_TRUE(fixed.Evaluate(p, false, &a));
+  ASSERT_TRUE(shifted.Evaluate(x, false, &b));
+  ASSERT_EQ(a.g.size(), b.g.size());
+  for (int i = 0; i < a.g.size(); ++i)
+    EXPECT_NEAR(a.g(i), b.g(i), 1e-7 * (1.0 + std::abs(a.g(i)))) << fixed.ConstraintName(i);
+  EXPECT_NEAR(a.f, b.f, 1e-9 * (1.0 + std::abs(a.f)));
+  const TargetMotion at = shifted.TargetMotionAt(x);
+  for (const double t : {0.0, 6.0, 12.5})
+    EXPECT_LT((at.GraspFramePose(t).p - fixed.target_motion().GraspFramePose(t).p).norm(), 1e-9) << t;
+  // Out of bounds and combined with a free mating point: refused by name.
+  ApproachOptions bad = shifted_options;
+  bad.grasp_shift_lower = 3.0;
+  bad.grasp_shift_upper = 1.0;
+  EXPECT_THROW(ApproachProblem(Reference(), task, bad), std::invalid_argument);
+  bad = shifted_options;
+  bad.free_mating_point = true;
+  EXPECT_THROW(ApproachProblem(Reference(), task, bad), std::invalid_argument);
 }
 
 INSTANTIATE_TEST_SUITE_P(Points, ApproachGradientTest,

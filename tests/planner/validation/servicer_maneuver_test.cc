@@ -1,7 +1,8 @@
 // Phase 0, the Servicer manoeuvre: its profiles, its kinematic figures against a hand computation, the
 // dense check catching a path that crosses an obstacle only between its ends (so the end poses alone
 // would pass), the NLP's rows seeing the same crossing, and the sampling bound (no sampled distance
-// below margin + v dt / 2) holding against a much finer re-sampling.
+// below margin + v dt / 2) holding against a much finer re-sampling; the wait before an online
+// plan's approach.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -195,6 +196,54 @@ TEST(ServicerManeuverCheckTest, BoxAndPeakSpeedJustPastAndJustInside) {
   Scenario t = s;
   t.servicer_maneuver.max_speed = (1.0 + 1e-8) * peak;
   EXPECT_TRUE(CheckServicerManeuver(t, target, mp).ok);
+}
+
+// The wait before an online plan's approach (CheckWaitAtStart): the Servicer at rest at its start
+// point, the arm at theta_in, while the Target turns. Over a whole turn at 4 deg/s some of the
+// protocol's keys bring a panel into the arm (docs/spin-sign.md) and some do not; no wait is no check.
+// Each failure is confirmed by a distance computed apart from the check's precomputed frames: the
+// arm posed by forward kinematics at the start point, the Target at the reported instant.
+TEST(WaitAtStart, AWholeTurnAtThetaInCollidesAtSomeKeysAndIsConfirmedApart) {
+  const Scenario& s = Reference();
+  const Vector2d op = s.servicer_maneuver.observation_point;
+  const CollisionWorld world(s);
+  MultibodyData<double> data(s.robot);
+  ForwardKinematics(s.robot, data, Posed(Matrix3d::Identity(), PositionOfMatingPoint(op)), s.theta_in);
+  int colliding = 0, clear = 0;
+  for (const double phi1 : {30.0, 45.0, 60.0})
+    for (const double phi3 : {0.0, 45.0}) {
+      const TargetMotion target = MakeTargetMotion(s, GraspTask::FromDegrees(phi1, 0, phi3, 4));
+      EXPECT_FALSE(CheckWaitAtStart(s, target, op, 0.0).planned);
+      EXPECT_TRUE(CheckWaitAtStart(s, target, op, 0.0).ok);
+      const ServicerManeuverCheck check = CheckWaitAtStart(s, target, op, 90.0);
+      ASSERT_TRUE(check.planned);
+      EXPECT_GE(check.samples, 2);
+      if (check.ok) {
+        ++clear;
+        continue;
+      }
+      ++colliding;
+      ASSERT_FALSE(check.violations.empty());
+      EXPECT_NE(check.violations[0].find("wait before the approach"), std::string::npos) << check.violations[0];
+      // The least pair at the reported instant, by the collision world directly.
+      const Posed X_OT = target.BodyPose(check.least_time);
+      double least = INFINITY;
+      for (int a = 0; a < static_cast<int>(s.collision_bodies.size()); ++a) {
+        const CollisionBody& ra = s.collision_bodies[a];
+        if (ra.on_target) continue;
+        for (int b = 0; b < static_cast<int>(s.collision_bodies.size()); ++b) {
+          const CollisionBody& tb = s.collision_bodies[b];
+          if (!tb.on_target) continue;
+          if (check.least_pair != "(" + ra.name + ", " + tb.name + ")") continue;
+          least = world.BodyDistance(a, data.X_O[ra.robot_body] * ra.X_BG, b, X_OT * tb.X_BG).distance;
+        }
+      }
+      ASSERT_TRUE(std::isfinite(least)) << check.least_pair;
+      EXPECT_LT(least, 0.05) << check.least_pair << " at t=" << check.least_time;  // at or inside any pair's margin
+      EXPECT_LT(check.least_margin, 0.0);
+    }
+  EXPECT_GT(colliding, 0) << "no key's turn reached the arm: the check would have nothing to catch";
+  EXPECT_GT(clear, 0);
 }
 
 }  // namespace
