@@ -1,4 +1,4 @@
 # User-facing executables: the `spingrasp` CLI, the planning daemon and its clients.
-foreach(dir cli common daemon client)
+foreach(dir common client cli daemon)
   add_subdirectory(${dir})
 endforeach()

@@ -2,6 +2,7 @@
 //   simulate  re-simulate a manoeuvre from its parameters, validate it, write a trajectory file
 //   solve     one start of the global search (seeded), write its trajectory file
 //   search    the global search of one grid point (N starts, --jobs processes), JSON out
+//   view      a trajectory file -> its 3D replay, one self-contained HTML file (replay_page.h)
 // Exit codes: 0 success (for solve: a feasible manoeuvre), 1 ran but found nothing feasible,
 // 2 bad arguments or input files, 3 internal error.
 #include <unistd.h>
@@ -20,6 +21,7 @@
 #include "runtime/choice_option.h"
 #include "runtime/cli_main.h"
 #include "services/cli/parallel_search.h"
+#include "services/client/replay_page.h"
 #include "services/common/output_file.h"
 
 namespace spingrasp {
@@ -115,6 +117,13 @@ int Run(int argc, char** argv) {
       ->check(runtime::ParsedBy([](const std::string& text) { StallRuleFromText(text); }, "off or W,REDUCTION,INFEASIBILITY"))
       ->capture_default_str();
 
+  // view
+  CLI::App* view = app.add_subcommand("view", "a trajectory file -> its 3D replay in the browser (one HTML file, offline)");
+  std::string trajectory_path;
+  view->add_option("trajectory", trajectory_path, "trajectory CSV (spingrasp simulate|solve --out, spingrasp-plan --csv)")
+      ->required();
+  view->add_option("--out,-o", out_path, "HTML file to write")->required();
+
   if (const std::optional<int> code = runtime::ParseCommandLine(app, argc, argv)) return *code;
   // Before any work: a search of hours must not end in "cannot write".
   if (!out_path.empty()) services::CheckOutputFile(out_path, "--out");
@@ -125,6 +134,18 @@ int Run(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "spingrasp: " << e.what() << "\n";
     return kExitBadInput;
+  }
+
+  if (*view) {
+    try {
+      const services::ReplayTrajectory trajectory = services::ReadReplayTrajectory(trajectory_path, scenario);
+      services::WriteReplayPage(out_path, scenario, trajectory);
+      std::cerr << "wrote the replay of " << trajectory.samples.size() << " samples to " << out_path << "\n";
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "spingrasp view: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    return 0;
   }
 
   if (*sim) {

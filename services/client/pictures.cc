@@ -13,106 +13,16 @@
 #include <stdexcept>
 
 #include "services/client/svg_plot.h"
+#include "services/common/csv_table.h"
 
 namespace spingrasp::services {
 
 namespace {
 
-std::string Where(const std::string& name, int line) { return name + ":" + std::to_string(line) + ": "; }
-
 std::string Short(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
-}
-
-// Splits one CSV line; fields in double quotes may hold commas and "" for a quote.
-std::vector<std::string> SplitCsv(const std::string& line, const std::string& name, int line_no) {
-  std::vector<std::string> out(1);
-  bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        out.back() += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        out.back() += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.emplace_back();
-    } else if (c != '\r') {
-      out.back() += c;
-    }
-  }
-  if (quoted) throw std::invalid_argument(Where(name, line_no) + "unterminated quoted field");
-  return out;
-}
-
-double ParseNumber(const std::string& field, const std::string& column, const std::string& name, int line_no) {
-  const char* begin = field.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(begin, &end);
-  while (end && (*end == ' ' || *end == '\t')) ++end;
-  if (field.empty() || end == begin || *end != '\0' || !std::isfinite(v)) {
-    throw std::invalid_argument(Where(name, line_no) + "column " + column + " is '" + field +
-                                "', not a finite number");
-  }
-  return v;
-}
-
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::pair<int, std::vector<std::string>>> rows;  // (line number, fields)
-  std::vector<std::string> comments;                           // without the leading '#'
-  int header_line = 0;
-};
-
-// Comment lines (#) anywhere, then a header, then rows of its width; blank lines skipped.
-Table ReadTable(std::istream& in, const std::string& name) {
-  Table t;
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    if (line[0] == '#') {
-      t.comments.push_back(line.substr(1));
-      continue;
-    }
-    std::vector<std::string> fields = SplitCsv(line, name, line_no);
-    if (t.header.empty()) {
-      t.header = std::move(fields);
-      t.header_line = line_no;
-      continue;
-    }
-    if (fields.size() != t.header.size()) {
-      throw std::invalid_argument(Where(name, line_no) + std::to_string(fields.size()) + " fields, the header (line " +
-                                  std::to_string(t.header_line) + ") has " + std::to_string(t.header.size()));
-    }
-    t.rows.emplace_back(line_no, std::move(fields));
-  }
-  if (in.bad()) throw std::invalid_argument(name + ": read error");
-  if (t.header.empty()) throw std::invalid_argument(name + ": no header line (an empty file?)");
-  return t;
-}
-
-int Column(const Table& t, const std::string& column, const std::string& name) {
-  const auto it = std::find(t.header.begin(), t.header.end(), column);
-  if (it == t.header.end()) {
-    throw std::invalid_argument(Where(name, t.header_line) + "no column '" + column + "' in the header");
-  }
-  return static_cast<int>(it - t.header.begin());
-}
-
-bool HasColumn(const Table& t, const std::string& column) {
-  return std::find(t.header.begin(), t.header.end(), column) != t.header.end();
 }
 
 // The bin index of v in edges (last bin closed), or -1 outside.
@@ -195,7 +105,7 @@ std::vector<PhaseInterval> PhasesFromGraspTime(const std::vector<double>& t, dou
 }
 
 JointProfile ParseJointProfile(std::istream& in, const std::string& name, const ProfileReadOptions& options) {
-  const Table table = ReadTable(in, name);
+  const CsvTable table = ReadCsvTable(in, name);
   const bool trajectory_file = HasColumn(table, "t");
   const std::string time_column = trajectory_file ? "t" : "t_s";
   if (!trajectory_file && !HasColumn(table, "t_s")) {
@@ -295,7 +205,7 @@ std::string JointVelocityProfileSvg(const JointProfile& profile, const std::stri
 // ---- evaluation ------------------------------------------------------------------------------------
 
 std::vector<TrialRecord> ParseTrialCsv(std::istream& in, const std::string& name) {
-  const Table table = ReadTable(in, name);
+  const CsvTable table = ReadCsvTable(in, name);
   const int c_trial = Column(table, "trial", name), c_phi1 = Column(table, "phi1_deg", name),
             c_phi2 = Column(table, "phi2_deg", name), c_phi3 = Column(table, "phi3_deg", name),
             c_spin = Column(table, "spin_deg_s", name), c_mode = Column(table, "mode", name),

@@ -3,3 +3,5 @@
 spingrasp_library(plan_service
   SOURCES plan_service.cc plan_client.cc
   DEPS spingrasp::protocol spingrasp::lookup spingrasp::proto spingrasp::storage spingrasp::model spingrasp::runtime)
+# spingrasp::csv_table: the reader of the CSV files the clients read back (trajectory files, trials).
+spingrasp_library(csv_table SOURCES csv_table.cc)
