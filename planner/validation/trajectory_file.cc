@@ -1,6 +1,7 @@
 // CSV writer for manoeuvre trajectories.
 #include "planner/validation/trajectory_file.h"
 
+#include <algorithm>
 #include <iomanip>
 #include <sstream>
 
@@ -21,7 +22,18 @@ void WriteTrajectoryCsv(std::ostream& out, const Scenario& scenario, const Maneu
   const int n = scenario.robot.num_joints();
   out << "# spingrasp trajectory v1; units: s, m, rad, rad/s, N m; quaternions w,x,y,z; frame O\n";
   out << "# scenario: " << scenario.name << " (" << scenario.content_hash << ")\n";
-  if (!comment.empty()) out << "# " << comment << "\n";
+  for (std::size_t from = 0; from < comment.size();) {
+    const std::size_t end = std::min(comment.find('\n', from), comment.size());
+    out << "# " << comment.substr(from, end - from) << "\n";
+    from = end + 1;
+  }
+  const ServicerManeuverCheck& phase0 = trajectory.servicer_maneuver;
+  if (phase0.planned) {
+    const Vector2d& op = scenario.servicer_maneuver.observation_point;
+    out << "# servicer manoeuvre: from the Observation Point (" << op.x() << ", " << op.y() << ") to the mating point ("
+        << phase0.mating_point.x() << ", " << phase0.mating_point.y() << ") m (x, z in O) over "
+        << scenario.servicer_maneuver.duration << " s ending at t0; not sampled here\n";
+  }
   out << TrajectoryCsvHeader(n) << "\n" << std::setprecision(12);
   // A stabilisation row's pair is one of the held Target's (StabilisationTrajectory::pairs, named "a/b"),
   // not of Scenario::pairs: its stabilisation sample is the next one after the grasp instant, which is

@@ -10,7 +10,8 @@ namespace spingrasp {
 
 /// The header line (column names), without a trailing newline.
 std::string TrajectoryCsvHeader(int num_joints);
-/// Writes "# key: value" comment lines, the header and every sample.
+/// Writes "# key: value" comment lines (the format and scenario, each line of `comment`, the Servicer
+/// manoeuvre where one was planned), the header and every sample.
 void WriteTrajectoryCsv(std::ostream& out, const Scenario& scenario, const ManeuverTrajectory& trajectory,
                         const std::string& comment);
 

@@ -35,7 +35,7 @@ spingrasp_library(replay SOURCES replay_page.cc ${replay_assets_cc}
 target_compile_definitions(spingrasp_replay PRIVATE SPINGRASP_THREE_JS_DEFAULT="${SPINGRASP_THREE_JS}")
 
 add_executable(spingrasp-plan plan_main.cc)
-target_link_libraries(spingrasp-plan PRIVATE spingrasp::plan_service spingrasp::pictures CLI11::CLI11)
+target_link_libraries(spingrasp-plan PRIVATE spingrasp::plan_service spingrasp::pictures spingrasp::replay CLI11::CLI11)
 add_executable(spingrasp-evaluate evaluate_main.cc)
 target_link_libraries(spingrasp-evaluate PRIVATE spingrasp::evaluation spingrasp::plan_service spingrasp::pictures
                       CLI11::CLI11)

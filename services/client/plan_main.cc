@@ -1,7 +1,8 @@
 // spingrasp-plan: sends one PlanRequest to spingrasp-daemon over DDS, waits for the reply, prints it,
 // optionally re-checks the plan by the independent route (planner/validation/independent_check.h: its
-// own re-simulation, distances and checks, not the validator that accepted the plan), writes the joint trajectory as CSV and its
-// joint-velocity profile over the phases as SVG (--svg).
+// own re-simulation, distances and checks, not the validator that accepted the plan), writes the whole
+// manoeuvre re-simulated here as a trajectory file (--csv, docs/trajectory-format.md), its 3D replay
+// (--view, replay_page.h) and its joint-velocity profile over the phases as SVG (--svg).
 // Exit codes: 0 a success reply (and, with --recheck, the re-check passed), 1 any other reply or a
 // failed re-check, 2 bad arguments, 3 internal error, 4 no reply before --timeout.
 #include <unistd.h>
@@ -10,12 +11,15 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include <CLI/CLI.hpp>
 
 #include "protocol/plan_codec.h"
 #include "runtime/cli_main.h"
 #include "services/client/pictures.h"
+#include "services/client/replay_page.h"
+#include "planner/validation/trajectory_file.h"
 #include "services/common/plan_client.h"
 #include "services/common/plan_service.h"
 #include "storage/database_exit.h"
@@ -88,7 +92,7 @@ int Run(int argc, char** argv) {
       "that needs the scenario (--db or --scenario). The request is re-sent every --resend s until its\n"
       "reply arrives (the daemon plans a repeated request id once)."};
   std::string table, client_id = "plan-" + std::to_string(getpid()), request_id, mode = "paper";
-  std::string db_path, scenario_path, csv_path, svg_path;
+  std::string db_path, scenario_path, csv_path, svg_path, view_path;
   int domain = 0;
   std::vector<double> phi, quaternion, omega;
   double spin = 0.0, window = 100.0, budget = 10.0, deadline = 0.0, timeout = 0.0, resend = 2.0;
@@ -124,24 +128,34 @@ int Run(int argc, char** argv) {
   app.add_flag("--recheck", recheck,
                "re-check a returned plan here by the independent route (de Boor splines, second-order base dynamics, "
                "RK4, support-function distances, every check of the validator); it must pass (needs --db or --scenario)");
-  app.add_option("--csv", csv_path, "write the returned joint trajectory here (t_s, theta_1..7, theta_dot_1..7)");
+  app.add_option("--csv", csv_path,
+                 "write the returned manoeuvre here as a trajectory file (docs/trajectory-format.md: phases, the "
+                 "Servicer's pose, joints, tool and grasp frames, distances; re-simulated from the reply's parameters, "
+                 "t from the start of the approach; needs --db or --scenario)");
+  app.add_option("--view", view_path,
+                 "write the returned manoeuvre's 3D replay here (one HTML file for any browser, offline; as "
+                 "`spingrasp view` of the --csv file; needs --db or --scenario)");
   app.add_option("--svg", svg_path,
                  "write the plan's joint-velocity profile here (SVG, as the paper's Fig. 3: theta_dot vs time, phases "
                  "marked; tracking = the scenario's t_f2 before the grasp, from --db/--scenario, else 2.5 s)");
   if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
   if (!csv_path.empty()) CheckOutputFile(csv_path, "--csv");
   if (!svg_path.empty()) CheckOutputFile(svg_path, "--svg");
-  if (phi.empty() && quaternion.empty()) throw std::invalid_argument("give the state: --phi (+ --spin) or --quaternion + --omega");
+  if (!view_path.empty()) {
+    CheckOutputFile(view_path, "--view");
+    ReadThreeJs();  // before the request: a plan must not end in "three.js not found"
+  }
+  const bool trajectory_file = !csv_path.empty() || !view_path.empty();  if (phi.empty() && quaternion.empty()) throw std::invalid_argument("give the state: --phi (+ --spin) or --quaternion + --omega");
   if (!quaternion.empty() && omega.size() != 3) throw std::invalid_argument("--quaternion needs --omega");
   if (request_id.empty()) request_id = "r" + std::to_string(static_cast<long long>(UnixNow() * 1000));
   if (deadline <= 0) deadline = budget + 5.0;
   if (timeout <= 0) timeout = deadline + 5.0;
 
   std::shared_ptr<const Scenario> scenario;
-  if (key_at_grasp || recheck || !svg_path.empty()) {
+  if (key_at_grasp || recheck || trajectory_file || !svg_path.empty()) {
     scenario = ScenarioFor(db_path, scenario_path, table);
-    if (!scenario && (key_at_grasp || recheck)) {
-      throw std::invalid_argument("--key-at-grasp and --recheck need --db or --scenario");
+    if (!scenario && (key_at_grasp || recheck || trajectory_file)) {
+      throw std::invalid_argument("--key-at-grasp, --recheck, --csv and --view need --db or --scenario");
     }
   }
   dds::Owned<spingrasp_msg_PlanRequest> request;
@@ -181,12 +195,28 @@ int Run(int argc, char** argv) {
     std::cout << check.BriefReport() << "\n";
     if (!check.feasible) rc = kExitNotSuccess;
   }
-  if (!csv_path.empty() && reply->get().trajectory._length == 0) {
-    std::cerr << "spingrasp-plan: no trajectory in a " << dds::ToString(reply->get().status) << " reply; " << csv_path
-              << " not written\n";
-  } else if (!csv_path.empty()) {
-    WriteFileAtomically(csv_path, JointTrajectoryCsv(reply->get()));
-    std::cerr << "wrote " << reply->get().trajectory._length << " samples to " << csv_path << "\n";
+  if (trajectory_file && reply->get().status != spingrasp_msg_PLAN_SUCCESS) {
+    std::cerr << "spingrasp-plan: no manoeuvre in a " << dds::ToString(reply->get().status) << " reply; "
+              << (csv_path.empty() ? view_path : csv_path) << " not written\n";
+  } else if (trajectory_file) {
+    if (!state) state = std::make_unique<OnlineRequest>(ToOnlineRequest(request.get(), scenario->target));
+    const ManeuverTrajectory trajectory = TrajectoryOfReply(*scenario, *state, reply->get());
+    const double epoch_offset = reply->get().grasp_time_s - scenario->phases.GraspTime();
+    std::ostringstream csv;
+    WriteTrajectoryCsv(csv, *scenario, trajectory,
+                       "plan " + client_id + "/" + request_id + " (table " + table + "): t = 0 is " +
+                           std::to_string(epoch_offset) + " s after the request's epoch\n" +
+                           TaskAt(scenario->target, state->Motion(scenario->target), reply->get().grasp_time_s).ToString());
+    if (!csv_path.empty()) {
+      WriteFileAtomically(csv_path, csv.str());
+      std::cerr << "wrote " << trajectory.samples.size() << " samples to " << csv_path << "\n";
+    }
+    if (!view_path.empty()) {
+      std::istringstream text(csv.str());
+      const std::string source = csv_path.empty() ? "plan " + client_id + "/" + request_id : csv_path;
+      WriteReplayPage(view_path, *scenario, ParseReplayTrajectory(text, source, *scenario));
+      std::cerr << "wrote the replay to " << view_path << "\n";
+    }
   }
   if (!svg_path.empty() && reply->get().trajectory._length == 0) {
     std::cerr << "spingrasp-plan: no trajectory in a " << dds::ToString(reply->get().status) << " reply; " << svg_path

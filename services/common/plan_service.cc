@@ -109,6 +109,25 @@ ManeuverParameters ParametersOfReply(const Scenario& scenario, const OnlineReque
   return params;
 }
 
+double MaxJointDifference(const spingrasp_msg_PlanReply& reply, double offset,
+                          const std::vector<std::pair<double, Eigen::VectorXd>>& ours, int* compared) {
+  double worst = 0.0;
+  *compared = 0;
+  for (uint32_t i = 0; i < reply.trajectory._length; ++i) {
+    const spingrasp_msg_JointSample& r = reply.trajectory._buffer[i];
+    const double t = r.t_s - offset;
+    auto it = std::min_element(ours.begin(), ours.end(), [&](const auto& a, const auto& b) {
+      return std::abs(a.first - t) < std::abs(b.first - t);
+    });
+    if (it == ours.end() || std::abs(it->first - t) > 1e-6) continue;
+    for (int j = 0; j < it->second.size() && j < spingrasp_msg_NUM_JOINTS; ++j) {
+      worst = std::max(worst, std::abs(it->second(j) - r.theta_rad[j]));
+    }
+    ++*compared;
+  }
+  return worst;
+}
+
 Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const spingrasp_msg_PlanReply& reply,
                      const IndependentCheckOptions& options) {
   const ManeuverParameters params = ParametersOfReply(scenario, state, reply);
@@ -118,22 +137,27 @@ Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const
   out.report = IndependentCheck(scenario, params, recording);
   out.feasible = out.report.feasible;
   // The reply's samples against ours: the same time (since the epoch) must give the same joints.
-  const std::vector<std::pair<double, Eigen::VectorXd>>& ours = out.report.joints;
-  const double offset = reply.grasp_time_s - scenario.phases.GraspTime();
-  for (uint32_t i = 0; i < reply.trajectory._length; ++i) {
-    const spingrasp_msg_JointSample& r = reply.trajectory._buffer[i];
-    const double t = r.t_s - offset;
-    auto it = std::min_element(ours.begin(), ours.end(), [&](const auto& a, const auto& b) {
-      return std::abs(a.first - t) < std::abs(b.first - t);
-    });
-    if (it == ours.end() || std::abs(it->first - t) > 1e-6) continue;
-    for (int j = 0; j < it->second.size() && j < spingrasp_msg_NUM_JOINTS; ++j) {
-      out.max_joint_error_rad = std::max(out.max_joint_error_rad, std::abs(it->second(j) - r.theta_rad[j]));
-    }
-    ++out.samples_compared;
-  }
+  out.max_joint_error_rad = MaxJointDifference(reply, reply.grasp_time_s - scenario.phases.GraspTime(),
+                                               out.report.joints, &out.samples_compared);
   out.report.joints.clear();  // compared; not kept with the report
   return out;
+}
+
+ManeuverTrajectory TrajectoryOfReply(const Scenario& scenario, const OnlineRequest& state,
+                                     const spingrasp_msg_PlanReply& reply) {
+  ManeuverTrajectory trajectory = SimulateManeuver(scenario, ParametersOfReply(scenario, state, reply));
+  std::vector<std::pair<double, Eigen::VectorXd>> ours;
+  for (const ManeuverSample& s : trajectory.samples) ours.emplace_back(s.t, s.q);
+  int compared = 0;
+  const double difference =
+      MaxJointDifference(reply, reply.grasp_time_s - scenario.phases.GraspTime(), ours, &compared);
+  if (compared == 0 || difference > 1e-6) {
+    throw std::invalid_argument("the plan re-simulated in scenario '" + scenario.name + "' (" + scenario.source_path +
+                                ") differs from the reply's joint samples by " + std::to_string(difference) +
+                                " rad over " + std::to_string(compared) +
+                                " samples: give the table's scenario (--db, or its --scenario)");
+  }
+  return trajectory;
 }
 
 }  // namespace spingrasp::services

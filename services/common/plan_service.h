@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "planner/lookup/online_planner.h"
@@ -66,9 +67,23 @@ struct Recheck {
 // success or its p1 has the wrong length.
 ManeuverParameters ParametersOfReply(const Scenario& scenario, const OnlineRequest& state,
                                      const spingrasp_msg_PlanReply& reply);
+// The largest |reply theta - ours| over the reply's samples whose time (since the epoch, less
+// `offset`) a sample of `ours` (time, theta) has within 1e-6 s; `compared` counts those samples.
+double MaxJointDifference(const spingrasp_msg_PlanReply& reply, double offset,
+                          const std::vector<std::pair<double, Eigen::VectorXd>>& ours, int* compared);
 // Throws std::invalid_argument as ParametersOfReply does.
 Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const spingrasp_msg_PlanReply& reply,
                      const IndependentCheckOptions& options = IndependentCheckOptions());
+
+// ---- the returned manoeuvre as a trajectory file ---------------------------------------------------
+
+// The reply's manoeuvre (ParametersOfReply) re-simulated by the dense route, as `spingrasp simulate`
+// does, for its trajectory file and replay (times from the start of the approach, the reply's own
+// are since the request's epoch). Throws std::invalid_argument as ParametersOfReply does, and when
+// the re-simulation's joint angles differ from the reply's samples by more than 1e-6 rad (the
+// scenario given is not the one the plan was made in).
+ManeuverTrajectory TrajectoryOfReply(const Scenario& scenario, const OnlineRequest& state,
+                                     const spingrasp_msg_PlanReply& reply);
 
 // ---- misc ---------------------------------------------------------------------------------------
 

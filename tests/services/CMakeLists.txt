@@ -65,3 +65,11 @@ spingrasp_test(services_plan_end_to_end_test
   TIMEOUT 600 PROCESSORS 2 LABELS integration dds)
 target_include_directories(services_plan_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_plan_end_to_end_test spingrasp-daemon spingrasp-plan spingrasp-evaluate)
+# The 3D replay pages: `spingrasp view` of a solved manoeuvre loaded in Debian's headless chromium
+# (software WebGL), the page's state held against the trajectory file; bad input refused (no DDS).
+spingrasp_test(services_replay_test
+  SOURCES replay_test.cc
+  DEPS nlohmann_json::nlohmann_json
+  TIMEOUT 300 LABELS integration)
+target_include_directories(services_replay_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(services_replay_test spingrasp)

@@ -35,12 +35,11 @@ inline std::string Slurp(const std::string& path) {
   return s.str();
 }
 
-/// Runs bin/<argv[0]> with argv[1..] in `cwd` (default: the source tree, so the executables find
-/// their default scenario); stdin is /dev/null.
-inline CommandResult RunCommand(const std::vector<std::string>& argv, const std::string& cwd = "") {
+/// Runs the program `exe` with argv[1..] (argv[0] is replaced by exe) in `cwd` (default: the source
+/// tree); stdin is /dev/null.
+inline CommandResult RunProgram(const std::string& exe, const std::vector<std::string>& argv, const std::string& cwd = "") {
   const std::string base = "/tmp/spingrasp-cmd-" + std::to_string(getpid());
   const std::string out_path = base + ".out", err_path = base + ".err";
-  const std::string exe = BinPath(argv.at(0));
   const std::string dir = cwd.empty() ? SourcePath("") : cwd;
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed");
@@ -70,6 +69,12 @@ inline CommandResult RunCommand(const std::vector<std::string>& argv, const std:
   unlink(out_path.c_str());
   unlink(err_path.c_str());
   return r;
+}
+
+/// Runs bin/<argv[0]> with argv[1..] in `cwd` (default: the source tree, so the executables find
+/// their default scenario); stdin is /dev/null.
+inline CommandResult RunCommand(const std::vector<std::string>& argv, const std::string& cwd = "") {
+  return RunProgram(BinPath(argv.at(0)), argv, cwd);
 }
 
 }  // namespace spingrasp::services::testing

@@ -103,6 +103,7 @@ inline CsvFile ReadCsv(const std::string& path) {
 // joint-acceleration tolerance, and the URDF's revolute joints' limits in chain order.
 struct ScenarioFacts {
   double approach_s = 0, tracking_s = 0, stabilisation_s = 0, d_pre = 0, joint_acceleration_limit = 0;
+  double pose_position = 0, pose_orientation_deg = 0;  // the grasp's tolerances [m], [deg]
   std::vector<double> lower, upper, effort, velocity;  // per joint
 };
 
@@ -135,6 +136,8 @@ inline ScenarioFacts ReadReferenceFacts(const std::string& scenario_dir) {
   f.stabilisation_s = YamlNumber(yaml, "phases", "stabilisation");
   f.d_pre = YamlNumber(yaml, "gripper", "d_pre");
   f.joint_acceleration_limit = YamlNumber(yaml, "tolerances", "joint_acceleration_limit");
+  f.pose_position = YamlNumber(yaml, "tolerances", "pose_position");
+  f.pose_orientation_deg = YamlNumber(yaml, "tolerances", "pose_orientation_deg");
   const std::string urdf = ReadText(scenario_dir + "/servicer.urdf");
   const std::regex joint("<joint[^>]*type=\"revolute\"[\\s\\S]*?<limit lower=\"([^\"]+)\" upper=\"([^\"]+)\" "
                          "effort=\"([^\"]+)\" velocity=\"([^\"]+)\"");
