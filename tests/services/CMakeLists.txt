@@ -56,12 +56,12 @@ spingrasp_test(services_cli_end_to_end_test
   TIMEOUT 300 PROCESSORS 2 LABELS integration)
 target_include_directories(services_cli_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_cli_end_to_end_test spingrasp)
-# The online paths end to end on a table of the known feasible start: spingrasp-plan --csv --svg
+# The online paths end to end on a table of the known feasible start: spingrasp-plan --csv --view --svg
 # --recheck against a real daemon (DDS loopback), spingrasp-evaluate --plots --csv in-process; the
-# outputs read by output_readers.h and the XML parser of xml_check.cc.
+# outputs read by output_readers.h, the XML parser of xml_check.cc and headless chromium.
 spingrasp_test(services_plan_end_to_end_test
   SOURCES plan_end_to_end_test.cc test_support.cc xml_check.cc
-  DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
+  DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3 nlohmann_json::nlohmann_json
   TIMEOUT 600 PROCESSORS 2 LABELS integration dds)
 target_include_directories(services_plan_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_plan_end_to_end_test spingrasp-daemon spingrasp-plan spingrasp-evaluate)

@@ -1,9 +1,10 @@
-// End-to-end tests of the online user paths on a real table: `spingrasp-plan --csv --svg --recheck`
+// End-to-end tests of the online user paths on a real table: `spingrasp-plan --csv --view --svg --recheck`
 // against a real spingrasp-daemon over Cyclone DDS on loopback (as daemon_test.cc), and
 // `spingrasp-evaluate --plots --csv` in-process. The table holds one entry, a real RunStart of the
 // known feasible start (tests/support/known_feasible_start.h), so a plan at its key must succeed. The
-// outputs are read apart from their writers: the joint CSV by output_readers.h (its columns, the
-// URDF's limits, continuous rates), the SVGs by the XML parser of xml_check.h (picture_readers.h).
+// outputs are read apart from their writers: the trajectory file by output_readers.h (its columns, the
+// URDF's limits, continuous rates), the replay page in headless chromium (replay_checks.h), the SVGs
+// by the XML parser of xml_check.h (picture_readers.h).
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -15,6 +16,7 @@
 
 #include "tests/services/output_readers.h"
 #include "tests/services/picture_readers.h"
+#include "tests/services/replay_checks.h"
 #include "tests/services/test_support.h"
 #include "tests/support/known_feasible_start.h"
 
@@ -84,16 +86,17 @@ class PlanEndToEndTest : public ::testing::Test {
   }
 };
 
-// One plan at the entry's key (paper mode, the key at the grasp time), re-checked by the client, its
-// joints written as CSV and its joint-velocity profile as SVG.
-TEST_F(PlanEndToEndTest, PlanWritesItsJointsAsCsvAndItsProfileAsSvg) {
+// One plan at the entry's key (paper mode, the key at the grasp time), re-checked by the client, the
+// manoeuvre written as a trajectory file and as its replay page, its joint-velocity profile as SVG.
+TEST_F(PlanEndToEndTest, PlanWritesItsManoeuvreItsReplayAndItsProfile) {
   const std::string csv_path = shared->dir + "/plan.csv", svg_path = shared->dir + "/plan.svg";
+  const std::string view_path = shared->dir + "/plan.html";
   Process plan({Executable("spingrasp-plan"), "--table", kTable, "--domain", std::to_string(shared->domain), "--db",
                 shared->db, "--client-id", "user-paths", "--request-id", "plan-1", "--phi",
                 Number(known::kKnownFeasiblePhiDeg[0]), Number(known::kKnownFeasiblePhiDeg[1]),
                 Number(known::kKnownFeasiblePhiDeg[2]), "--spin", Number(known::kKnownFeasibleSpinDegS),
                 "--key-at-grasp", "--budget", "30", "--deadline", "240", "--timeout", "300", "--recheck", "--csv",
-                csv_path, "--svg", svg_path},
+                csv_path, "--svg", svg_path, "--view", view_path},
                shared->dir + "/plan.out", shared->dir + "/plan.err");
   const int code = plan.Wait(seconds(330));
   const std::string out = plan.Stdout();
@@ -101,61 +104,40 @@ TEST_F(PlanEndToEndTest, PlanWritesItsJointsAsCsvAndItsProfileAsSvg) {
   EXPECT_NE(out.find("status: success"), std::string::npos) << out;
   EXPECT_NE(plan.Stderr().find("wrote "), std::string::npos) << plan.Stderr();
   // The sample count and the grasp time as the client printed them.
-  const std::size_t at = out.find("trajectory: ");
+  const std::size_t at = out.find("trajectory: "), grasp_at = out.find("grasp time: ");
   ASSERT_NE(at, std::string::npos) << out;
+  ASSERT_NE(grasp_at, std::string::npos) << out;
   const std::size_t printed_samples = std::stoul(out.substr(at + 12));
+  const double grasp_time = std::stod(out.substr(grasp_at + 12));
   ASSERT_GT(printed_samples, 2u);
 
+  // The whole manoeuvre as docs/trajectory-format.md says, with its three phases.
+  const TrajectoryCheck check = CheckTrajectoryFile(csv_path, shared->facts, 100.0);
+  EXPECT_TRUE(check.problems.empty()) << csv_path << ":" << Join(check.problems);
+  for (int p = 0; p < 3; ++p) EXPECT_GT(check.phase_rows[p], 0) << "no row in phase " << p + 1;
+  EXPECT_NEAR(check.duration, shared->facts.approach_s + shared->facts.tracking_s + shared->facts.stabilisation_s, 1e-9);
+  // Its times from the start of the approach; where that is in the request's epoch, in a comment.
   const CsvFile csv = ReadCsv(csv_path);
-  std::vector<std::string> columns = {"t_s"};
-  for (const char* stem : {"theta_", "theta_dot_"}) {
-    for (int j = 1; j <= 7; ++j) columns.push_back(stem + std::to_string(j));
-  }
-  EXPECT_EQ(csv.header, columns);
-  EXPECT_EQ(csv.rows.size(), printed_samples);
-  double grasp_time = NAN;
-  bool has_client = false, has_request = false, has_status = false;
+  double offset = NAN;
+  const std::string said = "plan user-paths/plan-1 (table user-paths): t = 0 is ";
   for (const std::string& c : csv.comments) {
-    has_client = has_client || c == "client_id: user-paths";
-    has_request = has_request || c == "request_id: plan-1";
-    has_status = has_status || c == "status: success";
-    if (c.rfind("grasp_time_s: ", 0) == 0) grasp_time = std::stod(c.substr(14));
+    if (c.rfind(said, 0) == 0) offset = std::stod(c.substr(said.size()));
   }
-  EXPECT_TRUE(has_client && has_request && has_status) << "comments lack the reply's ids or status";
-  const std::vector<double> t = csv.Numbers("t_s");
-  ASSERT_FALSE(t.empty());
-  ASSERT_TRUE(std::isfinite(grasp_time)) << "no '# grasp_time_s:' comment";
-  // Times since the request's epoch: the plan reaches the grasp inside its window, which ends after it.
-  EXPECT_GE(t.front(), 0.0);
-  EXPECT_GT(grasp_time, t.front());
-  EXPECT_LT(grasp_time, t.back());
-  EXPECT_NEAR(t.back() - grasp_time, shared->facts.stabilisation_s, 0.02) << "the plan's stabilisation";
-  EXPECT_NEAR(grasp_time - t.front(), shared->facts.approach_s + shared->facts.tracking_s, 0.02);
-  for (std::size_t i = 1; i < t.size(); ++i) {
-    ASSERT_GT(t[i], t[i - 1]) << "time does not increase at row " << i + 1;
-  }
-  for (int j = 0; j < 7; ++j) {
-    const std::vector<double> theta = csv.Numbers("theta_" + std::to_string(j + 1));
-    const std::vector<double> rate = csv.Numbers("theta_dot_" + std::to_string(j + 1));
-    for (std::size_t i = 0; i < t.size(); ++i) {
-      ASSERT_GE(theta[i], shared->facts.lower[j]) << "joint " << j + 1 << " row " << i + 1;
-      ASSERT_LE(theta[i], shared->facts.upper[j]) << "joint " << j + 1 << " row " << i + 1;
-      ASSERT_LE(std::abs(rate[i]), shared->facts.velocity[j]) << "joint " << j + 1 << " row " << i + 1;
-      if (i > 0) {
-        ASSERT_LE(std::abs(rate[i] - rate[i - 1]), shared->facts.joint_acceleration_limit * (t[i] - t[i - 1]) + 1e-9)
-            << "joint " << j + 1 << " rate steps at row " << i + 1;
-      }
-    }
-    // The approach starts from and the stabilisation ends at rest.
-    EXPECT_NEAR(rate.front(), 0.0, 1e-9) << "joint " << j + 1;
-    EXPECT_NEAR(rate.back(), 0.0, 1e-6) << "joint " << j + 1;
-  }
+  ASSERT_TRUE(std::isfinite(offset)) << "no '# " << said << "...' comment";
+  EXPECT_NEAR(grasp_time - offset, shared->facts.approach_s + shared->facts.tracking_s, 1e-5);
+
+  // The replay page at the grasp: the page's gripper meets the grasp frame.
+  const std::size_t row = GraspRow(csv);
+  const PageLoad load = LoadReplayPage(view_path, std::stod(csv.rows[row].at(0)), shared->dir);
+  ASSERT_TRUE(load.problem.empty()) << load.problem;
+  EXPECT_TRUE(PageAgreesWithRow(load.state, csv, row).empty()) << Join(PageAgreesWithRow(load.state, csv, row));
+  EXPECT_LE((VecOf(load.state.at("tool").at("p")) - VecOf(load.state.at("grasp").at("p"))).Norm(),
+            shared->facts.pose_position);
 
   const std::vector<std::string> problems =
-      CheckJointProfileSvg(ReadFile(svg_path), csv.rows.size(), {"approach", "tracking", "stabilisation"});
+      CheckJointProfileSvg(ReadFile(svg_path), printed_samples, {"approach", "tracking", "stabilisation"});
   EXPECT_TRUE(problems.empty()) << svg_path << ":" << Join(problems);
-  std::cout << "[ plan     ] " << csv.rows.size() << " samples from " << t.front() << " to " << t.back()
-            << " s, grasp at " << grasp_time << " s\n";
+  std::cout << "[ plan     ] " << csv.rows.size() << " samples, grasp at " << grasp_time << " s after the epoch\n";
 }
 
 // The evaluation in-process, two trials at the entry's key: the trial CSV's rows and the three
