@@ -28,7 +28,8 @@ Starts spingrasp-daemon on a table and evaluates it over DDS on loopback (the pa
   --mode M        paper, extended or both (default: $mode)
   --seed N        trial seed (default: $seed)
   --domain ID     DDS domain id 0..230 (default: random in 116..230; the tests use 1..115)
-  --out DIR       trial CSV and pictures (default: <db folder>/evaluation-<table>)
+  --out DIR       trial CSV, pictures and the replay of the first success, replay.html (default:
+                  <db folder>/evaluation-<table>)
   --bin DIR       folder with spingrasp-daemon and spingrasp-evaluate (default: \$SPINGRASP_BIN_DIR,
                   else the first of build/bin, build-*/bin that has both)
   --daemon-option OPT  one more spingrasp-daemon option (repeatable), e.g. --daemon-option
@@ -104,8 +105,10 @@ grep "table '$table'" "$daemon_log" | head -1 | sed 's/^/daemon: /'
 
 echo "evaluating table '$table' of $db: $trials trials, mode $mode, budget $budget s, DDS domain $domain"
 status=0
+rm -f "$out_dir/replay.html"  # an earlier run's: this one writes its own where a trial succeeds
 "$bin_dir/spingrasp-evaluate" --db "$db" --table "$table" --daemon --recheck --domain "$domain" \
   --trials "$trials" --seed "$seed" --mode "$mode" --budget "$budget" \
-  --csv "$out_dir/trials.csv" --plots "$out_dir" ${extra[@]+"${extra[@]}"} || status=$?
+  --csv "$out_dir/trials.csv" --plots "$out_dir" --view "$out_dir/replay.html" ${extra[@]+"${extra[@]}"} || status=$?
 echo "trials: $out_dir/trials.csv; pictures: $out_dir/*.svg; daemon log: $daemon_log"
+[[ -f "$out_dir/replay.html" ]] && echo "the first successful trial in 3D: open $out_dir/replay.html in a browser"
 exit "$status"

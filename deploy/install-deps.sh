@@ -13,6 +13,9 @@ packages=(
   liburdfdom-dev libyaml-cpp-dev nlohmann-json3-dev
   libcli11-dev libspdlog-dev libfmt-dev libgtest-dev
   iproute2 procps openssl
+  # The 3D replay pages (spingrasp view, spingrasp-plan --view): three.js, inlined into each page, and
+  # the headless browser the suite loads them in (software WebGL: no GPU needed)
+  libjs-three chromium
   # CI's fuzzing step (.ci/run, fuzz/run.sh): clang 14 and its libFuzzer and sanitizer runtimes
   # (libclang-rt-14-dev, only recommended by clang, so named here; it also holds
   # FuzzedDataProvider.h, which the suite's corpus replay uses too). The GCC build stays the default.

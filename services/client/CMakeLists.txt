@@ -31,14 +31,14 @@ file(WRITE ${replay_assets_cc}.new
   "${replay_js})spingrasp_asset\";\n  return text;\n}\n\n}  // namespace spingrasp::services\n")
 configure_file(${replay_assets_cc}.new ${replay_assets_cc} COPYONLY)
 spingrasp_library(replay SOURCES replay_page.cc ${replay_assets_cc}
-  DEPS spingrasp::csv_table spingrasp::collision spingrasp::model nlohmann_json::nlohmann_json)
+  DEPS spingrasp::csv_table spingrasp::validation spingrasp::model nlohmann_json::nlohmann_json)
 target_compile_definitions(spingrasp_replay PRIVATE SPINGRASP_THREE_JS_DEFAULT="${SPINGRASP_THREE_JS}")
 
 add_executable(spingrasp-plan plan_main.cc)
 target_link_libraries(spingrasp-plan PRIVATE spingrasp::plan_service spingrasp::pictures spingrasp::replay CLI11::CLI11)
 add_executable(spingrasp-evaluate evaluate_main.cc)
 target_link_libraries(spingrasp-evaluate PRIVATE spingrasp::evaluation spingrasp::plan_service spingrasp::pictures
-                      CLI11::CLI11)
+                      spingrasp::replay CLI11::CLI11)
 add_executable(spingrasp-plot plot_main.cc)
 target_link_libraries(spingrasp-plot PRIVATE spingrasp::pictures CLI11::CLI11)
 foreach(exe spingrasp-plan spingrasp-evaluate spingrasp-plot)

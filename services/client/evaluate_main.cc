@@ -1,6 +1,7 @@
 // spingrasp-evaluate: the paper's evaluation protocol (services/client/evaluation.h), in-process
 // (PlanOnline against the table read from the database) or against spingrasp-daemon over DDS.
-// --plots DIR writes the pictures (planning-time histogram, success by region and by spin; pictures.h).
+// --plots DIR writes the pictures (planning-time histogram, success by region and by spin; pictures.h),
+// --view FILE the 3D replay of the first trial that succeeded (replay_page.h).
 // Exit codes: 0 ran (whatever the success rate), 2 bad arguments or inputs, 3 internal error.
 #include <cmath>
 #include <unistd.h>
@@ -16,6 +17,7 @@
 #include "runtime/cli_main.h"
 #include "services/client/evaluation.h"
 #include "services/client/pictures.h"
+#include "services/client/replay_page.h"
 #include "services/common/plan_client.h"
 #include "services/common/plan_service.h"
 #include "storage/database_exit.h"
@@ -70,7 +72,7 @@ int Run(int argc, char** argv) {
       "and planning times per configuration, next to the paper's 90% and 102 s mean. In-process by default\n"
       "(one PlanOnline per trial and configuration; --rule picks the entries), or --daemon: requests to\n"
       "spingrasp-daemon over DDS (the daemon's --rule applies; planning time = request-to-reply wall time)."};
-  std::string db_path, table, csv_path, plots_dir, mode = "both", rule = "both";
+  std::string db_path, table, csv_path, plots_dir, view_path, mode = "both", rule = "both";
   int trials = 100, domain = 0, paper_neighbours = 1, extended_neighbours = 4, candidate_threads = 1;
   std::uint64_t seed = 1;
   double budget = 10.0, window = 100.0;
@@ -151,6 +153,9 @@ int Run(int argc, char** argv) {
   app.add_option("--plots", plots_dir,
                  "write planning_time_histogram.svg, success_by_region.svg (phi1 x phi2) and success_by_spin.svg into "
                  "this directory (made if missing); `spingrasp-plot evaluation` remakes them from --csv");
+  app.add_option("--view", view_path,
+                 "write the 3D replay of the first trial that succeeded here (one HTML file for any browser, "
+                 "offline; as `spingrasp view` of its trajectory file)");
   TrialRanges ranges;
   std::vector<double> phi1_range, phi2_range, phi3_range, spin_range;
   auto range_option = [&](const char* name, std::vector<double>& v, double lo, double hi, const char* unit,
@@ -170,6 +175,10 @@ int Run(int argc, char** argv) {
   // Before the trials (hours against a daemon): the outputs can be written.
   if (!csv_path.empty()) CheckOutputFile(csv_path, "--csv");
   if (!plots_dir.empty()) CheckOutputFolder(plots_dir, "--plots");
+  if (!view_path.empty()) {
+    CheckOutputFile(view_path, "--view");
+    ReadThreeJs();
+  }
   auto apply_range = [](const char* name, const std::vector<double>& v, double* lo, double* hi) {
     if (v.empty()) return true;
     if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || v[0] > v[1]) {
@@ -212,6 +221,15 @@ int Run(int argc, char** argv) {
   }
   std::vector<Summary> summaries;
   std::vector<TrialRecord> records;
+  // The replay of the first success; time_offset_s: where t = 0 of its trajectory is in its request's epoch.
+  bool viewed = view_path.empty();
+  const auto view = [&](const ManeuverTrajectory& trajectory, double time_offset_s, const std::string& trial) {
+    const std::string comment = trial + " (table " + table + "): t = 0 is " + std::to_string(time_offset_s) +
+                                " s after the request's epoch";
+    WriteReplayPage(view_path, scenario, ReplayOfManeuver(scenario, trajectory, comment, trial));
+    std::cerr << "wrote the replay of " << trial << " to " << view_path << "\n";
+    viewed = true;
+  };
   for (const std::string& m : modes) {
     for (size_t ri = 0; ri < rules.size(); ++ri) {
       const LoadedTable& t = tables[ri];
@@ -228,7 +246,9 @@ int Run(int argc, char** argv) {
           opt.quick_stabilisation_iterations = quick_stabilisation;
           opt.use_best_feasible = online_best_feasible == "on";
           opt.stabilisation_solver.linear_solver = online_solver.linear_solver;
-          o = FromResult(PlanOnline(scenario, t.entries, state, opt), t.entries);
+          const OnlinePlanResult result = PlanOnline(scenario, t.entries, state, opt);
+          o = FromResult(result, t.entries);
+          if (!viewed && o.success) view(result.trajectory, result.time_offset_s, m + " trial " + std::to_string(i));
         } else {
           dds::Owned<spingrasp_msg_PlanRequest> request;
           const std::string request_id = "s" + std::to_string(seed) + "-" + m + "-" + std::to_string(i);
@@ -266,6 +286,14 @@ int Run(int argc, char** argv) {
             if (recheck && o.success) {
               o.rechecked = true;
               o.recheck_ok = RecheckReply(scenario, state, r).feasible;
+            }
+            if (!viewed && o.success) {
+              try {
+                view(TrajectoryOfReply(scenario, state, r), r.grasp_time_s - scenario.phases.GraspTime(),
+                     m + " trial " + std::to_string(i));
+              } catch (const std::invalid_argument& e) {  // the evaluation goes on; a later success may do
+                std::cerr << "no replay of " << m << " trial " << i << ": " << e.what() << "\n";
+              }
             }
           }
         }

@@ -11,7 +11,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 
 #include <CLI/CLI.hpp>
 
@@ -19,7 +18,6 @@
 #include "runtime/cli_main.h"
 #include "services/client/pictures.h"
 #include "services/client/replay_page.h"
-#include "planner/validation/trajectory_file.h"
 #include "services/common/plan_client.h"
 #include "services/common/plan_service.h"
 #include "storage/database_exit.h"
@@ -202,19 +200,19 @@ int Run(int argc, char** argv) {
     if (!state) state = std::make_unique<OnlineRequest>(ToOnlineRequest(request.get(), scenario->target));
     const ManeuverTrajectory trajectory = TrajectoryOfReply(*scenario, *state, reply->get());
     const double epoch_offset = reply->get().grasp_time_s - scenario->phases.GraspTime();
-    std::ostringstream csv;
-    WriteTrajectoryCsv(csv, *scenario, trajectory,
-                       "plan " + client_id + "/" + request_id + " (table " + table + "): t = 0 is " +
-                           std::to_string(epoch_offset) + " s after the request's epoch\n" +
-                           TaskAt(scenario->target, state->Motion(scenario->target), reply->get().grasp_time_s).ToString());
+    std::string csv;
+    const ReplayTrajectory replay = ReplayOfManeuver(
+        *scenario, trajectory,
+        "plan " + client_id + "/" + request_id + " (table " + table + "): t = 0 is " + std::to_string(epoch_offset) +
+            " s after the request's epoch\n" +
+            TaskAt(scenario->target, state->Motion(scenario->target), reply->get().grasp_time_s).ToString(),
+        csv_path.empty() ? "plan " + client_id + "/" + request_id : csv_path, &csv);
     if (!csv_path.empty()) {
-      WriteFileAtomically(csv_path, csv.str());
+      WriteFileAtomically(csv_path, csv);
       std::cerr << "wrote " << trajectory.samples.size() << " samples to " << csv_path << "\n";
     }
     if (!view_path.empty()) {
-      std::istringstream text(csv.str());
-      const std::string source = csv_path.empty() ? "plan " + client_id + "/" + request_id : csv_path;
-      WriteReplayPage(view_path, *scenario, ParseReplayTrajectory(text, source, *scenario));
+      WriteReplayPage(view_path, *scenario, replay);
       std::cerr << "wrote the replay to " << view_path << "\n";
     }
   }

@@ -12,6 +12,7 @@
 
 #include "planner/collision/collision_world.h"
 #include "planner/dynamics/algorithms.h"
+#include "planner/validation/trajectory_file.h"
 #include "services/client/replay_assets.h"
 #include "services/common/csv_table.h"
 #include "services/common/output_file.h"
@@ -192,6 +193,14 @@ ReplayTrajectory ReadReplayTrajectory(const std::string& path, const Scenario& s
   std::ifstream f(path);
   if (!f) throw std::invalid_argument("cannot read '" + path + "'");
   return ParseReplayTrajectory(f, path, scenario);
+}
+
+ReplayTrajectory ReplayOfManeuver(const Scenario& scenario, const ManeuverTrajectory& trajectory,
+                                  const std::string& comment, const std::string& source, std::string* csv_text) {
+  std::stringstream csv;
+  WriteTrajectoryCsv(csv, scenario, trajectory, comment);
+  if (csv_text) *csv_text = csv.str();
+  return ParseReplayTrajectory(csv, source, scenario);
 }
 
 std::string ThreeJsPath() {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "planner/model/scenario.h"
+#include "planner/validation/maneuver.h"
 
 namespace spingrasp::services {
 
@@ -40,6 +41,13 @@ struct ReplayTrajectory {
 /// of its row's base pose and joint angles (more than 1e-6 m or 1e-6 rad off).
 ReplayTrajectory ParseReplayTrajectory(std::istream& in, const std::string& name, const Scenario& scenario);
 ReplayTrajectory ReadReplayTrajectory(const std::string& path, const Scenario& scenario);
+
+/// A simulated manoeuvre as its trajectory file (WriteTrajectoryCsv with `comment`, into *csv_text if
+/// given) read back by ParseReplayTrajectory under the name `source`: plans get their pages by the
+/// route a file takes.
+ReplayTrajectory ReplayOfManeuver(const Scenario& scenario, const ManeuverTrajectory& trajectory,
+                                  const std::string& comment, const std::string& source,
+                                  std::string* csv_text = nullptr);
 
 /// Where three.js is read from: $SPINGRASP_THREE_JS if set, else the build's default (Debian's
 /// libjs-three, deploy/install-deps.sh).

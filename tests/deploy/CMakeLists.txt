@@ -56,7 +56,7 @@ add_dependencies(deploy_loopback_test spingrasp-coordinator spingrasp-worker spi
 # deploy/evaluate-local.sh (2 trials over DDS), their outputs read by the tests' own readers.
 spingrasp_test(deploy_main_job_test
   SOURCES deploy_main_job_test.cc ../services/test_support.cc ../services/xml_check.cc
-  DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
+  DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3 nlohmann_json::nlohmann_json
   TIMEOUT 900 PROCESSORS 2 LABELS deploy dds)
 target_include_directories(deploy_main_job_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(deploy_main_job_test spingrasp-coordinator spingrasp-worker spingrasp-daemon spingrasp-evaluate

@@ -16,6 +16,7 @@
 
 #include "tests/services/output_readers.h"
 #include "tests/services/picture_readers.h"
+#include "tests/services/replay_checks.h"
 #include "tests/services/test_support.h"
 
 namespace spingrasp::services::testing {
@@ -143,6 +144,14 @@ TEST(DeployMainJobTest, RunLocalBuildsATableAndEvaluateLocalEvaluatesItOverDds) 
   EXPECT_NEAR(std::stod(field("key_distance")), 0.0, 1e-6);
   const std::vector<std::string> at_entry_problems = CheckEvaluationPictures(at_entry, 1, 1);
   EXPECT_TRUE(at_entry_problems.empty()) << Join(at_entry_problems);
+  // Its replay, announced for the newcomer: the page shows, and at the grasp its gripper is on the grasp frame.
+  EXPECT_NE(again.Stdout().find("open " + at_entry + "/replay.html"), std::string::npos) << again.Stdout();
+  const ScenarioFacts facts = ReadReferenceFacts(repo + "/scenarios/reference");
+  const PageLoad page = LoadReplayPage(at_entry + "/replay.html", facts.approach_s + facts.tracking_s, dir);
+  ASSERT_TRUE(page.problem.empty()) << page.problem;
+  EXPECT_TRUE(PageShowed(page.state).empty()) << Join(PageShowed(page.state));
+  EXPECT_EQ(page.state.at("phase_name"), "tracking");
+  EXPECT_LE((VecOf(page.state.at("tool").at("p")) - VecOf(page.state.at("grasp").at("p"))).Norm(), facts.pose_position);
   if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
 }
 

@@ -141,14 +141,15 @@ TEST_F(PlanEndToEndTest, PlanWritesItsManoeuvreItsReplayAndItsProfile) {
 }
 
 // The evaluation in-process, two trials at the entry's key: the trial CSV's rows and the three
-// pictures agree on the trials and their successes.
+// pictures agree on the trials and their successes; the first success's replay shows its grasp.
 TEST_F(PlanEndToEndTest, EvaluatePlotsWhatItsTrialsFileHolds) {
   const std::string plots = shared->dir + "/plots", trials_path = shared->dir + "/trials.csv";
   const std::string phi1 = Number(known::kKnownFeasiblePhiDeg[0]), phi2 = Number(known::kKnownFeasiblePhiDeg[1]);
   const std::string phi3 = Number(known::kKnownFeasiblePhiDeg[2]), spin = Number(known::kKnownFeasibleSpinDegS);
   Process evaluate({Executable("spingrasp-evaluate"), "--db", shared->db, "--table", kTable, "--trials", "2", "--seed",
                     "3", "--mode", "paper", "--rule", "best-margin", "--budget", "30", "--phi1", phi1, phi1, "--phi2",
-                    phi2, phi2, "--phi3", phi3, phi3, "--spin", spin, spin, "--csv", trials_path, "--plots", plots},
+                    phi2, phi2, "--phi3", phi3, phi3, "--spin", spin, spin, "--csv", trials_path, "--plots", plots,
+                    "--view", shared->dir + "/evaluate.html"},
                    shared->dir + "/evaluate.out", shared->dir + "/evaluate.err");
   const int code = evaluate.Wait(seconds(300));
   ASSERT_EQ(code, 0) << evaluate.Stdout() << evaluate.Stderr();
@@ -170,6 +171,15 @@ TEST_F(PlanEndToEndTest, EvaluatePlotsWhatItsTrialsFileHolds) {
   }
   const std::vector<std::string> problems = CheckEvaluationPictures(plots, 2, successes);
   EXPECT_TRUE(problems.empty()) << Join(problems);
+  // The replay of the first success (in-process: the planner's own trajectory), at its grasp.
+  EXPECT_NE(evaluate.Stderr().find("wrote the replay of paper trial 0 to " + shared->dir + "/evaluate.html"),
+            std::string::npos) << evaluate.Stderr();
+  const PageLoad page = LoadReplayPage(shared->dir + "/evaluate.html",
+                                       shared->facts.approach_s + shared->facts.tracking_s, shared->dir);
+  ASSERT_TRUE(page.problem.empty()) << page.problem;
+  EXPECT_TRUE(PageShowed(page.state).empty()) << Join(PageShowed(page.state));
+  EXPECT_LE((VecOf(page.state.at("tool").at("p")) - VecOf(page.state.at("grasp").at("p"))).Norm(),
+            shared->facts.pose_position);
   std::cout << "[ evaluate ] " << successes << " of 2 trials succeeded\n";
 }
 

@@ -118,8 +118,23 @@ inline std::size_t GraspRow(const CsvFile& csv) {
   return row;
 }
 
+/// Every sign of a page that did not show: an error, console messages, a blank canvas.
+inline std::vector<std::string> PageShowed(const nlohmann::json& state) {
+  std::vector<std::string> problems;
+  const auto expect = [&](bool ok, const std::string& what) {
+    if (!ok) problems.push_back(what);
+  };
+  expect(state.at("error").is_null(), "page error: " + state.at("error").dump());
+  expect(state.at("console").empty(), "console messages: " + state.at("console").dump());
+  // Something besides the background, on more than 1% of the canvas.
+  const double painted = state.at("painted_pixels").get<double>(), canvas = state.at("canvas_pixels").get<double>();
+  expect(canvas > 0 && painted > 0.01 * canvas, "the canvas is blank: " + std::to_string(painted) + " of " +
+                                                    std::to_string(canvas) + " pixels drawn");
+  return problems;
+}
+
 /// Every disagreement between the page's state at `row` of the trajectory file and the file: the page
-/// shows that row, without console messages, with a drawn canvas; its tool frame (the page's forward
+/// showed (PageShowed) that row; its tool frame (the page's forward
 /// kinematics) is the file's tool frame (the planner's) and its grasp frame the file's; its
 /// least-distance segment is as long as the row's distance and joins the named pair.
 inline std::vector<std::string> PageAgreesWithRow(const nlohmann::json& state, const CsvFile& csv, std::size_t row) {
@@ -127,16 +142,11 @@ inline std::vector<std::string> PageAgreesWithRow(const nlohmann::json& state, c
   const auto expect = [&](bool ok, const std::string& what) {
     if (!ok) problems.push_back(what);
   };
-  expect(state.at("error").is_null(), "page error: " + state.at("error").dump());
-  expect(state.at("console").empty(), "console messages: " + state.at("console").dump());
+  problems = PageShowed(state);
   expect(state.at("samples").get<std::size_t>() == csv.rows.size(), "the page has " + state.at("samples").dump() +
                                                                          " samples, the file " + std::to_string(csv.rows.size()));
   expect(state.at("sample").get<std::size_t>() == row, "the page shows sample " + state.at("sample").dump() +
                                                            ", not row " + std::to_string(row));
-  // Something besides the background, on more than 1% of the canvas.
-  const double painted = state.at("painted_pixels").get<double>(), canvas = state.at("canvas_pixels").get<double>();
-  expect(canvas > 0 && painted > 0.01 * canvas, "the canvas is blank: " + std::to_string(painted) + " of " +
-                                                    std::to_string(canvas) + " pixels drawn");
   const FileFrame ee = FrameOfRow(csv, row, "ee_"), grasp = FrameOfRow(csv, row, "grasp_");
   for (const auto& [name, file] : {std::pair<const char*, FileFrame>{"tool", ee}, {"grasp", grasp}}) {
     const nlohmann::json& page = state.at(name);
