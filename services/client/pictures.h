@@ -1,7 +1,7 @@
 // The pictures of issue 5 (item 6): a plan's joint-velocity profile over the three phases (as the
 // paper's Fig. 3), and an evaluation's planning-time histogram and success rates per region and per
 // spin, as standalone SVG. Readers for the files they are made from: trajectory CSVs
-// (docs/trajectory-format.md, or spingrasp-plan --csv) and spingrasp-evaluate --csv files, so that
+// (docs/trajectory-format.md, also spingrasp-plan --csv; or its older joints-only files) and spingrasp-evaluate --csv files, so that
 // pictures can be remade without re-planning. No planner dependencies.
 #pragma once
 
@@ -41,12 +41,12 @@ std::vector<PhaseInterval> PhasesFromGraspTime(const std::vector<double>& t, dou
                                                bool stabilisation_planned);
 
 struct ProfileReadOptions {
-  // spingrasp-plan --csv files have no phase column: the tracking phase is taken to last this long
+  // Joints-only files (spingrasp-plan --csv before it wrote trajectory files) have no phase column: the tracking phase is taken to last this long
   // before the `# grasp_time_s:` comment's time (the reference scenario's t_f2).
   double tracking_s = 2.5;
 };
-// Reads a trajectory file (columns t, phase, theta_dot1..N, any others ignored) or a spingrasp-plan
-// --csv file (t_s, theta_dot_1..N; phases from its grasp time). Throws std::invalid_argument
+// Reads a trajectory file (columns t, phase, theta_dot1..N, any others ignored) or a joints-only file
+// (t_s, theta_dot_1..N; phases from its grasp time). Throws std::invalid_argument
 // "<name>:<line>: ..." for a missing column, a row of the wrong width, a value that is not a finite
 // number, times that do not increase; "<name>: no samples" for a file without rows.
 JointProfile ParseJointProfile(std::istream& in, const std::string& name, const ProfileReadOptions& options = {});

@@ -1,5 +1,5 @@
 // spingrasp-plot: remakes the pictures from files, without re-planning:
-//   profile     a trajectory CSV (spingrasp simulate|solve --out, or spingrasp-plan --csv) -> the
+//   profile     a trajectory CSV (spingrasp simulate|solve --out, spingrasp-plan --csv) -> the
 //               joint-velocity profile over the phases (as the paper's Fig. 3), SVG
 //   evaluation  a spingrasp-evaluate --csv file -> planning-time histogram, success by region and by
 //               spin, SVG files in a directory
@@ -22,9 +22,9 @@ int Run(int argc, char** argv) {
       "spingrasp-plot: pictures (standalone SVG) from existing files.\n"
       "  spingrasp-plot profile TRAJ.csv --out profile.svg\n"
       "      joint rates theta_dot_1..7 vs time, phases approach / tracking / stabilisation shaded, dashed\n"
-      "      lines at the phase boundaries. TRAJ.csv: a trajectory file (spingrasp simulate|solve --out; phases\n"
-      "      from its phase column) or spingrasp-plan --csv output (phases from its grasp_time_s comment and\n"
-      "      --tracking).\n"
+      "      lines at the phase boundaries. TRAJ.csv: a trajectory file (spingrasp simulate|solve --out,\n"
+      "      spingrasp-plan --csv; phases from its phase column) or an older joints-only spingrasp-plan --csv\n"
+      "      file (t_s, ...; phases from its grasp_time_s comment and --tracking).\n"
       "  spingrasp-plot evaluation TRIALS.csv --dir DIR\n"
       "      from spingrasp-evaluate --csv: DIR/planning_time_histogram.svg (one panel per configuration),\n"
       "      DIR/success_by_region.svg (phi1 x phi2 bins), DIR/success_by_spin.svg (spin bins)."};
@@ -36,7 +36,7 @@ int Run(int argc, char** argv) {
   profile->add_option("--out,-o", out_path, "SVG file to write")->required();
   profile->add_option("--title", title, "picture title; default 'Joint velocities'");
   profile->add_option("--tracking", tracking,
-                      "spingrasp-plan --csv files only: tracking duration before the grasp [s] (t_f2 of the scenario)")
+                      "joints-only files (t_s, ...) only: tracking duration before the grasp [s] (t_f2 of the scenario)")
       ->capture_default_str()
       ->check(Real(0.0, 1000.0));
   CLI::App* evaluation = app.add_subcommand("evaluation", "evaluation pictures of a spingrasp-evaluate --csv file -> SVGs");
