@@ -31,7 +31,7 @@ file(WRITE ${replay_assets_cc}.new
   "${replay_js})spingrasp_asset\";\n  return text;\n}\n\n}  // namespace spingrasp::services\n")
 configure_file(${replay_assets_cc}.new ${replay_assets_cc} COPYONLY)
 spingrasp_library(replay SOURCES replay_page.cc ${replay_assets_cc}
-  DEPS spingrasp::csv_table spingrasp::validation spingrasp::model nlohmann_json::nlohmann_json)
+  DEPS spingrasp::csv_table spingrasp::svg_plot spingrasp::validation spingrasp::model nlohmann_json::nlohmann_json)
 target_compile_definitions(spingrasp_replay PRIVATE SPINGRASP_THREE_JS_DEFAULT="${SPINGRASP_THREE_JS}")
 
 add_executable(spingrasp-plan plan_main.cc)

@@ -1,6 +1,7 @@
 // The 3D replay page of a trajectory file (replay_page.h).
 #include "services/client/replay_page.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include "planner/dynamics/algorithms.h"
 #include "planner/validation/trajectory_file.h"
 #include "services/client/replay_assets.h"
+#include "services/client/svg_plot.h"  // XmlEscape
 #include "services/common/csv_table.h"
 #include "services/common/output_file.h"
 
@@ -113,20 +115,6 @@ std::string Fill(const std::string& page, const std::vector<std::pair<std::strin
 std::string ScriptSafe(std::string text) {
   for (std::size_t at = text.find("</"); at != std::string::npos; at = text.find("</", at + 3)) text.insert(at + 1, "\\");
   return text;
-}
-
-std::string HtmlEscaped(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 }  // namespace
@@ -296,7 +284,7 @@ std::string ReplayPageHtml(const Scenario& scenario, const ReplayTrajectory& tra
   d["samples"] = {{"t", t},         {"phase", phase},       {"base", base}, {"q", q},         {"ee", ee},
                   {"grasp", grasp}, {"distance", distance}, {"pair", pair}, {"segment", segment}, {"turn_deg", turn}};
   const std::string title = "SpinGrasp replay: " + trajectory.source;
-  return Fill(ReplayPageTemplate(), {{"@TITLE@", HtmlEscaped(title)},
+  return Fill(ReplayPageTemplate(), {{"@TITLE@", svg::XmlEscape(title)},
                                      {"@THREE_JS@", ScriptSafe(three_js)},
                                      {"@DATA@", ScriptSafe(d.dump())},
                                      {"@REPLAY_JS@", ScriptSafe(ReplayScript())}});

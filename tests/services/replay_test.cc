@@ -65,12 +65,8 @@ class ReplayTest : public ::testing::Test {
     shared->csv = ReadCsv(shared->trajectory);
   }
   static void TearDownTestSuite() {
-    if (shared == nullptr) return;
-    if (!::testing::UnitTest::GetInstance()->Failed()) {
-      std::filesystem::remove_all(shared->dir);
-    } else {
-      std::cout << "[ kept     ] " << shared->dir << "\n";
-    }
+    if (shared && ::testing::UnitTest::GetInstance()->Failed()) std::cout << "[ kept     ] " << shared->dir << "\n";
+    if (shared && !::testing::UnitTest::GetInstance()->Failed()) std::filesystem::remove_all(shared->dir);
     delete shared;
     shared = nullptr;
   }
