@@ -189,6 +189,17 @@ storage::LeaseSweep Dispatcher::OnWorkerLost(const std::string& worker) {
   return sweep;
 }
 
+storage::LeaseSweep Dispatcher::OnWorkerStopping(const std::string& worker) {
+  storage::LeaseSweep sweep;
+  for (const storage::TaskRecord& task : db_.TasksInState(table_.table_id, storage::TaskState::kLeased)) {
+    if (task.worker != worker) continue;
+    ++not_counted_[task.point.task_id];
+    FailAgainstOwnLimit(task.point.task_id, task.attempts, worker, "given back by its stopping worker", sweep);
+  }
+  held_.erase(worker);
+  return sweep;
+}
+
 storage::LeaseSweep Dispatcher::Tick(double now) {
   const storage::LeaseSweep own = SweepOwnLimits(now);
   storage::LeaseSweep sweep = db_.ExpireLeases(table_.table_id, now, options_.max_attempts);

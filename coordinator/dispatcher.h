@@ -104,6 +104,12 @@ class Dispatcher {
   // or fail once they have had max_attempts.
   storage::LeaseSweep OnWorkerLost(const std::string& worker);
 
+  // The worker says it is stopping cleanly (SIGTERM): it sends no result for what it was running,
+  // so every lease it holds in this table goes back to pending without spending an attempt (a
+  // routine restart is not the task's fault). The allowance lives in this instance's memory, like
+  // that of an attempt lost with a coordinator.
+  storage::LeaseSweep OnWorkerStopping(const std::string& worker);
+
   // Sweeps expired leases.
   storage::LeaseSweep Tick(double now);
 
@@ -142,7 +148,7 @@ class Dispatcher {
   void ForgetIfHeld(const std::string& worker, std::int64_t task_id, int attempt);
   ResultDecision RecordFailure(const std::string& worker, std::int64_t task_id, int attempt, const std::string& reason,
                                bool rejected);
-  // max_attempts plus the task's attempts lost with a coordinator.
+  // max_attempts plus the task's attempts lost with a coordinator or given back by a stopping worker.
   int AttemptLimit(std::int64_t task_id) const;
   // Fails (requeues) `attempt` of `worker` against the task's own limit; the outcome goes to `sweep`.
   void FailAgainstOwnLimit(std::int64_t task_id, int attempt, const std::string& worker, const std::string& reason,
@@ -162,7 +168,7 @@ class Dispatcher {
   };
   // task -> the attempt a previous coordinator left leased, until its worker reports it or it runs out.
   std::map<std::int64_t, Inherited> inherited_;
-  std::map<std::int64_t, int> not_counted_;  // task -> attempts lost with a coordinator
+  std::map<std::int64_t, int> not_counted_;  // task -> attempts lost with a coordinator or given back
   std::vector<storage::TaskRef> not_counted_since_;
   std::int64_t commits_ = 0, duplicates_ = 0, resends_ = 0;
 };

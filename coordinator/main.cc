@@ -33,7 +33,7 @@ constexpr char kDescription[] =
 
 constexpr char kFooter[] =
     "Exit codes: 0 table complete, 1 complete but some tasks failed, 2 bad arguments or input files, an\n"
-    "unusable database file, or another coordinator holding the database (<db>.lock; nothing written),\n"
+    "unusable database file, or another coordinator holding the database file (by any path; nothing written),\n"
     "3 internal (DDS/SQLite) error, 4 stopped by SIGINT/SIGTERM before completion (docs/exit-codes.md).\n"
     "Grid file format: coordinator/grid.h. Example SQL: docs/table-service.md. Table state at any time:\n"
     "spingrasp-status --db FILE.";

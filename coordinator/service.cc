@@ -362,10 +362,13 @@ struct CoordinatorService::Context {
         }
         workers_seen[worker] = now;
         if (r.sample->state == spingrasp_msg_WORKER_STOPPING && stopping_logged.insert(worker).second) {
-          // It abandons its task after the current start: requeue it now rather than at lease expiry.
-          const storage::LeaseSweep sweep = dispatcher.OnWorkerLost(worker);
+          // It abandons its task after the current start: requeue it now rather than at lease expiry,
+          // and uncounted (a clean stop is not the task's failure).
+          const storage::LeaseSweep sweep = dispatcher.OnWorkerStopping(worker);
           LogLine(kLog, "worker '" + worker + "' is stopping" +
-                            (sweep.requeued.empty() && sweep.failed.empty() ? ": it held no task" : ":" + SweepText(sweep)));
+                            (sweep.requeued.empty() && sweep.failed.empty()
+                                 ? ": it held no task"
+                                 : ": given back, not counted against --max-attempts:" + SweepText(sweep)));
           continue;
         }
         if (r.sample->state != spingrasp_msg_WORKER_BUSY || r.sample->table_id != table.table_id) continue;

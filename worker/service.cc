@@ -340,13 +340,14 @@ struct WorkerService::Context {
               SecondsText(attempt_timeout_s),
           spec, {{"starts", static_cast<long long>(spec.n_starts)}, {"attempt_timeout_s", attempt_timeout_s}});
     r->thread = std::thread([this, r, poison] {
+      if (options.hold && options.hold->before_search) options.hold->Hold(worker_id, r->spec, cancel);
       r->run = RunTask(*r->scenario, r->spec, cancel, poison, nullptr, [this, r](const std::vector<StartOutcome>&) {
         Event(logging::Level::kInfo, "second_pass",
               "no start of " + std::to_string(r->spec.n_starts) + " of " + r->spec.Name() +
                   " feasible from the Observation Point: running them again with the mating point free",
               r->spec, {{"starts", static_cast<long long>(r->spec.n_starts)}});
       });
-      if (options.hold) options.hold->Hold(worker_id, r->spec, cancel);
+      if (options.hold && !options.hold->before_search) options.hold->Hold(worker_id, r->spec, cancel);
       r->finished = true;
       try {
         solver_done.Trigger();
@@ -568,7 +569,10 @@ int WorkerService::Run() {
           std::to_string(c.tasks_done) + " tasks acknowledged before)");
   }
   if (c.options.poison) c.Log("TEST HOOK ACTIVE: SPINGRASP_TEST_POISON_TASK " + c.options.poison->ToString());
-  if (c.options.hold) c.Log("TEST HOOK ACTIVE: SPINGRASP_TEST_HOLD_DIR " + c.options.hold->folder);
+  if (c.options.hold) {
+    c.Log("TEST HOOK ACTIVE: SPINGRASP_TEST_HOLD_DIR " + c.options.hold->folder +
+          (c.options.hold->before_search ? " (before the search)" : ""));
+  }
   c.SendStatus(spingrasp_msg_WORKER_IDLE);
   c.next_heartbeat = Later(SteadyClock::now(), c.options.heartbeat_s);
   int signals_seen = 0;

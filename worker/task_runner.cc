@@ -84,7 +84,12 @@ std::optional<HoldHook> HoldHook::FromEnvironment() {
   if (stat(value, &st) != 0 || !S_ISDIR(st.st_mode) || access(value, W_OK) != 0) {
     throw std::invalid_argument(std::string("SPINGRASP_TEST_HOLD_DIR: '") + value + "' is not a writable folder");
   }
-  return HoldHook{value};
+  const char* at = std::getenv("SPINGRASP_TEST_HOLD_AT");
+  const std::string point = at != nullptr ? at : "";
+  if (!point.empty() && point != "before-search" && point != "after-search") {
+    throw std::invalid_argument("SPINGRASP_TEST_HOLD_AT: '" + point + "' is neither before-search nor after-search");
+  }
+  return HoldHook{value, point == "before-search"};
 }
 
 std::string HoldHook::AttemptName(const std::string& worker_id, const TaskSpec& task) {

@@ -51,9 +51,12 @@ struct PoisonHook {
 // search has finished and before its result is sent: the worker writes <folder>/<worker>.<task>.<attempt>.held
 // and waits, heartbeating, until <folder>/<same>.release or <folder>/open exists, or the worker is told to
 // stop. A fault test can thus disturb a worker that is certainly inside a task whose result is not yet
-// committed, on a machine of any speed, instead of guessing how long a task takes.
+// committed, on a machine of any speed, instead of guessing how long a task takes. With
+// SPINGRASP_TEST_HOLD_AT=before-search the hold is before the search instead, so that a stop
+// while held cancels the search (no start run, nothing sent): a worker stopped mid-task.
 struct HoldHook {
   std::string folder;
+  bool before_search = false;
   // nullopt when the variable is unset; std::invalid_argument when it names no writable folder.
   static std::optional<HoldHook> FromEnvironment();
   // The base name of the files of one attempt: "<worker>.<task>.<attempt>".

@@ -3,7 +3,10 @@
 // killed (-9) a restarted coordinator takes the lock and ADOPTS the task a live worker is still
 // running: the lease keeps its worker and attempt and is renewed by the worker's heartbeats, where it
 // used to be reset to pending and run again. The running task is made to last with the worker's
-// `hang` test hook (it heartbeats, never returns).
+// `hang` test hook (it heartbeats, never returns). The lock is the database file's, not its name's:
+// a coordinator given a hard link or a symlink to a database that another one writes is refused too.
+#include <unistd.h>
+
 #include <csignal>
 #include <ctime>
 #include <string>
@@ -57,6 +60,34 @@ TEST_F(TableWriterTest, ASecondCoordinatorIsRefusedAndARestartAdoptsTheRunningTa
   EXPECT_EQ(QueryInt(db, task0), 1) << "the running task was not adopted (same worker, same attempt)";
   EXPECT_EQ(QueryInt(db, "SELECT max(attempts) FROM tasks"), 1) << "some task ran twice";
   EXPECT_FALSE(coordinator->Exited()) << coordinator->Log();
+}
+
+TEST_F(TableWriterTest, AHardLinkOrASymlinkToTheDatabaseMeetsTheSameLock) {
+  CoordinatorArgs args;
+  args.db = TestEnv::Dir() + "/linked.db";
+  args.table = "linked";
+  args.exit_when_done = false;  // no workers: it serves until stopped, holding the lock
+  coordinator = StartCoordinator(args, "linked_coordinator");
+  ASSERT_TRUE(WaitUntil([&] { return QueryInt(args.db, "SELECT count(*) FROM tasks") == 4; }, Seconds(60)))
+      << coordinator->Log();
+  const std::string hard = TestEnv::Dir() + "/hard.db";
+  const std::string soft = TestEnv::Dir() + "/soft.db";
+  ASSERT_EQ(link(args.db.c_str(), hard.c_str()), 0);
+  ASSERT_EQ(symlink(args.db.c_str(), soft.c_str()), 0);
+  for (const std::string& other : {hard, soft}) {
+    CoordinatorArgs second = args;
+    second.db = other;
+    second.table = "other";  // another table: the lock is per file, whatever is written in it
+    auto refused = StartCoordinator(second, "refused_" + other.substr(other.rfind('/') + 1));
+    ASSERT_EQ(refused->WaitExit(Seconds(60)), std::optional<int>(2)) << other << "\n" << refused->Log();
+    EXPECT_NE(refused->Log().find("is being written by another coordinator (pid " + std::to_string(coordinator->pid())),
+              std::string::npos)
+        << refused->Log();
+    EXPECT_FALSE(FileExists(other + "-wal")) << "the refused coordinator opened the database through " << other;
+  }
+  EXPECT_EQ(QueryInt(args.db, "SELECT count(*) FROM tables"), 1);
+  coordinator->Signal(SIGTERM);
+  EXPECT_EQ(coordinator->WaitExit(Seconds(60)), std::optional<int>(4)) << coordinator->Log();
 }
 
 }  // namespace
