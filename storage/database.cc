@@ -435,6 +435,10 @@ Database::Database(const std::string& path, DatabaseOptions options)
     Invalid("Database",
             "busy_timeout_ms is " + std::to_string(options.busy_timeout_ms) + ", must be >= 0");
   }
+  // SQLite opens a folder and fails later with "disk I/O error", which reads as a passing fault.
+  if (struct stat st {}; stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+    throw SchemaError("'" + path + "' is a folder, not a database file");
+  }
   Connection& c = *connection_;
   c.path = path;
   c.read_only = options.mode == OpenMode::kReadOnly;

@@ -25,7 +25,9 @@ SqliteError::SqliteError(int code, int extended_code, std::string sqlite_message
       sql_(std::move(sql)) {}
 
 bool IsBadDatabaseFile(const StorageError& e) {
-  if (dynamic_cast<const SchemaError*>(&e) != nullptr) return true;
+  if (dynamic_cast<const SchemaError*>(&e) != nullptr || dynamic_cast<const CorruptRowError*>(&e) != nullptr) {
+    return true;
+  }
   const auto* sqlite = dynamic_cast<const SqliteError*>(&e);
   return sqlite != nullptr &&
          (sqlite->code() == SQLITE_NOTADB || sqlite->code() == SQLITE_CORRUPT || sqlite->code() == SQLITE_CANTOPEN);

@@ -43,6 +43,13 @@ class ConflictError : public StorageError {
   using StorageError::StorageError;
 };
 
+// A stored row fails its own check, so the file was altered outside SpinGrasp: a scenario whose
+// content does not parse or does not hash to its key, a table naming a scenario the file lacks.
+class CorruptRowError : public StorageError {
+ public:
+  using StorageError::StorageError;
+};
+
 // A write was attempted on a connection opened read-only.
 class ReadOnlyError : public StorageError {
  public:
@@ -50,7 +57,8 @@ class ReadOnlyError : public StorageError {
 };
 
 // True when `e` says the database FILE is unusable, so that running again will not help: not a
-// SpinGrasp database or of a newer schema (SchemaError), SQLite's "file is not a database"
+// SpinGrasp database or of a newer schema (SchemaError), a row altered outside SpinGrasp
+// (CorruptRowError), SQLite's "file is not a database"
 // (SQLITE_NOTADB) or "database disk image is malformed" (SQLITE_CORRUPT), or a file that cannot be
 // opened (SQLITE_CANTOPEN: missing, or a folder). Every executable exits 2 for these and 3 for any
 // other StorageError (docs/exit-codes.md).

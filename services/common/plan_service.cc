@@ -61,13 +61,20 @@ LoadedTable LoadTable(storage::Database& db, const std::string& name, storage::L
   if (!t.scenario) {
     const std::optional<storage::Scenario> stored = db.GetScenario(info->spec.scenario_hash);
     if (!stored) {
-      throw std::runtime_error("table '" + name + "': scenario " + info->spec.scenario_hash + " is not in " + db.path());
+      throw storage::CorruptRowError("table '" + name + "': scenario " + info->spec.scenario_hash + " is not in " +
+                                     db.path());
     }
-    auto parsed = std::make_shared<Scenario>(
-        ParseScenarioBundle(stored->content, db.path() + ":scenario " + info->spec.scenario_hash.substr(0, 12)));
+    std::shared_ptr<Scenario> parsed;
+    try {
+      parsed = std::make_shared<Scenario>(
+          ParseScenarioBundle(stored->content, db.path() + ":scenario " + info->spec.scenario_hash.substr(0, 12)));
+    } catch (const ScenarioError& e) {
+      throw storage::CorruptRowError(std::string("the stored scenario of table '") + name + "' does not load: " +
+                                     e.what());
+    }
     if (parsed->content_hash != info->spec.scenario_hash) {
-      throw std::runtime_error("table '" + name + "': the stored scenario hashes to " + parsed->content_hash +
-                               ", not " + info->spec.scenario_hash);
+      throw storage::CorruptRowError("table '" + name + "' in " + db.path() + ": the stored scenario hashes to " +
+                                     parsed->content_hash + ", not " + info->spec.scenario_hash);
     }
     t.scenario = std::move(parsed);
   }

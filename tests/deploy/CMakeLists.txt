@@ -41,6 +41,8 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp
   target_link_libraries(deploy_bind_test PRIVATE spingrasp::plan_service)
 endif()
 
+spingrasp_test(deploy_units_test SOURCES deploy_units_test.cc TIMEOUT 30 LABELS deploy)
+
 spingrasp_test(deploy_log_test SOURCES deploy_log_test.cc DEPS spingrasp::runtime nlohmann_json::nlohmann_json
   TIMEOUT 30 LABELS deploy)
 

@@ -2,7 +2,8 @@
 // in a folder it cannot write (mode 0555, the daemon run as `nobody` when the test is root, from copies
 // of its executable and DDS configuration that nobody can reach wherever the checkout is) and skips, counts
 // and logs a stored row that does not decode instead of refusing to start; and one exit code, 2, for
-// an unusable database file (missing, another file, a corrupt one) in every tool that opens one.
+// an unusable database file (missing, another file, a corrupt one, a folder, a scenario row altered
+// outside SpinGrasp) in every tool that opens one.
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -11,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <random>
@@ -98,8 +100,10 @@ TEST(DatabaseUse, AnUnusableDatabaseFileIsBadInputInEveryTool) {
     f.seekp(4096);
     for (int i = 0; i < 16384; ++i) f.put(static_cast<char>(rng()));
   }
+  const std::string folder = dir + "/folder.db";
+  ASSERT_EQ(mkdir(folder.c_str(), 0755), 0);
   const std::string foreign_bytes = Slurp(foreign), corrupt_bytes = Slurp(corrupt);
-  for (const std::string& file : {foreign, corrupt, missing}) {
+  for (const std::string& file : {foreign, corrupt, missing, folder}) {
     const std::vector<std::vector<std::string>> commands = {
         {"spingrasp-daemon", "--db", file},
         {"spingrasp-status", "--db", file},
@@ -118,6 +122,37 @@ TEST(DatabaseUse, AnUnusableDatabaseFileIsBadInputInEveryTool) {
   EXPECT_EQ(Slurp(corrupt), corrupt_bytes);
   struct stat st {};
   EXPECT_NE(stat(missing.c_str(), &st), 0);
+  EXPECT_EQ(std::filesystem::directory_iterator(folder), std::filesystem::directory_iterator());
+}
+
+// A scenario row altered outside SpinGrasp (content that no longer hashes to its key, or does not
+// parse): 2 in every tool that loads a table's scenario, the file unchanged.
+TEST(DatabaseUse, ATamperedScenarioRowIsBadInputInEveryToolThatLoadsIt) {
+  const std::vector<std::pair<std::string, std::string>> tamperings = {
+      {"rehashed", "UPDATE scenarios SET content = content || ' '"},
+      {"unparsable", "UPDATE scenarios SET content = 'not a bundle'"},
+  };
+  for (const auto& [name, sql] : tamperings) {
+    const std::string file = TempDir() + "/" + name + ".db";
+    testing::MakeSmallTable(file, false);
+    sqlite3* raw = nullptr;
+    ASSERT_EQ(sqlite3_open(file.c_str(), &raw), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(raw, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(raw);
+    const std::string bytes = Slurp(file);
+    const std::vector<std::vector<std::string>> commands = {
+        {"spingrasp-daemon", "--db", file},
+        {"spingrasp-evaluate", "--db", file, "--table", "t", "--trials", "1"},
+        {"spingrasp-plan", "--db", file, "--table", "t", "--phi", "30", "0", "45", "--key-at-grasp", "--timeout", "1"},
+    };
+    for (const auto& c : commands) {
+      const CommandResult r = RunCommand(c);
+      EXPECT_EQ(r.code, kExitBadInput) << c[0] << " on " << name << ": " << r.err;
+      EXPECT_NE(r.err.find("unusable database"), std::string::npos) << c[0] << ": " << r.err;
+      EXPECT_NE(r.err.find("scenario"), std::string::npos) << c[0] << ": " << r.err;
+    }
+    EXPECT_EQ(Slurp(file), bytes) << name;
+  }
 }
 
 }  // namespace
