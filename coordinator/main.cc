@@ -6,6 +6,7 @@
 
 #include "coordinator/service.h"
 #include "coordinator/writer_lock.h"
+#include "proto/bind_address.h"
 #include "proto/dds.h"
 #include "protocol/build_version.h"
 #include "runtime/cli_main.h"
@@ -29,7 +30,7 @@ constexpr char kDescription[] =
     "--attempt-timeout-s); after --max-attempts failed attempts it is marked failed with the reason.\n"
     "Each result is committed once (exactly once per task and start) before it is acknowledged.\n"
     "Kill it at any time and start it again with the same arguments: it resumes the table.\n"
-    "One coordinator per DDS domain. Set CYCLONEDDS_URI (e.g. file://$PWD/deploy/cyclonedds-loopback.xml).";
+    "One coordinator per DDS domain.";
 
 constexpr char kFooter[] =
     "Exit codes: 0 table complete, 1 complete but some tasks failed, 2 bad arguments or input files, an\n"
@@ -39,7 +40,7 @@ constexpr char kFooter[] =
     "spingrasp-status --db FILE.";
 
 int Run(int argc, char** argv) {
-  CLI::App app{kDescription};
+  CLI::App app{std::string(kDescription) + "\n" + dds::kConfigurationHelp};
   app.footer(kFooter);
   CoordinatorOptions o;
   app.add_option("--db", o.db_path, "SQLite database (created with its folder if missing)")->capture_default_str();

@@ -16,6 +16,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "proto/bind_address.h"
 #include "proto/dds.h"
 #include "proto/messages.h"
 #include "proto/validate.h"
@@ -46,7 +47,7 @@ constexpr char kDescription[] =
     "busy with which task) and the coordinator's CoordinatorStatus; a worker that heartbeats less often\n"
     "than --live-s (its --heartbeat-s, default 2 s) may be missed. The database alone cannot say which\n"
     "workers are alive: it records only which worker holds each lease (and until when).\n"
-    "Set CYCLONEDDS_URI as for the coordinator (a secured deployment: the 'operator' identity).";
+    "A secured deployment: the 'operator' identity in CYCLONEDDS_URI.";
 
 constexpr char kFooter[] =
     "Exit codes: 0 shown and no selected table has failed tasks, 1 shown and some task failed, 2 bad\n"
@@ -122,7 +123,7 @@ LiveView Listen(int domain, double seconds) {
 }
 
 int Run(int argc, char** argv) {
-  CLI::App app{kDescription};
+  CLI::App app{std::string(kDescription) + "\n" + dds::kConfigurationHelp};
   app.footer(kFooter);
   std::string db_path, table_name;
   int domain = 0;

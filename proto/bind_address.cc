@@ -221,14 +221,29 @@ std::optional<std::string> BindAddress(const std::string& cyclonedds_uri) {
   return AddressOf(listed.front());
 }
 
+const char kDefaultConfiguration[] =
+    "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
+    "<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    "<MaxAutoParticipantIndex>60</MaxAutoParticipantIndex><LeaseDuration>5 s</LeaseDuration></Discovery>"
+    "</Domain></CycloneDDS>";
+
+const char kConfigurationHelp[] =
+    "DDS configuration: CYCLONEDDS_URI names it (several hosts: CYCLONEDDS_URI=file://<install>/deploy/\n"
+    "cyclonedds-cluster.xml with SPINGRASP_DDS_INTERFACE, deploy/README.md); unset, the embedded default\n"
+    "binds loopback only (127.0.0.1), so only processes of this host are reached.";
+
+std::optional<std::string> NamedConfiguration() {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if (uri == nullptr || *uri == '\0') return std::nullopt;
+  return std::string(uri);
+}
+
 std::optional<std::string> ApplyBindPolicy() {
   static std::once_flag once;
   static std::optional<std::string> address;
   // A throw leaves the flag unset, so the next participant's creation reports the error again.
   std::call_once(once, [] {
-    const char* uri = std::getenv("CYCLONEDDS_URI");
-    if (uri == nullptr) return;
-    address = BindAddress(uri);
+    address = BindAddress(NamedConfiguration().value_or(kDefaultConfiguration));
     in_addr a{};
     if (address && inet_pton(AF_INET, address->c_str(), &a) == 1) g_bind_address.store(a.s_addr);
   });

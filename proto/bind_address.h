@@ -32,9 +32,22 @@ namespace spingrasp::dds {
 /// does not exist on this host or has no IPv4 address: Cyclone would fail or bind elsewhere.
 std::optional<std::string> BindAddress(const std::string& cyclonedds_uri);
 
-/// Sets the process's bind policy from CYCLONEDDS_URI, once, before the first participant
-/// (dds::Participant calls it). Returns the address in force, if any; throws as BindAddress does
-/// (again on every call, so that each participant's creation reports it).
+/// The configuration CYCLONEDDS_URI names, or nullopt when it is unset or empty. Cyclone's own
+/// default then listens on every interface (0.0.0.0 and the host's external addresses), so
+/// dds::Participant creates the domain from kDefaultConfiguration instead: a service is reachable
+/// from the network only when a configuration says so.
+std::optional<std::string> NamedConfiguration();
+
+/// The embedded default: deploy/cyclonedds-loopback.xml's settings (loopback only, no multicast,
+/// participant indices up to 60, 5 s leases), so that unconfigured processes of one host find each other.
+extern const char kDefaultConfiguration[];
+
+/// For the executables' --help: how the configuration is named, and what holds without one.
+extern const char kConfigurationHelp[];
+
+/// Sets the process's bind policy from the named configuration (else the embedded default), once,
+/// before the first participant (dds::Participant calls it). Returns the address in force, if any;
+/// throws as BindAddress does (again on every call, so that each participant's creation reports it).
 std::optional<std::string> ApplyBindPolicy();
 
 }  // namespace spingrasp::dds

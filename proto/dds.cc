@@ -190,9 +190,16 @@ void Entity::Reset() noexcept {
 }
 
 namespace {
-// The bind policy must be in force before Cyclone opens the domain's sockets (bind_address.h).
+// The bind policy must be in force before Cyclone opens the domain's sockets (bind_address.h), and
+// with no configuration named the domain is made from the embedded loopback default, not Cyclone's
+// (which listens on every interface).
 dds_domainid_t WithBindPolicy(dds_domainid_t domain_id) {
   ApplyBindPolicy();
+  if (NamedConfiguration()) return domain_id;
+  if (domain_id == DDS_DOMAIN_DEFAULT) domain_id = 0;  // Cyclone's default id without a configuration
+  const dds_entity_t domain = dds_create_domain(domain_id, kDefaultConfiguration);
+  // PRECONDITION_NOT_MET: an earlier participant created it (explicit domains outlive participants).
+  if (domain != DDS_RETCODE_PRECONDITION_NOT_MET) Check(domain, "dds_create_domain", "domain " + std::to_string(domain_id));
   return domain_id;
 }
 }  // namespace

@@ -110,7 +110,8 @@ class Entity {
 };
 
 // A domain participant. Cyclone reads its configuration itself from CYCLONEDDS_URI (e.g.
-// file:///.../deploy/cyclonedds-loopback.xml) when the first participant of a domain is created.
+// file:///.../deploy/cyclonedds-loopback.xml) when the first participant of a domain is created;
+// with CYCLONEDDS_URI unset the domain is created from the loopback default (bind_address.h).
 class Participant : public Entity {
  public:
   explicit Participant(dds_domainid_t domain_id = DDS_DOMAIN_DEFAULT, const Qos& qos = Qos());

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "proto/bind_address.h"
 #include "proto/dds.h"
 #include "protocol/build_version.h"
 #include "runtime/cli_main.h"
@@ -26,7 +27,7 @@ constexpr char kDescription[] =
     "2 s past it the worker abandons the attempt, and if the solver thread does not return within 5 s\n"
     "it re-executes itself (same pid, worker id and arguments; fresh DDS and solver state), so a stuck\n"
     "solver costs one attempt, not the worker. Stop with SIGINT/SIGTERM (after the\n"
-    "current start; a second signal exits at once). Set CYCLONEDDS_URI as for the coordinator.";
+    "current start; a second signal exits at once).";
 
 constexpr char kFooter[] =
     "Exit codes: 0 stopped (signal or --max-tasks), 2 bad arguments, 3 internal (DDS) error, 5 a stuck\n"
@@ -38,7 +39,7 @@ constexpr char kFooter[] =
     "fault tests only.";
 
 int Run(int argc, char** argv) {
-  CLI::App app{kDescription};
+  CLI::App app{std::string(kDescription) + "\n" + dds::kConfigurationHelp};
   app.footer(kFooter);
   WorkerOptions o;
   app.add_option("--domain", o.domain, "DDS domain id (0..230), the coordinator's")

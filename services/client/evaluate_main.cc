@@ -12,6 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "proto/bind_address.h"
 #include "protocol/plan_codec.h"
 #include "runtime/cli_main.h"
 #include "services/client/evaluation.h"
@@ -69,7 +70,8 @@ int Run(int argc, char** argv) {
       "time with phi1 in [30, 60], phi2 in [0, 45], phi3 in [0, 45] deg, spin in [-4, 4] deg/s; success rate\n"
       "and planning times per configuration, next to the paper's 90% and 102 s mean. In-process by default\n"
       "(one PlanOnline per trial and configuration; --rule picks the entries), or --daemon: requests to\n"
-      "spingrasp-daemon over DDS (the daemon's --rule applies; planning time = request-to-reply wall time)."};
+      "spingrasp-daemon over DDS (the daemon's --rule applies; planning time = request-to-reply wall time).\n" +
+      std::string(spingrasp::dds::kConfigurationHelp)};
   std::string db_path, table, csv_path, plots_dir, mode = "both", rule = "both";
   int trials = 100, domain = 0, paper_neighbours = 1, extended_neighbours = 4, candidate_threads = 1;
   std::uint64_t seed = 1;

@@ -13,6 +13,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "proto/bind_address.h"
 #include "protocol/plan_codec.h"
 #include "runtime/cli_main.h"
 #include "services/client/pictures.h"
@@ -86,7 +87,8 @@ int Run(int argc, char** argv) {
       "and angular velocity (--quaternion, --omega). With --key-at-grasp, --phi/--spin are the key at the\n"
       "paper-mode grasp time instead (as the evaluation draws them) and the state is sent as a quaternion;\n"
       "that needs the scenario (--db or --scenario). The request is re-sent every --resend s until its\n"
-      "reply arrives (the daemon plans a repeated request id once)."};
+      "reply arrives (the daemon plans a repeated request id once).\n" +
+      std::string(spingrasp::dds::kConfigurationHelp)};
   std::string table, client_id = "plan-" + std::to_string(getpid()), request_id, mode = "paper";
   std::string db_path, scenario_path, csv_path, svg_path;
   int domain = 0;

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "proto/bind_address.h"
 #include "runtime/cli_main.h"
 #include "runtime/log.h"
 #include "runtime/log_option.h"
@@ -26,8 +27,8 @@ int Run(int argc, char** argv) {
       "budget), the dense validator; success only for a validated plan. One plan at a time; requests from\n"
       "any number of clients are queued; a repeated (client_id, request_id) is planned once and its cached\n"
       "reply re-sent. Replies go out once the client's reply reader (USER_DATA = client id) is matched.\n"
-      "DDS configuration: CYCLONEDDS_URI (e.g. file://<repo>/deploy/cyclonedds-loopback.xml).\n"
-      "Stops cleanly on SIGINT/SIGTERM. Log lines go to stderr."};
+      "Stops cleanly on SIGINT/SIGTERM. Log lines go to stderr.\n" +
+      std::string(spingrasp::dds::kConfigurationHelp)};
   DaemonOptions o;
   std::string rule = "best-margin", mode = "request";
   int domain = 0;

@@ -3,7 +3,8 @@
 // /proc/<pid>/fd socket inodes and /proc/net/udp, what `ss -lunp` shows), none to 0.0.0.0; and the
 // bind policy (proto/bind_address.h) on the shipped configurations and inline ones: one interface
 // without multicast binds its address (127.0.0.1 for lo), an interface the host lacks is an error
-// naming it, anything else is left to Cyclone.
+// naming it, anything else is left to Cyclone. With CYCLONEDDS_URI unset the same processes hold
+// loopback sockets only too (the embedded default), where Cyclone's own default listened on 0.0.0.0.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -111,9 +112,11 @@ TEST(BindPolicy, InlineConfigurations) {
   unsetenv("SPINGRASP_TEST_BIND_IF");
 }
 
-pid_t Start(const std::vector<std::string>& argv, const std::string& log) {
+// `configured`: with CYCLONEDDS_URI as this process has it; else with it unset.
+pid_t Start(const std::vector<std::string>& argv, const std::string& log, bool configured) {
   const pid_t pid = fork();
   if (pid == 0) {
+    if (!configured) unsetenv("CYCLONEDDS_URI");
     const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, 1);
     dup2(fd, 2);
@@ -129,8 +132,9 @@ pid_t Start(const std::vector<std::string>& argv, const std::string& log) {
   return pid;
 }
 
-TEST(LoopbackSockets, CoordinatorWorkerAndDaemonHoldOnlyLoopbackSockets) {
-  const std::string dir = "/tmp/spingrasp-loopback-" + std::to_string(getpid());
+void ExpectOnlyLoopbackSockets(bool configured) {
+  const std::string dir =
+      "/tmp/spingrasp-loopback-" + std::to_string(getpid()) + (configured ? "-configured" : "-unconfigured");
   mkdir(dir.c_str(), 0755);
   services::testing::MakeSmallTable(dir + "/daemon.db", false);
   const int domain = testing::UseLoopbackTestDomain(SourcePath("deploy/cyclonedds-loopback.xml"));
@@ -142,7 +146,7 @@ TEST(LoopbackSockets, CoordinatorWorkerAndDaemonHoldOnlyLoopbackSockets) {
       {"daemon", {"spingrasp-daemon", "--db", dir + "/daemon.db", "--domain", d}},
   };
   std::map<std::string, pid_t> pids;
-  for (const auto& [name, argv] : commands) pids[name] = Start(argv, dir + "/" + name + ".log");
+  for (const auto& [name, argv] : commands) pids[name] = Start(argv, dir + "/" + name + ".log", configured);
   // A participant holds its discovery and data sockets (two per participant index) and a transmit
   // socket: wait until each process holds at least three.
   std::map<std::string, std::vector<std::string>> sockets;
@@ -166,6 +170,10 @@ TEST(LoopbackSockets, CoordinatorWorkerAndDaemonHoldOnlyLoopbackSockets) {
     }
   }
 }
+
+TEST(LoopbackSockets, CoordinatorWorkerAndDaemonHoldOnlyLoopbackSockets) { ExpectOnlyLoopbackSockets(true); }
+
+TEST(LoopbackSockets, WithNoConfigurationNamedTheyHoldOnlyLoopbackSockets) { ExpectOnlyLoopbackSockets(false); }
 
 }  // namespace
 }  // namespace spingrasp
