@@ -1,6 +1,7 @@
 // The planning daemon's loop: take requests, check them, queue, plan one at a time, reply once the
 // client's reader is matched (daemon.h).
 #include "services/daemon/daemon.h"
+#include "services/daemon/fair_queue.h"
 
 #include <algorithm>
 #include <cctype>
@@ -117,6 +118,7 @@ bool DaemonOptions::IsValid(std::string* why) const {
   else if (!(max_key_distance > 0)) e << "max_key_distance must be positive, got " << max_key_distance;
   else if (!metric.IsValid(&m)) e << "metric: " << m;
   else if (!(reply_wait_s >= 0)) e << "reply_wait_s must be >= 0, got " << reply_wait_s;
+  else if (max_queued_per_client < 1) e << "max_queued_per_client must be >= 1, got " << max_queued_per_client;
   else if (!(reply_rate_hz > 0 && reply_rate_hz <= 100.0)) e << "reply_rate_hz must be in (0, 100], got " << reply_rate_hz;
   else if (!(deadline_margin_s >= 0)) e << "deadline_margin_s must be >= 0, got " << deadline_margin_s;
   else if (!(validation_reserve_s >= 0)) e << "validation_reserve_s must be >= 0, got " << validation_reserve_s;
@@ -175,13 +177,21 @@ struct PlanningDaemon::Context {
   std::unique_ptr<dds::ReadCondition> request_condition;
   std::unique_ptr<dds::GuardCondition> guard;
   std::unique_ptr<dds::WaitSet> waitset;
-  std::deque<Queued> queue;
+  FairQueue<Queued> queue;
+  // Test hook (SPINGRASP_TEST_HOLD_DIR=<folder>): while <folder>/hold exists, requests are queued
+  // (and their positions logged) but none is planned, so a test can fill the queue by event.
+  std::string hold_dir;
   std::unordered_set<std::string> queued_keys;
   ReplyCache cache{128};
   std::vector<PendingReply> pending;
   DaemonCounters counters;
   Clock::time_point next_refresh;
   Clock::time_point last_on_demand_refresh;
+
+  bool HeldByTest() const {
+    struct stat st {};
+    return !hold_dir.empty() && stat((hold_dir + "/hold").c_str(), &st) == 0;
+  }
 
   std::string ServedTables() const {
     std::string s;
@@ -348,6 +358,19 @@ struct PlanningDaemon::Context {
     QueueReply(r, std::move(reply));
   }
 
+  // Not cached: the same request id may be sent again once the client's queue has room.
+  void RefuseOverCap(const Request& r, const std::string& client) {
+    ++counters.over_cap;
+    const std::string message = "client '" + client + "' has " + std::to_string(queue.cap()) +
+                                " requests queued (the daemon's --max-queued-per-client): not queued; send it again "
+                                "once one is answered";
+    RequestEvent(logging::Level::kWarning, "request_over_cap", NameOf(r),
+                 "request " + NameOf(r) + ": bad-request: " + message, {{"reason", message}});
+    auto reply = std::make_shared<dds::Owned<Reply>>();
+    FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, message, &reply->get());
+    QueueReply(r, std::move(reply));
+  }
+
   const LoadedTable* FindTable(const std::string& name) {
     auto it = tables.find(name);
     if (it != tables.end()) return &it->second;
@@ -413,10 +436,18 @@ struct PlanningDaemon::Context {
           Reject(r, error);
           continue;
         }
+        const std::string client(dds::GetString(r.client_id));
+        if (queue.Full(client)) {
+          RefuseOverCap(r, client);
+          continue;
+        }
+        const std::string name = NameOf(r);
         q.request = std::move(sample);
         q.received_unix_s = UnixNow();
+        queue.Push(client, std::move(q));
         queued_keys.insert(key);
-        queue.push_back(std::move(q));
+        Log("request " + name + ": queued, " + std::to_string(queue.PlannedBeforeLatestOf(client)) +
+            " planned before it (" + std::to_string(queue.size()) + " queued)");
       }
     }
   }
@@ -516,21 +547,24 @@ struct PlanningDaemon::Context {
 
   // Before a long plan: give replies not yet written a moment to find their client's reader (it is
   // normally matched already; a new client's discovery takes milliseconds), so that they do not wait
-  // for the whole plan. Re-sends to repeated requests do not hold the queue up.
+  // for the whole plan. Re-sends to repeated requests do not hold the queue up, and a reply is waited
+  // for before one plan only: a client that never reads its replies must not slow every plan.
   void FlushBeforePlanning() {
     const auto end = Clock::now() + std::chrono::milliseconds(500);
     while (true) {
       Flush();
       bool waiting = false;
       for (const PendingReply& p : pending) waiting = waiting || p.first;
-      if (!waiting || Clock::now() >= end) return;
+      if (!waiting || Clock::now() >= end) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
+    for (PendingReply& p : pending) p.first = false;
   }
 
   std::string CountersLine() const {
     return "received " + std::to_string(counters.received) + ", computed " + std::to_string(counters.computed) +
            ", repeated " + std::to_string(counters.repeated) + ", bad " + std::to_string(counters.bad_requests) +
+           ", over the client cap " + std::to_string(counters.over_cap) +
            ", replies written " + std::to_string(counters.replies_written) + ", dropped " +
            std::to_string(counters.replies_dropped);
   }
@@ -542,6 +576,11 @@ PlanningDaemon::PlanningDaemon(const DaemonOptions& options) : context_(std::mak
   if (!options.IsValid(&why)) throw std::invalid_argument("daemon options: " + why);
   c.options = options;
   c.cache = ReplyCache(options.cache_size);
+  c.queue = FairQueue<Queued>(options.max_queued_per_client);
+  if (const char* hold = std::getenv("SPINGRASP_TEST_HOLD_DIR"); hold != nullptr && *hold != '\0') {
+    c.hold_dir = hold;
+    Log("TEST HOOK ACTIVE: SPINGRASP_TEST_HOLD_DIR " + c.hold_dir + " (no plan while its 'hold' file exists)");
+  }
   struct stat st {};
   if (stat(options.db_path.c_str(), &st) != 0) {
     throw std::invalid_argument("database '" + options.db_path + "' does not exist (build a table with spingrasp-coordinator)");
@@ -587,10 +626,9 @@ int PlanningDaemon::Run() {
   while (!c.guard->Triggered()) {
     c.Accept();
     c.Flush();
-    if (!c.queue.empty()) {
+    if (!c.queue.empty() && !c.HeldByTest()) {
       c.FlushBeforePlanning();
-      Queued q = std::move(c.queue.front());
-      c.queue.pop_front();
+      Queued q = c.queue.Pop();
       c.Compute(q);
       c.queued_keys.erase(KeyOf(q.request.get()));
       c.Flush();
@@ -598,7 +636,8 @@ int PlanningDaemon::Run() {
     }
     if (Clock::now() >= c.next_refresh) c.Refresh(false);
     const auto until_refresh = c.next_refresh - Clock::now();
-    dds::Duration timeout = c.pending.empty() ? std::chrono::duration_cast<dds::Duration>(std::chrono::seconds(1))
+    dds::Duration timeout = c.pending.empty() && c.queue.empty()
+                                ? std::chrono::duration_cast<dds::Duration>(std::chrono::seconds(1))
                                               : std::chrono::duration_cast<dds::Duration>(std::chrono::milliseconds(10));
     timeout = std::max(dds::Duration::zero(), std::min(timeout, std::chrono::duration_cast<dds::Duration>(until_refresh)));
     c.waitset->Wait(timeout);

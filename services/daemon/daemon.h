@@ -7,8 +7,10 @@
 //   names a table not loaded yet).
 // - Requests: checked (proto's ValidatePlanRequest plus the domain limits of protocol/plan_codec.h and the
 //   table's existence); a malformed one gets a bad-request reply naming the field, and the daemon
-//   goes on. Accepted requests wait in a FIFO queue and are planned one at a time (Ipopt with MUMPS
-//   is not thread-safe), so any number of clients is served, in arrival order.
+//   goes on. Accepted requests wait in a fair queue (fair_queue.h: a FIFO per client, the clients in
+//   turn, at most max_queued_per_client each; one more gets an immediate bad-request reply, not
+//   cached, so that it can be sent again) and are planned one at a time (Ipopt with MUMPS is not
+//   thread-safe): one client's flood delays another's request by at most one plan per queued client.
 // - Exactly-once computation: a repeated (client_id, request_id) is not planned again: while queued
 //   it is ignored, once answered its cached reply is re-sent (LRU cache of recent replies).
 // - Replies are written only once the client's reply reader (USER_DATA = client id) is matched; a
@@ -58,6 +60,7 @@ struct DaemonOptions {
   protocol::RequestLimits limits;
   double reply_wait_s = 10.0;           // a computed reply waits this long for the client's reader
   size_t cache_size = 128;              // replies kept for repeated request ids
+  size_t max_queued_per_client = 4;     // requests of one client waiting to be planned
   double reply_rate_hz = 100.0;         // joint samples per second in a reply (<= the 100 Hz check)
   double deadline_margin_s = 0.2;       // planning stops this long before a request's deadline
   double validation_reserve_s = 0.5;    // see OnlineOptions
@@ -70,6 +73,7 @@ struct DaemonCounters {
   std::int64_t computed = 0;    // requests planned (PlanOnline called)
   std::int64_t repeated = 0;    // repeated request ids (cached reply re-sent, or still queued)
   std::int64_t bad_requests = 0;
+  std::int64_t over_cap = 0;    // refused: the client had max_queued_per_client queued
   std::int64_t replies_written = 0;
   std::int64_t replies_dropped = 0;  // the client's reader never matched within reply_wait_s
 };

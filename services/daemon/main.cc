@@ -91,6 +91,12 @@ int Run(int argc, char** argv) {
   app.add_option("--reply-rate", o.reply_rate_hz, "joint samples per second in a reply (validation runs at 100 Hz)")
       ->capture_default_str()
       ->check(Real(0.1, 100.0));
+  app.add_option("--max-queued-per-client", o.max_queued_per_client,
+                 "requests of one client (client_id) waiting to be planned; one more gets a bad-request reply at "
+                 "once. Clients are planned in turn, so one client's flood delays another's request by at most "
+                 "one plan per client queued")
+      ->capture_default_str()
+      ->check(Integer(1, 100000));
   app.add_option("--cache", o.cache_size, "replies kept for repeated request ids")
       ->capture_default_str()
       ->check(Unsigned(1000000));

@@ -5,6 +5,9 @@ spingrasp_test(services_daemon_test
   DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
   TIMEOUT 600 PROCESSORS 2 LABELS integration dds)
 add_dependencies(services_daemon_test spingrasp-daemon spingrasp-plan spingrasp-evaluate)
+# The daemon's fair queue, in-process (fast).
+spingrasp_test(services_fair_queue_test SOURCES fair_queue_test.cc TIMEOUT 30)
+target_include_directories(services_fair_queue_test PRIVATE ${PROJECT_SOURCE_DIR})
 # The daemon/client codec without DDS (fast).
 spingrasp_test(services_plan_codec_test
   SOURCES plan_codec_test.cc test_support.cc

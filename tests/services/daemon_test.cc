@@ -2,7 +2,9 @@
 // (deploy/cyclonedds-loopback.xml, a domain id per test process), a real SQLite table built through
 // storage's API from real RunStart outcomes, and the real spingrasp-plan client. docs/reliability.md item 8:
 // malformed input -> bad-request and the daemon keeps serving; a repeated request id computed once;
-// several clients answered; deadlines; only a validated plan is a success; clean stop on SIGTERM.
+// several clients answered; one client's flood delays another's request by at most one plan (the
+// fair queue, by its position in the queue); deadlines; only a validated plan is a success; clean
+// stop on SIGTERM.
 //
 // The table's entries (BuildTestTable): (30, 0, 45, 4) deg, deg/s from RunStart of the known feasible
 // start (tests/support/known_feasible_start.h) with the table budget, which the global-search test knows to validate (REAL); (30, 0, 0, -4) from start 0
@@ -16,8 +18,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <sstream>
@@ -82,10 +86,14 @@ class DaemonTest : public ::testing::Test {
                 << ToString(e.outcome.approach_status) << ", stabilisation "
                 << StabilisationStatusName(e.outcome.stabilisation_status) << ", " << e.outcome.time_s << " s\n";
     }
+    // The hold hook (OneClientsFloodDelaysAnotherClientByOnePlan) holds only while <dir>/hold exists.
+    setenv("SPINGRASP_TEST_HOLD_DIR", shared->dir.c_str(), 1);
     shared->daemon = std::make_unique<Process>(
         std::vector<std::string>{Executable("spingrasp-daemon"), "--db", shared->db_path, "--domain",
-                                 std::to_string(domain), "--refresh", "1", "--reply-rate", "20"},
+                                 std::to_string(domain), "--refresh", "1", "--reply-rate", "20",
+                                 "--max-queued-per-client", "2"},
         shared->dir + "/daemon.out", shared->dir + "/daemon.err");
+    unsetenv("SPINGRASP_TEST_HOLD_DIR");
     ASSERT_TRUE(shared->daemon->WaitForStderr("ready", seconds(60))) << shared->daemon->Stderr();
     shared->client = std::make_unique<PlanClient>(domain, "test-client");
     ASSERT_TRUE(shared->client->WaitForDaemon(seconds(20)));
@@ -109,9 +117,10 @@ class DaemonTest : public ::testing::Test {
     shared = nullptr;
   }
 
-  static dds::Owned<spingrasp_msg_PlanRequest> ValidRequest(const std::string& id, double budget = 1.0) {
+  static dds::Owned<spingrasp_msg_PlanRequest> ValidRequest(const std::string& id, double budget = 1.0,
+                                                            const std::string& client = "test-client") {
     dds::Owned<spingrasp_msg_PlanRequest> r;
-    InitPlanRequest(&r.get(), "test-client", id, kTable, spingrasp_msg_MODE_PAPER, 100.0, budget, budget + 30.0);
+    InitPlanRequest(&r.get(), client, id, kTable, spingrasp_msg_MODE_PAPER, 100.0, budget, budget + 30.0);
     SetCardanState(&r.get(), 35, 5, 10, 2);
     return r;
   }
@@ -214,6 +223,55 @@ TEST_F(DaemonTest, SeveralClientsAtOnceAreAllAnswered) {
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(CountOccurrences(log, "request concurrent-" + std::to_string(i) + "/c: computing"), 1) << log;
   }
+}
+
+// Six requests from a client that never reads its replies, against the daemon's cap of 2
+// (SetUpTestSuite): those over the cap are refused at once, and another client's request then waits
+// for one of the flood's, not for both as in a FIFO. The daemon's hold hook keeps it from planning
+// while the queue fills, so the positions it logs do not depend on how fast it plans.
+TEST_F(DaemonTest, OneClientsFloodDelaysAnotherClientByOnePlan) {
+  const std::string hold = shared->dir + "/hold";
+  { std::ofstream(hold) << "hold\n"; }
+  PlanClient flood(TestDomain(), "flood");
+  ASSERT_TRUE(flood.WaitForDaemon(seconds(20)));
+  for (int i = 1; i <= 6; ++i) flood.Send(ValidRequest("f" + std::to_string(i), 1.0, "flood").get());
+  // Each of the six is queued or refused once the daemon has taken it.
+  const auto flood_handled = [] {
+    const std::string log = shared->daemon->Stderr();
+    int n = 0;
+    for (int i = 1; i <= 6; ++i) {
+      const std::string name = "request flood/f" + std::to_string(i) + ": ";
+      n += log.find(name + "queued, ") != std::string::npos || log.find(name + "bad-request: ") != std::string::npos;
+    }
+    return n;
+  };
+  const auto end = std::chrono::steady_clock::now() + seconds(60);
+  while (flood_handled() < 6 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(milliseconds(20));
+  ASSERT_EQ(flood_handled(), 6) << shared->daemon->Stderr();
+  EXPECT_EQ(CountOccurrences(shared->daemon->Stderr(),
+                             "bad-request: client 'flood' has 2 requests queued (the daemon's --max-queued-per-client)"),
+            4)
+      << shared->daemon->Stderr();
+
+  shared->client->Send(ValidRequest("fair-b").get());
+  const std::string queued = "request test-client/fair-b: queued, ";
+  ASSERT_TRUE(shared->daemon->WaitForStderr(queued, seconds(60))) << shared->daemon->Stderr();
+  std::remove(hold.c_str());
+  const auto reply = shared->client->AwaitReply("fair-b", seconds(60));
+  ASSERT_TRUE(reply.has_value());
+  EXPECT_NE((*reply)->status, spingrasp_msg_PLAN_BAD_REQUEST) << dds::GetString((*reply)->message);
+  const std::string log = shared->daemon->Stderr();
+  const std::size_t at = log.find(queued);
+  EXPECT_EQ(log.substr(at + queued.size(), 30), "1 planned before it (3 queued)");
+  // And planned in that order: one of the flood's, then the other client's, then the flood's other.
+  std::vector<std::string> computed;
+  for (std::size_t p = log.find(": computing", at); p != std::string::npos; p = log.find(": computing", p + 1)) {
+    const std::size_t begin = log.rfind("request ", p) + 8;
+    computed.push_back(log.substr(begin, p - begin));
+  }
+  ASSERT_GE(computed.size(), 2u) << log;
+  EXPECT_EQ(computed[0].rfind("flood/", 0), 0u) << log;
+  EXPECT_EQ(computed[1], "test-client/fair-b") << log;
 }
 
 TEST_F(DaemonTest, TooShortDeadlineOrBudgetGivesDeadline) {
