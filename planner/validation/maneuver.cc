@@ -26,9 +26,24 @@ double AngleDeg(const Vector3d& a, const Vector3d& b) {
 }
 }  // namespace
 
+void CheckManeuverSampleCount(const Scenario& scenario, double rate_hz, bool with_stabilisation) {
+  const PhaseTimes& p = scenario.phases;
+  const double seconds = p.approach + p.tracking + (with_stabilisation ? p.stabilisation : 0.0);
+  const double samples = seconds * rate_hz;
+  if (!(samples <= kMaxManeuverSamples)) {
+    std::ostringstream o;
+    o << "phases.approach (" << p.approach << " s) + phases.tracking (" << p.tracking << " s)";
+    if (with_stabilisation) o << " + phases.stabilisation (" << p.stabilisation << " s)";
+    o << " at a rate of " << rate_hz << " Hz is " << samples << " samples, more than " << kMaxManeuverSamples
+      << " (about 2.3 kB each): shorten the phases or lower the rate";
+    throw std::invalid_argument(o.str());
+  }
+}
+
 ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverParameters& params,
                                     const SimulationOptions& options) {
   if (!(options.rate_hz >= 1.0)) throw std::invalid_argument("SimulateManeuver: rate_hz must be >= 1");
+  CheckManeuverSampleCount(scenario, options.rate_hz, params.p3.size() > 0);
   const MultibodyModel& robot = scenario.robot;
   const int n = robot.num_joints();
   const JointSplineLayout layout = JointSplineLayout::Approach(ApproachLayoutSpec{

@@ -67,7 +67,17 @@ struct ManeuverTrajectory {
   ServicerManeuverCheck servicer_maneuver;
 };
 
-/// Simulates the manoeuvre; throws std::invalid_argument on wrong parameter sizes.
+/// The most samples one simulation may hold (about 2.3 kB each, so some 600 MB): the scenario's
+/// phase bounds hold one at a time, and their sum at a high --rate would not fit in memory.
+constexpr double kMaxManeuverSamples = 250000;
+
+/// Throws std::invalid_argument naming the phases and the rate when a simulation of `scenario` at
+/// `rate_hz` (its stabilisation included when `with_stabilisation`) would hold more than
+/// kMaxManeuverSamples samples; checked before anything is allocated.
+void CheckManeuverSampleCount(const Scenario& scenario, double rate_hz, bool with_stabilisation);
+
+/// Simulates the manoeuvre; throws std::invalid_argument on wrong parameter sizes or, before any
+/// work, on too many samples (CheckManeuverSampleCount).
 ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverParameters& params,
                                     const SimulationOptions& options = SimulationOptions());
 /// The stabilisation phase of params.p3 appended to a trajectory SimulateManeuver made without p3 (the

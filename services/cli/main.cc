@@ -126,6 +126,13 @@ int Run(int argc, char** argv) {
     std::cerr << "spingrasp: " << e.what() << "\n";
     return kExitBadInput;
   }
+  // The samples a trajectory of this scenario holds at --rate, before anything is solved or simulated.
+  try {
+    if (*sim || (*solve && !out_path.empty())) CheckManeuverSampleCount(scenario, rate, true);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "spingrasp: " << scenario_path << " with --rate " << rate << ": " << e.what() << "\n";
+    return kExitBadInput;
+  }
 
   if (*sim) {
     ManeuverParameters params;

@@ -201,5 +201,34 @@ TEST_F(CliEndToEndTest, SimulateRefusesBadParametersNamingThem) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// Phases each inside its bound but long together, at a high --rate: refused before anything is
+// simulated (exit 2 naming the phases and the rate, no file), where it once took gigabytes; the
+// same scenario at the validator's 100 Hz passes the check (and then needs its parameters).
+TEST_F(CliEndToEndTest, PhasesAndRateAreBoundedTogether) {
+  std::string yaml = Slurp(SourcePath("scenarios/reference/scenario.yaml"));
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"  approach: 10.0\n", "  approach: 1000.0\n"},
+           {"  tracking: 2.5\n", "  tracking: 100.0\n"},
+           {"  tracking_extension: 2.0\n", "  tracking_extension: 100.0\n"}}) {
+    const std::size_t at = yaml.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    yaml.replace(at, from.size(), to);
+  }
+  std::ofstream(File("scenario.yaml")) << yaml;
+  std::filesystem::copy_file(SourcePath("scenarios/reference/servicer.urdf"), File("servicer.urdf"));
+  const std::string out = File("long.csv");
+  CommandResult r = RunCommand({"spingrasp", "--scenario", File("scenario.yaml"), "simulate", "--params",
+                                File("absent.json"), "--rate", "1000", "--out", out});
+  EXPECT_EQ(r.code, 2) << r.out << r.err;
+  for (const char* named : {"phases.approach (1000 s)", "phases.tracking (100 s)", "1000 Hz", "--rate"}) {
+    EXPECT_NE(r.err.find(named), std::string::npos) << named << ": " << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
+  r = RunCommand({"spingrasp", "--scenario", File("scenario.yaml"), "simulate", "--params", File("absent.json"),
+                  "--out", out});
+  EXPECT_EQ(r.code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("absent.json"), std::string::npos) << "not the parameters' error: " << r.err;
+}
+
 }  // namespace
 }  // namespace spingrasp::services::testing
