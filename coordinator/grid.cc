@@ -55,7 +55,10 @@ Grid Read(const YAML::Node& doc, const std::string& default_name) {
   if (!format.IsScalar() || format.Scalar() != kFormat) format.Fail(std::string("expected '") + kFormat + "'");
   Grid grid;
   grid.name = default_name;
-  if (const auto name = root.Optional("name")) grid.name = name->String();
+  if (const auto name = root.Optional("name")) {
+    grid.name = name->String();
+    if (runtime::FirstControlCharacter(grid.name)) name->Fail("holds a control character: '" + runtime::Printable(grid.name) + "'");
+  }
   if (const auto keys = root.Optional("keys")) {
     // Grid points one by one (e.g. the keys of requests the daemon could not plan).
     if (root.Has("cartesian") || root.Has("phi3_deg") || root.Has("spin_deg_s"))

@@ -49,7 +49,8 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--table", o.table_name,
                  "table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp|-mpf]); an existing "
-                 "table is resumed if scenario, grid, starts, seed, solver options, --mating-point, --stage1-stall and --linear-solver are equal");
+                 "table is resumed if scenario, grid, starts, seed, solver options, --mating-point, --stage1-stall and --linear-solver are equal")
+      ->check(runtime::PlainText());
   app.add_option("--starts", o.starts, "random starts per grid point")
       ->check(runtime::Integer(1, spingrasp_msg_MAX_STARTS))
       ->capture_default_str();

@@ -109,6 +109,11 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
 
   storage::TableSpec& spec = setup.spec;
   spec.name = o.table_name.empty() ? DefaultTableName(setup.grid.name, o) : o.table_name;
+  // Stored and printed by every tool: a control character would forge their lines.
+  if (const auto at = runtime::FirstControlCharacter(spec.name)) {
+    throw std::invalid_argument("table name '" + runtime::Printable(spec.name) + "' holds a control character at " +
+                                std::to_string(*at) + (o.table_name.empty() ? " (from the grid's name)" : ""));
+  }
   spec.scenario_hash = setup.scenario.content_hash;
   spec.grid_name = setup.grid.name;
   spec.grid_spec = setup.grid.Spec();

@@ -32,6 +32,7 @@ namespace spingrasp::coordinator {
 namespace {
 
 using runtime::Fixed;
+using runtime::Printable;  // stored and received text: its control characters escaped
 using runtime::kExitBadInput;  // an internal error is RunServiceMain's
 using runtime::kExitOk;
 using runtime::UnixNow;
@@ -131,7 +132,7 @@ int Run(int argc, char** argv) {
   int failed_limit = 50;
   bool json = false;
   app.add_option("--db", db_path, "SQLite database written by spingrasp-coordinator (opened read-only)")->required();
-  app.add_option("--table", table_name, "only this table (default: every table)");
+  app.add_option("--table", table_name, "only this table (default: every table)")->check(runtime::PlainText());
   app.add_option("--live-s", live_s,
                  "listen this long on DDS for live workers and the coordinator's status (0: database only)")
       ->check(runtime::Real(0.0, 600.0))
@@ -220,8 +221,8 @@ int Run(int argc, char** argv) {
   std::cout << "database " << db_path << " at " << out["time"].get<std::string>() << ": " << tables.size()
             << (tables.size() == 1 ? " table\n" : " tables\n");
   for (const auto& t : out["tables"]) {
-    std::cout << "table '" << t["name"].get<std::string>() << "' (id " << t["table_id"] << ", grid "
-              << t["grid"].get<std::string>() << ", " << t["starts_per_task"] << " starts) "
+    std::cout << "table '" << Printable(t["name"].get<std::string>()) << "' (id " << t["table_id"] << ", grid "
+              << Printable(t["grid"].get<std::string>()) << ", " << t["starts_per_task"] << " starts) "
               << t["status"].get<std::string>() << ": " << t["done"] << "/" << t["total"] << " done, " << t["failed"]
               << " failed, " << t["running"] << " running, " << t["pending"] << " pending, duplicates "
               << t["duplicates"] << ", feasible grid points " << t["feasible_points"];
@@ -229,14 +230,14 @@ int Run(int argc, char** argv) {
     std::cout << "; updated " << t["updated"].get<std::string>() << "\n";
     for (const auto& r : t["running_tasks"]) {
       std::cout << "  running: task " << r["task_id"] << " attempt " << r["attempt"] << " by '"
-                << r["worker"].get<std::string>() << "', lease expires in "
+                << Printable(r["worker"].get<std::string>()) << "', lease expires in "
                 << Fixed(r["lease_expires_in_s"].get<double>(), 1) << " s\n";
     }
     for (const auto& f : t["failed_tasks"]) {
       std::cout << "  failed: task " << f["task_id"] << " (phi " << f["phi_deg"][0] << " " << f["phi_deg"][1] << " "
                 << f["phi_deg"][2] << " deg, spin " << f["spin_deg_s"] << " deg/s) after " << f["attempts"]
-                << " attempts, last by '" << f["last_worker"].get<std::string>()
-                << "': " << f["reason"].get<std::string>() << "\n";
+                << " attempts, last by '" << Printable(f["last_worker"].get<std::string>())
+                << "': " << Printable(f["reason"].get<std::string>()) << "\n";
     }
     if (t["failed"].get<long long>() > static_cast<long long>(t["failed_tasks"].size())) {
       std::cout << "  (" << t["failed"].get<long long>() - static_cast<long long>(t["failed_tasks"].size())
@@ -248,13 +249,15 @@ int Run(int argc, char** argv) {
     std::cout << "live workers (WorkerStatus heard on DDS domain " << domain << " within " << Fixed(live_s, 1)
               << " s): " << live["workers"].size() << "\n";
     for (const auto& w : live["workers"]) {
-      std::cout << "  worker '" << w["worker"].get<std::string>() << "' on " << w["host"].get<std::string>() << " pid "
+      std::cout << "  worker '" << Printable(w["worker"].get<std::string>()) << "' on "
+                << Printable(w["host"].get<std::string>()) << " pid "
                 << w["pid"] << ": " << w["state"].get<std::string>();
       if (w["state"] == "busy") std::cout << " (table " << w["table_id"] << " task " << w["task_id"] << " attempt " << w["attempt"] << ")";
       std::cout << ", " << w["tasks_done"] << " tasks done\n";
     }
     for (const auto& [name, c] : live["coordinators"].items()) {
-      std::cout << "coordinator of '" << name << "' (status at " << c["at"].get<std::string>() << "): " << c["done"] << "/"
+      std::cout << "coordinator of '" << Printable(name) << "' (status at " << c["at"].get<std::string>()
+                << "): " << c["done"] << "/"
                 << c["total"] << " done, " << c["failed"] << " failed, " << c["running"] << " running, " << c["workers"]
                 << " workers, " << Fixed(c["tasks_per_hour"].get<double>(), 1) << " tasks/h\n";
     }

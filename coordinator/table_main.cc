@@ -89,7 +89,7 @@ int Run(int argc, char** argv) {
 
   CLI::App* exporter = app.add_subcommand("export", "write a table's look-up entries to a file");
   exporter->add_option("--db", db_path, "database file (read-only)")->required();
-  exporter->add_option("--table", table, "table name")->required();
+  exporter->add_option("--table", table, "table name")->required()->check(runtime::PlainText());
   exporter->add_option("--rule", rule, "which feasible start represents a grid point")
       ->capture_default_str()
       ->check(CLI::IsMember({"best-margin", "first-found"}));
@@ -98,7 +98,8 @@ int Run(int argc, char** argv) {
   CLI::App* importer = app.add_subcommand("import", "make a table of a file's entries");
   importer->add_option("--db", db_path, "database file (created if missing)")->required();
   importer->add_option("--file", file_path, "the entry file")->required();
-  importer->add_option("--table", table, "name of the new table (default: the file's source table name)");
+  importer->add_option("--table", table, "name of the new table (default: the file's source table name)")
+      ->check(runtime::PlainText());
   importer->add_option("--scenario", scenario_path,
                        "scenario YAML to store first when the database does not hold the file's scenario");
 
@@ -147,13 +148,19 @@ int Run(int argc, char** argv) {
       return kExitOk;
     }
     if (table.empty()) table = file.source.name;
+    if (runtime::FirstControlCharacter(table)) {
+      std::cerr << "spingrasp-table: " << file_path << ": source.name '" << runtime::Printable(table)
+                << "' holds a control character; give --table\n";
+      return kExitBadInput;
+    }
     const WriterLock lock(db_path, table);
     storage::Database db(db_path);
     if (scenario && !db.GetScenario(scenario->content_hash)) {
       db.PutScenario(scenario->content_hash, scenario->name, scenario->content);
     }
     const storage::TableInfo info = storage::ImportEntries(db, file, table);
-    std::cout << "imported " << file.entries.size() << " entries of '" << file.source.name << "' as table '"
+    std::cout << "imported " << file.entries.size() << " entries of '" << runtime::Printable(file.source.name)
+              << "' as table '"
               << info.spec.name << "' (id " << info.table_id << ") in " << db_path << "\n";
     return kExitOk;
   } catch (const WriterLockError& e) {

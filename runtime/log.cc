@@ -11,6 +11,8 @@
 #include <ctime>
 #include <stdexcept>
 
+#include "runtime/text_format.h"
+
 namespace spingrasp::logging {
 namespace {
 
@@ -59,24 +61,7 @@ void AppendJsonString(std::string& out, std::string_view s) {
   out += '"';
 }
 
-void AppendEscapedText(std::string& out, std::string_view s) {
-  for (const char c : s) {
-    const unsigned char u = static_cast<unsigned char>(c);
-    if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\r') {
-      out += "\\r";
-    } else if (c == '\t') {
-      out += "\\t";
-    } else if (u < 0x20 || u == 0x7f) {
-      char buffer[8];
-      std::snprintf(buffer, sizeof buffer, "\\x%02x", static_cast<unsigned>(u));
-      out += buffer;
-    } else {
-      out += c;
-    }
-  }
-}
+void AppendEscapedText(std::string& out, std::string_view s) { out += runtime::Printable(s); }
 
 void AppendValue(std::string& out, const FieldValue& v) {
   if (const auto* s = std::get_if<std::string>(&v)) {

@@ -95,6 +95,20 @@ inline CLI::Validator Unsigned(std::uint64_t hi = std::numeric_limits<std::uint6
       "unsigned integer in " + range, kNumberCheckName);
 }
 
+/// A name or id (a table, a worker, a client, a request): no control characters, which would end up
+/// stored and printed (a newline forges an output line), and which the protocol refuses anyway.
+inline CLI::Validator PlainText() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (const auto at = FirstControlCharacter(text)) {
+          return "value '" + Printable(text) + "' holds a control character (" +
+                 Printable(std::string_view(text).substr(*at, 1)) + " at " + std::to_string(*at) + ")";
+        }
+        return {};
+      },
+      "text without control characters", "spingrasp-plain-text");
+}
+
 /// Throws std::logic_error naming the first option of `app` (or of its subcommands) that takes a
 /// number (CLI11 type FLOAT, INT or UINT) without one of the validators above: a programming error,
 /// caught by any run of the executable, --help included (tests/services/option_check_test.cc runs

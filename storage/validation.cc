@@ -8,6 +8,9 @@
 #include <sstream>
 #include <stdexcept>
 #include <tuple>
+#include <utility>
+
+#include "runtime/text_format.h"
 
 namespace spingrasp::storage::internal {
 
@@ -156,6 +159,12 @@ TaskState ParseTaskState(const Connection& connection, const std::string& text) 
 
 void ValidateSpec(std::string_view operation, const TableSpec& spec) {
   RequireNonEmpty(operation, "name", spec.name);
+  // Names are printed by every tool and matched by clients, whose ids the protocol keeps plain.
+  for (const auto& [field, value] : {std::pair{"name", &spec.name}, std::pair{"grid_name", &spec.grid_name}}) {
+    if (runtime::FirstControlCharacter(*value)) {
+      Invalid(operation, std::string(field) + " '" + runtime::Printable(*value) + "' holds a control character");
+    }
+  }
   RequireNonEmpty(operation, "scenario_hash", spec.scenario_hash);
   RequireNonEmpty(operation, "grid_name", spec.grid_name);
   RequireNonEmpty(operation, "build_version", spec.build_version);

@@ -45,7 +45,8 @@ int Run(int argc, char** argv) {
   app.add_option("--domain", o.domain, "DDS domain id (0..230), the coordinator's")
       ->check(runtime::Integer(0, 230))
       ->capture_default_str();
-  app.add_option("--worker-id", o.worker_id, "unique worker name (default <hostname>-<pid>)");
+  app.add_option("--worker-id", o.worker_id, "unique worker name (default <hostname>-<pid>)")
+      ->check(runtime::PlainText());
   app.add_option("--heartbeat-s", o.heartbeat_s, "heartbeat period [s]; the coordinator's --lease-s should be >= 4x")
       ->check(runtime::Real(0.05, 3600.0))
       ->capture_default_str();

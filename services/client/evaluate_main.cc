@@ -78,7 +78,7 @@ int Run(int argc, char** argv) {
   double budget = 10.0, window = 100.0;
   bool use_daemon = false, recheck = false;
   app.add_option("--db", db_path, "table database (read-only)")->required();
-  app.add_option("--table", table, "table name")->required();
+  app.add_option("--table", table, "table name")->required()->check(runtime::PlainText());
   app.add_option("--trials", trials, "number of random trials")->capture_default_str()->check(Integer(1, 100000));
   app.add_option("--seed", seed, "trial seed (the same seed draws the same trials)")->capture_default_str()->check(Unsigned());
   app.add_option("--mode", mode, "paper, extended or both")->capture_default_str()->check(CLI::IsMember({"paper", "extended", "both"}));

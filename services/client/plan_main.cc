@@ -58,7 +58,9 @@ JointProfile ProfileOfReply(const spingrasp_msg_PlanReply& r, double tracking_s,
 
 void PrintReply(const spingrasp_msg_PlanReply& r, double round_trip_s) {
   std::cout << "status: " << dds::ToString(r.status) << "\n";
-  if (!dds::GetString(r.message).empty()) std::cout << "message: " << dds::GetString(r.message) << "\n";
+  if (!dds::GetString(r.message).empty()) {
+    std::cout << "message: " << spingrasp::runtime::Printable(dds::GetString(r.message)) << "\n";
+  }
   std::cout << "entry: task " << r.entry_task_id << " start " << r.entry_start_index << " key (" << r.entry_key[0]
             << ", " << r.entry_key[1] << ", " << r.entry_key[2] << ", " << r.entry_key[3] << ")\n";
   if (r.status == spingrasp_msg_PLAN_SUCCESS) {
@@ -96,10 +98,12 @@ int Run(int argc, char** argv) {
   double spin = 0.0, window = 100.0, budget = 10.0, deadline = 0.0, timeout = 0.0, resend = 2.0;
   double epoch = 0.0;
   bool key_at_grasp = false, recheck = false;
-  app.add_option("--table", table, "table name the daemon serves")->required();
+  app.add_option("--table", table, "table name the daemon serves")->required()->check(runtime::PlainText());
   app.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(Integer(0, 232));
-  app.add_option("--client-id", client_id, "client id (reply reader USER_DATA); default plan-<pid>");
-  app.add_option("--request-id", request_id, "request id; default r<unix ms>; repeat one to get its cached reply");
+  app.add_option("--client-id", client_id, "client id (reply reader USER_DATA); default plan-<pid>")
+      ->check(runtime::PlainText());
+  app.add_option("--request-id", request_id, "request id; default r<unix ms>; repeat one to get its cached reply")
+      ->check(runtime::PlainText());
   auto* phi_opt = app.add_option("--phi", phi, "Cardan angles phi1 phi2 phi3 [deg]")->expected(3)->check(Real(-360.0, 360.0));
   app.add_option("--spin", spin, "spin rate about the major axis [deg/s]")->capture_default_str()->check(Real(-90.0, 90.0));
   auto* q_opt = app.add_option("--quaternion", quaternion, "orientation q_OT w x y z")

@@ -36,7 +36,8 @@ int Run(int argc, char** argv) {
       ->required();
   app.add_option("--table", o.tables,
                  "table name(s) to serve (repeatable); default: every table in the database, new ones picked up "
-                 "at the next refresh");
+                 "at the next refresh")
+      ->check(PlainText());
   app.add_option("--domain", domain, "DDS domain id (clients must use the same)")->capture_default_str()->check(Integer(0, 232));
   app.add_option("--rule", rule, "which feasible start represents a grid point: best-margin (lowest Gamma_margin) or "
                                  "first-found (lowest start index)")

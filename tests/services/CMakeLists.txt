@@ -42,7 +42,8 @@ spingrasp_test(services_log_escape_test
   DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
   TIMEOUT 300 LABELS dds)
 target_include_directories(services_log_escape_test PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(services_log_escape_test spingrasp-daemon)
+add_dependencies(services_log_escape_test spingrasp-daemon spingrasp-status spingrasp-coordinator spingrasp-worker
+                 spingrasp-plan)
 # A table that learns: the daemon with --learn, restarted on its learned file; spingrasp-table failures
 # and import of it (DDS loopback, real SQLite).
 spingrasp_test(services_learning_test
