@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -121,12 +122,24 @@ Grid Parse(const std::string& text, const std::string& origin, const std::string
   if (grid.size() > kMaxPoints) {
     throw GridError(origin, 0, "(grid)", "more than " + std::to_string(kMaxPoints) + " grid points");
   }
-  std::set<std::tuple<double, double, double, double>> seen;
+  // Angles a full turn apart (phi3 0 and 360) are one orientation: two tasks would search it twice.
+  const auto turn = [](double deg) {
+    const double w = std::fmod(deg, 360.0);
+    return w < 0 ? w + 360.0 : w;
+  };
+  std::map<std::tuple<double, double, double, double>, storage::GridPoint> seen;
   for (const storage::GridPoint& p : grid.Points()) {
-    if (!seen.emplace(p.phi1_deg, p.phi2_deg, p.phi3_deg, p.spin_deg_s).second) {
+    const auto [it, fresh] = seen.emplace(std::tuple{turn(p.phi1_deg), turn(p.phi2_deg), turn(p.phi3_deg), p.spin_deg_s}, p);
+    if (!fresh) {
+      const auto text = [](const storage::GridPoint& g) {
+        return "(" + General(g.phi1_deg) + ", " + General(g.phi2_deg) + ", " + General(g.phi3_deg) + ", " +
+               General(g.spin_deg_s) + ")";
+      };
       throw GridError(origin, 0, "(grid)",
-                      "grid point (" + General(p.phi1_deg) + ", " + General(p.phi2_deg) + ", " + General(p.phi3_deg) +
-                          ", " + General(p.spin_deg_s) + ") appears twice");
+                      "grid point " + text(p) +
+                          (text(p) == text(it->second) ? " appears twice"
+                                                       : " is the orientation of " + text(it->second) +
+                                                             " (angles a full turn apart)"));
     }
   }
   return grid;

@@ -62,8 +62,9 @@ int Run(int argc, char** argv) {
       ->check(runtime::Integer(1, 100))
       ->capture_default_str();
   app.add_option("--lease-s", o.dispatch.lease_s,
-                 "lease length [s]; workers heartbeat every --heartbeat-s (keep the lease >= 4 heartbeats)")
-      ->check(runtime::Real(0.5, 86400.0))
+                 "lease length [s]; workers heartbeat every --heartbeat-s (default 2 s): keep the lease >= 4 of "
+                 "their heartbeats, or it expires between them")
+      ->check(runtime::Real(2.0, 86400.0))
       ->capture_default_str();
   double attempt_timeout_s = 0.0;
   app.add_option("--attempt-timeout-s", attempt_timeout_s,

@@ -41,6 +41,10 @@ std::string CheckPlanRequest(const spingrasp_msg_PlanRequest& r, const RequestLi
              General(max_rate);
     }
   }
+  if (!(r.epoch_unix_s >= 0 && r.epoch_unix_s <= limits.max_epoch_unix_s))
+    return OutsideRange("epoch_unix_s", r.epoch_unix_s, 0, limits.max_epoch_unix_s);
+  if (!(r.deadline_unix_s >= 0 && r.deadline_unix_s <= limits.max_epoch_unix_s))
+    return OutsideRange("deadline_unix_s", r.deadline_unix_s, 0, limits.max_epoch_unix_s);
   if (r.prediction_window_s < min_window_s || r.prediction_window_s > limits.max_prediction_window_s) {
     return OutsideRange("prediction_window_s", r.prediction_window_s, min_window_s, limits.max_prediction_window_s) +
            " (a grasp needs the scenario's approach and tracking time inside the window)";

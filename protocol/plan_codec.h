@@ -20,11 +20,13 @@ struct RequestLimits {
   double max_prediction_window_s = 3600.0;
   double max_time_budget_s = 600.0;
   double max_spin_deg_s = 90.0;  // GraspTask's limit; the table's own range is +-4 deg/s
+  double max_epoch_unix_s = 1e10;  // epochs and deadlines (year 2286), as spingrasp-plan --epoch takes them
 };
 
 // "" when `request` is acceptable; otherwise the first problem, naming the field, e.g.
 // "PlanRequest.phi2_deg: 120 is outside [-90, 90]". Cardan requests: phi1, phi3 in [-360, 360],
-// phi2 in [-90, 90] (the Cardan branch), |spin| <= max_spin_deg_s; the prediction window at least
+// phi2 in [-90, 90] (the Cardan branch), |spin| <= max_spin_deg_s; epoch and deadline in
+// [0, max_epoch_unix_s]; the prediction window at least
 // `min_window_s` (the scenario's grasp time, when known) and at most the limit.
 std::string CheckPlanRequest(const spingrasp_msg_PlanRequest& request, const RequestLimits& limits = RequestLimits(),
                              double min_window_s = 0.0);

@@ -1,6 +1,7 @@
 // JSON conversions for search results and manoeuvre parameters.
 #include "planner/search/search_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -156,6 +157,14 @@ nlohmann::json ToJson(const SearchResult& r) {
 
 ManeuverParameters ManeuverParametersFromJson(const nlohmann::json& j, const std::string& origin) {
   if (!j.is_object()) throw std::invalid_argument(origin + ": expected a JSON object");
+  // A misspelt key ("mating_pt") would otherwise be ignored and the run silently another one.
+  static const char* const kKeys[] = {"phi_deg", "spin_deg_s", "p1", "p3", "interior_points", "mating_point"};
+  for (const auto& [key, value] : j.items()) {
+    if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
+      throw std::invalid_argument(origin + ": unknown key '" + key +
+                                  "' (known: phi_deg, spin_deg_s, p1, p3, interior_points, mating_point)");
+    }
+  }
   ManeuverParameters p;
   const Eigen::VectorXd phi = VectorField(j, "phi_deg", origin, true);
   if (phi.size() != 3) throw std::invalid_argument(origin + ": phi_deg must have 3 values, got " + std::to_string(phi.size()));

@@ -62,7 +62,8 @@ int Run(int argc, char** argv) {
   // simulate
   CLI::App* sim = app.add_subcommand("simulate", "re-simulate a manoeuvre from JSON parameters, validate it, write a trajectory CSV");
   std::string params_path, out_path;
-  sim->add_option("--params", params_path, "JSON: {phi_deg:[3], spin_deg_s, p1:[...], p3:[...]} (as `search` writes per start)")
+  sim->add_option("--params", params_path, "JSON: {phi_deg:[3], spin_deg_s, p1:[...], p3:[...]} (p1, p3 as `search` writes per start; "
+                 "optional interior_points, mating_point; no other key)")
       ->required();
   sim->add_option("--out", out_path, "trajectory CSV to write (docs/trajectory-format.md)");
   sim->add_option("--rate", rate, "sample rate [Hz]")->check(runtime::Real(1.0, 10000.0))->capture_default_str();
@@ -158,6 +159,14 @@ int Run(int argc, char** argv) {
     } catch (const std::invalid_argument& e) {
       std::cerr << "spingrasp simulate: " << params_path << ": " << e.what() << "\n";
       return kExitBadInput;
+    }
+    // Parameters far outside any real motion (p1 = 1e308) overflow to inf and nan: not a trajectory.
+    for (const ManeuverSample& s : traj.samples) {
+      if (!std::isfinite(s.t) || !s.base.allFinite() || !s.q.allFinite() || !s.qd.allFinite() || !s.tau.allFinite()) {
+        std::cerr << "spingrasp simulate: " << params_path << ": p1/p3 give non-finite joint or base values from t = "
+                  << s.t << " s on; nothing written\n";
+        return kExitBadInput;
+      }
     }
     const ValidationReport report = ValidateTrajectory(scenario, traj);
     std::cout << "validation: " << report.BriefReport() << "\n";

@@ -61,8 +61,13 @@ void PrintReply(const spingrasp_msg_PlanReply& r, double round_trip_s) {
   if (!dds::GetString(r.message).empty()) {
     std::cout << "message: " << spingrasp::runtime::Printable(dds::GetString(r.message)) << "\n";
   }
-  std::cout << "entry: task " << r.entry_task_id << " start " << r.entry_start_index << " key (" << r.entry_key[0]
-            << ", " << r.entry_key[1] << ", " << r.entry_key[2] << ", " << r.entry_key[3] << ")\n";
+  // Only a planned reply names the entry it came from; the others carry zeros, not task 0.
+  if (r.status == spingrasp_msg_PLAN_SUCCESS || r.status == spingrasp_msg_PLAN_INFEASIBLE) {
+    std::cout << "entry: task " << r.entry_task_id << " start " << r.entry_start_index << " key (" << r.entry_key[0]
+              << ", " << r.entry_key[1] << ", " << r.entry_key[2] << ", " << r.entry_key[3] << ")\n";
+  } else {
+    std::cout << "entry: none\n";
+  }
   if (r.status == spingrasp_msg_PLAN_SUCCESS) {
     std::cout << "grasp time: " << r.grasp_time_s << " s after the epoch\n"
               << "mating point: (" << r.mating_point_x << ", " << r.mating_point_z
@@ -112,7 +117,8 @@ int Run(int argc, char** argv) {
                     ->check(Real(-1.0, 1.0));
   app.add_option("--omega", omega, "angular velocity in O [rad/s]")->expected(3)->needs(q_opt)->check(Real(-10.0, 10.0));
   app.add_flag("--key-at-grasp", key_at_grasp, "--phi/--spin are the key at the paper-mode grasp time")->needs(phi_opt);
-  app.add_option("--epoch", epoch, "the state's epoch [unix s]; default now")->check(Real(0.0, 1e10));
+  app.add_option("--epoch", epoch, "the state's epoch [unix s]; default now")
+      ->check(Real(0.0, spingrasp::protocol::RequestLimits().max_epoch_unix_s));
   app.add_option("--window", window, "prediction window [s]")->capture_default_str()->check(Real(1.0, 3600.0));
   app.add_option("--mode", mode, "paper (fixed grasp time, nearest entry) or extended (grasp-time choice, k nearest)")
       ->capture_default_str()

@@ -5,6 +5,7 @@
 //               spin, SVG files in a directory
 // Exit codes: 0 written, 2 bad arguments or an unreadable/malformed input (the message names the file
 // and line), 3 internal error.
+#include <filesystem>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -45,7 +46,7 @@ int Run(int argc, char** argv) {
   evaluation->add_option("--title", title, "title suffix; default the CSV's file name");
   if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
   if (*profile) CheckOutputFile(out_path, "--out");
-  if (*evaluation) CheckOutputFolder(dir, "--dir");
+  const std::string made = *evaluation ? CheckOutputFolder(dir, "--dir") : std::string();
 
   if (*profile) {
     ProfileReadOptions options;
@@ -56,7 +57,14 @@ int Run(int argc, char** argv) {
               << p.phases.size() << " phases)\n";
     return 0;
   }
-  const std::vector<TrialRecord> trials = ReadTrialCsv(in_path);
+  std::vector<TrialRecord> trials;
+  try {
+    trials = ReadTrialCsv(in_path);
+  } catch (...) {
+    // Bad input leaves no folder behind: only the (empty) ones made above are removed.
+    if (!made.empty()) std::filesystem::remove_all(made);
+    throw;
+  }
   for (const std::string& path : WriteEvaluationPictures(trials, dir, title.empty() ? in_path : title)) {
     std::cerr << "wrote " << path << "\n";
   }

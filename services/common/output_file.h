@@ -60,22 +60,26 @@ inline void CheckOutputFile(const std::string& path, const std::string& option) 
 }
 
 /// Makes `dir` (and its parents) if missing and throws std::invalid_argument unless it takes files.
-inline void CheckOutputFolder(const std::string& dir, const std::string& option) {
+/// Returns the topmost folder it made ("" if none), for a caller to remove when its input then fails.
+inline std::string CheckOutputFolder(const std::string& dir, const std::string& option) {
   using namespace output_file_internal;
   const std::string what = Named(option, dir);
   if (dir.empty()) throw std::invalid_argument(what + ": empty path");
-  std::string partial;
+  std::string partial, made;
   for (std::size_t i = 0; i <= dir.size(); ++i) {
     if (i < dir.size() && dir[i] != '/') continue;
     partial = dir.substr(0, i);
     if (partial.empty()) continue;
-    if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST) {
+    if (mkdir(partial.c_str(), 0755) == 0) {
+      if (made.empty()) made = partial;
+    } else if (errno != EEXIST) {
       throw std::invalid_argument(what + ": cannot make folder '" + partial + "': " + std::strerror(errno));
     }
   }
   struct stat st {};
   if (stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw std::invalid_argument(what + ": is not a folder");
   ProbeFolder(dir, what);
+  return made;
 }
 
 /// Writes `content` to `path` through a temporary file and a rename (runtime/atomic_file.h).

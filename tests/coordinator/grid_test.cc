@@ -138,6 +138,9 @@ TEST(GridTest, KeysGiveThePointsInListOrder) {
             std::string::npos);
   EXPECT_NE(error_of("format: spingrasp-grid 1\nkeys: [[30, 0, 0, 4], [30, 0, 0, 4]]\n").find("appears twice"),
             std::string::npos);
+  EXPECT_NE(error_of("format: spingrasp-grid 1\nkeys: [[30, 0, 0, 4], [30, 0, -360, 4]]\n")
+                .find("(30, 0, -360, 4) is the orientation of (30, 0, 0, 4)"),
+            std::string::npos);
   EXPECT_NE(error_of("format: spingrasp-grid 1\nkeys: [[30, 0, 0, 4]]\nphi3_deg: [0]\n").find("not both"),
             std::string::npos);
   EXPECT_NE(error_of("format: spingrasp-grid 1\nkeys: []\n").find("non-empty"), std::string::npos);

@@ -56,6 +56,8 @@ const BadGrid kBadGrids[] = {
      "phi3_deg.step: must be positive"},
     {"twice", "format: spingrasp-grid 1\ncartesian: {points: [[30, 0], [30, 0]]}\nphi3_deg: [0]\nspin_deg_s: [4]\n",
      "appears twice"},
+    {"full_turn", "format: spingrasp-grid 1\ncartesian: {points: [[30, 0]]}\nphi3_deg: [0, 360]\nspin_deg_s: [4]\n",
+     "grid point (30, 0, 360, 4) is the orientation of (30, 0, 0, 4)"},
     {"text_number", "format: spingrasp-grid 1\ncartesian: {points: [[30, zero]]}\nphi3_deg: [0]\nspin_deg_s: [4]\n",
      "cartesian.points[0][1]: expected a number, got 'zero'"},
 };

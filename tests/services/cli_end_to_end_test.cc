@@ -194,10 +194,24 @@ TEST_F(CliEndToEndTest, SimulateRefusesBadParametersNamingThem) {
   r = RunCommand({"spingrasp", "simulate", "--params", File("short-p1.json"), "--out", out});
   EXPECT_EQ(r.code, 2) << r.out << r.err;
   EXPECT_NE(r.err.find("p1"), std::string::npos) << r.err;
+  const std::size_t expected_at = r.err.find("expected ");
+  ASSERT_NE(expected_at, std::string::npos) << r.err;
+  const int p1_size = std::stoi(r.err.substr(expected_at + 9));  // as the simulation says it wants
   std::ofstream(File("not-json.json")) << "{phi_deg: 30";
   r = RunCommand({"spingrasp", "simulate", "--params", File("not-json.json"), "--out", out});
   EXPECT_EQ(r.code, 2) << r.out << r.err;
   EXPECT_NE(r.err.find("not valid JSON"), std::string::npos) << r.err;
+  std::ofstream(File("misspelt.json")) << R"({"phi_deg": [30, 0, 45], "spin_deg_s": 4, "p1": [0], "mating_pt": [1, 2]})";
+  r = RunCommand({"spingrasp", "simulate", "--params", File("misspelt.json"), "--out", out});
+  EXPECT_EQ(r.code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("unknown key 'mating_pt'"), std::string::npos) << r.err;
+  // Of the right size but far beyond any motion: the simulation overflows, nothing is written.
+  nlohmann::json huge = {{"phi_deg", {30, 0, 45}}, {"spin_deg_s", 4}, {"p3", nlohmann::json::array()}};
+  huge["p1"] = std::vector<double>(static_cast<std::size_t>(p1_size), 1e308);
+  std::ofstream(File("huge-p1.json")) << huge.dump();
+  r = RunCommand({"spingrasp", "simulate", "--params", File("huge-p1.json"), "--out", out});
+  EXPECT_EQ(r.code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("non-finite"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 

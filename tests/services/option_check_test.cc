@@ -148,6 +148,7 @@ TEST(OptionCheck, ExecutablesRefuseTheIssuesValuesBeforeAnyWork) {
       {{"spingrasp-coordinator", "--db", db, "--progress-s", "nan"}, "--progress-s", "nan"},
       {{"spingrasp-coordinator", "--db", db, "--seed", "-1"}, "--seed", "-1"},
       {{"spingrasp-coordinator", "--db", db, "--lease-s", "1e308"}, "--lease-s", "1e308"},
+      {{"spingrasp-coordinator", "--db", db, "--lease-s", "0.5"}, "--lease-s", "0.5"},
       {{"spingrasp-coordinator", "--db", db, "--attempt-timeout-s", "nan"}, "--attempt-timeout-s", "nan"},
       {{"spingrasp-coordinator", "--db", db, "--starts", "0x10"}, "--starts", "0x10"},
       {{"spingrasp-status", "--db", db, "--live-s", "nan"}, "--live-s", "nan"},

@@ -98,6 +98,17 @@ TEST(OutputPath, EveryWritingCommandChecksItsPathBeforeTheWork) {
   EXPECT_EQ(top, (std::vector<std::string>{"a-file", "a-folder", "params.json"}));
 }
 
+// A folder of pictures is made before the input is read; bad input removes what was made.
+TEST(OutputPath, BadInputLeavesNoPictureFolderBehind) {
+  const std::string dir = TempDir() + "/plots-bad";
+  mkdir(dir.c_str(), 0755);
+  std::ofstream(dir + "/trials.csv") << "not,a,trial,file\n1,2\n";
+  const CommandResult r =
+      RunCommand({"spingrasp-plot", "evaluation", dir + "/trials.csv", "--dir", dir + "/made/pictures"});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(Entries(dir), std::vector<std::string>{"trials.csv"});
+}
+
 TEST(OutputPath, AWritablePathIsWrittenWholeWithNoTemporaryLeft) {
   const std::string dir = TempDir() + "/ok";
   mkdir(dir.c_str(), 0755);

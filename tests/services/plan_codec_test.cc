@@ -48,6 +48,13 @@ TEST(CheckPlanRequest, AcceptsAValidRequestAndNamesTheFieldOfABadOne) {
   r = CardanRequest();
   r->spin_deg_s = std::nan("");
   EXPECT_NE(CheckPlanRequest(r.get()).find("spin_deg_s"), std::string::npos);
+  // The epoch spingrasp-plan --epoch caps, the daemon caps too (and the deadline with it).
+  r = CardanRequest();
+  r->epoch_unix_s = 1e12;
+  EXPECT_NE(CheckPlanRequest(r.get()).find("PlanRequest.epoch_unix_s"), std::string::npos);
+  r = CardanRequest();
+  r->deadline_unix_s = 1e12;
+  EXPECT_NE(CheckPlanRequest(r.get()).find("PlanRequest.deadline_unix_s"), std::string::npos);
 }
 
 TEST(ToOnlineRequest, CardanAndQuaternionFormsGiveTheSameState) {
