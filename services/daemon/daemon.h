@@ -1,4 +1,4 @@
-// The online planning daemon (paper III-E; docs/reliability.md item 8): answers PlanRequests over
+// The online planning daemon (paper III-E; docs/reliability.md items 9 and 10): answers PlanRequests over
 // DDS from a look-up table read from SQLite.
 //
 // - Database: one read-only connection; every read (tables, scenario, look-up entries) is one short

@@ -1,4 +1,4 @@
-// Bad input everywhere (docs/reliability.md item 9): malformed grid and scenario files stop the coordinator with
+// Bad input everywhere (docs/reliability.md item 11): malformed grid and scenario files stop the coordinator with
 // exit code 2 and a message naming the file and the field, before the database is created or
 // touched; malformed TaskResults and work requests injected on DDS through the proto layer are
 // rejected with a clear log line (and a ResultAck saying so), with nothing written.

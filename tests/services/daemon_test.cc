@@ -1,6 +1,6 @@
 // End-to-end tests of spingrasp-daemon: the real daemon process over real Cyclone DDS on loopback
 // (deploy/cyclonedds-loopback.xml, a domain id per test process), a real SQLite table built through
-// storage's API from real RunStart outcomes, and the real spingrasp-plan client. docs/reliability.md item 8:
+// storage's API from real RunStart outcomes, and the real spingrasp-plan client. docs/reliability.md items 9 and 10:
 // malformed input -> bad-request and the daemon keeps serving; a repeated request id computed once;
 // several clients answered; one client's flood delays another's request by at most one plan (the
 // fair queue, by its position in the queue); deadlines; only a validated plan is a success; clean
