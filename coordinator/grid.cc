@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -55,7 +56,10 @@ Grid Read(const YAML::Node& doc, const std::string& default_name) {
   if (!format.IsScalar() || format.Scalar() != kFormat) format.Fail(std::string("expected '") + kFormat + "'");
   Grid grid;
   grid.name = default_name;
-  if (const auto name = root.Optional("name")) grid.name = name->String();
+  if (const auto name = root.Optional("name")) {
+    grid.name = name->String();
+    if (runtime::FirstControlCharacter(grid.name)) name->Fail("holds a control character: '" + runtime::Printable(grid.name) + "'");
+  }
   if (const auto keys = root.Optional("keys")) {
     // Grid points one by one (e.g. the keys of requests the daemon could not plan).
     if (root.Has("cartesian") || root.Has("phi3_deg") || root.Has("spin_deg_s"))
@@ -118,12 +122,24 @@ Grid Parse(const std::string& text, const std::string& origin, const std::string
   if (grid.size() > kMaxPoints) {
     throw GridError(origin, 0, "(grid)", "more than " + std::to_string(kMaxPoints) + " grid points");
   }
-  std::set<std::tuple<double, double, double, double>> seen;
+  // Angles a full turn apart (phi3 0 and 360) are one orientation: two tasks would search it twice.
+  const auto turn = [](double deg) {
+    const double w = std::fmod(deg, 360.0);
+    return w < 0 ? w + 360.0 : w;
+  };
+  std::map<std::tuple<double, double, double, double>, storage::GridPoint> seen;
   for (const storage::GridPoint& p : grid.Points()) {
-    if (!seen.emplace(p.phi1_deg, p.phi2_deg, p.phi3_deg, p.spin_deg_s).second) {
+    const auto [it, fresh] = seen.emplace(std::tuple{turn(p.phi1_deg), turn(p.phi2_deg), turn(p.phi3_deg), p.spin_deg_s}, p);
+    if (!fresh) {
+      const auto text = [](const storage::GridPoint& g) {
+        return "(" + General(g.phi1_deg) + ", " + General(g.phi2_deg) + ", " + General(g.phi3_deg) + ", " +
+               General(g.spin_deg_s) + ")";
+      };
       throw GridError(origin, 0, "(grid)",
-                      "grid point (" + General(p.phi1_deg) + ", " + General(p.phi2_deg) + ", " + General(p.phi3_deg) +
-                          ", " + General(p.spin_deg_s) + ") appears twice");
+                      "grid point " + text(p) +
+                          (text(p) == text(it->second) ? " appears twice"
+                                                       : " is the orientation of " + text(it->second) +
+                                                             " (angles a full turn apart)"));
     }
   }
   return grid;

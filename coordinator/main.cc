@@ -6,6 +6,7 @@
 
 #include "coordinator/service.h"
 #include "coordinator/writer_lock.h"
+#include "proto/bind_address.h"
 #include "proto/dds.h"
 #include "protocol/build_version.h"
 #include "runtime/cli_main.h"
@@ -29,17 +30,17 @@ constexpr char kDescription[] =
     "--attempt-timeout-s); after --max-attempts failed attempts it is marked failed with the reason.\n"
     "Each result is committed once (exactly once per task and start) before it is acknowledged.\n"
     "Kill it at any time and start it again with the same arguments: it resumes the table.\n"
-    "One coordinator per DDS domain. Set CYCLONEDDS_URI (e.g. file://$PWD/deploy/cyclonedds-loopback.xml).";
+    "One coordinator per DDS domain.";
 
 constexpr char kFooter[] =
     "Exit codes: 0 table complete, 1 complete but some tasks failed, 2 bad arguments or input files, an\n"
-    "unusable database file, or another coordinator holding the database (<db>.lock; nothing written),\n"
+    "unusable database file, or another coordinator holding the database file (by any path; nothing written),\n"
     "3 internal (DDS/SQLite) error, 4 stopped by SIGINT/SIGTERM before completion (docs/exit-codes.md).\n"
     "Grid file format: coordinator/grid.h. Example SQL: docs/table-service.md. Table state at any time:\n"
     "spingrasp-status --db FILE.";
 
 int Run(int argc, char** argv) {
-  CLI::App app{kDescription};
+  CLI::App app{std::string(kDescription) + "\n" + dds::kConfigurationHelp};
   app.footer(kFooter);
   CoordinatorOptions o;
   app.add_option("--db", o.db_path, "SQLite database (created with its folder if missing)")->capture_default_str();
@@ -48,7 +49,8 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--table", o.table_name,
                  "table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp|-mpf]); an existing "
-                 "table is resumed if scenario, grid, starts, seed, solver options, --mating-point, --stage1-stall and --linear-solver are equal");
+                 "table is resumed if scenario, grid, starts, seed, solver options, --mating-point, --stage1-stall and --linear-solver are equal")
+      ->check(runtime::PlainText());
   app.add_option("--starts", o.starts, "random starts per grid point")
       ->check(runtime::Integer(1, spingrasp_msg_MAX_STARTS))
       ->capture_default_str();
@@ -60,8 +62,9 @@ int Run(int argc, char** argv) {
       ->check(runtime::Integer(1, 100))
       ->capture_default_str();
   app.add_option("--lease-s", o.dispatch.lease_s,
-                 "lease length [s]; workers heartbeat every --heartbeat-s (keep the lease >= 4 heartbeats)")
-      ->check(runtime::Real(0.5, 86400.0))
+                 "lease length [s]; workers heartbeat every --heartbeat-s (default 2 s): keep the lease >= 4 of "
+                 "their heartbeats, or it expires between them")
+      ->check(runtime::Real(2.0, 86400.0))
       ->capture_default_str();
   double attempt_timeout_s = 0.0;
   app.add_option("--attempt-timeout-s", attempt_timeout_s,

@@ -109,6 +109,11 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
 
   storage::TableSpec& spec = setup.spec;
   spec.name = o.table_name.empty() ? DefaultTableName(setup.grid.name, o) : o.table_name;
+  // Stored and printed by every tool: a control character would forge their lines.
+  if (const auto at = runtime::FirstControlCharacter(spec.name)) {
+    throw std::invalid_argument("table name '" + runtime::Printable(spec.name) + "' holds a control character at " +
+                                std::to_string(*at) + (o.table_name.empty() ? " (from the grid's name)" : ""));
+  }
   spec.scenario_hash = setup.scenario.content_hash;
   spec.grid_name = setup.grid.name;
   spec.grid_spec = setup.grid.Spec();
@@ -362,10 +367,13 @@ struct CoordinatorService::Context {
         }
         workers_seen[worker] = now;
         if (r.sample->state == spingrasp_msg_WORKER_STOPPING && stopping_logged.insert(worker).second) {
-          // It abandons its task after the current start: requeue it now rather than at lease expiry.
-          const storage::LeaseSweep sweep = dispatcher.OnWorkerLost(worker);
+          // It abandons its task after the current start: requeue it now rather than at lease expiry,
+          // and uncounted (a clean stop is not the task's failure).
+          const storage::LeaseSweep sweep = dispatcher.OnWorkerStopping(worker);
           LogLine(kLog, "worker '" + worker + "' is stopping" +
-                            (sweep.requeued.empty() && sweep.failed.empty() ? ": it held no task" : ":" + SweepText(sweep)));
+                            (sweep.requeued.empty() && sweep.failed.empty()
+                                 ? ": it held no task"
+                                 : ": given back, not counted against --max-attempts:" + SweepText(sweep)));
           continue;
         }
         if (r.sample->state != spingrasp_msg_WORKER_BUSY || r.sample->table_id != table.table_id) continue;

@@ -14,6 +14,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "proto/bind_address.h"
 #include "protocol/plan_codec.h"
 #include "runtime/cli_main.h"
 #include "services/client/pictures.h"
@@ -59,9 +60,16 @@ JointProfile ProfileOfReply(const spingrasp_msg_PlanReply& r, double tracking_s,
 
 void PrintReply(const spingrasp_msg_PlanReply& r, double round_trip_s) {
   std::cout << "status: " << dds::ToString(r.status) << "\n";
-  if (!dds::GetString(r.message).empty()) std::cout << "message: " << dds::GetString(r.message) << "\n";
-  std::cout << "entry: task " << r.entry_task_id << " start " << r.entry_start_index << " key (" << r.entry_key[0]
-            << ", " << r.entry_key[1] << ", " << r.entry_key[2] << ", " << r.entry_key[3] << ")\n";
+  if (!dds::GetString(r.message).empty()) {
+    std::cout << "message: " << spingrasp::runtime::Printable(dds::GetString(r.message)) << "\n";
+  }
+  // Only a planned reply names the entry it came from; the others carry zeros, not task 0.
+  if (r.status == spingrasp_msg_PLAN_SUCCESS || r.status == spingrasp_msg_PLAN_INFEASIBLE) {
+    std::cout << "entry: task " << r.entry_task_id << " start " << r.entry_start_index << " key (" << r.entry_key[0]
+              << ", " << r.entry_key[1] << ", " << r.entry_key[2] << ", " << r.entry_key[3] << ")\n";
+  } else {
+    std::cout << "entry: none\n";
+  }
   if (r.status == spingrasp_msg_PLAN_SUCCESS) {
     std::cout << "grasp time: " << r.grasp_time_s << " s after the epoch\n"
               << "mating point: (" << r.mating_point_x << ", " << r.mating_point_z
@@ -88,7 +96,8 @@ int Run(int argc, char** argv) {
       "and angular velocity (--quaternion, --omega). With --key-at-grasp, --phi/--spin are the key at the\n"
       "paper-mode grasp time instead (as the evaluation draws them) and the state is sent as a quaternion;\n"
       "that needs the scenario (--db or --scenario). The request is re-sent every --resend s until its\n"
-      "reply arrives (the daemon plans a repeated request id once)."};
+      "reply arrives (the daemon plans a repeated request id once).\n" +
+      std::string(spingrasp::dds::kConfigurationHelp)};
   std::string table, client_id = "plan-" + std::to_string(getpid()), request_id, mode = "paper";
   std::string db_path, scenario_path, csv_path, svg_path, view_path;
   int domain = 0;
@@ -96,10 +105,12 @@ int Run(int argc, char** argv) {
   double spin = 0.0, window = 100.0, budget = 10.0, deadline = 0.0, timeout = 0.0, resend = 2.0;
   double epoch = 0.0;
   bool key_at_grasp = false, recheck = false;
-  app.add_option("--table", table, "table name the daemon serves")->required();
+  app.add_option("--table", table, "table name the daemon serves")->required()->check(runtime::PlainText());
   app.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(Integer(0, 232));
-  app.add_option("--client-id", client_id, "client id (reply reader USER_DATA); default plan-<pid>");
-  app.add_option("--request-id", request_id, "request id; default r<unix ms>; repeat one to get its cached reply");
+  app.add_option("--client-id", client_id, "client id (reply reader USER_DATA); default plan-<pid>")
+      ->check(runtime::PlainText());
+  app.add_option("--request-id", request_id, "request id; default r<unix ms>; repeat one to get its cached reply")
+      ->check(runtime::PlainText());
   auto* phi_opt = app.add_option("--phi", phi, "Cardan angles phi1 phi2 phi3 [deg]")->expected(3)->check(Real(-360.0, 360.0));
   app.add_option("--spin", spin, "spin rate about the major axis [deg/s]")->capture_default_str()->check(Real(-90.0, 90.0));
   auto* q_opt = app.add_option("--quaternion", quaternion, "orientation q_OT w x y z")
@@ -108,7 +119,8 @@ int Run(int argc, char** argv) {
                     ->check(Real(-1.0, 1.0));
   app.add_option("--omega", omega, "angular velocity in O [rad/s]")->expected(3)->needs(q_opt)->check(Real(-10.0, 10.0));
   app.add_flag("--key-at-grasp", key_at_grasp, "--phi/--spin are the key at the paper-mode grasp time")->needs(phi_opt);
-  app.add_option("--epoch", epoch, "the state's epoch [unix s]; default now")->check(Real(0.0, 1e10));
+  app.add_option("--epoch", epoch, "the state's epoch [unix s]; default now")
+      ->check(Real(0.0, spingrasp::protocol::RequestLimits().max_epoch_unix_s));
   app.add_option("--window", window, "prediction window [s]")->capture_default_str()->check(Real(1.0, 3600.0));
   app.add_option("--mode", mode, "paper (fixed grasp time, nearest entry) or extended (grasp-time choice, k nearest)")
       ->capture_default_str()

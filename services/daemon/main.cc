@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "proto/bind_address.h"
 #include "runtime/cli_main.h"
 #include "runtime/log.h"
 #include "runtime/log_option.h"
@@ -26,8 +27,8 @@ int Run(int argc, char** argv) {
       "budget), the dense validator; success only for a validated plan. One plan at a time; requests from\n"
       "any number of clients are queued; a repeated (client_id, request_id) is planned once and its cached\n"
       "reply re-sent. Replies go out once the client's reply reader (USER_DATA = client id) is matched.\n"
-      "DDS configuration: CYCLONEDDS_URI (e.g. file://<repo>/deploy/cyclonedds-loopback.xml).\n"
-      "Stops cleanly on SIGINT/SIGTERM. Log lines go to stderr."};
+      "Stops cleanly on SIGINT/SIGTERM. Log lines go to stderr.\n" +
+      std::string(spingrasp::dds::kConfigurationHelp)};
   DaemonOptions o;
   std::string rule = "best-margin", mode = "request";
   int domain = 0;
@@ -35,7 +36,8 @@ int Run(int argc, char** argv) {
       ->required();
   app.add_option("--table", o.tables,
                  "table name(s) to serve (repeatable); default: every table in the database, new ones picked up "
-                 "at the next refresh");
+                 "at the next refresh")
+      ->check(PlainText());
   app.add_option("--domain", domain, "DDS domain id (clients must use the same)")->capture_default_str()->check(Integer(0, 232));
   app.add_option("--rule", rule, "which feasible start represents a grid point: best-margin (lowest Gamma_margin) or "
                                  "first-found (lowest start index)")
@@ -103,6 +105,12 @@ int Run(int argc, char** argv) {
   app.add_option("--reply-rate", o.reply_rate_hz, "joint samples per second in a reply (validation runs at 100 Hz)")
       ->capture_default_str()
       ->check(Real(0.1, 100.0));
+  app.add_option("--max-queued-per-client", o.max_queued_per_client,
+                 "requests of one client (client_id) waiting to be planned; one more gets a bad-request reply at "
+                 "once. Clients are planned in turn, so one client's flood delays another's request by at most "
+                 "one plan per client queued")
+      ->capture_default_str()
+      ->check(Integer(1, 100000));
   app.add_option("--cache", o.cache_size, "replies kept for repeated request ids")
       ->capture_default_str()
       ->check(Unsigned(1000000));

@@ -5,6 +5,9 @@ spingrasp_test(services_daemon_test
   DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
   TIMEOUT 600 PROCESSORS 2 LABELS integration dds)
 add_dependencies(services_daemon_test spingrasp-daemon spingrasp-plan spingrasp-evaluate)
+# The daemon's fair queue, in-process (fast).
+spingrasp_test(services_fair_queue_test SOURCES fair_queue_test.cc TIMEOUT 30)
+target_include_directories(services_fair_queue_test PRIVATE ${PROJECT_SOURCE_DIR})
 # The daemon/client codec without DDS (fast).
 spingrasp_test(services_plan_codec_test
   SOURCES plan_codec_test.cc test_support.cc
@@ -39,7 +42,8 @@ spingrasp_test(services_log_escape_test
   DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
   TIMEOUT 300 LABELS dds)
 target_include_directories(services_log_escape_test PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(services_log_escape_test spingrasp-daemon)
+add_dependencies(services_log_escape_test spingrasp-daemon spingrasp-status spingrasp-coordinator spingrasp-worker
+                 spingrasp-plan)
 # A table that learns: the daemon with --learn, restarted on its learned file; spingrasp-table failures
 # and import of it (DDS loopback, real SQLite).
 spingrasp_test(services_learning_test
