@@ -1,4 +1,4 @@
 # User-facing executables: the `spingrasp` CLI, the planning daemon and its clients.
-foreach(dir common client cli daemon)
+foreach(dir common client cli daemon examples)
   add_subdirectory(${dir})
 endforeach()

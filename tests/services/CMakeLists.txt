@@ -77,3 +77,12 @@ spingrasp_test(services_replay_test
   TIMEOUT 300 LABELS integration)
 target_include_directories(services_replay_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_replay_test spingrasp)
+# The example C client (services/examples/c_client) against the real daemon on the shipped entries
+# imported into SQLite with spingrasp-table: a success at an entry's key at the grasp time, its
+# epoch state against the planner's, a bad request naming the field (DDS loopback).
+spingrasp_test(services_c_client_test
+  SOURCES c_client_test.cc test_support.cc
+  DEPS spingrasp::plan_service spingrasp::search
+  TIMEOUT 600 PROCESSORS 2 LABELS integration dds)
+target_include_directories(services_c_client_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(services_c_client_test spingrasp-daemon spingrasp-table spingrasp-c-client)

@@ -1,0 +1,162 @@
+// The example C client (services/examples/c_client) against the real daemon: spingrasp-table import
+// of the shipped entries into a real SQLite file, spingrasp-daemon serving it over Cyclone DDS on
+// loopback (a domain id of this test process), and spingrasp-c-client run as a process. It is the
+// client that docs/client-protocol.md describes, written with Cyclone's C API and the IDL's C types
+// only, so this test keeps the document's protocol and the daemon's in step:
+// - a request at an entry's key at the grasp time (sent as an epoch quaternion and angular
+//   velocity the client computes itself) is answered with a success planned from that entry;
+// - the client's epoch state is the one the planner's own conversion gives for that key;
+// - a request whose phi2 is outside [-90, 90] is answered bad-request naming the field.
+// Every wait is for an event (the daemon's "ready", the client's exit after its reply), never a sleep.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "planner/lookup/online_planner.h"
+#include "planner/model/scenario.h"
+#include "protocol/plan_codec.h"
+#include "tests/services/command_support.h"
+#include "tests/services/test_support.h"
+
+namespace spingrasp::services::testing {
+namespace {
+
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+constexpr char kTable[] = "shipped";
+// An entry of scenarios/reference/tables/protocol-dense-s10-seed5-mpf.json (its key).
+constexpr double kEntryKey[4] = {30.0, 0.0, 45.0, 4.0};
+
+struct Shared {
+  std::string dir;
+  dds_domainid_t domain = 0;
+  std::unique_ptr<Process> daemon;
+};
+Shared* shared = nullptr;
+
+// The value of the line "name: value" of a client's output ("" when there is none).
+std::string Field(const std::string& output, const std::string& name) {
+  std::istringstream in(output);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(name + ": ", 0) == 0) return line.substr(name.size() + 2);
+  }
+  return "";
+}
+
+std::vector<double> Numbers(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<double> out;
+  for (double v; in >> v;) out.push_back(v);
+  return out;
+}
+
+struct ClientRun {
+  int code = -1;
+  std::string out, err;
+};
+
+// Runs spingrasp-c-client with `args` on the test's domain to its end: it exits once it has its
+// reply (or after its own --timeout, which is generous: reaching it is a failure, not a measure).
+ClientRun RunClient(const std::string& tag, std::vector<std::string> args) {
+  args.insert(args.begin(), {Executable("spingrasp-c-client"), "--domain", std::to_string(shared->domain),
+                             "--table", kTable, "--client-id", "c-" + tag, "--request-id", tag, "--timeout", "300"});
+  Process client(args, shared->dir + "/" + tag + ".out", shared->dir + "/" + tag + ".err");
+  ClientRun run;
+  run.code = client.Wait(milliseconds(400000));
+  run.out = client.Stdout();
+  run.err = client.Stderr();
+  return run;
+}
+
+class CClientTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    shared = new Shared;
+    shared->domain = TestDomain();
+    shared->dir = TempDir("c-client-test");
+    const std::string db = shared->dir + "/tables.db";
+    const CommandResult imported = RunProgram(
+        Executable("spingrasp-table"),
+        {"spingrasp-table", "import", "--db", db, "--file",
+         SourceDir() + "/scenarios/reference/tables/protocol-dense-s10-seed5-mpf.json", "--table", kTable,
+         "--scenario", SourceDir() + "/scenarios/reference/scenario.yaml"});
+    ASSERT_EQ(imported.code, 0) << imported.out << imported.err;
+    shared->daemon = std::make_unique<Process>(
+        std::vector<std::string>{Executable("spingrasp-daemon"), "--db", db, "--domain",
+                                 std::to_string(shared->domain), "--reply-rate", "20"},
+        shared->dir + "/daemon.out", shared->dir + "/daemon.err");
+    ASSERT_TRUE(shared->daemon->WaitForStderr("ready", seconds(120))) << shared->daemon->Stderr();
+  }
+  static void TearDownTestSuite() {
+    if (shared == nullptr) return;
+    if (shared->daemon) {
+      EXPECT_EQ(shared->daemon->Stop(SIGTERM, seconds(60)), 0) << shared->daemon->Stderr();
+      std::cout << "[ daemon   ] log:\n" << shared->daemon->Stderr();
+    }
+    if (!::testing::UnitTest::GetInstance()->Failed()) {
+      std::filesystem::remove_all(shared->dir);
+    } else {
+      std::cout << "[ kept     ] " << shared->dir << "\n";
+    }
+    delete shared;
+    shared = nullptr;
+  }
+};
+
+TEST_F(CClientTest, KeyAtGraspTimeOfAnEntryIsPlannedFromThatEntry) {
+  const ClientRun run = RunClient("at-entry", {"--key-at-grasp", "--budget", "120", "30", "0", "45", "4"});
+  ASSERT_EQ(run.code, 0) << run.out << run.err << shared->daemon->Stderr();
+  EXPECT_EQ(Field(run.out, "status"), "success (0)") << run.out;
+  // Paper mode grasps at the scenario's grasp time after the epoch.
+  const Scenario scenario = LoadScenario(SourceDir() + "/scenarios/reference/scenario.yaml");
+  EXPECT_NEAR(std::stod(Field(run.out, "grasp_time_s")), scenario.phases.GraspTime(), 1e-6) << run.out;
+  // The nearest entry of the key the daemon computed from the client's state is the entry asked for.
+  const std::string entry = Field(run.out, "entry");
+  const std::vector<double> key = Numbers(entry.substr(entry.find("key ") + 4));
+  ASSERT_EQ(key.size(), 4u) << run.out;
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(key[i], kEntryKey[i], 1e-9) << run.out;
+  EXPECT_GT(std::stoi(Field(run.out, "trajectory_samples")), 2) << run.out;
+  const std::vector<double> times = Numbers(Field(run.out, "trajectory_t_s"));
+  ASSERT_EQ(times.size(), 2u) << run.out;
+  EXPECT_LT(times[0], scenario.phases.GraspTime());
+  EXPECT_GT(times[1], scenario.phases.GraspTime());
+  EXPECT_NE(shared->daemon->Stderr().find("request c-at-entry/at-entry: success reply written"), std::string::npos)
+      << shared->daemon->Stderr();
+}
+
+// The client computes its epoch state by the document's formula in C; the planner's conversion of
+// the same key (what spingrasp-plan --key-at-grasp sends) must give the same quaternion and rate.
+TEST_F(CClientTest, ClientsEpochStateIsThePlannersConversionOfTheKey) {
+  const ClientRun run = RunClient("state", {"--key-at-grasp", "--budget", "120", "30", "0", "45", "4"});
+  ASSERT_EQ(run.code, 0) << run.out << run.err;
+  const Scenario scenario = LoadScenario(SourceDir() + "/scenarios/reference/scenario.yaml");
+  const OnlineRequest state = OnlineRequest::FromKeyAtPaperGraspTime(
+      scenario, LookupKey{kEntryKey[0], kEntryKey[1], kEntryKey[2], kEntryKey[3]}, 100.0);
+  dds::Owned<spingrasp_msg_PlanRequest> expected;
+  protocol::SetQuaternionState(&expected.get(), scenario.target, state);
+  std::vector<double> q = Numbers(Field(run.out, "request_quaternion_wxyz"));
+  const std::vector<double> w = Numbers(Field(run.out, "request_omega_rad_s"));
+  ASSERT_EQ(q.size(), 4u) << run.out;
+  ASSERT_EQ(w.size(), 3u) << run.out;
+  // q and -q are one orientation.
+  const double sign = q[0] * expected->orientation_wxyz[0] < 0 ? -1.0 : 1.0;
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(sign * q[i], expected->orientation_wxyz[i], 1e-9) << i;
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(w[i], expected->angular_velocity_rad_s[i], 1e-9) << i;
+}
+
+TEST_F(CClientTest, OutOfRangeAngleIsABadRequestNamingTheField) {
+  const ClientRun run = RunClient("bad-phi2", {"30", "120", "45", "4"});
+  EXPECT_EQ(run.code, 1) << run.out << run.err;
+  EXPECT_EQ(Field(run.out, "status"), "bad-request (3)") << run.out;
+  EXPECT_NE(Field(run.out, "message").find("PlanRequest.phi2_deg"), std::string::npos) << run.out;
+  EXPECT_TRUE(shared->daemon->Running()) << shared->daemon->Stderr();
+}
+
+}  // namespace
+}  // namespace spingrasp::services::testing
