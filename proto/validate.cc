@@ -343,6 +343,7 @@ std::string ValidatePlanReply(const spingrasp_msg_PlanReply& m, const PlanReplyE
   c.NonNegative("lookup_s", m.lookup_s);
   c.NonNegative("solve_s", m.solve_s);
   c.NonNegative("validation_s", m.validation_s);
+  c.Finite("entry_distance", m.entry_distance);
   if (success && c.ok()) {
     if (m.p1._length == 0) c.Fail("p1", "empty in a success");
     if (m.p3._length == 0) c.Fail("p3", "empty in a success");

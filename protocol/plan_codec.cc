@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <string_view>
+#include <utility>
 #include <sstream>
 #include <stdexcept>
 
@@ -52,6 +55,40 @@ std::string CheckPlanRequest(const spingrasp_msg_PlanRequest& r, const RequestLi
   if (r.time_budget_s > limits.max_time_budget_s)
     return OutsideRange("time_budget_s", r.time_budget_s, 0, limits.max_time_budget_s);
   return "";
+}
+
+namespace {
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+}  // namespace
+
+std::string DifferingField(const spingrasp_msg_PlanRequest& a, const spingrasp_msg_PlanRequest& b) {
+  if (std::string_view(dds::GetString(a.table_name)) != dds::GetString(b.table_name)) return "table_name";
+  if (a.kind != b.kind) return "kind";
+  for (int i = 0; i < 4; ++i)
+    if (!SameBits(a.orientation_wxyz[i], b.orientation_wxyz[i])) return "orientation_wxyz[" + std::to_string(i) + "]";
+  for (int i = 0; i < 3; ++i)
+    if (!SameBits(a.angular_velocity_rad_s[i], b.angular_velocity_rad_s[i]))
+      return "angular_velocity_rad_s[" + std::to_string(i) + "]";
+  const std::pair<const char*, double spingrasp_msg_PlanRequest::*> doubles[] = {
+      {"phi1_deg", &spingrasp_msg_PlanRequest::phi1_deg},
+      {"phi2_deg", &spingrasp_msg_PlanRequest::phi2_deg},
+      {"phi3_deg", &spingrasp_msg_PlanRequest::phi3_deg},
+      {"spin_deg_s", &spingrasp_msg_PlanRequest::spin_deg_s},
+      {"epoch_unix_s", &spingrasp_msg_PlanRequest::epoch_unix_s},
+      {"prediction_window_s", &spingrasp_msg_PlanRequest::prediction_window_s},
+      {"time_budget_s", &spingrasp_msg_PlanRequest::time_budget_s},
+      {"deadline_unix_s", &spingrasp_msg_PlanRequest::deadline_unix_s}};
+  for (const auto& [name, field] : doubles)
+    if (!SameBits(a.*field, b.*field)) return name;
+  if (a.mode != b.mode) return "mode";
+  return "";
+}
+
+std::string ReusedIdMessage(const spingrasp_msg_PlanRequest& earlier, const spingrasp_msg_PlanRequest& later) {
+  return "PlanRequest.request_id: '" + std::string(dds::GetString(later.request_id)) + "' of client '" +
+         std::string(dds::GetString(later.client_id)) + "' was used for a request with another " +
+         DifferingField(earlier, later) +
+         "; a request id names one request: send a new one (the earlier request is answered as it was)";
 }
 
 OnlineRequest ToOnlineRequest(const spingrasp_msg_PlanRequest& r, const TargetSpec& target) {
@@ -124,6 +161,7 @@ void FillErrorReply(const spingrasp_msg_PlanRequest& request, spingrasp_msg_Plan
   dds::SetString(reply->client_id, dds::GetString(request.client_id), "PlanReply.client_id");
   dds::SetString(reply->request_id, dds::GetString(request.request_id), "PlanReply.request_id");
   reply->status = status;
+  reply->entry_distance = -1.0;
   dds::SetString(reply->message, message.empty() ? std::string(dds::ToString(status)) : message, "PlanReply.message");
 }
 
@@ -140,6 +178,9 @@ void FillPlanReply(const spingrasp_msg_PlanRequest& request, const OnlinePlanRes
     reply->entry_key[1] = e.key.phi2_deg;
     reply->entry_key[2] = e.key.phi3_deg;
     reply->entry_key[3] = e.key.spin_deg_s;
+    reply->entry_distance = result.key_distance;
+  } else if (result.status == OnlineStatus::kNoEntry && !entries.empty()) {
+    reply->entry_distance = result.key_distance;
   }
   reply->lookup_s = result.lookup_s;
   reply->solve_s = result.solve_s;

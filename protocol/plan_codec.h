@@ -31,6 +31,15 @@ struct RequestLimits {
 std::string CheckPlanRequest(const spingrasp_msg_PlanRequest& request, const RequestLimits& limits = RequestLimits(),
                              double min_window_s = 0.0);
 
+// The first field, by its name ("phi1_deg", "orientation_wxyz[2]"), in which two requests with the
+// same ids differ; "" when their contents are the same to the bit (a re-send is a copy of the
+// sample, so a NaN field equals itself). The ids themselves are not compared.
+std::string DifferingField(const spingrasp_msg_PlanRequest& earlier, const spingrasp_msg_PlanRequest& later);
+
+// The bad-request message for a request whose ids an earlier request of other content used, naming
+// the field that differs.
+std::string ReusedIdMessage(const spingrasp_msg_PlanRequest& earlier, const spingrasp_msg_PlanRequest& later);
+
 // The planner's view of a request (call after CheckPlanRequest). Throws std::invalid_argument when
 // the state is not a flat spin about the Target's major axis (quaternion requests).
 OnlineRequest ToOnlineRequest(const spingrasp_msg_PlanRequest& request, const TargetSpec& target);
@@ -49,14 +58,16 @@ void SetQuaternionState(spingrasp_msg_PlanRequest* request, const TargetSpec& ta
 
 spingrasp_msg_PlanStatus ToPlanStatus(OnlineStatus status);
 
-// A reply with `status` and `message` (ids copied from the request), every other field zero.
+// A reply with `status` and `message` (ids copied from the request), entry_distance -1 (no entry
+// looked up), every other field zero.
 void FillErrorReply(const spingrasp_msg_PlanRequest& request, spingrasp_msg_PlanStatus status,
                     const std::string& message, spingrasp_msg_PlanReply* reply);
 
 // A reply from the planner's result. The trajectory is the validated one at every `stride`-th
 // sample (and the last), times since the epoch; cut to the IDL bound by a larger stride if needed.
 // The mating point is the plan's (OnlinePlanResult::mating_point: its entry's, else the Observation
-// Point); 0, 0 in a reply that is not a success.
+// Point); 0, 0 in a reply that is not a success. entry_distance: to the entry used or last tried, for
+// no-entry to the nearest one, for every status.
 void FillPlanReply(const spingrasp_msg_PlanRequest& request, const OnlinePlanResult& result,
                    const std::vector<TableEntry>& entries, int stride, spingrasp_msg_PlanReply* reply);
 

@@ -543,6 +543,7 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
       m << "the table has no feasible entries";
     } else {
       const Neighbour n = NearestEntry(entries, result.query_key, options.metric);
+      result.key_distance = n.distance;
       m << "no entry within " << options.max_key_distance << " of the key (nearest in paper mode: "
         << entries[n.index].key.ToString() << " at " << n.distance << ")";
     }

@@ -206,6 +206,8 @@ struct OnlinePlanResult {
   /// Index into the entries of the plan's (or the last tried) entry; -1 for a plan from a cold start.
   int entry = -1;
   int cold_start = -1;         ///< the cold start (draw) that gave the plan, else -1
+  /// Look-up distance from query_key to `entry`'s key; for kNoEntry to the nearest entry's (entry
+  /// stays -1), 0 when the table has none.
   double key_distance = 0.0;
   LookupKey query_key;         ///< the key at the paper-mode grasp time (both modes, for reports)
   // Timings [s].

@@ -70,6 +70,8 @@ void PrintReply(const spingrasp_msg_PlanReply& r, double round_trip_s) {
   } else {
     std::cout << "entry: none\n";
   }
+  // Every status: to the entry used or last tried; for no-entry to the nearest one.
+  if (r.entry_distance >= 0) std::cout << "entry distance: " << r.entry_distance << " (look-up metric)\n";
   if (r.status == spingrasp_msg_PLAN_SUCCESS) {
     std::cout << "grasp time: " << r.grasp_time_s << " s after the epoch\n"
               << "mating point: (" << r.mating_point_x << ", " << r.mating_point_z

@@ -27,8 +27,10 @@
 namespace spingrasp::services {
 
 using protocol::CheckPlanRequest;
+using protocol::DifferingField;
 using protocol::FillErrorReply;
 using protocol::FillPlanReply;
+using protocol::ReusedIdMessage;
 using protocol::ToOnlineRequest;
 
 namespace {
@@ -62,21 +64,27 @@ std::string NameOf(const Request& r) {
   return std::string(dds::GetString(r.client_id)) + "/" + std::string(dds::GetString(r.request_id));
 }
 
+// A reply kept for repeats, with the request it answered: a repeat must be that request's copy.
+struct CachedReply {
+  Request request;  // the wire struct holds no pointers: copied whole
+  ReplyPtr reply;
+};
+
 // Recent replies by request key, least recently used evicted first.
 class ReplyCache {
  public:
   explicit ReplyCache(size_t capacity) : capacity_(capacity) {}
-  ReplyPtr Find(const std::string& key) {
+  const CachedReply* Find(const std::string& key) {
     auto it = index_.find(key);
     if (it == index_.end()) return nullptr;
     order_.splice(order_.begin(), order_, it->second);
-    return it->second->second;
+    return &it->second->second;
   }
-  void Put(const std::string& key, ReplyPtr reply) {
+  void Put(const std::string& key, const Request& request, ReplyPtr reply) {
     if (capacity_ == 0) return;
     auto it = index_.find(key);
     if (it != index_.end()) order_.erase(it->second);
-    order_.emplace_front(key, std::move(reply));
+    order_.emplace_front(key, CachedReply{request, std::move(reply)});
     index_[key] = order_.begin();
     while (order_.size() > capacity_) {
       index_.erase(order_.back().first);
@@ -86,8 +94,8 @@ class ReplyCache {
 
  private:
   size_t capacity_;
-  std::list<std::pair<std::string, ReplyPtr>> order_;
-  std::unordered_map<std::string, std::list<std::pair<std::string, ReplyPtr>>::iterator> index_;
+  std::list<std::pair<std::string, CachedReply>> order_;
+  std::unordered_map<std::string, std::list<std::pair<std::string, CachedReply>>::iterator> index_;
 };
 
 struct Queued {
@@ -184,7 +192,7 @@ struct PlanningDaemon::Context {
   // Test hook (SPINGRASP_TEST_HOLD_DIR=<folder>): while <folder>/hold exists, requests are queued
   // (and their positions logged) but none is planned, so a test can fill the queue by event.
   std::string hold_dir;
-  std::unordered_set<std::string> queued_keys;
+  std::unordered_map<std::string, Request> queued_requests;  // by KeyOf: what each queued id asked
   ReplyCache cache{128};
   std::vector<PendingReply> pending;
   DaemonCounters counters;
@@ -357,7 +365,19 @@ struct PlanningDaemon::Context {
                  {{"reason", message}});
     auto reply = std::make_shared<dds::Owned<Reply>>();
     FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, message, &reply->get());
-    cache.Put(KeyOf(r), reply);
+    cache.Put(KeyOf(r), r, reply);
+    QueueReply(r, std::move(reply));
+  }
+
+  // Ids already used by a request of other content: refused, not cached (the cache keeps the
+  // earlier request's reply for its re-sends).
+  void RefuseReusedId(const Request& r, const Request& earlier) {
+    ++counters.bad_requests;
+    const std::string message = ReusedIdMessage(earlier, r);
+    RequestEvent(logging::Level::kWarning, "request_rejected", NameOf(r), "request " + NameOf(r) + ": bad-request: " + message,
+                 {{"reason", message}});
+    auto reply = std::make_shared<dds::Owned<Reply>>();
+    FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, message, &reply->get());
     QueueReply(r, std::move(reply));
   }
 
@@ -402,19 +422,27 @@ struct PlanningDaemon::Context {
           continue;
         }
         const std::string key = KeyOf(r);
-        if (ReplyPtr cached = cache.Find(key)) {
+        if (const CachedReply* cached = cache.Find(key)) {
+          if (!DifferingField(cached->request, r).empty()) {
+            RefuseReusedId(r, cached->request);
+            continue;
+          }
           ++counters.repeated;
-          Log("request " + NameOf(r) + ": repeated; re-sending the cached " + dds::ToString(cached->get().status) +
+          Log("request " + NameOf(r) + ": repeated; re-sending the cached " + dds::ToString(cached->reply->get().status) +
               " reply (computed once)");
           bool already_pending = false;
-          for (const PendingReply& p : pending) already_pending = already_pending || p.reply == cached;
+          for (const PendingReply& p : pending) already_pending = already_pending || p.reply == cached->reply;
           if (!already_pending) {
-            QueueReply(r, cached);
+            QueueReply(r, cached->reply);
             pending.back().first = false;
           }
           continue;
         }
-        if (queued_keys.count(key) != 0) {
+        if (auto queued = queued_requests.find(key); queued != queued_requests.end()) {
+          if (!DifferingField(queued->second, r).empty()) {
+            RefuseReusedId(r, queued->second);
+            continue;
+          }
           ++counters.repeated;
           Log("request " + NameOf(r) + ": repeated while queued; planned once");
           continue;
@@ -448,7 +476,7 @@ struct PlanningDaemon::Context {
         q.request = std::move(sample);
         q.received_unix_s = UnixNow();
         queue.Push(client, std::move(q));
-        queued_keys.insert(key);
+        queued_requests.emplace(key, q.request.get());
         Log("request " + name + ": queued, " + std::to_string(queue.PlannedBeforeLatestOf(client)) +
             " planned before it (" + std::to_string(queue.size()) + " queued)");
       }
@@ -516,7 +544,7 @@ struct PlanningDaemon::Context {
         Log("request " + name + ": internal error: " + e.what());
       }
     }
-    if (cacheable) cache.Put(KeyOf(r), reply);
+    if (cacheable) cache.Put(KeyOf(r), r, reply);
     QueueReply(r, std::move(reply));
   }
 
@@ -635,7 +663,7 @@ int PlanningDaemon::Run() {
       c.FlushBeforePlanning();
       Queued q = c.queue.Pop();
       c.Compute(q);
-      c.queued_keys.erase(KeyOf(q.request.get()));
+      c.queued_requests.erase(KeyOf(q.request.get()));
       c.Flush();
       continue;
     }

@@ -225,6 +225,7 @@ Owned<spingrasp_msg_PlanReply> MakePlanReply(uint64_t seed, uint32_t n_samples, 
   m->lookup_s = v.Next() * 1e-4;
   m->solve_s = v.Next() * 1e-2;
   m->validation_s = v.Next() * 1e-3;
+  m->entry_distance = v.Next();
   return m;
 }
 
@@ -383,6 +384,7 @@ void ExpectEqual(const spingrasp_msg_PlanReply& a, const spingrasp_msg_PlanReply
   EXPECT_FIELD(lookup_s);
   EXPECT_FIELD(solve_s);
   EXPECT_FIELD(validation_s);
+  EXPECT_FIELD(entry_distance);
 }
 
 }  // namespace spingrasp::dds::testing

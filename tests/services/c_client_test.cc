@@ -4,9 +4,12 @@
 // client that docs/client-protocol.md describes, written with Cyclone's C API and the IDL's C types
 // only, so this test keeps the document's protocol and the daemon's in step:
 // - a request at an entry's key at the grasp time (sent as an epoch quaternion and angular
-//   velocity the client computes itself) is answered with a success planned from that entry;
+//   velocity the client computes itself) is answered with a success planned from that entry, at
+//   distance 0 from it;
 // - the client's epoch state is the one the planner's own conversion gives for that key;
-// - a request whose phi2 is outside [-90, 90] is answered bad-request naming the field.
+// - a request whose phi2 is outside [-90, 90] is answered bad-request naming the field;
+// - a request id used again for another request is refused naming the field that differs, while a
+//   copy of the first request still gets its cached reply.
 // Every wait is for an event (the daemon's "ready", the client's exit after its reply), never a sleep.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -121,6 +124,8 @@ TEST_F(CClientTest, KeyAtGraspTimeOfAnEntryIsPlannedFromThatEntry) {
   const std::vector<double> key = Numbers(entry.substr(entry.find("key ") + 4));
   ASSERT_EQ(key.size(), 4u) << run.out;
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(key[i], kEntryKey[i], 1e-9) << run.out;
+  // The reply says how far the request's key was from that entry: at the key, no distance.
+  EXPECT_NEAR(std::stod(Field(run.out, "entry_distance")), 0.0, 1e-6) << run.out;
   EXPECT_GT(std::stoi(Field(run.out, "trajectory_samples")), 2) << run.out;
   const std::vector<double> times = Numbers(Field(run.out, "trajectory_t_s"));
   ASSERT_EQ(times.size(), 2u) << run.out;
@@ -155,7 +160,35 @@ TEST_F(CClientTest, OutOfRangeAngleIsABadRequestNamingTheField) {
   EXPECT_EQ(run.code, 1) << run.out << run.err;
   EXPECT_EQ(Field(run.out, "status"), "bad-request (3)") << run.out;
   EXPECT_NE(Field(run.out, "message").find("PlanRequest.phi2_deg"), std::string::npos) << run.out;
+  EXPECT_EQ(Field(run.out, "entry_distance"), "-1") << "no entry is looked up for a bad request: " << run.out;
   EXPECT_TRUE(shared->daemon->Running()) << shared->daemon->Stderr();
+}
+
+TEST_F(CClientTest, RequestIdReusedForAnotherRequestIsRefusedNamingTheField) {
+  // One epoch for all three runs, so that the first and the second are the same request.
+  const std::vector<std::string> first = {"--client-id", "c-reused", "--request-id", "reused", "--epoch",
+                                          "1800000000", "--deadline", "1e6", "--key-at-grasp", "--budget", "120",
+                                          "30", "0", "45", "4"};
+  const ClientRun planned = RunClient("reused-first", first);
+  ASSERT_EQ(planned.code, 0) << planned.out << planned.err << shared->daemon->Stderr();
+  const ClientRun copy = RunClient("reused-copy", first);
+  EXPECT_EQ(copy.code, 0) << copy.out << copy.err;
+  EXPECT_EQ(Field(copy.out, "status"), "success (0)") << copy.out;
+  EXPECT_EQ(Field(copy.out, "solve_s"), Field(planned.out, "solve_s")) << "not the cached reply";
+  std::vector<std::string> other = first;
+  other[other.size() - 2] = "30";  // phi3 30 instead of 45
+  const ClientRun refused = RunClient("reused-other", other);
+  EXPECT_EQ(refused.code, 1) << refused.out << refused.err;
+  EXPECT_EQ(Field(refused.out, "status"), "bad-request (3)") << refused.out;
+  const std::string message = Field(refused.out, "message");
+  EXPECT_NE(message.find("PlanRequest.request_id: 'reused'"), std::string::npos) << message;
+  EXPECT_NE(message.find("another orientation_wxyz["), std::string::npos) << message;
+  // The refusal did not replace the cached reply: the first request is still answered as it was.
+  const ClientRun again = RunClient("reused-again", first);
+  EXPECT_EQ(Field(again.out, "status"), "success (0)") << again.out;
+  EXPECT_EQ(Field(again.out, "solve_s"), Field(planned.out, "solve_s"));
+  const std::string log = shared->daemon->Stderr();
+  EXPECT_EQ(CountOccurrences(log, "request c-reused/reused: computing"), 1) << log;
 }
 
 }  // namespace

@@ -321,6 +321,49 @@ TEST(FillPlanReply, FailureCarriesTheMessageAndNoPlan) {
   EXPECT_EQ(reply->mating_point_x, 0.0);
   EXPECT_EQ(reply->mating_point_z, 0.0);
   EXPECT_EQ(dds::ValidatePlanReply(reply.get()), "");
+  EXPECT_EQ(reply->entry_distance, -1.0) << "no entry to be near to";
+}
+
+// A re-send is a copy of the sample, NaN fields included; any other difference is named.
+TEST(DifferingField, NamesTheFirstFieldInWhichTwoRequestsDiffer) {
+  const auto a = CardanRequest();
+  EXPECT_EQ(DifferingField(a.get(), a.get()), "");
+  auto b = CardanRequest();
+  b->epoch_unix_s = a->epoch_unix_s;
+  b->deadline_unix_s = a->deadline_unix_s;
+  EXPECT_EQ(DifferingField(a.get(), b.get()), "");
+  b->phi1_deg = std::nan("");
+  auto c = CardanRequest();
+  c->epoch_unix_s = a->epoch_unix_s;
+  c->deadline_unix_s = a->deadline_unix_s;
+  c->phi1_deg = b->phi1_deg;
+  EXPECT_EQ(DifferingField(b.get(), c.get()), "");
+  EXPECT_EQ(DifferingField(a.get(), b.get()), "phi1_deg");
+  c = CardanRequest();
+  c->epoch_unix_s = a->epoch_unix_s + 1.0;
+  c->deadline_unix_s = a->deadline_unix_s;
+  EXPECT_EQ(DifferingField(a.get(), c.get()), "epoch_unix_s");
+  c->epoch_unix_s = a->epoch_unix_s;
+  c->orientation_wxyz[2] = 0.5;
+  EXPECT_EQ(DifferingField(a.get(), c.get()), "orientation_wxyz[2]");
+  c->orientation_wxyz[2] = a->orientation_wxyz[2];
+  dds::SetString(c->table_name, "other", "PlanRequest.table_name");
+  EXPECT_EQ(DifferingField(a.get(), c.get()), "table_name");
+  const std::string message = ReusedIdMessage(a.get(), c.get());
+  EXPECT_NE(message.find("PlanRequest.request_id: 'r' of client 'c'"), std::string::npos) << message;
+  EXPECT_NE(message.find("another table_name"), std::string::npos) << message;
+}
+
+TEST(FillPlanReply, NoEntryCarriesTheDistanceToTheNearestEntry) {
+  OnlinePlanResult result;
+  result.status = OnlineStatus::kNoEntry;
+  result.message = "no entry within 5 of the key";
+  result.key_distance = 12.5;
+  std::vector<TableEntry> entries(1);
+  dds::Owned<spingrasp_msg_PlanReply> reply;
+  FillPlanReply(CardanRequest().get(), result, entries, 1, &reply.get());
+  EXPECT_EQ(reply->entry_distance, 12.5);
+  EXPECT_EQ(reply->entry_key[0], 0.0) << "no entry was used";
 }
 
 }  // namespace

@@ -141,6 +141,7 @@ typedef struct {
   double grasp_time_s;
   double p_TG[3];
   int extended;
+  double epoch_unix_s; /* 0: now */
   double budget_s, deadline_s, window_s, timeout_s, resend_s;
   double state[4];
 } Options;
@@ -156,8 +157,9 @@ static void Usage(FILE* out) {
           "  --client-id ID        default c-client-<pid>\n"
           "  --request-id ID       default r<unix ms>\n"
           "  --mode paper|extended default paper\n"
+          "  --epoch UNIX_S        the state's time (default now; the same request sent again needs the same)\n"
           "  --budget S            planning time budget (default 5)\n"
-          "  --deadline S          the reply is useless this many seconds from now (default budget + 5)\n"
+          "  --deadline S          the reply is useless this many seconds after the epoch (default budget + 5)\n"
           "  --window S            prediction window (default 100)\n"
           "  --timeout S           give up waiting after this many seconds (default deadline + 5)\n"
           "  --resend S            re-send the request every this many seconds (default 2)\n");
@@ -244,7 +246,7 @@ static int ParseOptions(int argc, char** argv, Options* o) {
         return 0;
       }
       o->domain = (int)v;
-    } else if ((strcmp(a, "--grasp-time") == 0 || strcmp(a, "--budget") == 0 || strcmp(a, "--deadline") == 0 ||
+    } else if ((strcmp(a, "--epoch") == 0 || strcmp(a, "--grasp-time") == 0 || strcmp(a, "--budget") == 0 || strcmp(a, "--deadline") == 0 ||
                 strcmp(a, "--window") == 0 || strcmp(a, "--timeout") == 0 || strcmp(a, "--resend") == 0) &&
                has_value) {
       if (!ParseNumber(argv[++i], a, &v)) return 0;
@@ -252,6 +254,7 @@ static int ParseOptions(int argc, char** argv, Options* o) {
         fprintf(stderr, "spingrasp-c-client: %s: must be positive, got %s\n", a, argv[i]);
         return 0;
       }
+      if (strcmp(a, "--epoch") == 0) o->epoch_unix_s = v;
       if (strcmp(a, "--grasp-time") == 0) o->grasp_time_s = v;
       if (strcmp(a, "--budget") == 0) o->budget_s = v;
       if (strcmp(a, "--deadline") == 0) o->deadline_s = v;
@@ -315,6 +318,8 @@ static void PrintReply(const spingrasp_msg_PlanReply* r, double round_trip_s) {
   printf("status: %s (%d)\n", StatusName(r->status), (int)r->status);
   printf("message: %s\n", r->message != NULL ? r->message : "");
   printf("round_trip_s: %.3f\n", round_trip_s);
+  /* Every status: the look-up distance to the entry used (for no-entry the nearest); -1: none. */
+  printf("entry_distance: %.6g\n", r->entry_distance);
   if (r->status != spingrasp_msg_PLAN_SUCCESS) return;
   printf("grasp_time_s: %.6f\n", r->grasp_time_s);
   printf("entry: task %lld start %d key %.6g %.6g %.6g %.6g\n", (long long)r->entry_task_id,
@@ -370,7 +375,7 @@ int main(int argc, char** argv) {
   strcpy(request.request_id, o.request_id);
   strcpy(request.table_name, o.table);
   request.mode = o.extended ? spingrasp_msg_MODE_EXTENDED : spingrasp_msg_MODE_PAPER;
-  request.epoch_unix_s = UnixNow();
+  request.epoch_unix_s = o.epoch_unix_s > 0 ? o.epoch_unix_s : UnixNow();
   request.prediction_window_s = o.window_s;
   request.time_budget_s = o.budget_s;
   request.deadline_unix_s = request.epoch_unix_s + o.deadline_s;
