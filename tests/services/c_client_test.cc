@@ -12,9 +12,7 @@
 //   copy of the first request still gets its cached reply.
 // Every wait is for an event (the daemon's "ready", the client's exit after its reply), never a sleep.
 #include <gtest/gtest.h>
-#include <signal.h>
 
-#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -98,15 +96,7 @@ class CClientTest : public ::testing::Test {
   }
   static void TearDownTestSuite() {
     if (shared == nullptr) return;
-    if (shared->daemon) {
-      EXPECT_EQ(shared->daemon->Stop(SIGTERM, seconds(60)), 0) << shared->daemon->Stderr();
-      std::cout << "[ daemon   ] log:\n" << shared->daemon->Stderr();
-    }
-    if (!::testing::UnitTest::GetInstance()->Failed()) {
-      std::filesystem::remove_all(shared->dir);
-    } else {
-      std::cout << "[ kept     ] " << shared->dir << "\n";
-    }
+    StopDaemonAndTidyUp(shared->daemon.get(), shared->dir, true);
     delete shared;
     shared = nullptr;
   }

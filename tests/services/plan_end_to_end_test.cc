@@ -70,14 +70,7 @@ class PlanEndToEndTest : public ::testing::Test {
   }
   static void TearDownTestSuite() {
     if (shared == nullptr) return;
-    if (shared->daemon) {
-      EXPECT_EQ(shared->daemon->Stop(SIGTERM, seconds(60)), 0) << shared->daemon->Stderr();
-    }
-    if (!::testing::UnitTest::GetInstance()->Failed()) {
-      std::filesystem::remove_all(shared->dir);
-    } else {
-      std::cout << "[ kept     ] " << shared->dir << "\n";
-    }
+    StopDaemonAndTidyUp(shared->daemon.get(), shared->dir, false);
     delete shared;
     shared = nullptr;
   }

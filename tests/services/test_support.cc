@@ -6,9 +6,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -51,6 +55,18 @@ std::string ReadFile(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+void StopDaemonAndTidyUp(Process* daemon, const std::string& dir, bool print_log) {
+  if (daemon != nullptr) {
+    EXPECT_EQ(daemon->Stop(SIGTERM, std::chrono::seconds(60)), 0) << daemon->Stderr();
+    if (print_log) std::cout << "[ daemon   ] log:\n" << daemon->Stderr();
+  }
+  if (!::testing::UnitTest::GetInstance()->Failed()) {
+    std::filesystem::remove_all(dir);
+  } else {
+    std::cout << "[ kept     ] " << dir << "\n";
+  }
 }
 
 int CountOccurrences(const std::string& text, const std::string& needle) {

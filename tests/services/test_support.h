@@ -56,6 +56,10 @@ class Process {
   std::string stdout_path_, stderr_path_;
 };
 
+// The end of a suite that ran a daemon: stops it with SIGTERM (a failure unless it exits 0), prints
+// its log when `print_log`, and removes `dir` unless a test failed (then says where it is kept).
+void StopDaemonAndTidyUp(Process* daemon, const std::string& dir, bool print_log);
+
 std::string ReadFile(const std::string& path);
 int CountOccurrences(const std::string& text, const std::string& needle);
 
