@@ -475,8 +475,8 @@ struct PlanningDaemon::Context {
         const std::string name = NameOf(r);
         q.request = std::move(sample);
         q.received_unix_s = UnixNow();
+        queued_requests.emplace(key, q.request.get());  // before the move: q is empty after it
         queue.Push(client, std::move(q));
-        queued_requests.emplace(key, q.request.get());
         Log("request " + name + ": queued, " + std::to_string(queue.PlannedBeforeLatestOf(client)) +
             " planned before it (" + std::to_string(queue.size()) + " queued)");
       }

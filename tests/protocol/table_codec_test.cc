@@ -456,7 +456,9 @@ TEST(TableCodecTest, AFallbackResultCarriesTheMatingPointExactlyInItsSecondPass)
     SCOPED_TRACE("start " + std::to_string(i));
     EXPECT_EQ(rows[i].start_index, i);
     ASSERT_EQ(rows[i].mating_point.has_value(), i >= n);
-    if (i >= n) EXPECT_EQ(*rows[i].mating_point, (storage::MatingPoint{0.125 * (i - n), -0.25}));
+    if (i >= n) {
+      EXPECT_EQ(*rows[i].mating_point, (storage::MatingPoint{0.125 * (i - n), -0.25}));
+    }
   }
   // Neither an off nor a free table takes it.
   EXPECT_THROW(StartRowsOf(fell_back.get(), MatingPointMode::kOff, n), std::invalid_argument);

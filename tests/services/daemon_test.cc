@@ -274,6 +274,26 @@ TEST_F(DaemonTest, OneClientsFloodDelaysAnotherClientByOnePlan) {
   EXPECT_EQ(computed[1], "test-client/fair-b") << log;
 }
 
+// A client re-sends its request until the reply comes; a repeat that arrives while the first is still
+// queued (held here by the hold hook, so the repeat surely finds it queued) is the same request:
+// planned once, answered once, never refused as a reused id.
+TEST_F(DaemonTest, ARepeatWhileQueuedIsTheSameRequest) {
+  const std::string hold = shared->dir + "/hold";
+  { std::ofstream(hold) << "hold\n"; }
+  const dds::Owned<spingrasp_msg_PlanRequest> r = ValidRequest("while-queued");
+  shared->client->Send(r.get());
+  ASSERT_TRUE(shared->daemon->WaitForStderr("request test-client/while-queued: queued, ", seconds(60)))
+      << shared->daemon->Stderr();
+  shared->client->Send(r.get());
+  ASSERT_TRUE(shared->daemon->WaitForStderr("request test-client/while-queued: repeated while queued", seconds(60)))
+      << shared->daemon->Stderr();
+  std::remove(hold.c_str());
+  const auto reply = shared->client->AwaitReply("while-queued", seconds(60));
+  ASSERT_TRUE(reply.has_value());
+  EXPECT_NE((*reply)->status, spingrasp_msg_PLAN_BAD_REQUEST) << dds::GetString((*reply)->message);
+  EXPECT_EQ(CountOccurrences(shared->daemon->Stderr(), "request test-client/while-queued: computing"), 1);
+}
+
 TEST_F(DaemonTest, TooShortDeadlineOrBudgetGivesDeadline) {
   // The deadline is before the daemon's margin: no time to plan at all.
   dds::Owned<spingrasp_msg_PlanRequest> r = ValidRequest("deadline-1", 10.0);
