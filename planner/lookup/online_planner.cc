@@ -353,16 +353,15 @@ CandidateOutcome TryCandidate(const Scenario& scenario, const TableEntry& entry,
   ManeuverParameters& params = out.params;
   params.task = attempt.candidate.task;
   params.p1 = x_solved.head(entry.p1.size());
-  params.mating_point = attempt.mating_point;
+  // Phase 0: the Servicer's manoeuvre to a mating point, or at the Observation Point the wait there.
+  if (attempt.mating_point != scenario.servicer_maneuver.observation_point) params.mating_point = attempt.mating_point;
   params.interior_points = approach.interior_points;
   params.degree = approach.degree;
-  ManeuverTrajectory trajectory = SimulateManeuver(scenario, params, options.simulation);
-  // A plan that starts after the epoch keeps the Servicer waiting at its start point, the arm at
-  // theta_in, while the Target spins: phase 0 of such a plan is that wait. (An entry's mating point
+  // A plan that starts after the epoch keeps the Servicer waiting at the Observation Point, the arm
+  // at theta_in, while the Target spins: phase 0 of such a plan is that wait. (An entry's mating point
   // brings its own phase 0, the manoeuvre there.)
-  const double wait_s = attempt.candidate.grasp_time_s - scenario.phases.GraspTime();
-  if (wait_s > 0.0 && !trajectory.servicer_maneuver.planned)
-    trajectory.servicer_maneuver = CheckWaitAtStart(scenario, target_motion, attempt.mating_point, wait_s);
+  if (!params.mating_point) params.wait_s = WaitBeforeApproach(scenario, attempt.candidate.grasp_time_s);
+  ManeuverTrajectory trajectory = SimulateManeuver(scenario, params, options.simulation);
   ValidationReport report = ValidateTrajectory(scenario, trajectory, options.validation);
   attempt.validation_s = SecondsSince(t_validate);
   if (report.feasible && options.plan_stabilisation) {

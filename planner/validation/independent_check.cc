@@ -253,11 +253,14 @@ class Checker {
 };
 
 // Phase 0: the Servicer translates from the Observation Point to the mating point over the
-// manoeuvre's duration, arm at theta_in, attitude fixed. Its failures fail the approach.
-void CheckPhaseZero(const Scenario& scenario, const TargetMotion& target, const Vector2d& mp, Checker& check,
-                    IndependentReport& r) {
-  const ServicerManeuverSpec& spec = scenario.servicer_maneuver;
-  r.servicer_maneuver_planned = mp != spec.observation_point;
+// manoeuvre's duration, arm at theta_in, attitude fixed; or, for a plan that waits wait_s at the
+// Observation Point, it stays there that long. Its failures fail the approach.
+void CheckPhaseZero(const Scenario& scenario, const TargetMotion& target, const Vector2d& mp, double wait_s,
+                    Checker& check, IndependentReport& r) {
+  ServicerManeuverSpec spec = scenario.servicer_maneuver;
+  r.servicer_maneuver_planned = mp != spec.observation_point || wait_s > 0.0;
+  // A wait is a manoeuvre from the Observation Point to itself over the wait.
+  if (mp == spec.observation_point && wait_s > 0.0) spec.duration = wait_s;
   auto fail = [&](CheckKind kind, const std::string& text) {
     r.servicer_maneuver_ok = false;
     check.Violate(Phase::kApproach, kind, "servicer manoeuvre: " + text);
@@ -360,7 +363,7 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
   const double ang_tol = scenario.tolerances.pose_orientation_deg, pos_tol = scenario.tolerances.pose_position;
   MultibodyData<double> data(robot);
   const Vector2d mp = params.mating_point.value_or(scenario.servicer_maneuver.observation_point);
-  CheckPhaseZero(scenario, target, mp, check, r);
+  CheckPhaseZero(scenario, target, mp, params.wait_s, check, r);
 
   // Approach: spline joints, second-order base from rest at the mating point.
   const double t0 = scenario.phases.t0, t1 = t0 + scenario.phases.approach;

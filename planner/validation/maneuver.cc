@@ -61,7 +61,12 @@ ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverPara
   SplineTrajectory traj(layout, params.p1, t0);
   const std::vector<double> times = Grid(t0, t1, options.rate_hz);
   const Vector2d mating_point = params.mating_point.value_or(scenario.servicer_maneuver.observation_point);
-  out.servicer_maneuver = CheckServicerManeuver(scenario, target, mating_point);
+  if (!(std::isfinite(params.wait_s) && params.wait_s >= 0.0))
+    throw std::invalid_argument("SimulateManeuver: wait_s must be finite and >= 0, got " + std::to_string(params.wait_s));
+  if (params.wait_s > 0.0 && params.mating_point)
+    throw std::invalid_argument("SimulateManeuver: a wait before the approach is defined at the Observation Point only");
+  out.servicer_maneuver = params.wait_s > 0.0 ? CheckWaitAtStart(scenario, target, mating_point, params.wait_s)
+                                              : CheckServicerManeuver(scenario, target, mating_point);
   const Posed X_OB0(Matrix3d::Identity(), PositionOfMatingPoint(mating_point));
   const auto base = IntegrateBaseMotion(robot, traj.AsFunction(), StateOfPose(X_OB0), Vector6d::Zero(), t0,
                                         t1, times, SampleMode::kDenseOutput, options.integrator);

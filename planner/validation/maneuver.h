@@ -6,6 +6,7 @@
 // replay), FCL on the true shapes, and joint torques from the floating-base inverse dynamics.
 #pragma once
 
+#include <algorithm>
 #include <optional>
 #include <set>
 #include <string>
@@ -45,8 +46,18 @@ struct ManeuverParameters {
   /// Where the approach starts (x, z in O): the end of the Servicer manoeuvre (phase 0). Unset: the
   /// scenario's Observation Point, the Servicer does not move before t0.
   std::optional<Vector2d> mating_point;
+  /// An online plan that starts this long after its request's epoch waits that long at the
+  /// Observation Point, the arm at theta_in, before t0: its phase 0 (checked as the Servicer
+  /// manoeuvre's is; CheckWaitAtStart). Only without a mating point; 0: no wait (the table's plans).
+  double wait_s = 0.0;
   int interior_points = 1, degree = 4;
 };
+
+/// How long a plan that grasps grasp_time_s after its request's epoch waits before its approach
+/// starts (the manoeuvre runs on the scenario's clock, shifted to grasp then) [s].
+inline double WaitBeforeApproach(const Scenario& scenario, double grasp_time_s) {
+  return std::max(0.0, grasp_time_s - scenario.phases.approach - scenario.phases.tracking);
+}
 
 struct SimulationOptions {
   double rate_hz = 100.0;            ///< sample rate of the dense check and of trajectory files

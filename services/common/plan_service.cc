@@ -108,6 +108,8 @@ ManeuverParameters ParametersOfReply(const Scenario& scenario, const OnlineReque
   // Unset at the Observation Point, as a plan from a table that keeps the Servicer there is simulated.
   const Vector2d mating_point(reply.mating_point_x, reply.mating_point_z);
   if (mating_point != scenario.servicer_maneuver.observation_point) params.mating_point = mating_point;
+  // A plan that grasps later than the paper-mode grasp time waits at the Observation Point first.
+  else params.wait_s = WaitBeforeApproach(scenario, reply.grasp_time_s);
   const int expected = protocol::P1Size(scenario);
   if (params.p1.size() != expected) {
     throw std::invalid_argument("RecheckReply: p1 has " + std::to_string(params.p1.size()) + " parameters, expected " +

@@ -314,6 +314,8 @@ void ExpectIndependentlyFeasible(const Scenario& s, const OnlinePlanResult& res)
   params.task = res.task;
   params.p1 = res.p1;
   params.p3 = res.p3;
+  if (res.mating_point != s.servicer_maneuver.observation_point) params.mating_point = res.mating_point;
+  else params.wait_s = WaitBeforeApproach(s, res.grasp_time_s);
   const ValidationReport check = ValidateTrajectory(s, SimulateManeuver(s, params));
   EXPECT_TRUE(check.feasible && check.stabilisation_checked && check.stabilisation_ok) << check.BriefReport();
   const IndependentReport independent = IndependentCheck(s, params);
@@ -709,6 +711,35 @@ TEST(PlanOnline, ColdStartsPlanWhereNoEntryCarriesOver) {
   EXPECT_NE(res.message.find("cold start"), std::string::npos) << res.message;
   EXPECT_GT(res.attempts.size(), 1u);
   ExpectIndependentlyFeasible(s, res);
+}
+
+// The wait before a late start, by both routes: the real entry's plan started after waits of 0 to
+// 90 s at the Observation Point (the Target turning up to 360 deg meanwhile) is judged alike by the
+// dense validator (CheckWaitAtStart) and the independent re-check (its own support distances).
+TEST(PlanOnline, BothRoutesJudgeTheWaitBeforeALateStartAlike) {
+  const Scenario& s = Reference();
+  ASSERT_TRUE(RealStart().feasible) << RealStart().solver_report;
+  for (const double wait : {0.0, 30.0, 60.0, 90.0}) {
+    ManeuverParameters params;
+    params.task = GraspTask::FromDegrees(30, 0, 45, 4);
+    params.p1 = RealStart().p1;
+    params.wait_s = wait;
+    SimulationOptions approach_only;
+    const ValidationReport dense = ValidateTrajectory(s, SimulateManeuver(s, params, approach_only));
+    const IndependentReport independent = IndependentCheck(s, params);
+    EXPECT_EQ(dense.servicer_maneuver_planned, wait > 0) << wait;
+    EXPECT_EQ(independent.servicer_maneuver_planned, wait > 0) << wait;
+    EXPECT_EQ(dense.servicer_maneuver_ok, independent.servicer_maneuver_ok)
+        << "wait " << wait << " s: " << dense.BriefReport() << " / " << independent.BriefReport();
+    std::printf("wait %.0f s: dense %s (margin %.4f m), independent %s (margin %.4f m)\n", wait,
+                dense.servicer_maneuver_ok ? "ok" : "FAIL", dense.servicer_maneuver_least_margin,
+                independent.servicer_maneuver_ok ? "ok" : "FAIL", independent.servicer_least_margin);
+  }
+  ManeuverParameters bad;
+  bad.task = GraspTask::FromDegrees(30, 0, 45, 4);
+  bad.p1 = RealStart().p1;
+  bad.wait_s = -1.0;
+  EXPECT_THROW(SimulateManeuver(s, bad), std::invalid_argument);
 }
 
 }  // namespace
