@@ -20,8 +20,9 @@
 //  - joint torques: from this route's own base twist and joint accelerations (the tracking law's by
 //    central differences of its rates along this route's integration), the held Target's load in the
 //    stabilisation, against the URDF's effort limits;
-//  - phase 0 (the Servicer manoeuvre to a mating point): the box, the peak speed measured from the
-//    sampled positions, and every (robot body, Target body) distance at the validator's sampling bound;
+//  - phase 0 (the Servicer manoeuvre to a mating point, or an online plan's wait at the Observation
+//    Point, ManeuverParameters::wait_s): the box, the peak speed measured from the sampled positions,
+//    and every (robot body, Target body) distance at the validator's sampling bound;
 //  - gripper wrench: the held Target's rate of momentum from differences of its pose along this route
 //    (1 ms apart), where the validator takes it from the compound's inverse dynamics;
 //  - constraints evaluated here from the re-simulated states (limits as ranges from the URDF bounds,
