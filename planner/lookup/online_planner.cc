@@ -264,6 +264,22 @@ struct CandidateOutcome {
   double gamma_energy = 0.0;
 };
 
+// An online plan's parameters. Phase 0 is the Servicer's manoeuvre to a mating point other than the
+// Observation Point, or else its wait there, the arm at theta_in, from the epoch until the approach
+// starts (grasp_time_s is since the epoch).
+ManeuverParameters OnlinePlanParameters(const Scenario& scenario, const GraspTask& task, const Eigen::VectorXd& p1,
+                                        const Vector2d& mating_point, double grasp_time_s,
+                                        const ApproachOptions& approach) {
+  ManeuverParameters params;
+  params.task = task;
+  params.p1 = p1;
+  if (mating_point != scenario.servicer_maneuver.observation_point) params.mating_point = mating_point;
+  else params.wait_s = WaitBeforeApproach(scenario, grasp_time_s);
+  params.interior_points = approach.interior_points;
+  params.degree = approach.degree;
+  return params;
+}
+
 // One candidate through the manoeuvre pipeline: the approach solve warm-started from the entry, its
 // dense validation, then the stabilisation (quick round, resumed only if its plan fails the check) and
 // the whole manoeuvre validated. Every solve ends at `solve_deadline` or when `*stop` becomes true.
@@ -312,10 +328,10 @@ CandidateOutcome TryCandidate(const Scenario& scenario, const TableEntry& entry,
   solver.stop = stop;
   const auto t_solve = Clock::now();
   const SolveResult solve = SolveNlp(problem, start, solver);
-  attempt.iterations = solve.iterations;
-  attempt.report = "solve: " + TimedReport(solve);
   attempt.solve_s = SecondsSince(t_solve);
   attempt.solve_status = solve.status;
+  attempt.iterations = solve.iterations;
+  attempt.report = "solve: " + TimedReport(solve);
   // A solve that stopped short but left a feasible point behind has that point validated.
   const bool from_best_feasible = !Converged(solve.status) && options.use_best_feasible && solve.best_feasible;
   if (!Converged(solve.status)) {
@@ -351,16 +367,8 @@ CandidateOutcome TryCandidate(const Scenario& scenario, const TableEntry& entry,
     attempt.report += o.str();
   }
   ManeuverParameters& params = out.params;
-  params.task = attempt.candidate.task;
-  params.p1 = x_solved.head(entry.p1.size());
-  // Phase 0: the Servicer's manoeuvre to a mating point, or at the Observation Point the wait there.
-  if (attempt.mating_point != scenario.servicer_maneuver.observation_point) params.mating_point = attempt.mating_point;
-  params.interior_points = approach.interior_points;
-  params.degree = approach.degree;
-  // A plan that starts after the epoch keeps the Servicer waiting at the Observation Point, the arm
-  // at theta_in, while the Target spins: phase 0 of such a plan is that wait. (An entry's mating point
-  // brings its own phase 0, the manoeuvre there.)
-  if (!params.mating_point) params.wait_s = WaitBeforeApproach(scenario, attempt.candidate.grasp_time_s);
+  params = OnlinePlanParameters(scenario, attempt.candidate.task, x_solved.head(entry.p1.size()), attempt.mating_point,
+                                attempt.candidate.grasp_time_s, approach);
   ManeuverTrajectory trajectory = SimulateManeuver(scenario, params, options.simulation);
   ValidationReport report = ValidateTrajectory(scenario, trajectory, options.validation);
   attempt.validation_s = SecondsSince(t_validate);
@@ -691,17 +699,15 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     cancelled = cold.cancelled;
     out_of_time = cold.out_of_time;
     if (cold.winner) {
-      // The start was validated inside RunStart; the plan's trajectory is simulated once more here for
-      // the reply (the same deterministic simulation).
+      // RunStart validated the start but keeps no trajectory: the plan is simulated once more here for
+      // the reply, with the online plan's phase 0 (the wait from the epoch when the scenario's t0 > 0),
+      // and this validation is the plan's gate, as for a table candidate.
       const auto t_validate = Clock::now();
       const StartOutcome& w = *cold.winner;
-      ManeuverParameters params;
-      params.task = task;
-      params.p1 = w.p1;
+      const Vector2d mating_point = w.mating_point.value_or(scenario.servicer_maneuver.observation_point);
+      ManeuverParameters params = OnlinePlanParameters(scenario, task, w.p1, mating_point,
+                                                       scenario.phases.GraspTime(), options.approach);
       params.p3 = w.p3;
-      params.mating_point = w.mating_point;
-      params.interior_points = options.approach.interior_points;
-      params.degree = options.approach.degree;
       result.trajectory = SimulateManeuver(scenario, params, options.simulation);
       result.validation = ValidateTrajectory(scenario, result.trajectory, options.validation);
       result.validation.feasible = result.validation.feasible && result.validation.stabilisation_checked;
@@ -716,8 +722,7 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
         result.task = task;
         result.p1 = w.p1;
         result.p3 = w.p3;
-        result.mating_point = w.mating_point.value_or(
-            options.approach.fixed_mating_point.value_or(scenario.servicer_maneuver.observation_point));
+        result.mating_point = mating_point;
         result.gamma_energy = w.gamma_energy;
         result.message = "validated after " + std::to_string(result.attempts.size()) + " attempt(s): the " +
                          std::to_string(table_attempts) + " table candidate(s) failed, cold start " +

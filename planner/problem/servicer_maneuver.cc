@@ -46,11 +46,11 @@ ServicerManeuverFigures ServicerManeuverFiguresOf(const ServicerManeuverSpec& sp
   return f;
 }
 
-ServicerManeuverDistances::ServicerManeuverDistances(const Scenario& scenario, const CollisionWorld& world,
-                                                     const TargetMotion& target, int num_samples)
-    : scenario_(scenario), world_(world) {
+ServicerManeuverDistances::ServicerManeuverDistances(const Scenario& scenario, const ServicerManeuverSpec& spec,
+                                                     const CollisionWorld& world, const TargetMotion& target,
+                                                     int num_samples)
+    : world_(world), observation_point_(PositionOfMatingPoint(spec.observation_point)) {
   if (num_samples < 2) throw std::invalid_argument("ServicerManeuverDistances: need at least 2 samples");
-  const ServicerManeuverSpec& spec = scenario.servicer_maneuver;
   const double t_end = scenario.phases.t0, t_begin = t_end - spec.duration;
   spacing_ = spec.duration / (num_samples - 1);
   speed_bound_ = spec.max_speed + std::abs(target.spin_rate()) * TargetReach(scenario);
@@ -98,7 +98,7 @@ std::string ServicerManeuverDistances::RowName(int row) const {
 double ServicerManeuverDistances::RowMargin(int row) const { return combos_.at(row).margin; }
 
 void ServicerManeuverDistances::Evaluate(const Vector2d& mating_point, std::vector<Row>* rows) const {
-  const Vector3d op = PositionOfMatingPoint(scenario_.servicer_maneuver.observation_point);
+  const Vector3d& op = observation_point_;
   const Vector3d step = PositionOfMatingPoint(mating_point) - op;
   const int n = static_cast<int>(times_.size());
   rows->assign(combos_.size(), Row());
@@ -132,13 +132,12 @@ void ServicerManeuverDistances::Evaluate(const Vector2d& mating_point, std::vect
 
 namespace {
 
-// Phase 0's collision check (scenario.servicer_maneuver's duration and profile) into `check`.
-void CheckPhaseZeroDistances(const Scenario& scenario, const TargetMotion& target, const Vector2d& mating_point,
-                             const char* phase, ServicerManeuverCheck* check) {
-  const ServicerManeuverSpec& spec = scenario.servicer_maneuver;
+// Phase 0's collision check (the manoeuvre `spec`: its start, duration and profile) into `check`.
+void CheckPhaseZeroDistances(const Scenario& scenario, const ServicerManeuverSpec& spec, const TargetMotion& target,
+                             const Vector2d& mating_point, const char* phase, ServicerManeuverCheck* check) {
   const CollisionWorld world(scenario);
   const int samples = std::max(2, static_cast<int>(std::ceil(spec.duration * spec.check_rate_hz)) + 1);
-  const ServicerManeuverDistances distances(scenario, world, target, samples);
+  const ServicerManeuverDistances distances(scenario, spec, world, target, samples);
   check->samples = samples;
   std::vector<ServicerManeuverDistances::Row> rows;
   distances.Evaluate(mating_point, &rows);
@@ -188,7 +187,7 @@ ServicerManeuverCheck CheckServicerManeuver(const Scenario& scenario, const Targ
     fail(CheckKind::kServicerSpeed, "Servicer manoeuvre peak speed " + std::to_string(check.figures.peak_speed) + " m/s exceeds " +
          std::to_string(spec.max_speed));
   if (!check.planned) return check;  // the Servicer stays put: nothing moves before t0
-  CheckPhaseZeroDistances(scenario, target, mating_point, "Servicer manoeuvre", &check);
+  CheckPhaseZeroDistances(scenario, spec, target, mating_point, "Servicer manoeuvre", &check);
   return check;
 }
 
@@ -201,10 +200,10 @@ ServicerManeuverCheck CheckWaitAtStart(const Scenario& scenario, const TargetMot
   if (!(std::isfinite(wait_s) && start_point.allFinite()))
     throw std::invalid_argument("CheckWaitAtStart: wait " + std::to_string(wait_s) + " s or its start point is not finite");
   // Phase 0 of zero length: a Servicer manoeuvre from the start point to itself over the wait.
-  Scenario waiting = scenario;
-  waiting.servicer_maneuver.observation_point = start_point;
-  waiting.servicer_maneuver.duration = wait_s;
-  CheckPhaseZeroDistances(waiting, target, start_point, "wait before the approach", &check);
+  ServicerManeuverSpec waiting = scenario.servicer_maneuver;
+  waiting.observation_point = start_point;
+  waiting.duration = wait_s;
+  CheckPhaseZeroDistances(scenario, waiting, target, start_point, "wait before the approach", &check);
   return check;
 }
 

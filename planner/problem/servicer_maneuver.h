@@ -48,7 +48,12 @@ ServicerManeuverFigures ServicerManeuverFiguresOf(const ServicerManeuverSpec& sp
 class ServicerManeuverDistances {
  public:
   ServicerManeuverDistances(const Scenario& scenario, const CollisionWorld& world, const TargetMotion& target,
-                            int num_samples);
+                            int num_samples)
+      : ServicerManeuverDistances(scenario, scenario.servicer_maneuver, world, target, num_samples) {}
+  /// The same for another manoeuvre than the scenario's (its start, duration and profile): an online
+  /// plan's wait at its start point is a manoeuvre from that point to itself.
+  ServicerManeuverDistances(const Scenario& scenario, const ServicerManeuverSpec& spec, const CollisionWorld& world,
+                            const TargetMotion& target, int num_samples);
 
   struct Row {
     double distance = 0.0;       ///< least sampled signed distance [m]
@@ -70,8 +75,8 @@ class ServicerManeuverDistances {
     int robot = -1, target = -1;  ///< collision body indices
     double margin = 0.0;
   };
-  const Scenario& scenario_;
   const CollisionWorld& world_;
+  Vector3d observation_point_;  ///< where the manoeuvre starts, in O
   std::vector<Combo> combos_;
   std::vector<double> times_, progress_;
   std::vector<Posed> X_O_robot_;             ///< robot shape frames with the base at the origin, per body
