@@ -102,7 +102,9 @@ TEST_F(TableFallbackTest, OnlyThePointTheObservationPointCannotReachFallsBackAnd
       EXPECT_EQ(row[2], ToString(s.approach_status));
       EXPECT_EQ(row[3], StabilisationStatusName(s.stabilisation_status));
       EXPECT_EQ(row[4], s.feasible ? "1" : "0");
-      if (Converged(s.approach_status)) EXPECT_EQ(std::stod(row[5]), s.gamma_margin);
+      if (Converged(s.approach_status)) {
+        EXPECT_EQ(std::stod(row[5]), s.gamma_margin);
+      }
       EXPECT_EQ(std::stoi(row[6]), s.iterations_approach);
       const std::vector<double> p1 = nlohmann::json::parse(row[7]).get<std::vector<double>>();
       ASSERT_EQ(p1.size(), static_cast<size_t>(s.p1.size()));

@@ -39,8 +39,9 @@ TEST(ServicerManeuverProfile, RestToRestWithThePeakSpeedItsFactorStates) {
       integral += m.ProgressRate(u) / n;
       // The rate is the derivative of the progress (central differences).
       const double h = 1e-6;
-      if (i % 1000 == 0 && u > h && u < 1 - h)
+      if (i % 1000 == 0 && u > h && u < 1 - h) {
         EXPECT_NEAR(m.ProgressRate(u), (m.Progress(u + h) - m.Progress(u - h)) / (2 * h), 1e-5);
+      }
     }
     EXPECT_NEAR(integral, 1.0, 1e-6);
     EXPECT_NEAR(peak, m.PeakSpeedFactor(), 1e-4);
