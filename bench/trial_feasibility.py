@@ -47,6 +47,8 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--only-failed", action="store_true")
     ap.add_argument("--spingrasp", default="build/bin/spingrasp")
+    ap.add_argument("--scenario", default="scenarios/reference/scenario.yaml",
+                    help="the scenario to search in (another scenario's ceiling at the same keys)")
     args = ap.parse_args()
 
     trials = [r for r in csv.DictReader(open(args.trials)) if r["mode"] == args.mode]
@@ -66,7 +68,7 @@ def main():
             if t["trial"] in done:
                 continue
             with tempfile.NamedTemporaryFile(suffix=".json") as tmp:
-                cmd = [args.spingrasp, "search", "--phi", t["phi1_deg"], t["phi2_deg"], t["phi3_deg"],
+                cmd = [args.spingrasp, "--scenario", args.scenario, "search", "--phi", t["phi1_deg"], t["phi2_deg"], t["phi3_deg"],
                        "--spin", t["spin_deg_s"], "--starts", str(args.starts), "--seed", str(args.seed),
                        "--mating-point", "fallback", "--out", tmp.name]
                 # exit 1: the search ran and no start was feasible (docs/exit-codes.md)
