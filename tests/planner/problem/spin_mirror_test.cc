@@ -11,6 +11,11 @@
 // base and grasp-frame poses, every signed distance (the +y and -y panels trading places), the
 // validator's figures and the approach NLP's rows and cost.
 //
+// With the grasp point on the ring's +z rim instead (scenarios/rim-top), the grasp point lies on the
+// Target's mirror plane and its frame maps onto itself up to a half turn about its approach axis, which
+// the grasp task does not see: that scenario is its own mirror image, so its (phi1, phi2, phi3, +w) and
+// (-phi1, phi2, -phi3, -w) problems are mirror images of each other. The same tests run on that pair.
+//
 // These tests check that the code respects the mirror (a term with a hard-coded axis or a handedness
 // slip breaks it); a sign error applied consistently to both spins (a spin reversed everywhere) is a
 // matter for the finite-difference checks (target_motion_test, tracking_sign_test).
@@ -45,6 +50,7 @@ std::string SourceDir() {
 }
 std::string ReferencePath() { return SourceDir() + "/scenarios/reference/scenario.yaml"; }
 std::string MirroredPath() { return SourceDir() + "/tests/planner/problem/mirrored_grasp/scenario.yaml"; }
+std::string RimTopPath() { return SourceDir() + "/scenarios/rim-top/scenario.yaml"; }
 
 const Scenario& Reference() {
   static const Scenario s = LoadScenario(ReferencePath());
@@ -53,6 +59,23 @@ const Scenario& Reference() {
 const Scenario& Mirrored() {
   static const Scenario s = LoadScenario(MirroredPath());
   return s;
+}
+const Scenario& RimTop() {
+  static const Scenario s = LoadScenario(RimTopPath());
+  return s;
+}
+
+// A scenario and the scenario holding its mirror image.
+struct MirrorPairOfScenarios {
+  const char* name;
+  const Scenario& (*scenario)();
+  const Scenario& (*image)();
+};
+const MirrorPairOfScenarios kScenarioPairs[] = {{"reference", Reference, Mirrored}, {"rim-top", RimTop, RimTop}};
+const MirrorPairOfScenarios& PairNamed(const std::string& name) {
+  for (const MirrorPairOfScenarios& p : kScenarioPairs)
+    if (name == p.name) return p;
+  throw std::invalid_argument("no scenario pair '" + name + "'");
 }
 
 const Matrix3d kM = Vector3d(1.0, -1.0, 1.0).asDiagonal();  // O's (and B's, T's, each body's) y flipped
@@ -125,8 +148,10 @@ std::vector<std::string> Lines(const std::string& path) {
   return out;
 }
 
-TEST(SpinMirror, TheMirroredFileIsTheReferenceButForItsMarkedLines) {
-  const std::vector<std::string> ref = Lines(ReferencePath()), mir = Lines(MirroredPath());
+// `path` is the reference line for line but for `marked` lines whose comment starts with `marker`, after
+// a header of comment lines.
+void ExpectTheReferenceButForItsMarkedLines(const std::string& path, const std::string& marker, int marked_lines) {
+  const std::vector<std::string> ref = Lines(ReferencePath()), mir = Lines(path);
   ASSERT_GT(ref.size(), 50u);
   ASSERT_GE(mir.size(), ref.size());
   const size_t header = mir.size() - ref.size();
@@ -134,13 +159,21 @@ TEST(SpinMirror, TheMirroredFileIsTheReferenceButForItsMarkedLines) {
   int marked = 0;
   for (size_t i = 0; i < ref.size(); ++i) {
     const std::string& m = mir[header + i];
-    if (m.find("# mirror:") != std::string::npos) {
+    if (m.find("# " + marker) != std::string::npos) {
       ++marked;
       continue;
     }
-    EXPECT_EQ(m, ref[i]) << "line " << i + 1 << " of the reference";
+    EXPECT_EQ(m, ref[i]) << path << ": line " << i + 1 << " of the reference";
   }
-  EXPECT_EQ(marked, 3);  // the name, the URDF path, the grasp frame
+  EXPECT_EQ(marked, marked_lines) << path;
+}
+
+TEST(SpinMirror, TheMirroredFileIsTheReferenceButForItsMarkedLines) {
+  ExpectTheReferenceButForItsMarkedLines(MirroredPath(), "mirror:", 3);  // the name, the URDF path, the grasp frame
+}
+
+TEST(SpinMirror, TheRimTopScenarioIsTheReferenceButForItsMarkedLines) {
+  ExpectTheReferenceButForItsMarkedLines(RimTopPath(), "rim-top:", 3);  // the name, the URDF path, the grasp frame
 }
 
 TEST(SpinMirror, TheServicerAndTheTargetsBodiesAreTheirOwnMirrorImages) {
@@ -214,21 +247,48 @@ TEST(SpinMirror, TheGraspFrameIsWhatBreaksTheSymmetry) {
   EXPECT_LT((mir.inertia.inertia_com - ref.inertia.inertia_com).norm(), 1e-15);
 }
 
+TEST(SpinMirror, TheRimTopGraspFrameIsItsOwnMirrorImageUpToAHalfTurnAboutItsApproachAxis) {
+  const TargetSpec& top = RimTop().target;
+  const TargetSpec& ref = Reference().target;
+  // On the mirror plane, 0.35 m along the spin axis from the panels' plane, as far from the com as the
+  // ring's rim allows ...
+  EXPECT_LT((kM * top.X_TG.p - top.X_TG.p).norm(), 1e-12);
+  EXPECT_NEAR(top.X_TG.p.z(), 0.35, 1e-12);
+  // ... its approach axis the reference's (into the ring, +x_T), its closing axis the ring's tangent
+  // there (along y_T) ...
+  EXPECT_LT((top.X_TG.R.col(2) - ref.X_TG.R.col(2)).norm(), 1e-12);
+  EXPECT_LT(std::abs(top.X_TG.R.col(0).dot(Vector3d::UnitY())) - 1.0, 1e-12);
+  // ... and its mirror image (M_T R diag(1, -1, 1), right-handed again) the same frame turned by a half
+  // turn about z_G.
+  const Matrix3d half_turn_z = Vector3d(-1.0, -1.0, 1.0).asDiagonal();
+  EXPECT_LT((kM * top.X_TG.R * kM - top.X_TG.R * half_turn_z).norm(), 1e-12);
+}
+
 TEST(SpinMirror, TheTargetsMotionAtTheMirroredKeyIsTheMirrorImage) {
-  for (const GraspTask& task : {GraspTask::FromDegrees(30, 0, 45, 4), GraspTask::FromDegrees(50, 30, 15, -2),
-                                GraspTask::FromDegrees(60, 45, 0, 4)}) {
-    const TargetMotion a = MakeTargetMotion(Reference(), task);
-    const TargetMotion b = MakeTargetMotion(Mirrored(), MirrorTask(task));
-    EXPECT_NEAR(b.spin_rate(), -a.spin_rate(), 1e-15);
-    for (double t : {0.0, 4.0, 10.0, 12.5, 14.5}) {
-      const Posed Ta = a.BodyPose(t), Tb = b.BodyPose(t);
-      EXPECT_LT((Tb.R - kM * Ta.R * kM).norm(), 1e-12) << task.ToString() << " t " << t;
-      const Posed Ga = a.GraspFramePose(t), Gb = b.GraspFramePose(t);
-      EXPECT_LT((Gb.p - kM * Ga.p).norm(), 1e-12) << task.ToString() << " t " << t;
-      EXPECT_LT((Gb.R - kM * Ga.R * kM).norm(), 1e-12) << task.ToString() << " t " << t;
-      const Vector6d Va = a.GraspFrameTwist(t), Vb = b.GraspFrameTwist(t);
-      EXPECT_LT((Vector3d(Vb.head<3>()) + kM * Va.head<3>()).norm(), 1e-15);  // angular: a pseudovector
-      EXPECT_LT((Vector3d(Vb.tail<3>()) - kM * Va.tail<3>()).norm(), 1e-15);
+  for (const MirrorPairOfScenarios& pair : kScenarioPairs) {
+    SCOPED_TRACE(pair.name);
+    const Scenario& s = pair.scenario();
+    const Scenario& m = pair.image();
+    // The image's grasp frame is the mirror image of the scenario's, up to a roll about its approach
+    // axis (none for the mirrored file, a half turn for rim-top): C, diagonal, C(2, 2) = 1.
+    const Matrix3d C = (kM * s.target.X_TG.R * kM).transpose() * m.target.X_TG.R;
+    ASSERT_LT((C.cwiseAbs() - Matrix3d::Identity()).norm(), 1e-12);
+    ASSERT_NEAR(C(2, 2), 1.0, 1e-12);
+    for (const GraspTask& task : {GraspTask::FromDegrees(30, 0, 45, 4), GraspTask::FromDegrees(50, 30, 15, -2),
+                                  GraspTask::FromDegrees(60, 45, 0, 4)}) {
+      const TargetMotion a = MakeTargetMotion(s, task);
+      const TargetMotion b = MakeTargetMotion(m, MirrorTask(task));
+      EXPECT_NEAR(b.spin_rate(), -a.spin_rate(), 1e-15);
+      for (double t : {0.0, 4.0, 10.0, 12.5, 14.5}) {
+        const Posed Ta = a.BodyPose(t), Tb = b.BodyPose(t);
+        EXPECT_LT((Tb.R - kM * Ta.R * kM).norm(), 1e-12) << task.ToString() << " t " << t;
+        const Posed Ga = a.GraspFramePose(t), Gb = b.GraspFramePose(t);
+        EXPECT_LT((Gb.p - kM * Ga.p).norm(), 1e-12) << task.ToString() << " t " << t;
+        EXPECT_LT((Gb.R - kM * Ga.R * kM * C).norm(), 1e-12) << task.ToString() << " t " << t;
+        const Vector6d Va = a.GraspFrameTwist(t), Vb = b.GraspFrameTwist(t);
+        EXPECT_LT((Vector3d(Vb.head<3>()) + kM * Va.head<3>()).norm(), 1e-15);  // angular: a pseudovector
+        EXPECT_LT((Vector3d(Vb.tail<3>()) - kM * Va.tail<3>()).norm(), 1e-15);
+      }
     }
   }
 }
@@ -251,12 +311,13 @@ Eigen::VectorXd TestApproach(const Scenario& s, const GraspTask& task, unsigned 
 
 Eigen::Vector4d MirrorQuaternion(const Eigen::Vector4d& q) { return Eigen::Vector4d(q(0), -q(1), q(2), -q(3)); }
 
-class MirrorManeuverTest : public ::testing::TestWithParam<std::tuple<double, double, double, double, unsigned>> {};
+class MirrorManeuverTest
+    : public ::testing::TestWithParam<std::tuple<std::string, double, double, double, double, unsigned>> {};
 
 TEST_P(MirrorManeuverTest, EverySampleAndEveryFigureOfTheValidatorIsMirrored) {
-  const auto [phi1, phi2, phi3, spin, seed] = GetParam();
-  const Scenario& s = Reference();
-  const Scenario& m = Mirrored();
+  const auto [pair, phi1, phi2, phi3, spin, seed] = GetParam();
+  const Scenario& s = PairNamed(pair).scenario();
+  const Scenario& m = PairNamed(pair).image();
   const Eigen::VectorXd sign = JointSigns(s);
   ManeuverParameters pa;
   pa.task = GraspTask::FromDegrees(phi1, phi2, phi3, spin);
@@ -328,9 +389,11 @@ TEST_P(MirrorManeuverTest, EverySampleAndEveryFigureOfTheValidatorIsMirrored) {
 
 // Keys inside and outside the protocol's region, both spins; the stabilisation phase included.
 INSTANTIATE_TEST_SUITE_P(Keys, MirrorManeuverTest,
-                         ::testing::Values(std::make_tuple(30.0, 0.0, 45.0, 4.0, 1u),
-                                           std::make_tuple(45.0, 15.0, 0.0, -4.0, 2u),
-                                           std::make_tuple(60.0, 30.0, 30.0, 2.0, 3u)));
+                         ::testing::Values(std::make_tuple("reference", 30.0, 0.0, 45.0, 4.0, 1u),
+                                           std::make_tuple("reference", 45.0, 15.0, 0.0, -4.0, 2u),
+                                           std::make_tuple("reference", 60.0, 30.0, 30.0, 2.0, 3u),
+                                           std::make_tuple("rim-top", 30.0, 0.0, 45.0, 4.0, 1u),
+                                           std::make_tuple("rim-top", 50.0, 30.0, 15.0, -3.0, 2u)));
 
 // Row i of `a` and its image in `b`, found by name with the two panels' names swapped: |g| equal.
 // Returns how many rows changed sign (the mirror flips some; a relabelling of the Target others).
@@ -373,14 +436,17 @@ int ExpectRowsMatchWithThePanelsSwapped(ApproachProblem& a, const Eigen::VectorX
 // pre-grasp and grasp positions' y rows and the closing axis's y_G row change sign; distances trade
 // the panels).
 TEST(SpinMirror, TheApproachNlpsRowsAndCostAreMirrored) {
-  const Scenario& s = Reference();
-  const Scenario& m = Mirrored();
-  for (const auto& [task, seed] : {std::make_pair(GraspTask::FromDegrees(40, 15, 30, -4), 4u),
-                                   std::make_pair(GraspTask::FromDegrees(30, 45, 15, 4), 5u)}) {
-    ApproachProblem a(s, task), b(m, MirrorTask(task));
-    const Eigen::VectorXd xa = TestApproach(s, task, seed);
-    // The mirror does flip some rows: the comparison is not of a row with itself.
-    EXPECT_GT(ExpectRowsMatchWithThePanelsSwapped(a, xa, b, MirrorParameters(s, xa)), 0);
+  for (const MirrorPairOfScenarios& pair : kScenarioPairs) {
+    SCOPED_TRACE(pair.name);
+    const Scenario& s = pair.scenario();
+    const Scenario& m = pair.image();
+    for (const auto& [task, seed] : {std::make_pair(GraspTask::FromDegrees(40, 15, 30, -4), 4u),
+                                     std::make_pair(GraspTask::FromDegrees(30, 45, 15, 4), 5u)}) {
+      ApproachProblem a(s, task), b(m, MirrorTask(task));
+      const Eigen::VectorXd xa = TestApproach(s, task, seed);
+      // The mirror does flip some rows: the comparison is not of a row with itself.
+      EXPECT_GT(ExpectRowsMatchWithThePanelsSwapped(a, xa, b, MirrorParameters(s, xa)), 0);
+    }
   }
 }
 
