@@ -74,11 +74,16 @@ int Run(int argc, char** argv) {
                  "60 s (the whole CPU budget on a loaded host). 1..1e7")
       ->check(runtime::Real(1.0, 1e7));
   app.add_option("--domain", o.domain, "DDS domain id (0..230)")->check(runtime::Integer(0, 230))->capture_default_str();
+  // 0 is the preset, as in deploy/run-local.sh and deploy/spingrasp.slurm, so that one command line
+  // carries over between them; the preset's tables keep names without -it<N>.
   int max_iterations = 0;
   app.add_option("--max-iterations", max_iterations,
-                 "solver iteration budget per start (default: the table-generation preset's); small values "
-                 "for tests and demos")
-      ->check(runtime::Integer(1, 100000));
+                 "solver iteration budget per start: 0 (the default) is the table-generation preset's (" +
+                     std::to_string(SolverOptions::TableGeneration().max_iterations) +
+                     " iterations, no -it<N> in the default table name); 1..100000 sets it (small values "
+                     "for tests and demos; the default table name gets -it<N>)")
+      ->check(runtime::Integer(0, 100000))
+      ->capture_default_str();
   std::string mating_point = ToString(MatingPointMode::kOff);
   runtime::AddChoiceOption(app, "--mating-point", mating_point, {"off", "free", "fallback"},
                            ToString(MatingPointMode::kFree),

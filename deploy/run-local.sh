@@ -35,7 +35,8 @@ Builds a look-up table with a coordinator and local workers over DDS on loopback
   --workers N          worker processes (default: nproc = $(nproc))
   --grid FILE          grid file (default: grids/paper-demo, 64 points; grids/full-560, grids/protocol-dense, grids/tiny)
   --starts N           random starts per grid point (default: $starts; the paper: 100)
-  --max-iterations N   solver iterations per start (default: $max_iterations; 0 = the table-generation preset)
+  --max-iterations N   solver iterations per start (default: $max_iterations; 0 = the table-generation preset,
+                       as spingrasp-coordinator and deploy/spingrasp.slurm read it)
   --seed N             table seed (default: $seed)
   --db FILE            SQLite database (default: $db, relative to the current folder)
   --table NAME         table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp|-mpf][-nostall|-stall<W>][-mumps])
@@ -122,8 +123,7 @@ export CYCLONEDDS_URI="file://$repo/deploy/cyclonedds-loopback.xml"
 
 coordinator_args=(--db "$db" --grid "$grid" --scenario "$scenario" --table "$table" --starts "$starts"
                   --seed "$seed" --domain "$domain" --lease-s "$lease_s" --max-attempts "$max_attempts"
-                  --mating-point "$mating_point" --exit-when-done)
-[[ "$max_iterations" -gt 0 ]] && coordinator_args+=(--max-iterations "$max_iterations")
+                  --max-iterations "$max_iterations" --mating-point "$mating_point" --exit-when-done)
 [[ -n "$stage1_stall" ]] && coordinator_args+=(--stage1-stall "$stage1_stall")
 [[ -n "$linear_solver" ]] && coordinator_args+=(--linear-solver "$linear_solver")
 
