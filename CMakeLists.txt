@@ -47,6 +47,8 @@ foreach(module runtime planner proto storage protocol coordinator worker service
   add_subdirectory(${module})
 endforeach()
 
+include(SpinGraspInstall)
+
 if(SPINGRASP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -10,6 +10,7 @@
 #include "proto/dds.h"
 #include "protocol/build_version.h"
 #include "runtime/cli_main.h"
+#include "runtime/data_files.h"
 #include "runtime/exit_codes.h"
 #include "runtime/log_option.h"
 #include "runtime/choice_option.h"
@@ -41,7 +42,7 @@ constexpr char kFooter[] =
 
 int Run(int argc, char** argv) {
   CLI::App app{std::string(kDescription) + "\n" + dds::kConfigurationHelp};
-  app.footer(kFooter);
+  app.footer(std::string(kFooter) + "\n" + runtime::DataFileHelp());
   CoordinatorOptions o;
   app.add_option("--db", o.db_path, "SQLite database (created with its folder if missing)")->capture_default_str();
   app.add_option("--scenario", o.scenario_path, "scenario YAML (names its URDF)")->capture_default_str();
@@ -121,6 +122,8 @@ int Run(int argc, char** argv) {
     std::cout << protocol::BuildVersion() << "\n";
     return 0;
   }
+  o.scenario_path = runtime::FindDataFile(o.scenario_path);
+  o.grid_path = runtime::FindDataFile(o.grid_path);
   if (max_iterations > 0) o.max_iterations = max_iterations;
   o.mating_point = *MatingPointModeFromString(mating_point);  // checked by the option's validator
   o.stage1_stall = StallRuleFromText(stage1_stall);  // likewise

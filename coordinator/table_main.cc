@@ -20,6 +20,7 @@
 #include "planner/model/scenario.h"
 #include "runtime/atomic_file.h"
 #include "runtime/cli_main.h"
+#include "runtime/data_files.h"
 #include "runtime/exit_codes.h"
 #include "storage/database.h"
 #include "storage/database_exit.h"
@@ -114,6 +115,9 @@ int Run(int argc, char** argv) {
   checker->add_option("--scenario", scenario_path, "scenario YAML")->required();
 
   if (const auto code = runtime::ParseCommandLine(app, argc, argv)) return *code;
+  // The shipped entry files and the scenario are found from any folder (runtime/data_files.h).
+  scenario_path = runtime::FindDataFile(scenario_path);
+  if (importer->parsed() || checker->parsed()) file_path = runtime::FindDataFile(file_path);
 
   try {
     if (exporter->parsed()) {

@@ -66,9 +66,10 @@ done
 if [[ -z "$domain" ]]; then domain=$(( (RANDOM % 115) + 116 )); fi
 [[ "$domain" =~ ^[0-9]+$ && "$domain" -le 230 ]] || die "--domain must be in 0..230, got '$domain'"
 if [[ -z "$bin_dir" ]]; then
-  for candidate in "$repo/build/bin" "$repo"/build-*/bin; do
+  # A repository's build, or an installed tree (this script in <prefix>/share/spingrasp/deploy).
+  for candidate in "$repo/build/bin" "$repo"/build-*/bin "$repo/../../bin"; do
     if [[ -x "$candidate/spingrasp-daemon" && -x "$candidate/spingrasp-evaluate" ]]; then
-      bin_dir="$candidate"
+      bin_dir="$(cd "$candidate" && pwd)"
       break
     fi
   done

@@ -52,7 +52,8 @@ Builds a look-up table with a coordinator and local workers over DDS on loopback
   --lease-s S          task lease (default: $lease_s)
   --max-attempts N     attempts before a task is marked failed (default: $max_attempts)
   --bin DIR            folder with spingrasp-coordinator and spingrasp-worker
-                       (default: \$SPINGRASP_BIN_DIR, else the first of build/bin, build-*/bin that has both)
+                       (default: \$SPINGRASP_BIN_DIR, else the first of build/bin, build-*/bin, an installed
+                       tree's bin/ that has both)
   --logs DIR           worker logs (default: <db folder>/logs)
   -h, --help           this text
 
@@ -96,9 +97,10 @@ if [[ -z "$domain" ]]; then domain=$(( (RANDOM % 115) + 116 )); fi
 [[ "$domain" =~ ^[0-9]+$ && "$domain" -le 230 ]] || die "--domain must be in 0..230, got '$domain'"
 
 if [[ -z "$bin_dir" ]]; then
-  for candidate in "$repo/build/bin" "$repo"/build-*/bin; do
+  # A repository's build, or an installed tree (this script in <prefix>/share/spingrasp/deploy).
+  for candidate in "$repo/build/bin" "$repo"/build-*/bin "$repo/../../bin"; do
     if [[ -x "$candidate/spingrasp-coordinator" && -x "$candidate/spingrasp-worker" ]]; then
-      bin_dir="$candidate"
+      bin_dir="$(cd "$candidate" && pwd)"
       break
     fi
   done

@@ -20,6 +20,7 @@
 #include "planner/validation/trajectory_file.h"
 #include "runtime/choice_option.h"
 #include "runtime/cli_main.h"
+#include "runtime/data_files.h"
 #include "services/cli/parallel_search.h"
 #include "services/client/replay_page.h"
 #include "services/common/output_file.h"
@@ -57,6 +58,7 @@ int Run(int argc, char** argv) {
   CLI::App app{"SpinGrasp: plan feasible trajectories for a free-flying 7-DOF robot grasping a spinning target.\n"
                "Angles in degrees, rates in deg/s at this interface. See README.md and docs/."};
   app.require_subcommand(1);
+  app.footer(runtime::DataFileHelp());
   std::string scenario_path = "scenarios/reference/scenario.yaml";
   app.add_option("--scenario", scenario_path, "scenario YAML (names its URDF)")->capture_default_str();
   double rate = 100.0;
@@ -126,6 +128,7 @@ int Run(int argc, char** argv) {
   view->add_option("--out,-o", out_path, "HTML file to write")->required();
 
   if (const std::optional<int> code = runtime::ParseCommandLine(app, argc, argv)) return *code;
+  scenario_path = runtime::FindDataFile(scenario_path);  // from any folder (runtime/data_files.h)
   // Before any work: a search of hours must not end in "cannot write".
   if (!out_path.empty()) services::CheckOutputFile(out_path, "--out");
 

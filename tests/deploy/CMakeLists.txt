@@ -63,3 +63,20 @@ spingrasp_test(deploy_main_job_test
 target_include_directories(deploy_main_job_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(deploy_main_job_test spingrasp-coordinator spingrasp-worker spingrasp-daemon spingrasp-evaluate
                  spingrasp-status)
+
+# The installed tree (cmake --install into a temporary prefix) run from another folder: the data
+# files found by the executables' own location, a tiny table by the installed run-local.sh.
+set(spingrasp_install_test_executables spingrasp spingrasp-coordinator spingrasp-worker spingrasp-status
+    spingrasp-table spingrasp-daemon spingrasp-plan spingrasp-evaluate spingrasp-plot spingrasp-c-client)
+spingrasp_test(deploy_install_test
+  SOURCES deploy_install_test.cc ../services/test_support.cc
+  DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
+  TIMEOUT 300 PROCESSORS 2 LABELS deploy dds)
+target_include_directories(deploy_install_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(deploy_install_test PRIVATE SPINGRASP_CMAKE_COMMAND="${CMAKE_COMMAND}")
+# cmake --install copies every installed executable: they must all be built.
+foreach(exe ${spingrasp_install_test_executables})
+  if(TARGET ${exe})
+    add_dependencies(deploy_install_test ${exe})
+  endif()
+endforeach()
