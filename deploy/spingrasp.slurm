@@ -106,37 +106,46 @@ workers=$!
 
 # SIGTERM to the worker step (not to srun, which would answer with SIGKILL): each worker finishes its
 # current start, gives its task back to the coordinator and says goodbye; then the step ends.
-stop_workers() {
+workers_signalled=0
+signal_workers() {
+  [[ $workers_signalled -eq 0 ]] || return 0
+  workers_signalled=1
   local steps
   steps="$(squeue -h -s -j "$job" -o '%i %j' 2>/dev/null | awk '$2 == "spingrasp-workers" { print $1 }')"
   if [[ -z "$steps" ]] || ! scancel --signal=TERM $steps 2>/dev/null; then
     kill -TERM "$workers" 2>/dev/null || true
   fi
-  wait "$workers" 2>/dev/null || true
 }
 
 set +e
 env SPINGRASP_IDENTITY=coordinator "$bin/spingrasp-coordinator" --db "$db" --domain "$domain" \
   --scenario "$share/scenarios/reference/scenario.yaml" --exit-when-done "$@" 2>"$log_dir/coordinator.log" &
 coordinator=$!
+# A TERM (the time limit's --signal, scancel) cuts a wait short: the workers are stopped first, so that
+# their tasks go back while the coordinator still listens, then the coordinator. A plain scancel has
+# stopped the coordinator as well; then the workers are not waited for before the copy back.
 stop_requested=0
 trap 'stop_requested=1' TERM INT
-stopped=0
-for (( ;; )); do
+code=""
+workers_done=0
+while [[ -z "$code" ]]; do
   wait "$coordinator"
-  code=$?
-  kill -0 "$coordinator" 2>/dev/null || break
-  # A signal cut the wait short: the workers first (their tasks go back while the coordinator still
-  # listens), then the coordinator.
-  if [[ $stop_requested -eq 1 && $stopped -eq 0 ]]; then
-    stopped=1
-    echo "spingrasp.slurm: stop requested; stopping the workers, then the coordinator" >&2
-    stop_workers
-    kill -TERM "$coordinator" 2>/dev/null
-  fi
+  status=$?
+  if [[ $stop_requested -eq 0 || $status -le 128 ]]; then code=$status; break; fi
+  stop_requested=0
+  [[ $workers_signalled -eq 0 ]] || continue
+  echo "spingrasp.slurm: stop requested; stopping the workers, then the coordinator" >&2
+  signal_workers
+  while [[ -z "$code" && $workers_done -eq 0 ]]; do
+    ended=""
+    wait -n -p ended "$workers" "$coordinator"
+    status=$?
+    if [[ "$ended" == "$coordinator" ]]; then code=$status; fi
+    if [[ "$ended" == "$workers" ]]; then workers_done=1; fi
+  done
+  [[ -n "$code" ]] || kill -TERM "$coordinator" 2>/dev/null
 done
 set -e
-[[ $stopped -eq 1 ]] || stop_workers
 
 if [[ $code -eq 0 || $code -eq 1 || $code -eq 4 ]]; then
   # .backup reads a consistent snapshot; the rename makes the copy appear whole or not at all.
@@ -149,4 +158,8 @@ if [[ $code -eq 0 || $code -eq 1 || $code -eq 4 ]]; then
   fi
 fi
 echo "spingrasp.slurm: coordinator exited with code $code" >&2
+if [[ $workers_done -eq 0 ]]; then
+  signal_workers
+  wait "$workers" 2>/dev/null || true
+fi
 exit "$code"
