@@ -1,6 +1,7 @@
 # Deployment tests (issue 6): DDS Security with certificates made by deploy/make-security.sh, a
 # multi-host cluster in network namespaces (root; skipped with the reason otherwise), the sockets
-# bound to the cluster interface there (issue 17), and the
+# bound to the cluster interface there (issue 17), the Slurm script under a real two-node Slurm
+# (root and the slurm packages; skipped with the reason otherwise), and the
 # operations tools (spingrasp-status, structured logs). Real processes, real DDS, real SQLite.
 # Label "deploy"; each bounded by its TIMEOUT (the namespace test also by its own hard deadline,
 # which removes its namespaces before the ctest timeout could kill it).
@@ -11,7 +12,8 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp
     security   240
     netns      480
     bind       240
-    status     180)
+    status     180
+    slurm      420)
   list(LENGTH deploy_tests n)
   math(EXPR last "${n} - 1")
   foreach(i RANGE 0 ${last} 2)
@@ -39,6 +41,16 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp
   target_link_libraries(deploy_netns_test PRIVATE spingrasp::plan_service spingrasp::search)
   # The bind test's daemon reads a small table (tests/services/small_table.h).
   target_link_libraries(deploy_bind_test PRIVATE spingrasp::plan_service)
+  # The Slurm test: a real Slurm in network namespaces running deploy/spingrasp.slurm from a tree
+  # installed into a temporary prefix (so every installed executable must be built).
+  target_sources(deploy_slurm_test PRIVATE slurm_lab.cc)
+  target_compile_definitions(deploy_slurm_test PRIVATE SPINGRASP_CMAKE_COMMAND="${CMAKE_COMMAND}"
+                             SPINGRASP_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  foreach(exe spingrasp spingrasp-table spingrasp-evaluate spingrasp-plot spingrasp-c-client)
+    if(TARGET ${exe})
+      add_dependencies(deploy_slurm_test ${exe})
+    endif()
+  endforeach()
 endif()
 
 spingrasp_test(deploy_units_test SOURCES deploy_units_test.cc TIMEOUT 30 LABELS deploy)

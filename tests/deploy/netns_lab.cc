@@ -35,6 +35,18 @@ void RemoveEverything() {
     kill(g_pids[i], SIGCONT);
     kill(g_pids[i], SIGKILL);
   }
+  // Then whatever else runs inside the namespaces and was never registered: processes that daemons
+  // started there detach from their parents (Slurm's step daemons and the jobs' processes).
+  for (int i = 0; i < g_namespace_count; ++i) {
+    const pid_t child = fork();
+    if (child == 0) {
+      char a0[] = "/bin/sh", a1[] = "-c", a2[] = "for p in $(\"$0\" netns pids \"$1\" 2>/dev/null); do kill -9 \"$p\"; done";
+      char* argv[] = {a0, a1, a2, g_ip, g_namespaces[i], nullptr};
+      execv(a0, argv);
+      _exit(127);
+    }
+    if (child > 0) waitpid(child, nullptr, 0);
+  }
   for (int i = 0; i < g_namespace_count; ++i) {
     const pid_t child = fork();
     if (child == 0) {

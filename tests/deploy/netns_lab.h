@@ -6,7 +6,8 @@
 // a lab left behind by a killed test (SIGKILL, no destructor) is removed by the next lab made on the
 // machine (its pid no longer runs). The destructor removes everything; a SIGALRM/SIGTERM/SIGINT
 // handler (ArmHardDeadline) kills registered processes and removes the namespaces before exiting, so
-// a hung or interrupted test leaves nothing behind either.
+// a hung or interrupted test leaves nothing behind either. Both first kill every process still inside
+// a namespace (`ip netns pids`), registered or not: what daemons started there.
 #pragma once
 
 #include <sys/types.h>
