@@ -5,7 +5,8 @@
 # per skipped case: binary, case, reason, tab-separated; tests/support/gtest_main.cc). A skip is
 # expected only when its binary is named in SPINGRASP_EXPECTED_SKIPS (names separated by spaces or
 # commas), which a machine that cannot give a test what it needs sets, e.g. one without root for the
-# network-namespace tests: SPINGRASP_EXPECTED_SKIPS="deploy_netns_test deploy_bind_test".
+# network-namespace tests and the Slurm cluster test:
+# SPINGRASP_EXPECTED_SKIPS="deploy_netns_test deploy_bind_test deploy_slurm_test".
 # Exit codes: 0 no skip or only expected ones, 1 an unexpected skip, 2 bad arguments.
 set -euo pipefail
 if [ $# -ne 1 ]; then

@@ -13,6 +13,10 @@ packages=(
   liburdfdom-dev libyaml-cpp-dev nlohmann-json3-dev
   libcli11-dev libspdlog-dev libfmt-dev libgtest-dev
   iproute2 procps openssl
+  # The Slurm test (tests/deploy/deploy_slurm_test.cc) starts its own single-machine cluster from a
+  # temporary folder: the daemons, the clients and munge (its own key and socket; the packages' own
+  # services are not used)
+  slurmctld slurmd slurm-client munge
   # The 3D replay pages (spingrasp view, spingrasp-plan --view): three.js, inlined into each page, and
   # the headless browser the suite loads them in (software WebGL: no GPU needed)
   libjs-three chromium
