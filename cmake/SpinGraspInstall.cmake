@@ -40,3 +40,19 @@ install(CODE "set(spingrasp_slurm_source \"${PROJECT_SOURCE_DIR}/deploy/spingras
   file(WRITE \"\${spingrasp_slurm_target}\" \"\${text}\")
   file(CHMOD \"\${spingrasp_slurm_target}\" PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
        WORLD_READ WORLD_EXECUTE)")
+
+# A Debian package of the same tree: cpack -G DEB --config build/CPackConfig.cmake (in /opt/spingrasp;
+# the library packages it needs are found by dpkg-shlibdeps). DESTDIR staging, so that the prefix
+# written into the Slurm script is the package's, not the staging folder's.
+set(CPACK_PACKAGE_NAME spingrasp)
+set(CPACK_PACKAGE_VENDOR "SpinGrasp")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Trajectories for a free-flying robot grasping a spinning satellite: table service over DDS, planning daemon")
+set(CPACK_PACKAGING_INSTALL_PREFIX /opt/spingrasp)
+set(CPACK_INSTALL_PREFIX /opt/spingrasp)  # the prefix with CPACK_SET_DESTDIR
+set(CPACK_SET_DESTDIR ON)
+set(CPACK_DEBIAN_PACKAGE_MAINTAINER "SpinGrasp maintainers")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_GENERATOR DEB)
+include(CPack)

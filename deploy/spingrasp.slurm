@@ -127,23 +127,18 @@ coordinator=$!
 stop_requested=0
 trap 'stop_requested=1' TERM INT
 code=""
-workers_done=0
 while [[ -z "$code" ]]; do
   wait "$coordinator"
   status=$?
   if [[ $stop_requested -eq 0 || $status -le 128 ]]; then code=$status; break; fi
+  # The trap cut the wait short; the next wait returns the coordinator's own code.
   stop_requested=0
   [[ $workers_signalled -eq 0 ]] || continue
   echo "spingrasp.slurm: stop requested; stopping the workers, then the coordinator" >&2
   signal_workers
-  while [[ -z "$code" && $workers_done -eq 0 ]]; do
-    ended=""
-    wait -n -p ended "$workers" "$coordinator"
-    status=$?
-    if [[ "$ended" == "$coordinator" ]]; then code=$status; fi
-    if [[ "$ended" == "$workers" ]]; then workers_done=1; fi
-  done
-  [[ -n "$code" ]] || kill -TERM "$coordinator" 2>/dev/null
+  # Polled, not `wait -n`, which older bash (4.x, still on many clusters) lacks.
+  while kill -0 "$workers" 2>/dev/null && kill -0 "$coordinator" 2>/dev/null; do sleep 1; done
+  kill -TERM "$coordinator" 2>/dev/null
 done
 set -e
 
@@ -158,8 +153,6 @@ if [[ $code -eq 0 || $code -eq 1 || $code -eq 4 ]]; then
   fi
 fi
 echo "spingrasp.slurm: coordinator exited with code $code" >&2
-if [[ $workers_done -eq 0 ]]; then
-  signal_workers
-  wait "$workers" 2>/dev/null || true
-fi
+signal_workers
+wait "$workers" 2>/dev/null || true
 exit "$code"
