@@ -10,6 +10,7 @@
 #include "proto/dds.h"
 #include "protocol/build_version.h"
 #include "runtime/cli_main.h"
+#include "runtime/data_files.h"
 #include "runtime/exit_codes.h"
 #include "runtime/log_option.h"
 #include "runtime/choice_option.h"
@@ -41,7 +42,7 @@ constexpr char kFooter[] =
 
 int Run(int argc, char** argv) {
   CLI::App app{std::string(kDescription) + "\n" + dds::kConfigurationHelp};
-  app.footer(kFooter);
+  app.footer(std::string(kFooter) + "\n" + runtime::DataFileHelp());
   CoordinatorOptions o;
   app.add_option("--db", o.db_path, "SQLite database (created with its folder if missing)")->capture_default_str();
   app.add_option("--scenario", o.scenario_path, "scenario YAML (names its URDF)")->capture_default_str();
@@ -74,11 +75,16 @@ int Run(int argc, char** argv) {
                  "60 s (the whole CPU budget on a loaded host). 1..1e7")
       ->check(runtime::Real(1.0, 1e7));
   app.add_option("--domain", o.domain, "DDS domain id (0..230)")->check(runtime::Integer(0, 230))->capture_default_str();
+  // 0 is the preset, as in deploy/run-local.sh and deploy/spingrasp.slurm, so that one command line
+  // carries over between them; the preset's tables keep names without -it<N>.
   int max_iterations = 0;
   app.add_option("--max-iterations", max_iterations,
-                 "solver iteration budget per start (default: the table-generation preset's); small values "
-                 "for tests and demos")
-      ->check(runtime::Integer(1, 100000));
+                 "solver iteration budget per start: 0 (the default) is the table-generation preset's (" +
+                     std::to_string(SolverOptions::TableGeneration().max_iterations) +
+                     " iterations, no -it<N> in the default table name); 1..100000 sets it (small values "
+                     "for tests and demos; the default table name gets -it<N>)")
+      ->check(runtime::Integer(0, 100000))
+      ->capture_default_str();
   std::string mating_point = ToString(MatingPointMode::kOff);
   runtime::AddChoiceOption(app, "--mating-point", mating_point, {"off", "free", "fallback"},
                            ToString(MatingPointMode::kFree),
@@ -116,6 +122,8 @@ int Run(int argc, char** argv) {
     std::cout << protocol::BuildVersion() << "\n";
     return 0;
   }
+  o.scenario_path = runtime::FindDataFile(o.scenario_path);
+  o.grid_path = runtime::FindDataFile(o.grid_path);
   if (max_iterations > 0) o.max_iterations = max_iterations;
   o.mating_point = *MatingPointModeFromString(mating_point);  // checked by the option's validator
   o.stage1_stall = StallRuleFromText(stage1_stall);  // likewise

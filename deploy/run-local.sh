@@ -35,7 +35,8 @@ Builds a look-up table with a coordinator and local workers over DDS on loopback
   --workers N          worker processes (default: nproc = $(nproc))
   --grid FILE          grid file (default: grids/paper-demo, 64 points; grids/full-560, grids/protocol-dense, grids/tiny)
   --starts N           random starts per grid point (default: $starts; the paper: 100)
-  --max-iterations N   solver iterations per start (default: $max_iterations; 0 = the table-generation preset)
+  --max-iterations N   solver iterations per start (default: $max_iterations; 0 = the table-generation preset,
+                       as spingrasp-coordinator and deploy/spingrasp.slurm read it)
   --seed N             table seed (default: $seed)
   --db FILE            SQLite database (default: $db, relative to the current folder)
   --table NAME         table name (default: <grid>-s<starts>-seed<seed>[-it<max-iterations>][-mp|-mpf][-nostall|-stall<W>][-mumps])
@@ -51,7 +52,8 @@ Builds a look-up table with a coordinator and local workers over DDS on loopback
   --lease-s S          task lease (default: $lease_s)
   --max-attempts N     attempts before a task is marked failed (default: $max_attempts)
   --bin DIR            folder with spingrasp-coordinator and spingrasp-worker
-                       (default: \$SPINGRASP_BIN_DIR, else the first of build/bin, build-*/bin that has both)
+                       (default: \$SPINGRASP_BIN_DIR, else the first of build/bin, build-*/bin, an installed
+                       tree's bin/ that has both)
   --logs DIR           worker logs (default: <db folder>/logs)
   -h, --help           this text
 
@@ -95,9 +97,10 @@ if [[ -z "$domain" ]]; then domain=$(( (RANDOM % 115) + 116 )); fi
 [[ "$domain" =~ ^[0-9]+$ && "$domain" -le 230 ]] || die "--domain must be in 0..230, got '$domain'"
 
 if [[ -z "$bin_dir" ]]; then
-  for candidate in "$repo/build/bin" "$repo"/build-*/bin; do
+  # A repository's build, or an installed tree (this script in <prefix>/share/spingrasp/deploy).
+  for candidate in "$repo/build/bin" "$repo"/build-*/bin "$repo/../../bin"; do
     if [[ -x "$candidate/spingrasp-coordinator" && -x "$candidate/spingrasp-worker" ]]; then
-      bin_dir="$candidate"
+      bin_dir="$(cd "$candidate" && pwd)"
       break
     fi
   done
@@ -122,8 +125,7 @@ export CYCLONEDDS_URI="file://$repo/deploy/cyclonedds-loopback.xml"
 
 coordinator_args=(--db "$db" --grid "$grid" --scenario "$scenario" --table "$table" --starts "$starts"
                   --seed "$seed" --domain "$domain" --lease-s "$lease_s" --max-attempts "$max_attempts"
-                  --mating-point "$mating_point" --exit-when-done)
-[[ "$max_iterations" -gt 0 ]] && coordinator_args+=(--max-iterations "$max_iterations")
+                  --max-iterations "$max_iterations" --mating-point "$mating_point" --exit-when-done)
 [[ -n "$stage1_stall" ]] && coordinator_args+=(--stage1-stall "$stage1_stall")
 [[ -n "$linear_solver" ]] && coordinator_args+=(--linear-solver "$linear_solver")
 

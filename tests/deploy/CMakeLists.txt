@@ -1,6 +1,7 @@
-# Deployment tests (issue 6): DDS Security with certificates made by deploy/make-security.sh, a
+# Deployment tests: DDS Security with certificates made by deploy/make-security.sh, a
 # multi-host cluster in network namespaces (root; skipped with the reason otherwise), the sockets
-# bound to the cluster interface there (issue 17), and the
+# bound to the cluster interface there, the Slurm script under a real two-node Slurm
+# (root and the slurm packages; skipped with the reason otherwise), and the
 # operations tools (spingrasp-status, structured logs). Real processes, real DDS, real SQLite.
 # Label "deploy"; each bounded by its TIMEOUT (the namespace test also by its own hard deadline,
 # which removes its namespaces before the ctest timeout could kill it).
@@ -11,7 +12,8 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp
     security   240
     netns      480
     bind       240
-    status     180)
+    status     180
+    slurm      420)
   list(LENGTH deploy_tests n)
   math(EXPR last "${n} - 1")
   foreach(i RANGE 0 ${last} 2)
@@ -39,6 +41,16 @@ if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker AND TARGET spingrasp
   target_link_libraries(deploy_netns_test PRIVATE spingrasp::plan_service spingrasp::search)
   # The bind test's daemon reads a small table (tests/services/small_table.h).
   target_link_libraries(deploy_bind_test PRIVATE spingrasp::plan_service)
+  # The Slurm test: a real Slurm in network namespaces running deploy/spingrasp.slurm from a tree
+  # installed into a temporary prefix (so every installed executable must be built).
+  target_sources(deploy_slurm_test PRIVATE slurm_lab.cc)
+  target_compile_definitions(deploy_slurm_test PRIVATE SPINGRASP_CMAKE_COMMAND="${CMAKE_COMMAND}"
+                             SPINGRASP_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  foreach(exe spingrasp spingrasp-table spingrasp-evaluate spingrasp-plot spingrasp-c-client)
+    if(TARGET ${exe})
+      add_dependencies(deploy_slurm_test ${exe})
+    endif()
+  endforeach()
 endif()
 
 spingrasp_test(deploy_units_test SOURCES deploy_units_test.cc TIMEOUT 30 LABELS deploy)
@@ -63,3 +75,20 @@ spingrasp_test(deploy_main_job_test
 target_include_directories(deploy_main_job_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(deploy_main_job_test spingrasp-coordinator spingrasp-worker spingrasp-daemon spingrasp-evaluate
                  spingrasp-status)
+
+# The installed tree (cmake --install into a temporary prefix) run from another folder: the data
+# files found by the executables' own location, a tiny table by the installed run-local.sh.
+set(spingrasp_install_test_executables spingrasp spingrasp-coordinator spingrasp-worker spingrasp-status
+    spingrasp-table spingrasp-daemon spingrasp-plan spingrasp-evaluate spingrasp-plot spingrasp-c-client)
+spingrasp_test(deploy_install_test
+  SOURCES deploy_install_test.cc ../services/test_support.cc
+  DEPS spingrasp::plan_service spingrasp::search SQLite::SQLite3
+  TIMEOUT 300 PROCESSORS 2 LABELS deploy dds)
+target_include_directories(deploy_install_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(deploy_install_test PRIVATE SPINGRASP_CMAKE_COMMAND="${CMAKE_COMMAND}")
+# cmake --install copies every installed executable: they must all be built.
+foreach(exe ${spingrasp_install_test_executables})
+  if(TARGET ${exe})
+    add_dependencies(deploy_install_test ${exe})
+  endif()
+endforeach()
