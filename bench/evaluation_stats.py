@@ -3,7 +3,7 @@
 docs/benchmarks.md quotes: success count, median and p90 of a successful plan's total time, the
 median of its solve and validation times, and the median over all trials. Asserts nothing.
 
-  bench/evaluation_stats.py docs/evaluations/session13-*-trials.csv
+  bench/evaluation_stats.py docs/evaluations/2026-12-21-protocol-dense-*-cull-trials.csv
 """
 import csv
 import statistics

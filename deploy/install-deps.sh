@@ -13,6 +13,8 @@ packages=(
   liburdfdom-dev libyaml-cpp-dev nlohmann-json3-dev
   libcli11-dev libspdlog-dev libfmt-dev libgtest-dev
   iproute2 procps openssl
+  # The bench scripts and the docs' check (bench/check_figures.py, ctest label docs)
+  python3
   # The 3D replay pages (spingrasp view, spingrasp-plan --view): three.js, inlined into each page, and
   # the headless browser the suite loads them in (software WebGL: no GPU needed)
   libjs-three chromium
