@@ -16,7 +16,7 @@ include(SpinGraspHelpers)
 include(SpinGraspArch)
 
 # Instruction set. The planner's exact derivatives are forward-mode AD on 16-wide derivative vectors;
-# with AVX2 and FMA they take 30-45% less time (docs/benchmarks.md, "Solve time"). "auto" uses
+# with AVX2 and FMA they take 30-45% less time (docs/history/2026-12-20-solve-time.md). "auto" uses
 # x86-64-v3 when the building machine has it (the binaries then need it too); set SPINGRASP_ARCH to
 # "" for binaries that run on any x86-64, e.g. a container image built on one machine for many.
 set(SPINGRASP_ARCH "auto" CACHE STRING "-march value: auto, empty (compiler default), or e.g. x86-64-v3, native")

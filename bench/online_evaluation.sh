@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Online planning benchmark (issue 5): the paper's evaluation protocol (IV-B) against spingrasp-daemon
+# Online planning benchmark: the paper's evaluation protocol (IV-B) against spingrasp-daemon
 # over DDS on loopback, on an existing table: success rates (overall, approach with tracking,
 # stabilisation) and planning-time mean / median / p90 / max per configuration (paper mode with the
 # first-found and best-margin entries, extended mode), next to the paper's 90% and 102 s. Every plan

@@ -45,8 +45,8 @@ Builds a look-up table with a coordinator and local workers over DDS on loopback
                        spingrasp-coordinator --help
   --stage1-stall RULE  stop a start's first approach stage once it stalls: W,REDUCTION,INFEASIBILITY or
                        off (default: the coordinator's, 30,0.9,0.1; see spingrasp-coordinator --help)
-  --linear-solver S    the KKT systems' linear solver: kkt-ldl (default, the coordinator's) or mumps (tables
-                       built before session 13 used it: resume them with --linear-solver mumps)
+  --linear-solver S    the KKT systems' linear solver: kkt-ldl (default, the coordinator's) or mumps (the
+                       default until 2026-12-21: resume a table built with MUMPS with --linear-solver mumps)
   --domain ID          DDS domain id 0..230 (default: random in 116..230; the tests use 1..115)
   --lease-s S          task lease (default: $lease_s)
   --max-attempts N     attempts before a task is marked failed (default: $max_attempts)

@@ -1,6 +1,6 @@
 // The one checker of numeric command-line options, for every executable: each value is checked as
 // typed, before CLI11 converts it, because CLI11's own conversions and Range let through what the
-// issue-17 review found: NaN (every comparison with it is false), "-1" for an unsigned option
+// a review found: NaN (every comparison with it is false), "-1" for an unsigned option
 // (strtoull wraps it to 2^64 - 1) and hexadecimal integers. Errors read "--option: value 'x' ...".
 #pragma once
 

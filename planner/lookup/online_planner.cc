@@ -128,8 +128,8 @@ OnlineOptions::OnlineOptions() {
   solver.bound_push = 1e-6;
   // The dense validator, not optimality, decides a plan: the approach stops at the first iterate
   // within the acceptable level (Ipopt tol 1e-2 scaled, constraints 1e-5) instead of waiting three
-  // iterations there, and aims at 1e-3 instead of 1e-4. On the paper's 100 trials (session 11,
-  // docs/benchmarks.md) the same 44 trials succeeded, in 25 approach iterations instead of 30
+  // iterations there, and aims at 1e-3 instead of 1e-4. On the paper's 100 trials (docs/history/
+  // 2026-12-21-solve-time.md) the same 44 trials succeeded, in 25 approach iterations instead of 30
   // (median plan 0.72 -> 0.52 s); tol 1e-2 gave the same successes and no further gain.
   solver.tolerance = 1e-3;
   solver.acceptable_iterations = 1;

@@ -81,7 +81,7 @@ struct ApproachOptions {
   /// with b this buffer [m]: every term is at most 1, so each point keeps d >= lb exactly as its own
   /// row would; G is once differentiable and its gradient is nonzero where it is active. Points
   /// farther than lb + b contribute nothing (no derivative work). 0 = one row per pair and point.
-  /// 5 cm: over the paper-demo region (docs/benchmarks.md, session 10) it made Ipopt's iterations
+  /// 5 cm: over the paper-demo region (docs/history/2026-12-21-solve-time.md) it made Ipopt's iterations
   /// about 7x cheaper (1,170 -> 77 distance rows) for as many feasible starts (168 of 640 against 170).
   double distance_aggregation = 0.05;
   /// > 0: the tracking block's joint positions, speeds and accelerations enter as one row per joint and

@@ -74,7 +74,7 @@ struct SearchOptions {
   /// An approach solve that did not converge but evaluated a feasible point (SolveResult::best_feasible)
   /// goes on with that point: stage 1 hands it to stage 2, and a stage 2 has it validated (the dense
   /// validator is the gate, as for a stabilisation stopped at its limit). false = only converged
-  /// solves (and stage1_handoff_violation) count, as before session 12.
+  /// solves (and stage1_handoff_violation) count, as before 2026-12-21.
   bool use_best_feasible = true;
   /// Iteration limit of stage 2 (the approach with the tracking block); 0 = solver.max_iterations, as
   /// stage 1. With use_best_feasible a stage 2 stopped here is still validated at its best feasible point.
@@ -100,7 +100,7 @@ struct SearchOptions {
 /// --stage1-stall): W = 30 iterations without a 10% reduction of the least infeasibility, while above
 /// 0.1. Chosen on Ipopt's recorded histories of 256 table starts (seed 2) and checked on 256 others
 /// (seed 3): about a fifth less CPU per start for 1 in 20-30 feasible starts lost
-/// (docs/benchmarks.md, "Solve time, session 11").
+/// (docs/history/2026-12-21-solve-time.md, "a stall rule for stage 1").
 StallRule TableStage1StallRule();
 
 MatingPointMode MatingPointModeOf(const SearchOptions& options);

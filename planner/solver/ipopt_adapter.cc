@@ -474,13 +474,13 @@ SolveResult SolveNlp(NlpProblem& problem, const PrimalDual& start, const SolverO
     o.SetStringValue("linear_solver", "mumps");
     // MUMPS's automatic scaling (77) is recomputed at every factorisation and was 30-60% of Ipopt's
     // own time per iteration on the approach and stabilisation KKT systems; without it the same
-    // corners gave the same feasible counts (docs/benchmarks.md, "Solve time (session 8)").
+    // corners gave the same feasible counts (docs/history/2026-12-20-solve-time.md).
     o.SetIntegerValue("mumps_scaling", 0);
     // Ipopt's default workspace margin (1000%) makes MUMPS allocate and touch eleven times the
     // estimated workspace at every factorisation; on these small KKT systems that was 5-7% of a
     // start's CPU (half of it page faults). 20% (MUMPS's own default) gave the same iteration counts
     // at the corners; should it be short, MUMPS reports it and Ipopt doubles the margin and refactors
-    // (docs/benchmarks.md, "Solve time, session 12").
+    // (docs/history/2026-12-21-solve-time.md).
     o.SetIntegerValue("mumps_mem_percent", 20);
   }
   if (options.derivative_test) {

@@ -23,7 +23,7 @@ namespace spingrasp {
 /// k >= `iterations` (W), outside Ipopt's restoration phase, it stops when the least primal
 /// infeasibility of the last W iterations is above `infeasibility` and above `reduction` times the
 /// least before them: W iterations without a reduction by that factor. Measured on table starts in
-/// docs/benchmarks.md ("Solve time, session 11").
+/// docs/history/2026-12-21-solve-time.md ("a stall rule for stage 1").
 struct StallRule {
   int iterations = 0;           ///< W; 0 = off
   double reduction = 0.9;
@@ -54,7 +54,7 @@ struct SolverOptions {
   /// for the short rows, dense Bunch-Kaufman for the rest), which Ipopt drives through its MA27
   /// interface, or MUMPS (Ipopt's, as Debian builds it). Both give Ipopt the inertia it checks; their
   /// round-off differs, so iterates part after some iterations. KktLdl costs 20-26% less CPU per
-  /// table start at the same feasible counts (docs/benchmarks.md, "Solve time, session 13").
+  /// table start at the same feasible counts (docs/history/2026-12-21-solve-time.md).
   enum class LinearSolver { kMumps, kKktLdl };
   LinearSolver linear_solver = LinearSolver::kKktLdl;
   int print_level = 0;                  ///< Ipopt's print_level (0 = silent)
@@ -154,7 +154,7 @@ struct SolveResult {
   /// Of all the points the solve evaluated (iterates, line-search trials), the feasible one with the
   /// least cost, if any. Ipopt can pass through a feasible point and leave it while it pursues
   /// optimality; a solve stopped at its limit then returns an infeasible last iterate although it held
-  /// a feasible one (measured on table starts: docs/benchmarks.md, "Solve time, session 12"). Callers
+  /// a feasible one (measured on table starts: docs/history/2026-12-21-solve-time.md). Callers
   /// that accept a feasible but not optimal point (the dense validator being the gate) use it when
   /// the solve did not converge.
   std::optional<FeasibleIterate> best_feasible;

@@ -1,4 +1,4 @@
-// The pictures of issue 5 (item 6): a plan's joint-velocity profile over the three phases (as the
+// The pictures of an evaluation: a plan's joint-velocity profile over the three phases (as the
 // paper's Fig. 3), and an evaluation's planning-time histogram and success rates per region and per
 // spin, as standalone SVG. Readers for the files they are made from: trajectory CSVs
 // (docs/trajectory-format.md, also spingrasp-plan --csv; or its older joints-only files) and spingrasp-evaluate --csv files, so that

@@ -1,6 +1,6 @@
-# Deployment tests (issue 6): DDS Security with certificates made by deploy/make-security.sh, a
+# Deployment tests: DDS Security with certificates made by deploy/make-security.sh, a
 # multi-host cluster in network namespaces (root; skipped with the reason otherwise), the sockets
-# bound to the cluster interface there (issue 17), and the
+# bound to the cluster interface there, and the
 # operations tools (spingrasp-status, structured logs). Real processes, real DDS, real SQLite.
 # Label "deploy"; each bounded by its TIMEOUT (the namespace test also by its own hard deadline,
 # which removes its namespaces before the ctest timeout could kill it).

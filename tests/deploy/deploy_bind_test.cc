@@ -1,4 +1,4 @@
-// Bound to the cluster interface (issue 17, item 6 beyond loopback): the coordinator and the planning
+// Bound to the cluster interface (beyond loopback): the coordinator and the planning
 // daemon in one network namespace, a worker in another (netns_lab: each node's veth end is eth0 with
 // its own 10.77.0.x address), all on deploy/cyclonedds-cluster.xml with SPINGRASP_DDS_INTERFACE=eth0
 // and the coordinator's address as the peer. Every UDP socket each process holds, read in its own

@@ -1,4 +1,4 @@
-// The loopback configuration binds only to loopback (issue 17 item 6): a real coordinator, worker and
+// The loopback configuration binds only to loopback: a real coordinator, worker and
 // daemon on deploy/cyclonedds-loopback.xml hold UDP sockets, every one bound to 127.0.0.1 (read from
 // /proc/<pid>/fd socket inodes and /proc/net/udp, what `ss -lunp` shows), none to 0.0.0.0; and the
 // bind policy (proto/bind_address.h) on the shipped configurations and inline ones: one interface

@@ -1,4 +1,4 @@
-// Multi-host deployment (issue 6, part 2) in network namespaces made by the test: the coordinator,
+// Multi-host deployment in network namespaces made by the test: the coordinator,
 // two workers and the planning daemon each in its own namespace (its own IP stack, eth0 on a shared
 // bridge), all on deploy/cyclonedds-cluster.xml (no multicast, unicast Peers, participant index
 // auto). A worker's link goes down while it holds a task, for longer than the task lease and the DDS

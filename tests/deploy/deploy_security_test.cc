@@ -1,4 +1,4 @@
-// DDS Security end to end (issue 6, part 3): deploy/make-security.sh makes two independent CAs in a
+// DDS Security end to end: deploy/make-security.sh makes two independent CAs in a
 // temporary folder; a real coordinator and a real worker with identities of the first CA
 // (deploy/cyclonedds-secure.xml over the loopback config) build the tiny table. At the same time
 // three outsiders try to take part: a real worker with a certificate of the other CA, a real worker

@@ -1,4 +1,4 @@
-// Operations (issue 6, part 4): spingrasp-status on a real database written by a real coordinator,
+// Operations: spingrasp-status on a real database written by a real coordinator,
 // with a task that fails (the worker's poison hook) and a live worker; and the structured logs
 // (--log-format json for the coordinator, SPINGRASP_LOG_FORMAT=json for the worker).
 // Expected values come from the database itself (plain SQL) and from what the test set up.

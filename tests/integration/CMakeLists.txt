@@ -1,4 +1,4 @@
-# Table-service integration tests (issue 4): the real spingrasp-coordinator and spingrasp-worker
+# Table-service integration tests: the real spingrasp-coordinator and spingrasp-worker
 # executables as child processes, real Cyclone DDS on loopback (a domain id per test process), a real
 # SQLite file in a temporary folder. Label "integration"; each bounded by its TIMEOUT.
 if(TARGET spingrasp-coordinator AND TARGET spingrasp-worker)

@@ -3,9 +3,9 @@
 // table-generation solver budget, so that both branches of the fallback happen for real (not with a
 // first pass forced to fail; planner/search's search_test does that on a made-up geometry):
 // - (30, 45, 270, +4): a start from the Observation Point is feasible, so one pass is stored;
-// - (60, 45, 270, +4): neither of 2 starts from the Observation Point is feasible (docs/benchmarks.md,
-//   session 10: none of 20 on this seed), so the same 2 draws run again with the mating point free,
-//   stored as start_index 2 and 3, and one of them is feasible.
+// - (60, 45, 270, +4): neither of 2 starts from the Observation Point is feasible (none of 20 on this
+//   seed: docs/history/2026-12-21-coverage-solar-wings.md), so the same 2 draws run again with the
+//   mating point free, stored as start_index 2 and 3, and one of them is feasible.
 // Table seed 2, 2 starts: about 10 CPU-s in the workers and as much again for the in-process
 // reference below. The rows are not copied from a run: they are compared with the same search run
 // in this process, and the test first checks that this reference still falls back where it should

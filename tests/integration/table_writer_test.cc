@@ -1,4 +1,4 @@
-// One writer per database (issue 17 item 7), with real processes: while a coordinator runs, a second
+// One writer per database, with real processes: while a coordinator runs, a second
 // one on the same database exits 2 naming the first (its pid) and changes nothing; after the first is
 // killed (-9) a restarted coordinator takes the lock and ADOPTS the task a live worker is still
 // running: the lease keeps its worker and attempt and is renewed by the worker's heartbeats, where it

@@ -1,4 +1,4 @@
-// Ids with control characters are refused by the protocol's validation (issue 17 item 5): a newline
+// Ids with control characters are refused by the protocol's validation: a newline
 // in a worker id or a request id could forge a log line, or land in tasks.worker. Every id field of
 // the messages peers send is checked; printable text, UTF-8 included, passes.
 #include <gtest/gtest.h>

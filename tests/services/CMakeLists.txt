@@ -19,7 +19,7 @@ spingrasp_test(services_pictures_test
   DEPS spingrasp::pictures
   TIMEOUT 120)
 add_dependencies(services_pictures_test spingrasp-plot)
-# The common numeric-option checker, and every executable's use of it (their --help and the issue-17
+# The common numeric-option checker, and every executable's use of it (their --help and the hostile
 # values on the real executables; no DDS, no planning: fast).
 spingrasp_test(services_option_check_test SOURCES option_check_test.cc DEPS spingrasp::runtime TIMEOUT 120)
 add_dependencies(services_option_check_test spingrasp spingrasp-daemon spingrasp-plan spingrasp-evaluate spingrasp-plot

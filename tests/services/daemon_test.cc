@@ -51,7 +51,7 @@ const Scenario& Reference() {
   return s;
 }
 
-// The reachable point's start the lead's search test knows to be feasible; SPINGRASP_TEST_REAL_START
+// The reachable point's start the search test knows to be feasible; SPINGRASP_TEST_REAL_START
 // picks another if the planner changes.
 int RealStart() {
   const char* s = std::getenv("SPINGRASP_TEST_REAL_START");

@@ -1,4 +1,4 @@
-// Database use by the real executables (issue 17 item 4): the daemon serves a table from a database
+// Database use by the real executables: the daemon serves a table from a database
 // in a folder it cannot write (mode 0555, the daemon run as `nobody` when the test is root, from copies
 // of its executable and DDS configuration that nobody can reach wherever the checkout is) and skips, counts
 // and logs a stored row that does not decode instead of refusing to start; and one exit code, 2, for

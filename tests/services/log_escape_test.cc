@@ -1,4 +1,4 @@
-// Log injection (issue 17 item 5): a record is one line in either format whatever its text holds
+// Log injection: a record is one line in either format whatever its text holds
 // (runtime/log.cc escapes control characters in text lines; JSON escapes them anyway); and
 // the real daemon, sent a request whose id carries a newline and a forged log line, refuses it at
 // the protocol's validation and writes no forged line. Stored text (a table's name, a worker's id, a

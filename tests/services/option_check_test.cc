@@ -1,6 +1,6 @@
 // The common checker of numeric options (runtime/option_check.h): its validators on the text
 // typed, the guard that every numeric option of an executable carries one (every executable's --help
-// runs it), and the issue-17 cases on the real executables: each exits 2 before any work with a
+// runs it), and the hostile values on the real executables: each exits 2 before any work with a
 // message naming the option and the value.
 #include <gtest/gtest.h>
 
@@ -134,7 +134,7 @@ struct BadOption {
   std::string option, value;
 };
 
-// The issue's cases (and the same kinds for the other executables): exit 2, stderr names the option
+// The hostile values (and the same kinds for the other executables): exit 2, stderr names the option
 // and the value, and nothing was done (no solve line, no database).
 TEST(OptionCheck, ExecutablesRefuseTheIssuesValuesBeforeAnyWork) {
   const std::string dir = "/tmp/spingrasp-option-check-" + std::to_string(getpid());

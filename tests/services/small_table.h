@@ -17,7 +17,7 @@
 namespace spingrasp::services::testing {
 
 // A database with the reference scenario and a done table of two grid points, one feasible start
-// each; task 1's stored p1 is then made not a list of numbers (the "non-numeric p1").
+// each; task 1's stored p1 is then made not a list of numbers (a "non-numeric p1").
 inline void MakeSmallTable(const std::string& path, bool bad_row) {
   const Scenario scenario = LoadScenario(testing::SourcePath("scenarios/reference/scenario.yaml"));
   storage::Database db(path);

@@ -1,4 +1,4 @@
-// Read-only use of a database (issue 17 item 4), on real files: a reader that cannot write the
+// Read-only use of a database, on real files: a reader that cannot write the
 // database's folder (a process running as `nobody` here, the folder root's with mode 0555) opens a
 // WAL database with no writer (no -wal file) immutable and reads it; with a writer running it reads
 // the normal way and sees the writer's last commit; an immutable reader whose file later gets a writer

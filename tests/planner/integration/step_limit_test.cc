@@ -1,4 +1,4 @@
-// The step limit of the adaptive base-motion integration (issue 17 item 3): joint motion that the
+// The step limit of the adaptive base-motion integration: joint motion that the
 // error control can follow only with ever more steps (here a 16 kHz oscillation over 10 s, millions
 // of steps; a link of 1e308 kg did the same) stops with an error that says so, in both sampling
 // modes, instead of running for ever with memory growing. Smooth motion is untouched (base_motion_test).

@@ -1,4 +1,4 @@
-// The scenario loader's upper bounds (scenarios/reference/README.md, "Bounds"; issue 17 item 3): a
+// The scenario loader's upper bounds (scenarios/reference/README.md, "Bounds"): a
 // value that is finite and of the right sign but absurd (1e308 kg, 1e7 s of approach, 1e8 via points)
 // stops the load with a ScenarioError naming the file and the field, instead of a hang or bad_alloc
 // later. Each case edits a copy of the reference files, so the cases follow them as they change.
