@@ -120,7 +120,7 @@ OnlineOptions::OnlineOptions() {
   // The approach starts from a table entry's solution of a nearby task, so keep it: Ipopt's defaults
   // (adaptive barrier from mu 0.1, start pushed 1e-2 into its bounds) first move the iterate away
   // from the active collision and limit constraints and then back. A monotone barrier from mu 1e-4
-  // with the start pushed 1e-6 in halved the iterations (docs/benchmarks.md). Not for the
+  // with the start pushed 1e-6 in halved the iterations (docs/history/2026-12-15-*). Not for the
   // stabilisation: its warm start (the entry's p3 for another start state) is not near a solution,
   // and the same settings there took 30-150 iterations instead of 19-57.
   solver.mu_strategy = "monotone";

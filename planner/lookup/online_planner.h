@@ -125,7 +125,7 @@ struct OnlineOptions {
   /// The stabilisation is solved first with at most this many iterations and the plan validated; only
   /// a plan that fails the dense check has its solve resumed (from that p3, up to
   /// stabilisation_solver.max_iterations). The validator, not optimality, decides success, as in the
-  /// global search. Measured (docs/benchmarks.md): with 5, the 8 plans near entries that validate
+  /// global search. Measured (docs/history/2026-12-15-*): with 5, the 8 plans near entries that validate
   /// after a full solve (15-113 iterations) all validated. 0: one solve with the full limit.
   int quick_stabilisation_iterations = 5;
   SimulationOptions simulation;

@@ -52,7 +52,7 @@ struct ApproachOptions {
   int quadrature_points = 4;  ///< Gauss-Legendre points per knot span for Gamma_energy
   /// The NLP's base-motion integration. 1e-7 (abs and rel) keeps its error at the tool to micrometres,
   /// far below the validator's millimetre tolerances, and the validator re-simulates every solution at
-  /// 1e-9 anyway; 1e-9 here cost ~40% more CPU per cold start for the same iterates (docs/benchmarks.md).
+  /// 1e-9 anyway; 1e-9 here cost ~40% more CPU per cold start for the same iterates (docs/history/2026-12-14-*).
   BaseMotionOptions integrator{1e-7, 1e-7, 1e-2};
   /// Tracking-phase constraints (joint limits, speeds, collisions at `tracking_steps` RK4 step ends,
   /// and the grasp pose at its end): the tracking motion depends on p1.

@@ -3,7 +3,7 @@
 // solve the full problem is evaluated, and if an omitted row is violated (or has come within half the
 // screening slack) the rows near their bounds at that point are added and the solve resumes from it.
 // Most rows of the approach NLP are signed distances of pairs that stay far apart; each one costs
-// Ipopt's linear algebra at every iteration whether it is near or not (docs/benchmarks.md).
+// Ipopt's linear algebra at every iteration whether it is near or not (docs/history/2026-12-20-solve-time.md).
 //
 // Nothing is lost: the returned result's violation and worst constraint are those of the full
 // problem, and its multipliers are the full problem's size (zero on the omitted rows, which are

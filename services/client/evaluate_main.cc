@@ -99,7 +99,7 @@ int Run(int argc, char** argv) {
                  "in-process: candidates solved at once, one thread each (the daemon's --candidate-threads)")
       ->capture_default_str()
       ->check(Integer(1, 256));
-  // Tuning of the in-process online solves, for experiments (docs/benchmarks.md): the approach
+  // Tuning of the in-process online solves, for experiments (docs/history/): the approach
   // solver's barrier, bound push, tolerances and stall rule, and the quick stabilisation round.
   SolverOptions online_solver = OnlineOptions().solver;
   app.add_option("--online-mu-strategy", online_solver.mu_strategy, "in-process: Ipopt mu_strategy of the online approach solves")

@@ -216,7 +216,7 @@ Scenario FartherTarget() {
   far.servicer_maneuver.lower = Vector2d(0.45, -0.05);
   far.servicer_maneuver.upper = Vector2d(0.55, 0.05);
   // A short, brisk phase 0: held at theta_in for the reference's 200 s, the arm is in the spinning
-  // panels' way at almost every key (docs/benchmarks.md), which is not what these tests are about.
+  // panels' way at almost every key (docs/history/2026-12-17-*), which is not what these tests are about.
   far.servicer_maneuver.duration = 10.0;
   far.servicer_maneuver.max_speed = 0.2;
   return far;
