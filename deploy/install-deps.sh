@@ -17,6 +17,8 @@ packages=(
   # temporary folder: the daemons, the clients and munge (its own key and socket; the packages' own
   # services are not used)
   slurmctld slurmd slurm-client munge
+  # The bench scripts and the docs' check (bench/check_figures.py, ctest label docs)
+  python3
   # The 3D replay pages (spingrasp view, spingrasp-plan --view): three.js, inlined into each page, and
   # the headless browser the suite loads them in (software WebGL: no GPU needed)
   libjs-three chromium

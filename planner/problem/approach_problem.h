@@ -52,7 +52,7 @@ struct ApproachOptions {
   int quadrature_points = 4;  ///< Gauss-Legendre points per knot span for Gamma_energy
   /// The NLP's base-motion integration. 1e-7 (abs and rel) keeps its error at the tool to micrometres,
   /// far below the validator's millimetre tolerances, and the validator re-simulates every solution at
-  /// 1e-9 anyway; 1e-9 here cost ~40% more CPU per cold start for the same iterates (docs/benchmarks.md).
+  /// 1e-9 anyway; 1e-9 here cost ~40% more CPU per cold start for the same iterates (docs/history/2026-12-14-*).
   BaseMotionOptions integrator{1e-7, 1e-7, 1e-2};
   /// Tracking-phase constraints (joint limits, speeds, collisions at `tracking_steps` RK4 step ends,
   /// and the grasp pose at its end): the tracking motion depends on p1.
@@ -81,7 +81,7 @@ struct ApproachOptions {
   /// with b this buffer [m]: every term is at most 1, so each point keeps d >= lb exactly as its own
   /// row would; G is once differentiable and its gradient is nonzero where it is active. Points
   /// farther than lb + b contribute nothing (no derivative work). 0 = one row per pair and point.
-  /// 5 cm: over the paper-demo region (docs/benchmarks.md, session 10) it made Ipopt's iterations
+  /// 5 cm: over the paper-demo region (docs/history/2026-12-21-solve-time.md) it made Ipopt's iterations
   /// about 7x cheaper (1,170 -> 77 distance rows) for as many feasible starts (168 of 640 against 170).
   double distance_aggregation = 0.05;
   /// > 0: the tracking block's joint positions, speeds and accelerations enter as one row per joint and
