@@ -2,9 +2,10 @@
 # Cyclone DDS's C API. Depends on Cyclone DDS only (no planner, no SQLite).
 
 # BASE_DIR makes idlc write ${CMAKE_CURRENT_BINARY_DIR}/proto/spingrasp.{c,h}, so the generated header
-# is included as "proto/spingrasp.h" like every other header of the tree.
+# is included as "proto/spingrasp.h" like every other header of the tree. plan_v1.idl: the client
+# protocol's version 1, frozen (proto/plan_v1.h), for the daemon's answer to such clients.
 idlc_generate(TARGET spingrasp_idl
-  FILES spingrasp.idl
+  FILES spingrasp.idl plan_v1.idl
   BASE_DIR ${PROJECT_SOURCE_DIR}
   WARNINGS no-implicit-extensibility)
 

@@ -155,6 +155,11 @@ Qos& Qos::UserData(std::string_view bytes) {
   return *this;
 }
 
+Qos& Qos::Partition(const std::string& name) {
+  dds_qset_partition1(qos_, name.c_str());
+  return *this;
+}
+
 Qos ReliableQos(int32_t depth) {
   Qos qos;
   qos.Reliable().Volatile().KeepLast(depth);

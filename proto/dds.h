@@ -76,6 +76,9 @@ class Qos {
   // Opaque bytes visible to matched peers, e.g. a client id on a reply reader (see
   // WaitForReaderWithUserData).
   Qos& UserData(std::string_view bytes);
+  // One PARTITION name (no wildcards meant): on a reader or writer created on a participant it is
+  // the partition of its implicit subscriber or publisher; endpoints match only within a partition.
+  Qos& Partition(const std::string& name);
 
  private:
   dds_qos_t* qos_;

@@ -18,6 +18,17 @@ std::vector<std::string> GetScenarioHashes(const spingrasp_msg_WorkRequest& requ
   return hashes;
 }
 
+std::string ReplyPartition(std::string_view client_id) {
+  static const char kHex[] = "0123456789abcdef";
+  std::string partition = "spingrasp.reply.";
+  for (const char ch : client_id) {
+    const auto byte = static_cast<unsigned char>(ch);
+    partition += kHex[byte >> 4];
+    partition += kHex[byte & 0xf];
+  }
+  return partition;
+}
+
 namespace {
 std::string Unknown(int value) { return "unknown(" + std::to_string(value) + ")"; }
 }  // namespace
@@ -42,6 +53,7 @@ std::string ToString(spingrasp_msg_AckOutcome outcome) {
 
 std::string ToString(spingrasp_msg_PlanStatus status) {
   switch (status) {
+    case spingrasp_msg_PLAN_STATUS_UNKNOWN: return "unknown";
     case spingrasp_msg_PLAN_SUCCESS: return "success";
     case spingrasp_msg_PLAN_INFEASIBLE: return "infeasible";
     case spingrasp_msg_PLAN_NO_ENTRY: return "no-entry";
@@ -56,6 +68,7 @@ std::string ToString(spingrasp_msg_TargetStateKind kind) {
   switch (kind) {
     case spingrasp_msg_TARGET_QUATERNION: return "quaternion";
     case spingrasp_msg_TARGET_CARDAN: return "cardan";
+    case spingrasp_msg_TARGET_KEY_AT_GRASP: return "key-at-grasp";
   }
   return Unknown(kind);
 }
@@ -66,6 +79,16 @@ std::string ToString(spingrasp_msg_PlanMode mode) {
     case spingrasp_msg_MODE_EXTENDED: return "extended";
   }
   return Unknown(mode);
+}
+
+std::string ToString(spingrasp_msg_PlanPhase phase) {
+  switch (phase) {
+    case spingrasp_msg_PHASE_UNKNOWN: return "unknown";
+    case spingrasp_msg_PHASE_APPROACH: return "approach";
+    case spingrasp_msg_PHASE_TRACKING: return "tracking";
+    case spingrasp_msg_PHASE_STABILISATION: return "stabilisation";
+  }
+  return Unknown(phase);
 }
 
 }  // namespace spingrasp::dds

@@ -283,18 +283,35 @@ std::string ValidateCoordinatorStatus(const spingrasp_msg_CoordinatorStatus& m) 
   return c.error();
 }
 
+namespace {
+// A peer of another protocol version: the first problem reported, naming both versions.
+template <typename Message>
+bool SameProtocolVersion(Checker& c, const Message& m, const char* peer) {
+  if (m.protocol_version == spingrasp_msg_PLAN_PROTOCOL_VERSION) return true;
+  std::string what = std::to_string(m.protocol_version) + " but this build speaks plan protocol " +
+                     std::to_string(spingrasp_msg_PLAN_PROTOCOL_VERSION);
+  if (m.protocol_version == 0) what += " (0: a zeroed sample, or a " + std::string(peer) + " that did not set it)";
+  else what += std::string(": rebuild the ") + (m.protocol_version < spingrasp_msg_PLAN_PROTOCOL_VERSION ? peer : "receiver") +
+               " from the same proto/spingrasp.idl";
+  c.Fail("protocol_version", what);
+  return false;
+}
+}  // namespace
+
 std::string ValidatePlanRequest(const spingrasp_msg_PlanRequest& m) {
   Checker c("PlanRequest");
   c.Id("client_id", m.client_id);
   c.Id("request_id", m.request_id);
+  if (c.ok() && !SameProtocolVersion(c, m, "client")) return c.error();
   c.Id("table_name", m.table_name);
-  c.EnumRange("kind", m.kind, spingrasp_msg_TARGET_CARDAN);
+  c.EnumRange("kind", m.kind, spingrasp_msg_TARGET_KEY_AT_GRASP);
   c.FiniteArray("orientation_wxyz", m.orientation_wxyz);
   c.FiniteArray("angular_velocity_rad_s", m.angular_velocity_rad_s);
   c.Finite("phi1_deg", m.phi1_deg);
   c.Finite("phi2_deg", m.phi2_deg);
   c.Finite("phi3_deg", m.phi3_deg);
   c.Finite("spin_deg_s", m.spin_deg_s);
+  c.Finite("key_grasp_time_s", m.key_grasp_time_s);
   c.Finite("epoch_unix_s", m.epoch_unix_s);
   if (c.ok() && m.kind == spingrasp_msg_TARGET_QUATERNION) {
     double norm2 = 0;
@@ -313,9 +330,14 @@ std::string ValidatePlanReply(const spingrasp_msg_PlanReply& m, const PlanReplyE
   Checker c("PlanReply");
   c.Id("client_id", m.client_id);
   c.Id("request_id", m.request_id);
+  if (c.ok() && !SameProtocolVersion(c, m, "daemon")) return c.error();
   c.EnumRange("status", m.status, spingrasp_msg_PLAN_INTERNAL_ERROR);
+  if (m.status == spingrasp_msg_PLAN_STATUS_UNKNOWN) c.Fail("status", "PLAN_STATUS_UNKNOWN (0), which no daemon writes");
   const bool success = m.status == spingrasp_msg_PLAN_SUCCESS;
   if (!success && GetString(m.message).empty()) c.Fail("message", "empty for status " + ToString(m.status));
+  c.Finite("epoch_unix_s", m.epoch_unix_s);
+  c.FiniteArray("request_key", m.request_key);
+  c.Finite("request_key_time_s", m.request_key_time_s);
   c.Finite("grasp_time_s", m.grasp_time_s);
   c.Finite("mating_point_x", m.mating_point_x);
   c.Finite("mating_point_z", m.mating_point_z);
@@ -333,11 +355,32 @@ std::string ValidatePlanReply(const spingrasp_msg_PlanReply& m, const PlanReplyE
       }
     }
   }
+  // Phase spans: known phases in time order, covering consecutive samples of the trajectory.
+  if (c.Sequence("phases", m.phases)) {
+    int64_t next_sample = 0;
+    for (uint32_t i = 0; i < m.phases._length && c.ok(); ++i) {
+      const spingrasp_msg_PhaseSpan& p = m.phases._buffer[i];
+      const std::string f = Indexed("phases", i) + ".";
+      c.EnumRange(f + "phase", p.phase, spingrasp_msg_PHASE_STABILISATION);
+      if (p.phase == spingrasp_msg_PHASE_UNKNOWN) c.Fail(f + "phase", "PHASE_UNKNOWN (0)");
+      if (i > 0 && !(p.phase > m.phases._buffer[i - 1].phase)) c.Fail(f + "phase", "not after the previous span's");
+      c.Finite(f + "start_s", p.start_s);
+      c.Finite(f + "end_s", p.end_s);
+      if (!(p.end_s >= p.start_s)) c.Fail(f + "end_s", "before start_s");
+      if (i > 0 && p.start_s != m.phases._buffer[i - 1].end_s) c.Fail(f + "start_s", "not the previous span's end_s");
+      if (p.first_sample != next_sample) c.Fail(f + "first_sample", std::to_string(p.first_sample) + ", expected " + std::to_string(next_sample));
+      c.AtLeast(f + "sample_count", p.sample_count, 0);
+      next_sample = static_cast<int64_t>(p.first_sample) + p.sample_count;
+    }
+    if (c.ok() && m.phases._length > 0 && next_sample != static_cast<int64_t>(m.trajectory._length)) {
+      c.Fail("phases", "cover " + std::to_string(next_sample) + " samples of the trajectory's " +
+                           std::to_string(m.trajectory._length));
+    }
+  }
   c.Finite("gamma_energy", m.gamma_energy);
   c.Finite("gamma_margin", m.gamma_margin);
   c.Finite("min_signed_distance", m.min_signed_distance);
   c.Finite("worst_violation", m.worst_violation);
-  c.AtLeast("entry_task_id", m.entry_task_id, 0);
   c.AtLeast("entry_start_index", m.entry_start_index, 0);
   c.FiniteArray("entry_key", m.entry_key);
   c.NonNegative("lookup_s", m.lookup_s);
@@ -348,6 +391,7 @@ std::string ValidatePlanReply(const spingrasp_msg_PlanReply& m, const PlanReplyE
     if (m.p1._length == 0) c.Fail("p1", "empty in a success");
     if (m.p3._length == 0) c.Fail("p3", "empty in a success");
     if (m.trajectory._length == 0) c.Fail("trajectory", "empty in a success");
+    if (m.phases._length == 0) c.Fail("phases", "empty in a success");
     if (expect.p1_size) c.Length("p1", m.p1._length, *expect.p1_size, "(expected)");
     if (expect.p3_size) c.Length("p3", m.p3._length, *expect.p3_size, "(expected)");
   }

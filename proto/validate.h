@@ -41,7 +41,8 @@ std::string ValidateTaskResult(const spingrasp_msg_TaskResult& message, const Ta
 std::string ValidateResultAck(const spingrasp_msg_ResultAck& message);
 std::string ValidateCoordinatorStatus(const spingrasp_msg_CoordinatorStatus& message);
 
-// Ids and table name present, enums in range, every double finite (whatever `kind` says),
+// Ids present, protocol_version PLAN_PROTOCOL_VERSION (else the error names both versions), table
+// name present, enums in range, every double finite (whatever `kind` says),
 // orientation a unit quaternion (|q| within 1e-3 of 1) for TARGET_QUATERNION, prediction window,
 // time budget and deadline > 0.
 std::string ValidatePlanRequest(const spingrasp_msg_PlanRequest& message);
@@ -50,8 +51,10 @@ struct PlanReplyExpectations {
   std::optional<uint32_t> p1_size;  // checked on PLAN_SUCCESS replies
   std::optional<uint32_t> p3_size;
 };
-// Ids present, status in range, every double finite, a message for every status but PLAN_SUCCESS;
-// a success carries p1, p3 and a trajectory whose sample times strictly increase.
+// Ids present, protocol_version PLAN_PROTOCOL_VERSION (else the error names both versions), status
+// in range and not PLAN_STATUS_UNKNOWN (a zeroed sample), every double finite, a message for every
+// status but PLAN_SUCCESS; phase spans in order covering the trajectory; a success carries p1, p3, a
+// trajectory whose sample times strictly increase, and its phases.
 std::string ValidatePlanReply(const spingrasp_msg_PlanReply& message, const PlanReplyExpectations& expect = {});
 
 }  // namespace spingrasp::dds

@@ -1,14 +1,17 @@
 // spingrasp-plan: sends one PlanRequest to spingrasp-daemon over DDS, waits for the reply, prints it,
 // optionally re-checks the plan by the independent route (planner/validation/independent_check.h: its
 // own re-simulation, distances and checks, not the validator that accepted the plan), writes the whole
-// manoeuvre re-simulated here as a trajectory file (--csv, docs/trajectory-format.md), its 3D replay
-// (--view, replay_page.h) and its joint-velocity profile over the phases as SVG (--svg).
-// Exit codes: 0 a success reply (and, with --recheck, the re-check passed), 1 any other reply or a
-// failed re-check, 2 bad arguments, 3 internal error, 4 no reply before --timeout.
+// manoeuvre re-simulated here as a trajectory file (--csv, docs/trajectory-format.md), the reply's own
+// joint samples with their phases (--reply-csv), its 3D replay (--view, replay_page.h) and its
+// joint-velocity profile over the phases as SVG (--svg).
+// Exit codes: 0 a success reply (and, with --recheck, the re-check passed), 1 any other reply, a
+// failed re-check or a daemon of another protocol version, 2 bad arguments, 3 internal error, 4 no reply before --timeout.
 #include <unistd.h>
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
 #include <iostream>
 #include <memory>
 
@@ -58,15 +61,27 @@ JointProfile ProfileOfReply(const spingrasp_msg_PlanReply& r, double tracking_s,
   return p;
 }
 
+std::string Key(const double (&k)[4]) {
+  std::ostringstream o;
+  o << "(" << k[0] << ", " << k[1] << ", " << k[2] << ", " << k[3] << ")";
+  return o.str();
+}
+
 void PrintReply(const spingrasp_msg_PlanReply& r, double round_trip_s) {
   std::cout << "status: " << dds::ToString(r.status) << "\n";
+  std::cout << "epoch: " << std::setprecision(17) << r.epoch_unix_s << std::setprecision(6) << " (unix s, echoed)\n";
+  if (r.request_key_known) {
+    std::cout << "request key: " << Key(r.request_key) << " at " << r.request_key_time_s << " s after the epoch\n";
+  } else {
+    std::cout << "request key: unknown (the state or its table could not be read)\n";
+  }
   if (!dds::GetString(r.message).empty()) {
     std::cout << "message: " << spingrasp::runtime::Printable(dds::GetString(r.message)) << "\n";
   }
   // Only a planned reply names the entry it came from; the others carry zeros, not task 0.
   if (r.status == spingrasp_msg_PLAN_SUCCESS || r.status == spingrasp_msg_PLAN_INFEASIBLE) {
-    std::cout << "entry: task " << r.entry_task_id << " start " << r.entry_start_index << " key (" << r.entry_key[0]
-              << ", " << r.entry_key[1] << ", " << r.entry_key[2] << ", " << r.entry_key[3] << ")\n";
+    std::cout << "entry: task " << r.entry_task_id << " start " << r.entry_start_index << " key " << Key(r.entry_key)
+              << "\n";
   } else {
     std::cout << "entry: none\n";
   }
@@ -83,7 +98,13 @@ void PrintReply(const spingrasp_msg_PlanReply& r, double round_trip_s) {
       std::cout << " from " << r.trajectory._buffer[0].t_s << " to " << r.trajectory._buffer[r.trajectory._length - 1].t_s
                 << " s";
     }
-    std::cout << "\nGamma_energy: " << r.gamma_energy << ", Gamma_margin: " << r.gamma_margin
+    std::cout << "\n";
+    for (uint32_t i = 0; i < r.phases._length; ++i) {
+      const spingrasp_msg_PhaseSpan& p = r.phases._buffer[i];
+      std::cout << "phase: " << dds::ToString(p.phase) << " " << p.start_s << " to " << p.end_s << " s, samples "
+                << p.first_sample << ".." << p.first_sample + p.sample_count - 1 << "\n";
+    }
+    std::cout << "Gamma_energy: " << r.gamma_energy << ", Gamma_margin: " << r.gamma_margin
               << ", least signed distance: " << r.min_signed_distance << " m, worst violation: " << r.worst_violation
               << "\n";
   }
@@ -96,17 +117,18 @@ int Run(int argc, char** argv) {
       "spingrasp-plan: one plan request to spingrasp-daemon over DDS (same --domain and CYCLONEDDS_URI).\n"
       "The Target's state at the epoch (now, or --epoch): Cardan angles + spin (--phi, --spin), or a quaternion\n"
       "and angular velocity (--quaternion, --omega). With --key-at-grasp, --phi/--spin are the key at the\n"
-      "paper-mode grasp time instead (as the evaluation draws them) and the state is sent as a quaternion;\n"
-      "that needs the scenario (--db or --scenario). The request is re-sent every --resend s until its\n"
+      "paper-mode grasp time instead (as the evaluation draws them) and the state is sent as a quaternion\n"
+      "(with --send-key: as the key itself, kind key-at-grasp); that needs the scenario (--db or --scenario).\n"
+      "The request is re-sent every --resend s until its\n"
       "reply arrives (the daemon plans a repeated request id once).\n" +
       std::string(spingrasp::dds::kConfigurationHelp)};
   std::string table, client_id = "plan-" + std::to_string(getpid()), request_id, mode = "paper";
-  std::string db_path, scenario_path, csv_path, svg_path, view_path;
+  std::string db_path, scenario_path, csv_path, svg_path, view_path, reply_csv_path;
   int domain = 0;
   std::vector<double> phi, quaternion, omega;
   double spin = 0.0, window = 100.0, budget = 10.0, deadline = 0.0, timeout = 0.0, resend = 2.0;
   double epoch = 0.0;
-  bool key_at_grasp = false, recheck = false;
+  bool key_at_grasp = false, send_key = false, recheck = false;
   app.add_option("--table", table, "table name the daemon serves")->required()->check(runtime::PlainText());
   app.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(Integer(0, 232));
   app.add_option("--client-id", client_id, "client id (reply reader USER_DATA); default plan-<pid>")
@@ -120,7 +142,12 @@ int Run(int argc, char** argv) {
                     ->excludes(phi_opt)
                     ->check(Real(-1.0, 1.0));
   app.add_option("--omega", omega, "angular velocity in O [rad/s]")->expected(3)->needs(q_opt)->check(Real(-10.0, 10.0));
-  app.add_flag("--key-at-grasp", key_at_grasp, "--phi/--spin are the key at the paper-mode grasp time")->needs(phi_opt);
+  auto* key_opt =
+      app.add_flag("--key-at-grasp", key_at_grasp, "--phi/--spin are the key at the paper-mode grasp time")->needs(phi_opt);
+  app.add_flag("--send-key", send_key,
+               "send the key at the grasp time as it is (PlanRequest kind TARGET_KEY_AT_GRASP, the scenario's grasp "
+               "time), not converted here into the epoch quaternion")
+      ->needs(key_opt);
   app.add_option("--epoch", epoch, "the state's epoch [unix s]; default now")
       ->check(Real(0.0, spingrasp::protocol::RequestLimits().max_epoch_unix_s));
   app.add_option("--window", window, "prediction window [s]")->capture_default_str()->check(Real(1.0, 3600.0));
@@ -147,12 +174,16 @@ int Run(int argc, char** argv) {
   app.add_option("--view", view_path,
                  "write the returned manoeuvre's 3D replay here (one HTML file for any browser, offline; as "
                  "`spingrasp view` of the --csv file; needs --db or --scenario)");
+  app.add_option("--reply-csv", reply_csv_path,
+                 "write the reply's own joint samples here as CSV: t_s (since the epoch), phase (approach, tracking, "
+                 "stabilisation: the reply's phase spans), theta_1..7, theta_dot_1..7; the spans as # comments");
   app.add_option("--svg", svg_path,
                  "write the plan's joint-velocity profile here (SVG, as the paper's Fig. 3: theta_dot vs time, phases "
                  "marked; tracking = the scenario's t_f2 before the grasp, from --db/--scenario, else 2.5 s)");
   if (const std::optional<int> code = ParseCommandLine(app, argc, argv)) return *code;
   if (!csv_path.empty()) CheckOutputFile(csv_path, "--csv");
   if (!svg_path.empty()) CheckOutputFile(svg_path, "--svg");
+  if (!reply_csv_path.empty()) CheckOutputFile(reply_csv_path, "--reply-csv");
   if (!view_path.empty()) {
     CheckOutputFile(view_path, "--view");
     ReadThreeJs();  // before the request: a plan must not end in "three.js not found"
@@ -174,11 +205,11 @@ int Run(int argc, char** argv) {
   InitPlanRequest(&request.get(), client_id, request_id, table,
                   mode == "extended" ? spingrasp_msg_MODE_EXTENDED : spingrasp_msg_MODE_PAPER, window, budget, deadline);
   if (epoch > 0) request->epoch_unix_s = epoch;
-  std::unique_ptr<OnlineRequest> state;
-  if (key_at_grasp) {
-    state = std::make_unique<OnlineRequest>(
-        OnlineRequest::FromKeyAtPaperGraspTime(*scenario, LookupKey{phi[0], phi[1], phi[2], spin}, window));
-    SetQuaternionState(&request.get(), scenario->target, *state);
+  if (key_at_grasp && send_key) {
+    SetKeyAtGraspState(&request.get(), LookupKey{phi[0], phi[1], phi[2], spin}, scenario->phases.GraspTime());
+  } else if (key_at_grasp) {
+    SetQuaternionState(&request.get(), scenario->target,
+                       OnlineRequest::FromKeyAtPaperGraspTime(*scenario, LookupKey{phi[0], phi[1], phi[2], spin}, window));
   } else if (!phi.empty()) {
     SetCardanState(&request.get(), phi[0], phi[1], phi[2], spin);
   } else {
@@ -189,8 +220,15 @@ int Run(int argc, char** argv) {
 
   PlanClient client(static_cast<dds_domainid_t>(domain), client_id);
   const double t0 = UnixNow();
-  auto reply = client.Plan(request.get(), std::chrono::duration_cast<dds::Duration>(std::chrono::duration<double>(timeout)),
-                           std::chrono::duration_cast<dds::Duration>(std::chrono::duration<double>(resend)));
+  std::optional<dds::Owned<spingrasp_msg_PlanReply>> reply;
+  try {
+    reply = client.Plan(request.get(), std::chrono::duration_cast<dds::Duration>(std::chrono::duration<double>(timeout)),
+                        std::chrono::duration_cast<dds::Duration>(std::chrono::duration<double>(resend)));
+  } catch (const std::runtime_error& e) {
+    if (client.DaemonVersionProblem().empty()) throw;
+    std::cerr << "spingrasp-plan: " << e.what() << "\n";
+    return kExitNotSuccess;
+  }
   const double round_trip = UnixNow() - t0;
   if (!reply) {
     std::cerr << "spingrasp-plan: no reply to " << client_id << "/" << request_id << " within " << timeout
@@ -198,12 +236,32 @@ int Run(int argc, char** argv) {
     return kExitTimeout;
   }
   const std::string problem = ValidatePlanReplyWithoutStabilisation(reply->get());
-  if (!problem.empty()) std::cerr << "spingrasp-plan: malformed reply: " << problem << "\n";
+  if (!problem.empty()) {
+    // A reply of another protocol version (or no valid reply at all) is not read further.
+    std::cerr << "spingrasp-plan: malformed reply: " << problem << "\n";
+    if (reply->get().protocol_version != spingrasp_msg_PLAN_PROTOCOL_VERSION) return kExitNotSuccess;
+  }
   PrintReply(reply->get(), round_trip);
-  int rc = reply->get().status == spingrasp_msg_PLAN_SUCCESS ? 0 : kExitNotSuccess;
+  int rc = reply->get().status == spingrasp_msg_PLAN_SUCCESS && problem.empty() ? 0 : kExitNotSuccess;
+  // The client's own request, decoded as the daemon decodes it: the re-check and the trajectory
+  // file read that job (its Target motion), not the wire struct.
+  PlanJob job;
+  if (scenario) {
+    const PlanTable own{table, scenario, nullptr};
+    const std::string error = DecodePlanRequest(request.get(), &own, RequestLimits(), &job);
+    if (!error.empty()) std::cerr << "spingrasp-plan: own request: " << error << "\n";
+    const std::string mismatch = ReplyAnswersJob(reply->get(), job);
+    if (!mismatch.empty()) {
+      std::cerr << "spingrasp-plan: the reply does not answer this request: " << mismatch << "\n";
+      rc = kExitNotSuccess;
+    }
+  }
+  if (!reply_csv_path.empty()) {
+    WriteFileAtomically(reply_csv_path, JointTrajectoryCsv(reply->get()));
+    std::cerr << "wrote the reply's " << reply->get().trajectory._length << " samples to " << reply_csv_path << "\n";
+  }
   if (recheck && rc == 0) {
-    if (!state) state = std::make_unique<OnlineRequest>(ToOnlineRequest(request.get(), scenario->target));
-    const Recheck check = RecheckReply(*scenario, *state, reply->get());
+    const Recheck check = RecheckReply(job, reply->get());
     std::cout << check.BriefReport() << "\n";
     if (!check.feasible) rc = kExitNotSuccess;
   }
@@ -211,15 +269,14 @@ int Run(int argc, char** argv) {
     std::cerr << "spingrasp-plan: no manoeuvre in a " << dds::ToString(reply->get().status) << " reply; "
               << (csv_path.empty() ? view_path : csv_path) << " not written\n";
   } else if (trajectory_file) {
-    if (!state) state = std::make_unique<OnlineRequest>(ToOnlineRequest(request.get(), scenario->target));
-    const ManeuverTrajectory trajectory = TrajectoryOfReply(*scenario, *state, reply->get());
+    const ManeuverTrajectory trajectory = TrajectoryOfReply(*scenario, job.state, reply->get());
     const double epoch_offset = reply->get().grasp_time_s - scenario->phases.GraspTime();
     std::string csv;
     const ReplayTrajectory replay = ReplayOfManeuver(
         *scenario, trajectory,
         "plan " + client_id + "/" + request_id + " (table " + table + "): t = 0 is " + std::to_string(epoch_offset) +
             " s after the request's epoch\n" +
-            TaskAt(scenario->target, state->Motion(scenario->target), reply->get().grasp_time_s).ToString(),
+            TaskAt(scenario->target, job.state.Motion(scenario->target), reply->get().grasp_time_s).ToString(),
         csv_path.empty() ? "plan " + client_id + "/" + request_id : csv_path, &csv);
     if (!csv_path.empty()) {
       WriteFileAtomically(csv_path, csv);

@@ -17,13 +17,22 @@ PlanClient::PlanClient(dds_domainid_t domain, std::string client_id)
       reply_topic_(participant_),
       request_writer_(participant_, request_topic_),
       reply_reader_(participant_, reply_topic_,
-                    dds::MessageTraits<spingrasp_msg_PlanReply>::DefaultQos().UserData(client_id_)),
+                    dds::MessageTraits<spingrasp_msg_PlanReply>::DefaultQos().Partition(dds::ReplyPartition(client_id_))),
+      version1_topic_(participant_),
+      version1_probe_(participant_, version1_topic_),
       waitset_(participant_),
       reply_condition_(reply_reader_) {
   waitset_.Attach(reply_condition_, 1);
 }
 
 bool PlanClient::WaitForDaemon(dds::Duration timeout) { return dds::WaitForReaders(request_writer_, 1, timeout); }
+
+std::string PlanClient::DaemonVersionProblem() const {
+  if (request_writer_.MatchedReaders() > 0 || version1_probe_.MatchedReaders() == 0) return "";
+  return "the daemon on this domain speaks plan protocol 1 (its request reader matches only version-1 "
+         "PlanRequests); this client speaks plan protocol " + std::to_string(spingrasp_msg_PLAN_PROTOCOL_VERSION) +
+         ": update the daemon, or use a client of its build";
+}
 
 void PlanClient::Send(const spingrasp_msg_PlanRequest& request) { request_writer_.Write(request); }
 
@@ -52,16 +61,22 @@ std::optional<dds::Owned<spingrasp_msg_PlanReply>> PlanClient::Plan(const spingr
   const std::string request_id(dds::GetString(request.request_id));
   const auto end = Clock::now() + timeout;
   std::optional<dds::Owned<spingrasp_msg_PlanReply>> reply;
+  bool sent = false;
   while (!reply) {
     const auto now = Clock::now();
     if (now >= end) break;
     const auto left = std::chrono::duration_cast<dds::Duration>(end - now);
-    if (!WaitForDaemon(left)) break;
+    if (!WaitForDaemon(std::min(left, resend_period))) {
+      const std::string problem = DaemonVersionProblem();
+      if (!problem.empty()) throw std::runtime_error(problem);
+      continue;
+    }
     Send(request);
+    sent = true;
     reply = AwaitReply(request_id, std::min(left, resend_period));
   }
   // The request instance is finished either way: free it in the daemon's reader.
-  request_writer_.Unregister(request);
+  if (sent) request_writer_.Unregister(request);
   return reply;
 }
 

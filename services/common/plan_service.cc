@@ -152,6 +152,16 @@ Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const
   return out;
 }
 
+Recheck RecheckReply(const protocol::PlanJob& job, const spingrasp_msg_PlanReply& reply,
+                     const IndependentCheckOptions& options) {
+  if (!job.table.scenario || !job.key_known) {
+    throw std::invalid_argument("RecheckReply: request " + job.Name() + " was not decoded for its table's scenario");
+  }
+  const std::string mismatch = protocol::ReplyAnswersJob(reply, job);
+  if (!mismatch.empty()) throw std::invalid_argument("RecheckReply: " + mismatch);
+  return RecheckReply(*job.table.scenario, job.state, reply, options);
+}
+
 ManeuverTrajectory TrajectoryOfReply(const Scenario& scenario, const OnlineRequest& state,
                                      const spingrasp_msg_PlanReply& reply) {
   ManeuverTrajectory trajectory = SimulateManeuver(scenario, ParametersOfReply(scenario, state, reply));

@@ -15,6 +15,7 @@
 #include "planner/model/scenario.h"
 #include "planner/validation/independent_check.h"
 #include "proto/messages.h"
+#include "protocol/plan_codec.h"
 #include "runtime/clock.h"
 #include "runtime/log.h"
 #include "storage/database.h"
@@ -73,6 +74,12 @@ double MaxJointDifference(const spingrasp_msg_PlanReply& reply, double offset,
                           const std::vector<std::pair<double, Eigen::VectorXd>>& ours, int* compared);
 // Throws std::invalid_argument as ParametersOfReply does.
 Recheck RecheckReply(const Scenario& scenario, const OnlineRequest& state, const spingrasp_msg_PlanReply& reply,
+                     const IndependentCheckOptions& options = IndependentCheckOptions());
+// The client's re-check of the reply to its own request, decoded as the daemon decodes it
+// (protocol::DecodePlanRequest with the table's scenario): the job's scenario and Target motion.
+// Throws std::invalid_argument when the reply does not answer the job (protocol::ReplyAnswersJob:
+// its ids, its echo of the epoch and key) or as ParametersOfReply does.
+Recheck RecheckReply(const protocol::PlanJob& job, const spingrasp_msg_PlanReply& reply,
                      const IndependentCheckOptions& options = IndependentCheckOptions());
 
 // ---- the returned manoeuvre as a trajectory file ---------------------------------------------------

@@ -26,12 +26,14 @@
 
 namespace spingrasp::services {
 
-using protocol::CheckPlanRequest;
+using protocol::DecodePlanRequest;
 using protocol::DifferingField;
 using protocol::FillErrorReply;
 using protocol::FillPlanReply;
+using protocol::JobIdsOf;
+using protocol::PlanJob;
+using protocol::PlanTable;
 using protocol::ReusedIdMessage;
-using protocol::ToOnlineRequest;
 
 namespace {
 
@@ -41,9 +43,15 @@ using runtime::UnixNow;
 using Request = spingrasp_msg_PlanRequest;
 using Reply = spingrasp_msg_PlanReply;
 using ReplyPtr = std::shared_ptr<dds::Owned<Reply>>;
+using LegacyRequest = spingrasp_msg_v1_PlanRequest;
+using LegacyReply = spingrasp_msg_v1_PlanReply;
 
 constexpr dds_attach_t kRequestTag = 1;
 constexpr dds_attach_t kGuardTag = 2;
+constexpr dds_attach_t kLegacyRequestTag = 3;
+// Replies go through one writer per client (in its reply partition); at most this many are kept,
+// the least recently used without a reply still to write deleted first.
+constexpr size_t kMaxClientWriters = 64;
 
 void Log(const std::string& text) { LogLine("spingrasp-daemon", text); }
 // A structured record (runtime/log.h) about one request; `text` is the text-format line.
@@ -99,8 +107,8 @@ class ReplyCache {
 };
 
 struct Queued {
-  dds::Owned<Request> request;
-  OnlineRequest state;
+  Request request;        // the wire struct, kept only to compare repeats with (DifferingField)
+  PlanJob job;            // what the planning and the reply read
   double received_unix_s = 0.0;
 };
 
@@ -110,6 +118,20 @@ struct PendingReply {
   ReplyPtr reply;
   Clock::time_point give_up;
   bool first = true;      // the first write of this reply (not a re-send to a repeated request)
+};
+
+// The writer of one client's replies, in that client's reply partition (dds::ReplyPartition): DDS
+// sends its samples to readers in that partition only, so no client receives another's replies.
+struct ClientWriter {
+  std::unique_ptr<dds::Writer<Reply>> writer;
+  Clock::time_point last_used;
+};
+
+// A version-1 client's request, answered with an error in its own protocol.
+struct LegacyPending {
+  std::string client_id;
+  std::shared_ptr<dds::Owned<LegacyReply>> reply;
+  Clock::time_point give_up;
 };
 
 }  // namespace
@@ -179,13 +201,23 @@ struct PlanningDaemon::Context {
   std::map<std::string, Learned> learned;  // by served table (learn_dir set)
   std::unique_ptr<storage::Database> db;
   std::map<std::string, LoadedTable> tables;
+  // Each served table as jobs hold it: built on first use after the table changed (a refresh, a
+  // learned entry), so a queued job keeps the entries it was decoded with.
+  std::map<std::string, PlanTable> plan_tables;
   std::vector<std::shared_ptr<const Scenario>> scenarios;
   std::unique_ptr<dds::Participant> participant;
   std::unique_ptr<dds::Topic<Request>> request_topic;
   std::unique_ptr<dds::Topic<Reply>> reply_topic;
   std::unique_ptr<dds::Reader<Request>> request_reader;
-  std::unique_ptr<dds::Writer<Reply>> reply_writer;
+  std::map<std::string, ClientWriter> client_writers;
   std::unique_ptr<dds::ReadCondition> request_condition;
+  // Version 1 of the protocol on the same topics (proto/plan_v1.idl): only to refuse its clients.
+  std::unique_ptr<dds::Topic<LegacyRequest>> legacy_request_topic;
+  std::unique_ptr<dds::Topic<LegacyReply>> legacy_reply_topic;
+  std::unique_ptr<dds::Reader<LegacyRequest>> legacy_request_reader;
+  std::unique_ptr<dds::Writer<LegacyReply>> legacy_reply_writer;
+  std::unique_ptr<dds::ReadCondition> legacy_request_condition;
+  std::vector<LegacyPending> legacy_pending;
   std::unique_ptr<dds::GuardCondition> guard;
   std::unique_ptr<dds::WaitSet> waitset;
   FairQueue<Queued> queue;
@@ -234,6 +266,7 @@ struct PlanningDaemon::Context {
           for (const std::string& s : t.skipped) Log("table '" + name + "': skipped entry " + s);
         }
         tables[name] = std::move(t);
+        plan_tables.erase(name);
       } catch (const std::exception& e) {
         if (strict) throw;
         Log("refresh of table '" + name + "' failed, keeping what was loaded: " + e.what());
@@ -275,12 +308,14 @@ struct PlanningDaemon::Context {
   // After a plan: a validated one far enough from every entry becomes an entry; one that could not be
   // planned is noted. The file is rewritten whole (never half-written); a failure to write is logged
   // and the daemon goes on serving.
-  void Learn(const std::string& table_name, const Request& r, const OnlinePlanResult& result, OnlineMode mode) {
+  void Learn(const PlanJob& job, const OnlinePlanResult& result) {
+    const std::string& table_name = job.table.name;
+    const OnlineMode mode = job.mode;
     auto it = learned.find(table_name);
     auto served = tables.find(table_name);
     if (it == learned.end() || served == tables.end()) return;
     storage::EntryFile& file = it->second.file;
-    const std::string name = NameOf(r);
+    const std::string name = job.Name();
     if (result.status == OnlineStatus::kSuccess) {
       const LookupKey key = LookupKey::FromTask(result.task);
       const Neighbour nearest = NearestEntry(served->second.entries, key, options.metric);
@@ -311,8 +346,8 @@ struct PlanningDaemon::Context {
       if (from != nullptr && from->mating_point)
         row.mating_point = storage::MatingPoint{result.mating_point(0), result.mating_point(1)};
       e.provenance = {{"kind", "online"},
-                      {"client_id", std::string(dds::GetString(r.client_id))},
-                      {"request_id", std::string(dds::GetString(r.request_id))},
+                      {"client_id", job.client_id},
+                      {"request_id", job.request_id},
                       {"mode", ToString(mode)},
                       {"key_distance", result.key_distance},
                       {"created_at", UnixNow()}};
@@ -325,6 +360,7 @@ struct PlanningDaemon::Context {
       for (const TableEntry& t : ToTableEntries(LearnedLookupEntries(file.entries, file.entries.size() - 1),
                                                  protocol::P1Size(*served->second.scenario), nullptr))
         served->second.entries.push_back(t);
+      plan_tables.erase(table_name);
       Log("request " + name + ": learned entry " + std::to_string(file.entries.size()) + " of table '" + table_name +
           "' at " + key.ToString() + " (nearest entry at " + Fixed(nearest.distance, 3) + ")");
     } else if (result.status == OnlineStatus::kInfeasible || result.status == OnlineStatus::kDeadline ||
@@ -335,8 +371,8 @@ struct PlanningDaemon::Context {
       f.mode = ToString(mode);
       f.status = ToString(result.status);
       f.message = result.message.substr(0, 300);
-      f.client_id = std::string(dds::GetString(r.client_id));
-      f.request_id = std::string(dds::GetString(r.request_id));
+      f.client_id = job.client_id;
+      f.request_id = job.request_id;
       f.created_at = UnixNow();
       file.failed.push_back(f);
       Log("request " + name + ": noted as failed for table '" + table_name + "' at " + result.query_key.ToString());
@@ -350,48 +386,139 @@ struct PlanningDaemon::Context {
     }
   }
 
-  void QueueReply(const Request& r, ReplyPtr reply) {
+  void QueueReply(const PlanJob& job, ReplyPtr reply) {
     PendingReply p;
-    p.name = NameOf(r);
-    p.client_id = std::string(dds::GetString(r.client_id));
+    p.name = job.Name();
+    p.client_id = job.client_id;
     p.reply = std::move(reply);
     p.give_up = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.reply_wait_s));
+    WriterFor(p.client_id);  // created now, so that its discovery runs while the reply waits
     pending.push_back(std::move(p));
   }
 
-  void Reject(const Request& r, const std::string& message) {
+  // The client's reply writer, created in its reply partition on first use.
+  dds::Writer<Reply>& WriterFor(const std::string& client_id) {
+    auto it = client_writers.find(client_id);
+    if (it == client_writers.end()) {
+      EvictClientWriters();
+      ClientWriter w;
+      w.writer = std::make_unique<dds::Writer<Reply>>(
+          *participant, *reply_topic,
+          dds::MessageTraits<Reply>::DefaultQos().Partition(dds::ReplyPartition(client_id)));
+      it = client_writers.emplace(client_id, std::move(w)).first;
+    }
+    it->second.last_used = Clock::now();
+    return *it->second.writer;
+  }
+
+  void EvictClientWriters() {
+    while (client_writers.size() >= kMaxClientWriters) {
+      auto oldest = client_writers.end();
+      for (auto it = client_writers.begin(); it != client_writers.end(); ++it) {
+        bool busy = false;
+        for (const PendingReply& p : pending) busy = busy || p.client_id == it->first;
+        if (!busy && (oldest == client_writers.end() || it->second.last_used < oldest->second.last_used)) oldest = it;
+      }
+      if (oldest == client_writers.end()) return;
+      client_writers.erase(oldest);
+    }
+  }
+
+  void Reject(const PlanJob& job, const Request& r, const std::string& message) {
     ++counters.bad_requests;
-    RequestEvent(logging::Level::kWarning, "request_rejected", NameOf(r), "request " + NameOf(r) + ": bad-request: " + message,
+    RequestEvent(logging::Level::kWarning, "request_rejected", job.Name(), "request " + job.Name() + ": bad-request: " + message,
                  {{"reason", message}});
     auto reply = std::make_shared<dds::Owned<Reply>>();
-    FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, message, &reply->get());
+    FillErrorReply(job, spingrasp_msg_PLAN_BAD_REQUEST, message, &reply->get());
     cache.Put(KeyOf(r), r, reply);
-    QueueReply(r, std::move(reply));
+    QueueReply(job, std::move(reply));
   }
 
   // Ids already used by a request of other content: refused, not cached (the cache keeps the
   // earlier request's reply for its re-sends).
   void RefuseReusedId(const Request& r, const Request& earlier) {
     ++counters.bad_requests;
+    const PlanJob job = JobIdsOf(r);
     const std::string message = ReusedIdMessage(earlier, r);
-    RequestEvent(logging::Level::kWarning, "request_rejected", NameOf(r), "request " + NameOf(r) + ": bad-request: " + message,
+    RequestEvent(logging::Level::kWarning, "request_rejected", job.Name(), "request " + job.Name() + ": bad-request: " + message,
                  {{"reason", message}});
     auto reply = std::make_shared<dds::Owned<Reply>>();
-    FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, message, &reply->get());
-    QueueReply(r, std::move(reply));
+    FillErrorReply(job, spingrasp_msg_PLAN_BAD_REQUEST, message, &reply->get());
+    QueueReply(job, std::move(reply));
   }
 
   // Not cached: the same request id may be sent again once the client's queue has room.
-  void RefuseOverCap(const Request& r, const std::string& client) {
+  void RefuseOverCap(const PlanJob& job) {
     ++counters.over_cap;
-    const std::string message = "client '" + client + "' has " + std::to_string(queue.cap()) +
+    const std::string message = "client '" + job.client_id + "' has " + std::to_string(queue.cap()) +
                                 " requests queued (the daemon's --max-queued-per-client): not queued; send it again "
                                 "once one is answered";
-    RequestEvent(logging::Level::kWarning, "request_over_cap", NameOf(r),
-                 "request " + NameOf(r) + ": bad-request: " + message, {{"reason", message}});
+    RequestEvent(logging::Level::kWarning, "request_over_cap", job.Name(),
+                 "request " + job.Name() + ": bad-request: " + message, {{"reason", message}});
     auto reply = std::make_shared<dds::Owned<Reply>>();
-    FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, message, &reply->get());
-    QueueReply(r, std::move(reply));
+    FillErrorReply(job, spingrasp_msg_PLAN_BAD_REQUEST, message, &reply->get());
+    QueueReply(job, std::move(reply));
+  }
+
+  // A client of protocol version 1: answered in its own types with its PLAN_BAD_REQUEST (3), the
+  // message naming both versions; never planned, never cached.
+  void AcceptLegacy() {
+    for (dds::Owned<LegacyRequest>& sample : legacy_request_reader->Take(16)) {
+      const LegacyRequest& r = sample.get();
+      ++counters.received;
+      ++counters.bad_requests;
+      const std::string client(dds::GetString(r.client_id));
+      const std::string name = client + "/" + std::string(dds::GetString(r.request_id));
+      if (client.empty()) continue;
+      const std::string message =
+          "PlanRequest: this client speaks plan protocol 1 (a PlanRequest without protocol_version); this daemon "
+          "speaks plan protocol " + std::to_string(spingrasp_msg_PLAN_PROTOCOL_VERSION) +
+          ": rebuild the client from the daemon's proto/spingrasp.idl (docs/client-protocol.md, \"Versions\")";
+      RequestEvent(logging::Level::kWarning, "request_rejected", name, "request " + name + ": bad-request: " + message,
+                   {{"reason", message}});
+      auto reply = std::make_shared<dds::Owned<LegacyReply>>();
+      dds::SetString(reply->get().client_id, client, "PlanReply.client_id");
+      dds::SetString(reply->get().request_id, dds::GetString(r.request_id), "PlanReply.request_id");
+      reply->get().status = spingrasp_msg_v1_PLAN_BAD_REQUEST;
+      reply->get().entry_distance = -1.0;
+      dds::SetString(reply->get().message, message, "PlanReply.message");
+      legacy_pending.push_back({client, std::move(reply),
+                                Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                   std::chrono::duration<double>(options.reply_wait_s))});
+    }
+  }
+
+  // Version 1 addressed a reply by the reply reader's USER_DATA (the client id's bytes).
+  void FlushLegacy() {
+    for (auto it = legacy_pending.begin(); it != legacy_pending.end();) {
+      bool done = Clock::now() > it->give_up;
+      try {
+        if (!done && dds::WaitForReaderWithUserData(*legacy_reply_writer, it->client_id, dds::Duration::zero())) {
+          legacy_reply_writer->Write(it->reply->get());
+          legacy_reply_writer->Unregister(it->reply->get());
+          done = true;
+        }
+      } catch (const dds::DdsError& e) {
+        Log("a protocol-1 reply to client '" + it->client_id + "' failed: " + e.what());
+        done = true;
+      }
+      it = done ? legacy_pending.erase(it) : it + 1;
+    }
+  }
+
+  // The served table `name` as jobs hold it; nullptr when it is not served.
+  const PlanTable* FindPlanTable(const std::string& name) {
+    const LoadedTable* table = FindTable(name);
+    if (table == nullptr) return nullptr;
+    auto it = plan_tables.find(name);
+    if (it == plan_tables.end()) {
+      PlanTable t;
+      t.name = name;
+      t.scenario = table->scenario;
+      t.entries = std::make_shared<const std::vector<TableEntry>>(table->entries);
+      it = plan_tables.emplace(name, std::move(t)).first;
+    }
+    return &it->second;
   }
 
   const LoadedTable* FindTable(const std::string& name) {
@@ -433,7 +560,7 @@ struct PlanningDaemon::Context {
           bool already_pending = false;
           for (const PendingReply& p : pending) already_pending = already_pending || p.reply == cached->reply;
           if (!already_pending) {
-            QueueReply(r, cached->reply);
+            QueueReply(JobIdsOf(r), cached->reply);
             pending.back().first = false;
           }
           continue;
@@ -448,34 +575,27 @@ struct PlanningDaemon::Context {
           continue;
         }
         const std::string table_name(dds::GetString(r.table_name));
-        const LoadedTable* table = table_name.empty() ? nullptr : FindTable(table_name);
-        double min_window = 0.0;
-        if (table != nullptr) min_window = table->scenario->phases.GraspTime();
-        std::string error = CheckPlanRequest(r, options.limits, min_window);
-        if (error.empty() && table == nullptr) {
-          error = "PlanRequest.table_name: unknown table '" + table_name + "' (served: " + ServedTables() + ")";
-        }
+        const PlanTable* table = table_name.empty() ? nullptr : FindPlanTable(table_name);
         Queued q;
-        if (error.empty()) {
-          try {
-            q.state = ToOnlineRequest(r, table->scenario->target);
-          } catch (const std::invalid_argument& e) {
-            error = std::string("PlanRequest: target state: ") + e.what();
-          }
+        std::string error = DecodePlanRequest(r, table, options.limits, &q.job);
+        if (table == nullptr && error.rfind("PlanRequest.table_name: unknown table", 0) == 0) {
+          error += " (served: " + ServedTables() + ")";
         }
         if (!error.empty()) {
-          Reject(r, error);
+          Reject(q.job, r, error);
           continue;
         }
-        const std::string client(dds::GetString(r.client_id));
+        if (options.mode == ModeOverride::kPaper) q.job.mode = OnlineMode::kPaper;
+        if (options.mode == ModeOverride::kExtended) q.job.mode = OnlineMode::kExtended;
+        const std::string& client = q.job.client_id;
         if (queue.Full(client)) {
-          RefuseOverCap(r, client);
+          RefuseOverCap(q.job);
           continue;
         }
-        const std::string name = NameOf(r);
-        q.request = std::move(sample);
+        const std::string name = q.job.Name();
+        q.request = r;  // the wire struct holds no pointers: copied whole
         q.received_unix_s = UnixNow();
-        queued_requests.emplace(key, q.request.get());  // before the move: q is empty after it
+        queued_requests.emplace(key, r);
         queue.Push(client, std::move(q));
         Log("request " + name + ": queued, " + std::to_string(queue.PlannedBeforeLatestOf(client)) +
             " planned before it (" + std::to_string(queue.size()) + " queued)");
@@ -483,25 +603,21 @@ struct PlanningDaemon::Context {
     }
   }
 
+  // Plans one job: everything read from q.job (the decoded request), nothing from the wire struct
+  // but the key the reply is cached under.
   void Compute(Queued& q) {
-    const Request& r = q.request.get();
-    const std::string name = NameOf(r);
-    const LoadedTable* table = FindTable(std::string(dds::GetString(r.table_name)));
+    const PlanJob& job = q.job;
+    const std::string name = job.Name();
     auto reply = std::make_shared<dds::Owned<Reply>>();
     bool cacheable = true;
     const double now = UnixNow();
-    const double to_deadline = r.deadline_unix_s - now - options.deadline_margin_s;
-    const double budget = std::min(r.time_budget_s, to_deadline);
-    OnlineMode mode = r.mode == spingrasp_msg_MODE_EXTENDED ? OnlineMode::kExtended : OnlineMode::kPaper;
-    if (options.mode == ModeOverride::kPaper) mode = OnlineMode::kPaper;
-    if (options.mode == ModeOverride::kExtended) mode = OnlineMode::kExtended;
-    if (table == nullptr) {
-      FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, "PlanRequest.table_name: table '" +
-                     std::string(dds::GetString(r.table_name)) + "' is no longer served", &reply->get());
-    } else if (budget <= 0.0) {
-      FillErrorReply(r, spingrasp_msg_PLAN_DEADLINE,
+    const double to_deadline = job.deadline_unix_s - now - options.deadline_margin_s;
+    const double budget = job.BudgetAt(now, options.deadline_margin_s);
+    const OnlineMode mode = job.mode;
+    if (budget <= 0.0) {
+      FillErrorReply(job, spingrasp_msg_PLAN_DEADLINE,
                      "the deadline left no time to plan (" + Fixed(now - q.received_unix_s, 3) + " s queued, " +
-                         Fixed(r.deadline_unix_s - now, 3) + " s to the deadline, margin " +
+                         Fixed(job.deadline_unix_s - now, 3) + " s to the deadline, margin " +
                          Fixed(options.deadline_margin_s, 3) + " s)",
                      &reply->get());
       Log("request " + name + ": deadline before planning started");
@@ -517,45 +633,46 @@ struct PlanningDaemon::Context {
       o.time_budget_s = budget;
       o.validation_reserve_s = options.validation_reserve_s;
       Log("request " + name + ": computing (solve #" + std::to_string(counters.computed) + ", " + ToString(mode) +
-          " mode, table '" + table->info.spec.name + "', budget " + Fixed(budget, 3) + " s" +
-          (to_deadline < r.time_budget_s ? " set by the deadline" : "") + ", " + std::to_string(queue.size()) +
+          " mode, table '" + job.table.name + "', budget " + Fixed(budget, 3) + " s" +
+          (to_deadline < job.time_budget_s ? " set by the deadline" : "") + ", " + std::to_string(queue.size()) +
           " more queued)");
       try {
-        const OnlinePlanResult result = PlanOnline(*table->scenario, table->entries, q.state, o,
+        const OnlinePlanResult result = PlanOnline(*job.table.scenario, *job.table.entries, job.state, o,
                                                    [this] { return guard->Triggered(); });
         const int stride = std::max(1, static_cast<int>(std::lround(o.simulation.rate_hz / options.reply_rate_hz)));
-        FillPlanReply(r, result, table->entries, stride, &reply->get());
+        FillPlanReply(job, result, stride, &reply->get());
         if (result.status == OnlineStatus::kCancelled) {
           cacheable = false;
           dds::SetString(reply->get().message, "the daemon is shutting down; send the request again",
                          "PlanReply.message");
         }
-        if (result.status == OnlineStatus::kDeadline && to_deadline < r.time_budget_s) {
+        if (result.status == OnlineStatus::kDeadline && to_deadline < job.time_budget_s) {
           dds::SetString(reply->get().message, result.message + " (the request's deadline set the budget)",
                          "PlanReply.message");
         }
         Log("request " + name + ": " + result.BriefReport());
-        if (!options.learn_dir.empty()) Learn(table->info.spec.name, r, result, mode);
+        if (!options.learn_dir.empty()) Learn(job, result);
       } catch (const std::invalid_argument& e) {
-        FillErrorReply(r, spingrasp_msg_PLAN_BAD_REQUEST, e.what(), &reply->get());
+        FillErrorReply(job, spingrasp_msg_PLAN_BAD_REQUEST, e.what(), &reply->get());
         Log("request " + name + ": bad-request: " + e.what());
       } catch (const std::exception& e) {
-        FillErrorReply(r, spingrasp_msg_PLAN_INTERNAL_ERROR, std::string("internal error: ") + e.what(), &reply->get());
+        FillErrorReply(job, spingrasp_msg_PLAN_INTERNAL_ERROR, std::string("internal error: ") + e.what(), &reply->get());
         Log("request " + name + ": internal error: " + e.what());
       }
     }
-    if (cacheable) cache.Put(KeyOf(r), r, reply);
-    QueueReply(r, std::move(reply));
+    if (cacheable) cache.Put(KeyOf(q.request), q.request, reply);
+    QueueReply(job, std::move(reply));
   }
 
   void Flush() {
     for (auto it = pending.begin(); it != pending.end();) {
       bool done = false;
       try {
-        if (dds::WaitForReaderWithUserData(*reply_writer, it->client_id, dds::Duration::zero())) {
-          reply_writer->Write(it->reply->get());
+        dds::Writer<Reply>& writer = WriterFor(it->client_id);
+        if (writer.MatchedReaders() > 0) {
+          writer.Write(it->reply->get());
           // Each request is its own instance: unregister it, or the writer keeps every one.
-          reply_writer->Unregister(it->reply->get());
+          writer.Unregister(it->reply->get());
           ++counters.replies_written;
           RequestEvent(logging::Level::kInfo, "reply_written", it->name,
                        "request " + it->name + ": " + dds::ToString(it->reply->get().status) + " reply written",
@@ -564,7 +681,8 @@ struct PlanningDaemon::Context {
         } else if (Clock::now() > it->give_up) {
           ++counters.replies_dropped;
           RequestEvent(logging::Level::kWarning, "reply_dropped", it->name,
-                       "request " + it->name + ": no reply reader of client '" + it->client_id + "' matched within " +
+                       "request " + it->name + ": no reply reader in the partition of client '" + it->client_id +
+                           "' (" + dds::ReplyPartition(it->client_id) + ") matched within " +
                            Fixed(options.reply_wait_s, 1) + " s; reply dropped (kept in the cache for a repeat)",
                        {{"client", it->client_id}});
           done = true;
@@ -638,12 +756,17 @@ PlanningDaemon::PlanningDaemon(const DaemonOptions& options) : context_(std::mak
   c.request_topic = std::make_unique<dds::Topic<Request>>(*c.participant);
   c.reply_topic = std::make_unique<dds::Topic<Reply>>(*c.participant);
   c.request_reader = std::make_unique<dds::Reader<Request>>(*c.participant, *c.request_topic);
-  c.reply_writer = std::make_unique<dds::Writer<Reply>>(*c.participant, *c.reply_topic);
   c.request_condition = std::make_unique<dds::ReadCondition>(*c.request_reader);
+  c.legacy_request_topic = std::make_unique<dds::Topic<LegacyRequest>>(*c.participant);
+  c.legacy_reply_topic = std::make_unique<dds::Topic<LegacyReply>>(*c.participant);
+  c.legacy_request_reader = std::make_unique<dds::Reader<LegacyRequest>>(*c.participant, *c.legacy_request_topic);
+  c.legacy_reply_writer = std::make_unique<dds::Writer<LegacyReply>>(*c.participant, *c.legacy_reply_topic);
+  c.legacy_request_condition = std::make_unique<dds::ReadCondition>(*c.legacy_request_reader);
   c.guard = std::make_unique<dds::GuardCondition>(*c.participant);
   c.waitset = std::make_unique<dds::WaitSet>(*c.participant);
   c.waitset->Attach(*c.request_condition, kRequestTag);
   c.waitset->Attach(*c.guard, kGuardTag);
+  c.waitset->Attach(*c.legacy_request_condition, kLegacyRequestTag);
 }
 
 PlanningDaemon::~PlanningDaemon() = default;
@@ -658,18 +781,20 @@ int PlanningDaemon::Run() {
       Fixed(c.options.refresh_s, 1) + " s; ready");
   while (!c.guard->Triggered()) {
     c.Accept();
+    c.AcceptLegacy();
     c.Flush();
+    c.FlushLegacy();
     if (!c.queue.empty() && !c.HeldByTest()) {
       c.FlushBeforePlanning();
       Queued q = c.queue.Pop();
       c.Compute(q);
-      c.queued_requests.erase(KeyOf(q.request.get()));
+      c.queued_requests.erase(KeyOf(q.request));
       c.Flush();
       continue;
     }
     if (Clock::now() >= c.next_refresh) c.Refresh(false);
     const auto until_refresh = c.next_refresh - Clock::now();
-    dds::Duration timeout = c.pending.empty() && c.queue.empty()
+    dds::Duration timeout = c.pending.empty() && c.legacy_pending.empty() && c.queue.empty()
                                 ? std::chrono::duration_cast<dds::Duration>(std::chrono::seconds(1))
                                               : std::chrono::duration_cast<dds::Duration>(std::chrono::milliseconds(10));
     timeout = std::max(dds::Duration::zero(), std::min(timeout, std::chrono::duration_cast<dds::Duration>(until_refresh)));

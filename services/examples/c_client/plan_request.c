@@ -3,12 +3,13 @@
  * docs/client-protocol.md. It sends one PlanRequest and prints the reply's status, grasp time and
  * a few figures as "name: value" lines.
  *
- *   spingrasp-c-client --domain 7 --table NAME [--key-at-grasp] PHI1 PHI2 PHI3 SPIN
+ *   spingrasp-c-client --domain 7 --table NAME [--key-at-grasp [--send-key]] PHI1 PHI2 PHI3 SPIN
  *
  * PHI1..3 [deg] and SPIN [deg/s] are the Target's Cardan angles and spin rate at the request's
  * epoch, or with --key-at-grasp the table's key at the paper-mode grasp time (12.5 s after the
  * epoch for the reference scenario), which the client turns into the epoch state it sends as a
- * quaternion and an angular velocity (docs/client-protocol.md, "The target state").
+ * quaternion and an angular velocity (docs/client-protocol.md, "The target state"), or with
+ * --send-key sends as it is (kind TARGET_KEY_AT_GRASP, the daemon converts it).
  *
  * Exit codes: 0 a success reply, 1 any other reply, 2 a usage error, 3 no reply in time or DDS
  * failed. */
@@ -22,6 +23,7 @@
 #include <unistd.h>
 
 #include "dds/dds.h"
+#include "proto/plan_v1.h" /* only to recognise a daemon of protocol version 1 */
 #include "proto/spingrasp.h"
 
 #define EXIT_NOT_SUCCESS 1
@@ -138,6 +140,7 @@ typedef struct {
   char client_id[spingrasp_msg_MAX_ID_LENGTH + 1];
   char request_id[spingrasp_msg_MAX_ID_LENGTH + 1];
   int key_at_grasp;
+  int send_key;
   double grasp_time_s;
   double p_TG[3];
   int extended;
@@ -151,6 +154,7 @@ static void Usage(FILE* out) {
           "usage: spingrasp-c-client --table NAME [options] PHI1 PHI2 PHI3 SPIN\n"
           "  PHI1 PHI2 PHI3 [deg], SPIN [deg/s]: the Target's Cardan angles and spin rate at the epoch\n"
           "  --key-at-grasp        the four numbers are the key at the paper-mode grasp time instead\n"
+          "  --send-key            with --key-at-grasp: send the key itself (kind TARGET_KEY_AT_GRASP)\n"
           "  --grasp-time S        its grasp time after the epoch (default 12.5, the reference scenario)\n"
           "  --grasp-point X Y Z   the grasp point p_TG in Target axes [m] (default -0.62 0.35 0)\n"
           "  --domain N            DDS domain id (default 0)\n"
@@ -215,6 +219,8 @@ static int ParseOptions(int argc, char** argv, Options* o) {
       exit(0);
     } else if (strcmp(a, "--key-at-grasp") == 0) {
       o->key_at_grasp = 1;
+    } else if (strcmp(a, "--send-key") == 0) {
+      o->send_key = 1;
     } else if (strcmp(a, "--grasp-point") == 0 && i + 3 < argc) {
       for (int k = 0; k < 3; ++k)
         if (!ParseNumber(argv[++i], "--grasp-point", &o->p_TG[k])) return 0;
@@ -281,6 +287,10 @@ static int ParseOptions(int argc, char** argv, Options* o) {
     fprintf(stderr, "spingrasp-c-client: give PHI1 PHI2 PHI3 SPIN (%d of 4 given)\n", positional);
     return 0;
   }
+  if (o->send_key && !o->key_at_grasp) {
+    fprintf(stderr, "spingrasp-c-client: --send-key needs --key-at-grasp\n");
+    return 0;
+  }
   if (o->deadline_s <= 0) o->deadline_s = o->budget_s + 5.0;
   if (o->timeout_s <= 0) o->timeout_s = o->deadline_s + 5.0;
   return 1;
@@ -304,6 +314,7 @@ static int Fail(const char* what, dds_return_t rc) {
 
 static const char* StatusName(spingrasp_msg_PlanStatus status) {
   switch (status) {
+    case spingrasp_msg_PLAN_STATUS_UNKNOWN: return "unknown";
     case spingrasp_msg_PLAN_SUCCESS: return "success";
     case spingrasp_msg_PLAN_INFEASIBLE: return "infeasible";
     case spingrasp_msg_PLAN_NO_ENTRY: return "no-entry";
@@ -314,10 +325,26 @@ static const char* StatusName(spingrasp_msg_PlanStatus status) {
   return "unknown";
 }
 
+static const char* PhaseName(spingrasp_msg_PlanPhase phase) {
+  switch (phase) {
+    case spingrasp_msg_PHASE_APPROACH: return "approach";
+    case spingrasp_msg_PHASE_TRACKING: return "tracking";
+    case spingrasp_msg_PHASE_STABILISATION: return "stabilisation";
+    default: return "unknown";
+  }
+}
+
 static void PrintReply(const spingrasp_msg_PlanReply* r, double round_trip_s) {
   printf("status: %s (%d)\n", StatusName(r->status), (int)r->status);
   printf("message: %s\n", r->message != NULL ? r->message : "");
   printf("round_trip_s: %.3f\n", round_trip_s);
+  printf("epoch_unix_s: %.6f\n", r->epoch_unix_s);
+  /* The request's key at the paper-mode grasp time, as the daemon read the state (every status). */
+  if (r->request_key_known)
+    printf("request_key: %.9f %.9f %.9f %.9f at %.6f\n", r->request_key[0], r->request_key[1], r->request_key[2],
+           r->request_key[3], r->request_key_time_s);
+  else
+    printf("request_key: unknown\n");
   /* Every status: the look-up distance to the entry used (for no-entry the nearest); -1: none. */
   printf("entry_distance: %.6g\n", r->entry_distance);
   if (r->status != spingrasp_msg_PLAN_SUCCESS) return;
@@ -331,6 +358,11 @@ static void PrintReply(const spingrasp_msg_PlanReply* r, double round_trip_s) {
   printf("solve_s: %.3f\n", r->solve_s);
   const uint32_t n = r->trajectory._length;
   printf("trajectory_samples: %u\n", (unsigned)n);
+  for (uint32_t i = 0; i < r->phases._length; ++i) {
+    const spingrasp_msg_PhaseSpan* p = &r->phases._buffer[i];
+    printf("phase: %s %.6f %.6f %d %d\n", PhaseName(p->phase), p->start_s, p->end_s, (int)p->first_sample,
+           (int)p->sample_count);
+  }
   if (n > 0) {
     const spingrasp_msg_JointSample* first = &r->trajectory._buffer[0];
     const spingrasp_msg_JointSample* last = &r->trajectory._buffer[n - 1];
@@ -354,8 +386,9 @@ static int TakeReply(dds_entity_t reader, const Options* o, spingrasp_msg_PlanRe
     dds_sample_info_t info;
     if (dds_take(reader, samples, &info, 1, 1) <= 0) return 0;
     /* After each reply the daemon unregisters its instance: that arrives as a sample without data
-     * (valid_data false, only the key fields set, status reads 0). And every client sees every
-     * client's replies: keep only this client's reply to this request. */
+     * (valid_data false, only the key fields set; status 0 is PLAN_STATUS_UNKNOWN and
+     * protocol_version 0, so it could not pass for a plan). The reader is in this client's reply
+     * partition, so it holds only this client's replies: keep the one to this request. */
     if (info.valid_data && strcmp(sample->client_id, o->client_id) == 0 &&
         strcmp(sample->request_id, o->request_id) == 0)
       return 1;
@@ -374,13 +407,21 @@ int main(int argc, char** argv) {
   strcpy(request.client_id, o.client_id);
   strcpy(request.request_id, o.request_id);
   strcpy(request.table_name, o.table);
+  request.protocol_version = spingrasp_msg_PLAN_PROTOCOL_VERSION;
   request.mode = o.extended ? spingrasp_msg_MODE_EXTENDED : spingrasp_msg_MODE_PAPER;
   request.epoch_unix_s = o.epoch_unix_s > 0 ? o.epoch_unix_s : UnixNow();
   request.prediction_window_s = o.window_s;
   request.time_budget_s = o.budget_s;
   request.deadline_unix_s = request.epoch_unix_s + o.deadline_s;
   request.orientation_wxyz[0] = 1.0;
-  if (o.key_at_grasp) {
+  if (o.key_at_grasp && o.send_key) {
+    request.kind = spingrasp_msg_TARGET_KEY_AT_GRASP;
+    request.phi1_deg = o.state[0];
+    request.phi2_deg = o.state[1];
+    request.phi3_deg = o.state[2];
+    request.spin_deg_s = o.state[3];
+    request.key_grasp_time_s = o.grasp_time_s;
+  } else if (o.key_at_grasp) {
     request.kind = spingrasp_msg_TARGET_QUATERNION;
     EpochStateOfKey(o.state, o.state[3], o.grasp_time_s, o.p_TG, request.orientation_wxyz,
                     request.angular_velocity_rad_s);
@@ -411,13 +452,22 @@ int main(int argc, char** argv) {
     goto done;
   }
   const dds_entity_t writer = dds_create_writer(participant, request_topic, qos, NULL);
-  /* The daemon writes a reply only once it sees a reply reader whose USER_DATA is exactly the
-   * client id's bytes (no terminating NUL). */
+  /* The daemon writes this client's replies only in its reply partition, "spingrasp.reply." and
+   * the client id's bytes in lower-case hex, once a reader is matched there. A reader created on
+   * the participant gets the partition of its QoS (Cyclone creates its subscriber with it). */
+  char partition[sizeof "spingrasp.reply." + 2 * spingrasp_msg_MAX_ID_LENGTH];
+  int at = snprintf(partition, sizeof partition, "spingrasp.reply.");
+  for (const char* c = o.client_id; *c != '\0'; ++c) at += snprintf(partition + at, sizeof partition - at, "%02x", (unsigned char)*c);
   dds_qos_t* reader_qos = PlanQos();
-  dds_qset_userdata(reader_qos, o.client_id, strlen(o.client_id));
+  dds_qset_partition1(reader_qos, partition);
   const dds_entity_t reader = dds_create_reader(participant, reply_topic, reader_qos, NULL);
   dds_delete_qos(reader_qos);
-  if (writer < 0 || reader < 0) {
+  /* A request writer of protocol version 1 that never writes: matched while ours is not, it shows
+   * a daemon built before protocol versions (docs/client-protocol.md, "Versions"). */
+  const dds_entity_t v1_topic =
+      dds_create_topic(participant, &spingrasp_msg_v1_PlanRequest_desc, "spingrasp_PlanRequest", qos, NULL);
+  const dds_entity_t v1_probe = v1_topic < 0 ? v1_topic : dds_create_writer(participant, v1_topic, qos, NULL);
+  if (writer < 0 || reader < 0 || v1_probe < 0) {
     rc = Fail(writer < 0 ? "dds_create_writer" : "dds_create_reader", writer < 0 ? writer : reader);
     goto done;
   }
@@ -435,6 +485,7 @@ int main(int argc, char** argv) {
   int sent = 0;
   spingrasp_msg_PlanReply* reply = spingrasp_msg_PlanReply__alloc();
   int have_reply = 0;
+  dds_publication_matched_status_t v1_matched;
   while (!have_reply) {
     const double now = UnixNow();
     if (now >= give_up) break;
@@ -456,9 +507,18 @@ int main(int argc, char** argv) {
     dds_waitset_wait(waitset, NULL, 0, wait_s > 0 ? (dds_duration_t)(wait_s * 1e9) : 0);
     have_reply = TakeReply(reader, &o, reply);
   }
-  if (have_reply) {
+  if (have_reply && reply->protocol_version != spingrasp_msg_PLAN_PROTOCOL_VERSION) {
+    fprintf(stderr, "spingrasp-c-client: the reply is of plan protocol %d, this client speaks %d\n",
+            (int)reply->protocol_version, (int)spingrasp_msg_PLAN_PROTOCOL_VERSION);
+    rc = EXIT_NOT_SUCCESS;
+  } else if (have_reply) {
     PrintReply(reply, UnixNow() - start);
     rc = reply->status == spingrasp_msg_PLAN_SUCCESS ? 0 : EXIT_NOT_SUCCESS;
+  } else if (sent == 0 && (dds_get_publication_matched_status(v1_probe, &v1_matched), v1_matched.current_count > 0)) {
+    fprintf(stderr,
+            "spingrasp-c-client: the daemon on domain %d speaks plan protocol 1 (only its version-1 request reader "
+            "matched); this client speaks plan protocol %d: update the daemon\n",
+            o.domain, (int)spingrasp_msg_PLAN_PROTOCOL_VERSION);
   } else {
     fprintf(stderr, "spingrasp-c-client: no reply to %s/%s within %g s (%s)\n", o.client_id, o.request_id,
             o.timeout_s, sent > 0 ? "the request was written" : "no daemon's request reader matched");
