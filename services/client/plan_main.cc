@@ -242,6 +242,9 @@ int Run(int argc, char** argv) {
     if (reply->get().protocol_version != spingrasp_msg_PLAN_PROTOCOL_VERSION) return kExitNotSuccess;
   }
   PrintReply(reply->get(), round_trip);
+  const PlanClient::Received& received = client.received();
+  std::cout << "received: " << received.replies << " replies (" << received.bytes << " bytes of CDR), "
+            << received.foreign_replies << " of other clients\n";
   int rc = reply->get().status == spingrasp_msg_PLAN_SUCCESS && problem.empty() ? 0 : kExitNotSuccess;
   // The client's own request, decoded as the daemon decodes it: the re-check and the trajectory
   // file read that job (its Target motion), not the wire struct.

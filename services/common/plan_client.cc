@@ -40,11 +40,15 @@ std::optional<dds::Owned<spingrasp_msg_PlanReply>> PlanClient::AwaitReply(const 
                                                                         dds::Duration timeout) {
   const auto end = Clock::now() + timeout;
   while (true) {
+    std::optional<dds::Owned<spingrasp_msg_PlanReply>> mine;
     for (auto& reply : reply_reader_.Take()) {
-      if (dds::GetString(reply->request_id) == request_id && dds::GetString(reply->client_id) == client_id_) {
-        return std::move(reply);
-      }
+      ++received_.replies;
+      received_.bytes += static_cast<std::int64_t>(dds::SerializedSize(reply.get()));
+      const bool ours = dds::GetString(reply->client_id) == client_id_;
+      if (!ours) ++received_.foreign_replies;
+      if (ours && !mine && dds::GetString(reply->request_id) == request_id) mine = std::move(reply);
     }
+    if (mine) return mine;
     const auto now = Clock::now();
     if (now >= end) return std::nullopt;
     waitset_.Wait(std::chrono::duration_cast<dds::Duration>(end - now));

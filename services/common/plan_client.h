@@ -8,6 +8,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -36,12 +37,21 @@ class PlanClient {
   std::optional<dds::Owned<spingrasp_msg_PlanReply>> AwaitReply(const std::string& request_id, dds::Duration timeout);
   // Waits until the daemon's request reader is matched.
   bool WaitForDaemon(dds::Duration timeout);
+  // What the reply reader has taken so far: every valid sample, whichever client it was for (another
+  // client's reply here would be a failure of the reply partitions), and their CDR bytes.
+  struct Received {
+    std::int64_t replies = 0;
+    std::int64_t foreign_replies = 0;  // samples whose client_id is not this client's
+    std::int64_t bytes = 0;            // dds::SerializedSize of every sample taken
+  };
+  const Received& received() const { return received_; }
   // "" unless a daemon of protocol version 1 is matched and none of this client's version: then the
   // error, naming both versions.
   std::string DaemonVersionProblem() const;
 
  private:
   std::string client_id_;
+  Received received_;
   dds::Participant participant_;
   dds::Topic<spingrasp_msg_PlanRequest> request_topic_;
   dds::Topic<spingrasp_msg_PlanReply> reply_topic_;

@@ -587,7 +587,7 @@ struct PlanningDaemon::Context {
         }
         if (options.mode == ModeOverride::kPaper) q.job.mode = OnlineMode::kPaper;
         if (options.mode == ModeOverride::kExtended) q.job.mode = OnlineMode::kExtended;
-        const std::string& client = q.job.client_id;
+        const std::string client = q.job.client_id;  // a copy: q moves into the queue
         if (queue.Full(client)) {
           RefuseOverCap(q.job);
           continue;
@@ -596,6 +596,7 @@ struct PlanningDaemon::Context {
         q.request = r;  // the wire struct holds no pointers: copied whole
         q.received_unix_s = UnixNow();
         queued_requests.emplace(key, r);
+        WriterFor(client);  // its discovery runs while the request waits and is planned
         queue.Push(client, std::move(q));
         Log("request " + name + ": queued, " + std::to_string(queue.PlannedBeforeLatestOf(client)) +
             " planned before it (" + std::to_string(queue.size()) + " queued)");

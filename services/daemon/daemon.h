@@ -13,8 +13,13 @@
 //   thread-safe): one client's flood delays another's request by at most one plan per queued client.
 // - Exactly-once computation: a repeated (client_id, request_id) is not planned again: while queued
 //   it is ignored, once answered its cached reply is re-sent (LRU cache of recent replies).
-// - Replies are written only once the client's reply reader (USER_DATA = client id) is matched; a
-//   reply waits for it up to reply_wait_s, without blocking the loop.
+// - Replies go through one writer per client in that client's reply partition (dds::ReplyPartition),
+//   so a client receives its own replies only; a reply is written once a reader is matched there,
+//   and waits for it up to reply_wait_s, without blocking the loop.
+// - Requests are decoded once into a protocol::PlanJob (the checks, the table, the Target's motion,
+//   the key); the planning and the reply read that job.
+// - Clients of plan protocol version 1 (proto/plan_v1.idl) are answered in their own types with a
+//   bad-request naming both versions, and never planned.
 // - Deadlines: each request's budget is min(time_budget_s, deadline - now - margin); the planner's
 //   Ipopt max_cpu_time comes from what is left. A request whose deadline passed while it was queued,
 //   or whose budget ran out, gets a deadline reply.

@@ -26,7 +26,8 @@ int Run(int argc, char** argv) {
       "solve warm-started from the entry's p1 (Ipopt, online accuracy, max_cpu_time from the request's\n"
       "budget), the dense validator; success only for a validated plan. One plan at a time; requests from\n"
       "any number of clients are queued; a repeated (client_id, request_id) is planned once and its cached\n"
-      "reply re-sent. Replies go out once the client's reply reader (USER_DATA = client id) is matched.\n"
+      "reply re-sent. Each client's replies go out in its own reply partition once its reader is matched\n"
+      "there (docs/client-protocol.md); clients of plan protocol 1 get a bad-request naming both versions.\n"
       "Stops cleanly on SIGINT/SIGTERM. Log lines go to stderr.\n" +
       std::string(spingrasp::dds::kConfigurationHelp)};
   DaemonOptions o;

@@ -177,6 +177,7 @@ Owned<spingrasp_msg_PlanRequest> MakePlanRequest(uint64_t seed) {
   Owned<spingrasp_msg_PlanRequest> m;
   SetString(m->client_id, v.NextId("client"), "client_id");
   SetString(m->request_id, v.NextId("request"), "request_id");
+  m->protocol_version = spingrasp_msg_PLAN_PROTOCOL_VERSION;
   SetString(m->table_name, v.NextId("table"), "table_name");
   m->kind = spingrasp_msg_TARGET_QUATERNION;
   // A unit quaternion with exactly representable components.
@@ -202,8 +203,13 @@ Owned<spingrasp_msg_PlanReply> MakePlanReply(uint64_t seed, uint32_t n_samples, 
   Owned<spingrasp_msg_PlanReply> m;
   SetString(m->client_id, v.NextId("client"), "client_id");
   SetString(m->request_id, v.NextId("request"), "request_id");
+  m->protocol_version = spingrasp_msg_PLAN_PROTOCOL_VERSION;
   m->status = spingrasp_msg_PLAN_SUCCESS;
   SetString(m->message, "validated", "message");
+  m->epoch_unix_s = 1.7e9 + v.Next();
+  m->request_key_known = true;
+  for (double& k : m->request_key) k = v.Next();
+  m->request_key_time_s = v.Next();
   m->grasp_time_s = v.Next();
   m->mating_point_x = v.Next();
   m->mating_point_z = -v.Next();
@@ -215,6 +221,13 @@ Owned<spingrasp_msg_PlanReply> MakePlanReply(uint64_t seed, uint32_t n_samples, 
     for (double& x : samples[i].theta_rad) x = v.Next() * 1e-3;
     for (double& x : samples[i].theta_dot_rad_s) x = -v.Next() * 1e-4;
   }
+  // One span over every sample (a success carries its phases).
+  spingrasp_msg_PhaseSpan* span = ResizeSequence(m->phases, 1, "phases");
+  span->phase = spingrasp_msg_PHASE_APPROACH;
+  span->first_sample = 0;
+  span->sample_count = static_cast<int32_t>(n_samples);
+  span->start_s = 0.0;
+  span->end_s = 0.01 * n_samples;
   m->gamma_energy = v.Next();
   m->gamma_margin = v.Next();
   m->min_signed_distance = v.Next() * 1e-2;
@@ -345,6 +358,7 @@ void ExpectEqual(const spingrasp_msg_PlanRequest& a, const spingrasp_msg_PlanReq
   EXPECT_STRING(client_id);
   EXPECT_STRING(request_id);
   EXPECT_STRING(table_name);
+  EXPECT_FIELD(protocol_version);
   EXPECT_FIELD(kind);
   EXPECT_ARRAY(orientation_wxyz);
   EXPECT_ARRAY(angular_velocity_rad_s);
@@ -362,8 +376,13 @@ void ExpectEqual(const spingrasp_msg_PlanRequest& a, const spingrasp_msg_PlanReq
 void ExpectEqual(const spingrasp_msg_PlanReply& a, const spingrasp_msg_PlanReply& b) {
   EXPECT_STRING(client_id);
   EXPECT_STRING(request_id);
+  EXPECT_FIELD(protocol_version);
   EXPECT_FIELD(status);
   EXPECT_STRING(message);
+  EXPECT_FIELD(epoch_unix_s);
+  EXPECT_FIELD(request_key_known);
+  EXPECT_ARRAY(request_key);
+  EXPECT_FIELD(request_key_time_s);
   EXPECT_FIELD(grasp_time_s);
   EXPECT_FIELD(mating_point_x);
   EXPECT_FIELD(mating_point_z);

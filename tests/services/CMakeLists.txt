@@ -86,3 +86,20 @@ spingrasp_test(services_c_client_test
   TIMEOUT 600 PROCESSORS 2 LABELS integration dds)
 target_include_directories(services_c_client_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_c_client_test spingrasp-daemon spingrasp-table spingrasp-c-client)
+# The client protocol against the real daemon on the shipped entries (spingrasp-table import): the
+# key kind against the epoch state of one Target, the epoch and key echoed by every reply, the phase
+# spans and spingrasp-plan --reply-csv, two clients at once each receiving only its own replies.
+spingrasp_test(services_client_protocol_test
+  SOURCES client_protocol_test.cc test_support.cc
+  DEPS spingrasp::plan_service spingrasp::search
+  TIMEOUT 600 PROCESSORS 2 LABELS integration dds)
+target_include_directories(services_client_protocol_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(services_client_protocol_test spingrasp-daemon spingrasp-table spingrasp-plan)
+# Plan protocol versions 1 and 2 refusing each other by name: spingrasp-plan and spingrasp-c-client
+# facing a version-1 request reader, a version-1 client facing the real daemon (DDS loopback).
+spingrasp_test(services_protocol_version_test
+  SOURCES protocol_version_test.cc test_support.cc
+  DEPS spingrasp::plan_service spingrasp::search
+  TIMEOUT 600 LABELS integration dds)
+target_include_directories(services_protocol_version_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(services_protocol_version_test spingrasp-daemon spingrasp-table spingrasp-plan spingrasp-c-client)

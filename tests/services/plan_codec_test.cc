@@ -23,6 +23,16 @@ const Scenario& Reference() {
   return s;
 }
 
+// A request decoded for the reference scenario's table "t" with `entries`.
+PlanJob JobFor(const spingrasp_msg_PlanRequest& r, std::vector<TableEntry> entries = {}) {
+  const PlanTable table{"t", std::make_shared<const Scenario>(Reference()),
+                        std::make_shared<const std::vector<TableEntry>>(std::move(entries))};
+  PlanJob job;
+  const std::string error = DecodePlanRequest(r, &table, RequestLimits(), &job);
+  EXPECT_EQ(error, "");
+  return job;
+}
+
 dds::Owned<spingrasp_msg_PlanRequest> CardanRequest() {
   dds::Owned<spingrasp_msg_PlanRequest> r;
   InitPlanRequest(&r.get(), "c", "r", "t", spingrasp_msg_MODE_PAPER, 100.0, 5.0, 10.0);
@@ -240,7 +250,7 @@ TEST(FillPlanReply, ReplyTrajectoryAndClientRecheckAgreeAtAShiftedGraspTime) {
 
   auto request = CardanRequest();
   dds::Owned<spingrasp_msg_PlanReply> reply;
-  FillPlanReply(request.get(), result, {entry}, 5, &reply.get());
+  FillPlanReply(JobFor(request.get(), {entry}), result, 5, &reply.get());
   EXPECT_EQ(ValidatePlanReplyWithoutStabilisation(reply.get()), "");
   EXPECT_NE(dds::ValidatePlanReply(reply.get()), "");  // proto wants p3 in a success; none is planned
   EXPECT_EQ(reply->entry_task_id, 9);
@@ -293,7 +303,7 @@ TEST(FillPlanReply, ReplyCarriesThePlansMatingPointAndTheRecheckStartsThere) {
   entry.mating_point = result.mating_point;
 
   dds::Owned<spingrasp_msg_PlanReply> reply;
-  FillPlanReply(CardanRequest().get(), result, {entry}, 5, &reply.get());
+  FillPlanReply(JobFor(CardanRequest().get(), {entry}), result, 5, &reply.get());
   EXPECT_EQ(reply->mating_point_x, result.mating_point(0));
   EXPECT_EQ(reply->mating_point_z, result.mating_point(1));
   EXPECT_EQ(ValidatePlanReplyWithoutStabilisation(reply.get()), "");
@@ -314,7 +324,7 @@ TEST(FillPlanReply, FailureCarriesTheMessageAndNoPlan) {
   result.status = OnlineStatus::kNoEntry;
   result.message = "the table has no feasible entries";
   dds::Owned<spingrasp_msg_PlanReply> reply;
-  FillPlanReply(CardanRequest().get(), result, {}, 1, &reply.get());
+  FillPlanReply(JobFor(CardanRequest().get()), result, 1, &reply.get());
   EXPECT_EQ(reply->status, spingrasp_msg_PLAN_NO_ENTRY);
   EXPECT_EQ(std::string(dds::GetString(reply->message)), result.message);
   EXPECT_EQ(reply->trajectory._length, 0u);
@@ -361,9 +371,166 @@ TEST(FillPlanReply, NoEntryCarriesTheDistanceToTheNearestEntry) {
   result.key_distance = 12.5;
   std::vector<TableEntry> entries(1);
   dds::Owned<spingrasp_msg_PlanReply> reply;
-  FillPlanReply(CardanRequest().get(), result, entries, 1, &reply.get());
+  FillPlanReply(JobFor(CardanRequest().get(), entries), result, 1, &reply.get());
   EXPECT_EQ(reply->entry_distance, 12.5);
   EXPECT_EQ(reply->entry_key[0], 0.0) << "no entry was used";
+}
+
+}  // namespace
+}  // namespace spingrasp::services::testing
+
+namespace spingrasp::services::testing {
+namespace {
+
+// A zeroed PlanReply (what an unregistered instance's invalid sample holds, its keys aside) must not
+// read as a plan: status 0 is PLAN_STATUS_UNKNOWN and protocol_version 0 is refused naming both.
+TEST(PlanProtocol, AZeroedReplyNeverReadsAsAPlan) {
+  static_assert(spingrasp_msg_PLAN_STATUS_UNKNOWN == 0 && spingrasp_msg_PLAN_SUCCESS != 0, "0 must not be success");
+  dds::Owned<spingrasp_msg_PlanReply> zeroed;
+  dds::SetString(zeroed->client_id, "c", "PlanReply.client_id");
+  dds::SetString(zeroed->request_id, "r", "PlanReply.request_id");
+  EXPECT_NE(zeroed->status, spingrasp_msg_PLAN_SUCCESS);
+  EXPECT_EQ(dds::ToString(zeroed->status), "unknown");
+  const std::string error = ValidatePlanReplyWithoutStabilisation(zeroed.get());
+  EXPECT_NE(error.find("PlanReply.protocol_version: 0"), std::string::npos) << error;
+  EXPECT_NE(error.find("plan protocol " + std::to_string(spingrasp_msg_PLAN_PROTOCOL_VERSION)), std::string::npos)
+      << error;
+  zeroed->protocol_version = spingrasp_msg_PLAN_PROTOCOL_VERSION;
+  EXPECT_NE(dds::ValidatePlanReply(zeroed.get()).find("PlanReply.status: PLAN_STATUS_UNKNOWN"), std::string::npos)
+      << dds::ValidatePlanReply(zeroed.get());
+  // A success of another (later) version is refused before anything else is read.
+  zeroed->status = spingrasp_msg_PLAN_SUCCESS;
+  zeroed->protocol_version = spingrasp_msg_PLAN_PROTOCOL_VERSION + 1;
+  const std::string later = dds::ValidatePlanReply(zeroed.get());
+  EXPECT_NE(later.find("PlanReply.protocol_version: " + std::to_string(spingrasp_msg_PLAN_PROTOCOL_VERSION + 1)),
+            std::string::npos)
+      << later;
+}
+
+TEST(PlanProtocol, ARequestOfAnotherVersionIsRefusedNamingBothVersions) {
+  for (const int version : {0, 1, spingrasp_msg_PLAN_PROTOCOL_VERSION + 1}) {
+    auto r = CardanRequest();
+    r->protocol_version = version;
+    const std::string error = CheckPlanRequest(r.get());
+    EXPECT_EQ(error.rfind("PlanRequest.protocol_version: " + std::to_string(version) + " but this build speaks plan "
+                          "protocol " + std::to_string(spingrasp_msg_PLAN_PROTOCOL_VERSION), 0),
+              0u)
+        << error;
+  }
+  EXPECT_EQ(CardanRequest()->protocol_version, spingrasp_msg_PLAN_PROTOCOL_VERSION);
+}
+
+// The key kind is the table's key itself: decoded, its key at the paper-mode grasp time is what was
+// sent, and its motion is the planner's own conversion of that key (FromKeyAtPaperGraspTime), which
+// the quaternion form of the same Target decodes to as well.
+TEST(PlanProtocol, KeyAtGraspKindDecodesToTheKeyAndTheEpochStateOfIt) {
+  const Scenario& s = Reference();
+  const LookupKey key{30, 0, 45, 4};
+  auto by_key = CardanRequest();
+  SetKeyAtGraspState(&by_key.get(), key, s.phases.GraspTime());
+  const PlanJob job = JobFor(by_key.get());
+  ASSERT_TRUE(job.key_known);
+  EXPECT_EQ(job.key_time_s, s.phases.GraspTime());
+  EXPECT_NEAR(job.key.phi1_deg, key.phi1_deg, 1e-9);
+  EXPECT_NEAR(job.key.phi2_deg, key.phi2_deg, 1e-9);
+  EXPECT_NEAR(job.key.phi3_deg, key.phi3_deg, 1e-9);
+  EXPECT_NEAR(job.key.spin_deg_s, key.spin_deg_s, 1e-12);
+  const OnlineRequest planner = OnlineRequest::FromKeyAtPaperGraspTime(s, key);
+  EXPECT_LT((job.state.R_OT_epoch - planner.R_OT_epoch).norm(), 1e-12);
+  EXPECT_NEAR(job.state.spin_rate, planner.spin_rate, 1e-15);
+  auto by_quaternion = CardanRequest();
+  SetQuaternionState(&by_quaternion.get(), s.target, planner);
+  const PlanJob from_quaternion = JobFor(by_quaternion.get());
+  EXPECT_LT((from_quaternion.state.R_OT_epoch - job.state.R_OT_epoch).norm(), 1e-9);
+  EXPECT_NEAR(from_quaternion.key.phi3_deg, key.phi3_deg, 1e-7);
+  // The key at another time: its key at the paper-mode grasp time is the spin's 20 - 12.5 s earlier
+  // orientation, as the Target's own motion model gives it.
+  auto later = CardanRequest();
+  SetKeyAtGraspState(&later.get(), key, 20.0);
+  const PlanJob shifted = JobFor(later.get());
+  const GraspTask task = GraspTask::FromDegrees(key.phi1_deg, key.phi2_deg, key.phi3_deg, key.spin_deg_s);
+  const TargetMotion motion = TargetMotion::FromCardan(s.target, task.phi, 20.0, task.spin_rate);
+  const LookupKey expected = LookupKey::FromTask(TaskAt(s.target, motion, s.phases.GraspTime()));
+  EXPECT_NEAR(shifted.key.phi3_deg, expected.phi3_deg, 1e-9);
+  EXPECT_GT(KeyDistance(shifted.key, key), 10.0) << "7.5 s of spin at 4 deg/s is 30 deg";
+  // Its time must lie inside the prediction window.
+  later->key_grasp_time_s = later->prediction_window_s + 1.0;
+  PlanJob refused;
+  const PlanTable table{"t", std::make_shared<const Scenario>(s), nullptr};
+  EXPECT_NE(DecodePlanRequest(later.get(), &table, RequestLimits(), &refused).find("PlanRequest.key_grasp_time_s"),
+            std::string::npos);
+}
+
+// Every reply echoes the epoch, and the key whenever the state can be read: a refusal for another
+// field still carries it; an unknown table (whose Target is unknown) does not.
+TEST(PlanProtocol, ErrorRepliesEchoTheEpochAndTheKeyWhenItCanBeRead) {
+  const Scenario& s = Reference();
+  const PlanTable table{"t", std::make_shared<const Scenario>(s), nullptr};
+  auto r = CardanRequest();
+  r->time_budget_s = 1e6;
+  PlanJob job;
+  const std::string error = DecodePlanRequest(r.get(), &table, RequestLimits(), &job);
+  EXPECT_NE(error.find("PlanRequest.time_budget_s"), std::string::npos) << error;
+  ASSERT_TRUE(job.key_known);
+  dds::Owned<spingrasp_msg_PlanReply> reply;
+  FillErrorReply(job, spingrasp_msg_PLAN_BAD_REQUEST, error, &reply.get());
+  EXPECT_EQ(dds::ValidatePlanReply(reply.get()), "");
+  EXPECT_EQ(reply->epoch_unix_s, r->epoch_unix_s);
+  EXPECT_TRUE(reply->request_key_known);
+  const LookupKey expected = LookupKey::FromTask(
+      TaskAt(s.target, OnlineRequest::FromCardanAtEpoch(s.target, 40, 20, 10, -3).Motion(s.target), s.phases.GraspTime()));
+  EXPECT_NEAR(reply->request_key[2], expected.phi3_deg, 1e-9);
+  EXPECT_EQ(reply->request_key_time_s, s.phases.GraspTime());
+  EXPECT_EQ(ReplyAnswersJob(reply.get(), job), "");
+  reply->request_key[1] += 1e-6;
+  EXPECT_NE(ReplyAnswersJob(reply.get(), job).find("PlanReply.request_key[1]"), std::string::npos);
+  reply->epoch_unix_s += 1.0;
+  EXPECT_NE(ReplyAnswersJob(reply.get(), job).find("PlanReply.epoch_unix_s"), std::string::npos);
+
+  PlanJob unknown;
+  EXPECT_NE(DecodePlanRequest(r.get(), nullptr, RequestLimits(), &unknown).find("PlanRequest.time_budget_s"),
+            std::string::npos);
+  EXPECT_FALSE(unknown.key_known);
+  dds::Owned<spingrasp_msg_PlanReply> no_key;
+  FillErrorReply(unknown, spingrasp_msg_PLAN_BAD_REQUEST, "x", &no_key.get());
+  EXPECT_FALSE(no_key->request_key_known);
+  EXPECT_EQ(no_key->epoch_unix_s, r->epoch_unix_s);
+}
+
+// The reply's phase spans against the scenario's phase times: every sample's phase (SamplePhases,
+// and the CSV's phase column) is the one its time falls in, a boundary instant the earlier phase's.
+TEST(PlanProtocol, PhaseSpansFollowTheScenariosPhaseTimes) {
+  const Scenario& s = Reference();
+  const OnlineRequest state = OnlineRequest::FromCardanAtEpoch(s.target, 40, 20, 10, 3.0);
+  OnlinePlanResult result;
+  result.status = OnlineStatus::kSuccess;
+  result.grasp_time_s = 20.0;
+  result.time_offset_s = result.grasp_time_s - s.phases.GraspTime();
+  result.task = TaskAt(s.target, state.Motion(s.target), result.grasp_time_s);
+  ApproachProblem problem(s, result.task);
+  result.p1 = problem.StraightLineTo(s.theta_in + Eigen::VectorXd::Constant(7, 0.2));
+  ManeuverParameters params;
+  params.task = result.task;
+  params.p1 = result.p1;
+  result.trajectory = SimulateManeuver(s, params);
+  dds::Owned<spingrasp_msg_PlanReply> reply;
+  FillPlanReply(JobFor(CardanRequest().get()), result, 7, &reply.get());
+  EXPECT_EQ(ValidatePlanReplyWithoutStabilisation(reply.get()), "");
+  ASSERT_EQ(reply->phases._length, 2u) << "approach and tracking (no stabilisation planned)";
+  const double tracking_start = s.phases.t0 + s.phases.approach + result.time_offset_s;
+  EXPECT_NEAR(reply->phases._buffer[0].start_s, s.phases.t0 + result.time_offset_s, 1e-12);
+  EXPECT_NEAR(reply->phases._buffer[0].end_s, tracking_start, 1e-12);
+  EXPECT_NEAR(reply->phases._buffer[1].end_s, result.grasp_time_s, 1e-9);
+  const std::vector<spingrasp_msg_PlanPhase> phases = SamplePhases(reply.get());
+  for (uint32_t i = 0; i < reply->trajectory._length; ++i) {
+    const double t = reply->trajectory._buffer[i].t_s;
+    EXPECT_EQ(phases[i], t <= tracking_start + 1e-9 ? spingrasp_msg_PHASE_APPROACH : spingrasp_msg_PHASE_TRACKING)
+        << "sample " << i << " at " << t;
+  }
+  const std::string csv = JointTrajectoryCsv(reply.get());
+  EXPECT_NE(csv.find("\nt_s,phase,theta_1"), std::string::npos);
+  EXPECT_EQ(CountOccurrences(csv, ",tracking,"), static_cast<int>(reply->phases._buffer[1].sample_count));
+  EXPECT_EQ(CountOccurrences(csv, "# phase: "), 2);
 }
 
 }  // namespace
