@@ -22,6 +22,7 @@ inline constexpr const char kResultAckTopic[] = "spingrasp_ResultAck";
 inline constexpr const char kCoordinatorStatusTopic[] = "spingrasp_CoordinatorStatus";
 inline constexpr const char kPlanRequestTopic[] = "spingrasp_PlanRequest";
 inline constexpr const char kPlanReplyTopic[] = "spingrasp_PlanReply";
+inline constexpr const char kPlanDaemonStatusTopic[] = "spingrasp_PlanDaemonStatus";
 
 // State topics (ScenarioAnnouncement, CoordinatorStatus) are transient-local so late joiners get the
 // latest sample per key; all others are reliable, volatile, KEEP_LAST 1 per instance: every key
@@ -49,6 +50,7 @@ SPINGRASP_MESSAGE_TRAITS(ResultAck, kResultAckTopic, ReliableQos(1))
 SPINGRASP_MESSAGE_TRAITS(CoordinatorStatus, kCoordinatorStatusTopic, TransientLocalQos(1))
 SPINGRASP_MESSAGE_TRAITS(PlanRequest, kPlanRequestTopic, ReliableQos(1))
 SPINGRASP_MESSAGE_TRAITS(PlanReply, kPlanReplyTopic, ReliableQos(1))
+SPINGRASP_MESSAGE_TRAITS(PlanDaemonStatus, kPlanDaemonStatusTopic, TransientLocalQos(1))
 // Version 1 of the client protocol on the same topics (DDS matches them only with version-1 peers).
 SPINGRASP_MESSAGE_TRAITS(v1_PlanRequest, kPlanRequestTopic, ReliableQos(1))
 SPINGRASP_MESSAGE_TRAITS(v1_PlanReply, kPlanReplyTopic, ReliableQos(1))

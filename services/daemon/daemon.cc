@@ -10,6 +10,7 @@
 #include <deque>
 #include <list>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -17,6 +18,7 @@
 #include <unordered_set>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "protocol/result_codec.h"
 #include "runtime/clock.h"
@@ -49,6 +51,7 @@ using LegacyReply = spingrasp_msg_v1_PlanReply;
 constexpr dds_attach_t kRequestTag = 1;
 constexpr dds_attach_t kGuardTag = 2;
 constexpr dds_attach_t kLegacyRequestTag = 3;
+constexpr dds_attach_t kGroupTag = 4;
 // Replies go through one writer per client (in its reply partition); at most this many are kept,
 // the least recently used without a reply still to write deleted first.
 constexpr size_t kMaxClientWriters = 64;
@@ -134,6 +137,16 @@ struct LegacyPending {
   Clock::time_point give_up;
 };
 
+// 64-bit FNV-1a: the same ranks in every daemon of a group, whatever its build or host.
+std::uint64_t Fnv1a(std::string_view text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const char ch : text) {
+    h ^= static_cast<unsigned char>(ch);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
 }  // namespace
 
 bool DaemonOptions::IsValid(std::string* why) const {
@@ -218,6 +231,12 @@ struct PlanningDaemon::Context {
   std::unique_ptr<dds::Writer<LegacyReply>> legacy_reply_writer;
   std::unique_ptr<dds::ReadCondition> legacy_request_condition;
   std::vector<LegacyPending> legacy_pending;
+  // The group (options.group): every member's announcement, and the members alive, this one too.
+  std::unique_ptr<dds::Topic<spingrasp_msg_PlanDaemonStatus>> group_topic;
+  std::unique_ptr<dds::Writer<spingrasp_msg_PlanDaemonStatus>> group_writer;
+  std::unique_ptr<dds::Reader<spingrasp_msg_PlanDaemonStatus>> group_reader;
+  std::unique_ptr<dds::ReadCondition> group_condition;
+  std::set<std::string> members;
   std::unique_ptr<dds::GuardCondition> guard;
   std::unique_ptr<dds::WaitSet> waitset;
   FairQueue<Queued> queue;
@@ -536,6 +555,40 @@ struct PlanningDaemon::Context {
     return nullptr;
   }
 
+  // The group's members alive, from their announcements; logged when they change.
+  void UpdateMembers() {
+    if (!group_reader) return;
+    bool changed = false;
+    for (const dds::Received<spingrasp_msg_PlanDaemonStatus>& s : group_reader->TakeWithInfo()) {
+      const std::string id(dds::GetString(s.sample->daemon_id));
+      if (id == options.daemon_id) continue;
+      const bool alive = s.info.instance_state == DDS_IST_ALIVE;
+      if (alive && s.info.valid_data && dds::GetString(s.sample->group) != options.group) continue;
+      changed = alive ? members.insert(id).second || changed : members.erase(id) > 0 || changed;
+    }
+    if (changed) {
+      std::string list;
+      for (const std::string& m : members) list += (list.empty() ? "" : ", ") + m;
+      Log("group '" + options.group + "': " + std::to_string(members.size()) + " daemons alive (" + list + ")");
+    }
+  }
+
+  // The member that plans request `key`: the one that ranks it highest (rendezvous hashing, so a
+  // member's coming or going moves only its own share).
+  std::string OwnerOf(const std::string& key) const {
+    std::string best;
+    std::uint64_t best_rank = 0;
+    for (const std::string& m : members) {
+      const std::uint64_t rank = Fnv1a(m + '\0' + key);
+      if (best.empty() || rank > best_rank || (rank == best_rank && m < best)) {
+        best = m;
+        best_rank = rank;
+      }
+    }
+    return best;
+  }
+  bool Owns(const std::string& key) const { return options.group.empty() || OwnerOf(key) == options.daemon_id; }
+
   void Accept() {
     while (true) {
       std::vector<dds::Owned<Request>> samples = request_reader->Take(16);
@@ -549,6 +602,10 @@ struct PlanningDaemon::Context {
           continue;
         }
         const std::string key = KeyOf(r);
+        if (!Owns(key)) {
+          ++counters.others;
+          continue;
+        }
         if (const CachedReply* cached = cache.Find(key)) {
           if (!DifferingField(cached->request, r).empty()) {
             RefuseReusedId(r, cached->request);
@@ -609,6 +666,11 @@ struct PlanningDaemon::Context {
   void Compute(Queued& q) {
     const PlanJob& job = q.job;
     const std::string name = job.Name();
+    if (!Owns(KeyOf(q.request))) {
+      // A member joined while it waited and ranks it higher: that one plans it from the re-sends.
+      Log("request " + name + ": left to daemon '" + OwnerOf(KeyOf(q.request)) + "' of group '" + options.group + "'");
+      return;
+    }
     auto reply = std::make_shared<dds::Owned<Reply>>();
     bool cacheable = true;
     const double now = UnixNow();
@@ -718,7 +780,8 @@ struct PlanningDaemon::Context {
            ", repeated " + std::to_string(counters.repeated) + ", bad " + std::to_string(counters.bad_requests) +
            ", over the client cap " + std::to_string(counters.over_cap) +
            ", replies written " + std::to_string(counters.replies_written) + ", dropped " +
-           std::to_string(counters.replies_dropped);
+           std::to_string(counters.replies_dropped) +
+           (options.group.empty() ? "" : ", left to the group's others " + std::to_string(counters.others));
   }
 };
 
@@ -727,6 +790,11 @@ PlanningDaemon::PlanningDaemon(const DaemonOptions& options) : context_(std::mak
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("daemon options: " + why);
   c.options = options;
+  if (c.options.daemon_id.empty()) {
+    char host[256] = {};
+    gethostname(host, sizeof host - 1);
+    c.options.daemon_id = std::string(host) + ":" + std::to_string(getpid());
+  }
   c.cache = ReplyCache(options.cache_size);
   c.queue = FairQueue<Queued>(options.max_queued_per_client);
   if (const char* hold = std::getenv("SPINGRASP_TEST_HOLD_DIR"); hold != nullptr && *hold != '\0') {
@@ -768,6 +836,20 @@ PlanningDaemon::PlanningDaemon(const DaemonOptions& options) : context_(std::mak
   c.waitset->Attach(*c.request_condition, kRequestTag);
   c.waitset->Attach(*c.guard, kGuardTag);
   c.waitset->Attach(*c.legacy_request_condition, kLegacyRequestTag);
+  if (!c.options.group.empty()) {
+    c.members.insert(c.options.daemon_id);
+    c.group_topic = std::make_unique<dds::Topic<spingrasp_msg_PlanDaemonStatus>>(*c.participant);
+    c.group_reader = std::make_unique<dds::Reader<spingrasp_msg_PlanDaemonStatus>>(*c.participant, *c.group_topic);
+    c.group_writer = std::make_unique<dds::Writer<spingrasp_msg_PlanDaemonStatus>>(*c.participant, *c.group_topic);
+    c.group_condition = std::make_unique<dds::ReadCondition>(*c.group_reader);
+    c.waitset->Attach(*c.group_condition, kGroupTag);
+    dds::Owned<spingrasp_msg_PlanDaemonStatus> status;
+    dds::SetString(status->daemon_id, c.options.daemon_id, "PlanDaemonStatus.daemon_id");
+    dds::SetString(status->group, c.options.group, "PlanDaemonStatus.group");
+    status->protocol_version = spingrasp_msg_PLAN_PROTOCOL_VERSION;
+    status->timestamp_unix_s = UnixNow();
+    c.group_writer->Write(status.get());
+  }
 }
 
 PlanningDaemon::~PlanningDaemon() = default;
@@ -780,7 +862,11 @@ int PlanningDaemon::Run() {
   Log("serving tables " + c.ServedTables() + " from " + c.options.db_path + " (read-only) on DDS domain " +
       std::to_string(c.options.domain) + "; entries: " + std::string(ToString(c.options.rule)) + ", refresh every " +
       Fixed(c.options.refresh_s, 1) + " s; ready");
+  if (!c.options.group.empty()) {
+    Log("daemon '" + c.options.daemon_id + "' of group '" + c.options.group + "': plans the requests it ranks highest");
+  }
   while (!c.guard->Triggered()) {
+    c.UpdateMembers();
     c.Accept();
     c.AcceptLegacy();
     c.Flush();

@@ -18,6 +18,10 @@
 //   and waits for it up to reply_wait_s, without blocking the loop.
 // - Requests are decoded once into a protocol::PlanJob (the checks, the table, the Target's motion,
 //   the key); the planning and the reply read that job.
+// - Group (DaemonOptions::group): the daemons of one group split the requests by rendezvous hashing
+//   of (client_id, request_id) over the members alive, so each request is planned by one of them; a
+//   member that dies (its lease expires) leaves its share, queued requests included, to the others,
+//   which plan them from the clients' re-sends.
 // - Clients of plan protocol version 1 (proto/plan_v1.idl) are answered in their own types with a
 //   bad-request naming both versions, and never planned.
 // - Deadlines: each request's budget is min(time_budget_s, deadline - now - margin); the planner's
@@ -73,6 +77,11 @@ struct DaemonOptions {
   double reply_rate_hz = 100.0;         // joint samples per second in a reply (<= the 100 Hz check)
   double deadline_margin_s = 0.2;       // planning stops this long before a request's deadline
   double validation_reserve_s = 0.5;    // see OnlineOptions
+  // Daemons with the same non-empty group on a domain split the requests between the ones alive
+  // (PlanDaemonStatus; each request planned by the one that ranks it highest); empty: plan every
+  // request. daemon_id names this one in the group (default <host>:<pid>).
+  std::string group;
+  std::string daemon_id;
   bool IsValid(std::string* why) const;
 };
 
@@ -85,6 +94,7 @@ struct DaemonCounters {
   std::int64_t over_cap = 0;    // refused: the client had max_queued_per_client queued
   std::int64_t replies_written = 0;
   std::int64_t replies_dropped = 0;  // the client's reader never matched within reply_wait_s
+  std::int64_t others = 0;      // requests left to another daemon of the group
 };
 
 class PlanningDaemon {

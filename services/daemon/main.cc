@@ -35,6 +35,11 @@ int Run(int argc, char** argv) {
   int domain = 0;
   app.add_option("--db", o.db_path, "table database (SQLite, written by spingrasp-coordinator); opened read-only")
       ->required();
+  app.add_option("--group", o.group,
+                 "serve together with the other daemons of this group on the domain: each request is planned by one "
+                 "of the group's daemons alive (docs/client-protocol.md, \"Several daemons\"); default: plan every request")
+      ->check(PlainText());
+  app.add_option("--daemon-id", o.daemon_id, "this daemon's name in its group; default <host>:<pid>")->check(PlainText());
   app.add_option("--table", o.tables,
                  "table name(s) to serve (repeatable); default: every table in the database, new ones picked up "
                  "at the next refresh")

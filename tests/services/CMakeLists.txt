@@ -103,3 +103,11 @@ spingrasp_test(services_protocol_version_test
   TIMEOUT 600 LABELS integration dds)
 target_include_directories(services_protocol_version_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(services_protocol_version_test spingrasp-daemon spingrasp-table spingrasp-plan spingrasp-c-client)
+# Two daemons of one --group on the shipped entries: each request planned by one of them, a killed
+# one's queued requests planned by the other from the clients' re-sends (DDS loopback, real SQLite).
+spingrasp_test(services_daemon_group_test
+  SOURCES daemon_group_test.cc test_support.cc
+  DEPS spingrasp::plan_service spingrasp::search
+  TIMEOUT 900 PROCESSORS 2 LABELS integration dds)
+target_include_directories(services_daemon_group_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(services_daemon_group_test spingrasp-daemon spingrasp-table spingrasp-plan)
