@@ -55,7 +55,7 @@ trap 'cleanup; [[ -n "$keep" ]] || rm -rf "$work"' EXIT
 
 keys=("0 0 0" "0 0 2" "0 0 4" "0 15 0" "0 15 2" "0 15 4" "0 30 2" "0 30 4" "0 45 2" "0 45 4" "15 0 0" "15 0 2"
       "15 0 4" "15 15 0" "15 15 2" "15 15 4")
-echo "daemon_group_throughput: $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+echo "daemon_group_throughput: $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, $(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2 | xargs), load average $(cut -d" " -f1-3 /proc/loadavg)"
 echo "settings: $requests requests at once (entries' keys, paper mode), daemons --candidate-threads 1, DDS loopback"
 declare -A per_minute
 for n in $daemon_counts; do
@@ -81,7 +81,7 @@ for n in $daemon_counts; do
   for ((i = 0; i < requests; i++)); do
     read -r phi2 phi3 spin <<<"${keys[i % ${#keys[@]}]}"
     "$bin_dir/spingrasp-plan" --domain "$domain" --table shipped --client-id "c$i" --phi 30 "$phi2" "$phi3" \
-      --spin "$spin" --key-at-grasp --send-key --scenario "$scenario" --budget 60 --timeout 900 \
+      --spin "$spin" --key-at-grasp --send-key --scenario "$scenario" --budget 60 --deadline 900 --timeout 960 \
       >"$run/client-$i.out" 2>"$run/client-$i.err" &
     clients+=($!)
   done

@@ -66,7 +66,7 @@ for ((i = 0; i < clients; i++)); do
 done
 for pid in "${pids[@]}"; do wait "$pid" || true; done
 
-echo "reply_isolation: $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+echo "reply_isolation: $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, $(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2 | xargs), load average $(cut -d" " -f1-3 /proc/loadavg)"
 echo "settings: $clients clients at once, one request each, budget $budget s, daemon defaults (--reply-rate 100), DDS loopback"
 printf '%-10s %-14s %-8s %-8s %-12s %s\n' client status replies foreign bytes "reply size"
 total=0
