@@ -36,8 +36,8 @@ IDENTITY: [A-Za-z0-9._-]+ starting with its role:
                 subscribes WorkerStatus, WorkRequest, TaskResult
   worker*       publishes WorkerStatus, WorkRequest, TaskResult;
                 subscribes ScenarioAnnouncement, TaskAssignment, ResultAck
-  daemon*       subscribes PlanRequest; publishes PlanReply
-  client*       publishes PlanRequest; subscribes PlanReply
+  daemon*       subscribes PlanRequest; publishes PlanReply (in every partition); PlanDaemonStatus both
+  client*       publishes PlanRequest; subscribes PlanReply (in every partition)
   operator*     subscribes CoordinatorStatus, WorkerStatus (spingrasp-status --live-s)
 Default identities: coordinator worker daemon client operator.
 
@@ -146,7 +146,13 @@ topics_xml() {  # publish|subscribe topic...
   local kind="$1"; shift
   echo "        <$kind><topics>"
   for t in "$@"; do echo "          <topic>spingrasp_$t</topic>"; done
-  echo "        </topics></$kind>"
+  # The planning daemon's replies go to a partition per client (docs/client-protocol.md): its and
+  # the clients' rules cover every partition; a rule without <partitions> covers the default one only.
+  if [[ "$plan_partitions" -eq 1 ]]; then
+    echo "        </topics><partitions><partition>*</partition></partitions></$kind>"
+  else
+    echo "        </topics></$kind>"
+  fi
 }
 
 not_before="$(date -u +%Y-%m-%dT%H:%M:%S -d '-1 day')"
@@ -173,10 +179,12 @@ for name in "${identities[@]}"; do
                   sub=(WorkerStatus WorkRequest TaskResult) ;;
     worker*)      pub=(WorkerStatus WorkRequest TaskResult)
                   sub=(ScenarioAnnouncement TaskAssignment ResultAck) ;;
-    daemon*)      pub=(PlanReply); sub=(PlanRequest) ;;
+    daemon*)      pub=(PlanReply PlanDaemonStatus); sub=(PlanRequest PlanDaemonStatus) ;;
     client*)      pub=(PlanRequest); sub=(PlanReply) ;;
     operator*)    pub=(); sub=(CoordinatorStatus WorkerStatus) ;;
   esac
+  plan_partitions=0
+  case "$name" in daemon*|client*) plan_partitions=1 ;; esac
   {
     cat <<EOF
 <?xml version="1.0" encoding="UTF-8"?>

@@ -192,14 +192,17 @@ inline void Fill(MessageBuilder& b, spingrasp_msg_TaskResult& m) {
 inline void Fill(MessageBuilder& b, spingrasp_msg_PlanRequest& m) {
   b.Bounded(m.client_id);
   b.Bounded(m.request_id);
+  // Mostly this build's version, so that the checks after it are reached; sometimes any value.
+  m.protocol_version = b.in().ConsumeIntegralInRange<int>(0, 7) == 0 ? b.Integer<int32_t>() : spingrasp_msg_PLAN_PROTOCOL_VERSION;
   b.Bounded(m.table_name);
-  m.kind = b.EnumValue<spingrasp_msg_TargetStateKind, spingrasp_msg_TARGET_CARDAN>();
+  m.kind = b.EnumValue<spingrasp_msg_TargetStateKind, spingrasp_msg_TARGET_KEY_AT_GRASP>();
   b.Doubles(m.orientation_wxyz);
   b.Doubles(m.angular_velocity_rad_s);
   m.phi1_deg = b.Double();
   m.phi2_deg = b.Double();
   m.phi3_deg = b.Double();
   m.spin_deg_s = b.Double();
+  m.key_grasp_time_s = b.Double();
   m.epoch_unix_s = b.Double();
   m.prediction_window_s = b.Double();
   m.mode = b.EnumValue<spingrasp_msg_PlanMode, spingrasp_msg_MODE_EXTENDED>();
@@ -210,8 +213,13 @@ inline void Fill(MessageBuilder& b, spingrasp_msg_PlanRequest& m) {
 inline void Fill(MessageBuilder& b, spingrasp_msg_PlanReply& m) {
   b.Bounded(m.client_id);
   b.Bounded(m.request_id);
+  m.protocol_version = b.in().ConsumeIntegralInRange<int>(0, 7) == 0 ? b.Integer<int32_t>() : spingrasp_msg_PLAN_PROTOCOL_VERSION;
   m.status = b.EnumValue<spingrasp_msg_PlanStatus, spingrasp_msg_PLAN_INTERNAL_ERROR>();
   m.message = b.Unbounded();
+  m.epoch_unix_s = b.Double();
+  m.request_key_known = b.in().ConsumeBool();
+  b.Doubles(m.request_key);
+  m.request_key_time_s = b.Double();
   m.grasp_time_s = b.Double();
   m.mating_point_x = b.Double();
   m.mating_point_z = b.Double();
@@ -224,6 +232,17 @@ inline void Fill(MessageBuilder& b, spingrasp_msg_PlanReply& m) {
     s.t_s = t;
     b.Doubles(s.theta_rad);
     b.Doubles(s.theta_dot_rad_s);
+  });
+  // Phase spans: mostly consecutive over the samples (so that the checks after them pass), sometimes any.
+  int64_t next = 0;
+  b.Sequence(m.phases, spingrasp_msg_MAX_PHASES, [&](spingrasp_msg_PhaseSpan& p) {
+    p.phase = b.EnumValue<spingrasp_msg_PlanPhase, spingrasp_msg_PHASE_STABILISATION>();
+    p.first_sample = b.in().ConsumeIntegralInRange<int>(0, 3) == 0 ? b.Integer<int32_t>() : static_cast<int32_t>(next);
+    p.sample_count = b.Integer<int32_t>();
+    next = std::min<int64_t>(int64_t{p.first_sample} + (p.sample_count > 0 && p.sample_count < 8192 ? p.sample_count : 0),
+                             spingrasp_msg_MAX_TRAJECTORY_SAMPLES);
+    p.start_s = b.Double();
+    p.end_s = b.Double();
   });
   m.gamma_energy = b.Double();
   m.gamma_margin = b.Double();

@@ -397,7 +397,7 @@ std::string JointTrajectoryCsv(const spingrasp_msg_PlanReply& reply) {
   for (uint32_t k = 0; k < reply.phases._length; ++k) {
     const spingrasp_msg_PhaseSpan& span = reply.phases._buffer[k];
     o << "# phase: " << dds::ToString(span.phase) << " from " << span.start_s << " to " << span.end_s << " s, samples "
-      << span.first_sample << ".." << span.first_sample + span.sample_count - 1 << "\n";
+      << span.first_sample << ".." << int64_t{span.first_sample} + span.sample_count - 1 << "\n";
   }
   o << "# time: seconds since the request's epoch; angles in rad\n";
   o << "t_s,phase";

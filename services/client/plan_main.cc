@@ -102,7 +102,7 @@ void PrintReply(const spingrasp_msg_PlanReply& r, double round_trip_s) {
     for (uint32_t i = 0; i < r.phases._length; ++i) {
       const spingrasp_msg_PhaseSpan& p = r.phases._buffer[i];
       std::cout << "phase: " << dds::ToString(p.phase) << " " << p.start_s << " to " << p.end_s << " s, samples "
-                << p.first_sample << ".." << p.first_sample + p.sample_count - 1 << "\n";
+                << p.first_sample << ".." << int64_t{p.first_sample} + p.sample_count - 1 << "\n";
     }
     std::cout << "Gamma_energy: " << r.gamma_energy << ", Gamma_margin: " << r.gamma_margin
               << ", least signed distance: " << r.min_signed_distance << " m, worst violation: " << r.worst_violation
