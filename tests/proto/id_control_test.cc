@@ -40,6 +40,7 @@ spingrasp_msg_PlanRequest PlanRequest(const std::string& client_id, const std::s
   spingrasp_msg_PlanRequest m{};
   Set(m.client_id, client_id);
   Set(m.request_id, request_id);
+  m.protocol_version = spingrasp_msg_PLAN_PROTOCOL_VERSION;
   Set(m.table_name, "t");
   m.kind = spingrasp_msg_TARGET_CARDAN;
   m.orientation_wxyz[0] = 1;
