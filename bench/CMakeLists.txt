@@ -23,3 +23,11 @@ if(TARGET spingrasp_coordinator)
   set_target_properties(table_throughput_sizes PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
 # ---- end of the table service block
+
+# plan_fingerprint: online plans of seeded trials as exact text, to diff a refactoring's before and after.
+if(TARGET spingrasp_plan_service AND TARGET spingrasp_evaluation)
+  add_executable(plan_fingerprint plan_fingerprint.cc)
+  target_link_libraries(plan_fingerprint PRIVATE spingrasp::evaluation spingrasp::plan_service)
+  target_compile_options(plan_fingerprint PRIVATE -Wall -Wextra -Wno-maybe-uninitialized)
+  set_target_properties(plan_fingerprint PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
