@@ -13,6 +13,7 @@ spingrasp_bench(region_scan region_scan.cc)
 spingrasp_bench(self_clearance self_clearance.cc)
 spingrasp_bench(warm_start_bench warm_start_bench.cc)
 spingrasp_bench(recheck_bench recheck_bench.cc)
+spingrasp_bench(nlp_fingerprint nlp_fingerprint.cc)
 
 # ---- table service (issue 4): bench/table_throughput.sh runs a coordinator and workers and calls
 # table_throughput_sizes for message sizes and the coordinator's database work per task.

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # What the planner decides, without its timings, for a refactoring's before-and-after diff: the global
 # search's JSON of fixed grid points, seeds and mating-point modes (the per-start "time_s" removed), and
-# online plans of fixed trials against the shipped reference table (bench/plan_fingerprint: exact
+# the NLPs' values and derivatives at fixed points (bench/nlp_fingerprint), and online plans of fixed trials against the shipped reference table (bench/plan_fingerprint: exact
 # doubles, attempt reports, trajectory files). Two runs on builds that must agree are compared with
 # `diff -r OUT_A OUT_B`.
 #   bench/behaviour_fingerprint.sh BUILD_DIR OUT_DIR
@@ -10,6 +10,7 @@ build=${1:?usage: behaviour_fingerprint.sh BUILD_DIR OUT_DIR}
 out=${2:?usage: behaviour_fingerprint.sh BUILD_DIR OUT_DIR}
 here=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$out/search" "$out/online"
+"$build/bin/nlp_fingerprint" "$here/scenarios/reference/scenario.yaml" > "$out/nlp.txt"
 # The search: 3 grid points x 5 starts, the Observation Point and the mating point free.
 for key in "30 0 0 4" "45 15 30 -2" "60 30 15 2"; do
   set -- $key

@@ -17,6 +17,7 @@
 #include "planner/problem/servicer_maneuver.h"
 #include "planner/search/global_search.h"
 #include "planner/target/target_orientation.h"
+#include "planner/validation/complete_maneuver.h"
 
 namespace spingrasp {
 
@@ -369,88 +370,50 @@ CandidateOutcome TryCandidate(const Scenario& scenario, const TableEntry& entry,
   ManeuverParameters& params = out.params;
   params = OnlinePlanParameters(scenario, attempt.candidate.task, x_solved.head(entry.p1.size()), attempt.mating_point,
                                 attempt.candidate.grasp_time_s, approach);
-  ManeuverTrajectory trajectory = SimulateManeuver(scenario, params, options.simulation);
-  ValidationReport report = ValidateTrajectory(scenario, trajectory, options.validation);
-  attempt.validation_s = SecondsSince(t_validate);
-  if (report.feasible && options.plan_stabilisation) {
-    // As the global search does: stabilisation only once approach and tracking passed; then the
-    // whole manoeuvre is validated.
-    // Solve time left in the budget, the validation reserve kept back.
-    const auto solve_time_left = [&] {
-      return options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s;
-    };
-    if (solve_time_left() <= 0.0) {
-      attempt.report += "; approach and tracking validated, no time left for the stabilisation";
-      out.out_of_time = true;
-      return out;
-    }
-    const StabilisationStart stabilisation_start =
-        MakeStabilisationStart(scenario, target_motion, trajectory.theta_grasp, trajectory.theta_dot_grasp,
-                               trajectory.base_grasp, trajectory.theta_2plus);
-    const ManeuverTrajectory approach_and_tracking = trajectory;
-    // The entry's p3 when it fits the layout (a table built with other options may not), else
-    // SolveStabilisation's own guess. Round 1 stops after quick_stabilisation_iterations; the
-    // validator, not optimality, decides (as in the global search), so round 2 (the solve resumed from
-    // round 1's p3 with the full limit) runs only when round 1's plan fails the dense check.
-    const bool p3_fits =
-        entry.p3.size() == JointSplineLayout::StabilisationParameterCount(scenario.robot.num_joints(),
-                                                                          options.stabilisation.interior_points);
-    Eigen::VectorXd p3_start = p3_fits ? entry.p3 : Eigen::VectorXd();
-    const int full_limit = options.stabilisation_solver.max_iterations;
-    const int quick_limit = options.quick_stabilisation_iterations;
-    const int rounds = quick_limit > 0 && quick_limit < full_limit ? 2 : 1;
-    attempt.stabilisation_ran = true;
-    bool stabilisation_validated = false;
-    for (int round = 1; round <= rounds; ++round) {
-      const double left = solve_time_left();
-      if (round > 1 && left <= 0.0) {
-        out.out_of_time = true;
-        break;
-      }
-      if (stopped()) break;
-      SolverOptions stabilisation_solver = options.stabilisation_solver;
-      stabilisation_solver.max_iterations = rounds == 2 && round == 1 ? quick_limit : full_limit;
-      stabilisation_solver.max_cpu_time_s =
-          std::max(0.05, std::min(stabilisation_solver.max_cpu_time_s, left) * cpu_scale);
-      stabilisation_solver.deadline = solve_deadline;
-      stabilisation_solver.stop = stop;
-      const auto t_stabilise = Clock::now();
-      const StabilisationSolveResult stabilisation =
-          SolveStabilisation(scenario, stabilisation_start, options.stabilisation, stabilisation_solver, p3_start);
-      attempt.solve_s += SecondsSince(t_stabilise);
-      attempt.stabilisation_status = stabilisation.solve.status;
-      attempt.stabilisation_iterations.push_back(stabilisation.solve.iterations);
-      attempt.report += (round == 1 ? "; stabilisation: " : "; stabilisation resumed: ") +
-                        TimedReport(stabilisation.solve);
-      const auto t_revalidate = Clock::now();
-      params.p3 = stabilisation.p3;
-      // The approach and tracking, validated above, are not simulated again: only the stabilisation
-      // is appended, and the whole manoeuvre validated.
-      trajectory = approach_and_tracking;
-      AppendStabilisation(scenario, params, options.simulation, &trajectory);
-      report = ValidateTrajectory(scenario, trajectory, options.validation);
-      // A validated p3 counts even if its solve was stopped (iteration limit, deadline) before it
-      // was optimal.
-      report.feasible = report.feasible && report.stabilisation_checked;
-      stabilisation_validated = true;
-      attempt.validation_s += SecondsSince(t_revalidate);
-      if (stabilisation.solve.status == SolveStatus::kTimeLimit && !stopped()) out.out_of_time = true;
-      if (report.feasible || out.out_of_time || stopped() || Converged(stabilisation.solve.status)) break;
-      p3_start = stabilisation.p3;
-    }
-    // Stopped before any stabilisation was validated: approach and tracking alone are no plan.
-    if (!stabilisation_validated) report.feasible = false;
+  // As the global search does: stabilisation only once approach and tracking passed, then the whole
+  // manoeuvre validated; the solves share the budget, the validation reserve kept back.
+  CompletionOptions completion;
+  completion.simulation = options.simulation;
+  completion.validation = options.validation;
+  completion.plan_stabilisation = options.plan_stabilisation;
+  completion.stabilisation = options.stabilisation;
+  completion.stabilisation_solver = options.stabilisation_solver;
+  completion.stabilisation_solver.deadline = solve_deadline;
+  completion.stabilisation_solver.stop = stop;
+  // The entry's p3 when it fits the layout (a table built with other options may not), else
+  // SolveStabilisation's own guess. The first round stops after quick_stabilisation_iterations; the
+  // validator, not optimality, decides, so the solve is resumed only when that round's plan fails.
+  const bool p3_fits =
+      entry.p3.size() == JointSplineLayout::StabilisationParameterCount(scenario.robot.num_joints(),
+                                                                        options.stabilisation.interior_points);
+  if (p3_fits) completion.p3_start = entry.p3;
+  completion.quick_iterations = options.quick_stabilisation_iterations;
+  completion.solve_time_left = [&] { return options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s; };
+  completion.cpu_scale = cpu_scale;
+  completion.stop = stop;
+  const double set_up_s = SecondsSince(t_validate);
+  CompletedManeuver maneuver = CompleteManeuver(scenario, problem, x_solved, target_motion, params, completion);
+  attempt.validation_s = set_up_s + maneuver.validation_s;
+  attempt.solve_s += maneuver.stabilisation_s;
+  out.out_of_time = out.out_of_time || maneuver.out_of_time;  // the approach solve may have spent the budget
+  if (!maneuver.validated) {
+    attempt.report += "; approach and tracking validated, no time left for the stabilisation";
+    return out;
+  }
+  attempt.stabilisation_ran = maneuver.stabilisation_ran;
+  for (size_t round = 0; round < maneuver.stabilisation_solves.size(); ++round) {
+    const SolveResult& stabilisation = maneuver.stabilisation_solves[round];
+    attempt.stabilisation_status = stabilisation.status;
+    attempt.stabilisation_iterations.push_back(stabilisation.iterations);
+    attempt.report += (round == 0 ? "; stabilisation: " : "; stabilisation resumed: ") + TimedReport(stabilisation);
   }
   attempt.validated = true;
-  attempt.feasible = report.feasible;
-  attempt.report += "; validation: " + report.BriefReport();
-  if (report.feasible) {
-    NlpEvaluation eval;
-    problem.Evaluate(x_solved, false, &eval);  // Gamma_energy: the spline's alone
-    out.gamma_energy = problem.last_diagnostics().gamma_energy;
-  }
-  out.trajectory = std::move(trajectory);
-  out.report = std::move(report);
+  attempt.feasible = maneuver.report.feasible;
+  attempt.report += "; validation: " + maneuver.report.BriefReport();
+  out.params = std::move(maneuver.params);
+  out.gamma_energy = maneuver.gamma_energy;
+  out.trajectory = std::move(maneuver.trajectory);
+  out.report = std::move(maneuver.report);
   return out;
 }
 
@@ -708,9 +671,8 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
       ManeuverParameters params = OnlinePlanParameters(scenario, task, w.p1, mating_point,
                                                        scenario.phases.GraspTime(), options.approach);
       params.p3 = w.p3;
-      result.trajectory = SimulateManeuver(scenario, params, options.simulation);
-      result.validation = ValidateTrajectory(scenario, result.trajectory, options.validation);
-      result.validation.feasible = result.validation.feasible && result.validation.stabilisation_checked;
+      result.validation =
+          ValidateWholeManeuver(scenario, params, options.simulation, options.validation, &result.trajectory);
       result.validation_s += SecondsSince(t_validate);
       if (result.validation.feasible) {
         result.status = OnlineStatus::kSuccess;

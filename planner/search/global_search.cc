@@ -2,6 +2,7 @@
 #include "planner/search/global_search.h"
 
 #include "planner/search/initial_guess.h"
+#include "planner/validation/complete_maneuver.h"
 #include "planner/solver/finite_difference.h"
 
 #include <algorithm>
@@ -223,40 +224,27 @@ StartOutcome RunStart(const Scenario& scenario, const GraspTask& task, int draw,
     params.mating_point = out.mating_point;
     params.interior_points = options.approach.interior_points;
     params.degree = options.approach.degree;
-    auto t_validation = Clock::now();
-    ManeuverTrajectory traj = SimulateManeuver(scenario, params, options.simulation);
-    ValidationReport report = ValidateTrajectory(scenario, traj);
-    profile->validation_s += SecondsSince(t_validation);
-    if (report.feasible) {
-      // Stabilisation only where approach and tracking passed (paper III-B); the manoeuvre is feasible
-      // only if the whole of it, stabilisation included, passes the dense validator.
-      const StabilisationStart stabilisation_start =
-          MakeStabilisationStart(scenario, problem.target_motion(), traj.theta_grasp, traj.theta_dot_grasp,
-                                 traj.base_grasp, traj.theta_2plus);
-      const StabilisationSolveResult stabilisation =
-          SolveStabilisation(scenario, stabilisation_start, options.stabilisation, options.solver);
-      Record(stabilisation.solve, &profile->stabilisation);
-      out.stabilisation_status = stabilisation.solve.status;
-      out.iterations_stabilisation = stabilisation.solve.iterations;
-      out.p3 = stabilisation.p3;
-      out.solver_report += "; stabilisation " + stabilisation.solve.BriefReport();
-      params.p3 = stabilisation.p3;
-      t_validation = Clock::now();
-      AppendStabilisation(scenario, params, options.simulation, &traj);  // approach and tracking as validated
-      report = ValidateTrajectory(scenario, traj);
-      profile->validation_s += SecondsSince(t_validation);
-      // The dense validator is the gate, not the optimizer's certificate: a stabilisation stopped at
-      // its iteration limit on a feasible but not yet optimal p3 (seen: violation 0 after 150
-      // iterations) is a feasible manoeuvre, merely not the least-energy one; its status is kept.
-      report.feasible = report.feasible && report.stabilisation_checked;
+    CompletionOptions completion;
+    completion.simulation = options.simulation;
+    completion.stabilisation = options.stabilisation;
+    completion.stabilisation_solver = options.solver;
+    completion.energy_when_infeasible = true;
+    const CompletedManeuver maneuver =
+        CompleteManeuver(scenario, problem, x_approach, problem.target_motion(), params, completion);
+    profile->validation_s += maneuver.validation_s;
+    if (!maneuver.stabilisation_solves.empty()) {
+      const SolveResult& stabilisation = maneuver.stabilisation_solves.back();
+      Record(stabilisation, &profile->stabilisation);
+      out.stabilisation_status = stabilisation.status;
+      out.iterations_stabilisation = stabilisation.iterations;
+      out.p3 = maneuver.params.p3;
+      out.solver_report += "; stabilisation " + stabilisation.BriefReport();
     }
-    out.feasible = report.feasible;
-    out.gamma_margin = report.gamma_margin;
-    out.worst_violation = report.worst_violation;
-    out.validation = report.BriefReport();
-    NlpEvaluation eval;
-    problem.Evaluate(x_approach, false, &eval);
-    out.gamma_energy = problem.last_diagnostics().gamma_energy;
+    out.feasible = maneuver.report.feasible;
+    out.gamma_margin = maneuver.gamma_margin;
+    out.worst_violation = maneuver.report.worst_violation;
+    out.validation = maneuver.report.BriefReport();
+    out.gamma_energy = maneuver.gamma_energy;
   } else {
     out.worst_violation = solve.max_violation;
   }

@@ -4,3 +4,4 @@ spingrasp_test(fixed_base_test SOURCES fixed_base_test.cc DEPS spingrasp::valida
 spingrasp_test(validator_test SOURCES validator_test.cc DEPS spingrasp::validation spingrasp::search spingrasp::model TIMEOUT 600)
 spingrasp_test(independent_check_test SOURCES independent_check_test.cc DEPS spingrasp::validation spingrasp::search spingrasp::model TIMEOUT 600)
 spingrasp_test(independent_geometry_test SOURCES independent_geometry_test.cc DEPS spingrasp::validation spingrasp::collision spingrasp::spline)
+spingrasp_test(complete_maneuver_test SOURCES complete_maneuver_test.cc DEPS spingrasp::validation spingrasp::search spingrasp::model TIMEOUT 600)
