@@ -1,6 +1,8 @@
 // The 4-D look-up key, its metric and nearest-entry search (see lookup_key.h for the metric's weights).
 #include "planner/lookup/lookup_key.h"
 
+#include "planner/dynamics/angles.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -9,7 +11,6 @@
 namespace spingrasp {
 
 namespace {
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 bool Finite(const LookupKey& k) {
   return std::isfinite(k.phi1_deg) && std::isfinite(k.phi2_deg) && std::isfinite(k.phi3_deg) &&

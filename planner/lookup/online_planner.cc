@@ -495,53 +495,33 @@ ColdStartOutcome RunColdStarts(const Scenario& scenario, const GraspTask& task, 
   return out;
 }
 
-}  // namespace
+// What the table candidates gave: each one's outcome (unset: not tried), the winner (-1: none).
+struct CandidateRun {
+  std::vector<std::optional<CandidateOutcome>> outcomes;
+  int winner = -1, threads = 1;
+  bool out_of_time = false, cancelled = false;
+};
 
-OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEntry>& entries,
-                            const OnlineRequest& request, const OnlineOptions& options,
-                            const std::function<bool()>& cancel) {
-  const auto t_begin = Clock::now();
-  OnlinePlanResult result;
-  const TargetMotion motion = request.Motion(scenario.target);
-  result.query_key = LookupKey::FromTask(TaskAt(scenario.target, motion, scenario.phases.GraspTime()));
-  const std::vector<GraspCandidate> candidates = ChooseCandidates(scenario, entries, request, options);
-  result.lookup_s = SecondsSince(t_begin);
-  if (candidates.empty()) {
-    result.status = OnlineStatus::kNoEntry;
-    std::ostringstream m;
-    if (entries.empty()) {
-      m << "the table has no feasible entries";
-    } else {
-      const Neighbour n = NearestEntry(entries, result.query_key, options.metric);
-      result.key_distance = n.distance;
-      m << "no entry within " << options.max_key_distance << " of the key (nearest in paper mode: "
-        << entries[n.index].key.ToString() << " at " << n.distance << ")";
-    }
-    result.message = m.str();
-    result.total_s = SecondsSince(t_begin);
-    return result;
-  }
-
-  ApproachOptions approach = options.approach;
-  approach.constrain_tracking = true;
-  // Every solve of the request stops here (SolverOptions::deadline), keeping validation_reserve_s of
-  // the budget for the re-simulation and validation after it.
-  const Clock::time_point solve_deadline =
-      t_begin + std::chrono::duration_cast<Clock::duration>(
-                    std::chrono::duration<double>(options.time_budget_s - options.validation_reserve_s));
-
+CandidateRun RunCandidates(const Scenario& scenario, const std::vector<TableEntry>& entries,
+                           const std::vector<GraspCandidate>& candidates, const OnlineRequest& request,
+                           const OnlineOptions& options, const ApproachOptions& approach, Clock::time_point t_begin,
+                           Clock::time_point solve_deadline, const std::function<bool()>& cancel) {
   // Candidates are taken in order (nearest first) by `threads` solver threads; the first plan that
   // validates wins and the others are stopped at their next solver iteration. With one thread this
   // is the sequential loop: candidate after candidate until one validates or the budget ends.
   const int n = static_cast<int>(candidates.size());
-  const int threads = std::max(1, std::min(options.parallel_candidates, n));
-  std::vector<std::optional<CandidateOutcome>> outcomes(n);
+  CandidateRun run;
+  const int threads = run.threads = std::max(1, std::min(options.parallel_candidates, n));
+  std::vector<std::optional<CandidateOutcome>>& outcomes = run.outcomes;
+  outcomes.resize(n);
   std::atomic<bool> stop{false};
   std::atomic<int> next{0};
   std::mutex mutex;
   std::condition_variable finished;
-  int winner = -1, running = threads;
-  bool out_of_time = false, cancelled = false;
+  int& winner = run.winner;
+  int running = threads;
+  bool& out_of_time = run.out_of_time;
+  bool& cancelled = run.cancelled;
   std::exception_ptr failure;
   const auto work = [&] {
     for (;;) {
@@ -615,6 +595,50 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     for (std::thread& t : pool) t.join();
   }
   if (failure) std::rethrow_exception(failure);
+  return run;
+}
+
+}  // namespace
+
+OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEntry>& entries,
+                            const OnlineRequest& request, const OnlineOptions& options,
+                            const std::function<bool()>& cancel) {
+  const auto t_begin = Clock::now();
+  OnlinePlanResult result;
+  const TargetMotion motion = request.Motion(scenario.target);
+  result.query_key = LookupKey::FromTask(TaskAt(scenario.target, motion, scenario.phases.GraspTime()));
+  const std::vector<GraspCandidate> candidates = ChooseCandidates(scenario, entries, request, options);
+  result.lookup_s = SecondsSince(t_begin);
+  if (candidates.empty()) {
+    result.status = OnlineStatus::kNoEntry;
+    std::ostringstream m;
+    if (entries.empty()) {
+      m << "the table has no feasible entries";
+    } else {
+      const Neighbour n = NearestEntry(entries, result.query_key, options.metric);
+      result.key_distance = n.distance;
+      m << "no entry within " << options.max_key_distance << " of the key (nearest in paper mode: "
+        << entries[n.index].key.ToString() << " at " << n.distance << ")";
+    }
+    result.message = m.str();
+    result.total_s = SecondsSince(t_begin);
+    return result;
+  }
+
+  ApproachOptions approach = options.approach;
+  approach.constrain_tracking = true;
+  // Every solve of the request stops here (SolverOptions::deadline), keeping validation_reserve_s of
+  // the budget for the re-simulation and validation after it.
+  const Clock::time_point solve_deadline =
+      t_begin + std::chrono::duration_cast<Clock::duration>(
+                    std::chrono::duration<double>(options.time_budget_s - options.validation_reserve_s));
+
+  CandidateRun run =
+      RunCandidates(scenario, entries, candidates, request, options, approach, t_begin, solve_deadline, cancel);
+  const int n = static_cast<int>(candidates.size());
+  const int threads = run.threads, winner = run.winner;
+  std::vector<std::optional<CandidateOutcome>>& outcomes = run.outcomes;
+  bool out_of_time = run.out_of_time, cancelled = run.cancelled;
 
   // The attempts in candidate order; those stopped by the winner say so.
   for (int i = 0; i < n; ++i) {

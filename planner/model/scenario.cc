@@ -3,6 +3,8 @@
 // is documented, value by value, in scenarios/reference/README.md.
 #include "planner/model/scenario.h"
 
+#include "planner/dynamics/angles.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -23,8 +25,6 @@
 namespace spingrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
 // Slack when comparing degrees from the YAML with radians from the URDF, so that a value written exactly
 // at a limit in both files is accepted despite rounding.
 constexpr double kLimitSlack = 1e-9;

@@ -2,6 +2,8 @@
 // messages with line numbers and for the file order of the joints; see urdf_loader.h for the mapping.
 #include "planner/model/urdf_loader.h"
 
+#include "planner/dynamics/angles.h"
+
 #include <cmath>
 #include <limits>
 #include <map>
@@ -29,7 +31,7 @@ constexpr double kMaxMass = 1e5;          // [kg]
 constexpr double kMaxInertia = 1e7;       // [kg m^2] every component
 constexpr double kMaxDistance = 100.0;    // [m] every origin
 constexpr double kMaxSize = 20.0;         // [m] box sides, cylinder lengths; radii half of it
-constexpr double kMaxJointAngle = 4 * 3.14159265358979323846;  // [rad] |lower|, |upper|
+constexpr double kMaxJointAngle = 4 * kPi;  // [rad] |lower|, |upper|
 constexpr double kMaxVelocity = 100.0;    // [rad/s]
 constexpr double kMaxEffort = 1e6;        // [N m]
 constexpr int kMaxBodies = 64;            // moving bodies (revolute joints + base)

@@ -1,6 +1,9 @@
-// ApproachProblem: set-up of the via points, linear rows and quadrature; the templated nonlinear
-// evaluation that runs on double (values) and AdScalar (values and exact derivatives).
+// ApproachProblem: its options' check, the set-up of the via points, linear rows, row blocks and
+// quadrature; the templated nonlinear evaluation that runs on double (values) and AdScalar (values
+// and exact derivatives).
 #include "planner/problem/approach_problem.h"
+
+#include "planner/dynamics/angles.h"
 
 #include <algorithm>
 #include <array>
@@ -22,15 +25,37 @@ namespace spingrasp {
 
 namespace {
 
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-
 using problem_internal::AggregationTerm;
-using problem_internal::GaussLegendre;
 using problem_internal::InAggregationBuffer;
 using problem_internal::Lift;
 using problem_internal::Store;
 
 }  // namespace
+
+bool ApproachOptions::IsValid(std::string* why) const {
+  std::ostringstream e;
+  std::string sub;
+  if (quadrature_points < 1 || quadrature_points > 5) e << "quadrature_points must be 1..5, got " << quadrature_points;
+  else if (!integrator.IsValid(&sub)) e << "integrator: " << sub;
+  else if (!tracking.IsValid(&sub)) e << "tracking: " << sub;
+  else if (!(limit_aggregation >= 0.0 && limit_aggregation < 1.0))
+    e << "limit_aggregation must be in [0, 1) (a fraction of the half range), got " << limit_aggregation;
+  else if (!(distance_aggregation >= 0.0 && distance_aggregation <= 1.0))
+    e << "distance_aggregation must be in [0, 1] m, got " << distance_aggregation;
+  else if (constrain_tracking && tracking_steps < 1) e << "tracking_steps must be >= 1, got " << tracking_steps;
+  else if (!constrain_tracking && initial_tracking_rate_fraction > 1)
+    e << "initial_tracking_rate_fraction must be in (0, 1], got " << initial_tracking_rate_fraction;
+  else if (!(std::isfinite(cost_scale) && cost_scale > 0)) e << "cost_scale must be positive, got " << cost_scale;
+  else if (free_grasp_shift && free_mating_point)
+    e << "free_grasp_shift with free_mating_point is not implemented (the Servicer manoeuvre's rows read the "
+         "unshifted Target motion)";
+  else if (free_grasp_shift && !(std::isfinite(grasp_shift_lower) && std::isfinite(grasp_shift_upper) &&
+                                 grasp_shift_lower <= grasp_shift_upper))
+    e << "grasp shift bounds must be finite with lower <= upper, got [" << grasp_shift_lower << ", "
+      << grasp_shift_upper << "]";
+  if (why) *why = e.str();
+  return e.str().empty();
+}
 
 ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task, const ApproachOptions& options)
     : scenario_(scenario),
@@ -41,10 +66,11 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
                                                             scenario.robot.num_joints()})),
       target_(MakeTargetMotion(scenario, task)),
       collision_(std::make_unique<CollisionWorld>(scenario)) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw std::invalid_argument("ApproachProblem: " + why);
   if (layout_.num_params() > kMaxAdDirections)
     throw std::invalid_argument("ApproachProblem: " + std::to_string(layout_.num_params()) +
                                 " parameters exceed the AD limit of " + std::to_string(kMaxAdDirections));
-  if (options_.integrator.abs_tolerance <= 0) throw std::invalid_argument("ApproachProblem: bad integrator tolerance");
   const int K = scenario.tolerances.via_points;
   if (K < 1) throw std::invalid_argument("ApproachProblem: via_points must be >= 1");
   const double t0 = scenario.phases.t0, T1 = scenario.phases.approach;
@@ -67,35 +93,20 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
     position_offset_.segment(k * n, n) = derivs.col(0);
   }
   if (options_.speed_limits == ApproachOptions::SpeedLimits::kControlPoints) {
-    // Velocity control points d (c_{j+1} - c_j) / (knot span) bound the speed for all t (convex hull).
-    // Rows that p1 cannot change (between the repeated start points) are dropped.
-    const AffineRows rows = layout_.VelocityControlPointRows();
-    std::vector<int> keep;
-    for (int r = 0; r < rows.matrix.rows(); ++r)
-      if (rows.matrix.row(r).cwiseAbs().maxCoeff() > 0.0) keep.push_back(r);
-    speed_rows_.resize(keep.size(), np);
-    speed_offset_.resize(keep.size());
-    speed_joint_.clear();
-    for (size_t i = 0; i < keep.size(); ++i) {
-      speed_rows_.row(i) = rows.matrix.row(keep[i]);
-      speed_offset_(i) = rows.offset(keep[i]);
-      speed_joint_.push_back(rows.joint[keep[i]]);
-    }
+    // Velocity control points d (c_{j+1} - c_j) / (knot span); rows that p1 cannot change (between
+    // the repeated start points) are dropped.
+    AffineRows rows = problem_internal::MovableVelocityControlPointRows(layout_);
+    speed_rows_ = std::move(rows.matrix);
+    speed_offset_ = std::move(rows.offset);
+    speed_joint_ = std::move(rows.joint);
   } else {
     speed_joint_.clear();
     for (int k = 0; k < K; ++k)
       for (int j = 0; j < n; ++j) speed_joint_.push_back(j);
   }
-  if (!(options_.limit_aggregation >= 0.0 && options_.limit_aggregation < 1.0))
-    throw std::invalid_argument("ApproachProblem: limit_aggregation must be in [0, 1) (a fraction of the half range), got " +
-                                std::to_string(options_.limit_aggregation));
-  if (!(options_.distance_aggregation >= 0.0 && options_.distance_aggregation <= 1.0))
-    throw std::invalid_argument("ApproachProblem: distance_aggregation must be in [0, 1] m, got " +
-                                std::to_string(options_.distance_aggregation));
   for (int c = 0; c < static_cast<int>(scenario.pairs.size()); ++c)
     if (!scenario.pairs[c].is_grasp_contact && options_.check_collisions) tracking_pairs_.push_back(c);
   if (options_.constrain_tracking) {
-    if (options_.tracking_steps < 1) throw std::invalid_argument("ApproachProblem: tracking_steps must be >= 1");
     // Joint accelerations at the step ends up to the end of the blend from rest, where
     // the law's rates grow fastest: the dense validator bounds them, the speed rows alone do not.
     const double h = scenario.phases.tracking / options_.tracking_steps;
@@ -104,19 +115,6 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
       while (n_acceleration_steps_ < options_.tracking_steps &&
              n_acceleration_steps_ * h < scenario.phases.tracking_ramp - 1e-9)
         ++n_acceleration_steps_;
-  } else if (options_.initial_tracking_rate_fraction > 0) {
-    if (options_.initial_tracking_rate_fraction > 1)
-      throw std::invalid_argument("ApproachProblem: initial_tracking_rate_fraction must be in (0, 1]");
-  }
-  if (options_.free_grasp_shift) {
-    if (options_.free_mating_point)
-      throw std::invalid_argument("ApproachProblem: free_grasp_shift with free_mating_point is not implemented "
-                                  "(the Servicer manoeuvre's rows read the unshifted Target motion)");
-    if (!(std::isfinite(options_.grasp_shift_lower) && std::isfinite(options_.grasp_shift_upper) &&
-          options_.grasp_shift_lower <= options_.grasp_shift_upper))
-      throw std::invalid_argument("ApproachProblem: grasp shift bounds must be finite with lower <= upper, got [" +
-                                  std::to_string(options_.grasp_shift_lower) + ", " +
-                                  std::to_string(options_.grasp_shift_upper) + "]");
   }
   if (options_.free_mating_point) {
     servicer_distances_ = std::make_unique<ServicerManeuverDistances>(scenario, *collision_, target_,
@@ -127,17 +125,8 @@ ApproachProblem::ApproachProblem(const Scenario& scenario, const GraspTask& task
     throw std::invalid_argument("ApproachProblem: " + std::to_string(num_variables()) +
                                 " variables exceed the AD limit of " + std::to_string(kMaxAdDirections));
 
-  std::vector<double> gx, gw;
-  GaussLegendre(options_.quadrature_points, &gx, &gw);
-  const Eigen::VectorXd& knots = layout_.spline().knots();
-  for (int s = 0; s + 1 < knots.size(); ++s) {
-    const double a = knots(s), b = knots(s + 1);
-    if (b <= a) continue;
-    for (size_t i = 0; i < gx.size(); ++i) {
-      quad_times_.push_back(t0 + 0.5 * (a + b) + 0.5 * (b - a) * gx[i]);
-      quad_weights_.push_back(0.5 * (b - a) * gw[i]);
-    }
-  }
+  problem_internal::KnotSpanQuadrature(layout_.spline().knots(), options_.quadrature_points, t0, &quad_times_,
+                                       &quad_weights_);
 }
 
 ApproachProblem::~ApproachProblem() = default;
@@ -159,7 +148,7 @@ TargetMotion ApproachProblem::TargetMotionAt(const Eigen::VectorXd& x) const {
   return TargetMotion(scenario_.target, target_.Orientation(target_.t_ref() + shift), target_.t_ref(),
                       target_.spin_rate());
 }
-int ApproachProblem::num_constraints() const { return num_constraints_; }
+int ApproachProblem::num_constraints() const { return rows_.size(); }
 
 Vector2d ApproachProblem::MatingPointOf(const Eigen::VectorXd& x) const {
   if (options_.free_mating_point) {
@@ -209,56 +198,44 @@ void ApproachProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* up
   }
 }
 
-void ApproachProblem::AddBlock(RowKind kind, Eigen::VectorXd lower, Eigen::VectorXd upper,
-                              std::function<std::string(int)> name) {
-  assert(lower.size() == upper.size());
-  RowBlock block{kind, num_constraints_, static_cast<int>(lower.size()), std::move(lower), std::move(upper),
-                 std::move(name)};
-  num_constraints_ = block.end();
-  row_blocks_.push_back(std::move(block));
+namespace {
+Eigen::VectorXd Constant(int count, double value) { return Eigen::VectorXd::Constant(count, value); }
+}  // namespace
+
+std::string ApproachProblem::PairName(int c) const {
+  return "(" + scenario_.collision_bodies[scenario_.pairs[c].a].name + ", " +
+         scenario_.collision_bodies[scenario_.pairs[c].b].name + ")";
 }
 
-const ApproachProblem::RowBlock& ApproachProblem::Block(RowKind kind, int step) const {
-  for (const RowBlock& block : row_blocks_)
-    if (block.kind == kind && step-- == 0) return block;
-  throw std::logic_error("ApproachProblem: no row block of kind " + std::to_string(static_cast<int>(kind)) +
-                         " for that step");
-}
-
-void ApproachProblem::BuildRows() {
-  const int n = layout_.num_joints(), K = static_cast<int>(via_times_.size());
-  const int n_pairs = static_cast<int>(scenario_.pairs.size());
-  const bool aggregate = options_.distance_aggregation > 0.0;
-  const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
-  const Eigen::VectorXd vmax = scenario_.robot.VelocityLimits().cwiseMin(scenario_.tolerances.joint_speed_limit);
-  auto constant = [](int count, double value) { return Eigen::VectorXd::Constant(count, value); };
-  auto pair_name = [this](int c) {
-    return "(" + scenario_.collision_bodies[scenario_.pairs[c].a].name + ", " +
-           scenario_.collision_bodies[scenario_.pairs[c].b].name + ")";
-  };
-  // The joints' ranges shrunk to `fraction` of themselves about their middles.
-  auto range = [&](double fraction, Eigen::VectorXd* lower, Eigen::VectorXd* upper) {
-    lower->resize(n);
-    upper->resize(n);
-    for (int j = 0; j < n; ++j) {
-      const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
-      (*lower)(j) = mid - fraction * half;
-      (*upper)(j) = mid + fraction * half;
-    }
-  };
+double ApproachProblem::MinHalfTurnCos2() const {
   // Base attitude: cos^2 of half the turn from the start, q_w^2 / |q|^2 >= cos^2(max / 2), with a
   // little safety for the turn between via points (the validator checks every 100 Hz sample).
   const double half_turn =
       0.5 * std::max(0.0, scenario_.tolerances.max_base_rotation_deg - options_.base_rotation_safety_deg) * kDegToRad;
-  const double min_half_turn_cos2 = std::cos(half_turn) * std::cos(half_turn);
-  const bool base_rotation = scenario_.tolerances.max_base_rotation_deg > 0;
+  return std::cos(half_turn) * std::cos(half_turn);
+}
 
+void ApproachProblem::BuildRows() {
+  BuildApproachRows();
+  tracking_row_begin_ = rows_.size();
+  if (options_.constrain_tracking) BuildTrackingRows();
+}
+
+void ApproachProblem::BuildApproachRows() {
+  const int n = layout_.num_joints(), K = static_cast<int>(via_times_.size());
+  const int n_pairs = static_cast<int>(scenario_.pairs.size());
+  const bool aggregate = options_.distance_aggregation > 0.0;
+  const Eigen::VectorXd vmax = scenario_.robot.VelocityLimits().cwiseMin(scenario_.tolerances.joint_speed_limit);
+  const auto constant = Constant;
+  const auto pair_name = [this](int c) { return PairName(c); };
+  const double min_half_turn_cos2 = MinHalfTurnCos2();
+  const bool base_rotation = scenario_.tolerances.max_base_rotation_deg > 0;
   {
     static const char* pregrasp[] = {"pregrasp_position_x", "pregrasp_position_y", "pregrasp_position_z",
                                      "closing_axis_dot_y_G", "closing_axis_dot_z_G", "approach_cone"};
     Eigen::VectorXd upper = constant(6, 0.0);
     upper(5) = INFINITY;  // z_E . z_G - cos(cone) >= 0
-    AddBlock(RowKind::kPregrasp, constant(6, 0.0), upper, [](int i) { return std::string(pregrasp[i]); });
+    rows_.Add(RowKind::kPregrasp, constant(6, 0.0), upper, [](int i) { return std::string(pregrasp[i]); });
   }
   {
     const int count = static_cast<int>(speed_rows_.rows());
@@ -270,19 +247,19 @@ void ApproachProblem::BuildRows() {
     const char* prefix = options_.speed_limits == ApproachOptions::SpeedLimits::kControlPoints
                              ? "joint_speed[control point row "
                              : "joint_speed[via row ";
-    AddBlock(RowKind::kJointSpeed, lower, upper, [this, prefix](int i) {
+    rows_.Add(RowKind::kJointSpeed, lower, upper, [this, prefix](int i) {
       return prefix + std::to_string(i) + "][joint " + std::to_string(speed_joint_[i] + 1) + "]";
     });
   }
   {
     const int via_points = options_.position_limits == ApproachOptions::PositionLimits::kViaPoints ? K : 0;
     Eigen::VectorXd lower(via_points * n), upper(via_points * n), l, u;
-    range(scenario_.tolerances.approach_range_fraction, &l, &u);
+    problem_internal::JointRange(scenario_.robot, scenario_.tolerances.approach_range_fraction, &l, &u);
     for (int k = 0; k < via_points; ++k) {
       lower.segment(k * n, n) = l;
       upper.segment(k * n, n) = u;
     }
-    AddBlock(RowKind::kJointPosition, lower, upper, [n](int i) {
+    rows_.Add(RowKind::kJointPosition, lower, upper, [n](int i) {
       return "joint_position[via " + std::to_string(i / n + 1) + "][joint " + std::to_string(i % n + 1) + "]";
     });
   }
@@ -294,7 +271,7 @@ void ApproachProblem::BuildRows() {
         lower(k * n_pairs + c) = aggregate ? -INFINITY : scenario_.pairs[c].margin + options_.distance_safety;
         upper(k * n_pairs + c) = aggregate ? 1.0 : INFINITY;
       }
-    AddBlock(RowKind::kSignedDistance, lower, upper, [aggregate, n_pairs, pair_name](int i) {
+    rows_.Add(RowKind::kSignedDistance, lower, upper, [aggregate, n_pairs, pair_name](int i) {
       if (aggregate) return "signed_distance_aggregate" + pair_name(i);
       return "signed_distance[via " + std::to_string(i / n_pairs + 1) + "]" + pair_name(i % n_pairs);
     });
@@ -304,7 +281,7 @@ void ApproachProblem::BuildRows() {
     Eigen::VectorXd bound(count);
     for (int j = 0; j < count; ++j)
       bound(j) = options_.initial_tracking_rate_fraction * (vmax(j) - options_.tracking_speed_safety);
-    AddBlock(RowKind::kInitialTrackingRates, -bound, bound, [](int j) {
+    rows_.Add(RowKind::kInitialTrackingRates, -bound, bound, [](int j) {
       return "initial_tracking_joint_speed[joint " + std::to_string(j + 1) + "]";
     });
   }
@@ -313,26 +290,35 @@ void ApproachProblem::BuildRows() {
     const int count = options_.free_mating_point ? 1 : 0;
     const ServicerManeuverSpec& m = scenario_.servicer_maneuver;
     const double reach = m.max_speed * m.duration / m.PeakSpeedFactor();
-    AddBlock(RowKind::kServicerSpeed, constant(count, -INFINITY), constant(count, reach * reach),
+    rows_.Add(RowKind::kServicerSpeed, constant(count, -INFINITY), constant(count, reach * reach),
             [](int) { return std::string("servicer_maneuver_speed"); });
   }
   {
     const int count = options_.free_mating_point ? servicer_distances_->num_rows() : 0;
     Eigen::VectorXd lower(count);
     for (int r = 0; r < count; ++r) lower(r) = servicer_distances_->RequiredDistance(r) + options_.distance_safety;
-    AddBlock(RowKind::kServicerDistance, lower, constant(count, INFINITY),
+    rows_.Add(RowKind::kServicerDistance, lower, constant(count, INFINITY),
             [this](int r) { return "servicer_maneuver_signed_distance" + servicer_distances_->RowName(r); });
   }
   {
     const int count = base_rotation ? K : 0;
-    AddBlock(RowKind::kBaseRotation, constant(count, min_half_turn_cos2), constant(count, INFINITY),
+    rows_.Add(RowKind::kBaseRotation, constant(count, min_half_turn_cos2), constant(count, INFINITY),
             [](int k) { return "base_rotation[via " + std::to_string(k + 1) + "]"; });
   }
-  tracking_row_begin_ = num_constraints_;
-  if (!options_.constrain_tracking) return;
+}
+
+void ApproachProblem::BuildTrackingRows() {
+  const int n = layout_.num_joints();
+  const bool aggregate = options_.distance_aggregation > 0.0;
+  const Eigen::VectorXd vmax = scenario_.robot.VelocityLimits().cwiseMin(scenario_.tolerances.joint_speed_limit);
+  const auto constant = Constant;
+  const auto pair_name = [this](int c) { return PairName(c); };
+  const double min_half_turn_cos2 = MinHalfTurnCos2();
+  const bool base_rotation = scenario_.tolerances.max_base_rotation_deg > 0;
 
   Eigen::VectorXd joint_lower, joint_upper;
-  range(scenario_.tolerances.stabilisation_range_fraction, &joint_lower, &joint_upper);
+  problem_internal::JointRange(scenario_.robot, scenario_.tolerances.stabilisation_range_fraction, &joint_lower,
+                               &joint_upper);
   joint_lower.array() += options_.tracking_limit_safety;
   joint_upper.array() -= options_.tracking_limit_safety;
   const Eigen::VectorXd speed = vmax.array() - options_.tracking_speed_safety;
@@ -348,11 +334,11 @@ void ApproachProblem::BuildRows() {
     distance_lower(i) = scenario_.pairs[tracking_pairs_[i]].margin + options_.distance_safety;
   for (int k = 0; k < options_.tracking_steps; ++k) {
     const std::string at = "[tracking step " + std::to_string(k + 1) + "]";
-    AddBlock(RowKind::kTrackingPosition, joint_lower.head(step_limits), joint_upper.head(step_limits),
+    rows_.Add(RowKind::kTrackingPosition, joint_lower.head(step_limits), joint_upper.head(step_limits),
             [at](int j) { return "tracking_joint_position" + at + "[joint " + std::to_string(j + 1) + "]"; });
-    AddBlock(RowKind::kTrackingSpeed, -speed.head(step_limits), speed.head(step_limits),
+    rows_.Add(RowKind::kTrackingSpeed, -speed.head(step_limits), speed.head(step_limits),
             [at](int j) { return "tracking_joint_speed" + at + "[joint " + std::to_string(j + 1) + "]"; });
-    AddBlock(RowKind::kTrackingDistance, distance_lower, constant(step_distances, INFINITY),
+    rows_.Add(RowKind::kTrackingDistance, distance_lower, constant(step_distances, INFINITY),
             [this, at, pair_name](int i) { return "tracking_signed_distance" + at + pair_name(tracking_pairs_[i]); });
   }
   {
@@ -363,32 +349,32 @@ void ApproachProblem::BuildRows() {
     const double ang = std::sin(0.5 * scenario_.tolerances.pose_orientation_deg * kDegToRad);
     Eigen::VectorXd bound(5);
     bound << pos, pos, pos, ang, ang;
-    AddBlock(RowKind::kGraspPose, -bound, bound, [](int i) { return std::string(grasp[i]); });
+    rows_.Add(RowKind::kGraspPose, -bound, bound, [](int i) { return std::string(grasp[i]); });
   }
   // theta_2+ (the stabilisation's end) extrapolated from the grasp state must stay in range.
-  AddBlock(RowKind::kExtension, joint_lower, joint_upper,
+  rows_.Add(RowKind::kExtension, joint_lower, joint_upper,
           [](int j) { return "extension_joint_position[joint " + std::to_string(j + 1) + "]"; });
   {
     const int count = base_rotation ? 1 : 0;
-    AddBlock(RowKind::kGraspBaseRotation, constant(count, min_half_turn_cos2), constant(count, INFINITY),
+    rows_.Add(RowKind::kGraspBaseRotation, constant(count, min_half_turn_cos2), constant(count, INFINITY),
             [](int) { return std::string("grasp_base_rotation"); });
   }
   {
     const double a_max = tracking_acceleration_limit_;
     const int count = aggregate_limits ? 0 : n_acceleration_steps_ * n;
-    AddBlock(RowKind::kTrackingAcceleration, constant(count, -a_max), constant(count, a_max), [n](int a) {
+    rows_.Add(RowKind::kTrackingAcceleration, constant(count, -a_max), constant(count, a_max), [n](int a) {
       return "tracking_joint_acceleration[tracking step " + std::to_string(a / n + 1) + "][joint " +
              std::to_string(a % n + 1) + "]";
     });
   }
   {
     const int count = aggregate ? static_cast<int>(tracking_pairs_.size()) : 0;
-    AddBlock(RowKind::kTrackingDistanceAggregate, constant(count, -INFINITY), constant(count, 1.0),
+    rows_.Add(RowKind::kTrackingDistanceAggregate, constant(count, -INFINITY), constant(count, 1.0),
             [this, pair_name](int i) { return "tracking_signed_distance_aggregate" + pair_name(tracking_pairs_[i]); });
   }
   {
     const int count = aggregate_limits ? (n_acceleration_steps_ > 0 ? 3 : 2) * n : 0;
-    AddBlock(RowKind::kTrackingLimitAggregate, constant(count, -INFINITY), constant(count, 1.0), [n](int i) {
+    rows_.Add(RowKind::kTrackingLimitAggregate, constant(count, -INFINITY), constant(count, 1.0), [n](int i) {
       static const char* kinds[] = {"position", "speed", "acceleration"};
       return std::string("tracking_joint_") + kinds[i / n] + "_aggregate[joint " + std::to_string(i % n + 1) + "]";
     });
@@ -396,20 +382,10 @@ void ApproachProblem::BuildRows() {
 }
 
 void ApproachProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
-  lower->resize(num_constraints());
-  upper->resize(num_constraints());
-  for (const RowBlock& block : row_blocks_) {
-    lower->segment(block.offset, block.count) = block.lower;
-    upper->segment(block.offset, block.count) = block.upper;
-  }
+  rows_.Bounds(lower, upper);
 }
 
-std::string ApproachProblem::ConstraintName(int i) const {
-  if (i < 0 || i >= num_constraints()) return "invalid constraint " + std::to_string(i);
-  for (const RowBlock& block : row_blocks_)
-    if (i < block.end()) return block.name(i - block.offset);
-  return "invalid constraint " + std::to_string(i);
-}
+std::string ApproachProblem::ConstraintName(int i) const { return rows_.Name(i); }
 
 void ApproachProblem::FreezeStepSequence(const Eigen::VectorXd& x) {
   frozen_steps_.clear();

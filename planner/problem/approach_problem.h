@@ -29,6 +29,7 @@
 
 #include "planner/integration/base_motion.h"
 #include "planner/problem/grasp_task.h"
+#include "planner/problem/row_layout.h"
 #include "planner/problem/tracking.h"
 #include "planner/solver/nlp.h"
 #include "planner/spline/joint_spline_layout.h"
@@ -41,14 +42,12 @@ class ServicerManeuverDistances;
 struct ApproachOptions {
   int interior_points = 1;   ///< m: free interior control points per joint
   int degree = 4;
-  /// Joint position limits (75% of the range): as bounds on the spline's control points (holds for
-  /// all t, by the convex hull) or only at the via points.
-  enum class PositionLimits { kControlPoints, kViaPoints };
-  PositionLimits position_limits = PositionLimits::kControlPoints;
-  /// Joint speed limits: on the velocity spline's control points (linear in p1, hold for all t) or
-  /// at the via points only (the paper's way; the dense check may then see overshoots between them).
-  enum class SpeedLimits { kControlPoints, kViaPoints };
-  SpeedLimits speed_limits = SpeedLimits::kControlPoints;
+  /// Joint position limits (75% of the range) and speed limits: on the spline's control points or only
+  /// at the via points (LimitPlacement).
+  using PositionLimits = LimitPlacement;
+  using SpeedLimits = LimitPlacement;
+  PositionLimits position_limits = LimitPlacement::kControlPoints;
+  SpeedLimits speed_limits = LimitPlacement::kControlPoints;
   int quadrature_points = 4;  ///< Gauss-Legendre points per knot span for Gamma_energy
   /// The NLP's base-motion integration. 1e-7 (abs and rel) keeps its error at the tool to micrometres,
   /// far below the validator's millimetre tolerances, and the validator re-simulates every solution at
@@ -105,6 +104,9 @@ struct ApproachOptions {
   /// the unshifted motion).
   bool free_grasp_shift = false;
   double grasp_shift_lower = 0.0, grasp_shift_upper = 0.0;
+  /// false with the reason in *why (if given) when a value is out of its range or two options clash;
+  /// what needs the scenario (via points, the AD limit) the problem's constructor checks.
+  bool IsValid(std::string* why) const;
 };
 
 /// Everything the evaluation computes besides the NLP values, for reports and the validator.
@@ -176,22 +178,16 @@ class ApproachProblem : public NlpProblem {
     kTrackingDistanceAggregate,  ///< aggregated: one per tracking pair
     kTrackingLimitAggregate,     ///< limit_aggregation: per joint, its positions, then speeds, then accelerations
   };
-  /// Consecutive rows of one kind: made once by the constructor, and the one source of the rows'
-  /// offsets, bounds and names for ConstraintBounds, ConstraintName and the evaluation.
-  struct RowBlock {
-    RowKind kind;
-    int offset = 0;  ///< its first row
-    int count = 0;
-    Eigen::VectorXd lower, upper;            ///< bounds of its rows
-    std::function<std::string(int)> name;    ///< name of its row offset + i
-    int end() const { return offset + count; }
-  };
-  /// Appends the next block (possibly empty) after the last.
-  void AddBlock(RowKind kind, Eigen::VectorXd lower, Eigen::VectorXd upper, std::function<std::string(int)> name);
+  using RowBlock = RowLayout<RowKind>::Block;
   /// The block of `kind`; of the per-step kinds, that of tracking step `step` (0-based).
-  const RowBlock& Block(RowKind kind, int step = 0) const;
-  /// The blocks in row order, from the counts and options the constructor has set.
+  const RowBlock& Block(RowKind kind, int step = 0) const { return rows_.Get(kind, step); }
+  /// The blocks in row order, from the counts and options the constructor has set: the approach's,
+  /// then the tracking block's.
   void BuildRows();
+  void BuildApproachRows();
+  void BuildTrackingRows();
+  std::string PairName(int c) const;  ///< "(body a, body b)" of Scenario::pairs[c]
+  double MinHalfTurnCos2() const;     ///< the base-rotation rows' bound (cos^2 of half the allowed turn)
 
   /// `integrated_via_states`: the base states at the via points when the caller has just integrated
   /// them on `step_times` (values only); otherwise the frozen-step replay computes them.
@@ -218,8 +214,8 @@ class ApproachProblem : public NlpProblem {
   /// The tracking block's per-step bounds (BuildRows): joint positions, speeds, accelerations.
   Eigen::VectorXd tracking_position_lower_, tracking_position_upper_, tracking_speed_limit_;
   double tracking_acceleration_limit_ = 0.0;
-  std::vector<RowBlock> row_blocks_;       ///< in row order (BuildRows)
-  int num_constraints_ = 0, tracking_row_begin_ = 0;
+  RowLayout<RowKind> rows_;                ///< BuildRows
+  int tracking_row_begin_ = 0;
   std::unique_ptr<ServicerManeuverDistances> servicer_distances_;
   std::vector<int> tracking_pairs_;        ///< pairs checked during tracking (not the grasp contact)
   ApproachDiagnostics diagnostics_;

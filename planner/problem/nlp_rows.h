@@ -1,6 +1,8 @@
-// Small pieces shared by the problems' templated evaluations (approach, stabilisation): quadrature
-// nodes, lifting constants into the scalar type, storing a value (with its derivatives) as a
-// constraint row, and the terms of the aggregated distance rows.
+// The problem kit: the pieces both NLPs (approach, stabilisation) are built from. Their set-up:
+// quadrature nodes over the spline's knot spans, joint ranges, the linear speed rows of velocity
+// control points. Their templated evaluations: lifting constants into the scalar type, storing a
+// value (with its derivatives) as a constraint row, and the terms of the aggregated distance and
+// limit rows. The row layout itself is planner/problem/row_layout.h.
 #pragma once
 
 #include <stdexcept>
@@ -9,7 +11,9 @@
 #include <vector>
 
 #include "planner/dynamics/autodiff.h"
+#include "planner/dynamics/multibody_model.h"
 #include "planner/solver/nlp.h"
+#include "planner/spline/joint_spline_layout.h"
 
 namespace spingrasp::problem_internal {
 
@@ -27,6 +31,55 @@ inline void GaussLegendre(int n, std::vector<double>* x, std::vector<double>* w)
             break;
     default: throw std::invalid_argument("quadrature_points must be 1..5, got " + std::to_string(n));
   }
+}
+
+/// Gauss-Legendre nodes (absolute times: t0 + spline time) and weights, `points` per non-empty knot
+/// span of `knots` (the spline is smooth inside a span, so each span's rule is exact for it).
+inline void KnotSpanQuadrature(const Eigen::VectorXd& knots, int points, double t0, std::vector<double>* times,
+                               std::vector<double>* weights) {
+  std::vector<double> gx, gw;
+  GaussLegendre(points, &gx, &gw);
+  for (int s = 0; s + 1 < knots.size(); ++s) {
+    const double a = knots(s), b = knots(s + 1);
+    if (b <= a) continue;
+    for (size_t i = 0; i < gx.size(); ++i) {
+      times->push_back(t0 + 0.5 * (a + b) + 0.5 * (b - a) * gx[i]);
+      weights->push_back(0.5 * (b - a) * gw[i]);
+    }
+  }
+}
+
+/// The joints' ranges shrunk to `fraction` of themselves about their middles.
+inline void JointRange(const MultibodyModel& robot, double fraction, Eigen::VectorXd* lower, Eigen::VectorXd* upper) {
+  const Eigen::VectorXd lo = robot.LowerLimits(), hi = robot.UpperLimits();
+  const int n = static_cast<int>(lo.size());
+  lower->resize(n);
+  upper->resize(n);
+  for (int j = 0; j < n; ++j) {
+    const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
+    (*lower)(j) = mid - fraction * half;
+    (*upper)(j) = mid + fraction * half;
+  }
+}
+
+/// The speed rows of the velocity control points (linear in the parameters; they bound the speed for
+/// all t by the convex hull), without those the parameters cannot change (data, left to the dense
+/// check): joint speed = matrix * p + offset, row i of joint joint[i].
+inline AffineRows MovableVelocityControlPointRows(const JointSplineLayout& layout) {
+  const AffineRows& rows = layout.VelocityControlPointRows();
+  std::vector<int> keep;
+  for (int r = 0; r < rows.matrix.rows(); ++r)
+    if (rows.matrix.row(r).cwiseAbs().maxCoeff() > 0.0) keep.push_back(r);
+  AffineRows out;
+  out.matrix.resize(keep.size(), rows.matrix.cols());
+  out.offset.resize(keep.size());
+  for (size_t i = 0; i < keep.size(); ++i) {
+    out.matrix.row(i) = rows.matrix.row(keep[i]);
+    out.offset(i) = rows.offset(keep[i]);
+    out.joint.push_back(rows.joint[keep[i]]);
+    if (!rows.index.empty()) out.index.push_back(rows.index[keep[i]]);
+  }
+  return out;
 }
 
 /// A constant in the evaluation's scalar type (n_dirs zero derivatives for AdScalar).

@@ -1,6 +1,9 @@
 // The stabilisation phase: start state, solve, dense re-simulation with its cross-check, validation.
 #include "planner/problem/stabilisation_phase.h"
 
+#include "planner/dynamics/angles.h"
+#include "planner/problem/sample_times.h"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -15,14 +18,7 @@
 namespace spingrasp {
 
 namespace {
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-std::vector<double> Grid(double a, double b, double rate) {
-  const int n = std::max(1, static_cast<int>(std::ceil((b - a) * rate - 1e-9)));
-  std::vector<double> t;
-  for (int i = 0; i <= n; ++i) t.push_back(a + (b - a) * i / n);
-  return t;
-}
 }  // namespace
 
 StabilisationStart MakeStabilisationStart(const Scenario& scenario, const TargetMotion& target,
@@ -102,7 +98,7 @@ StabilisationTrajectory SimulateStabilisation(const Scenario& scenario, const St
 
   const double t0 = start.t_grasp, t1 = t0 + scenario.phases.stabilisation;
   SplineTrajectory traj(layout, p3, t0);
-  const std::vector<double> times = Grid(t0, t1, options.rate_hz);
+  const std::vector<double> times = SampleTimes(t0, t1, options.rate_hz);
   const BaseMotionResult base = IntegrateBaseMotion(model, traj.AsFunction(), start.base, sys.h_O, t0, t1, times,
                                                     SampleMode::kDenseOutput, options.integrator);
   out.steps = static_cast<int>(base.step_times.size()) - 1;

@@ -18,7 +18,6 @@ namespace spingrasp {
 namespace {
 
 using problem_internal::AggregationTerm;
-using problem_internal::GaussLegendre;
 using problem_internal::InAggregationBuffer;
 using problem_internal::Lift;
 using problem_internal::Store;
@@ -100,6 +99,20 @@ std::vector<CollisionPair> StabilisationPairs(const Scenario& scenario) {
   return pairs;
 }
 
+bool StabilisationOptions::IsValid(std::string* why) const {
+  std::ostringstream e;
+  std::string sub;
+  if (quadrature_points < 1 || quadrature_points > 5) e << "quadrature_points must be 1..5, got " << quadrature_points;
+  else if (!integrator.IsValid(&sub)) e << sub;
+  else if (!(cost_scale > 0.0) || !std::isfinite(cost_scale)) e << "cost_scale must be positive, got " << cost_scale;
+  else if (!(acceleration_weight >= 0.0) || !std::isfinite(acceleration_weight))
+    e << "acceleration_weight must be >= 0, got " << acceleration_weight;
+  else if (!(distance_aggregation >= 0.0 && distance_aggregation <= 1.0))
+    e << "distance_aggregation must be in [0, 1] m, got " << distance_aggregation;
+  if (why) *why = e.str();
+  return e.str().empty();
+}
+
 StabilisationProblem::StabilisationProblem(const Scenario& scenario, const StabilisationStart& start,
                                            const StabilisationOptions& options)
     : scenario_(scenario),
@@ -115,13 +128,7 @@ StabilisationProblem::StabilisationProblem(const Scenario& scenario, const Stabi
     throw std::invalid_argument("StabilisationProblem: " + std::to_string(layout_.num_params()) +
                                 " parameters exceed the AD limit of " + std::to_string(kMaxAdDirections));
   std::string why;
-  if (!options_.integrator.IsValid(&why)) throw std::invalid_argument("StabilisationProblem: " + why);
-  if (!(options_.cost_scale > 0.0) || !std::isfinite(options_.cost_scale))
-    throw std::invalid_argument("StabilisationProblem: cost_scale must be positive, got " +
-                                std::to_string(options_.cost_scale));
-  if (!(options_.acceleration_weight >= 0.0) || !std::isfinite(options_.acceleration_weight))
-    throw std::invalid_argument("StabilisationProblem: acceleration_weight must be >= 0, got " +
-                                std::to_string(options_.acceleration_weight));
+  if (!options_.IsValid(&why)) throw std::invalid_argument("StabilisationProblem: " + why);
   if (!(scenario.gripper.max_force > 0.0) || !(scenario.gripper.max_torque > 0.0))
     throw std::invalid_argument("StabilisationProblem: gripper max_force and max_torque must be positive");
   const int K = scenario.tolerances.via_points;
@@ -130,20 +137,13 @@ StabilisationProblem::StabilisationProblem(const Scenario& scenario, const Stabi
   for (int k = 0; k <= K; ++k) via_times_.push_back(t0 + T3 * k / K);
 
   const int n = layout_.num_joints(), np = layout_.num_params();
-  if (options_.speed_limits == StabilisationOptions::SpeedLimits::kControlPoints) {
+  if (options_.speed_limits == LimitPlacement::kControlPoints) {
     // Rows p3 cannot move (the fixed first velocity control point theta_dot0, the rest at the end)
     // are dropped: they are data, checked by the dense validator.
-    const AffineRows& rows = layout_.VelocityControlPointRows();
-    std::vector<int> keep;
-    for (int r = 0; r < rows.matrix.rows(); ++r)
-      if (rows.matrix.row(r).cwiseAbs().maxCoeff() > 0.0) keep.push_back(r);
-    speed_rows_.resize(keep.size(), np);
-    speed_offset_.resize(keep.size());
-    for (size_t i = 0; i < keep.size(); ++i) {
-      speed_rows_.row(i) = rows.matrix.row(keep[i]);
-      speed_offset_(i) = rows.offset(keep[i]);
-      speed_joint_.push_back(rows.joint[keep[i]]);
-    }
+    AffineRows rows = problem_internal::MovableVelocityControlPointRows(layout_);
+    speed_rows_ = std::move(rows.matrix);
+    speed_offset_ = std::move(rows.offset);
+    speed_joint_ = std::move(rows.joint);
   } else {
     speed_rows_.resize(K * n, np);
     speed_offset_.resize(K * n);
@@ -157,8 +157,7 @@ StabilisationProblem::StabilisationProblem(const Scenario& scenario, const Stabi
       for (int j = 0; j < n; ++j) speed_joint_.push_back(j);
     }
   }
-  n_speed_ = static_cast<int>(speed_rows_.rows());
-  if (options_.position_limits == StabilisationOptions::PositionLimits::kViaPoints) {
+  if (options_.position_limits == LimitPlacement::kViaPoints) {
     position_rows_.resize(K * n, np);
     position_offset_.resize(K * n);
     Eigen::MatrixXd derivs(n, 4);
@@ -169,28 +168,14 @@ StabilisationProblem::StabilisationProblem(const Scenario& scenario, const Stabi
       position_rows_.middleRows((k - 1) * n, n) = layout_.ParameterJacobian(tl, 0);
       position_offset_.segment((k - 1) * n, n) = derivs.col(0);
     }
-    n_position_ = K * n;
   }
-  if (!(options_.distance_aggregation >= 0.0 && options_.distance_aggregation <= 1.0))
-    throw std::invalid_argument("StabilisationProblem: distance_aggregation must be in [0, 1] m, got " +
-                                std::to_string(options_.distance_aggregation));
   n_pairs_ = options_.check_collisions ? static_cast<int>(pairs_.size()) : 0;
   const bool aggregate = options_.distance_aggregation > 0.0;
-  n_via_distances_ = aggregate ? 0 : n_pairs_;
   n_distance_aggregates_ = aggregate ? n_pairs_ : 0;
-  n_wrench_ = options_.check_wrench ? 2 : 0;
+  BuildRows(aggregate ? 0 : n_pairs_, options_.check_wrench ? 2 : 0);
 
-  std::vector<double> gx, gw;
-  GaussLegendre(options_.quadrature_points, &gx, &gw);
-  const Eigen::VectorXd& knots = layout_.spline().knots();
-  for (int s = 0; s + 1 < knots.size(); ++s) {
-    const double a = knots(s), b = knots(s + 1);
-    if (b <= a) continue;
-    for (size_t i = 0; i < gx.size(); ++i) {
-      quad_times_.push_back(t0 + 0.5 * (a + b) + 0.5 * (b - a) * gx[i]);
-      quad_weights_.push_back(0.5 * (b - a) * gw[i]);
-    }
-  }
+  problem_internal::KnotSpanQuadrature(layout_.spline().knots(), options_.quadrature_points, t0, &quad_times_,
+                                       &quad_weights_);
   // The base twist depends on the base attitude (non-zero momentum): every time at which the
   // evaluation needs the base state is a step end of the integration.
   sample_times_.assign(via_times_.begin() + 1, via_times_.end());
@@ -224,10 +209,7 @@ double StabilisationProblem::t_end() const { return start_.t_grasp + scenario_.p
 
 int StabilisationProblem::num_variables() const { return layout_.num_params(); }
 
-int StabilisationProblem::num_constraints() const {
-  const int K = static_cast<int>(via_times_.size()) - 1;
-  return n_speed_ + n_position_ + K * n_via_distances_ + (K + 1) * n_wrench_ + n_distance_aggregates_;
-}
+int StabilisationProblem::num_constraints() const { return rows_.size(); }
 
 void StabilisationProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
   // Every parameter is an interior control point of its joint: control-point bounds are variable bounds.
@@ -238,7 +220,7 @@ void StabilisationProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorX
   for (int j = 0; j < layout_.num_joints(); ++j) {
     const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
     // In kViaPoints mode the curve, not its hull, is limited; the true range still bounds the points.
-    const double fj = options_.position_limits == StabilisationOptions::PositionLimits::kControlPoints ? f : 1.0;
+    const double fj = options_.position_limits == LimitPlacement::kControlPoints ? f : 1.0;
     for (int i = 0; i < layout_.num_params_per_joint(); ++i) {
       (*lower)(layout_.ParameterOffset(j) + i) = mid - fj * half;
       (*upper)(layout_.ParameterOffset(j) + i) = mid + fj * half;
@@ -246,68 +228,63 @@ void StabilisationProblem::VariableBounds(Eigen::VectorXd* lower, Eigen::VectorX
   }
 }
 
-void StabilisationProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
-  lower->setZero(num_constraints());
-  upper->setZero(num_constraints());
+void StabilisationProblem::BuildRows(int via_distances, int wrench_rows) {
   const int n = layout_.num_joints();
-  const Eigen::VectorXd vmax = scenario_.robot.VelocityLimits().cwiseMin(scenario_.tolerances.joint_speed_limit);
-  int row = 0;
-  for (int i = 0; i < n_speed_; ++i, ++row) {
-    (*lower)(row) = -vmax(speed_joint_[i]);
-    (*upper)(row) = vmax(speed_joint_[i]);
-  }
-  const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
-  const double f = scenario_.tolerances.stabilisation_range_fraction;
-  for (int i = 0; i < n_position_; ++i, ++row) {
-    const int j = i % n;
-    const double mid = 0.5 * (lo(j) + hi(j)), half = 0.5 * (hi(j) - lo(j));
-    (*lower)(row) = mid - f * half;
-    (*upper)(row) = mid + f * half;
-  }
-  for (size_t k = 0; k < via_times_.size(); ++k) {
-    if (k > 0)
-      for (int c = 0; c < n_via_distances_; ++c, ++row) {
-        (*lower)(row) = pairs_[c].margin;
-        (*upper)(row) = INFINITY;
-      }
-    for (int w = 0; w < n_wrench_; ++w, ++row) {
-      (*lower)(row) = -INFINITY;
-      (*upper)(row) = 1.0;
+  const auto constant = [](int count, double value) { return Eigen::VectorXd::Constant(count, value); };
+  {
+    const Eigen::VectorXd vmax = scenario_.robot.VelocityLimits().cwiseMin(scenario_.tolerances.joint_speed_limit);
+    const int count = static_cast<int>(speed_rows_.rows());
+    Eigen::VectorXd lower(count), upper(count);
+    for (int i = 0; i < count; ++i) {
+      lower(i) = -vmax(speed_joint_[i]);
+      upper(i) = vmax(speed_joint_[i]);
     }
+    const char* prefix = options_.speed_limits == LimitPlacement::kControlPoints
+                             ? "stabilisation_joint_speed[control point row "
+                             : "stabilisation_joint_speed[via row ";
+    rows_.Add(RowKind::kJointSpeed, lower, upper, [this, prefix](int i) {
+      return prefix + std::to_string(i) + "][joint " + std::to_string(speed_joint_[i] + 1) + "]";
+    });
   }
-  for (int c = 0; c < n_distance_aggregates_; ++c, ++row) {
-    (*lower)(row) = -INFINITY;
-    (*upper)(row) = 1.0;
+  {
+    const int count = static_cast<int>(position_rows_.rows());
+    Eigen::VectorXd lower(count), upper(count), l, u;
+    problem_internal::JointRange(scenario_.robot, scenario_.tolerances.stabilisation_range_fraction, &l, &u);
+    for (int i = 0; i < count; ++i) {
+      lower(i) = l(i % n);
+      upper(i) = u(i % n);
+    }
+    rows_.Add(RowKind::kJointPosition, lower, upper, [n](int i) {
+      return "stabilisation_joint_position[via " + std::to_string(i / n + 1) + "][joint " + std::to_string(i % n + 1) +
+             "]";
+    });
   }
-}
-
-std::string StabilisationProblem::ConstraintName(int i) const {
-  if (i < 0 || i >= num_constraints()) return "invalid constraint " + std::to_string(i);
-  const int n = layout_.num_joints();
-  if (i < n_speed_)
-    return std::string(options_.speed_limits == StabilisationOptions::SpeedLimits::kControlPoints
-                           ? "stabilisation_joint_speed[control point row "
-                           : "stabilisation_joint_speed[via row ") +
-           std::to_string(i) + "][joint " + std::to_string(speed_joint_[i] + 1) + "]";
-  i -= n_speed_;
-  if (i < n_position_)
-    return "stabilisation_joint_position[via " + std::to_string(i / n + 1) + "][joint " + std::to_string(i % n + 1) + "]";
-  i -= n_position_;
-  auto pair_name = [&](int c) {
+  const auto pair_name = [this](int c) {
     return "(" + scenario_.collision_bodies[pairs_[c].a].name + ", " + scenario_.collision_bodies[pairs_[c].b].name + ")";
   };
+  // Per via point k = 0..K: its distances (from k = 1: the start pose is data), then its wrench.
   for (size_t k = 0; k < via_times_.size(); ++k) {
     const std::string at = "[via " + std::to_string(k) + "]";
     if (k > 0) {
-      if (i < n_via_distances_) return "stabilisation_signed_distance" + at + pair_name(i);
-      i -= n_via_distances_;
+      Eigen::VectorXd lower(via_distances);
+      for (int c = 0; c < via_distances; ++c) lower(c) = pairs_[c].margin;
+      rows_.Add(RowKind::kSignedDistance, lower, constant(via_distances, INFINITY),
+                [at, pair_name](int c) { return "stabilisation_signed_distance" + at + pair_name(c); });
     }
-    if (i < n_wrench_) return (i == 0 ? "gripper_force_ratio_squared" : "gripper_torque_ratio_squared") + at;
-    i -= n_wrench_;
+    rows_.Add(RowKind::kWrench, constant(wrench_rows, -INFINITY), constant(wrench_rows, 1.0), [at](int w) {
+      return (w == 0 ? "gripper_force_ratio_squared" : "gripper_torque_ratio_squared") + at;
+    });
   }
-  if (i < n_distance_aggregates_) return "stabilisation_signed_distance_aggregate" + pair_name(i);
-  return "invalid constraint";
+  rows_.Add(RowKind::kSignedDistanceAggregate, constant(n_distance_aggregates_, -INFINITY),
+            constant(n_distance_aggregates_, 1.0),
+            [pair_name](int c) { return "stabilisation_signed_distance_aggregate" + pair_name(c); });
 }
+
+void StabilisationProblem::ConstraintBounds(Eigen::VectorXd* lower, Eigen::VectorXd* upper) const {
+  rows_.Bounds(lower, upper);
+}
+
+std::string StabilisationProblem::ConstraintName(int i) const { return rows_.Name(i); }
 
 std::string StabilisationProblem::FixedDataIssue() const {
   const Eigen::VectorXd lo = scenario_.robot.LowerLimits(), hi = scenario_.robot.UpperLimits();
@@ -403,14 +380,15 @@ bool StabilisationProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivati
     out->jac_g.setZero(m, np);
     out->grad_f.resize(np);
   }
-  if (n_speed_ > 0) {
-    out->g.head(n_speed_) = speed_rows_ * x + speed_offset_;
-    if (with_derivatives) out->jac_g.topRows(n_speed_) = speed_rows_;
-    diagnostics_.max_joint_speed = out->g.head(n_speed_).cwiseAbs().maxCoeff();
+  // Linear rows: exact by construction.
+  if (const RowBlock& speed = rows_.Get(RowKind::kJointSpeed); speed.count > 0) {
+    out->g.segment(speed.offset, speed.count) = speed_rows_ * x + speed_offset_;
+    if (with_derivatives) out->jac_g.middleRows(speed.offset, speed.count) = speed_rows_;
+    diagnostics_.max_joint_speed = out->g.segment(speed.offset, speed.count).cwiseAbs().maxCoeff();
   }
-  if (n_position_ > 0) {
-    out->g.segment(n_speed_, n_position_) = position_rows_ * x + position_offset_;
-    if (with_derivatives) out->jac_g.middleRows(n_speed_, n_position_) = position_rows_;
+  if (const RowBlock& position = rows_.Get(RowKind::kJointPosition); position.count > 0) {
+    out->g.segment(position.offset, position.count) = position_rows_ * x + position_offset_;
+    if (with_derivatives) out->jac_g.middleRows(position.offset, position.count) = position_rows_;
   }
   try {
     if (with_derivatives) EvaluateNonlinear<AdScalar>(x, step_times, sample_step, out);
@@ -462,11 +440,11 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
   // As the approach's: pairs farther apart than the buffer add no term, so they are not computed.
   if (aggregate) request.cull_beyond_margin = buffer;
   std::vector<T> aggregates(n_distance_aggregates_, Lift<T>(0.0, nd));
-  int row = n_speed_ + n_position_;
   for (size_t k = 0; k < via_times_.size(); ++k) {
     sample(via_times_[k]);
     const Pose<T> X_OB = PoseOfState<T>(base_at_sample(via_sample_[k]));
     if (k > 0 && n_pairs_ > 0) {
+      int row = rows_.Get(RowKind::kSignedDistance, static_cast<int>(k) - 1).offset;
       ForwardKinematics(model, data, X_OB, js.q);
       for (int b = 0; b < model.num_bodies(); ++b) X_O_bodies[b] = PoseValueOf(data.X_O[b]);
       // During the hold the Target rides on the holding body.
@@ -508,7 +486,8 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
         }
       }
     }
-    if (n_wrench_ > 0) {
+    if (const RowBlock& wrench = rows_.Get(RowKind::kWrench, static_cast<int>(k)); wrench.count > 0) {
+      int row = wrench.offset;
       const CompoundInstant<T> c = CompoundDynamics<T>(compound_, data, js, X_OB, h_O);
       const T f2 = c.force_E.squaredNorm(), n2 = c.torque_E.squaredNorm();
       diagnostics_.max_force = std::max(diagnostics_.max_force, std::sqrt(ValueOf(f2)));
@@ -517,6 +496,7 @@ void StabilisationProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std
       Store(T(n2 * T(inv_n2)), row++, out);
     }
   }
+  int row = rows_.Get(RowKind::kSignedDistanceAggregate).offset;
   for (const T& g : aggregates) Store(g, row++, out);
 
   // Gamma_energy and A, Gauss-Legendre per knot span (the integrands are smooth inside a span).

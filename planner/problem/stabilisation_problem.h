@@ -42,6 +42,7 @@
 
 #include "planner/integration/base_motion.h"
 #include "planner/model/scenario.h"
+#include "planner/problem/row_layout.h"
 #include "planner/solver/nlp.h"
 #include "planner/spline/joint_spline_layout.h"
 
@@ -131,10 +132,10 @@ CompoundInstant<T> CompoundDynamics(const CompoundSystem& system, MultibodyData<
 struct StabilisationOptions {
   int interior_points = 2;   ///< m3: free interior control points per joint
   int degree = 4;
-  enum class PositionLimits { kControlPoints, kViaPoints };
-  PositionLimits position_limits = PositionLimits::kControlPoints;
-  enum class SpeedLimits { kControlPoints, kViaPoints };
-  SpeedLimits speed_limits = SpeedLimits::kControlPoints;
+  using PositionLimits = LimitPlacement;
+  using SpeedLimits = LimitPlacement;
+  PositionLimits position_limits = LimitPlacement::kControlPoints;
+  SpeedLimits speed_limits = LimitPlacement::kControlPoints;
   /// Gauss-Legendre points per knot span. The base state at the nodes comes from the replay, which
   /// therefore steps to every node as well as to every via point.
   int quadrature_points = 4;
@@ -150,6 +151,9 @@ struct StabilisationOptions {
   double cost_scale = 1.0;
   /// w of the normalised smoothing term (file comment); 0 gives Gamma_energy alone.
   double acceleration_weight = 1.0;
+  /// false with the reason in *why (if given) when a value is out of its range; what needs the
+  /// scenario (via points, the gripper's limits, the AD limit) the problem's constructor checks.
+  bool IsValid(std::string* why) const;
 };
 
 struct StabilisationDiagnostics {
@@ -200,6 +204,12 @@ class StabilisationProblem : public NlpProblem {
   void UnfreezeStepSequence() { frozen_steps_.clear(); }
 
  private:
+  /// What a block of constraint rows holds, in row order: the linear rows, then per via point
+  /// k = 0..K its distances (k >= 1, not aggregated) and its wrench, then the aggregated distances.
+  enum class RowKind { kJointSpeed, kJointPosition, kSignedDistance, kWrench, kSignedDistanceAggregate };
+  using RowBlock = RowLayout<RowKind>::Block;
+  /// The blocks, from the linear rows and counts the constructor has set.
+  void BuildRows(int via_distances, int wrench_rows);
   /// The adaptive run at x: its step end points and, per sample time, the step index.
   bool StepSequence(const Eigen::VectorXd& x, std::vector<double>* step_times, std::vector<int>* sample_step);
   template <typename T>
@@ -221,10 +231,9 @@ class StabilisationProblem : public NlpProblem {
   Eigen::MatrixXd speed_rows_, position_rows_;
   Eigen::VectorXd speed_offset_, position_offset_;
   std::vector<int> speed_joint_;
-  int n_speed_ = 0, n_position_ = 0, n_pairs_ = 0, n_wrench_ = 0;
-  /// Distance rows at each via point k >= 1 (n_pairs_, or 0 when aggregated) and aggregated rows
-  /// after the via points (0, or n_pairs_).
-  int n_via_distances_ = 0, n_distance_aggregates_ = 0;
+  int n_pairs_ = 0;                  ///< pairs checked (0 without check_collisions)
+  int n_distance_aggregates_ = 0;    ///< aggregated distance rows after the via points (0, or n_pairs_)
+  RowLayout<RowKind> rows_;          ///< BuildRows
   std::vector<double> frozen_steps_;
   std::vector<int> frozen_sample_step_;
   StabilisationDiagnostics diagnostics_;

@@ -2,6 +2,8 @@
 #include "planner/problem/tracking.h"
 
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include <boost/numeric/odeint.hpp>
@@ -12,6 +14,21 @@
 #include "planner/dynamics/numerical_failure.h"
 
 namespace spingrasp {
+
+bool TrackingOptions::IsValid(std::string* why) const {
+  std::ostringstream e;
+  std::string sub;
+  const auto gain = [&](const char* name, double v) {
+    if (e.str().empty() && !(std::isfinite(v) && v >= 0)) e << name << " must be finite and >= 0, got " << v;
+  };
+  gain("position_gain", position_gain);
+  gain("null_space_gain", null_space_gain);
+  gain("damping", damping);
+  if (e.str().empty() && !(error_saturation > 0)) e << "error_saturation must be positive, got " << error_saturation;
+  if (e.str().empty() && !integrator.IsValid(&sub)) e << "integrator: " << sub;
+  if (why) *why = e.str();
+  return e.str().empty();
+}
 
 namespace {
 constexpr int kMaxStepsBetweenSamples = 100000;
@@ -132,6 +149,8 @@ TrackingResult SimulateTracking(const Scenario& scenario, const TargetMotion& ta
   const MultibodyModel& robot = scenario.robot;
   const int n = robot.num_joints();
   if (theta1.size() != n) throw std::invalid_argument("SimulateTracking: theta1 has wrong size");
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("SimulateTracking: " + why);
   const double t_start = scenario.phases.t0 + scenario.phases.approach;
   const double t_grasp = t_start + scenario.phases.tracking;
   const double t_end = t_grasp + scenario.phases.tracking_extension;

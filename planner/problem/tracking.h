@@ -18,6 +18,8 @@
 // configuration.
 #pragma once
 
+#include <string>
+
 #include <vector>
 
 #include "planner/dynamics/algorithms.h"
@@ -36,6 +38,9 @@ struct TrackingOptions {
   /// the optimizer sees finite, smooth constraint values to work with.
   double error_saturation = 0.05;
   BaseMotionOptions integrator;   ///< validator's adaptive integration
+  /// false with the reason in *why (if given): a negative or non-finite gain or damping, a saturation
+  /// that is not positive, an invalid integrator.
+  bool IsValid(std::string* why) const;
 };
 
 /// Desired tool pose relative to the grasp frame: the orientation at the start of tracking is kept,

@@ -1,6 +1,8 @@
 // JSON conversions for search results and manoeuvre parameters.
 #include "planner/search/search_json.h"
 
+#include "planner/dynamics/angles.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -13,7 +15,6 @@
 namespace spingrasp {
 
 namespace {
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 std::vector<double> ToVector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 

@@ -1,6 +1,8 @@
 // TargetMotion construction and the flat-spin check of a Target state.
 #include "planner/target/target_motion.h"
 
+#include "planner/dynamics/angles.h"
+
 #include <sstream>
 #include <stdexcept>
 
@@ -53,7 +55,7 @@ FlatSpinState FlatSpinFromState(const TargetSpec& target, const Eigen::Vector4d&
   if (off_axis > check.max_off_axis_rate) {
     std::ostringstream msg;
     msg << "target angular velocity (" << omega_O.transpose() << ") rad/s in O is not a flat spin about the "
-        << "major axis: off-axis component " << off_axis << " rad/s (" << off_axis * 180.0 / 3.14159265358979323846
+        << "major axis: off-axis component " << off_axis << " rad/s (" << off_axis * 180.0 / kPi
         << " deg/s) exceeds " << check.max_off_axis_rate << " rad/s; on-axis rate " << rate << " rad/s";
     throw std::invalid_argument(msg.str());
   }

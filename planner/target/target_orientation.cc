@@ -1,6 +1,8 @@
 // Principal axes, R_pre and the Cardan angles of the Target orientation (conventions in the header).
 #include "planner/target/target_orientation.h"
 
+#include "planner/dynamics/angles.h"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -10,7 +12,6 @@
 namespace spingrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Signs v so that its component of largest magnitude is positive.
 Vector3d SignByLargestComponent(const Vector3d& v) {

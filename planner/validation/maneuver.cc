@@ -1,6 +1,9 @@
 // Manoeuvre re-simulation and the dense validator.
 #include "planner/validation/maneuver.h"
 
+#include "planner/dynamics/angles.h"
+#include "planner/problem/sample_times.h"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -12,14 +15,7 @@
 namespace spingrasp {
 
 namespace {
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-std::vector<double> Grid(double a, double b, double rate) {
-  const int n = std::max(1, static_cast<int>(std::ceil((b - a) * rate - 1e-9)));
-  std::vector<double> t;
-  for (int i = 0; i <= n; ++i) t.push_back(a + (b - a) * i / n);
-  return t;
-}
 
 double AngleDeg(const Vector3d& a, const Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * kRadToDeg;
@@ -59,7 +55,7 @@ ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverPara
 
   const double t0 = scenario.phases.t0, t1 = t0 + scenario.phases.approach;
   SplineTrajectory traj(layout, params.p1, t0);
-  const std::vector<double> times = Grid(t0, t1, options.rate_hz);
+  const std::vector<double> times = SampleTimes(t0, t1, options.rate_hz);
   const Vector2d mating_point = params.mating_point.value_or(scenario.servicer_maneuver.observation_point);
   if (!(std::isfinite(params.wait_s) && params.wait_s >= 0.0))
     throw std::invalid_argument("SimulateManeuver: wait_s must be finite and >= 0, got " + std::to_string(params.wait_s));
@@ -104,7 +100,7 @@ ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverPara
   if (!options.include_tracking) return out;
 
   const double t2 = t1 + scenario.phases.tracking;
-  std::vector<double> ttimes = Grid(t1, t2, options.rate_hz);
+  std::vector<double> ttimes = SampleTimes(t1, t2, options.rate_hz);
   ttimes.erase(ttimes.begin());  // t1 is the approach's last sample
   const auto tracking = SimulateTracking(scenario, target, out.samples.back().q, out.samples.back().base, ttimes,
                                          options.tracking);

@@ -1,6 +1,8 @@
 // Signed distance by projections and support functions (support_distance.h).
 #include "planner/validation/support_distance.h"
 
+#include "planner/dynamics/angles.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -118,7 +120,7 @@ double LargestSeparation(const CollisionShape& a, const Posed& X_OA, const Colli
     best = g(best_n);
   }
   constexpr int kSphere = 400;
-  const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
   for (int i = 0; i < kSphere; ++i) {
     const double z = 1.0 - (2.0 * i + 1.0) / kSphere, r = std::sqrt(1.0 - z * z);
     const Vector3d n(r * std::cos(golden * i), r * std::sin(golden * i), z);

@@ -4,3 +4,4 @@ spingrasp_test(tracking_step_limit_test SOURCES tracking_step_limit_test.cc DEPS
 spingrasp_test(evaluation_failure_test SOURCES evaluation_failure_test.cc DEPS spingrasp::problem spingrasp::model TIMEOUT 300)
 spingrasp_test(tracking_sign_test SOURCES tracking_sign_test.cc DEPS spingrasp::search spingrasp::model TIMEOUT 300)
 spingrasp_test(spin_mirror_test SOURCES spin_mirror_test.cc DEPS spingrasp::search spingrasp::validation spingrasp::model TIMEOUT 600)
+spingrasp_test(options_test SOURCES options_test.cc DEPS spingrasp::problem spingrasp::model)
