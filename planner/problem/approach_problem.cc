@@ -1,6 +1,6 @@
 // ApproachProblem: its options' check, the set-up of the via points, linear rows, row blocks and
-// quadrature, and the evaluation's frame (base motion, linear rows); the nonlinear blocks are
-// approach_evaluation.cc.
+// quadrature; the templated nonlinear evaluation that runs on double (values) and AdScalar (values
+// and exact derivatives).
 #include "planner/problem/approach_problem.h"
 
 #include "planner/dynamics/angles.h"
@@ -458,6 +458,398 @@ bool ApproachProblem::Evaluate(const Eigen::VectorXd& x, bool with_derivatives, 
   }
   return std::isfinite(out->f) && out->g.allFinite();
 }
+
+template <typename T>
+void ApproachProblem::EvaluateNonlinear(const Eigen::VectorXd& x, const std::vector<double>& step_times,
+                                        const std::vector<int>& via_index,
+                                        const std::vector<BaseStated>* integrated_via_states, NlpEvaluation* out) {
+  constexpr bool kAd = !std::is_same_v<T, double>;
+  const MultibodyModel& robot = scenario_.robot;
+  const int nd = num_variables(), n_spline = layout_.num_params();
+  SplineTrajectory traj(layout_, x.head(n_spline), scenario_.phases.t0);
+  const Vector2d mating_point = MatingPointOf(x);
+  // The grasp-time shift: the Target's motion is read at t + shift (null: no shift variable).
+  const int shift_index = options_.free_grasp_shift ? nd - 1 : -1;
+  const double shift_value = GraspShiftOf(x);
+  T shift_variable = Lift<T>(shift_value, nd);
+  if constexpr (kAd) {
+    if (shift_index >= 0) shift_variable = AdVariable(shift_value, nd, shift_index);
+  }
+  const T* shift = shift_index >= 0 ? &shift_variable : nullptr;
+  MultibodyData<T> data(robot);
+  JointSample<T> js;
+  auto sample = [&](double t) {
+    if constexpr (kAd) traj.Sample(t, js, nd); else traj.Sample(t, js);
+  };
+
+  // Base states at the via points, by the frozen-step replay (exact derivatives through it).
+  std::vector<BaseState<T>> via_states;
+  if constexpr (!kAd) {
+    if (integrated_via_states) via_states = *integrated_via_states;
+  }
+  if (via_states.empty()) {
+    BaseState<T> x0;
+    const BaseStated x0d = StateOfPose(Posed(Matrix3d::Identity(), PositionOfMatingPoint(mating_point)));
+    for (int i = 0; i < 7; ++i) x0(i) = Lift<T>(x0d(i), nd);
+    if constexpr (kAd) {
+      // The base starts at the mating point: its x and z are the last two variables when free.
+      if (options_.free_mating_point) {
+        x0(0).derivatives()(n_spline) = 1.0;
+        x0(2).derivatives()(n_spline + 1) = 1.0;
+      }
+    }
+    Vec6<T> h0;
+    for (int i = 0; i < 6; ++i) h0(i) = Lift<T>(0.0, nd);
+    JointTrajectoryFn<T> fn = [&](double t, JointSample<T>& s) {
+      if constexpr (kAd) traj.Sample(t, s, nd); else traj.Sample(t, s);
+    };
+    const auto states = ReplayBaseMotion<T>(robot, data, fn, x0, h0, step_times);
+    for (int idx : via_index) via_states.push_back(states[idx]);
+  }
+
+  // Signed distances at every via point; derivatives through the witness points fixed on their bodies.
+  const int n_pairs = static_cast<int>(scenario_.pairs.size());
+  const RowBlock& distance_rows = Block(RowKind::kSignedDistance);
+  int row = distance_rows.offset;
+  std::vector<Posed> X_O_bodies(robot.num_bodies());
+  MultibodyData<double> data_values(robot);
+  SignedDistanceResult distances;
+  SignedDistanceRequest request;
+  diagnostics_.min_signed_distance = INFINITY;
+  // d = nhat . (p_b - p_a) to first order; the witness points move with their bodies (Target bodies
+  // do not depend on x). `point_derivatives` gives a robot point's derivatives (3 x directions) from
+  // its body and position in O at the configuration the distance was computed at.
+  using PointDerivatives = Eigen::Matrix<double, 3, kMaxAdDirections>;
+  const double buffer = options_.distance_aggregation;
+  // Aggregated rows take a term only from points inside the buffer (d < margin + safety + buffer):
+  // pairs whose bounding spheres are farther apart are not computed (the rows are bit for bit the
+  // same; diagnostics_.min_signed_distance then covers the pairs computed).
+  if (buffer > 0.0) request.cull_beyond_margin = options_.distance_safety + buffer;
+  auto DistanceOf = [&](int c, const PairSignedDistance& d,
+                        const std::function<PointDerivatives(int, const Vector3d&)>& point_derivatives) -> T {
+    if constexpr (kAd) {
+      AdScalar value = AdConstant(d.distance, nd);
+      const CollisionPair& pair = scenario_.pairs[c];
+      auto moving = [&](int body_index, const Vector3d& p_world) -> PointDerivatives {
+        const CollisionBody& cb = scenario_.collision_bodies[body_index];
+        if (!cb.on_target) return point_derivatives(cb.robot_body, p_world);
+        // A Target point moves only with the grasp-time shift: it turns about the fixed centre of
+        // mass at the constant angular velocity, d p / d shift = omega x (p - p_com).
+        PointDerivatives target_point = PointDerivatives::Zero();
+        if (shift_index >= 0)
+          target_point.col(shift_index) = target_.AngularVelocity_O().cross(Vector3d(p_world - target_.p_O_com()));
+        return target_point;
+      };
+      value.derivatives() = (d.nhat_AB_O.transpose() * (moving(pair.b, d.p_Ob) - moving(pair.a, d.p_Oa))).transpose();
+      return value;
+    } else {
+      return d.distance;
+    }
+  };
+  // One row per pair and point (aggregate null: stored at *row, which advances), or the point's term
+  // added to the pair's aggregated row; a point outside the buffer adds nothing, and its
+  // witness-point derivatives are not formed.
+  auto StoreDistance = [&](int c, const PairSignedDistance& d, T* aggregate, int* row,
+                           const std::function<PointDerivatives(int, const Vector3d&)>& point_derivatives) {
+    if (d.distance < diagnostics_.min_signed_distance) {
+      diagnostics_.min_signed_distance = d.distance;
+      diagnostics_.min_distance_pair = c;
+    }
+    if (aggregate == nullptr) {
+      Store(DistanceOf(c, d, point_derivatives), (*row)++, out);
+      return;
+    }
+    const double lb = scenario_.pairs[c].margin + options_.distance_safety;
+    if (!InAggregationBuffer(d.distance, lb, buffer)) return;
+    *aggregate += AggregationTerm(DistanceOf(c, d, point_derivatives), lb, buffer);
+  };
+  std::vector<T> aggregates(buffer > 0.0 ? n_pairs : 0, Lift<T>(0.0, nd));
+  // Through a body pose held in AdScalar (the tracking law's data.X_O).
+  auto derivatives_through_ad_poses = [&](int robot_body, const Vector3d& p_world) -> PointDerivatives {
+    PointDerivatives out_d = PointDerivatives::Zero();
+    if constexpr (kAd) {
+      const Vector3d p_local = X_O_bodies[robot_body].Inverse() * p_world;
+      const Vec3<AdScalar> p = data.X_O[robot_body] * p_local.cast<AdScalar>();
+      for (int i = 0; i < 3; ++i) out_d.row(i) = p(i).derivatives().transpose();
+    }
+    return out_d;
+  };
+  // At a via point the configuration is the base state (AdScalar from the replay) and the spline's
+  // joint angles: kinematics in double, and the point's derivatives in closed form,
+  //   dp = dp_OB + dR_OB p_B + sum over the joints k below the body of (a_k x (p - o_k)) dtheta_k,
+  // a_k and o_k joint k's axis and origin in O. An AdScalar forward kinematics at every via point
+  // cost a fifth of the stage-1 gradient.
+  PointDerivatives dp_OB = PointDerivatives::Zero();
+  std::array<PointDerivatives, 3> dR_OB_cols;  // column c: derivatives of R_OB's column c
+  Eigen::Matrix<double, Eigen::Dynamic, kMaxAdDirections> dq(robot.num_joints(), kMaxAdDirections);
+  Posed X_OB_value;
+  auto derivatives_at_via_point = [&](int robot_body, const Vector3d& p_world) -> PointDerivatives {
+    const Vector3d p_B = X_OB_value.R.transpose() * (p_world - X_OB_value.p);
+    PointDerivatives out_d = dp_OB;
+    for (int col = 0; col < 3; ++col) out_d += p_B(col) * dR_OB_cols[col];
+    for (int i = robot_body; i > 0; i = robot.body(i).parent) {
+      const Vector3d axis_O = X_O_bodies[i].R * robot.body(i).axis;
+      out_d += axis_O.cross(Vector3d(p_world - X_O_bodies[i].p)) * dq.row(i - 1);
+    }
+    return out_d;
+  };
+  for (size_t k = 0; k < via_times_.size() && distance_rows.count > 0; ++k) {
+    sample(via_times_[k]);
+    const Pose<T> X_OB = PoseOfState<T>(via_states[k]);
+    X_OB_value = Posed(X_OB.R.unaryExpr([](const T& v) { return ValueOf(v); }),
+                       X_OB.p.unaryExpr([](const T& v) { return ValueOf(v); }));
+    const Eigen::VectorXd q_value = js.q.unaryExpr([](const T& v) { return ValueOf(v); });
+    if constexpr (kAd) {
+      for (int i = 0; i < 3; ++i) {
+        dp_OB.row(i) = X_OB.p(i).derivatives().transpose();
+        for (int col = 0; col < 3; ++col) dR_OB_cols[col].row(i) = X_OB.R(i, col).derivatives().transpose();
+      }
+      for (int j = 0; j < robot.num_joints(); ++j) dq.row(j) = js.q(j).derivatives().transpose();
+    }
+    ForwardKinematics(robot, data_values, X_OB_value, q_value);
+    X_O_bodies = data_values.X_O;
+    const Posed X_OT = target_.BodyPose(via_times_[k] + shift_value);
+    ComputeSignedDistances(*collision_, robot, data_values, X_OT, request, &distances);
+    for (int c = 0; c < n_pairs; ++c)
+      StoreDistance(c, distances.pairs[c], aggregates.empty() ? nullptr : &aggregates[c], &row,
+                    derivatives_at_via_point);
+  }
+  if (distance_rows.count > 0)
+    for (const T& g : aggregates) Store(g, row++, out);
+  assert(row == distance_rows.end());
+
+  // Pre-grasp at the end of the approach: the point d_pre ahead of the tool along z_E is the grasp
+  // point, x_E is parallel to the ring tangent x_G, and z_E is within the cone about z_G.
+  const double tf = via_times_.back();
+  sample(tf);
+  const VecX<T> q_final = js.q;
+  const BaseState<T> base_final = via_states.back();
+  ForwardKinematics(robot, data, PoseOfState<T>(base_final), js.q);
+  const Pose<T> X_OE_final = FramePose(robot, data, scenario_.gripper.tool_frame);
+  {
+    const Pose<T> X_OG = GraspFrameAt(target_, tf, shift);
+    const Vec3<T> z_E = X_OE_final.R.col(2), x_E = X_OE_final.R.col(0);
+    const Vec3<T> p_pre = X_OE_final.p + T(scenario_.gripper.d_pre) * z_E;
+    const int pre = Block(RowKind::kPregrasp).offset;
+    for (int i = 0; i < 3; ++i) Store(T(p_pre(i) - X_OG.p(i)), pre + i, out);
+    Store(T(x_E.dot(Vec3<T>(X_OG.R.col(1)))), pre + 3, out);
+    Store(T(x_E.dot(Vec3<T>(X_OG.R.col(2)))), pre + 4, out);
+    Store(T(z_E.dot(Vec3<T>(X_OG.R.col(2))) - T(std::cos(scenario_.gripper.approach_cone_deg * kDegToRad))), pre + 5,
+          out);
+    const Pose<T> X_OB = PoseOfState<T>(base_final);
+    diagnostics_.X_OB_final = Posed(X_OB.R.unaryExpr([](const T& v) { return ValueOf(v); }),
+                                    X_OB.p.unaryExpr([](const T& v) { return ValueOf(v); }));
+  }
+
+  if (const RowBlock& rates = Block(RowKind::kInitialTrackingRates); rates.count > 0) {
+    // The rates the law fades in to: bounding them keeps the approach's end where tracking can start.
+    TrackingReference<T> ref = MakeTrackingReference(scenario_, target_, X_OE_final, tf, shift);
+    ref.fade_in = false;
+    const VecX<T> qd =
+        TrackingJointRates<T>(scenario_, target_, ref, options_.tracking, data, q_final, base_final, tf, nullptr, shift);
+    for (int j = 0; j < rates.count; ++j) Store(qd(j), rates.offset + j, out);
+  }
+
+  // Phase 0: the Servicer manoeuvre's speed and its sampled distances, functions of the mating point only.
+  if (const RowBlock& servicer_speed = Block(RowKind::kServicerSpeed); servicer_speed.count > 0) {
+    const Vector2d d = mating_point - scenario_.servicer_maneuver.observation_point;
+    row = servicer_speed.offset;
+    out->g(row) = d.squaredNorm();
+    if constexpr (kAd) out->jac_g.block<1, 2>(row, n_spline) = 2.0 * d.transpose();
+    std::vector<ServicerManeuverDistances::Row> rows;
+    servicer_distances_->Evaluate(mating_point, &rows);
+    row = Block(RowKind::kServicerDistance).offset;
+    for (const ServicerManeuverDistances::Row& r : rows) {
+      out->g(row) = r.distance;
+      if constexpr (kAd) out->jac_g.block<1, 2>(row, n_spline) = r.gradient.transpose();
+      ++row;
+    }
+    assert(row == Block(RowKind::kServicerDistance).end());
+  }
+
+  // Base attitude at the via points (start attitude: identity), cos^2 of half its turn.
+  auto half_turn_cos2 = [](const BaseState<T>& xb) {
+    const Vec4<T> q = xb.template tail<4>();
+    return T(q(0) * q(0) / q.squaredNorm());
+  };
+  const RowBlock& base_rotation = Block(RowKind::kBaseRotation);
+  for (int k = 0; k < base_rotation.count; ++k) Store(half_turn_cos2(via_states[k]), base_rotation.offset + k, out);
+
+  // Tracking: the IK law integrated with fixed-step RK4 from the end of the approach; constraints at
+  // every step end, and the grasp pose at the end.
+  if (options_.constrain_tracking) {
+    const int n = robot.num_joints();
+    const TrackingReference<T> ref = MakeTrackingReference(scenario_, target_, X_OE_final, tf, shift);
+    using State = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+    auto f = [&](double t, const State& y) {
+      Vec6<T> V_B;
+      const BaseState<T> xb = y.template tail<7>();
+      const VecX<T> qd = TrackingJointRates<T>(scenario_, target_, ref, options_.tracking, data, VecX<T>(y.head(n)), xb, t, &V_B,
+                                                shift);
+      State dy(n + 7);
+      dy.head(n) = qd;
+      dy.template segment<3>(n) = PoseOfState<T>(xb).R * Vec3<T>(V_B.template tail<3>());
+      dy.template tail<4>() = QuatDerivative<T>(Vec4<T>(xb.template tail<4>()), Vec3<T>(V_B.template head<3>()));
+      return dy;
+    };
+    State y(n + 7);
+    y << q_final, base_final;
+    const double h = scenario_.phases.tracking / options_.tracking_steps;
+    // The rates at a step end are the next step's first stage: one evaluation serves both.
+    State k1 = f(tf, y);
+    // Accelerations as the rates' change along the flow over 10 ms, (f(t + d, y + d f) - f) / d: the
+    // validator's own measure (rate change between 100 Hz samples). A much shorter d would divide the
+    // AD path's round-off (its closed-form partials are not bit-identical to the value path) by d.
+    // Stored after the whole block, behind the grasp rows.
+    constexpr double kAccelerationDt = 1e-2;
+    std::vector<T> accelerations;
+    accelerations.reserve(n_acceleration_steps_ * n);
+    const RowBlock& aggregate_rows = Block(RowKind::kTrackingDistanceAggregate);
+    std::vector<T> tracking_aggregates(aggregate_rows.count, Lift<T>(0.0, nd));
+    // limit_aggregation: per joint, the terms of its positions, speeds and accelerations.
+    const RowBlock& limit_rows = Block(RowKind::kTrackingLimitAggregate);
+    std::vector<T> limit_aggregates(limit_rows.count, Lift<T>(0.0, nd));
+    auto AddLimitTerm = [&](const T& v, double lo, double hi, T* aggregate) {
+      const double buffer = options_.limit_aggregation * 0.5 * (hi - lo);
+      if (problem_internal::InLimitBuffer(ValueOf(v), lo, hi, buffer))
+        *aggregate += problem_internal::LimitAggregationTerm(v, lo, hi, buffer);
+    };
+    for (int k = 0; k < options_.tracking_steps; ++k) {
+      const double t = tf + k * h;
+      const State k2 = f(t + 0.5 * h, State(y + T(0.5 * h) * k1));
+      const State k3 = f(t + 0.5 * h, State(y + T(0.5 * h) * k2));
+      const State k4 = f(t + h, State(y + T(h) * k3));
+      y = State(y + T(h / 6.0) * (k1 + T(2.0) * k2 + T(2.0) * k3 + k4));
+      const double t_next = tf + (k + 1) * h;
+      const VecX<T> q = y.head(n);
+      k1 = f(t_next, y);
+      const VecX<T> qd = k1.head(n);
+      if (limit_aggregates.empty()) {
+        const int position_row = Block(RowKind::kTrackingPosition, k).offset;
+        const int speed_row = Block(RowKind::kTrackingSpeed, k).offset;
+        for (int j = 0; j < n; ++j) Store(q(j), position_row + j, out);
+        for (int j = 0; j < n; ++j) Store(qd(j), speed_row + j, out);
+      } else {
+        for (int j = 0; j < n; ++j) {
+          AddLimitTerm(q(j), tracking_position_lower_(j), tracking_position_upper_(j), &limit_aggregates[j]);
+          AddLimitTerm(qd(j), -tracking_speed_limit_(j), tracking_speed_limit_(j), &limit_aggregates[n + j]);
+        }
+      }
+      // TrackingJointRates left data.X_O at this state: distances and their gradients from it.
+      for (int b = 0; b < robot.num_bodies(); ++b)
+        X_O_bodies[b] = Posed(data.X_O[b].R.unaryExpr([](const T& v) { return ValueOf(v); }),
+                              data.X_O[b].p.unaryExpr([](const T& v) { return ValueOf(v); }));
+      const RowBlock& step_distances = Block(RowKind::kTrackingDistance, k);
+      row = step_distances.offset;
+      if (!tracking_pairs_.empty()) {
+        data_values.X_O = X_O_bodies;
+        request.skip_grasp_contact = true;
+        ComputeSignedDistances(*collision_, robot, data_values, target_.BodyPose(t_next + shift_value), request,
+                               &distances);
+        for (size_t i = 0; i < tracking_pairs_.size(); ++i)
+          StoreDistance(tracking_pairs_[i], distances.pairs[tracking_pairs_[i]],
+                        tracking_aggregates.empty() ? nullptr : &tracking_aggregates[i], &row,
+                        derivatives_through_ad_poses);
+      }
+      assert(row == step_distances.end());
+      if (k + 1 == options_.tracking_steps) {
+        const Pose<T> X_OE = FramePose(robot, data, scenario_.gripper.tool_frame);
+        const Pose<T> X_OG = GraspFrameAt(target_, t_next, shift);
+        const int grasp_row = Block(RowKind::kGraspPose).offset;
+        for (int i = 0; i < 3; ++i) Store(T(X_OE.p(i) - X_OG.p(i)), grasp_row + i, out);
+        const Vec3<T> x_E = X_OE.R.col(0);
+        Store(T(x_E.dot(Vec3<T>(X_OG.R.col(1)))), grasp_row + 3, out);
+        Store(T(x_E.dot(Vec3<T>(X_OG.R.col(2)))), grasp_row + 4, out);
+        // The extension keeps following the Target for tracking_extension seconds: its end, to first
+        // order, must leave the stabilisation a reachable goal.
+        const int extension_row = Block(RowKind::kExtension).offset;
+        for (int j = 0; j < n; ++j)
+          Store(T(q(j) + T(scenario_.phases.tracking_extension) * qd(j)), extension_row + j, out);
+        if (const RowBlock& grasp_rotation = Block(RowKind::kGraspBaseRotation); grasp_rotation.count > 0)
+          Store(half_turn_cos2(BaseState<T>(y.template tail<7>())), grasp_rotation.offset, out);
+      }
+      // After the grasp rows: evaluating the law ahead leaves `data` at the state 10 ms on, which the
+      // grasp rows' tool pose must not see (with few steps the last step end is inside the blend).
+      if (k < n_acceleration_steps_) {
+        const State ahead = f(t_next + kAccelerationDt, State(y + T(kAccelerationDt) * k1));
+        for (int j = 0; j < n; ++j) {
+          const T a = (ahead(j) - k1(j)) / T(kAccelerationDt);
+          if (limit_aggregates.empty())
+            accelerations.push_back(a);
+          else
+            AddLimitTerm(a, -tracking_acceleration_limit_, tracking_acceleration_limit_, &limit_aggregates[2 * n + j]);
+        }
+      }
+    }
+    row = Block(RowKind::kTrackingAcceleration).offset;
+    for (const T& a : accelerations) Store(a, row++, out);
+    assert(row == Block(RowKind::kTrackingAcceleration).end());
+    row = aggregate_rows.offset;
+    for (const T& g : tracking_aggregates) Store(g, row++, out);
+    assert(row == aggregate_rows.end());
+    row = limit_rows.offset;
+    for (const T& g : limit_aggregates) Store(g, row++, out);
+    assert(row == limit_rows.end());
+  }
+
+  // Gamma_energy = integral of (tau . theta_dot)^2, Gauss-Legendre per knot span (smooth inside). The
+  // joint power and its partials in (q, qd, qdd) in closed form (planner/dynamics/joint_power.h),
+  // chained with the spline's derivatives: the same P as tau . qd from the inverse dynamics, whose
+  // 16-direction AD was half of a stage-1 gradient.
+  T gamma = Lift<T>(0.0, nd);
+  for (size_t i = 0; i < quad_times_.size(); ++i) {
+    sample(quad_times_[i]);
+    const Eigen::VectorXd q = js.q.unaryExpr([](const T& v) { return ValueOf(v); });
+    const Eigen::VectorXd qd = js.qd.unaryExpr([](const T& v) { return ValueOf(v); });
+    const Eigen::VectorXd qdd = js.qdd.unaryExpr([](const T& v) { return ValueOf(v); });
+    T power;
+    if constexpr (kAd) {
+      const JointPower jp = FreeFloatingJointPower(robot, q, qd, qdd);
+      AdDerivatives d = AdZeroDerivatives();
+      for (int j = 0; j < robot.num_joints(); ++j)
+        d += jp.d_q(j) * js.q(j).derivatives() + jp.d_qd(j) * js.qd(j).derivatives() +
+             jp.d_qdd(j) * js.qdd(j).derivatives();
+      power = AdScalar(jp.power, d);
+    } else {
+      power = FreeFloatingJointPowerValue(robot, data_values, q, qd, qdd);
+    }
+    gamma += T(quad_weights_[i]) * power * power;
+  }
+  diagnostics_.gamma_energy = ValueOf(gamma);
+  T f = T(options_.cost_scale) * gamma;
+  if (scenario_.costs.base_rotation > 0) {
+    // Mean over the via points of sin^2(turn / 2) = 1 - q_w^2 / |q|^2 (start attitude: identity).
+    T turn = Lift<T>(0.0, nd);
+    for (const BaseState<T>& xb : via_states) {
+      const Vec4<T> q = xb.template tail<4>();
+      turn += T(1.0) - q(0) * q(0) / q.squaredNorm();
+    }
+    f += T(options_.cost_scale * scenario_.costs.base_rotation / static_cast<double>(via_states.size())) * turn;
+  }
+  if (options_.free_mating_point) {
+    // The Servicer manoeuvre's cost (ServicerManeuverSpec::cost_weight): without it the optimizer
+    // would move the Servicer instead of the arm.
+    const double w = options_.cost_scale * scenario_.servicer_maneuver.cost_weight;
+    const Vector2d d = mating_point - scenario_.servicer_maneuver.observation_point;
+    T term = Lift<T>(w * d.squaredNorm(), nd);
+    if constexpr (kAd) {
+      term.derivatives()(n_spline) = 2.0 * w * d(0);
+      term.derivatives()(n_spline + 1) = 2.0 * w * d(1);
+    }
+    f += term;
+  }
+  out->f = ValueOf(f);
+  if constexpr (kAd) {
+    out->grad_f = f.derivatives().head(nd);
+  }
+}
+
+template void ApproachProblem::EvaluateNonlinear<double>(const Eigen::VectorXd&, const std::vector<double>&,
+                                                         const std::vector<int>&, const std::vector<BaseStated>*,
+                                                         NlpEvaluation*);
+template void ApproachProblem::EvaluateNonlinear<AdScalar>(const Eigen::VectorXd&, const std::vector<double>&,
+                                                           const std::vector<int>&, const std::vector<BaseStated>*,
+                                                           NlpEvaluation*);
 
 GraspTask GraspTask::FromDegrees(double phi1, double phi2, double phi3, double spin) {
   for (double v : {phi1, phi2, phi3, spin})

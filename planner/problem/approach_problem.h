@@ -189,9 +189,6 @@ class ApproachProblem : public NlpProblem {
   std::string PairName(int c) const;  ///< "(body a, body b)" of Scenario::pairs[c]
   double MinHalfTurnCos2() const;     ///< the base-rotation rows' bound (cos^2 of half the allowed turn)
 
-  /// One evaluation's shared state and its per-block evaluators (approach_evaluation.cc).
-  template <typename T>
-  struct Evaluation;
   /// `integrated_via_states`: the base states at the via points when the caller has just integrated
   /// them on `step_times` (values only); otherwise the frozen-step replay computes them.
   template <typename T>
