@@ -72,10 +72,16 @@ def function_name(head):
 def functions(path):
     text = blank_out(path.read_text())
     line_of = lambda k: text.count("\n", 0, k) + 1
-    found, i, start = [], 0, 0
+    found, i, start, parens = [], 0, 0, 0
     while i < len(text):
         c = text[i]
-        if c in ";}":
+        if c == "(":
+            parens += 1
+        elif c == ")":
+            parens -= 1
+        elif c == "{" and parens > 0:
+            i = matching(text, i)  # a braced initializer inside parentheses (a constructor's initializer list)
+        elif c in ";}":
             start = i + 1
         elif c == "{":
             head = text[start:i]
