@@ -13,6 +13,7 @@ spingrasp_bench(region_scan region_scan.cc)
 spingrasp_bench(self_clearance self_clearance.cc)
 spingrasp_bench(warm_start_bench warm_start_bench.cc)
 spingrasp_bench(recheck_bench recheck_bench.cc)
+spingrasp_bench(nlp_fingerprint nlp_fingerprint.cc)
 
 # ---- table service: bench/table_throughput.sh runs a coordinator and workers and calls
 # table_throughput_sizes for message sizes and the coordinator's database work per task.
@@ -23,3 +24,11 @@ if(TARGET spingrasp_coordinator)
   set_target_properties(table_throughput_sizes PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
 # ---- end of the table service block
+
+# plan_fingerprint: online plans of seeded trials as exact text, to diff a refactoring's before and after.
+if(TARGET spingrasp_plan_service AND TARGET spingrasp_evaluation)
+  add_executable(plan_fingerprint plan_fingerprint.cc)
+  target_link_libraries(plan_fingerprint PRIVATE spingrasp::evaluation spingrasp::plan_service)
+  target_compile_options(plan_fingerprint PRIVATE -Wall -Wextra -Wno-maybe-uninitialized)
+  set_target_properties(plan_fingerprint PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()

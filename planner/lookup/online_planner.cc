@@ -17,6 +17,7 @@
 #include "planner/problem/servicer_maneuver.h"
 #include "planner/search/global_search.h"
 #include "planner/target/target_orientation.h"
+#include "planner/validation/complete_maneuver.h"
 
 namespace spingrasp {
 
@@ -369,88 +370,50 @@ CandidateOutcome TryCandidate(const Scenario& scenario, const TableEntry& entry,
   ManeuverParameters& params = out.params;
   params = OnlinePlanParameters(scenario, attempt.candidate.task, x_solved.head(entry.p1.size()), attempt.mating_point,
                                 attempt.candidate.grasp_time_s, approach);
-  ManeuverTrajectory trajectory = SimulateManeuver(scenario, params, options.simulation);
-  ValidationReport report = ValidateTrajectory(scenario, trajectory, options.validation);
-  attempt.validation_s = SecondsSince(t_validate);
-  if (report.feasible && options.plan_stabilisation) {
-    // As the global search does: stabilisation only once approach and tracking passed; then the
-    // whole manoeuvre is validated.
-    // Solve time left in the budget, the validation reserve kept back.
-    const auto solve_time_left = [&] {
-      return options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s;
-    };
-    if (solve_time_left() <= 0.0) {
-      attempt.report += "; approach and tracking validated, no time left for the stabilisation";
-      out.out_of_time = true;
-      return out;
-    }
-    const StabilisationStart stabilisation_start =
-        MakeStabilisationStart(scenario, target_motion, trajectory.theta_grasp, trajectory.theta_dot_grasp,
-                               trajectory.base_grasp, trajectory.theta_2plus);
-    const ManeuverTrajectory approach_and_tracking = trajectory;
-    // The entry's p3 when it fits the layout (a table built with other options may not), else
-    // SolveStabilisation's own guess. Round 1 stops after quick_stabilisation_iterations; the
-    // validator, not optimality, decides (as in the global search), so round 2 (the solve resumed from
-    // round 1's p3 with the full limit) runs only when round 1's plan fails the dense check.
-    const bool p3_fits =
-        entry.p3.size() == JointSplineLayout::StabilisationParameterCount(scenario.robot.num_joints(),
-                                                                          options.stabilisation.interior_points);
-    Eigen::VectorXd p3_start = p3_fits ? entry.p3 : Eigen::VectorXd();
-    const int full_limit = options.stabilisation_solver.max_iterations;
-    const int quick_limit = options.quick_stabilisation_iterations;
-    const int rounds = quick_limit > 0 && quick_limit < full_limit ? 2 : 1;
-    attempt.stabilisation_ran = true;
-    bool stabilisation_validated = false;
-    for (int round = 1; round <= rounds; ++round) {
-      const double left = solve_time_left();
-      if (round > 1 && left <= 0.0) {
-        out.out_of_time = true;
-        break;
-      }
-      if (stopped()) break;
-      SolverOptions stabilisation_solver = options.stabilisation_solver;
-      stabilisation_solver.max_iterations = rounds == 2 && round == 1 ? quick_limit : full_limit;
-      stabilisation_solver.max_cpu_time_s =
-          std::max(0.05, std::min(stabilisation_solver.max_cpu_time_s, left) * cpu_scale);
-      stabilisation_solver.deadline = solve_deadline;
-      stabilisation_solver.stop = stop;
-      const auto t_stabilise = Clock::now();
-      const StabilisationSolveResult stabilisation =
-          SolveStabilisation(scenario, stabilisation_start, options.stabilisation, stabilisation_solver, p3_start);
-      attempt.solve_s += SecondsSince(t_stabilise);
-      attempt.stabilisation_status = stabilisation.solve.status;
-      attempt.stabilisation_iterations.push_back(stabilisation.solve.iterations);
-      attempt.report += (round == 1 ? "; stabilisation: " : "; stabilisation resumed: ") +
-                        TimedReport(stabilisation.solve);
-      const auto t_revalidate = Clock::now();
-      params.p3 = stabilisation.p3;
-      // The approach and tracking, validated above, are not simulated again: only the stabilisation
-      // is appended, and the whole manoeuvre validated.
-      trajectory = approach_and_tracking;
-      AppendStabilisation(scenario, params, options.simulation, &trajectory);
-      report = ValidateTrajectory(scenario, trajectory, options.validation);
-      // A validated p3 counts even if its solve was stopped (iteration limit, deadline) before it
-      // was optimal.
-      report.feasible = report.feasible && report.stabilisation_checked;
-      stabilisation_validated = true;
-      attempt.validation_s += SecondsSince(t_revalidate);
-      if (stabilisation.solve.status == SolveStatus::kTimeLimit && !stopped()) out.out_of_time = true;
-      if (report.feasible || out.out_of_time || stopped() || Converged(stabilisation.solve.status)) break;
-      p3_start = stabilisation.p3;
-    }
-    // Stopped before any stabilisation was validated: approach and tracking alone are no plan.
-    if (!stabilisation_validated) report.feasible = false;
+  // As the global search does: stabilisation only once approach and tracking passed, then the whole
+  // manoeuvre validated; the solves share the budget, the validation reserve kept back.
+  CompletionOptions completion;
+  completion.simulation = options.simulation;
+  completion.validation = options.validation;
+  completion.plan_stabilisation = options.plan_stabilisation;
+  completion.stabilisation = options.stabilisation;
+  completion.stabilisation_solver = options.stabilisation_solver;
+  completion.stabilisation_solver.deadline = solve_deadline;
+  completion.stabilisation_solver.stop = stop;
+  // The entry's p3 when it fits the layout (a table built with other options may not), else
+  // SolveStabilisation's own guess. The first round stops after quick_stabilisation_iterations; the
+  // validator, not optimality, decides, so the solve is resumed only when that round's plan fails.
+  const bool p3_fits =
+      entry.p3.size() == JointSplineLayout::StabilisationParameterCount(scenario.robot.num_joints(),
+                                                                        options.stabilisation.interior_points);
+  if (p3_fits) completion.p3_start = entry.p3;
+  completion.quick_iterations = options.quick_stabilisation_iterations;
+  completion.solve_time_left = [&] { return options.time_budget_s - SecondsSince(t_begin) - options.validation_reserve_s; };
+  completion.cpu_scale = cpu_scale;
+  completion.stop = stop;
+  const double set_up_s = SecondsSince(t_validate);
+  CompletedManeuver maneuver = CompleteManeuver(scenario, problem, x_solved, target_motion, params, completion);
+  attempt.validation_s = set_up_s + maneuver.validation_s;
+  attempt.solve_s += maneuver.stabilisation_s;
+  out.out_of_time = out.out_of_time || maneuver.out_of_time;  // the approach solve may have spent the budget
+  if (!maneuver.validated) {
+    attempt.report += "; approach and tracking validated, no time left for the stabilisation";
+    return out;
+  }
+  attempt.stabilisation_ran = maneuver.stabilisation_ran;
+  for (size_t round = 0; round < maneuver.stabilisation_solves.size(); ++round) {
+    const SolveResult& stabilisation = maneuver.stabilisation_solves[round];
+    attempt.stabilisation_status = stabilisation.status;
+    attempt.stabilisation_iterations.push_back(stabilisation.iterations);
+    attempt.report += (round == 0 ? "; stabilisation: " : "; stabilisation resumed: ") + TimedReport(stabilisation);
   }
   attempt.validated = true;
-  attempt.feasible = report.feasible;
-  attempt.report += "; validation: " + report.BriefReport();
-  if (report.feasible) {
-    NlpEvaluation eval;
-    problem.Evaluate(x_solved, false, &eval);  // Gamma_energy: the spline's alone
-    out.gamma_energy = problem.last_diagnostics().gamma_energy;
-  }
-  out.trajectory = std::move(trajectory);
-  out.report = std::move(report);
+  attempt.feasible = maneuver.report.feasible;
+  attempt.report += "; validation: " + maneuver.report.BriefReport();
+  out.params = std::move(maneuver.params);
+  out.gamma_energy = maneuver.gamma_energy;
+  out.trajectory = std::move(maneuver.trajectory);
+  out.report = std::move(maneuver.report);
   return out;
 }
 
@@ -532,53 +495,33 @@ ColdStartOutcome RunColdStarts(const Scenario& scenario, const GraspTask& task, 
   return out;
 }
 
-}  // namespace
+// What the table candidates gave: each one's outcome (unset: not tried), the winner (-1: none).
+struct CandidateRun {
+  std::vector<std::optional<CandidateOutcome>> outcomes;
+  int winner = -1, threads = 1;
+  bool out_of_time = false, cancelled = false;
+};
 
-OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEntry>& entries,
-                            const OnlineRequest& request, const OnlineOptions& options,
-                            const std::function<bool()>& cancel) {
-  const auto t_begin = Clock::now();
-  OnlinePlanResult result;
-  const TargetMotion motion = request.Motion(scenario.target);
-  result.query_key = LookupKey::FromTask(TaskAt(scenario.target, motion, scenario.phases.GraspTime()));
-  const std::vector<GraspCandidate> candidates = ChooseCandidates(scenario, entries, request, options);
-  result.lookup_s = SecondsSince(t_begin);
-  if (candidates.empty()) {
-    result.status = OnlineStatus::kNoEntry;
-    std::ostringstream m;
-    if (entries.empty()) {
-      m << "the table has no feasible entries";
-    } else {
-      const Neighbour n = NearestEntry(entries, result.query_key, options.metric);
-      result.key_distance = n.distance;
-      m << "no entry within " << options.max_key_distance << " of the key (nearest in paper mode: "
-        << entries[n.index].key.ToString() << " at " << n.distance << ")";
-    }
-    result.message = m.str();
-    result.total_s = SecondsSince(t_begin);
-    return result;
-  }
-
-  ApproachOptions approach = options.approach;
-  approach.constrain_tracking = true;
-  // Every solve of the request stops here (SolverOptions::deadline), keeping validation_reserve_s of
-  // the budget for the re-simulation and validation after it.
-  const Clock::time_point solve_deadline =
-      t_begin + std::chrono::duration_cast<Clock::duration>(
-                    std::chrono::duration<double>(options.time_budget_s - options.validation_reserve_s));
-
+CandidateRun RunCandidates(const Scenario& scenario, const std::vector<TableEntry>& entries,
+                           const std::vector<GraspCandidate>& candidates, const OnlineRequest& request,
+                           const OnlineOptions& options, const ApproachOptions& approach, Clock::time_point t_begin,
+                           Clock::time_point solve_deadline, const std::function<bool()>& cancel) {
   // Candidates are taken in order (nearest first) by `threads` solver threads; the first plan that
   // validates wins and the others are stopped at their next solver iteration. With one thread this
   // is the sequential loop: candidate after candidate until one validates or the budget ends.
   const int n = static_cast<int>(candidates.size());
-  const int threads = std::max(1, std::min(options.parallel_candidates, n));
-  std::vector<std::optional<CandidateOutcome>> outcomes(n);
+  CandidateRun run;
+  const int threads = run.threads = std::max(1, std::min(options.parallel_candidates, n));
+  std::vector<std::optional<CandidateOutcome>>& outcomes = run.outcomes;
+  outcomes.resize(n);
   std::atomic<bool> stop{false};
   std::atomic<int> next{0};
   std::mutex mutex;
   std::condition_variable finished;
-  int winner = -1, running = threads;
-  bool out_of_time = false, cancelled = false;
+  int& winner = run.winner;
+  int running = threads;
+  bool& out_of_time = run.out_of_time;
+  bool& cancelled = run.cancelled;
   std::exception_ptr failure;
   const auto work = [&] {
     for (;;) {
@@ -652,6 +595,50 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
     for (std::thread& t : pool) t.join();
   }
   if (failure) std::rethrow_exception(failure);
+  return run;
+}
+
+}  // namespace
+
+OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEntry>& entries,
+                            const OnlineRequest& request, const OnlineOptions& options,
+                            const std::function<bool()>& cancel) {
+  const auto t_begin = Clock::now();
+  OnlinePlanResult result;
+  const TargetMotion motion = request.Motion(scenario.target);
+  result.query_key = LookupKey::FromTask(TaskAt(scenario.target, motion, scenario.phases.GraspTime()));
+  const std::vector<GraspCandidate> candidates = ChooseCandidates(scenario, entries, request, options);
+  result.lookup_s = SecondsSince(t_begin);
+  if (candidates.empty()) {
+    result.status = OnlineStatus::kNoEntry;
+    std::ostringstream m;
+    if (entries.empty()) {
+      m << "the table has no feasible entries";
+    } else {
+      const Neighbour n = NearestEntry(entries, result.query_key, options.metric);
+      result.key_distance = n.distance;
+      m << "no entry within " << options.max_key_distance << " of the key (nearest in paper mode: "
+        << entries[n.index].key.ToString() << " at " << n.distance << ")";
+    }
+    result.message = m.str();
+    result.total_s = SecondsSince(t_begin);
+    return result;
+  }
+
+  ApproachOptions approach = options.approach;
+  approach.constrain_tracking = true;
+  // Every solve of the request stops here (SolverOptions::deadline), keeping validation_reserve_s of
+  // the budget for the re-simulation and validation after it.
+  const Clock::time_point solve_deadline =
+      t_begin + std::chrono::duration_cast<Clock::duration>(
+                    std::chrono::duration<double>(options.time_budget_s - options.validation_reserve_s));
+
+  CandidateRun run =
+      RunCandidates(scenario, entries, candidates, request, options, approach, t_begin, solve_deadline, cancel);
+  const int n = static_cast<int>(candidates.size());
+  const int threads = run.threads, winner = run.winner;
+  std::vector<std::optional<CandidateOutcome>>& outcomes = run.outcomes;
+  bool out_of_time = run.out_of_time, cancelled = run.cancelled;
 
   // The attempts in candidate order; those stopped by the winner say so.
   for (int i = 0; i < n; ++i) {
@@ -708,9 +695,8 @@ OnlinePlanResult PlanOnline(const Scenario& scenario, const std::vector<TableEnt
       ManeuverParameters params = OnlinePlanParameters(scenario, task, w.p1, mating_point,
                                                        scenario.phases.GraspTime(), options.approach);
       params.p3 = w.p3;
-      result.trajectory = SimulateManeuver(scenario, params, options.simulation);
-      result.validation = ValidateTrajectory(scenario, result.trajectory, options.validation);
-      result.validation.feasible = result.validation.feasible && result.validation.stabilisation_checked;
+      result.validation =
+          ValidateWholeManeuver(scenario, params, options.simulation, options.validation, &result.trajectory);
       result.validation_s += SecondsSince(t_validate);
       if (result.validation.feasible) {
         result.status = OnlineStatus::kSuccess;
