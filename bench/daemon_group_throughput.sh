@@ -25,26 +25,11 @@ while [[ $# -gt 0 ]]; do
     *) echo "daemon_group_throughput.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
-if [[ -z "$bin_dir" ]]; then
-  for candidate in "$repo/build/bin" "$repo"/build-*/bin; do
-    if [[ -x "$candidate/spingrasp-daemon" && -x "$candidate/spingrasp-plan" && -x "$candidate/spingrasp-table" ]]; then
-      bin_dir="$candidate"
-      break
-    fi
-  done
-fi
-for exe in spingrasp-daemon spingrasp-plan spingrasp-table; do
-  [[ -x "$bin_dir/$exe" ]] || { echo "daemon_group_throughput.sh: $exe not found (build it, or pass --bin DIR)" >&2; exit 2; }
-done
 [[ "$requests" =~ ^[0-9]+$ && "$requests" -ge 1 && "$requests" -le 64 ]] ||
   { echo "daemon_group_throughput.sh: --requests must be 1..64" >&2; exit 2; }
 
-work="${keep:-$(mktemp -d /tmp/spingrasp-bench-XXXXXX)}"
-mkdir -p "$work"
-export CYCLONEDDS_URI="file://$repo/deploy/cyclonedds-loopback.xml"
-scenario="$repo/scenarios/reference/scenario.yaml"
-"$bin_dir/spingrasp-table" import --db "$work/tables.db" --table shipped --scenario "$scenario" \
-  --file "$repo/scenarios/reference/tables/protocol-dense-s10-seed5-mpf.json" >"$work/import.log" 2>&1
+bench_name=daemon_group_throughput.sh
+source "$repo/bench/daemon_bench_env.sh"
 
 daemons=()
 cleanup() {

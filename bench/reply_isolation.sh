@@ -24,30 +24,13 @@ while [[ $# -gt 0 ]]; do
     *) echo "reply_isolation.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
-if [[ -z "$bin_dir" ]]; then
-  for candidate in "$repo/build/bin" "$repo"/build-*/bin; do
-    if [[ -x "$candidate/spingrasp-daemon" && -x "$candidate/spingrasp-plan" && -x "$candidate/spingrasp-table" ]]; then
-      bin_dir="$candidate"
-      break
-    fi
-  done
-fi
-for exe in spingrasp-daemon spingrasp-plan spingrasp-table; do
-  [[ -x "$bin_dir/$exe" ]] || { echo "reply_isolation.sh: $exe not found (build it, or pass --bin DIR)" >&2; exit 2; }
-done
 [[ "$clients" =~ ^[0-9]+$ && "$clients" -ge 1 && "$clients" -le 32 ]] ||
   { echo "reply_isolation.sh: --clients must be 1..32" >&2; exit 2; }
 
-work="${keep:-$(mktemp -d /tmp/spingrasp-bench-XXXXXX)}"
-mkdir -p "$work"
-export CYCLONEDDS_URI="file://$repo/deploy/cyclonedds-loopback.xml"
+bench_name=reply_isolation.sh
+source "$repo/bench/daemon_bench_env.sh"
 # A domain of the local jobs' range (116..230; tests use 1..115), from this shell's pid.
 domain=$((116 + $$ % 115))
-scenario="$repo/scenarios/reference/scenario.yaml"
-entries="$repo/scenarios/reference/tables/protocol-dense-s10-seed5-mpf.json"
-
-"$bin_dir/spingrasp-table" import --db "$work/tables.db" --file "$entries" --table shipped --scenario "$scenario" \
-  >"$work/import.log" 2>&1
 "$bin_dir/spingrasp-daemon" --db "$work/tables.db" --domain "$domain" >"$work/daemon.out" 2>"$work/daemon.err" &
 daemon=$!
 trap 'kill "$daemon" 2>/dev/null || true; wait "$daemon" 2>/dev/null || true; [[ -n "$keep" ]] || rm -rf "$work"' EXIT
