@@ -3,7 +3,7 @@
 # must agree on is spingrasp::protocol (protocol/).
 
 spingrasp_library(coordinator
-  SOURCES grid.cc dispatcher.cc service.cc writer_lock.cc
+  SOURCES grid.cc dispatcher.cc task_rows.cc service.cc writer_lock.cc
   DEPS spingrasp::protocol spingrasp::storage spingrasp::model spingrasp::search spingrasp::runtime spingrasp::strict_yaml yaml-cpp)
 
 add_executable(spingrasp-coordinator main.cc)

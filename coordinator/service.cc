@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 
+#include "coordinator/task_rows.h"
 #include "planner/dynamics/autodiff.h"
 #include "planner/problem/approach_problem.h"
 #include "proto/messages.h"
@@ -32,7 +33,6 @@ constexpr double kTickPeriodS = 1.0;
 using logging::Fields;
 using protocol::BuildVersion;
 using protocol::TableOptions;
-using protocol::TableOptionsFromJson;
 using logging::Level;
 using logging::LogLine;
 using runtime::Fixed;
@@ -121,7 +121,7 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
   // The fallback stores its second pass as further start indices of the same task (storage's rule).
   spec.search_passes = o.mating_point == MatingPointMode::kFallback ? 2 : 1;
   spec.seed = o.seed;
-  TableOptions table_options;
+  TableOptions& table_options = setup.table_options;
   table_options.solver = solver;
   table_options.mating_point = o.mating_point;
   if (!o.stage1_stall.IsValid(&why)) throw std::invalid_argument("--stage1-stall: " + why);
@@ -135,8 +135,8 @@ TableSetup PrepareTable(const CoordinatorOptions& o) {
     setup.attempt_timeout_origin = "--attempt-timeout-s";
   } else {
     // What the worker derives from the same options when an assignment carries no deadline.
-    const int max_starts = MaxStartsRun(protocol::MakeSearchOptions(o.starts, o.seed, spec.solver_options));
-    setup.attempt_timeout_s = protocol::DefaultAttemptTimeoutS(max_starts, solver);
+    const int max_starts = MaxStartsRun(protocol::MakeSearchOptions(o.starts, o.seed, table_options));
+    setup.attempt_timeout_s = protocol::DefaultAttemptTimeoutS(o.starts, table_options);
     setup.attempt_timeout_origin = "default: " + std::to_string(max_starts) + " starts" +
                                    (max_starts > o.starts ? " (two passes)" : "") + " x " +
                                    std::to_string(protocol::kSolvesPerStart) + " solves x max_cpu_time_s " +
@@ -185,11 +185,6 @@ struct CoordinatorService::Context {
     waitset.Attach(request_ready, kTagRequest);
     waitset.Attach(status_ready, kTagStatus);
     waitset.Attach(result_ready, kTagResult);
-  }
-
-  // The stored table's setting (equal to this run's: a resume with another one is a conflict).
-  MatingPointMode StoredMatingPointMode() const {
-    return TableOptionsFromJson(table.spec.solver_options).mating_point;
   }
 
   static DispatchOptions WithDeadline(DispatchOptions d, double attempt_timeout_s) {
@@ -244,7 +239,8 @@ struct CoordinatorService::Context {
   }
 
   void SendAssignment(const storage::Lease& lease) {
-    assignment_writer.Write(*protocol::EncodeAssignment(lease, table.spec, setup.attempt_timeout_s));
+    assignment_writer.Write(
+        *protocol::EncodeAssignment(AssignmentOf(lease, table.spec, setup.table_options, setup.attempt_timeout_s)));
   }
 
   void SendAck(std::int64_t table_id, std::int64_t task_id, int attempt, const std::string& worker,
@@ -287,7 +283,7 @@ struct CoordinatorService::Context {
       r.elapsed_s = m.elapsed_s;
       r.error = dds::GetString(m.error);
       try {
-        r.rows = protocol::StartRowsOf(m, mating_point, table.spec.starts_per_task);
+        r.rows = RowsOf(protocol::StartRecordsOf(m, mating_point, table.spec.starts_per_task));
       } catch (const std::invalid_argument& e) {
         problem = e.what();
       }
@@ -519,7 +515,8 @@ struct CoordinatorService::Context {
   storage::Database db;
   storage::TableInfo table;
   Dispatcher dispatcher;
-  MatingPointMode mating_point = StoredMatingPointMode();
+  // The stored table's (equal to this run's: ResumeTable refuses other solver_options).
+  MatingPointMode mating_point = setup.table_options.mating_point;
 
   dds::Participant participant;
   dds::Topic<spingrasp_msg_ScenarioAnnouncement> announcement_topic;

@@ -20,6 +20,7 @@
 #include "planner/model/scenario.h"
 #include "planner/search/global_search.h"
 #include "proto/messages.h"
+#include "protocol/solver_options.h"
 #include "storage/database.h"
 
 namespace spingrasp::coordinator {
@@ -63,6 +64,7 @@ struct TableSetup {
   Scenario scenario;
   Grid grid;
   storage::TableSpec spec;
+  protocol::TableOptions table_options;  // typed once: spec.solver_options is its JSON
   int p1_size = 0;  // approach parameters per start, from the scenario (checked on every result)
   double attempt_timeout_s = 0;  // the deadline of every attempt, > 0
   std::string attempt_timeout_origin;  // how it was chosen, for the log

@@ -5,12 +5,12 @@
 #include <stdexcept>
 
 #include "protocol/build_version.h"
-#include "protocol/json_fields.h"
-#include "protocol/solver_options.h"
 
 namespace spingrasp::protocol {
 
-using json_fields::Bad;
+namespace {
+constexpr char kTimeoutField[] = "TaskAssignment.attempt_timeout_s";
+}  // namespace
 
 std::string TaskSpec::Name() const {
   std::ostringstream o;
@@ -19,81 +19,58 @@ std::string TaskSpec::Name() const {
   return o.str();
 }
 
-std::string AssignmentOptionsText(const nlohmann::json& table_solver_options, double attempt_timeout_s) {
-  if (!table_solver_options.is_object()) {
-    throw std::invalid_argument("solver_options: must be a JSON object, got " + table_solver_options.dump());
-  }
-  if (table_solver_options.contains("attempt_timeout_s")) {
-    throw std::invalid_argument("solver_options: the table's options already hold attempt_timeout_s");
-  }
-  CheckAttemptTimeout(attempt_timeout_s, "attempt_timeout_s");
-  nlohmann::json json = table_solver_options;
-  json["attempt_timeout_s"] = attempt_timeout_s;
-  return json.dump();
-}
-
-AssignmentOptions ParseAssignmentOptions(const std::string& text) {
-  AssignmentOptions out;
-  try {
-    out.solver_options = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(std::string("solver_options: not JSON: ") + e.what());
-  }
-  if (!out.solver_options.is_object()) {
-    throw std::invalid_argument("solver_options: must be a JSON object, got " + out.solver_options.dump());
-  }
-  auto it = out.solver_options.find("attempt_timeout_s");
-  if (it != out.solver_options.end()) {
-    if (!it->is_number()) Bad("attempt_timeout_s", "must be a number, got " + it->dump());
-    const double seconds = it->get<double>();
-    CheckAttemptTimeout(seconds, "solver_options.attempt_timeout_s");
-    out.attempt_timeout_s = seconds;
-    out.solver_options.erase(it);
-  }
-  return out;
-}
-
-dds::Owned<spingrasp_msg_TaskAssignment> EncodeAssignment(const storage::Lease& lease, const storage::TableSpec& spec,
-                                                          double attempt_timeout_s) {
+dds::Owned<spingrasp_msg_TaskAssignment> EncodeAssignment(const TaskSpec& task) {
+  CheckAttemptTimeout(task.attempt_timeout_s, kTimeoutField);
   dds::Owned<spingrasp_msg_TaskAssignment> owned;
   spingrasp_msg_TaskAssignment& m = *owned;
-  dds::SetString(m.worker_id, lease.worker, "worker_id");
-  m.table_id = lease.table_id;
-  m.task_id = lease.point.task_id;
-  m.attempt = lease.attempt;
-  m.phi1_deg = lease.point.phi1_deg;
-  m.phi2_deg = lease.point.phi2_deg;
-  m.phi3_deg = lease.point.phi3_deg;
-  m.spin_deg_s = lease.point.spin_deg_s;
-  m.n_starts = spec.starts_per_task;
-  m.seed = spec.seed;
-  dds::SetString(m.scenario_hash, spec.scenario_hash, "scenario_hash");
-  dds::SetString(m.solver_options, AssignmentOptionsText(spec.solver_options, attempt_timeout_s), "solver_options");
-  m.lease_deadline_unix_s = lease.lease_deadline;
+  dds::SetString(m.worker_id, task.worker_id, "worker_id");
+  m.table_id = task.table_id;
+  m.task_id = task.task_id;
+  m.attempt = task.attempt;
+  m.phi1_deg = task.phi1_deg;
+  m.phi2_deg = task.phi2_deg;
+  m.phi3_deg = task.phi3_deg;
+  m.spin_deg_s = task.spin_deg_s;
+  m.n_starts = task.n_starts;
+  m.seed = task.seed;
+  dds::SetString(m.scenario_hash, task.scenario_hash, "scenario_hash");
+  dds::SetString(m.solver_options, TableOptionsToJson(task.options).dump(), "solver_options");
+  m.lease_deadline_unix_s = task.lease_deadline_unix_s;
   dds::SetString(m.build_version, BuildVersion(), "build_version");
+  m.attempt_timeout_s = task.attempt_timeout_s;
   return owned;
 }
 
 TaskSpec TaskOf(const spingrasp_msg_TaskAssignment& a) {
-  TaskSpec spec;
-  spec.table_id = a.table_id;
-  spec.task_id = a.task_id;
-  spec.attempt = a.attempt;
-  spec.phi1_deg = a.phi1_deg;
-  spec.phi2_deg = a.phi2_deg;
-  spec.phi3_deg = a.phi3_deg;
-  spec.spin_deg_s = a.spin_deg_s;
-  spec.n_starts = a.n_starts;
-  spec.seed = a.seed;
-  spec.scenario_hash = dds::GetString(a.scenario_hash);
-  return spec;
+  TaskSpec task;
+  task.worker_id = dds::GetString(a.worker_id);
+  task.table_id = a.table_id;
+  task.task_id = a.task_id;
+  task.attempt = a.attempt;
+  task.phi1_deg = a.phi1_deg;
+  task.phi2_deg = a.phi2_deg;
+  task.phi3_deg = a.phi3_deg;
+  task.spin_deg_s = a.spin_deg_s;
+  task.n_starts = a.n_starts;
+  task.seed = a.seed;
+  task.scenario_hash = dds::GetString(a.scenario_hash);
+  task.lease_deadline_unix_s = a.lease_deadline_unix_s;
+  return task;
 }
 
-double DecodeBudget(const spingrasp_msg_TaskAssignment& a, TaskSpec* task) {
-  AssignmentOptions parsed = ParseAssignmentOptions(std::string(dds::GetString(a.solver_options)));
-  task->solver_options = std::move(parsed.solver_options);
-  const SearchOptions search = MakeSearchOptions(task->n_starts, task->seed, task->solver_options);
-  return parsed.attempt_timeout_s ? *parsed.attempt_timeout_s : DefaultAttemptTimeoutS(MaxStartsRun(search), search.solver);
+TaskBudget DecodeBudget(const spingrasp_msg_TaskAssignment& a) {
+  TaskBudget budget;
+  budget.options = TableOptionsFromText(std::string(dds::GetString(a.solver_options)));
+  // 0: a sender that sets no deadline (the field's default); anything else must be a valid one.
+  if (a.attempt_timeout_s == 0.0) {
+    budget.attempt_timeout_s = DefaultAttemptTimeoutS(a.n_starts, budget.options);
+  } else {
+    CheckAttemptTimeout(a.attempt_timeout_s, kTimeoutField);
+    // The options are checked as the search will use them either way (the default checks them).
+    (void)MakeSearchOptions(a.n_starts, a.seed, budget.options);
+    budget.attempt_timeout_s = a.attempt_timeout_s;
+  }
+  return budget;
 }
 
 }  // namespace spingrasp::protocol

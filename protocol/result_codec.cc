@@ -53,7 +53,7 @@ dds::Owned<spingrasp_msg_TaskResult> EncodeResult(const TaskSpec& spec, const st
       for (size_t i = 0; i < starts.size(); ++i) FillStartOutcome(starts[i], &out[i]);
       dds::TaskResultExpectations expect;
       expect.n_starts = static_cast<uint32_t>(spec.n_starts);
-      expect.second_pass_allowed = TableOptionsFromJson(spec.solver_options).mating_point == MatingPointMode::kFallback;
+      expect.second_pass_allowed = spec.options.mating_point == MatingPointMode::kFallback;
       const std::string problem = dds::ValidateTaskResult(r, expect);
       if (!problem.empty()) *error = "the worker produced an invalid result: " + problem;
     } catch (const std::exception& e) {
@@ -65,22 +65,22 @@ dds::Owned<spingrasp_msg_TaskResult> EncodeResult(const TaskSpec& spec, const st
   return owned;
 }
 
-std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& m, MatingPointMode mode,
-                                           int starts_per_pass) {
-  std::vector<storage::StartRow> rows;
+std::vector<StartRecord> StartRecordsOf(const spingrasp_msg_TaskResult& m, MatingPointMode mode,
+                                        int starts_per_pass) {
+  std::vector<StartRecord> rows;
   rows.reserve(m.starts._length);
   for (uint32_t i = 0; i < m.starts._length; ++i) {
     const spingrasp_msg_StartOutcome& s = m.starts._buffer[i];
     const std::string field = "TaskResult.starts[" + std::to_string(i) + "].";
-    storage::StartRow row;
+    StartRecord row;
     row.start_index = s.start_index;
     row.seed = s.seed;
     if (s.approach_status == spingrasp_msg_SOLVE_NOT_PLANNED) {
       throw std::invalid_argument(field + "approach_status: SOLVE_NOT_PLANNED (" +
                                   std::to_string(s.approach_status) + ") is a stabilisation status only");
     }
-    row.approach_status = StatusName(s.approach_status, field + "approach_status");
-    row.stabilisation_status = StatusName(s.stabilisation_status, field + "stabilisation_status");
+    row.approach_status = *PlannerStatus(s.approach_status, field + "approach_status");
+    row.stabilisation_status = PlannerStatus(s.stabilisation_status, field + "stabilisation_status");
     row.feasible = s.feasible;
     // Costs exist for the starts the validator saw: every converged one, and a feasible one whose
     // approach stopped at its limit after a feasible point (the search's use_best_feasible); the
@@ -108,7 +108,7 @@ std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& m, Ma
       throw std::invalid_argument(field + "has_mating_point: " + (s.has_mating_point ? "set" : "not set") + ", but " +
                                   search + (freed ? " frees" : " does not free") + " the mating point");
     }
-    if (s.has_mating_point) row.mating_point = storage::MatingPoint{s.mating_point_x, s.mating_point_z};
+    if (s.has_mating_point) row.mating_point = Vector2d(s.mating_point_x, s.mating_point_z);
     row.found_order = static_cast<int>(i);
     rows.push_back(std::move(row));
   }

@@ -1,8 +1,11 @@
 // Both directions of the TaskResult, the message that brings one attempt's starts back: the worker
-// encodes its run (EncodeResult, FillStartOutcome), the coordinator decodes the starts into storage
-// rows (StartRowsOf) after dds::ValidateTaskResult.
+// encodes its run (EncodeResult, FillStartOutcome), the coordinator decodes the starts into the
+// protocol's own StartRecord (StartRecordsOf) after dds::ValidateTaskResult, and converts those into
+// storage's rows (coordinator/task_rows.h).
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,7 +14,6 @@
 #include "planner/search/global_search.h"
 #include "proto/messages.h"
 #include "protocol/assignment_codec.h"
-#include "storage/types.h"
 
 namespace spingrasp::protocol {
 
@@ -42,14 +44,35 @@ dds::Owned<spingrasp_msg_TaskResult> EncodeResult(const TaskSpec& task, const st
 
 // ---- coordinator: decode --------------------------------------------------------------------
 
-// A TaskResult's starts as storage rows. `mode`: the table's (TableOptions), `starts_per_pass` its
+// One start of a TaskResult as the coordinator receives it.
+struct StartRecord {
+  int start_index{};
+  std::uint64_t seed{};
+  SolveStatus approach_status = SolveStatus::kSolved;
+  std::optional<SolveStatus> stabilisation_status;  // nullopt: not planned (the approach did not validate)
+  bool feasible{};
+  // Set for the starts the validator saw (converged, or feasible); nullopt for the others, whose
+  // wire values are placeholders.
+  std::optional<double> gamma_energy;
+  std::optional<double> gamma_margin;
+  std::vector<double> p1;
+  std::optional<std::vector<double>> p3;  // nullopt: not computed (empty on the wire)
+  int iterations_approach{};
+  int iterations_stabilisation{};
+  double time_s{};
+  std::optional<double> worst_violation;  // nullopt: not available (kViolationUnavailable on the wire)
+  std::optional<Vector2d> mating_point;   // (x, z) in O [m], exactly when the start's search freed it
+  int found_order{};                      // the start's position in the message
+};
+
+// A TaskResult's starts. `mode`: the table's (TableOptions), `starts_per_pass` its
 // starts per grid point. A start carries a mating point exactly when its search freed it: never in
 // an off table, always in a free one, and in a fallback table exactly the second pass's starts
 // (start_index >= starts_per_pass). Throws std::invalid_argument naming the field and the value for a
 // status outside the enum or an unplanned approach, a feasible start that did not converge, or a
 // mating point where the start's search has none (or none where it has). (Which indices a result
 // holds: dds::ValidateTaskResult, and storage's CommitResult.)
-std::vector<storage::StartRow> StartRowsOf(const spingrasp_msg_TaskResult& result, MatingPointMode mode,
-                                           int starts_per_pass);
+std::vector<StartRecord> StartRecordsOf(const spingrasp_msg_TaskResult& result, MatingPointMode mode,
+                                        int starts_per_pass);
 
 }  // namespace spingrasp::protocol

@@ -7,13 +7,14 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "protocol/json_fields.h"
-
 namespace spingrasp::protocol {
 
-using json_fields::Bad;
-
 namespace {
+
+// The one error form of the solver_options JSON: "solver_options.<field>: <problem>".
+[[noreturn]] void Bad(const std::string& field, const std::string& problem) {
+  throw std::invalid_argument("solver_options." + field + ": " + problem);
+}
 
 // `prefix` names the object a field sits in for the error ("stage1_stall." for the stall rule's).
 const nlohmann::json& Require(const nlohmann::json& json, const char* field, const std::string& prefix = "") {
@@ -156,8 +157,17 @@ TableOptions TableOptionsFromJson(const nlohmann::json& json) {
   return options;
 }
 
-SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const nlohmann::json& solver_options) {
-  const TableOptions table = TableOptionsFromJson(solver_options);
+TableOptions TableOptionsFromText(const std::string& text) {
+  nlohmann::json json;
+  try {
+    json = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("solver_options: not JSON: ") + e.what());
+  }
+  return TableOptionsFromJson(json);
+}
+
+SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const TableOptions& table) {
   SearchOptions options;
   options.starts = starts;
   options.seed = seed;
@@ -176,6 +186,11 @@ double DefaultAttemptTimeoutS(int n_starts, const SolverOptions& solver) {
   if (!solver.IsValid(&why)) throw std::invalid_argument("DefaultAttemptTimeoutS: solver options: " + why);
   return std::min(n_starts * kSolvesPerStart * solver.max_cpu_time_s * kWallPerCpu + kAttemptSlackS,
                   kMaxAttemptTimeoutS);
+}
+
+double DefaultAttemptTimeoutS(int starts, const TableOptions& table) {
+  const SearchOptions search = MakeSearchOptions(starts, /*seed=*/0, table);  // the seed changes no bound
+  return DefaultAttemptTimeoutS(MaxStartsRun(search), search.solver);
 }
 
 void CheckAttemptTimeout(double seconds, const std::string& what) {

@@ -1,6 +1,6 @@
 // The table's search settings as the protocol carries them: the JSON of a table's solver options
-// (tables.solver_options, and every TaskAssignment's), the search options a worker runs a task with,
-// and the attempt deadline both sides derive from them.
+// (tables.solver_options, and every TaskAssignment's), typed once at each end (TableOptions), the
+// search options a worker runs a task with, and the attempt deadline both sides derive from them.
 #pragma once
 
 #include <cstdint>
@@ -44,6 +44,9 @@ nlohmann::json TableOptionsToJson(const TableOptions& options);
 // "fallback"; "stage1_stall" absent (off) or a valid rule with iterations >= 1. Throws
 // std::invalid_argument naming the field, as SolverOptionsFromJson does for the others.
 TableOptions TableOptionsFromJson(const nlohmann::json& json);
+// TableOptionsFromJson of JSON text (a TaskAssignment's solver_options); text that is not JSON
+// throws std::invalid_argument ("solver_options: not JSON: ...").
+TableOptions TableOptionsFromText(const std::string& text);
 
 // --- Attempt deadline -------------------------------------------------------------------------
 // Each attempt of a task has a deadline, measured from when it is handed out (coordinator) or
@@ -76,9 +79,15 @@ double DefaultAttemptTimeoutS(int n_starts, const SolverOptions& solver);
 void CheckAttemptTimeout(double seconds, const std::string& what);
 
 // The search options a worker runs a task with: defaults everywhere but starts, seed and the table's
-// options (TableOptionsFromJson of `solver_options`: the solver and the mating-point mode). The
-// in-process reference of the integration tests builds the same options by hand. A task's result
-// holds MaxStartsRun(options) starts at most, and its default deadline allows for that many.
-SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const nlohmann::json& solver_options);
+// options (the solver, the mating-point mode, the stage-1 stall rule). The in-process reference of
+// the integration tests builds the same options by hand. A task's result holds
+// MaxStartsRun(options) starts at most, and its default deadline allows for that many. Throws
+// std::invalid_argument for options the search refuses.
+SearchOptions MakeSearchOptions(int starts, std::uint64_t seed, const TableOptions& table);
+
+// DefaultAttemptTimeoutS of a task of `starts` starts per pass run with `table`: the coordinator's
+// deadline when no --attempt-timeout-s is given, and the worker's for an assignment that carries
+// none. Throws std::invalid_argument as MakeSearchOptions.
+double DefaultAttemptTimeoutS(int starts, const TableOptions& table);
 
 }  // namespace spingrasp::protocol

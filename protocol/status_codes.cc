@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "storage/types.h"
+#include "planner/search/search_json.h"
 
 namespace spingrasp::protocol {
 namespace {
@@ -51,7 +51,7 @@ std::string StatusName(spingrasp_msg_SolveStatus status, const std::string& fiel
 }
 
 std::string StatusName(const std::optional<SolveStatus>& status) {
-  return status ? std::string(ToString(*status)) : std::string(storage::kNotPlannedStatus);
+  return StabilisationStatusName(status);  // storage's names too (tests/protocol checks it)
 }
 
 bool ConvergedStatus(spingrasp_msg_SolveStatus status) {

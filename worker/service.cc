@@ -176,7 +176,6 @@ struct WorkerService::Context {
     std::thread thread;
     TaskRun run;                      // written by the solver thread before `finished`
     std::atomic<bool> finished{false};
-    double attempt_timeout_s = 0.0;
   };
 
   struct Pending {
@@ -306,14 +305,15 @@ struct WorkerService::Context {
           Refuse(spec, "scenario " + spec.scenario_hash + " is not held by this worker");
           continue;
         }
-        double attempt_timeout_s = 0.0;
         try {
-          attempt_timeout_s = protocol::DecodeBudget(*a, &spec);
+          const protocol::TaskBudget budget = protocol::DecodeBudget(*a);
+          spec.options = budget.options;
+          spec.attempt_timeout_s = budget.attempt_timeout_s;
         } catch (const std::exception& e) {
           Refuse(spec, std::string("unusable solver options: ") + e.what());
           continue;
         }
-        Start(spec, scenario->second, attempt_timeout_s);
+        Start(spec, scenario->second);
       }
     }
   }
@@ -327,11 +327,11 @@ struct WorkerService::Context {
     }
   }
 
-  void Start(const TaskSpec& spec, std::shared_ptr<const Scenario> scenario, double attempt_timeout_s) {
+  void Start(const TaskSpec& spec, std::shared_ptr<const Scenario> scenario) {
+    const double attempt_timeout_s = spec.attempt_timeout_s;
     running = std::make_unique<Running>();
     running->spec = spec;
     running->scenario = std::move(scenario);
-    running->attempt_timeout_s = attempt_timeout_s;
     attempt.Start(SteadyClock::now(), attempt_timeout_s);
     Running* r = running.get();
     const PoisonHook* poison = options.poison ? &*options.poison : nullptr;
@@ -458,9 +458,9 @@ struct WorkerService::Context {
     cancel = true;  // a solver that is only slow stops before its next start
     // No result is sent: the coordinator has counted the attempt as timed out at its deadline.
     Event(logging::Level::kWarning, "attempt_abandoned",
-          r.spec.Name() + " ran past its deadline of " + SecondsText(r.attempt_timeout_s) +
+          r.spec.Name() + " ran past its deadline of " + SecondsText(r.spec.attempt_timeout_s) +
               ": abandoned (the solver thread has " + SecondsText(options.abandon_grace_s) + " to return)",
-          r.spec, {{"attempt_timeout_s", r.attempt_timeout_s}});
+          r.spec, {{"attempt_timeout_s", r.spec.attempt_timeout_s}});
   }
 
   // The solver thread did not return: this process cannot run another solve safely (service.h).

@@ -1,4 +1,4 @@
-// Running one task: options from the assignment, RunStart per start, failures as values.
+// Running one task: the assignment's typed options, RunStart per start, failures as values.
 #include "worker/task_runner.h"
 
 #include <sys/stat.h>
@@ -119,7 +119,7 @@ TaskRun RunTask(const Scenario& scenario, const TaskSpec& task, const std::atomi
   const double cpu_begin = ThreadCpuSeconds();
   TaskRun run;
   try {
-    const SearchOptions options = protocol::MakeSearchOptions(task.n_starts, task.seed, task.solver_options);
+    const SearchOptions options = protocol::MakeSearchOptions(task.n_starts, task.seed, task.options);
     const GraspTask grasp = GraspTask::FromDegrees(task.phi1_deg, task.phi2_deg, task.phi3_deg, task.spin_deg_s);
     if (poison != nullptr && poison->Matches(task)) {
       if (poison->mode == PoisonHook::Mode::kAbort) std::abort();

@@ -9,8 +9,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "planner/model/scenario.h"
 #include "planner/search/global_search.h"
 #include "protocol/assignment_codec.h"

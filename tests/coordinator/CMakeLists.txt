@@ -3,6 +3,7 @@
 spingrasp_test(coordinator_grid_test SOURCES grid_test.cc DEPS spingrasp::coordinator LABELS coordinator)
 spingrasp_test(coordinator_dispatcher_test SOURCES dispatcher_test.cc DEPS spingrasp::coordinator LABELS coordinator)
 spingrasp_test(coordinator_prepare_table_test SOURCES prepare_table_test.cc DEPS spingrasp::coordinator LABELS coordinator)
+spingrasp_test(coordinator_task_rows_test SOURCES task_rows_test.cc DEPS spingrasp::coordinator LABELS coordinator)
 
 # Every entry file shipped with the reference scenario was computed for it (spingrasp-table check
 # exits 1 naming both hashes when the scenario changed and the file did not, 2 when the file is

@@ -52,7 +52,7 @@ TEST(TaskCodecTest, TheTablesMatingPointModeIsStoredAndResumeChecksIt) {
   db.PutScenario(freed.spec.scenario_hash, freed.scenario.name, freed.scenario.content);
   db.CreateTable(freed.spec, freed.grid.Points());
   const storage::TableInfo resumed = db.ResumeTable(freed.spec);
-  EXPECT_TRUE(MakeSearchOptions(2, 1, resumed.spec.solver_options).approach.free_mating_point);
+  EXPECT_TRUE(MakeSearchOptions(2, 1, TableOptionsFromJson(resumed.spec.solver_options)).approach.free_mating_point);
   for (const TableSetup* other_setup : {&fixed, &fallback}) {
     storage::TableSpec other = other_setup->spec;
     other.name = freed.spec.name;
@@ -120,14 +120,14 @@ TEST(TaskCodecTest, TheStageOneStallRuleIsStoredNamedAndResumeChecksIt) {
   o.starts = 2;
   const TableSetup standard = PrepareTable(o);
   EXPECT_EQ(standard.spec.name, "tiny-s2-seed1");
-  const SearchOptions search = MakeSearchOptions(2, 1, standard.spec.solver_options);
+  const SearchOptions search = MakeSearchOptions(2, 1, TableOptionsFromJson(standard.spec.solver_options));
   EXPECT_EQ(search.stage1_stall.iterations, TableStage1StallRule().iterations);
   EXPECT_EQ(search.stage1_stall.reduction, TableStage1StallRule().reduction);
   EXPECT_EQ(search.stage1_stall.infeasibility, TableStage1StallRule().infeasibility);
   o.stage1_stall = StallRule();
   const TableSetup off = PrepareTable(o);
   EXPECT_EQ(off.spec.name, "tiny-s2-seed1-nostall");
-  EXPECT_FALSE(MakeSearchOptions(2, 1, off.spec.solver_options).stage1_stall.enabled());
+  EXPECT_FALSE(MakeSearchOptions(2, 1, TableOptionsFromJson(off.spec.solver_options)).stage1_stall.enabled());
   o.stage1_stall = StallRuleFromText("20,0.5,0.1");
   EXPECT_EQ(PrepareTable(o).spec.name, "tiny-s2-seed1-stall20");
   o.stage1_stall.reduction = 2.0;
@@ -149,7 +149,7 @@ TEST(TaskCodecTest, TheLinearSolverIsStoredNamedAndResumeChecksIt) {
   const TableSetup standard = PrepareTable(o);
   EXPECT_EQ(standard.spec.name, "tiny-s2-seed1");
   EXPECT_EQ(standard.spec.solver_options.at("linear_solver"), "kkt-ldl");
-  EXPECT_EQ(MakeSearchOptions(2, 1, standard.spec.solver_options).solver.linear_solver,
+  EXPECT_EQ(MakeSearchOptions(2, 1, TableOptionsFromJson(standard.spec.solver_options)).solver.linear_solver,
             SolverOptions::LinearSolver::kKktLdl);
   o.linear_solver = SolverOptions::LinearSolver::kMumps;
   const TableSetup mumps = PrepareTable(o);

@@ -191,20 +191,25 @@ TEST(AttemptTimeoutValuesTest, DefaultFollowsTheSolverBudgetAndBadValuesAreNamed
   EXPECT_FALSE(options.IsValid(&why));
   EXPECT_NE(why.find("attempt_timeout_s"), std::string::npos) << why;
 
-  // The assignment carries the deadline beside the table's solver options, and takes it back out.
-  const nlohmann::json table_options = protocol::SolverOptionsToJson(solver);
-  const protocol::AssignmentOptions parsed =
-      protocol::ParseAssignmentOptions(protocol::AssignmentOptionsText(table_options, 42.0));
-  EXPECT_EQ(parsed.solver_options, table_options);
-  EXPECT_EQ(parsed.attempt_timeout_s, std::optional<double>(42.0));
-  EXPECT_FALSE(protocol::ParseAssignmentOptions(table_options.dump()).attempt_timeout_s);
-  for (const char* bad : {R"({"attempt_timeout_s": "x"})", R"({"attempt_timeout_s": -1})", R"({"attempt_timeout_s": 0})",
-                          "[1]", "not json"}) {
+  // The assignment carries the deadline in a field of its own beside the table's solver options.
+  protocol::TaskSpec task;
+  task.worker_id = "w";
+  task.n_starts = 4;
+  task.scenario_hash = "h";
+  task.options.solver = solver;
+  task.attempt_timeout_s = 42.0;
+  const auto assignment = protocol::EncodeAssignment(task);
+  const protocol::TaskBudget parsed = protocol::DecodeBudget(*assignment);
+  EXPECT_EQ(protocol::TableOptionsToJson(parsed.options), protocol::TableOptionsToJson(task.options));
+  EXPECT_EQ(parsed.attempt_timeout_s, 42.0);
+  for (const double bad : {-1.0, 0.5, 2e7, std::nan("")}) {
+    auto m = protocol::EncodeAssignment(task);
+    m->attempt_timeout_s = bad;
     try {
-      protocol::ParseAssignmentOptions(bad);
+      protocol::DecodeBudget(*m);
       ADD_FAILURE() << "accepted " << bad;
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("attempt_timeout_s"), std::string::npos) << e.what();
     }
   }
 }

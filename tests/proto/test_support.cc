@@ -100,6 +100,7 @@ Owned<spingrasp_msg_TaskAssignment> MakeTaskAssignment(uint64_t seed) {
   SetString(m->solver_options, R"({"max_iter": 300, "tol": 1e-6})", "solver_options");
   m->lease_deadline_unix_s = 1.7e9 + v.Next();
   SetString(m->build_version, v.NextId("build"), "build_version");
+  m->attempt_timeout_s = 1.0 + v.Next();
   return m;
 }
 
@@ -271,6 +272,7 @@ void ExpectEqual(const spingrasp_msg_TaskAssignment& a, const spingrasp_msg_Task
   EXPECT_STRING(solver_options);
   EXPECT_FIELD(lease_deadline_unix_s);
   EXPECT_STRING(build_version);
+  EXPECT_FIELD(attempt_timeout_s);
 }
 
 namespace {

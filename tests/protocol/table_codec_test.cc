@@ -2,7 +2,8 @@
 // survive JSON (absent = off and true = free, as tables built before the fallback stored them; the
 // fallback "fallback"), unknown fields are refused, status
 // codes map one to one onto the planner's names, an assignment decodes as the coordinator encoded
-// it, and a start outcome comes out of the coordinator's decoding as the worker encoded it, with or
+// it (its deadline a field of its own, bad ones refused by name), and a start outcome comes out of
+// the coordinator's decoding as the worker encoded it, with or
 // without a mating point, as the table's mode (and in a fallback table, the start's pass) says.
 #include <gtest/gtest.h>
 
@@ -23,6 +24,31 @@
 
 namespace spingrasp::protocol {
 namespace {
+
+// A task of a table run with `options`, as a coordinator would send it.
+TaskSpec AnyTask(const TableOptions& options = TableOptions(), double attempt_timeout_s = 42.0) {
+  TaskSpec task;
+  task.worker_id = "host-1234";
+  task.table_id = 7;
+  task.task_id = 12;
+  task.attempt = 2;
+  task.phi1_deg = 30.0;
+  task.phi2_deg = -15.0;
+  task.phi3_deg = 45.0;
+  task.spin_deg_s = -4.0;
+  task.n_starts = 3;
+  task.seed = 9;
+  task.scenario_hash = std::string(64, 'a');
+  task.lease_deadline_unix_s = 1.5e9;
+  task.options = options;
+  task.attempt_timeout_s = attempt_timeout_s;
+  return task;
+}
+
+// What a worker decodes from the assignment of a table whose stored options are `json`.
+TaskBudget Sent(const nlohmann::json& json, double attempt_timeout_s) {
+  return DecodeBudget(*EncodeAssignment(AnyTask(TableOptionsFromJson(json), attempt_timeout_s)));
+}
 
 TEST(TableCodecTest, SolverOptionsRoundTripThroughJson) {
   SolverOptions o = SolverOptions::TableGeneration();
@@ -132,10 +158,10 @@ TEST(TableCodecTest, TablesStoredBeforeTheFallbackReadAndResumeIdentically) {
   EXPECT_EQ(TableOptionsToJson(TableOptionsFromJson(free_json)).dump(), free_json.dump());
   EXPECT_EQ(TableOptionsToJson(TableOptionsFromJson(off_json)), off_json);
   EXPECT_EQ(TableOptionsToJson(TableOptionsFromJson(free_json)), free_json);
-  const SearchOptions off_search = MakeSearchOptions(4, 1, off_json);
+  const SearchOptions off_search = MakeSearchOptions(4, 1, TableOptionsFromJson(off_json));
   EXPECT_EQ(MatingPointModeOf(off_search), MatingPointMode::kOff);
   EXPECT_FALSE(off_search.approach.free_mating_point);
-  const SearchOptions free_search = MakeSearchOptions(4, 1, free_json);
+  const SearchOptions free_search = MakeSearchOptions(4, 1, TableOptionsFromJson(free_json));
   EXPECT_EQ(MatingPointModeOf(free_search), MatingPointMode::kFree);
   EXPECT_TRUE(free_search.approach.free_mating_point);
   EXPECT_FALSE(free_search.mating_point_fallback);
@@ -146,9 +172,9 @@ TEST(TableCodecTest, TheMatingPointModeTravelsInTheAssignmentToTheSearchOptions)
   for (MatingPointMode mode : {MatingPointMode::kOff, MatingPointMode::kFree, MatingPointMode::kFallback}) {
     SCOPED_TRACE(ToString(mode));
     table.mating_point = mode;
-    const AssignmentOptions parsed = ParseAssignmentOptions(AssignmentOptionsText(TableOptionsToJson(table), 42.0));
-    ASSERT_EQ(parsed.attempt_timeout_s, std::optional<double>(42.0));
-    const SearchOptions search = MakeSearchOptions(3, 9, parsed.solver_options);
+    const TaskBudget parsed = Sent(TableOptionsToJson(table), 42.0);
+    ASSERT_EQ(parsed.attempt_timeout_s, 42.0);
+    const SearchOptions search = MakeSearchOptions(3, 9, parsed.options);
     EXPECT_EQ(MatingPointModeOf(search), mode);
     EXPECT_EQ(search.approach.free_mating_point, mode == MatingPointMode::kFree);
     EXPECT_EQ(search.mating_point_fallback, mode == MatingPointMode::kFallback);
@@ -158,7 +184,7 @@ TEST(TableCodecTest, TheMatingPointModeTravelsInTheAssignmentToTheSearchOptions)
     EXPECT_EQ(search.solver.max_iterations, table.solver.max_iterations);
   }
   // A table built before the field: its stored options (the solver's only) search as the paper does.
-  EXPECT_FALSE(MakeSearchOptions(3, 9, SolverOptionsToJson(SolverOptions::TableGeneration())).approach.free_mating_point);
+  EXPECT_FALSE(MakeSearchOptions(3, 9, TableOptionsFromJson(SolverOptionsToJson(SolverOptions::TableGeneration()))).approach.free_mating_point);
 }
 
 // The stage-1 stall rule: written only when on, so that a table without it (every table built
@@ -168,7 +194,7 @@ TEST(TableCodecTest, TheStageOneStallRuleTravelsOnlyWhenOnAndBadRulesAreRefusedB
   TableOptions off;
   EXPECT_FALSE(TableOptionsToJson(off).contains("stage1_stall"));
   EXPECT_EQ(TableOptionsToJson(off).dump(), SolverOptionsToJson(off.solver).dump());
-  EXPECT_FALSE(MakeSearchOptions(3, 9, TableOptionsToJson(off)).stage1_stall.enabled());
+  EXPECT_FALSE(MakeSearchOptions(3, 9, TableOptionsFromJson(TableOptionsToJson(off))).stage1_stall.enabled());
 
   TableOptions on;
   on.stage1_stall.iterations = 30;
@@ -176,8 +202,8 @@ TEST(TableCodecTest, TheStageOneStallRuleTravelsOnlyWhenOnAndBadRulesAreRefusedB
   on.stage1_stall.infeasibility = 0.2;
   const nlohmann::json on_json = nlohmann::json::parse(TableOptionsToJson(on).dump());
   ASSERT_TRUE(on_json.contains("stage1_stall"));
-  const AssignmentOptions parsed = ParseAssignmentOptions(AssignmentOptionsText(on_json, 42.0));
-  const SearchOptions search = MakeSearchOptions(3, 9, parsed.solver_options);
+  const TaskBudget parsed = Sent(on_json, 42.0);
+  const SearchOptions search = MakeSearchOptions(3, 9, parsed.options);
   EXPECT_EQ(search.stage1_stall.iterations, 30);
   EXPECT_EQ(search.stage1_stall.reduction, 0.75);
   EXPECT_EQ(search.stage1_stall.infeasibility, 0.2);
@@ -215,15 +241,15 @@ TEST(TableCodecTest, TheLinearSolverTravelsOnlyWhenNotMumpsAndAbsentMeansMumps) 
   mumps.solver.linear_solver = SolverOptions::LinearSolver::kMumps;
   const nlohmann::json mumps_json = TableOptionsToJson(mumps);
   EXPECT_FALSE(mumps_json.contains("linear_solver"));
-  EXPECT_EQ(MakeSearchOptions(3, 9, mumps_json).solver.linear_solver, SolverOptions::LinearSolver::kMumps);
+  EXPECT_EQ(MakeSearchOptions(3, 9, TableOptionsFromJson(mumps_json)).solver.linear_solver, SolverOptions::LinearSolver::kMumps);
 
   TableOptions kkt;
   kkt.solver.linear_solver = SolverOptions::LinearSolver::kKktLdl;
   const nlohmann::json kkt_json = nlohmann::json::parse(TableOptionsToJson(kkt).dump());
   ASSERT_TRUE(kkt_json.contains("linear_solver"));
   EXPECT_EQ(kkt_json.at("linear_solver"), "kkt-ldl");
-  const AssignmentOptions parsed = ParseAssignmentOptions(AssignmentOptionsText(kkt_json, 42.0));
-  EXPECT_EQ(MakeSearchOptions(3, 9, parsed.solver_options).solver.linear_solver, SolverOptions::LinearSolver::kKktLdl);
+  const TaskBudget parsed = Sent(kkt_json, 42.0);
+  EXPECT_EQ(MakeSearchOptions(3, 9, parsed.options).solver.linear_solver, SolverOptions::LinearSolver::kKktLdl);
   EXPECT_EQ(TableOptionsToJson(TableOptionsFromJson(kkt_json)), kkt_json);
   nlohmann::json without = kkt_json;
   without.erase("linear_solver");
@@ -241,29 +267,25 @@ TEST(TableCodecTest, TheLinearSolverTravelsOnlyWhenNotMumpsAndAbsentMeansMumps) 
   }
 }
 
-// The coordinator's encoding of a lease (EncodeAssignment) decodes on the worker (TaskOf,
+// The coordinator's encoding of a task (EncodeAssignment) decodes on the worker (TaskOf,
 // DecodeBudget) to the same task, the table's options and the attempt's deadline.
 TEST(TableCodecTest, AnAssignmentDecodesAsTheCoordinatorEncodedIt) {
-  storage::Lease lease;
-  lease.table_id = 7;
-  lease.point = storage::GridPoint{12, 30.0, -15.0, 45.0, -4.0};
-  lease.attempt = 2;
-  lease.worker = "host-1234";
-  lease.lease_deadline = 1.5e9;
-  storage::TableSpec spec;
-  spec.scenario_hash = std::string(64, 'a');
-  spec.starts_per_task = 5;
-  spec.seed = 99;
   TableOptions table;
   table.mating_point = MatingPointMode::kFree;
   table.solver.max_iterations = 23;
-  spec.solver_options = TableOptionsToJson(table);
-  const dds::Owned<spingrasp_msg_TaskAssignment> m = EncodeAssignment(lease, spec, 321.0);
+  TaskSpec sent = AnyTask(table, 321.0);
+  sent.n_starts = 5;
+  sent.seed = 99;
+  const dds::Owned<spingrasp_msg_TaskAssignment> m = EncodeAssignment(sent);
   EXPECT_EQ(dds::ValidateTaskAssignment(*m), "");
   EXPECT_EQ(dds::GetString(m->worker_id), "host-1234");
   EXPECT_EQ(dds::GetString(m->build_version), BuildVersion());
   EXPECT_EQ(m->lease_deadline_unix_s, 1.5e9);
-  TaskSpec task = TaskOf(*m);
+  EXPECT_EQ(m->attempt_timeout_s, 321.0);
+  // The options text is the table's stored JSON: no deadline rides inside it.
+  EXPECT_EQ(nlohmann::json::parse(dds::GetString(m->solver_options)), TableOptionsToJson(table));
+  const TaskSpec task = TaskOf(*m);
+  EXPECT_EQ(task.worker_id, "host-1234");
   EXPECT_EQ(task.table_id, 7);
   EXPECT_EQ(task.task_id, 12);
   EXPECT_EQ(task.attempt, 2);
@@ -273,40 +295,88 @@ TEST(TableCodecTest, AnAssignmentDecodesAsTheCoordinatorEncodedIt) {
   EXPECT_EQ(task.spin_deg_s, -4.0);
   EXPECT_EQ(task.n_starts, 5);
   EXPECT_EQ(task.seed, 99u);
-  EXPECT_EQ(task.scenario_hash, spec.scenario_hash);
-  EXPECT_EQ(DecodeBudget(*m, &task), 321.0);
-  EXPECT_EQ(task.solver_options, spec.solver_options);  // without attempt_timeout_s
-  EXPECT_TRUE(MakeSearchOptions(task.n_starts, task.seed, task.solver_options).approach.free_mating_point);
+  EXPECT_EQ(task.scenario_hash, sent.scenario_hash);
+  EXPECT_EQ(task.lease_deadline_unix_s, 1.5e9);
+  EXPECT_EQ(task.attempt_timeout_s, 0.0) << "TaskOf leaves the budget to DecodeBudget";
+  const TaskBudget budget = DecodeBudget(*m);
+  EXPECT_EQ(budget.attempt_timeout_s, 321.0);
+  EXPECT_EQ(TableOptionsToJson(budget.options), TableOptionsToJson(table));
+  EXPECT_TRUE(MakeSearchOptions(task.n_starts, task.seed, budget.options).approach.free_mating_point);
   // With the fallback, a task may run its starts twice: the default deadline allows for that.
   TableOptions fallback = table;
   fallback.mating_point = MatingPointMode::kFallback;
-  storage::TableSpec fallback_spec = spec;
-  fallback_spec.solver_options = TableOptionsToJson(fallback);
-  dds::Owned<spingrasp_msg_TaskAssignment> fallback_bare = EncodeAssignment(lease, fallback_spec, 321.0);
-  dds::SetString(fallback_bare->solver_options, fallback_spec.solver_options.dump(), "solver_options");
-  TaskSpec fallback_task = TaskOf(*fallback_bare);
-  EXPECT_EQ(DecodeBudget(*fallback_bare, &fallback_task), DefaultAttemptTimeoutS(10, table.solver));
-  // A coordinator that sends no deadline: the worker takes the one the coordinator's default would be.
-  dds::Owned<spingrasp_msg_TaskAssignment> bare = EncodeAssignment(lease, spec, 321.0);
-  dds::SetString(bare->solver_options, spec.solver_options.dump(), "solver_options");
-  TaskSpec bare_task = TaskOf(*bare);
-  EXPECT_EQ(DecodeBudget(*bare, &bare_task), DefaultAttemptTimeoutS(5, table.solver));
+  TaskSpec fallback_task = sent;
+  fallback_task.options = fallback;
+  dds::Owned<spingrasp_msg_TaskAssignment> fallback_bare = EncodeAssignment(fallback_task);
+  fallback_bare->attempt_timeout_s = 0.0;
+  EXPECT_EQ(DecodeBudget(*fallback_bare).attempt_timeout_s, DefaultAttemptTimeoutS(10, table.solver));
+  EXPECT_EQ(DefaultAttemptTimeoutS(5, fallback), DefaultAttemptTimeoutS(10, table.solver));
+  // A coordinator that sends no deadline (0): the worker takes the one the coordinator's default would be.
+  dds::Owned<spingrasp_msg_TaskAssignment> bare = EncodeAssignment(sent);
+  bare->attempt_timeout_s = 0.0;
+  EXPECT_EQ(DecodeBudget(*bare).attempt_timeout_s, DefaultAttemptTimeoutS(5, table.solver));
   // Options the worker cannot run are refused with the field named.
   dds::SetString(bare->solver_options, R"({"preset": "table_generation"})", "solver_options");
   try {
-    DecodeBudget(*bare, &bare_task);
+    DecodeBudget(*bare);
     FAIL() << "incomplete solver options were accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("solver_options."), std::string::npos) << e.what();
   }
+  // A deadline inside the options (as builds before the field sent it) is an unknown option.
+  nlohmann::json with_deadline = TableOptionsToJson(table);
+  with_deadline["attempt_timeout_s"] = 60.0;
+  dds::SetString(bare->solver_options, with_deadline.dump(), "solver_options");
+  EXPECT_THROW(DecodeBudget(*bare), std::invalid_argument);
+  for (const char* text : {"not json", "[1]"}) {
+    dds::SetString(bare->solver_options, text, "solver_options");
+    try {
+      DecodeBudget(*bare);
+      ADD_FAILURE() << "accepted solver_options " << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("solver_options"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// The attempt's deadline is a field of the assignment: every value in [1, 1e7] s travels as it is,
+// and an out-of-range one is refused by both ends, naming the field and the value, at the coordinator
+// before anything is sent and at the worker (a message from another sender).
+TEST(TableCodecTest, TheAttemptTimeoutIsAFieldOfItsOwnAndBadValuesAreRefusedByName) {
+  for (const double seconds : {kMinAttemptTimeoutS, 1.5, 600.0, kMaxAttemptTimeoutS}) {
+    const dds::Owned<spingrasp_msg_TaskAssignment> m = EncodeAssignment(AnyTask(TableOptions(), seconds));
+    EXPECT_EQ(m->attempt_timeout_s, seconds);
+    EXPECT_EQ(DecodeBudget(*m).attempt_timeout_s, seconds);
+  }
+  const dds::Owned<spingrasp_msg_TaskAssignment> good = EncodeAssignment(AnyTask());
+  // 0 is refused by the coordinator, which always sets a deadline; a worker reads it as "none set".
+  for (const double bad : {0.0, 0.5, -1.0, 2e7, std::nan(""), HUGE_VAL, -HUGE_VAL}) {
+    SCOPED_TRACE(bad);
+    try {
+      EncodeAssignment(AnyTask(TableOptions(), bad));
+      ADD_FAILURE() << "encoded a deadline of " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("TaskAssignment.attempt_timeout_s must be a number of seconds in [1, 1e7]"),
+                std::string::npos)
+          << e.what();
+    }
+    if (bad == 0.0) continue;
+    dds::Owned<spingrasp_msg_TaskAssignment> m = EncodeAssignment(AnyTask());
+    m->attempt_timeout_s = bad;
+    try {
+      DecodeBudget(*m);
+      ADD_FAILURE() << "decoded a deadline of " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("TaskAssignment.attempt_timeout_s"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(DecodeBudget(*good).attempt_timeout_s, 42.0) << "a refused message changes nothing";
 }
 
 // A task as a worker holds it once decoded, with ids a TaskResult may carry.
 TaskSpec SomeTask(int n_starts, MatingPointMode mode = MatingPointMode::kOff) {
   TaskSpec task;
-  TableOptions table;
-  table.mating_point = mode;
-  task.solver_options = TableOptionsToJson(table);
+  task.options.mating_point = mode;
   task.table_id = 1;
   task.task_id = 3;
   task.attempt = 1;
@@ -334,7 +404,7 @@ StartOutcome ConvergedOutcome(int index) {
   return s;
 }
 
-// Worker encoding (EncodeResult) to coordinator decoding (StartRowsOf): every stored field equals
+// Worker encoding (EncodeResult) to coordinator decoding (StartRecordsOf): every stored field equals
 // the outcome's, the mating point included when the table frees it.
 TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
   for (const bool free : {true, false}) {
@@ -364,18 +434,17 @@ TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
     ASSERT_EQ(error, "");
     EXPECT_EQ(dds::GetString(result->error), "");
     EXPECT_EQ(result->starts._buffer[0].has_mating_point, free);
-    const std::vector<storage::StartRow> rows = StartRowsOf(result.get(), mode, task.n_starts);
+    const std::vector<StartRecord> rows = StartRecordsOf(result.get(), mode, task.n_starts);
     ASSERT_EQ(rows.size(), outcomes.size());
     for (size_t i = 0; i < rows.size(); ++i) {
       SCOPED_TRACE("start " + std::to_string(i));
       const StartOutcome& s = outcomes[i];
-      const storage::StartRow& r = rows[i];
+      const StartRecord& r = rows[i];
       const bool validated = i != 2;  // converged, or feasible at its approach's best feasible point
       EXPECT_EQ(r.start_index, s.start_index);
       EXPECT_EQ(r.seed, s.seed);
-      EXPECT_EQ(r.approach_status, ToString(s.approach_status));
-      // The names the planner's own JSON gives them (planner/search/search_json.h).
-      EXPECT_EQ(r.stabilisation_status, StabilisationStatusName(s.stabilisation_status));
+      EXPECT_EQ(r.approach_status, s.approach_status);
+      EXPECT_EQ(r.stabilisation_status, s.stabilisation_status);
       EXPECT_EQ(r.feasible, s.feasible);
       EXPECT_EQ(r.gamma_energy, validated ? std::optional<double>(s.gamma_energy) : std::nullopt);
       EXPECT_EQ(r.gamma_margin, validated ? std::optional<double>(s.gamma_margin) : std::nullopt);
@@ -393,8 +462,8 @@ TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
                                                                      : std::nullopt);
       ASSERT_EQ(r.mating_point.has_value(), s.mating_point.has_value());
       if (s.mating_point) {
-        EXPECT_EQ(r.mating_point->x, (*s.mating_point)(0));
-        EXPECT_EQ(r.mating_point->z, (*s.mating_point)(1));
+        EXPECT_EQ((*r.mating_point)(0), (*s.mating_point)(0));
+        EXPECT_EQ((*r.mating_point)(1), (*s.mating_point)(1));
       }
     }
     // An approach status the wire type allows but an approach cannot have is refused, naming the field.
@@ -402,7 +471,7 @@ TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
       dds::Owned<spingrasp_msg_TaskResult> unplanned = EncodeResult(task, "w", outcomes, 2.5, &error);
       unplanned->starts._buffer[1].approach_status = spingrasp_msg_SOLVE_NOT_PLANNED;
       try {
-        StartRowsOf(unplanned.get(), mode, task.n_starts);
+        StartRecordsOf(unplanned.get(), mode, task.n_starts);
         ADD_FAILURE() << "an unplanned approach was accepted";
       } catch (const std::invalid_argument& e) {
         EXPECT_NE(std::string(e.what()).find("TaskResult.starts[1].approach_status: SOLVE_NOT_PLANNED"),
@@ -412,7 +481,7 @@ TEST(TableCodecTest, StartOutcomesDecodeAsTheWorkerEncodedThem) {
     }
     // A result that disagrees with the table about the mating point is refused, naming the field.
     try {
-      StartRowsOf(result.get(), free ? MatingPointMode::kOff : MatingPointMode::kFree, task.n_starts);
+      StartRecordsOf(result.get(), free ? MatingPointMode::kOff : MatingPointMode::kFree, task.n_starts);
       FAIL() << "a mismatched mating point was accepted";
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find("TaskResult.starts[0].has_mating_point"), std::string::npos) << e.what();
@@ -431,7 +500,7 @@ TEST(TableCodecTest, AFallbackResultCarriesTheMatingPointExactlyInItsSecondPass)
   std::string error;
   const dds::Owned<spingrasp_msg_TaskResult> found = EncodeResult(task, "w", first, 1.0, &error);
   ASSERT_EQ(error, "");
-  const std::vector<storage::StartRow> found_rows = StartRowsOf(found.get(), MatingPointMode::kFallback, n);
+  const std::vector<StartRecord> found_rows = StartRecordsOf(found.get(), MatingPointMode::kFallback, n);
   ASSERT_EQ(found_rows.size(), 2u);
   EXPECT_FALSE(found_rows[0].mating_point || found_rows[1].mating_point);
 
@@ -450,26 +519,26 @@ TEST(TableCodecTest, AFallbackResultCarriesTheMatingPointExactlyInItsSecondPass)
   EXPECT_NE(dds::ValidateTaskResult(*fell_back, expect).find("TaskResult.starts: length 4 != 2"), std::string::npos);
   expect.second_pass_allowed = true;
   EXPECT_EQ(dds::ValidateTaskResult(*fell_back, expect), "");
-  const std::vector<storage::StartRow> rows = StartRowsOf(fell_back.get(), MatingPointMode::kFallback, n);
+  const std::vector<StartRecord> rows = StartRecordsOf(fell_back.get(), MatingPointMode::kFallback, n);
   ASSERT_EQ(rows.size(), 4u);
   for (int i = 0; i < 4; ++i) {
     SCOPED_TRACE("start " + std::to_string(i));
     EXPECT_EQ(rows[i].start_index, i);
     ASSERT_EQ(rows[i].mating_point.has_value(), i >= n);
     if (i >= n) {
-      EXPECT_EQ(*rows[i].mating_point, (storage::MatingPoint{0.125 * (i - n), -0.25}));
+      EXPECT_EQ(*rows[i].mating_point, Vector2d(0.125 * (i - n), -0.25));
     }
   }
   // Neither an off nor a free table takes it.
-  EXPECT_THROW(StartRowsOf(fell_back.get(), MatingPointMode::kOff, n), std::invalid_argument);
-  EXPECT_THROW(StartRowsOf(fell_back.get(), MatingPointMode::kFree, n), std::invalid_argument);
+  EXPECT_THROW(StartRecordsOf(fell_back.get(), MatingPointMode::kOff, n), std::invalid_argument);
+  EXPECT_THROW(StartRecordsOf(fell_back.get(), MatingPointMode::kFree, n), std::invalid_argument);
 
   const auto expect_refused = [&](const std::vector<StartOutcome>& starts, const std::string& fragment) {
     std::string e;
     const dds::Owned<spingrasp_msg_TaskResult> m = EncodeResult(task, "w", starts, 1.0, &e);
     ASSERT_EQ(e, "");
     try {
-      StartRowsOf(m.get(), MatingPointMode::kFallback, n);
+      StartRecordsOf(m.get(), MatingPointMode::kFallback, n);
       ADD_FAILURE() << "accepted: " << fragment;
     } catch (const std::invalid_argument& error) {
       EXPECT_NE(std::string(error.what()).find(fragment), std::string::npos) << error.what();
