@@ -2,8 +2,9 @@
 // built field by field as in dds_validate_fuzz. The first byte picks the path:
 // - a TaskResult through what the coordinator does with it: dds::ValidateTaskResult (with the
 //   table's starts, p1 size and whether a second pass is allowed drawn from the input), then
-//   StartRowsOf for a table of each mating-point mode (std::invalid_argument documented: the
-//   coordinator records the attempt as malformed);
+//   StartRecordsOf for a table of each mating-point mode (std::invalid_argument documented: the
+//   coordinator records the attempt as malformed) and the rows the coordinator stores of them
+//   (coordinator::RowsOf);
 // - the status decoders on their own, on one wire value (PlannerStatus, StatusName, ConvergedStatus;
 //   std::invalid_argument documented).
 // Properties: a decoded result has one row per start, in order, a feasible row carries its costs, and its
@@ -20,6 +21,7 @@
 #include "fuzz/fuzz_util.h"
 #include "fuzz/message_builder.h"
 #include "proto/validate.h"
+#include "coordinator/task_rows.h"
 #include "protocol/result_codec.h"
 #include "protocol/status_codes.h"
 #include "storage/types.h"
@@ -29,29 +31,29 @@ namespace {
 void DecodeRows(const spingrasp_msg_TaskResult& m, spingrasp::MatingPointMode mode, int starts_per_pass) {
   using namespace spingrasp;
   try {
-    const std::vector<storage::StartRow> rows = protocol::StartRowsOf(m, mode, starts_per_pass);
+    const std::vector<storage::StartRow> rows = coordinator::RowsOf(protocol::StartRecordsOf(m, mode, starts_per_pass));
     if (rows.size() != m.starts._length) {
-      fuzz::PropertyFailed("StartRowsOf: one row per start",
+      fuzz::PropertyFailed("StartRecordsOf: one row per start",
                            std::to_string(rows.size()) + " rows of " + std::to_string(m.starts._length));
     }
     for (size_t i = 0; i < rows.size(); ++i) {
       if (rows[i].found_order != static_cast<int>(i) || rows[i].start_index != m.starts._buffer[i].start_index) {
-        fuzz::PropertyFailed("StartRowsOf: rows in message order", "row " + std::to_string(i));
+        fuzz::PropertyFailed("StartRecordsOf: rows in message order", "row " + std::to_string(i));
       }
       // Feasible is the validator's verdict, whatever the approach's status (a solve stopped at its limit
       // can have been validated at its best feasible point), and a validated row has its costs.
       if (rows[i].feasible && (!rows[i].gamma_energy || !rows[i].gamma_margin)) {
-        fuzz::PropertyFailed("StartRowsOf: a feasible row carries its costs", rows[i].approach_status);
+        fuzz::PropertyFailed("StartRecordsOf: a feasible row carries its costs", rows[i].approach_status);
       }
       if (!storage::IsApproachStatus(rows[i].approach_status) ||
           !storage::IsStabilisationStatus(rows[i].stabilisation_status)) {
-        fuzz::PropertyFailed("StartRowsOf: statuses the database accepts",
+        fuzz::PropertyFailed("StartRecordsOf: statuses the database accepts",
                              rows[i].approach_status + " / " + rows[i].stabilisation_status);
       }
     }
   } catch (const std::invalid_argument&) {
   }
-  SPINGRASP_FUZZ_UNEXPECTED("StartRowsOf")
+  SPINGRASP_FUZZ_UNEXPECTED("StartRecordsOf")
 }
 
 }  // namespace
