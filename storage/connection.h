@@ -1,7 +1,8 @@
 // The SQLite layer below Database (database.h), internal to storage/: the connection (the one
 // place that turns a sqlite3 result code into an exception, and the statement cache), one use of a
-// cached statement, and the RAII transaction. Every sqlite3 call of the project is here or in
-// database.cc, which builds the operations on them.
+// cached statement, and the RAII transaction. Every sqlite3 call of the project is here or in the
+// parts of Database (database.cc, catalog.cc, task_queue.cc, results.cc, lookup_reads.cc,
+// queries.cc), which build the operations on them.
 #pragma once
 
 #include <sqlite3.h>

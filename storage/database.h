@@ -1,5 +1,7 @@
-// The one class that talks to sqlite3: the table-building service's durable state (scenarios, tables,
-// the task queue with leases, every start's result) and the look-up views the daemon reads.
+// The one owner of the sqlite3 connection: the table-building service's durable state (scenarios,
+// tables, the task queue with leases, every start's result) and the look-up views the daemon reads.
+// Each operation is done by the part of storage that owns its concern (the catalog, the task queue,
+// the results, the look-up reads; database.cc says where), on this one connection.
 //
 // Guarantees (docs/reliability.md):
 // - Every public operation is one transaction; writers take BEGIN IMMEDIATE, so concurrent writers
