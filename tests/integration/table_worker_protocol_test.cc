@@ -1,8 +1,8 @@
 // A real spingrasp-worker against this test playing the coordinator over DDS: the worker rejects a
 // scenario announcement whose content does not hash to its key, asks for work only once it holds a
 // scenario, refuses (with an error result, never rows) assignments from another build, for a
-// scenario it does not hold or with unreadable solver options, runs a valid one with the real
-// planner, and re-sends that result until it is acknowledged.
+// scenario it does not hold, with unreadable solver options or with a deadline out of range, runs a
+// valid one with the real planner, and re-sends that result until it is acknowledged.
 #include <chrono>
 #include <csignal>
 
@@ -181,6 +181,21 @@ TEST_F(TableWorkerProtocolTest, RefusesWhatItCannotRunAndResendsResultsUntilAckn
     ASSERT_TRUE(WaitUntil(
         [&] { return !LinesWith(worker->Log(), "ack committed table=5 task=" + std::to_string(r.task_id)).empty(); },
         Seconds(30)));
+  }
+
+  // A deadline outside [1, 1e7] s is refused the same way, naming the assignment's field.
+  {
+    spingrasp_msg_TaskAssignment bad_deadline = Assignment(9, hash, protocol::BuildVersion(), solver);
+    bad_deadline.attempt_timeout_s = -5.0;
+    assignment_writer->Write(bad_deadline);
+    auto result = NextResult(9, Seconds(30));
+    ASSERT_TRUE(result.has_value());
+    EXPECT_NE(std::string(dds::GetString((*result)->error)).find("TaskAssignment.attempt_timeout_s"), std::string::npos)
+        << dds::GetString((*result)->error);
+    EXPECT_EQ((*result)->starts._length, 0u);
+    Ack(**result, spingrasp_msg_ACK_COMMITTED);
+    ASSERT_TRUE(WaitUntil([&] { return !LinesWith(worker->Log(), "ack committed table=5 task=9").empty(); },
+                          Seconds(30)));
   }
 
   // A valid assignment runs with the real planner; its result comes again until acknowledged.
