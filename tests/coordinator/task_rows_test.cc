@@ -44,7 +44,9 @@ void ExpectSameRecord(const protocol::StartRecord& a, const protocol::StartRecor
   EXPECT_EQ(a.time_s, b.time_s);
   EXPECT_EQ(a.worst_violation, b.worst_violation);
   ASSERT_EQ(a.mating_point.has_value(), b.mating_point.has_value());
-  if (a.mating_point) EXPECT_EQ(*a.mating_point, *b.mating_point);
+  if (a.mating_point) {
+    EXPECT_EQ(*a.mating_point, *b.mating_point);
+  }
   EXPECT_EQ(a.found_order, b.found_order);
 }
 

@@ -220,7 +220,8 @@ TEST_F(TableWorkerProtocolTest, RefusesWhatItCannotRunAndResendsResultsUntilAckn
 
   worker->Signal(SIGTERM);
   EXPECT_EQ(worker->WaitExit(Seconds(60)), std::optional<int>(0));
-  EXPECT_FALSE(LinesWith(worker->Log(), "stopped after 4 acknowledged tasks").empty());
+  // Three refusals, the deadline out of range and the run.
+  EXPECT_FALSE(LinesWith(worker->Log(), "stopped after 5 acknowledged tasks").empty());
 }
 
 }  // namespace
