@@ -55,18 +55,7 @@ class ClientProtocolTest : public ::testing::Test {
     shared = new Shared;
     shared->domain = TestDomain();
     shared->dir = TempDir("client-protocol-test");
-    const std::string db = shared->dir + "/tables.db";
-    const CommandResult imported = RunProgram(
-        Executable("spingrasp-table"),
-        {"spingrasp-table", "import", "--db", db, "--file",
-         SourceDir() + "/scenarios/reference/tables/protocol-dense-s10-seed5-mpf.json", "--table", kTable,
-         "--scenario", SourceDir() + "/scenarios/reference/scenario.yaml"});
-    ASSERT_EQ(imported.code, 0) << imported.out << imported.err;
-    shared->daemon = std::make_unique<Process>(
-        std::vector<std::string>{Executable("spingrasp-daemon"), "--db", db, "--domain",
-                                 std::to_string(shared->domain), "--reply-rate", "20"},
-        shared->dir + "/daemon.out", shared->dir + "/daemon.err");
-    ASSERT_TRUE(shared->daemon->WaitForStderr("ready", seconds(120))) << shared->daemon->Stderr();
+    StartDaemonOnShippedEntries(shared->dir, shared->domain, kTable, &shared->daemon);
   }
   static void TearDownTestSuite() {
     if (shared == nullptr) return;

@@ -20,6 +20,7 @@
 #include "planner/lookup/lookup_key.h"
 #include "protocol/status_codes.h"
 #include "storage/database.h"
+#include "tests/services/command_support.h"
 #include "tests/support/dds_test_domain.h"
 
 namespace spingrasp::services::testing {
@@ -55,6 +56,21 @@ std::string ReadFile(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+void StartDaemonOnShippedEntries(const std::string& dir, dds_domainid_t domain, const std::string& table,
+                                 std::unique_ptr<Process>* daemon) {
+  const std::string db = dir + "/tables.db";
+  const CommandResult imported =
+      RunProgram(Executable("spingrasp-table"),
+                 {"spingrasp-table", "import", "--db", db, "--file",
+                  SourceDir() + "/scenarios/reference/tables/protocol-dense-s10-seed5-mpf.json", "--table", table,
+                  "--scenario", SourceDir() + "/scenarios/reference/scenario.yaml"});
+  ASSERT_EQ(imported.code, 0) << imported.out << imported.err;
+  *daemon = std::make_unique<Process>(std::vector<std::string>{Executable("spingrasp-daemon"), "--db", db, "--domain",
+                                                               std::to_string(domain), "--reply-rate", "20"},
+                                      dir + "/daemon.out", dir + "/daemon.err");
+  ASSERT_TRUE((*daemon)->WaitForStderr("ready", std::chrono::seconds(120))) << (*daemon)->Stderr();
 }
 
 void StopDaemonAndTidyUp(Process* daemon, const std::string& dir, bool print_log) {

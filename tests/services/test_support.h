@@ -6,6 +6,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,6 +60,12 @@ class Process {
 // The end of a suite that ran a daemon: stops it with SIGTERM (a failure unless it exits 0), prints
 // its log when `print_log`, and removes `dir` unless a test failed (then says where it is kept).
 void StopDaemonAndTidyUp(Process* daemon, const std::string& dir, bool print_log);
+
+// The start of a suite that talks to a daemon on a real table: imports the shipped reference entries
+// as `table` into `dir`/tables.db and starts spingrasp-daemon on it on `domain` (--reply-rate 20),
+// waiting for its "ready". Fails the calling test, leaving *daemon as far as it got, if either fails.
+void StartDaemonOnShippedEntries(const std::string& dir, dds_domainid_t domain, const std::string& table,
+                                 std::unique_ptr<Process>* daemon);
 
 std::string ReadFile(const std::string& path);
 int CountOccurrences(const std::string& text, const std::string& needle);
