@@ -290,13 +290,19 @@ TEST_F(TableBadMessagesTest, MalformedResultsAndRequestsAreRejectedWithNothingWr
   const auto ack = SendUntilAcked(*nan_result);
   ASSERT_TRUE(ack.has_value());
   EXPECT_EQ(ack->first, spingrasp_msg_ACK_REJECTED);
-  EXPECT_NE(ack->second.find("counted as failed, task requeued"), std::string::npos) << ack->second;
+  // The coordinator's answer to the first copy: a re-send that crossed its acknowledgement finds the
+  // lease gone (and is rejected as not the holder's), and the ack reader keeps the last sample only,
+  // so the first answer is read from the coordinator's log, which keeps every one.
+  const auto answers = LinesWith(coordinator->Log(), "rejected: result table " + std::to_string(nan_result->table_id) +
+                                                         " task " + std::to_string(*task) + " attempt 1 from 'impostor'");
+  ASSERT_FALSE(answers.empty());
+  EXPECT_NE(answers.front().find("counted as failed, task requeued"), std::string::npos) << answers.front();
+  EXPECT_NE(answers.front().find("worst_violation: not finite"), std::string::npos) << answers.front();
   const auto row = Query(db, "SELECT state, attempts, error FROM tasks WHERE task_id = " + std::to_string(*task));
   ASSERT_EQ(row.size(), 1u);
   EXPECT_EQ(row[0][0], "pending");
   EXPECT_EQ(row[0][1], "1");
   EXPECT_EQ(row[0][2], "NULL") << "storage keeps the reason of the last attempt only";
-  EXPECT_NE(ack->second.find("worst_violation: not finite"), std::string::npos) << ack->second;
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM starts"), 0);
 
   coordinator->Signal(SIGTERM);
