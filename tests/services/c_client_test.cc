@@ -36,12 +36,7 @@ constexpr char kTable[] = "shipped";
 // An entry of scenarios/reference/tables/protocol-dense-s10-seed5-mpf.json (its key).
 constexpr double kEntryKey[4] = {30.0, 0.0, 45.0, 4.0};
 
-struct Shared {
-  std::string dir;
-  dds_domainid_t domain = 0;
-  std::unique_ptr<Process> daemon;
-};
-Shared* shared = nullptr;
+SharedDaemon* shared = nullptr;
 
 // The value of the line "name: value" of a client's output ("" when there is none).
 std::string Field(const std::string& output, const std::string& name) {
@@ -79,18 +74,8 @@ ClientRun RunClient(const std::string& tag, std::vector<std::string> args) {
 
 class CClientTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    shared = new Shared;
-    shared->domain = TestDomain();
-    shared->dir = TempDir("c-client-test");
-    StartDaemonOnShippedEntries(shared->dir, shared->domain, kTable, &shared->daemon);
-  }
-  static void TearDownTestSuite() {
-    if (shared == nullptr) return;
-    StopDaemonAndTidyUp(shared->daemon.get(), shared->dir, true);
-    delete shared;
-    shared = nullptr;
-  }
+  static void SetUpTestSuite() { StartSharedDaemon("c-client-test", kTable, &shared); }
+  static void TearDownTestSuite() { StopSharedDaemon(&shared); }
 };
 
 TEST_F(CClientTest, KeyAtGraspTimeOfAnEntryIsPlannedFromThatEntry) {

@@ -42,27 +42,12 @@ const Scenario& Reference() {
   return s;
 }
 
-struct Shared {
-  std::string dir;
-  dds_domainid_t domain = 0;
-  std::unique_ptr<Process> daemon;
-};
-Shared* shared = nullptr;
+SharedDaemon* shared = nullptr;
 
 class ClientProtocolTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    shared = new Shared;
-    shared->domain = TestDomain();
-    shared->dir = TempDir("client-protocol-test");
-    StartDaemonOnShippedEntries(shared->dir, shared->domain, kTable, &shared->daemon);
-  }
-  static void TearDownTestSuite() {
-    if (shared == nullptr) return;
-    StopDaemonAndTidyUp(shared->daemon.get(), shared->dir, true);
-    delete shared;
-    shared = nullptr;
-  }
+  static void SetUpTestSuite() { StartSharedDaemon("client-protocol-test", kTable, &shared); }
+  static void TearDownTestSuite() { StopSharedDaemon(&shared); }
 
   static dds::Owned<spingrasp_msg_PlanRequest> Request(const std::string& client, const std::string& id,
                                                        double budget = 120.0) {

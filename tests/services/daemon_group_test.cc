@@ -44,12 +44,8 @@ TEST(DaemonGroup, EachRequestIsPlannedByOneDaemonAndAKilledOnesQueueByTheOther) 
   const dds_domainid_t domain = TestDomain();
   const std::string dir = TempDir("daemon-group-test");
   const std::string db = dir + "/tables.db";
-  const CommandResult imported = RunProgram(
-      Executable("spingrasp-table"),
-      {"spingrasp-table", "import", "--db", db, "--file",
-       SourceDir() + "/scenarios/reference/tables/protocol-dense-s10-seed5-mpf.json", "--table", kTable, "--scenario",
-       SourceDir() + "/scenarios/reference/scenario.yaml"});
-  ASSERT_EQ(imported.code, 0) << imported.out << imported.err;
+  ImportShippedEntries(db, kTable);
+  if (HasFatalFailure()) return;
   Process a(Daemon(db, domain, "a"), dir + "/a.out", dir + "/a.err");
   { std::ofstream(dir + "/hold") << "hold\n"; }
   setenv("SPINGRASP_TEST_HOLD_DIR", dir.c_str(), 1);

@@ -54,12 +54,8 @@ TEST(ProtocolVersions, Version1AndVersion2PeersRefuseEachOtherNamingBothVersions
   }
 
   const std::string db = dir + "/tables.db";
-  const CommandResult imported = RunProgram(
-      Executable("spingrasp-table"),
-      {"spingrasp-table", "import", "--db", db, "--file",
-       SourceDir() + "/scenarios/reference/tables/protocol-dense-s10-seed5-mpf.json", "--table", kTable, "--scenario",
-       SourceDir() + "/scenarios/reference/scenario.yaml"});
-  ASSERT_EQ(imported.code, 0) << imported.out << imported.err;
+  ImportShippedEntries(db, kTable);
+  if (HasFatalFailure()) return;
   Process daemon({Executable("spingrasp-daemon"), "--db", db, "--domain", std::to_string(domain)}, dir + "/daemon.out",
                  dir + "/daemon.err");
   ASSERT_TRUE(daemon.WaitForStderr("ready", seconds(120))) << daemon.Stderr();

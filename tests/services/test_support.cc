@@ -58,19 +58,33 @@ std::string ReadFile(const std::string& path) {
   return s.str();
 }
 
-void StartDaemonOnShippedEntries(const std::string& dir, dds_domainid_t domain, const std::string& table,
-                                 std::unique_ptr<Process>* daemon) {
-  const std::string db = dir + "/tables.db";
+void ImportShippedEntries(const std::string& db, const std::string& table) {
   const CommandResult imported =
       RunProgram(Executable("spingrasp-table"),
                  {"spingrasp-table", "import", "--db", db, "--file",
                   SourceDir() + "/scenarios/reference/tables/protocol-dense-s10-seed5-mpf.json", "--table", table,
                   "--scenario", SourceDir() + "/scenarios/reference/scenario.yaml"});
   ASSERT_EQ(imported.code, 0) << imported.out << imported.err;
-  *daemon = std::make_unique<Process>(std::vector<std::string>{Executable("spingrasp-daemon"), "--db", db, "--domain",
-                                                               std::to_string(domain), "--reply-rate", "20"},
-                                      dir + "/daemon.out", dir + "/daemon.err");
-  ASSERT_TRUE((*daemon)->WaitForStderr("ready", std::chrono::seconds(120))) << (*daemon)->Stderr();
+}
+
+void StartSharedDaemon(const std::string& tag, const std::string& table, SharedDaemon** shared) {
+  SharedDaemon* s = *shared = new SharedDaemon;
+  s->domain = TestDomain();
+  s->dir = TempDir(tag);
+  const std::string db = s->dir + "/tables.db";
+  ImportShippedEntries(db, table);
+  if (::testing::Test::HasFatalFailure()) return;
+  s->daemon = std::make_unique<Process>(std::vector<std::string>{Executable("spingrasp-daemon"), "--db", db, "--domain",
+                                                                 std::to_string(s->domain), "--reply-rate", "20"},
+                                        s->dir + "/daemon.out", s->dir + "/daemon.err");
+  ASSERT_TRUE(s->daemon->WaitForStderr("ready", std::chrono::seconds(120))) << s->daemon->Stderr();
+}
+
+void StopSharedDaemon(SharedDaemon** shared) {
+  if (*shared == nullptr) return;
+  StopDaemonAndTidyUp((*shared)->daemon.get(), (*shared)->dir, true);
+  delete *shared;
+  *shared = nullptr;
 }
 
 void StopDaemonAndTidyUp(Process* daemon, const std::string& dir, bool print_log) {

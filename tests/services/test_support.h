@@ -61,11 +61,23 @@ class Process {
 // its log when `print_log`, and removes `dir` unless a test failed (then says where it is kept).
 void StopDaemonAndTidyUp(Process* daemon, const std::string& dir, bool print_log);
 
-// The start of a suite that talks to a daemon on a real table: imports the shipped reference entries
-// as `table` into `dir`/tables.db and starts spingrasp-daemon on it on `domain` (--reply-rate 20),
-// waiting for its "ready". Fails the calling test, leaving *daemon as far as it got, if either fails.
-void StartDaemonOnShippedEntries(const std::string& dir, dds_domainid_t domain, const std::string& table,
-                                 std::unique_ptr<Process>* daemon);
+// Imports the shipped reference entries (scenarios/reference/tables/protocol-dense-s10-seed5-mpf.json)
+// as `table` into the database `db`. Fails the calling test if the import fails.
+void ImportShippedEntries(const std::string& db, const std::string& table);
+
+// The daemon a suite shares: spingrasp-daemon on the shipped entries, its folder and domain.
+struct SharedDaemon {
+  std::string dir;
+  dds_domainid_t domain = 0;
+  std::unique_ptr<Process> daemon;
+};
+
+// The start of such a suite: a new folder (TempDir(tag)) and domain, the shipped entries imported as
+// `table` into its tables.db and spingrasp-daemon started on it (--reply-rate 20), waited for until
+// "ready". Fails the calling test, leaving *shared as far as it got, if either fails.
+void StartSharedDaemon(const std::string& tag, const std::string& table, SharedDaemon** shared);
+// Its end: StopDaemonAndTidyUp, then *shared deleted and null.
+void StopSharedDaemon(SharedDaemon** shared);
 
 std::string ReadFile(const std::string& path);
 int CountOccurrences(const std::string& text, const std::string& needle);
