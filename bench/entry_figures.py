@@ -32,12 +32,8 @@ def main():
     ap.add_argument("--spingrasp", default="build/bin/spingrasp")
     args = ap.parse_args()
 
-    entries = []
     with open(args.entries) as f:
-        for line in f:
-            line = line.strip().rstrip(",")
-            if line.startswith('{"feasible_starts"'):
-                entries.append(json.loads(line))
+        entries = json.load(f).get("entries", [])
     if not entries:
         sys.exit(f"{args.entries}: no entries found")
     entries = entries[:: args.every]
