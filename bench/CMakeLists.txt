@@ -14,6 +14,7 @@ spingrasp_bench(self_clearance self_clearance.cc)
 spingrasp_bench(warm_start_bench warm_start_bench.cc)
 spingrasp_bench(recheck_bench recheck_bench.cc)
 spingrasp_bench(nlp_fingerprint nlp_fingerprint.cc)
+spingrasp_bench(report_fingerprint report_fingerprint.cc)
 
 # ---- table service: bench/table_throughput.sh runs a coordinator and workers and calls
 # table_throughput_sizes for message sizes and the coordinator's database work per task.

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # What the planner decides, without its timings, for a refactoring's before-and-after diff: the global
 # search's JSON of fixed grid points, seeds and mating-point modes (the per-start "time_s" removed), and
-# the NLPs' values and derivatives at fixed points (bench/nlp_fingerprint), and online plans of fixed trials against the shipped reference table (bench/plan_fingerprint: exact
+# the NLPs' values and derivatives at fixed points (bench/nlp_fingerprint), both feasibility checks'
+# full reports of those starts (bench/report_fingerprint), and online plans of fixed trials against the shipped reference table (bench/plan_fingerprint: exact
 # doubles, attempt reports, trajectory files). Two runs on builds that must agree are compared with
 # `diff -r OUT_A OUT_B`.
 #   bench/behaviour_fingerprint.sh BUILD_DIR OUT_DIR
@@ -24,6 +25,8 @@ for key in "30 0 0 4" "45 15 30 -2" "60 30 15 2"; do
   done
 done
 rm -f "$out/search/raw.json"
+# Both checks' full reports of every start above (the search JSON holds only the validator's summary).
+"$build/bin/report_fingerprint" "$here/scenarios/reference/scenario.yaml" "$out"/search/search_*.json > "$out/reports.txt"
 # Online: the shipped table imported into a fresh database, 10 trials per configuration.
 db="$out/online/table.db"
 rm -f "$db" "$db"-* "$db".lock

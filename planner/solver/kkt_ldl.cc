@@ -107,6 +107,196 @@ void TailInertia(int t, const double* f, const int* ipiv, double zero, int* nega
   }
 }
 
+// Entry (i, j) will be written: marked for clearing, and put into the pattern if new.
+void Link(Scratch& s, int n, int i, int j) {
+  const std::int64_t e = Index(n, i, j);
+  s.touched.push_back(e);
+  if (i != j && !s.linked[e]) {
+    s.linked[e] = 1;
+    s.adjacent[i].push_back(j);
+    s.adjacent[j].push_back(i);
+  }
+}
+
+// A pivot block of the sparse part: row p alone (q < 0), or rows p and q with
+// P = [d d21; d21 d22] and det its determinant.
+struct Pivot {
+  int p = -1, q = -1;
+  double d = 0.0, d21 = 0.0, d22 = 0.0, det = 0.0;
+};
+
+// The sparse part's factors, in elimination order (their layout in IW and A: Layout).
+struct SparseFactors {
+  std::vector<int> block_sizes, block_rows, entry_starts{0}, value_starts{0}, entry_rows, tail_rows;
+  std::vector<double> block_d, values;
+  int negative = 0;  // negative eigenvalues of the blocks
+};
+
+// Row p (IKEEP's c-th candidate) as a pivot: a 1x1 if it passes the threshold test; failing that,
+// with its largest neighbour as a 2x2 (a slack with a tiny barrier term and its multiplier, say) if
+// that pair passes the 2x2 test (Duff and Reid's, as in MA27 and MA57). On success `neighbours`
+// holds the rows below the block it touches. false: p is left for the tail, where it keeps receiving
+// the updates.
+bool ChoosePivot(int n, int c, int p, const Scratch& s, const std::vector<std::uint8_t>& eliminated, double threshold,
+                 double zero, std::vector<int>& neighbours, std::vector<int>& mark, Pivot* pivot) {
+  auto value = [&](int i, int j) { return s.value[Index(n, i, j)]; };
+  neighbours.clear();
+  for (int q : s.adjacent[p])
+    if (!eliminated[q]) neighbours.push_back(q);
+  if (static_cast<int>(neighbours.size()) > kMaxSparseDegree) return false;
+  const double d = value(p, p);
+  int largest = -1;
+  double column_max = 0.0;
+  for (int q : neighbours)
+    if (std::abs(value(q, p)) > column_max || largest < 0) {
+      column_max = std::abs(value(q, p));
+      largest = q;
+    }
+  int q = -1;  // the 2x2's second row
+  double d21 = 0.0, d22 = 0.0, det = 0.0;
+  if (!(std::abs(d) > zero && std::abs(d) >= threshold * column_max)) {
+    if (largest < 0) return false;
+    q = largest;
+    // The pair's rows below it: both rows' neighbours but the pair.
+    for (int r : neighbours) mark[r] = c;
+    for (int r : s.adjacent[q])
+      if (!eliminated[r] && r != p && mark[r] != c) {
+        mark[r] = c;
+        neighbours.push_back(r);
+      }
+    neighbours.erase(std::remove(neighbours.begin(), neighbours.end(), q), neighbours.end());
+    if (static_cast<int>(neighbours.size()) > kMaxSparseDegree) return false;
+    d21 = value(q, p);
+    d22 = value(q, q);
+    det = d * d22 - d21 * d21;
+    double max_p = 0.0, max_q = 0.0;
+    for (int r : neighbours) {
+      max_p = std::max(max_p, std::abs(value(r, p)));
+      max_q = std::max(max_q, std::abs(value(r, q)));
+    }
+    // |P^-1| (max_p, max_q)' <= 1 / threshold, row by row.
+    if (!(std::abs(det) > zero * zero && std::abs(det) > 0.0) ||
+        !((std::abs(d22) * max_p + std::abs(d21) * max_q) * threshold <= std::abs(det)) ||
+        !((std::abs(d21) * max_p + std::abs(d) * max_q) * threshold <= std::abs(det)))
+      return false;
+  }
+  *pivot = Pivot{p, q, d, d21, d22, det};
+  return true;
+}
+
+// Eliminates the pivot block: its D and its column of L, (l_rp, l_rq) = (a_rp, a_rq) P^-1 for the
+// rows r below it, then the Schur complement on those rows, a_rt -= l_r . (a_tp, a_tq) for every
+// pair r >= t.
+void EliminateBlock(int n, const Pivot& pv, const std::vector<int>& neighbours, Scratch& s,
+                    std::vector<std::uint8_t>& eliminated, SparseFactors& f) {
+  auto value = [&](int i, int j) -> double& { return s.value[Index(n, i, j)]; };
+  const int p = pv.p, q = pv.q;
+  const double d = pv.d, d21 = pv.d21, d22 = pv.d22, det = pv.det;
+  eliminated[p] = 1;
+  f.block_rows.push_back(p);
+  f.block_rows.push_back(q);
+  f.block_d.push_back(d);
+  f.block_d.push_back(d21);
+  f.block_d.push_back(d22);
+  const std::size_t first = f.values.size();
+  if (q < 0) {
+    f.block_sizes.push_back(1);
+    if (d < 0) ++f.negative;
+    for (int r : neighbours) {
+      f.entry_rows.push_back(r);
+      f.values.push_back(value(r, p) / d);
+    }
+  } else {
+    eliminated[q] = 1;
+    f.block_sizes.push_back(2);
+    if (det < 0) f.negative += 1;
+    else if (d + d22 < 0) f.negative += 2;
+    for (int r : neighbours) {
+      const double ap = value(r, p), aq = value(r, q);
+      f.entry_rows.push_back(r);
+      f.values.push_back((ap * d22 - aq * d21) / det);
+      f.values.push_back((aq * d - ap * d21) / det);
+    }
+  }
+  f.entry_starts.push_back(static_cast<int>(f.entry_rows.size()));
+  f.value_starts.push_back(static_cast<int>(f.values.size()));
+  const int size = q < 0 ? 1 : 2;
+  for (std::size_t x = 0; x < neighbours.size(); ++x) {
+    const int r = neighbours[x];
+    const double* l = &f.values[first + size * x];
+    for (std::size_t y = 0; y <= x; ++y) {
+      const int t = neighbours[y];
+      double update = l[0] * value(t, p);
+      if (size == 2) update += l[1] * value(t, q);
+      Link(s, n, r, t);
+      value(r, t) -= update;
+    }
+  }
+}
+
+// The sparse part, in IKEEP's order, each row taken as a pivot if ChoosePivot finds one; the rows
+// left over are the tail's, in the same order. The threshold is at least kMinThreshold, whatever
+// Ipopt asks: a tail a little larger is cheap, a tiny pivot's growth is not.
+SparseFactors EliminateSparse(int n, const int* ikeep, double u, double zero, Scratch& s) {
+  const double threshold = std::max(u, kMinThreshold);
+  std::vector<std::uint8_t> eliminated(n, 0);
+  SparseFactors f;
+  std::vector<int> neighbours, mark(n, -1);
+  for (int c = 0; c < n; ++c) {
+    const int p = ikeep[c];
+    if (eliminated[p]) continue;  // the second row of an earlier 2x2
+    Pivot pivot;
+    if (!ChoosePivot(n, c, p, s, eliminated, threshold, zero, neighbours, mark, &pivot)) continue;
+    EliminateBlock(n, pivot, neighbours, s, eliminated, f);
+  }
+  for (int c = 0; c < n; ++c)
+    if (!eliminated[ikeep[c]]) f.tail_rows.push_back(ikeep[c]);
+  return f;
+}
+
+// The tail, dense (lower triangle, column-major), factorised in place by dsytrf; its inertia added
+// to *negative. false: LAPACK refused an argument (its status in *status).
+bool FactoriseTail(int n, const std::vector<int>& tail_rows, Scratch& s, double zero, double* tail, int* tail_pivots,
+                   int* negative, bool* singular, int* status) {
+  const int t = static_cast<int>(tail_rows.size());
+  for (int y = 0; y < t; ++y)
+    for (int x = y; x < t; ++x) {
+      const std::int64_t e = Index(n, tail_rows[x], tail_rows[y]);
+      tail[static_cast<std::int64_t>(y) * t + x] = (x == y || s.linked[e]) ? s.value[e] : 0.0;
+    }
+  s.Clear();
+  *status = 0;
+  if (t > 0) {
+    int lwork = -1;
+    double query = 0.0;
+    dsytrf_("L", &t, tail, &t, tail_pivots, &query, &lwork, status);
+    lwork = std::max(1, static_cast<int>(query));
+    std::vector<double> work(lwork);
+    dsytrf_("L", &t, tail, &t, tail_pivots, work.data(), &lwork, status);
+    if (*status < 0) return false;
+    TailInertia(t, tail, tail_pivots, zero, negative, singular);
+  }
+  return true;
+}
+
+// The header and the sparse part's factors into IW and A, where Solve finds them (Layout).
+void StoreFactors(int n, const Layout& l, const SparseFactors& f, int* iw, double* a) {
+  iw[kHMagic] = kMagic;
+  iw[kHN] = n;
+  iw[kHBlocks] = l.blocks;
+  iw[kHTail] = l.tail;
+  iw[kHEntries] = l.entries;
+  iw[kHValues] = l.values;
+  std::copy(f.block_sizes.begin(), f.block_sizes.end(), iw + l.iw_sizes());
+  std::copy(f.block_rows.begin(), f.block_rows.end(), iw + l.iw_rows());
+  std::copy(f.entry_starts.begin(), f.entry_starts.end(), iw + l.iw_entry_starts());
+  std::copy(f.value_starts.begin(), f.value_starts.end(), iw + l.iw_value_starts());
+  std::copy(f.entry_rows.begin(), f.entry_rows.end(), iw + l.iw_entry_rows());
+  std::copy(f.tail_rows.begin(), f.tail_rows.end(), iw + l.iw_tail_rows());
+  std::copy(f.block_d.begin(), f.block_d.end(), a);
+  std::copy(f.values.begin(), f.values.end(), a + l.a_values());
+}
+
 }  // namespace
 
 void Initialise(int* icntl, double* cntl) {
@@ -176,128 +366,18 @@ void Factorise(int* n_in, int* nz_in, const int* irn, const int* icn, double* a,
   const double u = cntl[0], zero = cntl[2];
   thread_local Scratch s;
   s.Reset(n);
-  // Entry (i, j) will be written: marked for clearing, and put into the pattern if new.
-  auto link = [&](int i, int j) {
-    const std::int64_t e = Index(n, i, j);
-    s.touched.push_back(e);
-    if (i != j && !s.linked[e]) {
-      s.linked[e] = 1;
-      s.adjacent[i].push_back(j);
-      s.adjacent[j].push_back(i);
-    }
-  };
   for (int k = 0; k < nz; ++k) {
     const int i = irn[k] - 1, j = icn[k] - 1;
-    link(i, j);
+    Link(s, n, i, j);
     s.value[Index(n, i, j)] += a[k];
   }
-
-  // The sparse part, in IKEEP's order: a row is taken as a 1x1 pivot if it is short and passes the
-  // threshold test; failing that, with its largest neighbour as a 2x2 pivot (a slack with a tiny
-  // barrier term and its multiplier, say) if that pair passes the 2x2 test (Duff and Reid's, as in
-  // MA27 and MA57); failing both it is left for the tail, where it keeps receiving the updates.
-  // The threshold is at least kMinThreshold, whatever Ipopt asks: a tail a little larger is cheap,
-  // a tiny pivot's growth is not.
-  const double threshold = std::max(u, kMinThreshold);
-  std::vector<std::uint8_t> eliminated(n, 0);
-  std::vector<int> block_sizes, block_rows, entry_starts{0}, value_starts{0}, entry_rows, tail_rows;
-  std::vector<double> block_d, values;
-  std::vector<int> neighbours, mark(n, -1);
-  int negative = 0;
-  auto value = [&](int i, int j) -> double& { return s.value[Index(n, i, j)]; };
-  for (int c = 0; c < n; ++c) {
-    const int p = ikeep[c];
-    if (eliminated[p]) continue;  // the second row of an earlier 2x2
-    neighbours.clear();
-    for (int q : s.adjacent[p])
-      if (!eliminated[q]) neighbours.push_back(q);
-    if (static_cast<int>(neighbours.size()) > kMaxSparseDegree) continue;
-    const double d = value(p, p);
-    int largest = -1;
-    double column_max = 0.0;
-    for (int q : neighbours)
-      if (std::abs(value(q, p)) > column_max || largest < 0) {
-        column_max = std::abs(value(q, p));
-        largest = q;
-      }
-    int q = -1;  // the 2x2's second row
-    double d21 = 0.0, d22 = 0.0, det = 0.0;
-    if (!(std::abs(d) > zero && std::abs(d) >= threshold * column_max)) {
-      if (largest < 0) continue;
-      q = largest;
-      // The pair's rows below it: both rows' neighbours but the pair.
-      for (int r : neighbours) mark[r] = c;
-      for (int r : s.adjacent[q])
-        if (!eliminated[r] && r != p && mark[r] != c) {
-          mark[r] = c;
-          neighbours.push_back(r);
-        }
-      neighbours.erase(std::remove(neighbours.begin(), neighbours.end(), q), neighbours.end());
-      if (static_cast<int>(neighbours.size()) > kMaxSparseDegree) continue;
-      d21 = value(q, p);
-      d22 = value(q, q);
-      det = d * d22 - d21 * d21;
-      double max_p = 0.0, max_q = 0.0;
-      for (int r : neighbours) {
-        max_p = std::max(max_p, std::abs(value(r, p)));
-        max_q = std::max(max_q, std::abs(value(r, q)));
-      }
-      // |P^-1| (max_p, max_q)' <= 1 / threshold, row by row.
-      if (!(std::abs(det) > zero * zero && std::abs(det) > 0.0) ||
-          !((std::abs(d22) * max_p + std::abs(d21) * max_q) * threshold <= std::abs(det)) ||
-          !((std::abs(d21) * max_p + std::abs(d) * max_q) * threshold <= std::abs(det)))
-        continue;
-    }
-    eliminated[p] = 1;
-    block_rows.push_back(p);
-    block_rows.push_back(q);
-    block_d.push_back(d);
-    block_d.push_back(d21);
-    block_d.push_back(d22);
-    const std::size_t first = values.size();
-    if (q < 0) {
-      block_sizes.push_back(1);
-      if (d < 0) ++negative;
-      for (int r : neighbours) {
-        entry_rows.push_back(r);
-        values.push_back(value(r, p) / d);
-      }
-    } else {
-      eliminated[q] = 1;
-      block_sizes.push_back(2);
-      if (det < 0) negative += 1;
-      else if (d + d22 < 0) negative += 2;
-      for (int r : neighbours) {  // (l_rp, l_rq) = (a_rp, a_rq) P^-1
-        const double ap = value(r, p), aq = value(r, q);
-        entry_rows.push_back(r);
-        values.push_back((ap * d22 - aq * d21) / det);
-        values.push_back((aq * d - ap * d21) / det);
-      }
-    }
-    entry_starts.push_back(static_cast<int>(entry_rows.size()));
-    value_starts.push_back(static_cast<int>(values.size()));
-    // Schur complement on the rows below: a_rt -= l_r . (a_tp, a_tq) for every pair r >= t.
-    const int size = q < 0 ? 1 : 2;
-    for (std::size_t x = 0; x < neighbours.size(); ++x) {
-      const int r = neighbours[x];
-      const double* l = &values[first + size * x];
-      for (std::size_t y = 0; y <= x; ++y) {
-        const int t = neighbours[y];
-        double update = l[0] * value(t, p);
-        if (size == 2) update += l[1] * value(t, q);
-        link(r, t);
-        value(r, t) -= update;
-      }
-    }
-  }
-  for (int c = 0; c < n; ++c)
-    if (!eliminated[ikeep[c]]) tail_rows.push_back(ikeep[c]);
+  SparseFactors f = EliminateSparse(n, ikeep, u, zero, s);
 
   Layout l;
-  l.blocks = static_cast<int>(block_sizes.size());
-  l.tail = static_cast<int>(tail_rows.size());
-  l.entries = static_cast<int>(entry_rows.size());
-  l.values = static_cast<int>(values.size());
+  l.blocks = static_cast<int>(f.block_sizes.size());
+  l.tail = static_cast<int>(f.tail_rows.size());
+  l.entries = static_cast<int>(f.entry_rows.size());
+  l.values = static_cast<int>(f.values.size());
   if (l.iw_size() > *liw || l.a_size() > *la) {
     const bool iw_short = l.iw_size() > *liw;
     info[0] = iw_short ? -3 : -4;
@@ -305,51 +385,19 @@ void Factorise(int* n_in, int* nz_in, const int* irn, const int* icn, double* a,
     s.Clear();
     return;
   }
-
-  // The tail, dense (lower triangle, column-major), factorised in place in A.
-  const int t = l.tail;
-  double* tail = a + l.a_tail();
-  int* tail_pivots = iw + l.iw_tail_pivots();
-  for (int y = 0; y < t; ++y)
-    for (int x = y; x < t; ++x) {
-      const std::int64_t e = Index(n, tail_rows[x], tail_rows[y]);
-      tail[static_cast<std::int64_t>(y) * t + x] = (x == y || s.linked[e]) ? s.value[e] : 0.0;
-    }
-  s.Clear();
   bool singular = false;
-  if (t > 0) {
-    int lwork = -1, status = 0;
-    double query = 0.0;
-    dsytrf_("L", &t, tail, &t, tail_pivots, &query, &lwork, &status);
-    lwork = std::max(1, static_cast<int>(query));
-    std::vector<double> work(lwork);
-    dsytrf_("L", &t, tail, &t, tail_pivots, work.data(), &lwork, &status);
-    if (status < 0) {
-      // An argument LAPACK refused: an internal error. A negative flag Ipopt does not read as memory
-      // (-3, -4) or singularity (-5) makes it a fatal error of the linear solver.
-      info[0] = -6;
-      info[1] = status;
-      return;
-    }
-    TailInertia(t, tail, tail_pivots, zero, &negative, &singular);
+  int status = 0;
+  if (!FactoriseTail(n, f.tail_rows, s, zero, a + l.a_tail(), iw + l.iw_tail_pivots(), &f.negative, &singular,
+                     &status)) {
+    // An argument LAPACK refused: an internal error. A negative flag Ipopt does not read as memory
+    // (-3, -4) or singularity (-5) makes it a fatal error of the linear solver.
+    info[0] = -6;
+    info[1] = status;
+    return;
   }
-
-  iw[kHMagic] = kMagic;
-  iw[kHN] = n;
-  iw[kHBlocks] = l.blocks;
-  iw[kHTail] = l.tail;
-  iw[kHEntries] = l.entries;
-  iw[kHValues] = l.values;
-  std::copy(block_sizes.begin(), block_sizes.end(), iw + l.iw_sizes());
-  std::copy(block_rows.begin(), block_rows.end(), iw + l.iw_rows());
-  std::copy(entry_starts.begin(), entry_starts.end(), iw + l.iw_entry_starts());
-  std::copy(value_starts.begin(), value_starts.end(), iw + l.iw_value_starts());
-  std::copy(entry_rows.begin(), entry_rows.end(), iw + l.iw_entry_rows());
-  std::copy(tail_rows.begin(), tail_rows.end(), iw + l.iw_tail_rows());
-  std::copy(block_d.begin(), block_d.end(), a);
-  std::copy(values.begin(), values.end(), a + l.a_values());
-  *maxfrt = std::max(1, t);
-  info[14] = negative;
+  StoreFactors(n, l, f, iw, a);
+  *maxfrt = std::max(1, l.tail);
+  info[14] = f.negative;
   if (singular) {
     info[0] = 3;
     info[1] = n - 1;  // a rank below n (MA27 gives the rank; Ipopt only needs the flag)

@@ -17,7 +17,9 @@ namespace spingrasp {
 namespace {
 
 
-double AngleDeg(const Vector3d& a, const Vector3d& b) {
+// Always inlined, as GCC chose when ValidateTrajectory held every check: the build contracts
+// a * b + c into FMAs per function, and an out-of-line AngleDeg rounds the pose angles differently.
+[[gnu::always_inline]] inline double AngleDeg(const Vector3d& a, const Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * kRadToDeg;
 }
 }  // namespace
@@ -174,82 +176,99 @@ double GammaMargin(const Scenario& scenario, const std::vector<ManeuverSample>& 
   return worst.sum();
 }
 
-ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTrajectory& trajectory,
-                                    const ValidationTolerances& tol) {
+namespace {
+
+// The report as ValidateTrajectory builds it, with each phase's verdict so far (indices: Phase).
+struct ReportBuilder {
   ValidationReport r;
-  const MultibodyModel& robot = scenario.robot;
-  const Eigen::VectorXd lo = robot.LowerLimits(), hi = robot.UpperLimits();
-  const Eigen::VectorXd mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
-  const Eigen::VectorXd vmax = robot.VelocityLimits().cwiseMin(scenario.tolerances.joint_speed_limit);
   bool phase_ok[4] = {true, true, true, true};
   bool has_phase[4] = {false, false, false, false};
-  r.least_distance = INFINITY;
+
   // The first 8 violations are kept as text; one at a phase boundary always is (it is the check that
   // only ever fires there, and would otherwise hide behind a phase's own violations).
-  auto violate = [&](Phase phase, CheckKind kind, double amount, const std::string& what, bool always_kept = false) {
+  void Violate(Phase phase, CheckKind kind, double amount, const std::string& what, bool always_kept = false) {
     phase_ok[static_cast<int>(phase)] = false;
     r.fired.insert(FiredCheck{static_cast<int>(phase), kind});
     r.worst_violation = std::max(r.worst_violation, amount);
     if (r.violations.size() < 8 || always_kept) r.violations.push_back(what);
-  };
-  for (const ManeuverSample& s : trajectory.samples) {
-    const int ph = static_cast<int>(s.phase);
-    has_phase[ph] = true;
-    const double fraction =
-        s.phase == Phase::kApproach ? scenario.tolerances.approach_range_fraction : scenario.tolerances.stabilisation_range_fraction;
-    for (int j = 0; j < s.q.size(); ++j) {
-      const double excess = std::abs(s.q(j) - mid(j)) - fraction * half(j);
-      if (excess > tol.position_limit) {
-        std::ostringstream o;
-        o << "t=" << s.t << " s: joint " << j + 1 << " at " << s.q(j) * kRadToDeg << " deg exceeds "
-          << fraction * 100 << "% of its range by " << excess * kRadToDeg << " deg";
-        violate(s.phase, CheckKind::kJointPosition, excess, o.str());
-      }
-      const double over = std::abs(s.qd(j)) - vmax(j);
-      r.max_joint_speed = std::max(r.max_joint_speed, std::abs(s.qd(j)));
-      if (over > tol.speed) {
-        std::ostringstream o;
-        o << "t=" << s.t << " s: joint " << j + 1 << " speed " << std::abs(s.qd(j)) << " rad/s exceeds " << vmax(j);
-        violate(s.phase, CheckKind::kJointSpeed, over, o.str());
-      }
+  }
+};
+
+// Joint limits of one sample: positions within the phase's fraction of their range (mid, half: the
+// range's centre and half width), speeds within vmax.
+void CheckJointPositionsAndSpeeds(const Scenario& scenario, const ValidationTolerances& tol, const ManeuverSample& s,
+                                  const Eigen::VectorXd& mid, const Eigen::VectorXd& half, const Eigen::VectorXd& vmax,
+                                  ReportBuilder& b) {
+  ValidationReport& r = b.r;
+  const double fraction =
+      s.phase == Phase::kApproach ? scenario.tolerances.approach_range_fraction : scenario.tolerances.stabilisation_range_fraction;
+  for (int j = 0; j < s.q.size(); ++j) {
+    const double excess = std::abs(s.q(j) - mid(j)) - fraction * half(j);
+    if (excess > tol.position_limit) {
+      std::ostringstream o;
+      o << "t=" << s.t << " s: joint " << j + 1 << " at " << s.q(j) * kRadToDeg << " deg exceeds "
+        << fraction * 100 << "% of its range by " << excess * kRadToDeg << " deg";
+      b.Violate(s.phase, CheckKind::kJointPosition, excess, o.str());
     }
-    // Joint torques against the URDF's effort limits (0: none given, not checked). The stabilisation's
-    // samples carry the compound's torques, the held Target's load included.
-    if (s.tau.size() == s.q.size()) {
-      if (r.max_abs_torque.size() != s.tau.size()) r.max_abs_torque = Eigen::VectorXd::Zero(s.tau.size());
-      for (int j = 0; j < s.tau.size(); ++j) {
-        const double effort = robot.body(j + 1).effort_limit, tau = std::abs(s.tau(j));
-        r.max_abs_torque(j) = std::max(r.max_abs_torque(j), tau);
-        if (!(effort > 0.0)) continue;
-        r.max_torque_ratio = std::max(r.max_torque_ratio, tau / effort);
-        if (tau - effort > tol.torque) {
-          std::ostringstream o;
-          o << "t=" << s.t << " s: joint " << j + 1 << " torque " << tau << " N m exceeds its effort limit " << effort;
-          violate(s.phase, CheckKind::kJointTorque, tau - effort, o.str());
-        }
-      }
-    }
-    if (s.least_pair >= 0 && s.least_distance < r.least_distance) {
-      const CollisionPair& pair = scenario.pairs[s.least_pair];
-      r.least_distance = s.least_distance;
-      r.least_distance_pair = scenario.collision_bodies[pair.a].name + "-" + scenario.collision_bodies[pair.b].name;
-    }
-    // Every pair against its own margin; a sample without per-pair distances has only its least pair.
-    const bool all_pairs = s.pair_distances.size() == scenario.pairs.size();
-    for (size_t k = 0; k < scenario.pairs.size(); ++k) {
-      if (!all_pairs && static_cast<int>(k) != s.least_pair) continue;
-      const CollisionPair& pair = scenario.pairs[k];
-      const double d = all_pairs ? s.pair_distances[k] : s.least_distance;
-      const double short_by = pair.margin - d;
-      if (short_by > tol.distance) {
-        std::ostringstream o;
-        o << "t=" << s.t << " s: signed distance " << d << " m between " << scenario.collision_bodies[pair.a].name
-          << " and " << scenario.collision_bodies[pair.b].name << " is below the margin " << pair.margin;
-        violate(s.phase, CheckKind::kDistance, short_by, o.str());
-      }
+    const double over = std::abs(s.qd(j)) - vmax(j);
+    r.max_joint_speed = std::max(r.max_joint_speed, std::abs(s.qd(j)));
+    if (over > tol.speed) {
+      std::ostringstream o;
+      o << "t=" << s.t << " s: joint " << j + 1 << " speed " << std::abs(s.qd(j)) << " rad/s exceeds " << vmax(j);
+      b.Violate(s.phase, CheckKind::kJointSpeed, over, o.str());
     }
   }
-  // Base attitude relative to the start of the approach (quaternions w, x, y, z in the state's tail).
+}
+
+// Joint torques against the URDF's effort limits (0: none given, not checked). The stabilisation's
+// samples carry the compound's torques, the held Target's load included.
+void CheckJointTorques(const MultibodyModel& robot, const ValidationTolerances& tol, const ManeuverSample& s,
+                       ReportBuilder& b) {
+  ValidationReport& r = b.r;
+  if (s.tau.size() != s.q.size()) return;
+  if (r.max_abs_torque.size() != s.tau.size()) r.max_abs_torque = Eigen::VectorXd::Zero(s.tau.size());
+  for (int j = 0; j < s.tau.size(); ++j) {
+    const double effort = robot.body(j + 1).effort_limit, tau = std::abs(s.tau(j));
+    r.max_abs_torque(j) = std::max(r.max_abs_torque(j), tau);
+    if (!(effort > 0.0)) continue;
+    r.max_torque_ratio = std::max(r.max_torque_ratio, tau / effort);
+    if (tau - effort > tol.torque) {
+      std::ostringstream o;
+      o << "t=" << s.t << " s: joint " << j + 1 << " torque " << tau << " N m exceeds its effort limit " << effort;
+      b.Violate(s.phase, CheckKind::kJointTorque, tau - effort, o.str());
+    }
+  }
+}
+
+// One sample's signed distances: the least one for the report, and every pair against its own margin
+// (a sample without per-pair distances has only its least pair).
+void CheckSampleDistances(const Scenario& scenario, const ValidationTolerances& tol, const ManeuverSample& s,
+                          ReportBuilder& b) {
+  ValidationReport& r = b.r;
+  if (s.least_pair >= 0 && s.least_distance < r.least_distance) {
+    const CollisionPair& pair = scenario.pairs[s.least_pair];
+    r.least_distance = s.least_distance;
+    r.least_distance_pair = scenario.collision_bodies[pair.a].name + "-" + scenario.collision_bodies[pair.b].name;
+  }
+  const bool all_pairs = s.pair_distances.size() == scenario.pairs.size();
+  for (size_t k = 0; k < scenario.pairs.size(); ++k) {
+    if (!all_pairs && static_cast<int>(k) != s.least_pair) continue;
+    const CollisionPair& pair = scenario.pairs[k];
+    const double d = all_pairs ? s.pair_distances[k] : s.least_distance;
+    const double short_by = pair.margin - d;
+    if (short_by > tol.distance) {
+      std::ostringstream o;
+      o << "t=" << s.t << " s: signed distance " << d << " m between " << scenario.collision_bodies[pair.a].name
+        << " and " << scenario.collision_bodies[pair.b].name << " is below the margin " << pair.margin;
+      b.Violate(s.phase, CheckKind::kDistance, short_by, o.str());
+    }
+  }
+}
+
+// Base attitude relative to the start of the approach (quaternions w, x, y, z in the state's tail).
+void CheckBaseRotation(const Scenario& scenario, const ManeuverTrajectory& trajectory, const ValidationTolerances& tol,
+                       ReportBuilder& b) {
+  ValidationReport& r = b.r;
   double max_rotation_in_approach = 0.0;
   if (!trajectory.samples.empty()) {
     const Eigen::Vector4d q0 = trajectory.samples.front().base.tail<4>();
@@ -271,19 +290,24 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
     std::ostringstream o;
     o << "base turned " << r.max_base_rotation_deg << " deg from its start attitude, more than "
       << scenario.tolerances.max_base_rotation_deg;
-    violate(in_approach ? Phase::kApproach : Phase::kTracking, CheckKind::kBaseTurn,
-            r.max_base_rotation_deg - scenario.tolerances.max_base_rotation_deg, o.str());
+    b.Violate(in_approach ? Phase::kApproach : Phase::kTracking, CheckKind::kBaseTurn,
+              r.max_base_rotation_deg - scenario.tolerances.max_base_rotation_deg, o.str());
   }
-  // Joint accelerations between consecutive samples: inside a phase the smoothness of the motion, at a
-  // phase boundary the rate continuity (a step of dv in one sample spacing dt reads dv / dt).
+}
+
+// Joint accelerations between consecutive samples: inside a phase the smoothness of the motion, at a
+// phase boundary the rate continuity (a step of dv in one sample spacing dt reads dv / dt).
+void CheckJointAccelerations(const Scenario& scenario, const ManeuverTrajectory& trajectory,
+                             const ValidationTolerances& tol, ReportBuilder& b) {
+  ValidationReport& r = b.r;
   const char* phase_names[] = {"", "approach", "tracking", "stabilisation"};
   for (size_t i = 1; i < trajectory.samples.size(); ++i) {
     const ManeuverSample& a = trajectory.samples[i - 1];
-    const ManeuverSample& b = trajectory.samples[i];
-    const double dt = b.t - a.t;
-    if (!(dt > 1e-9) || a.qd.size() != b.qd.size()) continue;
-    const Eigen::VectorXd dqd = b.qd - a.qd;
-    const bool boundary = a.phase != b.phase;
+    const ManeuverSample& s = trajectory.samples[i];
+    const double dt = s.t - a.t;
+    if (!(dt > 1e-9) || a.qd.size() != s.qd.size()) continue;
+    const Eigen::VectorXd dqd = s.qd - a.qd;
+    const bool boundary = a.phase != s.phase;
     if (boundary) r.max_boundary_rate_jump = std::max(r.max_boundary_rate_jump, dqd.cwiseAbs().maxCoeff());
     for (int j = 0; j < dqd.size(); ++j) {
       const double acc = std::abs(dqd(j)) / dt;
@@ -291,32 +315,74 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
       const double over = acc - scenario.tolerances.joint_acceleration_limit;
       if (over > tol.acceleration) {
         std::ostringstream o;
-        o << "t=" << a.t << ".." << b.t << " s";
-        if (boundary) o << " (" << phase_names[static_cast<int>(a.phase)] << "/" << phase_names[static_cast<int>(b.phase)]
+        o << "t=" << a.t << ".." << s.t << " s";
+        if (boundary) o << " (" << phase_names[static_cast<int>(a.phase)] << "/" << phase_names[static_cast<int>(s.phase)]
                         << " boundary)";
         o << ": joint " << j + 1 << " rate changes by " << dqd(j) << " rad/s, " << acc << " rad/s^2 exceeds "
           << scenario.tolerances.joint_acceleration_limit;
-        violate(b.phase, boundary ? CheckKind::kBoundaryRate : CheckKind::kJointAcceleration, over, o.str(), boundary);
+        b.Violate(s.phase, boundary ? CheckKind::kBoundaryRate : CheckKind::kJointAcceleration, over, o.str(), boundary);
       }
     }
   }
-  // Stabilisation: held-Target distances, gripper wrench, rest at theta_2+ and the compound's momentum
-  // (limits and speeds of its samples were checked above like every phase's).
-  if (!trajectory.stabilisation.samples.empty()) {
-    const StabilisationReport sr = ValidateStabilisation(scenario, trajectory.stabilisation);
-    if (sr.least_distance < r.least_distance) {
-      r.least_distance = sr.least_distance;
-      r.least_distance_pair = sr.least_distance_pair;
-    }
-    if (!sr.ok) {
-      phase_ok[static_cast<int>(Phase::kStabilisation)] = false;
-      for (CheckKind k : sr.fired) r.fired.insert(FiredCheck{static_cast<int>(Phase::kStabilisation), k});
-      r.worst_violation = std::max(r.worst_violation, sr.worst_violation);
-      for (const std::string& v : sr.violations)
-        if (r.violations.size() < 8) r.violations.push_back("stabilisation: " + v);
-    }
+}
+
+// Stabilisation: held-Target distances, gripper wrench, rest at theta_2+ and the compound's momentum
+// (limits and speeds of its samples were checked with every phase's).
+void MergeStabilisation(const Scenario& scenario, const ManeuverTrajectory& trajectory, ReportBuilder& b) {
+  ValidationReport& r = b.r;
+  if (trajectory.stabilisation.samples.empty()) return;
+  const StabilisationReport sr = ValidateStabilisation(scenario, trajectory.stabilisation);
+  if (sr.least_distance < r.least_distance) {
+    r.least_distance = sr.least_distance;
+    r.least_distance_pair = sr.least_distance_pair;
   }
-  // Pre-grasp at the end of the approach; grasp at the end of tracking.
+  if (!sr.ok) {
+    b.phase_ok[static_cast<int>(Phase::kStabilisation)] = false;
+    for (CheckKind k : sr.fired) r.fired.insert(FiredCheck{static_cast<int>(Phase::kStabilisation), k});
+    r.worst_violation = std::max(r.worst_violation, sr.worst_violation);
+    for (const std::string& v : sr.violations)
+      if (r.violations.size() < 8) r.violations.push_back("stabilisation: " + v);
+  }
+}
+
+// Phase 0 (its own dense check, made by SimulateManeuver): a failure there fails the approach it leads to.
+void MergeServicerManeuver(const ManeuverTrajectory& trajectory, ReportBuilder& b) {
+  ValidationReport& r = b.r;
+  const ServicerManeuverCheck& m = trajectory.servicer_maneuver;
+  r.servicer_maneuver_planned = m.planned;
+  r.servicer_maneuver_ok = m.ok;
+  r.servicer_maneuver_delta_v = m.figures.delta_v;
+  r.servicer_maneuver_least_margin = m.planned ? m.least_margin : 0.0;
+  if (!m.ok) {
+    b.phase_ok[1] = false;
+    for (CheckKind k : m.fired) r.fired.insert(FiredCheck{static_cast<int>(Phase::kApproach), k});
+    r.worst_violation = std::max(r.worst_violation, m.planned ? std::max(0.0, -m.least_margin) : 0.0);
+    for (const std::string& v : m.violations) r.violations.push_back("servicer manoeuvre: " + v);
+  }
+}
+
+}  // namespace
+
+ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTrajectory& trajectory,
+                                    const ValidationTolerances& tol) {
+  ReportBuilder b;
+  ValidationReport& r = b.r;
+  const MultibodyModel& robot = scenario.robot;
+  const Eigen::VectorXd lo = robot.LowerLimits(), hi = robot.UpperLimits();
+  const Eigen::VectorXd mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+  const Eigen::VectorXd vmax = robot.VelocityLimits().cwiseMin(scenario.tolerances.joint_speed_limit);
+  r.least_distance = INFINITY;
+  for (const ManeuverSample& s : trajectory.samples) {
+    b.has_phase[static_cast<int>(s.phase)] = true;
+    CheckJointPositionsAndSpeeds(scenario, tol, s, mid, half, vmax, b);
+    CheckJointTorques(robot, tol, s, b);
+    CheckSampleDistances(scenario, tol, s, b);
+  }
+  CheckBaseRotation(scenario, trajectory, tol, b);
+  CheckJointAccelerations(scenario, trajectory, tol, b);
+  MergeStabilisation(scenario, trajectory, b);
+  // Pre-grasp at the end of the approach; grasp at the end of tracking. Kept in this function: split
+  // out, the angles' last bits changed (FMA contraction follows GCC's inlining).
   const double t1 = scenario.phases.t0 + scenario.phases.approach, t2 = t1 + scenario.phases.tracking;
   const double max_angle = scenario.tolerances.pose_orientation_deg;
   bool pregrasp_seen = false, grasp_seen = false;
@@ -329,49 +395,38 @@ ValidationReport ValidateTrajectory(const Scenario& scenario, const ManeuverTraj
       r.pregrasp_orientation_error_deg = closing;
       r.pregrasp_cone_angle_deg = AngleDeg(z_E, z_G);
       if (r.pregrasp_position_error > scenario.tolerances.pose_position)
-        violate(Phase::kApproach, CheckKind::kPreGraspPose, r.pregrasp_position_error,
-                "pre-grasp position error " + std::to_string(r.pregrasp_position_error) + " m");
+        b.Violate(Phase::kApproach, CheckKind::kPreGraspPose, r.pregrasp_position_error,
+                  "pre-grasp position error " + std::to_string(r.pregrasp_position_error) + " m");
       if (closing > max_angle)
-        violate(Phase::kApproach, CheckKind::kPreGraspPose, closing, "pre-grasp closing-axis error " + std::to_string(closing) + " deg");
+        b.Violate(Phase::kApproach, CheckKind::kPreGraspPose, closing, "pre-grasp closing-axis error " + std::to_string(closing) + " deg");
       if (r.pregrasp_cone_angle_deg > scenario.gripper.approach_cone_deg + max_angle)
-        violate(Phase::kApproach, CheckKind::kPreGraspPose, r.pregrasp_cone_angle_deg - scenario.gripper.approach_cone_deg,
-                "approach axis " + std::to_string(r.pregrasp_cone_angle_deg) + " deg off the grasp frame's");
+        b.Violate(Phase::kApproach, CheckKind::kPreGraspPose, r.pregrasp_cone_angle_deg - scenario.gripper.approach_cone_deg,
+                  "approach axis " + std::to_string(r.pregrasp_cone_angle_deg) + " deg off the grasp frame's");
     }
     if (s.phase == Phase::kTracking && std::abs(s.t - t2) < 1e-9) {
       grasp_seen = true;
       r.grasp_position_error = (s.X_OE.p - s.X_OG.p).norm();
       r.grasp_orientation_error_deg = closing;
       if (r.grasp_position_error > scenario.tolerances.pose_position)
-        violate(Phase::kTracking, CheckKind::kGraspPose, r.grasp_position_error,
-                "grasp position error " + std::to_string(r.grasp_position_error) + " m");
+        b.Violate(Phase::kTracking, CheckKind::kGraspPose, r.grasp_position_error,
+                  "grasp position error " + std::to_string(r.grasp_position_error) + " m");
       if (closing > max_angle)
-        violate(Phase::kTracking, CheckKind::kGraspPose, closing, "grasp closing-axis error " + std::to_string(closing) + " deg");
+        b.Violate(Phase::kTracking, CheckKind::kGraspPose, closing, "grasp closing-axis error " + std::to_string(closing) + " deg");
     }
   }
   // A pose not sampled is a pose not checked: that fails the phase rather than passing it unseen.
-  if (has_phase[1] && !pregrasp_seen)
-    violate(Phase::kApproach, CheckKind::kMissingSample, 0.0, "no approach sample at the pre-grasp time t=" + std::to_string(t1) + " s");
-  if (has_phase[2] && !grasp_seen)
-    violate(Phase::kTracking, CheckKind::kMissingSample, 0.0, "no tracking sample at the grasp time t=" + std::to_string(t2) + " s");
-  // Phase 0 (its own dense check, made by SimulateManeuver): a failure there fails the approach it leads to.
-  const ServicerManeuverCheck& m = trajectory.servicer_maneuver;
-  r.servicer_maneuver_planned = m.planned;
-  r.servicer_maneuver_ok = m.ok;
-  r.servicer_maneuver_delta_v = m.figures.delta_v;
-  r.servicer_maneuver_least_margin = m.planned ? m.least_margin : 0.0;
-  if (!m.ok) {
-    phase_ok[1] = false;
-    for (CheckKind k : m.fired) r.fired.insert(FiredCheck{static_cast<int>(Phase::kApproach), k});
-    r.worst_violation = std::max(r.worst_violation, m.planned ? std::max(0.0, -m.least_margin) : 0.0);
-    for (const std::string& v : m.violations) r.violations.push_back("servicer manoeuvre: " + v);
-  }
-  r.approach_ok = has_phase[1] && phase_ok[1];
-  r.tracking_ok = has_phase[2] && phase_ok[2];
-  r.stabilisation_checked = has_phase[3];
-  r.stabilisation_ok = has_phase[3] && phase_ok[3];
+  if (b.has_phase[1] && !pregrasp_seen)
+    b.Violate(Phase::kApproach, CheckKind::kMissingSample, 0.0, "no approach sample at the pre-grasp time t=" + std::to_string(t1) + " s");
+  if (b.has_phase[2] && !grasp_seen)
+    b.Violate(Phase::kTracking, CheckKind::kMissingSample, 0.0, "no tracking sample at the grasp time t=" + std::to_string(t2) + " s");
+  MergeServicerManeuver(trajectory, b);
+  r.approach_ok = b.has_phase[1] && b.phase_ok[1];
+  r.tracking_ok = b.has_phase[2] && b.phase_ok[2];
+  r.stabilisation_checked = b.has_phase[3];
+  r.stabilisation_ok = b.has_phase[3] && b.phase_ok[3];
   r.feasible = r.approach_ok && r.tracking_ok && (!r.stabilisation_checked || r.stabilisation_ok);
   r.gamma_margin = GammaMargin(scenario, trajectory.samples);
-  return r;
+  return b.r;
 }
 
 std::string ValidationReport::BriefReport() const {
