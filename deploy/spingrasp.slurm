@@ -89,19 +89,31 @@ echo "spingrasp.slurm: job $job, ${#nodes[@]} nodes, coordinator on $first, DDS 
      "logs in $log_dir" >&2
 
 # Workers: one srun task per node starting one worker per CPU. Slurm signals every process of a step,
-# so a step signal reaches each worker itself; its shell only waits for them (ignoring the TERM, so
-# that its wait is not cut short and the step lasts until the last worker has stopped). Worker ids
-# carry the Slurm node name, which is unique where host names may not be.
+# so a step signal reaches each worker itself; its shell only notes the signal and waits for them, so
+# that the step lasts until the last worker has stopped. A signal that comes while the shell is still
+# starting workers (a coordinator that exits at once, on bad input) reaches only those already
+# running: the shell starts no more and passes it on to any started since, which would otherwise
+# wait for a coordinator forever and hold the job. A signal sent before the shell ran at all is lost,
+# so signal_workers also leaves a marker in the log folder (which every node writes to), and a shell
+# that finds it starts no worker. Worker ids carry the Slurm node name, which is unique where host
+# names may not be.
 srun --nodes="${#nodes[@]}" --ntasks-per-node=1 --overlap --kill-on-bad-exit=0 --job-name=spingrasp-workers \
   env SPINGRASP_IDENTITY=worker bash -c '
     n="${SPINGRASP_WORKERS_PER_NODE:-${SLURM_CPUS_ON_NODE:-$(nproc)}}"
     node="${SLURMD_NODENAME:-$(hostname -s)}"
+    pids=() stopped=0 running_at_stop=0
+    trap "stopped=1; running_at_stop=\${#pids[@]}" TERM INT
+    [ ! -e "'"$log_dir"'/workers-stopped" ] || stopped=1
     for i in $(seq "$n"); do
+      [ "$stopped" -eq 0 ] || break
       "'"$bin"'/spingrasp-worker" --domain "'"$domain"'" --worker-id "$node-$i" \
         >"'"$log_dir"'/worker-$node-$i.log" 2>&1 &
+      pids+=($!)
     done
-    trap "" TERM INT
-    wait' &
+    if [ "$stopped" -eq 1 ] && [ "${#pids[@]}" -gt "$running_at_stop" ]; then
+      kill -TERM "${pids[@]:$running_at_stop}" 2>/dev/null
+    fi
+    until wait; do :; done' &
 workers=$!
 
 # SIGTERM to the worker step (not to srun, which would answer with SIGKILL): each worker finishes its
@@ -110,6 +122,7 @@ workers_signalled=0
 signal_workers() {
   [[ $workers_signalled -eq 0 ]] || return 0
   workers_signalled=1
+  : > "$log_dir/workers-stopped" 2>/dev/null || true  # the signal below must go out regardless
   local steps
   steps="$(squeue -h -s -j "$job" -o '%i %j' 2>/dev/null | awk '$2 == "spingrasp-workers" { print $1 }')"
   if [[ -z "$steps" ]] || ! scancel --signal=TERM $steps 2>/dev/null; then
