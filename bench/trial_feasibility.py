@@ -55,15 +55,17 @@ def main():
     if args.only_failed:
         trials = [r for r in trials if r["success"] != "1"]
     done = {}
-    if os.path.exists(args.out):
+    # An empty file is a run stopped before its first row: start it afresh (header included).
+    if os.path.exists(args.out) and os.path.getsize(args.out) > 0:
         done = {r["trial"]: r for r in csv.DictReader(open(args.out))}
     fields = ["trial", "phi1_deg", "phi2_deg", "phi3_deg", "spin_deg_s", "online_status", "online_success",
               "feasible_starts", "starts", "second_pass", "best_margin"]
-    new_file = not os.path.exists(args.out)
+    new_file = not os.path.exists(args.out) or os.path.getsize(args.out) == 0
     with open(args.out, "a", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields)
         if new_file:
             w.writeheader()
+            f.flush()
         for i, t in enumerate(trials):
             if t["trial"] in done:
                 continue

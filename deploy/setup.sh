@@ -33,22 +33,24 @@ if [ "$mode" = test ]; then
   exit "$skip_status"
 else
   # The main job: a table built by the coordinator and local workers over DDS, then the daemon on it
-  # and the paper's evaluation against the daemon. The default is the rim-top scenario (the reference
-  # with the grasp point on the ring's top, scenarios/rim-top/README.md) on the tiny grid (one
-  # Cartesian point, phi3 0 and 45 deg, spin -4 and +4 deg/s) at the paper's 100 starts with the
-  # mating-point fallback, its trials drawn from the region it covers; then the table the project
-  # ships for that scenario (scenarios/rim-top/tables/), imported into the same database, evaluated
-  # over the paper's whole region. Arguments replace the table-build defaults (run-local.sh --help)
-  # and skip the shipped table, e.g. `deploy/setup.sh run --grid grids/paper-demo --starts 100
-  # --max-iterations 0` (the reference scenario unless --scenario says otherwise).
+  # and the paper's evaluation against the daemon. The default is the rim-top-rolled scenario (the
+  # grasp point on the ring's top and the arm's ready pose rolled out of the orbital plane,
+  # scenarios/rim-top-rolled/README.md) on the tiny grid (one Cartesian point, phi3 0 and 45 deg, spin
+  # -4 and +4 deg/s) at the paper's 100 starts with the mating-point fallback, its trials drawn from
+  # the region it covers; then the table the project ships for that scenario
+  # (scenarios/rim-top-rolled/tables/), imported into the same database, evaluated over the paper's
+  # whole region. Arguments replace the table-build defaults (run-local.sh --help) and skip the
+  # shipped table, e.g. `deploy/setup.sh run --grid grids/paper-demo --starts 100 --max-iterations 0`
+  # (the reference scenario unless --scenario says otherwise).
   export SPINGRASP_BIN_DIR="$repo/$build_dir/bin"
   db="out/spingrasp.db"
+  main_scenario=rim-top-rolled
   shipped=""
   if [ $# -eq 0 ]; then
-    set -- --scenario "$repo/scenarios/rim-top/scenario.yaml" --grid "$repo/grids/tiny" --starts 100 \
-      --max-iterations 0 --mating-point fallback --db "$db" --table rim-top-tiny-s100-mpf
-    region=(--table rim-top-tiny-s100-mpf -- --phi1 30 30 --phi2 0 0 --phi3 0 45 --spin -4 4)
-    shipped="$repo/scenarios/rim-top/tables/protocol-dense-s10-seed5-mpf.json"
+    set -- --scenario "$repo/scenarios/$main_scenario/scenario.yaml" --grid "$repo/grids/tiny" --starts 100 \
+      --max-iterations 0 --mating-point fallback --db "$db" --table "$main_scenario-tiny-s100-mpf"
+    region=(--table "$main_scenario-tiny-s100-mpf" -- --phi1 30 30 --phi2 0 0 --phi3 0 45 --spin -4 4)
+    shipped="$repo/scenarios/$main_scenario/tables/protocol-dense-s10-seed5-mpf.json"
   else
     region=()
   fi
@@ -58,10 +60,10 @@ else
   [ "$table_status" -le 1 ] || exit "$table_status"
   "$repo/deploy/evaluate-local.sh" ${region[@]+"${region[@]}"}
   if [ -n "$shipped" ]; then
-    shipped_table="shipped-rim-top-$(basename "$shipped" .json)"
+    shipped_table="shipped-$main_scenario-$(basename "$shipped" .json)"
     if ! sqlite3 -readonly "$db" "SELECT 1 FROM tables WHERE name = '$shipped_table'" | grep -q 1; then
       "$SPINGRASP_BIN_DIR/spingrasp-table" import --db "$db" --file "$shipped" --table "$shipped_table" \
-        --scenario "$repo/scenarios/rim-top/scenario.yaml"
+        --scenario "$repo/scenarios/$main_scenario/scenario.yaml"
     fi
     # The two nearest entries tried at once on the two cores, as docs/benchmarks.md measures it.
     "$repo/deploy/evaluate-local.sh" --db "$db" --table "$shipped_table" --trials 100 \

@@ -15,6 +15,9 @@
 // Target's mirror plane and its frame maps onto itself up to a half turn about its approach axis, which
 // the grasp task does not see: that scenario is its own mirror image, so its (phi1, phi2, phi3, +w) and
 // (-phi1, phi2, -phi3, -w) problems are mirror images of each other. The same tests run on that pair.
+// scenarios/rim-top-rolled holds the arm's ready pose rolled about joint 1, whose axis lies in the
+// mirror plane: its image is the pose rolled the other way (rolled_mirror/scenario.yaml), and the same
+// tests run on that pair too.
 //
 // These tests check that the code respects the mirror (a term with a hard-coded axis or a handedness
 // slip breaks it); a sign error applied consistently to both spins (a spin reversed everywhere) is a
@@ -51,19 +54,20 @@ std::string SourceDir() {
 std::string ReferencePath() { return SourceDir() + "/scenarios/reference/scenario.yaml"; }
 std::string MirroredPath() { return SourceDir() + "/tests/planner/problem/mirrored_grasp/scenario.yaml"; }
 std::string RimTopPath() { return SourceDir() + "/scenarios/rim-top/scenario.yaml"; }
+std::string RolledPath() { return SourceDir() + "/scenarios/rim-top-rolled/scenario.yaml"; }
+std::string RolledMirrorPath() { return SourceDir() + "/tests/planner/problem/rolled_mirror/scenario.yaml"; }
 
-const Scenario& Reference() {
-  static const Scenario s = LoadScenario(ReferencePath());
+// Each scenario file loaded once per test process.
+template <std::string (*path)()>
+const Scenario& LoadedOnce() {
+  static const Scenario s = LoadScenario(path());
   return s;
 }
-const Scenario& Mirrored() {
-  static const Scenario s = LoadScenario(MirroredPath());
-  return s;
-}
-const Scenario& RimTop() {
-  static const Scenario s = LoadScenario(RimTopPath());
-  return s;
-}
+const Scenario& Reference() { return LoadedOnce<ReferencePath>(); }
+const Scenario& Mirrored() { return LoadedOnce<MirroredPath>(); }
+const Scenario& RimTop() { return LoadedOnce<RimTopPath>(); }
+const Scenario& Rolled() { return LoadedOnce<RolledPath>(); }
+const Scenario& RolledMirror() { return LoadedOnce<RolledMirrorPath>(); }
 
 // A scenario and the scenario holding its mirror image.
 struct MirrorPairOfScenarios {
@@ -71,7 +75,8 @@ struct MirrorPairOfScenarios {
   const Scenario& (*scenario)();
   const Scenario& (*image)();
 };
-const MirrorPairOfScenarios kScenarioPairs[] = {{"reference", Reference, Mirrored}, {"rim-top", RimTop, RimTop}};
+const MirrorPairOfScenarios kScenarioPairs[] = {
+    {"reference", Reference, Mirrored}, {"rim-top", RimTop, RimTop}, {"rim-top-rolled", Rolled, RolledMirror}};
 const MirrorPairOfScenarios& PairNamed(const std::string& name) {
   for (const MirrorPairOfScenarios& p : kScenarioPairs)
     if (name == p.name) return p;
@@ -148,10 +153,11 @@ std::vector<std::string> Lines(const std::string& path) {
   return out;
 }
 
-// `path` is the reference line for line but for `marked` lines whose comment starts with `marker`, after
+// `path` is `base_path` line for line but for `marked` lines whose comment starts with `marker`, after
 // a header of comment lines.
-void ExpectTheReferenceButForItsMarkedLines(const std::string& path, const std::string& marker, int marked_lines) {
-  const std::vector<std::string> ref = Lines(ReferencePath()), mir = Lines(path);
+void ExpectTheFileButForItsMarkedLines(const std::string& base_path, const std::string& path,
+                                       const std::string& marker, int marked_lines) {
+  const std::vector<std::string> ref = Lines(base_path), mir = Lines(path);
   ASSERT_GT(ref.size(), 50u);
   ASSERT_GE(mir.size(), ref.size());
   const size_t header = mir.size() - ref.size();
@@ -163,17 +169,33 @@ void ExpectTheReferenceButForItsMarkedLines(const std::string& path, const std::
       ++marked;
       continue;
     }
-    EXPECT_EQ(m, ref[i]) << path << ": line " << i + 1 << " of the reference";
+    EXPECT_EQ(m, ref[i]) << path << ": line " << i + 1 << " of " << base_path;
   }
   EXPECT_EQ(marked, marked_lines) << path;
 }
 
 TEST(SpinMirror, TheMirroredFileIsTheReferenceButForItsMarkedLines) {
-  ExpectTheReferenceButForItsMarkedLines(MirroredPath(), "mirror:", 3);  // the name, the URDF path, the grasp frame
+  ExpectTheFileButForItsMarkedLines(ReferencePath(), MirroredPath(), "mirror:", 3);  // the name, the URDF path, the grasp frame
 }
 
 TEST(SpinMirror, TheRimTopScenarioIsTheReferenceButForItsMarkedLines) {
-  ExpectTheReferenceButForItsMarkedLines(RimTopPath(), "rim-top:", 3);  // the name, the URDF path, the grasp frame
+  ExpectTheFileButForItsMarkedLines(ReferencePath(), RimTopPath(), "rim-top:", 3);  // the name, the URDF path, the grasp frame
+}
+
+TEST(SpinMirror, TheRolledScenarioIsRimTopButForItsMarkedLines) {
+  ExpectTheFileButForItsMarkedLines(RimTopPath(), RolledPath(), "rim-top-rolled:", 2);  // the name, theta_in
+}
+
+TEST(SpinMirror, TheRolledMirrorFileIsTheRolledScenarioButForItsMarkedLines) {
+  ExpectTheFileButForItsMarkedLines(RolledPath(), RolledMirrorPath(), "mirror:", 3);  // the name, the URDF, theta_in
+}
+
+// The rolled ready pose is not its own mirror image (joint 1's axis lies in the mirror plane): its image
+// is the pose rolled the other way, which is what the mirror file holds.
+TEST(SpinMirror, TheRolledReadyPosesImageIsTheMirrorFilesReadyPose) {
+  const Eigen::VectorXd sign = JointSigns(Rolled());
+  EXPECT_GT((sign.cwiseProduct(Rolled().theta_in) - Rolled().theta_in).cwiseAbs().maxCoeff(), 1.0);
+  EXPECT_LT((sign.cwiseProduct(Rolled().theta_in) - RolledMirror().theta_in).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 TEST(SpinMirror, TheServicerAndTheTargetsBodiesAreTheirOwnMirrorImages) {
@@ -393,7 +415,9 @@ INSTANTIATE_TEST_SUITE_P(Keys, MirrorManeuverTest,
                                            std::make_tuple("reference", 45.0, 15.0, 0.0, -4.0, 2u),
                                            std::make_tuple("reference", 60.0, 30.0, 30.0, 2.0, 3u),
                                            std::make_tuple("rim-top", 30.0, 0.0, 45.0, 4.0, 1u),
-                                           std::make_tuple("rim-top", 50.0, 30.0, 15.0, -3.0, 2u)));
+                                           std::make_tuple("rim-top", 50.0, 30.0, 15.0, -3.0, 2u),
+                                           std::make_tuple("rim-top-rolled", 40.0, 15.0, 30.0, -4.0, 4u),
+                                           std::make_tuple("rim-top-rolled", 60.0, 45.0, 0.0, 3.0, 5u)));
 
 // Row i of `a` and its image in `b`, found by name with the two panels' names swapped: |g| equal.
 // Returns how many rows changed sign (the mirror flips some; a relabelling of the Target others).
