@@ -1,7 +1,10 @@
 // CollisionWorld construction and the all-pairs signed-distance query with gradients.
 #include "planner/collision/collision_world.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 #include <sstream>
 #include <stdexcept>
 
@@ -47,28 +50,62 @@ void Prepare(const CollisionWorld& world, const SignedDistanceRequest& request, 
   }
 }
 
+// A lower bound on pair k's signed distance: its bounding spheres' gap.
+template <typename ShapePose>
+double BoundingSphereGap(const CollisionWorld& world, const ShapePose& X_O_shape, const CollisionPair& pair) {
+  return (X_O_shape(pair.a).p - X_O_shape(pair.b).p).norm() - world.bounding_radius(pair.a) -
+         world.bounding_radius(pair.b);
+}
+
+// The least evaluated pair, the lowest index among equals (as evaluating in index order finds it).
+void FindLeastPair(SignedDistanceResult* result) {
+  for (int k = 0; k < static_cast<int>(result->pairs.size()); ++k) {
+    const PairSignedDistance& r = result->pairs[k];
+    if (r.evaluated && r.distance < result->least_distance) {
+      result->least_distance = r.distance;
+      result->least_pair = k;
+    }
+  }
+}
+
 // Evaluates every requested pair given the shape poses; fills distances and the least pair.
 template <typename ShapePose>
 void EvaluatePairs(const CollisionWorld& world, const ShapePose& X_O_shape, const SignedDistanceRequest& request,
                    SignedDistanceResult* result) {
+  // 1e-9 m of slack in both culls: a pair at the threshold by the bound is evaluated, whatever the
+  // round-off.
+  std::vector<std::pair<double, int>> order;  // (bound, pair), nearest first: cull_above_least only
   for (int k = 0; k < world.num_pairs(); ++k) {
     const CollisionPair& pair = world.pair(k);
     if (request.skip_grasp_contact && pair.is_grasp_contact) continue;
-    if (std::isfinite(request.cull_beyond_margin)) {
-      // 1e-9 m of slack: a pair at the threshold by the bound is evaluated, whatever the round-off.
-      const double apart = (X_O_shape(pair.a).p - X_O_shape(pair.b).p).norm() - world.bounding_radius(pair.a) -
-                           world.bounding_radius(pair.b);
-      if (apart > pair.margin + request.cull_beyond_margin + 1e-9) continue;
+    const bool bounded = std::isfinite(request.cull_beyond_margin) || request.cull_above_least;
+    const double gap = bounded ? BoundingSphereGap(world, X_O_shape, pair) : 0.0;
+    if (std::isfinite(request.cull_beyond_margin) && gap > pair.margin + request.cull_beyond_margin + 1e-9) continue;
+    if (request.cull_above_least) {
+      order.emplace_back(gap, k);
+      continue;
     }
     PairSignedDistance& r = result->pairs[k];
     static_cast<ShapeDistance&>(r) = world.BodyDistance(pair.a, X_O_shape(pair.a), pair.b, X_O_shape(pair.b),
                                                         request.method, request.fcl_tolerance, &result->fcl_retries);
     r.evaluated = true;
-    if (r.distance < result->least_distance) {
-      result->least_distance = r.distance;
-      result->least_pair = k;
+  }
+  if (request.cull_above_least) {
+    std::sort(order.begin(), order.end());
+    double least = std::numeric_limits<double>::infinity();
+    for (const auto& [gap, k] : order) {
+      const CollisionPair& pair = world.pair(k);
+      // Its distance is at least `gap`: above its margin, it passes; above `least`, it is not the
+      // least (and every later pair's bound is larger still, but each has its own margin).
+      if (gap > pair.margin + 1e-9 && gap > least + 1e-9) continue;
+      PairSignedDistance& r = result->pairs[k];
+      static_cast<ShapeDistance&>(r) = world.BodyDistance(pair.a, X_O_shape(pair.a), pair.b, X_O_shape(pair.b),
+                                                          request.method, request.fcl_tolerance, &result->fcl_retries);
+      r.evaluated = true;
+      least = std::min(least, r.distance);
     }
   }
+  FindLeastPair(result);
 }
 
 }  // namespace

@@ -90,6 +90,12 @@ struct SignedDistanceRequest {
   /// distance beyond it adds nothing, as the NLPs' aggregated distance rows (a point outside their
   /// buffer adds no term). Infinity (the default): every pair is evaluated. >= 0.
   double cull_beyond_margin = std::numeric_limits<double>::infinity();
+  /// Leave unevaluated (distance +infinity) every pair whose bounding spheres put it farther apart
+  /// than its margin and than the least distance found among the pairs nearer by that bound (pairs
+  /// are taken nearest bound first). The least distance and pair, and every pair's verdict against
+  /// its margin, are those of evaluating every pair: for the dense validator's samples, where most
+  /// pairs are far apart and only the least distance and the margins are read.
+  bool cull_above_least = false;
   /// False (with the reason) if a field is out of range.
   bool IsValid(std::string* why) const;
 };

@@ -106,6 +106,7 @@ StabilisationTrajectory SimulateStabilisation(const Scenario& scenario, const St
   MultibodyData<double> data(model);
   JointSample<double> js;
   SignedDistanceRequest request;
+  request.cull_above_least = !options.every_pair_distance;
   SignedDistanceResult dist;
   for (size_t i = 0; i < times.size(); ++i) {
     StabilisationSample s;

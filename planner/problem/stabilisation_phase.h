@@ -46,6 +46,8 @@ struct StabilisationSimulationOptions {
   /// Re-integrate with second-order forward dynamics (state: pose and base twist; momentum not
   /// imposed) and report the momentum drift and the gap between the two routes.
   bool cross_check = true;
+  /// As SimulationOptions::every_pair_distance, for the held-Target pairs.
+  bool every_pair_distance = false;
 };
 
 struct StabilisationSample {

@@ -72,6 +72,7 @@ ManeuverTrajectory SimulateManeuver(const Scenario& scenario, const ManeuverPara
   MultibodyData<double> data(robot);
   JointSample<double> js;
   SignedDistanceRequest request;
+  request.cull_above_least = !options.every_pair_distance;
   SignedDistanceResult dist;
   auto finish_sample = [&](ManeuverSample& s, bool skip_grasp_contact) {
     const Posed X_OB = PoseOfState<double>(s.base);
@@ -148,6 +149,7 @@ void AppendStabilisation(const Scenario& scenario, const ManeuverParameters& par
   StabilisationSimulationOptions stabilisation_options;
   stabilisation_options.rate_hz = options.rate_hz;
   stabilisation_options.integrator = options.integrator;
+  stabilisation_options.every_pair_distance = options.every_pair_distance;
   out.stabilisation = SimulateStabilisation(scenario, start, params.p3, stabilisation_options);
   // Its first sample is the grasp instant, already the tracking's last.
   for (size_t i = 1; i < out.stabilisation.samples.size(); ++i) {

@@ -62,6 +62,12 @@ inline double WaitBeforeApproach(const Scenario& scenario, double grasp_time_s) 
 struct SimulationOptions {
   double rate_hz = 100.0;            ///< sample rate of the dense check and of trajectory files
   bool include_tracking = true;
+  /// Every pair's signed distance in ManeuverSample::pair_distances. False: a pair whose bounding
+  /// spheres put it beyond its margin and beyond the sample's least distance is left at +infinity
+  /// (SignedDistanceRequest::cull_above_least): the validator's verdicts and figures are the same
+  /// for the scenario simulated, at a fraction of the cost. True for a caller that reads each pair's
+  /// distance, or validates the record against other margins.
+  bool every_pair_distance = false;
   BaseMotionOptions integrator;
   TrackingOptions tracking;
 };

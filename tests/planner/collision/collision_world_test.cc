@@ -237,6 +237,50 @@ TEST(CollisionWorld, CulledPairsAreOnlyThoseFartherThanTheCullAndTheRestAreUncha
   EXPECT_THROW(ComputeSignedDistances(world, std::vector<Posed>(world.num_bodies()), negative, &r), std::invalid_argument);
 }
 
+// cull_above_least leaves a pair unevaluated only where its exact distance is above its margin and
+// above the least distance, so the least distance and pair, and every margin verdict, are those of
+// evaluating every pair; the pairs it evaluates are exactly as without it. Per-pair margins from 0 to
+// 0.2 m, so that a pair can be culled above the least while being the tightest against its margin
+// were the bound wrong. Both kinds occur.
+TEST(CollisionWorld, PairsCulledAboveTheLeastCannotBeTheLeastNorBreakTheirMargin) {
+  const MultibodyModel robot = MakeRobot();
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> margin(0.0, 0.2);
+  int culled = 0, kept = 0;
+  for (int world_draw = 0; world_draw < 4; ++world_draw) {
+    std::vector<CollisionPair> pairs = MakePairs();
+    for (CollisionPair& p : pairs) p.margin = world_draw == 0 ? 0.0 : margin(rng);
+    const CollisionWorld world(robot, MakeBodies(), pairs);
+    for (int trial = 0; trial < 60; ++trial) {
+      const Configuration c = RandomConfiguration(rng);
+      MultibodyData<double> data(robot);
+      ForwardKinematics(robot, data, c.X_OB, Eigen::VectorXd(c.q));
+      SignedDistanceRequest all, culling;
+      culling.cull_above_least = true;
+      all.skip_grasp_contact = culling.skip_grasp_contact = trial % 2 == 1;
+      SignedDistanceResult every, some;
+      ComputeSignedDistances(world, robot, data, c.X_OT, all, &every);
+      ComputeSignedDistances(world, robot, data, c.X_OT, culling, &some);
+      EXPECT_EQ(some.least_distance, every.least_distance) << "trial " << trial;
+      EXPECT_EQ(some.least_pair, every.least_pair) << "trial " << trial;
+      for (int k = 0; k < world.num_pairs(); ++k) {
+        if (every.pairs[k].evaluated && !some.pairs[k].evaluated) {
+          ++culled;
+          EXPECT_EQ(some.pairs[k].distance, INFINITY);
+          EXPECT_GT(every.pairs[k].distance, world.pair(k).margin) << "pair " << k;
+          EXPECT_GT(every.pairs[k].distance, every.least_distance) << "pair " << k;
+        } else {
+          ++kept;
+          EXPECT_EQ(some.pairs[k].evaluated, every.pairs[k].evaluated) << "pair " << k;
+          EXPECT_EQ(some.pairs[k].distance, every.pairs[k].distance) << "pair " << k;
+        }
+      }
+    }
+  }
+  EXPECT_GT(culled, 0);
+  EXPECT_GT(kept, 0);
+}
+
 TEST(CollisionWorld, GraspContactPairsCanBeSkipped) {
   const MultibodyModel robot = MakeRobot();
   const CollisionWorld world(robot, MakeBodies(), MakePairs());

@@ -347,7 +347,10 @@ TEST_P(MirrorManeuverTest, EverySampleAndEveryFigureOfTheValidatorIsMirrored) {
   ManeuverParameters pb = pa;
   pb.task = MirrorTask(pa.task);
   pb.p1 = MirrorParameters(s, pa.p1);
-  ManeuverTrajectory ta = SimulateManeuver(s, pa), tb = SimulateManeuver(m, pb);
+  // Every pair's distance: they are compared pair by pair with their images.
+  SimulationOptions every_pair;
+  every_pair.every_pair_distance = true;
+  ManeuverTrajectory ta = SimulateManeuver(s, pa, every_pair), tb = SimulateManeuver(m, pb, every_pair);
   // The stabilisation from its own initial guess: a motion that brings the compound to rest.
   const StabilisationStart sa = MakeStabilisationStart(s, MakeTargetMotion(s, pa.task), ta.theta_grasp,
                                                        ta.theta_dot_grasp, ta.base_grasp, ta.theta_2plus);
@@ -356,8 +359,8 @@ TEST_P(MirrorManeuverTest, EverySampleAndEveryFigureOfTheValidatorIsMirrored) {
   pa.p3 = StabilisationProblem(s, sa).InitialGuess();
   pb.p3 = StabilisationProblem(m, sb).InitialGuess();
   EXPECT_LT((pb.p3 - MirrorParameters(s, pa.p3)).cwiseAbs().maxCoeff(), 1e-8);
-  AppendStabilisation(s, pa, SimulationOptions(), &ta);
-  AppendStabilisation(m, pb, SimulationOptions(), &tb);
+  AppendStabilisation(s, pa, every_pair, &ta);
+  AppendStabilisation(m, pb, every_pair, &tb);
   // The compound's momentum: angular part a pseudovector, linear part a vector.
   EXPECT_LT((Vector3d(sb.omega_T_O) + kM * sa.omega_T_O).norm(), 1e-12);
   const Vector6d ha = MakeCompoundSystem(s, sa).h_O, hb = MakeCompoundSystem(m, sb).h_O;

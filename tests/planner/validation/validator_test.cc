@@ -30,6 +30,14 @@ struct Known {
   ManeuverTrajectory trajectory;
 };
 
+// Every pair's distance kept: the tests below read them, and re-validate the record against other
+// margins than those it was simulated for.
+SimulationOptions EveryPair() {
+  SimulationOptions o;
+  o.every_pair_distance = true;
+  return o;
+}
+
 // The known feasible start, solved once per process, re-simulated with its stabilisation.
 const Known& KnownFeasible() {
   static const Known k = [] {
@@ -40,7 +48,7 @@ const Known& KnownFeasible() {
     out.params.task = task;
     out.params.p1 = s.p1;
     out.params.p3 = s.p3;
-    out.trajectory = SimulateManeuver(Reference(), out.params);
+    out.trajectory = SimulateManeuver(Reference(), out.params, EveryPair());
     return out;
   }();
   return k;
@@ -113,9 +121,9 @@ TEST(ValidatorTest, AppendedStabilisationEqualsTheWholeSimulation) {
   const Known& k = KnownFeasible();
   ManeuverParameters without_p3 = k.params;
   without_p3.p3.resize(0);
-  ManeuverTrajectory appended = SimulateManeuver(Reference(), without_p3);
+  ManeuverTrajectory appended = SimulateManeuver(Reference(), without_p3, EveryPair());
   ASSERT_LT(appended.samples.size(), k.trajectory.samples.size());
-  AppendStabilisation(Reference(), k.params, SimulationOptions(), &appended);
+  AppendStabilisation(Reference(), k.params, EveryPair(), &appended);
   ASSERT_EQ(appended.samples.size(), k.trajectory.samples.size());
   for (size_t i = 0; i < appended.samples.size(); ++i) {
     const ManeuverSample &a = appended.samples[i], &b = k.trajectory.samples[i];
@@ -288,6 +296,46 @@ TEST(ValidatorTest, RateStepAtEachPhaseBoundaryIsNamed) {
       else
         ExpectFeasible(r);
     }
+}
+
+// The default record leaves pairs that can be neither a sample's least nor below their margin at
+// +infinity: its report is the every-pair record's, figure for figure, for the reference margins and
+// for a scenario whose margin on the nearest pair (seen from the every-pair record) makes it fail.
+TEST(ValidatorTest, TheCulledRecordValidatesAsTheEveryPairRecord) {
+  const Known& k = KnownFeasible();
+  int nearest = -1;
+  double nearest_distance = INFINITY;
+  for (const ManeuverSample& s : k.trajectory.samples)
+    if (s.phase != Phase::kStabilisation && s.least_pair >= 0 && s.least_distance < nearest_distance) {
+      nearest_distance = s.least_distance;
+      nearest = s.least_pair;
+    }
+  ASSERT_GE(nearest, 0);
+  Scenario tight = Reference();
+  tight.pairs[nearest].margin = nearest_distance + 0.01;
+  for (const Scenario* s : {&Reference(), static_cast<const Scenario*>(&tight)}) {
+    const ManeuverTrajectory every = SimulateManeuver(*s, k.params, EveryPair());
+    const ManeuverTrajectory culled = SimulateManeuver(*s, k.params);
+    ASSERT_EQ(culled.samples.size(), every.samples.size());
+    size_t unevaluated = 0;
+    for (size_t i = 0; i < culled.samples.size(); ++i) {
+      const ManeuverSample &c = culled.samples[i], &e = every.samples[i];
+      EXPECT_EQ(c.least_distance, e.least_distance) << i;
+      EXPECT_EQ(c.least_pair, e.least_pair) << i;
+      for (size_t q = 0; q < c.pair_distances.size(); ++q) {
+        if (c.pair_distances[q] == e.pair_distances[q]) continue;
+        ++unevaluated;
+        EXPECT_EQ(c.pair_distances[q], INFINITY) << "sample " << i << " pair " << q;
+      }
+    }
+    EXPECT_GT(unevaluated, culled.samples.size()) << "the cull left nothing out: this test shows nothing";
+    const ValidationReport rc = ValidateTrajectory(*s, culled), re = ValidateTrajectory(*s, every);
+    EXPECT_EQ(rc.BriefReport(), re.BriefReport());
+    EXPECT_EQ(rc.violations, re.violations);
+    EXPECT_EQ(rc.fired, re.fired);
+    EXPECT_EQ(rc.worst_violation, re.worst_violation);
+    EXPECT_EQ(rc.feasible, s == &Reference()) << rc.BriefReport();
+  }
 }
 
 // Each listed pair in turn: its margin set just above / below the least distance the test reads from
