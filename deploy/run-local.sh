@@ -33,6 +33,8 @@ Usage: deploy/run-local.sh [options]
 Builds a look-up table with a coordinator and local workers over DDS on loopback.
 
   --workers N          worker processes (default: nproc = $(nproc))
+  --scenario FILE      scenario YAML (default: scenarios/reference/scenario.yaml; scenarios/rim-top,
+                       scenarios/rim-top-rolled: the main job's, each with its README)
   --grid FILE          grid file (default: grids/paper-demo, 64 points; grids/full-560, grids/protocol-dense, grids/tiny)
   --starts N           random starts per grid point (default: $starts; the paper: 100)
   --max-iterations N   solver iterations per start (default: $max_iterations; 0 = the table-generation preset,
