@@ -344,32 +344,32 @@ bool IndependentCheckOptions::IsValid(std::string* why) const {
   return true;
 }
 
-IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParameters& params,
-                                   const IndependentCheckOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("IndependentCheck: " + why);
+namespace {
+
+// What the approach leaves to the tracking: the base state [p, q_OB, V_B], the joints and the tool.
+struct ApproachEnd {
+  State13 x;
+  Eigen::VectorXd theta;
+  Posed X_OE;
+};
+
+// The phases below are IndependentCheck's own steps, inlined into it as they were written there (the
+// build contracts a * b + c into FMAs per function: out of line, their last bits would differ).
+[[gnu::always_inline]] inline ApproachEnd CheckApproach(const Scenario& scenario, const ManeuverParameters& params,
+                                                        const IndependentCheckOptions& options,
+                                                        const JointSplineLayout& layout, const TargetMotion& target,
+                                                        const Vector2d& mp, MultibodyData<double>& data, Checker& check,
+                                                        IndependentReport& r) {
   const MultibodyModel& robot = scenario.robot;
-  const int n = robot.num_joints();
-  const JointSplineLayout layout = JointSplineLayout::Approach(ApproachLayoutSpec{
-      scenario.phases.approach, scenario.theta_in, params.interior_points, params.degree, n});
-  if (params.p1.size() != layout.num_params())
-    throw std::invalid_argument("IndependentCheck: p1 has " + std::to_string(params.p1.size()) + " values, expected " +
-                                std::to_string(layout.num_params()));
-  IndependentReport r;
-  Checker check(scenario, options, &r);
-  const TargetMotion target = MakeTargetMotion(scenario, params.task);
   const std::vector<CollisionBody>& bodies = scenario.collision_bodies;
   const int tool = scenario.gripper.tool_frame;
   const double ang_tol = scenario.tolerances.pose_orientation_deg, pos_tol = scenario.tolerances.pose_position;
-  MultibodyData<double> data(robot);
-  const Vector2d mp = params.mating_point.value_or(scenario.servicer_maneuver.observation_point);
-  CheckPhaseZero(scenario, target, mp, params.wait_s, check, r);
-
-  // Approach: spline joints, second-order base from rest at the mating point.
+  // Spline joints, second-order base from rest at the mating point.
+  ApproachEnd end;
   const double t0 = scenario.phases.t0, t1 = t0 + scenario.phases.approach;
   const DeBoorJoints joints1(layout, params.p1, t0);
   SecondOrderBase approach_rhs{robot, data, joints1, {}};
-  State13 x;
+  State13& x = end.x;
   x.head<3>() = Vector3d(mp(0), 0.0, mp(1));
   x.segment<4>(3) << 1.0, 0.0, 0.0, 0.0;
   JointSample<double> js;
@@ -378,7 +378,7 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
   x.tail<6>() = BaseTwistFromMomentum(data, js.qd, Vector6d::Zero());  // zero momentum before the grasp
   const Matrix3d R0 = Matrix3d::Identity();
   const std::vector<double> ta = SampleTimes(t0, t1, options.rate_hz);
-  Posed X_OE1;
+  Posed& X_OE1 = end.X_OE;
   Drift drift1;
   for (size_t i = 0; i < ta.size(); ++i) {
     if (i > 0) Rk4Advance(approach_rhs, ta[i - 1], ta[i], options.step, 3, x);
@@ -397,7 +397,7 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
   if (r.momentum_drift_approach > options.stabilisation_tolerances.momentum_drift)
     check.Violate(Phase::kApproach, CheckKind::kMomentum,
                   "momentum drifts by " + std::to_string(r.momentum_drift_approach) + " (relative)");
-  const Eigen::VectorXd theta1 = js.q;
+  end.theta = js.q;
   {
     const Posed X_OG = target.GraspFramePose(t1);
     const Vector3d z_E = X_OE1.R.col(2);
@@ -414,10 +414,30 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
       check.Violate(Phase::kApproach, CheckKind::kPreGraspPose,
                     "approach axis " + std::to_string(r.pregrasp_cone_deg) + " deg outside the cone");
   }
+  return end;
+}
 
-  // Tracking: the law's joint rates integrated with the base pose [q (n), p (3), q_OB (4)].
+// What the tracking leaves to the stabilisation: the state at the grasp and theta_2+.
+struct GraspState {
+  Eigen::VectorXd theta, theta_dot, theta_2plus;
+  BaseStated base;
+};
+
+// Tracking from the approach's end; theta_2+ (the law run on past the grasp) when `with_extension`.
+[[gnu::always_inline]] inline GraspState CheckTracking(const Scenario& scenario, const IndependentCheckOptions& options,
+                                                       const TargetMotion& target, const ApproachEnd& approach,
+                                                       bool with_extension, MultibodyData<double>& data, Checker& check,
+                                                       IndependentReport& r) {
+  const MultibodyModel& robot = scenario.robot;
+  const int n = robot.num_joints();
+  const std::vector<CollisionBody>& bodies = scenario.collision_bodies;
+  const int tool = scenario.gripper.tool_frame;
+  const double ang_tol = scenario.tolerances.pose_orientation_deg, pos_tol = scenario.tolerances.pose_position;
+  const double t1 = scenario.phases.t0 + scenario.phases.approach;
+  const Matrix3d R0 = Matrix3d::Identity();
+  // The law's joint rates integrated with the base pose [q (n), p (3), q_OB (4)].
   const double t2 = t1 + scenario.phases.tracking, t_end = t2 + scenario.phases.tracking_extension;
-  const TrackingReference<double> ref = MakeTrackingReference(scenario, target, X_OE1, t1);
+  const TrackingReference<double> ref = MakeTrackingReference(scenario, target, approach.X_OE, t1);
   auto tracking_rhs = [&](double t, const Eigen::VectorXd& y, Vector6d* V) {
     Eigen::VectorXd dy(n + 7);
     dy.head(n) = TrackingJointRates<double>(scenario, target, ref, options.tracking, data, Eigen::VectorXd(y.head(n)),
@@ -431,10 +451,12 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
     return tracking_rhs(t, y, &V);
   };
   Eigen::VectorXd y(n + 7);
-  y << theta1, x.head<7>();
+  y << approach.theta, approach.x.head<7>();
   std::vector<double> tt = SampleTimes(t1, t2, options.rate_hz);
-  Eigen::VectorXd theta_grasp, theta_dot_grasp;
-  BaseStated base_grasp;
+  GraspState grasp;
+  Eigen::VectorXd& theta_grasp = grasp.theta;
+  Eigen::VectorXd& theta_dot_grasp = grasp.theta_dot;
+  BaseStated& base_grasp = grasp.base;
   constexpr double kDiffStep = 1e-4;  // [s] central differences of the law's rates for its accelerations
   for (size_t i = 1; i < tt.size(); ++i) {
     Rk4Advance(tracking_f, tt[i - 1], tt[i], options.step, n + 3, y);
@@ -469,103 +491,140 @@ IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParam
     }
   }
 
-  if (params.p3.size() > 0) {
+  if (with_extension) {
     // theta_2+: the law run on past the grasp (the stabilisation's end configuration).
     Rk4Advance(tracking_f, t2, t_end, options.step, n + 3, y);
-    const Eigen::VectorXd theta_2plus = y.head(n);
-    const StabilisationStart start =
-        MakeStabilisationStart(scenario, target, theta_grasp, theta_dot_grasp, base_grasp, theta_2plus);
-    const StabilisationSimulationOptions layout_of_p3;  // p3's layout: the stabilisation's defaults
-    const JointSplineLayout layout3 = JointSplineLayout::Stabilisation(StabilisationLayoutSpec{
-        scenario.phases.stabilisation, start.theta, start.theta_dot, start.theta_end, layout_of_p3.interior_points,
-        layout_of_p3.degree, n});
-    if (params.p3.size() != layout3.num_params())
-      throw std::invalid_argument("IndependentCheck: p3 has " + std::to_string(params.p3.size()) + " values, expected " +
-                                  std::to_string(layout3.num_params()));
-    r.stabilisation_checked = true;
-    const CompoundSystem sys = MakeCompoundSystem(scenario, start);
-    const std::vector<CollisionPair> pairs3 = StabilisationPairs(scenario);
-    MultibodyData<double> d3(sys.model);
-    const DeBoorJoints joints3(layout3, params.p3, start.t_grasp);
-    SecondOrderBase stab_rhs{sys.model, d3, joints3, {}};
-    State13 z;
-    joints3.Sample(start.t_grasp, js);
-    z << start.base, CompoundDynamics<double>(sys, d3, js, PoseOfState<double>(start.base), sys.h_O).V_B;
-    const std::vector<double> ts = SampleTimes(start.t_grasp, start.t_grasp + scenario.phases.stabilisation, options.rate_hz);
-    const StabilisationTolerances& st = options.stabilisation_tolerances;
-    Drift drift3;
-    // The held Target's pose at time t from a state z of this route at time t_z (moved by one RK4
-    // step when t differs).
-    auto target_pose = [&](double t_z, const State13& state, double t) {
-      State13 moved = state;
-      if (t != t_z) Rk4Step(stab_rhs, t_z, t - t_z, 3, moved);
-      joints3.Sample(t, js);
-      ForwardKinematics(sys.model, d3, PoseOfState<double>(BaseStated(moved.head<7>())), js.q);
-      return Posed(d3.X_O[sys.body] * sys.X_BT);
-    };
-    const RigidInertia& load = scenario.target.inertia;  // about the Target's com, the origin of T
-    constexpr double kWrenchStep = 1e-3;                 // [s] differences of the Target's pose
-    for (size_t i = 0; i < ts.size(); ++i) {
-      if (i > 0) Rk4Advance(stab_rhs, ts[i - 1], ts[i], options.step, 3, z);
-      // The gripper wrench as the held Target's rate of momentum, f = m a_com,
-      // n = I alpha + omega x I omega + (p_com - p_E) x f, with a_com, omega and alpha from the Target's
-      // pose at instants kWrenchStep apart along this route: centred differences inside the phase,
-      // second-order one-sided ones at its ends (positions p_k, rotation vectors th_k of R_k R_0^T).
-      const double h = kWrenchStep;
-      const Posed P0 = target_pose(ts[i], z, ts[i]);
-      auto rotation = [&](const Posed& P) { return Vector3d(LogSO3(P.R * P0.R.transpose())); };
-      Vector3d a_com, omega, alpha;
-      if (i > 0 && i + 1 < ts.size()) {
-        const Posed Pm = target_pose(ts[i], z, ts[i] - h), Pp = target_pose(ts[i], z, ts[i] + h);
-        const Vector3d thm = rotation(Pm), thp = rotation(Pp);
-        a_com = ((Pp.p - P0.p) - (P0.p - Pm.p)) / (h * h);
-        omega = (thp - thm) / (2 * h);
-        alpha = (thp + thm) / (h * h);
-      } else {
-        const double dir = i == 0 ? 1.0 : -1.0;  // forward at the grasp, backward at the end
-        const Posed P1 = target_pose(ts[i], z, ts[i] + dir * h), P2 = target_pose(ts[i], z, ts[i] + 2 * dir * h),
-                    P3 = target_pose(ts[i], z, ts[i] + 3 * dir * h);
-        const Vector3d th1 = rotation(P1), th2 = rotation(P2), th3 = rotation(P3);
-        a_com = ((2 * P0.p - 5 * P1.p) + (4 * P2.p - P3.p)) / (h * h);
-        omega = dir * (4 * th1 - th2) / (2 * h);
-        alpha = (-5 * th1 + 4 * th2 - th3) / (h * h);
-      }
-      joints3.Sample(ts[i], js);
-      const Posed X_OB = PoseOfState<double>(BaseStated(z.head<7>()));
-      const Vector6d V = z.tail<6>();
-      // The compound model carries the held Target as a payload of the tool body: its load is in tau.
-      const Eigen::VectorXd tau = FloatingBaseInverseDynamics(sys.model, d3, js.q, V, js.qd, js.qdd).tau;
-      drift3.Add(X_OB.ApplyForce(SpatialMomentumInBase(d3, V, js.qd)), (d3.H_bm * js.qd).norm());
-      if (i > 0) check.Joints(Phase::kStabilisation, ts[i], js.q, js.qd, tau);  // ts[0] is the grasp, checked above
-      ForwardKinematics(sys.model, d3, X_OB, js.q);
-      const Posed X_OT = d3.X_O[sys.body] * sys.X_BT, X_OE = d3.X_O[sys.body] * sys.X_BE;
-      check.Distances(Phase::kStabilisation, ts[i], bodies, pairs3, ShapePoses(bodies, d3, X_OT), false);
-      const Matrix3d I_O = X_OT.R * load.inertia_com * X_OT.R.transpose();
-      const Vector3d force = load.mass * a_com;
-      const Vector3d torque = I_O * alpha + omega.cross(I_O * omega) + (X_OT.p - X_OE.p).cross(force);
-      const double f = force.norm(), m = torque.norm();
-      r.max_force = std::max(r.max_force, f);
-      r.max_torque = std::max(r.max_torque, m);
-      if (f > scenario.gripper.max_force * (1.0 + st.wrench))
-        check.Violate(Phase::kStabilisation, CheckKind::kGripperWrench,
-                      "t=" + std::to_string(ts[i]) + " s: gripper force " + std::to_string(f) + " N");
-      if (m > scenario.gripper.max_torque * (1.0 + st.wrench))
-        check.Violate(Phase::kStabilisation, CheckKind::kGripperWrench,
-                      "t=" + std::to_string(ts[i]) + " s: gripper torque " + std::to_string(m) + " N m");
-    }
-    r.momentum_drift_stabilisation = drift3.Relative();
-    if (r.momentum_drift_stabilisation > st.momentum_drift)
-      check.Violate(Phase::kStabilisation, CheckKind::kMomentum,
-                    "compound momentum drifts by " + std::to_string(r.momentum_drift_stabilisation) + " (relative)");
-    r.end_speed = js.qd.cwiseAbs().maxCoeff();
-    r.end_position_error = (js.q - theta_2plus).cwiseAbs().maxCoeff();
-    if (r.end_speed > st.end_speed)
-      check.Violate(Phase::kStabilisation, CheckKind::kRest,
-                    "joints moving at the end: " + std::to_string(r.end_speed) + " rad/s");
-    if (r.end_position_error > st.end_position)
-      check.Violate(Phase::kStabilisation, CheckKind::kRest,
-                    "end off theta_2+ by " + std::to_string(r.end_position_error) + " rad");
+    grasp.theta_2plus = y.head(n);
   }
+  return grasp;
+}
+
+// The stabilisation from the grasp, the held Target as the tool body's payload.
+[[gnu::always_inline]] inline void CheckStabilisation(const Scenario& scenario, const ManeuverParameters& params,
+                                                      const IndependentCheckOptions& options,
+                                                      const TargetMotion& target, const GraspState& grasp,
+                                                      Checker& check, IndependentReport& r) {
+  const int n = scenario.robot.num_joints();
+  const std::vector<CollisionBody>& bodies = scenario.collision_bodies;
+  const Eigen::VectorXd& theta_2plus = grasp.theta_2plus;
+  JointSample<double> js;
+  const StabilisationStart start =
+      MakeStabilisationStart(scenario, target, grasp.theta, grasp.theta_dot, grasp.base, theta_2plus);
+  const StabilisationSimulationOptions layout_of_p3;  // p3's layout: the stabilisation's defaults
+  const JointSplineLayout layout3 = JointSplineLayout::Stabilisation(StabilisationLayoutSpec{
+      scenario.phases.stabilisation, start.theta, start.theta_dot, start.theta_end, layout_of_p3.interior_points,
+      layout_of_p3.degree, n});
+  if (params.p3.size() != layout3.num_params())
+    throw std::invalid_argument("IndependentCheck: p3 has " + std::to_string(params.p3.size()) + " values, expected " +
+                                std::to_string(layout3.num_params()));
+  r.stabilisation_checked = true;
+  const CompoundSystem sys = MakeCompoundSystem(scenario, start);
+  const std::vector<CollisionPair> pairs3 = StabilisationPairs(scenario);
+  MultibodyData<double> d3(sys.model);
+  const DeBoorJoints joints3(layout3, params.p3, start.t_grasp);
+  SecondOrderBase stab_rhs{sys.model, d3, joints3, {}};
+  State13 z;
+  joints3.Sample(start.t_grasp, js);
+  z << start.base, CompoundDynamics<double>(sys, d3, js, PoseOfState<double>(start.base), sys.h_O).V_B;
+  const std::vector<double> ts = SampleTimes(start.t_grasp, start.t_grasp + scenario.phases.stabilisation, options.rate_hz);
+  const StabilisationTolerances& st = options.stabilisation_tolerances;
+  Drift drift3;
+  // The held Target's pose at time t from a state z of this route at time t_z (moved by one RK4
+  // step when t differs).
+  auto target_pose = [&](double t_z, const State13& state, double t) {
+    State13 moved = state;
+    if (t != t_z) Rk4Step(stab_rhs, t_z, t - t_z, 3, moved);
+    joints3.Sample(t, js);
+    ForwardKinematics(sys.model, d3, PoseOfState<double>(BaseStated(moved.head<7>())), js.q);
+    return Posed(d3.X_O[sys.body] * sys.X_BT);
+  };
+  const RigidInertia& load = scenario.target.inertia;  // about the Target's com, the origin of T
+  constexpr double kWrenchStep = 1e-3;                 // [s] differences of the Target's pose
+  for (size_t i = 0; i < ts.size(); ++i) {
+    if (i > 0) Rk4Advance(stab_rhs, ts[i - 1], ts[i], options.step, 3, z);
+    // The gripper wrench as the held Target's rate of momentum, f = m a_com,
+    // n = I alpha + omega x I omega + (p_com - p_E) x f, with a_com, omega and alpha from the Target's
+    // pose at instants kWrenchStep apart along this route: centred differences inside the phase,
+    // second-order one-sided ones at its ends (positions p_k, rotation vectors th_k of R_k R_0^T).
+    const double h = kWrenchStep;
+    const Posed P0 = target_pose(ts[i], z, ts[i]);
+    auto rotation = [&](const Posed& P) { return Vector3d(LogSO3(P.R * P0.R.transpose())); };
+    Vector3d a_com, omega, alpha;
+    if (i > 0 && i + 1 < ts.size()) {
+      const Posed Pm = target_pose(ts[i], z, ts[i] - h), Pp = target_pose(ts[i], z, ts[i] + h);
+      const Vector3d thm = rotation(Pm), thp = rotation(Pp);
+      a_com = ((Pp.p - P0.p) - (P0.p - Pm.p)) / (h * h);
+      omega = (thp - thm) / (2 * h);
+      alpha = (thp + thm) / (h * h);
+    } else {
+      const double dir = i == 0 ? 1.0 : -1.0;  // forward at the grasp, backward at the end
+      const Posed P1 = target_pose(ts[i], z, ts[i] + dir * h), P2 = target_pose(ts[i], z, ts[i] + 2 * dir * h),
+                  P3 = target_pose(ts[i], z, ts[i] + 3 * dir * h);
+      const Vector3d th1 = rotation(P1), th2 = rotation(P2), th3 = rotation(P3);
+      a_com = ((2 * P0.p - 5 * P1.p) + (4 * P2.p - P3.p)) / (h * h);
+      omega = dir * (4 * th1 - th2) / (2 * h);
+      alpha = (-5 * th1 + 4 * th2 - th3) / (h * h);
+    }
+    joints3.Sample(ts[i], js);
+    const Posed X_OB = PoseOfState<double>(BaseStated(z.head<7>()));
+    const Vector6d V = z.tail<6>();
+    // The compound model carries the held Target as a payload of the tool body: its load is in tau.
+    const Eigen::VectorXd tau = FloatingBaseInverseDynamics(sys.model, d3, js.q, V, js.qd, js.qdd).tau;
+    drift3.Add(X_OB.ApplyForce(SpatialMomentumInBase(d3, V, js.qd)), (d3.H_bm * js.qd).norm());
+    if (i > 0) check.Joints(Phase::kStabilisation, ts[i], js.q, js.qd, tau);  // ts[0] is the grasp, checked above
+    ForwardKinematics(sys.model, d3, X_OB, js.q);
+    const Posed X_OT = d3.X_O[sys.body] * sys.X_BT, X_OE = d3.X_O[sys.body] * sys.X_BE;
+    check.Distances(Phase::kStabilisation, ts[i], bodies, pairs3, ShapePoses(bodies, d3, X_OT), false);
+    const Matrix3d I_O = X_OT.R * load.inertia_com * X_OT.R.transpose();
+    const Vector3d force = load.mass * a_com;
+    const Vector3d torque = I_O * alpha + omega.cross(I_O * omega) + (X_OT.p - X_OE.p).cross(force);
+    const double f = force.norm(), m = torque.norm();
+    r.max_force = std::max(r.max_force, f);
+    r.max_torque = std::max(r.max_torque, m);
+    if (f > scenario.gripper.max_force * (1.0 + st.wrench))
+      check.Violate(Phase::kStabilisation, CheckKind::kGripperWrench,
+                    "t=" + std::to_string(ts[i]) + " s: gripper force " + std::to_string(f) + " N");
+    if (m > scenario.gripper.max_torque * (1.0 + st.wrench))
+      check.Violate(Phase::kStabilisation, CheckKind::kGripperWrench,
+                    "t=" + std::to_string(ts[i]) + " s: gripper torque " + std::to_string(m) + " N m");
+  }
+  r.momentum_drift_stabilisation = drift3.Relative();
+  if (r.momentum_drift_stabilisation > st.momentum_drift)
+    check.Violate(Phase::kStabilisation, CheckKind::kMomentum,
+                  "compound momentum drifts by " + std::to_string(r.momentum_drift_stabilisation) + " (relative)");
+  r.end_speed = js.qd.cwiseAbs().maxCoeff();
+  r.end_position_error = (js.q - theta_2plus).cwiseAbs().maxCoeff();
+  if (r.end_speed > st.end_speed)
+    check.Violate(Phase::kStabilisation, CheckKind::kRest,
+                  "joints moving at the end: " + std::to_string(r.end_speed) + " rad/s");
+  if (r.end_position_error > st.end_position)
+    check.Violate(Phase::kStabilisation, CheckKind::kRest,
+                  "end off theta_2+ by " + std::to_string(r.end_position_error) + " rad");
+}
+
+}  // namespace
+
+IndependentReport IndependentCheck(const Scenario& scenario, const ManeuverParameters& params,
+                                   const IndependentCheckOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("IndependentCheck: " + why);
+  const MultibodyModel& robot = scenario.robot;
+  const int n = robot.num_joints();
+  const JointSplineLayout layout = JointSplineLayout::Approach(ApproachLayoutSpec{
+      scenario.phases.approach, scenario.theta_in, params.interior_points, params.degree, n});
+  if (params.p1.size() != layout.num_params())
+    throw std::invalid_argument("IndependentCheck: p1 has " + std::to_string(params.p1.size()) + " values, expected " +
+                                std::to_string(layout.num_params()));
+  IndependentReport r;
+  Checker check(scenario, options, &r);
+  const TargetMotion target = MakeTargetMotion(scenario, params.task);
+  MultibodyData<double> data(robot);
+  const Vector2d mp = params.mating_point.value_or(scenario.servicer_maneuver.observation_point);
+  CheckPhaseZero(scenario, target, mp, params.wait_s, check, r);
+  const ApproachEnd approach = CheckApproach(scenario, params, options, layout, target, mp, data, check, r);
+  const bool with_stabilisation = params.p3.size() > 0;
+  const GraspState grasp = CheckTracking(scenario, options, target, approach, with_stabilisation, data, check, r);
+  if (with_stabilisation) CheckStabilisation(scenario, params, options, target, grasp, check, r);
   check.Finish();
   return r;
 }
