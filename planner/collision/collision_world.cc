@@ -3,10 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <utility>
-#include <vector>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "planner/collision/fcl_distance_internal.h"
 
@@ -75,6 +75,14 @@ void EvaluatePairs(const CollisionWorld& world, const ShapePose& X_O_shape, cons
   // 1e-9 m of slack in both culls: a pair at the threshold by the bound is evaluated, whatever the
   // round-off.
   std::vector<std::pair<double, int>> order;  // (bound, pair), nearest first: cull_above_least only
+  auto evaluate = [&](int k) {
+    const CollisionPair& pair = world.pair(k);
+    PairSignedDistance& r = result->pairs[k];
+    static_cast<ShapeDistance&>(r) = world.BodyDistance(pair.a, X_O_shape(pair.a), pair.b, X_O_shape(pair.b),
+                                                        request.method, request.fcl_tolerance, &result->fcl_retries);
+    r.evaluated = true;
+    return r.distance;
+  };
   for (int k = 0; k < world.num_pairs(); ++k) {
     const CollisionPair& pair = world.pair(k);
     if (request.skip_grasp_contact && pair.is_grasp_contact) continue;
@@ -85,10 +93,7 @@ void EvaluatePairs(const CollisionWorld& world, const ShapePose& X_O_shape, cons
       order.emplace_back(gap, k);
       continue;
     }
-    PairSignedDistance& r = result->pairs[k];
-    static_cast<ShapeDistance&>(r) = world.BodyDistance(pair.a, X_O_shape(pair.a), pair.b, X_O_shape(pair.b),
-                                                        request.method, request.fcl_tolerance, &result->fcl_retries);
-    r.evaluated = true;
+    evaluate(k);
   }
   if (request.cull_above_least) {
     std::sort(order.begin(), order.end());
@@ -98,11 +103,7 @@ void EvaluatePairs(const CollisionWorld& world, const ShapePose& X_O_shape, cons
       // Its distance is at least `gap`: above its margin, it passes; above `least`, it is not the
       // least (and every later pair's bound is larger still, but each has its own margin).
       if (gap > pair.margin + 1e-9 && gap > least + 1e-9) continue;
-      PairSignedDistance& r = result->pairs[k];
-      static_cast<ShapeDistance&>(r) = world.BodyDistance(pair.a, X_O_shape(pair.a), pair.b, X_O_shape(pair.b),
-                                                          request.method, request.fcl_tolerance, &result->fcl_retries);
-      r.evaluated = true;
-      least = std::min(least, r.distance);
+      least = std::min(least, evaluate(k));
     }
   }
   FindLeastPair(result);
